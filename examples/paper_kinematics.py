@@ -1,0 +1,44 @@
+"""The paper's arm in ten lines of API: FK against the printed numbers, all IK branches, and the
+locked-joint IK that the paper's eqs 1–15 get silently wrong (design.md erratum E6).
+
+Run: ``python examples/paper_kinematics.py``
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from robot import PAPER_BRANCH, Arm
+from robot.spatial import euler_zyx_from_matrix, pose_error, rot_x
+
+DEG = np.pi / 180
+
+
+def main() -> None:
+    arm = Arm.paper()
+    print("FK of the paper's joint vectors (mm, ZYX Euler rad):")
+    for q in ([0, 60, 30, 10, -80, 30], [5, 60, 65, 10, -120, 90], [0, 30, 30, 10, -80, 30]):
+        T = arm.fk(np.array(q) * DEG)
+        print(f"  q = {q!s:28} p = {np.round(T[:3, 3] * 1e3, 4)}  euler = {np.round(euler_zyx_from_matrix(T[:3, :3]), 4)}")
+
+    qf = np.array([5, 60, 65, 10, -120, 90]) * DEG
+    T = arm.fk(qf)
+    sols = arm.ik(T)
+    print(f"\nAll {len(sols)} IK solutions of FK(qf), qf = [5, 60, 65, 10, -120, 90]° (paper's branch marked *):")
+    for q, b, sing in zip(sols.q, sols.branch, sols.singular):
+        dp, dr = pose_error(arm.fk(q), T)
+        mark = "*" if b == PAPER_BRANCH else " "
+        print(f"  {mark} {b}  q = {np.round(q / DEG, 4)}°  |FK - T| = {dp:.1e} m, {dr:.1e} rad{'  singular' if sing else ''}")
+
+    target = arm.fk(np.array([5, 60, 35, 10, -120, 90]) * DEG)
+    r = arm.lock(2, 59.4 * DEG).ik(target)
+    print("\nJoint 2 locked at 59.4°, target FK([5, 60, 35, 10, -120, 90]):")
+    print(f"  {r.reason}")
+    rg = arm.lock(2, 52.0547 * DEG).ik(T @ rot_x(-10 * DEG))
+    best = rg.q[0] if rg.success else rg.closest.q
+    print("Joint 2 locked at 52.0547°, target FK(qf) rotated by γ = −10° about tool x (paper eq. 22):")
+    print(f"  q = {np.round(best / DEG, 4)}°  ({rg.reason})")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,231 @@
+"""IK front end: branch labels, joint-limit handling and result types for the 6-DOF arm.
+
+Closed form for arms of the paper's family (:mod:`robot.ik_closed`), multi-start damped least
+squares for any other 6R arm (:mod:`robot.ik_numeric`), behind the same calls.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any, NamedTuple
+
+import numpy as np
+
+from ._checks import check_transform
+from .errors import InputError
+from .ik_closed import BRANCH_SIGNS, LIMIT_TOL, TWO_PI, _to_limits, ik6_many, ik6_pose
+
+if TYPE_CHECKING:
+    from .arm import Arm
+
+
+
+class Branch(NamedTuple):
+    """IK branch labels, each ±1 (design.md §2).
+
+    shoulder: +1 is the paper's eq. 3 (wrist centre in front of the shoulder), −1 its eq. 4;
+    elbow: the sign of the square root in eq. 16; wrist: the sign of sin θ5.
+    The paper always uses ``Branch(-1, +1, -1)`` (:data:`PAPER_BRANCH`).
+    """
+
+    shoulder: int
+    elbow: int
+    wrist: int
+
+    def __str__(self) -> str:
+        f = lambda v: "+" if v > 0 else "-"  # noqa: E731
+        return f"S{f(self.shoulder)}E{f(self.elbow)}W{f(self.wrist)}"
+
+
+#: The 8 branches in the order of :attr:`IKBatch.q`'s second axis.
+BRANCHES: tuple[Branch, ...] = tuple(Branch(*(int(v) for v in row)) for row in BRANCH_SIGNS)
+PAPER_BRANCH = Branch(-1, 1, -1)
+
+
+def branch_index(b: Branch) -> int:
+    """Position of branch ``b`` in :data:`BRANCHES`."""
+    return BRANCHES.index(Branch(*b))
+
+
+@dataclass(frozen=True, eq=False)
+class IKSolutions:
+    """Every IK solution of one pose.
+
+    ``q (k, 6)`` [rad] lists the solutions inside the joint limits — where a joint's range exceeds
+    360°, every equivalent angle inside it is a separate row — with ``branch[i]`` (``None`` for
+    numerical solutions of arms outside the family) and ``singular[i]``. Solutions that exist but
+    violate a limit are in ``out_of_limits (m, 6)`` (wrapped to [−π, π)) with
+    ``out_of_limits_branch``. ``method`` is ``"closed-form"`` or ``"numerical"``.
+    """
+
+    q: np.ndarray
+    branch: tuple[Branch | None, ...]
+    singular: np.ndarray
+    out_of_limits: np.ndarray
+    out_of_limits_branch: tuple[Branch | None, ...]
+    method: str
+
+    @property
+    def success(self) -> bool:
+        return len(self.q) > 0
+
+    @property
+    def reason(self) -> str:
+        if self.success:
+            return f"{len(self.q)} solution(s) within the joint limits"
+        if len(self.out_of_limits):
+            return f"{len(self.out_of_limits)} solution(s) exist but all violate a joint limit"
+        return "pose is outside the workspace: no IK solution"
+
+    def __len__(self) -> int:
+        return len(self.q)
+
+    def of_branch(self, branch: Branch) -> np.ndarray:
+        """The rows of ``q`` on ``branch`` ``(j, 6)``."""
+        b = Branch(*branch)
+        return self.q[[i for i, x in enumerate(self.branch) if x == b]]
+
+
+@dataclass(frozen=True, eq=False)
+class IKBatch:
+    """Vectorized IK of N poses, all 8 branches in :data:`BRANCHES` order.
+
+    ``q (N, 8, 6)`` [rad]: each joint is its wrap to [−π, π) when that is inside its limits, else
+    the lowest equivalent inside them (else the wrap). ``reachable (N, 8)``: the branch
+    exists for the pose; ``within_limits (N, 8)``; ``singular (N, 8)``. ``valid`` = both.
+    """
+
+    q: np.ndarray
+    reachable: np.ndarray
+    within_limits: np.ndarray
+    singular: np.ndarray
+
+    @property
+    def valid(self) -> np.ndarray:
+        return self.reachable & self.within_limits
+
+    branches = BRANCHES
+
+
+# ------------------------------------------------------------------------------------ helpers
+def to_limits(arm: "Arm", q_dh: np.ndarray, keep: int = -1, keep_value: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+    """User angles inside the limits from DH angles ``q_dh (..., 6)``.
+
+    Returns ``(q (..., 6), neq (..., 6))``: each joint is its wrap to [−π, π) when that is inside the
+    limits, else the lowest equivalent inside; ``neq`` counts the equivalents inside (0 = none).
+    Joint ``keep`` (0-based) is set to ``keep_value`` bit for bit.
+    """
+    flat = np.ascontiguousarray(q_dh, dtype=np.float64).reshape(-1, 6)
+    out = np.empty_like(flat)
+    neq = np.empty(flat.shape, np.int64)
+    _to_limits(flat, arm.dh.offset, arm.q_min, arm.q_max, keep, keep_value, out, neq)
+    return out.reshape(q_dh.shape), neq.reshape(q_dh.shape)
+
+
+def expand_equivalents(q: np.ndarray, neq: np.ndarray, q_min: np.ndarray) -> list[tuple[float, ...]]:
+    """Every joint vector equal to ``q (6,)`` modulo 2π per joint inside the limits (``neq`` per joint)."""
+    if np.all(neq == 1):
+        return [tuple(q.tolist())]
+    per_joint = []
+    for v, n, lo in zip(q.tolist(), neq.tolist(), q_min.tolist()):
+        if n == 1:
+            per_joint.append([v])
+            continue
+        low = v - TWO_PI * math.floor((v - lo + LIMIT_TOL) / TWO_PI)
+        per_joint.append([low + TWO_PI * m for m in range(n)])
+    return [tuple(c) for c in itertools.product(*per_joint)]
+
+
+def assemble(
+    arm: "Arm", q: np.ndarray, neq: np.ndarray, branch: list[Branch | None], singular: list[bool], method: str
+) -> IKSolutions:
+    """:class:`IKSolutions` from candidate rows ``q (k, 6)`` in user angles with their ``neq (k, 6)``."""
+    qs, br, sg, bad, bad_br = [], [], [], [], []
+    for i in range(len(q)):
+        if np.any(neq[i] == 0):
+            bad.append(q[i])
+            bad_br.append(branch[i])
+            continue
+        eq = expand_equivalents(q[i], neq[i], arm.q_min)
+        qs.extend(eq)
+        br.extend([branch[i]] * len(eq))
+        sg.extend([singular[i]] * len(eq))
+    return IKSolutions(
+        q=np.array(qs, dtype=np.float64).reshape(-1, 6), branch=tuple(br), singular=np.array(sg, dtype=bool),
+        out_of_limits=np.array(bad, dtype=np.float64).reshape(-1, 6), out_of_limits_branch=tuple(bad_br), method=method,
+    )
+
+
+def check_one_pose(T: Any, name: str = "T") -> np.ndarray:
+    """One tool pose ``(4, 4)``, validated."""
+    T = check_transform(T, name)
+    if T.shape != (4, 4):
+        raise InputError(f"{name}: expected one pose of shape (4, 4), got {T.shape} (use ik_batch for many)")
+    return T
+
+
+def check_pose_batch(T: Any, name: str = "T") -> np.ndarray:
+    """Poses ``(N, 4, 4)`` (one (4, 4) counts as N = 1), validated, C-contiguous."""
+    T = check_transform(T, name)
+    if T.ndim == 2:
+        T = T[None]
+    if T.ndim != 3:
+        raise InputError(f"{name}: expected shape (N, 4, 4), got {T.shape}")
+    return np.ascontiguousarray(T)
+
+
+_NO_ROWS = np.empty((0, 6))
+_NO_ROWS.setflags(write=False)
+
+
+# ------------------------------------------------------------------------------------ solvers
+def solve(arm: "Arm", T: Any, *, seed: int = 0, n_starts: int = 48) -> IKSolutions:
+    """Every IK solution of the tool pose ``T (4, 4)``.
+
+    Closed form on all 8 branches for arms of the paper's family; otherwise multi-start damped least
+    squares (``n_starts`` seeded starts), which finds the solutions its starts converge to, with no
+    guarantee of finding all of them.
+    """
+    T = check_one_pose(T)
+    P = arm.family
+    if P is None:
+        from .ik_numeric import numeric_ik
+
+        q_dh = numeric_ik(arm, T, seed=seed, n_starts=n_starts) + arm.dh.offset
+        q, neq = to_limits(arm, q_dh)
+        return assemble(arm, q, neq, [None] * len(q), [False] * len(q), "numerical")
+    q, idx, sing, neq, simple = ik6_pose(arm._K, T)
+    branch = tuple(BRANCHES[i] for i in idx.tolist())
+    if simple:  # the common case, kept lean: every solution has one representative inside the limits
+        return IKSolutions(q, branch, sing, _NO_ROWS, (), "closed-form")
+    return assemble(arm, q, neq, list(branch), sing.tolist(), "closed-form")
+
+
+def solve_batch(arm: "Arm", T: Any) -> IKBatch:
+    """Vectorized IK of ``T (N, 4, 4)`` (or one (4, 4), as N = 1) on all 8 branches.
+
+    A compiled parallel loop over poses for arms of the family. Arms outside it fall back to the
+    numerical solver pose by pose (slow; the first 8 solutions found).
+    """
+    T = check_pose_batch(T)
+    P = arm.family
+    if P is None:
+        return _numeric_batch(arm, T)
+    q, ok, sing, inside = ik6_many(arm._K, T)
+    return IKBatch(q=q, reachable=ok, within_limits=inside, singular=sing)
+
+
+def _numeric_batch(arm: "Arm", T: np.ndarray) -> IKBatch:
+    from .ik_numeric import numeric_ik
+
+    N = T.shape[0]
+    q_dh = np.zeros((N, 8, 6))
+    ok = np.zeros((N, 8), bool)
+    for i in range(N):
+        sols = numeric_ik(arm, T[i])[:8]
+        q_dh[i, : len(sols)] = sols + arm.dh.offset
+        ok[i, : len(sols)] = True
+    q, neq = to_limits(arm, q_dh)
+    return IKBatch(q=q, reachable=ok, within_limits=np.all(neq > 0, axis=-1) & ok, singular=np.zeros((N, 8), bool))

@@ -1,0 +1,201 @@
+"""The 5-DOF arm left when one joint locks: exact IK, or the closest reachable pose and how far.
+
+Closed form for arms of the paper's family, for **each** locked joint (see
+:func:`robot.ik_closed._locked_flange`): with joint j held at θ, the pose fixes the other joints
+up to two sign choices, giving at most 4 candidates, and one scalar reachability condition must
+hold (for joint 2 it is the paper's missing check, erratum E6: (U c2 + V s2 − a2)² + (U s2 − V c2)²
+= d4²). A candidate counts as a solution only if FK of it matches the target (checked by
+:meth:`Arm.fk`, not by the kernel). When none does, the closest pose is found by damped least
+squares over the five free joints from every candidate, and reported with its residual.
+
+Arms outside the family use multi-start damped least squares for both (no guarantee of finding
+every solution).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from .ik import BRANCHES, Branch, IKSolutions, assemble, check_one_pose, check_pose_batch, to_limits
+from .ik_closed import locked_many, locked_pose
+from .ik_numeric import LMOptions, dedupe, least_squares
+from .spatial import pose_error
+
+if TYPE_CHECKING:
+    from .arm import Arm
+
+#: A candidate is an exact solution when FK of it is this close to the target (m and rad).
+EXACT_TOL = 1e-9
+
+
+@dataclass(frozen=True, eq=False)
+class Closest:
+    """The reachable pose nearest the target: joints ``q (6,)`` [rad] and the misses."""
+
+    q: np.ndarray
+    position_error: float  # m
+    orientation_error: float  # rad
+    branch: Branch | None
+
+
+@dataclass(frozen=True, eq=False)
+class LockedIKResult:
+    """Locked-arm IK of one pose.
+
+    ``solutions`` holds every exact solution inside the limits (``q[:, joint-1] == angle`` bit for
+    bit). ``success`` is False when there is none; then ``closest`` says how near the arm gets and
+    ``reason`` says why. Exact solutions that violate a limit are in ``solutions.out_of_limits``.
+    """
+
+    success: bool
+    solutions: IKSolutions
+    closest: Closest | None
+    reason: str
+    joint: int
+    angle: float
+
+    @property
+    def q(self) -> np.ndarray:
+        """Exact solutions ``(k, 6)`` [rad]."""
+        return self.solutions.q
+
+    @property
+    def branch(self) -> tuple[Branch | None, ...]:
+        return self.solutions.branch
+
+
+@dataclass(frozen=True, eq=False)
+class LockedIKBatch:
+    """Vectorized locked-arm IK of N poses: the 4 closed-form candidates of each.
+
+    ``q (N, 4, 6)`` [rad] (joint ``joint`` bit-exact), ``residual (N, 4)`` the kernel's reachability
+    function (0 where the candidate is exact), ``branch (N, 4, 3)`` labels (shoulder, elbow, wrist),
+    ``singular (N, 4)``, ``within_limits (N, 4)``, and ``exact (N, 4)``: FK of the candidate matches
+    the target within :data:`EXACT_TOL` (checked with :meth:`Arm.fk`).
+    """
+
+    q: np.ndarray
+    residual: np.ndarray
+    branch: np.ndarray
+    singular: np.ndarray
+    within_limits: np.ndarray
+    exact: np.ndarray
+
+    @property
+    def valid(self) -> np.ndarray:
+        return self.exact & self.within_limits
+
+
+@dataclass(frozen=True, eq=False)
+class LockedArm:
+    """``arm`` with ``joint`` (numbered 1..6) held at ``angle`` [rad]. Make it with :meth:`Arm.lock`."""
+
+    arm: "Arm"
+    joint: int
+    angle: float
+
+    @property
+    def index(self) -> int:
+        """The locked joint's array index (0-based)."""
+        return self.joint - 1
+
+    @property
+    def free(self) -> np.ndarray:
+        """Mask ``(6,)`` of the joints that still move."""
+        m = np.ones(6, bool)
+        m[self.index] = False
+        return m
+
+    @property
+    def method(self) -> str:
+        return "closed-form" if self.arm.family is not None else "numerical"
+
+    def full(self, q_free: Any) -> np.ndarray:
+        """Insert the locked angle: ``(..., 5) -> (..., 6)``."""
+        q_free = np.asarray(q_free, dtype=np.float64)
+        return np.insert(q_free, self.index, self.angle, axis=-1)
+
+    def fk(self, q_free: Any) -> np.ndarray:
+        """Tool pose from the five free joints ``(..., 5)`` -> ``(..., 4, 4)``."""
+        return self.arm.fk(self.full(q_free))
+
+    def manipulability(self, q: Any) -> np.ndarray:
+        """Manipulability of the 5-DOF arm at full joint vectors ``q (..., 6)``."""
+        return self.arm.manipulability(q, locked_joint=self.joint)
+
+    # ------------------------------------------------------------------ IK
+    def ik(self, T: Any, *, tol: float = EXACT_TOL, options: LMOptions = LMOptions()) -> LockedIKResult:
+        """Every exact solution of ``T (4, 4)`` with the joint locked, else the closest one."""
+        T = check_one_pose(T)
+        arm, j = self.arm, self.index
+        if arm.family is not None:
+            q, f, lab, sing, neq = locked_pose(arm._K, j, self.angle + float(arm.dh.offset[j]), self.angle, T)
+            branches = [Branch(*(int(v) for v in row)) for row in lab]
+        else:
+            q, sing, branches = self._numeric_candidates(T, options)
+            neq = to_limits(arm, q + arm.dh.offset, keep=j, keep_value=self.angle)[1]
+        dp, dr = pose_error(arm.fk(q), T) if len(q) else (np.empty(0), np.empty(0))
+        exact = (dp <= tol) & (dr <= tol)
+        keep = _distinct(q, exact)
+        sols = assemble(arm, q[keep], neq[keep], [branches[i] for i in keep], [bool(sing[i]) for i in keep], self.method)
+        if sols.success:
+            return LockedIKResult(True, sols, None, f"{len(sols.q)} exact solution(s)", self.joint, self.angle)
+        if len(sols.out_of_limits):
+            reason = (f"the pose is reachable with joint {self.joint} locked at {math.degrees(self.angle):.4f}°, "
+                      f"but every solution violates a joint limit")
+            return LockedIKResult(False, sols, None, reason, self.joint, self.angle)
+        closest = self._closest(T, q, branches, options)
+        reason = (
+            f"pose not reachable with joint {self.joint} locked at {math.degrees(self.angle):.4f}°: the closest reachable "
+            f"pose misses by {closest.position_error * 1e3:.4g} mm and {math.degrees(closest.orientation_error):.4g}°"
+        )
+        return LockedIKResult(False, sols, closest, reason, self.joint, self.angle)
+
+    def ik_batch(self, T: Any, *, tol: float = EXACT_TOL) -> LockedIKBatch:
+        """The 4 closed-form candidates of each pose ``T (N, 4, 4)``; arms of the family only."""
+        from .errors import InputError
+
+        T = check_pose_batch(T)
+        arm, j = self.arm, self.index
+        if arm.family is None:
+            raise InputError("arm: ik_batch of a locked arm needs the closed-form family; use ik() pose by pose")
+        q, f, lab, sing, inside = locked_many(arm._K, j, self.angle + float(arm.dh.offset[j]), self.angle, T)
+        dp, dr = pose_error(arm.fk(q), T[:, None])
+        return LockedIKBatch(q, f, lab, sing, inside, (dp <= tol) & (dr <= tol))
+
+    # ------------------------------------------------------------------ helpers
+    def _closest(self, T: np.ndarray, seeds: np.ndarray, branches: list, options: LMOptions) -> Closest:
+        """Damped least squares over the free joints from every candidate (and the limits' centre)."""
+        arm = self.arm
+        centre = 0.5 * (np.maximum(arm.q_min, -np.pi) + np.minimum(arm.q_max, np.pi))
+        starts = np.vstack([seeds, centre]) if len(seeds) else centre[None]
+        starts[:, self.index] = self.angle
+        q, cost = least_squares(arm, T, starts, self.free, options)
+        k = int(np.argmin(cost))
+        best, _ = to_limits(arm, q[k] + arm.dh.offset, keep=self.index, keep_value=self.angle)
+        dp, dr = pose_error(arm.fk(best), T)
+        return Closest(best, float(dp), float(dr), branches[k] if k < len(branches) else None)
+
+    def _numeric_candidates(self, T: np.ndarray, options: LMOptions, n_starts: int = 48, seed: int = 0):
+        arm = self.arm
+        rng = np.random.default_rng(seed)
+        q0 = rng.uniform(np.maximum(arm.q_min, -np.pi), np.minimum(arm.q_max, np.pi), size=(n_starts, 6))
+        q0[:, self.index] = self.angle
+        q, cost = least_squares(arm, T, q0, self.free, options)
+        q = q[np.argsort(cost)]
+        keep = dedupe(q)
+        keep[:, self.index] = self.angle
+        return keep, np.zeros(len(keep), bool), [None] * len(keep)
+
+
+def _distinct(q: np.ndarray, exact: np.ndarray, tol: float = 1e-9) -> list[int]:
+    """Indices of the exact rows of ``q``, dropping rows that repeat an earlier one (singular poses)."""
+    out: list[int] = []
+    for i in np.flatnonzero(exact):
+        if all(np.abs(np.mod(q[i] - q[k] + np.pi, 2 * np.pi) - np.pi).max() > tol for k in out):
+            out.append(int(i))
+    return out
