@@ -35,7 +35,7 @@ def main() -> None:
     print("\nJoint 2 locked at 59.4°, target FK([5, 60, 35, 10, -120, 90]):")
     print(f"  {r.reason}")
     rg = arm.lock(2, 52.0547 * DEG).ik(T @ rot_x(-10 * DEG))
-    best = rg.q[0] if rg.success else rg.closest.q
+    best = next(c.q for c in rg.nearest if c.branch == PAPER_BRANCH) if not rg.success else rg.q[0]
     print("Joint 2 locked at 52.0547°, target FK(qf) rotated by γ = −10° about tool x (paper eq. 22):")
     print(f"  q = {np.round(best / DEG, 4)}°  ({rg.reason})")
 

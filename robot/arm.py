@@ -10,7 +10,7 @@ from typing import TYPE_CHECKING, Any, Sequence
 import numpy as np
 
 from ._checks import check_array, check_joint_number, check_joints, check_scalar, check_transform
-from .dh import DHTable, link_transforms, table_from_rows
+from .dh import DHTable, chain_frames, chain_tool, table_from_rows
 from .errors import InputError
 from .ik_closed import family_params, pack_constants
 from .spatial import invert, rot_x, translation
@@ -91,7 +91,7 @@ class Arm:
         plausible for a 2 m space arm. Override any of ``q_min, q_max, v_max, a_max, j_max``.
         """
         big, wrist = (30.0, 60.0, 300.0), (45.0, 90.0, 450.0)
-        defaults = dict(
+        defaults: dict[str, Any] = dict(
             q_min=np.full(6, -math.pi), q_max=np.full(6, math.pi),
             v_max=np.array([big[0]] * 3 + [wrist[0]] * 3) * _DEG,
             a_max=np.array([big[1]] * 3 + [wrist[1]] * 3) * _DEG,
@@ -148,26 +148,29 @@ class Arm:
     @cached_property
     def _K(self) -> np.ndarray:
         """Packed constants for the compiled kernels (:func:`robot.ik_closed.pack_constants`)."""
-        return pack_constants(self.family, self._base_inv, self._tool_total_inv, self.dh.offset, self.q_min, self.q_max)
+        return pack_constants(self.family, self._base_inv, self._tool_total_inv, self.dh.offset, self.q_min, self.q_max,
+                              self._dh_packed, self.base, self.tool)
 
     def to_kernel_frame(self, T: np.ndarray) -> np.ndarray:
         """Tool pose(s) in the world -> the closed-form kernel's flange pose(s) ``(..., 4, 4)``."""
         return self._base_inv @ T @ self._tool_total_inv
 
     # ---------------------------------------------------------------- kinematics
+    @cached_property
+    def _dh_packed(self) -> np.ndarray:
+        return self.dh.packed
+
     def link_frames(self, q: Any) -> np.ndarray:
         """World poses of frames 0..6 (0 = base, i = after joint i, before the tool): ``(..., 7, 4, 4)``."""
         q = check_joints(q)
-        A = link_transforms(self.dh, q)
-        F = np.empty(q.shape[:-1] + (7, 4, 4))
-        F[..., 0, :, :] = self.base
-        for i in range(6):
-            F[..., i + 1, :, :] = F[..., i, :, :] @ A[..., i, :, :]
-        return F
+        F = chain_frames(self._dh_packed, self.base, np.ascontiguousarray(q.reshape(-1, 6)))
+        return F.reshape(q.shape[:-1] + (7, 4, 4))
 
     def fk(self, q: Any) -> np.ndarray:
         """Tool pose ``T_world_tool`` for joint angles ``q (..., 6)`` [rad] -> ``(..., 4, 4)``."""
-        return self.link_frames(q)[..., 6, :, :] @ self.tool
+        q = check_joints(q)
+        T = chain_tool(self._dh_packed, self.base, self.tool, np.ascontiguousarray(q.reshape(-1, 6)))
+        return T.reshape(q.shape[:-1] + (4, 4))
 
     def jacobian(self, q: Any) -> np.ndarray:
         """Geometric Jacobian of the tool point, world frame, rows ``[v; ω]``: ``(..., 6) -> (..., 6, 6)``."""

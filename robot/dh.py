@@ -16,6 +16,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit, prange
 
 from ._checks import check_array
 from .errors import InputError
@@ -38,9 +39,14 @@ class DHTable:
             v.setflags(write=False)
             object.__setattr__(self, name, v)
 
+    @property
+    def packed(self) -> np.ndarray:
+        """``(6, 4)`` rows (a, alpha, d, offset), C-contiguous, for the compiled kernels."""
+        return np.ascontiguousarray(np.stack([self.a, self.alpha, self.d, self.offset], axis=1))
+
     def rows(self) -> list[tuple[float, float, float, float]]:
         """``[(a, alpha, d, offset), ...]`` one tuple per joint."""
-        return [tuple(float(x) for x in r) for r in np.stack([self.a, self.alpha, self.d, self.offset], axis=1)]
+        return [(float(a), float(al), float(d), float(o)) for a, al, d, o in zip(self.a, self.alpha, self.d, self.offset, strict=True)]
 
 
 def table_from_rows(rows, convention: str = "standard") -> tuple[DHTable, np.ndarray]:
@@ -74,22 +80,78 @@ def table_from_rows(rows, convention: str = "standard") -> tuple[DHTable, np.nda
     return DHTable(a_std, alpha_std, d, off), base
 
 
-def link_transforms(dh: DHTable, q: np.ndarray) -> np.ndarray:
-    """Standard-DH link transforms ``A_1..A_6`` for joint angles ``q (..., 6)`` -> ``(..., 6, 4, 4)``."""
-    th = q + dh.offset
+@njit(cache=True, inline="always")
+def _mul_link(F, a, ca, sa, d, th, out):
+    """out = F · A(θ) for the standard-DH link (a, α, d): F, out (4, 4) (may not alias)."""
     ct, st = np.cos(th), np.sin(th)
-    ca, sa = np.cos(dh.alpha), np.sin(dh.alpha)
-    A = np.zeros(q.shape[:-1] + (6, 4, 4))
-    A[..., 0, 0] = ct
-    A[..., 0, 1] = -st * ca
-    A[..., 0, 2] = st * sa
-    A[..., 0, 3] = dh.a * ct
-    A[..., 1, 0] = st
-    A[..., 1, 1] = ct * ca
-    A[..., 1, 2] = -ct * sa
-    A[..., 1, 3] = dh.a * st
-    A[..., 2, 1] = sa
-    A[..., 2, 2] = ca
-    A[..., 2, 3] = dh.d
-    A[..., 3, 3] = 1.0
-    return A
+    for i in range(4):
+        f0, f1, f2, f3 = F[i, 0], F[i, 1], F[i, 2], F[i, 3]
+        out[i, 0] = f0 * ct + f1 * st
+        out[i, 1] = -f0 * st * ca + f1 * ct * ca + f2 * sa
+        out[i, 2] = f0 * st * sa - f1 * ct * sa + f2 * ca
+        out[i, 3] = f0 * a * ct + f1 * a * st + f2 * d + f3
+
+
+@njit(cache=True)
+def _frames_row(P, base, q, F):
+    """Frames 0..6 of one joint vector into ``F (7, 4, 4)``."""
+    F[0] = base
+    for i in range(6):
+        _mul_link(F[i], P[i, 0], np.cos(P[i, 1]), np.sin(P[i, 1]), P[i, 2], q[i] + P[i, 3], F[i + 1])
+
+
+@njit(cache=True)
+def _tool_row(P, base, tool, q, X, Y, out):
+    """``base · A1 ⋯ A6 · tool`` of one joint vector into ``out (4, 4)``; X, Y are (4, 4) scratch."""
+    X[:] = base
+    for i in range(6):
+        _mul_link(X, P[i, 0], np.cos(P[i, 1]), np.sin(P[i, 1]), P[i, 2], q[i] + P[i, 3], Y)
+        X[:] = Y
+    for r in range(4):
+        for c in range(4):
+            out[r, c] = X[r, 0] * tool[0, c] + X[r, 1] * tool[1, c] + X[r, 2] * tool[2, c] + X[r, 3] * tool[3, c]
+
+
+@njit(cache=True)
+def _frames_serial(P, base, Q, F):
+    for m in range(Q.shape[0]):
+        _frames_row(P, base, Q[m], F[m])
+
+
+@njit(cache=True, parallel=True)
+def _frames_parallel(P, base, Q, F):
+    for m in prange(Q.shape[0]):
+        _frames_row(P, base, Q[m], F[m])
+
+
+@njit(cache=True)
+def _tool_serial(P, base, tool, Q, T):
+    X, Y = np.empty((4, 4)), np.empty((4, 4))
+    for m in range(Q.shape[0]):
+        _tool_row(P, base, tool, Q[m], X, Y, T[m])
+
+
+@njit(cache=True, parallel=True)
+def _tool_parallel(P, base, tool, Q, T):
+    for b in prange((Q.shape[0] + 255) // 256):
+        X, Y = np.empty((4, 4)), np.empty((4, 4))
+        for m in range(b * 256, min(Q.shape[0], (b + 1) * 256)):
+            _tool_row(P, base, tool, Q[m], X, Y, T[m])
+
+
+#: Batches at least this large run on every core (below it, thread start-up costs more than it saves).
+PARALLEL_MIN = 4096
+
+
+def chain_frames(P: np.ndarray, base: np.ndarray, Q: np.ndarray) -> np.ndarray:
+    """World frames 0..6 for joint vectors ``Q (M, 6)``; ``P (6, 4)`` rows (a, α, d, offset) -> ``(M, 7, 4, 4)``."""
+    F = np.empty((Q.shape[0], 7, 4, 4))
+    (_frames_parallel if Q.shape[0] >= PARALLEL_MIN else _frames_serial)(P, base, Q, F)
+    return F
+
+
+def chain_tool(P: np.ndarray, base: np.ndarray, tool: np.ndarray, Q: np.ndarray) -> np.ndarray:
+    """Tool poses ``base · A1 ⋯ A6 · tool`` for ``Q (M, 6)`` -> ``(M, 4, 4)``."""
+    T = np.empty((Q.shape[0], 4, 4))
+    (_tool_parallel if Q.shape[0] >= PARALLEL_MIN else _tool_serial)(P, base, tool, Q, T)
+    return T

@@ -129,7 +129,7 @@ def expand_equivalents(q: np.ndarray, neq: np.ndarray, q_min: np.ndarray) -> lis
     if np.all(neq == 1):
         return [tuple(q.tolist())]
     per_joint = []
-    for v, n, lo in zip(q.tolist(), neq.tolist(), q_min.tolist()):
+    for v, n, lo in zip(q.tolist(), neq.tolist(), q_min.tolist(), strict=True):
         if n == 1:
             per_joint.append([v])
             continue

@@ -16,12 +16,17 @@ w = p − d6·a (joints 1–3) and R36 (joints 4–6). With X = c1·w_x + s1·w_
   (eq. 16, L3² = a3² + d4², R² = X² + Y²);
 * θ3 = atan2(d4·x3 + a3·y3, a3·x3 − d4·y3) (erratum E2 in general form);
 * wrist w = ±1: θ5 = atan2(w·|m_xy|, m_z), θ4 = atan2(w·m_y, w·m_x) with m = R36·z, and θ6 from
-  the whole R36 given θ4 and θ5, so a near-singular θ4 is always compensated exactly.
+  the whole R36 given θ4 and θ5, so a near-singular θ4 is always compensated exactly (θ4 := 0 only
+  when |s5| is at the rounding floor, :data:`WRIST_ZERO`).
 
 Every cosine and sine is formed algebraically from the same square roots, so each branch is
 self-consistent to rounding; the output angles are the only atan2 calls. Singular poses (s5 = 0,
 wrist centre on the shoulder axis, elbow stretched or folded) give finite solutions flagged
 singular (θ4 := 0 when s5 = 0; θ1 := 0 or π on the axis).
+
+With a *wrist* joint locked and the wrist centre on the shoulder axis, θ1 is no longer free: the
+orientation fixes it, and the candidates here (θ1 := 0 or π) miss. :class:`robot.locked.LockedArm`
+then finds the exact solution by least squares seeded from the candidates and confirmed by FK.
 
 The kernels are numba-compiled scalar code: one implementation serves a single pose (µs) and a
 batch (a parallel loop over poses), with no Python loop over poses.
@@ -34,13 +39,18 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from .dh import DHTable
+from .dh import DHTable, _tool_row
+from .spatial import _pose_error_row
 
 PI = math.pi
 TWO_PI = 2.0 * math.pi
 INV_TWO_PI = 1.0 / TWO_PI
 #: Singular when the relevant discriminant is this small (relative to the arm's length scale).
 SINGULAR_TOL = 1e-9
+#: Below this |sin θ5| the split of θ4 + θ6 is pure rounding noise: θ4 := 0 (θ6 carries the rotation).
+WRIST_ZERO = 1e-14
+#: The wrist centre counts as on the shoulder axis (θ1 free for the position) within this (relative).
+AXIS_TOL = 1e-10
 #: A pose this far outside the reach (relative, in W or the shoulder discriminant) still counts as on it.
 REACH_TOL = 1e-10
 #: Slack (rad) when testing a joint angle against its limits.
@@ -49,7 +59,7 @@ LIMIT_TOL = 1e-12
 # Layout of the parameter vector P passed to the kernels.
 A1, A2, A3, D1, DOFF, D4, D6, L3SQ, SCALE = range(9)
 #: Number of floats in a packed constant vector K (see :func:`pack_constants`).
-K_SIZE = 9 + 16 + 16 + 6 + 6 + 6
+K_SIZE = 9 + 16 + 16 + 6 + 6 + 6 + 24 + 16 + 16
 
 #: Branch order of the 8 solutions: index = 4·i_s + 2·i_e + i_w, +1 before −1.
 BRANCH_SIGNS = np.array([(s, e, w) for s in (1, -1) for e in (1, -1) for w in (1, -1)], dtype=np.int8)
@@ -70,13 +80,13 @@ def family_params(dh: DHTable, tol: float = 1e-12) -> np.ndarray | None:
     return P
 
 
-def pack_constants(P, base_inv, tool_inv, offset, q_min, q_max) -> np.ndarray:
-    """One read-only vector K (:data:`K_SIZE`) of everything the kernels need about an arm.
-
-    ``P`` may be ``None`` (arm outside the family; only the limit helpers may then use K).
-    """
+def pack_constants(P, base_inv, tool_inv, offset, q_min, q_max, dh_packed, base, tool) -> np.ndarray:
+    """One read-only vector K (:data:`K_SIZE`) of everything the kernels need about an arm: the
+    family parameters (``P``, zeros when ``None``), the frames the IK works in, the limits, and the
+    DH table with base and tool for the independent FK check."""
     P = np.zeros(9) if P is None else P
-    K = np.concatenate([P, base_inv.ravel(), tool_inv.ravel(), offset, q_min, q_max]).astype(np.float64)
+    parts = [P, base_inv.ravel(), tool_inv.ravel(), offset, q_min, q_max, dh_packed.ravel(), base.ravel(), tool.ravel()]
+    K = np.concatenate(parts).astype(np.float64)
     K.setflags(write=False)
     return K
 
@@ -84,6 +94,26 @@ def pack_constants(P, base_inv, tool_inv, offset, q_min, q_max) -> np.ndarray:
 @njit(cache=True)
 def _unpack(K):
     return K[0:9], K[9:25].reshape((4, 4)), K[25:41].reshape((4, 4)), K[41:47], K[47:53], K[53:59]
+
+
+@njit(cache=True)
+def _unpack_fk(K):
+    """The DH table ``(6, 4)``, base and tool ``(4, 4)`` for the FK check."""
+    return K[59:83].reshape((6, 4)), K[83:99].reshape((4, 4)), K[99:115].reshape((4, 4))
+
+
+@njit(cache=True)
+def _confirm(K, q, T, tol, exact, scratch):
+    """``exact[k]``: FK of ``q[k]`` (the DH chain product, not the IK algebra) is within ``tol``
+    (m and rad) of ``T``. ``scratch (4, 4, 4)``."""
+    Pdh, base, tool = _unpack_fk(K)
+    dp = np.empty(1)
+    dr = np.empty(1)
+    for k in range(q.shape[0]):
+        _tool_row(Pdh, base, tool, q[k], scratch[0], scratch[1], scratch[2])
+        scratch[3] = T
+        _pose_error_row(scratch[2:3], scratch[3:4], dp, dr, 0)
+        exact[k] = dp[0] <= tol and dr[0] <= tol
 
 
 # ------------------------------------------------------------------------------------ sub-steps
@@ -171,12 +201,11 @@ def _wrist(R):
     """θ4, θ5, θ6 for wrist w = +1 (flip: θ4 + π, −θ5, θ6 + π): (q4, q5, q6, singular)."""
     mx, my, mz = R[0, 2], R[1, 2], R[2, 2]
     h = _hyp(mx, my)
-    sing = h <= SINGULAR_TOL
-    if sing:
+    if h <= WRIST_ZERO:
         c4, s4 = 1.0, 0.0
     else:
         c4, s4 = mx / h, my / h
-    return math.atan2(s4, c4), math.atan2(h, mz), _q6_given(c4, s4, mz, h, R), sing
+    return math.atan2(s4, c4), math.atan2(h, mz), _q6_given(c4, s4, mz, h, R), h <= SINGULAR_TOL
 
 
 @njit(cache=True)
@@ -323,6 +352,37 @@ def ik6_many(K, T):
 
 # ------------------------------------------------------------------------------------ locked
 @njit(cache=True)
+def _locked_wrist(j, c, sn, c1, s1, c23, s23, Tk, R):
+    """θ4, θ5, θ6 with wrist joint ``j`` (3, 4 or 5; 0-based) at the DH angle whose cos, sin are
+    ``c, sn``, for the arm joints given by ``c1, s1, c23, s23``. Returns ``(q4, q5, q6, f, wrist
+    label, singular)`` where f = 0 when the orientation is reachable. ``R`` is scratch space."""
+    _r36(c1, s1, c23, s23, Tk, R)
+    if j == 3:  # B = Rz(−θ4)·R36 = Ry(θ5)Rz(θ6)
+        b02 = c * R[0, 2] + sn * R[1, 2]
+        b12 = -sn * R[0, 2] + c * R[1, 2]
+        b10 = -sn * R[0, 0] + c * R[1, 0]
+        b11 = -sn * R[0, 1] + c * R[1, 1]
+        q5 = math.atan2(b02, R[2, 2])
+        return math.atan2(sn, c), q5, math.atan2(b10, b11), b12, (1 if b02 >= 0.0 else -1), abs(math.sin(q5)) <= SINGULAR_TOL
+    if j == 4:  # θ5 fixed: θ4 from R36·z, θ6 completes
+        sg = 1.0 if sn >= 0.0 else -1.0
+        h = _hyp(R[0, 2], R[1, 2])
+        if h > WRIST_ZERO and abs(sn) > WRIST_ZERO:
+            c4, s4 = sg * R[0, 2] / h, sg * R[1, 2] / h
+        else:
+            c4, s4 = 1.0, 0.0
+        return (math.atan2(s4, c4), math.atan2(sn, c), _q6_given(c4, s4, c, sn, R), R[2, 2] - c,
+                (1 if sn >= 0.0 else -1), abs(sn) <= SINGULAR_TOL)
+    # j == 5, B = R36·Rz(−θ6) = Rz(θ4)Ry(θ5)
+    b01 = sn * R[0, 0] + c * R[0, 1]
+    b11 = sn * R[1, 0] + c * R[1, 1]
+    b20 = c * R[2, 0] - sn * R[2, 1]
+    b21 = sn * R[2, 0] + c * R[2, 1]
+    q5 = math.atan2(-b20, R[2, 2])
+    return math.atan2(-b01, b11), q5, math.atan2(sn, c), b21, (1 if -b20 >= 0.0 else -1), abs(math.sin(q5)) <= SINGULAR_TOL
+
+
+@njit(cache=True)
 def _locked_flange(P, j, th, Tk, q, f, lab, sing, R):
     """Joint ``j`` (0-based) held at DH angle ``th``: the 4 candidate solutions of one flange pose.
 
@@ -384,49 +444,33 @@ def _locked_flange(P, j, th, Tk, q, f, lab, sing, R):
             lab[k, 0], lab[k, 1] = int(u), int(v)
             if not (ok1 and ok2):
                 fk = 1.0 + abs(_reach_gap(P, X, Y))  # position unreachable: no wrist angle helps
-        _r36(c1, s1, c2 * c3 - s2 * s3, s2 * c3 + c2 * s3, Tk, R)
+        c23, s23 = c2 * c3 - s2 * s3, s2 * c3 + c2 * s3
         if j <= 2:
+            _r36(c1, s1, c23, s23, Tk, R)
             q4, q5, q6, sgw = _wrist(R)
             if wsign < 0.0:
                 q4, q5, q6 = q4 + PI, -q5, q6 + PI
             lab[k, 2] = int(wsign)
             sgk = sgk or sgw
-        elif j == 3:  # B = Rz(−θ4)·R36 = Ry(θ5)Rz(θ6)
-            q4 = th
-            b02 = c * R[0, 2] + sn * R[1, 2]
-            b12 = -sn * R[0, 2] + c * R[1, 2]
-            b10 = -sn * R[0, 0] + c * R[1, 0]
-            b11 = -sn * R[0, 1] + c * R[1, 1]
-            q5 = math.atan2(b02, R[2, 2])
-            q6 = math.atan2(b10, b11)
-            fk += b12
-            lab[k, 2] = 1 if b02 >= 0.0 else -1
-        elif j == 4:  # θ5 fixed: θ4 from R36·z, θ6 completes
-            q5 = th
-            if abs(sn) > SINGULAR_TOL:
-                sg = 1.0 if sn > 0.0 else -1.0
-                h = _hyp(R[0, 2], R[1, 2])
-                if h > 0.0:
-                    c4, s4 = sg * R[0, 2] / h, sg * R[1, 2] / h
-                else:
-                    c4, s4 = 1.0, 0.0
-            else:
-                c4, s4 = 1.0, 0.0
+        else:
+            if wx * wx + wy * wy <= (AXIS_TOL * P[SCALE]) ** 2 and abs(P[DOFF]) <= AXIS_TOL * P[SCALE]:
+                # Wrist centre on the shoulder axis: θ1 is free for the position but the locked wrist
+                # joint fixes it. θ2, θ3 do not depend on θ1 there and the residual is exactly
+                # A·c1 + B·s1 + C: sample it at θ1 = 0, π/2, π and take root u.
+                f0 = _locked_wrist(j, c, sn, 1.0, 0.0, c23, s23, Tk, R)[3]
+                f1 = _locked_wrist(j, c, sn, 0.0, 1.0, c23, s23, Tk, R)[3]
+                f2 = _locked_wrist(j, c, sn, -1.0, 0.0, c23, s23, Tk, R)[3]
+                C = 0.5 * (f0 + f2)
+                A, B = 0.5 * (f0 - f2), f1 - 0.5 * (f0 + f2)
+                amp = _hyp(A, B)
+                if amp > 0.0:
+                    q1 = math.atan2(B, A) + u * math.acos(min(max(-C / amp, -1.0), 1.0))
+                    c1, s1 = math.cos(q1), math.sin(q1)
                 sgk = True
-            q4 = math.atan2(s4, c4)
-            q6 = _q6_given(c4, s4, c, sn, R)
-            fk += R[2, 2] - c
-            lab[k, 2] = 1 if sn >= 0.0 else -1
-        else:  # j == 5, B = R36·Rz(−θ6) = Rz(θ4)Ry(θ5)
-            q6 = th
-            b01 = sn * R[0, 0] + c * R[0, 1]
-            b11 = sn * R[1, 0] + c * R[1, 1]
-            b20 = c * R[2, 0] - sn * R[2, 1]
-            b21 = sn * R[2, 0] + c * R[2, 1]
-            q4 = math.atan2(-b01, b11)
-            q5 = math.atan2(-b20, R[2, 2])
-            fk += b21
-            lab[k, 2] = 1 if -b20 >= 0.0 else -1
+            q4, q5, q6, fw, wl, sgw = _locked_wrist(j, c, sn, c1, s1, c23, s23, Tk, R)
+            fk += fw
+            lab[k, 2] = wl
+            sgk = sgk or sgw
         q[k, 0], q[k, 1], q[k, 2], q[k, 3], q[k, 4], q[k, 5] = q1, q2, q3, q4, q5, q6
         q[k, j] = th
         f[k] = fk
@@ -443,26 +487,47 @@ def _reach_gap(P, X, Y):
 
 
 @njit(cache=True)
-def locked_pose(K, j, th_dh, th_user, T):
-    """One tool pose with joint ``j`` (0-based) locked -> ``(q (4, 6) user angles, f (4,),
-    labels (4, 3), singular (4,), neq (4, 6))``; ``q[:, j] == th_user`` exactly."""
+def locked_pose(K, j, th_dh, th_user, T, tol):
+    """One tool pose with joint ``j`` (0-based) locked.
+
+    Returns ``(q (4, 6) user angles, f (4,), labels (4, 3), singular (4,), neq (4, 6), exact (4,),
+    distinct (4,))``: the four candidates, ``exact`` confirmed by FK within ``tol``, and
+    ``distinct`` marking the exact rows that do not repeat an earlier exact row (singular poses
+    make candidates coincide). ``q[:, j] == th_user`` exactly.
+    """
     P, Binv, Tinv, offset, qmin, qmax = _unpack(K)
     Tk = np.empty((4, 4))
     _flange(Binv, T, Tinv, Tk)
-    q = np.empty((4, 6))
+    qd = np.empty((4, 6))
     f = np.empty(4)
     lab = np.empty((4, 3), np.int64)
     sing = np.empty(4, np.bool_)
-    _locked_flange(P, j, th_dh, Tk, q, f, lab, sing, np.empty((3, 3)))
+    _locked_flange(P, j, th_dh, Tk, qd, f, lab, sing, np.empty((3, 3)))
+    q = np.empty((4, 6))
     neq = np.empty((4, 6), np.int64)
-    _to_limits(q, offset, qmin, qmax, j, th_user, q, neq)
-    return q, f, lab, sing, neq
+    _to_limits(qd, offset, qmin, qmax, j, th_user, q, neq)
+    exact = np.empty(4, np.bool_)
+    _confirm(K, q, T, tol, exact, np.empty((4, 4, 4)))
+    distinct = np.zeros(4, np.bool_)
+    for k in range(4):
+        if exact[k]:
+            distinct[k] = True
+            for i in range(k):
+                if distinct[i]:
+                    same = True
+                    for jj in range(6):
+                        d = q[k, jj] - q[i, jj]
+                        if abs(d - TWO_PI * math.floor((d + PI) * INV_TWO_PI)) > 1e-9:
+                            same = False
+                    if same:
+                        distinct[k] = False
+    return q, f, lab, sing, neq, exact, distinct
 
 
 @njit(cache=True, parallel=True)
-def locked_many(K, j, th_dh, th_user, T):
+def locked_many(K, j, th_dh, th_user, T, tol):
     """Poses ``T (N, 4, 4)`` with joint ``j`` locked -> ``q (N, 4, 6)``, ``f (N, 4)``,
-    ``labels (N, 4, 3)``, ``singular (N, 4)``, ``inside (N, 4)``."""
+    ``labels (N, 4, 3)``, ``singular (N, 4)``, ``inside (N, 4)``, ``exact (N, 4)`` (FK-confirmed)."""
     P, Binv, Tinv, offset, qmin, qmax = _unpack(K)
     N = T.shape[0]
     q = np.empty((N, 4, 6))
@@ -470,14 +535,17 @@ def locked_many(K, j, th_dh, th_user, T):
     lab = np.empty((N, 4, 3), np.int64)
     sing = np.empty((N, 4), np.bool_)
     inside = np.empty((N, 4), np.bool_)
+    exact = np.empty((N, 4), np.bool_)
     for b in prange((N + _BLOCK - 1) // _BLOCK):
         Tk = np.empty((4, 4))
         R = np.empty((3, 3))
         neq = np.empty((4, 6), np.int64)
+        scratch = np.empty((4, 4, 4))
         for i in range(b * _BLOCK, min(N, (b + 1) * _BLOCK)):
             _flange(Binv, T[i], Tinv, Tk)
             _locked_flange(P, j, th_dh, Tk, q[i], f[i], lab[i], sing[i], R)
             _to_limits(q[i], offset, qmin, qmax, j, th_user, q[i], neq)
             for k in range(4):
                 inside[i, k] = _all_inside(neq, k)
-    return q, f, lab, sing, inside
+            _confirm(K, q[i], T[i], tol, exact[i], scratch)
+    return q, f, lab, sing, inside, exact

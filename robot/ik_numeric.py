@@ -29,6 +29,9 @@ class LMOptions:
     lam0: float = 1e-3
 
 
+DEFAULT_LM = LMOptions()
+
+
 def _residual(arm: "Arm", q: np.ndarray, T: np.ndarray, ell: float) -> np.ndarray:
     """``(K, 6)`` residuals ``[Δp; ℓ·Δφ]`` of joint vectors ``q (K, 6)`` against one pose ``T``."""
     F = arm.fk(q)
@@ -42,7 +45,7 @@ def _residual(arm: "Arm", q: np.ndarray, T: np.ndarray, ell: float) -> np.ndarra
 
 
 def least_squares(
-    arm: "Arm", T: np.ndarray, q0: np.ndarray, free: np.ndarray | None = None, options: LMOptions = LMOptions()
+    arm: "Arm", T: np.ndarray, q0: np.ndarray, free: np.ndarray | None = None, options: LMOptions = DEFAULT_LM
 ) -> tuple[np.ndarray, np.ndarray]:
     """Minimize the pose residual from each start ``q0 (K, 6)`` over the ``free (6,)`` joints.
 

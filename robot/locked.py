@@ -20,9 +20,9 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from .ik import BRANCHES, Branch, IKSolutions, assemble, check_one_pose, check_pose_batch, to_limits
+from .ik import _NO_ROWS, Branch, IKSolutions, assemble, check_one_pose, check_pose_batch, to_limits
 from .ik_closed import locked_many, locked_pose
-from .ik_numeric import LMOptions, dedupe, least_squares
+from .ik_numeric import DEFAULT_LM, LMOptions, dedupe, least_squares
 from .spatial import pose_error
 
 if TYPE_CHECKING:
@@ -47,16 +47,21 @@ class LockedIKResult:
     """Locked-arm IK of one pose.
 
     ``solutions`` holds every exact solution inside the limits (``q[:, joint-1] == angle`` bit for
-    bit). ``success`` is False when there is none; then ``closest`` says how near the arm gets and
-    ``reason`` says why. Exact solutions that violate a limit are in ``solutions.out_of_limits``.
+    bit). ``success`` is False when there is none; then ``nearest`` holds, per closed-form candidate
+    (branch), the nearest reachable pose found from it, best first, ``closest`` is the best of them
+    and ``reason`` says why. Exact solutions that violate a limit are in ``solutions.out_of_limits``.
     """
 
     success: bool
     solutions: IKSolutions
-    closest: Closest | None
+    nearest: tuple[Closest, ...]
     reason: str
     joint: int
     angle: float
+
+    @property
+    def closest(self) -> Closest | None:
+        return self.nearest[0] if self.nearest else None
 
     @property
     def q(self) -> np.ndarray:
@@ -128,32 +133,53 @@ class LockedArm:
         return self.arm.manipulability(q, locked_joint=self.joint)
 
     # ------------------------------------------------------------------ IK
-    def ik(self, T: Any, *, tol: float = EXACT_TOL, options: LMOptions = LMOptions()) -> LockedIKResult:
-        """Every exact solution of ``T (4, 4)`` with the joint locked, else the closest one."""
+    def ik(self, T: Any, *, tol: float = EXACT_TOL, options: LMOptions = DEFAULT_LM) -> LockedIKResult:
+        """Every exact solution of ``T (4, 4)`` with the joint locked, else the nearest ones."""
         T = check_one_pose(T)
         arm, j = self.arm, self.index
         if arm.family is not None:
-            q, f, lab, sing, neq = locked_pose(arm._K, j, self.angle + float(arm.dh.offset[j]), self.angle, T)
-            branches = [Branch(*(int(v) for v in row)) for row in lab]
+            q, f, lab, sing, neq, exact, distinct = locked_pose(arm._K, j, self.angle + float(arm.dh.offset[j]), self.angle, T, tol)
+            keep = np.flatnonzero(distinct).tolist()
+            labels = lab.tolist()
+            if keep and bool((neq[keep] == 1).all()):  # the common case, kept lean
+                sols = IKSolutions(q[keep], tuple(Branch(*labels[i]) for i in keep), sing[keep], _NO_ROWS, (), "closed-form")
+                return LockedIKResult(True, sols, (), f"{len(keep)} exact solution(s)", self.joint, self.angle)
+            branches: list[Branch | None] = [Branch(*row) for row in labels]
         else:
             q, sing, branches = self._numeric_candidates(T, options)
             neq = to_limits(arm, q + arm.dh.offset, keep=j, keep_value=self.angle)[1]
-        dp, dr = pose_error(arm.fk(q), T) if len(q) else (np.empty(0), np.empty(0))
-        exact = (dp <= tol) & (dr <= tol)
-        keep = _distinct(q, exact)
+            dp, dr = pose_error(arm.fk(q), T) if len(q) else (np.empty(0), np.empty(0))
+            keep = _distinct(q, (dp <= tol) & (dr <= tol))
+        refined = None
+        if not keep:
+            # No candidate is exact. Near singular sets (a wrist joint locked with the wrist centre on
+            # the shoulder axis) the closed form's free choice is wrong although an exact solution
+            # exists: least squares from every candidate finds it, and FK confirms it below.
+            refined = self._refine(T, q, options)
+            rq, rdp, rdr = refined
+            good = _distinct(rq, (rdp <= tol) & (rdr <= tol))
+            if good:
+                q, branches = rq, branches + [None] * (len(rq) - len(branches))
+                sing = np.ones(len(rq), bool)
+                neq = to_limits(arm, rq + arm.dh.offset, keep=j, keep_value=self.angle)[1]
+                keep = good
         sols = assemble(arm, q[keep], neq[keep], [branches[i] for i in keep], [bool(sing[i]) for i in keep], self.method)
         if sols.success:
-            return LockedIKResult(True, sols, None, f"{len(sols.q)} exact solution(s)", self.joint, self.angle)
+            return LockedIKResult(True, sols, (), f"{len(sols.q)} exact solution(s)", self.joint, self.angle)
         if len(sols.out_of_limits):
             reason = (f"the pose is reachable with joint {self.joint} locked at {math.degrees(self.angle):.4f}°, "
                       f"but every solution violates a joint limit")
-            return LockedIKResult(False, sols, None, reason, self.joint, self.angle)
-        closest = self._closest(T, q, branches, options)
+            return LockedIKResult(False, sols, (), reason, self.joint, self.angle)
+        assert refined is not None  # no exact candidate at all, so the refinement ran
+        rq, rdp, rdr = refined
+        order = np.argsort(rdp**2 + (options.orientation_scale * rdr) ** 2, kind="stable")
+        nearest = tuple(Closest(rq[k], float(rdp[k]), float(rdr[k]), branches[k] if k < len(branches) else None) for k in order)
+        closest = nearest[0]
         reason = (
             f"pose not reachable with joint {self.joint} locked at {math.degrees(self.angle):.4f}°: the closest reachable "
             f"pose misses by {closest.position_error * 1e3:.4g} mm and {math.degrees(closest.orientation_error):.4g}°"
         )
-        return LockedIKResult(False, sols, closest, reason, self.joint, self.angle)
+        return LockedIKResult(False, sols, nearest, reason, self.joint, self.angle)
 
     def ik_batch(self, T: Any, *, tol: float = EXACT_TOL) -> LockedIKBatch:
         """The 4 closed-form candidates of each pose ``T (N, 4, 4)``; arms of the family only."""
@@ -163,22 +189,24 @@ class LockedArm:
         arm, j = self.arm, self.index
         if arm.family is None:
             raise InputError("arm: ik_batch of a locked arm needs the closed-form family; use ik() pose by pose")
-        q, f, lab, sing, inside = locked_many(arm._K, j, self.angle + float(arm.dh.offset[j]), self.angle, T)
-        dp, dr = pose_error(arm.fk(q), T[:, None])
-        return LockedIKBatch(q, f, lab, sing, inside, (dp <= tol) & (dr <= tol))
+        q, f, lab, sing, inside, exact = locked_many(arm._K, j, self.angle + float(arm.dh.offset[j]), self.angle, T, tol)
+        return LockedIKBatch(q, f, lab, sing, inside, exact)
 
     # ------------------------------------------------------------------ helpers
-    def _closest(self, T: np.ndarray, seeds: np.ndarray, branches: list, options: LMOptions) -> Closest:
-        """Damped least squares over the free joints from every candidate (and the limits' centre)."""
+    def _refine(self, T: np.ndarray, seeds: np.ndarray, options: LMOptions) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Damped least squares over the free joints from every candidate (and the limits' centre).
+
+        Returns ``(q (K, 6), position error (K,), orientation error (K,))``, q placed inside the
+        limits where possible, the locked joint bit-exact.
+        """
         arm = self.arm
         centre = 0.5 * (np.maximum(arm.q_min, -np.pi) + np.minimum(arm.q_max, np.pi))
         starts = np.vstack([seeds, centre]) if len(seeds) else centre[None]
         starts[:, self.index] = self.angle
-        q, cost = least_squares(arm, T, starts, self.free, options)
-        k = int(np.argmin(cost))
-        best, _ = to_limits(arm, q[k] + arm.dh.offset, keep=self.index, keep_value=self.angle)
-        dp, dr = pose_error(arm.fk(best), T)
-        return Closest(best, float(dp), float(dr), branches[k] if k < len(branches) else None)
+        q, _ = least_squares(arm, T, starts, self.free, options)
+        q, _ = to_limits(arm, q + arm.dh.offset, keep=self.index, keep_value=self.angle)
+        dp, dr = pose_error(arm.fk(q), T)
+        return q, dp, dr
 
     def _numeric_candidates(self, T: np.ndarray, options: LMOptions, n_starts: int = 48, seed: int = 0):
         arm = self.arm

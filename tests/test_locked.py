@@ -19,7 +19,7 @@ FK_TOL = 1e-9
 @pytest.mark.parametrize("joint", range(1, 7))
 def test_reachable_poses_solved_exactly_1000_per_joint(arm, joint):
     rng = np.random.default_rng(100 + joint)
-    for case in range(1000):
+    for _ in range(1000):
         q = rng.uniform(-np.pi, np.pi, 6)
         theta = q[joint - 1]
         T = arm.fk(q)
@@ -81,7 +81,7 @@ def test_unreachable_returns_closest_with_residual(arm, joint):
         assert math.isclose(dp, c.position_error, abs_tol=1e-12) and math.isclose(dr, c.orientation_error, abs_tol=1e-12)
         assert c.position_error + c.orientation_error > 1e-6, msg
         # no better than any closed-form candidate (least squares starts from them and only descends)
-        qc, *_ = locked_pose(arm._K, joint - 1, theta, theta, T)
+        qc, *_ = locked_pose(arm._K, joint - 1, theta, theta, T, 1e-9)
         pc, rc = pose_error(arm.fk(qc), T)
         assert (c.position_error**2 + c.orientation_error**2) <= (pc**2 + rc**2).min() + 1e-12, msg
 
@@ -91,7 +91,8 @@ def test_erratum_e6_paper_formula_silently_misses(arm):
     misses by about 8 mm (design.md E6). Ours says the pose is unreachable."""
     T = arm.fk(np.array([5, 60, 35, 10, -120, 90]) * DEG)
     theta = 59.4 * DEG
-    q, f, lab, sing, neq = locked_pose(arm._K, 1, theta, theta, T)
+    q, f, lab, sing, neq, exact, _ = locked_pose(arm._K, 1, theta, theta, T, 1e-9)
+    assert not exact.any()
     paper = [k for k in range(4) if tuple(lab[k]) == tuple(PAPER_BRANCH)][0]
     miss = pose_error(arm.fk(q[paper]), T)[0]
     assert 8.0e-3 < miss < 9.0e-3 and math.isclose(abs(f[paper]), miss, rel_tol=1e-9)
@@ -105,8 +106,9 @@ def test_eq22_on_the_rotated_target(arm, printed):
     γ-search's job.)"""
     T = arm.fk(np.array([5, 60, 65, 10, -120, 90]) * DEG) @ rot_x(-10 * DEG)
     r = arm.lock(2, 52.0547 * DEG).ik(T)
-    q = r.closest.q if not r.success else r.q[0]
-    np.testing.assert_array_equal(np.round(np.rad2deg(q), 4), printed["eq22_qq_deg"])
+    assert not r.success and r.closest.position_error < 1e-6
+    on_paper_branch = [c for c in r.nearest if c.branch == PAPER_BRANCH]
+    np.testing.assert_array_equal(np.round(np.rad2deg(on_paper_branch[0].q), 4), printed["eq22_qq_deg"])
 
 
 def test_locked_solutions_respect_limits():
