@@ -10,7 +10,7 @@ from typing import TYPE_CHECKING, Any, Sequence
 import numpy as np
 
 from ._checks import check_array, check_joint_number, check_joints, check_scalar, check_transform
-from .dh import DHTable, chain_frames, chain_tool, table_from_rows
+from .dh import DHTable, chain_frames, chain_jacobian, chain_tool, table_from_rows
 from .errors import InputError
 from .ik_closed import family_params, pack_constants
 from .spatial import invert, rot_x, translation
@@ -175,14 +175,8 @@ class Arm:
     def jacobian(self, q: Any) -> np.ndarray:
         """Geometric Jacobian of the tool point, world frame, rows ``[v; ω]``: ``(..., 6) -> (..., 6, 6)``."""
         q = check_joints(q)
-        F = self.link_frames(q)
-        p = (F[..., 6, :, :] @ self.tool)[..., :3, 3]
-        z = F[..., :6, :3, 2]
-        o = F[..., :6, :3, 3]
-        J = np.empty(q.shape[:-1] + (6, 6))
-        J[..., :3, :] = np.swapaxes(np.cross(z, p[..., None, :] - o), -1, -2)
-        J[..., 3:, :] = np.swapaxes(z, -1, -2)
-        return J
+        J = chain_jacobian(self._dh_packed, self.base, self.tool, np.ascontiguousarray(q.reshape(-1, 6)))
+        return J.reshape(q.shape[:-1] + (6, 6))
 
     def manipulability(self, q: Any, locked_joint: int | None = None) -> np.ndarray:
         """Yoshikawa's measure ``sqrt(det(J Jᵀ))`` = |det J|, ``(..., 6) -> (...)``.

@@ -139,6 +139,37 @@ def _tool_parallel(P, base, tool, Q, T):
             _tool_row(P, base, tool, Q[m], X, Y, T[m])
 
 
+@njit(cache=True)
+def _jacobian_row(P, base, tool, q, F, J):
+    """Geometric Jacobian (world frame, rows [v; ω]) of one joint vector into ``J (6, 6)``; F (7, 4, 4) scratch."""
+    _frames_row(P, base, q, F)
+    p = np.empty(3)
+    for r in range(3):
+        p[r] = F[6, r, 0] * tool[0, 3] + F[6, r, 1] * tool[1, 3] + F[6, r, 2] * tool[2, 3] + F[6, r, 3]
+    for i in range(6):
+        zx, zy, zz = F[i, 0, 2], F[i, 1, 2], F[i, 2, 2]
+        dx, dy, dz = p[0] - F[i, 0, 3], p[1] - F[i, 1, 3], p[2] - F[i, 2, 3]
+        J[0, i] = zy * dz - zz * dy
+        J[1, i] = zz * dx - zx * dz
+        J[2, i] = zx * dy - zy * dx
+        J[3, i], J[4, i], J[5, i] = zx, zy, zz
+
+
+@njit(cache=True)
+def _jacobian_serial(P, base, tool, Q, J):
+    F = np.empty((7, 4, 4))
+    for m in range(Q.shape[0]):
+        _jacobian_row(P, base, tool, Q[m], F, J[m])
+
+
+@njit(cache=True, parallel=True)
+def _jacobian_parallel(P, base, tool, Q, J):
+    for b in prange((Q.shape[0] + 255) // 256):
+        F = np.empty((7, 4, 4))
+        for m in range(b * 256, min(Q.shape[0], (b + 1) * 256)):
+            _jacobian_row(P, base, tool, Q[m], F, J[m])
+
+
 #: Batches at least this large run on every core (below it, thread start-up costs more than it saves).
 PARALLEL_MIN = 4096
 
@@ -148,6 +179,13 @@ def chain_frames(P: np.ndarray, base: np.ndarray, Q: np.ndarray) -> np.ndarray:
     F = np.empty((Q.shape[0], 7, 4, 4))
     (_frames_parallel if Q.shape[0] >= PARALLEL_MIN else _frames_serial)(P, base, Q, F)
     return F
+
+
+def chain_jacobian(P: np.ndarray, base: np.ndarray, tool: np.ndarray, Q: np.ndarray) -> np.ndarray:
+    """Geometric Jacobians of the tool point, world frame, rows ``[v; ω]``: ``Q (M, 6) -> (M, 6, 6)``."""
+    J = np.empty((Q.shape[0], 6, 6))
+    (_jacobian_parallel if Q.shape[0] >= PARALLEL_MIN else _jacobian_serial)(P, base, tool, Q, J)
+    return J
 
 
 def chain_tool(P: np.ndarray, base: np.ndarray, tool: np.ndarray, Q: np.ndarray) -> np.ndarray:

@@ -65,6 +65,7 @@ def least_squares(
         if not active.any():
             break
         a = np.flatnonzero(active)
+        cost_before = cost.copy()
         J = arm.jacobian(q[a])[:, :, idx] * w[None, :, None]
         JtJ = np.swapaxes(J, -1, -2) @ J
         g = np.einsum("kij,ki->kj", J, r[a])
@@ -79,7 +80,9 @@ def least_squares(
         q[ga], r[ga], cost[ga] = qn[better], rn[better], cn[better]
         lam[a] = np.where(better, lam[a] * 0.3, lam[a] * 5.0)
         step = np.abs(dq).max(axis=-1)
-        done = (cost[a] < options.tol**2) | (step < 1e-15) | (lam[a] > 1e12)
+        # converged, stalled (an unreachable target: the cost stops falling), or damped to a halt
+        stalled = better & (cost_before[a] - cn <= 1e-14 * cost_before[a])
+        done = (cost[a] < options.tol**2) | (step < 1e-15) | stalled | (lam[a] > 1e12)
         active[a[done]] = False
     return q, cost
 
