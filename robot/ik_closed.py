@@ -39,7 +39,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from .dh import DHTable, _tool_row
+from .dh import PARALLEL_MIN, DHTable, _tool_row
 from .spatial import _pose_error_row
 
 PI = math.pi
@@ -328,25 +328,44 @@ def ik6_pose(K, T):
 _BLOCK = 512
 
 
-@njit(cache=True, parallel=True)
-def ik6_many(K, T):
-    """Poses ``T (N, 4, 4)`` -> ``q (N, 8, 6)``, ``reachable (N, 8)``, ``singular (N, 8)``, ``inside (N, 8)``."""
+@njit(cache=True)
+def _ik6_block(K, T, q, ok, sing, inside, start, stop):
     P, Binv, Tinv, offset, qmin, qmax = _unpack(K)
+    Tk = np.empty((4, 4))
+    R = np.empty((3, 3))
+    neq = np.empty((8, 6), np.int64)
+    for i in range(start, stop):
+        _flange(Binv, T[i], Tinv, Tk)
+        _ik6_flange(P, Tk, q[i], ok[i], sing[i], R)
+        _to_limits(q[i], offset, qmin, qmax, -1, 0.0, q[i], neq)
+        for k in range(8):
+            inside[i, k] = _all_inside(neq, k)
+
+
+@njit(cache=True)
+def _ik6_serial(K, T, q, ok, sing, inside):
+    _ik6_block(K, T, q, ok, sing, inside, 0, T.shape[0])
+
+
+@njit(cache=True, parallel=True)
+def _ik6_parallel(K, T, q, ok, sing, inside):
+    N = T.shape[0]
+    for b in prange((N + _BLOCK - 1) // _BLOCK):
+        _ik6_block(K, T, q, ok, sing, inside, b * _BLOCK, min(N, (b + 1) * _BLOCK))
+
+
+def ik6_many(K: np.ndarray, T: np.ndarray):
+    """Poses ``T (N, 4, 4)`` -> ``q (N, 8, 6)``, ``reachable (N, 8)``, ``singular (N, 8)``, ``inside (N, 8)``.
+
+    Runs on every core from :data:`robot.dh.PARALLEL_MIN` poses (a parallel region waits for its
+    slowest thread, which on a busy machine costs milliseconds).
+    """
     N = T.shape[0]
     q = np.empty((N, 8, 6))
     ok = np.empty((N, 8), np.bool_)
     sing = np.empty((N, 8), np.bool_)
     inside = np.empty((N, 8), np.bool_)
-    for b in prange((N + _BLOCK - 1) // _BLOCK):
-        Tk = np.empty((4, 4))
-        R = np.empty((3, 3))
-        neq = np.empty((8, 6), np.int64)
-        for i in range(b * _BLOCK, min(N, (b + 1) * _BLOCK)):
-            _flange(Binv, T[i], Tinv, Tk)
-            _ik6_flange(P, Tk, q[i], ok[i], sing[i], R)
-            _to_limits(q[i], offset, qmin, qmax, -1, 0.0, q[i], neq)
-            for k in range(8):
-                inside[i, k] = _all_inside(neq, k)
+    (_ik6_parallel if N >= PARALLEL_MIN else _ik6_serial)(K, T, q, ok, sing, inside)
     return q, ok, sing, inside
 
 
@@ -524,11 +543,37 @@ def locked_pose(K, j, th_dh, th_user, T, tol):
     return q, f, lab, sing, neq, exact, distinct
 
 
+@njit(cache=True)
+def _locked_block(K, j, th_dh, th_user, T, tol, q, f, lab, sing, inside, exact, start, stop):
+    P, Binv, Tinv, offset, qmin, qmax = _unpack(K)
+    Tk = np.empty((4, 4))
+    R = np.empty((3, 3))
+    neq = np.empty((4, 6), np.int64)
+    scratch = np.empty((4, 4, 4))
+    for i in range(start, stop):
+        _flange(Binv, T[i], Tinv, Tk)
+        _locked_flange(P, j, th_dh, Tk, q[i], f[i], lab[i], sing[i], R)
+        _to_limits(q[i], offset, qmin, qmax, j, th_user, q[i], neq)
+        for k in range(4):
+            inside[i, k] = _all_inside(neq, k)
+        _confirm(K, q[i], T[i], tol, exact[i], scratch)
+
+
+@njit(cache=True)
+def _locked_serial(K, j, th_dh, th_user, T, tol, q, f, lab, sing, inside, exact):
+    _locked_block(K, j, th_dh, th_user, T, tol, q, f, lab, sing, inside, exact, 0, T.shape[0])
+
+
 @njit(cache=True, parallel=True)
-def locked_many(K, j, th_dh, th_user, T, tol):
+def _locked_parallel(K, j, th_dh, th_user, T, tol, q, f, lab, sing, inside, exact):
+    N = T.shape[0]
+    for b in prange((N + _BLOCK - 1) // _BLOCK):
+        _locked_block(K, j, th_dh, th_user, T, tol, q, f, lab, sing, inside, exact, b * _BLOCK, min(N, (b + 1) * _BLOCK))
+
+
+def locked_many(K: np.ndarray, j: int, th_dh: float, th_user: float, T: np.ndarray, tol: float):
     """Poses ``T (N, 4, 4)`` with joint ``j`` locked -> ``q (N, 4, 6)``, ``f (N, 4)``,
     ``labels (N, 4, 3)``, ``singular (N, 4)``, ``inside (N, 4)``, ``exact (N, 4)`` (FK-confirmed)."""
-    P, Binv, Tinv, offset, qmin, qmax = _unpack(K)
     N = T.shape[0]
     q = np.empty((N, 4, 6))
     f = np.empty((N, 4))
@@ -536,16 +581,5 @@ def locked_many(K, j, th_dh, th_user, T, tol):
     sing = np.empty((N, 4), np.bool_)
     inside = np.empty((N, 4), np.bool_)
     exact = np.empty((N, 4), np.bool_)
-    for b in prange((N + _BLOCK - 1) // _BLOCK):
-        Tk = np.empty((4, 4))
-        R = np.empty((3, 3))
-        neq = np.empty((4, 6), np.int64)
-        scratch = np.empty((4, 4, 4))
-        for i in range(b * _BLOCK, min(N, (b + 1) * _BLOCK)):
-            _flange(Binv, T[i], Tinv, Tk)
-            _locked_flange(P, j, th_dh, Tk, q[i], f[i], lab[i], sing[i], R)
-            _to_limits(q[i], offset, qmin, qmax, j, th_user, q[i], neq)
-            for k in range(4):
-                inside[i, k] = _all_inside(neq, k)
-            _confirm(K, q[i], T[i], tol, exact[i], scratch)
+    (_locked_parallel if N >= PARALLEL_MIN else _locked_serial)(K, j, th_dh, th_user, T, tol, q, f, lab, sing, inside, exact)
     return q, f, lab, sing, inside, exact

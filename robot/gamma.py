@@ -1,0 +1,390 @@
+"""The fault-tolerance angle γ: every rotation of the target about a tool axis that the locked arm
+reaches exactly (paper §"Fault-tolerant planning based on the inverse solution of 6-DOF").
+
+T'(γ) = T · R_axis(γ) (post-multiplied, erratum E3). On each of the 6-DOF IK's 8 branches the
+locked joint's angle is a smooth function q_j(γ) wherever the branch exists; the roots are the γ with
+q_j(γ) = θ (mod 2π). They are found by
+
+1. evaluating every branch on a grid (a compiled parallel loop; no Python loop over grid points);
+2. subdividing any interval where a branch moves fast (|Δq_j| > :data:`MAX_STEP`, near wrist
+   singularities) and locating each branch's ends (where the elbow runs out of reach) by bisection,
+   so every bracket lies on one continuous piece of curve;
+3. bracketing sign changes of wrap(q_j − θ), and examining every local extremum of |q_j − θ| that
+   a parabola through its neighbours says could touch zero (double roots and close pairs);
+4. refining each bracket by safeguarded regula falsi (Illinois) to |q_j − θ| ≤ ``tol``, then setting
+   q_j := θ bit for bit and confirming by FK that the pose T'(γ) is reached.
+
+Wrist-flip pairs share q1..q3, so for joints 1–3 each root appears on both members of the pair
+(two distinct joint vectors); for joints 4–6 every branch has its own curve.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+import numpy as np
+from numba import njit, prange
+
+from .dh import PARALLEL_MIN
+from .ik import BRANCHES, Branch
+from .ik_closed import (
+    INV_TWO_PI, PI, TWO_PI, _elbow, _flange, _ik6_flange, _r36, _shoulder, _unpack, _wrist, A1, D1, D6,
+)
+from .spatial import pose_error, rot_axis
+
+if TYPE_CHECKING:
+    from .locked import LockedArm
+
+#: Grid intervals on which a branch's locked-joint angle moves more than this [rad] are subdivided.
+MAX_STEP = 0.25
+#: Default grid: intervals over the full turn.
+GRID = 720
+AXES = {"x": 0, "y": 1, "z": 2}
+
+
+# ------------------------------------------------------------------------------------ kernels
+@njit(cache=True)
+def _pose_at(A, Tinv, axis, g, Tk):
+    """Tk = A · R_axis(g) · Tinv (A = base⁻¹·T, Tinv = tool⁻¹ of the kernel frame)."""
+    c, s = math.cos(g), math.sin(g)
+    i, j = (axis + 1) % 3, (axis + 2) % 3
+    # A·R_axis(g): columns i and j of A rotate, the rest stay; then ·Tinv
+    AR = A.copy()
+    for r in range(4):
+        AR[r, i] = A[r, i] * c + A[r, j] * s
+        AR[r, j] = -A[r, i] * s + A[r, j] * c
+    for r in range(4):
+        for k in range(4):
+            Tk[r, k] = AR[r, 0] * Tinv[0, k] + AR[r, 1] * Tinv[1, k] + AR[r, 2] * Tinv[2, k] + AR[r, 3] * Tinv[3, k]
+
+
+@njit(cache=True)
+def _branch_q(P, Tk, b, R, q):
+    """DH angles of branch ``b`` (index into BRANCHES) of flange pose Tk into ``q (6,)``; returns ok."""
+    s = 1.0 - 2.0 * (b // 4)
+    e = 1.0 - 2.0 * ((b // 2) % 2)
+    flip = b % 2 == 1
+    ax, ay, az = Tk[0, 2], Tk[1, 2], Tk[2, 2]
+    wx, wy, wz = Tk[0, 3] - P[D6] * ax, Tk[1, 3] - P[D6] * ay, Tk[2, 3] - P[D6] * az
+    q1, c1, s1, r, ok1, sg1 = _shoulder(P, wx, wy, s)
+    q2, c2, s2, q3, c3, s3, ok2, sg2 = _elbow(P, r - P[A1], P[D1] - wz, e)
+    _r36(c1, s1, c2 * c3 - s2 * s3, s2 * c3 + c2 * s3, Tk, R)
+    q4, q5, q6, sgw = _wrist(R)
+    if flip:
+        q4, q5, q6 = q4 + PI, -q5, q6 + PI
+    q[0], q[1], q[2], q[3], q[4], q[5] = q1, q2, q3, q4, q5, q6
+    return ok1 and ok2
+
+
+@njit(cache=True)
+def _wrapd(x):
+    return x - TWO_PI * math.floor((x + PI) * INV_TWO_PI)
+
+
+@njit(cache=True)
+def _resid(P, A, Tinv, axis, g, b, j, th_dh, Tk, R, q):
+    """wrap(q_j(g) − θ) on branch b, and whether the branch exists at g."""
+    _pose_at(A, Tinv, axis, g, Tk)
+    ok = _branch_q(P, Tk, b, R, q)
+    return _wrapd(q[j] - th_dh), ok
+
+
+@njit(cache=True)
+def _sweep_block(K, A, axis, gammas, q, ok, start, stop):
+    P = _unpack(K)[0]
+    Tinv = _unpack(K)[2]
+    Tk = np.empty((4, 4))
+    R = np.empty((3, 3))
+    sing = np.empty(8, np.bool_)
+    for i in range(start, stop):
+        _pose_at(A, Tinv, axis, gammas[i], Tk)
+        _ik6_flange(P, Tk, q[i], ok[i], sing, R)
+
+
+@njit(cache=True)
+def _sweep_serial(K, A, axis, gammas, q, ok):
+    _sweep_block(K, A, axis, gammas, q, ok, 0, gammas.shape[0])
+
+
+@njit(cache=True, parallel=True)
+def _sweep_parallel(K, A, axis, gammas, q, ok):
+    G = gammas.shape[0]
+    for blk in prange((G + 255) // 256):
+        _sweep_block(K, A, axis, gammas, q, ok, blk * 256, min(G, (blk + 1) * 256))
+
+
+def sweep_kernel(K: np.ndarray, A: np.ndarray, axis: int, gammas: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Every branch at every γ: DH angles ``(G, 8, 6)`` and existence ``(G, 8)``."""
+    G = gammas.shape[0]
+    q = np.empty((G, 8, 6))
+    ok = np.empty((G, 8), np.bool_)
+    (_sweep_parallel if G >= PARALLEL_MIN else _sweep_serial)(K, A, axis, np.ascontiguousarray(gammas, dtype=np.float64), q, ok)
+    return q, ok
+
+
+@njit(cache=True)
+def _edge(K, A, axis, b, g_in, g_out, iters):
+    """Bisect for the γ where branch b stops existing, between g_in (exists) and g_out (does not)."""
+    P = _unpack(K)[0]
+    Tinv = _unpack(K)[2]
+    Tk = np.empty((4, 4))
+    R = np.empty((3, 3))
+    q = np.empty(6)
+    for _ in range(iters):
+        m = 0.5 * (g_in + g_out)
+        _pose_at(A, Tinv, axis, m, Tk)
+        if _branch_q(P, Tk, b, R, q):
+            g_in = m
+        else:
+            g_out = m
+    return g_in
+
+
+@njit(cache=True)
+def _refine(K, A, axis, b, j, th_dh, ga, gb, fa, fb, tol):
+    """Illinois regula falsi on a bracket [ga, gb] with fa·fb ≤ 0. Returns (γ, residual)."""
+    P = _unpack(K)[0]
+    Tinv = _unpack(K)[2]
+    Tk = np.empty((4, 4))
+    R = np.empty((3, 3))
+    q = np.empty(6)
+    if fa == 0.0:
+        return ga, 0.0
+    if fb == 0.0:
+        return gb, 0.0
+    side = 0
+    g, f = ga, fa
+    for _ in range(200):
+        g = (ga * fb - gb * fa) / (fb - fa)
+        if not (min(ga, gb) < g < max(ga, gb)):
+            g = 0.5 * (ga + gb)
+        f, ok = _resid(P, A, Tinv, axis, g, b, j, th_dh, Tk, R, q)
+        if abs(f) <= tol or abs(gb - ga) <= 1e-15 * max(1.0, abs(g)):
+            return g, f
+        if (f > 0.0) == (fb > 0.0):
+            gb, fb = g, f
+            if side == -1:
+                fa *= 0.5
+            side = -1
+        else:
+            ga, fa = g, f
+            if side == 1:
+                fb *= 0.5
+            side = 1
+    return g, f
+
+
+@njit(cache=True)
+def _extremum(K, A, axis, b, j, th_dh, ga, gb, sign):
+    """Golden-section search for the extremum of sign·wrap(q_j − θ) on [ga, gb] (minimizes it).
+    Returns (γ, residual at γ)."""
+    P = _unpack(K)[0]
+    Tinv = _unpack(K)[2]
+    Tk = np.empty((4, 4))
+    R = np.empty((3, 3))
+    q = np.empty(6)
+    invphi = (math.sqrt(5.0) - 1.0) / 2.0
+    c = gb - invphi * (gb - ga)
+    d = ga + invphi * (gb - ga)
+    fc = sign * _resid(P, A, Tinv, axis, c, b, j, th_dh, Tk, R, q)[0]
+    fd = sign * _resid(P, A, Tinv, axis, d, b, j, th_dh, Tk, R, q)[0]
+    for _ in range(80):
+        if abs(gb - ga) <= 1e-13:
+            break
+        if fc < fd:
+            gb, d, fd = d, c, fc
+            c = gb - invphi * (gb - ga)
+            fc = sign * _resid(P, A, Tinv, axis, c, b, j, th_dh, Tk, R, q)[0]
+        else:
+            ga, c, fc = c, d, fd
+            d = ga + invphi * (gb - ga)
+            fd = sign * _resid(P, A, Tinv, axis, d, b, j, th_dh, Tk, R, q)[0]
+    g = 0.5 * (ga + gb)
+    return g, _resid(P, A, Tinv, axis, g, b, j, th_dh, Tk, R, q)[0]
+
+
+@njit(cache=True)
+def branch_at(K, A, axis, b, g):
+    """DH angles ``(6,)`` of branch b at γ and whether it exists."""
+    P = _unpack(K)[0]
+    Tinv = _unpack(K)[2]
+    Tk = np.empty((4, 4))
+    _pose_at(A, Tinv, axis, g, Tk)
+    q = np.empty(6)
+    ok = _branch_q(P, Tk, b, np.empty((3, 3)), q)
+    return q, ok
+
+
+# ------------------------------------------------------------------------------------ results
+@dataclass(frozen=True, eq=False)
+class GammaRoot:
+    """One exact fault-tolerance angle: ``gamma`` [rad], joints ``q (6,)`` [rad] with the locked
+    joint bit-exact, the IK ``branch``, ``double`` for a tangency (q_j just touches θ), and the FK
+    check against T'(γ): ``position_error`` [m], ``orientation_error`` [rad]."""
+
+    gamma: float
+    q: np.ndarray
+    branch: Branch
+    double: bool
+    residual: float  # |q_j(γ) − θ| before q_j is set to θ [rad]
+    position_error: float
+    orientation_error: float
+    within_limits: bool
+
+
+@dataclass(frozen=True, eq=False)
+class GammaRoots:
+    """Every root of one target on every branch, sorted by |γ|; ``gamma_range`` [rad] searched."""
+
+    roots: tuple[GammaRoot, ...]
+    joint: int
+    angle: float
+    axis: str
+    gamma_range: tuple[float, float]
+
+    def __len__(self) -> int:
+        return len(self.roots)
+
+    @property
+    def gamma(self) -> np.ndarray:
+        return np.array([r.gamma for r in self.roots])
+
+    @property
+    def q(self) -> np.ndarray:
+        return np.array([r.q for r in self.roots]).reshape(-1, 6)
+
+    def smallest(self, within_limits: bool = True) -> GammaRoot | None:
+        """The root with the smallest |γ| (inside the joint limits by default), or None."""
+        for r in self.roots:
+            if r.within_limits or not within_limits:
+                return r
+        return None
+
+
+# ------------------------------------------------------------------------------------ driver
+def grid_for(gamma_range: tuple[float, float], n: int) -> tuple[np.ndarray, bool]:
+    """The γ grid (rad) and whether it wraps around (the full turn)."""
+    lo, hi = gamma_range
+    periodic = hi - lo >= TWO_PI - 1e-12
+    if periodic:
+        return lo + TWO_PI * np.arange(n) / n, True
+    return np.linspace(lo, hi, max(2, int(math.ceil(n * (hi - lo) / TWO_PI)) + 1)), False
+
+
+def solve_gamma(locked: "LockedArm", T: np.ndarray, axis: str = "x", *, gamma_range: tuple[float, float] = (-PI, PI),
+                grid: int = GRID, tol: float = 1e-12) -> GammaRoots:
+    """Every γ in ``gamma_range`` at which ``locked`` reaches ``T · R_axis(γ)`` exactly; see the module doc."""
+    arm = locked.arm
+    K = arm._K
+    ax = AXES[axis]
+    j = locked.index
+    th_dh = locked.angle + float(arm.dh.offset[j])
+    A = np.ascontiguousarray(arm._base_inv @ T)
+    g, periodic = grid_for(gamma_range, grid)
+    qd, ok = sweep_kernel(K, A, ax, g)
+    branches = range(0, 8, 2) if j <= 2 else range(8)  # flip pairs share q1..q3
+    found: list[tuple[float, int, bool, float]] = []
+    for b in branches:
+        found.extend(_branch_roots(K, A, ax, b, j, th_dh, g, qd[:, b, j], ok[:, b], periodic, tol))
+    roots = []
+    seen: list[tuple[int, float]] = []
+    for gam, b, double, res in found:
+        members = (b, b + 1) if j <= 2 else (b,)
+        for bb in members:
+            gw = float(_wrapd(gam)) if periodic else gam
+            if any(bb == sb and abs(_wrapd(gw - sg)) < 1e-9 for sb, sg in seen):
+                continue
+            seen.append((bb, gw))
+            roots.append(_make_root(locked, K, A, ax, bb, gw, double, res, T, axis))
+    roots.sort(key=lambda r: (abs(r.gamma), r.gamma, BRANCHES.index(r.branch)))
+    return GammaRoots(tuple(roots), locked.joint, locked.angle, axis, (float(gamma_range[0]), float(gamma_range[1])))
+
+
+def _branch_roots(K, A, ax, b, j, th_dh, g, qj, ok, periodic, tol):
+    """Roots on one branch from its grid values: list of (γ, branch, double, residual)."""
+    n = len(g)
+    d = np.mod(qj - th_dh + PI, TWO_PI) - PI  # wrap(q_j − θ) at the nodes
+    idx = np.arange(n if periodic else n - 1)  # interval i runs from node idx[i] to node nxt[i]
+    nxt = (idx + 1) % n
+    ga, gb = g[idx], np.where(nxt > idx, g[nxt], g[nxt] + TWO_PI)
+    da, db = d[idx], d[nxt]
+    both = ok[idx] & ok[nxt]
+    fast = both & (np.abs(np.mod(db - da + PI, TWO_PI) - PI) > MAX_STEP)
+    change = both & ~fast & ((da == 0.0) | ((da * db < 0.0) & (np.abs(db - da) < PI)))
+    out = [_root(K, A, ax, b, j, th_dh, ga[i], gb[i], da[i], db[i], tol) for i in np.flatnonzero(change)]
+    for i in np.flatnonzero(fast):  # near a wrist singularity: subdivide until the curve is resolved
+        out.extend(_interval_roots(K, A, ax, b, j, th_dh, ga[i], gb[i], da[i], db[i], tol, 0))
+    for i in np.flatnonzero(ok[idx] ^ ok[nxt]):  # the branch ends inside: bisect for the end
+        inside = bool(ok[idx[i]])
+        g_in, d_in = (ga[i], da[i]) if inside else (gb[i], db[i])
+        e = _edge(K, A, ax, b, g_in, gb[i] if inside else ga[i], 60)
+        d_e = float(_wrapd(branch_at(K, A, ax, b, e)[0][j] - th_dh))
+        if d_in * d_e <= 0.0:
+            lo, hi = (g_in, d_in), (e, d_e)
+            if e < g_in:
+                lo, hi = hi, lo
+            out.append(_root(K, A, ax, b, j, th_dh, lo[0], hi[0], lo[1], hi[1], tol))
+    # Local extrema of |d| at a node whose two intervals are smooth pieces of the curve, that a
+    # parabola through the neighbours says could reach zero: tangencies and close pairs of roots.
+    smooth = both & ~fast
+    if periodic:
+        left = np.roll(idx, 1)  # interval ending at node k (= idx[k])
+        k, km, kp = idx, (idx - 1) % n, nxt
+        okk = smooth & smooth[left]
+    else:
+        k, km, kp = idx[1:], idx[:-1], nxt[1:]
+        okk = smooth[1:] & smooth[:-1]
+    dm, d0, dp = d[km], d[k], d[kp]
+    curv = np.abs(dm - 2.0 * d0 + dp)
+    cand = (okk & (d0 != 0.0) & (np.sign(dm) == np.sign(d0)) & (np.sign(dp) == np.sign(d0))
+            & (np.abs(d0) <= np.abs(dm)) & (np.abs(d0) <= np.abs(dp)) & (np.abs(d0) <= np.maximum(4.0 * curv, 1e-3)))
+    for c in np.flatnonzero(cand):
+        g0 = g[k[c]]
+        lo = g0 - (g0 - g[km[c]]) % TWO_PI
+        hi = g0 + (g[kp[c]] - g0) % TWO_PI
+        sgn = float(np.sign(d0[c]))
+        gm, fm = _extremum(K, A, ax, b, j, th_dh, lo, hi, sgn)
+        if abs(fm) <= tol:
+            out.append((gm, b, True, abs(fm)))
+        elif np.sign(fm) != sgn:  # it dips through zero: two roots either side of the extremum
+            out.append(_root(K, A, ax, b, j, th_dh, lo, gm, dm[c], fm, tol))
+            out.append(_root(K, A, ax, b, j, th_dh, gm, hi, fm, dp[c], tol))
+    return out
+
+
+def _interval_roots(K, A, ax, b, j, th_dh, ga, gb, da, db, tol, depth):
+    """Roots on [ga, gb] where the branch exists at both ends; subdivides fast-moving intervals."""
+    if abs(_wrapd(db - da)) > MAX_STEP and depth < 24:
+        m = 0.5 * (ga + gb)
+        qm, okm = branch_at(K, A, ax, b, m)
+        if okm:
+            dm = float(_wrapd(qm[j] - th_dh))
+            return (_interval_roots(K, A, ax, b, j, th_dh, ga, m, da, dm, tol, depth + 1)
+                    + _interval_roots(K, A, ax, b, j, th_dh, m, gb, dm, db, tol, depth + 1))
+    if da == 0.0 or (da * db < 0.0 and abs(db - da) < PI):
+        return [_root(K, A, ax, b, j, th_dh, ga, gb, da, db, tol)]
+    return []
+
+
+def _root(K, A, ax, b, j, th_dh, ga, gb, fa, fb, tol):
+    gam, res = _refine(K, A, ax, b, j, th_dh, ga, gb, fa, fb, tol)
+    return (gam, b, False, abs(res))
+
+
+def _make_root(locked, K, A, ax, b, gam, double, res, T, axis) -> GammaRoot:
+    arm = locked.arm
+    qd, ok = branch_at(K, A, ax, b, gam)
+    q = np.mod(qd - arm.dh.offset + PI, TWO_PI) - PI
+    q[locked.index] = locked.angle
+    Tg = T @ rot_axis(axis, gam)
+    dp, dr = pose_error(arm.fk(q), Tg)
+    inside = bool(arm.within_limits(q))
+    if not inside:  # an equivalent angle may be inside the limits
+        from .ik import to_limits
+
+        q2, neq = to_limits(arm, q + arm.dh.offset, keep=locked.index, keep_value=locked.angle)
+        if np.all(neq > 0):
+            q, inside = q2, True
+    return GammaRoot(float(gam), q, BRANCHES[b], bool(double), float(res), float(dp), float(dr), inside)
