@@ -30,7 +30,7 @@ from numba import njit, prange
 from .dh import PARALLEL_MIN
 from .ik import BRANCHES, Branch
 from .ik_closed import (
-    INV_TWO_PI, PI, TWO_PI, _elbow, _flange, _ik6_flange, _r36, _shoulder, _unpack, _wrist, A1, D1, D6,
+    INV_TWO_PI, PI, TWO_PI, _elbow, _ik6_flange, _r36, _shoulder, _unpack, _wrist, A1, D1, D6,
 )
 from .spatial import pose_error, rot_axis
 

@@ -27,6 +27,7 @@ from .spatial import pose_error
 
 if TYPE_CHECKING:
     from .arm import Arm
+    from .gamma import GammaRoots
 
 #: A candidate is an exact solution when FK of it is this close to the target (m and rad).
 EXACT_TOL = 1e-9
@@ -191,6 +192,27 @@ class LockedArm:
             raise InputError("arm: ik_batch of a locked arm needs the closed-form family; use ik() pose by pose")
         q, f, lab, sing, inside, exact = locked_many(arm._K, j, self.angle + float(arm.dh.offset[j]), self.angle, T, tol)
         return LockedIKBatch(q, f, lab, sing, inside, exact)
+
+    def solve_gamma(self, T: Any, axis: str = "x", *, gamma_range: tuple[float, float] = (-math.pi, math.pi),
+                    grid: int = 720, tol: float = 1e-12) -> "GammaRoots":
+        """Every fault-tolerance angle γ [rad] in ``gamma_range`` at which this arm reaches
+        ``T · R_axis(γ)`` exactly, on every branch (:func:`robot.gamma.solve_gamma`).
+
+        Closed-form family only. Each root's ``q[joint-1]`` equals the locked angle bit for bit,
+        |q_j(γ) − θ| ≤ ``tol`` before it is set, and FK of the root is checked against T'(γ).
+        """
+        from .errors import InputError
+        from .gamma import AXES, solve_gamma
+
+        T = check_one_pose(T)
+        if axis not in AXES:
+            raise InputError(f"axis: expected one of 'x', 'y', 'z' (the tool's free axis), got {axis!r}")
+        if self.arm.family is None:
+            raise InputError("arm: the γ search needs the closed-form family (this arm's IK is numerical)")
+        lo, hi = (float(v) for v in gamma_range)
+        if not (np.isfinite(lo) and np.isfinite(hi) and lo < hi and hi - lo <= 2 * math.pi + 1e-12):
+            raise InputError(f"gamma_range: expected lo < hi spanning at most 2π rad, got {gamma_range!r}")
+        return solve_gamma(self, T, axis, gamma_range=(lo, hi), grid=int(grid), tol=float(tol))
 
     # ------------------------------------------------------------------ helpers
     def _refine(self, T: np.ndarray, seeds: np.ndarray, options: LMOptions) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
