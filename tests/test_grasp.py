@@ -1,0 +1,105 @@
+"""The grasp optimization: exact answers, weights that steer, infeasibility that explains itself."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from planner.grasp import Envelope, GraspWeights, choose_grasp
+from robot import PAPER_BRANCH, InputError
+from robot.spatial import pose_error
+
+from .conftest import DEG
+
+PAPER_T = np.array([5, 60, 65, 10, -120, 90]) * DEG
+PAPER_Q0 = np.array([0, 30, 30, 10, -80, 30]) * DEG
+
+
+def test_paper_case2_chooses_minus_10_on_the_papers_branch(arm):
+    T0 = arm.fk(PAPER_T)
+    r = choose_grasp(arm, T0, 2, 52.0547 * DEG, envelope=Envelope(gamma_range=(-10.5 * DEG, 10.5 * DEG)), q_ref=PAPER_Q0)
+    assert r.success and r.status == "ok"
+    w = r.winner
+    assert w.branch == PAPER_BRANCH and round(math.degrees(w.gamma), 4) == -10.0
+    assert w.q[1] == 52.0547 * DEG
+    dp, dr = pose_error(arm.fk(w.q), w.pose)
+    assert dp <= 1e-9 and dr <= 1e-9
+    assert set(w.terms) == {"gamma", "slide", "tilt", "manipulability", "clearance", "motion"}
+    assert math.isclose(w.objective, sum(w.terms.values()))
+    assert [c.objective for c in r.candidates if c.feasible] == sorted(c.objective for c in r.candidates if c.feasible)
+
+
+def test_envelope_without_roots_is_infeasible_and_says_why(arm):
+    T0 = arm.fk(PAPER_T)
+    r = choose_grasp(arm, T0, 2, 52.0547 * DEG, envelope=Envelope(gamma_range=(-5 * DEG, 5 * DEG)))
+    assert not r.success and r.status == "infeasible" and r.winner is None
+    assert "nearest exact γ outside the envelope: -10.0000°" in r.reason
+    assert math.isclose(r.diagnostics["nearest_gamma_outside_deg"], -10.0000148, abs_tol=1e-6)
+
+
+def test_locked_angle_outside_every_compensation_range(arm):
+    q0 = np.array([0.1, 1.0, 0.6, 0.3, -1.2, 0.5])
+    T0 = arm.fk(q0)
+    from planner.sweep import sweep_gamma
+
+    ranges = [c.joint_range for c in sweep_gamma(arm, T0, joint=2).curves if c.joint_range]
+    covered = lambda th: any(lo - 0.02 <= th + 2 * np.pi * k <= hi + 0.02 for lo, hi in ranges for k in (-1, 0, 1))  # noqa: E731
+    theta = next(th for th in np.linspace(-np.pi, np.pi, 721) if not covered(th))
+    r = choose_grasp(arm, T0, 2, theta)
+    assert not r.success and "outside the compensation range of every branch" in r.reason
+    assert r.diagnostics["compensation_range_deg"]
+
+
+def _two_root_target(arm):
+    """A target whose smallest-|γ| root is not its most dexterous one (seeded search)."""
+    rng = np.random.default_rng(77)
+    for _ in range(200):
+        q0 = rng.uniform(-np.pi, np.pi, 6)
+        theta = q0[1] + rng.uniform(-0.3, 0.3)
+        roots = [x for x in arm.lock(2, theta).solve_gamma(arm.fk(q0)).roots if x.within_limits]
+        if len(roots) >= 2:
+            m = [float(arm.manipulability(x.q, locked_joint=2)) for x in roots]
+            if m[0] < 0.7 * max(m):
+                return arm.fk(q0), theta, roots, m
+    raise AssertionError("no suitable target found")
+
+
+def test_manipulability_weight_moves_the_choice_to_the_more_dexterous_root(arm):
+    T0, theta, roots, m = _two_root_target(arm)
+    plain = choose_grasp(arm, T0, 2, theta, weights=GraspWeights(motion=0.0))
+    assert plain.success and math.isclose(abs(plain.winner.gamma), abs(roots[0].gamma), abs_tol=1e-12)
+    dexterous = choose_grasp(arm, T0, 2, theta, weights=GraspWeights(motion=0.0, manipulability=1e3))
+    assert dexterous.winner.manipulability > plain.winner.manipulability
+    assert math.isclose(dexterous.winner.manipulability, max(c.manipulability for c in dexterous.candidates), rel_tol=1e-9)
+
+
+def test_slide_and_tilt_are_optimized_and_stay_exact(arm):
+    T0 = arm.fk(PAPER_T)
+    env = Envelope(gamma_range=(-12 * DEG, 12 * DEG), slide_range=(-0.05, 0.05), tilt=3 * DEG)
+    r = choose_grasp(arm, T0, 2, 52.0547 * DEG, envelope=env, q_ref=PAPER_Q0)
+    assert r.success
+    fixed = choose_grasp(arm, T0, 2, 52.0547 * DEG, envelope=Envelope(gamma_range=(-12 * DEG, 12 * DEG)), q_ref=PAPER_Q0)
+    assert r.winner.objective <= fixed.winner.objective + 1e-12  # a larger envelope is never worse
+    for c in r.candidates:
+        assert env.slide_range[0] - 1e-12 <= c.slide <= env.slide_range[1] + 1e-12
+        assert math.hypot(*c.tilt) <= env.tilt + 1e-9
+        dp, dr = pose_error(arm.fk(c.q), env.pose(T0, c.gamma, c.slide, c.tilt))
+        assert dp <= 1e-9 and dr <= 1e-9 and c.q[1] == 52.0547 * DEG
+
+
+@pytest.mark.parametrize("kw, word", [
+    (dict(envelope=dict(axis="w")), "envelope.axis"),
+    (dict(envelope=dict(gamma_range=(1.0, -1.0))), "envelope.gamma_range"),
+    (dict(envelope=dict(slide_range=(0.1, -0.1))), "envelope.slide_range"),
+    (dict(envelope=dict(tilt=-0.1)), "envelope.tilt"),
+    (dict(joint=7), "joint"),
+    (dict(theta=float("nan")), "theta"),
+])
+def test_bad_grasp_arguments(arm, kw, word):
+    args = dict(joint=2, theta=0.9)
+    with pytest.raises(InputError, match=word):
+        env = Envelope(**kw.pop("envelope")) if "envelope" in kw else Envelope()
+        args.update(kw)
+        choose_grasp(arm, arm.fk(PAPER_T), args["joint"], args["theta"], envelope=env)
