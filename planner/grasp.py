@@ -239,7 +239,7 @@ def _nlp(arm: Arm, joint: int, axis: str, surrogate: ClearanceSurrogate | None) 
          + w[5] * ca.sumsqr(qf - qref))
     g = ca.vertcat(dp, dr, t1**2 + t2**2 - tilt2, clear - cmin)
     p = ca.vertcat(T0s, theta, w, cap, cmin, tilt2, qref)
-    opts = {"qpsol": "qrqp", "qpsol_options": {"print_iter": False, "print_header": False, "error_on_fail": False},
+    opts: dict[str, Any] = {"qpsol": "qrqp", "qpsol_options": {"print_iter": False, "print_header": False, "error_on_fail": False},
             "print_header": False, "print_iteration": False, "print_status": False, "print_time": False,
             "error_on_fail": False, "max_iter": 60, "tol_pr": 1e-11, "tol_du": 1e-9}
     solver = ca.nlpsol("grasp", "sqpmethod", {"x": x, "p": p, "f": f, "g": g}, opts)
@@ -324,7 +324,7 @@ def _seeds(locked, T0, env: Envelope, slide_samples: int, tilt_samples: int):
     tilts = [(0.0, 0.0)]
     if env.tilt > 0:  # the centre and a ring at the full tilt; the NLP moves freely in between
         tilts += [(env.tilt * math.cos(a), env.tilt * math.sin(a)) for a in np.linspace(0, 2 * math.pi, max(1, tilt_samples), endpoint=False)]
-    out = []
+    out: list[tuple[float, float, tuple[float, float], np.ndarray, Branch]] = []
     for s in slides:
         for t in tilts:
             roots = locked.solve_gamma(env.base(T0, float(s), t), env.axis, gamma_range=env.gamma_range)
