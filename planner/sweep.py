@@ -12,14 +12,14 @@ import numpy as np
 from robot import BRANCHES, Arm, Branch
 from robot._checks import check_joint_number, check_scalar
 from robot.errors import InputError
-from robot.gamma import AXES, GammaRoots, sweep_kernel
+from robot.gamma import AXES, GammaRoots, roots_on_grid, sweep_kernel, unwrap_branches
 from robot.ik import check_one_pose
 
 
 @dataclass(frozen=True, eq=False)
 class BranchCurve:
-    """One IK branch along the sweep: joints ``q (G, 6)`` [rad], unwrapped along each piece where the
-    branch exists (NaN elsewhere); ``exists (G,)``; ``joint_range`` (min, max) of the locked joint
+    """One IK branch along the sweep: joints ``q (G, 6)`` [rad], unwrapped along γ (gaps bridged, so
+    a piece after a gap continues the one before it; NaN where the branch does not exist); ``exists (G,)``; ``joint_range`` (min, max) of the locked joint
     over the sweep and ``joint_range_within`` over |γ| ≤ γ_max [rad] (None where it never exists)."""
 
     branch: Branch
@@ -51,15 +51,6 @@ class GammaSweep:
         return c.joint_range_within if within else c.joint_range
 
 
-def _unwrap_pieces(q: np.ndarray, exists: np.ndarray) -> np.ndarray:
-    """Unwrap ``q (G, 6)`` along each run of ``exists``; NaN outside. Each run starts in [−π, π)."""
-    out = np.full_like(q, np.nan)
-    edges = np.flatnonzero(np.diff(np.r_[0, exists.astype(np.int8), 0]))
-    for a, b in zip(edges[::2], edges[1::2], strict=True):
-        out[a:b] = np.unwrap(q[a:b], axis=0)
-    return out
-
-
 def _range(v: np.ndarray) -> tuple[float, float] | None:
     v = v[np.isfinite(v)]
     return (float(v.min()), float(v.max())) if v.size else None
@@ -67,7 +58,7 @@ def _range(v: np.ndarray) -> tuple[float, float] | None:
 
 def sweep_gamma(
     arm: Arm, T: Any, joint: int, axis: str = "x", *, n: int = 1441, gamma_max: float = math.radians(2.0),
-    theta: float | None = None, n_within: int = 801,
+    theta: float | None = None, n_within: int = 401,
 ) -> GammaSweep:
     """Sweep γ over [−180°, 180°] (``n`` samples, both ends included) for the target ``T (4, 4)``.
 
@@ -85,17 +76,21 @@ def sweep_gamma(
     if int(n) < 3 or int(n_within) < 3:
         raise InputError(f"n: expected at least 3 samples, got n={n}, n_within={n_within}")
     A = np.ascontiguousarray(arm._base_inv @ T)
-    g = np.linspace(-math.pi, math.pi, int(n))
-    gw = np.linspace(-gamma_max, gamma_max, int(n_within))
-    off = arm.dh.offset
-    qd, ok = sweep_kernel(arm._K, A, AXES[axis], g)
-    qdw, okw = sweep_kernel(arm._K, A, AXES[axis], gw)
-    curves = []
-    for b, br in enumerate(BRANCHES):
-        q = _unwrap_pieces(np.mod(qd[:, b] - off + math.pi, 2 * math.pi) - math.pi, ok[:, b])
-        qw = _unwrap_pieces(np.mod(qdw[:, b] - off + math.pi, 2 * math.pi) - math.pi, okw[:, b])
-        curves.append(BranchCurve(br, q, ok[:, b].copy(), _range(q[:, j]), _range(qw[:, j])))
+    n, n_within = int(n), int(n_within)
+    g = np.linspace(-math.pi, math.pi, n)
+    gw = np.linspace(-gamma_max, gamma_max, n_within)
+    # one kernel call: the full turn without its repeated end (a periodic grid the root finder
+    # reuses), then the window
+    qd_all, ok_all = sweep_kernel(arm._K, A, AXES[axis], np.r_[g[:-1], gw])
+    qd = np.concatenate([qd_all[: n - 1], qd_all[:1]])
+    ok = np.concatenate([ok_all[: n - 1], ok_all[:1]])
+    qdw, okw = qd_all[n - 1:], ok_all[n - 1:]
+    q = unwrap_branches(qd, ok, arm.dh.offset)  # (G, 8, 6) user angles
+    qw = unwrap_branches(np.ascontiguousarray(qdw), np.ascontiguousarray(okw), arm.dh.offset)
+    curves = tuple(BranchCurve(br, q[:, b], ok[:, b].copy(), _range(q[:, b, j]), _range(qw[:, b, j]))
+                   for b, br in enumerate(BRANCHES))
     roots = None
     if theta is not None:
-        roots = arm.lock(j + 1, check_scalar(theta, "theta")).solve_gamma(T, axis)
-    return GammaSweep(g, j + 1, axis, gamma_max, tuple(curves), None if theta is None else float(theta), roots)
+        locked = arm.lock(j + 1, check_scalar(theta, "theta"))
+        roots = roots_on_grid(locked, T, axis, g[:-1], qd_all[: n - 1], ok_all[: n - 1], True, (-math.pi, math.pi))
+    return GammaSweep(g, j + 1, axis, gamma_max, curves, None if theta is None else float(theta), roots)

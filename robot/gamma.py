@@ -125,6 +125,30 @@ def sweep_kernel(K: np.ndarray, A: np.ndarray, axis: int, gammas: np.ndarray) ->
 
 
 @njit(cache=True)
+def unwrap_branches(qd, ok, offset):
+    """User angles ``(G, 8, 6)`` from DH angles, unwrapped along γ through the samples where each
+    branch exists (gaps bridged by the last value, so no false 2π jump), NaN where it does not;
+    the first sample of each branch lies in [−π, π)."""
+    G = qd.shape[0]
+    out = np.empty_like(qd)
+    for b in range(qd.shape[1]):
+        for jj in range(6):
+            prev = np.nan
+            for i in range(G):
+                if not ok[i, b]:
+                    out[i, b, jj] = np.nan
+                    continue
+                v = qd[i, b, jj] - offset[jj]
+                if prev != prev:  # first sample of the branch
+                    v = _wrapd(v)
+                else:
+                    v = prev + _wrapd(v - prev)
+                out[i, b, jj] = v
+                prev = v
+    return out
+
+
+@njit(cache=True)
 def _edge(K, A, axis, b, g_in, g_out, iters):
     """Bisect for the γ where branch b stops existing, between g_in (exists) and g_out (does not)."""
     P = _unpack(K)[0]
@@ -276,14 +300,28 @@ def grid_for(gamma_range: tuple[float, float], n: int) -> tuple[np.ndarray, bool
 def solve_gamma(locked: "LockedArm", T: np.ndarray, axis: str = "x", *, gamma_range: tuple[float, float] = (-PI, PI),
                 grid: int = GRID, tol: float = 1e-12) -> GammaRoots:
     """Every γ in ``gamma_range`` at which ``locked`` reaches ``T · R_axis(γ)`` exactly; see the module doc."""
+    A = np.ascontiguousarray(locked.arm._base_inv @ T)
+    g, periodic = grid_for(gamma_range, grid)
+    qd, ok = sweep_kernel(locked.arm._K, A, AXES[axis], g)
+    return roots_on_grid(locked, T, axis, g, qd, ok, periodic, gamma_range, tol)
+
+
+def roots_on_grid(locked: "LockedArm", T: np.ndarray, axis: str, g: np.ndarray, qd: np.ndarray, ok: np.ndarray,
+                  periodic: bool, gamma_range: tuple[float, float], tol: float = 1e-12) -> GammaRoots:
+    """The roots from an existing grid evaluation (``g (G,)``, ``qd (G, 8, 6)`` DH angles, ``ok (G, 8)``
+    from :func:`sweep_kernel`); ``periodic`` grids cover the full turn without repeating its end.
+
+    A root is returned only if it is confirmed exact: |q_j(γ) − θ| ≤ 1e3·``tol`` and FK within 1e-9 m
+    and rad of T'(γ) (:data:`robot.locked.EXACT_TOL`).
+    """
+    from .locked import EXACT_TOL
+
     arm = locked.arm
     K = arm._K
     ax = AXES[axis]
     j = locked.index
     th_dh = locked.angle + float(arm.dh.offset[j])
     A = np.ascontiguousarray(arm._base_inv @ T)
-    g, periodic = grid_for(gamma_range, grid)
-    qd, ok = sweep_kernel(K, A, ax, g)
     branches = range(0, 8, 2) if j <= 2 else range(8)  # flip pairs share q1..q3
     found: list[tuple[float, int, bool, float]] = []
     for b in branches:
@@ -297,7 +335,9 @@ def solve_gamma(locked: "LockedArm", T: np.ndarray, axis: str = "x", *, gamma_ra
             if any(bb == sb and abs(_wrapd(gw - sg)) < 1e-9 for sb, sg in seen):
                 continue
             seen.append((bb, gw))
-            roots.append(_make_root(locked, K, A, ax, bb, gw, double, res, T, axis))
+            r = _make_root(locked, K, A, ax, bb, gw, double, res, T, axis)
+            if r.residual <= 1e3 * tol and r.position_error <= EXACT_TOL and r.orientation_error <= EXACT_TOL:
+                roots.append(r)
     roots.sort(key=lambda r: (abs(r.gamma), r.gamma, BRANCHES.index(r.branch)))
     return GammaRoots(tuple(roots), locked.joint, locked.angle, axis, (float(gamma_range[0]), float(gamma_range[1])))
 
@@ -321,7 +361,7 @@ def _branch_roots(K, A, ax, b, j, th_dh, g, qj, ok, periodic, tol):
         g_in, d_in = (ga[i], da[i]) if inside else (gb[i], db[i])
         e = _edge(K, A, ax, b, g_in, gb[i] if inside else ga[i], 60)
         d_e = float(_wrapd(branch_at(K, A, ax, b, e)[0][j] - th_dh))
-        if d_in * d_e <= 0.0:
+        if d_in * d_e <= 0.0 and abs(d_e - d_in) < PI:  # a zero, not the ±π wrap
             lo, hi = (g_in, d_in), (e, d_e)
             if e < g_in:
                 lo, hi = hi, lo
