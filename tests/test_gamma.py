@@ -153,3 +153,13 @@ def test_sweep_curves_are_continuous(arm):
 def test_bad_gamma_calls(arm, call, word):
     with pytest.raises(InputError, match=word):
         call(arm, arm.fk(np.zeros(6)))
+
+
+def test_branch_end_next_to_the_wrap_is_not_a_root(arm):
+    """Regression (gamma benchmark): joint 6 where q6 − θ passes ±π at the γ where the branch ends;
+    that bracket is the wrap, not a zero, and must not come back as a root."""
+    q0 = np.array([0.5884496878752339, 1.8641549795749155, 1.9287382677234612, -1.7204762878553053,
+                   2.455541462288809, 2.4007117038105665])
+    roots = arm.lock(6, 2.2335362089227937).solve_gamma(arm.fk(q0))
+    assert len(roots) == 8
+    assert all(r.residual <= 1e-12 and r.orientation_error <= 1e-9 for r in roots.roots)
