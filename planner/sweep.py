@@ -57,7 +57,7 @@ def _range(v: np.ndarray) -> tuple[float, float] | None:
 
 
 def sweep_gamma(
-    arm: Arm, T: Any, joint: int, axis: str = "x", *, n: int = 1441, gamma_max: float = math.radians(2.0),
+    arm: Arm, T: Any, joint: int, axis: str = "x", *, n: int = 721, gamma_max: float = math.radians(2.0),
     theta: float | None = None, n_within: int = 401,
 ) -> GammaSweep:
     """Sweep γ over [−180°, 180°] (``n`` samples, both ends included) for the target ``T (4, 4)``.
