@@ -31,7 +31,7 @@ class BranchCurve:
 
 @dataclass(frozen=True, eq=False)
 class GammaSweep:
-    """``sweep_gamma``'s report. ``gamma (G,)`` [rad]; ``curves`` on the 8 branches in
+    """``sweep_gamma``'s report. ``gamma (G,)`` [rad], sorted, fine inside ±γ_max; ``curves`` on the 8 branches in
     :data:`robot.BRANCHES` order; ``roots`` when a locked angle was given."""
 
     gamma: np.ndarray
@@ -51,6 +51,17 @@ class GammaSweep:
         return c.joint_range_within if within else c.joint_range
 
 
+def _window_values(v: np.ndarray, win: np.ndarray) -> np.ndarray:
+    """The window's values, re-unwrapped from its own first sample (a piece of curve inside the
+    window must not inherit a 2π offset from the turn before it)."""
+    w = v[win]
+    ok = np.isfinite(w)
+    if not ok.any():
+        return w
+    first = w[ok][0]
+    return w + (np.mod(first + math.pi, 2 * math.pi) - math.pi - first) if np.isfinite(first) else w
+
+
 def _range(v: np.ndarray) -> tuple[float, float] | None:
     v = v[np.isfinite(v)]
     return (float(v.min()), float(v.max())) if v.size else None
@@ -63,7 +74,7 @@ def sweep_gamma(
     """Sweep γ over [−180°, 180°] (``n`` samples, both ends included) for the target ``T (4, 4)``.
 
     ``joint`` is numbered 1..6. ``gamma_max`` [rad] bounds the window of the second compensation
-    range (paper Fig. 6: ±2°), sampled with ``n_within`` points. With ``theta`` (the locked angle,
+    range (paper Fig. 6: ±2°), sampled with ``n_within`` more points; ``gamma`` is the sorted union. With ``theta`` (the locked angle,
     rad) the exact roots are found too (:meth:`robot.locked.LockedArm.solve_gamma`).
     """
     T = check_one_pose(T)
@@ -76,21 +87,17 @@ def sweep_gamma(
     if int(n) < 3 or int(n_within) < 3:
         raise InputError(f"n: expected at least 3 samples, got n={n}, n_within={n_within}")
     A = np.ascontiguousarray(arm._base_inv @ T)
-    n, n_within = int(n), int(n_within)
-    g = np.linspace(-math.pi, math.pi, n)
-    gw = np.linspace(-gamma_max, gamma_max, n_within)
-    # one kernel call: the full turn without its repeated end (a periodic grid the root finder
-    # reuses), then the window
-    qd_all, ok_all = sweep_kernel(arm._K, A, AXES[axis], np.r_[g[:-1], gw])
-    qd = np.concatenate([qd_all[: n - 1], qd_all[:1]])
-    ok = np.concatenate([ok_all[: n - 1], ok_all[:1]])
-    qdw, okw = qd_all[n - 1:], ok_all[n - 1:]
+    # one grid: the full turn (both ends) merged with the fine window, so curves, ranges and plots
+    # all see the window finely; without its repeated end it is a periodic grid for the roots
+    g = np.union1d(np.linspace(-math.pi, math.pi, int(n)), np.linspace(-gamma_max, gamma_max, int(n_within)))
+    qd_p, ok_p = sweep_kernel(arm._K, A, AXES[axis], g[:-1])
+    qd, ok = np.concatenate([qd_p, qd_p[:1]]), np.concatenate([ok_p, ok_p[:1]])
     q = unwrap_branches(qd, ok, arm.dh.offset)  # (G, 8, 6) user angles
-    qw = unwrap_branches(np.ascontiguousarray(qdw), np.ascontiguousarray(okw), arm.dh.offset)
-    curves = tuple(BranchCurve(br, q[:, b], ok[:, b].copy(), _range(q[:, b, j]), _range(qw[:, b, j]))
+    win = np.abs(g) <= gamma_max + 1e-15
+    curves = tuple(BranchCurve(br, q[:, b], ok[:, b].copy(), _range(q[:, b, j]), _range(_window_values(q[:, b, j], win)))
                    for b, br in enumerate(BRANCHES))
     roots = None
     if theta is not None:
         locked = arm.lock(j + 1, check_scalar(theta, "theta"))
-        roots = roots_on_grid(locked, T, axis, g[:-1], qd_all[: n - 1], ok_all[: n - 1], True, (-math.pi, math.pi))
+        roots = roots_on_grid(locked, T, axis, g[:-1], qd_p, ok_p, True, (-math.pi, math.pi))
     return GammaSweep(g, j + 1, axis, gamma_max, curves, None if theta is None else float(theta), roots)
