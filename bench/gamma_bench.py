@@ -20,7 +20,8 @@ to [-pi, pi)), so some targets are reachable at some γ and some are not:
 4. "Smallest γ that makes the pose reachable": ``solve_gamma(...).smallest()`` time per target
    against the best peer figure of the project brief, and how often our smallest |γ| equals the
    dense sweep's smallest crossing |γ| (within 0.006°).
-5. Grasp optimization: reported as not measured while ``planner.grasp`` does not exist.
+5. Grasp optimization (``planner.grasp.choose_grasp``) per feasible target: with the full γ range and
+   no geometry, and with a collision scene that blocks each target's smallest root.
 
 Every kernel is called once before any timing (warm-up). The machine is shared and noisy, so
 medians and p90 are reported. Nothing is asserted: the script prints a table (PASS/MISS against
@@ -35,7 +36,6 @@ Run from the repository root::
 from __future__ import annotations
 
 import argparse
-import importlib
 import json
 import math
 import os
@@ -321,17 +321,59 @@ def smallest_rows(checks: Sequence[Check], small_ms: float) -> list[Row]:
     ]
 
 
-def grasp_status() -> str | None:
-    """The message of section 5 when ``planner.grasp`` cannot be imported, else None (skip)."""
-    try:
-        importlib.import_module("planner.grasp")
-    except ModuleNotFoundError as e:
-        if e.name in ("planner.grasp", "planner"):
-            return "not measured: planner.grasp does not exist yet"
-        return f"not measured: import planner.grasp failed ({type(e).__name__}: {e})"
-    except Exception as e:  # noqa: BLE001  (it exists but is broken: say so rather than claim it is absent)
-        return f"not measured: import planner.grasp failed ({type(e).__name__}: {e})"
-    return None
+GRASP_TARGET_MS = 50.0
+
+
+def _finger_scene(arm: Arm, tg: Target, root_gamma: float):
+    """A finger along tool +y and a target block where that finger sits at the root γ (so the
+    optimizer must reject that root), the grasped rod along tool x excluded."""
+    from robot.collision import Body, ClearanceScene, Shape
+    from robot.spatial import rot_x, rot_y, translation
+
+    grip = Body("gripper", [Shape.box([0.01, 0.15, 0.01], pose=translation([0, 0.085, 0]), name="finger")])
+    block = tg.T @ rot_x(root_gamma) @ translation([0, 0.10, 0])
+    target = Body("target", [Shape.cylinder(0.01, 0.4, pose=tg.T @ rot_y(np.pi / 2), name="rod"),
+                             Shape.box([0.02, 0.02, 0.02], pose=block, name="block")])
+    return ClearanceScene(grip, target, exclude=["rod"])
+
+
+def grasp_rows(arm: Arm, cfg: Config, targets: Sequence[Target]) -> list[Row]:
+    """choose_grasp per target: plain (full γ range, no geometry) and with a collision scene that
+    blocks the smallest root (FCL verdict, surrogate in the NLP; the NLP for a scene is built once
+    per scene, which is counted: each target has its own scene)."""
+    from planner.grasp import Envelope, choose_grasp, grasp_geometry
+
+    sec = "5. grasp optimization  choose_grasp (casadi sqpmethod from every root, FCL verdict)"
+    feas = [tg for tg in targets if arm.lock(tg.joint, tg.theta).solve_gamma(tg.T, AXIS).smallest() is not None]
+    plain, geo, warm, ok_geo, rejected_first = [], [], [], 0, 0
+    for _ in range(max(1, cfg.repeats // 2)):
+        plain.append(timed(lambda tg: choose_grasp(arm, tg.T, tg.joint, tg.theta), feas)[0])
+    env = Envelope(min_clearance=0.005)
+    for tg in feas:
+        first = arm.lock(tg.joint, tg.theta).solve_gamma(tg.T, AXIS).smallest()
+        g = grasp_geometry(_finger_scene(arm, tg, first.gamma))
+        t0 = time.perf_counter()
+        r = choose_grasp(arm, tg.T, tg.joint, tg.theta, envelope=env, geometry=g)
+        geo.append(time.perf_counter() - t0)
+        t0 = time.perf_counter()  # the same scene again: its NLP is built, as in a mission's repeated plans
+        choose_grasp(arm, tg.T, tg.joint, tg.theta, envelope=env, geometry=g)
+        warm.append(time.perf_counter() - t0)
+        if r.success:
+            ok_geo += 1
+            rejected_first += abs(r.winner.gamma - first.gamma) > 1e-9
+    plain_a, geo_a, warm_a = np.concatenate(plain), np.array(geo), np.array(warm)
+    n = len(feas)
+    return [
+        Row(sec, "feasible targets (at least one root)", n, ""),
+        Row(sec, "plain: time per target median", ms(plain_a), "ms", f"<= {GRASP_TARGET_MS:g} ms", ms(plain_a) <= GRASP_TARGET_MS,
+            f"p90 {ms(plain_a, 90):.3g} ms; full γ range, every root a seed"),
+        Row(sec, "with collision scene: time per target median", ms(warm_a), "ms", f"<= {GRASP_TARGET_MS:g} ms",
+            ms(warm_a) <= GRASP_TARGET_MS, f"p90 {ms(warm_a, 90):.3g} ms; the scene's NLP already built"),
+        Row(sec, "  first call with a new scene (info)", ms(geo_a), "ms", note=f"p90 {ms(geo_a, 90):.3g} ms; builds the scene's NLP (casadi)"),
+        Row(sec, "with collision scene: a grasp found", 100.0 * ok_geo / max(n, 1), "%", note="the rest: every root blocked or too close"),
+        Row(sec, "with collision scene: blocked smallest root avoided", 100.0 * rejected_first / max(ok_geo, 1), "%",
+            "= 100%", rejected_first == ok_geo),
+    ]
 
 
 def repro_lines(targets: Sequence[Target], checks: Sequence[Check]) -> list[str]:
@@ -378,7 +420,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     rows += completeness_rows(targets, checks, sweep_by_joint, np.array(dense_s))
     rows += accuracy_rows(checks)
     rows += smallest_rows(checks, small_ms)
-    grasp = grasp_status()
+    rows += grasp_rows(arm, cfg, targets)
 
     load1 = os.getloadavg()
     header = [
@@ -391,9 +433,6 @@ def main(argv: Sequence[str] | None = None) -> int:
         f"warm-up (every kernel called once before timing: numba compile / cache load): {warm_s:.2f} s",
     ]
     print_table(rows, header)
-    if grasp is not None:
-        print("\n5. grasp optimization")
-        print(f"  {grasp}")
     failures = repro_lines(targets, checks)
     print("\nroot-finder failures (missed or spurious), copy-paste repro:" if failures else "\nroot-finder failures: none")
     for line in failures:
@@ -402,7 +441,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         env = {"mode": "quick" if args.quick else "full", "seed": args.seed, "python": platform.python_version(),
                "numpy": np.__version__, "numba": numba.__version__, "machine": platform.machine(), "cpu_count": os.cpu_count(),
                "numba_threads": numba.get_num_threads(), "load_average": list(load0), "load_average_end": list(load1), "warm_up_s": warm_s}
-        doc = {"environment": env, "config": asdict(cfg), "rows": [asdict(r) for r in rows], "grasp_optimization": grasp, "failures": failures}
+        doc = {"environment": env, "config": asdict(cfg), "rows": [asdict(r) for r in rows], "failures": failures}
         args.json.write_text(json.dumps(doc, indent=2) + "\n")
         print(f"figures written to {args.json}")
     return 0

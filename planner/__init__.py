@@ -1,6 +1,15 @@
-"""ftplan's task level: problem files, the fault-tolerance angle γ (sweep, roots, grasp choice),
-the Cartesian line, time parameterization and verification, the CLI and plots.
+"""ftplan's task level: the fault-tolerance angle γ (sweep, roots, grasp choice), and — with the
+trajectory and interface issues — the Cartesian line, time parameterization, the CLI and plots.
 
-It builds on :mod:`robot` (which knows arms and nothing of tasks). Its modules arrive with the
-γ-search, trajectory and interface issues; see ``../shared/design.md`` §3 for the contract.
+It builds on :mod:`robot` (which knows arms and nothing of tasks); see ``../shared/design.md`` §3.
+Plotting lives in :mod:`planner.plots` and imports matplotlib only when called.
 """
+
+from .grasp import Envelope, GraspCandidate, GraspGeometry, GraspResult, GraspWeights, choose_grasp, grasp_geometry
+from .sweep import BranchCurve, GammaSweep, sweep_gamma
+
+__all__ = [
+    "sweep_gamma", "GammaSweep", "BranchCurve",
+    "choose_grasp", "Envelope", "GraspWeights", "GraspGeometry", "GraspCandidate", "GraspResult",
+    "grasp_geometry",
+]

@@ -248,12 +248,38 @@ def _nlp(arm: Arm, joint: int, axis: str, surrogate: ClearanceSurrogate | None) 
 
 
 class GraspGeometry:
-    """The grasp's collision model: FCL clearance between the gripper and the target (grasped
-    feature excluded) and the smooth surrogate the NLP uses. Build with :func:`grasp_geometry`."""
+    """The grasp's collision model: the measured clearance [m] of the gripper at a tool pose (the
+    verdict) and the smooth surrogate the NLP uses. Build with :func:`grasp_geometry`."""
 
     def __init__(self, clearance: Callable[[np.ndarray], float], surrogate: ClearanceSurrogate) -> None:
         self.clearance = clearance
         self.surrogate = surrogate
+
+
+def grasp_geometry(scene: Any, *, spacing: float = 0.01, sections: int = 16) -> GraspGeometry:
+    """A :class:`GraspGeometry` from a :class:`robot.collision.ClearanceScene`.
+
+    The verdict is the scene's signed clearance (FCL, certified lower bound) to the target — its
+    excluded grasped feature left out — and every obstacle. The surrogate samples the gripper's
+    surface every ``spacing`` [m] and bounds every other counted shape by the planes of its convex
+    hull (curved shapes faceted with ``sections`` segments).
+    """
+    from robot.collision import sample_points
+
+    spacing = check_scalar(spacing, "spacing", positive=True)
+    pts = sample_points(scene.gripper, spacing)
+    planes, piece = [], []
+    for k, (_, shp) in enumerate(scene.counted_shapes()):
+        hull = shp.to_trimesh(sections=sections).convex_hull
+        n = np.asarray(hull.face_normals)
+        b = np.einsum("ij,ij->i", n, np.asarray(hull.triangles)[:, 0])
+        rows = np.unique(np.round(np.c_[n, b], 9), axis=0)
+        planes.append(rows)
+        piece.append(np.full(len(rows), k))
+    if not planes:
+        raise InputError("geometry: nothing to keep clear of (every target shape is excluded and there are no obstacles)")
+    sur = ClearanceSurrogate(np.ascontiguousarray(pts), np.vstack(planes), np.concatenate(piece))
+    return GraspGeometry(lambda T: float(scene.clearance(T).distance), sur)
 
 
 # ------------------------------------------------------------------------------------ driver

@@ -103,3 +103,46 @@ def test_bad_grasp_arguments(arm, kw, word):
         env = Envelope(**kw.pop("envelope")) if "envelope" in kw else Envelope()
         args.update(kw)
         choose_grasp(arm, arm.fk(PAPER_T), args["joint"], args["theta"], envelope=env)
+
+
+def _blocked_scene(arm):
+    """A finger along tool +y and a target whose flange sits where the finger goes at the smallest
+    root (γ = −10°); the rod being grasped (along tool x) is excluded from the clearance."""
+    from robot.collision import Body, ClearanceScene, Shape
+    from robot.spatial import rot_x, rot_y, translation
+
+    T0 = arm.fk(PAPER_T)
+    T_small = T0 @ rot_x(-10.0000148 * DEG)
+    grip = Body("gripper", [Shape.box([0.01, 0.15, 0.01], pose=translation([0, 0.085, 0]), name="finger")])
+    target = Body("target", [Shape.cylinder(0.01, 0.4, pose=T0 @ rot_y(np.pi / 2), name="rod"),
+                             Shape.box([0.02, 0.02, 0.02], pose=T_small @ translation([0, 0.10, 0]), name="flange")])
+    return T0, ClearanceScene(grip, target, exclude=["rod"])
+
+
+def test_collision_rejects_the_smallest_root_and_fcl_confirms_the_winner(arm):
+    from planner.grasp import grasp_geometry
+
+    T0, scene = _blocked_scene(arm)
+    geo = grasp_geometry(scene)
+    env = Envelope(min_clearance=0.005)
+    r = choose_grasp(arm, T0, 2, 52.0547 * DEG, envelope=env, geometry=geo, q_ref=PAPER_Q0)
+    smallest = min(r.candidates, key=lambda c: abs(c.gamma))
+    assert round(math.degrees(smallest.gamma), 4) == -10.0
+    assert not smallest.feasible and smallest.clearance < 0 and "FCL" in smallest.rejected
+    w = r.winner
+    assert r.success and w.feasible and abs(w.gamma) > abs(smallest.gamma)
+    c = scene.clearance(arm.fk(w.q))  # the verdict, measured again on the returned joints
+    assert c.distance >= env.min_clearance and not c.in_collision
+    assert math.isclose(c.distance, w.clearance, abs_tol=1e-9)
+    # without the geometry the optimizer would have taken the colliding root
+    plain = choose_grasp(arm, T0, 2, 52.0547 * DEG, q_ref=PAPER_Q0)
+    assert round(math.degrees(plain.winner.gamma), 4) == -10.0
+
+
+def test_clearance_blocking_every_root_is_reported(arm):
+    from planner.grasp import grasp_geometry
+
+    T0, scene = _blocked_scene(arm)
+    r = choose_grasp(arm, T0, 2, 52.0547 * DEG, envelope=Envelope(min_clearance=0.5), geometry=grasp_geometry(scene))
+    assert not r.success and "rejected" in r.reason and "clearance" in r.reason
+    assert r.candidates and not any(c.feasible for c in r.candidates)
