@@ -1,5 +1,6 @@
-"""The paper's arm in ten lines of API: FK against the printed numbers, all IK branches, and the
-locked-joint IK that the paper's eqs 1–15 get silently wrong (design.md erratum E6).
+"""The paper's arm in a few lines of API: FK against the printed numbers, all IK branches, the
+locked-joint IK that the paper's eqs 1–15 get silently wrong (design.md erratum E6), and the exact
+fault-tolerance angles that make the paper's targets reachable.
 
 Run: ``python examples/paper_kinematics.py``
 """
@@ -9,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from robot import PAPER_BRANCH, Arm
-from robot.spatial import euler_zyx_from_matrix, pose_error, rot_x
+from robot.spatial import euler_zyx_from_matrix, pose_error
 
 DEG = np.pi / 180
 
@@ -33,11 +34,17 @@ def main() -> None:
     target = arm.fk(np.array([5, 60, 35, 10, -120, 90]) * DEG)
     r = arm.lock(2, 59.4 * DEG).ik(target)
     print("\nJoint 2 locked at 59.4°, target FK([5, 60, 35, 10, -120, 90]):")
-    print(f"  {r.reason}")
-    rg = arm.lock(2, 52.0547 * DEG).ik(T @ rot_x(-10 * DEG))
-    best = next(c.q for c in rg.nearest if c.branch == PAPER_BRANCH) if not rg.success else rg.q[0]
-    print("Joint 2 locked at 52.0547°, target FK(qf) rotated by γ = −10° about tool x (paper eq. 22):")
-    print(f"  q = {np.round(best / DEG, 4)}°  ({rg.reason})")
+    print(f"  as given: {r.reason}")
+    roots = arm.lock(2, 59.4 * DEG).solve_gamma(target)
+    best = next(x for x in roots.roots if x.branch == PAPER_BRANCH)
+    print(f"  {len(roots)} exact fault-tolerance angles; on the paper's branch γ = {best.gamma / DEG:.4f}° "
+          f"(the paper sampled -1.45°), q = {np.round(best.q / DEG, 4)}°")
+
+    roots = arm.lock(2, 52.0547 * DEG).solve_gamma(T)
+    best = next(x for x in roots.roots if x.branch == PAPER_BRANCH)
+    print("Joint 2 locked at 52.0547°, target FK(qf) (paper eq. 22: γ = -10°):")
+    print(f"  γ = {best.gamma / DEG:.7f}°, q = {np.round(best.q / DEG, 4)}°, "
+          f"|FK - T·Rx(γ)| = {best.position_error:.1e} m, {best.orientation_error:.1e} rad")
 
 
 if __name__ == "__main__":
