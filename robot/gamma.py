@@ -428,3 +428,47 @@ def _make_root(locked, K, A, ax, b, gam, double, res, T, axis) -> GammaRoot:
         if np.all(neq > 0):
             q, inside = q2, True
     return GammaRoot(float(gam), q, BRANCHES[b], bool(double), float(res), float(dp), float(dr), inside)
+
+
+@njit(cache=True)
+def continue_gamma(K, A, axis, b, j, th_dh, g0, step, max_step, tol):
+    """Continuation of one branch's root along poses ``A (M, 4, 4)`` (each base⁻¹·W_i).
+
+    From ``g0`` (a root of the pose before ``A[0]``), for each pose find the root of
+    wrap(q_j(γ) − θ) = 0 on branch ``b`` nearest the previous one: bracket on [γ − h, γ] and
+    [γ, γ + h] for h = ``step``, 2·step, … up to ``max_step`` [rad], refine (Illinois) to ``tol``.
+    Returns ``gamma (M,)`` and ``ok (M,)``; after the first failure the rest stay NaN / False.
+    """
+    P = _unpack(K)[0]
+    Tinv = _unpack(K)[2]
+    M = A.shape[0]
+    out = np.full(M, np.nan)
+    okm = np.zeros(M, np.bool_)
+    Tk = np.empty((4, 4))
+    R = np.empty((3, 3))
+    q = np.empty(6)
+    g = g0
+    for i in range(M):
+        f0, ok0 = _resid(P, A[i], Tinv, axis, g, b, j, th_dh, Tk, R, q)
+        if not ok0:
+            return out, okm
+        g_new = g
+        found = abs(f0) <= tol
+        h = step
+        while not found and h <= max_step:
+            for sgn in (1.0, -1.0):
+                gb = g + sgn * h
+                fb, okb = _resid(P, A[i], Tinv, axis, gb, b, j, th_dh, Tk, R, q)
+                if okb and f0 * fb <= 0.0 and abs(fb - f0) < PI:
+                    lo, hi, flo, fhi = (g, gb, f0, fb) if sgn > 0 else (gb, g, fb, f0)
+                    gr, fr = _refine(K, A[i], axis, b, j, th_dh, lo, hi, flo, fhi, tol)
+                    if not found or abs(gr - g) < abs(g_new - g):
+                        g_new = gr
+                    found = True
+            h *= 2.0
+        if not found:
+            return out, okm
+        g = g_new
+        out[i] = g
+        okm[i] = True
+    return out, okm

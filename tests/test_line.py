@@ -1,0 +1,78 @@
+"""The locked arm's Cartesian line (paper eqs 19-20) on one branch."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from planner.line import cartesian_line, line_poses, slerp
+from robot import InputError
+from robot.spatial import pose_error, rotation_angle, rot_x
+
+from .conftest import DEG
+
+Q0_CASE1 = np.array([0, 60, 30, 10, -80, 30]) * DEG
+QF = np.array([5, 60, 65, 10, -120, 90]) * DEG
+
+
+def test_paper_case1_line_reaches_the_goal_exactly_on_one_branch(arm):
+    r = cartesian_line(arm, 2, Q0_CASE1, arm.fk(QF), n=100)
+    assert r.success, r.reason
+    assert len(r.q) == 102 and np.all(r.q[:, 1] == Q0_CASE1[1])
+    assert r.position_error <= 1e-9 and r.orientation_error <= 1e-9
+    dp, dr = pose_error(arm.fk(r.q[-1]), arm.fk(QF))
+    assert dp <= 1e-9 and dr <= 1e-9
+    # one branch throughout, small steps, positions exactly on the straight line
+    assert r.max_joint_step < 0.05
+    p = arm.fk(r.q)[:, :3, 3]
+    a, c = p[0], p[-1]
+    off = np.linalg.norm(np.cross(p - a, (c - a) / np.linalg.norm(c - a)), axis=1)
+    assert off.max() <= 1e-9
+    # attitude: the slerped line turned by γ about the tool x axis only
+    np.testing.assert_allclose(rotation_angle(r.line, r.targets), np.abs(r.gamma), atol=1e-9)
+    assert r.attitude_deviation == pytest.approx(np.abs(r.gamma).max())
+
+
+def test_waypoint_count_from_max_step(arm):
+    r = cartesian_line(arm, 2, Q0_CASE1, arm.fk(QF), max_step=0.01)
+    L = np.linalg.norm(arm.fk(QF)[:3, 3] - arm.fk(Q0_CASE1)[:3, 3])
+    assert r.success and np.linalg.norm(np.diff(r.line[:, :3, 3], axis=0), axis=1).max() <= 0.01 + 1e-12
+    assert len(r.q) == math.ceil(L / 0.01) + 1
+
+
+def test_goal_on_another_branch_is_reported(arm):
+    # the goal's joint vector on the wrist-flipped branch is the same pose: reachable, but the line
+    # from a start on S-E+W- can only end on S-E+W-; a goal pose only reachable elsewhere must fail
+    q_goal = np.array([-175, 60, 115, 10, 120, -90]) * DEG  # shoulder + branch with joint 2 at 60°
+    r = cartesian_line(arm, 2, Q0_CASE1, arm.fk(q_goal), n=50)
+    assert not r.success and r.failed_waypoint is not None and "waypoint" in r.reason
+
+
+def test_infeasible_midway_names_the_waypoint(arm):
+    # a line the branch cannot follow with joint 2 at 60° (found by a seeded search): it fails midway
+    goal = arm.fk(np.array([141.0, 60.0, -10.3, 98.4, -169.1, 74.5]) * DEG)
+    r = cartesian_line(arm, 2, Q0_CASE1, goal, n=60)
+    assert not r.success
+    assert r.failed_waypoint is not None and 0 < r.failed_waypoint < 61
+    assert f"waypoint {r.failed_waypoint} of 61" in r.reason and "at best" in r.reason
+    assert r.min_orientation_error is not None and r.min_orientation_error > 0
+    assert np.all(np.isfinite(r.q[: r.failed_waypoint])) and np.all(np.isnan(r.q[r.failed_waypoint:]))
+
+
+def test_slerp_ends_and_midpoint(arm):
+    A, B = arm.fk(Q0_CASE1)[:3, :3], arm.fk(QF)[:3, :3]
+    R = slerp(A, B, np.array([0.0, 0.5, 1.0]))
+    np.testing.assert_allclose(R[0], A, atol=1e-15)
+    np.testing.assert_allclose(R[2], B, atol=1e-12)
+    full = rotation_angle(A, B)
+    assert rotation_angle(A, R[1]) == pytest.approx(full / 2) and rotation_angle(R[1], B) == pytest.approx(full / 2)
+    W = line_poses(arm.fk(Q0_CASE1), arm.fk(QF), 3)
+    assert W.shape == (5, 4, 4)
+
+
+@pytest.mark.parametrize("kw, word", [(dict(n=0), "n"), (dict(max_step=-1.0), "max_step"), (dict(axis="q"), "axis")])
+def test_bad_line_arguments(arm, kw, word):
+    with pytest.raises(InputError, match=word):
+        cartesian_line(arm, 2, Q0_CASE1, arm.fk(QF) @ rot_x(0.0), **kw)
