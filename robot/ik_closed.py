@@ -238,6 +238,10 @@ def _to_limits(q, offset, qmin, qmax, keep, keep_value, out, neq):
             v = q[i, j] - offset[j]
             w = v - TWO_PI * math.floor((v + PI) * INV_TWO_PI)
             lo, hi = qmin[j] - LIMIT_TOL, qmax[j] + LIMIT_TOL
+            if lo <= w <= hi and hi - lo < 2.0 * TWO_PI:  # the common case: count the neighbours
+                out[i, j] = w
+                neq[i, j] = 1 + (w + TWO_PI <= hi) + (w - TWO_PI >= lo)
+                continue
             k0 = math.ceil((lo - w) * INV_TWO_PI)
             k1 = math.floor((hi - w) * INV_TWO_PI)
             n = k1 - k0 + 1
