@@ -1,0 +1,141 @@
+"""Independent verification of a sampled trajectory: nothing here trusts the code that made it.
+
+It re-derives what it needs from the samples and the arm's forward kinematics (the DH chain
+product, not the IK algebra or the timing splines): joint limits on q, qd, qdd, qddd at every
+sample; the same limits on finite differences of the samples (so the reported derivatives must be
+the real ones); consistency of each derivative with the integral of the next; the locked joint
+bit-exact with zero derivatives; the tool's deviation from the straight line; the start and goal
+poses; rest at the ends; a uniform, increasing time base.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from robot import Arm
+from robot.spatial import pose_error
+
+from .trajectory import JointTrajectory
+
+
+@dataclass(frozen=True)
+class VerifyTolerances:
+    """``limit_rel``: relative slack on every limit; ``path_deviation`` [m] from the straight line;
+    ``pose`` [m, rad] at the start and the goal; ``consistency_rel``: how far (relative to the limit
+    times the period) a derivative may disagree with the finite difference of the order below."""
+
+    limit_rel: float = 1e-6
+    path_deviation: float = 1e-4
+    pose: float = 1e-9
+    consistency_rel: float = 0.05
+
+
+@dataclass(frozen=True, eq=False)
+class Verification:
+    """``ok`` when every check passed; ``failures`` says which did not and by how much; ``figures``
+    holds the measured margins (utilizations are max |value| / limit)."""
+
+    ok: bool
+    failures: tuple[str, ...]
+    figures: dict[str, float] = field(default_factory=dict)
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"ok": self.ok, "failures": list(self.failures), "figures": dict(self.figures)}
+
+
+def _segment_distance(p: np.ndarray, a: np.ndarray, c: np.ndarray) -> np.ndarray:
+    """Distance of points ``p (K, 3)`` to the segment from ``a`` to ``c`` [m]."""
+    d = c - a
+    L2 = float(d @ d)
+    u = np.clip((p - a) @ d / L2, 0.0, 1.0) if L2 > 0 else np.zeros(len(p))
+    return np.linalg.norm(p - (a + u[:, None] * d), axis=1)
+
+
+def verify(
+    arm: Arm, traj: JointTrajectory, *, start_pose: np.ndarray | None = None, goal_pose: np.ndarray | None = None,
+    line: tuple[np.ndarray, np.ndarray] | None = None, at_rest: bool = True, tol: VerifyTolerances = VerifyTolerances(),
+) -> Verification:
+    """Check ``traj`` against ``arm``'s limits and the task. ``line`` = (start point, end point) [m]
+    of the straight line the tool must follow (within ``tol.path_deviation``); ``start_pose`` /
+    ``goal_pose`` (4, 4) must be reached at the first / last sample."""
+    fails: list[str] = []
+    fig: dict[str, float] = {}
+    t, q, qd, qdd, qddd = (np.asarray(x, dtype=np.float64) for x in (traj.t, traj.q, traj.qd, traj.qdd, traj.qddd))
+    K = len(t)
+    if K < 2 or any(x.shape != (K, 6) for x in (q, qd, qdd, qddd)):
+        return Verification(False, (f"shapes: t {t.shape}, q {q.shape}, qd {qd.shape}, qdd {qdd.shape}, qddd {qddd.shape}",))
+    if not all(np.all(np.isfinite(x)) for x in (t, q, qd, qdd, qddd)):
+        return Verification(False, ("samples contain NaN or inf",))
+    dt = np.diff(t)
+    if np.any(dt <= 0):
+        fails.append("time does not increase strictly")
+    h = float(np.median(dt))
+    if np.abs(dt - h).max() > 1e-9 * max(1.0, t[-1]):
+        fails.append(f"time base not uniform (period varies by {np.abs(dt - h).max():.3g} s)")
+    fig["duration"] = float(t[-1] - t[0])
+    slack = 1.0 + tol.limit_rel
+    # positions
+    lo = np.min(q - arm.q_min, axis=0)
+    hi = np.min(arm.q_max - q, axis=0)
+    room = np.minimum(lo, hi)
+    fig["position_margin_min"] = float(room.min())
+    rng = arm.q_max - arm.q_min
+    if np.any(room < -tol.limit_rel * rng):
+        j = int(np.argmin(room / rng))
+        fails.append(f"joint {j + 1} leaves its position limits by {-room[j]:.3g} rad")
+    # derivatives at the samples and by finite differences
+    names = ("velocity", "acceleration", "jerk")
+    for name, x, lim in zip(names, (qd, qdd, qddd), (arm.v_max, arm.a_max, arm.j_max), strict=True):
+        u = np.abs(x).max(axis=0) / lim
+        fig[f"{name}_utilization"] = float(u.max())
+        if u.max() > slack:
+            j = int(np.argmax(u))
+            fails.append(f"joint {j + 1} {name} reaches {u[j]:.6f} x its limit at a sample")
+    for name, lower, x, lim in zip(names, (q, qd, qdd), (qd, qdd, qddd), (arm.v_max, arm.a_max, arm.j_max), strict=True):
+        fd = np.diff(lower, axis=0) / dt[:, None]
+        u = np.abs(fd).max(axis=0) / lim
+        fig[f"{name}_utilization_fd"] = float(u.max())
+        if u.max() > slack:
+            j = int(np.argmax(u))
+            fails.append(f"joint {j + 1} {name} by finite differences reaches {u[j]:.6f} x its limit")
+        # the sampled derivative must be the derivative: the difference quotient of the order below
+        # equals the trapezoid of it up to O(h²·next derivative) (jerk may jump, so it is not tested)
+        if name != "jerk":
+            err = np.abs(fd - 0.5 * (x[1:] + x[:-1])).max(axis=0) / lim
+            fig[f"{name}_consistency"] = float(err.max())
+            if err.max() > tol.consistency_rel:
+                j = int(np.argmax(err))
+                fails.append(f"joint {j + 1}: sampled {name} disagrees with the finite difference of the samples "
+                             f"({err[j]:.3g} x the limit)")
+    # the locked joint
+    if traj.locked_joint is not None:
+        j = traj.locked_joint - 1
+        moved = float(np.abs(q[:, j] - traj.locked_angle).max()) if traj.locked_angle is not None else float(np.ptp(q[:, j]))
+        fig["locked_joint_motion"] = moved
+        if moved != 0.0 or np.any(qd[:, j] != 0) or np.any(qdd[:, j] != 0) or np.any(qddd[:, j] != 0):
+            fails.append(f"locked joint {traj.locked_joint} moves (by {moved:.3g} rad) or has nonzero derivatives")
+    # rest at the ends
+    if at_rest:
+        end = max(float(np.abs(qd[[0, -1]]).max() / arm.v_max.min()), float(np.abs(qdd[[0, -1]]).max() / arm.a_max.min()))
+        fig["rest_at_ends"] = end
+        if end > tol.limit_rel:
+            fails.append(f"not at rest at the ends (velocity/acceleration {end:.3g} of the limit)")
+    # the tool
+    P = arm.fk(q)
+    if line is not None:
+        dev = _segment_distance(P[:, :3, 3], np.asarray(line[0], float), np.asarray(line[1], float))
+        fig["path_deviation"] = float(dev.max())
+        if dev.max() > tol.path_deviation:
+            k = int(np.argmax(dev))
+            fails.append(f"the tool leaves the straight line by {dev[k] * 1e3:.4g} mm at t = {t[k]:.3f} s")
+    for label, pose, k in (("start", start_pose, 0), ("goal", goal_pose, -1)):
+        if pose is not None:
+            dp, dr = pose_error(P[k], np.asarray(pose, float))
+            fig[f"{label}_position_error"], fig[f"{label}_orientation_error"] = float(dp), float(dr)
+            if dp > tol.pose or dr > tol.pose:
+                fails.append(f"{label} pose missed by {float(dp) * 1e3:.3g} mm and {math.degrees(float(dr)):.3g}°")
+    return Verification(not fails, tuple(fails), fig)
