@@ -185,7 +185,7 @@ class Shape:
         for i, piece in enumerate(pieces):
             where = f"{name}.pieces[{i}]"
             if isinstance(piece, (str, os.PathLike, trimesh.Trimesh)):
-                pts = load_mesh(piece, where, scale=scale).vertices
+                pts = np.asarray(load_mesh(piece, where, scale=scale).vertices, dtype=np.float64)
             else:
                 pts = check_array(piece, where, (3,)) * check_scalar(scale, f"{name}.scale", positive=True)
             out.append(cls.convex(pts, pose, f"{name}#{i}", group=name))
@@ -236,6 +236,7 @@ def load_mesh(source: "str | os.PathLike[str] | trimesh.Trimesh", name: str = "s
               scale: float = 1.0) -> trimesh.Trimesh:
     """A triangle mesh from an STL/OBJ/PLY file or a ``trimesh.Trimesh`` (copied), scaled by ``scale``."""
     scale = check_scalar(scale, name.rsplit(".", 1)[0] + ".scale", positive=True)
+    m: Any
     if isinstance(source, trimesh.Trimesh):
         m = source.copy()
     elif isinstance(source, (str, os.PathLike)):
@@ -458,11 +459,11 @@ class _Solid:
         self.kind = k
         self.radius = shape.radius if k in ("sphere", "capsule") else 0.0
         self.half = 0.5 * shape.length if k in ("cylinder", "capsule") else 0.0
-        self.e = 0.5 * shape.extents if k == "box" else None
-        self.V = shape.vertices if k == "convex" else None
+        self.e = 0.5 * np.asarray(shape.extents) if k == "box" else np.zeros(3)
+        self.V = np.asarray(shape.vertices) if k == "convex" else np.zeros((0, 3))
         self.polytope = k != "cylinder"  # core is a point, segment, box or polytope
         if k == "box":
-            geom = fcl.Box(*shape.extents)
+            geom = fcl.Box(*(2.0 * self.e))
             self.faces_l, self.edges_l = _I3, _I3
         elif k == "sphere":
             geom = fcl.Sphere(shape.radius)
@@ -474,7 +475,7 @@ class _Solid:
             geom = fcl.Capsule(shape.radius, shape.length)
             self.faces_l, self.edges_l = _EMPTY, _Z
         else:
-            F = shape.faces
+            F = np.asarray(shape.faces)
             flat = np.hstack([np.full((len(F), 1), 3, dtype=np.int64), F]).ravel()
             geom = fcl.Convex(np.ascontiguousarray(self.V, dtype=np.float64), len(F), flat)
             tri = self.V[F]
@@ -830,7 +831,7 @@ class ClearanceScene:
 
     def _check_exclude(self, exclude: Iterable[str] | None) -> frozenset[str]:
         if exclude is None:
-            return self.exclude
+            return frozenset(self.exclude)
         if isinstance(exclude, str):
             exclude = (exclude,)
         known = {s.name for s in self.target.shapes} | {s.group for s in self.target.shapes if s.group}
