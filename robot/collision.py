@@ -523,7 +523,7 @@ class _Solid:
         return self.edges_l @ self.R.T
 
     def centre(self) -> np.ndarray:
-        return self.t if self.V is None else self.t + self.R @ self.V.mean(axis=0)
+        return self.t if self.kind != "convex" else self.t + self.R @ self.V.mean(axis=0)
 
 
 def _sep(A: _Solid, B: _Solid, N: np.ndarray) -> np.ndarray:
