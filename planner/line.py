@@ -152,6 +152,13 @@ def cartesian_line(
                              f"±{math.degrees(gamma_search):.0f}° of the previous one; at best the locked arm gets within "
                              f"{math.degrees(err):.3f}° of the line's attitude there ({how})", **common, failed_waypoint=n_ok,
                              min_orientation_error=err)
+    outside = ~arm.within_limits(q)
+    if outside.any():  # joints move continuously: a joint may not wrap through a limit of ±180°
+        k = int(np.argmax(outside))
+        i = int(np.argmax((q[k] < arm.q_min - 1e-12) | (q[k] > arm.q_max + 1e-12)))
+        return CartesianPath(False, f"waypoint {k}: joint {i + 1} reaches {math.degrees(q[k, i]):.3f}°, outside its limits "
+                             f"[{math.degrees(arm.q_min[i]):.1f}°, {math.degrees(arm.q_max[i]):.1f}°], on branch {branch}",
+                             **common, failed_waypoint=k)
     big = np.flatnonzero(steps > jump_threshold)
     if big.size:
         k = int(big[0]) + 1

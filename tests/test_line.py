@@ -76,3 +76,14 @@ def test_slerp_ends_and_midpoint(arm):
 def test_bad_line_arguments(arm, kw, word):
     with pytest.raises(InputError, match=word):
         cartesian_line(arm, 2, Q0_CASE1, arm.fk(QF) @ rot_x(0.0), **kw)
+
+
+def test_a_joint_leaving_its_limits_fails_at_the_line_stage(arm):
+    """Regression (timing benchmark): joint 4 runs continuously below -180° midway."""
+    q0 = np.array([1.9458547314043715, 0.7123800860354081, -2.484878674525013, -2.7213714748894087,
+                   2.514985189772223, -0.9788827919302243])
+    goal = arm.fk(np.array([2.361196487089425, 0.9405586802004917, -2.484878674525013, -3.0194886093520603,
+                            2.103633922872455, -0.7159890964363854]))
+    r = cartesian_line(arm, 3, q0, goal, n=100)
+    assert not r.success and "joint 4" in r.reason and "outside its limits" in r.reason
+    assert r.failed_waypoint is not None and 0 < r.failed_waypoint < 101
