@@ -1,0 +1,67 @@
+"""The paper's two trajectory cases end to end: line, jerk-limited timing, independent verification."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from planner.failure import failure_stop
+from planner.grasp import Envelope, choose_grasp
+from planner.motion import plan_line
+from robot import PAPER_BRANCH
+from robot.spatial import pose_error
+
+from .conftest import DEG
+
+QF = np.array([5, 60, 65, 10, -120, 90]) * DEG
+
+
+def _check(arm, r, q_start, T_goal, max_ratio=1.25):
+    assert r.success and r.stage == "done", r.reason
+    tr = r.trajectory
+    assert np.all(tr.q[:, 1] == q_start[1]) and np.all(tr.qd[:, 1] == 0.0)
+    dp, dr = pose_error(arm.fk(tr.q[-1]), T_goal)
+    assert dp <= 1e-9 and dr <= 1e-9
+    for name, lim in (("qd", arm.v_max), ("qdd", arm.a_max), ("qddd", arm.j_max)):
+        assert np.all(np.abs(getattr(tr, name)) <= lim * (1 + 1e-6))
+    assert r.verification.ok and r.verification.figures["path_deviation"] <= 1e-4
+    assert r.timing.ratio <= max_ratio
+
+
+def test_paper_case1(arm):
+    q0 = np.array([0, 60, 30, 10, -80, 30]) * DEG
+    r = plan_line(arm, 2, q0, arm.fk(QF), n=100)
+    _check(arm, r, q0, arm.fk(QF))
+    assert r.line.branch == PAPER_BRANCH
+    np.testing.assert_allclose(r.trajectory.q[-1], QF, atol=1e-9)
+
+
+def test_paper_case2_seizure_during_motion_then_the_line(arm, printed):
+    q0 = np.array([0, 30, 30, 10, -80, 30]) * DEG
+    fs = failure_stop(arm, q0, QF, 2, at_angle=52.0547 * DEG)
+    assert fs.success
+    # |γ| ≤ 10° at the paper's printed precision: the exact root is -10.0000148° (52.0547° is rounded)
+    env = Envelope(gamma_range=(-10.0001 * DEG, 10.0001 * DEG))
+    g = choose_grasp(arm, arm.fk(QF), 2, 52.0547 * DEG, envelope=env, q_ref=fs.q_stopped)
+    assert g.success and g.winner.branch == PAPER_BRANCH and round(math.degrees(g.winner.gamma), 4) == -10.0
+    r = plan_line(arm, 2, fs.q_stopped, g.winner.pose, n=100)
+    _check(arm, r, fs.q_stopped, g.winner.pose)
+    np.testing.assert_allclose(np.rad2deg(r.trajectory.q[-1]), printed["eq22_qq_deg"], atol=1e-4)
+
+
+def test_a_line_the_branch_cannot_follow_fails_at_the_line_stage(arm):
+    q0 = np.array([0, 60, 30, 10, -80, 30]) * DEG
+    goal = arm.fk(np.array([141.0, 60.0, -10.3, 98.4, -169.1, 74.5]) * DEG)
+    r = plan_line(arm, 2, q0, goal, n=60)
+    assert not r.success and r.stage == "line" and r.trajectory is None and "waypoint" in r.reason
+
+
+def test_regression_line_the_timing_once_failed(arm):
+    """Regression (timing benchmark): a curved joint-2-locked line an earlier timing scheme gave up on."""
+    q0 = np.array([-0.8845230242432869, 0.4040683269999832, 0.02116556494621813, 0.9051675851044165,
+                   2.6965344137840495, -2.5261009267243635])
+    qg = np.array([-1.0475522182137793, 0.4040683269999832, -0.2652237454557964, 1.171535989065736,
+                   3.0677340208257746, -2.226094552047])
+    r = plan_line(arm, 2, q0, arm.fk(qg), n=100)
+    _check(arm, r, q0, arm.fk(qg), max_ratio=1.5)  # a strongly curved joint path: 1.30 x here
