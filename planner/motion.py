@@ -68,3 +68,76 @@ def plan_line(
               f"{len(line.q)} waypoints on branch {line.branch}, tool within {ver.figures.get('path_deviation', 0.0) * 1e3:.4f} mm "
               f"of the line, attitude within {math.degrees(line.attitude_deviation):.3f}° of the slerp")
     return MotionResult(True, "done", reason, traj, line, timing, ver, clock)
+
+
+def join(*pieces: JointTrajectory) -> JointTrajectory:
+    """One trajectory from pieces that follow each other in time (each piece's times are absolute,
+    or start at 0 and are shifted to begin where the previous one ended). A piece whose first sample
+    repeats the previous piece's last one (same q, at rest) drops it. The joined trajectory has no
+    single locked joint (the nominal piece moves every joint)."""
+    t: list[np.ndarray] = []
+    arrays: dict[str, list[np.ndarray]] = {k: [] for k in ("q", "qd", "qdd", "qddd")}
+    end = None
+    for p in pieces:
+        if len(p) == 0:
+            continue
+        tp = p.t.copy()
+        first = 0
+        if end is not None:
+            if tp[0] < end[0] - 1e-12:  # relative times: start where the previous piece ended
+                tp = tp - tp[0] + end[0]
+            if abs(tp[0] - end[0]) <= 1e-12 and np.array_equal(p.q[0], end[1]):
+                first = 1
+        t.append(tp[first:])
+        for k in arrays:
+            arrays[k].append(getattr(p, k)[first:])
+        end = (tp[-1], p.q[-1])
+    q, qd, qdd, qddd = (np.concatenate(arrays[k]) for k in ("q", "qd", "qdd", "qddd"))
+    return JointTrajectory(np.concatenate(t), q, qd, qdd, qddd)
+
+
+@dataclass(frozen=True, eq=False)
+class FailureMotionResult:
+    """A failure during motion, handled: ``stop`` (:class:`planner.failure.FailureStop`), the grasp
+    chosen for the goal (``grasp``), the fault-tolerant line (``motion``), and ``trajectory``: the
+    nominal samples before the failure, the stop and the line, joined (None unless all succeeded)."""
+
+    success: bool
+    stage: str
+    reason: str
+    trajectory: JointTrajectory | None
+    stop: Any
+    grasp: Any
+    motion: MotionResult | None
+
+
+def plan_after_failure(
+    arm: Arm, q0: Any, qf: Any, joint: int, *, at_time: float | None = None, at_angle: float | None = None,
+    envelope: Any = None, weights: Any = None, geometry: Any = None, n: int | None = None,
+    period: float = DEFAULT_PERIOD,
+) -> FailureMotionResult:
+    """The arm executes ``q0 → qf``; ``joint`` locks (at a time or an angle); the others stop; the
+    grasp of the goal FK(qf) is chosen in ``envelope`` for the locked arm; the line takes it there.
+    Each piece is verified on its own (the stop within limits, the line by :func:`plan_line`)."""
+    from .failure import failure_stop
+    from .grasp import Envelope, GraspWeights, choose_grasp
+
+    stop = failure_stop(arm, q0, qf, joint, at_time=at_time, at_angle=at_angle, period=period)
+    if not stop.success:
+        return FailureMotionResult(False, "stop", stop.reason, None, stop, None, None)
+    ver = verify(arm, stop.stop, at_rest=False)
+    if not ver.ok:
+        return FailureMotionResult(False, "stop", "the stop failed verification: " + "; ".join(ver.failures), None,
+                                   stop, None, None)
+    grasp = choose_grasp(arm, arm.fk(np.asarray(qf, float)), joint, stop.angle, envelope=envelope or Envelope(),
+                         weights=weights or GraspWeights(), geometry=geometry, q_ref=stop.q_stopped)
+    if not grasp.success or grasp.winner is None:
+        return FailureMotionResult(False, "grasp", grasp.reason, None, stop, grasp, None)
+    motion = plan_line(arm, joint, stop.q_stopped, grasp.winner.pose, n=n, period=period)
+    if not motion.success or motion.trajectory is None:
+        return FailureMotionResult(False, motion.stage, motion.reason, None, stop, grasp, motion)
+    traj = join(stop.nominal, stop.stop, motion.trajectory)
+    traj = replace(traj, pose=arm.fk(traj.q))
+    reason = (f"{stop.reason}; grasp {grasp.reason}; line {motion.reason}; "
+              f"total {traj.t[-1]:.3f} s")
+    return FailureMotionResult(True, "done", reason, traj, stop, grasp, motion)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import pytest
 
 from planner.failure import failure_stop
 from planner.grasp import Envelope, choose_grasp
@@ -65,3 +66,22 @@ def test_regression_line_the_timing_once_failed(arm):
                    3.0677340208257746, -2.226094552047])
     r = plan_line(arm, 2, q0, arm.fk(qg), n=100)
     _check(arm, r, q0, arm.fk(qg), max_ratio=1.5)  # a strongly curved joint path: 1.30 x here
+
+
+def test_plan_after_failure_joins_nominal_stop_and_line(arm, printed):
+    from planner.motion import plan_after_failure
+
+    q0 = np.array([0, 30, 30, 10, -80, 30]) * DEG
+    env = Envelope(gamma_range=(-10.0001 * DEG, 10.0001 * DEG))
+    r = plan_after_failure(arm, q0, QF, 2, at_angle=52.0547 * DEG, envelope=env, n=100)
+    assert r.success, r.reason
+    tr = r.trajectory
+    assert np.all(np.diff(tr.t) > 0)
+    k_fail = int(np.searchsorted(tr.t, r.stop.t_fail))
+    assert np.all(tr.q[k_fail:, 1] == 52.0547 * DEG) and np.all(tr.qd[k_fail:, 1] == 0.0)  # held after the seizure
+    assert np.all(tr.q[:k_fail, 1] < 52.0547 * DEG)  # moving towards it before
+    np.testing.assert_allclose(tr.q[0], q0, atol=1e-12)
+    np.testing.assert_allclose(np.rad2deg(tr.q[-1]), printed["eq22_qq_deg"], atol=1e-4)
+    for name, lim in (("qd", arm.v_max), ("qdd", arm.a_max)):
+        assert np.all(np.abs(getattr(tr, name)) <= lim * (1 + 1e-6))
+    assert tr.t[-1] == pytest.approx(r.stop.stop.t[-1] + r.motion.trajectory.t[-1])
