@@ -26,10 +26,15 @@ def test_failed_workspace_is_a_subset_and_smaller(arm):
 
 
 def test_locked_samples_really_hold_the_joint(arm):
-    w = sample_workspace(arm, 1000, locked_joint=5, locked_angle=0.0, seed=3)
-    assert w.locked_joint == 5 and w.locked_angle == 0.0
-    # joint 5 at 0: the tool axis is parallel to joint 4's, so the tool centre is at d6 from the wrist
-    assert w.volume > 0
+    # joint 1 locked at θ (no shoulder offset): the wrist centre stays in the vertical plane at
+    # azimuth θ, so every tool point lies within d6 = 0.382 m of that plane, and some reach it
+    theta = 0.7
+    w = sample_workspace(arm, 20_000, locked_joint=1, locked_angle=theta, seed=3)
+    assert w.locked_joint == 1 and w.locked_angle == theta
+    off = np.abs(-np.sin(theta) * w.points[:, 0] + np.cos(theta) * w.points[:, 1])
+    assert off.max() <= 0.382 + 1e-9 and off.max() > 0.3
+    free = sample_workspace(arm, 20_000, seed=3)
+    assert np.abs(-np.sin(theta) * free.points[:, 0] + np.cos(theta) * free.points[:, 1]).max() > 1.0
 
 
 def test_volume_estimate_grows_toward_its_limit(arm):
