@@ -39,7 +39,7 @@ from robot._checks import check_joint_number, check_scalar
 from robot.errors import InputError
 from robot.gamma import AXES
 from robot.ik import check_one_pose
-from robot.spatial import rot_axis, translation
+from robot.spatial import angle_diff, rot_axis, translation
 
 #: Solutions equal within this (rad, m) are one candidate.
 SAME = 1e-7
@@ -360,7 +360,7 @@ def _seeds(locked, T0, env: Envelope, slide_samples: int, tilt_samples: int):
 
 def _near(q_ref: np.ndarray, q: np.ndarray) -> np.ndarray:
     """``q_ref`` shifted by whole turns per joint to lie within π of ``q`` (joint motion is modulo 2π)."""
-    return q + (np.mod(q_ref - q + np.pi, 2 * np.pi) - np.pi)
+    return q + angle_diff(q_ref, q)
 
 
 def _polish(arm, locked, T0, env, weights, geometry, terms, p, x, branch, status, seed, q_ref):

@@ -23,7 +23,7 @@ from robot._checks import check_joints, check_scalar
 from robot.errors import InputError
 from robot.gamma import AXES, branch_at, continue_gamma
 from robot.ik import check_one_pose
-from robot.spatial import pose_error, rot_axis
+from robot.spatial import angle_diff, pose_error, rot_axis
 
 #: Residual tolerance of every waypoint's γ [rad].
 TOL = 1e-12
@@ -88,7 +88,7 @@ def branch_of(arm: Arm, q: np.ndarray) -> Branch:
     sols = arm.ik(arm.fk(q))
     if not sols.success:
         raise InputError("q: the start configuration's pose has no IK solution (outside the limits?)")
-    d = np.abs(np.mod(sols.q - q + math.pi, 2 * math.pi) - math.pi).max(axis=1)
+    d = np.abs(angle_diff(sols.q, q)).max(axis=1)
     k = int(np.argmin(d))
     if d[k] > 1e-6:
         raise InputError("q: the start configuration is not among its own IK solutions (within the joint limits)")
@@ -137,7 +137,7 @@ def cartesian_line(
     for i in np.flatnonzero(good)[1:]:
         qd, _ = branch_at(arm._K, A[i - 1], AXES[axis], b, gamma[i])
         qi = qd - arm.dh.offset
-        q[i] = q[i - 1] + np.mod(qi - q[i - 1] + math.pi, 2 * math.pi) - math.pi  # continuous, not wrapped
+        q[i] = q[i - 1] + angle_diff(qi, q[i - 1])  # continuous, not wrapped
         q[i, j] = locked.angle
     targets = W @ np.stack([rot_axis(axis, x) if np.isfinite(x) else np.eye(4) for x in gamma])
     n_ok = int(np.argmin(good)) if not good.all() else M

@@ -25,6 +25,7 @@ import numpy as np
 
 from robot import BRANCHES, PAPER_BRANCH, Branch
 from robot.errors import InputError
+from robot.spatial import angle_diff
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
@@ -352,7 +353,7 @@ def _group_label(members: list[Branch]) -> str:
 def _same(a: Any, b: Any, j: int) -> bool:
     if not np.array_equal(a.exists, b.exists):
         return False
-    d = np.mod(a.q[a.exists, j] - b.q[b.exists, j] + math.pi, 2 * math.pi) - math.pi
+    d = angle_diff(a.q[a.exists, j], b.q[b.exists, j])
     return bool(np.all(np.abs(d) < 1e-7))
 
 

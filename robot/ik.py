@@ -44,11 +44,6 @@ BRANCHES: tuple[Branch, ...] = tuple(Branch(*(int(v) for v in row)) for row in B
 PAPER_BRANCH = Branch(-1, 1, -1)
 
 
-def branch_index(b: Branch) -> int:
-    """Position of branch ``b`` in :data:`BRANCHES`."""
-    return BRANCHES.index(Branch(*b))
-
-
 @dataclass(frozen=True, eq=False)
 class IKSolutions:
     """Every IK solution of one pose.

@@ -13,7 +13,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .spatial import pose_error
+from .spatial import distinct_rows, pose_error, wrap_angle
 
 if TYPE_CHECKING:
     from .arm import Arm
@@ -97,13 +97,9 @@ def numeric_ik(arm: "Arm", T: np.ndarray, *, seed: int = 0, n_starts: int = 48, 
     q, _ = least_squares(arm, T, q0)
     dp, dr = pose_error(arm.fk(q), T)
     good = q[(dp <= tol) & (dr <= tol)]
-    return dedupe(np.mod(good + np.pi, 2 * np.pi) - np.pi)
+    return dedupe(wrap_angle(good))
 
 
 def dedupe(q: np.ndarray, tol: float = 1e-6) -> np.ndarray:
     """Rows of ``q (k, 6)`` that differ (modulo 2π per joint) by more than ``tol``."""
-    out: list[np.ndarray] = []
-    for row in q:
-        if all(np.abs(np.mod(row - o + np.pi, 2 * np.pi) - np.pi).max() > tol for o in out):
-            out.append(row)
-    return np.array(out).reshape(-1, 6)
+    return q[distinct_rows(q, tol)].reshape(-1, 6)

@@ -23,7 +23,7 @@ import numpy as np
 from .ik import _NO_ROWS, Branch, IKSolutions, assemble, check_one_pose, check_pose_batch, to_limits
 from .ik_closed import locked_many, locked_pose
 from .ik_numeric import DEFAULT_LM, LMOptions, dedupe, least_squares
-from .spatial import pose_error
+from .spatial import distinct_rows, pose_error
 
 if TYPE_CHECKING:
     from .arm import Arm
@@ -244,8 +244,5 @@ class LockedArm:
 
 def _distinct(q: np.ndarray, exact: np.ndarray, tol: float = 1e-9) -> list[int]:
     """Indices of the exact rows of ``q``, dropping rows that repeat an earlier one (singular poses)."""
-    out: list[int] = []
-    for i in np.flatnonzero(exact):
-        if all(np.abs(np.mod(q[i] - q[k] + np.pi, 2 * np.pi) - np.pi).max() > tol for k in out):
-            out.append(int(i))
-    return out
+    idx = np.flatnonzero(exact)
+    return [int(idx[k]) for k in distinct_rows(q[idx], tol)]

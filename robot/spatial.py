@@ -144,3 +144,13 @@ def wrap_angle(q: np.ndarray | float) -> np.ndarray:
 def angle_diff(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """``a − b`` wrapped to (−π, π]."""
     return wrap_angle(np.asarray(a) - np.asarray(b))
+
+
+def distinct_rows(q: np.ndarray, tol: float = 1e-9) -> list[int]:
+    """Indices of the rows of ``q (k, 6)`` [rad] that differ from every earlier kept row by more
+    than ``tol`` in some joint, modulo 2π."""
+    out: list[int] = []
+    for i in range(len(q)):
+        if all(np.abs(angle_diff(q[i], q[k])).max() > tol for k in out):
+            out.append(i)
+    return out
