@@ -166,8 +166,11 @@ def cartesian_line(
                              f"(> jump_threshold {math.degrees(jump_threshold):.2f}°) on branch {branch}", **common,
                              failed_waypoint=k)
     if abs(gamma[-1]) > 1e-9 or pose_error(arm.fk(q[-1]), T_goal)[0] > 1e-9:
-        return CartesianPath(False, f"the line ends at γ = {math.degrees(gamma[-1]):.4f}°, not on the goal pose: "
-                             f"the goal is not on the start's branch {branch}", **common, failed_waypoint=M - 1)
+        on_branch = any(r.branch == branch and abs(r.gamma) <= 1e-9 for r in locked.solve_gamma(T_goal, axis).roots)
+        why = (f"the goal is on branch {branch} too, but the root continued from the start is not the goal's "
+               "(the branch has several roots along the line)" if on_branch else f"the goal is not on the start's branch {branch}")
+        return CartesianPath(False, f"the line ends at γ = {math.degrees(gamma[-1]):.4f}°, not on the goal pose: {why}",
+                             **common, failed_waypoint=M - 1)
     return CartesianPath(True, f"{M} waypoints on branch {branch}, attitude within {math.degrees(common['attitude_deviation']):.3f}° "
                          f"of the slerped line", **common)
 

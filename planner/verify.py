@@ -17,6 +17,7 @@ from typing import Any
 import numpy as np
 
 from robot import Arm
+from robot._checks import check_joint_number
 from robot.spatial import pose_error
 
 from .trajectory import JointTrajectory
@@ -57,11 +58,12 @@ def _segment_distance(p: np.ndarray, a: np.ndarray, c: np.ndarray) -> np.ndarray
 
 def verify(
     arm: Arm, traj: JointTrajectory, *, start_pose: np.ndarray | None = None, goal_pose: np.ndarray | None = None,
-    line: tuple[np.ndarray, np.ndarray] | None = None, at_rest: bool = True, tol: VerifyTolerances = VerifyTolerances(),
+    line: tuple[np.ndarray, np.ndarray] | None = None, at_rest: bool | str = True, tol: VerifyTolerances = VerifyTolerances(),
 ) -> Verification:
     """Check ``traj`` against ``arm``'s limits and the task. ``line`` = (start point, end point) [m]
     of the straight line the tool must follow (within ``tol.path_deviation``); ``start_pose`` /
-    ``goal_pose`` (4, 4) must be reached at the first / last sample."""
+    ``goal_pose`` (4, 4) must be reached at the first / last sample. ``at_rest``: True (both ends),
+    ``"end"`` (the last sample only: a start in motion) or False."""
     fails: list[str] = []
     fig: dict[str, float] = {}
     t, q, qd, qdd, qddd = (np.asarray(x, dtype=np.float64) for x in (traj.t, traj.q, traj.qd, traj.qdd, traj.qddd))
@@ -120,7 +122,8 @@ def verify(
             fails.append(f"locked joint {traj.locked_joint} moves (by {moved:.3g} rad) or has nonzero derivatives")
     # rest at the ends
     if at_rest:
-        end = max(float(np.abs(qd[[0, -1]]).max() / arm.v_max.min()), float(np.abs(qdd[[0, -1]]).max() / arm.a_max.min()))
+        ends = [-1] if at_rest == "end" else [0, -1]
+        end = max(float(np.abs(qd[ends]).max() / arm.v_max.min()), float(np.abs(qdd[ends]).max() / arm.a_max.min()))
         fig["rest_at_ends"] = end
         if end > tol.limit_rel:
             fails.append(f"not at rest at the ends (velocity/acceleration {end:.3g} of the limit)")
@@ -138,4 +141,54 @@ def verify(
             fig[f"{label}_position_error"], fig[f"{label}_orientation_error"] = float(dp), float(dr)
             if dp > tol.pose or dr > tol.pose:
                 fails.append(f"{label} pose missed by {float(dp) * 1e3:.3g} mm and {math.degrees(float(dr)):.3g}°")
+    return Verification(not fails, tuple(fails), fig)
+
+
+def verify_joined(
+    arm: Arm, traj: JointTrajectory, *, joint: int, angle: float, t_fail: float, t_line: float,
+    goal_pose: np.ndarray, line: tuple[np.ndarray, np.ndarray], tol: VerifyTolerances = VerifyTolerances(),
+) -> Verification:
+    """Check a failure-during-motion trajectory as a whole: the nominal motion (``t < t_fail``) from
+    rest, the stop (``t_fail ≤ t ≤ t_line``) with ``joint`` (1..6) held at ``angle`` [rad] bit for
+    bit, and the fault-tolerant line (``t ≥ t_line``) to ``goal_pose`` along ``line``, each by
+    :func:`verify`; then the junctions: the healthy joints' q, qd and qdd may change across a junction
+    only as their v, a and j limits allow over the actual interval, the failed joint is held from the
+    seizure on, and time increases strictly. The failed joint's own seizure (its velocity dropping
+    to 0) is the failure, not a planned motion, and is not held to its limits."""
+    t = np.asarray(traj.t, float)
+    j = check_joint_number(joint) - 1
+    fails: list[str] = []
+    fig: dict[str, float] = {"duration": float(t[-1] - t[0]) if len(t) else 0.0}
+    if len(t) < 3 or np.any(np.diff(t) <= 0):
+        return Verification(False, ("time does not increase strictly (or too few samples)",), fig)
+    pieces = {"nominal": t < t_fail, "stop": (t >= t_fail) & (t <= t_line + 1e-12), "line": t >= t_line - 1e-12}
+    for name, m in pieces.items():
+        idx = np.flatnonzero(m)
+        if len(idx) < 2:
+            fails.append(f"{name}: fewer than 2 samples")
+            continue
+        sub = JointTrajectory(t[idx], traj.q[idx], traj.qd[idx], traj.qdd[idx], traj.qddd[idx],
+                              locked_joint=None if name == "nominal" else joint, locked_angle=None if name == "nominal" else angle)
+        kw: dict[str, Any] = {"at_rest": name == "line", "tol": tol}
+        if name == "line":
+            kw.update(goal_pose=goal_pose, line=line)
+        v = verify(arm, sub, **kw)
+        if name == "nominal":  # from rest; its end is the failure, in motion
+            if np.abs(traj.qd[idx[0]]).max() > tol.limit_rel * arm.v_max.min():
+                fails.append("nominal: does not start at rest")
+        fails.extend(f"{name}: {f}" for f in v.failures)
+        fig.update({f"{name}_{k}": x for k, x in v.figures.items()})
+    free = np.delete(np.arange(6), j)
+    for name, k in (("seizure", int(np.argmax(t >= t_fail))), ("line start", int(np.argmax(t >= t_line - 1e-12)))):
+        if k == 0:
+            continue
+        dt = t[k] - t[k - 1]
+        for what, x, lim in (("position", traj.q, arm.v_max), ("velocity", traj.qd, arm.a_max), ("acceleration", traj.qdd, arm.j_max)):
+            u = float((np.abs(x[k, free] - x[k - 1, free]) / (lim[free] * dt)).max())
+            fig[f"{name}_{what}_jump"] = u
+            if u > 1.0 + tol.limit_rel:
+                fails.append(f"{name}: a healthy joint's {what} jumps by {u:.4g} x what its limit allows in {dt:.4g} s")
+    after = t >= t_fail
+    if np.any(traj.q[after, j] != angle) or np.any(traj.qd[after, j] != 0) or np.any(traj.qdd[after, j] != 0):
+        fails.append(f"the failed joint {joint} moves after the seizure")
     return Verification(not fails, tuple(fails), fig)

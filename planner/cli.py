@@ -1,0 +1,366 @@
+"""The ``ftplan`` command line.
+
+    ftplan plan FILE [-o DIR] [--json] [--no-plots]   whole pipeline: trajectory.csv, plan.json, plots
+    ftplan sweep FILE [-o DIR] [--json]               the γ sweep (paper Figs 5–8) of the problem's goal
+    ftplan workspace FILE [-o DIR] [--samples N]      healthy vs failed workspace (Figs 2–3)
+    ftplan check FILE                                 validate only
+    ftplan verify DIR --problem FILE                  re-verify a written plan
+
+Exit codes: 0 success, 1 the task is infeasible (or a written plan fails verification; the reason
+is printed), 2 bad input (``FILE: key.path: what is wrong (what was expected)``). No traceback
+unless ``--debug``. Progress goes to stderr on a terminal and stays quiet when piped.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+import time
+from pathlib import Path
+from typing import Any, Sequence
+
+OK, INFEASIBLE, BAD_INPUT = 0, 1, 2
+CSV_NAME, JSON_NAME = "trajectory.csv", "plan.json"
+
+
+class _Progress:
+    """Stage messages on stderr, only when it is a terminal."""
+
+    def __init__(self, quiet: bool = False) -> None:
+        self.on = not quiet and sys.stderr.isatty()
+        self.t0 = time.perf_counter()
+
+    def __call__(self, msg: str) -> None:
+        if self.on:
+            print(f"[{time.perf_counter() - self.t0:6.2f} s] {msg} …", file=sys.stderr, flush=True)
+
+
+def _parser() -> argparse.ArgumentParser:
+    ap = argparse.ArgumentParser(prog="ftplan", description="Fault-tolerant motion planning for a robot arm with a locked joint.")
+    ap.add_argument("--debug", action="store_true", help="show tracebacks")
+    sub = ap.add_subparsers(dest="cmd", required=True, metavar="COMMAND")
+    p = sub.add_parser("plan", help="plan a problem file end to end")
+    p.add_argument("file")
+    p.add_argument("-o", "--out", help="output directory (default: ftplan-out/<problem name>)")
+    p.add_argument("--json", action="store_true", help="print plan.json to stdout instead of the summary")
+    p.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
+    s = sub.add_parser("sweep", help="the fault-tolerance angle sweep of the problem's goal (Figs 5–8)")
+    s.add_argument("file")
+    s.add_argument("-o", "--out")
+    s.add_argument("--json", action="store_true")
+    s.add_argument("--no-plots", action="store_true")
+    w = sub.add_parser("workspace", help="healthy vs failed workspace and their volume ratio (Figs 2–3)")
+    w.add_argument("file")
+    w.add_argument("-o", "--out")
+    w.add_argument("--samples", type=int, default=200_000)
+    w.add_argument("--voxel-mm", type=float, default=100.0)
+    w.add_argument("--json", action="store_true")
+    w.add_argument("--no-plots", action="store_true")
+    c = sub.add_parser("check", help="validate a problem file")
+    c.add_argument("file")
+    v = sub.add_parser("verify", help="re-verify a written plan against its problem")
+    v.add_argument("dir")
+    v.add_argument("--problem", required=True)
+    return ap
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    args = _parser().parse_args(argv)
+    from robot.errors import FtplanError
+
+    try:
+        return {"plan": _plan, "sweep": _sweep, "workspace": _workspace, "check": _check, "verify": _verify}[args.cmd](args)
+    except FtplanError as exc:
+        if args.debug:
+            raise
+        print(f"ftplan: error: {exc}", file=sys.stderr)
+        return BAD_INPUT
+    except BrokenPipeError:  # the reader went away (e.g. | head): not an error of ours
+        sys.stderr.close()
+        return OK
+    except KeyboardInterrupt:
+        print("ftplan: interrupted", file=sys.stderr)
+        return 130
+    except Exception as exc:  # a bug: say so in one line unless debugging
+        if args.debug:
+            raise
+        print(f"ftplan: internal error: {type(exc).__name__}: {exc} (rerun with --debug for the traceback)", file=sys.stderr)
+        return 3
+
+
+def _outdir(args: argparse.Namespace, name: str) -> Path:
+    from robot.errors import InputError
+
+    d = Path(args.out) if args.out else Path("ftplan-out") / name
+    try:
+        d.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise InputError(f"{d}: cannot create the output directory ({exc.strerror})") from None
+    return d
+
+
+def _check(args: argparse.Namespace) -> int:
+    from .problem import load_problem
+
+    p = load_problem(args.file)
+    f = p.failure
+    print(f"{args.file}: ok — {p.name}: {p.arm.name} arm, joint {f.joint} {f.mode}"
+          + (f" at {math.degrees(f.angle):.4f}°" if f.angle is not None else f" at t = {f.time} s")
+          + f", envelope γ ∈ [{math.degrees(p.envelope.gamma_range[0]):.4f}°, {math.degrees(p.envelope.gamma_range[1]):.4f}°]"
+          + (", with geometry" if p.geometry is not None else ""))
+    return OK
+
+
+def _plan(args: argparse.Namespace) -> int:
+    from .api import plan
+    from .problem import load_problem
+
+    prog = _Progress(args.json)
+    prog("reading the problem")
+    p = load_problem(args.file)
+    out = _outdir(args, p.name)
+    r = plan(p, progress=prog)
+    d = r.to_dict()
+    files = []
+    if r.success and r.trajectory is not None:
+        write_csv(out / CSV_NAME, r.trajectory)
+        files.append(CSV_NAME)
+        if not args.no_plots:
+            prog("drawing the plots")
+            files += _plan_plots(r, out)
+    d["files"] = files
+    (out / JSON_NAME).write_text(json.dumps(d, indent=1, allow_nan=False))
+    files.insert(0, JSON_NAME)
+    if args.json:
+        print(json.dumps(d, indent=1, allow_nan=False))
+    else:
+        print(r.summary())
+        print(f"  wrote   : {', '.join(str(out / f) for f in files)}")
+    return OK if r.success else INFEASIBLE
+
+
+def _plan_plots(r: Any, out: Path) -> list[str]:
+    from . import plots
+    from .api import sweep_problem
+
+    p = r.problem
+    names = []
+    events = {}
+    if r.stop is not None:
+        events[f"joint {p.joint} seizes"] = float(r.stop.t_fail)
+        events["line starts"] = r.segments["line"][0]
+    locked = "locked at" if p.failure.mode == "locked" else "seizes at"
+    title = f"{p.name}: joint {p.joint} {locked} {math.degrees(r.locked_angle):.4f}°, γ = {math.degrees(r.gamma):.4f}°"
+    plots.plot_joint_motion(r.trajectory, p.arm, out / "joint_motion.png", title=title, events=events)
+    names.append("joint_motion.png")
+    t0, t1 = r.segments["line"]
+    line_part = _slice(r.trajectory, t0, t1)
+    m = r.motion
+    plots.plot_tool_path(line_part, p.arm, (m.line.line[0, :3, 3], m.line.line[-1, :3, 3]), out / "tool_path.png",
+                         title=f"{p.name}: tool along the fault-tolerant line")
+    names.append("tool_path.png")
+    sw = sweep_problem(p)
+    plots.plot_locked_joint(sw, out / "gamma_sweep.png", highlight=r.branch)
+    names.append("gamma_sweep.png")
+    return names
+
+
+def _slice(traj: Any, t0: float, t1: float) -> Any:
+    from dataclasses import replace
+
+    m = (traj.t >= t0 - 1e-12) & (traj.t <= t1 + 1e-12)
+    return replace(traj, t=traj.t[m] - traj.t[m][0], q=traj.q[m], qd=traj.qd[m], qdd=traj.qdd[m], qddd=traj.qddd[m],
+                   pose=traj.pose[m] if len(traj.pose) == len(traj.t) else traj.pose, s=traj.s[m] if len(traj.s) == len(traj.t) else traj.s)
+
+
+def _sweep(args: argparse.Namespace) -> int:
+    from . import plots
+    from .api import sweep_problem
+    from .problem import load_problem
+
+    p = load_problem(args.file)
+    sw = sweep_problem(p)
+    lo, hi = p.envelope.gamma_range
+    roots = [] if sw.roots is None else list(sw.roots.roots)
+    rep = {"problem": p.name, "joint": p.joint, "locked_angle_deg": None if sw.theta is None else math.degrees(sw.theta),
+           "axis": sw.axis,
+           "compensation_range_deg": {str(c.branch): None if c.joint_range is None else [math.degrees(v) for v in c.joint_range]
+                                      for c in sw.curves},
+           "compensation_range_within_deg": {str(c.branch): None if c.joint_range_within is None else
+                                             [math.degrees(v) for v in c.joint_range_within] for c in sw.curves},
+           "gamma_max_deg": math.degrees(sw.gamma_max),
+           "roots": [{"gamma_deg": math.degrees(x.gamma), "branch": str(x.branch), "q_deg": [math.degrees(v) for v in x.q],
+                      "within_limits": bool(x.within_limits), "in_envelope": bool(lo <= x.gamma <= hi)} for x in roots]}
+    files = []
+    if not args.no_plots:
+        out = _outdir(args, p.name)
+        plots.plot_locked_joint(sw, out / "sweep_locked_joint.png")
+        plots.plot_all_joints(sw, out / "sweep_all_joints.png")
+        files = [str(out / "sweep_locked_joint.png"), str(out / "sweep_all_joints.png")]
+        (out / "sweep.json").write_text(json.dumps(rep, indent=1))
+        files.insert(0, str(out / "sweep.json"))
+    if args.json:
+        print(json.dumps(rep, indent=1))
+        return OK
+    print(f"{p.name}: joint {p.joint} locked at {rep['locked_angle_deg']:.4f}°, γ about the tool {sw.axis}-axis")
+    for b, rng in rep["compensation_range_deg"].items():
+        w = rep["compensation_range_within_deg"][b]
+        print(f"  {b}: joint {p.joint} spans " + ("nothing" if rng is None else f"{rng[0]:.2f}° … {rng[1]:.2f}°")
+              + f" over ±180°; " + ("nothing" if w is None else f"{w[0]:.2f}° … {w[1]:.2f}°") + f" within ±{rep['gamma_max_deg']:.0f}°")
+    print(f"  {len(roots)} exact root(s):")
+    for x in rep["roots"]:
+        print(f"    γ = {x['gamma_deg']:9.4f}° on {x['branch']}" + ("" if x["within_limits"] else " (outside joint limits)")
+              + (" — in the envelope" if x["in_envelope"] else ""))
+    if files:
+        print(f"  wrote: {', '.join(files)}")
+    return OK
+
+
+def _workspace(args: argparse.Namespace) -> int:
+    from robot.errors import InputError
+
+    from .api import workspace_problem
+    from .problem import load_problem
+
+    p = load_problem(args.file)
+    if args.samples < 1000:
+        raise InputError(f"--samples: expected at least 1000 samples, got {args.samples}")
+    if not args.voxel_mm > 0:
+        raise InputError(f"--voxel-mm: expected a positive voxel edge, got {args.voxel_mm}")
+    prog = _Progress(args.json)
+    prog(f"sampling {args.samples} configurations twice")
+    w = workspace_problem(p, n=args.samples, voxel=args.voxel_mm * 1e-3)
+    rep = {"problem": p.name, **w.to_dict()}
+    files = []
+    if not args.no_plots:
+        from . import plots
+
+        out = _outdir(args, p.name)
+        plots.plot_workspace(w.healthy, w.failed, out / "workspace.png",
+                             title=f"{p.name}: healthy arm vs joint {p.joint} locked at {math.degrees(w.failed.locked_angle):.2f}°")
+        (out / "workspace.json").write_text(json.dumps(rep, indent=1))
+        files = [str(out / "workspace.json"), str(out / "workspace.png")]
+    if args.json:
+        print(json.dumps(rep, indent=1))
+        return OK
+    print(f"{p.name}: healthy workspace {w.healthy.volume:.3f} m³, joint {p.joint} locked {w.failed.volume:.3f} m³ "
+          f"({w.ratio * 100:.1f}% of it; {len(w.healthy.points)} samples, {w.healthy.voxel * 1e3:.0f} mm voxels)")
+    if files:
+        print(f"  wrote: {', '.join(files)}")
+    return OK
+
+
+# ------------------------------------------------------------------------------------ files
+CSV_COLUMNS = (["t_s"] + [f"q{i}_rad" for i in range(1, 7)] + [f"qd{i}_rad_s" for i in range(1, 7)]
+               + [f"qdd{i}_rad_s2" for i in range(1, 7)] + [f"qddd{i}_rad_s3" for i in range(1, 7)])
+
+
+def write_csv(path: Path, traj: Any) -> None:
+    """t and q, qd, qdd, qddd per joint, one row per sample, full precision (%.17g round-trips)."""
+    import numpy as np
+
+    data = np.column_stack([traj.t, traj.q, traj.qd, traj.qdd, traj.qddd])
+    np.savetxt(path, data, delimiter=",", header=",".join(CSV_COLUMNS), comments="", fmt="%.17g")
+
+
+def read_csv(path: Path) -> Any:
+    """A :class:`planner.trajectory.JointTrajectory` from :func:`write_csv`'s file."""
+    import numpy as np
+
+    from robot.errors import InputError
+
+    from .trajectory import JointTrajectory
+
+    try:
+        with open(path, encoding="utf-8") as fh:
+            header = fh.readline().strip().split(",")
+        if header != CSV_COLUMNS:
+            raise InputError(f"{path}: header: not an ftplan trajectory (expected the columns {','.join(CSV_COLUMNS[:3])},…)")
+        data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
+    except FileNotFoundError:
+        raise InputError(f"{path}: no such file (expected the plan's {CSV_NAME})") from None
+    except ValueError as exc:
+        raise InputError(f"{path}: malformed numbers ({exc})") from None
+    if data.shape[1] != len(CSV_COLUMNS):
+        raise InputError(f"{path}: expected {len(CSV_COLUMNS)} columns, got {data.shape[1]}")
+    return JointTrajectory(data[:, 0], data[:, 1:7], data[:, 7:13], data[:, 13:19], data[:, 19:25])
+
+
+def _verify(args: argparse.Namespace) -> int:
+    import numpy as np
+
+    from robot.errors import InputError
+
+    from .problem import load_problem
+    from .verify import VerifyTolerances, verify, verify_joined
+
+    p = load_problem(args.problem)
+    d = Path(args.dir)
+    try:
+        plan = json.loads((d / JSON_NAME).read_text())
+    except FileNotFoundError:
+        raise InputError(f"{d / JSON_NAME}: no such file (expected a directory written by 'ftplan plan')") from None
+    except json.JSONDecodeError as exc:
+        raise InputError(f"{d / JSON_NAME}: not JSON ({exc})") from None
+    if not plan.get("success"):
+        print(f"{d}: the plan is infeasible ({plan.get('reason')}); nothing to verify")
+        return INFEASIBLE
+    traj = read_csv(d / CSV_NAME)
+    try:
+        ch = plan["choice"]
+        gamma, slide, tilt = float(ch["gamma_rad"]), float(ch["slide_m"]), tuple(float(x) for x in ch["tilt_rad"])
+        t_line = float(plan["segments"]["line"][0])
+    except (KeyError, TypeError, ValueError) as exc:
+        raise InputError(f"{d / JSON_NAME}: choice/segments: missing or malformed ({exc})") from None
+    env = p.envelope
+    fails = []
+    lo, hi = env.gamma_range
+    if not lo <= gamma <= hi or not env.slide_range[0] <= slide <= env.slide_range[1] or math.hypot(*tilt) > env.tilt * (1 + 1e-9):
+        fails.append("the recorded grasp lies outside the problem's envelope")
+    goal = env.pose(p.goal.pose, gamma, slide, tilt)  # re-derived from the problem, not read from the plan
+    k = int(np.argmax(traj.t >= t_line - 1e-12))
+    line = (p.arm.fk(traj.q[k])[:3, 3], goal[:3, 3])
+    tol = VerifyTolerances(path_deviation=p.planner.path_deviation)
+    if p.failure.during_motion:
+        angle = float(traj.q[-1, p.joint - 1])
+        if p.failure.mode == "at_angle" and angle != p.failure.angle:
+            fails.append(f"joint {p.joint} ends at {math.degrees(angle):.6f}°, not the seizure angle")
+        t_fail = float(plan["segments"]["stop"][0])
+        v = verify_joined(p.arm, traj, joint=p.joint, angle=angle, t_fail=t_fail, t_line=t_line, goal_pose=goal, line=line, tol=tol)
+        if np.abs(traj.q[0] - p.start_q).max() > 1e-9:
+            fails.append("the trajectory does not start at the problem's start configuration")
+    else:
+        from dataclasses import replace
+
+        traj = replace(traj, locked_joint=p.joint, locked_angle=p.failure.angle)
+        v = verify(p.arm, traj, start_pose=p.arm.fk(p.start_q), goal_pose=goal, line=line, tol=tol,
+                   at_rest=True if p.start_qd is None or not np.any(p.start_qd) else "end")
+    if p.geometry is not None:
+        scene = p.geometry.scene()
+        step = max(1, len(traj.t) // 200)
+        idx = np.flatnonzero(traj.t >= t_line - 1e-12)[::step]
+        dmin = min(float(scene.clearance(p.arm.fk(traj.q[i])).distance) for i in idx)
+        if dmin < env.min_clearance:
+            fails.append(f"clearance {dmin * 1e3:.2f} mm < min_clearance {env.min_clearance * 1e3:.2f} mm along the line")
+    fails += list(v.failures)
+    if fails:
+        print(f"{d}: FAILED verification against {args.problem}:")
+        for f in fails:
+            print(f"  - {f}")
+        return INFEASIBLE
+    fig = v.figures
+    dev = fig.get("path_deviation", fig.get("line_path_deviation", float("nan")))
+    print(f"{d}: verified against {args.problem}: {len(traj.t)} samples, {traj.t[-1]:.3f} s, limits hold, "
+          f"locked joint exact, tool within {dev * 1e6:.3f} µm of the line, goal reached")
+    return OK
+
+
+def main_exit() -> None:
+    """The console script: :func:`main` as the process exit code."""
+    sys.exit(main())
+
+
+if __name__ == "__main__":  # pragma: no cover
+    main_exit()

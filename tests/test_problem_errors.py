@@ -1,0 +1,186 @@
+"""Malformed problem files: exit code 2, one line naming the file and the key, no traceback."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from planner import ProblemError, load_problem, problem_from_dict
+from planner.cli import main
+from robot.errors import FtplanError
+
+GOOD = """
+name = "t"
+[robot]
+preset = "paper"
+[failure]
+joint = 2
+angle_deg = 60
+[start]
+q_deg = [0, 60, 30, 10, -80, 30]
+[goal]
+q_deg = [5, 60, 65, 10, -120, 90]
+[envelope]
+gamma_deg = [-10, 10]
+"""
+
+
+def _edit(old: str, new: str) -> str:
+    assert old in GOOD
+    return GOOD.replace(old, new)
+
+
+GEOM = """
+[[geometry.gripper]]
+kind = "box"
+name = "finger"
+size_mm = [10, 150, 10]
+[[geometry.target]]
+kind = "mesh"
+name = "part"
+file = "nowhere/part.stl"
+"""
+
+# (file text, key the message must name, words it must contain)
+CASES = {
+    "missing_robot": (GOOD.replace('[robot]\npreset = "paper"\n', ""), "robot", "missing"),
+    "missing_goal": (GOOD.replace("[goal]\nq_deg = [5, 60, 65, 10, -120, 90]\n", ""), "goal", "missing"),
+    "missing_joint": (_edit("joint = 2\n", ""), "failure.joint", "missing"),
+    "unknown_top_key": (GOOD + "\n[planer]\nwaypoints = 5\n", "planer", "did you mean 'planner'"),
+    "unknown_key": (_edit("angle_deg = 60", "angle_deg = 60\njiont = 2"), "failure.jiont", "did you mean 'joint'"),
+    "unknown_envelope_key": (_edit("gamma_deg = [-10, 10]", "gamma_deg = [-10, 10]\naxes = 'x'"), "envelope.axes", "did you mean 'axis'"),
+    "wrong_type_joint": (_edit("joint = 2", 'joint = "two"'), "failure.joint", "expected an integer"),
+    "wrong_type_q": (_edit("q_deg = [0, 60, 30, 10, -80, 30]", 'q_deg = "zero"'), "start.q_deg", "expected a list"),
+    "wrong_length_q": (_edit("q_deg = [0, 60, 30, 10, -80, 30]", "q_deg = [0, 60, 30]"), "start.q_deg", "expected 6"),
+    "string_in_q": (_edit("q_deg = [0, 60, 30, 10, -80, 30]", 'q_deg = [0, 60, "a", 10, -80, 30]'), "start.q_deg[2]", "expected a number"),
+    "wrong_unit": (_edit("gamma_deg = [-10, 10]", "gamma_mm = [-10, 10]"), "envelope.gamma_mm", "gamma_deg or gamma_rad"),
+    "no_unit": (_edit("angle_deg = 60", "angle = 60"), "failure.angle", "needs its unit"),
+    "two_units": (_edit("angle_deg = 60", "angle_deg = 60\nangle_rad = 1.0"), "failure.angle_rad", "one unit"),
+    "nan": (_edit("angle_deg = 60", "angle_deg = nan"), "failure.angle_deg", "finite"),
+    "inf_in_list": (_edit("q_deg = [0, 60, 30, 10, -80, 30]", "q_deg = [0, 60, inf, 10, -80, 30]"), "start.q_deg[2]", "finite"),
+    "joint_7": (_edit("joint = 2", "joint = 7"), "failure.joint", "1..6"),
+    "joint_0": (_edit("joint = 2", "joint = 0"), "failure.joint", "1..6"),
+    "velocity_limit_zero": (_edit('preset = "paper"', 'preset = "paper"\n[robot.limits]\nv_max_deg_s = 0'), "robot.limits.v_max_deg_s", "positive"),
+    "limits_crossed": (_edit('preset = "paper"', 'preset = "paper"\n[robot.limits]\nq_min_deg = 10\nq_max_deg = -10'), "robot.limits.q_max", "q_min < q_max"),
+    "non_orthonormal": (GOOD.replace("[goal]\nq_deg = [5, 60, 65, 10, -120, 90]",
+                                     "[goal]\nposition_mm = [0, 0, 1000]\nrotation = [[1, 0, 0], [0, 1, 0.2], [0, 0, 1]]"),
+                        "goal.rotation", "not orthonormal"),
+    "reflection": (GOOD.replace("[goal]\nq_deg = [5, 60, 65, 10, -120, 90]",
+                                "[goal]\nposition_mm = [0, 0, 1000]\nrotation = [[1, 0, 0], [0, 1, 0], [0, 0, -1]]"),
+                   "goal.rotation", "reflection"),
+    "quaternion_not_unit": (GOOD.replace("[goal]\nq_deg = [5, 60, 65, 10, -120, 90]",
+                                         "[goal]\nposition_mm = [0, 0, 1000]\nquaternion = [1, 1, 0, 0]"),
+                            "goal.quaternion", "unit quaternion"),
+    "pose_without_rotation": (GOOD.replace("[goal]\nq_deg = [5, 60, 65, 10, -120, 90]", "[goal]\nposition_mm = [0, 0, 1000]"),
+                              "goal.rotation", "missing"),
+    "goal_both_ways": (_edit("q_deg = [5, 60, 65, 10, -120, 90]", "q_deg = [5, 60, 65, 10, -120, 90]\nposition_mm = [0, 0, 1]"),
+                       "goal.position_mm", "not both"),
+    "mesh_missing": (GOOD + GEOM, "geometry.target[0].file", "mesh file not found"),
+    "toml_syntax": (GOOD.replace("joint = 2", "joint = = 2"), "", "TOML syntax error"),
+    "unknown_preset": (_edit('preset = "paper"', 'preset = "paperr"'), "robot.preset", "did you mean 'paper'"),
+    "unknown_mode": (_edit("angle_deg = 60", 'angle_deg = 60\nmode = "stuck"'), "failure.mode", "expected one of"),
+    "lock_disagrees_with_start": (_edit("angle_deg = 60", "angle_deg = 61"), "failure.angle", "expected them equal"),
+    "gamma_range_reversed": (_edit("gamma_deg = [-10, 10]", "gamma_deg = [10, -10]"), "envelope.gamma_deg", "low <= high"),
+    "negative_clearance": (_edit("gamma_deg = [-10, 10]", "gamma_deg = [-10, 10]\nmin_clearance_mm = -1"),
+                           "envelope.min_clearance_mm", ">= 0"),
+    "zero_waypoints": (GOOD + "\n[planner]\nwaypoints = 0\n", "planner.waypoints", "out of range"),
+    "bad_planner_mode": (GOOD + '\n[planner]\nmode = "optimisation"\n', "planner.mode", "did you mean 'optimization'"),
+    "start_outside_limits": (_edit('preset = "paper"', 'preset = "paper"\n[robot.limits]\nq_min_deg = [2, -180, -180, -180, -180, -180]'),
+                             "start.q", "outside its limits"),
+    "dh_and_preset": (_edit('preset = "paper"', 'preset = "paper"\n[robot.dh]\na_m = [0, 0, 0, 0, 0, 0]'), "robot.preset",
+                      "exactly one"),
+    "bool_as_number": (_edit("angle_deg = 60", "angle_deg = true"), "failure.angle_deg", "expected a number"),
+    "table_expected": (_edit("[envelope]\ngamma_deg = [-10, 10]", "").replace('name = "t"', 'name = "t"\nenvelope = 3'),
+                       "envelope", "expected a table"),
+    "seizure_never_reached": (_edit("angle_deg = 60", 'mode = "at_angle"\nangle_deg = 170'), "failure.angle_deg", "never reaches"),
+}
+
+
+@pytest.mark.parametrize("name", sorted(CASES))
+def test_malformed_file_exits_2_naming_file_and_key(name, tmp_path, capsys):
+    text, key, words = CASES[name]
+    f = tmp_path / f"{name}.toml"
+    f.write_text(text)
+    rc = main(["plan", str(f), "-o", str(tmp_path / "out"), "--no-plots"])
+    err = capsys.readouterr().err
+    assert rc == 2, err
+    assert err.startswith(f"ftplan: error: {f}: "), err
+    if key:
+        assert f": {key}" in err, err
+    assert words in err, err
+    assert "Traceback" not in err and err.count("\n") == 1
+
+
+def test_check_accepts_every_good_file_and_rejects_a_bad_one(tmp_path, capsys):
+    f = tmp_path / "good.toml"
+    f.write_text(GOOD)
+    assert main(["check", str(f)]) == 0
+    assert "ok" in capsys.readouterr().out
+    assert main(["check", str(tmp_path / "absent.toml")]) == 2
+    assert "no such file" in capsys.readouterr().err
+
+
+def test_a_real_process_prints_no_traceback(tmp_path):
+    f = tmp_path / "bad.toml"
+    f.write_text(CASES["unknown_key"][0])
+    p = subprocess.run([sys.executable, "-m", "planner.cli", "plan", str(f), "--no-plots", "-o", str(tmp_path)],
+                       capture_output=True, text=True, timeout=120)
+    assert p.returncode == 2 and "Traceback" not in p.stderr and "failure.jiont" in p.stderr
+    p = subprocess.run([sys.executable, "-m", "planner.cli", "--debug", "check", str(f)], capture_output=True, text=True, timeout=120)
+    assert p.returncode != 0 and "Traceback" in p.stderr  # --debug shows it
+
+
+def test_errors_carry_source_and_key():
+    with pytest.raises(ProblemError) as e:
+        problem_from_dict({"robot": {"preset": "paper"}, "failure": {"joint": 9}}, source="mine")
+    assert e.value.source == "mine" and e.value.key == "failure.joint"
+
+
+# --- random TOML: the loader raises nothing but the library's error -------------------------------
+_scalars = st.one_of(st.integers(-10**6, 10**6), st.floats(allow_nan=True, allow_infinity=True), st.booleans(),
+                     st.text(max_size=8), st.just("paper"), st.just("x"))
+_values = st.recursive(_scalars, lambda c: st.one_of(st.lists(c, max_size=7), st.dictionaries(st.sampled_from(
+    ["preset", "joint", "angle_deg", "q_deg", "q_rad", "gamma_deg", "mode", "axis", "position_mm", "rotation", "kind",
+     "size_mm", "radius_mm", "waypoints", "period_s", "x"]), c, max_size=4)), max_leaves=12)
+_sections = ["robot", "failure", "start", "goal", "envelope", "planner", "geometry", "name", "junk"]
+
+
+def _mutate(base: dict, data) -> dict:
+    d = {k: (dict(v) if isinstance(v, dict) else v) for k, v in base.items()}
+    for _ in range(data.draw(st.integers(1, 4))):
+        sec = data.draw(st.sampled_from(_sections))
+        if data.draw(st.booleans()) and isinstance(d.get(sec), dict):
+            key = data.draw(st.sampled_from(sorted(d[sec]) + ["extra", "q_deg", "angle_deg", "joint"]))
+            d[sec][key] = data.draw(_values)
+        else:
+            d[sec] = data.draw(_values)
+    return d
+
+
+@settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(st.data())
+def test_random_problem_dicts_raise_only_library_errors(data):
+    import tomllib
+
+    base = tomllib.loads(GOOD)
+    d = _mutate(base, data)
+    try:
+        problem_from_dict(d)
+    except FtplanError:
+        pass
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.text(alphabet=st.sampled_from(list('[]=."\'\n abc123_-,{}#')), max_size=80))
+def test_random_text_raises_only_library_errors(tmp_path_factory, text):
+    f = Path(tmp_path_factory.mktemp("fuzz")) / "p.toml"
+    f.write_text(text)
+    try:
+        load_problem(f)
+    except FtplanError:
+        pass

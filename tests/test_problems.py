@@ -1,0 +1,82 @@
+"""Every shipped problem file plans (or, the infeasible one, says why), through the API and the CLI."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from planner import load_problem, plan
+from planner.cli import main, read_csv
+from robot.spatial import pose_error
+
+PROBLEMS = Path(__file__).resolve().parent.parent / "problems"
+FILES = sorted(PROBLEMS.glob("*.toml"))
+INFEASIBLE = {"infeasible.toml"}
+
+
+def test_the_shipped_set_is_complete():
+    names = {f.name for f in FILES}
+    assert {"paper_case1.toml", "paper_case2.toml", "paper_sweep.toml", "infeasible.toml", "mesh_grasp.toml"} <= names
+    assert {f"lock_joint{j}.toml" for j in range(1, 7)} <= names
+
+
+@pytest.mark.parametrize("path", FILES, ids=[f.stem for f in FILES])
+def test_problem_file_plans_and_verifies(path, tmp_path, capsys):
+    rc = main(["plan", str(path), "-o", str(tmp_path), "--no-plots"])
+    out = capsys.readouterr().out
+    d = json.loads((tmp_path / "plan.json").read_text())
+    if path.name in INFEASIBLE:
+        assert rc == 1 and "INFEASIBLE" in out and not d["success"] and d["reason"]
+        assert not (tmp_path / "trajectory.csv").exists()
+        return
+    assert rc == 0, out
+    assert d["success"] and d["verification"]["ok"]
+    p = load_problem(path)
+    traj = read_csv(tmp_path / "trajectory.csv")
+    j = p.joint - 1
+    t_line = d["segments"]["line"][0]
+    after = traj.t >= (d["segments"]["stop"][0] if "stop" in d["segments"] else t_line)
+    assert np.all(traj.q[after, j] == traj.q[-1, j])  # the CSV keeps the locked joint bit-exact
+    goal = np.array(d["goal_pose"])
+    assert max(pose_error(p.arm.fk(traj.q[-1]), goal)) <= 1e-9
+    lo, hi = p.envelope.gamma_range
+    assert lo <= d["gamma_rad"] <= hi
+    # the written plan re-verifies from the files alone
+    assert main(["verify", str(tmp_path), "--problem", str(path)]) == 0
+    assert "verified" in capsys.readouterr().out
+
+
+def test_paper_case2_reproduces_the_paper(printed):
+    p = load_problem(PROBLEMS / "paper_case2.toml")
+    r = plan(p)
+    assert r.success, r.reason
+    assert round(math.degrees(r.gamma), 4) == -10.0
+    np.testing.assert_allclose(np.degrees(r.goal_q), printed["eq22_qq_deg"], atol=1e-4)
+    assert r.report["attitude_deviation_deg"] < 2.0  # the paper: "< 2°"
+    assert set(r.segments) == {"nominal", "stop", "line"}
+    json.dumps(r.to_dict(), allow_nan=False)
+
+
+def test_mesh_problem_avoids_the_clamp():
+    r = plan(load_problem(PROBLEMS / "mesh_grasp.toml"))
+    assert r.success, r.reason
+    assert r.clearance["min"] >= 0.005 and r.grasp.winner.clearance >= 0.005
+    assert abs(r.grasp.winner.slide) > 0.01  # the paper's grasp (no slide) is blocked by the clamp
+
+
+def test_verify_catches_a_tampered_plan(tmp_path, capsys):
+    path = PROBLEMS / "paper_case1.toml"
+    assert main(["plan", str(path), "-o", str(tmp_path), "--no-plots"]) == 0
+    csv = tmp_path / "trajectory.csv"
+    lines = csv.read_text().splitlines()
+    row = lines[len(lines) // 2].split(",")
+    row[2] = repr(float(row[2]) + 1e-6)  # nudge joint 2 (locked) in one sample
+    lines[len(lines) // 2] = ",".join(row)
+    csv.write_text("\n".join(lines) + "\n")
+    capsys.readouterr()
+    assert main(["verify", str(tmp_path), "--problem", str(path)]) == 1
+    assert "locked joint 2" in capsys.readouterr().out
