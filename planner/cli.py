@@ -142,37 +142,60 @@ def _plan(args: argparse.Namespace) -> int:
 
 
 def _plan_plots(r: Any, out: Path) -> list[str]:
+    """joint_motion.png (Figs 11/14/17/20), tool_path.png (Figs 12–13, 18–19), gamma_sweep.png (Figs 5–6)."""
     from . import plots
     from .api import sweep_problem
 
     p = r.problem
-    names = []
-    events = {}
+    events: dict[str, float] = {}
+    t_line = r.segments["line"][0]
     if r.stop is not None:
         events[f"joint {p.joint} seizes"] = float(r.stop.t_fail)
-        events["line starts"] = r.segments["line"][0]
-    locked = "locked at" if p.failure.mode == "locked" else "seizes at"
-    title = f"{p.name}: joint {p.joint} {locked} {math.degrees(r.locked_angle):.4f}°, γ = {math.degrees(r.gamma):.4f}°"
-    plots.plot_joint_motion(r.trajectory, p.arm, out / "joint_motion.png", title=title, events=events)
-    names.append("joint_motion.png")
-    t0, t1 = r.segments["line"]
-    line_part = _slice(r.trajectory, t0, t1)
-    m = r.motion
-    plots.plot_tool_path(line_part, p.arm, (m.line.line[0, :3, 3], m.line.line[-1, :3, 3]), out / "tool_path.png",
-                         title=f"{p.name}: tool along the fault-tolerant line")
-    names.append("tool_path.png")
-    sw = sweep_problem(p)
-    plots.plot_locked_joint(sw, out / "gamma_sweep.png", highlight=r.branch)
-    names.append("gamma_sweep.png")
-    return names
+        events["line starts"] = t_line
+    verb = "locked at" if p.failure.mode == "locked" else "seizes at"
+    head = f"{p.name}: joint {p.joint} {verb} {math.degrees(r.locked_angle):.4f}°, γ = {math.degrees(r.gamma):.4f}°"
+    lo, hi = p.envelope.gamma_range
+    zoom = {"gamma_max": max(abs(lo), abs(hi))} if hi - lo < 2 * math.pi - 1e-9 else {}
+    jobs = {
+        "tool_path.png": lambda f: plots.plot_tool_path(r.trajectory, p.arm, r.motion.line, f, title=f"Tool path — {head}",
+                                                        events=events, line_start=t_line if t_line > 0 else None),
+        "joint_motion.png": lambda f: plots.plot_joint_motion(r.trajectory, p.arm, f, title=f"Joint motion — {head}",
+                                                              events=events, locked_joint=p.joint),
+        "gamma_sweep.png": lambda f: plots.plot_locked_joint(sweep_problem(p, **zoom), f, highlight=r.branch, target=p.name),
+    }
+    _render(jobs, out)
+    return list(jobs)
 
 
-def _slice(traj: Any, t0: float, t1: float) -> Any:
-    from dataclasses import replace
+def _render(jobs: dict[str, Any], out: Path) -> None:
+    """Draw each ``name -> draw(path)`` job. Rendering is CPU-bound matplotlib work: on POSIX the
+    jobs but the last run in forked children (one per core) while the parent draws the last; a
+    child that fails is redone in the parent, so its error surfaces normally."""
+    import os
 
-    m = (traj.t >= t0 - 1e-12) & (traj.t <= t1 + 1e-12)
-    return replace(traj, t=traj.t[m] - traj.t[m][0], q=traj.q[m], qd=traj.qd[m], qdd=traj.qdd[m], qddd=traj.qddd[m],
-                   pose=traj.pose[m] if len(traj.pose) == len(traj.t) else traj.pose, s=traj.s[m] if len(traj.s) == len(traj.t) else traj.s)
+    names = list(jobs)
+    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
+    forked: dict[int, str] = {}
+    if hasattr(os, "fork") and cores > 1:
+        for name in names[:-1][: cores - 1] if cores < len(names) else names[:-1]:
+            sys.stdout.flush()
+            sys.stderr.flush()
+            pid = os.fork()
+            if pid == 0:  # the child: draw, then leave without running the parent's exit handlers
+                code = 1
+                try:
+                    jobs[name](out / name)
+                    code = 0
+                finally:
+                    os._exit(code)
+            forked[pid] = name
+    for name in names:
+        if name not in forked.values():
+            jobs[name](out / name)
+    for pid, name in forked.items():
+        _, status = os.waitpid(pid, 0)
+        if status != 0:
+            jobs[name](out / name)
 
 
 def _sweep(args: argparse.Namespace) -> int:

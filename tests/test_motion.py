@@ -85,3 +85,47 @@ def test_plan_after_failure_joins_nominal_stop_and_line(arm, printed):
     for name, lim in (("qd", arm.v_max), ("qdd", arm.a_max)):
         assert np.all(np.abs(getattr(tr, name)) <= lim * (1 + 1e-6))
     assert tr.t[-1] == pytest.approx(r.stop.stop.t[-1] + r.motion.trajectory.t[-1])
+
+
+def test_start_velocity_along_the_path_plans_and_across_it_is_refused(arm):
+    from planner.motion import _path_speed
+    from planner.timing import JointPath
+
+    q0 = np.array([0, 60, 30, 10, -80, 30]) * DEG
+    rest = plan_line(arm, 2, q0, arm.fk(QF), n=100)
+    tangent = JointPath(rest.line.q, locked_joint=2)(np.zeros(1), 1)[0]
+    qd0 = 0.02 * tangent  # moving along the line already
+    r = plan_line(arm, 2, q0, arm.fk(QF), n=100, start_qd=qd0)
+    assert r.success, r.reason
+    np.testing.assert_allclose(r.trajectory.qd[0], qd0, atol=1e-9)
+    assert r.timing.lower_bound < rest.timing.lower_bound and r.timing.ratio <= 1.25  # a running start: a lower bound
+    assert np.all(r.trajectory.qd[-1] == 0) or np.abs(r.trajectory.qd[-1]).max() < 1e-9
+    side = qd0.copy()
+    side[3] += 0.01  # a joint-4 velocity the path does not have
+    bad = plan_line(arm, 2, q0, arm.fk(QF), n=100, start_qd=side)
+    assert not bad.success and "not along the path" in bad.reason
+    assert _path_speed(rest.line.q, 2, qd0)[1] < 1e-12
+
+
+def test_joined_verification_catches_a_jump_at_the_seizure(arm):
+    from dataclasses import replace
+
+    from planner.motion import plan_after_failure
+    from planner.verify import verify_joined
+
+    q0 = np.array([0, 30, 30, 10, -80, 30]) * DEG
+    env = Envelope(gamma_range=(-10.0001 * DEG, 10.0001 * DEG))
+    r = plan_after_failure(arm, q0, QF, 2, at_angle=52.0547 * DEG, envelope=env, n=100)
+    assert r.success and r.verification.ok, r.reason
+    tr = r.trajectory
+    kw = dict(joint=2, angle=r.stop.angle, t_fail=r.stop.t_fail, t_line=float(r.stop.stop.t[-1]),
+              goal_pose=r.grasp.winner.pose, line=(r.motion.line.line[0, :3, 3], r.motion.line.line[-1, :3, 3]))
+    k = int(np.searchsorted(tr.t, r.stop.t_fail))
+    q = tr.q.copy()
+    q[k:, 0] += 0.01  # joint 1 jumps by 0.57° at the seizure
+    v = verify_joined(arm, replace(tr, q=q), **kw)
+    assert not v.ok and any("seizure" in f and "position jumps" in f for f in v.failures)
+    q = tr.q.copy()
+    q[k + 5, 1] += 1e-9  # the seized joint creeps
+    v = verify_joined(arm, replace(tr, q=q), **kw)
+    assert not v.ok and any("moves" in f for f in v.failures)
