@@ -93,9 +93,12 @@ class PlanResult:
         assert g is not None and g.winner is not None and self.trajectory is not None
         lines.append(f"  grasp   : {g.reason}")
         r = self.report
+        m = self.motion
         lines.append(f"  motion  : {self.trajectory.duration:.3f} s in all; the line {r['line_duration']:.3f} s = "
                      f"{r['ratio']:.3f} x the lower bound {r['lower_bound']:.3f} s ({r['waypoints']} waypoints, "
                      f"attitude within {r['attitude_deviation_deg']:.3f}° of the slerp)")
+        if m is not None and m.trajopt is not None:
+            lines.append(f"  optimize: {m.trajopt.reason}")
         v = self.verification
         assert v is not None
         fig = v.figures

@@ -154,8 +154,7 @@ def _plan_plots(r: Any, out: Path) -> list[str]:
         events["line starts"] = t_line
     verb = "locked at" if p.failure.mode == "locked" else "seizes at"
     head = f"{p.name}: joint {p.joint} {verb} {math.degrees(r.locked_angle):.4f}°, γ = {math.degrees(r.gamma):.4f}°"
-    lo, hi = p.envelope.gamma_range
-    zoom = {"gamma_max": max(abs(lo), abs(hi))} if hi - lo < 2 * math.pi - 1e-9 else {}
+    zoom = _zoom(p)
     jobs = {
         "tool_path.png": lambda f: plots.plot_tool_path(r.trajectory, p.arm, r.motion.line, f, title=f"Tool path — {head}",
                                                         events=events, line_start=t_line if t_line > 0 else None),
@@ -165,6 +164,12 @@ def _plan_plots(r: Any, out: Path) -> list[str]:
     }
     _render(jobs, out)
     return list(jobs)
+
+
+def _zoom(p: Any) -> dict[str, float]:
+    """The sweep's zoom window: the envelope's γ range when it is narrower than a full turn."""
+    lo, hi = p.envelope.gamma_range
+    return {"gamma_max": max(abs(lo), abs(hi))} if hi - lo < 2 * math.pi - 1e-9 else {}
 
 
 def _render(jobs: dict[str, Any], out: Path) -> None:
@@ -204,7 +209,7 @@ def _sweep(args: argparse.Namespace) -> int:
     from .problem import load_problem
 
     p = load_problem(args.file)
-    sw = sweep_problem(p)
+    sw = sweep_problem(p, **_zoom(p))
     lo, hi = p.envelope.gamma_range
     roots = [] if sw.roots is None else list(sw.roots.roots)
     rep = {"problem": p.name, "joint": p.joint, "locked_angle_deg": None if sw.theta is None else math.degrees(sw.theta),
@@ -219,8 +224,8 @@ def _sweep(args: argparse.Namespace) -> int:
     files = []
     if not args.no_plots:
         out = _outdir(args, p.name)
-        plots.plot_locked_joint(sw, out / "sweep_locked_joint.png")
-        plots.plot_all_joints(sw, out / "sweep_all_joints.png")
+        plots.plot_locked_joint(sw, out / "sweep_locked_joint.png", target=p.name)
+        plots.plot_all_joints(sw, out / "sweep_all_joints.png", target=p.name)
         files = [str(out / "sweep_locked_joint.png"), str(out / "sweep_all_joints.png")]
         (out / "sweep.json").write_text(json.dumps(rep, indent=1))
         files.insert(0, str(out / "sweep.json"))
@@ -231,7 +236,7 @@ def _sweep(args: argparse.Namespace) -> int:
     for b, rng in rep["compensation_range_deg"].items():
         w = rep["compensation_range_within_deg"][b]
         print(f"  {b}: joint {p.joint} spans " + ("nothing" if rng is None else f"{rng[0]:.2f}° … {rng[1]:.2f}°")
-              + f" over ±180°; " + ("nothing" if w is None else f"{w[0]:.2f}° … {w[1]:.2f}°") + f" within ±{rep['gamma_max_deg']:.0f}°")
+              + " over ±180°; " + ("nothing" if w is None else f"{w[0]:.2f}° … {w[1]:.2f}°") + f" within ±{rep['gamma_max_deg']:.0f}°")
     print(f"  {len(roots)} exact root(s):")
     for x in rep["roots"]:
         print(f"    γ = {x['gamma_deg']:9.4f}° on {x['branch']}" + ("" if x["within_limits"] else " (outside joint limits)")

@@ -149,7 +149,7 @@ def line_to_grasp(arm: Arm, joint: int, q_start: Any, grasp: Any, *, accept: Any
         skipped.append(f"γ = {math.degrees(c.gamma):.4f}° on {c.branch} fails: {m.reason}")
     assert first is not None, "a successful grasp has a feasible candidate"
     if len(skipped) > 1:
-        first = _replace(first, reason=f"no grasp candidate can be reached by the line: " + " | ".join(skipped))
+        first = _replace(first, reason="no grasp candidate can be reached by the line: " + " | ".join(skipped))
     return first, grasp
 
 
