@@ -210,25 +210,14 @@ def _sweep(args: argparse.Namespace) -> int:
 
     p = load_problem(args.file)
     sw = sweep_problem(p, **_zoom(p))
-    lo, hi = p.envelope.gamma_range
-    roots = [] if sw.roots is None else list(sw.roots.roots)
-    rep = {"problem": p.name, "joint": p.joint, "locked_angle_deg": None if sw.theta is None else math.degrees(sw.theta),
-           "axis": sw.axis,
-           "compensation_range_deg": {str(c.branch): None if c.joint_range is None else [math.degrees(v) for v in c.joint_range]
-                                      for c in sw.curves},
-           "compensation_range_within_deg": {str(c.branch): None if c.joint_range_within is None else
-                                             [math.degrees(v) for v in c.joint_range_within] for c in sw.curves},
-           "gamma_max_deg": math.degrees(sw.gamma_max),
-           "roots": [{"gamma_deg": math.degrees(x.gamma), "branch": str(x.branch), "q_deg": [math.degrees(v) for v in x.q],
-                      "within_limits": bool(x.within_limits), "in_envelope": bool(lo <= x.gamma <= hi)} for x in roots]}
-    files = []
+    rep = {"problem": p.name, **sw.to_dict(p.envelope.gamma_range)}
+    out = _outdir(args, p.name)
+    (out / "sweep.json").write_text(json.dumps(rep, indent=1))
+    files = [str(out / "sweep.json")]
     if not args.no_plots:
-        out = _outdir(args, p.name)
-        plots.plot_locked_joint(sw, out / "sweep_locked_joint.png", target=p.name)
-        plots.plot_all_joints(sw, out / "sweep_all_joints.png", target=p.name)
-        files = [str(out / "sweep_locked_joint.png"), str(out / "sweep_all_joints.png")]
-        (out / "sweep.json").write_text(json.dumps(rep, indent=1))
-        files.insert(0, str(out / "sweep.json"))
+        _render({"sweep_locked_joint.png": lambda f: plots.plot_locked_joint(sw, f, target=p.name),
+                 "sweep_all_joints.png": lambda f: plots.plot_all_joints(sw, f, target=p.name)}, out)
+        files += [str(out / "sweep_locked_joint.png"), str(out / "sweep_all_joints.png")]
     if args.json:
         print(json.dumps(rep, indent=1))
         return OK
@@ -237,7 +226,7 @@ def _sweep(args: argparse.Namespace) -> int:
         w = rep["compensation_range_within_deg"][b]
         print(f"  {b}: joint {p.joint} spans " + ("nothing" if rng is None else f"{rng[0]:.2f}° … {rng[1]:.2f}°")
               + " over ±180°; " + ("nothing" if w is None else f"{w[0]:.2f}° … {w[1]:.2f}°") + f" within ±{rep['gamma_max_deg']:.0f}°")
-    print(f"  {len(roots)} exact root(s):")
+    print(f"  {len(rep['roots'])} exact root(s):")
     for x in rep["roots"]:
         print(f"    γ = {x['gamma_deg']:9.4f}° on {x['branch']}" + ("" if x["within_limits"] else " (outside joint limits)")
               + (" — in the envelope" if x["in_envelope"] else ""))
@@ -261,15 +250,15 @@ def _workspace(args: argparse.Namespace) -> int:
     prog(f"sampling {args.samples} configurations twice")
     w = workspace_problem(p, n=args.samples, voxel=args.voxel_mm * 1e-3)
     rep = {"problem": p.name, **w.to_dict()}
-    files = []
+    out = _outdir(args, p.name)
+    (out / "workspace.json").write_text(json.dumps(rep, indent=1))
+    files = [str(out / "workspace.json")]
     if not args.no_plots:
         from . import plots
 
-        out = _outdir(args, p.name)
         plots.plot_workspace(w.healthy, w.failed, out / "workspace.png",
                              title=f"{p.name}: healthy arm vs joint {p.joint} locked at {math.degrees(w.failed.locked_angle):.2f}°")
-        (out / "workspace.json").write_text(json.dumps(rep, indent=1))
-        files = [str(out / "workspace.json"), str(out / "workspace.png")]
+        files.append(str(out / "workspace.png"))
     if args.json:
         print(json.dumps(rep, indent=1))
         return OK
@@ -338,7 +327,8 @@ def _verify(args: argparse.Namespace) -> int:
     traj = read_csv(d / CSV_NAME)
     try:
         ch = plan["choice"]
-        gamma, slide, tilt = float(ch["gamma_rad"]), float(ch["slide_m"]), tuple(float(x) for x in ch["tilt_rad"])
+        gamma, slide = float(ch["gamma_rad"]), float(ch["slide_m"])
+        tilt = (float(ch["tilt_rad"][0]), float(ch["tilt_rad"][1]))
         t_line = float(plan["segments"]["line"][0])
     except (KeyError, TypeError, ValueError) as exc:
         raise InputError(f"{d / JSON_NAME}: choice/segments: missing or malformed ({exc})") from None

@@ -118,9 +118,11 @@ class ShapeSpec:
         if self.kind == "box":
             return Shape.box(self.extents, self.pose, self.name)
         if self.kind == "sphere":
+            assert self.radius is not None
             return Shape.sphere(self.radius, self.pose, self.name)
         if self.kind in ("cylinder", "capsule"):
             return getattr(Shape, self.kind)(self.radius, self.length, self.pose, self.name)
+        assert self.path is not None
         return Shape.mesh(self.path, self.pose, self.name, scale=self.scale)
 
 
@@ -565,7 +567,8 @@ def _weights(t: _Table | None) -> GraspWeights:
     if t is None:
         return GraspWeights()
     d = GraspWeights()
-    kw = {k: t.number(k, getattr(d, k), nonneg=True) for k in ("gamma", "slide", "tilt", "manipulability", "clearance", "motion")}
+    kw: dict[str, Any] = {k: t.number(k, getattr(d, k), nonneg=True)
+                          for k in ("gamma", "slide", "tilt", "manipulability", "clearance", "motion")}
     kw["clearance_cap"] = t.quantity("clearance_cap", "length", d.clearance_cap, positive=True)
     t.finish()
     return GraspWeights(**kw)
@@ -670,6 +673,7 @@ def problem_from_dict(data: Mapping[str, Any], *, source: str = "<dict>", base_d
     st = top.table("start", required=True)
     assert st is not None
     q0 = _joints(st, "q", required=True)
+    assert q0 is not None
     qd0 = st.quantity("qd", "velocity", None, shape=(6,))
     st.finish()
     goal = _goal(top.table("goal", required=True), arm)  # type: ignore[arg-type]
