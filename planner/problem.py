@@ -406,6 +406,9 @@ def _range(t: _Table, family: str, kind: str, default: tuple[float, float]) -> t
 
 
 ROTATION_KEYS = ("rotation", "quaternion", "euler_zyx_deg", "euler_zyx_rad")
+#: A printed rotation matrix may be this far from orthonormal (max |RᵀR − I|): the paper prints 4
+#: decimals (1e-4). The nearest rotation (SVD) is used.
+ROTATION_TOL = 1e-3
 
 
 def _pose(t: _Table, *, require_position: bool = True) -> np.ndarray:
@@ -427,9 +430,9 @@ def _pose(t: _Table, *, require_position: bool = True) -> np.ndarray:
     if "rotation" in t.data:
         R = _array(t.data["rotation"], t, "rotation", (3, 3))
         err = float(np.abs(R.T @ R - np.eye(3)).max())
-        if err > 1e-6:
+        if err > ROTATION_TOL:
             raise t.err("rotation", f"not orthonormal (max |RᵀR − I| = {err:.3g}; expected a rotation matrix, rows "
-                        "as printed, to at least 6 digits)")
+                        f"as printed, orthonormal to {ROTATION_TOL:g})")
         if np.linalg.det(R) < 0:
             raise t.err("rotation", "a reflection (det = −1; expected a proper rotation, det = +1)")
         U, _, Vt = np.linalg.svd(R)  # the nearest rotation: printed matrices are rounded

@@ -80,3 +80,19 @@ def test_verify_catches_a_tampered_plan(tmp_path, capsys):
     capsys.readouterr()
     assert main(["verify", str(tmp_path), "--problem", str(path)]) == 1
     assert "locked joint 2" in capsys.readouterr().out
+
+
+def test_the_papers_printed_goal_matrix_is_a_valid_goal(printed):
+    """Eq. 21's T06 as printed (4 decimals, orthonormal only to 1e-4) is accepted as a goal pose:
+    joint 2 locked at 52.0547° reaches it with γ ≈ 0 and lands on eq. 22's joint vector."""
+    from planner import problem_from_dict
+
+    T = np.array(printed["eq21_T06_mm"])
+    d = {"robot": {"preset": "paper"}, "failure": {"joint": 2, "angle_deg": 52.0547},
+         "start": {"q_deg": [0, 52.0547, 30, 10, -80, 30]},
+         "goal": {"position_mm": T[:3, 3].tolist(), "rotation": T[:3, :3].tolist()},
+         "envelope": {"gamma_deg": [-1, 1]}}
+    r = plan(problem_from_dict(d))
+    assert r.success, r.reason
+    assert abs(math.degrees(r.gamma)) < 0.02
+    np.testing.assert_allclose(np.degrees(r.goal_q), printed["eq22_qq_deg"], atol=0.02)
