@@ -106,7 +106,7 @@ class PlanResult:
         err = fig.get("goal_position_error", fig.get("line_goal_position_error", math.nan))
         util = max(fig.get(k, 0.0) for k in fig if k.endswith("_utilization"))
         lines.append(f"  verified: locked joint exact, limits hold (peak {util * 100:.1f}% of a limit), tool within "
-                     f"{dev * 1e6:.3f} µm of the line, goal reached to {err:.1e} m")
+                     f"{dev * 1e6:.2g} µm of the line, goal reached to {err:.1e} m")
         if self.clearance is not None:
             lines.append(f"  clearance: min {self.clearance['min'] * 1e3:.1f} mm along the line "
                          f"(required {p.envelope.min_clearance * 1e3:.1f} mm)")

@@ -371,7 +371,7 @@ def _verify(args: argparse.Namespace) -> int:
     fig = v.figures
     dev = fig.get("path_deviation", fig.get("line_path_deviation", float("nan")))
     print(f"{d}: verified against {args.problem}: {len(traj.t)} samples, {traj.t[-1]:.3f} s, limits hold, "
-          f"locked joint exact, tool within {dev * 1e6:.3f} µm of the line, goal reached")
+          f"locked joint exact, tool within {dev * 1e6:.2g} µm of the line, goal reached")
     return OK
 
 
