@@ -167,8 +167,29 @@ class Problem:
     data: Mapping[str, Any] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
-        f = self.failure
+        from robot._checks import check_joints, check_transform
+
         src = self.source
+        if not isinstance(self.arm, Arm):
+            raise ProblemError(src, "robot", f"expected a robot.Arm, got {type(self.arm).__name__}")
+        if not isinstance(self.failure, Failure):
+            raise ProblemError(src, "failure", f"expected a planner.Failure, got {type(self.failure).__name__}")
+        if not isinstance(self.goal, Goal):
+            raise ProblemError(src, "goal", f"expected a planner.Goal, got {type(self.goal).__name__}")
+        try:
+            object.__setattr__(self, "start_q", check_joints(self.start_q, "start_q").reshape(6).copy())
+            if self.start_qd is not None:
+                object.__setattr__(self, "start_qd", check_joints(self.start_qd, "start_qd").reshape(6).copy())
+            object.__setattr__(self.goal, "pose", check_transform(self.goal.pose, "goal.pose", tol=ROTATION_TOL))
+            for name in ("angle", "time"):
+                v = getattr(self.failure, name)
+                if v is not None and not math.isfinite(float(v)):
+                    raise InputError(f"failure.{name}: expected a finite number, got {v}")
+        except InputError as exc:
+            if isinstance(exc, ProblemError):
+                raise
+            raise ProblemError(src, "", str(exc)) from None
+        f = self.failure
         if not 1 <= f.joint <= 6:
             raise ProblemError(src, "failure.joint", f"joints are numbered 1..6, got {f.joint}")
         if f.mode not in FAILURE_MODES:

@@ -184,3 +184,15 @@ def test_random_text_raises_only_library_errors(tmp_path_factory, text):
         load_problem(f)
     except FtplanError:
         pass
+
+
+@pytest.mark.parametrize("q, words", [([float("nan")] * 6, "non-finite"), ([0, 1, 2], "shape"), ("x", "numbers")])
+def test_a_problem_built_in_code_is_validated_too(q, words):
+    import numpy as np
+
+    from planner import Failure, Goal, Problem
+    from robot import Arm
+
+    with pytest.raises(ProblemError, match=words) as e:
+        Problem(Arm.paper(), Failure(2), q, Goal(np.eye(4)))
+    assert "start_q" in str(e.value)
