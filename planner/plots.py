@@ -10,13 +10,18 @@ frame chosen to cut the curves as rarely as possible; where a curve does cross t
 is broken there (and at NaN gaps, where a branch does not exist) instead of being joined by a
 spurious vertical line. The locked angle θ is drawn in the same frame, so every root is a crossing
 of θ's line.
+
+The motion plots take the planner's results: :func:`plot_joint_motion` the joint angles and their
+derivatives against the limits (Figs 11, 14, 17, 20), :func:`plot_tool_path` the tool's position,
+attitude and its errors from the straight line (Figs 12–13, 18–19), :func:`plot_workspace` the
+healthy and the locked arm's workspaces (Figs 2–3). Positions are shown in mm, time in s.
 """
 
 from __future__ import annotations
 
 import math
 import numbers
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -32,12 +37,20 @@ if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
     from planner.sweep import GammaSweep
+    from planner.trajectory import JointTrajectory
+    from robot import Arm
+    from robot.workspace import Workspace
 
-__all__ = ["DPI", "FIGSIZE", "plot_all_joints", "plot_locked_joint"]
+__all__ = ["DPI", "FIGSIZE", "MOTION_FIGSIZE", "PATH_FIGSIZE", "WORKSPACE_FIGSIZE", "plot_all_joints",
+           "plot_joint_motion", "plot_locked_joint", "plot_tool_path", "plot_workspace"]
 
 #: Figure size [in] and resolution of the saved PNGs: 1200 × 720 px, readable at 100 % zoom.
 FIGSIZE = (10.0, 6.0)
 DPI = 120
+#: Sizes [in] of the joint-motion, tool-path and workspace PNGs: 1200 × 1080, 1680 × 840, 1200 × 1080 px.
+MOTION_FIGSIZE = (10.0, 9.0)
+PATH_FIGSIZE = (14.0, 7.0)
+WORKSPACE_FIGSIZE = (10.0, 9.0)
 
 _MINUS = "\u2212"
 #: One colour per shoulder/elbow pair (the same in every plot); wrist + solid, wrist − dashed.
@@ -80,7 +93,7 @@ def plot_locked_joint(
     theta = None if sweep.theta is None else math.degrees(sweep.theta)
     no_root = theta is not None and not _roots(sweep)
 
-    fig = mpl.Figure(figsize=FIGSIZE, dpi=DPI, layout="constrained")
+    fig = mpl.Figure(figsize=FIGSIZE, dpi=DPI, layout="none")
     mpl.FigureCanvasAgg(fig)
     if window is None:
         gs = fig.add_gridspec(1, 2, width_ratios=[2.1, 1.0])
@@ -102,8 +115,7 @@ def plot_locked_joint(
         head += " (no locked angle given)"
     elif no_root:
         head += " — no root"
-    fig.suptitle(head + "\n" + _subtitle(sweep, target), fontsize=11.5)
-    _layout(fig)
+    _arrange(fig, fig.suptitle(head + "\n" + _subtitle(sweep, target), fontsize=11.5))
     for place in placers:
         place()
     return _finish(fig, path)
@@ -134,7 +146,7 @@ def plot_all_joints(
     sparse = int(sel.sum()) < _SPARSE
     exists = bool(np.any(c.exists[sel]))
 
-    fig = mpl.Figure(figsize=FIGSIZE, dpi=DPI, layout="constrained")
+    fig = mpl.Figure(figsize=FIGSIZE, dpi=DPI, layout="none")
     mpl.FigureCanvasAgg(fig)
     axes = fig.subplots(3, 2, sharex=True)
     axes[0, 0].set_xlim(math.degrees(lo), math.degrees(hi))
@@ -166,7 +178,7 @@ def plot_all_joints(
             ax.set_ylabel(f"q{k + 1} [deg]", fontsize=9)
         for n, r in enumerate(roots):
             gd = math.degrees(r.gamma)
-            legend.setdefault("root γ", ax.axvline(gd, color="0.15", ls="--", lw=0.9, zorder=2))
+            legend.setdefault("root γ", _rule(ax, gd, True, color="0.15", ls="--", lw=0.9, zorder=2))
             ax.plot([gd], [_into(math.degrees(r.q[k]), frame)], "o", ms=5.5, mfc=color, mec="k", mew=0.8, zorder=5)
             if k < 2 and n < _MAX_LABELS:
                 ax.annotate(f"{_num(gd, 2 if hi - lo > math.radians(20) else 3)}°", (gd, 1.0),
@@ -194,9 +206,8 @@ def plot_all_joints(
         head += f"; root{'s' if len(roots) > 1 else ''} γ = {shown}"
     elif theta is not None:
         head += "; no root on this branch here"
-    fig.suptitle(head + "\n" + _subtitle(sweep, target), fontsize=11.5)
+    _arrange(fig, fig.suptitle(head + "\n" + _subtitle(sweep, target), fontsize=11.5))
     if locked is not None:  # the compensation range's labels, where they hide least
-        _layout(fig)
         ax, rng, frame, x, y = locked
         space = _Space(ax)
         space.add_curve(x, y)
@@ -207,6 +218,296 @@ def plot_all_joints(
                 u = float(space.frac_x(math.degrees(r.gamma)))
                 space.add_box((u - 0.005, 0.6, u + 0.03, 1.0))
         _band_labels(ax, rng, frame, color, _range_fmt(lo, hi), space)
+    return _finish(fig, path)
+
+
+def plot_joint_motion(
+    traj: JointTrajectory, arm: Arm, path: str | Path | None = None, *, title: str | None = None,
+    events: Mapping[str, float] | None = None, locked_joint: int | None = None,
+) -> Figure:
+    """The six joints against time [s] (paper Figs 11, 14, 17, 20): four stacked panels of the angles
+    [deg], velocities [deg/s], accelerations [deg/s²] and jerks [deg/s³], one colour per joint, the
+    locked joint dashed. Each joint's limits (``arm.v_max``, ``a_max``, ``j_max`` [rad/s…], shown in
+    deg; the position limits where the motion comes near them) are thin lines of its colour; joints
+    sharing a limit share one line, dashed in their colours in turn. ``events`` {label: time [s]}
+    are vertical markers (e.g. ``{"joint 2 seizes": stop.t_fail}``). ``locked_joint`` (1..6) names
+    the joint to draw as locked where the trajectory does not (a joined one, locking part-way).
+    ``path`` saves a PNG of :data:`MOTION_FIGSIZE` at :data:`DPI`. Returns the Figure.
+    """
+    mpl = _mpl()
+    t, series = _check_traj(traj)
+    lim = _check_arm(arm)
+    ev = _check_events(events, t)
+    locked = getattr(traj, "locked_joint", None)
+    if locked_joint is not None:
+        if isinstance(locked_joint, bool) or not isinstance(locked_joint, numbers.Integral) or not 1 <= locked_joint <= 6:
+            raise InputError(f"locked_joint: expected a joint number 1..6, got {locked_joint!r}")
+        locked = int(locked_joint)
+    moves = locked is not None and bool(np.ptp(series[0][:, locked - 1]) > 0)  # locks part-way
+    tag = " (locks part-way)" if moves else " (locked)"
+    sparse = len(t) < _SPARSE
+
+    fig = mpl.Figure(figsize=MOTION_FIGSIZE, dpi=DPI, layout="none")
+    mpl.FigureCanvasAgg(fig)
+    axes = fig.subplots(4, 1, sharex=True)
+    axes[0].set_xlim(t[0], t[-1])
+    legend: dict[str, Any] = {}
+    outside: dict[Any, list[Any]] = {}  # the limits' labels, right of the panels
+    peaks = []
+    for row, (ax, (name, unit, y)) in enumerate(zip(axes, (
+            ("angle", "deg", series[0]), ("velocity", "deg/s", series[1]),
+            ("acceleration", "deg/s²", series[2]), ("jerk", "deg/s³", series[3])), strict=True)):
+        yd = np.degrees(y)
+        for k in range(6):
+            lab = f"joint {k + 1}" + (tag if locked == k + 1 else "")
+            (ln,) = ax.plot(t, yd[:, k], color=_JOINT_COLORS[k], lw=2.0 if locked == k + 1 else 1.5,
+                            ls=(0, (6, 3)) if locked == k + 1 else "-", marker="." if sparse else None, ms=4,
+                            drawstyle="steps-post" if row == 3 else "default", zorder=3)
+            legend.setdefault(lab, ln)
+        if row == 0:
+            lines = _position_limits(yd, np.degrees(lim[0]), np.degrees(lim[1]))
+        else:
+            m = np.degrees(lim[row + 1])
+            lines = [(v, ks) for v, ks in _limit_groups(m)] + [(-v, ks) for v, ks in _limit_groups(m)]
+            u = np.abs(y).max(axis=0) / lim[row + 1]
+            peaks.append((name, float(u.max()), int(np.argmax(u)) + 1))
+        for v, ks in lines:
+            h = _limit_line(ax, v, ks)
+            legend.setdefault("joint limits (each joint's colour)", h)
+        if lines:
+            outside[ax] = _limit_labels(ax, lines, unit)
+        y0, y1 = np.nanmin(yd), np.nanmax(yd)
+        for v, _ in lines:
+            y0, y1 = min(y0, v), max(y1, v)
+        pad = 0.08 * (y1 - y0) if y1 > y0 else 1.0
+        ax.set_ylim(y0 - pad, y1 + pad)
+        if row == 0:
+            _event_room(ax, ev)
+        ax.set_ylabel(f"{name}\n[{unit}]", fontsize=9)
+        ax.grid(True, alpha=0.3)
+        ax.tick_params(labelsize=8)
+        for _, te in ev:
+            legend.setdefault("events", _rule(ax, te, True, color="0.2", ls=":", lw=1.3, zorder=4))
+    _event_labels(axes[0], ev)
+    axes[-1].set_xlabel("time [s]", fontsize=9)
+    fig.legend(list(legend.values()), list(legend.keys()), loc="outside lower center",
+               ncol=len(legend) if len(legend) <= 7 else (len(legend) + 1) // 2, frameon=False, fontsize=9,
+               handlelength=2.6)
+
+    if title is None:
+        title = "Joint motion"
+        angle = getattr(traj, "locked_angle", None) if locked_joint is None else None
+        if locked is not None:
+            angle = float(series[0][-1, locked - 1]) if angle is None else angle
+            title += f" — joint {locked} {'locks' if moves else 'locked'} at {_num(math.degrees(angle), 2)}°"
+        title += f", {_num(t[-1] - t[0], 2)} s"
+    sub = "peak |value| / limit: " + ", ".join(f"{n} {u * 100:.0f} % (joint {k})" for n, u, k in peaks)
+    _arrange(fig, fig.suptitle(f"{title}\n{sub}", fontsize=11.5), outside=outside)
+    return _finish(fig, path)
+
+
+def plot_tool_path(
+    traj: JointTrajectory, arm: Arm, line: Any = None, path: str | Path | None = None, *,
+    line_poses: np.ndarray | None = None, title: str | None = None, events: Mapping[str, float] | None = None,
+    line_start: float | None = None,
+) -> Figure:
+    """The tool against time [s] (paper Figs 12–13, 18–19): its position x, y, z [mm], its attitude as
+    ZYX Euler angles [deg], its distance from the straight line (in nm, µm or mm, whichever reads)
+    and the angle [deg] between its attitude and the slerped one (with the paper's 2° bound), beside
+    a 3-D view of the path and the line.
+
+    ``line`` is ``(p_start, p_goal)`` (3,) [m], or the :class:`planner.line.CartesianPath` (then its
+    slerped poses are ``line_poses``), or None (the ends of ``line_poses``, else the tool's poses at
+    ``line_start`` and at the end). The slerp runs from the first to the last ``line_poses``
+    attitude (default: the tool's at ``line_start`` and at the end), at the fraction of the line the
+    tool has covered. ``line_start`` [s] is where the line begins in a joined trajectory (earlier
+    samples, e.g. a stop after a failure, are drawn grey and have no errors). ``events`` as in
+    :func:`plot_joint_motion`. ``path`` saves a PNG of :data:`PATH_FIGSIZE`. Returns the Figure.
+    """
+    mpl = _mpl()
+    t, series = _check_traj(traj)
+    _check_arm(arm)
+    ev = _check_events(events, t)
+    P = _poses(traj, arm, series[0])
+    if line_poses is None and hasattr(line, "line") and not isinstance(line, np.ndarray):
+        line_poses = line.line
+        line = None
+    W = None if line_poses is None else _check_poses(line_poses, "line_poses")
+    if line_start is None:
+        k0 = 0
+    else:
+        ls_ = _finite_scalar(line_start, "line_start")
+        if not t[0] - 1e-9 <= ls_ <= t[-1]:
+            raise InputError(f"line_start: {ls_} s is outside the trajectory's time span [{t[0]:.3f}, {t[-1]:.3f}] s")
+        k0 = int(np.searchsorted(t, ls_ - 1e-9))
+    if line is not None:
+        a, c = _check_line(line)
+    elif W is not None:
+        a, c = W[0, :3, 3], W[-1, :3, 3]
+    else:
+        a, c = P[k0, :3, 3], P[-1, :3, 3]
+    R0, R1 = (W[0, :3, :3], W[-1, :3, :3]) if W is not None else (P[k0, :3, :3], P[-1, :3, :3])
+
+    from planner.line import slerp
+    from robot.spatial import euler_zyx_from_matrix, rotation_angle
+
+    pos = P[:, :3, 3]
+    d = c - a
+    L2 = float(d @ d)
+    u = np.clip((pos - a) @ d / L2, 0.0, 1.0) if L2 > 0 else np.zeros(len(t))
+    dist = np.linalg.norm(pos - (a + u[:, None] * d), axis=1)
+    att = np.degrees(rotation_angle(P[:, :3, :3], slerp(R0, R1, u)))
+    dist[:k0] = np.nan
+    att[:k0] = np.nan
+    scale, dunit = _length_unit(float(np.nanmax(dist)))
+    euler = np.degrees(np.unwrap(euler_zyx_from_matrix(P[:, :3, :3]), axis=0))
+    sparse = len(t) < _SPARSE
+
+    fig = mpl.Figure(figsize=PATH_FIGSIZE, dpi=DPI, layout="none")
+    mpl.FigureCanvasAgg(fig)
+    gs = fig.add_gridspec(2, 3, width_ratios=[1.0, 1.0, 1.15])
+    ax_p = fig.add_subplot(gs[0, 0])
+    ax_e = fig.add_subplot(gs[0, 1], sharex=ax_p)
+    ax_d = fig.add_subplot(gs[1, 0], sharex=ax_p)
+    ax_a = fig.add_subplot(gs[1, 1], sharex=ax_p)
+    ax_3 = fig.add_subplot(gs[:, 2], projection="3d")
+    ax_p.set_xlim(t[0], t[-1])
+    mk = "." if sparse else None
+    for k, (nm, col) in enumerate(zip("xyz", _XYZ_COLORS, strict=True)):
+        ax_p.plot(t, pos[:, k] * 1000.0, color=col, lw=1.6, marker=mk, ms=4, label=nm)
+    for k, (nm, col) in enumerate(zip(("yaw (about z)", "pitch (about y)", "roll (about x)"),
+                                       _XYZ_COLORS[::-1], strict=True)):
+        ax_e.plot(t, euler[:, k], color=col, lw=1.6, marker=mk, ms=4, label=nm)
+    ax_d.plot(t, dist * scale, color="#8c564b", lw=1.4, marker=mk, ms=4, label="distance from the line")
+    ax_a.plot(t, att, color="#9467bd", lw=1.4, marker=mk, ms=4, label="angle to the slerped attitude")
+    dmax, amax = float(np.nanmax(dist)), float(np.nanmax(att))
+    kd, ka = int(np.nanargmax(dist)), int(np.nanargmax(att))
+    ax_d.plot([t[kd]], [dmax * scale], "o", ms=5, mfc="none", mec="#8c564b", zorder=5)
+    ax_a.plot([t[ka]], [amax], "o", ms=5, mfc="none", mec="#9467bd", zorder=5)
+    ax_d.set_ylim(0.0, max(dmax * scale, 1e-12) * 1.25 if dmax > 0 else 1.0)
+    off = amax < 0.25 * _PAPER_ATTITUDE_BOUND
+    ax_a.axhline(_PAPER_ATTITUDE_BOUND, color="k", ls="--", lw=1.0,
+                 label=f"paper's bound {_num(_PAPER_ATTITUDE_BOUND, 1)}°" + (" (above, off the scale)" if off else ""))
+    ax_a.set_ylim(0.0, amax * 1.3 if off else max(amax, _PAPER_ATTITUDE_BOUND) * 1.15)
+    if k0 > 0:
+        for ax in (ax_d, ax_a):
+            ax.axvspan(t[0], t[k0], color="0.9", zorder=0, lw=0)
+            ax.text(0.5 * (t[0] + t[k0]), 0.5, "before the line", transform=ax.get_xaxis_transform(), ha="center",
+                    va="center", fontsize=8, color="0.45", rotation=90 if t[k0] - t[0] < 0.25 * (t[-1] - t[0]) else 0)
+    for ax, ttl, ylab in (
+            (ax_p, "Tool position", "position [mm]"), (ax_e, "Tool attitude (ZYX Euler angles)", "angle [deg]"),
+            (ax_d, f"Off the straight line: max {_sig(dmax * scale)} {dunit} at {_num(t[kd], 2)} s"
+                   + (" (round-off)" if dmax < 1e-9 else ""),
+             f"distance [{dunit}]"),
+            (ax_a, f"Off the slerped attitude: max {_sig(amax)}° at {_num(t[ka], 2)} s", "angle [deg]")):
+        ax.set_title(ttl, fontsize=10, y=1.0)
+        ax.set_ylabel(ylab, fontsize=9)
+        ax.grid(True, alpha=0.3)
+        ax.tick_params(labelsize=8)
+        for _, te in ev:
+            _rule(ax, te, True, color="0.2", ls=":", lw=1.3, zorder=4)
+        ax.legend(fontsize=8, loc="best", framealpha=0.85)
+    for ax in (ax_d, ax_a):
+        ax.set_xlabel("time [s]", fontsize=9)
+    for ax in (ax_p, ax_e):
+        ax.tick_params(labelbottom=False)
+    _event_room(ax_p, ev)
+    _event_labels(ax_p, ev)
+    _path_3d(ax_3, pos * 1000.0, k0, a * 1000.0, c * 1000.0, None if W is None else W[:, :3, 3] * 1000.0)
+
+    if title is None:
+        title = (f"Tool path — straight line of {_num(math.sqrt(L2) * 1000.0, 1)} mm in "
+                 f"{_num(t[-1] - t[k0], 2)} s")
+        if getattr(traj, "locked_joint", None) is not None:
+            title += f", joint {traj.locked_joint} locked"
+        if k0 > 0:
+            title += f", after {_num(t[k0] - t[0], 2)} s of motion before it (grey)"
+    _arrange(fig, fig.suptitle(title, fontsize=11.5))
+    return _finish(fig, path)
+
+
+def plot_workspace(
+    healthy: Workspace, failed: Workspace | None = None, path: str | Path | None = None, *, title: str | None = None,
+    max_points: int = 20_000,
+) -> Figure:
+    """The workspaces (paper Figs 2–3): the healthy arm's sampled tool positions [mm] and, over them
+    in a contrasting colour, the locked arm's, seen from above (x–y), the front (x–z) and the side
+    (y–z), plus a 3-D view; the volumes [m³] and their ratio in the title. Each cloud is subsampled
+    to ``max_points`` (seeded, so the picture is reproducible). ``path`` saves a PNG of
+    :data:`WORKSPACE_FIGSIZE`. Returns the Figure.
+    """
+    mpl = _mpl()
+    Ph = _check_workspace(healthy, "healthy")
+    Pf = None if failed is None else _check_workspace(failed, "failed")
+    if isinstance(max_points, bool) or not isinstance(max_points, numbers.Integral) or max_points < 1:
+        raise InputError(f"max_points: expected a positive whole number, got {max_points!r}")
+    rng = np.random.default_rng(0)
+    Ph = _subsample(Ph, int(max_points), rng) * 1000.0
+    Pf = None if Pf is None else _subsample(Pf, int(max_points), rng) * 1000.0
+
+    fig = mpl.Figure(figsize=WORKSPACE_FIGSIZE, dpi=DPI, layout="none")
+    mpl.FigureCanvasAgg(fig)
+    gs = fig.add_gridspec(2, 2)
+    views = (((0, 1), "x–y (from above)"), ((0, 2), "x–z (from the front)"), ((1, 2), "y–z (from the side)"))
+    n_h = len(healthy.points)
+    n_f = n_h if failed is None else len(failed.points)
+    lab_h = f"healthy arm: {_num(healthy.volume, 2)} m³ ({len(Ph):,} of {n_h:,} points shown)"
+    lab_f = None
+    if Pf is not None:
+        lab_f = f"{_locked_text(failed)}: {_num(failed.volume, 2)} m³ ({len(Pf):,} of {n_f:,} points shown)"
+    hi = float(np.abs(Ph).max() if Pf is None else max(np.abs(Ph).max(), np.abs(Pf).max())) * 1.05
+    for n, ((i, j), name) in enumerate(views):
+        ax = fig.add_subplot(gs[n // 2, n % 2])
+        ax.plot(Ph[:, i], Ph[:, j], ls="none", marker=".", ms=2.2, mew=0, color=_WS_HEALTHY, alpha=0.45,
+                rasterized=True)
+        if Pf is not None:
+            ax.plot(Pf[:, i], Pf[:, j], ls="none", marker=".", ms=2.2, mew=0, color=_WS_FAILED, alpha=0.45,
+                    rasterized=True)
+        ax.plot([0.0], [0.0], "k+", ms=9, mew=1.5, zorder=5)
+        ax.set_xlim(-hi, hi)
+        ax.set_ylim(-hi, hi)
+        ax.set_aspect("equal")
+        ax.set_xlabel(f"{'xyz'[i]} [mm]", fontsize=9)
+        ax.set_ylabel(f"{'xyz'[j]} [mm]", fontsize=9)
+        ax.set_title(name, fontsize=10, y=1.0)
+        ax.grid(True, alpha=0.3)
+        ax.tick_params(labelsize=8)
+    ax3 = fig.add_subplot(gs[1, 1], projection="3d")
+    m3 = min(len(Ph), 6000)
+    ax3.scatter(Ph[:m3, 0], Ph[:m3, 1], Ph[:m3, 2], s=2.5, c=_WS_HEALTHY, alpha=0.35, lw=0, rasterized=True)
+    if Pf is not None:
+        mf = min(len(Pf), 6000)
+        ax3.scatter(Pf[:mf, 0], Pf[:mf, 1], Pf[:mf, 2], s=2.5, c=_WS_FAILED, alpha=0.45, lw=0, rasterized=True)
+    for setlim in (ax3.set_xlim, ax3.set_ylim, ax3.set_zlim):
+        setlim(-hi, hi)
+    ax3.set_box_aspect((1, 1, 1), zoom=1.0)
+    ax3.set_xlabel("x [mm]", fontsize=8)
+    ax3.set_ylabel("y [mm]", fontsize=8)
+    ax3.set_zlabel("z [mm]", fontsize=8)
+    _few_ticks(ax3)
+    ax3.set_title(f"3-D ({m3:,} points per arm)" if Pf is not None else f"3-D ({m3:,} points)", fontsize=10)
+    from matplotlib.lines import Line2D
+
+    handles = [Line2D([], [], ls="none", marker="o", ms=8, color=_WS_HEALTHY, label=lab_h)]
+    if lab_f is not None:
+        handles.append(Line2D([], [], ls="none", marker="o", ms=8, color=_WS_FAILED, label=lab_f))
+    fig.legend(handles, [h.get_label() for h in handles], loc="outside lower center", ncol=2, frameon=False,
+               fontsize=9.5)
+
+    if title is None:
+        title = "Workspace of the healthy arm"
+        if failed is not None:
+            title += f" and of the arm with {_locked_text(failed, short=True)}"
+    counts = (f"{n_h:,} samples" if failed is None else f"{n_h:,} samples each" if n_f == n_h
+              else f"{n_h:,} and {n_f:,} samples")
+    sub = f"volume = occupied {_num(healthy.voxel * 1000.0, 1)} mm voxels of {counts}: " \
+          f"healthy {_num(healthy.volume, 2)} m³"
+    if failed is not None:
+        sub += f", locked {_num(failed.volume, 2)} m³ = {_num(100.0 * failed.ratio_to(healthy), 1)} %"
+        if not math.isclose(failed.voxel, healthy.voxel):
+            sub += f" (its voxels are {_num(failed.voxel * 1000.0, 1)} mm: not like for like)"
+    # the 3-D view's z label and ticks reach ~0.28 in beyond its box on the right
+    _arrange(fig, fig.suptitle(f"{title}\n{sub}", fontsize=11.5), extra={ax3: (0.0, 0.28, 0.0, 0.0)})
     return _finish(fig, path)
 
 
@@ -236,7 +537,9 @@ def _finish(fig: Figure, path: str | Path | None) -> Figure:
     if path is not None:
         p = Path(path)
         p.parent.mkdir(parents=True, exist_ok=True)
-        fig.savefig(p, format="png", dpi=DPI)  # never registered with pyplot: nothing to close
+        # never registered with pyplot: nothing to close. zlib level 3 instead of 6: the same pixels,
+        # a file ~2 % larger, written in two thirds of the time
+        fig.savefig(p, format="png", dpi=DPI, pil_kwargs={"compress_level": 3})
     return fig
 
 
@@ -504,7 +807,7 @@ def _locked_panel(ax: Axes, sweep: GammaSweep, groups: list[_Group], hl: _Group 
                           ax.plot([], [], "o", ms=8, mfc="white", mec="k", mew=1.1)[0])
         if any(r[2] for r in roots):
             legend.setdefault("double root (tangency)", ax.plot([], [], "D", ms=7, mfc="white", mec="k", mew=1.1)[0])
-    ax.set_title("full turn" if full else "zoom: " + _window_name(lo, hi), fontsize=10)
+    ax.set_title("full turn" if full else "zoom: " + _window_name(lo, hi), fontsize=10, y=1.0)
     ax.set_xlabel(f"γ [deg] (target turned about its tool {sweep.axis} axis)", fontsize=9)
     ax.set_ylabel(f"q{sweep.joint} [deg] (locked joint)", fontsize=9)
     ax.grid(True, alpha=0.3)
@@ -605,6 +908,20 @@ def _panel_range(sweep: GammaSweep, c: Any, j: int, lo: float, hi: float) -> tup
     return (float(v.min()), float(v.max())) if v.size else None
 
 
+def _rule(ax: Axes, v: float, vertical: bool = False, **kw: Any) -> Any:
+    """A line across the whole panel at ``v`` (data), as ``axhline``/``axvline`` draw it, for a panel
+    whose limits along ``v`` are set explicitly: it leaves the data limits alone (and so skips the
+    bookkeeping that makes ``axhline`` several times slower)."""
+    from matplotlib.lines import Line2D
+
+    if vertical:
+        line = Line2D([v, v], [0.0, 1.0], transform=ax.get_xaxis_transform(which="grid"), **kw)
+    else:
+        line = Line2D([0.0, 1.0], [v, v], transform=ax.get_yaxis_transform(which="grid"), **kw)
+    ax.add_artist(line)
+    return line
+
+
 def _band(ax: Axes, rng: tuple[float, float], lo: float, color: str) -> Any:
     """Shade the range (rad, unwrapped) in the frame [lo, lo+360), dotted lines at its ends."""
     a, b = math.degrees(rng[0]), math.degrees(rng[1])
@@ -615,7 +932,7 @@ def _band(ax: Axes, rng: tuple[float, float], lo: float, color: str) -> Any:
         b2 = a2 + (b - a)
         spans = [(a2, b2)] if b2 <= lo + 360.0 else [(a2, lo + 360.0), (lo, b2 - 360.0)]
         for val in (a, b):
-            ax.axhline(_into(val, lo), color=color, lw=0.8, ls=":", alpha=0.9, zorder=1)
+            _rule(ax, _into(val, lo), color=color, lw=0.8, ls=":", alpha=0.9, zorder=1)
     ylim = ax.get_ylim()
     patch = None
     for s0, s1 in spans:
@@ -738,11 +1055,189 @@ def _corner_note(ax: Axes, text: str, space: _Space) -> None:
             bbox={"boxstyle": "round,pad=0.3", "fc": "white", "ec": "0.8", "alpha": 0.9})
 
 
-def _layout(fig: Figure) -> None:
-    """Run the constrained layout now, so labels can be placed in the axes' final sizes."""
-    engine = fig.get_layout_engine()
-    if engine is not None:
-        engine.execute(fig)
+_PAD = 3.0 / 72.0  # in: the gap round every block of the layout (as matplotlib's constrained layout)
+_SPACE = 0.02  # fraction of the figure shared out as extra gaps between grid cells (ditto)
+
+
+def _arrange(fig: Figure, title: Any = None, *, outside: Mapping[Any, list[Any]] | None = None,
+             extra: Mapping[Any, tuple[float, float, float, float]] | None = None) -> None:
+    """Place the axes of the figure's grid as matplotlib's constrained layout would, but cheaply.
+
+    Constrained layout measures every axes' full tight box (every tick built and laid out) twice
+    per layout, and ``savefig`` draws the whole figure once more, unseen, to lay it out before the
+    real draw: most of a plot's time. The figure sizes are fixed, so only the texts round the axes
+    vary; this measures just those — the tick labels from the axes' locators and formatters, the
+    axis labels, the titles, the ``outside`` texts of an axes (annotations right of it), the
+    figure legends (at the bottom) and the suptitle ``title`` (shrunk if it is wider than the
+    figure) — then gives each grid column and row the margins its axes need, with constrained
+    layout's pads, and shares the rest out by the grid's ratios. The tick labels are measured
+    again once the axes have their new sizes (their locators may pick other ticks). ``extra``
+    adds margins [in] (left, right, top, bottom) to an axes: what a 3-D axes draws beyond its box.
+    Labels placed afterwards see the final positions.
+    """
+    ruler = _Ruler(fig)
+    W, H = fig.bbox.width, fig.bbox.height
+    pad = _PAD * fig.dpi
+    top = bottom = 0.0
+    if title is not None:
+        _fit_width(title, W - 2 * pad, ruler.rd)
+        title.set_y(1.0 - pad / H)  # its top, as constrained layout aligns a suptitle
+        top = title.get_window_extent(ruler.rd).height + 2 * pad
+    for leg in fig.legends:  # all at the bottom, centred
+        bottom = max(bottom, leg.get_window_extent(ruler.rd).height + 2 * pad)
+    gs = fig.axes[0].get_subplotspec().get_gridspec()
+    nr, nc = gs.get_geometry()
+    wr = np.asarray(gs.get_width_ratios() or [1.0] * nc, dtype=float)
+    hr = np.asarray(gs.get_height_ratios() or [1.0] * nr, dtype=float)
+    gap_w, gap_h = max(pad, _SPACE / 2 / nc * W), max(pad, _SPACE / 2 / nr * H)  # a cell's inner pads
+    L0 = np.array([pad if c == 0 else gap_w for c in range(nc)])
+    R0 = np.array([pad if c == nc - 1 else gap_w for c in range(nc)])
+    T0 = np.array([pad if r == 0 else gap_h for r in range(nr)])
+    B0 = np.array([pad if r == nr - 1 else gap_h for r in range(nr)])
+    fixed = {ax: _fixed_deco(ax, ruler, [] if outside is None else outside.get(ax, []),
+                             (0.0, 0.0, 0.0, 0.0) if extra is None else extra.get(ax, (0.0, 0.0, 0.0, 0.0)))
+             for ax in fig.axes}
+    for _ in range(2):
+        L, R, T, B = L0.copy(), R0.copy(), T0.copy(), B0.copy()
+        for ax in fig.axes:
+            ss = ax.get_subplotspec()
+            le, ri, to, bo = _deco(ax, ruler, fixed[ax])
+            c0, c1, r0, r1 = ss.colspan.start, ss.colspan.stop - 1, ss.rowspan.start, ss.rowspan.stop - 1
+            L[c0], R[c1] = max(L[c0], L0[c0] + le), max(R[c1], R0[c1] + ri)
+            T[r0], B[r1] = max(T[r0], T0[r0] + to), max(B[r1], B0[r1] + bo)
+        cw = wr * max(W - L.sum() - R.sum(), 0.1 * W) / wr.sum()  # the axes' own widths and heights
+        rh = hr * max(H - top - bottom - T.sum() - B.sum(), 0.1 * H) / hr.sum()
+        x0 = np.cumsum(np.concatenate([[0.0], (L + cw + R)[:-1]])) + L  # column lefts
+        y1 = H - top - np.cumsum(np.concatenate([[0.0], (T + rh + B)[:-1]])) - T  # row tops
+        for ax in fig.axes:
+            ss = ax.get_subplotspec()
+            c0, c1, r0, r1 = ss.colspan.start, ss.colspan.stop - 1, ss.rowspan.start, ss.rowspan.stop - 1
+            left, right, low, high = x0[c0], x0[c1] + cw[c1], y1[r1] - rh[r1], y1[r0]
+            ax.set_position((left / W, low / H, (right - left) / W, (high - low) / H))
+    # the axis labels where matplotlib's draw would put them, beyond the tick labels: fixed now,
+    # the draw need not measure every tick label once more to find the place
+    pins: list[tuple[Any, float]] = []
+    for ax in fig.axes:
+        if ax.name == "rectilinear":
+            ax.apply_aspect()  # an equal-aspect box shrinks inside its place, as the draw will do
+            _deco(ax, ruler, fixed[ax], pins)
+    for axis, off in pins:
+        box = axis.axes.get_position()
+        if axis is axis.axes.xaxis:
+            axis.set_label_coords(0.5, -off / (box.height * H))
+        else:
+            axis.set_label_coords(-off / (box.width * W), 0.5)
+
+
+class _Ruler:
+    """Text sizes [px] as matplotlib lays texts out, through one probe text: the sizes land in
+    matplotlib's own text-metrics cache, which the draw then reuses."""
+
+    def __init__(self, fig: Figure) -> None:
+        from matplotlib.text import Text
+
+        self.rd = fig.canvas.get_renderer()
+        self.px = fig.dpi / 72.0
+        self.probe = Text()
+        self.probe.set_figure(fig)
+        self.known: dict[tuple[str, int], tuple[float, float]] = {}
+
+    def sizes(self, texts: list[str], prop: Any) -> list[tuple[float, float]]:
+        key = hash(prop)
+        if any((t, key) not in self.known for t in texts):
+            self.probe.set_fontproperties(prop)
+            for t in texts:
+                if (t, key) not in self.known:
+                    self.probe.set_text(t)
+                    e = self.probe.get_window_extent(self.rd)
+                    self.known[t, key] = (e.width, e.height)
+        return [self.known[t, key] for t in texts]
+
+
+def _fit_width(text: Any, width: float, rd: Any) -> None:
+    """Shrink a text's font until it is at most ``width`` [px] wide."""
+    w = text.get_window_extent(rd).width
+    if w > width:
+        text.set_fontsize(max(6.0, text.get_fontsize() * width / w * 0.98))
+
+
+def _fixed_deco(ax: Axes, ruler: _Ruler, outside: list[Any], extra: tuple[float, float, float, float]) -> dict:
+    """What of an axes' surroundings does not change when it is resized: the sizes [px] of its axis
+    labels and title, and how far its ``outside`` texts (annotations left-aligned at its right edge,
+    offset in points, like the limits' labels) and the ``extra`` [in] reach beyond it."""
+    fig = ax.figure
+    H = fig.bbox.height
+    box = ax.get_position(original=True)
+    out: dict[str, Any] = {"extra": [e * fig.dpi for e in extra]}
+    for name, axis in (("x", ax.xaxis), ("y", ax.yaxis)):
+        lab = axis.label
+        ext = lab.get_window_extent(ruler.rd) if lab.get_visible() and lab.get_text() else None
+        out[name] = 0.0 if ext is None else axis.labelpad * ruler.px + (ext.height if name == "x" else ext.width)
+    out["title"] = None
+    if ax.title.get_text():  # placed relative to the axes: its height above it stays
+        ext = ax.title.get_window_extent(ruler.rd)
+        out["title"] = (ext.width, ext.y1 - box.y1 * H)
+    for t in outside:  # left-aligned at the right edge, ``xytext`` points further right
+        w = ruler.sizes([t.get_text()], t.get_fontproperties())[0][0]
+        out["extra"][1] = max(out["extra"][1], t.xyann[0] * ruler.px + w)
+    return out
+
+
+def _deco(ax: Axes, ruler: _Ruler, fixed: dict, pins: list | None = None) -> tuple[float, float, float, float]:
+    """How far [px] an axes' tick marks and labels, axis labels, title and other texts reach beyond
+    its box (left, right, top, bottom). Raises the title over a y offset text, as matplotlib would.
+    ``pins`` gets (axis, distance [px] of its label from the spine), where matplotlib would put it."""
+    fig = ax.figure
+    px = ruler.px
+    box = ax.get_position(original=pins is None)  # for the labels: the box as drawn
+    bw, bh = box.width * fig.bbox.width, box.height * fig.bbox.height
+    le, ri, to, bo = fixed["extra"]
+    if ax.name == "rectilinear":
+        lift = 0.0  # of the title [px], over a y offset text
+        for axis, horiz in ((ax.xaxis, True), (ax.yaxis, False)):
+            tick = axis.get_major_ticks(1)[0]  # built now or at the draw: its font, pad, length
+            reach = tick.get_tick_padding() * px if tick.tick1line.get_visible() else 0.0
+            labels, offset = _tick_labels(axis) if tick.label1.get_visible() else ([], "")
+            if labels:
+                sizes = ruler.sizes([t for _, t in labels], tick.label1.get_fontproperties())
+                v0, v1 = axis.get_view_interval()
+                span = bw if horiz else bh
+                for (v, _), (w, h) in zip(labels, sizes, strict=True):  # the end labels overhang
+                    u, half = (v - v0) / (v1 - v0) * span, (w if horiz else h) / 2
+                    if horiz:
+                        le, ri = max(le, half - u), max(ri, u + half - span)
+                    else:
+                        bo, to = max(bo, half - u), max(to, u + half - span)
+                reach = (tick.get_pad() + tick.get_tick_padding()) * px + max(s[1] if horiz else s[0] for s in sizes)
+                if offset:  # "1e−5", "+1.234e3": at the axis' far end, beyond its tick labels
+                    oh = ruler.sizes([offset], axis.offsetText.get_fontproperties())[0][1]
+                    if horiz:
+                        bo = max(bo, reach + 3 * px + oh)
+                    else:
+                        to, lift = max(to, 3 * px + oh), 4 * px + oh
+            if pins is not None and axis.label.get_visible() and axis.label.get_text():
+                pins.append((axis, reach + axis.labelpad * px))
+            if horiz:
+                bo = max(bo, reach + fixed["x"])
+            else:
+                le = max(le, reach + fixed["y"])
+        if ax.title.get_text():
+            ax.title.set_y(1.0 + lift / bh)
+    if fixed["title"] is not None:
+        tw, above = fixed["title"]
+        to = max(to, above + (ax.title.get_position()[1] - 1.0) * bh)
+        le, ri = max(le, (tw - bw) / 2), max(ri, (tw - bw) / 2)
+    return le, ri, to, bo
+
+
+def _tick_labels(axis: Any) -> tuple[list[tuple[float, str]], str]:
+    """The (value, text) of the major tick labels the axis will draw, and its offset text."""
+    locs = np.asarray(axis.get_majorticklocs(), dtype=float)
+    lo, hi = sorted(axis.get_view_interval())
+    fmt = axis.get_major_formatter()
+    texts = fmt.format_ticks(locs)
+    tol = 1e-9 * max(hi - lo, 1e-300)
+    return [(float(v), t) for v, t in zip(locs, texts, strict=True) if lo - tol <= v <= hi + tol and t], fmt.get_offset()
 
 
 def _legend(fig: Figure, legend: dict[str, Any]) -> None:
@@ -814,3 +1309,281 @@ def _angle_ticks(ax: Axes, which: str) -> None:
         axis.set_major_locator(MultipleLocator(45 if abs(b - a) <= 400 else 90))
     else:
         axis.set_major_locator(MaxNLocator(nbins=8, steps=[1, 2, 2.5, 5, 10]))
+
+
+# ------------------------------------------------------------------------------------ motion inputs
+def _finite_scalar(v: Any, name: str) -> float:
+    if isinstance(v, bool) or not isinstance(v, numbers.Real) or not math.isfinite(float(v)):
+        raise InputError(f"{name}: expected a finite number, got {v!r}")
+    return float(v)
+
+
+def _check_traj(traj: Any) -> tuple[np.ndarray, tuple[np.ndarray, ...]]:
+    """t (K,) and q, qd, qdd, qddd (K, 6) of a JointTrajectory, as float arrays, checked."""
+    for name in ("t", "q", "qd", "qdd", "qddd"):
+        if not hasattr(traj, name):
+            raise InputError(f"traj: expected a planner.trajectory.JointTrajectory, got {type(traj).__name__}")
+    try:
+        t = np.asarray(traj.t, dtype=np.float64)
+        arrs = tuple(np.asarray(getattr(traj, n), dtype=np.float64) for n in ("q", "qd", "qdd", "qddd"))
+    except (TypeError, ValueError):
+        raise InputError("traj: its samples are not numeric arrays") from None
+    if t.ndim != 1 or t.size < 2:
+        raise InputError(f"traj: t must have shape (K,) with K ≥ 2 samples, got {t.shape}")
+    for n, x in zip(("q", "qd", "qdd", "qddd"), arrs, strict=True):
+        if x.shape != (t.size, 6):
+            raise InputError(f"traj: {n} must have shape ({t.size}, 6) to match t, got {x.shape}")
+    if not (np.all(np.isfinite(t)) and all(np.all(np.isfinite(x)) for x in arrs)):
+        raise InputError("traj: the samples contain NaN or inf")
+    if np.any(np.diff(t) <= 0):
+        raise InputError("traj: t must increase strictly")
+    return t, arrs
+
+
+def _check_arm(arm: Any) -> tuple[np.ndarray, ...]:
+    """q_min, q_max, v_max, a_max, j_max (6,) [rad…] of an Arm."""
+    out = []
+    for name in ("q_min", "q_max", "v_max", "a_max", "j_max"):
+        v = np.asarray(getattr(arm, name, None), dtype=object)
+        try:
+            v = v.astype(np.float64)
+        except (TypeError, ValueError):
+            v = np.empty(0)
+        if v.shape != (6,) or not callable(getattr(arm, "fk", None)):
+            raise InputError(f"arm: expected a robot.Arm (with fk and 6 {name} limits), got {type(arm).__name__}")
+        out.append(v)
+    return tuple(out)
+
+
+def _check_events(events: Any, t: np.ndarray) -> list[tuple[str, float]]:
+    if events is None:
+        return []
+    if not isinstance(events, Mapping):
+        raise InputError(f"events: expected a dict {{label: time [s]}}, got {type(events).__name__}")
+    out = []
+    for k, v in events.items():
+        if not isinstance(k, str):
+            raise InputError(f"events: labels must be texts, got {k!r}")
+        te = _finite_scalar(v, f"events[{k!r}]")
+        if not t[0] - 1e-9 <= te <= t[-1] + 1e-9:
+            raise InputError(f"events: {k!r} at {te} s is outside the trajectory's time span [{t[0]:.3f}, {t[-1]:.3f}] s")
+        out.append((k, te))
+    return sorted(out, key=lambda e: e[1])
+
+
+def _check_poses(T: Any, name: str) -> np.ndarray:
+    try:
+        A = np.asarray(T, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise InputError(f"{name}: expected poses (M, 4, 4) [m], got {type(T).__name__}") from None
+    if A.ndim != 3 or A.shape[1:] != (4, 4) or len(A) < 1:
+        raise InputError(f"{name}: expected poses of shape (M, 4, 4) [m], got {A.shape}")
+    if not np.all(np.isfinite(A)):
+        raise InputError(f"{name}: the poses contain NaN or inf")
+    return A
+
+
+def _check_line(line: Any) -> tuple[np.ndarray, np.ndarray]:
+    try:
+        a, c = (np.asarray(v, dtype=np.float64) for v in line)
+    except (TypeError, ValueError):
+        raise InputError(f"line: expected (p_start, p_goal), two points (3,) [m], got {type(line).__name__}") from None
+    if a.shape != (3,) or c.shape != (3,):
+        raise InputError(f"line: expected (p_start, p_goal), two points (3,) [m], got shapes {a.shape}, {c.shape}")
+    if not (np.all(np.isfinite(a)) and np.all(np.isfinite(c))):
+        raise InputError("line: the points contain NaN or inf")
+    return a, c
+
+
+def _poses(traj: Any, arm: Any, q: np.ndarray) -> np.ndarray:
+    """The tool poses (K, 4, 4) [m]: the trajectory's own if it has them for every sample, else FK."""
+    P = np.asarray(getattr(traj, "pose", np.empty((0, 4, 4))), dtype=np.float64)
+    if P.shape == (len(q), 4, 4) and np.all(np.isfinite(P)):
+        return P
+    return np.asarray(arm.fk(q), dtype=np.float64)
+
+
+def _check_workspace(ws: Any, name: str) -> np.ndarray:
+    for attr in ("points", "volume", "voxel", "locked_joint"):
+        if not hasattr(ws, attr):
+            raise InputError(f"{name}: expected a robot.workspace.Workspace (from sample_workspace), got {type(ws).__name__}")
+    try:
+        P = np.asarray(ws.points, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise InputError(f"{name}: points are not numeric") from None
+    if P.ndim != 2 or P.shape[1] != 3 or len(P) < 1:
+        raise InputError(f"{name}: points must have shape (n, 3) [m] with n ≥ 1, got {P.shape}")
+    if not np.all(np.isfinite(P)):
+        raise InputError(f"{name}: points contain NaN or inf")
+    return P
+
+
+# ------------------------------------------------------------------------------------ motion drawing
+_JOINT_COLORS = ("#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b")
+_XYZ_COLORS = ("#d62728", "#2ca02c", "#1f77b4")  # x red, y green, z blue
+_WS_HEALTHY, _WS_FAILED = "#3b6ea5", "#f08020"
+_PAPER_ATTITUDE_BOUND = 2.0  # deg: the paper's attitude error (Figs 13, 19)
+_DASH = 5.0  # points: one joint's stretch of a shared limit line
+
+
+def _limit_groups(m: np.ndarray) -> list[tuple[float, tuple[int, ...]]]:
+    """Distinct limit values ``m (6,)`` and the joints (1..6) that have each."""
+    out: list[tuple[float, list[int]]] = []
+    for k, v in enumerate(m):
+        for g in out:
+            if math.isclose(g[0], float(v), rel_tol=1e-9, abs_tol=1e-12):
+                g[1].append(k + 1)
+                break
+        else:
+            out.append((float(v), [k + 1]))
+    return [(v, tuple(ks)) for v, ks in out]
+
+
+def _position_limits(yd: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> list[tuple[float, tuple[int, ...]]]:
+    """The position limits [deg] worth drawing: those near the motion (else they only squash it)."""
+    y0, y1 = float(yd.min()), float(yd.max())
+    reach = max(10.0, 0.25 * (y1 - y0))
+    out = []
+    for v, ks in _limit_groups(lo) + _limit_groups(hi):
+        near = [k for k in ks if yd[:, k - 1].min() - reach <= v <= yd[:, k - 1].max() + reach]
+        if near:
+            out.append((v, tuple(near)))
+    return out
+
+
+def _limit_line(ax: Axes, v: float, joints: tuple[int, ...]) -> Any:
+    """A thin limit line at ``v``: one colour per joint that has it, dashed in turn."""
+    n = len(joints)
+    h = None
+    for m, k in enumerate(joints):
+        ls = (0, (_DASH, 0.6 * _DASH)) if n == 1 else (m * _DASH, (_DASH, (n - 1) * _DASH))
+        line = _rule(ax, v, color=_JOINT_COLORS[k - 1], lw=1.0, ls=ls, alpha=0.9, zorder=2)
+        line.set_gid(f"limit joint {k}")
+        h = h or line
+    return h
+
+
+def _joints_text(ks: tuple[int, ...]) -> str:
+    if len(ks) == 1:
+        return f"j{ks[0]}"
+    if list(ks) == list(range(ks[0], ks[-1] + 1)):
+        return f"j{ks[0]}–{ks[-1]}"
+    return "j" + ",".join(str(k) for k in ks)
+
+
+def _limit_labels(ax: Axes, lines: list[tuple[float, tuple[int, ...]]], unit: str) -> list[Any]:
+    """The limits' values just right of the panel, as ``±30 j1–3``; returns the labels."""
+    seen, out = set(), []
+    for v, ks in lines:
+        key = (round(abs(v), 9), ks)
+        sym = key in seen or any(round(abs(w), 9) == key[0] and kk == ks for w, kk in lines if w == -v)
+        seen.add(key)
+        txt = (f"±{_num(abs(v), 1)}" if sym else _num(v, 1)) + f" {_joints_text(ks)}"
+        out.append(ax.annotate(txt, (1.0, v), xycoords=("axes fraction", "data"), xytext=(3, 0),
+                               textcoords="offset points", ha="left", va="center", fontsize=7, annotation_clip=False,
+                               color=_JOINT_COLORS[ks[0] - 1] if len(ks) == 1 else "0.3"))
+    return out
+
+
+def _event_levels(ax: Axes, ev: list[tuple[str, float]]) -> list[int]:
+    """The row of each event's label: the next row down when it is close to the previous one."""
+    x0, x1 = ax.get_xlim()
+    out, last, level = [], -math.inf, 0
+    for _, te in ev:
+        level = level + 1 if (te - last) < 0.12 * (x1 - x0) else 0
+        last = te
+        out.append(level)
+    return out
+
+
+def _event_room(ax: Axes, ev: list[tuple[str, float]]) -> None:
+    """Raise the top of ``ax`` so the events' labels sit above the curves."""
+    if ev:
+        y0, y1 = ax.get_ylim()
+        rows = max(_event_levels(ax, ev)) + 1
+        ax.set_ylim(y0, y1 + (0.12 * rows + 0.02) * (y1 - y0))
+
+
+def _event_labels(ax: Axes, ev: list[tuple[str, float]]) -> None:
+    """The events' names at the top of ``ax``, beside their lines, staggered when close."""
+    x0, x1 = ax.get_xlim()
+    for (lab, te), level in zip(ev, _event_levels(ax, ev), strict=True):
+        right = (te - x0) > 0.7 * (x1 - x0)
+        ax.annotate(lab, (te, 1.0), xycoords=("data", "axes fraction"), xytext=(-3 if right else 3, -3 - 12 * level),
+                    textcoords="offset points", ha="right" if right else "left", va="top", fontsize=8, color="0.15",
+                    zorder=8, bbox={"boxstyle": "round,pad=0.2", "fc": "white", "ec": "0.7", "alpha": 0.9})
+
+
+def _length_unit(m: float) -> tuple[float, str]:
+    """A scale and unit for lengths up to ``m`` [m]: pm, nm, µm or mm."""
+    if m < 1e-9:
+        return 1e12, "pm"
+    if m < 1e-6:
+        return 1e9, "nm"
+    if m < 1e-3:
+        return 1e6, "µm"
+    return 1e3, "mm"
+
+
+def _path_3d(ax: Any, pos: np.ndarray, k0: int, a: np.ndarray, c: np.ndarray, way: np.ndarray | None) -> None:
+    """The tool's path [mm] in 3-D with the straight line, its ends and waypoints, in equal scale."""
+    ax.plot(*np.stack([a, c], axis=1), color="#e6b800", lw=6.0, alpha=0.45, solid_capstyle="round",
+            label="straight line")  # a band under the tool's path, drawn first
+    if k0 > 0:
+        ax.plot(pos[: k0 + 1, 0], pos[: k0 + 1, 1], pos[: k0 + 1, 2], color="0.55", lw=1.6, label="before the line")
+        ax.plot(*pos[k0][:, None], ls="none", marker="o", ms=7, mfc="white", mec="k", label="line start")
+    ax.plot(pos[k0:, 0], pos[k0:, 1], pos[k0:, 2], color="#8c564b", lw=1.8, label="tool path")
+    if way is not None:
+        step = max(1, -(-len(way) // 25))  # at most ~25 marks, so the path stays visible
+        ax.plot(way[::step, 0], way[::step, 1], way[::step, 2], ls="none", marker="o", ms=3, mfc="white", mec="k",
+                mew=0.6, label="waypoints" if step == 1 else f"waypoints (1 in {step})")
+    ax.plot(*pos[0][:, None], ls="none", marker="o", ms=7, color="#2ca02c", label="start")
+    ax.plot(*pos[-1][:, None], ls="none", marker="*", ms=11, color="#d62728", label="goal")
+    pts = np.vstack([pos, a, c])
+    mid = 0.5 * (pts.min(axis=0) + pts.max(axis=0))
+    half = max(0.5 * float(np.ptp(pts, axis=0).max()), 1.0) * 1.1
+    for setlim, m in zip((ax.set_xlim, ax.set_ylim, ax.set_zlim), mid, strict=True):
+        setlim(m - half, m + half)
+    ax.set_box_aspect((1, 1, 1), zoom=0.82)
+    ax.view_init(elev=22.0, azim=_across(c - a if np.any(c != a) else np.ptp(pos, axis=0)))
+    for setlab, n in zip((ax.set_xlabel, ax.set_ylabel, ax.set_zlabel), "xyz", strict=True):
+        setlab(f"{n} [mm]", fontsize=8)
+    _few_ticks(ax)
+    ax.set_title("Tool path in 3-D (equal scale)", fontsize=10)
+    ax.legend(fontsize=8, loc="upper center", ncol=3, bbox_to_anchor=(0.5, 1.0), frameon=False)
+
+
+def _across(d: np.ndarray, elev: float = 22.0) -> float:
+    """The azimuth [deg] of a usual oblique 3-D view that shows the direction ``d`` longest (not end on)."""
+    best, best_len = -60.0, -1.0
+    e = math.radians(elev)
+    for az in (-60.0, -30.0, 30.0, 60.0, 120.0, 150.0, -120.0, -150.0):
+        v = np.array([math.cos(e) * math.cos(math.radians(az)), math.cos(e) * math.sin(math.radians(az)), math.sin(e)])
+        n = float(np.linalg.norm(d - (d @ v) * v))
+        if n > best_len * 1.02:  # the usual view unless another is clearly better
+            best, best_len = az, n
+    return best
+
+
+def _few_ticks(ax: Any) -> None:
+    from matplotlib.ticker import MaxNLocator
+
+    for axis in (ax.xaxis, ax.yaxis, ax.zaxis):
+        axis.set_major_locator(MaxNLocator(nbins=4))
+    ax.tick_params(labelsize=7, pad=1.5)
+
+
+def _sig(v: float) -> str:
+    """Three significant digits, a real minus sign."""
+    return f"{v:.3g}".replace("-", _MINUS)
+
+
+def _subsample(P: np.ndarray, m: int, rng: np.random.Generator) -> np.ndarray:
+    return P if len(P) <= m else P[np.sort(rng.choice(len(P), size=m, replace=False))]
+
+
+def _locked_text(ws: Any, short: bool = False) -> str:
+    if ws.locked_joint is None:
+        return "the second arm" if short else "second arm (no joint locked)"
+    ang = "" if ws.locked_angle is None else f" at {_num(math.degrees(ws.locked_angle), 2)}°"
+    return f"joint {ws.locked_joint} locked{ang}"
