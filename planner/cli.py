@@ -118,18 +118,24 @@ def _plan(args: argparse.Namespace) -> int:
     from .problem import load_problem
 
     prog = _Progress(args.json)
-    prog("reading the problem")
-    p = load_problem(args.file)
-    out = _outdir(args, p.name)
-    r = plan(p, progress=prog)
-    d = r.to_dict()
-    files = []
-    if r.success and r.trajectory is not None:
-        write_csv(out / CSV_NAME, r.trajectory)
-        files.append(CSV_NAME)
-        if not args.no_plots:
-            prog("drawing the plots")
-            files += _plan_plots(r, out)
+    workers = [] if args.no_plots else _PlotWorker.start_many(1)  # it imports matplotlib while we plan
+    try:
+        prog("reading the problem")
+        p = load_problem(args.file)
+        out = _outdir(args, p.name)
+        r = plan(p, progress=prog)
+        d = r.to_dict()
+        files = []
+        if r.success and r.trajectory is not None:
+            write_csv(out / CSV_NAME, r.trajectory)
+            files.append(CSV_NAME)
+            if not args.no_plots:
+                prog("drawing the plots")
+                files += _plan_plots(r, out, workers)
+                workers = []
+    finally:
+        for w in workers:
+            w.cancel()
     d["files"] = files
     (out / JSON_NAME).write_text(json.dumps(d, indent=1, allow_nan=False))
     files.insert(0, JSON_NAME)
@@ -141,9 +147,12 @@ def _plan(args: argparse.Namespace) -> int:
     return OK if r.success else INFEASIBLE
 
 
-def _plan_plots(r: Any, out: Path) -> list[str]:
+#: A plot job: (file name, function of planner.plots, positional arguments, keyword arguments).
+PlotJob = tuple[str, str, tuple[Any, ...], dict[str, Any]]
+
+
+def _plan_plots(r: Any, out: Path, workers: "list[_PlotWorker] | None" = None) -> list[str]:
     """joint_motion.png (Figs 11/14/17/20), tool_path.png (Figs 12–13, 18–19), gamma_sweep.png (Figs 5–6)."""
-    from . import plots
     from .api import sweep_problem
 
     p = r.problem
@@ -154,16 +163,114 @@ def _plan_plots(r: Any, out: Path) -> list[str]:
         events["line starts"] = t_line
     verb = "locked at" if p.failure.mode == "locked" else "seizes at"
     head = f"{p.name}: joint {p.joint} {verb} {math.degrees(r.locked_angle):.4f}°, γ = {math.degrees(r.gamma):.4f}°"
-    zoom = _zoom(p)
-    jobs = {
-        "tool_path.png": lambda f: plots.plot_tool_path(r.trajectory, p.arm, r.motion.line, f, title=f"Tool path — {head}",
-                                                        events=events, line_start=t_line if t_line > 0 else None),
-        "joint_motion.png": lambda f: plots.plot_joint_motion(r.trajectory, p.arm, f, title=f"Joint motion — {head}",
-                                                              events=events, locked_joint=p.joint),
-        "gamma_sweep.png": lambda f: plots.plot_locked_joint(sweep_problem(p, **zoom), f, highlight=r.branch, target=p.name),
-    }
-    _render(jobs, out)
-    return list(jobs)
+    jobs: list[PlotJob] = [
+        ("tool_path.png", "plot_tool_path", (r.trajectory, p.arm, r.motion.line),
+         {"title": f"Tool path — {head}", "events": events, "line_start": t_line if t_line > 0 else None}),
+        ("joint_motion.png", "plot_joint_motion", (r.trajectory, p.arm),
+         {"title": f"Joint motion — {head}", "events": events, "locked_joint": p.joint}),
+        ("gamma_sweep.png", "plot_locked_joint", (sweep_problem(p, **_zoom(p)),), {"highlight": r.branch, "target": p.name}),
+    ]
+    if not workers:
+        _render({name: _job(fn, a, kw) for name, fn, a, kw in jobs}, out)
+    else:  # the worker (matplotlib imported while we planned) draws the first two, we the last
+        theirs, mine = jobs[: len(workers) + 1], jobs[len(workers) + 1:]
+        shares = [theirs[:1], theirs[1:]] if len(workers) > 1 else [theirs]
+        for w, share in zip(workers, shares):
+            w.send([(str(out / name), fn, a, kw) for name, fn, a, kw in share])
+        for name, fn, a, kw in mine:
+            _job(fn, a, kw)(out / name)
+        for w, share in zip(workers, shares):
+            if not w.wait():  # it failed: draw its share here, so any error surfaces normally
+                for name, fn, a, kw in share:
+                    _job(fn, a, kw)(out / name)
+    return [name for name, *_ in jobs]
+
+
+def _job(fn: str, args: tuple[Any, ...], kwargs: dict[str, Any]) -> Any:
+    """``draw(path)`` for one plot function of :mod:`planner.plots`."""
+    from . import plots
+
+    return lambda path: getattr(plots, fn)(*args, path=path, **kwargs)
+
+
+class _PlotWorker:
+    """A forked process that imports matplotlib and :mod:`planner.plots` while the parent plans,
+    then draws the jobs the parent sends it (pickled through a pipe). POSIX with two or more cores
+    only; :meth:`start` returns None otherwise. It never prints; its exit code says whether every
+    job was drawn."""
+
+    def __init__(self, pid: int, fd: int) -> None:
+        self.pid, self.fd = pid, fd
+
+    @classmethod
+    def start(cls) -> "_PlotWorker | None":
+        import os
+
+        if not hasattr(os, "fork") or len(os.sched_getaffinity(0) if hasattr(os, "sched_getaffinity") else ()) < 2:
+            return None
+        r, w = os.pipe()
+        sys.stdout.flush()
+        sys.stderr.flush()
+        pid = os.fork()
+        if pid == 0:
+            os.close(w)
+            code = 1
+            try:
+                import pickle
+
+                import matplotlib.backends.backend_agg  # noqa: F401
+                import matplotlib.figure  # noqa: F401
+
+                from . import plots  # noqa: F401
+
+                with os.fdopen(r, "rb") as fh:
+                    data = fh.read()
+                if data:
+                    for path, fn, a, kw in pickle.loads(data):
+                        _job(fn, a, kw)(Path(path))
+                    code = 0
+            except BaseException:  # the parent redraws whatever failed; it reports the error
+                code = 1
+            finally:
+                os._exit(code)
+        os.close(r)
+        return cls(pid, w)
+
+    @classmethod
+    def start_many(cls, n: int) -> "list[_PlotWorker]":
+        """Up to ``n`` workers (none where forking is not possible)."""
+        out = []
+        for _ in range(n):
+            w = cls.start()
+            if w is None:
+                break
+            out.append(w)
+        return out
+
+    def send(self, jobs: list[Any]) -> None:
+        import os
+        import pickle
+
+        data = pickle.dumps(jobs, protocol=pickle.HIGHEST_PROTOCOL)
+        try:
+            with os.fdopen(self.fd, "wb") as fh:
+                fh.write(data)
+        except BrokenPipeError:
+            pass
+        self.fd = -1
+
+    def wait(self) -> bool:
+        import os
+
+        if self.fd >= 0:
+            os.close(self.fd)
+            self.fd = -1
+        _, status = os.waitpid(self.pid, 0)
+        return status == 0
+
+    def cancel(self) -> None:
+        """Nothing to draw: closing the pipe unblocks the worker, which exits."""
+        self.wait()
 
 
 def _zoom(p: Any) -> dict[str, float]:
@@ -376,8 +483,18 @@ def _verify(args: argparse.Namespace) -> int:
 
 
 def main_exit() -> None:
-    """The console script: :func:`main` as the process exit code."""
-    sys.exit(main())
+    """The console script: :func:`main` as the process exit code. Every file is written and closed
+    by then, so the interpreter's teardown (a third of a second of module finalizers: numba, llvmlite,
+    casadi) is skipped once stdout and stderr are flushed."""
+    import os
+
+    code = main()
+    try:
+        sys.stdout.flush()
+        sys.stderr.flush()
+    except (BrokenPipeError, ValueError):
+        pass
+    os._exit(code)
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -522,7 +522,7 @@ class _Planner:
     # ------------------------------------------------------------------------------------- TOPP-RA
     def _topp(self, s_start: float, av: float, aa: float) -> _Reference:
         """TOPP-RA from ``s_start`` (speed v0) to L (rest) with limits ``av·v``, ``aa·a``."""
-        import toppra  # heavy import (matplotlib): on first use
+        toppra = _import_toppra()
         import toppra.algorithm as talgo
         import toppra.constraint as tcon
         L = self.path.length
@@ -926,7 +926,40 @@ class _Planner:
             wall_time=time.perf_counter() - self.wall0, path=path)
 
 
+def _import_toppra() -> Any:
+    """``import toppra`` without paying for ``matplotlib.pyplot``: toppra imports pyplot at module
+    level for its debug plots (about half a second of start-up). During the import
+    ``matplotlib.pyplot`` is a stand-in module that imports the real pyplot on first attribute
+    access, so toppra keeps working in full; afterwards the stand-in is removed from
+    ``sys.modules`` (a later ``import matplotlib.pyplot`` gets the real one)."""
+    import sys
+    import types
+
+    if "toppra" in sys.modules:
+        return sys.modules["toppra"]
+
+    class _LazyPyplot(types.ModuleType):
+        def __getattr__(self, name: str) -> Any:
+            if sys.modules.get("matplotlib.pyplot") is self:
+                del sys.modules["matplotlib.pyplot"]
+            import importlib
+
+            return getattr(importlib.import_module("matplotlib.pyplot"), name)
+
+    stub = None
+    if "matplotlib.pyplot" not in sys.modules:
+        stub = sys.modules["matplotlib.pyplot"] = _LazyPyplot("matplotlib.pyplot")
+    try:
+        import toppra
+        import toppra.algorithm  # noqa: F401  (imports pyplot too)
+    finally:
+        if stub is not None and sys.modules.get("matplotlib.pyplot") is stub:
+            del sys.modules["matplotlib.pyplot"]
+    return toppra
+
+
 def _toppra_path_class() -> type:
+    _import_toppra()
     from toppra.interpolator import AbstractGeometricPath
 
     class ToppraPath(AbstractGeometricPath):  # type: ignore[misc]
