@@ -19,14 +19,17 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 TARGET = 3.0
+#: The installed console script beside this interpreter (what a user runs), else the module.
+_SCRIPT = Path(sys.executable).parent / "ftplan"
+COMMAND = [str(_SCRIPT)] if _SCRIPT.exists() else [sys.executable, "-m", "planner.cli"]
 
 
 def run(args: list[str]) -> float:
     out = tempfile.mkdtemp(prefix="ftplan-bench-")
     try:
         t0 = time.perf_counter()
-        p = subprocess.run([sys.executable, "-m", "planner.cli", "plan", str(ROOT / "problems" / "paper_case2.toml"),
-                            "-o", out, *args], capture_output=True, text=True, cwd=ROOT)
+        p = subprocess.run([*COMMAND, "plan", str(ROOT / "problems" / "paper_case2.toml"), "-o", out, *args],
+                           capture_output=True, text=True, cwd=ROOT)
         dt = time.perf_counter() - t0
         if p.returncode != 0:
             raise SystemExit(f"ftplan failed ({p.returncode}): {p.stderr or p.stdout}")
@@ -39,7 +42,7 @@ def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--runs", type=int, default=7)
     a = ap.parse_args()
-    print(f"machine: {os.cpu_count()} cores, load average {os.getloadavg()[0]:.2f}")
+    print(f"machine: {os.cpu_count()} cores, load average {os.getloadavg()[0]:.2f}; command: {' '.join(COMMAND)}")
     warm = run([])
     print(f"warm-up run (may include numba compilation): {warm:.2f} s")
     for label, extra in (("with plots", []), ("--no-plots", ["--no-plots"])):
