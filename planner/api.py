@@ -294,13 +294,14 @@ def _line_clearance(arm: Any, scene: Any, motion: MotionResult, min_clearance: f
     return figs, None
 
 
-def sweep_problem(problem: Problem, **kw: Any) -> Any:
-    """The γ sweep (:func:`planner.sweep_gamma`) of the problem's goal pose with its joint locked at
-    its angle (for a failure during motion: the seizure angle; ``at_time`` runs the nominal motion)."""
+def sweep_problem(problem: Problem, *, T: Any = None, theta: float | None = None, **kw: Any) -> Any:
+    """The γ sweep (:func:`planner.sweep_gamma`) of the problem's goal pose (or ``T``, e.g. the
+    chosen grasp before its γ turn) with its joint locked at its angle (``theta``, default: the
+    problem's; for a failure during motion the seizure angle; ``at_time`` runs the nominal motion)."""
     from .sweep import sweep_gamma
 
-    return sweep_gamma(problem.arm, problem.goal.pose, problem.joint, problem.envelope.axis,
-                       theta=locked_angle(problem), **kw)
+    return sweep_gamma(problem.arm, problem.goal.pose if T is None else T, problem.joint, problem.envelope.axis,
+                       theta=locked_angle(problem) if theta is None else theta, **kw)
 
 
 def locked_angle(problem: Problem) -> float:

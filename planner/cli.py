@@ -163,12 +163,18 @@ def _plan_plots(r: Any, out: Path, workers: "list[_PlotWorker] | None" = None) -
         events["line starts"] = t_line
     verb = "locked at" if p.failure.mode == "locked" else "seizes at"
     head = f"{p.name}: joint {p.joint} {verb} {math.degrees(r.locked_angle):.4f}°, γ = {math.degrees(r.gamma):.4f}°"
+    win = r.grasp.winner  # the sweep of the chosen grasp: at its slide and tilt, before its γ turn
+    base = p.envelope.base(p.goal.pose, win.slide, win.tilt)
+    moved = [f"slide {win.slide * 1e3:.1f} mm"] if win.slide else []
+    moved += [f"tilt {math.degrees(math.hypot(*win.tilt)):.2f}°"] if any(win.tilt) else []
+    target = f"{p.name}'s goal" + (f" ({', '.join(moved)})" if moved else "")
     jobs: list[PlotJob] = [
         ("tool_path.png", "plot_tool_path", (r.trajectory, p.arm, r.motion.line),
          {"title": f"Tool path — {head}", "events": events, "line_start": t_line if t_line > 0 else None}),
         ("joint_motion.png", "plot_joint_motion", (r.trajectory, p.arm),
          {"title": f"Joint motion — {head}", "events": events, "locked_joint": p.joint}),
-        ("gamma_sweep.png", "plot_locked_joint", (sweep_problem(p, **_zoom(p)),), {"highlight": r.branch, "target": p.name}),
+        ("gamma_sweep.png", "plot_locked_joint", (sweep_problem(p, T=base, theta=r.locked_angle, **_zoom(p)),),
+         {"highlight": r.branch, "target": target}),
     ]
     if not workers:
         _render({name: _job(fn, a, kw) for name, fn, a, kw in jobs}, out)
