@@ -327,8 +327,21 @@ def choose_grasp(
         status = str(solver.stats()["return_status"])
         x = np.array(sol["x"]).ravel() if solver.stats()["success"] else x0
         cand = _polish(arm, locked, T0, envelope, weights, geometry, terms, p, x, branch, status, (gam, s, t, q), q_ref)
-        if cand is not None and not any(_same(cand, c) for c in candidates):
-            candidates.append(cand)
+        found = [cand]
+        if cand is not None and geometry is not None and cand.feasible:  # keep the NLP's own answer too: more margin
+            found.insert(0, _tighten(arm, locked, T0, envelope, weights, geometry, terms, p, x, branch, status,
+                                     (gam, s, t, q), q_ref, cand))
+        for c in found:
+            if c is not None and not any(_same(c, o) for o in candidates):
+                candidates.append(c)
+    for c in [c for c in candidates if c.feasible]:  # every pose with both wrist flips (an NLP may fail on one)
+        flip = Branch(c.branch.shoulder, c.branch.elbow, -c.branch.wrist)
+        if not any(o.branch == flip and np.abs(o.pose - c.pose).max() <= 1e-12 for o in candidates):
+            xt = np.r_[c.gamma, c.slide, c.tilt[0], c.tilt[1], np.delete(c.q, joint - 1)]
+            twin = _polish(arm, locked, T0, envelope, weights, geometry, terms, np.r_[p_fixed, _near(q_ref, c.q)[free]], xt,
+                           flip, c.nlp_status + " (wrist-flip twin)", (c.gamma, c.slide, c.tilt, c.q), q_ref)
+            if twin is not None and twin.branch == flip and np.abs(twin.pose - c.pose).max() <= 1e-12:
+                candidates.append(twin)
     ranked = sorted(candidates, key=lambda c: (not c.feasible, c.objective))
     if not ranked or not ranked[0].feasible:
         why = ranked[0].rejected if ranked else "no candidate survived"
@@ -398,6 +411,39 @@ def _polish(arm, locked, T0, env, weights, geometry, terms, p, x, branch, status
     active = _active(arm, locked, env, r, s, t, clearance)
     return GraspCandidate(r.gamma, s, t, r.q, r.branch, pose, float(sum(term.values())), term, manip, clearance, active,
                           rejected is None, rejected, r.position_error, r.orientation_error, status, clear_sur)
+
+
+def _tighten(arm, locked, T0, env, weights, geometry, terms, p, x, branch, status, seed, q_ref, cand, steps: int = 8):
+    """The NLP's clearance is a smooth lower bound, so with geometry it may stop short: farther
+    along the slide or tilt than FCL requires. Walk back along the segment from its (γ, s, t) to the
+    seed's by bisection while FCL still measures ``min_clearance``, polishing every trial point to an
+    exact root; keep the point with the lowest objective (the NLP's own answer if nothing beats it)."""
+    gam0, s0, t0, _ = seed
+    if abs(cand.slide - s0) <= SAME and abs(cand.tilt[0] - t0[0]) <= SAME and abs(cand.tilt[1] - t0[1]) <= SAME:
+        return cand
+
+    def at(lam: float):
+        xl = np.array(x, dtype=float)
+        xl[0] = gam0 + lam * (cand.gamma - gam0)
+        xl[1] = s0 + lam * (cand.slide - s0)
+        xl[2] = t0[0] + lam * (cand.tilt[0] - t0[0])
+        xl[3] = t0[1] + lam * (cand.tilt[1] - t0[1])
+        c = _polish(arm, locked, T0, env, weights, geometry, terms, p, xl, branch, status + " (tightened by FCL)", seed, q_ref)
+        return c if c is not None and c.feasible and c.branch == branch else None
+
+    best, lo, hi = cand, 0.0, 1.0
+    for lam in [0.0] + [None] * steps:
+        mid = lam if lam is not None else 0.5 * (lo + hi)
+        c = at(mid)
+        if c is not None:
+            hi = mid
+            if c.objective < best.objective:
+                best = c
+            if mid == 0.0:
+                break  # the seed itself clears: nothing nearer to find
+        else:
+            lo = mid
+    return best
 
 
 def _root_near(locked, T_base, axis, branch, gamma, lo, hi, window=math.radians(3.0)):

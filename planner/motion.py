@@ -139,12 +139,19 @@ def line_to_grasp(arm: Arm, joint: int, q_start: Any, grasp: Any, *, accept: Any
         if veto is not None:
             m = _replace(m, success=False, stage="clearance", reason=veto, trajectory=None)
         if m.success:
-            if not skipped:
+            twin = next((o for o in grasp.candidates if o.feasible and o.branch == m.line.branch
+                         and np.abs(o.pose - c.pose).max() <= 1e-12), None)
+            used = c if twin is None else twin  # the line reaches the pose on the start's branch
+            if not skipped and used is grasp.winner:
                 return m, grasp
+            reason = grasp.reason
+            if skipped:
+                reason += (f"; the line takes candidate {len(skipped) + 1} (γ = {math.degrees(used.gamma):.4f}° on "
+                           f"{used.branch}): " + "; ".join(skipped))
+            if used.branch != m.line.branch:
+                reason += f"; the line reaches that pose on the arm's own branch {m.line.branch} (its wrist-flip twin)"
             diag = dict(grasp.diagnostics, skipped=skipped)
-            reason = grasp.reason + f"; the line takes candidate {len(skipped) + 1} (γ = {math.degrees(c.gamma):.4f}° on {c.branch}): " + \
-                "; ".join(skipped)
-            return m, _replace(grasp, winner=c, reason=reason, diagnostics=diag)
+            return m, _replace(grasp, winner=used, reason=reason, diagnostics=diag)
         first = first or m
         skipped.append(f"γ = {math.degrees(c.gamma):.4f}° on {c.branch} fails: {m.reason}")
     assert first is not None, "a successful grasp has a feasible candidate"
