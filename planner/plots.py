@@ -93,7 +93,7 @@ def plot_locked_joint(
     theta = None if sweep.theta is None else math.degrees(sweep.theta)
     no_root = theta is not None and not _roots(sweep)
 
-    fig = mpl.Figure(figsize=FIGSIZE, dpi=DPI, layout="none")
+    fig = mpl.Figure(figsize=FIGSIZE, dpi=DPI, layout="none")  # type: ignore[arg-type]  # "none": no layout engine (valid, missing from the stubs)
     mpl.FigureCanvasAgg(fig)
     if window is None:
         gs = fig.add_gridspec(1, 2, width_ratios=[2.1, 1.0])
@@ -146,7 +146,7 @@ def plot_all_joints(
     sparse = int(sel.sum()) < _SPARSE
     exists = bool(np.any(c.exists[sel]))
 
-    fig = mpl.Figure(figsize=FIGSIZE, dpi=DPI, layout="none")
+    fig = mpl.Figure(figsize=FIGSIZE, dpi=DPI, layout="none")  # type: ignore[arg-type]  # "none": no layout engine (valid, missing from the stubs)
     mpl.FigureCanvasAgg(fig)
     axes = fig.subplots(3, 2, sharex=True)
     axes[0, 0].set_xlim(math.degrees(lo), math.degrees(hi))
@@ -247,7 +247,7 @@ def plot_joint_motion(
     tag = " (locks part-way)" if moves else " (locked)"
     sparse = len(t) < _SPARSE
 
-    fig = mpl.Figure(figsize=MOTION_FIGSIZE, dpi=DPI, layout="none")
+    fig = mpl.Figure(figsize=MOTION_FIGSIZE, dpi=DPI, layout="none")  # type: ignore[arg-type]  # "none": no layout engine (valid, missing from the stubs)
     mpl.FigureCanvasAgg(fig)
     axes = fig.subplots(4, 1, sharex=True)
     axes[0].set_xlim(t[0], t[-1])
@@ -363,7 +363,7 @@ def plot_tool_path(
     euler = np.degrees(np.unwrap(euler_zyx_from_matrix(P[:, :3, :3]), axis=0))
     sparse = len(t) < _SPARSE
 
-    fig = mpl.Figure(figsize=PATH_FIGSIZE, dpi=DPI, layout="none")
+    fig = mpl.Figure(figsize=PATH_FIGSIZE, dpi=DPI, layout="none")  # type: ignore[arg-type]  # "none": no layout engine (valid, missing from the stubs)
     mpl.FigureCanvasAgg(fig)
     gs = fig.add_gridspec(2, 3, width_ratios=[1.0, 1.0, 1.15])
     ax_p = fig.add_subplot(gs[0, 0])
@@ -1085,7 +1085,7 @@ def _arrange(fig: Figure, title: Any = None, *, outside: Mapping[Any, list[Any]]
         top = title.get_window_extent(ruler.rd).height + 2 * pad
     for leg in fig.legends:  # all at the bottom, centred
         bottom = max(bottom, leg.get_window_extent(ruler.rd).height + 2 * pad)
-    gs = fig.axes[0].get_subplotspec().get_gridspec()
+    gs = fig.axes[0].get_subplotspec().get_gridspec()  # type: ignore[union-attr]
     nr, nc = gs.get_geometry()
     wr = np.asarray(gs.get_width_ratios() or [1.0] * nc, dtype=float)
     hr = np.asarray(gs.get_height_ratios() or [1.0] * nr, dtype=float)
@@ -1102,7 +1102,7 @@ def _arrange(fig: Figure, title: Any = None, *, outside: Mapping[Any, list[Any]]
         for ax in fig.axes:
             ss = ax.get_subplotspec()
             le, ri, to, bo = _deco(ax, ruler, fixed[ax])
-            c0, c1, r0, r1 = ss.colspan.start, ss.colspan.stop - 1, ss.rowspan.start, ss.rowspan.stop - 1
+            c0, c1, r0, r1 = ss.colspan.start, ss.colspan.stop - 1, ss.rowspan.start, ss.rowspan.stop - 1  # type: ignore[union-attr]
             L[c0], R[c1] = max(L[c0], L0[c0] + le), max(R[c1], R0[c1] + ri)
             T[r0], B[r1] = max(T[r0], T0[r0] + to), max(B[r1], B0[r1] + bo)
         cw = wr * max(W - L.sum() - R.sum(), 0.1 * W) / wr.sum()  # the axes' own widths and heights
@@ -1111,7 +1111,7 @@ def _arrange(fig: Figure, title: Any = None, *, outside: Mapping[Any, list[Any]]
         y1 = H - top - np.cumsum(np.concatenate([[0.0], (T + rh + B)[:-1]])) - T  # row tops
         for ax in fig.axes:
             ss = ax.get_subplotspec()
-            c0, c1, r0, r1 = ss.colspan.start, ss.colspan.stop - 1, ss.rowspan.start, ss.rowspan.stop - 1
+            c0, c1, r0, r1 = ss.colspan.start, ss.colspan.stop - 1, ss.rowspan.start, ss.rowspan.stop - 1  # type: ignore[union-attr]
             left, right, low, high = x0[c0], x0[c1] + cw[c1], y1[r1] - rh[r1], y1[r0]
             ax.set_position((left / W, low / H, (right - left) / W, (high - low) / H))
     # the axis labels where matplotlib's draw would put them, beyond the tick labels: fixed now,
@@ -1136,7 +1136,7 @@ class _Ruler:
     def __init__(self, fig: Figure) -> None:
         from matplotlib.text import Text
 
-        self.rd = fig.canvas.get_renderer()
+        self.rd = fig.canvas.get_renderer()  # type: ignore[attr-defined]  # the Agg canvas has it
         self.px = fig.dpi / 72.0
         self.probe = Text()
         self.probe.set_figure(fig)
@@ -1208,7 +1208,7 @@ def _deco(ax: Axes, ruler: _Ruler, fixed: dict, pins: list | None = None) -> tup
                         le, ri = max(le, half - u), max(ri, u + half - span)
                     else:
                         bo, to = max(bo, half - u), max(to, u + half - span)
-                reach = (tick.get_pad() + tick.get_tick_padding()) * px + max(s[1] if horiz else s[0] for s in sizes)
+                reach = (tick.get_pad() + tick.get_tick_padding()) * px + max(s[1] if horiz else s[0] for s in sizes)  # type: ignore[func-returns-value,operator]
                 if offset:  # "1e−5", "+1.234e3": at the axis' far end, beyond its tick labels
                     oh = ruler.sizes([offset], axis.offsetText.get_fontproperties())[0][1]
                     if horiz:

@@ -310,7 +310,7 @@ def time_parameterize(
 class _Profile(Protocol):
     end: float
 
-    def eval(self, t: np.ndarray, side: str = "right") -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]: ...
+    def eval(self, t: np.ndarray, side: Literal["left", "right"] = "right") -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]: ...
 
     def events(self) -> np.ndarray: ...
 
@@ -351,7 +351,7 @@ class _Filtered:
         S, V, U = self.S0[i], self.V0[i], self.U[i]
         return self.P0[i] + (S + (V / 2 + U / 6 * d) * d) * d, S + (V + U / 2 * d) * d, V + U * d, U
 
-    def eval(self, t: np.ndarray, side: str = "right") -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    def eval(self, t: np.ndarray, side: Literal["left", "right"] = "right") -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         t = np.asarray(t, dtype=np.float64)
         a, b = self._ref(t, side), self._ref(t - self.tau, side)
         k = 1.0 / self.tau
@@ -377,7 +377,7 @@ class _RuckigProfile:
         self.A, self.V, self.P = (np.asarray(x, dtype=np.float64) for x in (profile.a, profile.v, profile.p))
         self.end = float(self.Tk[-1])
 
-    def eval(self, t: np.ndarray, side: str = "right") -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    def eval(self, t: np.ndarray, side: Literal["left", "right"] = "right") -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         t = np.asarray(t, dtype=np.float64)
         i = np.clip(np.searchsorted(self.Tk, t, side=side) - 1, 0, 6)
         d = np.clip(t - self.Tk[i], 0.0, None)
@@ -399,7 +399,7 @@ class _Scaled:
         self.base, self.k = base, k
         self.end = base.end * k
 
-    def eval(self, t: np.ndarray, side: str = "right") -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    def eval(self, t: np.ndarray, side: Literal["left", "right"] = "right") -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         s, sd, sdd, sddd = self.base.eval(np.asarray(t) / self.k, side)
         k = self.k
         return s, sd / k, sdd / k ** 2, sddd / k ** 3
