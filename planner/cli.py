@@ -93,12 +93,19 @@ def main(argv: Sequence[str] | None = None) -> int:
 def _outdir(args: argparse.Namespace, name: str) -> Path:
     from robot.errors import InputError
 
-    d = Path(args.out) if args.out else Path("ftplan-out") / name
+    d = Path(args.out) if args.out else Path("ftplan-out") / _safe_name(name)
     try:
         d.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         raise InputError(f"{d}: cannot create the output directory ({exc.strerror})") from None
     return d
+
+
+def _safe_name(name: str) -> str:
+    """A problem name as one directory name: no separators, no leading dots, no control characters."""
+    import re
+
+    return re.sub(r"[^\w.+-]+", "_", name).strip("._")[:100] or "problem"
 
 
 def _check(args: argparse.Namespace) -> int:

@@ -76,3 +76,10 @@ def test_bad_arguments_exit_2(tmp_path, capsys):
 def test_progress_is_quiet_when_piped(tmp_path, capsys):
     main(["plan", str(PROBLEMS / "paper_case1.toml"), "-o", str(tmp_path), "--no-plots"])
     assert capsys.readouterr().err == ""  # stderr is not a terminal under pytest
+
+
+@pytest.mark.parametrize("name, safe", [("a/b", "a_b"), ("../../etc", "etc"), ("", "problem"), (".hidden", "hidden")])
+def test_the_default_output_directory_stays_inside_ftplan_out(name, safe):
+    from planner.cli import _safe_name
+
+    assert _safe_name(name) == safe
