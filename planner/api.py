@@ -113,7 +113,8 @@ class PlanResult:
         return "\n".join(lines)
 
     def to_dict(self) -> dict[str, Any]:
-        """JSON-ready: the problem echo, the choice and its candidates, verification, timings."""
+        """JSON-ready (strict JSON: non-finite numbers become null): the problem echo, the choice
+        and its candidates, verification, timings."""
         g = self.grasp
         out: dict[str, Any] = {
             "success": self.success, "status": self.status, "stage": self.stage, "reason": self.reason,
@@ -148,7 +149,7 @@ class PlanResult:
             s = self.stop
             out["failure"] = {"reason": s.reason, "t_fail_s": s.t_fail, "q_fail_rad": s.q_fail.tolist(),
                               "qd_fail_rad_s": s.qd_fail.tolist(), "q_stopped_rad": s.q_stopped.tolist()}
-        return out
+        return _plain(out)  # JSON-safe throughout: a NaN or inf figure (e.g. no bound measured) becomes null
 
 
 def _candidate(c: Any) -> dict[str, Any]:

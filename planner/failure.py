@@ -13,6 +13,7 @@ within limits by construction, and each joint's stop is jerk-limited. Never uses
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from ruckig import ControlInterface, InputParameter, Result, Ruckig, RuckigError, Synchronization, Trajectory
@@ -69,13 +70,25 @@ def nominal_motion(arm: Arm, q0, qf) -> Trajectory:
     inp.max_velocity, inp.max_acceleration, inp.max_jerk = arm.v_max.tolist(), arm.a_max.tolist(), arm.j_max.tolist()
     inp.synchronization = Synchronization.Phase
     traj = Trajectory(6)
-    res = Ruckig(6).calculate(inp, traj)
+    res = ruckig_calculate(Ruckig(6), inp, traj)
     if res not in _OK:
         inp.synchronization = Synchronization.Time  # phase synchronization is not always possible
-        res = Ruckig(6).calculate(inp, traj)
+        res = ruckig_calculate(Ruckig(6), inp, traj)
     if res not in _OK:
-        raise InputError(f"q0, qf: Ruckig found no point-to-point motion (result {res})")
+        raise InputError(f"q0, qf: Ruckig found no point-to-point motion under the arm's limits ({res})")
     return traj
+
+
+def ruckig_calculate(otg: Any, inp: Any, traj: Any) -> Any:
+    """``otg.calculate`` with every failure as a value: Ruckig raises ``RuckigError`` on bad input,
+    and its Python ``Result`` enum cannot name some error codes (e.g. -101, a trajectory duration
+    beyond its numerical range, as with a velocity limit of 1e-9), which surfaces as ``ValueError``."""
+    try:
+        return otg.calculate(inp, traj)
+    except RuckigError as exc:
+        return f"Ruckig rejected the input: {exc}"
+    except ValueError as exc:
+        return f"Ruckig error code {str(exc).split(' is not')[0]} (e.g. a duration beyond its numerical range)"
 
 
 def failure_stop(
@@ -105,8 +118,11 @@ def failure_stop(
     qf_[j] = angle
     # before: the nominal samples strictly before the failure
     tn = np.arange(0.0, t_fail, period)
-    q, qd, qdd = _sample(traj, tn)
-    nominal = JointTrajectory(tn, q, qd, qdd, _jerk(qdd, period))
+    if len(tn):
+        q, qd, qdd = _sample(traj, tn)
+        nominal = JointTrajectory(tn, q, qd, qdd, _jerk(qdd, period))
+    else:  # it fails at once (t = 0, or the joint starts at the angle): nothing before
+        nominal = _empty()
     # the stop: five healthy joints from their state to rest, the failed one held
     free = [k for k in range(6) if k != j]
     inp = InputParameter(5)
@@ -119,10 +135,7 @@ def failure_stop(
     inp.max_velocity, inp.max_acceleration = arm.v_max[free].tolist(), arm.a_max[free].tolist()
     inp.max_jerk = arm.j_max[free].tolist()
     stop_traj = Trajectory(5)
-    try:
-        res = Ruckig(5).calculate(inp, stop_traj)
-    except RuckigError as exc:
-        return _failed(joint, angle, t_fail, qf_, qdf, qddf, nominal, f"Ruckig rejected the stop: {exc}")
+    res = ruckig_calculate(Ruckig(5), inp, stop_traj)
     if res not in _OK:
         return _failed(joint, angle, t_fail, qf_, qdf, qddf, nominal, f"Ruckig found no stop (result {res})")
     n = int(np.ceil(stop_traj.duration / period)) + 1
@@ -140,6 +153,9 @@ def failure_stop(
     return FailureStop(lim_ok, reason, joint, angle, t_fail, qf_, qdf, qddf, q_stopped, nominal, stop)
 
 
+def _empty() -> JointTrajectory:
+    return JointTrajectory(np.empty(0), np.empty((0, 6)), np.empty((0, 6)), np.empty((0, 6)), np.empty((0, 6)))
+
+
 def _failed(joint, angle, t_fail, q, qd, qdd, nominal, reason) -> FailureStop:
-    empty = JointTrajectory(np.empty(0), np.empty((0, 6)), np.empty((0, 6)), np.empty((0, 6)), np.empty((0, 6)))
-    return FailureStop(False, reason, joint, angle, t_fail, q, qd, qdd, q, nominal, empty)
+    return FailureStop(False, reason, joint, angle, t_fail, q, qd, qdd, q, nominal, _empty())

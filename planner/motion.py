@@ -218,8 +218,8 @@ def plan_after_failure(
     stop = failure_stop(arm, q0, qf, joint, at_time=at_time, at_angle=at_angle, period=period)
     if not stop.success:
         return FailureMotionResult(False, "stop", stop.reason, None, stop, None, None)
-    ver = verify(arm, stop.stop, at_rest=False)
-    if not ver.ok:
+    ver = verify(arm, stop.stop, at_rest=False) if len(stop.stop) > 1 else None  # from rest: one sample, nothing to stop
+    if ver is not None and not ver.ok:
         return FailureMotionResult(False, "stop", "the stop failed verification: " + "; ".join(ver.failures), None,
                                    stop, None, None)
     envelope = envelope or Envelope()

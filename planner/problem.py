@@ -591,14 +591,22 @@ def _weights(t: _Table | None) -> GraspWeights:
     if t is None:
         return GraspWeights()
     d = GraspWeights()
-    kw: dict[str, Any] = {k: t.number(k, getattr(d, k), nonneg=True)
-                          for k in ("gamma", "slide", "tilt", "manipulability", "clearance", "motion")}
+    kw: dict[str, Any] = {k: _weight(t, k, getattr(d, k)) for k in ("gamma", "slide", "tilt", "manipulability", "clearance", "motion")}
     kw["clearance_cap"] = t.quantity("clearance_cap", "length", d.clearance_cap, positive=True)
     t.finish()
     return GraspWeights(**kw)
 
 
 TRAJOPT_WEIGHTS = ("gamma", "smooth", "tilt", "manipulability")
+#: The largest objective weight accepted: beyond it the NLPs overflow (a weight of 1e308 gives inf).
+MAX_WEIGHT = 1e6
+
+
+def _weight(t: _Table, k: str, default: float | None) -> float | None:
+    v = t.number(k, default, nonneg=True)
+    if v is not None and v > MAX_WEIGHT:
+        raise t.err(k, f"{v:g} is too large (expected a weight in [0, {MAX_WEIGHT:g}]; only ratios between weights matter)")
+    return v
 
 
 def _planner(t: _Table | None) -> PlannerOptions:
@@ -617,7 +625,7 @@ def _planner(t: _Table | None) -> PlannerOptions:
     trajopt: dict[str, float] = {}
     if to is not None:
         for k in TRAJOPT_WEIGHTS:
-            v = to.number(k, None, nonneg=True)
+            v = _weight(to, k, None)
             if v is not None:
                 trajopt[k] = v
         to.finish()

@@ -94,6 +94,10 @@ SAME_WAYPOINT = 1e-12
 # --------------------------------------------------------------------------------------------- API
 
 
+#: The most samples a trajectory may have (10⁷: 11 hours at 4 ms); a longer motion is a failure.
+MAX_SAMPLES = 10_000_000
+
+
 @dataclass(frozen=True)
 class TimingOptions:
     """Knobs of :func:`time_parameterize`.
@@ -139,9 +143,9 @@ class TimingOptions:
 class TimingResult:
     """Outcome of :func:`time_parameterize`.
 
-    ``status``: ``"ok"``, ``"zero_length"``, ``"toppra_failed"``, ``"infeasible_start"`` or
-    ``"not_converged"``; ``reason`` says it in words. ``trajectory`` (None on failure) is sampled at
-    the period. Durations in s: ``duration`` (ours, = ``trajectory.t[-1]``), the lower bounds
+    ``status``: ``"ok"``, ``"zero_length"``, ``"toppra_failed"``, ``"infeasible_start"``,
+    ``"too_long"`` (more than :data:`MAX_SAMPLES` samples) or ``"not_converged"``; ``reason`` says
+    it in words. ``trajectory`` (None on failure) is sampled at the period. Durations in s: ``duration`` (ours, = ``trajectory.t[-1]``), the lower bounds
     ``toppra_duration`` and ``ruckig_p2p_duration``, ``lower_bound`` = their max, ``ratio`` =
     duration / lower_bound. ``max_path_deviation`` [rad]: max joint-space distance of the samples
     from the spline. ``*_utilization``: max |value| / limit over samples and free joints.
@@ -474,6 +478,10 @@ class _Planner:
         except _Failure as f:
             return self._fail(f.status, f.reason)
         t_topp = self.lb_ref.duration
+        if not t_topp / self.h <= MAX_SAMPLES:
+            return self._fail("too_long", f"the motion takes at least {t_topp:.4g} s (TOPP-RA), more than {MAX_SAMPLES:.0e} "
+                              f"samples at the period {self.h:g} s: are the velocity and acceleration limits that small?",
+                              t_topp)
         t_p2p, p2p_note = self._p2p()
         passed: list[_Candidate] = []
         notes: list[str] = []
@@ -794,7 +802,9 @@ class _Planner:
 
     # --------------------------------------------------------------------------- the Ruckig scheme
     def _ruckig(self) -> _Candidate | None:
-        from ruckig import InputParameter, Result, Ruckig, RuckigError, Trajectory
+        from ruckig import InputParameter, Result, Ruckig, Trajectory
+
+        from .failure import ruckig_calculate
         Q1, Q2, Q3 = self.path.sup_abs()
         m = 1.0 - self.opts.margin
         v, a, j = self.v * m, self.a * m, self.j * m
@@ -820,10 +830,7 @@ class _Planner:
                 if not (J > 0 and math.isfinite(J) and math.isfinite(A)):
                     continue
                 inp.max_velocity, inp.max_acceleration, inp.max_jerk = [V], [A], [J]
-                try:
-                    res = otg.calculate(inp, traj)
-                except RuckigError:
-                    continue
+                res = ruckig_calculate(otg, inp, traj)
                 if res not in (Result.Working, Result.Finished):
                     continue
                 lo, hi = traj.position_extrema[0].min, traj.position_extrema[0].max
@@ -855,7 +862,9 @@ class _Planner:
 
     # -------------------------------------------------------------------------- the lower bounds
     def _p2p(self) -> tuple[float, str]:
-        from ruckig import InputParameter, Result, Ruckig, RuckigError, Trajectory
+        from ruckig import InputParameter, Result, Ruckig, Trajectory
+
+        from .failure import ruckig_calculate
         free = list(self.path.free)
         n = len(free)
         otg, inp, traj = Ruckig(n), InputParameter(n), Trajectory(n)
@@ -867,11 +876,8 @@ class _Planner:
         inp.target_velocity = np.zeros(n)
         inp.target_acceleration = np.zeros(n)
         inp.max_velocity, inp.max_acceleration, inp.max_jerk = self.v, self.a, self.j
-        try:
-            res = otg.calculate(inp, traj)
-        except RuckigError as exc:     # pragma: no cover - inputs are validated
-            return math.nan, f"Ruckig point-to-point failed: {exc}"
-        if res not in (Result.Working, Result.Finished):   # pragma: no cover
+        res = ruckig_calculate(otg, inp, traj)
+        if res not in (Result.Working, Result.Finished):
             return math.nan, f"Ruckig point-to-point failed: {res}"
         return float(traj.duration), ""
 

@@ -164,8 +164,9 @@ def verify_joined(
     pieces = {"nominal": t < t_fail, "stop": (t >= t_fail) & (t <= t_line + 1e-12), "line": t >= t_line - 1e-12}
     for name, m in pieces.items():
         idx = np.flatnonzero(m)
-        if len(idx) < 2:
-            fails.append(f"{name}: fewer than 2 samples")
+        if len(idx) < 2:  # a failure at t = 0 has no nominal samples, a stop from rest one sample
+            if name == "line":
+                fails.append("line: fewer than 2 samples")
             continue
         sub = JointTrajectory(t[idx], traj.q[idx], traj.qd[idx], traj.qdd[idx], traj.qddd[idx],
                               locked_joint=None if name == "nominal" else joint, locked_angle=None if name == "nominal" else angle)

@@ -129,3 +129,31 @@ def test_joined_verification_catches_a_jump_at_the_seizure(arm):
     q[k + 5, 1] += 1e-9  # the seized joint creeps
     v = verify_joined(arm, replace(tr, q=q), **kw)
     assert not v.ok and any("moves" in f for f in v.failures)
+
+
+@pytest.mark.parametrize("how", [dict(at_time=0.0), dict(at_angle=30 * DEG)])
+def test_a_failure_at_the_very_start_plans_from_rest(arm, how):
+    """The joint fails at t = 0 (or starts at its seizure angle): no nominal samples, a stop from
+    rest of one sample; the joined trajectory is the line alone and verifies."""
+    from planner.motion import plan_after_failure
+
+    q0 = np.array([0, 30, 30, 10, -80, 30]) * DEG
+    r = plan_after_failure(arm, q0, q0 + np.array([5, 0, 10, 5, -10, 20]) * DEG, 2, n=60, **how)
+    assert r.stop.success and r.stop.t_fail == 0.0 and len(r.stop.nominal) == 0
+    assert r.success, r.reason
+    assert r.verification.ok and np.all(r.trajectory.q[:, 1] == 30 * DEG)
+
+
+def test_ruckig_error_codes_the_enum_cannot_name_are_reasons(arm):
+    """A velocity limit of 1e-9 rad/s: Ruckig returns -101, which its Python enum cannot name."""
+    from dataclasses import replace
+
+    from planner.failure import nominal_motion
+    from robot.errors import InputError
+
+    slow = replace(arm, v_max=np.full(6, 1e-9))
+    with pytest.raises(InputError, match="Ruckig"):
+        nominal_motion(slow, np.zeros(6), np.full(6, 0.1))
+    q0 = np.array([0, 60, 30, 10, -80, 30]) * DEG
+    r = plan_line(slow, 2, q0, slow.fk(QF), n=50)
+    assert not r.success and r.stage == "timing" and "at least" in r.reason

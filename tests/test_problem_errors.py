@@ -94,6 +94,7 @@ CASES = {
                              "start.q", "outside its limits"),
     "dh_and_preset": (_edit('preset = "paper"', 'preset = "paper"\n[robot.dh]\na_m = [0, 0, 0, 0, 0, 0]'), "robot.preset",
                       "exactly one"),
+    "huge_weight": (GOOD + "\n[planner.weights]\ngamma = 1e308\n", "planner.weights.gamma", "too large"),
     "bool_as_number": (_edit("angle_deg = 60", "angle_deg = true"), "failure.angle_deg", "expected a number"),
     "table_expected": (_edit("[envelope]\ngamma_deg = [-10, 10]", "").replace('name = "t"', 'name = "t"\nenvelope = 3'),
                        "envelope", "expected a table"),
