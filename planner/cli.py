@@ -415,13 +415,19 @@ def read_csv(path: Path) -> Any:
             header = fh.readline().strip().split(",")
         if header != CSV_COLUMNS:
             raise InputError(f"{path}: header: not an ftplan trajectory (expected the columns {','.join(CSV_COLUMNS[:3])},…)")
-        data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
+        import warnings
+
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # an empty body: numpy warns, we say it below
+            data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
     except FileNotFoundError:
         raise InputError(f"{path}: no such file (expected the plan's {CSV_NAME})") from None
-    except ValueError as exc:
+    except InputError:
+        raise
+    except (ValueError, UnicodeDecodeError) as exc:
         raise InputError(f"{path}: malformed numbers ({exc})") from None
-    if data.shape[1] != len(CSV_COLUMNS):
-        raise InputError(f"{path}: expected {len(CSV_COLUMNS)} columns, got {data.shape[1]}")
+    if data.shape[0] < 2 or data.shape[1] != len(CSV_COLUMNS):
+        raise InputError(f"{path}: expected at least 2 rows of {len(CSV_COLUMNS)} columns, got {data.shape[0]} x {data.shape[1]}")
     return JointTrajectory(data[:, 0], data[:, 1:7], data[:, 7:13], data[:, 13:19], data[:, 19:25])
 
 
@@ -435,40 +441,54 @@ def _verify(args: argparse.Namespace) -> int:
 
     p = load_problem(args.problem)
     d = Path(args.dir)
+    where = d / JSON_NAME
     try:
-        plan = json.loads((d / JSON_NAME).read_text())
+        plan = json.loads(where.read_text())
     except FileNotFoundError:
-        raise InputError(f"{d / JSON_NAME}: no such file (expected a directory written by 'ftplan plan')") from None
-    except json.JSONDecodeError as exc:
-        raise InputError(f"{d / JSON_NAME}: not JSON ({exc})") from None
+        raise InputError(f"{where}: no such file (expected a directory written by 'ftplan plan')") from None
+    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+        raise InputError(f"{where}: not JSON ({exc})") from None
+    if not isinstance(plan, dict):
+        raise InputError(f"{where}: expected a JSON object written by 'ftplan plan', got {type(plan).__name__}")
     if not plan.get("success"):
         print(f"{d}: the plan is infeasible ({plan.get('reason')}); nothing to verify")
         return INFEASIBLE
     traj = read_csv(d / CSV_NAME)
     try:
-        ch = plan["choice"]
+        ch, seg = plan["choice"], plan["segments"]
         gamma, slide = float(ch["gamma_rad"]), float(ch["slide_m"])
         tilt = (float(ch["tilt_rad"][0]), float(ch["tilt_rad"][1]))
-        t_line = float(plan["segments"]["line"][0])
-    except (KeyError, TypeError, ValueError) as exc:
-        raise InputError(f"{d / JSON_NAME}: choice/segments: missing or malformed ({exc})") from None
+        t_line = float(seg["line"][0])
+        t_fail = float(seg["stop"][0]) if "stop" in seg else None
+        gamma_top = float(plan["gamma_rad"])
+    except (KeyError, TypeError, ValueError, IndexError) as exc:
+        raise InputError(f"{where}: choice/segments/gamma_rad: missing or malformed ({type(exc).__name__}: {exc})") from None
+    numbers = (gamma, slide, *tilt, t_line, gamma_top) + (() if t_fail is None else (t_fail,))
+    if not all(math.isfinite(x) for x in numbers):
+        raise InputError(f"{where}: choice/segments: a non-finite number (expected finite γ, slide, tilt and times)")
     env = p.envelope
     fails = []
     lo, hi = env.gamma_range
     if not lo <= gamma <= hi or not env.slide_range[0] <= slide <= env.slide_range[1] or math.hypot(*tilt) > env.tilt * (1 + 1e-9):
         fails.append("the recorded grasp lies outside the problem's envelope")
+    if gamma_top != gamma:
+        fails.append(f"plan.json says γ = {math.degrees(gamma_top):.6f}° but its choice is γ = {math.degrees(gamma):.6f}°")
+    if traj.t[0] != 0.0:
+        fails.append(f"the trajectory starts at t = {traj.t[0]:.6g} s, not 0")
+    if p.failure.during_motion != (t_fail is not None):
+        fails.append("the plan is for " + ("a joint already locked" if t_fail is None else "a failure during motion")
+                     + ", the problem for " + ("a failure during motion" if p.failure.during_motion else "a joint already locked"))
+        return _verdict(d, args.problem, fails, None, traj)
     goal = env.pose(p.goal.pose, gamma, slide, tilt)  # re-derived from the problem, not read from the plan
     k = int(np.argmax(traj.t >= t_line - 1e-12))
     line = (p.arm.fk(traj.q[k])[:3, 3], goal[:3, 3])
     tol = VerifyTolerances(path_deviation=p.planner.path_deviation)
-    if p.failure.during_motion:
+    if t_fail is not None:
+        fails += _check_nominal(p, traj, t_fail)
         angle = float(traj.q[-1, p.joint - 1])
         if p.failure.mode == "at_angle" and angle != p.failure.angle:
             fails.append(f"joint {p.joint} ends at {math.degrees(angle):.6f}°, not the seizure angle")
-        t_fail = float(plan["segments"]["stop"][0])
         v = verify_joined(p.arm, traj, joint=p.joint, angle=angle, t_fail=t_fail, t_line=t_line, goal_pose=goal, line=line, tol=tol)
-        if np.abs(traj.q[0] - p.start_q).max() > 1e-9:
-            fails.append("the trajectory does not start at the problem's start configuration")
     else:
         from dataclasses import replace
 
@@ -480,17 +500,47 @@ def _verify(args: argparse.Namespace) -> int:
         step = max(1, len(traj.t) // 200)
         idx = np.flatnonzero(traj.t >= t_line - 1e-12)[::step]
         dmin = min(float(scene.clearance(p.arm.fk(traj.q[i])).distance) for i in idx)
-        if dmin < env.min_clearance:
+        if not dmin >= env.min_clearance:
             fails.append(f"clearance {dmin * 1e3:.2f} mm < min_clearance {env.min_clearance * 1e3:.2f} mm along the line")
     fails += list(v.failures)
-    if fails:
-        print(f"{d}: FAILED verification against {args.problem}:")
+    return _verdict(d, args.problem, fails, v, traj)
+
+
+def _check_nominal(p: Any, traj: Any, t_fail: float) -> list[str]:
+    """The samples before the failure against the problem's own nominal motion (Ruckig from the
+    start at rest to the nominal end, as the problem defines it) and its seizure time or angle."""
+    import numpy as np
+
+    from .failure import nominal_motion
+
+    f = p.failure
+    nom = nominal_motion(p.arm, p.start_q, p.nominal_q)
+    out = []
+    if f.mode == "at_time" and abs(t_fail - float(f.time)) > 1e-9:
+        out.append(f"the joint seizes at t = {t_fail:.6f} s in the plan, at {f.time:.6f} s in the problem")
+    if f.mode == "at_angle":
+        t_ref = nom.get_first_time_at_position(p.joint - 1, float(f.angle))
+        if t_ref is None or abs(t_fail - float(t_ref)) > 1e-9:
+            out.append(f"the joint seizes at t = {t_fail:.6f} s in the plan; the problem's nominal motion reaches the angle "
+                       + ("never" if t_ref is None else f"at {float(t_ref):.6f} s"))
+    before = traj.t < t_fail
+    if before.any():
+        q_ref = np.array([nom.at_time(float(t))[0] for t in traj.t[before]])
+        miss = float(np.abs(q_ref - traj.q[before]).max())
+        if miss > 1e-9:
+            out.append(f"the samples before the failure leave the problem's nominal motion by {miss:.3g} rad")
+    return out
+
+
+def _verdict(d: Path, problem: str, fails: list[str], v: Any, traj: Any) -> int:
+    if fails or v is None:
+        print(f"{d}: FAILED verification against {problem}:")
         for f in fails:
             print(f"  - {f}")
         return INFEASIBLE
     fig = v.figures
     dev = fig.get("path_deviation", fig.get("line_path_deviation", float("nan")))
-    print(f"{d}: verified against {args.problem}: {len(traj.t)} samples, {traj.t[-1]:.3f} s, limits hold, "
+    print(f"{d}: verified against {problem}: {len(traj.t)} samples, {traj.t[-1]:.3f} s, limits hold, "
           f"locked joint exact, tool within {dev * 1e6:.2g} µm of the line, goal reached")
     return OK
 

@@ -40,6 +40,8 @@ UNITS: dict[str, dict[str, float]] = {
     "jerk": {"deg_s3": math.pi / 180.0, "rad_s3": 1.0},
 }
 PRESETS = ("paper",)
+#: Accepted rate limits (SI): far beyond any arm both ways, they keep the timing's work bounded.
+LIMIT_RANGE = {"v_max": (1e-3, 1e3), "a_max": (1e-3, 1e5), "j_max": (1e-2, 1e7)}
 FAILURE_MODES = ("locked", "at_angle", "at_time")
 PLANNER_MODES = ("continuation", "optimization")
 SHAPE_KINDS = ("box", "cylinder", "sphere", "capsule", "mesh")
@@ -199,13 +201,13 @@ class Problem:
             if f.angle is None:
                 object.__setattr__(self, "failure", Failure(f.joint, "locked", float(self.start_q[j])))
             elif abs(float(self.start_q[j]) - f.angle) > 1e-12:
-                raise ProblemError(src, "failure.angle", f"joint {f.joint} is locked at {math.degrees(f.angle):.6g}° but "
+                raise ProblemError(src, self._key("failure", "angle"), f"joint {f.joint} is locked at {math.degrees(f.angle):.6g}° but "
                                    f"the start configuration has it at {math.degrees(self.start_q[j]):.6g}° (expected them equal)")
             if self.start_qd is not None and self.start_qd[j] != 0.0:
-                raise ProblemError(src, "start.qd", f"the locked joint {f.joint} cannot move (expected its velocity 0)")
+                raise ProblemError(src, self._key("start", "qd"), f"the locked joint {f.joint} cannot move (expected its velocity 0)")
         else:
             if self.start_qd is not None and np.any(self.start_qd != 0.0):
-                raise ProblemError(src, "start.qd", "the nominal motion starts at rest (expected no start velocity "
+                raise ProblemError(src, self._key("start", "qd"), "the nominal motion starts at rest (expected no start velocity "
                                    "with a failure during motion)")
             if f.mode == "at_angle" and f.angle is None:
                 raise ProblemError(src, "failure.angle", "mode 'at_angle' needs the angle at which the joint seizes")
@@ -213,8 +215,14 @@ class Problem:
                 raise ProblemError(src, "failure.time", "mode 'at_time' needs the time at which the joint seizes")
         if not np.all(self.arm.within_limits(self.start_q)):
             k = int(np.argmax((self.start_q < self.arm.q_min) | (self.start_q > self.arm.q_max)))
-            raise ProblemError(src, "start.q", f"joint {k + 1} at {math.degrees(self.start_q[k]):.6g}° is outside its limits "
+            raise ProblemError(src, self._key("start", "q"), f"joint {k + 1} at {math.degrees(self.start_q[k]):.6g}° is outside its limits "
                                f"[{math.degrees(self.arm.q_min[k]):.6g}°, {math.degrees(self.arm.q_max[k]):.6g}°]")
+
+    def _key(self, section: str, family: str) -> str:
+        """The key as the file wrote it (``failure.angle_deg``), or ``section.family`` from code."""
+        sec = self.data.get(section, {}) if isinstance(self.data, Mapping) else {}
+        given = [k for k in sec if isinstance(sec, Mapping) and k.startswith(family + "_")] if isinstance(sec, Mapping) else []
+        return f"{section}.{given[0]}" if given else f"{section}.{family}"
 
     @property
     def joint(self) -> int:
@@ -350,9 +358,9 @@ class _Table:
         if not given:
             wrong = [k for k in self.data if k.startswith(family + "_") and k not in names]
             if wrong:
-                raise self.err(wrong[0], f"unknown unit for {family} (a {kind}: expected {' or '.join(names)})")
+                raise self.err(wrong[0], f"unknown unit for {family} ({_article(kind)} {kind}: expected {' or '.join(names)})")
             if family in self.data:
-                raise self.err(family, f"the key needs its unit (a {kind}: expected {' or '.join(names)})")
+                raise self.err(family, f"the key needs its unit ({_article(kind)} {kind}: expected {' or '.join(names)})")
             if required:
                 raise self.err(names[0], f"missing (expected {' or '.join(names)})")
             return default
@@ -372,6 +380,10 @@ class _Table:
                 hint = difflib.get_close_matches(k, sorted(known), n=1, cutoff=0.6)
                 raise self.err(k, "unknown key" + (f"; did you mean {hint[0]!r}?" if hint else "")
                                + f" (expected one of {', '.join(sorted(known))})")
+
+
+def _article(word: str) -> str:
+    return "an" if word[0] in "aeiou" else "a"
 
 
 def _typename(v: Any) -> str:
@@ -489,6 +501,11 @@ def _robot(t: _Table) -> Arm:
         for fam, kind in (("q_min", "angle"), ("q_max", "angle"), ("v_max", "velocity"), ("a_max", "acceleration"),
                           ("j_max", "jerk")):
             v = lim.quantity(fam, kind, None, shape=(6,), broadcast=6, positive=fam[0] in "vaj")
+            if v is not None and fam in LIMIT_RANGE and (np.any(v < LIMIT_RANGE[fam][0]) or np.any(v > LIMIT_RANGE[fam][1])):
+                key = next(f"{fam}_{u}" for u in UNITS[kind] if f"{fam}_{u}" in lim.data)
+                lo_, hi_ = LIMIT_RANGE[fam]
+                raise lim.err(key, f"{float(v.min() if np.any(v < lo_) else v.max()):.4g} in SI units is outside any arm's "
+                              f"(expected {lo_:g} to {hi_:g} in SI units: rad/s, rad/s², rad/s³)")
             if v is not None:
                 kw[fam] = v
         lim.finish()
@@ -514,9 +531,15 @@ def _robot(t: _Table) -> Arm:
         rows = np.c_[a, alpha, d, off]
         name = t.string("name", "custom") or "custom"
         try:
-            return Arm.from_dh(rows.tolist(), convention=conv or "standard", name=name, **kw)
+            arm = Arm.from_dh(rows.tolist(), convention=conv or "standard", name=name, **kw)
         except InputError as exc:
             raise ProblemError(t.src, t.key("dh"), str(exc)) from None
+        if arm.family is None:
+            raise ProblemError(t.src, t.key("dh"), "this arm is outside the closed-form family the planner needs "
+                               "(expected the paper's joint layout, in standard DH: alpha1..5 = -90°, 0°, 90°, -90°, 90° with "
+                               "any alpha6; a4 = a5 = d5 = 0; a2 != 0; any a1, a3, d1, d2 + d3, d4, d6, a6 and offsets); "
+                               "robot.Arm still gives this arm FK and numerical IK")
+        return arm
     t.known.add("name")
     try:
         if "base" in kw or "tool" in kw:
@@ -578,8 +601,11 @@ def _envelope(t: _Table | None) -> Envelope:
         return Envelope()
     axis = t.string("axis", "x", ("x", "y", "z")) or "x"
     g = _range(t, "gamma", "angle", (-math.pi, math.pi))
-    if g[1] - g[0] > 2 * math.pi + 1e-12:
-        raise t.err("gamma_deg", "spans more than a full turn (expected a range within 360°)")
+    gk = next((f"gamma_{u}" for u in UNITS["angle"] if f"gamma_{u}" in t.data), "gamma_deg")
+    if not g[0] < g[1]:
+        raise t.err(gk, "an empty range (expected [low, high] with low < high)")
+    if g[0] < -math.pi - 1e-12 or g[1] > math.pi + 1e-12:
+        raise t.err(gk, "outside [-180°, 180°] (expected a range of γ within one turn centred on 0, e.g. [-10, 10])")
     s = _range(t, "slide", "length", (0.0, 0.0))
     tilt = t.quantity("tilt", "angle", 0.0, nonneg=True)
     clr = t.quantity("min_clearance", "length", 0.0, nonneg=True)
@@ -618,8 +644,9 @@ def _planner(t: _Table | None) -> PlannerOptions:
         raise t.err("max_step_mm", "given together with waypoints (expected one way to space the line)")
     mode = t.string("mode", "continuation", PLANNER_MODES) or "continuation"
     period = t.quantity("period", "time", DEFAULT_PERIOD, positive=True)
-    if period > 0.1:
-        raise t.err("period_s", f"{period} s is coarser than any controller cycle (expected <= 0.1 s)")
+    if not 1e-4 <= period <= 0.1:
+        raise t.err(next((f"period_{u}" for u in UNITS["time"] if f"period_{u}" in t.data), "period_s"),
+                    f"{period:g} s (expected a controller cycle between 0.1 ms and 0.1 s)")
     w = _weights(t.table("weights"))
     to = t.table("optimization")
     trajopt: dict[str, float] = {}
@@ -657,12 +684,22 @@ def _shape(t: _Table, default_frame: str, goal: np.ndarray) -> ShapeSpec:
         p = t.string("file", None, required=True)
         assert p is not None
         full = Path(p) if Path(p).is_absolute() or t.base_dir is None else t.base_dir / p
+        if full.is_dir():
+            raise t.err("file", f"{full} is a directory (expected an STL/OBJ/PLY file)")
         if not full.is_file():
             raise t.err("file", f"mesh file not found: {full} (expected an STL/OBJ/PLY path relative to the problem file)")
         if full.suffix.lower() not in (".stl", ".obj", ".ply", ".off", ".glb", ".gltf"):
             raise t.err("file", f"unsupported mesh format {full.suffix!r} (expected .stl, .obj or .ply)")
         spec["path"] = str(full)
         spec["scale"] = t.number("scale", 1.0, positive=True)
+        try:  # read it now, so that `ftplan check` catches a file that is not a usable mesh
+            from robot.collision import load_mesh
+
+            load_mesh(str(full), t.key("file"), scale=spec["scale"])
+        except InputError as exc:
+            raise t.err("file", f"not a usable mesh: {str(exc).removeprefix(t.key('file') + ': ')}") from None
+        except Exception as exc:  # trimesh raises many kinds on a malformed file
+            raise t.err("file", f"cannot read {full.name} as a mesh ({type(exc).__name__}: {exc})") from None
     t.finish()
     return ShapeSpec(str(kind), name, pose, **spec)
 
@@ -679,8 +716,8 @@ def _geometry(t: _Table | None, goal: np.ndarray) -> Geometry | None:
     t.finish()
     if not gripper:
         raise t.err("gripper", "missing (expected at least one [[geometry.gripper]] shape)")
-    if not target and not obstacles:
-        raise t.err("target", "missing (expected [[geometry.target]] or [[geometry.obstacles]] shapes)")
+    if not target:
+        raise t.err("target", "missing (expected at least one [[geometry.target]] shape: the body being grasped)")
     names = {s.name for s in target}
     for x in ex:
         if x not in names:
@@ -692,6 +729,9 @@ def _geometry(t: _Table | None, goal: np.ndarray) -> Geometry | None:
         dup = sorted({n for n in seen if seen.count(n) > 1})
         if dup:
             raise t.err(what, f"shape names must be unique, repeated: {dup}")
+    if not obstacles and set(ex) >= {s.name for s in target}:
+        raise t.err("exclude", "excludes every target shape and there are no obstacles: nothing to keep clear of "
+                    "(expected the grasped feature only)")
     return Geometry(gripper, target, obstacles, tuple(ex))
 
 
@@ -735,8 +775,11 @@ def load_problem(path: str | Path) -> Problem:
         raise ProblemError(src, "", f"not UTF-8 text ({exc.reason} at byte {exc.start})") from None
     except OSError as exc:
         raise ProblemError(src, "", f"cannot read ({exc.strerror})") from None
+    text = text.removeprefix("\ufeff")  # a UTF-8 byte-order mark, as some editors write
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ProblemError(src, "", f"TOML syntax error: {exc}") from None
+    except RecursionError:
+        raise ProblemError(src, "", "TOML nested too deeply to read") from None
     return problem_from_dict(data, source=src, base_dir=p.parent)

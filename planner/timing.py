@@ -483,6 +483,10 @@ class _Planner:
                               f"samples at the period {self.h:g} s: are the velocity and acceleration limits that small?",
                               t_topp)
         t_p2p, p2p_note = self._p2p()
+        if t_p2p / self.h > MAX_SAMPLES:  # jerk-limited, it cannot be faster than this either
+            return self._fail("too_long", f"the motion takes at least {t_p2p:.4g} s (Ruckig point to point), more than "
+                              f"{MAX_SAMPLES:.0e} samples at the period {self.h:g} s: are the jerk limits that small?",
+                              t_topp, t_p2p)
         passed: list[_Candidate] = []
         notes: list[str] = []
         for name in self.opts.schemes:

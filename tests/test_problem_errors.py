@@ -94,6 +94,17 @@ CASES = {
                              "start.q", "outside its limits"),
     "dh_and_preset": (_edit('preset = "paper"', 'preset = "paper"\n[robot.dh]\na_m = [0, 0, 0, 0, 0, 0]'), "robot.preset",
                       "exactly one"),
+    "gamma_beyond_half_turn": (_edit("gamma_deg = [-10, 10]", "gamma_deg = [170, 530]"), "envelope.gamma_deg", "outside [-180°, 180°]"),
+    "gamma_empty_range": (_edit("gamma_deg = [-10, 10]", "gamma_deg = [0, 0]"), "envelope.gamma_deg", "empty range"),
+    "dh_outside_family": (_edit('preset = "paper"', '[robot.dh]\na_mm = [0, 985, 0, 30, 0, 0]\nalpha_deg = [-90, 0, 90, -90, 90, 0]\n'
+                                'd_mm = [0, 0, 0, -765, 0, 382]'), "robot.dh", "outside the closed-form family"),
+    "obstacles_only": (GOOD + '[[geometry.gripper]]\nkind = "sphere"\nradius_mm = 5\n[[geometry.obstacles]]\nkind = "sphere"\n'
+                       'radius_mm = 5\nposition_m = [1, 1, 1]\n', "geometry.target", "at least one"),
+    "period_tiny": (GOOD + "\n[planner]\nperiod_ms = 0.000001\n", "planner.period_ms", "between 0.1 ms and 0.1 s"),
+    "jerk_limit_absurd": (_edit('preset = "paper"', 'preset = "paper"\n[robot.limits]\nj_max_deg_s3 = 0.001'),
+                          "robot.limits.j_max_deg_s3", "outside any arm's"),
+    "velocity_limit_absurd": (_edit('preset = "paper"', 'preset = "paper"\n[robot.limits]\nv_max_deg_s = 1e300'),
+                              "robot.limits.v_max_deg_s", "outside any arm's"),
     "huge_weight": (GOOD + "\n[planner.weights]\ngamma = 1e308\n", "planner.weights.gamma", "too large"),
     "bool_as_number": (_edit("angle_deg = 60", "angle_deg = true"), "failure.angle_deg", "expected a number"),
     "table_expected": (_edit("[envelope]\ngamma_deg = [-10, 10]", "").replace('name = "t"', 'name = "t"\nenvelope = 3'),
@@ -115,6 +126,22 @@ def test_malformed_file_exits_2_naming_file_and_key(name, tmp_path, capsys):
         assert f": {key}" in err, err
     assert words in err, err
     assert "Traceback" not in err and err.count("\n") == 1
+
+
+@pytest.mark.parametrize("content", [b"solid nothing\nendsolid\n", b"\x00\x01not a mesh at all" * 10, b""])
+def test_a_file_that_is_not_a_mesh_is_caught_by_check(tmp_path, capsys, content):
+    (tmp_path / "part.stl").write_bytes(content)
+    f = tmp_path / "p.toml"
+    f.write_text(GOOD + GEOM.replace("nowhere/part.stl", "part.stl"))
+    assert main(["check", str(f)]) == 2
+    err = capsys.readouterr().err
+    assert "geometry.target[0].file" in err and "mesh" in err and err.count("\n") == 1
+
+
+def test_a_byte_order_mark_is_not_a_syntax_error(tmp_path, capsys):
+    f = tmp_path / "bom.toml"
+    f.write_bytes("\ufeff".encode() + GOOD.encode())
+    assert main(["check", str(f)]) == 0
 
 
 def test_check_accepts_every_good_file_and_rejects_a_bad_one(tmp_path, capsys):
