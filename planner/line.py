@@ -148,10 +148,11 @@ def cartesian_line(
                   position_error=float(dp.max(initial=0.0)), orientation_error=float(dr.max(initial=0.0)))
     if n_ok < M:
         err, how = _best_orientation_error(locked, W[n_ok], axis)
-        return CartesianPath(False, f"waypoint {n_ok} of {M - 1}: no exact γ on branch {branch} within "
-                             f"±{math.degrees(gamma_search):.0f}° of the previous one; at best the locked arm gets within "
-                             f"{math.degrees(err):.3f}° of the line's attitude there ({how})", **common, failed_waypoint=n_ok,
-                             min_orientation_error=err)
+        head = (f"waypoint {n_ok} of {M - 1}: no exact γ on branch {branch} within ±{math.degrees(gamma_search):.0f}° "
+                f"of the previous one; ")
+        tail = (f"the pose there is reachable ({how}), but a line cannot change branch" if err < 1e-9 else
+                f"at best the locked arm gets within {math.degrees(err):.3g}° of the line's attitude there ({how})")
+        return CartesianPath(False, head + tail, **common, failed_waypoint=n_ok, min_orientation_error=err)
     outside = ~arm.within_limits(q)
     if outside.any():  # joints move continuously: a joint may not wrap through a limit of ±180°
         k = int(np.argmax(outside))
@@ -182,7 +183,9 @@ def _best_orientation_error(locked, W: np.ndarray, axis: str) -> tuple[float, st
     roots = locked.solve_gamma(W, axis).roots
     if roots:
         best = min(roots, key=lambda r: abs(r.gamma))
-        return abs(best.gamma), f"by turning {math.degrees(best.gamma):.3f}° on branch {best.branch}"
+        if abs(best.gamma) < 1e-9:
+            return 0.0, f"as it is, on branch {best.branch}"
+        return abs(best.gamma), f"by turning {math.degrees(best.gamma):.3g}° on branch {best.branch}"
     r = locked.ik(W)
     if r.success:
         return 0.0, "off the start's branch"
