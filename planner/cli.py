@@ -125,7 +125,7 @@ def _plan(args: argparse.Namespace) -> int:
     from .problem import load_problem
 
     prog = _Progress(args.json)
-    workers = [] if args.no_plots else _PlotWorker.start_many(1)  # it imports matplotlib while we plan
+    worker = None if args.no_plots else _PlotWorker.start()  # it imports matplotlib while we plan
     try:
         prog("reading the problem")
         p = load_problem(args.file)
@@ -138,11 +138,11 @@ def _plan(args: argparse.Namespace) -> int:
             files.append(CSV_NAME)
             if not args.no_plots:
                 prog("drawing the plots")
-                files += _plan_plots(r, out, workers)
-                workers = []
+                files += _plan_plots(r, out, worker)
+                worker = None
     finally:
-        for w in workers:
-            w.cancel()
+        if worker is not None:
+            worker.cancel()
     d["files"] = files
     (out / JSON_NAME).write_text(json.dumps(d, indent=1, allow_nan=False))
     files.insert(0, JSON_NAME)
@@ -158,7 +158,7 @@ def _plan(args: argparse.Namespace) -> int:
 PlotJob = tuple[str, str, tuple[Any, ...], dict[str, Any]]
 
 
-def _plan_plots(r: Any, out: Path, workers: "list[_PlotWorker] | None" = None) -> list[str]:
+def _plan_plots(r: Any, out: Path, worker: "_PlotWorker | None" = None) -> list[str]:
     """joint_motion.png (Figs 11/14/17/20), tool_path.png (Figs 12–13, 18–19), gamma_sweep.png (Figs 5–6)."""
     from .api import sweep_problem
 
@@ -183,19 +183,16 @@ def _plan_plots(r: Any, out: Path, workers: "list[_PlotWorker] | None" = None) -
         ("gamma_sweep.png", "plot_locked_joint", (sweep_problem(p, T=base, theta=r.locked_angle, **_zoom(p)),),
          {"highlight": r.branch, "target": target}),
     ]
-    if not workers:
+    if worker is None:
         _render({name: _job(fn, a, kw) for name, fn, a, kw in jobs}, out)
     else:  # the worker (matplotlib imported while we planned) draws the first two, we the last
-        theirs, mine = jobs[: len(workers) + 1], jobs[len(workers) + 1:]
-        shares = [theirs[:1], theirs[1:]] if len(workers) > 1 else [theirs]
-        for w, share in zip(workers, shares):
-            w.send([(str(out / name), fn, a, kw) for name, fn, a, kw in share])
+        theirs, mine = jobs[:2], jobs[2:]
+        worker.send([(str(out / name), fn, a, kw) for name, fn, a, kw in theirs])
         for name, fn, a, kw in mine:
             _job(fn, a, kw)(out / name)
-        for w, share in zip(workers, shares):
-            if not w.wait():  # it failed: draw its share here, so any error surfaces normally
-                for name, fn, a, kw in share:
-                    _job(fn, a, kw)(out / name)
+        if not worker.wait():  # it failed: draw its share here, so any error surfaces normally
+            for name, fn, a, kw in theirs:
+                _job(fn, a, kw)(out / name)
     return [name for name, *_ in jobs]
 
 
@@ -248,17 +245,6 @@ class _PlotWorker:
                 os._exit(code)
         os.close(r)
         return cls(pid, w)
-
-    @classmethod
-    def start_many(cls, n: int) -> "list[_PlotWorker]":
-        """Up to ``n`` workers (none where forking is not possible)."""
-        out = []
-        for _ in range(n):
-            w = cls.start()
-            if w is None:
-                break
-            out.append(w)
-        return out
 
     def send(self, jobs: list[Any]) -> None:
         import os

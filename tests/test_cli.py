@@ -83,3 +83,15 @@ def test_the_default_output_directory_stays_inside_ftplan_out(name, safe):
     from planner.cli import _safe_name
 
     assert _safe_name(name) == safe
+
+
+def test_the_plot_worker_reports_a_failed_job_so_the_parent_can_redraw(tmp_path):
+    from planner.cli import _PlotWorker
+
+    w = _PlotWorker.start()
+    if w is None:
+        pytest.skip("no fork or a single core: plots are drawn in-process")
+    w.send([(str(tmp_path / "x.png"), "no_such_plot", (), {})])
+    assert w.wait() is False and not (tmp_path / "x.png").exists()
+    w = _PlotWorker.start()
+    w.cancel()  # nothing to draw: it exits cleanly
