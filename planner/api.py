@@ -204,7 +204,13 @@ def plan(problem: Problem, *, progress: Progress | None = None) -> PlanResult:
                                      mode=opts.mode, line_tilt=opts.line_tilt, trajopt_weights=_trajopt_weights(opts.trajopt))
     n = None if opts.max_step is not None else opts.waypoints
     if scene is not None:  # a line whose sweep comes too close to the geometry passes to the next candidate
-        line_opts["accept"] = lambda m: _line_clearance(arm, scene, m, p.envelope.min_clearance)[1]
+        measured: dict[int, tuple[dict[str, float], str | None]] = {}  # per line, so the winner is not measured twice
+
+        def accept(m: MotionResult) -> str | None:
+            measured[id(m.line)] = _line_clearance(arm, scene, m, p.envelope.min_clearance)
+            return measured[id(m.line)][1]
+
+        line_opts["accept"] = accept
     common = dict(problem=p, timings=clock)
     if f.during_motion:
         _note(progress, f"executing the nominal motion until joint {f.joint} seizes; choosing the grasp; planning the line")
@@ -253,7 +259,7 @@ def plan(problem: Problem, *, progress: Progress | None = None) -> PlanResult:
     if scene is not None:
         _note(progress, "checking clearance along the line")
         t0 = time.perf_counter()
-        clearance, bad = _line_clearance(arm, scene, motion, p.envelope.min_clearance)
+        clearance, bad = measured.get(id(motion.line)) or _line_clearance(arm, scene, motion, p.envelope.min_clearance)
         clock["clearance"] = time.perf_counter() - t0
         if bad:
             return PlanResult(False, "infeasible", "clearance", bad, grasp=grasp, motion=motion, stop=stop, verification=ver,

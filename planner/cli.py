@@ -183,16 +183,7 @@ def _plan_plots(r: Any, out: Path, worker: "_PlotWorker | None" = None) -> list[
         ("gamma_sweep.png", "plot_locked_joint", (sweep_problem(p, T=base, theta=r.locked_angle, **_zoom(p)),),
          {"highlight": r.branch, "target": target}),
     ]
-    if worker is None:
-        _render({name: _job(fn, a, kw) for name, fn, a, kw in jobs}, out)
-    else:  # the worker (matplotlib imported while we planned) draws the first two, we the last
-        theirs, mine = jobs[:2], jobs[2:]
-        worker.send([(str(out / name), fn, a, kw) for name, fn, a, kw in theirs])
-        for name, fn, a, kw in mine:
-            _job(fn, a, kw)(out / name)
-        if not worker.wait():  # it failed: draw its share here, so any error surfaces normally
-            for name, fn, a, kw in theirs:
-                _job(fn, a, kw)(out / name)
+    _draw(jobs, out, worker, theirs=2)  # the early worker (matplotlib imported meanwhile) takes the first two
     return [name for name, *_ in jobs]
 
 
@@ -278,39 +269,24 @@ def _zoom(p: Any) -> dict[str, float]:
     return {"gamma_max": max(abs(lo), abs(hi))} if hi - lo < 2 * math.pi - 1e-9 else {}
 
 
-def _render(jobs: dict[str, Any], out: Path) -> None:
-    """Draw each ``name -> draw(path)`` job. Rendering is CPU-bound matplotlib work: on POSIX the
-    jobs but the last run in forked children (one per core) while the parent draws the last; a
-    child that fails is redone in the parent, so its error surfaces normally."""
-    import os
-
-    names = list(jobs)
-    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
-    forked: dict[int, str] = {}
-    if hasattr(os, "fork") and cores > 1:
-        for name in names[:-1][: cores - 1] if cores < len(names) else names[:-1]:
-            sys.stdout.flush()
-            sys.stderr.flush()
-            pid = os.fork()
-            if pid == 0:  # the child: draw, then leave without running the parent's exit handlers
-                code = 1
-                try:
-                    jobs[name](out / name)
-                    code = 0
-                finally:
-                    os._exit(code)
-            forked[pid] = name
-    for name in names:
-        if name not in forked.values():
-            jobs[name](out / name)
-    for pid, name in forked.items():
-        _, status = os.waitpid(pid, 0)
-        if status != 0:
-            jobs[name](out / name)
+def _draw(jobs: "list[PlotJob]", out: Path, worker: "_PlotWorker | None" = None, theirs: int | None = None) -> None:
+    """Draw the plot jobs into ``out``. Rendering is CPU-bound matplotlib work: a :class:`_PlotWorker`
+    (the one given, else one forked now if there are two jobs or more) draws the first ``theirs``
+    (default: all but the last) while this process draws the rest; a worker that fails has its
+    share redrawn here, so any error surfaces normally."""
+    if worker is None and len(jobs) > 1:
+        worker = _PlotWorker.start()
+    k = 0 if worker is None else (len(jobs) - 1 if theirs is None else theirs)
+    if worker is not None:
+        worker.send([(str(out / name), fn, a, kw) for name, fn, a, kw in jobs[:k]])
+    for name, fn, a, kw in jobs[k:]:
+        _job(fn, a, kw)(out / name)
+    if worker is not None and not worker.wait():
+        for name, fn, a, kw in jobs[:k]:
+            _job(fn, a, kw)(out / name)
 
 
 def _sweep(args: argparse.Namespace) -> int:
-    from . import plots
     from .api import sweep_problem
     from .problem import load_problem
 
@@ -321,8 +297,8 @@ def _sweep(args: argparse.Namespace) -> int:
     (out / "sweep.json").write_text(json.dumps(rep, indent=1))
     files = [str(out / "sweep.json")]
     if not args.no_plots:
-        _render({"sweep_locked_joint.png": lambda f: plots.plot_locked_joint(sw, f, target=p.name),
-                 "sweep_all_joints.png": lambda f: plots.plot_all_joints(sw, f, target=p.name)}, out)
+        _draw([("sweep_locked_joint.png", "plot_locked_joint", (sw,), {"target": p.name}),
+               ("sweep_all_joints.png", "plot_all_joints", (sw,), {"target": p.name})], out)
         files += [str(out / "sweep_locked_joint.png"), str(out / "sweep_all_joints.png")]
     if args.json:
         print(json.dumps(rep, indent=1))

@@ -220,8 +220,8 @@ class Problem:
 
     def _key(self, section: str, family: str) -> str:
         """The key as the file wrote it (``failure.angle_deg``), or ``section.family`` from code."""
-        sec = self.data.get(section, {}) if isinstance(self.data, Mapping) else {}
-        given = [k for k in sec if isinstance(sec, Mapping) and k.startswith(family + "_")] if isinstance(sec, Mapping) else []
+        sec = self.data.get(section) if isinstance(self.data, Mapping) else None
+        given = [k for k in sec if k.startswith(family + "_")] if isinstance(sec, Mapping) else []
         return f"{section}.{given[0]}" if given else f"{section}.{family}"
 
     @property
@@ -475,10 +475,9 @@ def _pose(t: _Table, *, require_position: bool = True) -> np.ndarray:
         n = float(np.linalg.norm(qv))
         if abs(n - 1.0) > 1e-6:
             raise t.err("quaternion", f"norm {n:.6g} (expected a unit quaternion [w, x, y, z])")
-        w, x, y, z = qv / n
-        T[:3, :3] = [[1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
-                     [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
-                     [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]]
+        from scipy.spatial.transform import Rotation
+
+        T[:3, :3] = Rotation.from_quat(qv[[1, 2, 3, 0]] / n).as_matrix()  # scipy orders them [x, y, z, w]
     elif e is not None:
         T[:3, :3] = matrix_from_euler_zyx(np.asarray(e))
     return T

@@ -96,3 +96,20 @@ def test_the_papers_printed_goal_matrix_is_a_valid_goal(printed):
     assert r.success, r.reason
     assert abs(math.degrees(r.gamma)) < 0.02
     np.testing.assert_allclose(np.degrees(r.goal_q), printed["eq22_qq_deg"], atol=0.02)
+
+
+def test_goal_rotations_given_three_ways_agree():
+    """The same goal as a matrix, a [w, x, y, z] quaternion and ZYX Euler angles (the paper's)."""
+    from planner import problem_from_dict
+    from robot import Arm
+    from robot.spatial import euler_zyx_from_matrix
+
+    arm = Arm.paper()
+    T = arm.fk(np.deg2rad([5, 60, 65, 10, -120, 90]))
+    R = T[:3, :3]
+    w = 0.5 * math.sqrt(1 + np.trace(R))
+    quat = [w, (R[2, 1] - R[1, 2]) / (4 * w), (R[0, 2] - R[2, 0]) / (4 * w), (R[1, 0] - R[0, 1]) / (4 * w)]
+    base = {"robot": {"preset": "paper"}, "failure": {"joint": 2, "angle_deg": 60}, "start": {"q_deg": [0, 60, 30, 10, -80, 30]}}
+    for rot in ({"rotation": R.tolist()}, {"quaternion": quat}, {"euler_zyx_rad": euler_zyx_from_matrix(R).tolist()}):
+        p = problem_from_dict({**base, "goal": {"position_m": T[:3, 3].tolist(), **rot}})
+        np.testing.assert_allclose(p.goal.pose, T, atol=1e-12)
