@@ -19,7 +19,7 @@ import numpy as np
 from ruckig import ControlInterface, InputParameter, Result, Ruckig, RuckigError, Synchronization, Trajectory
 
 from robot import Arm
-from robot._checks import check_joint_number, check_joints, check_scalar
+from robot.checks import check_joint_number, check_joints, check_scalar
 from robot.errors import InputError
 
 from .trajectory import DEFAULT_PERIOD, JointTrajectory

@@ -35,10 +35,10 @@ import casadi as ca
 import numpy as np
 
 from robot import Arm, Branch
-from robot._checks import check_joint_number, check_scalar
+from robot.checks import check_joint_number, check_scalar
 from robot.errors import InputError
 from robot.gamma import AXES
-from robot.ik import check_one_pose
+from robot.checks import check_one_pose
 from robot.spatial import angle_diff, rot_axis, translation
 
 #: Solutions equal within this (rad, m) are one candidate.
@@ -299,7 +299,7 @@ def choose_grasp(
     """Choose the grasp for joint ``joint`` (1..6) locked at ``theta`` [rad] around the nominal
     tool pose ``T0 (4, 4)``; ``q_ref (6,)`` [rad] is the arm's current configuration (default: all
     free joints at 0 and the locked one at θ). See the module docstring. Infeasible is a result."""
-    from robot._checks import check_joints
+    from robot.checks import check_joints
 
     T0 = check_one_pose(T0, "T0")
     joint = check_joint_number(joint)

@@ -19,10 +19,10 @@ from typing import Any
 import numpy as np
 
 from robot import BRANCHES, Arm, Branch
-from robot._checks import check_joints, check_scalar
+from robot.checks import check_joints, check_scalar
 from robot.errors import InputError
 from robot.gamma import AXES, branch_at, continue_gamma
-from robot.ik import check_one_pose
+from robot.checks import check_one_pose
 from robot.spatial import angle_diff, pose_error, rot_axis
 
 #: Residual tolerance of every waypoint's γ [rad].

@@ -64,7 +64,7 @@ def plan_line(
     optimization over all of them (:func:`planner.trajopt.optimize_line`, with the free axis allowed
     to tilt by ``line_tilt`` [rad]); the result keeps whichever has the better objective and
     ``trajopt`` reports both."""
-    from robot._checks import check_joints, check_scalar
+    from robot.checks import check_joints, check_scalar
     from robot.errors import InputError
 
     if mode not in ("continuation", "optimization"):

@@ -169,7 +169,7 @@ class Problem:
     data: Mapping[str, Any] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
-        from robot._checks import check_joints, check_transform
+        from robot.checks import check_joints, check_transform
 
         src = self.source
         if not isinstance(self.arm, Arm):

@@ -77,7 +77,7 @@ from typing import Any, Literal, Protocol
 import numpy as np
 from scipy.interpolate import CubicSpline
 
-from robot._checks import check_array, check_joint_number, check_scalar
+from robot.checks import check_array, check_joint_number, check_scalar
 from robot.errors import InputError
 
 from .trajectory import DEFAULT_PERIOD, JointTrajectory

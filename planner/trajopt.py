@@ -51,7 +51,7 @@ import casadi as ca
 import numpy as np
 
 from robot import BRANCHES, Arm
-from robot._checks import check_joint_number, check_joints, check_scalar
+from robot.checks import check_joint_number, check_joints, check_scalar
 from robot.errors import InputError
 from robot.gamma import AXES, branch_at, continue_gamma
 from robot.spatial import angle_diff, pose_error, rot_axis, rotation_angle

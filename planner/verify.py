@@ -17,7 +17,7 @@ from typing import Any
 import numpy as np
 
 from robot import Arm
-from robot._checks import check_joint_number
+from robot.checks import check_joint_number
 from robot.spatial import pose_error
 
 from .trajectory import JointTrajectory

@@ -9,7 +9,7 @@ from typing import TYPE_CHECKING, Any, Sequence
 
 import numpy as np
 
-from ._checks import check_array, check_joint_number, check_joints, check_scalar, check_transform
+from .checks import check_array, check_joint_number, check_joints, check_scalar, check_transform
 from .dh import DHTable, chain_frames, chain_jacobian, chain_tool, table_from_rows
 from .errors import InputError
 from .ik_closed import family_params, pack_constants

@@ -54,7 +54,7 @@ import numpy as np
 import trimesh
 from numba import njit
 
-from ._checks import check_array, check_scalar, check_transform
+from .checks import check_array, check_scalar, check_transform
 from .errors import InputError
 
 __all__ = [

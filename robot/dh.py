@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit, prange
 
-from ._checks import check_array
+from .checks import check_array
 from .errors import InputError
 from .spatial import rot_x, translation
 

@@ -13,8 +13,7 @@ from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
 
-from ._checks import check_transform
-from .errors import InputError
+from .checks import check_one_pose, check_pose_batch
 from .ik_closed import BRANCH_SIGNS, LIMIT_TOL, TWO_PI, _to_limits, ik6_many, ik6_pose
 
 if TYPE_CHECKING:
@@ -151,24 +150,6 @@ def assemble(
         q=np.array(qs, dtype=np.float64).reshape(-1, 6), branch=tuple(br), singular=np.array(sg, dtype=bool),
         out_of_limits=np.array(bad, dtype=np.float64).reshape(-1, 6), out_of_limits_branch=tuple(bad_br), method=method,
     )
-
-
-def check_one_pose(T: Any, name: str = "T") -> np.ndarray:
-    """One tool pose ``(4, 4)``, validated."""
-    T = check_transform(T, name)
-    if T.shape != (4, 4):
-        raise InputError(f"{name}: expected one pose of shape (4, 4), got {T.shape} (use ik_batch for many)")
-    return T
-
-
-def check_pose_batch(T: Any, name: str = "T") -> np.ndarray:
-    """Poses ``(N, 4, 4)`` (one (4, 4) counts as N = 1), validated, C-contiguous."""
-    T = check_transform(T, name)
-    if T.ndim == 2:
-        T = T[None]
-    if T.ndim != 3:
-        raise InputError(f"{name}: expected shape (N, 4, 4), got {T.shape}")
-    return np.ascontiguousarray(T)
 
 
 _NO_ROWS = np.empty((0, 6))

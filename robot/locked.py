@@ -20,7 +20,8 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from .ik import _NO_ROWS, Branch, IKSolutions, assemble, check_one_pose, check_pose_batch, to_limits
+from .checks import check_one_pose, check_pose_batch
+from .ik import _NO_ROWS, Branch, IKSolutions, assemble, to_limits
 from .ik_closed import locked_many, locked_pose
 from .ik_numeric import DEFAULT_LM, LMOptions, dedupe, least_squares
 from .spatial import distinct_rows, pose_error

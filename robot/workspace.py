@@ -13,7 +13,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ._checks import check_joint_number, check_scalar
+from .checks import check_joint_number, check_scalar
 
 if TYPE_CHECKING:
     from .arm import Arm

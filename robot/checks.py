@@ -106,3 +106,21 @@ def check_scalar(x: Any, name: str, *, positive: bool = False) -> float:
     if positive and v <= 0:
         raise InputError(f"{name}: expected a positive number, got {v}")
     return v
+
+
+def check_one_pose(T: Any, name: str = "T") -> np.ndarray:
+    """One tool pose ``(4, 4)``, validated."""
+    T = check_transform(T, name)
+    if T.shape != (4, 4):
+        raise InputError(f"{name}: expected one pose of shape (4, 4), got {T.shape} (use ik_batch for many)")
+    return T
+
+
+def check_pose_batch(T: Any, name: str = "T") -> np.ndarray:
+    """Poses ``(N, 4, 4)`` (one (4, 4) counts as N = 1), validated, C-contiguous."""
+    T = check_transform(T, name)
+    if T.ndim == 2:
+        T = T[None]
+    if T.ndim != 3:
+        raise InputError(f"{name}: expected shape (N, 4, 4), got {T.shape}")
+    return np.ascontiguousarray(T)
