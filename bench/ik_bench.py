@@ -49,7 +49,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # run from a checkout, no install needed
 
 from robot import Arm  # noqa: E402
-from robot.ik_closed import locked_many, locked_pose  # noqa: E402  (kernel-only figures, info)
+from robot.ik_locked import locked_many, locked_pose  # noqa: E402  (kernel-only figures, info)
 from robot.ik_numeric import least_squares as lm_least_squares  # noqa: E402
 from robot.locked import EXACT_TOL  # noqa: E402
 from robot.spatial import pose_error  # noqa: E402

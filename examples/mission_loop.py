@@ -27,9 +27,9 @@ for joint in range(1, 7):
                       name=f"joint {joint} seizes at t = 1 s")
     r = plan(problem)
     if r.success:
-        line = r.segments["line"][1] - r.segments["line"][0]
+        line = r.timing.duration  # the fault-tolerant line alone
         print(f"{joint:>5}  {math.degrees(r.locked_angle):>9.3f}°  {'yes':>8}  {math.degrees(r.gamma):>9.4f}  "
-              f"{line:>8.3f}  {r.trajectory.duration:>9.3f}  {r.grasp.reason.split(';')[0]}")
+              f"{line:>8.3f}  {r.trajectory.duration:>9.3f}  candidate {r.grasp.candidates.index(r.candidate) + 1} of {len(r.grasp.candidates)}")
     else:
         print(f"{joint:>5}  {math.degrees(r.locked_angle or math.nan):>9.3f}°  {'no':>8}  {'—':>9}  {'—':>8}  {'—':>9}  "
               f"{r.stage}: {r.reason[:110]}")

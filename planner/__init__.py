@@ -1,19 +1,37 @@
-"""ftplan's task level: the fault-tolerance angle γ (sweep, roots, grasp choice), and — with the
-trajectory and interface issues — the Cartesian line, time parameterization, the CLI and plots.
+"""ftplan's task level: problems, the planning pipeline (failure → grasp → path → timing →
+acceptance), the fault-tolerance angle γ (sweep, roots, grasp choice), verification, files, the CLI
+and plots. It builds on :mod:`robot`, which knows arms and nothing of tasks (``docs/design.md``).
 
-It builds on :mod:`robot` (which knows arms and nothing of tasks); see ``../shared/design.md`` §3.
-Plotting lives in :mod:`planner.plots` and imports matplotlib only when called.
+Names are imported when first used, so ``import planner`` is cheap (the CLI's ``--help`` and
+``check`` pay for no solver); plotting lives in :mod:`planner.plots` and imports matplotlib only
+when a plot is drawn.
 """
 
-from .api import PlanResult, WorkspaceReport, plan, sweep_problem, workspace_problem
-from .grasp import Envelope, GraspCandidate, GraspGeometry, GraspResult, GraspWeights, choose_grasp, grasp_geometry
-from .problem import Failure, Geometry, Goal, PlannerOptions, Problem, ProblemError, ShapeSpec, load_problem, problem_from_dict
-from .sweep import BranchCurve, GammaSweep, sweep_gamma
+from importlib import import_module
+from typing import Any
 
-__all__ = [
-    "load_problem", "problem_from_dict", "plan", "Problem", "ProblemError", "Failure", "Goal", "Geometry", "ShapeSpec",
-    "PlannerOptions", "PlanResult", "sweep_problem", "workspace_problem", "WorkspaceReport",
-    "sweep_gamma", "GammaSweep", "BranchCurve",
-    "choose_grasp", "Envelope", "GraspWeights", "GraspGeometry", "GraspCandidate", "GraspResult",
-    "grasp_geometry",
-]
+_WHERE = {
+    "load_problem": "loader", "problem_from_dict": "loader",
+    "Problem": "problem", "ProblemError": "problem", "Failure": "problem", "Goal": "problem", "Geometry": "problem",
+    "ShapeSpec": "problem", "PlannerOptions": "problem",
+    "Envelope": "envelope", "GraspWeights": "envelope",
+    "plan": "pipeline", "plan_line": "pipeline", "ProgressEvent": "pipeline",
+    "PlanResult": "result", "Stage": "status", "Status": "status",
+    "verify_plan": "verify", "Verification": "verify", "PlanRecord": "verify",
+    "SolverCache": "solvers",
+    "sweep_gamma": "sweep", "sweep_problem": "sweep", "GammaSweep": "sweep", "BranchCurve": "sweep",
+    "workspace_problem": "workspace", "WorkspaceReport": "workspace",
+    "choose_grasp": "grasp", "GraspCandidate": "grasp", "GraspResult": "grasp", "GraspGeometry": "grasp",
+    "grasp_geometry": "grasp",
+}
+__all__ = sorted(_WHERE)
+
+
+def __getattr__(name: str) -> Any:
+    if name in _WHERE:
+        return getattr(import_module(f".{_WHERE[name]}", __name__), name)
+    if name == "__version__":
+        from importlib.metadata import version
+
+        return version("ftplan")
+    raise AttributeError(f"module 'planner' has no attribute {name!r}")

@@ -12,6 +12,7 @@ within limits by construction, and each joint's stop is jerk-limited. Never uses
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Any
 
@@ -91,66 +92,96 @@ def ruckig_calculate(otg: Any, inp: Any, traj: Any) -> Any:
         return f"Ruckig error code {str(exc).split(' is not')[0]} (e.g. a duration beyond its numerical range)"
 
 
+def seizure_time(arm: Arm, q0: Any, qf: Any, joint: int, *, at_time: float | None = None,
+                 at_angle: float | None = None, nominal: Trajectory | None = None) -> tuple[float, Trajectory]:
+    """When ``joint`` (1..6) seizes during the nominal motion ``q0 → qf``: ``at_time`` [s] (inside
+    the motion) or the first time it reaches ``at_angle`` [rad]. Returns ``(t_fail [s], the nominal
+    Ruckig trajectory)``; raises :class:`InputError` naming ``at_time`` / ``at_angle`` when the
+    seizure cannot happen (the angle is never reached, the time is outside the motion)."""
+    joint = check_joint_number(joint)
+    if (at_time is None) == (at_angle is None):
+        raise InputError("failure: give exactly one of at_time [s] or at_angle [rad]")
+    traj = nominal_motion(arm, q0, qf) if nominal is None else nominal
+    j = joint - 1
+    if at_angle is not None:
+        at_angle = check_scalar(at_angle, "at_angle")
+        tf = traj.get_first_time_at_position(j, at_angle)
+        if tf is None:
+            a, b = float(np.asarray(q0, float).reshape(6)[j]), float(np.asarray(qf, float).reshape(6)[j])
+            raise InputError(f"at_angle: joint {joint} never reaches {np.degrees(at_angle):.4f}° during the nominal motion "
+                             f"(it moves from {np.degrees(a):.4f}° to {np.degrees(b):.4f}°)")
+        return float(tf), traj
+    t_fail = check_scalar(at_time, "at_time", nonneg=True)
+    if not t_fail <= traj.duration:
+        raise InputError(f"at_time: {t_fail:g} s is outside the nominal motion [0, {traj.duration:.3f}] s")
+    return t_fail, traj
+
+
+def _grid(t0: float, t1: float, h: float) -> np.ndarray:
+    """Grid times k·h with t0 ≤ k·h ≤ t1 (a grid time within 1e-9 h of t0 counts as t0's)."""
+    k0 = math.ceil(t0 / h - 1e-9)
+    k1 = math.floor(t1 / h + 1e-9)
+    return np.arange(k0, k1 + 1) * h
+
+
 def failure_stop(
     arm: Arm, q0, qf, joint: int, *, at_time: float | None = None, at_angle: float | None = None,
     period: float = DEFAULT_PERIOD,
 ) -> FailureStop:
     """The arm executes ``q0 → qf``; ``joint`` (1..6) locks ``at_time`` [s] or when it first reaches
-    ``at_angle`` [rad]. Returns the samples before, the stop, and the rest configuration."""
+    ``at_angle`` [rad]. Returns the samples before, the stop, and the rest configuration.
+
+    Every sample lies on the grid t_k = k·``period``: the nominal samples strictly before the
+    seizure, the stop's from the first grid time at or after it to the first grid time at or
+    after the healthy joints come to rest (so the fault-tolerant path starts on the grid too)."""
     joint = check_joint_number(joint)
     j = joint - 1
-    period = check_scalar(period, "period", positive=True)
-    if (at_time is None) == (at_angle is None):
-        raise InputError("failure: give exactly one of at_time [s] or at_angle [rad]")
-    traj = nominal_motion(arm, q0, qf)
-    if at_angle is not None:
-        at_angle = check_scalar(at_angle, "at_angle")
-        tf = traj.get_first_time_at_position(j, at_angle)
-        if tf is None:
-            raise InputError(f"at_angle: joint {joint} never reaches {np.degrees(at_angle):.4f}° on the way from q0 to qf")
-        t_fail = float(tf)
-    else:
-        t_fail = check_scalar(at_time, "at_time")
-        if not 0.0 <= t_fail <= traj.duration:
-            raise InputError(f"at_time: {t_fail} s is outside the nominal motion [0, {traj.duration:.3f}] s")
+    h = check_scalar(period, "period", positive=True)
+    t_fail, traj = seizure_time(arm, q0, qf, joint, at_time=at_time, at_angle=at_angle)
     qf_, qdf, qddf = (np.array(x) for x in traj.at_time(t_fail))
     angle = float(at_angle) if at_angle is not None else float(qf_[j])
     qf_[j] = angle
-    # before: the nominal samples strictly before the failure
-    tn = np.arange(0.0, t_fail, period)
+    tn = np.arange(math.ceil(t_fail / h - 1e-9)) * h  # the grid strictly before the seizure
     if len(tn):
         q, qd, qdd = _sample(traj, tn)
-        nominal = JointTrajectory(tn, q, qd, qdd, _jerk(qdd, period))
+        nominal = JointTrajectory(tn, q, qd, qdd, _jerk(qdd, h), phase=np.full(len(tn), "nominal"))
     else:  # it fails at once (t = 0, or the joint starts at the angle): nothing before
         nominal = _empty()
-    # the stop: five healthy joints from their state to rest, the failed one held
     free = [k for k in range(6) if k != j]
-    inp = InputParameter(5)
-    inp.control_interface = ControlInterface.Velocity
-    inp.synchronization = Synchronization.No
-    inp.current_position = qf_[free].tolist()
-    inp.current_velocity = qdf[free].tolist()
-    inp.current_acceleration = qddf[free].tolist()
-    inp.target_velocity = inp.target_acceleration = [0.0] * 5
-    inp.max_velocity, inp.max_acceleration = arm.v_max[free].tolist(), arm.a_max[free].tolist()
-    inp.max_jerk = arm.j_max[free].tolist()
     stop_traj = Trajectory(5)
-    res = ruckig_calculate(Ruckig(5), inp, stop_traj)
+    res = ruckig_calculate(Ruckig(5), _stop_input(arm, free, qf_, qdf, qddf), stop_traj)
     if res not in _OK:
         return _failed(joint, angle, t_fail, qf_, qdf, qddf, nominal, f"Ruckig found no stop (result {res})")
-    n = int(np.ceil(stop_traj.duration / period)) + 1
-    ts = t_fail + period * np.arange(n)
-    s5 = _sample(stop_traj, ts, t_fail)
-    qs, qds, qdds = (np.zeros((n, 6)) for _ in range(3))
+    t_rest = t_fail + stop_traj.duration
+    ts = _grid(t_fail, t_rest, h)
+    if len(ts) == 0 or ts[-1] < t_rest - 1e-9 * h:
+        ts = np.append(ts, (round(ts[-1] / h) + 1) * h if len(ts) else math.ceil(t_fail / h - 1e-9) * h)
+    s5 = _sample(stop_traj, np.maximum(ts, t_fail), t_fail)
+    qs, qds, qdds = (np.zeros((len(ts), 6)) for _ in range(3))
     for full, part in zip((qs, qds, qdds), s5, strict=True):
         full[:, free] = part
     qs[:, j] = angle
-    stop = JointTrajectory(ts, qs, qds, qdds, _jerk(qdds, period), locked_joint=joint, locked_angle=angle)
+    stop = JointTrajectory(ts, qs, qds, qdds, _jerk(qdds, h), locked_joint=joint, locked_angle=angle,
+                           phase=np.full(len(ts), "stop"))
     q_stopped = qs[-1].copy()
     lim_ok = bool(np.all(arm.within_limits(qs)))
     reason = (f"joint {joint} locks at {np.degrees(angle):.4f}° at t = {t_fail:.3f} s; the others stop in "
               f"{stop_traj.duration:.3f} s" + ("" if lim_ok else " but leave their position limits while stopping"))
     return FailureStop(lim_ok, reason, joint, angle, t_fail, qf_, qdf, qddf, q_stopped, nominal, stop)
+
+
+def _stop_input(arm: Arm, free: list[int], q: np.ndarray, qd: np.ndarray, qdd: np.ndarray) -> InputParameter:
+    """Ruckig's velocity interface: the five healthy joints from their state to rest, own limits."""
+    inp = InputParameter(5)
+    inp.control_interface = ControlInterface.Velocity
+    inp.synchronization = Synchronization.No
+    inp.current_position = q[free].tolist()
+    inp.current_velocity = qd[free].tolist()
+    inp.current_acceleration = qdd[free].tolist()
+    inp.target_velocity = inp.target_acceleration = [0.0] * 5
+    inp.max_velocity, inp.max_acceleration = arm.v_max[free].tolist(), arm.a_max[free].tolist()
+    inp.max_jerk = arm.j_max[free].tolist()
+    return inp
 
 
 def _empty() -> JointTrajectory:

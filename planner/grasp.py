@@ -28,7 +28,6 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from functools import lru_cache
 from typing import Any, Callable
 
 import casadi as ca
@@ -37,66 +36,17 @@ import numpy as np
 from robot import Arm, Branch
 from robot.checks import check_joint_number, check_scalar
 from robot.errors import InputError
-from robot.gamma import AXES
+from robot.spatial import AXES
 from robot.checks import check_one_pose
-from robot.spatial import angle_diff, rot_axis, translation
+
+from .envelope import Envelope, GraspWeights
+from .solvers import SolverCache
+from .status import Stage, Status
+from .symbolic import fk_frames_sx, rot_sx
+from robot.spatial import angle_diff
 
 #: Solutions equal within this (rad, m) are one candidate.
 SAME = 1e-7
-
-
-@dataclass(frozen=True)
-class Envelope:
-    """The task's grasp envelope (SI: rad, m)."""
-
-    axis: str = "x"
-    gamma_range: tuple[float, float] = (-math.pi, math.pi)
-    slide_range: tuple[float, float] = (0.0, 0.0)
-    tilt: float = 0.0
-    min_clearance: float = 0.0
-
-    def __post_init__(self) -> None:
-        if self.axis not in AXES:
-            raise InputError(f"envelope.axis: expected 'x', 'y' or 'z', got {self.axis!r}")
-        for name in ("gamma_range", "slide_range"):
-            lo, hi = (check_scalar(v, f"envelope.{name}") for v in getattr(self, name))
-            if lo > hi:
-                raise InputError(f"envelope.{name}: expected (low, high) with low <= high, got {getattr(self, name)}")
-            object.__setattr__(self, name, (lo, hi))
-        lo, hi = self.gamma_range
-        if hi - lo > 2 * math.pi + 1e-12:
-            raise InputError(f"envelope.gamma_range: spans more than 2π rad: {self.gamma_range}")
-        if check_scalar(self.tilt, "envelope.tilt") < 0:
-            raise InputError(f"envelope.tilt: expected a tolerance >= 0 rad, got {self.tilt}")
-        check_scalar(self.min_clearance, "envelope.min_clearance")
-
-    def pose(self, T0: np.ndarray, gamma: float, slide: float = 0.0, tilt: tuple[float, float] = (0.0, 0.0)) -> np.ndarray:
-        """``T0 · Trans(s·e_axis) · R_u(t1) · R_v(t2) · R_axis(γ)`` (4, 4)."""
-        return self.base(T0, slide, tilt) @ rot_axis(self.axis, gamma)
-
-    def base(self, T0: np.ndarray, slide: float, tilt: tuple[float, float]) -> np.ndarray:
-        """The pose before the γ rotation: ``T0 · Trans(s·e_axis) · R_u(t1) · R_v(t2)``."""
-        k = AXES[self.axis]
-        e = np.zeros(3)
-        e[k] = slide
-        u, v = "xyz"[(k + 1) % 3], "xyz"[(k + 2) % 3]
-        return T0 @ translation(e) @ rot_axis(u, tilt[0]) @ rot_axis(v, tilt[1])
-
-
-@dataclass(frozen=True)
-class GraspWeights:
-    """Objective weights: w_γ [1/rad²], w_s [1/m²], w_t [1/rad²], w_m [per unit of manipulability],
-    w_c [1/m] rewarding clearance up to ``clearance_cap`` [m], and w_q [1/rad²] on the joint motion
-    ‖q − q_ref‖² from the arm's current configuration (it also decides between otherwise equal
-    roots, such as the two wrist flips)."""
-
-    gamma: float = 1.0
-    slide: float = 1.0
-    tilt: float = 1.0
-    manipulability: float = 0.0
-    clearance: float = 0.0
-    clearance_cap: float = 0.05
-    motion: float = 1e-3
 
 
 @dataclass(frozen=True, eq=False)
@@ -124,41 +74,16 @@ class GraspCandidate:
 
 @dataclass(frozen=True, eq=False)
 class GraspResult:
-    """The choice and why. ``candidates`` ranked: feasible first by objective, then the rejected."""
+    """The choice and why (the grasp stage's result). ``candidates`` ranked: feasible first by
+    objective, then the rejected; ``winner`` the best feasible one (None when infeasible)."""
 
     success: bool
-    status: str  # "ok" | "infeasible"
+    status: Status
     reason: str
     winner: GraspCandidate | None
     candidates: tuple[GraspCandidate, ...]
     diagnostics: dict[str, Any] = field(default_factory=dict)
-
-
-# ------------------------------------------------------------------------------------ symbolic
-def _rot_sx(axis: int, a):
-    c, s = ca.cos(a), ca.sin(a)
-    i, j = (axis + 1) % 3, (axis + 2) % 3
-    R = ca.SX.eye(4)
-    R[i, i], R[i, j], R[j, i], R[j, j] = c, -s, s, c
-    return R
-
-
-def _dh_sx(a, alpha, d, th):
-    ct, st, ca_, sa = ca.cos(th), ca.sin(th), math.cos(alpha), math.sin(alpha)
-    return ca.vertcat(
-        ca.horzcat(ct, -st * ca_, st * sa, a * ct),
-        ca.horzcat(st, ct * ca_, -ct * sa, a * st),
-        ca.horzcat(0, sa, ca_, d),
-        ca.horzcat(0, 0, 0, 1),
-    )
-
-
-def fk_frames_sx(arm: Arm, q) -> list:
-    """Symbolic world frames 0..6 of ``arm`` for SX joints ``q (6,)``; the tool is ``frames[6]·tool``."""
-    F = [ca.SX(arm.base)]
-    for i in range(6):
-        F.append(F[-1] @ _dh_sx(float(arm.dh.a[i]), float(arm.dh.alpha[i]), float(arm.dh.d[i]), q[i] + float(arm.dh.offset[i])))
-    return F
+    stage: Stage = Stage.GRASP
 
 
 @dataclass(frozen=True, eq=False)
@@ -195,9 +120,9 @@ def _softmax_cols(D, beta):
     return m + ca.log(ca.sum1(ca.exp(beta * (D - m)))) / beta
 
 
-@lru_cache(maxsize=32)
 def _nlp(arm: Arm, joint: int, axis: str, surrogate: ClearanceSurrogate | None) -> tuple[Any, Any]:
-    """The parametric NLP solver and a term evaluator, built once per (arm, joint, axis, geometry).
+    """The parametric NLP solver and a term evaluator for (arm, joint, axis, geometry) (kept in a
+    :class:`planner.solvers.SolverCache` by :func:`choose_grasp`).
 
     Decision x = [γ, s, t1, t2, q_free (5)]; parameters p = [T0 (16, column-major), θ, w (6), cap,
     min_clearance, tilt², q_ref free (5)].
@@ -219,7 +144,7 @@ def _nlp(arm: Arm, joint: int, axis: str, surrogate: ClearanceSurrogate | None) 
     Tr = ca.SX.eye(4)
     Tr[k, 3] = s
     u, v = (k + 1) % 3, (k + 2) % 3
-    Tenv = T0 @ Tr @ _rot_sx(u, t1) @ _rot_sx(v, t2) @ _rot_sx(k, gam)
+    Tenv = T0 @ Tr @ rot_sx(u, t1) @ rot_sx(v, t2) @ rot_sx(k, gam)
     dp = Ttool[:3, 3] - Tenv[:3, 3]
     Rr = Tenv[:3, :3].T @ Ttool[:3, :3]
     dr = 0.5 * ca.vertcat(Rr[2, 1] - Rr[1, 2], Rr[0, 2] - Rr[2, 0], Rr[1, 0] - Rr[0, 1])
@@ -295,10 +220,12 @@ def choose_grasp(
     q_ref: Any = None,
     slide_samples: int = 3,
     tilt_samples: int = 4,
+    solvers: SolverCache | None = None,
 ) -> GraspResult:
     """Choose the grasp for joint ``joint`` (1..6) locked at ``theta`` [rad] around the nominal
     tool pose ``T0 (4, 4)``; ``q_ref (6,)`` [rad] is the arm's current configuration (default: all
-    free joints at 0 and the locked one at θ). See the module docstring. Infeasible is a result."""
+    free joints at 0 and the locked one at θ). See the module docstring. Infeasible is a result.
+    ``solvers``: where the NLP is kept for reuse (default: built for this call)."""
     from robot.checks import check_joints
 
     T0 = check_one_pose(T0, "T0")
@@ -310,7 +237,9 @@ def choose_grasp(
     seeds = _seeds(locked, T0, envelope, slide_samples, tilt_samples)
     if not seeds:
         return _infeasible(arm, locked, T0, envelope, "no exact fault-tolerance root inside the envelope")
-    solver, terms = _nlp(arm, joint, envelope.axis, None if geometry is None else geometry.surrogate)
+    sur = None if geometry is None else geometry.surrogate
+    cache = SolverCache() if solvers is None else solvers
+    (solver, terms), _ = cache.get(("grasp", arm, joint, envelope.axis, sur), lambda: _nlp(arm, joint, envelope.axis, sur))
     free = np.delete(np.arange(6), joint - 1)
     w = [weights.gamma, weights.slide, weights.tilt, weights.manipulability, weights.clearance, weights.motion]
     p_fixed = np.concatenate([T0.ravel(order="F"), [theta], w, [weights.clearance_cap, envelope.min_clearance, envelope.tilt**2]])
@@ -346,14 +275,14 @@ def choose_grasp(
     if not ranked or not ranked[0].feasible:
         why = ranked[0].rejected if ranked else "no candidate survived"
         res = _infeasible(arm, locked, T0, envelope, f"every root in the envelope is rejected ({why})")
-        return GraspResult(False, "infeasible", res.reason, None, tuple(ranked), res.diagnostics)
+        return GraspResult(False, Status.INFEASIBLE, res.reason, None, tuple(ranked), res.diagnostics)
     win = ranked[0]
     reason = (f"γ = {math.degrees(win.gamma):.4f}° on branch {win.branch}"
               + (f", slide {win.slide * 1e3:.1f} mm" if s_hi > s_lo else "")
               + (f", tilt {math.degrees(math.hypot(*win.tilt)):.3f}°" if tl > 0 else "")
               + (f", clearance {win.clearance * 1e3:.1f} mm" if win.clearance is not None else "")
               + f", manipulability {win.manipulability:.4f}; best of {sum(c.feasible for c in ranked)} feasible candidate(s)")
-    return GraspResult(True, "ok", reason, win, tuple(ranked), {"seeds": len(seeds)})
+    return GraspResult(True, Status.OK, reason, win, tuple(ranked), {"seeds": len(seeds)})
 
 
 def _seeds(locked, T0, env: Envelope, slide_samples: int, tilt_samples: int):
@@ -502,4 +431,4 @@ def _infeasible(arm, locked, T0, env: Envelope, headline: str) -> GraspResult:
         parts.append(f"nearest exact γ outside the envelope: {math.degrees(nearest.gamma):.4f}° on {nearest.branch}")
     diagnostics = {"compensation_range_deg": ranges, "locked_angle_deg": th,
                    "nearest_gamma_outside_deg": None if nearest is None else math.degrees(nearest.gamma)}
-    return GraspResult(False, "infeasible", "; ".join(parts), None, (), diagnostics)
+    return GraspResult(False, Status.INFEASIBLE, "; ".join(parts), None, (), diagnostics)

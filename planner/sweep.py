@@ -115,6 +115,29 @@ def sweep_gamma(
                    for b, br in enumerate(BRANCHES))
     roots = None
     if theta is not None:
-        locked = arm.lock(j + 1, check_scalar(theta, "theta"))
-        roots = roots_on_grid(locked, T, axis, g[:-1], qd_p, ok_p, True, (-math.pi, math.pi))
+        locked = arm.lock(j + 1, check_scalar(theta, "theta"))  # validates θ against the joint's limits
+        roots = roots_on_grid(arm, locked.joint, locked.angle, T, axis, g[:-1], qd_p, ok_p, True, (-math.pi, math.pi))
     return GammaSweep(g, j + 1, axis, gamma_max, curves, None if theta is None else float(theta), roots)
+
+
+def locked_angle(problem: Any) -> float:
+    """The angle [rad] a problem's failed joint is held at (``at_time``: where the nominal motion has it then)."""
+    f = problem.failure
+    if f.angle is not None:
+        return float(f.angle)
+    from .failure import seizure_time
+    from .problem import ProblemError
+
+    try:
+        t, traj = seizure_time(problem.arm, problem.start_q, problem.nominal_q, f.joint, at_time=f.time)
+    except InputError as exc:
+        raise ProblemError(problem.source, problem.key("failure", "time"), str(exc).split(": ", 1)[-1]) from None
+    return float(traj.at_time(t)[0][f.joint - 1])
+
+
+def sweep_problem(problem: Any, *, T: Any = None, theta: float | None = None, **kw: Any) -> GammaSweep:
+    """The γ sweep (:func:`sweep_gamma`) of a :class:`planner.problem.Problem`'s goal pose (or ``T``,
+    e.g. the chosen grasp before its γ turn) with its joint locked at its angle (``theta``, default:
+    the problem's, :func:`locked_angle`)."""
+    return sweep_gamma(problem.arm, problem.goal.pose if T is None else T, problem.joint, problem.envelope.axis,
+                       theta=locked_angle(problem) if theta is None else theta, **kw)

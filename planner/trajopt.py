@@ -44,7 +44,6 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass, field, replace
-from functools import lru_cache
 from typing import Any
 
 import casadi as ca
@@ -56,7 +55,8 @@ from robot.errors import InputError
 from robot.gamma import AXES, branch_at, continue_gamma
 from robot.spatial import angle_diff, pose_error, rot_axis, rotation_angle
 
-from .grasp import fk_frames_sx
+from .solvers import SolverCache
+from .symbolic import fk_frames_sx
 from .line import TOL, CartesianPath
 
 #: How far [rad] the exact root may lie from the NLP's γ and still count as its polish.
@@ -237,7 +237,6 @@ def _waypoint_functions(arm: Arm, joint: int, axis: str, tilted: bool, manip: bo
             Jc.sparsity(), H.sparsity())
 
 
-@lru_cache(maxsize=16)
 def _solver(arm: Arm, joint: int, axis: str, M: int, tilted: bool, manip: bool, max_iter: int = 200) -> ca.Function:
     """The ipopt NLP for an M-waypoint line, built once per key. x = vec(Q), Q (5, N = M−2): the free
     joints of the interior waypoints; p = [vec(W interior) (16·N), q_start free (5), q_goal free (5),
@@ -286,12 +285,14 @@ def _solver(arm: Arm, joint: int, axis: str, M: int, tilted: bool, manip: bool, 
 def optimize_line(
     arm: Arm, joint: int, path: CartesianPath, *, axis: str = "x", tilt: float = 0.0,
     weights: TrajOptWeights = TrajOptWeights(), max_iter: int = 200, jump_threshold: float = 0.2,
+    solvers: SolverCache | None = None,
 ) -> TrajOptResult:
     """Optimize the continuation line ``path (M waypoints)`` (from :func:`planner.line.cartesian_line`
     with the same ``arm``, ``joint`` 1..6 and ``axis``) with the free axis allowed to tilt by ``tilt``
     [rad] (< π/2); see the module docstring. ``max_iter``: NLP iterations; ``jump_threshold`` [rad]
     bounds any joint's change between waypoints of the optimized line. Never returns a line worse
-    than ``path``; infeasible or unhelpful optimization is a result (``improved`` False), not an error."""
+    than ``path``; infeasible or unhelpful optimization is a result (``improved`` False), not an error.
+    ``solvers``: where the built NLP is kept for reuse (default: built for this call)."""
     joint = check_joint_number(joint)
     if axis not in AXES:
         raise InputError(f"axis: expected 'x', 'y' or 'z', got {axis!r}")
@@ -322,9 +323,10 @@ def optimize_line(
 
     # ---- solve
     t0 = time.perf_counter()
-    hit = _solver.cache_info().hits
-    nlp = _solver(arm, joint, axis, M, tilt > 0, weights.manipulability > 0, int(max_iter))
-    t_build = 0.0 if _solver.cache_info().hits > hit else time.perf_counter() - t0
+    key = ("trajopt", arm, joint, axis, M, tilt > 0, weights.manipulability > 0, int(max_iter))
+    nlp, built = (SolverCache() if solvers is None else solvers).get(
+        key, lambda: _solver(arm, joint, axis, M, tilt > 0, weights.manipulability > 0, int(max_iter)))
+    t_build = time.perf_counter() - t0 if built else 0.0
     p = np.concatenate([np.transpose(W[1:-1], (0, 2, 1)).reshape(-1), path.q[0, free], path.q[-1, free], [theta],
                         weights.as_array()])
     x0 = path.q[1:-1][:, free].reshape(-1)

@@ -1,195 +1,414 @@
-"""Independent verification of a sampled trajectory: nothing here trusts the code that made it.
+"""Acceptance: independent verification of a plan. Nothing here trusts the code that made it.
 
-It re-derives what it needs from the samples and the arm's forward kinematics (the DH chain
-product, not the IK algebra or the timing splines): joint limits on q, qd, qdd, qddd at every
-sample; the same limits on finite differences of the samples (so the reported derivatives must be
-the real ones); consistency of each derivative with the integral of the next; the locked joint
-bit-exact with zero derivatives; the tool's deviation from the straight line; the start and goal
-poses; rest at the ends; a uniform, increasing time base.
+:func:`verify_plan` is the public check of a plan against its problem — the one that
+:func:`planner.pipeline.plan` runs before it calls a plan a success and that ``ftplan verify``
+runs on written files. It re-derives from the problem everything the plan claims: the goal pose
+(from the nominal goal, the envelope and the plan's γ, slide and tilt, which must lie in the
+envelope), the nominal motion and the seizure (Ruckig, from the problem's start and nominal end),
+the locked angle, the sample period; then it checks the samples with :func:`verify` (numpy and
+the arm's forward kinematics only: the DH chain product, not the IK algebra or the timing
+splines): limits on q, qd, qdd, qddd at every sample and by finite differences, each derivative
+consistent with the samples below it (so the samples must resolve the motion), the locked joint
+bit-exact with zero derivatives, the tool on the straight line and within the attitude tolerance,
+the start and goal poses, rest at the end, the healthy joints continuous across the seizure, and
+the clearance to the problem's geometry at the samples :func:`clearance_samples` picks.
+
+Figures have fixed names (:data:`FIGURES`), whatever the failure mode; a figure that does not
+apply is None.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
-from typing import Any
+from dataclasses import dataclass, field, replace
+from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
 
-from robot import Arm
+from robot import Kinematics
 from robot.checks import check_joint_number
-from robot.spatial import pose_error
+from robot.spatial import pose_error, rotation_angle
 
-from .trajectory import JointTrajectory
+from . import sample_checks as sc
+from .status import Stage, Status
+from .trajectory import PHASES, JointTrajectory
+
+if TYPE_CHECKING:
+    from .problem import Problem
+
+#: Every figure a :class:`Verification` reports (None where it does not apply).
+FIGURES = (
+    "duration", "samples", "period", "position_margin_min",
+    "velocity_utilization", "acceleration_utilization", "jerk_utilization",
+    "velocity_utilization_fd", "acceleration_utilization_fd", "jerk_utilization_fd",
+    "velocity_consistency", "acceleration_consistency", "locked_joint_motion", "rest_at_end",
+    "path_deviation", "attitude_deviation", "start_position_error", "start_orientation_error",
+    "goal_position_error", "goal_orientation_error", "position_jump", "velocity_jump", "acceleration_jump",
+    "nominal_deviation", "duration_lower_bound", "clearance_min", "clearance_min_time", "clearance_samples",
+)
+_MAX = ("utilization", "consistency", "locked_joint_motion", "rest_at", "deviation", "error", "jump")
 
 
 @dataclass(frozen=True)
 class VerifyTolerances:
     """``limit_rel``: relative slack on every limit; ``path_deviation`` [m] from the straight line;
-    ``pose`` [m, rad] at the start and the goal; ``consistency_rel``: how far (relative to the limit
-    times the period) a derivative may disagree with the finite difference of the order below."""
+    ``pose`` [m, rad] at the start and the goal; ``velocity_consistency`` and
+    ``acceleration_consistency``: how far the difference quotient of the order below may disagree
+    with the trapezoid of the sampled derivative, relative to that derivative's peak on the joint
+    (a smooth jerk-limited motion resolved at the period stays far below; a motion too fast for
+    the period does not); ``attitude`` [rad]: the largest turn of the tool off the slerped attitude
+    along the line (None: not checked)."""
 
     limit_rel: float = 1e-6
     path_deviation: float = 1e-4
     pose: float = 1e-9
-    consistency_rel: float = 0.05
+    velocity_consistency: float = 0.02
+    acceleration_consistency: float = 0.15
+    attitude: float | None = None
 
 
 @dataclass(frozen=True, eq=False)
 class Verification:
     """``ok`` when every check passed; ``failures`` says which did not and by how much; ``figures``
-    holds the measured margins (utilizations are max |value| / limit)."""
+    holds the measured margins under the names of :data:`FIGURES` (utilizations are max |value| /
+    limit). As a stage result: ``success`` = ``ok``, ``stage`` acceptance, ``reason``."""
 
     ok: bool
     failures: tuple[str, ...]
-    figures: dict[str, float] = field(default_factory=dict)
+    figures: dict[str, float | None] = field(default_factory=dict)
+
+    @property
+    def success(self) -> bool:
+        return self.ok
+
+    @property
+    def status(self) -> Status:
+        return Status.OK if self.ok else Status.INFEASIBLE
+
+    @property
+    def stage(self) -> Stage:
+        return Stage.ACCEPTANCE
+
+    @property
+    def reason(self) -> str:
+        return "verified" if self.ok else "failed verification: " + "; ".join(self.failures)
 
     def to_dict(self) -> dict[str, Any]:
         return {"ok": self.ok, "failures": list(self.failures), "figures": dict(self.figures)}
 
 
-def _segment_distance(p: np.ndarray, a: np.ndarray, c: np.ndarray) -> np.ndarray:
-    """Distance of points ``p (K, 3)`` to the segment from ``a`` to ``c`` [m]."""
-    d = c - a
-    L2 = float(d @ d)
-    u = np.clip((p - a) @ d / L2, 0.0, 1.0) if L2 > 0 else np.zeros(len(p))
-    return np.linalg.norm(p - (a + u[:, None] * d), axis=1)
+def _figures(found: dict[str, float]) -> dict[str, float | None]:
+    return {k: (None if k not in found or found[k] is None or not math.isfinite(found[k]) else float(found[k]))
+            for k in FIGURES}
 
 
+def _merge(into: dict[str, float], new: dict[str, float]) -> None:
+    """Fold one piece's figures into the whole's: the worst of each (max, or min for margins)."""
+    for k, v in new.items():
+        if k not in into or v is None:
+            into[k] = v
+        elif k == "position_margin_min":
+            into[k] = min(into[k], v)
+        elif any(m in k for m in _MAX):
+            into[k] = max(into[k], v)
+
+
+# ------------------------------------------------------------------------------------ trajectory level
 def verify(
-    arm: Arm, traj: JointTrajectory, *, start_pose: np.ndarray | None = None, goal_pose: np.ndarray | None = None,
+    arm: Kinematics, traj: JointTrajectory, *, start_pose: np.ndarray | None = None, goal_pose: np.ndarray | None = None,
     line: tuple[np.ndarray, np.ndarray] | None = None, at_rest: bool | str = True, tol: VerifyTolerances = VerifyTolerances(),
+    period: float | None = None,
 ) -> Verification:
-    """Check ``traj`` against ``arm``'s limits and the task. ``line`` = (start point, end point) [m]
-    of the straight line the tool must follow (within ``tol.path_deviation``); ``start_pose`` /
-    ``goal_pose`` (4, 4) must be reached at the first / last sample. ``at_rest``: True (both ends),
-    ``"end"`` (the last sample only: a start in motion) or False."""
-    fails: list[str] = []
-    fig: dict[str, float] = {}
+    """Check ``traj`` against ``arm``'s limits and a task. ``line`` = (start point, end point) [m]
+    of the straight line the tool must follow (within ``tol.path_deviation``; with
+    ``tol.attitude`` its attitude must stay that close to the slerp from the first sample's to
+    ``goal_pose``'s); ``start_pose`` / ``goal_pose`` (4, 4) must be reached at the first / last
+    sample. ``at_rest``: True (both ends), ``"end"`` (the last sample only) or False. ``period``
+    [s]: the grid the samples must lie on (default: their own step)."""
     t, q, qd, qdd, qddd = (np.asarray(x, dtype=np.float64) for x in (traj.t, traj.q, traj.qd, traj.qdd, traj.qddd))
     K = len(t)
-    if K < 2 or any(x.shape != (K, 6) for x in (q, qd, qdd, qddd)):
-        return Verification(False, (f"shapes: t {t.shape}, q {q.shape}, qd {qd.shape}, qdd {qdd.shape}, qddd {qddd.shape}",))
+    if K < 1 or t.ndim != 1 or any(x.shape != (K, 6) for x in (q, qd, qdd, qddd)):
+        return Verification(False, (f"shapes: t {t.shape}, q {q.shape}, qd {qd.shape}, qdd {qdd.shape}, qddd {qddd.shape}",),
+                            _figures({}))
     if not all(np.all(np.isfinite(x)) for x in (t, q, qd, qdd, qddd)):
-        return Verification(False, ("samples contain NaN or inf",))
+        return Verification(False, ("samples contain NaN or inf",), _figures({}))
+    d = {"qd": qd, "qdd": qdd, "qddd": qddd}
     dt = np.diff(t)
-    if np.any(dt <= 0):
-        fails.append("time does not increase strictly")
-    h = float(np.median(dt))
-    if np.abs(dt - h).max() > 1e-9 * max(1.0, t[-1]):
-        fails.append(f"time base not uniform (period varies by {np.abs(dt - h).max():.3g} s)")
-    fig["duration"] = float(t[-1] - t[0])
-    slack = 1.0 + tol.limit_rel
-    # positions
-    lo = np.min(q - arm.q_min, axis=0)
-    hi = np.min(arm.q_max - q, axis=0)
-    room = np.minimum(lo, hi)
-    fig["position_margin_min"] = float(room.min())
-    rng = arm.q_max - arm.q_min
-    if np.any(room < -tol.limit_rel * rng):
-        j = int(np.argmin(room / rng))
-        fails.append(f"joint {j + 1} leaves its position limits by {-room[j]:.3g} rad")
-    # derivatives at the samples and by finite differences
-    names = ("velocity", "acceleration", "jerk")
-    for name, x, lim in zip(names, (qd, qdd, qddd), (arm.v_max, arm.a_max, arm.j_max), strict=True):
-        u = np.abs(x).max(axis=0) / lim
-        fig[f"{name}_utilization"] = float(u.max())
-        if u.max() > slack:
-            j = int(np.argmax(u))
-            fails.append(f"joint {j + 1} {name} reaches {u[j]:.6f} x its limit at a sample")
-    for name, lower, x, lim in zip(names, (q, qd, qdd), (qd, qdd, qddd), (arm.v_max, arm.a_max, arm.j_max), strict=True):
-        fd = np.diff(lower, axis=0) / dt[:, None]
-        u = np.abs(fd).max(axis=0) / lim
-        fig[f"{name}_utilization_fd"] = float(u.max())
-        if u.max() > slack:
-            j = int(np.argmax(u))
-            fails.append(f"joint {j + 1} {name} by finite differences reaches {u[j]:.6f} x its limit")
-        # the sampled derivative must be the derivative: the difference quotient of the order below
-        # equals the trapezoid of it up to O(h²·next derivative) (jerk may jump, so it is not tested)
-        if name != "jerk":
-            err = np.abs(fd - 0.5 * (x[1:] + x[:-1])).max(axis=0) / lim
-            fig[f"{name}_consistency"] = float(err.max())
-            if err.max() > tol.consistency_rel:
-                j = int(np.argmax(err))
-                fails.append(f"joint {j + 1}: sampled {name} disagrees with the finite difference of the samples "
-                             f"({err[j]:.3g} x the limit)")
-    # the locked joint
+    fails: list[str] = []
+    fig: dict[str, float] = {"duration": float(t[-1] - t[0]), "samples": float(K)}
+    consist = {"velocity": tol.velocity_consistency, "acceleration": tol.acceleration_consistency}
+    checks = [sc.grid(t, period), sc.limits(arm, q, d, dt, tol.limit_rel), sc.consistency(arm, q, d, dt, consist)]
     if traj.locked_joint is not None:
-        j = traj.locked_joint - 1
-        moved = float(np.abs(q[:, j] - traj.locked_angle).max()) if traj.locked_angle is not None else float(np.ptp(q[:, j]))
-        fig["locked_joint_motion"] = moved
-        if moved != 0.0 or np.any(qd[:, j] != 0) or np.any(qdd[:, j] != 0) or np.any(qddd[:, j] != 0):
-            fails.append(f"locked joint {traj.locked_joint} moves (by {moved:.3g} rad) or has nonzero derivatives")
-    # rest at the ends
+        angle = traj.locked_angle if traj.locked_angle is not None else float(q[0, traj.locked_joint - 1])
+        checks.append(sc.locked(q, d, traj.locked_joint, angle))
     if at_rest:
-        ends = [-1] if at_rest == "end" else [0, -1]
-        end = max(float(np.abs(qd[ends]).max() / arm.v_max.min()), float(np.abs(qdd[ends]).max() / arm.a_max.min()))
-        fig["rest_at_ends"] = end
-        if end > tol.limit_rel:
-            fails.append(f"not at rest at the ends (velocity/acceleration {end:.3g} of the limit)")
-    # the tool
+        checks.append(sc.at_rest(arm, d, -1, tol.limit_rel, "end"))
+        if at_rest is True:
+            checks.append(sc.at_rest(arm, d, 0, tol.limit_rel, "start"))
     P = arm.fk(q)
     if line is not None:
-        dev = _segment_distance(P[:, :3, 3], np.asarray(line[0], float), np.asarray(line[1], float))
-        fig["path_deviation"] = float(dev.max())
-        if dev.max() > tol.path_deviation:
-            k = int(np.argmax(dev))
-            fails.append(f"the tool leaves the straight line by {dev[k] * 1e3:.4g} mm at t = {t[k]:.3f} s")
+        checks.append(_line(P, t, line, goal_pose, tol))
+    checks.append(_ends(P, start_pose, goal_pose, tol.pose))
+    for f, g in checks:
+        fails += f
+        fig.update(g)
+    fig["rest_at_end"] = max(fig.get("rest_at_end", 0.0), fig.pop("rest_at_start", 0.0)) if at_rest else math.nan
+    return Verification(not fails, tuple(fails), _figures(fig))
+
+
+def _line(P: np.ndarray, t: np.ndarray, line: tuple[np.ndarray, np.ndarray], goal_pose: np.ndarray | None,
+          tol: VerifyTolerances) -> sc.Found:
+    """The tool on the straight segment, and (with a goal and ``tol.attitude``) near the slerp."""
+    fails: list[str] = []
+    a, c = np.asarray(line[0], float), np.asarray(line[1], float)
+    dev, u = sc.segment_distance(P[:, :3, 3], a, c)
+    fig = {"path_deviation": float(dev.max())}
+    if dev.max() > tol.path_deviation:
+        k = int(np.argmax(dev))
+        fails.append(f"the tool leaves the straight line by {dev[k] * 1e3:.4g} mm at t = {t[k]:.3f} s")
+    if goal_pose is not None and float(np.linalg.norm(c - a)) > 1e-9:
+        ref = sc.slerp(P[0, :3, :3], np.asarray(goal_pose, float)[:3, :3], u)
+        att = rotation_angle(P[:, :3, :3], ref)
+        fig["attitude_deviation"] = float(att.max())
+        if tol.attitude is not None and att.max() > tol.attitude:
+            k = int(np.argmax(att))
+            fails.append(f"the tool turns {math.degrees(att[k]):.3f}° off the slerped attitude at t = {t[k]:.3f} s "
+                         f"(max_attitude_deviation {math.degrees(tol.attitude):.3g}°)")
+    return fails, fig
+
+
+def _ends(P: np.ndarray, start_pose: np.ndarray | None, goal_pose: np.ndarray | None, tol: float) -> sc.Found:
+    fails: list[str] = []
+    fig: dict[str, float] = {}
     for label, pose, k in (("start", start_pose, 0), ("goal", goal_pose, -1)):
         if pose is not None:
             dp, dr = pose_error(P[k], np.asarray(pose, float))
             fig[f"{label}_position_error"], fig[f"{label}_orientation_error"] = float(dp), float(dr)
-            if dp > tol.pose or dr > tol.pose:
+            if dp > tol or dr > tol:
                 fails.append(f"{label} pose missed by {float(dp) * 1e3:.3g} mm and {math.degrees(float(dr)):.3g}°")
-    return Verification(not fails, tuple(fails), fig)
+    return fails, fig
 
 
 def verify_joined(
-    arm: Arm, traj: JointTrajectory, *, joint: int, angle: float, t_fail: float, t_line: float,
+    arm: Kinematics, traj: JointTrajectory, *, joint: int, angle: float, t_fail: float, t_line: float,
     goal_pose: np.ndarray, line: tuple[np.ndarray, np.ndarray], tol: VerifyTolerances = VerifyTolerances(),
+    period: float | None = None,
 ) -> Verification:
-    """Check a failure-during-motion trajectory as a whole: the nominal motion (``t < t_fail``) from
-    rest, the stop (``t_fail ≤ t ≤ t_line``) with ``joint`` (1..6) held at ``angle`` [rad] bit for
-    bit, and the fault-tolerant line (``t ≥ t_line``) to ``goal_pose`` along ``line``, each by
-    :func:`verify`; then the junctions: the healthy joints' q, qd and qdd may change across a junction
-    only as their v, a and j limits allow over the actual interval, the failed joint is held from the
-    seizure on, and time increases strictly. The failed joint's own seizure (its velocity dropping
-    to 0) is the failure, not a planned motion, and is not held to its limits."""
+    """Check a failure-during-motion trajectory as a whole: the nominal motion (``t < t_fail``)
+    from rest, the stop (``t_fail ≤ t ≤ t_line``) with ``joint`` (1..6) held at ``angle`` [rad] bit
+    for bit, and the fault-tolerant line (``t ≥ t_line``) to ``goal_pose`` along ``line``, each by
+    :func:`verify`; then the junctions: the healthy joints' q, qd and qdd may change across a
+    junction only as their v, a and j limits allow over the actual interval, and the failed joint
+    is held from the seizure on. The failed joint's own seizure (its velocity dropping to 0) is the
+    failure, not a planned motion, and is not held to its limits."""
     t = np.asarray(traj.t, float)
     j = check_joint_number(joint) - 1
+    if len(t) < 2 or np.any(np.diff(t) <= 0):
+        return Verification(False, ("time does not increase strictly (or too few samples)",), _figures({}))
+    fails, fig = _pieces(arm, traj, joint, angle, t_fail, t_line, goal_pose, line, tol, period)
+    x = {"q": traj.q, "qd": traj.qd, "qdd": traj.qdd}
+    free = np.delete(np.arange(6), j)
+    # across each junction: the last sample before it and the first after it
+    for name, after_j in (("seizure", t >= t_fail - 1e-12), ("line start", t > t_line + 1e-12)):
+        k = int(np.argmax(after_j))
+        if after_j.any() and k > 0:
+            f, g = sc.junction(arm, t, x, k, free, tol.limit_rel, name)
+            fails += f
+            _merge(fig, g)
+    after = t >= t_fail - 1e-12
+    if np.any(traj.q[after, j] != angle) or np.any(traj.qd[after, j] != 0) or np.any(traj.qdd[after, j] != 0):
+        fails.append(f"the failed joint {joint} moves after the seizure")
+    if len(t) >= 2:
+        f, g = sc.grid(t, period)
+        fails += f
+        fig.update(g)
+    fig.update(duration=float(t[-1] - t[0]), samples=float(len(t)))
+    return Verification(not fails, tuple(fails), _figures(fig))
+
+
+def _pieces(arm: Kinematics, traj: JointTrajectory, joint: int, angle: float, t_fail: float, t_line: float,
+            goal_pose: np.ndarray, line: tuple[np.ndarray, np.ndarray], tol: VerifyTolerances,
+            period: float | None) -> tuple[list[str], dict[str, float]]:
+    t = np.asarray(traj.t, float)
     fails: list[str] = []
-    fig: dict[str, float] = {"duration": float(t[-1] - t[0]) if len(t) else 0.0}
-    if len(t) < 3 or np.any(np.diff(t) <= 0):
-        return Verification(False, ("time does not increase strictly (or too few samples)",), fig)
-    pieces = {"nominal": t < t_fail, "stop": (t >= t_fail) & (t <= t_line + 1e-12), "line": t >= t_line - 1e-12}
+    fig: dict[str, float] = {}
+    pieces = {"nominal": t < t_fail - 1e-12, "stop": (t >= t_fail - 1e-12) & (t <= t_line + 1e-12), "line": t >= t_line - 1e-12}
     for name, m in pieces.items():
         idx = np.flatnonzero(m)
-        if len(idx) < 2:  # a failure at t = 0 has no nominal samples, a stop from rest one sample
-            if name == "line":
-                fails.append("line: fewer than 2 samples")
+        if len(idx) < 2 and name != "line":  # a failure at t = 0 has no nominal samples, a stop from rest one
             continue
+        held = name != "nominal"
         sub = JointTrajectory(t[idx], traj.q[idx], traj.qd[idx], traj.qdd[idx], traj.qddd[idx],
-                              locked_joint=None if name == "nominal" else joint, locked_angle=None if name == "nominal" else angle)
-        kw: dict[str, Any] = {"at_rest": name == "line", "tol": tol}
+                              locked_joint=joint if held else None, locked_angle=angle if held else None)
+        kw: dict[str, Any] = {"at_rest": "end" if name == "line" else False, "tol": tol, "period": period}
         if name == "line":
             kw.update(goal_pose=goal_pose, line=line)
         v = verify(arm, sub, **kw)
-        if name == "nominal":  # from rest; its end is the failure, in motion
-            if np.abs(traj.qd[idx[0]]).max() > tol.limit_rel * arm.v_max.min():
-                fails.append("nominal: does not start at rest")
+        if name == "nominal" and np.abs(traj.qd[idx[0]]).max() > tol.limit_rel * arm.v_max.min():
+            fails.append("nominal: does not start at rest")
         fails.extend(f"{name}: {f}" for f in v.failures)
-        fig.update({f"{name}_{k}": x for k, x in v.figures.items()})
-    free = np.delete(np.arange(6), j)
-    for name, k in (("seizure", int(np.argmax(t >= t_fail))), ("line start", int(np.argmax(t >= t_line - 1e-12)))):
-        if k == 0:
+        _merge(fig, {k: x for k, x in v.figures.items() if x is not None and k not in ("duration", "samples")})
+    return fails, fig
+
+
+# ------------------------------------------------------------------------------------ problem level
+@dataclass(frozen=True, eq=False)
+class PlanRecord:
+    """What a plan claims, the input of :func:`verify_plan`: the ``trajectory`` with its phase
+    labels, the grasp it chose (``gamma`` [rad], ``slide`` [m], ``tilt`` (t1, t2) [rad]), the path
+    ``strategy``, the seizure time ``t_fail`` [s] (None for a joint already locked) and the
+    ``locked_angle`` [rad] it held the failed joint at."""
+
+    trajectory: JointTrajectory
+    gamma: float
+    slide: float
+    tilt: tuple[float, float]
+    strategy: str
+    t_fail: float | None
+    locked_angle: float
+
+
+class _HasRecord(Protocol):
+    @property
+    def record(self) -> PlanRecord | None: ...
+
+
+def clearance_samples(traj: JointTrajectory) -> np.ndarray:
+    """The one sampling rule for clearance, shared by planning and verification: every sample of
+    the fault-tolerant path (every sample not labelled nominal or stop), as indices ``(n,)``."""
+    ph = np.asarray(traj.phase)
+    if len(ph) != len(traj.t):
+        return np.arange(len(traj.t))
+    return np.flatnonzero(~np.isin(ph, PHASES))
+
+
+def verify_plan(problem: "Problem", plan: "PlanRecord | _HasRecord", *, scene: Any = None) -> Verification:
+    """Verify a plan (a :class:`PlanRecord`, or anything with a ``record``, such as a
+    :class:`planner.result.PlanResult`) against ``problem``; see the module docstring. ``scene``:
+    the problem's :class:`robot.collision.ClearanceScene` if already built (else built here)."""
+    rec = plan if isinstance(plan, PlanRecord) else plan.record
+    if rec is None:
+        return Verification(False, ("the plan has no trajectory to verify",), _figures({}))
+    fails: list[str] = []
+    fig: dict[str, float] = {}
+    env = problem.envelope
+    if not env.contains(rec.gamma, rec.slide, rec.tilt):
+        fails.append("the recorded grasp lies outside the problem's envelope")
+    goal = env.pose(problem.goal.pose, rec.gamma, rec.slide, rec.tilt)  # re-derived, not read from the plan
+    tr = rec.trajectory
+    opts = problem.planner
+    tol = VerifyTolerances(path_deviation=opts.path_deviation, attitude=opts.max_attitude_deviation)
+    if len(tr) and tr.t[0] != 0.0:
+        fails.append(f"the trajectory starts at t = {tr.t[0]:.6g} s, not 0")
+    if problem.failure.during_motion:
+        v = _verify_during_motion(problem, rec, goal, tol, fails)
+    else:
+        v = _verify_locked(problem, rec, goal, tol, fails)
+    fails += list(v.failures)
+    fig.update({k: x for k, x in v.figures.items() if x is not None})
+    if len(tr):
+        fails += _lower_bound(problem, rec, fig)
+        if problem.geometry is not None:
+            fails += _clearance(problem, tr, fig, scene)
+    return Verification(not fails, tuple(fails), _figures(fig))
+
+
+def _verify_locked(problem: "Problem", rec: PlanRecord, goal: np.ndarray, tol: VerifyTolerances,
+                   fails: list[str]) -> Verification:
+    arm, f = problem.arm, problem.failure
+    if rec.t_fail is not None:
+        fails.append("the plan is for a failure during motion, the problem for a joint already locked")
+    if rec.locked_angle != f.angle:
+        fails.append(f"the plan holds joint {f.joint} at {math.degrees(rec.locked_angle):.6f}°, the problem at "
+                     f"{math.degrees(float(f.angle)):.6f}°")
+    tr = replace(rec.trajectory, locked_joint=f.joint, locked_angle=f.angle)
+    moving = problem.start_qd is not None and bool(np.any(problem.start_qd))
+    if len(tr) and moving and np.abs(tr.qd[0] - problem.start_qd).max() > 1e-9 * max(1.0, float(np.abs(problem.start_qd).max())):
+        fails.append("the trajectory does not start with the problem's start velocity")
+    line = None
+    if len(tr):
+        line = (arm.fk(tr.q[0])[:3, 3], goal[:3, 3])
+        if np.abs(tr.q[0] - problem.start_q).max() > 1e-12:
+            fails.append("the trajectory does not start at the problem's start configuration")
+    return verify(arm, tr, start_pose=arm.fk(problem.start_q), goal_pose=goal, line=line, tol=tol,
+                  at_rest="end" if moving else True, period=problem.planner.period)
+
+
+def _verify_during_motion(problem: "Problem", rec: PlanRecord, goal: np.ndarray, tol: VerifyTolerances,
+                          fails: list[str]) -> Verification:
+    from .failure import seizure_time
+
+    arm, f = problem.arm, problem.failure
+    tr = rec.trajectory
+    if rec.t_fail is None:
+        fails.append("the plan is for a joint already locked, the problem for a failure during motion")
+        return Verification(False, (), _figures({}))
+    t_ref, nominal = seizure_time(arm, problem.start_q, problem.nominal_q, f.joint, at_time=f.time, at_angle=f.angle)
+    angle = float(f.angle) if f.angle is not None else float(nominal.at_time(t_ref)[0][f.joint - 1])
+    if abs(rec.t_fail - t_ref) > 1e-9:
+        fails.append(f"the joint seizes at t = {rec.t_fail:.6f} s in the plan, at {t_ref:.6f} s in the problem")
+    if rec.locked_angle != angle:
+        fails.append(f"joint {f.joint} is held at {math.degrees(rec.locked_angle):.6f}°, not the seizure angle "
+                     f"{math.degrees(angle):.6f}°")
+    before = np.asarray(tr.t) < t_ref
+    if before.any():
+        q_ref = np.array([nominal.at_time(float(t))[0] for t in tr.t[before]])
+        miss = float(np.abs(q_ref - tr.q[before]).max())
+        if miss > 1e-9:
+            fails.append(f"the samples before the failure leave the problem's nominal motion by {miss:.3g} rad")
+    path = np.flatnonzero(~np.isin(np.asarray(tr.phase), PHASES)) if len(tr.phase) == len(tr) else np.arange(0)
+    if not len(path):
+        fails.append("the plan has no fault-tolerant path after the stop")
+        return Verification(False, (), _figures({}))
+    k = int(path[0]) - 1 if path[0] > 0 else 0  # the stop's last sample is the line's start
+    line = (arm.fk(tr.q[k])[:3, 3], goal[:3, 3])
+    return verify_joined(arm, tr, joint=f.joint, angle=angle, t_fail=t_ref, t_line=float(tr.t[k]), goal_pose=goal,
+                         line=line, tol=tol, period=problem.planner.period)
+
+
+def _lower_bound(problem: "Problem", rec: PlanRecord, fig: dict[str, float]) -> list[str]:
+    """The path phase cannot be faster than its slowest joint alone, moved rest to rest (from the
+    start velocity, if any) by a time-optimal jerk-limited profile (Ruckig, one joint at a time)."""
+    from ruckig import InputParameter, Result, Ruckig, Trajectory
+
+    tr, arm = rec.trajectory, problem.arm
+    path = clearance_samples(tr)
+    if len(path) < 2:
+        return []
+    k0, k1 = int(path[0]) - (1 if path[0] > 0 else 0), int(path[-1])
+    q0, q1, v0 = tr.q[k0], tr.q[k1], tr.qd[k0]
+    bound = 0.0
+    for j in range(6):
+        inp, out = InputParameter(1), Trajectory(1)
+        inp.current_position, inp.current_velocity, inp.current_acceleration = [q0[j]], [v0[j]], [0.0]
+        inp.target_position, inp.target_velocity, inp.target_acceleration = [q1[j]], [0.0], [0.0]
+        inp.max_velocity, inp.max_acceleration, inp.max_jerk = [arm.v_max[j]], [arm.a_max[j]], [arm.j_max[j]]
+        try:
+            if Ruckig(1).calculate(inp, out) in (Result.Working, Result.Finished):
+                bound = max(bound, float(out.duration))
+        except Exception:  # noqa: BLE001 - a bound Ruckig cannot compute is simply not used
             continue
-        dt = t[k] - t[k - 1]
-        for what, x, lim in (("position", traj.q, arm.v_max), ("velocity", traj.qd, arm.a_max), ("acceleration", traj.qdd, arm.j_max)):
-            u = float((np.abs(x[k, free] - x[k - 1, free]) / (lim[free] * dt)).max())
-            fig[f"{name}_{what}_jump"] = u
-            if u > 1.0 + tol.limit_rel:
-                fails.append(f"{name}: a healthy joint's {what} jumps by {u:.4g} x what its limit allows in {dt:.4g} s")
-    after = t >= t_fail
-    if np.any(traj.q[after, j] != angle) or np.any(traj.qd[after, j] != 0) or np.any(traj.qdd[after, j] != 0):
-        fails.append(f"the failed joint {joint} moves after the seizure")
-    return Verification(not fails, tuple(fails), fig)
+    took = float(tr.t[k1] - tr.t[k0])
+    fig["duration_lower_bound"] = bound
+    h = problem.planner.period
+    if took < bound - 2 * h:
+        return [f"the path takes {took:.4f} s, less than its slowest joint needs alone ({bound:.4f} s)"]
+    return []
+
+
+def _clearance(problem: "Problem", tr: JointTrajectory, fig: dict[str, float], scene: Any) -> list[str]:
+    """Clearance [m] of the gripper to the problem's geometry at :func:`clearance_samples`."""
+    assert problem.geometry is not None
+    scene = problem.geometry.scene() if scene is None else scene
+    idx = clearance_samples(tr)
+    if not len(idx):
+        return []
+    T = problem.arm.fk(tr.q[idx])
+    d = np.array([float(scene.clearance(Ti).distance) for Ti in T])
+    k = int(np.argmin(d))
+    fig.update(clearance_min=float(d[k]), clearance_min_time=float(tr.t[idx[k]]), clearance_samples=float(len(idx)))
+    need = problem.envelope.min_clearance
+    if not d[k] >= need:
+        return [f"the gripper passes within {d[k] * 1e3:.2f} mm of the geometry at t = {tr.t[idx[k]]:.3f} s "
+                f"(min_clearance {need * 1e3:.2f} mm)"]
+    return []

@@ -1,14 +1,28 @@
 """ftplan's kinematics: arms, FK, Jacobian, manipulability, closed-form IK (healthy and with one
-joint locked) and workspace sampling. Knows arms, nothing of tasks. SI units: m, rad, s."""
+joint locked) and workspace sampling. Knows arms, nothing of tasks. SI units: m, rad, s.
+
+Importing ``robot`` compiles nothing: the IK kernels (numba) load when IK is first used.
+"""
 
 import logging
+from typing import Any
 
-from .arm import Arm, PAPER_DH
+from .arm import PAPER_DH, Arm
+from .branch import BRANCHES, PAPER_BRANCH, Branch
 from .errors import FtplanError, InputError
-from .ik import BRANCHES, PAPER_BRANCH, Branch, IKBatch, IKSolutions
+from .kinematics import Kinematics
 
 logging.getLogger("ftplan").addHandler(logging.NullHandler())
 
 __all__ = [
-    "Arm", "PAPER_DH", "FtplanError", "InputError", "Branch", "BRANCHES", "PAPER_BRANCH", "IKBatch", "IKSolutions",
+    "Arm", "Kinematics", "PAPER_DH", "FtplanError", "InputError", "Branch", "BRANCHES", "PAPER_BRANCH", "IKBatch",
+    "IKSolutions",
 ]
+
+
+def __getattr__(name: str) -> Any:
+    if name in ("IKBatch", "IKSolutions"):  # their module loads the compiled kernels
+        from . import ik
+
+        return getattr(ik, name)
+    raise AttributeError(f"module 'robot' has no attribute {name!r}")

@@ -1,203 +1,34 @@
-"""The :class:`Arm` model: a 6R arm from a DH table, with limits, FK, Jacobian and manipulability."""
+"""The :class:`Arm` facade: an arm's kinematics (:class:`robot.kinematics.Kinematics`) plus its
+inverse kinematics, healthy (:meth:`Arm.ik`) and with one joint locked (:meth:`Arm.lock`).
+
+The IK modules are imported when first used, so building an arm and its forward kinematics
+compiles nothing (the IK kernels are numba-compiled, cached on disk after the first run).
+"""
 
 from __future__ import annotations
 
-import math
-from dataclasses import dataclass, field
-from functools import cached_property
-from typing import TYPE_CHECKING, Any, Sequence
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
 
-import numpy as np
-
-from .checks import check_array, check_joint_number, check_joints, check_scalar, check_transform
-from .dh import DHTable, chain_frames, chain_jacobian, chain_tool, table_from_rows
+from .checks import check_joint_number, check_scalar
 from .errors import InputError
-from .ik_closed import family_params, pack_constants
-from .spatial import invert, rot_x, translation
+from .kinematics import PAPER_DH, Kinematics
 
 if TYPE_CHECKING:
     from .ik import IKBatch, IKSolutions
     from .locked import LockedArm
 
-_DEG = math.pi / 180.0
-
-#: The paper's arm (design.md §1): standard DH rows (a [m], alpha [rad], d [m], offset [rad]).
-PAPER_DH = (
-    (0.0, -90 * _DEG, 0.0, 0.0),
-    (0.985, 0.0, 0.0, 0.0),
-    (0.0, 90 * _DEG, 0.0, 0.0),
-    (0.0, -90 * _DEG, -0.765, 0.0),
-    (0.0, 90 * _DEG, 0.0, 0.0),
-    (0.0, 0.0, 0.382, 0.0),
-)
-
-
-def _vec6(x: Any, name: str, *, positive: bool = False) -> np.ndarray:
-    """A per-joint vector ``(6,)`` (a scalar applies to every joint), read-only float64."""
-    try:
-        v = np.asarray(x, dtype=np.float64)
-    except (TypeError, ValueError):
-        raise InputError(f"{name}: expected a number or 6 numbers, got {x!r}") from None
-    v = check_array(np.full(6, v) if v.ndim == 0 else v, name, (6,), allow_batch=False).copy()
-    if positive and np.any(v <= 0):
-        i = int(np.argmax(v <= 0))
-        raise InputError(f"{name}: every limit must be > 0, joint {i + 1} has {v[i]}")
-    v.setflags(write=False)
-    return v
+__all__ = ["Arm", "PAPER_DH"]
 
 
 @dataclass(frozen=True, eq=False)
-class Arm:
-    """A 6R serial arm: ``T_base_tool(q) = base · A1(q1) ⋯ A6(q6) · tool`` in standard DH.
+class Arm(Kinematics):
+    """A 6R serial arm with FK, Jacobian, manipulability (:class:`Kinematics`) and IK.
 
-    Angles in rad, lengths in m. Limits are per joint ``(6,)``: position ``q_min``/``q_max`` [rad],
-    velocity ``v_max`` [rad/s], acceleration ``a_max`` [rad/s²], jerk ``j_max`` [rad/s³].
-    Build with :meth:`paper` or :meth:`from_dh`.
+    Build with :meth:`paper` or :meth:`from_dh`. ``ik_method`` says which IK solver the arm gets:
+    ``"closed-form"`` for the paper's family, else ``"numerical"``.
     """
 
-    dh: DHTable
-    base: np.ndarray = field(default_factory=lambda: np.eye(4))
-    tool: np.ndarray = field(default_factory=lambda: np.eye(4))
-    q_min: np.ndarray = field(default_factory=lambda: np.full(6, -math.pi))
-    q_max: np.ndarray = field(default_factory=lambda: np.full(6, math.pi))
-    v_max: np.ndarray = field(default_factory=lambda: np.full(6, 0.5))
-    a_max: np.ndarray = field(default_factory=lambda: np.full(6, 1.0))
-    j_max: np.ndarray = field(default_factory=lambda: np.full(6, 5.0))
-    name: str = "custom"
-
-    def __post_init__(self) -> None:
-        for nm in ("base", "tool"):
-            T = check_transform(getattr(self, nm), nm).copy()
-            if T.shape != (4, 4):
-                raise InputError(f"{nm}: expected one (4, 4) transform, got shape {T.shape}")
-            T.setflags(write=False)
-            object.__setattr__(self, nm, T)
-        object.__setattr__(self, "q_min", _vec6(self.q_min, "q_min"))
-        object.__setattr__(self, "q_max", _vec6(self.q_max, "q_max"))
-        bad = self.q_max <= self.q_min
-        if np.any(bad):
-            i = int(np.argmax(bad))
-            raise InputError(f"q_max: joint {i + 1} has q_max = {self.q_max[i]} <= q_min = {self.q_min[i]}")
-        for nm in ("v_max", "a_max", "j_max"):
-            object.__setattr__(self, nm, _vec6(getattr(self, nm), nm, positive=True))
-
-    # ---------------------------------------------------------------- construction
-    @classmethod
-    def paper(cls, **limits: Any) -> "Arm":
-        """The paper's arm (Mu et al. 2016, Table 1 read as standard DH; design.md §1).
-
-        The paper prints no limits. Defaults: positions ±180° (its "range of 360°"); velocity 30°/s,
-        acceleration 60°/s², jerk 300°/s³ on joints 1–3 and 45°/s, 90°/s², 450°/s³ on the wrist,
-        plausible for a 2 m space arm. Override any of ``q_min, q_max, v_max, a_max, j_max``.
-        """
-        big, wrist = (30.0, 60.0, 300.0), (45.0, 90.0, 450.0)
-        defaults: dict[str, Any] = dict(
-            q_min=np.full(6, -math.pi), q_max=np.full(6, math.pi),
-            v_max=np.array([big[0]] * 3 + [wrist[0]] * 3) * _DEG,
-            a_max=np.array([big[1]] * 3 + [wrist[1]] * 3) * _DEG,
-            j_max=np.array([big[2]] * 3 + [wrist[2]] * 3) * _DEG,
-        )
-        defaults.update(limits)
-        return cls.from_dh(PAPER_DH, name="paper", **defaults)
-
-    @classmethod
-    def from_dh(
-        cls,
-        rows: Sequence[Sequence[float]],
-        *,
-        convention: str = "standard",
-        base: Any = None,
-        tool: Any = None,
-        q_min: Any = None,
-        q_max: Any = None,
-        v_max: Any = None,
-        a_max: Any = None,
-        j_max: Any = None,
-        name: str = "custom",
-    ) -> "Arm":
-        """An arm from 6 DH rows ``(a, alpha, d[, offset])`` in m and rad.
-
-        ``convention="modified"`` reads rows as Craig's ``(a_{i-1}, alpha_{i-1}, d_i, offset_i)``.
-        ``base``/``tool`` are (4, 4) transforms (``T_world_base``, ``T_flange_tool``). Scalar limits
-        apply to every joint.
-        """
-        table, conv_base = table_from_rows(rows, convention)
-        base_T = np.eye(4) if base is None else check_transform(base, "base")
-        kw = {k: v for k, v in dict(q_min=q_min, q_max=q_max, v_max=v_max, a_max=a_max, j_max=j_max).items() if v is not None}
-        return cls(dh=table, base=base_T @ conv_base, tool=np.eye(4) if tool is None else tool, name=name, **kw)
-
-    # ---------------------------------------------------------------- derived, cached
-    @cached_property
-    def family(self) -> np.ndarray | None:
-        """Closed-form kernel parameters ``(9,)`` (see :mod:`robot.ik_closed`), or ``None``: IK is numerical."""
-        return family_params(self.dh)
-
-    @cached_property
-    def _tool_total(self) -> np.ndarray:
-        """Constant transform from the joint-6 ``Rz·Tz`` frame to the tool: ``Tx(a6)·Rx(α6)·tool``."""
-        return translation([self.dh.a[5], 0.0, 0.0]) @ rot_x(self.dh.alpha[5]) @ self.tool
-
-    @cached_property
-    def _base_inv(self) -> np.ndarray:
-        return invert(self.base)
-
-    @cached_property
-    def _tool_total_inv(self) -> np.ndarray:
-        return invert(self._tool_total)
-
-    @cached_property
-    def _K(self) -> np.ndarray:
-        """Packed constants for the compiled kernels (:func:`robot.ik_closed.pack_constants`)."""
-        return pack_constants(self.family, self._base_inv, self._tool_total_inv, self.dh.offset, self.q_min, self.q_max,
-                              self._dh_packed, self.base, self.tool)
-
-    def to_kernel_frame(self, T: np.ndarray) -> np.ndarray:
-        """Tool pose(s) in the world -> the closed-form kernel's flange pose(s) ``(..., 4, 4)``."""
-        return self._base_inv @ T @ self._tool_total_inv
-
-    # ---------------------------------------------------------------- kinematics
-    @cached_property
-    def _dh_packed(self) -> np.ndarray:
-        return self.dh.packed
-
-    def link_frames(self, q: Any) -> np.ndarray:
-        """World poses of frames 0..6 (0 = base, i = after joint i, before the tool): ``(..., 7, 4, 4)``."""
-        q = check_joints(q)
-        F = chain_frames(self._dh_packed, self.base, np.ascontiguousarray(q.reshape(-1, 6)))
-        return F.reshape(q.shape[:-1] + (7, 4, 4))
-
-    def fk(self, q: Any) -> np.ndarray:
-        """Tool pose ``T_world_tool`` for joint angles ``q (..., 6)`` [rad] -> ``(..., 4, 4)``."""
-        q = check_joints(q)
-        T = chain_tool(self._dh_packed, self.base, self.tool, np.ascontiguousarray(q.reshape(-1, 6)))
-        return T.reshape(q.shape[:-1] + (4, 4))
-
-    def jacobian(self, q: Any) -> np.ndarray:
-        """Geometric Jacobian of the tool point, world frame, rows ``[v; ω]``: ``(..., 6) -> (..., 6, 6)``."""
-        q = check_joints(q)
-        J = chain_jacobian(self._dh_packed, self.base, self.tool, np.ascontiguousarray(q.reshape(-1, 6)))
-        return J.reshape(q.shape[:-1] + (6, 6))
-
-    def manipulability(self, q: Any, locked_joint: int | None = None) -> np.ndarray:
-        """Yoshikawa's measure ``sqrt(det(J Jᵀ))`` = |det J|, ``(..., 6) -> (...)``.
-
-        With ``locked_joint`` (1..6) that joint's column is removed and the measure of the 6×5
-        Jacobian is ``sqrt(det(Jᵀ J))``, the product of its singular values (``J Jᵀ`` is singular).
-        """
-        J = self.jacobian(q)
-        if locked_joint is None:
-            return np.abs(np.linalg.det(J))
-        j = check_joint_number(locked_joint, "locked_joint") - 1
-        Jr = np.delete(J, j, axis=-1)
-        G = np.swapaxes(Jr, -1, -2) @ Jr
-        return np.sqrt(np.maximum(np.linalg.det(G), 0.0))
-
-    def within_limits(self, q: Any, tol: float = 1e-12) -> np.ndarray:
-        """Whether joint vectors ``(..., 6)`` lie inside the position limits -> ``(...)`` bool."""
-        q = check_joints(q)
-        return np.all((q >= self.q_min - tol) & (q <= self.q_max + tol), axis=-1)
-
-    # ---------------------------------------------------------------- inverse kinematics
     def ik(self, T: Any, **options: Any) -> "IKSolutions":
         """Every IK solution of one tool pose ``T (4, 4)``; see :func:`robot.ik.solve`."""
         from .ik import solve
@@ -211,11 +42,15 @@ class Arm:
         return solve_batch(self, T)
 
     def lock(self, joint: int, angle: float) -> "LockedArm":
-        """The 5-DOF arm with ``joint`` (numbered 1..6) held at ``angle`` [rad]."""
+        """The 5-DOF arm with ``joint`` (numbered 1..6) held at ``angle`` [rad], inside its limits."""
         from .locked import LockedArm
 
-        return LockedArm(self, check_joint_number(joint), check_scalar(angle, "angle"))
+        j = check_joint_number(joint)
+        a = check_scalar(angle, "angle")
+        lo, hi = float(self.q_min[j - 1]), float(self.q_max[j - 1])
+        if not lo - 1e-12 <= a <= hi + 1e-12:
+            raise InputError(f"angle: {a:.6g} rad is outside joint {j}'s limits [{lo:.6g}, {hi:.6g}] rad")
+        return LockedArm(self, j, a)
 
     def __repr__(self) -> str:
-        kind = "closed-form" if self.family is not None else "numerical IK"
-        return f"Arm(name={self.name!r}, {kind})"
+        return f"Arm(name={self.name!r}, {self.ik_method} IK)"

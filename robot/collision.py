@@ -33,29 +33,25 @@ a candidate set of directions (FCL's EPA direction, face normals and edge–edge
 pairs of polytopes, spheres and capsules that set is complete and the depth is certified; a
 cylinder makes it incomplete (the value is still a lower bound, within ~1e-6 m in practice).
 
-Meshes: a non-convex mesh is replaced by its convex hull, which contains it — an over-approximation
-of the solid, so clearance can only be under-estimated (conservative). Pass convex pieces
-(:meth:`Shape.mesh_pieces`) for a tighter fit. Overlapping BVH meshes report distance 0 in FCL
-instead of a depth, so no BVH model is used. Convex hulls need scipy (trimesh uses it).
+Shapes and bodies are :mod:`robot.shapes`. Meshes enter as convex hulls or convex pieces:
+overlapping BVH meshes report distance 0 in FCL instead of a depth, so no BVH model is used.
 """
 
 from __future__ import annotations
 
 import logging
 import math
-import os
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Any
 
 import fcl
 import numpy as np
-import trimesh
-from numba import njit
 
-from .checks import check_array, check_scalar, check_transform
+from .checks import check_scalar, check_transform
 from .errors import InputError
+from .jit import njit
+from .shapes import SHAPE_KINDS, Body, Shape, _check_pose, load_mesh, sample_points
 
 __all__ = [
     "SHAPE_KINDS", "Shape", "Body", "ClearanceOptions", "PairDistance", "Clearance", "ClearanceScene",
@@ -63,295 +59,6 @@ __all__ = [
 ]
 
 log = logging.getLogger("ftplan.collision")
-
-#: Shape kinds. Cylinders and capsules have their axis along the shape's local z and are centred.
-SHAPE_KINDS = ("box", "cylinder", "sphere", "capsule", "convex")
-
-_MESH_SUFFIXES = (".stl", ".obj", ".ply")
-
-
-# --------------------------------------------------------------------------------------------
-# Shapes and bodies
-# --------------------------------------------------------------------------------------------
-
-def _check_pose(pose: Any, name: str) -> np.ndarray:
-    if pose is None:
-        return np.eye(4)
-    T = check_transform(pose, name)
-    if T.shape != (4, 4):
-        raise InputError(f"{name}: expected one (4, 4) homogeneous transform, got shape {T.shape}")
-    return T.copy()
-
-
-def _check_name(name: Any, what: str) -> str:
-    if not isinstance(name, str) or not name:
-        raise InputError(f"{what}: expected a non-empty string, got {name!r}")
-    return name
-
-
-@dataclass(frozen=True, eq=False)
-class Shape:
-    """One convex shape with a fixed pose ``pose (4, 4)`` [m] in its parent (body) frame.
-
-    Build shapes with the class methods. Sizes are in metres: ``extents (3,)`` full box edge lengths;
-    ``radius``; ``length`` the full length of a cylinder, or of a capsule's cylindrical part (the
-    distance between its cap centres; overall length ``length + 2 radius``). A ``convex`` shape keeps
-    its hull ``vertices (V, 3)`` and outward ``faces (F, 3)`` in the shape frame. ``group`` names the
-    mesh that convex pieces came from (excluding the group excludes every piece).
-    """
-
-    kind: str
-    name: str
-    pose: np.ndarray
-    extents: np.ndarray | None = None
-    radius: float = 0.0
-    length: float = 0.0
-    vertices: np.ndarray | None = None
-    faces: np.ndarray | None = None
-    group: str = ""
-
-    def __post_init__(self) -> None:
-        name = _check_name(self.name, "shape name")
-        if self.kind not in SHAPE_KINDS:
-            raise InputError(f"{name}.kind: expected one of {', '.join(SHAPE_KINDS)}, got {self.kind!r}")
-        set_ = lambda k, v: object.__setattr__(self, k, v)  # noqa: E731
-        set_("pose", _check_pose(self.pose, f"{name}.pose"))
-        if self.kind == "box":
-            e = check_array(self.extents, f"{name}.extents", (3,), allow_batch=False)
-            if np.any(e <= 0):
-                raise InputError(f"{name}.extents: expected three positive edge lengths [m], got {e.tolist()}")
-            set_("extents", e.copy())
-        if self.kind in ("cylinder", "sphere", "capsule"):
-            set_("radius", check_scalar(self.radius, f"{name}.radius", positive=True))
-        if self.kind in ("cylinder", "capsule"):
-            set_("length", check_scalar(self.length, f"{name}.length", positive=True))
-        if self.kind == "convex":
-            if self.vertices is None or self.faces is None:
-                raise InputError(f"{name}: a convex shape needs vertices and faces (use Shape.convex or Shape.mesh)")
-            V = check_array(self.vertices, f"{name}.vertices", (3,))
-            F = np.asarray(self.faces)
-            if V.ndim != 2 or len(V) < 4 or F.ndim != 2 or F.shape[1] != 3 or len(F) < 4:
-                raise InputError(f"{name}.vertices/faces: expected a closed hull (≥ 4 vertices (V, 3), ≥ 4 faces (F, 3)), "
-                                 f"got {V.shape} and {F.shape}")
-            set_("vertices", V.copy())
-            set_("faces", F.astype(np.int64))
-
-    # -- constructors ------------------------------------------------------------------------
-    @classmethod
-    def box(cls, extents: Any, pose: Any = None, name: str = "box") -> "Shape":
-        """Box with full edge lengths ``extents (3,)`` [m], centred on its frame."""
-        return cls("box", name, pose, extents=extents)
-
-    @classmethod
-    def cylinder(cls, radius: float, length: float, pose: Any = None, name: str = "cylinder") -> "Shape":
-        """Cylinder of ``radius`` and full ``length`` [m] along local z, centred."""
-        return cls("cylinder", name, pose, radius=radius, length=length)
-
-    @classmethod
-    def sphere(cls, radius: float, pose: Any = None, name: str = "sphere") -> "Shape":
-        """Sphere of ``radius`` [m] centred on its frame."""
-        return cls("sphere", name, pose, radius=radius)
-
-    @classmethod
-    def capsule(cls, radius: float, length: float, pose: Any = None, name: str = "capsule") -> "Shape":
-        """Capsule: the points within ``radius`` of a segment of ``length`` [m] along local z, centred."""
-        return cls("capsule", name, pose, radius=radius, length=length)
-
-    @classmethod
-    def convex(cls, points: Any, pose: Any = None, name: str = "convex", *, group: str = "") -> "Shape":
-        """The convex hull of ``points (n, 3)`` [m, shape frame]."""
-        P = check_array(points, f"{name}.points", (3,))
-        if P.ndim != 2 or len(P) < 4:
-            raise InputError(f"{name}.points: expected at least 4 points of shape (n, 3), got {P.shape}")
-        hull = _hull(P, f"{name}.points")
-        return cls("convex", name, pose, vertices=hull.vertices, faces=hull.faces, group=group)
-
-    @classmethod
-    def mesh(cls, source: "str | os.PathLike[str] | trimesh.Trimesh", pose: Any = None, name: str = "mesh", *,
-             scale: float = 1.0) -> "Shape":
-        """The convex hull of a mesh (an STL/OBJ/PLY path or a ``trimesh.Trimesh``), ``scale`` m per
-        file unit (1e-3 for a file in mm). The hull contains the mesh: clearance is conservative."""
-        m = load_mesh(source, f"{name}.source", scale=scale)
-        return cls.convex(m.vertices, pose, name)
-
-    @classmethod
-    def mesh_pieces(cls, pieces: Sequence[Any], pose: Any = None, name: str = "mesh", *,
-                    scale: float = 1.0) -> list["Shape"]:
-        """Shapes ``name#0, name#1, …`` (group ``name``) from convex pieces: meshes, paths or point
-        arrays ``(n, 3)``. Each piece is replaced by its convex hull (exact for a convex piece)."""
-        if isinstance(pieces, (str, os.PathLike, trimesh.Trimesh)) or len(pieces) == 0:
-            raise InputError(f"{name}.pieces: expected a non-empty list of convex pieces, got {type(pieces).__name__}")
-        out = []
-        for i, piece in enumerate(pieces):
-            where = f"{name}.pieces[{i}]"
-            if isinstance(piece, (str, os.PathLike, trimesh.Trimesh)):
-                pts = np.asarray(load_mesh(piece, where, scale=scale).vertices, dtype=np.float64)
-            else:
-                pts = check_array(piece, where, (3,)) * check_scalar(scale, f"{name}.scale", positive=True)
-            out.append(cls.convex(pts, pose, f"{name}#{i}", group=name))
-        return out
-
-    @classmethod
-    def from_spec(cls, spec: Mapping[str, Any]) -> "Shape | list[Shape]":
-        """A shape from a mapping (e.g. a problem-file table): ``kind`` (box, cylinder, sphere,
-        capsule, mesh), ``name``, optional ``pose`` (4×4 nested list), and the kind's sizes
-        (``extents``; ``radius``; ``radius`` + ``length``; ``path`` [+ ``scale``])."""
-        if not isinstance(spec, Mapping):
-            raise InputError(f"shape spec: expected a mapping with a 'kind', got {type(spec).__name__}")
-        params = {"box": ("extents",), "cylinder": ("radius", "length"), "sphere": ("radius",),
-                  "capsule": ("radius", "length"), "mesh": ("path",)}
-        kind = spec.get("kind")
-        name = spec.get("name", str(kind))
-        if kind not in params:
-            raise InputError(f"{name}.kind: expected one of {', '.join(params)}, got {kind!r}")
-        optional = {"kind", "name", "pose"} | ({"scale"} if kind == "mesh" else set())
-        unknown = set(spec) - optional - set(params[kind])
-        if unknown:
-            raise InputError(f"{name}: unknown field(s) {sorted(unknown)} for a {kind} (expected {list(params[kind])})")
-        missing = [k for k in params[kind] if k not in spec]
-        if missing:
-            raise InputError(f"{name}: a {kind} needs {missing}")
-        pose = spec.get("pose")
-        if kind == "mesh":
-            return cls.mesh(spec["path"], pose, name, scale=spec.get("scale", 1.0))
-        return getattr(cls, kind)(*(spec[k] for k in params[kind]), pose=pose, name=name)
-
-    def to_trimesh(self, sections: int = 64) -> trimesh.Trimesh:
-        """A triangle mesh of the shape in its parent frame (curved shapes faceted, inscribed)."""
-        if self.kind == "box":
-            m = trimesh.creation.box(self.extents)
-        elif self.kind == "cylinder":
-            m = trimesh.creation.cylinder(self.radius, self.length, sections=sections)
-        elif self.kind == "sphere":
-            m = trimesh.creation.icosphere(4, self.radius)
-        elif self.kind == "capsule":
-            m = trimesh.creation.capsule(self.length, self.radius, count=[sections, sections])
-        else:
-            m = trimesh.Trimesh(self.vertices, self.faces, process=False)
-        m.apply_transform(self.pose)
-        return m
-
-
-def load_mesh(source: "str | os.PathLike[str] | trimesh.Trimesh", name: str = "source", *,
-              scale: float = 1.0) -> trimesh.Trimesh:
-    """A triangle mesh from an STL/OBJ/PLY file or a ``trimesh.Trimesh`` (copied), scaled by ``scale``."""
-    scale = check_scalar(scale, name.rsplit(".", 1)[0] + ".scale", positive=True)
-    m: Any
-    if isinstance(source, trimesh.Trimesh):
-        m = source.copy()
-    elif isinstance(source, (str, os.PathLike)):
-        path = Path(source)
-        if path.suffix.lower() not in _MESH_SUFFIXES:
-            raise InputError(f"{name}: expected a mesh file ({', '.join(_MESH_SUFFIXES)}), got {str(path)!r}")
-        if not path.is_file():
-            raise InputError(f"{name}: mesh file not found: {str(path)!r}")
-        try:
-            m = trimesh.load(path, force="mesh")
-        except Exception as exc:  # trimesh raises many types on malformed files
-            raise InputError(f"{name}: could not read mesh file {str(path)!r} ({exc})") from None
-    else:
-        raise InputError(f"{name}: expected a mesh path or a trimesh.Trimesh, got {type(source).__name__}")
-    if not isinstance(m, trimesh.Trimesh) or len(m.vertices) < 4 or len(m.faces) == 0:
-        raise InputError(f"{name}: expected a triangle mesh with at least 4 vertices, got an empty or non-mesh geometry")
-    if not np.all(np.isfinite(m.vertices)):
-        raise InputError(f"{name}: the mesh has non-finite vertex coordinates")
-    if scale != 1.0:
-        m.apply_scale(scale)
-    return m
-
-
-def _hull(points: np.ndarray, name: str) -> trimesh.Trimesh:
-    try:
-        with np.errstate(invalid="ignore", divide="ignore"):  # trimesh divides by a flat hull's zero volume
-            hull = trimesh.convex.convex_hull(points)
-            volume = float(hull.volume) if len(hull.faces) >= 4 else 0.0
-    except Exception as exc:  # scipy's QhullError for flat or repeated points
-        raise InputError(f"{name}: cannot build a convex hull (are the points flat or repeated?) ({exc})") from None
-    scale = float(np.ptp(points, axis=0).max())
-    if not volume > 1e-12 * scale**3:
-        raise InputError(f"{name}: the convex hull is flat (zero volume); a solid shape is needed")
-    return hull
-
-
-def _flatten(shapes: Iterable[Any]) -> list[Shape]:
-    out: list[Shape] = []
-    for s in shapes:
-        if isinstance(s, Shape):
-            out.append(s)
-        elif isinstance(s, Iterable) and not isinstance(s, (str, bytes)):
-            out.extend(_flatten(s))
-        else:
-            raise InputError(f"shapes: expected Shape objects (or lists of them), got {type(s).__name__}")
-    return out
-
-
-@dataclass(frozen=True, eq=False)
-class Body:
-    """A named rigid set of shapes. Shape poses are in the body's frame: the tool frame for a gripper,
-    the world frame for a target or an obstacle. ``shapes`` may nest lists (e.g. mesh pieces)."""
-
-    name: str
-    shapes: tuple[Shape, ...]
-
-    def __post_init__(self) -> None:
-        _check_name(self.name, "body name")
-        shapes = tuple(_flatten([self.shapes] if isinstance(self.shapes, Shape) else self.shapes))
-        if not shapes:
-            raise InputError(f"{self.name}.shapes: expected at least one shape")
-        names = [s.name for s in shapes]
-        dup = sorted({n for n in names if names.count(n) > 1})
-        if dup:
-            raise InputError(f"{self.name}.shapes: shape names must be unique in a body, repeated: {dup}")
-        object.__setattr__(self, "shapes", shapes)
-
-    def shape(self, name: str) -> Shape:
-        """The shape called ``name``."""
-        for s in self.shapes:
-            if s.name == name:
-                return s
-        raise InputError(f"{self.name}: no shape named {name!r} (has {[s.name for s in self.shapes]})")
-
-    def transformed(self, T: Any, name: str | None = None) -> "Body":
-        """This body moved by ``T (4, 4)``: every shape pose becomes ``T @ pose``."""
-        T = _check_pose(T, "T")
-        return Body(name or self.name, tuple(_replace_pose(s, T @ s.pose) for s in self.shapes))
-
-
-def _replace_pose(s: Shape, pose: np.ndarray) -> Shape:
-    return Shape(s.kind, s.name, pose, extents=s.extents, radius=s.radius, length=s.length,
-                 vertices=s.vertices, faces=s.faces, group=s.group)
-
-
-# --------------------------------------------------------------------------------------------
-# Surface samples (for the optimizer's own smooth surrogate)
-# --------------------------------------------------------------------------------------------
-
-def sample_points(body: "Body | Shape", spacing: float, *, seed: int = 0) -> np.ndarray:
-    """Surface points ``(M, 3)`` [m] of a body (or a shape) in the body's frame, about one per
-    ``spacing²`` of area (at least one per shape), seeded. Curved surfaces are sampled on a facet
-    mesh and projected back onto the exact sphere, cylinder side or capsule."""
-    spacing = check_scalar(spacing, "spacing", positive=True)
-    shapes = (body,) if isinstance(body, Shape) else body.shapes
-    rng = np.random.default_rng(seed)
-    out = []
-    for s in shapes:
-        local = _replace_pose(s, np.eye(4)).to_trimesh()
-        n = max(1, math.ceil(local.area / spacing**2))
-        P, _ = trimesh.sample.sample_surface(local, n, seed=rng)
-        P = np.asarray(P, dtype=np.float64)
-        if s.kind == "sphere":
-            P *= s.radius / np.linalg.norm(P, axis=1, keepdims=True)
-        elif s.kind == "cylinder":
-            side = np.abs(P[:, 2]) < 0.5 * s.length * (1 - 1e-9)
-            rho = np.hypot(P[side, 0], P[side, 1])
-            P[side, :2] *= (s.radius / rho)[:, None]
-        elif s.kind == "capsule":
-            axis = np.zeros_like(P)
-            axis[:, 2] = np.clip(P[:, 2], -0.5 * s.length, 0.5 * s.length)
-            r = P - axis
-            P = axis + r * (s.radius / np.linalg.norm(r, axis=1, keepdims=True))
-        out.append(P @ s.pose[:3, :3].T + s.pose[:3, 3])
-    return np.concatenate(out)
 
 
 # --------------------------------------------------------------------------------------------
@@ -535,7 +242,7 @@ def _sep(A: _Solid, B: _Solid, N: np.ndarray) -> np.ndarray:
 _K_BOX, _K_POINT, _K_CYL, _K_SEG, _K_HULL = 0, 1, 2, 3, 4
 
 
-@njit(cache=True)
+@njit
 def _support_nb(kind, R, t, p, V, d):
     """Support point of a core in the world frame: argmax over the core of d·x. ``p`` = box half
     extents, or (radius, half length, 0) for a cylinder, (0, half length, 0) for a segment."""
@@ -562,7 +269,7 @@ def _support_nb(kind, R, t, p, V, d):
     return t + R @ x
 
 
-@njit(cache=True)
+@njit
 def _affine_min(W, idx, m):
     """Minimum-norm point of the affine hull of rows ``W[idx[:m]]`` and its barycentric weights;
     ok = False when the points are affinely dependent (that face is covered by a smaller one)."""
@@ -602,7 +309,7 @@ def _affine_min(W, idx, m):
     return True, x, lam
 
 
-@njit(cache=True)
+@njit
 def _min_norm_nb(W, k):
     """Point of minimum norm in the convex hull of rows ``W[:k]`` (k ≤ 4): every face is tried, a
     face's affine minimiser counts when its weights are ≥ 0, the smallest one wins (the optimum lies
@@ -637,7 +344,7 @@ def _min_norm_nb(W, k):
     return best_x, best_mask, best_lam
 
 
-@njit(cache=True)
+@njit
 def _gjk_nb(ka, Ra, ta, pa_, Va, kb, Rb, tb, pb_, Vb, n0, tol, max_iter):
     """GJK distance between two cores, warm-started along ``n0`` (from A to B).
 

@@ -16,8 +16,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit, prange
-
 from .checks import check_array
 from .errors import InputError
 from .spatial import rot_x, translation
@@ -80,116 +78,47 @@ def table_from_rows(rows, convention: str = "standard") -> tuple[DHTable, np.nda
     return DHTable(a_std, alpha_std, d, off), base
 
 
-@njit(cache=True, inline="always")
-def _mul_link(F, a, ca, sa, d, th, out):
-    """out = F · A(θ) for the standard-DH link (a, α, d): F, out (4, 4) (may not alias)."""
+def link_transforms(P: np.ndarray, Q: np.ndarray) -> np.ndarray:
+    """The standard-DH link transforms ``A_i(q_i)`` for joint vectors ``Q (M, 6)``; ``P (6, 4)`` rows
+    (a, α, d, offset) -> ``(M, 6, 4, 4)``."""
+    th = Q + P[:, 3]
     ct, st = np.cos(th), np.sin(th)
-    for i in range(4):
-        f0, f1, f2, f3 = F[i, 0], F[i, 1], F[i, 2], F[i, 3]
-        out[i, 0] = f0 * ct + f1 * st
-        out[i, 1] = -f0 * st * ca + f1 * ct * ca + f2 * sa
-        out[i, 2] = f0 * st * sa - f1 * ct * sa + f2 * ca
-        out[i, 3] = f0 * a * ct + f1 * a * st + f2 * d + f3
-
-
-@njit(cache=True)
-def _frames_row(P, base, q, F):
-    """Frames 0..6 of one joint vector into ``F (7, 4, 4)``."""
-    F[0] = base
-    for i in range(6):
-        _mul_link(F[i], P[i, 0], np.cos(P[i, 1]), np.sin(P[i, 1]), P[i, 2], q[i] + P[i, 3], F[i + 1])
-
-
-@njit(cache=True)
-def _tool_row(P, base, tool, q, X, Y, out):
-    """``base · A1 ⋯ A6 · tool`` of one joint vector into ``out (4, 4)``; X, Y are (4, 4) scratch."""
-    X[:] = base
-    for i in range(6):
-        _mul_link(X, P[i, 0], np.cos(P[i, 1]), np.sin(P[i, 1]), P[i, 2], q[i] + P[i, 3], Y)
-        X[:] = Y
-    for r in range(4):
-        for c in range(4):
-            out[r, c] = X[r, 0] * tool[0, c] + X[r, 1] * tool[1, c] + X[r, 2] * tool[2, c] + X[r, 3] * tool[3, c]
-
-
-@njit(cache=True)
-def _frames_serial(P, base, Q, F):
-    for m in range(Q.shape[0]):
-        _frames_row(P, base, Q[m], F[m])
-
-
-@njit(cache=True, parallel=True)
-def _frames_parallel(P, base, Q, F):
-    for m in prange(Q.shape[0]):
-        _frames_row(P, base, Q[m], F[m])
-
-
-@njit(cache=True)
-def _tool_serial(P, base, tool, Q, T):
-    X, Y = np.empty((4, 4)), np.empty((4, 4))
-    for m in range(Q.shape[0]):
-        _tool_row(P, base, tool, Q[m], X, Y, T[m])
-
-
-@njit(cache=True, parallel=True)
-def _tool_parallel(P, base, tool, Q, T):
-    for b in prange((Q.shape[0] + 255) // 256):
-        X, Y = np.empty((4, 4)), np.empty((4, 4))
-        for m in range(b * 256, min(Q.shape[0], (b + 1) * 256)):
-            _tool_row(P, base, tool, Q[m], X, Y, T[m])
-
-
-@njit(cache=True)
-def _jacobian_row(P, base, tool, q, F, J):
-    """Geometric Jacobian (world frame, rows [v; ω]) of one joint vector into ``J (6, 6)``; F (7, 4, 4) scratch."""
-    _frames_row(P, base, q, F)
-    p = np.empty(3)
-    for r in range(3):
-        p[r] = F[6, r, 0] * tool[0, 3] + F[6, r, 1] * tool[1, 3] + F[6, r, 2] * tool[2, 3] + F[6, r, 3]
-    for i in range(6):
-        zx, zy, zz = F[i, 0, 2], F[i, 1, 2], F[i, 2, 2]
-        dx, dy, dz = p[0] - F[i, 0, 3], p[1] - F[i, 1, 3], p[2] - F[i, 2, 3]
-        J[0, i] = zy * dz - zz * dy
-        J[1, i] = zz * dx - zx * dz
-        J[2, i] = zx * dy - zy * dx
-        J[3, i], J[4, i], J[5, i] = zx, zy, zz
-
-
-@njit(cache=True)
-def _jacobian_serial(P, base, tool, Q, J):
-    F = np.empty((7, 4, 4))
-    for m in range(Q.shape[0]):
-        _jacobian_row(P, base, tool, Q[m], F, J[m])
-
-
-@njit(cache=True, parallel=True)
-def _jacobian_parallel(P, base, tool, Q, J):
-    for b in prange((Q.shape[0] + 255) // 256):
-        F = np.empty((7, 4, 4))
-        for m in range(b * 256, min(Q.shape[0], (b + 1) * 256)):
-            _jacobian_row(P, base, tool, Q[m], F, J[m])
-
-
-#: Batches at least this large run on every core (below it, thread start-up costs more than it saves).
-PARALLEL_MIN = 4096
+    ca, sa = np.cos(P[:, 1]), np.sin(P[:, 1])
+    a, d = P[:, 0], P[:, 2]
+    A = np.zeros(Q.shape + (4, 4))
+    A[..., 0, 0], A[..., 0, 1], A[..., 0, 2], A[..., 0, 3] = ct, -st * ca, st * sa, a * ct
+    A[..., 1, 0], A[..., 1, 1], A[..., 1, 2], A[..., 1, 3] = st, ct * ca, -ct * sa, a * st
+    A[..., 2, 1], A[..., 2, 2], A[..., 2, 3] = sa, ca, d
+    A[..., 3, 3] = 1.0
+    return A
 
 
 def chain_frames(P: np.ndarray, base: np.ndarray, Q: np.ndarray) -> np.ndarray:
     """World frames 0..6 for joint vectors ``Q (M, 6)``; ``P (6, 4)`` rows (a, α, d, offset) -> ``(M, 7, 4, 4)``."""
+    A = link_transforms(P, Q)
     F = np.empty((Q.shape[0], 7, 4, 4))
-    (_frames_parallel if Q.shape[0] >= PARALLEL_MIN else _frames_serial)(P, base, Q, F)
+    F[:, 0] = base
+    for i in range(6):
+        np.matmul(F[:, i], A[:, i], out=F[:, i + 1])
     return F
-
-
-def chain_jacobian(P: np.ndarray, base: np.ndarray, tool: np.ndarray, Q: np.ndarray) -> np.ndarray:
-    """Geometric Jacobians of the tool point, world frame, rows ``[v; ω]``: ``Q (M, 6) -> (M, 6, 6)``."""
-    J = np.empty((Q.shape[0], 6, 6))
-    (_jacobian_parallel if Q.shape[0] >= PARALLEL_MIN else _jacobian_serial)(P, base, tool, Q, J)
-    return J
 
 
 def chain_tool(P: np.ndarray, base: np.ndarray, tool: np.ndarray, Q: np.ndarray) -> np.ndarray:
     """Tool poses ``base · A1 ⋯ A6 · tool`` for ``Q (M, 6)`` -> ``(M, 4, 4)``."""
-    T = np.empty((Q.shape[0], 4, 4))
-    (_tool_parallel if Q.shape[0] >= PARALLEL_MIN else _tool_serial)(P, base, tool, Q, T)
-    return T
+    A = link_transforms(P, Q)
+    X = base @ A[:, 0]
+    for i in range(1, 6):
+        X = X @ A[:, i]
+    return X @ tool
+
+
+def chain_jacobian(P: np.ndarray, base: np.ndarray, tool: np.ndarray, Q: np.ndarray) -> np.ndarray:
+    """Geometric Jacobians of the tool point, world frame, rows ``[v; ω]``: ``Q (M, 6) -> (M, 6, 6)``."""
+    F = chain_frames(P, base, Q)
+    p = F[:, 6, :3, :3] @ tool[:3, 3] + F[:, 6, :3, 3]  # (M, 3) the tool point
+    z = F[:, :6, :3, 2]  # (M, 6, 3) joint axes
+    r = p[:, None, :] - F[:, :6, :3, 3]
+    J = np.empty((Q.shape[0], 6, 6))
+    J[:, :3, :] = np.swapaxes(np.cross(z, r), 1, 2)
+    J[:, 3:, :] = np.swapaxes(z, 1, 2)
+    return J

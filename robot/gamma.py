@@ -25,27 +25,30 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
-from numba import njit, prange
 
-from .dh import PARALLEL_MIN
-from .ik import BRANCHES, Branch
-from .ik_closed import (
-    INV_TWO_PI, PI, TWO_PI, _elbow, _ik6_flange, _r36, _shoulder, _unpack, _wrist, A1, D1, D6,
-)
-from .spatial import pose_error, rot_axis
+from .branch import BRANCHES, Branch
+from .family import A1, D1, D6, PI, TWO_PI
+from .ik import to_limits
+from .ik_closed import _elbow, _ik6_flange, _r36, _shoulder, _wrist
+from .jit import njit, prange
+from .kernels import INV_TWO_PI, PARALLEL_MIN, _unpack
+from .kinematics import EXACT_TOL
+from .spatial import AXES, pose_error, rot_axis
 
 if TYPE_CHECKING:
-    from .locked import LockedArm
+    from .kinematics import Kinematics
+
+__all__ = ["AXES", "GammaRoot", "GammaRoots", "solve_gamma", "roots_on_grid", "sweep_kernel", "unwrap_branches",
+           "branch_at", "continue_gamma", "grid_for"]
 
 #: Grid intervals on which a branch's locked-joint angle moves more than this [rad] are subdivided.
 MAX_STEP = 0.25
 #: Default grid: intervals over the full turn.
 GRID = 720
-AXES = {"x": 0, "y": 1, "z": 2}
 
 
 # ------------------------------------------------------------------------------------ kernels
-@njit(cache=True)
+@njit
 def _pose_at(A, Tinv, axis, g, Tk):
     """Tk = A · R_axis(g) · Tinv (A = base⁻¹·T, Tinv = tool⁻¹ of the kernel frame)."""
     c, s = math.cos(g), math.sin(g)
@@ -60,7 +63,7 @@ def _pose_at(A, Tinv, axis, g, Tk):
             Tk[r, k] = AR[r, 0] * Tinv[0, k] + AR[r, 1] * Tinv[1, k] + AR[r, 2] * Tinv[2, k] + AR[r, 3] * Tinv[3, k]
 
 
-@njit(cache=True)
+@njit
 def _branch_q(P, Tk, b, R, q):
     """DH angles of branch ``b`` (index into BRANCHES) of flange pose Tk into ``q (6,)``; returns ok."""
     s = 1.0 - 2.0 * (b // 4)
@@ -78,12 +81,12 @@ def _branch_q(P, Tk, b, R, q):
     return ok1 and ok2
 
 
-@njit(cache=True)
+@njit
 def _wrapd(x):
     return x - TWO_PI * math.floor((x + PI) * INV_TWO_PI)
 
 
-@njit(cache=True)
+@njit
 def _resid(P, A, Tinv, axis, g, b, j, th_dh, Tk, R, q):
     """wrap(q_j(g) − θ) on branch b, and whether the branch exists at g."""
     _pose_at(A, Tinv, axis, g, Tk)
@@ -91,7 +94,7 @@ def _resid(P, A, Tinv, axis, g, b, j, th_dh, Tk, R, q):
     return _wrapd(q[j] - th_dh), ok
 
 
-@njit(cache=True)
+@njit
 def _sweep_block(K, A, axis, gammas, q, ok, start, stop):
     P = _unpack(K)[0]
     Tinv = _unpack(K)[2]
@@ -103,12 +106,12 @@ def _sweep_block(K, A, axis, gammas, q, ok, start, stop):
         _ik6_flange(P, Tk, q[i], ok[i], sing, R)
 
 
-@njit(cache=True)
+@njit
 def _sweep_serial(K, A, axis, gammas, q, ok):
     _sweep_block(K, A, axis, gammas, q, ok, 0, gammas.shape[0])
 
 
-@njit(cache=True, parallel=True)
+@njit(parallel=True)
 def _sweep_parallel(K, A, axis, gammas, q, ok):
     G = gammas.shape[0]
     for blk in prange((G + 255) // 256):
@@ -124,7 +127,7 @@ def sweep_kernel(K: np.ndarray, A: np.ndarray, axis: int, gammas: np.ndarray) ->
     return q, ok
 
 
-@njit(cache=True)
+@njit
 def unwrap_branches(qd, ok, offset):
     """User angles ``(G, 8, 6)`` from DH angles, unwrapped along γ through the samples where each
     branch exists (gaps bridged by the last value, so no false 2π jump), NaN where it does not;
@@ -148,7 +151,7 @@ def unwrap_branches(qd, ok, offset):
     return out
 
 
-@njit(cache=True)
+@njit
 def _edge(K, A, axis, b, g_in, g_out, iters):
     """Bisect for the γ where branch b stops existing, between g_in (exists) and g_out (does not)."""
     P = _unpack(K)[0]
@@ -166,7 +169,7 @@ def _edge(K, A, axis, b, g_in, g_out, iters):
     return g_in
 
 
-@njit(cache=True)
+@njit
 def _refine(K, A, axis, b, j, th_dh, ga, gb, fa, fb, tol):
     """Illinois regula falsi on a bracket [ga, gb] with fa·fb ≤ 0. Returns (γ, residual)."""
     P = _unpack(K)[0]
@@ -200,7 +203,7 @@ def _refine(K, A, axis, b, j, th_dh, ga, gb, fa, fb, tol):
     return g, f
 
 
-@njit(cache=True)
+@njit
 def _extremum(K, A, axis, b, j, th_dh, ga, gb, sign):
     """Golden-section search for the extremum of sign·wrap(q_j − θ) on [ga, gb] (minimizes it).
     Returns (γ, residual at γ)."""
@@ -229,7 +232,7 @@ def _extremum(K, A, axis, b, j, th_dh, ga, gb, sign):
     return g, _resid(P, A, Tinv, axis, g, b, j, th_dh, Tk, R, q)[0]
 
 
-@njit(cache=True)
+@njit
 def branch_at(K, A, axis, b, g):
     """DH angles ``(6,)`` of branch b at γ and whether it exists."""
     P = _unpack(K)[0]
@@ -297,30 +300,28 @@ def grid_for(gamma_range: tuple[float, float], n: int) -> tuple[np.ndarray, bool
     return np.linspace(lo, hi, max(2, int(math.ceil(n * (hi - lo) / TWO_PI)) + 1)), False
 
 
-def solve_gamma(locked: "LockedArm", T: np.ndarray, axis: str = "x", *, gamma_range: tuple[float, float] = (-PI, PI),
-                grid: int = GRID, tol: float = 1e-12) -> GammaRoots:
-    """Every γ in ``gamma_range`` at which ``locked`` reaches ``T · R_axis(γ)`` exactly; see the module doc."""
-    A = np.ascontiguousarray(locked.arm._base_inv @ T)
+def solve_gamma(arm: "Kinematics", joint: int, angle: float, T: np.ndarray, axis: str = "x", *,
+                gamma_range: tuple[float, float] = (-PI, PI), grid: int = GRID, tol: float = 1e-12) -> GammaRoots:
+    """Every γ in ``gamma_range`` at which ``arm`` with ``joint`` (1..6) locked at ``angle`` [rad]
+    reaches ``T · R_axis(γ)`` exactly; see the module doc."""
+    A = np.ascontiguousarray(arm._base_inv @ T)
     g, periodic = grid_for(gamma_range, grid)
-    qd, ok = sweep_kernel(locked.arm._K, A, AXES[axis], g)
-    return roots_on_grid(locked, T, axis, g, qd, ok, periodic, gamma_range, tol)
+    qd, ok = sweep_kernel(arm._K, A, AXES[axis], g)
+    return roots_on_grid(arm, joint, angle, T, axis, g, qd, ok, periodic, gamma_range, tol)
 
 
-def roots_on_grid(locked: "LockedArm", T: np.ndarray, axis: str, g: np.ndarray, qd: np.ndarray, ok: np.ndarray,
-                  periodic: bool, gamma_range: tuple[float, float], tol: float = 1e-12) -> GammaRoots:
+def roots_on_grid(arm: "Kinematics", joint: int, angle: float, T: np.ndarray, axis: str, g: np.ndarray, qd: np.ndarray,
+                  ok: np.ndarray, periodic: bool, gamma_range: tuple[float, float], tol: float = 1e-12) -> GammaRoots:
     """The roots from an existing grid evaluation (``g (G,)``, ``qd (G, 8, 6)`` DH angles, ``ok (G, 8)``
     from :func:`sweep_kernel`); ``periodic`` grids cover the full turn without repeating its end.
 
     A root is returned only if it is confirmed exact: |q_j(γ) − θ| ≤ 1e3·``tol`` and FK within 1e-9 m
-    and rad of T'(γ) (:data:`robot.locked.EXACT_TOL`).
+    and rad of T'(γ) (:data:`robot.kinematics.EXACT_TOL`).
     """
-    from .locked import EXACT_TOL
-
-    arm = locked.arm
     K = arm._K
     ax = AXES[axis]
-    j = locked.index
-    th_dh = locked.angle + float(arm.dh.offset[j])
+    j = joint - 1
+    th_dh = angle + float(arm.dh.offset[j])
     A = np.ascontiguousarray(arm._base_inv @ T)
     branches = range(0, 8, 2) if j <= 2 else range(8)  # flip pairs share q1..q3
     found: list[tuple[float, int, bool, float]] = []
@@ -335,11 +336,11 @@ def roots_on_grid(locked: "LockedArm", T: np.ndarray, axis: str, g: np.ndarray, 
             if any(bb == sb and abs(_wrapd(gw - sg)) < 1e-9 for sb, sg in seen):
                 continue
             seen.append((bb, gw))
-            r = _make_root(locked, K, A, ax, bb, gw, double, res, T, axis)
+            r = _make_root(arm, j, angle, K, A, ax, bb, gw, double, res, T, axis)
             if r.residual <= 1e3 * tol and r.position_error <= EXACT_TOL and r.orientation_error <= EXACT_TOL:
                 roots.append(r)
     roots.sort(key=lambda r: (abs(r.gamma), r.gamma, BRANCHES.index(r.branch)))
-    return GammaRoots(tuple(roots), locked.joint, locked.angle, axis, (float(gamma_range[0]), float(gamma_range[1])))
+    return GammaRoots(tuple(roots), joint, angle, axis, (float(gamma_range[0]), float(gamma_range[1])))
 
 
 def _branch_roots(K, A, ax, b, j, th_dh, g, qj, ok, periodic, tol):
@@ -413,24 +414,21 @@ def _root(K, A, ax, b, j, th_dh, ga, gb, fa, fb, tol):
     return (gam, b, False, abs(res))
 
 
-def _make_root(locked, K, A, ax, b, gam, double, res, T, axis) -> GammaRoot:
-    arm = locked.arm
+def _make_root(arm, j, angle, K, A, ax, b, gam, double, res, T, axis) -> GammaRoot:
     qd, ok = branch_at(K, A, ax, b, gam)
     q = np.mod(qd - arm.dh.offset + PI, TWO_PI) - PI
-    q[locked.index] = locked.angle
+    q[j] = angle
     Tg = T @ rot_axis(axis, gam)
     dp, dr = pose_error(arm.fk(q), Tg)
     inside = bool(arm.within_limits(q))
     if not inside:  # an equivalent angle may be inside the limits
-        from .ik import to_limits
-
-        q2, neq = to_limits(arm, q + arm.dh.offset, keep=locked.index, keep_value=locked.angle)
+        q2, neq = to_limits(arm, q + arm.dh.offset, keep=j, keep_value=angle)
         if np.all(neq > 0):
             q, inside = q2, True
     return GammaRoot(float(gam), q, BRANCHES[b], bool(double), float(res), float(dp), float(dr), inside)
 
 
-@njit(cache=True)
+@njit
 def continue_gamma(K, A, axis, b, j, th_dh, g0, step, max_step, tol):
     """Continuation of one branch's root along poses ``A (M, 4, 4)`` (each base⁻¹·W_i).
 

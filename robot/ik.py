@@ -1,4 +1,4 @@
-"""IK front end: branch labels, joint-limit handling and result types for the 6-DOF arm.
+"""IK front end: joint-limit handling and result types for the 6-DOF arm.
 
 Closed form for arms of the paper's family (:mod:`robot.ik_closed`), multi-start damped least
 squares for any other 6R arm (:mod:`robot.ik_numeric`), behind the same calls.
@@ -9,38 +9,20 @@ from __future__ import annotations
 import itertools
 import math
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, NamedTuple
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from .checks import check_one_pose, check_pose_batch
-from .ik_closed import BRANCH_SIGNS, LIMIT_TOL, TWO_PI, _to_limits, ik6_many, ik6_pose
+from .branch import BRANCHES, PAPER_BRANCH, Branch
+from .ik_closed import ik6_many, ik6_pose
+from .ik_numeric import numeric_ik
+from .kernels import LIMIT_TOL, TWO_PI, _to_limits
 
 if TYPE_CHECKING:
-    from .arm import Arm
+    from .kinematics import Kinematics
 
-
-
-class Branch(NamedTuple):
-    """IK branch labels, each ±1 (design.md §2).
-
-    shoulder: +1 is the paper's eq. 3 (wrist centre in front of the shoulder), −1 its eq. 4;
-    elbow: the sign of the square root in eq. 16; wrist: the sign of sin θ5.
-    The paper always uses ``Branch(-1, +1, -1)`` (:data:`PAPER_BRANCH`).
-    """
-
-    shoulder: int
-    elbow: int
-    wrist: int
-
-    def __str__(self) -> str:
-        f = lambda v: "+" if v > 0 else "-"  # noqa: E731
-        return f"S{f(self.shoulder)}E{f(self.elbow)}W{f(self.wrist)}"
-
-
-#: The 8 branches in the order of :attr:`IKBatch.q`'s second axis.
-BRANCHES: tuple[Branch, ...] = tuple(Branch(*(int(v) for v in row)) for row in BRANCH_SIGNS)
-PAPER_BRANCH = Branch(-1, 1, -1)
+__all__ = ["BRANCHES", "PAPER_BRANCH", "Branch", "IKSolutions", "IKBatch", "to_limits", "assemble", "solve", "solve_batch"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -104,7 +86,7 @@ class IKBatch:
 
 
 # ------------------------------------------------------------------------------------ helpers
-def to_limits(arm: "Arm", q_dh: np.ndarray, keep: int = -1, keep_value: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+def to_limits(arm: "Kinematics", q_dh: np.ndarray, keep: int = -1, keep_value: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
     """User angles inside the limits from DH angles ``q_dh (..., 6)``.
 
     Returns ``(q (..., 6), neq (..., 6))``: each joint is its wrap to [−π, π) when that is inside the
@@ -133,7 +115,7 @@ def expand_equivalents(q: np.ndarray, neq: np.ndarray, q_min: np.ndarray) -> lis
 
 
 def assemble(
-    arm: "Arm", q: np.ndarray, neq: np.ndarray, branch: list[Branch | None], singular: list[bool], method: str
+    arm: "Kinematics", q: np.ndarray, neq: np.ndarray, branch: list[Branch | None], singular: list[bool], method: str
 ) -> IKSolutions:
     """:class:`IKSolutions` from candidate rows ``q (k, 6)`` in user angles with their ``neq (k, 6)``."""
     qs, br, sg, bad, bad_br = [], [], [], [], []
@@ -157,7 +139,7 @@ _NO_ROWS.setflags(write=False)
 
 
 # ------------------------------------------------------------------------------------ solvers
-def solve(arm: "Arm", T: Any, *, seed: int = 0, n_starts: int = 48) -> IKSolutions:
+def solve(arm: "Kinematics", T: Any, *, seed: int = 0, n_starts: int = 48) -> IKSolutions:
     """Every IK solution of the tool pose ``T (4, 4)``.
 
     Closed form on all 8 branches for arms of the paper's family; otherwise multi-start damped least
@@ -165,10 +147,10 @@ def solve(arm: "Arm", T: Any, *, seed: int = 0, n_starts: int = 48) -> IKSolutio
     guarantee of finding all of them.
     """
     T = check_one_pose(T)
+    if arm.beyond_reach(T) is not None:
+        return assemble(arm, _NO_ROWS, np.empty((0, 6), np.int64), [], [], arm.ik_method)
     P = arm.family
     if P is None:
-        from .ik_numeric import numeric_ik
-
         q_dh = numeric_ik(arm, T, seed=seed, n_starts=n_starts) + arm.dh.offset
         q, neq = to_limits(arm, q_dh)
         return assemble(arm, q, neq, [None] * len(q), [False] * len(q), "numerical")
@@ -179,7 +161,7 @@ def solve(arm: "Arm", T: Any, *, seed: int = 0, n_starts: int = 48) -> IKSolutio
     return assemble(arm, q, neq, list(branch), sing.tolist(), "closed-form")
 
 
-def solve_batch(arm: "Arm", T: Any) -> IKBatch:
+def solve_batch(arm: "Kinematics", T: Any) -> IKBatch:
     """Vectorized IK of ``T (N, 4, 4)`` (or one (4, 4), as N = 1) on all 8 branches.
 
     A compiled parallel loop over poses for arms of the family. Arms outside it fall back to the
@@ -193,9 +175,7 @@ def solve_batch(arm: "Arm", T: Any) -> IKBatch:
     return IKBatch(q=q, reachable=ok, within_limits=inside, singular=sing)
 
 
-def _numeric_batch(arm: "Arm", T: np.ndarray) -> IKBatch:
-    from .ik_numeric import numeric_ik
-
+def _numeric_batch(arm: "Kinematics", T: np.ndarray) -> IKBatch:
     N = T.shape[0]
     q_dh = np.zeros((N, 8, 6))
     ok = np.zeros((N, 8), bool)

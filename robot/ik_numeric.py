@@ -16,7 +16,7 @@ import numpy as np
 from .spatial import distinct_rows, pose_error, wrap_angle
 
 if TYPE_CHECKING:
-    from .arm import Arm
+    from .kinematics import Kinematics
 
 
 @dataclass(frozen=True)
@@ -32,7 +32,7 @@ class LMOptions:
 DEFAULT_LM = LMOptions()
 
 
-def _residual(arm: "Arm", q: np.ndarray, T: np.ndarray, ell: float) -> np.ndarray:
+def _residual(arm: "Kinematics", q: np.ndarray, T: np.ndarray, ell: float) -> np.ndarray:
     """``(K, 6)`` residuals ``[Δp; ℓ·Δφ]`` of joint vectors ``q (K, 6)`` against one pose ``T``."""
     F = arm.fk(q)
     dp = T[:3, 3] - F[:, :3, 3]
@@ -45,7 +45,7 @@ def _residual(arm: "Arm", q: np.ndarray, T: np.ndarray, ell: float) -> np.ndarra
 
 
 def least_squares(
-    arm: "Arm", T: np.ndarray, q0: np.ndarray, free: np.ndarray | None = None, options: LMOptions = DEFAULT_LM
+    arm: "Kinematics", T: np.ndarray, q0: np.ndarray, free: np.ndarray | None = None, options: LMOptions = DEFAULT_LM
 ) -> tuple[np.ndarray, np.ndarray]:
     """Minimize the pose residual from each start ``q0 (K, 6)`` over the ``free (6,)`` joints.
 
@@ -87,7 +87,7 @@ def least_squares(
     return q, cost
 
 
-def numeric_ik(arm: "Arm", T: np.ndarray, *, seed: int = 0, n_starts: int = 48, tol: float = 1e-10) -> np.ndarray:
+def numeric_ik(arm: "Kinematics", T: np.ndarray, *, seed: int = 0, n_starts: int = 48, tol: float = 1e-10) -> np.ndarray:
     """Distinct exact solutions ``(k, 6)`` (DH-offset-free joint angles, wrapped to [−π, π)) found
     by LM from ``n_starts`` seeded random starts inside the joint limits."""
     rng = np.random.default_rng(seed)

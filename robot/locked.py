@@ -20,18 +20,20 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from .checks import check_one_pose, check_pose_batch
-from .ik import _NO_ROWS, Branch, IKSolutions, assemble, to_limits
-from .ik_closed import locked_many, locked_pose
+from .branch import Branch
+from .checks import check_one_pose, check_pose_batch, check_tolerance, echo
+from .errors import InputError
+from .gamma import AXES, GammaRoots, solve_gamma
+from .ik import _NO_ROWS, IKSolutions, assemble, to_limits
+from .ik_locked import locked_many, locked_pose
 from .ik_numeric import DEFAULT_LM, LMOptions, dedupe, least_squares
+from .kinematics import EXACT_TOL
 from .spatial import distinct_rows, pose_error
 
 if TYPE_CHECKING:
-    from .arm import Arm
-    from .gamma import GammaRoots
+    from .kinematics import Kinematics
 
-#: A candidate is an exact solution when FK of it is this close to the target (m and rad).
-EXACT_TOL = 1e-9
+__all__ = ["EXACT_TOL", "Closest", "LockedIKResult", "LockedIKBatch", "LockedArm"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -101,7 +103,7 @@ class LockedIKBatch:
 class LockedArm:
     """``arm`` with ``joint`` (numbered 1..6) held at ``angle`` [rad]. Make it with :meth:`Arm.lock`."""
 
-    arm: "Arm"
+    arm: "Kinematics"
     joint: int
     angle: float
 
@@ -119,7 +121,8 @@ class LockedArm:
 
     @property
     def method(self) -> str:
-        return "closed-form" if self.arm.family is not None else "numerical"
+        """The IK solver the locked arm uses: ``"closed-form"`` or ``"numerical"``."""
+        return self.arm.ik_method
 
     def full(self, q_free: Any) -> np.ndarray:
         """Insert the locked angle: ``(..., 5) -> (..., 6)``."""
@@ -136,9 +139,17 @@ class LockedArm:
 
     # ------------------------------------------------------------------ IK
     def ik(self, T: Any, *, tol: float = EXACT_TOL, options: LMOptions = DEFAULT_LM) -> LockedIKResult:
-        """Every exact solution of ``T (4, 4)`` with the joint locked, else the nearest ones."""
+        """Every exact solution of ``T (4, 4)`` with the joint locked, else the nearest ones. A pose
+        beyond the arm's reach is a result too (no nearest pose then: ``reason`` says how far)."""
         T = check_one_pose(T)
+        tol = check_tolerance(tol)
+        if not isinstance(options, LMOptions):
+            raise InputError(f"options: expected an LMOptions, got {type(options).__name__}")
         arm, j = self.arm, self.index
+        far = arm.beyond_reach(T)
+        if far is not None:
+            return LockedIKResult(False, assemble(arm, _NO_ROWS, np.empty((0, 6), np.int64), [], [], self.method), (),
+                                  far, self.joint, self.angle)
         if arm.family is not None:
             q, f, lab, sing, neq, exact, distinct = locked_pose(arm._K, j, self.angle + float(arm.dh.offset[j]), self.angle, T, tol)
             keep = np.flatnonzero(distinct).tolist()
@@ -185,9 +196,8 @@ class LockedArm:
 
     def ik_batch(self, T: Any, *, tol: float = EXACT_TOL) -> LockedIKBatch:
         """The 4 closed-form candidates of each pose ``T (N, 4, 4)``; arms of the family only."""
-        from .errors import InputError
-
         T = check_pose_batch(T)
+        tol = check_tolerance(tol)
         arm, j = self.arm, self.index
         if arm.family is None:
             raise InputError("arm: ik_batch of a locked arm needs the closed-form family; use ik() pose by pose")
@@ -202,18 +212,16 @@ class LockedArm:
         Closed-form family only. Each root's ``q[joint-1]`` equals the locked angle bit for bit,
         |q_j(γ) − θ| ≤ ``tol`` before it is set, and FK of the root is checked against T'(γ).
         """
-        from .errors import InputError
-        from .gamma import AXES, solve_gamma
-
         T = check_one_pose(T)
         if axis not in AXES:
-            raise InputError(f"axis: expected one of 'x', 'y', 'z' (the tool's free axis), got {axis!r}")
+            raise InputError(f"axis: expected one of 'x', 'y', 'z' (the tool's free axis), got {echo(axis)}")
         if self.arm.family is None:
             raise InputError("arm: the γ search needs the closed-form family (this arm's IK is numerical)")
-        lo, hi = (float(v) for v in gamma_range)
-        if not (np.isfinite(lo) and np.isfinite(hi) and lo < hi and hi - lo <= 2 * math.pi + 1e-12):
-            raise InputError(f"gamma_range: expected lo < hi spanning at most 2π rad, got {gamma_range!r}")
-        return solve_gamma(self, T, axis, gamma_range=(lo, hi), grid=int(grid), tol=float(tol))
+        lo, hi = _gamma_range(gamma_range)
+        if isinstance(grid, bool) or not isinstance(grid, (int, np.integer)) or not 8 <= int(grid) <= 10**6:
+            raise InputError(f"grid: expected an integer from 8 to 10⁶ (intervals over the full turn), got {echo(grid)}")
+        return solve_gamma(self.arm, self.joint, self.angle, T, axis, gamma_range=(lo, hi), grid=int(grid),
+                           tol=check_tolerance(tol))
 
     # ------------------------------------------------------------------ helpers
     def _refine(self, T: np.ndarray, seeds: np.ndarray, options: LMOptions) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -241,6 +249,17 @@ class LockedArm:
         keep = dedupe(q)
         keep[:, self.index] = self.angle
         return keep, np.zeros(len(keep), bool), [None] * len(keep)
+
+
+def _gamma_range(gamma_range: Any) -> tuple[float, float]:
+    """``(lo, hi)`` [rad] with lo < hi spanning at most one turn."""
+    try:
+        lo, hi = (float(v) for v in gamma_range)
+    except (TypeError, ValueError):
+        raise InputError(f"gamma_range: expected a pair (lo, hi) of angles in rad, got {echo(gamma_range)}") from None
+    if not (np.isfinite(lo) and np.isfinite(hi) and lo < hi and hi - lo <= 2 * math.pi + 1e-12):
+        raise InputError(f"gamma_range: expected lo < hi spanning at most 2π rad, got {echo(gamma_range)}")
+    return lo, hi
 
 
 def _distinct(q: np.ndarray, exact: np.ndarray, tol: float = 1e-9) -> list[int]:

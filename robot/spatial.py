@@ -1,4 +1,4 @@
-"""Rigid-body helpers, batched over leading dimensions. Angles in radians, lengths in metres.
+"""Rigid-body helpers, batched over leading dimensions (numpy). Angles in radians, lengths in metres.
 
 Names follow ``<to>_from_<from>``; transforms are ``(..., 4, 4)`` homogeneous matrices.
 """
@@ -7,7 +7,10 @@ from __future__ import annotations
 
 import numpy as np
 import numpy.typing
-from numba import njit, prange
+
+
+#: The tool axes by name, as array indices.
+AXES = {"x": 0, "y": 1, "z": 2}
 
 
 def rot_x(angle: np.ndarray | float) -> np.ndarray:
@@ -92,46 +95,16 @@ def rotation_angle(R_a: np.ndarray, R_b: np.ndarray) -> np.ndarray:
     return np.arctan2(0.5 * np.linalg.norm(v, axis=-1), 0.5 * (np.trace(Rr, axis1=-2, axis2=-1) - 1.0))
 
 
-@njit(cache=True)
-def _pose_error_row(A, B, dp, dr, m):
-    """Position [m] and rotation-angle [rad] errors of transforms ``A[m], B[m]`` into dp[m], dr[m].
+def pose_error(T_a: np.ndarray, T_b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``(position error [m], orientation error [rad])`` between transforms, broadcast over leading dims.
 
-    With R = A_Rᵀ B_R, sin θ is half the norm of R's skew part and cos θ = (tr R − 1)/2: atan2 of
+    With R = R_aᵀ R_b, sin θ is half the norm of R's skew part and cos θ = (tr R − 1)/2: atan2 of
     the two keeps small angles exact (acos of the trace alone loses half the digits).
     """
-    dx, dy, dz = A[m, 0, 3] - B[m, 0, 3], A[m, 1, 3] - B[m, 1, 3], A[m, 2, 3] - B[m, 2, 3]
-    dp[m] = np.sqrt(dx * dx + dy * dy + dz * dz)
-    tr = 0.0
-    for i in range(3):
-        tr += A[m, 0, i] * B[m, 0, i] + A[m, 1, i] * B[m, 1, i] + A[m, 2, i] * B[m, 2, i]
-    v = np.zeros(3)
-    for k in range(3):
-        i, j = (k + 1) % 3, (k + 2) % 3  # v_k = R[j, i] − R[i, j]
-        v[k] = (A[m, 0, j] * B[m, 0, i] + A[m, 1, j] * B[m, 1, i] + A[m, 2, j] * B[m, 2, i]
-                - A[m, 0, i] * B[m, 0, j] - A[m, 1, i] * B[m, 1, j] - A[m, 2, i] * B[m, 2, j])
-    dr[m] = np.arctan2(0.5 * np.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]), 0.5 * (tr - 1.0))
-
-
-@njit(cache=True)
-def _pose_error_serial(A, B, dp, dr):
-    for m in range(A.shape[0]):
-        _pose_error_row(A, B, dp, dr, m)
-
-
-@njit(cache=True, parallel=True)
-def _pose_error_parallel(A, B, dp, dr):
-    for m in prange(A.shape[0]):
-        _pose_error_row(A, B, dp, dr, m)
-
-
-def pose_error(T_a: np.ndarray, T_b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """``(position error [m], orientation error [rad])`` between transforms, broadcast over leading dims."""
-    A, B = np.broadcast_arrays(np.asarray(T_a, dtype=np.float64), np.asarray(T_b, dtype=np.float64))
-    shape = A.shape[:-2]
-    A, B = np.ascontiguousarray(A.reshape(-1, 4, 4)), np.ascontiguousarray(B.reshape(-1, 4, 4))
-    dp, dr = np.empty(A.shape[0]), np.empty(A.shape[0])
-    (_pose_error_parallel if A.shape[0] >= 4096 else _pose_error_serial)(A, B, dp, dr)
-    return dp.reshape(shape), dr.reshape(shape)
+    A = np.asarray(T_a, dtype=np.float64)
+    B = np.asarray(T_b, dtype=np.float64)
+    dp = np.linalg.norm(A[..., :3, 3] - B[..., :3, 3], axis=-1)
+    return dp, rotation_angle(A, B)
 
 
 def wrap_angle(q: np.ndarray | float) -> np.ndarray:

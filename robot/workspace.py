@@ -16,7 +16,7 @@ import numpy as np
 from .checks import check_joint_number, check_scalar
 
 if TYPE_CHECKING:
-    from .arm import Arm
+    from .kinematics import Kinematics
 
 
 @dataclass(frozen=True, eq=False)
@@ -36,7 +36,7 @@ class Workspace:
 
 
 def sample_workspace(
-    arm: "Arm",
+    arm: "Kinematics",
     n: int = 200_000,
     *,
     locked_joint: int | None = None,

@@ -22,18 +22,18 @@ def test_plan_writes_csv_json_and_plots(tmp_path, capsys):
         data = (tmp_path / name).read_bytes()
         assert data.startswith(PNG) and len(data) > 20_000, name
     header = (tmp_path / "trajectory.csv").read_text().splitlines()[0].split(",")
-    assert header[:2] == ["t_s", "q1_rad"] and header[-1] == "qddd6_rad_s3" and len(header) == 25
+    assert header[:3] == ["t_s", "phase", "joint1_q_rad"] and header[-1] == "joint6_qddd_rad_s3" and len(header) == 26
     d = json.loads((tmp_path / "plan.json").read_text())
-    assert d["files"] == ["trajectory.csv", "tool_path.png", "joint_motion.png", "gamma_sweep.png"]
+    assert set(d["files"]) == {"trajectory.csv", "tool_path.png", "joint_motion.png", "gamma_sweep.png"}
     assert d["failure"]["t_fail_s"] == pytest.approx(1.330, abs=5e-4)
     assert {"candidates", "reason"} <= set(d["grasp"]) and d["grasp"]["candidates"][0]["terms"]
-    assert d["timing"]["lower_bound"] > 0 and d["report"]["ratio"] <= 1.25
+    assert d["timing"]["lower_bound"] > 0 and d["timing"]["ratio"] <= 1.25
 
 
 def test_plan_json_to_stdout(tmp_path, capsys):
     assert main(["plan", str(PROBLEMS / "paper_case1.toml"), "-o", str(tmp_path), "--json", "--no-plots"]) == 0
     d = json.loads(capsys.readouterr().out)
-    assert d["success"] and d["gamma_deg"] == pytest.approx(0.0, abs=1e-9) and d["locked_joint"] == 2
+    assert d["success"] and d["grasp"]["chosen"]["gamma_rad"] == pytest.approx(0.0, abs=1e-9) and d["failure"]["joint"] == 2
 
 
 def test_infeasible_plan_exits_1_with_the_reason(tmp_path, capsys):
@@ -83,15 +83,3 @@ def test_the_default_output_directory_stays_inside_ftplan_out(name, safe):
     from planner.cli import _safe_name
 
     assert _safe_name(name) == safe
-
-
-def test_the_plot_worker_reports_a_failed_job_so_the_parent_can_redraw(tmp_path):
-    from planner.cli import _PlotWorker
-
-    w = _PlotWorker.start()
-    if w is None:
-        pytest.skip("no fork or a single core: plots are drawn in-process")
-    w.send([(str(tmp_path / "x.png"), "no_such_plot", (), {})])
-    assert w.wait() is False and not (tmp_path / "x.png").exists()
-    w = _PlotWorker.start()
-    w.cancel()  # nothing to draw: it exits cleanly

@@ -22,8 +22,14 @@ def test_paper_case2_joint2_seizes_at_52_0547(arm):
     np.testing.assert_allclose(traj.at_time(r.t_fail)[0][1], 52.0547 * DEG, atol=1e-12)
     assert r.q_fail[1] == 52.0547 * DEG and r.q_stopped[1] == 52.0547 * DEG
     assert np.all(r.stop.q[:, 1] == 52.0547 * DEG) and np.all(r.stop.qd[:, 1] == 0.0)
-    # the healthy joints start from the nominal state and end at rest, within every limit
-    np.testing.assert_allclose(r.stop.qd[0, [0, 2, 3, 4, 5]], r.qd_fail[[0, 2, 3, 4, 5]], atol=1e-12)
+    # the healthy joints go on from the nominal state (the stop's first sample is the first grid
+    # time after the seizure: within what the acceleration limit allows over that time) and end at rest
+    free = [0, 2, 3, 4, 5]
+    h = 0.004
+    assert 0.0 <= r.stop.t[0] - r.t_fail < h
+    assert np.all(np.abs(r.stop.qd[0, free] - r.qd_fail[free]) <= arm.a_max[free] * (r.stop.t[0] - r.t_fail) + 1e-12)
+    np.testing.assert_allclose(r.stop.t / h, np.round(r.stop.t / h), atol=1e-9)  # on the grid t_k = k·h
+    np.testing.assert_allclose(r.nominal.t, np.arange(len(r.nominal)) * h, atol=0)
     assert np.abs(r.stop.qd[-1]).max() < 1e-9 and np.abs(r.stop.qdd[-1]).max() < 1e-9
     v = verify(arm, r.stop, at_rest=False)
     assert v.ok, v.failures

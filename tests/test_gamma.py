@@ -12,7 +12,7 @@ from robot import BRANCHES, PAPER_BRANCH, Arm, InputError
 from robot.gamma import AXES, sweep_kernel
 from robot.spatial import pose_error, rot_axis, rot_x
 
-from .conftest import DEG, repro
+from .conftest import DEG, angdiff, repro
 
 
 def test_fig5_fig6_compensation_ranges(arm, printed):
@@ -73,7 +73,7 @@ def test_no_root_missed_no_root_spurious_against_dense_sweep(arm, joint):
     for case in range(8):
         q0 = rng.uniform(-np.pi, np.pi, 6)
         T = arm.fk(q0)
-        theta = q0[joint - 1] + rng.uniform(-0.4, 0.4)
+        theta = float(angdiff(q0[joint - 1] + rng.uniform(-0.4, 0.4), 0.0))  # inside ±180°
         roots = arm.lock(joint, theta).solve_gamma(T)
         msg = repro(joint=joint, theta=theta, q0=q0)
         ours = [(r.gamma, BRANCHES.index(r.branch)) for r in roots.roots]

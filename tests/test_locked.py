@@ -7,8 +7,8 @@ import math
 import numpy as np
 import pytest
 
-from robot import PAPER_BRANCH, Arm
-from robot.ik_closed import locked_pose
+from robot import PAPER_BRANCH, Arm, InputError
+from robot.ik_locked import locked_pose
 from robot.spatial import pose_error, rot_x
 
 from .conftest import DEG, angdiff, random_family_arm, repro
@@ -69,7 +69,7 @@ def test_unreachable_returns_closest_with_residual(arm, joint):
     rng = np.random.default_rng(400 + joint)
     for _ in range(20):
         q = rng.uniform(-np.pi, np.pi, 6)
-        theta = q[joint - 1] + rng.choice([-1, 1]) * rng.uniform(0.2, 0.6)
+        theta = float(angdiff(q[joint - 1] + rng.choice([-1, 1]) * rng.uniform(0.2, 0.6), 0.0))  # inside ±180°
         T = arm.fk(q)
         r = arm.lock(joint, theta).ik(T)
         msg = repro(joint=joint, theta=theta, q=q)
@@ -116,12 +116,15 @@ def test_locked_solutions_respect_limits():
     q = np.array([0.3, 0.8, 0.5, -0.4, 1.1, 0.2])
     r = a.lock(3, q[2]).ik(a.fk(q))
     assert r.success and np.all(a.within_limits(r.q))
-    # locked outside its own limit: exact solutions exist but violate it
+    # exact solutions that exist but violate another joint's limit
     wide = Arm.paper()
     q2 = np.array([0.3, 0.8, 0.5, -0.4, 1.1, 0.2])
-    q2[1] = 2.5
-    r2 = a.lock(2, 2.5).ik(wide.fk(q2))
+    q2[3] = 2.5
+    r2 = a.lock(2, q2[1]).ik(wide.fk(q2))
     assert not r2.success and "limit" in r2.reason and len(r2.solutions.out_of_limits) >= 1
+    # a joint cannot be locked outside its own limits: that is misuse, named
+    with pytest.raises(InputError, match="angle: 2.5 rad is outside joint 2's limits"):
+        a.lock(2, 2.5)
 
 
 def test_locked_fk_and_full(arm):

@@ -7,9 +7,10 @@ import math
 import numpy as np
 import pytest
 
+from planner import Envelope, Failure, Goal, PlannerOptions, Problem, plan
 from planner.failure import failure_stop
-from planner.grasp import Envelope, choose_grasp
-from planner.motion import plan_line
+from planner.grasp import choose_grasp
+from planner.pipeline import plan_line
 from robot import PAPER_BRANCH
 from robot.spatial import pose_error
 
@@ -26,7 +27,7 @@ def _check(arm, r, q_start, T_goal, max_ratio=1.25):
     assert dp <= 1e-9 and dr <= 1e-9
     for name, lim in (("qd", arm.v_max), ("qdd", arm.a_max), ("qddd", arm.j_max)):
         assert np.all(np.abs(getattr(tr, name)) <= lim * (1 + 1e-6))
-    assert r.verification.ok and r.verification.figures["path_deviation"] <= 1e-4
+    assert r.acceptance.ok and r.acceptance.figures["path_deviation"] <= 1e-4
     assert r.timing.ratio <= max_ratio
 
 
@@ -34,7 +35,7 @@ def test_paper_case1(arm):
     q0 = np.array([0, 60, 30, 10, -80, 30]) * DEG
     r = plan_line(arm, 2, q0, arm.fk(QF), n=100)
     _check(arm, r, q0, arm.fk(QF))
-    assert r.line.branch == PAPER_BRANCH
+    assert r.path.line.branch == PAPER_BRANCH
     np.testing.assert_allclose(r.trajectory.q[-1], QF, atol=1e-9)
 
 
@@ -55,7 +56,7 @@ def test_a_line_the_branch_cannot_follow_fails_at_the_line_stage(arm):
     q0 = np.array([0, 60, 30, 10, -80, 30]) * DEG
     goal = arm.fk(np.array([141.0, 60.0, -10.3, 98.4, -169.1, 74.5]) * DEG)
     r = plan_line(arm, 2, q0, goal, n=60)
-    assert not r.success and r.stage == "line" and r.trajectory is None and "waypoint" in r.reason
+    assert not r.success and r.stage == "path" and r.trajectory is None and "waypoint" in r.reason
 
 
 def test_regression_line_the_timing_once_failed(arm):
@@ -68,32 +69,38 @@ def test_regression_line_the_timing_once_failed(arm):
     _check(arm, r, q0, arm.fk(qg), max_ratio=1.5)  # a strongly curved joint path: 1.30 x here
 
 
-def test_plan_after_failure_joins_nominal_stop_and_line(arm, printed):
-    from planner.motion import plan_after_failure
+def _after_failure(arm, q0, qf, joint, *, n=100, envelope=None, **how):
+    """The old plan_after_failure: the arm runs q0 -> qf, the joint fails, the line to the goal FK(qf)."""
+    mode = "at_time" if "at_time" in how else "at_angle"
+    f = Failure(joint, mode, how.get("at_angle"), how.get("at_time"), nominal_q=qf)
+    return plan(Problem(arm, f, q0, Goal(arm.fk(qf), qf), envelope or Envelope(), PlannerOptions(waypoints=n)))
 
+
+def test_plan_after_failure_joins_nominal_stop_and_line(arm, printed):
     q0 = np.array([0, 30, 30, 10, -80, 30]) * DEG
     env = Envelope(gamma_range=(-10.0001 * DEG, 10.0001 * DEG))
-    r = plan_after_failure(arm, q0, QF, 2, at_angle=52.0547 * DEG, envelope=env, n=100)
+    r = _after_failure(arm, q0, QF, 2, at_angle=52.0547 * DEG, envelope=env, n=100)
     assert r.success, r.reason
     tr = r.trajectory
     assert np.all(np.diff(tr.t) > 0)
-    k_fail = int(np.searchsorted(tr.t, r.stop.t_fail))
+    np.testing.assert_array_equal(tr.t, np.arange(len(tr)) * 0.004)  # one uniform grid, no short step at the seizure
+    k_fail = int(np.searchsorted(tr.t, r.failure.stop.t_fail))
     assert np.all(tr.q[k_fail:, 1] == 52.0547 * DEG) and np.all(tr.qd[k_fail:, 1] == 0.0)  # held after the seizure
     assert np.all(tr.q[:k_fail, 1] < 52.0547 * DEG)  # moving towards it before
     np.testing.assert_allclose(tr.q[0], q0, atol=1e-12)
     np.testing.assert_allclose(np.rad2deg(tr.q[-1]), printed["eq22_qq_deg"], atol=1e-4)
     for name, lim in (("qd", arm.v_max), ("qdd", arm.a_max)):
         assert np.all(np.abs(getattr(tr, name)) <= lim * (1 + 1e-6))
-    assert tr.t[-1] == pytest.approx(r.stop.stop.t[-1] + r.motion.trajectory.t[-1])
+    assert tr.t[-1] == pytest.approx(r.failure.stop.stop.t[-1] + r.timing.trajectory.t[-1])
+    assert list(r.phases) == ["nominal", "stop", "line"]
 
 
 def test_start_velocity_along_the_path_plans_and_across_it_is_refused(arm):
-    from planner.motion import _path_speed
     from planner.timing import JointPath
 
     q0 = np.array([0, 60, 30, 10, -80, 30]) * DEG
     rest = plan_line(arm, 2, q0, arm.fk(QF), n=100)
-    tangent = JointPath(rest.line.q, locked_joint=2)(np.zeros(1), 1)[0]
+    tangent = JointPath(rest.path.line.q, locked_joint=2)(np.zeros(1), 1)[0]
     qd0 = 0.02 * tangent  # moving along the line already
     r = plan_line(arm, 2, q0, arm.fk(QF), n=100, start_qd=qd0)
     assert r.success, r.reason
@@ -103,24 +110,23 @@ def test_start_velocity_along_the_path_plans_and_across_it_is_refused(arm):
     side = qd0.copy()
     side[3] += 0.01  # a joint-4 velocity the path does not have
     bad = plan_line(arm, 2, q0, arm.fk(QF), n=100, start_qd=side)
-    assert not bad.success and "not along the path" in bad.reason
-    assert _path_speed(rest.line.q, 2, qd0)[1] < 1e-12
+    assert not bad.success and "not along the path" in bad.reason and bad.stage == "timing"
 
 
 def test_joined_verification_catches_a_jump_at_the_seizure(arm):
     from dataclasses import replace
 
-    from planner.motion import plan_after_failure
     from planner.verify import verify_joined
 
     q0 = np.array([0, 30, 30, 10, -80, 30]) * DEG
     env = Envelope(gamma_range=(-10.0001 * DEG, 10.0001 * DEG))
-    r = plan_after_failure(arm, q0, QF, 2, at_angle=52.0547 * DEG, envelope=env, n=100)
-    assert r.success and r.verification.ok, r.reason
+    r = _after_failure(arm, q0, QF, 2, at_angle=52.0547 * DEG, envelope=env, n=100)
+    assert r.success and r.acceptance.ok, r.reason
     tr = r.trajectory
-    kw = dict(joint=2, angle=r.stop.angle, t_fail=r.stop.t_fail, t_line=float(r.stop.stop.t[-1]),
-              goal_pose=r.grasp.winner.pose, line=(r.motion.line.line[0, :3, 3], r.motion.line.line[-1, :3, 3]))
-    k = int(np.searchsorted(tr.t, r.stop.t_fail))
+    stop = r.failure.stop
+    kw = dict(joint=2, angle=stop.angle, t_fail=stop.t_fail, t_line=float(stop.stop.t[-1]),
+              goal_pose=r.candidate.pose, line=(r.path.line.line[0, :3, 3], r.path.line.line[-1, :3, 3]))
+    k = int(np.searchsorted(tr.t, stop.t_fail))
     q = tr.q.copy()
     q[k:, 0] += 0.01  # joint 1 jumps by 0.57° at the seizure
     v = verify_joined(arm, replace(tr, q=q), **kw)
@@ -135,13 +141,12 @@ def test_joined_verification_catches_a_jump_at_the_seizure(arm):
 def test_a_failure_at_the_very_start_plans_from_rest(arm, how):
     """The joint fails at t = 0 (or starts at its seizure angle): no nominal samples, a stop from
     rest of one sample; the joined trajectory is the line alone and verifies."""
-    from planner.motion import plan_after_failure
-
     q0 = np.array([0, 30, 30, 10, -80, 30]) * DEG
-    r = plan_after_failure(arm, q0, q0 + np.array([5, 0, 10, 5, -10, 20]) * DEG, 2, n=60, **how)
-    assert r.stop.success and r.stop.t_fail == 0.0 and len(r.stop.nominal) == 0
+    r = _after_failure(arm, q0, q0 + np.array([5, 0, 10, 5, -10, 20]) * DEG, 2, n=60, **how)
+    stop = r.failure.stop
+    assert stop.success and stop.t_fail == 0.0 and len(stop.nominal) == 0
     assert r.success, r.reason
-    assert r.verification.ok and np.all(r.trajectory.q[:, 1] == 30 * DEG)
+    assert r.acceptance.ok and np.all(r.trajectory.q[:, 1] == 30 * DEG)
 
 
 def test_ruckig_error_codes_the_enum_cannot_name_are_reasons(arm):

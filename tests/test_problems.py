@@ -10,7 +10,8 @@ import numpy as np
 import pytest
 
 from planner import load_problem, plan
-from planner.cli import main, read_csv
+from planner.cli import main
+from planner.io import read_csv
 from robot.spatial import pose_error
 
 PROBLEMS = Path(__file__).resolve().parent.parent / "problems"
@@ -34,17 +35,18 @@ def test_problem_file_plans_and_verifies(path, tmp_path, capsys):
         assert not (tmp_path / "trajectory.csv").exists()
         return
     assert rc == 0, out
-    assert d["success"] and d["verification"]["ok"]
+    assert d["success"] and d["acceptance"]["ok"]
     p = load_problem(path)
-    traj = read_csv(tmp_path / "trajectory.csv")
+    traj, _ = read_csv(tmp_path / "trajectory.csv")
     j = p.joint - 1
-    t_line = d["segments"]["line"][0]
-    after = traj.t >= (d["segments"]["stop"][0] if "stop" in d["segments"] else t_line)
+    phases = {x["name"]: (x["t0_s"], x["t1_s"]) for x in d["trajectory"]["phases"]}
+    after = traj.t >= (phases["stop"][0] if "stop" in phases else phases["line"][0])
     assert np.all(traj.q[after, j] == traj.q[-1, j])  # the CSV keeps the locked joint bit-exact
-    goal = np.array(d["goal_pose"])
+    chosen = d["grasp"]["chosen"]
+    goal = np.array(chosen["pose"])
     assert max(pose_error(p.arm.fk(traj.q[-1]), goal)) <= 1e-9
     lo, hi = p.envelope.gamma_range
-    assert lo <= d["gamma_rad"] <= hi
+    assert lo <= chosen["gamma_rad"] <= hi
     # the written plan re-verifies from the files alone
     assert main(["verify", str(tmp_path), "--problem", str(path)]) == 0
     assert "verified" in capsys.readouterr().out
@@ -56,16 +58,16 @@ def test_paper_case2_reproduces_the_paper(printed):
     assert r.success, r.reason
     assert round(math.degrees(r.gamma), 4) == -10.0
     np.testing.assert_allclose(np.degrees(r.goal_q), printed["eq22_qq_deg"], atol=1e-4)
-    assert r.report["attitude_deviation_deg"] < 2.0  # the paper: "< 2°"
-    assert set(r.segments) == {"nominal", "stop", "line"}
+    assert math.degrees(r.acceptance.figures["attitude_deviation"]) < 2.0  # the paper: "< 2°"
+    assert list(r.phases) == ["nominal", "stop", "line"]
     json.dumps(r.to_dict(), allow_nan=False)
 
 
 def test_mesh_problem_avoids_the_clamp():
     r = plan(load_problem(PROBLEMS / "mesh_grasp.toml"))
     assert r.success, r.reason
-    assert r.clearance["min"] >= 0.005 and r.grasp.winner.clearance >= 0.005
-    assert abs(r.grasp.winner.slide) > 0.01  # the paper's grasp (no slide) is blocked by the clamp
+    assert r.acceptance.figures["clearance_min"] >= 0.005 and r.candidate.clearance >= 0.005
+    assert abs(r.candidate.slide) > 0.01  # the paper's grasp (no slide) is blocked by the clamp
 
 
 def test_verify_catches_a_tampered_plan(tmp_path, capsys):
@@ -74,12 +76,13 @@ def test_verify_catches_a_tampered_plan(tmp_path, capsys):
     csv = tmp_path / "trajectory.csv"
     lines = csv.read_text().splitlines()
     row = lines[len(lines) // 2].split(",")
-    row[2] = repr(float(row[2]) + 1e-6)  # nudge joint 2 (locked) in one sample
+    row[3] = repr(float(row[3]) + 1e-6)  # nudge joint 2 (locked; columns t_s, phase, joint1_q_rad, joint2_q_rad) in one sample
     lines[len(lines) // 2] = ",".join(row)
     csv.write_text("\n".join(lines) + "\n")
     capsys.readouterr()
     assert main(["verify", str(tmp_path), "--problem", str(path)]) == 1
-    assert "locked joint 2" in capsys.readouterr().out
+    out = capsys.readouterr().out
+    assert "locked joint 2" in out and "trajectory.csv is not the file this plan.json was written with" in out
 
 
 def test_the_papers_printed_goal_matrix_is_a_valid_goal(printed):

@@ -197,9 +197,13 @@ def test_hand_assembled_derivatives_match_casadi_ad(arm, case1, tilted, manip):
     np.testing.assert_allclose(np.array(ca.densify(nlp.get_function("nlp_hess_l")(xv, pv, 0.7, lgv))), hess, atol=1e-8)
 
 
-def test_solver_is_cached(arm, case1):
-    optimize_line(arm, 2, case1, tilt=TILT)
-    assert optimize_line(arm, 2, case1, tilt=TILT).build_time == 0.0
+def test_solver_is_kept_by_the_callers_cache(arm, case1):
+    from planner.solvers import SolverCache
+
+    cache = SolverCache()
+    assert optimize_line(arm, 2, case1, tilt=TILT, solvers=cache).build_time > 0.0
+    assert optimize_line(arm, 2, case1, tilt=TILT, solvers=cache).build_time == 0.0 and cache.hits == 1
+    assert optimize_line(arm, 2, case1, tilt=TILT).build_time > 0.0  # no cache given: nothing kept between calls
 
 
 # ------------------------------------------------------------------------------------ misuse

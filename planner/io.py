@@ -1,0 +1,277 @@
+"""Every file ftplan writes or reads back: ``trajectory.csv``, the ROS-style joint trajectory
+(``trajectory.ros.json``), ``plan.json`` and the written plan as a :class:`~planner.verify.PlanRecord`;
+the one JSON sanitizer (:func:`plain`); and :class:`OutputDir`, which owns an output directory for
+one run: locked against other runs, written into a temporary folder, then moved in, with every
+stale file of the same kind removed.
+
+``trajectory.csv``: one row per sample on the uniform grid t_k = k·period; columns ``t_s``,
+``phase`` (``nominal`` / ``stop`` / the path's strategy, e.g. ``line``), then per joint (named as
+the arm names them) ``<name>_q_rad``, ``…_qd_rad_s``, ``…_qdd_rad_s2``, ``…_qddd_rad_s3``. Numbers
+are printed in the shortest form that reads back bit for bit (so the locked joint stays exact),
+never as ``-0``.
+
+``trajectory.ros.json``: the fields of a ROS ``trajectory_msgs/JointTrajectory`` (``header``,
+``joint_names``, ``points[]`` with ``positions``, ``velocities``, ``accelerations``, ``effort``
+and ``time_from_start`` {``sec``, ``nanosec``}), the layout MoveIt and ros2_control consume.
+"""
+
+from __future__ import annotations
+
+import enum
+import hashlib
+import json
+import math
+import os
+import shutil
+import tempfile
+from pathlib import Path
+from typing import Any, Iterable
+
+import numpy as np
+
+from robot.errors import InputError
+
+from .trajectory import JointTrajectory
+from .verify import PlanRecord
+
+CSV_NAME, ROS_NAME, JSON_NAME = "trajectory.csv", "trajectory.ros.json", "plan.json"
+ORDERS = (("q", "rad"), ("qd", "rad_s"), ("qdd", "rad_s2"), ("qddd", "rad_s3"))
+LOCK_NAME = ".ftplan.lock"
+
+
+# ------------------------------------------------------------------------------------ JSON
+def plain(x: Any) -> Any:
+    """numpy scalars and arrays, tuples, enums and non-finite floats -> strict-JSON values (NaN and
+    inf become null); mapping keys become strings."""
+    if isinstance(x, dict):
+        return {str(k.value if isinstance(k, enum.Enum) else k): plain(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [plain(v) for v in x]
+    if isinstance(x, np.ndarray):
+        return plain(x.tolist())
+    if isinstance(x, enum.Enum):
+        return plain(x.value)
+    if isinstance(x, (bool, np.bool_)):
+        return bool(x)
+    if isinstance(x, (np.floating, float)):
+        v = float(x)
+        return v if math.isfinite(v) else None
+    if isinstance(x, np.integer):
+        return int(x)
+    if isinstance(x, (str, int)) or x is None:
+        return x
+    if hasattr(x, "isoformat"):  # TOML dates and times
+        return x.isoformat()
+    return str(x)
+
+
+def dumps(d: Any) -> str:
+    """Strict JSON (no NaN), indented."""
+    return json.dumps(plain(d), indent=1, allow_nan=False, ensure_ascii=False)
+
+
+def read_json(path: Path, what: str) -> Any:
+    """A JSON file written by ftplan, or one :class:`InputError` naming it."""
+    try:
+        return json.loads(Path(path).read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise InputError(f"{path}: no such file (expected {what})") from None
+    except IsADirectoryError:
+        raise InputError(f"{path}: is a directory (expected {what})") from None
+    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+        raise InputError(f"{path}: not JSON ({exc})") from None
+    except OSError as exc:
+        raise InputError(f"{path}: cannot read ({exc.strerror})") from None
+
+
+# ------------------------------------------------------------------------------------ CSV
+def csv_columns(joint_names: Iterable[str]) -> list[str]:
+    names = list(joint_names)
+    return ["t_s", "phase"] + [f"{n}_{o}_{u}" for o, u in ORDERS for n in names]
+
+
+def _num(v: float) -> str:
+    return repr(v + 0.0)  # + 0.0 turns -0.0 into 0.0; repr is the shortest exact form
+
+
+def write_csv(path: Path, traj: JointTrajectory, joint_names: Iterable[str]) -> None:
+    """t, phase and q, qd, qdd, qddd per joint, one row per sample (see the module docstring)."""
+    phase = traj.phase if len(traj.phase) == len(traj) else np.full(len(traj), "")
+    data = np.column_stack([traj.q, traj.qd, traj.qdd, traj.qddd]).tolist()
+    with open(path, "w", encoding="utf-8", newline="\n") as fh:
+        fh.write(",".join(csv_columns(joint_names)) + "\n")
+        for t, ph, row in zip(traj.t.tolist(), phase.tolist(), data, strict=True):
+            fh.write(f"{_num(t)},{ph},{','.join(map(_num, row))}\n")
+
+
+def read_csv(path: Path) -> tuple[JointTrajectory, list[str]]:
+    """A trajectory (with its phase labels) and the joint names from :func:`write_csv`'s file."""
+    path = Path(path)
+    if path.is_dir():
+        raise InputError(f"{path}: is a directory (expected the plan's {CSV_NAME})")
+    try:
+        with open(path, encoding="utf-8") as fh:
+            header = fh.readline().rstrip("\n").split(",")
+            rows = [line.rstrip("\n").split(",") for line in fh if line.strip()]
+    except FileNotFoundError:
+        raise InputError(f"{path}: no such file (expected the plan's {CSV_NAME})") from None
+    except (UnicodeDecodeError, OSError) as exc:
+        raise InputError(f"{path}: cannot read as text ({exc})") from None
+    names = [c[: -len("_q_rad")] for c in header[2:8] if c.endswith("_q_rad")]
+    if len(names) != 6 or header != csv_columns(names):
+        raise InputError(f"{path}: header: not an ftplan trajectory (expected the columns t_s,phase,<joint>_q_rad,…)")
+    if not rows or any(len(r) != len(header) for r in rows):
+        bad = next((i for i, r in enumerate(rows) if len(r) != len(header)), 0)
+        raise InputError(f"{path}: row {bad + 2}: expected {len(header)} columns (at least one row of samples)")
+    try:
+        num = np.array([[float(x) for x in [r[0], *r[2:]]] for r in rows])
+    except ValueError as exc:
+        raise InputError(f"{path}: malformed numbers ({exc})") from None
+    phase = np.array([r[1] for r in rows], dtype="<U16")
+    q, qd, qdd, qddd = (num[:, 1 + 6 * k: 7 + 6 * k] for k in range(4))
+    return JointTrajectory(num[:, 0], q, qd, qdd, qddd, phase=phase), names
+
+
+# ------------------------------------------------------------------------------------ ROS
+def ros_message(traj: JointTrajectory, joint_names: Iterable[str], frame_id: str = "base") -> dict[str, Any]:
+    """The trajectory as the fields of a ROS ``trajectory_msgs/JointTrajectory``."""
+    points = []
+    for t, q, qd, qdd in zip(traj.t.tolist(), traj.q.tolist(), traj.qd.tolist(), traj.qdd.tolist(), strict=True):
+        sec = int(math.floor(t))
+        ns = int(round((t - sec) * 1e9))
+        if ns >= 1_000_000_000:
+            sec, ns = sec + 1, ns - 1_000_000_000
+        points.append({"positions": q, "velocities": qd, "accelerations": qdd, "effort": [],
+                       "time_from_start": {"sec": sec, "nanosec": ns}})
+    return {"header": {"stamp": {"sec": 0, "nanosec": 0}, "frame_id": frame_id}, "joint_names": list(joint_names),
+            "points": points}
+
+
+def read_ros(path: Path) -> tuple[JointTrajectory, list[str]]:
+    """A trajectory from :func:`ros_message`'s file (jerk is not part of the message: zeros)."""
+    d = read_json(path, f"the plan's {ROS_NAME}")
+    try:
+        names = [str(n) for n in d["joint_names"]]
+        pts = d["points"]
+        t = np.array([p["time_from_start"]["sec"] + 1e-9 * p["time_from_start"]["nanosec"] for p in pts], dtype=float)
+        q, qd, qdd = (np.array([p[k] for p in pts], dtype=float).reshape(-1, 6) for k in ("positions", "velocities", "accelerations"))
+    except (KeyError, TypeError, ValueError) as exc:
+        raise InputError(f"{path}: not a joint trajectory message ({type(exc).__name__}: {exc})") from None
+    return JointTrajectory(t, q, qd, qdd, np.zeros_like(q)), names
+
+
+# ------------------------------------------------------------------------------------ the written plan
+def sha256(path: Path) -> str:
+    h = hashlib.sha256()
+    with open(path, "rb") as fh:
+        for block in iter(lambda: fh.read(1 << 20), b""):
+            h.update(block)
+    return h.hexdigest()
+
+
+def read_plan(d: Path) -> tuple[dict[str, Any], PlanRecord | None, list[str]]:
+    """``plan.json`` of the directory ``d``, the plan it records (None when infeasible) and the
+    mismatches between plan.json and the files beside it (sizes and SHA-256 of the run's files)."""
+    where = Path(d) / JSON_NAME
+    plan = read_json(where, "a directory written by 'ftplan plan'")
+    if not isinstance(plan, dict) or plan.get("format_version") is None:
+        raise InputError(f"{where}: not a plan written by 'ftplan plan' (no format_version)")
+    if not plan.get("success"):
+        return plan, None, []
+    traj, _ = read_csv(Path(d) / CSV_NAME)
+    mismatch = []
+    for name, meta in (plan.get("files") or {}).items():
+        f = Path(d) / name
+        if name == CSV_NAME or name == ROS_NAME:
+            if not f.is_file() or sha256(f) != meta.get("sha256"):
+                mismatch.append(f"{name} is not the file this plan.json was written with (its SHA-256 differs)")
+    try:
+        ch, fl, pa = plan["grasp"]["chosen"], plan["failure"], plan["path"]
+        rec = PlanRecord(traj, float(ch["gamma_rad"]), float(ch["slide_m"]), (float(ch["tilt_rad"][0]), float(ch["tilt_rad"][1])),
+                         str(pa["strategy"]), None if fl["t_fail_s"] is None else float(fl["t_fail_s"]), float(fl["angle_rad"]))
+    except (KeyError, TypeError, ValueError, IndexError) as exc:
+        raise InputError(f"{where}: grasp.chosen/failure/path: missing or malformed ({type(exc).__name__}: {exc})") from None
+    if not all(math.isfinite(x) for x in (rec.gamma, rec.slide, *rec.tilt, rec.locked_angle)):
+        raise InputError(f"{where}: grasp.chosen: a non-finite number (expected finite γ, slide, tilt and angle)")
+    return plan, rec, mismatch
+
+
+# ------------------------------------------------------------------------------------ the directory
+class OutputDir:
+    """One run's hold on an output directory. On entering: the directory is created, checked
+    writable and locked (a second run into it is refused, so no mix of two runs is ever written);
+    files are written into a temporary folder inside it (:meth:`file`). :meth:`commit` then removes
+    every file of ``owned`` the run did not write (nothing stale stays beside a newer result) and
+    moves the new ones in, ``plan.json`` (or the summary JSON) last. Leaving without a commit keeps
+    the previous files untouched."""
+
+    def __init__(self, path: Path, owned: Iterable[str]) -> None:
+        self.path, self.owned = Path(path), tuple(owned)
+        self._lock: Any = None
+        self._tmp: Path | None = None
+
+    def __enter__(self) -> "OutputDir":
+        try:
+            self.path.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise InputError(f"{self.path}: cannot create the output directory ({exc.strerror})") from None
+        if not os.access(self.path, os.W_OK | os.X_OK):
+            raise InputError(f"{self.path}: the output directory is not writable (expected a directory you can write into)")
+        self._acquire()
+        try:
+            self._tmp = Path(tempfile.mkdtemp(prefix=".ftplan-tmp-", dir=self.path))
+        except OSError as exc:
+            self._release()
+            raise InputError(f"{self.path}: cannot write into the output directory ({exc.strerror})") from None
+        return self
+
+    def __exit__(self, *exc: Any) -> None:
+        if self._tmp is not None:
+            shutil.rmtree(self._tmp, ignore_errors=True)
+            self._tmp = None
+        self._release()
+
+    def _acquire(self) -> None:
+        lock = self.path / LOCK_NAME
+        try:
+            fh = open(lock, "a+")
+        except OSError as exc:
+            raise InputError(f"{self.path}: cannot write into the output directory ({exc.strerror})") from None
+        try:
+            import fcntl
+
+            fcntl.flock(fh.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except ImportError:  # pragma: no cover - not POSIX: no advisory locks, the temporary folder still keeps runs apart
+            pass
+        except OSError:
+            fh.close()
+            raise InputError(f"{self.path}: another ftplan run is writing into this directory (wait for it, or "
+                             "choose another with -o)") from None
+        self._lock = fh
+
+    def _release(self) -> None:
+        if self._lock is not None:
+            self._lock.close()  # closing the file releases the lock
+            self._lock = None
+
+    def file(self, name: str) -> Path:
+        """Where to write ``name`` now (inside the temporary folder)."""
+        assert self._tmp is not None, "use OutputDir as a context manager"
+        return self._tmp / name
+
+    def commit(self, last: str | None = None) -> list[str]:
+        """Move the written files in (``last`` at the end), remove the stale owned ones; returns the
+        names moved in."""
+        assert self._tmp is not None
+        new = sorted(p.name for p in self._tmp.iterdir())
+        for name in self.owned:
+            if name not in new and (self.path / name).exists():
+                (self.path / name).unlink()
+        order = [n for n in new if n != last] + ([last] if last in new else [])
+        for name in order:
+            os.replace(self._tmp / name, self.path / name)
+        return order
+
+    def manifest(self, names: Iterable[str]) -> dict[str, dict[str, Any]]:
+        """``{name: {bytes, sha256}}`` of files already written into the temporary folder."""
+        return {n: {"bytes": self.file(n).stat().st_size, "sha256": sha256(self.file(n))} for n in names}

@@ -1,0 +1,111 @@
+"""Path strategies: how the locked arm gets from where it rests to a grasp candidate.
+
+The path stage of :func:`planner.pipeline.plan` tries the strategies a problem names
+(``[planner] paths``), in that order, for each grasp candidate in rank order; the first whose path
+is timed and accepted wins. A strategy turns a :class:`PathRequest` into a :class:`PathResult`: a
+joint path (waypoints with the locked joint constant, which the timing stage parameterizes) and
+what the acceptance must check it against (for the line: the straight segment). A new strategy is
+a class with a ``name`` and a ``plan`` method, registered in :data:`STRATEGIES`.
+
+Today: ``"line"``, the paper's Cartesian straight line (eqs 19–20) on the arm's own IK branch
+(:func:`planner.line.cartesian_line`), optionally refined by the trajectory optimization
+(:func:`planner.trajopt.optimize_line`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, Protocol
+
+import numpy as np
+
+from robot import Arm
+
+from .line import CartesianPath
+from .problem import PlannerOptions
+from .solvers import SolverCache
+from .status import Stage, Status
+
+
+@dataclass(frozen=True, eq=False)
+class PathRequest:
+    """A path to plan: ``arm`` with ``joint`` (1..6) locked at ``angle`` [rad], from ``q_start (6,)``
+    [rad] (at rest, or moving with the problem's start velocity) to the tool pose ``goal (4, 4)``
+    (the grasp candidate), ``axis`` the tool's free axis, the problem's planner ``options``, and
+    the ``solvers`` cache for any NLP."""
+
+    arm: Arm
+    joint: int
+    angle: float
+    q_start: np.ndarray
+    goal: np.ndarray
+    axis: str
+    options: PlannerOptions
+    solvers: SolverCache
+
+
+@dataclass(frozen=True, eq=False)
+class PathResult:
+    """One strategy's path (the path stage's result). ``waypoints (M, 6)`` [rad] the joint path
+    (locked joint constant; None on failure); ``phase`` the label its samples get;
+    ``line_ends`` the straight segment's ends [m] the tool must follow (None when the strategy
+    promises no straight line); ``line`` the strategy's geometric detail (for the line strategy the
+    :class:`planner.line.CartesianPath`), ``trajopt`` the optimization's report if it ran."""
+
+    success: bool
+    status: Status
+    reason: str
+    strategy: str
+    waypoints: np.ndarray | None = None
+    line_ends: tuple[np.ndarray, np.ndarray] | None = None
+    line: CartesianPath | None = None
+    trajopt: Any = None
+    stage: Stage = Stage.PATH
+
+    @property
+    def phase(self) -> str:
+        return self.strategy
+
+
+class PathStrategy(Protocol):
+    """What the path stage calls: a ``name`` and ``plan(request) -> PathResult``."""
+
+    name: str
+
+    def plan(self, request: PathRequest) -> PathResult: ...
+
+
+class LineStrategy:
+    """The paper's Cartesian line from the rest configuration to the candidate pose, each waypoint
+    turned by the exact γ its branch allows; in ``"optimization"`` mode refined by the casadi
+    trajectory optimization (never worse than the continuation)."""
+
+    name = "line"
+
+    def plan(self, request: PathRequest) -> PathResult:
+        from .line import cartesian_line
+
+        r, o = request, request.options
+        n = None if o.max_step is not None else o.waypoints
+        line = cartesian_line(r.arm, r.joint, r.q_start, r.goal, axis=r.axis, n=n, max_step=o.max_step)
+        if not line.success:
+            return PathResult(False, Status.INFEASIBLE, line.reason, self.name, line=line)
+        opt = None
+        if o.mode == "optimization":
+            from .trajopt import TrajOptWeights, optimize_line
+
+            opt = optimize_line(r.arm, r.joint, line, axis=r.axis, tilt=o.line_tilt,
+                                weights=TrajOptWeights(**dict(o.trajopt)), solvers=r.solvers)
+            line = opt.path
+        reason = line.reason + ("" if opt is None else f"; optimization: {opt.reason}")
+        ends = (line.line[0, :3, 3].copy(), line.line[-1, :3, 3].copy())
+        return PathResult(True, Status.OK, reason, self.name, line.q, ends, line, opt)
+
+
+#: The strategies by name.
+STRATEGIES: dict[str, PathStrategy] = {"line": LineStrategy()}
+
+
+def strategies(names: tuple[str, ...]) -> list[PathStrategy]:
+    """The strategies ``names`` (as a problem's ``planner.paths`` lists them), in that order."""
+    return [STRATEGIES[n] for n in names]
