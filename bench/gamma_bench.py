@@ -42,20 +42,20 @@ import os
 import platform
 import sys
 import time
+from collections.abc import Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
-from typing import Sequence
 
 import numba
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))  # bench/: the shared helpers of ik_bench
-from ik_bench import Row, fraction, print_table, rng_for, timed  # noqa: E402  (also puts the repo root on sys.path)
+from ik_bench import Row, fraction, print_table, rng_for, timed
 
 from planner.sweep import sweep_gamma
 
 _SWEEP_DEFAULTS = sweep_gamma.__kwdefaults__ or {}
-SWEEP_SAMPLES = f"{_SWEEP_DEFAULTS.get('n')} + {_SWEEP_DEFAULTS.get('n_within')}"  # noqa: E402
+SWEEP_SAMPLES = f"{_SWEEP_DEFAULTS.get('n')} + {_SWEEP_DEFAULTS.get('n_within')}"
 from robot import BRANCHES, Arm  # noqa: E402
 from robot.gamma import AXES, GammaRoot, sweep_kernel  # noqa: E402
 from robot.spatial import pose_error, rot_axis  # noqa: E402

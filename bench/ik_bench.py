@@ -39,20 +39,21 @@ import os
 import platform
 import sys
 import time
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import asdict, dataclass
 from pathlib import Path
-from typing import Callable, Iterable, Sequence, TypeVar
+from typing import TypeVar
 
 import numba
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # run from a checkout, no install needed
 
-from robot import Arm  # noqa: E402
-from robot.ik_locked import locked_many, locked_pose  # noqa: E402  (kernel-only figures, info)
-from robot.ik_numeric import least_squares as lm_least_squares  # noqa: E402
-from robot.locked import EXACT_TOL  # noqa: E402
-from robot.spatial import pose_error  # noqa: E402
+from robot import Arm
+from robot.ik_locked import locked_many, locked_pose
+from robot.ik_numeric import least_squares as lm_least_squares
+from robot.locked import EXACT_TOL
+from robot.spatial import pose_error
 
 #: Original q counts as found when a solution equals it modulo 2 pi per joint within this [rad].
 MATCH_TOL = 1e-6

@@ -50,21 +50,22 @@ import os
 import platform
 import sys
 import time
+from collections.abc import Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
-from typing import Any, Sequence
+from typing import Any
 
 import numba
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))  # bench/: the shared helpers of ik_bench
-from ik_bench import Row, fraction, print_table, rng_for, timed  # noqa: E402  (also puts the repo root on sys.path)
+from ik_bench import Row, fraction, print_table, rng_for, timed
 
-from planner.failure import failure_stop  # noqa: E402
-from planner.grasp import Envelope, choose_grasp  # noqa: E402
-from planner.motion import MotionResult, plan_line  # noqa: E402
-from robot import Arm  # noqa: E402
-from robot.errors import InputError  # noqa: E402
+from planner.failure import failure_stop
+from planner.grasp import Envelope, choose_grasp
+from planner.motion import MotionResult, plan_line
+from robot import Arm
+from robot.errors import InputError
 
 JOINTS = range(1, 7)
 DEG = math.pi / 180.0

@@ -48,20 +48,21 @@ import platform
 import sys
 import time
 import traceback
+from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import Any, Sequence
+from typing import Any
 
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))  # bench/: timing_bench's case generators
-import timing_bench as tb  # noqa: E402  (also puts the repo root on sys.path)
+import timing_bench as tb
 
-from planner.line import CartesianPath, cartesian_line  # noqa: E402
-from planner.timing import TimingResult, time_parameterize  # noqa: E402
-from planner.trajopt import TrajOptResult, TrajOptWeights, objective, optimize_line  # noqa: E402
-from planner.verify import Verification, verify  # noqa: E402
-from robot import Arm  # noqa: E402
+from planner.line import CartesianPath, cartesian_line
+from planner.timing import TimingResult, time_parameterize
+from planner.trajopt import TrajOptResult, TrajOptWeights, objective, optimize_line
+from planner.verify import Verification, verify
+from robot import Arm
 
 N_POINTS = tb.N_POINTS  # interior waypoints of every line (paper eq. 19)
 AXIS = "x"

@@ -21,8 +21,9 @@ import math
 import re
 import sys
 import time
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Any, Sequence
+from typing import Any
 
 OK, INFEASIBLE, BAD_INPUT, INTERNAL = 0, 1, 2, 3
 
@@ -256,10 +257,10 @@ def _verify(args: argparse.Namespace) -> int:
             print(f"  - {f}")
         return INFEASIBLE
     fig, tr = v.figures, rec.trajectory
-    dev = fig.get("path_deviation")
+    dev, cmin = fig.get("path_deviation"), fig.get("clearance_min")
     print(f"{d}: verified against {args.problem}: {len(tr)} samples, {tr.duration:.3f} s, limits hold, locked joint exact"
           + ("" if dev is None else f", tool within {dev * 1e6:.2g} µm of the line") + ", goal reached"
-          + ("" if fig.get("clearance_min") is None else f", clearance ≥ {fig['clearance_min'] * 1e3:.1f} mm"))
+          + ("" if cmin is None else f", clearance ≥ {cmin * 1e3:.1f} mm"))
     return OK
 
 

@@ -27,23 +27,22 @@ precision. The ranked candidates carry every objective term and their active con
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any, Callable
+from typing import Any
 
 import casadi as ca
 import numpy as np
 
 from robot import Arm, Branch
-from robot.checks import check_joint_number, check_scalar
+from robot.checks import check_joint_number, check_one_pose, check_scalar
 from robot.errors import InputError
-from robot.spatial import AXES
-from robot.checks import check_one_pose
+from robot.spatial import AXES, angle_diff
 
 from .envelope import Envelope, GraspWeights
 from .solvers import SolverCache
 from .status import Stage, Status
 from .symbolic import fk_frames_sx, rot_sx
-from robot.spatial import angle_diff
 
 #: Solutions equal within this (rad, m) are one candidate.
 SAME = 1e-7

@@ -13,20 +13,21 @@ then the result names the waypoint and the smallest orientation error the arm ca
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
 
 from robot import BRANCHES, Arm, Branch
-from robot.checks import check_joints, check_scalar
+from robot.checks import check_joints, check_one_pose, check_scalar
 from robot.errors import InputError
 from robot.gamma import AXES, branch_at, continue_gamma
-from robot.checks import check_one_pose
 from robot.spatial import angle_diff, pose_error, rot_axis
 
 #: Residual tolerance of every waypoint's γ [rad].
 TOL = 1e-12
+#: The most interior points a line may have.
+MAX_WAYPOINTS = 100_000
 
 
 @dataclass(frozen=True, eq=False)
@@ -36,7 +37,9 @@ class CartesianPath:
     (reached exactly: ``position_error`` / ``orientation_error`` are FK's max misses), ``line (M, 4, 4)``
     the slerped line itself. ``attitude_deviation`` [rad] = max |γ_i|: how far the tool turns off the
     slerped attitude (the paper reports < 2°). On failure ``failed_waypoint`` and ``reason`` say where
-    and why, ``min_orientation_error`` [rad] how close the arm gets there."""
+    and why, ``min_orientation_error`` [rad] how close the arm gets there. From a start at the wrist
+    singularity, ``reorient (k, 6)`` [rad] are the waypoints that first turn θ4 and θ6 together
+    (the tool standing still) from the start configuration to ``q[0]``, where the line begins."""
 
     success: bool
     reason: str
@@ -51,6 +54,7 @@ class CartesianPath:
     orientation_error: float
     failed_waypoint: int | None = None
     min_orientation_error: float | None = None
+    reorient: np.ndarray | None = None  # (k, 6): from a start at the wrist singularity, θ4 and θ6 turning first
 
 
 def slerp(R0: np.ndarray, R1: np.ndarray, u: np.ndarray) -> np.ndarray:
@@ -83,18 +87,40 @@ def line_poses(T_start: np.ndarray, T_goal: np.ndarray, n: int) -> np.ndarray:
     return W
 
 
-def branch_of(arm: Arm, q: np.ndarray) -> Branch:
-    """The 6-DOF IK branch of joint vector ``q (6,)``."""
+#: |sin θ5| below this at the start: the wrist is singular there (θ4 and θ6 turn about one axis).
+WRIST_SINGULAR = 1e-9
+
+
+def start_branches(arm: Arm, q: np.ndarray) -> list[tuple[Branch, np.ndarray]]:
+    """The 6-DOF IK branches the start configuration ``q (6,)`` lies on, each with the branch's own
+    solution of the start pose. Off the wrist singularity that is one branch, whose solution is
+    ``q``. At it (sin θ5 = 0) only θ4 ± θ6 is fixed by the pose: both wrist branches hold the start,
+    and their solutions split θ4, θ6 their own way."""
     sols = arm.ik(arm.fk(q))
     if not sols.success:
-        raise InputError("q: the start configuration's pose has no IK solution (outside the limits?)")
-    d = np.abs(angle_diff(sols.q, q)).max(axis=1)
-    k = int(np.argmin(d))
-    if d[k] > 1e-6:
-        raise InputError("q: the start configuration is not among its own IK solutions (within the joint limits)")
-    b = sols.branch[k]
-    assert b is not None
-    return b
+        raise InputError("q: the start configuration's pose has no IK solution inside the limits")
+    d = np.abs(angle_diff(sols.q, q))
+    exact = np.flatnonzero(d.max(axis=1) <= 1e-6)
+    if len(exact):
+        k = int(exact[np.argmin(d[exact].max(axis=1))])
+        b = sols.branch[k]
+        assert b is not None
+        return [(b, q.copy())]
+    s5 = math.sin(float(q[4] + arm.dh.offset[4]))
+    same = [k for k in range(len(sols.q)) if d[k, [0, 1, 2, 4]].max() <= 1e-6]
+    if abs(s5) <= WRIST_SINGULAR and same:
+        out: list[tuple[Branch, np.ndarray]] = []
+        for k in same:
+            b = sols.branch[k]
+            if b is not None and all(b != o for o, _ in out):
+                out.append((b, sols.q[k].copy()))
+        return out
+    raise InputError("q: the start configuration is not among its own IK solutions (within the joint limits)")
+
+
+def branch_of(arm: Arm, q: np.ndarray) -> Branch:
+    """The 6-DOF IK branch of joint vector ``q (6,)`` (the first of both at the wrist singularity)."""
+    return start_branches(arm, q)[0][0]
 
 
 def cartesian_line(
@@ -105,10 +131,11 @@ def cartesian_line(
     """The line from the locked arm's configuration ``q_start (6,)`` to the tool pose ``T_goal``.
 
     ``joint`` (1..6) is locked at ``q_start[joint-1]``. Waypoints: ``n`` interior points (paper
-    eq. 19) or enough that no step exceeds ``max_step`` [m] (default: 100 points). ``jump_threshold``
-    [rad] bounds any joint's change between waypoints; the γ continuation brackets from
-    ``gamma_step`` out to ``gamma_search`` [rad].
-    """
+    eq. 19) or enough that no step exceeds ``max_step`` [m] (default: 100 points; at most
+    :data:`MAX_WAYPOINTS`). ``jump_threshold`` [rad] bounds any joint's change between waypoints;
+    the γ continuation brackets from ``gamma_step`` out to ``gamma_search`` [rad]. A start at the
+    wrist singularity first turns θ4 and θ6 together, the tool standing still, to the split its
+    branch leaves the singularity with (both wrist branches are tried)."""
     if arm.family is None:
         raise InputError("arm: the locked-arm line needs the closed-form family")
     q_start = check_joints(q_start, "q_start").reshape(6).copy()
@@ -120,25 +147,70 @@ def cartesian_line(
     length = float(np.linalg.norm(T_goal[:3, 3] - T_start[:3, 3]))
     if n is None:
         n = 100 if max_step is None else max(1, math.ceil(length / check_scalar(max_step, "max_step", positive=True)) - 1)
-    if int(n) < 1:
-        raise InputError(f"n: expected at least 1 interior point, got {n}")
+    if not 1 <= int(n) <= MAX_WAYPOINTS:
+        raise InputError(f"n: expected 1 to {MAX_WAYPOINTS:,} interior points, got {n:,}"
+                         + (f" (max_step {max_step * 1e3:.4g} mm on a {length * 1e3:.4g} mm line)" if max_step else ""))
     W = line_poses(T_start, T_goal, int(n))
-    branch = branch_of(arm, q_start)
+    tried = [_line_on_branch(arm, locked, q_start, q_ik, W, T_goal, axis, b, jump_threshold, gamma_step, gamma_search)
+             for b, q_ik in start_branches(arm, q_start)]
+    return next((r for r in tried if r.success), tried[0])
+
+
+def _line_on_branch(arm: Arm, locked: Any, q_start: np.ndarray, q_ik: np.ndarray, W: np.ndarray, T_goal: np.ndarray,
+                    axis: str, branch: Branch, jump_threshold: float, gamma_step: float, gamma_search: float) -> CartesianPath:
+    """The line on one branch: γ continued waypoint by waypoint, joints unwrapped, then checked."""
     b = BRANCHES.index(branch)
     j = locked.index
     th_dh = locked.angle + float(arm.dh.offset[j])
     A = np.ascontiguousarray(arm._base_inv @ W[1:])
     g, ok = continue_gamma(arm._K, A, AXES[axis], b, j, th_dh, 0.0, gamma_step, gamma_search, TOL)
     gamma = np.r_[0.0, g]
-    M = len(W)
-    q = np.full((M, 6), np.nan)
-    q[0] = q_start
+    q = np.full((len(W), 6), np.nan)
+    q[0] = q_start if np.array_equal(q_ik, q_start) else q_ik
     good = np.r_[True, ok]
     for i in np.flatnonzero(good)[1:]:
         qd, _ = branch_at(arm._K, A[i - 1], AXES[axis], b, gamma[i])
-        qi = qd - arm.dh.offset
-        q[i] = q[i - 1] + angle_diff(qi, q[i - 1])  # continuous, not wrapped
+        q[i] = q[i - 1] + angle_diff(qd - arm.dh.offset, q[i - 1])  # continuous, not wrapped
         q[i, j] = locked.angle
+    pre = None
+    if not np.array_equal(q[0], q_start):  # the wrist singularity: turn θ4, θ6 together first
+        pre = _self_motion(arm, q_start, q[1] if good[1] else q[0], j, jump_threshold)
+        if pre is None:
+            return _fail_start(arm, q_start, W, branch, j)
+        q[0] = pre[-1]
+    line = _checked(arm, locked, q, gamma, good, W, T_goal, axis, branch, jump_threshold, gamma_search)
+    return line if pre is None or len(pre) < 2 else replace(line, reorient=pre)
+
+
+def _self_motion(arm: Arm, q_start: np.ndarray, q_next: np.ndarray, j: int, jump: float) -> np.ndarray | None:
+    """Waypoints ``(k, 6)`` from ``q_start`` (at the wrist singularity, cos θ5 = ±1) turning θ4 to
+    ``q_next``'s with θ6 compensating (θ4 + cos θ5 · θ6 fixed), so the tool stands still; None when
+    a wrist joint taking part is the locked one. Ends at θ4 of the branch's own solution there."""
+    d4 = float(angle_diff(q_next[3], q_start[3]))
+    if abs(d4) <= 1e-12:
+        return q_start[None].copy()
+    if j in (3, 5):
+        return None
+    c5 = 1.0 if math.cos(float(q_start[4] + arm.dh.offset[4])) > 0 else -1.0
+    k = max(2, math.ceil(abs(d4) / (0.5 * jump)) + 1)
+    u = np.linspace(0.0, 1.0, k)
+    pre = np.repeat(q_start[None], k, axis=0)
+    pre[:, 3] = q_start[3] + u * d4
+    pre[:, 5] = q_start[5] - c5 * u * d4
+    return pre
+
+
+def _fail_start(arm: Arm, q_start: np.ndarray, W: np.ndarray, branch: Branch, j: int) -> CartesianPath:
+    why = (f"the start is at the wrist singularity (θ5 = {math.degrees(q_start[4]):.3g}°) and joint {j + 1} is locked: "
+           "θ4 and θ6 cannot turn together to the split the line leaves the singularity with")
+    z = np.zeros(len(W))
+    return CartesianPath(False, why, branch, np.tile(q_start, (len(W), 1)), z, W, W, 0.0, 0.0, 0.0, 0.0, failed_waypoint=1)
+
+
+def _checked(arm: Arm, locked: Any, q: np.ndarray, gamma: np.ndarray, good: np.ndarray, W: np.ndarray, T_goal: np.ndarray,
+             axis: str, branch: Branch, jump_threshold: float, gamma_search: float) -> CartesianPath:
+    """The line's verdict: every waypoint reached, inside the limits, no joint jump, the goal reached."""
+    M = len(W)
     targets = W @ np.stack([rot_axis(axis, x) if np.isfinite(x) else np.eye(4) for x in gamma])
     n_ok = int(np.argmin(good)) if not good.all() else M
     steps = np.abs(np.diff(q[:n_ok], axis=0)).max(axis=1) if n_ok > 1 else np.zeros(0)

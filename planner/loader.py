@@ -17,8 +17,9 @@ import difflib
 import math
 import re
 import tomllib
+from collections.abc import Mapping
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any
 
 import numpy as np
 
@@ -30,8 +31,19 @@ from robot.shapes import MESH_SUFFIXES, SPEC_KINDS
 
 from .envelope import MAX_WEIGHT, Envelope, GraspWeights
 from .problem import (
-    FAILURE_MODES, MAX_WAYPOINTS, PATH_STRATEGIES, PERIOD_RANGE, PLANNER_MODES, ROTATION_TOL, Failure, Geometry, Goal,
-    PlannerOptions, Problem, ProblemError, ShapeSpec,
+    FAILURE_MODES,
+    MAX_WAYPOINTS,
+    PATH_STRATEGIES,
+    PERIOD_RANGE,
+    PLANNER_MODES,
+    ROTATION_TOL,
+    Failure,
+    Geometry,
+    Goal,
+    PlannerOptions,
+    Problem,
+    ProblemError,
+    ShapeSpec,
 )
 from .table import Table, array
 from .trajectory import DEFAULT_PERIOD

@@ -55,7 +55,7 @@ def plan_plots(r: "PlanResult", od: io.OutputDir) -> list[str]:
     out: list[str] = []
     if r.success and r.trajectory is not None and r.candidate is not None:
         events, head = _events(r), _head(r)
-        start = r.phases.get(r.path.phase if r.path else "", (0.0, 0.0))[0]
+        start = r.path_start
         plots.plot_tool_path(r.trajectory, p.arm, r.path.line if r.path else None, od.file("tool_path.png"),
                              title=f"Tool path — {head}", events=events, line_start=start if start > 0 else None)
         plots.plot_joint_motion(r.trajectory, p.arm, od.file("joint_motion.png"), title=f"Joint motion — {head}",
@@ -74,8 +74,7 @@ def _events(r: "PlanResult") -> dict[str, float]:
     f = r.failure
     if f is None or f.stop is None:
         return {}
-    start = r.phases.get(r.path.phase if r.path else "", (0.0, 0.0))[0]
-    return {f"joint {r.problem.joint} seizes": float(f.stop.t_fail), f"{r.path.strategy if r.path else 'path'} starts": start}
+    return {f"joint {r.problem.joint} seizes": float(f.stop.t_fail), f"{r.path.strategy if r.path else 'path'} starts": r.path_start}
 
 
 def _head(r: "PlanResult") -> str:

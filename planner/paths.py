@@ -44,27 +44,35 @@ class PathRequest:
     solvers: SolverCache
 
 
+#: What a path phase promises, by its label (the acceptance checks it): ``"line"`` the tool on the
+#: straight segment from where the phase starts to the goal; ``"reorient"`` the tool standing still
+#: (joints turning in the null space, e.g. θ4 and θ6 together at the wrist singularity).
+PHASE_KINDS = ("line", "reorient")
+
+
+@dataclass(frozen=True, eq=False)
+class PathSegment:
+    """One phase of a path, timed from rest to rest: its label ``phase`` (one of :data:`PHASE_KINDS`)
+    and its joint ``waypoints (M, 6)`` [rad] (the locked joint constant)."""
+
+    phase: str
+    waypoints: np.ndarray
+
+
 @dataclass(frozen=True, eq=False)
 class PathResult:
-    """One strategy's path (the path stage's result). ``waypoints (M, 6)`` [rad] the joint path
-    (locked joint constant; None on failure); ``phase`` the label its samples get;
-    ``line_ends`` the straight segment's ends [m] the tool must follow (None when the strategy
-    promises no straight line); ``line`` the strategy's geometric detail (for the line strategy the
+    """One strategy's path (the path stage's result): its ``segments`` in order (empty on failure),
+    ``line`` the strategy's geometric detail (for the line strategy the
     :class:`planner.line.CartesianPath`), ``trajopt`` the optimization's report if it ran."""
 
     success: bool
     status: Status
     reason: str
     strategy: str
-    waypoints: np.ndarray | None = None
-    line_ends: tuple[np.ndarray, np.ndarray] | None = None
+    segments: tuple[PathSegment, ...] = ()
     line: CartesianPath | None = None
     trajopt: Any = None
     stage: Stage = Stage.PATH
-
-    @property
-    def phase(self) -> str:
-        return self.strategy
 
 
 class PathStrategy(Protocol):
@@ -98,8 +106,10 @@ class LineStrategy:
                                 weights=TrajOptWeights(**dict(o.trajopt)), solvers=r.solvers)
             line = opt.path
         reason = line.reason + ("" if opt is None else f"; optimization: {opt.reason}")
-        ends = (line.line[0, :3, 3].copy(), line.line[-1, :3, 3].copy())
-        return PathResult(True, Status.OK, reason, self.name, line.q, ends, line, opt)
+        segs = (() if line.reorient is None else (PathSegment("reorient", line.reorient),)) + (PathSegment("line", line.q),)
+        if line.reorient is not None:
+            reason = f"from the wrist singularity, θ4 and θ6 turn together first ({len(line.reorient)} waypoints); " + reason
+        return PathResult(True, Status.OK, reason, self.name, segs, line, opt)
 
 
 #: The strategies by name.

@@ -1,7 +1,7 @@
 """One planning pipeline: failure → grasp candidates → path → timing → acceptance.
 
 Each stage is a function with a typed input and a typed result (``success``, ``status``,
-``stage``, ``reason``), and :func:`plan` is their composition:
+``stage``, ``reason``; :mod:`planner.stages`), and :func:`plan` is their composition:
 
 1. :func:`failure_stage` — the joint already locked, or seizing during the nominal motion and the
    others stopping (:mod:`planner.failure`): where the locked arm starts, and the motion before.
@@ -34,15 +34,17 @@ from robot.checks import check_joints, check_one_pose
 from robot.errors import InputError
 
 from .envelope import Envelope
-from .failure import FailureStop, failure_stop
-from .grasp import GraspCandidate, GraspResult, choose_grasp, grasp_geometry
-from .paths import PathRequest, PathResult, PathStrategy, strategies
+from .grasp import GraspCandidate, GraspResult
+from .paths import PathResult, strategies
 from .problem import Failure, Goal, PlannerOptions, Problem
 from .result import Attempt, PlanResult
 from .solvers import SolverCache
+from .stages import (
+    FailureResult, acceptance_stage, assemble, candidates, failure_stage, grasp_stage, path_stage, timing_stage,
+)
 from .status import Stage, Status
-from .trajectory import JointTrajectory, join
-from .verify import PlanRecord, Verification, verify_plan
+from .trajectory import JointTrajectory
+from .verify import PlanRecord
 
 log = logging.getLogger("ftplan.pipeline")
 
@@ -62,118 +64,13 @@ class ProgressEvent:
 Progress = Callable[[ProgressEvent], None]
 
 
-@dataclass(frozen=True, eq=False)
-class FailureResult:
-    """The failure stage's result: the locked ``joint`` (1..6) and ``angle`` [rad], where the
-    locked arm starts (``q_start (6,)`` [rad], at rest or with ``qd_start``), and for a failure
-    during motion the ``stop`` (:class:`planner.failure.FailureStop`) and the samples before the
-    path (``prefix``: nominal motion and stop, on the period's grid)."""
-
-    success: bool
-    status: Status
-    reason: str
-    joint: int
-    angle: float
-    q_start: np.ndarray
-    qd_start: np.ndarray | None = None
-    stop: FailureStop | None = None
-    prefix: JointTrajectory | None = None
-    stage: Stage = Stage.FAILURE
-
-    @property
-    def t_fail(self) -> float | None:
-        return None if self.stop is None else self.stop.t_fail
-
-
-# ------------------------------------------------------------------------------------ the stages
-def failure_stage(problem: Problem) -> FailureResult:
-    """The joint already locked (the arm starts where the problem says), or seizing during the
-    nominal motion: the nominal samples before it, the healthy joints' jerk-limited stop."""
-    p, f = problem, problem.failure
-    if not f.during_motion:
-        angle = float(f.angle)  # type: ignore[arg-type]  # a locked Problem always has it
-        why = f"joint {f.joint} locked at {math.degrees(angle):.4f}°"
-        return FailureResult(True, Status.OK, why, f.joint, angle, p.start_q.copy(), p.start_qd)
-    stop = failure_stop(p.arm, p.start_q, p.nominal_q, f.joint, at_time=f.time if f.mode == "at_time" else None,
-                        at_angle=f.angle if f.mode == "at_angle" else None, period=p.planner.period)
-    if not stop.success:
-        return FailureResult(False, Status.INFEASIBLE, stop.reason, f.joint, stop.angle, stop.q_stopped, None, stop)
-    prefix = join([stop.nominal, stop.stop], p.planner.period)
-    return FailureResult(True, Status.OK, stop.reason, f.joint, stop.angle, stop.q_stopped.copy(), None, stop, prefix)
-
-
-def grasp_stage(problem: Problem, failure: FailureResult, *, scene: Any = None,
-                solvers: SolverCache | None = None) -> GraspResult:
-    """The ranked grasp candidates for the locked arm around the problem's goal (clearance by FCL
-    against ``scene``, the problem's geometry, when it has one)."""
-    p = problem
-    geometry = None if scene is None else grasp_geometry(scene)
-    return choose_grasp(p.arm, p.goal.pose, failure.joint, failure.angle, envelope=p.envelope, weights=p.planner.weights,
-                        geometry=geometry, q_ref=failure.q_start, solvers=solvers)
-
-
-def candidates(grasp: GraspResult) -> list[GraspCandidate]:
-    """The feasible candidates in rank order, each pose once (a wrist-flip twin has the same pose,
-    so the same path from the arm's own branch)."""
-    out: list[GraspCandidate] = []
-    for c in grasp.candidates:
-        if c.feasible and not any(np.abs(c.pose - o.pose).max() <= 1e-12 for o in out):
-            out.append(c)
-    return out
-
-
-def path_stage(problem: Problem, failure: FailureResult, goal: np.ndarray, strategy: PathStrategy,
-               solvers: SolverCache) -> PathResult:
-    """One strategy's path for the locked arm from where it starts to the tool pose ``goal (4, 4)``."""
-    req = PathRequest(problem.arm, failure.joint, failure.angle, failure.q_start, goal, problem.envelope.axis,
-                      problem.planner, solvers)
-    return strategy.plan(req)
-
-
-def timing_stage(problem: Problem, failure: FailureResult, path: PathResult) -> Any:
-    """The path timed under the arm's limits at the problem's period (a
-    :class:`planner.timing.TimingResult`); a start velocity must point along the path."""
-    from .timing import JointPath, TimingResult, time_parameterize
-
-    arm, W = problem.arm, path.waypoints
-    assert W is not None
-    speed = 0.0
-    if failure.qd_start is not None and np.any(failure.qd_start):
-        qd0 = failure.qd_start
-        tangent = JointPath(W, locked_joint=failure.joint)(np.zeros(1), 1)[0]
-        speed = max(0.0, float(qd0 @ tangent) / float(tangent @ tangent)) if np.any(tangent) else 0.0
-        miss = float(np.linalg.norm(qd0 - speed * tangent))
-        if miss > 1e-6 * max(1.0, float(np.linalg.norm(qd0))):
-            return TimingResult(False, "infeasible_start", f"the start velocity is not along the path: it misses the "
-                                f"path's initial joint direction by {miss:.3g} rad/s (expected a multiple of it)", None)
-    return time_parameterize(W, arm.v_max, arm.a_max, arm.j_max, period=problem.planner.period,
-                             locked_joint=failure.joint, start_speed=speed)
-
-
-def assemble(problem: Problem, failure: FailureResult, path: PathResult, timed: JointTrajectory) -> JointTrajectory:
-    """The whole motion on one uniform grid: the prefix (nominal motion and stop) and the timed
-    path, each sample labelled with its phase, tool poses filled."""
-    h = problem.planner.period
-    piece = timed.labelled(path.phase)
-    whole = piece if failure.prefix is None else join([failure.prefix, piece], h)
-    if failure.prefix is None:
-        whole = replace(whole, t=np.arange(len(whole)) * h)
-    else:
-        whole = replace(whole, locked_joint=None, locked_angle=None)
-    return replace(whole, pose=problem.arm.fk(whole.q))
-
-
-def acceptance_stage(problem: Problem, record: PlanRecord, *, scene: Any = None) -> Verification:
-    """:func:`planner.verify.verify_plan` of the plan against its problem."""
-    return verify_plan(problem, record, scene=scene)
-
-
 # ------------------------------------------------------------------------------------ the composition
 class _Run:
     """One :func:`plan` call's bookkeeping: stage times, progress events (once per stage), logging."""
 
     def __init__(self, progress: Progress | None) -> None:
-        self.progress, self.t0, self.times = progress, time.perf_counter(), {}
+        self.progress, self.t0 = progress, time.perf_counter()
+        self.times: dict[str, float] = {}
         self.started: set[Stage] = set()
         self._mark: dict[str, float] = {}
 
@@ -233,9 +130,9 @@ def _paths(p: Problem, run: _Run, fr: FailureResult, gr: GraspResult, scene: Any
             tm = timing_stage(p, fr, pr)
             run.done(Stage.TIMING, tm)
             if not tm.success or tm.trajectory is None:
-                attempts.append(Attempt(i, cand, strat.name, Stage.TIMING, f"time parameterization failed: {tm.reason}"))
+                attempts.append(Attempt(i, cand, strat.name, Stage.TIMING, tm.reason))
                 continue
-            traj = assemble(p, fr, pr, tm.trajectory)
+            traj = assemble(p, fr, tm)
             rec = PlanRecord(traj, cand.gamma, cand.slide, cand.tilt, strat.name, fr.t_fail, fr.angle)
             run.start(Stage.ACCEPTANCE, "verifying the plan independently")
             acc = acceptance_stage(p, rec, scene=scene)
@@ -255,6 +152,8 @@ def _own_branch(gr: GraspResult, cand: GraspCandidate, pr: PathResult) -> GraspC
     branch = None if pr.line is None else pr.line.branch
     twin = next((o for o in gr.candidates if o.feasible and o.branch == branch and np.abs(o.pose - cand.pose).max() <= 1e-12),
                 None)
+    if twin is None and cand.branch is None and branch is not None:  # the goal given as a pose (plan_line)
+        return replace(cand, branch=branch)
     return cand if twin is None else twin
 
 

@@ -10,8 +10,9 @@ itself: misuse raises :class:`ProblemError` (a :class:`robot.errors.InputError`)
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
-from typing import Any, Iterable, Mapping
+from typing import Any
 
 import numpy as np
 

@@ -106,6 +106,14 @@ class PlanResult:
         return out
 
     @property
+    def path_start(self) -> float:
+        """The time [s] the fault-tolerant path starts (where the stop ends; 0 for a joint already locked)."""
+        tr = self.trajectory
+        if tr is None or self.failure is None or self.failure.prefix is None or not len(self.failure.prefix):
+            return 0.0
+        return float(self.failure.prefix.t[-1])
+
+    @property
     def record(self) -> PlanRecord | None:
         """What this plan claims, for :func:`planner.verify.verify_plan` (None without a trajectory)."""
         if self.trajectory is None or self.candidate is None or self.path is None or self.failure is None:

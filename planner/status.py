@@ -2,10 +2,10 @@
 
 from __future__ import annotations
 
-from enum import Enum
+from enum import StrEnum
 
 
-class Stage(str, Enum):
+class Stage(StrEnum):
     """Where a planning run is (or stopped): the failure (the seizure and the healthy joints'
     stop), the grasp choice, the path, its timing, the acceptance (independent verification), done."""
 
@@ -20,7 +20,7 @@ class Stage(str, Enum):
         return self.value
 
 
-class Status(str, Enum):
+class Status(StrEnum):
     """``OK``: the stage (or the run) succeeded; ``INFEASIBLE``: the task cannot be done as stated,
     and the result's ``reason`` says why. Bad input is neither: it raises
     :class:`robot.errors.InputError`."""

@@ -53,18 +53,19 @@ def summary(r: "PlanResult") -> str:
     lines.append(f"  verified: locked joint exact, limits hold (peak {util * 100:.1f}% of a limit)"
                  + ("" if dev is None else f", tool within {_length(dev)} of the line")
                  + f", goal reached to {_length(fig.get('goal_position_error') or 0.0)}")
-    if fig.get("clearance_min") is not None:
-        lines.append(f"  clearance: min {fig['clearance_min'] * 1e3:.1f} mm at t = {fig['clearance_min_time']:.3f} s "
-                     f"over {int(fig['clearance_samples'])} samples (required {r.problem.envelope.min_clearance * 1e3:.1f} mm)")
+    cmin, ct, cn = fig.get("clearance_min"), fig.get("clearance_min_time"), fig.get("clearance_samples")
+    if cmin is not None and ct is not None and cn is not None:
+        lines.append(f"  clearance: min {cmin * 1e3:.1f} mm at t = {ct:.3f} s over {int(cn)} samples "
+                     f"(required {r.problem.envelope.min_clearance * 1e3:.1f} mm)")
     return "\n".join(lines)
 
 
 def _length(m: float) -> str:
-    """A length in the unit that reads best: mm, µm or nm."""
+    """A length in the unit that reads best: mm, µm or nm (below a nm, in m with an exponent)."""
     for unit, f in (("mm", 1e3), ("µm", 1e6), ("nm", 1e9)):
-        if abs(m) * f >= 1 or unit == "nm":
+        if abs(m) * f >= 1:
             return f"{m * f:.2g} {unit}"
-    return f"{m:.2g} m"  # pragma: no cover
+    return f"{m:.1e} m"
 
 
 def _rank(r: "PlanResult") -> int:

@@ -10,10 +10,9 @@ from typing import Any
 import numpy as np
 
 from robot import BRANCHES, Arm, Branch
-from robot.checks import check_joint_number, check_scalar
+from robot.checks import check_joint_number, check_one_pose, check_scalar
 from robot.errors import InputError
 from robot.gamma import AXES, GammaRoots, roots_on_grid, sweep_kernel, unwrap_branches
-from robot.checks import check_one_pose
 
 
 @dataclass(frozen=True, eq=False)

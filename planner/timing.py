@@ -961,7 +961,7 @@ def _import_toppra() -> Any:
         stub = sys.modules["matplotlib.pyplot"] = _LazyPyplot("matplotlib.pyplot")
     try:
         import toppra
-        import toppra.algorithm  # noqa: F401  (imports pyplot too)
+        import toppra.algorithm
     finally:
         if stub is not None and sys.modules.get("matplotlib.pyplot") is stub:
             del sys.modules["matplotlib.pyplot"]

@@ -55,9 +55,9 @@ from robot.errors import InputError
 from robot.gamma import AXES, branch_at, continue_gamma
 from robot.spatial import angle_diff, pose_error, rot_axis, rotation_angle
 
+from .line import TOL, CartesianPath
 from .solvers import SolverCache
 from .symbolic import fk_frames_sx
-from .line import TOL, CartesianPath
 
 #: How far [rad] the exact root may lie from the NLP's γ and still count as its polish.
 POLISH_TOL = 1e-6

@@ -20,234 +20,115 @@ apply is None.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
 
 from robot import Kinematics
-from robot.checks import check_joint_number
-from robot.spatial import pose_error, rotation_angle
 
 from . import sample_checks as sc
-from .status import Stage, Status
 from .trajectory import PHASES, JointTrajectory
+from .verify_samples import FIGURES, Verification, VerifyTolerances, _figures, _merge, verify
 
 if TYPE_CHECKING:
     from .problem import Problem
 
-#: Every figure a :class:`Verification` reports (None where it does not apply).
-FIGURES = (
-    "duration", "samples", "period", "position_margin_min",
-    "velocity_utilization", "acceleration_utilization", "jerk_utilization",
-    "velocity_utilization_fd", "acceleration_utilization_fd", "jerk_utilization_fd",
-    "velocity_consistency", "acceleration_consistency", "locked_joint_motion", "rest_at_end",
-    "path_deviation", "attitude_deviation", "start_position_error", "start_orientation_error",
-    "goal_position_error", "goal_orientation_error", "position_jump", "velocity_jump", "acceleration_jump",
-    "nominal_deviation", "duration_lower_bound", "clearance_min", "clearance_min_time", "clearance_samples",
-)
-_MAX = ("utilization", "consistency", "locked_joint_motion", "rest_at", "deviation", "error", "jump")
-
-
-@dataclass(frozen=True)
-class VerifyTolerances:
-    """``limit_rel``: relative slack on every limit; ``path_deviation`` [m] from the straight line;
-    ``pose`` [m, rad] at the start and the goal; ``velocity_consistency`` and
-    ``acceleration_consistency``: how far the difference quotient of the order below may disagree
-    with the trapezoid of the sampled derivative, relative to that derivative's peak on the joint
-    (a smooth jerk-limited motion resolved at the period stays far below; a motion too fast for
-    the period does not); ``attitude`` [rad]: the largest turn of the tool off the slerped attitude
-    along the line (None: not checked)."""
-
-    limit_rel: float = 1e-6
-    path_deviation: float = 1e-4
-    pose: float = 1e-9
-    velocity_consistency: float = 0.02
-    acceleration_consistency: float = 0.15
-    attitude: float | None = None
-
-
-@dataclass(frozen=True, eq=False)
-class Verification:
-    """``ok`` when every check passed; ``failures`` says which did not and by how much; ``figures``
-    holds the measured margins under the names of :data:`FIGURES` (utilizations are max |value| /
-    limit). As a stage result: ``success`` = ``ok``, ``stage`` acceptance, ``reason``."""
-
-    ok: bool
-    failures: tuple[str, ...]
-    figures: dict[str, float | None] = field(default_factory=dict)
-
-    @property
-    def success(self) -> bool:
-        return self.ok
-
-    @property
-    def status(self) -> Status:
-        return Status.OK if self.ok else Status.INFEASIBLE
-
-    @property
-    def stage(self) -> Stage:
-        return Stage.ACCEPTANCE
-
-    @property
-    def reason(self) -> str:
-        return "verified" if self.ok else "failed verification: " + "; ".join(self.failures)
-
-    def to_dict(self) -> dict[str, Any]:
-        return {"ok": self.ok, "failures": list(self.failures), "figures": dict(self.figures)}
-
-
-def _figures(found: dict[str, float]) -> dict[str, float | None]:
-    return {k: (None if k not in found or found[k] is None or not math.isfinite(found[k]) else float(found[k]))
-            for k in FIGURES}
-
-
-def _merge(into: dict[str, float], new: dict[str, float]) -> None:
-    """Fold one piece's figures into the whole's: the worst of each (max, or min for margins)."""
-    for k, v in new.items():
-        if k not in into or v is None:
-            into[k] = v
-        elif k == "position_margin_min":
-            into[k] = min(into[k], v)
-        elif any(m in k for m in _MAX):
-            into[k] = max(into[k], v)
-
-
-# ------------------------------------------------------------------------------------ trajectory level
-def verify(
-    arm: Kinematics, traj: JointTrajectory, *, start_pose: np.ndarray | None = None, goal_pose: np.ndarray | None = None,
-    line: tuple[np.ndarray, np.ndarray] | None = None, at_rest: bool | str = True, tol: VerifyTolerances = VerifyTolerances(),
-    period: float | None = None,
-) -> Verification:
-    """Check ``traj`` against ``arm``'s limits and a task. ``line`` = (start point, end point) [m]
-    of the straight line the tool must follow (within ``tol.path_deviation``; with
-    ``tol.attitude`` its attitude must stay that close to the slerp from the first sample's to
-    ``goal_pose``'s); ``start_pose`` / ``goal_pose`` (4, 4) must be reached at the first / last
-    sample. ``at_rest``: True (both ends), ``"end"`` (the last sample only) or False. ``period``
-    [s]: the grid the samples must lie on (default: their own step)."""
-    t, q, qd, qdd, qddd = (np.asarray(x, dtype=np.float64) for x in (traj.t, traj.q, traj.qd, traj.qdd, traj.qddd))
-    K = len(t)
-    if K < 1 or t.ndim != 1 or any(x.shape != (K, 6) for x in (q, qd, qdd, qddd)):
-        return Verification(False, (f"shapes: t {t.shape}, q {q.shape}, qd {qd.shape}, qdd {qdd.shape}, qddd {qddd.shape}",),
-                            _figures({}))
-    if not all(np.all(np.isfinite(x)) for x in (t, q, qd, qdd, qddd)):
-        return Verification(False, ("samples contain NaN or inf",), _figures({}))
-    d = {"qd": qd, "qdd": qdd, "qddd": qddd}
-    dt = np.diff(t)
-    fails: list[str] = []
-    fig: dict[str, float] = {"duration": float(t[-1] - t[0]), "samples": float(K)}
-    consist = {"velocity": tol.velocity_consistency, "acceleration": tol.acceleration_consistency}
-    checks = [sc.grid(t, period), sc.limits(arm, q, d, dt, tol.limit_rel), sc.consistency(arm, q, d, dt, consist)]
-    if traj.locked_joint is not None:
-        angle = traj.locked_angle if traj.locked_angle is not None else float(q[0, traj.locked_joint - 1])
-        checks.append(sc.locked(q, d, traj.locked_joint, angle))
-    if at_rest:
-        checks.append(sc.at_rest(arm, d, -1, tol.limit_rel, "end"))
-        if at_rest is True:
-            checks.append(sc.at_rest(arm, d, 0, tol.limit_rel, "start"))
-    P = arm.fk(q)
-    if line is not None:
-        checks.append(_line(P, t, line, goal_pose, tol))
-    checks.append(_ends(P, start_pose, goal_pose, tol.pose))
-    for f, g in checks:
-        fails += f
-        fig.update(g)
-    fig["rest_at_end"] = max(fig.get("rest_at_end", 0.0), fig.pop("rest_at_start", 0.0)) if at_rest else math.nan
-    return Verification(not fails, tuple(fails), _figures(fig))
-
-
-def _line(P: np.ndarray, t: np.ndarray, line: tuple[np.ndarray, np.ndarray], goal_pose: np.ndarray | None,
-          tol: VerifyTolerances) -> sc.Found:
-    """The tool on the straight segment, and (with a goal and ``tol.attitude``) near the slerp."""
-    fails: list[str] = []
-    a, c = np.asarray(line[0], float), np.asarray(line[1], float)
-    dev, u = sc.segment_distance(P[:, :3, 3], a, c)
-    fig = {"path_deviation": float(dev.max())}
-    if dev.max() > tol.path_deviation:
-        k = int(np.argmax(dev))
-        fails.append(f"the tool leaves the straight line by {dev[k] * 1e3:.4g} mm at t = {t[k]:.3f} s")
-    if goal_pose is not None and float(np.linalg.norm(c - a)) > 1e-9:
-        ref = sc.slerp(P[0, :3, :3], np.asarray(goal_pose, float)[:3, :3], u)
-        att = rotation_angle(P[:, :3, :3], ref)
-        fig["attitude_deviation"] = float(att.max())
-        if tol.attitude is not None and att.max() > tol.attitude:
-            k = int(np.argmax(att))
-            fails.append(f"the tool turns {math.degrees(att[k]):.3f}° off the slerped attitude at t = {t[k]:.3f} s "
-                         f"(max_attitude_deviation {math.degrees(tol.attitude):.3g}°)")
-    return fails, fig
-
-
-def _ends(P: np.ndarray, start_pose: np.ndarray | None, goal_pose: np.ndarray | None, tol: float) -> sc.Found:
-    fails: list[str] = []
-    fig: dict[str, float] = {}
-    for label, pose, k in (("start", start_pose, 0), ("goal", goal_pose, -1)):
-        if pose is not None:
-            dp, dr = pose_error(P[k], np.asarray(pose, float))
-            fig[f"{label}_position_error"], fig[f"{label}_orientation_error"] = float(dp), float(dr)
-            if dp > tol or dr > tol:
-                fails.append(f"{label} pose missed by {float(dp) * 1e3:.3g} mm and {math.degrees(float(dr)):.3g}°")
-    return fails, fig
+__all__ = ["FIGURES", "PlanRecord", "Verification", "VerifyTolerances", "clearance_samples", "verify", "verify_joined",
+           "verify_plan"]
 
 
 def verify_joined(
     arm: Kinematics, traj: JointTrajectory, *, joint: int, angle: float, t_fail: float, t_line: float,
-    goal_pose: np.ndarray, line: tuple[np.ndarray, np.ndarray], tol: VerifyTolerances = VerifyTolerances(),
+    goal_pose: np.ndarray, line: tuple[np.ndarray, np.ndarray] | None = None, tol: VerifyTolerances = VerifyTolerances(),
     period: float | None = None,
 ) -> Verification:
     """Check a failure-during-motion trajectory as a whole: the nominal motion (``t < t_fail``)
     from rest, the stop (``t_fail ≤ t ≤ t_line``) with ``joint`` (1..6) held at ``angle`` [rad] bit
-    for bit, and the fault-tolerant line (``t ≥ t_line``) to ``goal_pose`` along ``line``, each by
-    :func:`verify`; then the junctions: the healthy joints' q, qd and qdd may change across a
-    junction only as their v, a and j limits allow over the actual interval, and the failed joint
-    is held from the seizure on. The failed joint's own seizure (its velocity dropping to 0) is the
-    failure, not a planned motion, and is not held to its limits."""
+    for bit, and the fault-tolerant line after ``t_line`` to ``goal_pose`` (along the segment from
+    where the stop ends), each by :func:`verify`; then the junctions: the healthy joints' q, qd and
+    qdd may change across a junction only as their v, a and j limits allow over the actual
+    interval, and the failed joint is held from the seizure on. The failed joint's own seizure (its
+    velocity dropping to 0) is the failure, not a planned motion, and is not held to its limits.
+    ``line`` is accepted for compatibility and must match the segment (it is re-derived)."""
     t = np.asarray(traj.t, float)
-    j = check_joint_number(joint) - 1
     if len(t) < 2 or np.any(np.diff(t) <= 0):
         return Verification(False, ("time does not increase strictly (or too few samples)",), _figures({}))
-    fails, fig = _pieces(arm, traj, joint, angle, t_fail, t_line, goal_pose, line, tol, period)
-    x = {"q": traj.q, "qd": traj.qd, "qdd": traj.qdd}
-    free = np.delete(np.arange(6), j)
-    # across each junction: the last sample before it and the first after it
-    for name, after_j in (("seizure", t >= t_fail - 1e-12), ("line start", t > t_line + 1e-12)):
-        k = int(np.argmax(after_j))
-        if after_j.any() and k > 0:
-            f, g = sc.junction(arm, t, x, k, free, tol.limit_rel, name)
-            fails += f
-            _merge(fig, g)
-    after = t >= t_fail - 1e-12
-    if np.any(traj.q[after, j] != angle) or np.any(traj.qd[after, j] != 0) or np.any(traj.qdd[after, j] != 0):
-        fails.append(f"the failed joint {joint} moves after the seizure")
-    if len(t) >= 2:
-        f, g = sc.grid(t, period)
-        fails += f
-        fig.update(g)
+    phase = np.where(t < t_fail - 1e-12, "nominal", np.where(t <= t_line + 1e-12, "stop", "line"))
+    tr = replace(traj, phase=phase.astype("<U16"))
+    fails, fig = _prefix(arm, tr, joint, angle, t_fail, tol, period)
+    k0 = int(np.flatnonzero(phase != "line")[-1]) if np.any(phase != "line") else 0
+    f, g = _path(arm, tr, k0, goal_pose, tol, joint, angle, False, period)
+    fails += f
+    _merge(fig, g)
     fig.update(duration=float(t[-1] - t[0]), samples=float(len(t)))
     return Verification(not fails, tuple(fails), _figures(fig))
 
 
-def _pieces(arm: Kinematics, traj: JointTrajectory, joint: int, angle: float, t_fail: float, t_line: float,
-            goal_pose: np.ndarray, line: tuple[np.ndarray, np.ndarray], tol: VerifyTolerances,
+def _sub(tr: JointTrajectory, idx: np.ndarray, joint: int | None, angle: float | None) -> JointTrajectory:
+    return JointTrajectory(tr.t[idx], tr.q[idx], tr.qd[idx], tr.qdd[idx], tr.qddd[idx], locked_joint=joint, locked_angle=angle)
+
+
+def _prefix(arm: Kinematics, tr: JointTrajectory, joint: int, angle: float, t_fail: float, tol: VerifyTolerances,
             period: float | None) -> tuple[list[str], dict[str, float]]:
-    t = np.asarray(traj.t, float)
+    """The nominal motion and the stop, each by :func:`verify`; the seizure junction; the failed
+    joint held from the seizure on."""
     fails: list[str] = []
     fig: dict[str, float] = {}
-    pieces = {"nominal": t < t_fail - 1e-12, "stop": (t >= t_fail - 1e-12) & (t <= t_line + 1e-12), "line": t >= t_line - 1e-12}
-    for name, m in pieces.items():
-        idx = np.flatnonzero(m)
-        if len(idx) < 2 and name != "line":  # a failure at t = 0 has no nominal samples, a stop from rest one
+    t, ph = np.asarray(tr.t), np.asarray(tr.phase)
+    for name in PHASES:
+        idx = np.flatnonzero(ph == name)
+        if len(idx) < 2:  # a failure at t = 0 has no nominal samples, a stop from rest one
             continue
-        held = name != "nominal"
-        sub = JointTrajectory(t[idx], traj.q[idx], traj.qd[idx], traj.qdd[idx], traj.qddd[idx],
-                              locked_joint=joint if held else None, locked_angle=angle if held else None)
-        kw: dict[str, Any] = {"at_rest": "end" if name == "line" else False, "tol": tol, "period": period}
-        if name == "line":
-            kw.update(goal_pose=goal_pose, line=line)
-        v = verify(arm, sub, **kw)
-        if name == "nominal" and np.abs(traj.qd[idx[0]]).max() > tol.limit_rel * arm.v_max.min():
+        held = name == "stop"
+        v = verify(arm, _sub(tr, idx, joint if held else None, angle if held else None), at_rest=False, tol=tol, period=period)
+        if name == "nominal" and np.abs(tr.qd[idx[0]]).max() > tol.limit_rel * arm.v_max.min():
             fails.append("nominal: does not start at rest")
         fails.extend(f"{name}: {f}" for f in v.failures)
         _merge(fig, {k: x for k, x in v.figures.items() if x is not None and k not in ("duration", "samples")})
+    after = t >= t_fail - 1e-12
+    k = int(np.argmax(after))
+    if after.any() and k > 0:
+        f, g = sc.junction(arm, t, {"q": tr.q, "qd": tr.qd, "qdd": tr.qdd}, k, np.delete(np.arange(6), joint - 1),
+                           tol.limit_rel, "seizure")
+        fails += f
+        _merge(fig, g)
+    j = joint - 1
+    if np.any(tr.q[after, j] != angle) or np.any(tr.qd[after, j] != 0) or np.any(tr.qdd[after, j] != 0):
+        fails.append(f"the failed joint {joint} moves after the seizure")
+    return fails, fig
+
+
+def _path(arm: Kinematics, tr: JointTrajectory, k0: int, goal: np.ndarray, tol: VerifyTolerances, joint: int,
+          angle: float, moving_start: bool, period: float | None) -> tuple[list[str], dict[str, float]]:
+    """Every path phase after sample ``k0`` (where the path starts, at rest unless
+    ``moving_start``), by what its label promises: ``line`` the tool on the straight segment from
+    where the phase starts to the goal, ending there; ``reorient`` the tool standing still. Each
+    phase starts where the previous one ended; the last must be a line to ``goal``."""
+    fails: list[str] = []
+    fig: dict[str, float] = {}
+    ph = np.asarray(tr.phase)
+    names = list(dict.fromkeys(str(x) for x in ph[k0:] if x not in PHASES))
+    if not names:
+        return ["the plan has no fault-tolerant path"], fig
+    for n, name in enumerate(names):
+        idx = np.flatnonzero(ph == name)
+        start = int(idx[0]) - 1 if idx[0] > 0 else int(idx[0])
+        sub = _sub(tr, np.arange(start, int(idx[-1]) + 1), joint, angle)
+        P0 = arm.fk(sub.q[0])
+        if name == "line":
+            kw: dict[str, Any] = {"line": (P0[:3, 3], goal[:3, 3]), "goal_pose": goal}
+        elif name == "reorient":
+            kw = {"line": (P0[:3, 3], P0[:3, 3]), "goal_pose": P0}
+        else:
+            fails.append(f"{name}: an unknown path phase (expected line or reorient)")
+            continue
+        rest: bool | str = "end" if n == 0 and moving_start else True
+        v = verify(arm, sub, at_rest=rest, tol=tol, period=period, **kw)
+        fails.extend(f"{name}: {f}" for f in v.failures)
+        _merge(fig, {k: x for k, x in v.figures.items() if x is not None and k not in ("duration", "samples")})
+    if names[-1] != "line":
+        fails.append(f"the path ends with {names[-1]}, not with the line to the goal")
     return fails, fig
 
 
@@ -289,85 +170,97 @@ def verify_plan(problem: "Problem", plan: "PlanRecord | _HasRecord", *, scene: A
     rec = plan if isinstance(plan, PlanRecord) else plan.record
     if rec is None:
         return Verification(False, ("the plan has no trajectory to verify",), _figures({}))
+    tr = rec.trajectory
+    fig: dict[str, float] = {"duration": float(tr.t[-1] - tr.t[0]) if len(tr) else 0.0, "samples": float(len(tr))}
+    bad = _shape(tr)
+    if bad:
+        return Verification(False, (bad,), _figures(fig))
+    env, opts = problem.envelope, problem.planner
     fails: list[str] = []
-    fig: dict[str, float] = {}
-    env = problem.envelope
     if not env.contains(rec.gamma, rec.slide, rec.tilt):
         fails.append("the recorded grasp lies outside the problem's envelope")
     goal = env.pose(problem.goal.pose, rec.gamma, rec.slide, rec.tilt)  # re-derived, not read from the plan
-    tr = rec.trajectory
-    opts = problem.planner
     tol = VerifyTolerances(path_deviation=opts.path_deviation, attitude=opts.max_attitude_deviation)
-    if len(tr) and tr.t[0] != 0.0:
+    if tr.t[0] != 0.0:
         fails.append(f"the trajectory starts at t = {tr.t[0]:.6g} s, not 0")
-    if problem.failure.during_motion:
-        v = _verify_during_motion(problem, rec, goal, tol, fails)
-    else:
-        v = _verify_locked(problem, rec, goal, tol, fails)
-    fails += list(v.failures)
-    fig.update({k: x for k, x in v.figures.items() if x is not None})
-    if len(tr):
-        fails += _lower_bound(problem, rec, fig)
-        if problem.geometry is not None:
-            fails += _clearance(problem, tr, fig, scene)
+    f, g = sc.grid(np.asarray(tr.t, float), opts.period)
+    fails += f
+    fig.update(g)
+    check = _during_motion if problem.failure.during_motion else _locked
+    f, g = check(problem, rec, goal, tol)
+    fails += f
+    _merge(fig, g)
+    fails += _lower_bound(problem, rec, fig)
+    if problem.geometry is not None:
+        fails += _clearance(problem, tr, fig, scene)
     return Verification(not fails, tuple(fails), _figures(fig))
 
 
-def _verify_locked(problem: "Problem", rec: PlanRecord, goal: np.ndarray, tol: VerifyTolerances,
-                   fails: list[str]) -> Verification:
-    arm, f = problem.arm, problem.failure
-    if rec.t_fail is not None:
+def _shape(tr: JointTrajectory) -> str:
+    K = len(tr.t)
+    if K < 1 or any(np.shape(x) != (K, 6) for x in (tr.q, tr.qd, tr.qdd, tr.qddd)):
+        return f"shapes: t {np.shape(tr.t)}, q {np.shape(tr.q)}, qd {np.shape(tr.qd)} (expected (K,) and (K, 6), K >= 1)"
+    if len(tr.phase) != K:
+        return "the samples have no phase labels (nominal, stop, line)"
+    if not all(np.all(np.isfinite(x)) for x in (tr.t, tr.q, tr.qd, tr.qdd, tr.qddd)):
+        return "samples contain NaN or inf"
+    return ""
+
+
+def _locked(problem: "Problem", rec: PlanRecord, goal: np.ndarray, tol: VerifyTolerances) -> tuple[list[str], dict[str, float]]:
+    arm, f, tr = problem.arm, problem.failure, rec.trajectory
+    angle = float(f.angle if f.angle is not None else problem.start_q[f.joint - 1])
+    fails: list[str] = []
+    if rec.t_fail is not None or np.isin(np.asarray(tr.phase), PHASES).any():
         fails.append("the plan is for a failure during motion, the problem for a joint already locked")
-    if rec.locked_angle != f.angle:
+    if rec.locked_angle != angle:
         fails.append(f"the plan holds joint {f.joint} at {math.degrees(rec.locked_angle):.6f}°, the problem at "
-                     f"{math.degrees(float(f.angle)):.6f}°")
-    tr = replace(rec.trajectory, locked_joint=f.joint, locked_angle=f.angle)
-    moving = problem.start_qd is not None and bool(np.any(problem.start_qd))
-    if len(tr) and moving and np.abs(tr.qd[0] - problem.start_qd).max() > 1e-9 * max(1.0, float(np.abs(problem.start_qd).max())):
+                     f"{math.degrees(angle):.6f}°")
+    qd0 = problem.start_qd
+    moving = qd0 is not None and bool(np.any(qd0))
+    if qd0 is not None and moving and np.abs(tr.qd[0] - qd0).max() > 1e-9 * max(1.0, float(np.abs(qd0).max())):
         fails.append("the trajectory does not start with the problem's start velocity")
-    line = None
-    if len(tr):
-        line = (arm.fk(tr.q[0])[:3, 3], goal[:3, 3])
-        if np.abs(tr.q[0] - problem.start_q).max() > 1e-12:
-            fails.append("the trajectory does not start at the problem's start configuration")
-    return verify(arm, tr, start_pose=arm.fk(problem.start_q), goal_pose=goal, line=line, tol=tol,
-                  at_rest="end" if moving else True, period=problem.planner.period)
+    if np.abs(tr.q[0] - problem.start_q).max() > 1e-12:
+        fails.append("the trajectory does not start at the problem's start configuration")
+    f2, fig = _path(arm, tr, 0, goal, tol, f.joint, angle, moving, problem.planner.period)
+    return fails + f2, fig
 
 
-def _verify_during_motion(problem: "Problem", rec: PlanRecord, goal: np.ndarray, tol: VerifyTolerances,
-                          fails: list[str]) -> Verification:
+def _during_motion(problem: "Problem", rec: PlanRecord, goal: np.ndarray,
+                   tol: VerifyTolerances) -> tuple[list[str], dict[str, float]]:
     from .failure import seizure_time
 
-    arm, f = problem.arm, problem.failure
-    tr = rec.trajectory
+    arm, f, tr = problem.arm, problem.failure, rec.trajectory
     if rec.t_fail is None:
-        fails.append("the plan is for a joint already locked, the problem for a failure during motion")
-        return Verification(False, (), _figures({}))
+        return ["the plan is for a joint already locked, the problem for a failure during motion"], {}
     t_ref, nominal = seizure_time(arm, problem.start_q, problem.nominal_q, f.joint, at_time=f.time, at_angle=f.angle)
     angle = float(f.angle) if f.angle is not None else float(nominal.at_time(t_ref)[0][f.joint - 1])
+    fails: list[str] = []
     if abs(rec.t_fail - t_ref) > 1e-9:
         fails.append(f"the joint seizes at t = {rec.t_fail:.6f} s in the plan, at {t_ref:.6f} s in the problem")
     if rec.locked_angle != angle:
         fails.append(f"joint {f.joint} is held at {math.degrees(rec.locked_angle):.6f}°, not the seizure angle "
                      f"{math.degrees(angle):.6f}°")
-    before = np.asarray(tr.t) < t_ref
+    t, ph = np.asarray(tr.t), np.asarray(tr.phase)
+    if np.any((ph == "nominal") != (t < t_ref - 1e-12)):
+        fails.append("the samples labelled nominal are not exactly those before the problem's seizure time")
+    before = t < t_ref
+    fig: dict[str, float] = {}
     if before.any():
-        q_ref = np.array([nominal.at_time(float(t))[0] for t in tr.t[before]])
-        miss = float(np.abs(q_ref - tr.q[before]).max())
+        q_ref = np.array([nominal.at_time(float(x))[0] for x in t[before]])
+        fig["nominal_deviation"] = miss = float(np.abs(q_ref - tr.q[before]).max())
         if miss > 1e-9:
             fails.append(f"the samples before the failure leave the problem's nominal motion by {miss:.3g} rad")
-    path = np.flatnonzero(~np.isin(np.asarray(tr.phase), PHASES)) if len(tr.phase) == len(tr) else np.arange(0)
-    if not len(path):
-        fails.append("the plan has no fault-tolerant path after the stop")
-        return Verification(False, (), _figures({}))
-    k = int(path[0]) - 1 if path[0] > 0 else 0  # the stop's last sample is the line's start
-    line = (arm.fk(tr.q[k])[:3, 3], goal[:3, 3])
-    return verify_joined(arm, tr, joint=f.joint, angle=angle, t_fail=t_ref, t_line=float(tr.t[k]), goal_pose=goal,
-                         line=line, tol=tol, period=problem.planner.period)
+    f2, g = _prefix(arm, tr, f.joint, angle, t_ref, tol, problem.planner.period)
+    _merge(fig, g)
+    k0 = int(np.flatnonzero(np.isin(ph, PHASES))[-1]) if np.isin(ph, PHASES).any() else 0
+    f3, g = _path(arm, tr, k0, goal, tol, f.joint, angle, False, problem.planner.period)
+    _merge(fig, g)
+    return fails + f2 + f3, fig
 
 
 def _lower_bound(problem: "Problem", rec: PlanRecord, fig: dict[str, float]) -> list[str]:
-    """The path phase cannot be faster than its slowest joint alone, moved rest to rest (from the
+    """The path cannot be faster than its slowest joint alone, moved rest to rest (from the
     start velocity, if any) by a time-optimal jerk-limited profile (Ruckig, one joint at a time)."""
     from ruckig import InputParameter, Result, Ruckig, Trajectory
 
@@ -390,8 +283,7 @@ def _lower_bound(problem: "Problem", rec: PlanRecord, fig: dict[str, float]) -> 
             continue
     took = float(tr.t[k1] - tr.t[k0])
     fig["duration_lower_bound"] = bound
-    h = problem.planner.period
-    if took < bound - 2 * h:
+    if took < bound - 2 * problem.planner.period:
         return [f"the path takes {took:.4f} s, less than its slowest joint needs alone ({bound:.4f} s)"]
     return []
 

@@ -23,7 +23,7 @@ class Branch(NamedTuple):
     wrist: int
 
     def __str__(self) -> str:
-        f = lambda v: "+" if v > 0 else "-"  # noqa: E731
+        f = lambda v: "+" if v > 0 else "-"
         return f"S{f(self.shoulder)}E{f(self.elbow)}W{f(self.wrist)}"
 
 

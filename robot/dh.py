@@ -16,6 +16,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+
 from .checks import check_array
 from .errors import InputError
 from .spatial import rot_x, translation

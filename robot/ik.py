@@ -13,8 +13,8 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from .checks import check_one_pose, check_pose_batch
 from .branch import BRANCHES, PAPER_BRANCH, Branch
+from .checks import check_one_pose, check_pose_batch
 from .ik_closed import ik6_many, ik6_pose
 from .ik_numeric import numeric_ik
 from .kernels import LIMIT_TOL, TWO_PI, _to_limits

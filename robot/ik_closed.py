@@ -38,7 +38,7 @@ import math
 
 import numpy as np
 
-from .family import A1, A2, A3, D1, D4, D6, DOFF, L3SQ, SCALE, PI
+from .family import A1, A2, A3, D1, D4, D6, DOFF, L3SQ, PI, SCALE
 from .jit import njit, prange
 from .kernels import PARALLEL_MIN, _flange, _to_limits, _unpack
 

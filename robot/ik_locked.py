@@ -9,12 +9,25 @@ import math
 
 import numpy as np
 
-from .family import A1, A2, A3, D1, D4, D6, DOFF, L3SQ, SCALE, PI
+from .family import A1, A2, A3, D1, D4, D6, DOFF, L3SQ, PI, SCALE
 from .ik_closed import (
-    _BLOCK, AXIS_TOL, SINGULAR_TOL, WRIST_ZERO, _all_inside, _elbow, _elbow_label, _hyp, _q6_given, _r36, _shoulder, _theta3, _wrist,
+    _BLOCK,
+    AXIS_TOL,
+    SINGULAR_TOL,
+    WRIST_ZERO,
+    _all_inside,
+    _elbow,
+    _elbow_label,
+    _hyp,
+    _q6_given,
+    _r36,
+    _shoulder,
+    _theta3,
+    _wrist,
 )
 from .jit import njit, prange
 from .kernels import INV_TWO_PI, PARALLEL_MIN, TWO_PI, _confirm, _flange, _to_limits, _unpack
+
 
 @njit
 def _locked_wrist(j, c, sn, c1, s1, c23, s23, Tk, R):

@@ -8,7 +8,8 @@ kernels are then compiled in memory on first use instead (10–30 s per process)
 from __future__ import annotations
 
 import warnings
-from typing import Any, Callable
+from collections.abc import Callable
+from typing import Any
 
 from numba import njit as _njit
 from numba import prange

@@ -5,9 +5,10 @@ build on :class:`Kinematics`; :class:`robot.arm.Arm` adds them on top as one fac
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from functools import cached_property
-from typing import Any, Self, Sequence
+from typing import Any, Self
 
 import numpy as np
 

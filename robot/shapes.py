@@ -80,7 +80,7 @@ class Shape:
         name = _check_name(self.name, "shape name")
         if self.kind not in SHAPE_KINDS:
             raise InputError(f"{name}.kind: expected one of {', '.join(SHAPE_KINDS)}, got {self.kind!r}")
-        set_ = lambda k, v: object.__setattr__(self, k, v)  # noqa: E731
+        set_ = lambda k, v: object.__setattr__(self, k, v)
         set_("pose", _check_pose(self.pose, f"{name}.pose"))
         if self.kind == "box":
             e = check_array(self.extents, f"{name}.extents", (3,), allow_batch=False)

@@ -8,7 +8,6 @@ from __future__ import annotations
 import numpy as np
 import numpy.typing
 
-
 #: The tool axes by name, as array indices.
 AXES = {"x": 0, "y": 1, "z": 2}
 

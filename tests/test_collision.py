@@ -19,7 +19,15 @@ import pytest
 import trimesh
 
 from robot.collision import (
-    Body, Clearance, ClearanceOptions, ClearanceScene, Shape, _pair_distance, _Solid, load_mesh, sample_points,
+    Body,
+    Clearance,
+    ClearanceOptions,
+    ClearanceScene,
+    Shape,
+    _pair_distance,
+    _Solid,
+    load_mesh,
+    sample_points,
 )
 from robot.errors import InputError
 
@@ -99,7 +107,7 @@ def dist_segment_segment(p1, q1, p2, q2) -> float:
 
 def sd_segment_box(a, b, T, extents) -> float:
     """min over the segment of the box's signed distance (convex in the parameter: golden section)."""
-    f = lambda t: sd_point_box(a + t * (b - a), T, extents)  # noqa: E731
+    f = lambda t: sd_point_box(a + t * (b - a), T, extents)
     lo, hi, g = 0.0, 1.0, (math.sqrt(5) - 1) / 2
     for _ in range(120):
         m1, m2 = hi - g * (hi - lo), lo + g * (hi - lo)

@@ -127,7 +127,7 @@ def test_infeasible_target_has_no_roots_and_a_range_that_says_why(arm):
     q0 = np.array([0.1, 1.0, 0.6, 0.3, -1.2, 0.5])
     T = arm.fk(q0)
     ranges = [c.joint_range for c in sweep_gamma(arm, T, joint=2).curves if c.joint_range]
-    covered = lambda th: any(lo <= th + 2 * np.pi * k <= hi for lo, hi in ranges for k in (-1, 0, 1))  # noqa: E731
+    covered = lambda th: any(lo <= th + 2 * np.pi * k <= hi for lo, hi in ranges for k in (-1, 0, 1))
     theta = next(th for th in np.linspace(-np.pi, np.pi, 721) if not covered(th) and not covered(th - 0.01) and not covered(th + 0.01))
     s = sweep_gamma(arm, T, joint=2, theta=theta)
     assert len(s.roots) == 0

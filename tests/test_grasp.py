@@ -45,7 +45,7 @@ def test_locked_angle_outside_every_compensation_range(arm):
     from planner.sweep import sweep_gamma
 
     ranges = [c.joint_range for c in sweep_gamma(arm, T0, joint=2).curves if c.joint_range]
-    covered = lambda th: any(lo - 0.02 <= th + 2 * np.pi * k <= hi + 0.02 for lo, hi in ranges for k in (-1, 0, 1))  # noqa: E731
+    covered = lambda th: any(lo - 0.02 <= th + 2 * np.pi * k <= hi + 0.02 for lo, hi in ranges for k in (-1, 0, 1))
     theta = next(th for th in np.linspace(-np.pi, np.pi, 721) if not covered(th))
     r = choose_grasp(arm, T0, 2, theta)
     assert not r.success and "outside the compensation range of every branch" in r.reason

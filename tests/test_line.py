@@ -9,7 +9,7 @@ import pytest
 
 from planner.line import cartesian_line, line_poses, slerp
 from robot import InputError
-from robot.spatial import pose_error, rotation_angle, rot_x
+from robot.spatial import pose_error, rot_x, rotation_angle
 
 from .conftest import DEG
 

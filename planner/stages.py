@@ -1,0 +1,199 @@
+"""The stages of the planning pipeline, each a function with a typed input and a typed result
+(``success``, ``status``, ``stage``, ``reason``); :func:`planner.pipeline.plan` composes them.
+
+1. :func:`failure_stage` — where the locked arm starts, and the motion before (nominal, stop).
+2. :func:`grasp_stage` — the ranked grasp candidates (:func:`planner.grasp.choose_grasp`).
+3. :func:`path_stage` — one path strategy's path to one candidate (:mod:`planner.paths`).
+4. :func:`timing_stage` — each path segment timed from rest to rest (:mod:`planner.timing`).
+5. :func:`acceptance_stage` — :func:`planner.verify.verify_plan`.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+from typing import Any
+
+import numpy as np
+
+from .failure import FailureStop, failure_stop
+from .grasp import GraspCandidate, GraspResult, choose_grasp, grasp_geometry
+from .paths import PathRequest, PathResult, PathStrategy
+from .problem import Problem
+from .solvers import SolverCache
+from .status import Stage, Status
+from .trajectory import JointTrajectory, join
+from .verify import PlanRecord, Verification, verify_plan
+
+
+@dataclass(frozen=True, eq=False)
+class FailureResult:
+    """The failure stage's result: the locked ``joint`` (1..6) and ``angle`` [rad], where the
+    locked arm starts (``q_start (6,)`` [rad], at rest or with ``qd_start``), and for a failure
+    during motion the ``stop`` (:class:`planner.failure.FailureStop`) and the samples before the
+    path (``prefix``: nominal motion and stop, on the period's grid)."""
+
+    success: bool
+    status: Status
+    reason: str
+    joint: int
+    angle: float
+    q_start: np.ndarray
+    qd_start: np.ndarray | None = None
+    stop: FailureStop | None = None
+    prefix: JointTrajectory | None = None
+    stage: Stage = Stage.FAILURE
+
+    @property
+    def t_fail(self) -> float | None:
+        return None if self.stop is None else self.stop.t_fail
+
+
+def failure_stage(problem: Problem) -> FailureResult:
+    """The joint already locked (the arm starts where the problem says), or seizing during the
+    nominal motion: the nominal samples before it, the healthy joints' jerk-limited stop."""
+    p, f = problem, problem.failure
+    if not f.during_motion:
+        angle = float(f.angle if f.angle is not None else p.start_q[f.joint - 1])
+        return FailureResult(True, Status.OK, f"joint {f.joint} locked at {math.degrees(angle):.4f}°", f.joint, angle,
+                             p.start_q.copy(), p.start_qd)
+    stop = failure_stop(p.arm, p.start_q, p.nominal_q, f.joint, at_time=f.time if f.mode == "at_time" else None,
+                        at_angle=f.angle if f.mode == "at_angle" else None, period=p.planner.period)
+    if not stop.success:
+        return FailureResult(False, Status.INFEASIBLE, stop.reason, f.joint, stop.angle, stop.q_stopped, None, stop)
+    prefix = join([stop.nominal, stop.stop], p.planner.period)
+    return FailureResult(True, Status.OK, stop.reason, f.joint, stop.angle, stop.q_stopped.copy(), None, stop, prefix)
+
+
+def grasp_stage(problem: Problem, failure: FailureResult, *, scene: Any = None,
+                solvers: SolverCache | None = None) -> GraspResult:
+    """The ranked grasp candidates for the locked arm around the problem's goal (clearance by FCL
+    against ``scene``, the problem's geometry, when it has one)."""
+    p = problem
+    geometry = None if scene is None else grasp_geometry(scene)
+    return choose_grasp(p.arm, p.goal.pose, failure.joint, failure.angle, envelope=p.envelope, weights=p.planner.weights,
+                        geometry=geometry, q_ref=failure.q_start, solvers=solvers)
+
+
+def candidates(grasp: GraspResult) -> list[GraspCandidate]:
+    """The feasible candidates in rank order, each pose once (a wrist-flip twin has the same pose,
+    so the same path from the arm's own branch)."""
+    out: list[GraspCandidate] = []
+    for c in grasp.candidates:
+        if c.feasible and not any(np.abs(c.pose - o.pose).max() <= 1e-12 for o in out):
+            out.append(c)
+    return out
+
+
+def path_stage(problem: Problem, failure: FailureResult, goal: np.ndarray, strategy: PathStrategy,
+               solvers: SolverCache) -> PathResult:
+    """One strategy's path for the locked arm from where it starts to the tool pose ``goal (4, 4)``."""
+    req = PathRequest(problem.arm, failure.joint, failure.angle, failure.q_start, goal, problem.envelope.axis,
+                      problem.planner, solvers)
+    return strategy.plan(req)
+
+
+@dataclass(frozen=True, eq=False)
+class TimedPath:
+    """The timing stage's result: every path segment timed (``segments``, one
+    :class:`planner.timing.TimingResult` each, labelled ``phases``) and joined into one labelled
+    ``trajectory`` (None on failure). ``duration`` and the lower bounds [s] are the sums over the
+    segments (each runs from rest to rest), ``ratio`` = duration / lower bound."""
+
+    success: bool
+    status: Status
+    reason: str
+    segments: tuple[Any, ...] = ()
+    phases: tuple[str, ...] = ()
+    trajectory: JointTrajectory | None = None
+    stage: Stage = Stage.TIMING
+
+    def _sum(self, name: str) -> float:
+        return float(sum(getattr(s, name) for s in self.segments)) if self.success else math.nan
+
+    @property
+    def duration(self) -> float:
+        return self._sum("duration")
+
+    @property
+    def lower_bound(self) -> float:
+        return self._sum("lower_bound")
+
+    @property
+    def toppra_duration(self) -> float:
+        return self._sum("toppra_duration")
+
+    @property
+    def ruckig_p2p_duration(self) -> float:
+        return self._sum("ruckig_p2p_duration")
+
+    @property
+    def ratio(self) -> float:
+        lb = self.lower_bound
+        return self.duration / lb if lb > 0 else 1.0 if self.duration == 0 else math.nan
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"success": self.success, "status": self.status.value, "reason": self.reason, "duration": self.duration,
+                "lower_bound": self.lower_bound, "toppra_duration": self.toppra_duration,
+                "ruckig_p2p_duration": self.ruckig_p2p_duration, "ratio": self.ratio,
+                "segments": [{"phase": ph, **s.to_dict()} for ph, s in zip(self.phases, self.segments)]}
+
+
+def timing_stage(problem: Problem, failure: FailureResult, path: PathResult) -> TimedPath:
+    """Each path segment timed under the arm's limits at the problem's period, from rest to rest
+    (the first from the start velocity, which must point along the path), joined."""
+    from .timing import time_parameterize
+
+    arm, h = problem.arm, problem.planner.period
+    done: list[Any] = []
+    pieces: list[JointTrajectory] = []
+    for k, seg in enumerate(path.segments):
+        speed, miss = _start_speed(failure, seg.waypoints) if k == 0 else (0.0, 0.0)
+        if miss:
+            return TimedPath(False, Status.INFEASIBLE, miss, tuple(done), tuple(s.phase for s in path.segments[:k]))
+        tm = time_parameterize(seg.waypoints, arm.v_max, arm.a_max, arm.j_max, period=h, locked_joint=failure.joint,
+                               start_speed=speed)
+        if not tm.success or tm.trajectory is None:
+            why = f"time parameterization failed{'' if len(path.segments) == 1 else f' ({seg.phase})'}: {tm.reason}"
+            return TimedPath(False, Status.INFEASIBLE, why, tuple(done + [tm]))
+        done.append(tm)
+        pieces.append(tm.trajectory.labelled(seg.phase))
+    whole = join(pieces, h)
+    whole = replace(whole, locked_joint=failure.joint, locked_angle=failure.angle)
+    phases = tuple(s.phase for s in path.segments)
+    total = sum(t.duration for t in done)
+    return TimedPath(True, Status.OK, f"{total:.3f} s over {len(done)} segment(s)", tuple(done), phases, whole)
+
+
+def _start_speed(failure: FailureResult, W: np.ndarray) -> tuple[float, str]:
+    """The path speed ṡ [1/s] of the timing's chord-length parameter that the start velocity is,
+    or a reason when the start velocity does not point along the path."""
+    from .timing import JointPath
+
+    qd0 = failure.qd_start
+    if qd0 is None or not np.any(qd0):
+        return 0.0, ""
+    tangent = JointPath(W, locked_joint=failure.joint)(np.zeros(1), 1)[0]
+    speed = max(0.0, float(qd0 @ tangent) / float(tangent @ tangent)) if np.any(tangent) else 0.0
+    miss = float(np.linalg.norm(qd0 - speed * tangent))
+    if miss > 1e-6 * max(1.0, float(np.linalg.norm(qd0))):
+        return 0.0, (f"the start velocity is not along the path: it misses the path's initial joint direction by "
+                     f"{miss:.3g} rad/s (expected a multiple of it)")
+    return speed, ""
+
+
+def assemble(problem: Problem, failure: FailureResult, timed: TimedPath) -> JointTrajectory:
+    """The whole motion on one uniform grid: the prefix (nominal motion and stop) and the timed
+    path, each sample labelled with its phase, tool poses filled."""
+    assert timed.trajectory is not None
+    h = problem.planner.period
+    if failure.prefix is None:
+        whole = timed.trajectory
+    else:
+        whole = replace(join([failure.prefix, timed.trajectory], h), locked_joint=None, locked_angle=None)
+    return replace(whole, pose=problem.arm.fk(whole.q))
+
+
+def acceptance_stage(problem: Problem, record: PlanRecord, *, scene: Any = None) -> Verification:
+    """:func:`planner.verify.verify_plan` of the plan against its problem."""
+    return verify_plan(problem, record, scene=scene)
