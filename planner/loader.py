@@ -373,7 +373,8 @@ def _shape(t: Table, default_frame: str, goal: np.ndarray) -> ShapeSpec:
     try:
         shape.build()  # build it now: `ftplan check` catches a shape that cannot be used (a flat mesh, a bad scale)
     except InputError as exc:
-        raise t.err("file" if kind == "mesh" else "kind", str(exc).removeprefix(f"{name}: ")) from None
+        what = str(exc).split(": ", 1)[-1]  # the message without the robot-level argument name
+        raise t.err(exc.argument or ("file" if kind == "mesh" else "kind"), what) from None
     return shape
 
 

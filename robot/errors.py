@@ -13,4 +13,9 @@ class FtplanError(ValueError):
 
 
 class InputError(FtplanError):
-    """An argument has the wrong shape, type or value. The message names the argument."""
+    """An argument has the wrong shape, type or value. The message names the argument; ``argument``
+    (when given) names it for programs, e.g. ``"scale"`` of a mesh."""
+
+    def __init__(self, message: str, argument: str | None = None) -> None:
+        super().__init__(message)
+        self.argument = argument

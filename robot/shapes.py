@@ -223,7 +223,7 @@ def load_mesh(source: "str | os.PathLike[str] | trimesh.Trimesh", name: str = "s
     span = float(np.ptp(np.asarray(m.vertices, dtype=np.float64), axis=0).max()) * scale
     if not 1e-6 <= span <= 1e4:
         raise InputError(f"{name.rsplit('.', 1)[0]}.scale: the mesh would span {span:.3g} m with scale {scale:g} "
-                         "(expected 1 µm to 10 km: the file's units × scale = metres)")
+                         "(expected 1 µm to 10 km: the file's units × scale = metres)", argument="scale")
     if scale != 1.0:
         m.apply_scale(scale)
     return m

@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from planner.cli import main
@@ -83,3 +84,99 @@ def test_the_default_output_directory_stays_inside_ftplan_out(name, safe):
     from planner.cli import _safe_name
 
     assert _safe_name(name) == safe
+
+
+def test_version_and_help_on_every_option(capsys):
+    from planner.cli import _parser
+
+    with pytest.raises(SystemExit) as e:
+        main(["--version"])
+    assert e.value.code == 0 and capsys.readouterr().out.startswith("ftplan ")
+    ap = _parser()
+    subs = next(a for a in ap._actions if a.dest == "cmd").choices
+    assert set(subs) == {"plan", "sweep", "workspace", "check", "verify"}
+    for parser in [ap, *subs.values()]:
+        for action in parser._actions:
+            if action.dest not in ("help", "cmd"):
+                assert action.help and len(action.help) > 10, f"{parser.prog}: {action.option_strings or action.dest}"
+
+
+def test_an_infeasible_run_leaves_no_stale_trajectory_or_plots(tmp_path, capsys):
+    """Issue 10, item 2: a feasible plan, then an infeasible one into the same directory: the old
+    trajectory and motion plots are gone, plan.json says infeasible, and the γ sweep is there."""
+    assert main(["plan", str(PROBLEMS / "paper_case1.toml"), "-o", str(tmp_path)]) == 0
+    assert (tmp_path / "trajectory.csv").exists() and (tmp_path / "joint_motion.png").exists()
+    (tmp_path / "notes.txt").write_text("mine")  # not an ftplan file: left alone
+    assert main(["plan", str(PROBLEMS / "infeasible.toml"), "-o", str(tmp_path)]) == 1
+    names = sorted(p.name for p in tmp_path.iterdir() if not p.name.startswith("."))
+    assert names == ["gamma_sweep.png", "notes.txt", "plan.json"], names
+    d = json.loads((tmp_path / "plan.json").read_text())
+    assert d["success"] is False and d["reason"] and set(d["files"]) == {"gamma_sweep.png"}
+    assert not any(p.name.startswith(".ftplan-tmp") for p in tmp_path.iterdir())  # the temporary folder is gone
+
+
+def test_a_directory_another_run_holds_is_refused(tmp_path, capsys):
+    """Issue 10, item 3: while one run holds the directory, a second is refused (exit 2) and
+    writes nothing, so no mix of two runs is ever written."""
+    from planner.io import OutputDir
+
+    with OutputDir(tmp_path, ("plan.json",)):
+        assert main(["plan", str(PROBLEMS / "paper_case1.toml"), "-o", str(tmp_path), "--no-plots"]) == 2
+        assert "another ftplan run is writing into this directory" in capsys.readouterr().err
+        assert not (tmp_path / "plan.json").exists()
+    assert main(["plan", str(PROBLEMS / "paper_case1.toml"), "-o", str(tmp_path), "--no-plots"]) == 0
+
+
+def test_an_unusable_output_directory_is_refused_before_planning(tmp_path, capsys, monkeypatch):
+    """Issue 10, item 7: exit 2 at once (not after planning) when the directory cannot be made or written."""
+    blocker = tmp_path / "a_file"
+    blocker.write_text("")
+    assert main(["plan", str(PROBLEMS / "paper_case1.toml"), "-o", str(blocker / "out"), "--no-plots"]) == 2
+    assert "cannot create the output directory" in capsys.readouterr().err
+    import planner.pipeline
+
+    def no_planning(*a, **k):
+        raise AssertionError("planned into an unwritable directory")
+
+    monkeypatch.setattr(planner.pipeline, "plan", no_planning)
+    monkeypatch.setattr("os.access", lambda *a, **k: False)  # root writes anywhere: pretend it cannot
+    assert main(["plan", str(PROBLEMS / "paper_case1.toml"), "-o", str(tmp_path / "ro"), "--no-plots"]) == 2
+    assert "not writable" in capsys.readouterr().err
+
+
+def test_verify_names_a_trajectory_that_is_a_directory(tmp_path, capsys):
+    assert main(["plan", str(PROBLEMS / "paper_case1.toml"), "-o", str(tmp_path), "--no-plots"]) == 0
+    (tmp_path / "trajectory.csv").unlink()
+    (tmp_path / "trajectory.csv").mkdir()
+    capsys.readouterr()
+    assert main(["verify", str(tmp_path), "--problem", str(PROBLEMS / "paper_case1.toml")]) == 2
+    err = capsys.readouterr().err
+    assert "trajectory.csv: is a directory" in err and err.count("\n") == 1
+
+
+def test_start_equal_to_goal_is_a_zero_length_plan(tmp_path, capsys):
+    """Issue 10, item 6: the arm is already there: a plan of one sample, verified, exit 0."""
+    f = tmp_path / "same.toml"
+    text = (PROBLEMS / "paper_case1.toml").read_text().replace("[5, 60, 65, 10, -120, 90]", "[0, 60, 30, 10, -80, 30]")
+    f.write_text(text)
+    assert main(["plan", str(f), "-o", str(tmp_path / "out"), "--no-plots"]) == 0
+    assert "already at the grasp" in capsys.readouterr().out
+    rows = (tmp_path / "out" / "trajectory.csv").read_text().splitlines()
+    assert len(rows) == 2 and rows[1].startswith("0.0,line,")
+    assert main(["verify", str(tmp_path / "out"), "--problem", str(f)]) == 0
+
+
+def test_the_ros_export_round_trips_into_the_same_samples(tmp_path, capsys):
+    from planner.io import read_csv, read_ros
+
+    assert main(["plan", str(PROBLEMS / "paper_case2.toml"), "-o", str(tmp_path), "--no-plots", "--format", "both"]) == 0
+    a, names = read_csv(tmp_path / "trajectory.csv")
+    b, ros_names = read_ros(tmp_path / "trajectory.ros.json")
+    assert names == ros_names == ["joint1", "joint2", "joint3", "joint4", "joint5", "joint6"]
+    np.testing.assert_allclose(b.t, a.t, rtol=0, atol=1e-9)  # time_from_start {sec, nanosec}: to the nanosecond
+    for k in ("q", "qd", "qdd"):
+        np.testing.assert_array_equal(getattr(b, k), getattr(a, k))  # bit for bit
+    msg = json.loads((tmp_path / "trajectory.ros.json").read_text())
+    assert set(msg) == {"header", "joint_names", "points"}
+    assert set(msg["points"][1]) == {"positions", "velocities", "accelerations", "effort", "time_from_start"}
+    assert msg["points"][1]["time_from_start"] == {"sec": 0, "nanosec": 4_000_000}

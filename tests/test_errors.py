@@ -95,3 +95,73 @@ def test_bad_arms(kwargs, words):
 
 def test_error_family():
     assert issubclass(InputError, FtplanError) and issubclass(FtplanError, ValueError)
+
+
+# --- issue 10, item 14: every misuse raises InputError naming the argument, or returns a result --
+def test_an_absurd_target_is_an_unreachable_result_not_an_error():
+    arm = Arm.paper()
+    T = GOOD_T.copy()
+    T[0, 3] = 1e300
+    r = arm.lock(2, 0.5).ik(T)
+    assert not r.success and "beyond the arm's reach" in r.reason
+    assert not arm.ik(T).success
+
+
+@pytest.mark.parametrize("call, name", [
+    (lambda a: a.lock(2, 0.5).ik(GOOD_T, tol=-1), "tol"),
+    (lambda a: a.lock(2, 0.5).ik(GOOD_T, tol=float("nan")), "tol"),
+    (lambda a: a.lock(2, 0.5).solve_gamma(GOOD_T, gamma_range=(1.0,)), "gamma_range"),
+    (lambda a: a.lock(2, 0.5).solve_gamma(GOOD_T, grid=3), "grid"),
+    (lambda a: a.lock(2, 100.0), "angle"),
+    (lambda a: a.lock(2, "1"), "angle"),
+    (lambda a: a.ik(GOOD_T.astype(complex)), "T"),
+    (lambda a: a.fk(np.zeros(6, complex)), "q"),
+])
+def test_robot_misuse_names_the_argument(call, name):
+    with pytest.raises(InputError, match=rf"^{name}:"):
+        call(Arm.paper())
+
+
+@pytest.mark.parametrize("make, name", [
+    (lambda: __import__("planner").Failure(2.5), "failure.joint"),
+    (lambda: __import__("planner").Failure("2"), "failure.joint"),
+    (lambda: __import__("planner").Failure(True), "failure.joint"),
+    (lambda: __import__("planner").Failure(2, "sometimes"), "failure.mode"),
+    (lambda: __import__("planner").Goal(GOOD_T, np.zeros(5)), "goal.q"),
+    (lambda: __import__("planner").Goal(np.eye(3)), "goal.pose"),
+    (lambda: __import__("planner").Envelope(min_clearance=-1), "envelope.min_clearance"),
+    (lambda: __import__("planner").Envelope(gamma_range=(1.0,)), "envelope.gamma_range"),
+    (lambda: __import__("planner").Envelope(axis="w"), "envelope.axis"),
+    (lambda: __import__("planner").GraspWeights(gamma=-1), "weights.gamma"),
+    (lambda: __import__("planner").PlannerOptions(period=1.0), "planner.period"),
+    (lambda: __import__("planner").PlannerOptions(paths=("teleport",)), "planner.paths"),
+])
+def test_planner_misuse_names_the_argument(make, name):
+    with pytest.raises(InputError, match=rf"^{name}"):
+        make()
+
+
+def test_numba_without_a_cache_location_compiles_in_memory_with_one_warning(monkeypatch):
+    """Issue 10, item 15: when neither the source tree nor the home folder is writable numba refuses
+    ``cache=True`` ("no locator available"); the kernels then compile uncached, with a warning."""
+    import warnings
+
+    import robot.jit as jit
+
+    calls = []
+
+    def fake_njit(**kw):
+        calls.append(kw)
+        if kw.get("cache"):
+            raise RuntimeError("cannot cache function 'f': no locator available for file '/ro/f.py'")
+        return lambda f: f
+
+    monkeypatch.setattr(jit, "_njit", fake_njit)
+    monkeypatch.setattr(jit, "_warned", [False])
+    with warnings.catch_warnings(record=True) as w:
+        warnings.simplefilter("always")
+        f = jit.njit(lambda x: x + 1)
+        g = jit.njit(parallel=True)(lambda x: x * 2)
+    assert f(1) == 2 and g(2) == 4
+    assert [c.get("cache") for c in calls] == [True, False, True, False]
+    assert len(w) == 1 and "NUMBA_CACHE_DIR" in str(w[0].message)

@@ -87,3 +87,28 @@ def test_a_joint_leaving_its_limits_fails_at_the_line_stage(arm):
     r = cartesian_line(arm, 3, q0, goal, n=100)
     assert not r.success and "joint 4" in r.reason and "outside its limits" in r.reason
     assert r.failed_waypoint is not None and 0 < r.failed_waypoint < 101
+
+
+def test_a_start_at_the_wrist_singularity_plans(arm):
+    """Issue 10, item 10: q5 = 0 used to fail with "the start configuration is not among its own IK
+    solutions". There θ4 and θ6 turn about one axis: the path first turns them together, the tool
+    standing still (a "reorient" phase), then runs the line; the whole is verified."""
+    from planner.pipeline import plan_line
+
+    q0 = np.array([-1.32364, -1.10148, -0.64786, -0.32669, 0.0, 1.82213])
+    d = np.array([0.0, -0.24361, 0.13154, 0.26532, -0.21207, 0.1287])  # joint 1 locked
+    line = cartesian_line(arm, 1, q0, arm.fk(q0 + d), n=60)
+    assert line.success, line.reason
+    assert line.reorient is not None and np.array_equal(line.reorient[0], q0)
+    P = arm.fk(line.reorient)
+    assert np.abs(P - arm.fk(q0)).max() < 1e-12  # the tool stands still while θ4, θ6 turn
+    r = plan_line(arm, 1, q0, arm.fk(q0 + d), n=60)
+    assert r.success, r.reason
+    assert list(r.phases) == ["reorient", "line"] and r.acceptance.ok
+
+
+def test_a_singular_start_with_a_wrist_joint_locked_says_why(arm):
+    q0 = np.array([-1.32364, -1.10148, -0.64786, -0.32669, 0.0, 1.82213])
+    d = np.array([0.2, -0.24361, 0.13154, 0.0, -0.21207, 0.1287])  # joint 4 locked: θ4 cannot turn
+    line = cartesian_line(arm, 4, q0, arm.fk(q0 + d), n=60)
+    assert not line.success and ("wrist singularity" in line.reason or "waypoint" in line.reason), line.reason

@@ -110,6 +110,20 @@ CASES = {
     "table_expected": (_edit("[envelope]\ngamma_deg = [-10, 10]", "").replace('name = "t"', 'name = "t"\nenvelope = 3'),
                        "envelope", "expected a table"),
     "seizure_never_reached": (_edit("angle_deg = 60", 'mode = "at_angle"\nangle_deg = 170'), "failure.angle_deg", "never reaches"),
+    # issue 10: input that was silently ignored, or reached the planner
+    "misspelled_robot_table": (_edit('preset = "paper"', 'preset = "paper"\n[robot.limit]\nq_max_deg = 20'), "robot.limit",
+                               "unknown key; did you mean 'limits'?"),
+    "misspelled_required_key": (_edit("joint = 2", "jiont = 2"), "failure.jiont", "did you mean 'joint'? (joint is required)"),
+    "misspelled_required_unit": (_edit("q_deg = [0, 60, 30, 10, -80, 30]", "q_dge = [0, 60, 30, 10, -80, 30]"), "start.q_dge",
+                                 "expected q_deg or q_rad"),
+    "shape_far_away": (GOOD + '[[geometry.gripper]]\nkind = "sphere"\nradius_mm = 5\n[[geometry.target]]\nkind = "sphere"\n'
+                       'radius_mm = 5\nposition_mm = [0, -9.2e18, 0]\n', "geometry.target[0].position_mm", "within 10000 m"),
+    "max_step_tiny": (GOOD + "\n[planner]\nmax_step_mm = 0.001\n", "planner.max_step_mm", "more than 100,000 waypoints"),
+    "seizure_time_beyond_the_motion": (_edit("angle_deg = 60", 'mode = "at_time"\ntime_s = 1000\n[failure.nominal]\nq_deg = [5, 60, 65, 10, -120, 90]'),
+                                       "failure.time_s", "outside the nominal motion"),
+    "unknown_path_strategy": (GOOD + '\n[planner]\npaths = ["lien"]\n', "planner.paths", "did you mean 'line'?"),
+    "attitude_tolerance_zero": (GOOD + "\n[planner]\nmax_attitude_deviation_deg = 0\n", "planner.max_attitude_deviation_deg", "positive"),
+    "preset_with_a_name": (_edit('preset = "paper"', 'preset = "paper"\nname = "mine"'), "robot.name", "its own name"),
 }
 
 
@@ -136,6 +150,73 @@ def test_a_file_that_is_not_a_mesh_is_caught_by_check(tmp_path, capsys, content)
     assert main(["check", str(f)]) == 2
     err = capsys.readouterr().err
     assert "geometry.target[0].file" in err and "mesh" in err and err.count("\n") == 1
+
+
+def _mesh_problem(tmp_path, data: bytes, scale: str = "") -> Path:
+    (tmp_path / "part.stl").write_bytes(data)
+    f = tmp_path / "p.toml"
+    f.write_text(GOOD + GEOM.replace("nowhere/part.stl", "part.stl") + scale)
+    return f
+
+
+CLAMP = (Path(__file__).resolve().parents[1] / "problems" / "meshes" / "clamp.stl").read_bytes()
+
+
+@pytest.mark.parametrize("what, data, scale, key, words", [
+    ("flat two-triangle mesh", None, "", "geometry.target[0].file", "flat"),
+    ("truncated binary STL", CLAMP[: len(CLAMP) // 2 + 7], "", "geometry.target[0].file", "truncated"),
+    ("scale 1e300", CLAMP, "scale = 1e300\n", "geometry.target[0].scale", "between 1e-9 and 1e6"),
+    ("scale 1e-300", CLAMP, "scale = 1e-300\n", "geometry.target[0].scale", "between 1e-9 and 1e6"),
+    ("scale 1e6 (a 24 km part)", CLAMP, "scale = 1e6\n", "geometry.target[0].scale", "would span"),
+])
+def test_unusable_meshes_are_named_by_check(tmp_path, capsys, what, data, scale, key, words):
+    """Issue 10, items 7, 12, 13: a mesh error names the key (no missing optional dependency, no
+    overflow), and `check` catches it."""
+    if data is None:
+        import trimesh
+
+        buf = trimesh.Trimesh([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]], [[0, 1, 2], [0, 2, 3]]).export(file_type="stl")
+        data = buf if isinstance(buf, bytes) else buf.encode()
+    f = _mesh_problem(tmp_path, data, scale)
+    assert main(["check", str(f)]) == 2, what
+    err = capsys.readouterr().err
+    assert f": {key}" in err and words in err and err.count("\n") == 1, err
+    assert "No module named" not in err
+
+
+def test_a_long_value_is_echoed_cut(tmp_path, capsys):
+    """Issue 10, item 9: a 100,000-character value is cut in the message, saying how long it was."""
+    f = tmp_path / "long.toml"
+    f.write_text(_edit("angle_deg = 60", f'angle_deg = 60\nmode = "{"y" * 100_000}"'))
+    assert main(["check", str(f)]) == 2
+    err = capsys.readouterr().err
+    assert "failure.mode" in err and "(100002 characters)" in err and len(err) < 600
+
+
+@pytest.mark.parametrize("text", [
+    "a" + ".a" * 6000 + " = 1\n",                       # a 6,000-level dotted key
+    "[" + ".".join(["t"] * 5000) + "]\nx = 1\n",        # a 5,000-level table header
+    "x = " + "[" * 50_000 + "]" * 50_000 + "\n",         # 50,000 nested arrays
+    "x = " + "{a = " * 5000 + "1" + "}" * 5000 + "\n",   # 5,000 nested inline tables
+])
+def test_deeply_nested_toml_is_refused_before_parsing(tmp_path, capsys, text):
+    """Issue 10, item 8: such files took tomllib seconds to minutes; now one quick line."""
+    import time
+
+    f = tmp_path / "deep.toml"
+    f.write_text(text)
+    t0 = time.perf_counter()
+    assert main(["check", str(f)]) == 2
+    assert time.perf_counter() - t0 < 30  # a bound on a hang, not a speed figure
+    err = capsys.readouterr().err
+    assert "nested" in err and err.count("\n") == 1
+
+
+def test_a_huge_file_is_refused_before_parsing(tmp_path, capsys):
+    f = tmp_path / "big.toml"
+    f.write_text(GOOD + "# " + "x" * (2 << 20) + "\n")
+    assert main(["check", str(f)]) == 2
+    assert "too large for a problem file" in capsys.readouterr().err
 
 
 def test_a_byte_order_mark_is_not_a_syntax_error(tmp_path, capsys):

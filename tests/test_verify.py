@@ -3,12 +3,15 @@
 from __future__ import annotations
 
 import dataclasses
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 from planner.trajectory import JointTrajectory
 from planner.verify import verify
+
+PROBLEMS = Path(__file__).resolve().parents[1] / "problems"
 
 
 def _quintic(arm, q0, q1, T, dt=0.004, locked=None):
@@ -60,3 +63,64 @@ def test_line_deviation_and_goal_are_checked(arm):
     v = verify(arm, tr, line=(a, c), goal_pose=arm.fk(q0))  # a joint-space move is no straight line
     assert not v.ok
     assert any("straight line" in f for f in v.failures) and any("goal pose" in f for f in v.failures)
+
+
+def test_samples_that_do_not_resolve_the_motion_fail(arm):
+    """Issue 10, item 4: with huge limits a 1 rad move took 6 samples at 4 ms; Δq/h then disagreed
+    with qd by 7% of its peak, inside every limit. Such samples do not resolve the motion: rejected."""
+    from dataclasses import replace
+
+    fast = replace(arm, v_max=np.full(6, 1000.0), a_max=np.full(6, 1e5), j_max=np.full(6, 1e7))
+    q0, q1 = np.zeros(6), np.r_[1.0, 0.0, 1.0, 1.0, 1.0, 1.0]
+    coarse = _quintic(fast, q0, q1, 0.02)  # 6 samples for the whole move
+    v = verify(fast, coarse)
+    assert not v.ok and any("do not resolve the motion" in f for f in v.failures), v.failures
+    assert v.figures["velocity_consistency"] > 0.05
+    fine = _quintic(fast, q0, q1, 0.02, dt=1e-4)  # the same motion, resolved
+    assert verify(fast, fine).ok
+
+
+def test_a_time_scaled_plan_fails_against_the_problems_period(arm, tmp_path):
+    """Issue 10, item 5: t × 2 with the derivatives rescaled (a valid, slower motion at an 8 ms
+    period) must not pass for the problem's 4 ms plan."""
+    from dataclasses import replace
+
+    from planner import load_problem, plan, verify_plan
+    from planner.verify import PlanRecord
+
+    p = load_problem(PROBLEMS / "paper_case1.toml")
+    r = plan(p)
+    assert r.success and verify_plan(p, r).ok
+    rec = r.record
+    tr = rec.trajectory
+    slow = replace(tr, t=tr.t * 2, qd=tr.qd / 2, qdd=tr.qdd / 4, qddd=tr.qddd / 8)
+    v = verify_plan(p, PlanRecord(slow, rec.gamma, rec.slide, rec.tilt, rec.strategy, rec.t_fail, rec.locked_angle))
+    assert not v.ok and any("time base not uniform at the problem's period 0.004 s" in f for f in v.failures), v.failures
+
+
+def test_a_plan_faster_than_physics_fails(arm):
+    """The path phase cannot be shorter than its slowest joint's own time-optimal move."""
+    from dataclasses import replace
+
+    from planner import load_problem, plan, verify_plan
+    from planner.verify import PlanRecord
+
+    p = load_problem(PROBLEMS / "paper_case1.toml")
+    rec = plan(p).record
+    tr = rec.trajectory
+    m = len(tr.q[::2])  # keep every other sample on the same grid: twice as fast, derivatives scaled to match
+    fast = replace(tr, t=tr.t[:m], q=tr.q[::2], qd=tr.qd[::2] * 2, qdd=tr.qdd[::2] * 4, qddd=tr.qddd[::2] * 8,
+                   phase=tr.phase[:m])
+    v = verify_plan(p, PlanRecord(fast, rec.gamma, rec.slide, rec.tilt, rec.strategy, rec.t_fail, rec.locked_angle))
+    assert not v.ok and any("less than its slowest joint needs alone" in f or "limit" in f for f in v.failures), v.failures
+
+
+def test_figure_names_do_not_depend_on_the_failure_mode():
+    from planner import load_problem, plan
+    from planner.verify import FIGURES
+
+    a = plan(load_problem(PROBLEMS / "paper_case1.toml")).acceptance.figures
+    b = plan(load_problem(PROBLEMS / "paper_case2.toml")).acceptance.figures
+    assert list(a) == list(b) == list(FIGURES)
+    for k in ("path_deviation", "goal_position_error", "velocity_utilization", "attitude_deviation"):
+        assert a[k] is not None and b[k] is not None, k
