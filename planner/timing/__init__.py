@@ -1,0 +1,80 @@
+"""Time parameterization of a joint path: TOPP-RA under velocity and acceleration limits, then a
+jerk-limited profile of the path parameter, so the arm stays exactly on the path.
+
+The path
+    A cubic spline ``p(s)`` (scipy ``CubicSpline``, not-a-knot) through the free joints'
+    waypoints, knots at the cumulative joint-space chord length (design.md §4: uniform knots make
+    the cubic overshoot); ``s ∈ [0, L]`` [rad]. The locked joint is not a degree of freedom: its
+    output column is the waypoints' value, bit for bit, with derivatives exactly 0.
+
+The scheme: one scalar problem, every output sample is ``q = p(s(t))``
+    With ``ṡ, s̈, s⃛`` the derivatives of ``s(t)``: ``q̇ = p'ṡ``, ``q̈ = p's̈ + p''ṡ²`` and
+    ``q⃛ = p's⃛ + 3p''ṡs̈ + p'''ṡ³``, so per-joint limits become state-dependent bounds on
+    ``ṡ, s̈, s⃛``. TOPP-RA (``toppra``: ``JointVelocityConstraint``, ``JointAccelerationConstraint``,
+    ``TOPPRA``, ``ParametrizeConstAccel``) gives the time-optimal profile under v and a; it is the
+    upper bound on ṡ for everything below. Candidates, in order (``options.schemes``):
+
+    ``"lp"`` (the usual winner on curved paths)
+        One LP (HiGHS) in the squared speeds ``x_i = ṡ²`` at gridpoints ``s_i`` that a jerk-limited
+        guess passes every τ = ``options.lp_spacing`` (20 ms; ~100 points for a 2 s motion).
+        ``s(t)`` is the moving average over τ of a reference with constant ``s̈ = u_i`` between
+        gridpoints, each interval lasting ≥ τ, so every jump of ``u`` becomes exactly one ramp with
+        ``s⃛ = Δu/τ``; the average is C², non-decreasing and ends exactly at ``(L, 0, 0)``.
+        Rows: ṡ under the velocity limits and under TOPP-RA's profile; the acceleration limits at
+        both ends of every interval; the jerk of every ramp, ``|p'|·|Δu|/τ`` (exact sup of |p'|
+        over the ramp) plus the coupling ``ṡ(3p''s̈ + p'''ṡ²)`` with ṡ replaced by its TOPP-RA
+        bound; every interval ≥ τ (tangents of √x, conservative). Objective: max Σ x_i·Δs_i. All
+        limits are shrunk by ``options.margin`` (0.2 %).
+    ``"ruckig"`` (optimal on straight joint lines)
+        Ruckig (community edition, 1 DOF: ``s`` from ``(0, start_speed, 0)`` to ``(L, 0, 0)``,
+        never ``intermediate_positions``) with constant path limits ``V, A, J`` from the exact sups
+        of ``|p'|, |p''|, |p'''|``: ``|p'|V ≤ v``, ``|p'|A + |p''|V² ≤ a``,
+        ``|p'|J + 3|p''|VA + |p'''|V³ ≤ j`` everywhere on the path.
+    ``"filtered"`` (fallback, only when nothing before it passed)
+        The TOPP-RA profile itself, moving-averaged with the smallest window that meets the jerk
+        limits (for a trapezoid this is exactly the jerk-limited S-curve).
+
+    A candidate that misses a limit by a little is repaired: from rest by uniform time scaling
+    ``s(t/k)`` (velocity, acceleration and jerk divided by k, k², k³ exactly); with a start speed
+    (which scaling would change) the LP is re-solved with a wider margin. The shortest candidate
+    that passes the check is returned.
+
+What is guaranteed (checked on exact analytic values of ``s(t)`` before ``success`` is returned)
+    * On the path exactly: every sample is ``q = p(s)`` (``trajectory.s`` holds s);
+      ``max_path_deviation`` re-evaluates the spline independently (expect ~1e-16 rad).
+    * Every velocity, acceleration and jerk limit, to relative ``options.limit_tol`` (1e-9): at
+      every output sample; on both sides of every instant where ``s⃛`` switches; and for every
+      difference quotient of consecutive samples (``Δq/h ≤ v``, ``Δq̇/h ≤ a``, ``Δq̈/h ≤ j``).
+      Between checked instants ``s⃛`` is constant and the state moves smoothly, so velocity and
+      acceleration can pass the checked values only by O(h²); the jerk also steps where ``s``
+      crosses a spline knot (``p'''`` is piecewise constant), seen only at the neighbouring
+      samples. The LP keeps ``options.margin`` (0.2 %) from every limit besides. For ``"ruckig"``
+      the limits hold at every instant by construction (exact sups of the path derivatives).
+    * The locked joint is constant bit for bit with zero derivatives.
+    * Boundary states: the first sample is the first waypoint with ``q̇ = p'(0)·start_speed``,
+      ``q̈ = p''(0)·start_speed²`` (``s̈(0) = 0``); from the end of the motion on, samples are the
+      last waypoint exactly, at rest. Samples are uniform, ``t_k = k·period``; the trajectory ends
+      at the first sample at or after the end of the motion.
+    Not guaranteed: time optimality under jerk limits; ``ratio`` measures it against the bounds.
+
+Lower bounds beside the duration: ``toppra_duration`` (TOPP-RA alone, v and a only: jerk can only
+slow it, up to TOPP-RA's discretization) and ``ruckig_p2p_duration`` (Ruckig from the same start
+state to the last waypoint at rest, synchronized, same per-joint v/a/j, free to leave the path).
+
+Infeasible is a result (``success = False``, ``status`` and ``reason``), never an exception;
+``toppra``'s ``None`` never leaks. Misuse raises :class:`robot.errors.InputError` naming the
+argument.
+
+Layout: :mod:`.path` (the spline), :mod:`.profiles` (profiles of s(t)), :mod:`.topp` (the TOPP-RA
+adapter, imported only when a call gets that far), :mod:`.lp`, :mod:`.otg` (Ruckig: the 1-DOF
+scheme, the point-to-point bound, :func:`ruckig_calculate`), :mod:`.filtered`, :mod:`.core` (the
+check), :mod:`.driver` (one call), :mod:`.options` and :mod:`.api`.
+"""
+
+from .api import time_parameterize
+from .options import MAX_SAMPLES, TimingOptions, TimingResult
+from .otg import ruckig_calculate
+from .path import SAME_WAYPOINT, JointPath
+
+__all__ = ["MAX_SAMPLES", "SAME_WAYPOINT", "JointPath", "TimingOptions", "TimingResult", "ruckig_calculate",
+           "time_parameterize"]

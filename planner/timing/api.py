@@ -1,0 +1,60 @@
+"""The entry point: :func:`time_parameterize` validates its arguments and runs the driver."""
+
+from __future__ import annotations
+
+import time
+from typing import Any
+
+import numpy as np
+
+from robot.checks import check_array, check_joint_number, check_scalar
+from robot.errors import InputError
+
+from ..trajectory import DEFAULT_PERIOD
+from .core import _Setup
+from .driver import _Planner
+from .options import TimingOptions, TimingResult
+from .path import JointPath
+
+
+def time_parameterize(
+    waypoints: Any, v_max: Any, a_max: Any, j_max: Any, *, period: float = DEFAULT_PERIOD,
+    locked_joint: int | None = None, start_speed: float = 0.0, options: TimingOptions | None = None,
+) -> TimingResult:
+    """Time the joint path through ``waypoints (N, 6)`` [rad] under per-joint ``v_max, a_max, j_max
+    (6,)`` (rad/s, rad/s², rad/s³), sampled every ``period`` [s]; see :mod:`planner.timing` for the
+    scheme and what it guarantees. ``locked_joint`` (1..6) must have a constant column and stays
+    bit-exact. ``start_speed`` [rad/s] is ṡ at t = 0 along the chord-length parameter (the joint
+    velocity is then ``p'(0)·start_speed``; the start acceleration along the path is 0).
+    Infeasible is a result (``success=False``); misuse raises :class:`InputError` naming the argument."""
+    wall0 = time.perf_counter()
+    W = check_array(waypoints, "waypoints", (6,))
+    if W.ndim != 2:
+        raise InputError(f"waypoints: expected shape (N, 6), got {W.shape}")
+    if len(W) < 2:
+        raise InputError(f"waypoints: expected at least 2 waypoints, got {len(W)}")
+    lims = []
+    for name, x in (("v_max", v_max), ("a_max", a_max), ("j_max", j_max)):
+        arr = check_array(x, name, (6,), allow_batch=False)
+        if np.any(arr <= 0):
+            raise InputError(f"{name}: every limit must be > 0, got {arr.tolist()}")
+        lims.append(arr)
+    h = check_scalar(period, "period", positive=True)
+    v0 = check_scalar(start_speed, "start_speed")
+    if v0 < 0:
+        raise InputError(f"start_speed: expected a path speed >= 0 rad/s, got {v0}")
+    if locked_joint is not None:
+        locked_joint = check_joint_number(locked_joint, "locked_joint")
+        col = W[:, locked_joint - 1]
+        if np.any(col != col[0]):
+            k = int(np.argmax(col != col[0]))
+            raise InputError(f"waypoints: column of locked_joint {locked_joint} must be constant, waypoint {k} has "
+                             f"{col[k]!r} != {col[0]!r}")
+    opts = TimingOptions() if options is None else options
+    if not isinstance(opts, TimingOptions):
+        raise InputError(f"options: expected a TimingOptions, got {type(opts).__name__}")
+    path = JointPath(W, locked_joint)
+    free = list(path.free)
+    n_grid = opts.gridpoints or int(min(150, max(50, len(path.knots))))
+    st = _Setup(path, lims[0][free], lims[1][free], lims[2][free], h, v0, opts, n_grid)
+    return _Planner(st, wall0).run()

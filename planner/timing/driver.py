@@ -1,0 +1,208 @@
+"""The driver of one call: start-state checks, TOPP-RA's lower bound, the candidate schemes with
+their repairs, the choice of the shortest candidate that passes, and the result."""
+
+from __future__ import annotations
+
+import math
+import time
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from ..trajectory import JointTrajectory
+from .core import _Candidate, _Failure, _Setup, check_profile, sample_times
+from .options import MAX_SAMPLES, TimingResult
+from .otg import p2p_duration, ruckig_scheme
+from .profiles import _Reference, _Scaled
+
+if TYPE_CHECKING:
+    from .topp import ToppraRunner
+
+
+class _Planner:
+    """One call of :func:`time_parameterize` on a validated :class:`_Setup`; ``wall0`` is
+    ``time.perf_counter()`` at the call's start."""
+
+    def __init__(self, st: _Setup, wall0: float) -> None:
+        self.st, self.wall0 = st, wall0
+        self.topp: ToppraRunner | None = None
+        self.lb_ref: _Reference | None = None
+
+    @property
+    def toppra_runs(self) -> int:
+        """TOPP-RA runs so far in this call."""
+        return 0 if self.topp is None else self.topp.runs
+
+    # ---------------------------------------------------------------------------------- top level
+    def run(self) -> TimingResult:
+        """The whole call: a result, never an exception for an infeasible problem."""
+        st = self.st
+        if st.path.length == 0.0:
+            return self._zero_length()
+        bad_start = self._start_state_error()
+        if bad_start:
+            return self._fail("infeasible_start", bad_start)
+        from .topp import ToppraRunner  # imports toppra: only when a call gets this far
+        self.topp = ToppraRunner(st)
+        try:
+            self.lb_ref = self.topp(0.0, 1.0, 1.0)
+        except _Failure as f:
+            return self._fail(f.status, f.reason)
+        t_topp = self.lb_ref.duration
+        if not t_topp / st.h <= MAX_SAMPLES:
+            return self._fail("too_long", f"the motion takes at least {t_topp:.4g} s (TOPP-RA), more than {MAX_SAMPLES:.0e} "
+                              f"samples at the period {st.h:g} s: are the velocity and acceleration limits that small?",
+                              t_topp)
+        t_p2p, p2p_note = p2p_duration(st)
+        if t_p2p / st.h > MAX_SAMPLES:  # jerk-limited, it cannot be faster than this either
+            return self._fail("too_long", f"the motion takes at least {t_p2p:.4g} s (Ruckig point to point), more than "
+                              f"{MAX_SAMPLES:.0e} samples at the period {st.h:g} s: are the jerk limits that small?",
+                              t_topp, t_p2p)
+        passed, notes = self._candidates()
+        if not passed:
+            why = "; ".join(notes) or "no scheme ran"
+            status = "infeasible_start" if st.v0 > 0 else "not_converged"
+            return self._fail(status, f"no jerk-limited profile met every limit ({why})", t_topp, t_p2p)
+        best = min(passed, key=lambda c: c.duration)
+        return self._result(best, t_topp, t_p2p, p2p_note, {c.name: c.duration for c in passed})
+
+    def _start_state_error(self) -> str:
+        """Why the start speed puts a joint above its velocity or acceleration limit ("" if not)."""
+        st = self.st
+        if st.v0 <= 0:
+            return ""
+        _, p1, p2, _ = st.path.free_derivatives(np.array([0.0]))
+        for what, val, lim in (("velocity", np.abs(p1[0]) * st.v0, st.v),
+                               ("acceleration", np.abs(p2[0]) * st.v0 ** 2, st.a)):
+            if np.any(val > lim * (1 + st.opts.limit_tol)):
+                k = int(np.argmax(val / lim))
+                return (f"start_speed {st.v0:g} rad/s puts joint {st.path.free[k] + 1} at {val[k]:.6g}, above its "
+                        f"{what} limit {lim[k]:.6g}")
+        return ""
+
+    def _candidates(self) -> tuple[list[_Candidate], list[str]]:
+        """Every scheme in order: the candidates that passed, and a note for each that did not."""
+        tol = self.st.opts.limit_tol
+        passed: list[_Candidate] = []
+        notes: list[str] = []
+        for name in self.st.opts.schemes:
+            if name == "filtered" and passed:
+                continue                          # the fallback
+            try:
+                c = self._scheme(name)
+            except _Failure as f:
+                notes.append(f"{name}: {f.reason}")
+                continue
+            if c is None:
+                notes.append(f"{name}: no profile")
+            elif c.check.ok(tol):
+                passed.append(c)
+            else:
+                notes.append(f"{name}: exceeds a limit ({c.check.describe()})")
+        return passed, notes
+
+    def _scheme(self, name: str) -> _Candidate | None:
+        """One candidate, repaired if it breaks a limit: by time scaling when it starts at rest, by
+        re-solving with a wider margin when it has a start speed (which scaling would change)."""
+        from .filtered import filtered_scheme
+        from .lp import lp_scheme
+
+        st = self.st
+        tol = st.opts.limit_tol
+        assert self.lb_ref is not None and self.topp is not None
+        can_scale = st.v0 == 0 and st.opts.time_scaling
+        if name == "ruckig":
+            return ruckig_scheme(st)
+        if name == "filtered":
+            c = filtered_scheme(st, self.lb_ref, self.topp)
+        else:
+            c = lp_scheme(st, self.lb_ref)
+            margin = st.opts.margin
+            for _ in range(st.opts.max_refinements):
+                if c is None or c.check.ok(tol) or can_scale:
+                    break
+                margin = min(0.45, margin + 1.5 * (max(c.check.rv, c.check.ra, c.check.rj) - 1.0) + 1e-3)
+                c = lp_scheme(st, self.lb_ref, margin)
+        if c is not None and not c.check.ok(tol) and can_scale:
+            c = self._time_scale(c)
+        return c
+
+    # ------------------------------------------------------------------------------ the repairs
+    @staticmethod
+    def _scale_guess(c: _Candidate) -> float:
+        chk = c.check
+        return max(1.0, chk.rv, math.sqrt(max(chk.ra, 0.0)), max(chk.rj, 0.0) ** (1 / 3))
+
+    def _time_scale(self, c: _Candidate) -> _Candidate:
+        """``s(t/k)`` with the smallest k found (from rest only) at which every limit holds."""
+        st = self.st
+        tol = st.opts.limit_tol
+        k = self._scale_guess(c) * (1 + 1e-9)
+        prof = c.profile.base if isinstance(c.profile, _Scaled) else c.profile
+        for _ in range(50):
+            sp = _Scaled(prof, k)
+            cand = _Candidate(c.name + "+scaled", sp, check_profile(st, sp), window=c.window, scale=k)
+            if cand.check.ok(tol):
+                return cand
+            k *= self._scale_guess(cand) * (1 + 1e-6)
+        raise _Failure("not_converged", "time scaling did not converge")   # pragma: no cover - defensive
+
+    # ------------------------------------------------------------------------------- the results
+    def _fail(self, status: str, reason: str, t_topp: float = math.nan, t_p2p: float = math.nan) -> TimingResult:
+        lb = max(t_topp, t_p2p) if math.isfinite(t_topp) and math.isfinite(t_p2p) else math.nan
+        return TimingResult(False, status, reason, None, toppra_duration=t_topp, ruckig_p2p_duration=t_p2p,
+                            lower_bound=lb, toppra_runs=self.toppra_runs,
+                            wall_time=time.perf_counter() - self.wall0, path=self.st.path)
+
+    def _zero_length(self) -> TimingResult:
+        st = self.st
+        if st.v0 > 0:
+            return self._fail("zero_length", f"the path has zero length: it cannot start at {st.v0:g} rad/s")
+        z = np.zeros((1, 6))
+        q = st.path.first[None].copy()
+        traj = JointTrajectory(np.zeros(1), q, z.copy(), z.copy(), z.copy(), st.path.locked_joint,
+                               st.path.locked_angle, s=np.zeros(1))
+        return TimingResult(True, "zero_length", "the waypoints are one point: nothing to move", traj, 0.0, 0.0, 0.0,
+                            0.0, 1.0, 0.0, 0.0, 0.0, 0.0, "none", path=st.path,
+                            wall_time=time.perf_counter() - self.wall0)
+
+    def _result(self, c: _Candidate, t_topp: float, t_p2p: float, note: str, cands: dict[str, float]) -> TimingResult:
+        st = self.st
+        traj = _sample(st, c)
+        free = list(st.path.free)
+        dev = float(np.max(np.linalg.norm(st.path.scipy_eval(traj.s) - traj.q[:, free], axis=1)))
+        util = [float(np.max(np.abs(x[:, free]) / lim))
+                for x, lim in zip((traj.qd, traj.qdd, traj.qddd), (st.v, st.a, st.j), strict=True)]
+        duration = float(traj.t[-1])
+        lb = max(t_topp, t_p2p) if math.isfinite(t_p2p) else t_topp
+        reason = (f"{c.name}: {duration:.4f} s = {duration / lb:.4f} x the lower bound {lb:.4f} s "
+                  f"(TOPP-RA {t_topp:.4f} s, Ruckig point-to-point {t_p2p:.4f} s)")
+        if note:
+            reason += f"; {note}"
+        return TimingResult(
+            True, "ok", reason, traj, duration, t_topp, t_p2p, lb, duration / lb, dev, util[0], util[1], util[2],
+            scheme=c.name, window=c.window, time_scale=c.scale, candidates=cands, toppra_runs=self.toppra_runs,
+            wall_time=time.perf_counter() - self.wall0, path=st.path)
+
+
+def _sample(st: _Setup, c: _Candidate) -> JointTrajectory:
+    """The candidate sampled at the period: ``q = p(s(t))`` and its exact derivatives; the first
+    sample is the first waypoint and every sample from the end of the motion on the last one,
+    bit for bit; the locked column is the waypoints' value with zero derivatives."""
+    path = st.path
+    t = sample_times(st, c.profile)
+    K = len(t)
+    s, sd, sdd, sddd = c.profile.eval(t)
+    s[0] = 0.0                                 # every profile starts there (up to rounding)
+    p, p1, p2, p3 = path.free_derivatives(s)
+    free = list(path.free)
+    q = np.empty((K, 6))
+    q[:] = path.first                          # the locked column: the waypoints' value, bit for bit
+    qd, qdd, qddd = np.zeros((K, 6)), np.zeros((K, 6)), np.zeros((K, 6))
+    q[:, free] = p
+    q[0] = path.first
+    q[s >= path.length] = path.last            # the goal waypoint exactly (the spline ends there to ~1e-16)
+    qd[:, free] = p1 * sd[:, None]
+    qdd[:, free] = p1 * sdd[:, None] + p2 * (sd * sd)[:, None]
+    qddd[:, free] = p1 * sddd[:, None] + 3 * p2 * (sd * sdd)[:, None] + p3 * (sd ** 3)[:, None]
+    return JointTrajectory(t, q, qd, qdd, qddd, path.locked_joint, path.locked_angle, s=s)

@@ -1,0 +1,233 @@
+"""The LP scheme: one linear program (HiGHS) in the squared path speeds ``x_i = ṡ²`` [rad²/s²] at
+gridpoints ``s_i`` that a jerk-limited guess passes every τ seconds.
+
+The LP's reference has constant ``s̈ = u_i = (x_{i+1} − x_i) / (2 D_i)`` on every interval
+``D_i = s_{i+1} − s_i`` and every interval lasts at least τ; its moving average over τ (a
+:class:`_Filtered`) turns each jump of ``u`` into exactly one ramp of jerk ``Δu/τ``. Rows: the
+velocity limits and TOPP-RA's profile (as bounds on x), the acceleration limits at both ends of
+every interval, the jerk of every ramp including the coupling ``ṡ(3p''s̈ + p'''ṡ²)`` (ṡ replaced by
+its TOPP-RA bound, so conservative), every interval at least τ long (tangents of √x, conservative).
+Objective: max Σ x_i·Δs_i. ``|p'|`` in the jerk rows and the velocity bounds is the exact sup over
+the two intervals a ramp can touch."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse as sp  # type: ignore[import-untyped]
+from scipy.optimize import linprog  # type: ignore[import-untyped]
+
+from .core import _Candidate, _Failure, _Setup, check_profile
+from .profiles import _Filtered, _Reference
+
+_TINY = 1e-300
+
+
+@dataclass
+class _Grid:
+    """The LP's gridpoints and what the rows need there. ``s, shat`` ``(N,)``: gridpoints [rad] and
+    the guess's speed [rad/s] (tangent points of √x); ``D (n,)`` intervals [rad]; ``tau`` [s];
+    ``p1, p2, p3`` ``(N, nf)``: path derivatives at the gridpoints; ``P1, P2, P3`` ``(N, nf)``:
+    their exact sups on the two neighbouring intervals; ``xub (N,)``: upper bounds on x; ``sbar
+    (N,)``: TOPP-RA's speed; ``v, a, j`` ``(nf,)``: the limits shrunk by the margin."""
+
+    s: np.ndarray
+    shat: np.ndarray
+    D: np.ndarray
+    tau: float
+    p1: np.ndarray
+    p2: np.ndarray
+    p3: np.ndarray
+    P1: np.ndarray
+    P2: np.ndarray
+    P3: np.ndarray
+    xub: np.ndarray
+    sbar: np.ndarray
+    v: np.ndarray
+    a: np.ndarray
+    j: np.ndarray
+
+    @property
+    def n(self) -> int:
+        """Number of intervals."""
+        return len(self.D)
+
+
+class _Rows:
+    """The LP's inequality rows ``A x <= b`` as COO triplets over the gridpoints 0..n (x_0 = v0²
+    and x_n = 0 are fixed and moved to the right-hand side by :meth:`matrix`)."""
+
+    def __init__(self) -> None:
+        self.rows: list[np.ndarray] = []
+        self.cols: list[np.ndarray] = []
+        self.vals: list[np.ndarray] = []
+        self.rhs: list[np.ndarray] = []
+        self.count = 0
+
+    def add(self, terms: list[tuple[np.ndarray, np.ndarray]], b: np.ndarray) -> None:
+        """Rows ``Σ_terms val·x[col] <= b``, one per entry of ``b``; each term is ``(cols, vals)``."""
+        r = np.arange(self.count, self.count + len(b))
+        for c, val in terms:
+            self.rows.append(r)
+            self.cols.append(np.asarray(c))
+            self.vals.append(np.asarray(val, dtype=np.float64))
+        self.rhs.append(np.asarray(b, dtype=np.float64))
+        self.count += len(b)
+
+    def matrix(self, n: int, v0: float) -> tuple[sp.csc_matrix, np.ndarray]:
+        """``(A, b)`` over the free unknowns ``x_1 .. x_{n-1}``."""
+        R, C, V, b = (np.concatenate(z) for z in (self.rows, self.cols, self.vals, self.rhs))
+        inside = (C >= 1) & (C <= n - 1)
+        first = C == 0
+        b = b - np.bincount(R[first], weights=V[first] * v0 * v0, minlength=self.count)
+        A = sp.csc_matrix((V[inside], (R[inside], C[inside] - 1)), shape=(self.count, n - 1))
+        return A, b
+
+
+def lp_scheme(st: _Setup, lb_ref: _Reference, margin: float | None = None, tau_min: float = 0.0) -> _Candidate | None:
+    """The LP's candidate (None when the grid degenerates), with limits shrunk by ``margin``
+    (default ``options.margin``) and ramps at least ``tau_min`` [s] long."""
+    g = _grid(st, lb_ref, st.opts.margin if margin is None else margin, tau_min)
+    if g is None:
+        return None
+    rows = _Rows()
+    ug = _acceleration_rows(rows, st, g)
+    _jerk_rows(rows, st, g, ug)
+    _duration_rows(rows, st, g)
+    x = _solve(rows, st, g)
+    sd = np.sqrt(x)
+    vs = sd[:-1] + sd[1:]
+    if np.any(vs <= 0):
+        return None
+    dt = 2 * g.D / vs
+    ref = _Reference(t=np.concatenate([[0.0], np.cumsum(dt)]), s=g.s, v=sd, u=(x[1:] - x[:-1]) / (2 * g.D))
+    fil = _Filtered(ref, g.tau, st.v0, st.path.length)
+    return _Candidate("lp", fil, check_profile(st, fil), window=g.tau)
+
+
+def _gridpoints(st: _Setup, lb_ref: _Reference, tau_min: float) -> tuple[np.ndarray, np.ndarray, float] | None:
+    """Where a jerk-limited guess (TOPP-RA's profile averaged over max a/j, stretched when ``tau_min``
+    asks for longer ramps) is every τ: ``(s, shat, tau)``, or None when fewer than 3 points remain."""
+    L, v0, opts = st.path.length, st.v0, st.opts
+    guess = _Filtered(lb_ref, float(np.max(st.a / st.j)), v0, L)
+    n = int(np.clip(round(guess.end / opts.lp_spacing), 8, opts.lp_max_intervals))
+    tau0 = guess.end / n
+    tau = max(tau0, tau_min)
+    k = tau / tau0                                   # the guess stretched by k: s(t/k)
+    s_start = v0 * tau / 2
+    gs, gsd, _, _ = guess.eval((np.arange(1, n - 1) + 0.5) * tau0)   # the reference leads its average by τ/2
+    gsd = gsd / k
+    ok = (gs > s_start + v0 * tau) & (gs < L)
+    s = np.concatenate([[s_start], gs[ok], [L]])
+    shat = np.concatenate([[v0], gsd[ok], [0.0]])
+    gap = 1e-9 * max(1.0, L)
+    good = np.ones(len(s), dtype=bool)
+    good[1:-1] = (np.diff(s[:-1]) > gap) & (L - s[1:-1] > gap)
+    if int(np.sum(good)) < 3 or not s_start < L:
+        return None
+    return s[good], shat[good], tau
+
+
+def _grid(st: _Setup, lb_ref: _Reference, margin: float, tau_min: float) -> _Grid | None:
+    """The gridpoints with the path's derivatives, their sups, and the bounds on x."""
+    found = _gridpoints(st, lb_ref, tau_min)
+    if found is None:
+        return None
+    s, shat, tau = found
+    v0 = st.v0
+    v, a, j = st.v * (1 - margin), st.a * (1 - margin), st.j * (1 - margin)
+    _, p1, p2, p3 = st.path.free_derivatives(s)
+    lo = np.concatenate([[s[0]], s[:-1]])
+    hi = np.concatenate([s[1:], [s[-1]]])
+    P1, P2, P3 = st.path.sup_abs_on(lo, hi)
+    xbar = np.interp(s, lb_ref.s, lb_ref.v ** 2)
+    xbar[0] = v0 * v0
+    with np.errstate(over="ignore"):
+        xvel = np.min((v / np.maximum(P1, _TINY)) ** 2, axis=1)
+    if v0 * v0 > xvel[0] * (1 + 1e-12):
+        raise _Failure("infeasible_start", f"the start speed {v0:g} rad/s makes a joint exceed its velocity limit")
+    return _Grid(s=s, shat=shat, D=np.diff(s), tau=tau, p1=p1, p2=p2, p3=p3, P1=P1, P2=P2, P3=P3,
+                 xub=np.minimum(xbar, xvel), sbar=np.sqrt(np.maximum(xbar, 0.0)), v=v, a=a, j=j)
+
+
+def _acceleration_rows(rows: _Rows, st: _Setup, g: _Grid) -> np.ndarray:
+    """The acceleration limits at both ends of every interval (rows that cannot bind are left
+    out). Returns ``Ug (N,)``, a bound on |s̈| [rad/s²] at each gridpoint."""
+    ar = np.arange(g.n)
+    inv2D = 0.5 / g.D
+    A1 = np.abs(g.p1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        Ug = np.min((st.a + np.abs(g.p2) * g.xub[:, None]) / np.maximum(A1, _TINY), axis=1)
+    Ui = np.minimum(Ug[ar], Ug[ar + 1])
+    for k in (0, 1):
+        pk = ar + k
+        need = A1[pk] * Ui[:, None] + np.abs(g.p2[pk]) * g.xub[pk, None] > g.a        # (n, nf)
+        ii, jj = np.nonzero(need)
+        if not len(ii):
+            continue
+        pp = ii + k
+        c0 = -g.p1[pp, jj] * inv2D[ii] + g.p2[pp, jj] * (k == 0)
+        c1 = g.p1[pp, jj] * inv2D[ii] + g.p2[pp, jj] * (k == 1)
+        for sg in (1.0, -1.0):
+            rows.add([(ii, sg * c0), (ii + 1, sg * c1)], g.a[jj])
+    return Ug
+
+
+def _jerk_rows(rows: _Rows, st: _Setup, g: _Grid, Ug: np.ndarray) -> None:
+    """The jerk of the ramp at every gridpoint (``u_{-1} = 0`` before the start, ``u_n = 0`` after
+    the end): ``|p'||Δu|/τ`` plus the coupling bound; where the coupling is small, one pair of rows
+    with it folded in."""
+    n, tau, j = g.n, g.tau, g.j
+    N = n + 1
+    inv2D = 0.5 / g.D
+    G = np.arange(N)
+    cu, cum = np.zeros((N, 3)), np.zeros((N, 3))        # u_i and u_{i-1} on (x_{i-1}, x_i, x_{i+1})
+    cu[:n, 1], cu[:n, 2] = -inv2D, inv2D
+    cum[1:, 0], cum[1:, 1] = -inv2D, inv2D
+    dcu = cu - cum
+    idx = np.stack([G - 1, G, G + 1], axis=1)
+    Um = np.maximum(Ug, np.concatenate([[0.0], Ug[:-1]]))
+    coup = g.sbar[:, None] * (3 * g.P2 * Um[:, None] + g.P3 * g.xub[:, None])    # bound on the coupling term
+    small = coup <= st.opts.lp_coupling_fold * j
+    with np.errstate(divide="ignore", invalid="ignore"):
+        lim = np.where(small, (j - coup) / np.maximum(g.P1, _TINY), np.inf)
+    dlim = np.min(lim, axis=1) * tau
+    sel = G[np.isfinite(dlim)]
+    for sg in (1.0, -1.0):
+        rows.add([(idx[sel, m], sg * dcu[sel, m]) for m in range(3)], dlim[sel])
+    gi, jj = np.nonzero(~small)                         # elsewhere |p'||Δu|/τ ± ṡ(3p''ũ + p'''x), ũ = u_{i-1}, u_i
+    if not len(gi):
+        return
+    jump = g.P1[gi, jj, None] * dcu[gi] / tau
+    for ut in (cum[gi], cu[gi]):
+        w = g.sbar[gi, None] * 3 * g.p2[gi, jj, None] * ut
+        w[:, 1] += g.sbar[gi] * g.p3[gi, jj]
+        for c in (jump + w, jump - w, -jump + w, -jump - w):
+            rows.add([(idx[gi, m], c[:, m]) for m in range(3)], j[jj])
+
+
+def _duration_rows(rows: _Rows, st: _Setup, g: _Grid) -> None:
+    """Every interval lasts at least τ: ``√x_i + √x_{i+1} <= 2 D_i / τ``, with the tangent bound
+    ``√x <= x/(2c) + c/2`` (x_0 and x_n are fixed: exact roots there)."""
+    ar = np.arange(g.n)
+    D, tau, v0 = g.D, g.tau, st.v0
+    cpt = np.maximum(np.minimum(g.shat, g.sbar), 1e-9)
+    cpt[1:-1] = np.minimum(cpt[1:-1], np.minimum(D[:-1], D[1:]) / tau)
+    ci, cn = 0.5 / cpt[ar], 0.5 / cpt[ar + 1]
+    bt = 2 * D / tau - cpt[ar] / 2 - cpt[ar + 1] / 2
+    ci[0], bt[0] = 0.0, bt[0] + cpt[0] / 2 - v0
+    cn[-1], bt[-1] = 0.0, bt[-1] + cpt[-1] / 2
+    rows.add([(ar, ci), (ar + 1, cn)], bt)
+
+
+def _solve(rows: _Rows, st: _Setup, g: _Grid) -> np.ndarray:
+    """The LP's solution: the squared speeds ``x (N,)`` including the fixed ends."""
+    n, v0 = g.n, st.v0
+    A, b = rows.matrix(n, v0)
+    wgt = 0.5 * (g.D[:-1] + g.D[1:])
+    res = linprog(-wgt / wgt.max(), A_ub=A, b_ub=b, bounds=np.stack([np.zeros(n - 1), g.xub[1:-1]], axis=1),
+                  method="highs-ds", options={"presolve": False})
+    if res.status != 0 or res.x is None:
+        raise _Failure("not_converged", f"the LP found no profile ({res.message})")
+    return np.concatenate([[v0 * v0], np.clip(res.x, 0.0, None), [0.0]])

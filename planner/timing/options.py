@@ -1,0 +1,107 @@
+"""The knobs and the outcome of :func:`planner.timing.time_parameterize`."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from robot.checks import check_scalar
+from robot.errors import InputError
+
+from ..trajectory import JointTrajectory
+from .path import JointPath
+
+#: The most samples a trajectory may have (10⁷: 11 hours at 4 ms); a longer motion is a failure.
+MAX_SAMPLES = 10_000_000
+
+#: The candidate schemes, in their default order.
+SCHEMES = ("lp", "ruckig", "filtered")
+
+
+@dataclass(frozen=True)
+class TimingOptions:
+    """Knobs of :func:`time_parameterize`.
+
+    ``gridpoints``: TOPP-RA stages (uniform in s; 0 = automatic: one per waypoint, 50..150).
+    ``schemes``: candidates in order, any of ``"lp"``, ``"ruckig"``, ``"filtered"`` (the last runs
+    only when nothing before it passed). ``limit_tol``: relative slack accepted at the check.
+    ``margin``: relative margin the LP keeps from every limit. ``lp_spacing`` [s]: the LP's time
+    step, also its averaging window (the duration grows by about one). ``lp_max_intervals``: cap
+    on the LP's size. ``lp_coupling_fold``: where the jerk coupling term is below this fraction of
+    the limit, it is folded conservatively into one row. ``max_refinements``: TOPP-RA or LP
+    re-solves allowed per scheme. ``time_scaling``: allow the uniform time-scaling fix (never with a
+    start speed, which it would change). ``solver_wrapper``: TOPP-RA's LP solver."""
+
+    gridpoints: int = 0
+    schemes: tuple[str, ...] = SCHEMES
+    limit_tol: float = 1e-9
+    margin: float = 2e-3
+    lp_spacing: float = 0.02
+    lp_max_intervals: int = 150
+    lp_coupling_fold: float = 0.2
+    max_refinements: int = 3
+    time_scaling: bool = True
+    solver_wrapper: str = "seidel"
+
+    def __post_init__(self) -> None:
+        for name, low in (("gridpoints", 0), ("lp_max_intervals", 8), ("max_refinements", 1)):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < low or (name == "gridpoints" and v == 1):
+                raise InputError(f"options.{name}: expected an integer >= {max(low, 2) if name == 'gridpoints' else low}"
+                                 f"{' (or 0: automatic)' if name == 'gridpoints' else ''}, got {v!r}")
+        if not self.schemes or isinstance(self.schemes, str) or any(s not in SCHEMES for s in self.schemes):
+            raise InputError(f"options.schemes: expected a non-empty tuple drawn from {SCHEMES}, got {self.schemes!r}")
+        for name in ("limit_tol", "margin", "lp_coupling_fold"):
+            v = check_scalar(getattr(self, name), f"options.{name}")
+            if not 0 <= v < 0.5:
+                raise InputError(f"options.{name}: expected a number in [0, 0.5), got {v}")
+        check_scalar(self.lp_spacing, "options.lp_spacing", positive=True)
+
+
+@dataclass(frozen=True, eq=False)
+class TimingResult:
+    """Outcome of :func:`time_parameterize`.
+
+    ``status``: ``"ok"``, ``"zero_length"``, ``"toppra_failed"``, ``"infeasible_start"``,
+    ``"too_long"`` (more than :data:`MAX_SAMPLES` samples) or ``"not_converged"``; ``reason`` says
+    it in words. ``trajectory`` (None on failure) is sampled at the period. Durations in s:
+    ``duration`` (ours, = ``trajectory.t[-1]``), the lower bounds ``toppra_duration`` and
+    ``ruckig_p2p_duration``, ``lower_bound`` = their max, ``ratio`` = duration / lower_bound.
+    ``max_path_deviation`` [rad]: max joint-space distance of the samples from the spline.
+    ``*_utilization``: max |value| / limit over samples and free joints. ``scheme``: the candidate
+    returned; ``window`` [s]: its averaging window τ (0 for ``"ruckig"``); ``time_scale``: the
+    fallback's k (1 when unused); ``candidates``: duration [s] of every candidate that passed, by
+    scheme name; ``toppra_runs``; ``wall_time`` [s] of the call; ``path`` the spline."""
+
+    success: bool
+    status: str
+    reason: str
+    trajectory: JointTrajectory | None
+    duration: float = math.nan
+    toppra_duration: float = math.nan
+    ruckig_p2p_duration: float = math.nan
+    lower_bound: float = math.nan
+    ratio: float = math.nan
+    max_path_deviation: float = math.nan
+    velocity_utilization: float = math.nan
+    acceleration_utilization: float = math.nan
+    jerk_utilization: float = math.nan
+    scheme: str = ""
+    window: float = 0.0
+    time_scale: float = 1.0
+    candidates: dict[str, float] = field(default_factory=dict)
+    toppra_runs: int = 0
+    wall_time: float = 0.0
+    path: JointPath | None = None
+
+    def to_dict(self) -> dict[str, Any]:
+        """The figures as plain values (no trajectory, no path); every key is one word."""
+        keys = ("success", "status", "reason", "duration", "toppra_duration", "ruckig_p2p_duration", "lower_bound",
+                "ratio", "max_path_deviation", "velocity_utilization", "acceleration_utilization",
+                "jerk_utilization", "scheme", "window", "time_scale", "toppra_runs", "wall_time")
+        out = {k: getattr(self, k) for k in keys}
+        out["candidates"] = dict(self.candidates)
+        return out

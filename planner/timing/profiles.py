@@ -1,0 +1,125 @@
+"""Profiles of the path parameter ``s(t)`` [rad] over time [s]: a piecewise-constant-acceleration
+reference (TOPP-RA's or the LP's), its moving average, one Ruckig 1-DOF profile, and a uniform
+time scaling of any of them. Each evaluates ``(s, ṡ, s̈, s⃛)`` exactly at given times and lists its
+``events``: the instants where ``s⃛`` may switch (between them ``s⃛`` is constant)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, Literal, Protocol
+
+import numpy as np
+
+Side = Literal["left", "right"]
+State = tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]
+
+
+class _Profile(Protocol):
+    """``s(t)`` on ``[0, end]`` [s]; at rest at the path's end from ``end`` on."""
+
+    end: float
+
+    def eval(self, t: np.ndarray, side: Side = "right") -> State:
+        """``(s, ṡ, s̈, s⃛)`` at times ``t (K,)`` [s], each ``(K,)``; ``side``: the limit taken at an event."""
+        ...
+
+    def events(self) -> np.ndarray:
+        """Instants in ``[0, end]`` [s] where ``s⃛`` may switch."""
+        ...
+
+
+@dataclass
+class _Reference:
+    """A reference ``s_r(t)`` (TOPP-RA's or the LP's): knots ``t`` [s], ``s`` [rad], ``v = ṡ``
+    [rad/s] (each ``(n+1,)``) and the constant ``u = s̈`` [rad/s²] on each interval ``(n,)``."""
+
+    t: np.ndarray
+    s: np.ndarray
+    v: np.ndarray
+    u: np.ndarray
+
+    @property
+    def duration(self) -> float:
+        """Its end time [s]."""
+        return float(self.t[-1])
+
+
+class _Filtered:
+    """Moving average (window ``tau`` [s]) of the reference, with a constant-speed prefix before
+    t = 0 (``s_r = s_0 + v0·t``, ``s_0 = v0·τ/2``) and rest at ``length`` after its end. It is C²,
+    and every jump of the reference's ``u`` becomes one ramp of jerk ``Δu/τ`` lasting exactly τ."""
+
+    def __init__(self, ref: _Reference, tau: float, v0: float, length: float) -> None:
+        self.tau, self.length = tau, length
+        self.T0 = np.concatenate([[-tau], ref.t])
+        self.S0 = np.concatenate([[ref.s[0] - v0 * tau], ref.s])
+        self.V0 = np.concatenate([[v0], ref.v])
+        self.U = np.concatenate([[0.0], ref.u, [0.0]])
+        dt = np.diff(self.T0)
+        S, V, U = self.S0[:-1], self.V0[:-1], self.U[:-1]
+        self.P0 = np.concatenate([[0.0], np.cumsum(S * dt + V * dt ** 2 / 2 + U * dt ** 3 / 6)])
+        self.end = float(ref.t[-1] + tau)
+
+    def _ref(self, x: np.ndarray, side: Side) -> State:
+        """The reference's integral, position, speed and acceleration at ``x``."""
+        i = np.clip(np.searchsorted(self.T0, x, side=side) - 1, 0, len(self.T0) - 1)
+        d = x - self.T0[i]
+        S, V, U = self.S0[i], self.V0[i], self.U[i]
+        return self.P0[i] + (S + (V / 2 + U / 6 * d) * d) * d, S + (V + U / 2 * d) * d, V + U * d, U
+
+    def eval(self, t: np.ndarray, side: Side = "right") -> State:
+        t = np.asarray(t, dtype=np.float64)
+        a, b = self._ref(t, side), self._ref(t - self.tau, side)
+        k = 1.0 / self.tau
+        s = np.clip((a[0] - b[0]) * k, 0.0, self.length)
+        sd = np.maximum((a[1] - b[1]) * k, 0.0)
+        sdd, sddd = (a[2] - b[2]) * k, (a[3] - b[3]) * k
+        done = t >= self.end
+        s[done], sd[done], sdd[done], sddd[done] = self.length, 0.0, 0.0, 0.0
+        return s, sd, sdd, sddd
+
+    def events(self) -> np.ndarray:
+        e = np.concatenate([self.T0, self.T0 + self.tau])
+        return e[(e >= 0) & (e <= self.end)]
+
+
+class _RuckigProfile:
+    """One Ruckig 1-DOF profile of s (seven constant-jerk phases), from ``ruckig.Profile``."""
+
+    def __init__(self, profile: Any, length: float) -> None:
+        self.length = length
+        self.Tk = np.concatenate([[0.0], np.cumsum(profile.t)])
+        self.J = np.asarray(profile.j, dtype=np.float64)
+        self.A, self.V, self.P = (np.asarray(x, dtype=np.float64) for x in (profile.a, profile.v, profile.p))
+        self.end = float(self.Tk[-1])
+
+    def eval(self, t: np.ndarray, side: Side = "right") -> State:
+        t = np.asarray(t, dtype=np.float64)
+        i = np.clip(np.searchsorted(self.Tk, t, side=side) - 1, 0, 6)
+        d = np.clip(t - self.Tk[i], 0.0, None)
+        J, A, V, P = self.J[i], self.A[i], self.V[i], self.P[i]
+        s = np.clip(P + (V + (A / 2 + J / 6 * d) * d) * d, 0.0, self.length)
+        sd, sdd, sddd = np.maximum(V + (A + J / 2 * d) * d, 0.0), A + J * d, J.copy()
+        done = t >= self.end
+        s[done], sd[done], sdd[done], sddd[done] = self.length, 0.0, 0.0, 0.0
+        return s, sd, sdd, sddd
+
+    def events(self) -> np.ndarray:
+        return self.Tk.copy()
+
+
+class _Scaled:
+    """``s(t/k)`` of a profile that starts at rest: velocity, acceleration and jerk divided by k,
+    k², k³ exactly, every duration multiplied by k."""
+
+    def __init__(self, base: _Profile, k: float) -> None:
+        self.base, self.k = base, k
+        self.end = base.end * k
+
+    def eval(self, t: np.ndarray, side: Side = "right") -> State:
+        s, sd, sdd, sddd = self.base.eval(np.asarray(t) / self.k, side)
+        k = self.k
+        return s, sd / k, sdd / k ** 2, sddd / k ** 3
+
+    def events(self) -> np.ndarray:
+        return self.base.events() * self.k

@@ -1,0 +1,120 @@
+"""The TOPP-RA adapter: the time-optimal profile of ``s`` under the velocity and acceleration limits
+(``toppra``: ``JointVelocityConstraint``, ``JointAccelerationConstraint``, ``TOPPRA``,
+``ParametrizeConstAccel``), as a :class:`_Reference` with piecewise-constant ``s̈``.
+
+This module imports ``toppra`` (which imports ``matplotlib.pyplot``) at module level; the driver
+imports it only when a call gets as far as timing. It keeps no state between calls: a
+:class:`ToppraRunner` lives for one call and builds its constraints there."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+import toppra  # type: ignore[import-untyped]
+import toppra.algorithm as talgo  # type: ignore[import-untyped]
+import toppra.constraint as tcon  # type: ignore[import-untyped]
+from toppra.interpolator import AbstractGeometricPath  # type: ignore[import-untyped]
+
+from .core import _Failure, _Setup
+from .path import JointPath
+from .profiles import _Reference
+
+
+class ToppraPath(AbstractGeometricPath):  # type: ignore[misc]
+    """The free joints of a :class:`JointPath` on ``[s_start, length]`` [rad], as toppra wants a path."""
+
+    def __init__(self, path: JointPath, s_start: float) -> None:
+        self._path = path
+        self._interval = np.array([float(s_start), path.length])
+
+    def __call__(self, path_positions: Any, order: int = 0) -> np.ndarray:
+        x = np.asarray(path_positions, dtype=np.float64)
+        out = self._path.free_derivatives(np.atleast_1d(x).reshape(-1))[order]
+        return out[0] if x.ndim == 0 else out
+
+    @property
+    def dof(self) -> int:
+        return self._path.dof
+
+    @property
+    def path_interval(self) -> np.ndarray:
+        return self._interval
+
+    @property
+    def waypoints(self) -> tuple[np.ndarray, np.ndarray]:
+        return self._path.knots, self._path.waypoints[:, list(self._path.free)]
+
+
+class ToppraRunner:
+    """TOPP-RA for one call: counts its ``runs`` and builds each set of constraints once per call
+    (they hold nothing but the limits)."""
+
+    def __init__(self, st: _Setup) -> None:
+        self.st = st
+        self.runs = 0
+        self._constraints: dict[tuple[float, float], list[Any]] = {}
+
+    def constraints(self, av: float, aa: float) -> list[Any]:
+        """``[JointVelocityConstraint(av·v), JointAccelerationConstraint(aa·a)]``."""
+        found = self._constraints.get((av, aa))
+        if found is None:
+            found = [tcon.JointVelocityConstraint(self.st.v * av), tcon.JointAccelerationConstraint(self.st.a * aa)]
+            self._constraints[(av, aa)] = found
+        return found
+
+    def __call__(self, s_start: float, av: float, aa: float) -> _Reference:
+        """TOPP-RA from ``s_start`` [rad] (speed v0) to the path's end (rest) with limits ``av·v``,
+        ``aa·a``. Raises :class:`_Failure` when there is no profile, saying why."""
+        st = self.st
+        L = st.path.length
+        if not s_start < L:
+            raise _Failure("infeasible_start", f"the start speed {st.v0:g} rad/s needs a run-up of {s_start:.4g} rad "
+                           f"but the path is {L:.4g} rad long")
+        toppath = ToppraPath(st.path, s_start)
+        grid = np.linspace(s_start, L, st.n_grid + 1)
+        grid[0], grid[-1] = toppath.path_interval          # exactly on the path interval (toppra demands it)
+        self.runs += 1
+        try:
+            algo = talgo.TOPPRA(self.constraints(av, aa), toppath, gridpoints=grid,
+                                solver_wrapper=st.opts.solver_wrapper, parametrizer="ParametrizeConstAccel")
+            traj = algo.compute_trajectory(st.v0, 0.0)
+        except (ValueError, AssertionError, toppra.exceptions.ToppraError) as exc:   # pragma: no cover - defensive
+            raise _Failure("toppra_failed", f"TOPP-RA raised {type(exc).__name__}: {exc}") from None
+        data = algo.problem_data
+        if traj is None:
+            raise _Failure("toppra_failed", self._why_none(data, grid))
+        return self._reference(np.asarray(data.sd_vec, dtype=np.float64), grid)
+
+    def _why_none(self, data: Any, grid: np.ndarray) -> str:
+        """Why TOPP-RA returned no trajectory, from its controllable sets ``K``."""
+        st = self.st
+        code = getattr(data, "return_code", None)
+        msg = f"TOPP-RA found no parameterization ({getattr(code, 'value', code)})"
+        K = getattr(data, "K", None)
+        if K is not None and np.all(np.isfinite(K[0])) and st.v0 > 0:
+            msg += (f": the start speed {st.v0:g} rad/s exceeds the fastest from which the path can still "
+                    f"be followed and stopped, {math.sqrt(max(K[0, 1], 0.0)):.6g} rad/s")
+        elif K is not None and not np.all(np.isfinite(K)):
+            bad = int(np.max(np.nonzero(~np.all(np.isfinite(K), axis=1))[0]))
+            msg += f": no controllable speed at s = {grid[bad]:.6g} rad (stage {bad} of {st.n_grid})"
+        return msg
+
+    def _reference(self, sd: np.ndarray, grid: np.ndarray) -> _Reference:
+        """TOPP-RA's speeds ``sd`` at ``grid`` as a reference with constant s̈ between gridpoints."""
+        v0 = self.st.v0
+        if not np.all(np.isfinite(sd)) or sd[-1] != 0.0:
+            raise _Failure("toppra_failed", "TOPP-RA returned a non-finite or non-resting velocity profile")
+        if abs(sd[0] - v0) > 1e-9 * max(1.0, v0):
+            raise _Failure("toppra_failed", f"TOPP-RA could only start at {sd[0]:.9g} rad/s, not the requested start "
+                           f"speed {v0:.9g} rad/s (it lowers an infeasible start speed silently)")
+        ds = np.diff(grid)
+        vs = sd[:-1] + sd[1:]
+        if np.any(vs <= 0):
+            k = int(np.argmax(vs <= 0))
+            raise _Failure("toppra_failed", f"TOPP-RA's profile stops inside the path (s = {grid[k]:.6g} rad)")
+        dt = 2 * ds / vs
+        u = (sd[1:] ** 2 - sd[:-1] ** 2) / (2 * ds)
+        t = np.concatenate([[0.0], np.cumsum(dt)])
+        return _Reference(t=t, s=grid, v=sd, u=u)
