@@ -34,10 +34,51 @@ The scheme: one scalar problem, every output sample is ``q = p(s(t))``
         The TOPP-RA profile itself, moving-averaged with the smallest window that meets the jerk
         limits (for a trapezoid this is exactly the jerk-limited S-curve).
 
-    A candidate that misses a limit by a little is repaired: from rest by uniform time scaling
-    ``s(t/k)`` (velocity, acceleration and jerk divided by k, k², k³ exactly); with a start speed
-    (which scaling would change) the LP is re-solved with a wider margin. The shortest candidate
-    that passes the check is returned.
+    A candidate that misses a limit by a little, or whose samples do not resolve the motion (below),
+    is repaired: from rest by uniform time scaling ``s(t/k)`` (velocity, acceleration and jerk
+    divided by k, k², k³ exactly, every duration multiplied by k); with a start speed (which
+    scaling would change) by re-solving: the LP with a wider margin or a longer window τ, Ruckig
+    with its path acceleration and jerk divided by k², k³, the fallback with a longer window. The
+    shortest candidate that passes the check is returned.
+
+Before any solver: can it fit? (``"too_long"``)
+    A trajectory has at most ``options.max_samples`` samples (:data:`MAX_SAMPLES` = 10⁶: 67
+    minutes at 4 ms; 10⁶ rows of a trajectory file are already ~0.5 GB of CSV, 10⁷ samples would be
+    ~2 GB of arrays). Before TOPP-RA or any scheme runs, a cheap rigorous lower bound on the
+    duration (:mod:`.bounds`: per free joint its total variation along the waypoints over v, and
+    from rest the rest-to-rest bounds ``2√(R/a)`` and ``(12R/j)^(1/3)`` on its largest excursion
+    R) is compared with the cap, so a hopeless call (e.g. v = a = 10⁻³, j = 10⁻², 1 rad at a
+    period of 0.1 ms: ≥ 10⁷ samples) fails at once, in about a millisecond, saying which joint and
+    limit make it so. TOPP-RA's and Ruckig's lower bounds, the stretched candidates and the chosen
+    one are held to the same cap.
+
+The samples resolve the motion (``options``: numbers and why)
+    With very large limits the time-optimal motion can be a few periods long (1 rad in 15 ms at
+    j = 10⁷ rad/s³: 6 samples, the difference quotients 10 % away from the sampled velocity), which
+    samples cannot describe. So every candidate must also meet, on its own samples:
+
+    * ``min_motion_periods`` = 50: the motion lasts at least 50 periods (51 samples). For the
+      bang-bang jerk profile (all ramps, no plateau: the worst case) the velocity trapezoid error is
+      at most ``(4/3)(h/T)²`` of the peak, 0.05 % at 50 periods, and the samples show the motion's
+      shape to 2 % of its duration.
+    * ``min_ramp_periods`` = 4: ``max|s̈| / max|s⃛|`` (how long a ramp at the peak jerk takes to
+      build the peak acceleration; for the bang-bang profile, each of its four ramps) is at least 4
+      periods. In s, the trapezoid rule then misses by at most ``h²/(12·T_ramp·T_speed)`` in velocity
+      (0.5 % of the peak for the bang-bang profile) and ``h/(4·T_ramp)`` in acceleration (6 %: the
+      error is first order where the jerk jumps, ``|Δs⃛|·h/8`` per switch). The paper arm at 4 ms
+      has 31 periods or more on every benchmark line, so it is never stretched for this.
+    * ``max_velocity_inconsistency`` = 1 %: ``max |Δq/h − (q̇_k + q̇_{k+1})/2|`` over consecutive
+      samples and free joints, over the trajectory's own peak |q̇| (one scale for all joints: all are
+      radians of the same path parameter). The rule is second order, so this is the figure that
+      says the samples resolve the motion; the benchmark's lines sit at 0.003 % or less.
+    * ``max_acceleration_inconsistency`` = 5 %: the same for q̇ against q̈, over the peak |q̈|.
+      First order at every jerk switch, so it is looser: 1 % would need about 25 periods per ramp
+      and stretch sound motions (a curved path with the paper arm's jerk x3 and acceleration x0.5:
+      +34 % at 4 ms, x3.2 at 10 ms), while 5 % still rejects the under-resolved motion above (21-28 %). The benchmark's
+      lines sit at 0.4 % or less.
+
+    The check evaluates these exactly (``TimingResult.velocity_consistency``,
+    ``acceleration_consistency`` report them on the output) and the repairs stretch until they hold.
 
 What is guaranteed (checked on exact analytic values of ``s(t)`` before ``success`` is returned)
     * On the path exactly: every sample is ``q = p(s)`` (``trajectory.s`` holds s);
@@ -50,6 +91,7 @@ What is guaranteed (checked on exact analytic values of ``s(t)`` before ``succes
       crosses a spline knot (``p'''`` is piecewise constant), seen only at the neighbouring
       samples. The LP keeps ``options.margin`` (0.2 %) from every limit besides. For ``"ruckig"``
       the limits hold at every instant by construction (exact sups of the path derivatives).
+    * The samples resolve the motion: the four rules above, on the samples returned.
     * The locked joint is constant bit for bit with zero derivatives.
     * Boundary states: the first sample is the first waypoint with ``q̇ = p'(0)·start_speed``,
       ``q̈ = p''(0)·start_speed²`` (``s̈(0) = 0``); from the end of the motion on, samples are the

@@ -10,7 +10,7 @@ import numpy as np
 
 from .options import TimingOptions
 from .path import JointPath
-from .profiles import _Profile
+from .profiles import Side, _Profile
 
 
 @dataclass
@@ -39,8 +39,13 @@ class _Failure(Exception):
 
 @dataclass
 class _Check:
-    """Max |value|/limit per order (``rv, ra, rj``) over samples, difference quotients and switch
-    instants; for the window fit, ``need_tau`` [s] (the window that would make every sampled jerk
+    """What the check measured on a profile. Limits: max |value|/limit per order (``rv, ra, rj``)
+    over samples, difference quotients and both sides of every switch instant. Resolution:
+    ``cv, ca``, the trapezoid inconsistencies of the samples (max ``|Δq/h − (q̇_k + q̇_{k+1})/2|``
+    over the peak sampled |q̇|, and the same for q̈ against Δq̇/h), ``duration`` [s] and ``ramp``
+    [s] (``max|s̈| / max|s⃛|``: how long a ramp at the peak jerk takes to build the peak
+    acceleration); ``stretch``: the time scaling k the resolution rules still ask for (1 when
+    met). For the window fit: ``need_tau`` [s] (the window that would make every sampled jerk
     hold) and how far the jerk fails regardless of the window (``jerk_blocked``)."""
 
     rv: float
@@ -48,14 +53,35 @@ class _Check:
     rj: float
     need_tau: float = 0.0
     jerk_blocked: float = 0.0
+    cv: float = 0.0
+    ca: float = 0.0
+    duration: float = math.inf
+    ramp: float = math.inf
+    stretch: float = 1.0
 
-    def ok(self, tol: float) -> bool:
+    def limits_ok(self, tol: float) -> bool:
         """Every limit holds to relative ``tol``."""
         return max(self.rv, self.ra, self.rj) <= 1.0 + tol
 
+    @property
+    def resolved(self) -> bool:
+        """The samples resolve the motion (every resolution rule met)."""
+        return self.stretch <= 1.0
+
+    def ok(self, tol: float) -> bool:
+        """Every limit holds to relative ``tol`` and the samples resolve the motion."""
+        return self.limits_ok(tol) and self.resolved
+
     def describe(self) -> str:
         """How far it misses, in words."""
-        return f"velocity x{self.rv:.4g}, acceleration x{self.ra:.4g}, jerk x{self.rj:.4g}"
+        out = []
+        if not self.limits_ok(0.0):
+            out.append(f"exceeds a limit (velocity x{self.rv:.4g}, acceleration x{self.ra:.4g}, jerk x{self.rj:.4g})")
+        if not self.resolved:
+            out.append(f"under-resolved ({self.duration:.4g} s long, ramps of {self.ramp:.4g} s, samples "
+                       f"inconsistent by {100 * self.cv:.3g} % in velocity and {100 * self.ca:.3g} % in "
+                       f"acceleration: it would need {self.stretch:.4g} times longer)")
+        return " and ".join(out) or "passes"
 
 
 @dataclass
@@ -81,35 +107,84 @@ def sample_times(st: _Setup, prof: _Profile) -> np.ndarray:
     return np.arange(K + 1) * st.h
 
 
+#: Samples checked at once (bounds the check's memory on long motions).
+_CHUNK = 1 << 15
+
+
+class _Maxima:
+    """Running maxima of :func:`check_profile` over the points it evaluates."""
+
+    def __init__(self, st: _Setup, want_tau: bool) -> None:
+        self.st, self.want_tau = st, want_tau
+        self.rv = self.ra = self.rj = 0.0
+        self.sdd = self.sddd = 0.0
+        self.jerk_blocked = self.need_tau = 0.0
+        self.room_ok = True
+        self.ev = self.ea = self.peak_qd = self.peak_qdd = 0.0
+
+    def points(self, prof: _Profile, t: np.ndarray, side: Side = "right") -> tuple[np.ndarray, ...]:
+        """Limits (and the window fit's figures) at ``t``; returns ``(q, q̇, q̈)`` of the free joints."""
+        st = self.st
+        s, sd, sdd, sddd = prof.eval(t, side)
+        p, p1, p2, p3 = st.path.free_derivatives(s)
+        qd = p1 * sd[:, None]
+        qdd = p1 * sdd[:, None] + p2 * (sd * sd)[:, None]
+        rest = 3 * p2 * (sd * sdd)[:, None] + p3 * (sd ** 3)[:, None]
+        qddd = p1 * sddd[:, None] + rest
+        self.rv = max(self.rv, float(np.max(np.abs(qd) / st.v, initial=0.0)))
+        self.ra = max(self.ra, float(np.max(np.abs(qdd) / st.a, initial=0.0)))
+        self.rj = max(self.rj, float(np.max(np.abs(qddd) / st.j, initial=0.0)))
+        self.sdd = max(self.sdd, float(np.max(np.abs(sdd), initial=0.0)))
+        self.sddd = max(self.sddd, float(np.max(np.abs(sddd), initial=0.0)))
+        if self.want_tau and len(t):
+            jl = st.j * (1.0 - st.opts.margin)
+            room = jl - np.abs(rest)
+            self.jerk_blocked = max(self.jerk_blocked, float(np.max(np.abs(rest) / jl)))
+            self.room_ok = self.room_ok and bool(np.all(room > 0))
+            if self.room_ok:
+                tau = getattr(prof, "tau", 1.0)
+                self.need_tau = max(self.need_tau, float(np.max(np.abs(p1 * (sddd * tau)[:, None]) / room)))
+        return p, qd, qdd
+
+    def samples(self, prof: _Profile, t: np.ndarray) -> None:
+        """Limits at consecutive samples ``t``, on their difference quotients, and their consistency."""
+        st, h = self.st, self.st.h
+        q, qd, qdd = self.points(prof, t)
+        self.peak_qd = max(self.peak_qd, float(np.max(np.abs(qd))))
+        self.peak_qdd = max(self.peak_qdd, float(np.max(np.abs(qdd))))
+        if len(t) < 2:
+            return
+        dq, dqd, dqdd = (np.diff(x, axis=0) / h for x in (q, qd, qdd))
+        self.rv = max(self.rv, float(np.max(np.abs(dq) / st.v)))
+        self.ra = max(self.ra, float(np.max(np.abs(dqd) / st.a)))
+        self.rj = max(self.rj, float(np.max(np.abs(dqdd) / st.j)))
+        self.ev = max(self.ev, float(np.max(np.abs(dq - 0.5 * (qd[1:] + qd[:-1])))))
+        self.ea = max(self.ea, float(np.max(np.abs(dqd - 0.5 * (qdd[1:] + qdd[:-1])))))
+
+    def result(self, prof: _Profile) -> _Check:
+        """The figures, with the time scaling the resolution rules still ask for."""
+        o, h = self.st.opts, self.st.h
+        cv = self.ev / self.peak_qd if self.peak_qd > 0 else 0.0
+        ca = self.ea / self.peak_qdd if self.peak_qdd > 0 else 0.0
+        ramp = self.sdd / self.sddd if self.sddd > 0 else math.inf
+        need = [o.min_motion_periods * h / prof.end if prof.end > 0 else math.inf,
+                o.min_ramp_periods * h / ramp, ca / o.max_acceleration_inconsistency,
+                math.sqrt(cv / o.max_velocity_inconsistency)]
+        return _Check(self.rv, self.ra, self.rj, self.need_tau if self.room_ok else 0.0, self.jerk_blocked,
+                      cv, ca, prof.end, ramp, max(1.0, *need))
+
+
 def check_profile(st: _Setup, prof: _Profile, want_tau: bool = False) -> _Check:
     """Every limit on exact values of ``s(t)``: at the output samples, on both sides of every switch
-    instant, and the difference quotients of consecutive samples."""
-    h = st.h
-    ts = sample_times(st, prof)
+    instant, and the difference quotients of consecutive samples; and the resolution of the samples
+    (``options.min_motion_periods``, ``min_ramp_periods``, ``max_*_inconsistency``). ``want_tau``:
+    also the window fit's figures. Memory is bounded: the samples are checked in chunks."""
+    m = _Maxima(st, want_tau)
     ev = prof.events()
-    s, sd, sdd, sddd = prof.eval(np.concatenate([ts, ev]), "right")
-    sl, sdl, sddl, sdddl = prof.eval(ev, "left")
-    s, sd, sdd, sddd = (np.concatenate([a, b]) for a, b in zip((s, sd, sdd, sddd), (sl, sdl, sddl, sdddl), strict=True))
-    _, p1, p2, p3 = st.path.free_derivatives(s)
-    qd = p1 * sd[:, None]
-    qdd = p1 * sdd[:, None] + p2 * (sd * sd)[:, None]
-    rest = 3 * p2 * (sd * sdd)[:, None] + p3 * (sd ** 3)[:, None]
-    qddd = p1 * sddd[:, None] + rest
-    rv = float(np.max(np.abs(qd) / st.v))
-    ra = float(np.max(np.abs(qdd) / st.a))
-    rj = float(np.max(np.abs(qddd) / st.j))
-    n = len(ts)
-    if n > 1:   # difference quotients of the samples: what an independent check of the samples sees
-        q = st.path.free_derivatives(s[:n])[0]
-        rv = max(rv, float(np.max(np.abs(np.diff(q, axis=0)) / h / st.v)))
-        ra = max(ra, float(np.max(np.abs(np.diff(qd[:n], axis=0)) / h / st.a)))
-        rj = max(rj, float(np.max(np.abs(np.diff(qdd[:n], axis=0)) / h / st.j)))
-    out = _Check(rv, ra, rj)
-    if want_tau:
-        jl = st.j * (1.0 - st.opts.margin)
-        room = jl - np.abs(rest)
-        out.jerk_blocked = float(np.max(np.abs(rest) / jl))
-        if np.all(room > 0):
-            tau = getattr(prof, "tau", 1.0)
-            out.need_tau = float(np.max(np.abs(p1 * (sddd * tau)[:, None]) / room))
-    return out
+    sides: tuple[Side, Side] = ("right", "left")
+    for side in sides:
+        m.points(prof, ev, side)
+    ts = sample_times(st, prof)
+    for i0 in range(0, max(len(ts) - 1, 1), _CHUNK):
+        m.samples(prof, ts[i0:i0 + _CHUNK + 1])   # consecutive chunks share one sample
+    return m.result(prof)

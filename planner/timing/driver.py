@@ -10,8 +10,9 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..trajectory import JointTrajectory
+from .bounds import duration_lower_bound, min_samples_for
 from .core import _Candidate, _Failure, _Setup, check_profile, sample_times
-from .options import MAX_SAMPLES, TimingResult
+from .options import TimingResult
 from .otg import p2p_duration, ruckig_scheme
 from .profiles import _Reference, _Scaled
 
@@ -27,6 +28,7 @@ class _Planner:
         self.st, self.wall0 = st, wall0
         self.topp: ToppraRunner | None = None
         self.lb_ref: _Reference | None = None
+        self.statuses: list[str] = []       # the status of every scheme that failed outright
 
     @property
     def toppra_runs(self) -> int:
@@ -42,6 +44,10 @@ class _Planner:
         bad_start = self._start_state_error()
         if bad_start:
             return self._fail("infeasible_start", bad_start)
+        t_est, why = duration_lower_bound(st.path, st.v, st.a, st.j, st.v0)
+        over = self._over_cap(t_est, why)          # before any solver: the cheap bound
+        if over is not None:
+            return over
         from .topp import ToppraRunner  # imports toppra: only when a call gets this far
         self.topp = ToppraRunner(st)
         try:
@@ -49,22 +55,36 @@ class _Planner:
         except _Failure as f:
             return self._fail(f.status, f.reason)
         t_topp = self.lb_ref.duration
-        if not t_topp / st.h <= MAX_SAMPLES:
-            return self._fail("too_long", f"the motion takes at least {t_topp:.4g} s (TOPP-RA), more than {MAX_SAMPLES:.0e} "
-                              f"samples at the period {st.h:g} s: are the velocity and acceleration limits that small?",
-                              t_topp)
+        over = self._over_cap(t_topp, "TOPP-RA: are the velocity and acceleration limits that small?", t_topp)
+        if over is not None:
+            return over
         t_p2p, p2p_note = p2p_duration(st)
-        if t_p2p / st.h > MAX_SAMPLES:  # jerk-limited, it cannot be faster than this either
-            return self._fail("too_long", f"the motion takes at least {t_p2p:.4g} s (Ruckig point to point), more than "
-                              f"{MAX_SAMPLES:.0e} samples at the period {st.h:g} s: are the jerk limits that small?",
-                              t_topp, t_p2p)
+        over = self._over_cap(t_p2p, "Ruckig point to point: are the jerk limits that small?", t_topp, t_p2p)
+        if over is not None:            # jerk-limited, it cannot be faster than this either
+            return over
         passed, notes = self._candidates()
         if not passed:
             why = "; ".join(notes) or "no scheme ran"
             status = "infeasible_start" if st.v0 > 0 else "not_converged"
+            if self.statuses and all(x == "too_long" for x in self.statuses):
+                status = "too_long"
             return self._fail(status, f"no jerk-limited profile met every limit ({why})", t_topp, t_p2p)
         best = min(passed, key=lambda c: c.duration)
+        over = self._over_cap(best.duration, f"the shortest jerk-limited profile, {best.name}", t_topp, t_p2p)
+        if over is not None:
+            return over
         return self._result(best, t_topp, t_p2p, p2p_note, {c.name: c.duration for c in passed})
+
+    def _over_cap(self, duration: float, what: str, t_topp: float = math.nan,
+                  t_p2p: float = math.nan) -> TimingResult | None:
+        """The ``"too_long"`` failure when ``duration`` [s] (from ``what``) needs more samples than
+        ``options.max_samples``; None when it fits."""
+        st = self.st
+        cap = st.opts.max_samples
+        if math.isnan(duration) or min_samples_for(duration, st.h) <= cap:
+            return None
+        return self._fail("too_long", f"the motion takes at least {duration:.4g} s ({what}): more than {cap} samples "
+                          f"at the period {st.h:g} s", t_topp, t_p2p)
 
     def _start_state_error(self) -> str:
         """Why the start speed puts a joint above its velocity or acceleration limit ("" if not)."""
@@ -92,54 +112,94 @@ class _Planner:
                 c = self._scheme(name)
             except _Failure as f:
                 notes.append(f"{name}: {f.reason}")
+                self.statuses.append(f.status)
                 continue
             if c is None:
                 notes.append(f"{name}: no profile")
             elif c.check.ok(tol):
                 passed.append(c)
             else:
-                notes.append(f"{name}: exceeds a limit ({c.check.describe()})")
+                notes.append(f"{name}: {c.check.describe()}")
         return passed, notes
 
     def _scheme(self, name: str) -> _Candidate | None:
-        """One candidate, repaired if it breaks a limit: by time scaling when it starts at rest, by
-        re-solving with a wider margin when it has a start speed (which scaling would change)."""
+        """One candidate, repaired if it breaks a limit or does not resolve the motion: by time
+        scaling when it starts at rest; with a start speed (which scaling would change) by
+        re-solving, with a wider margin or longer ramps."""
         from .filtered import filtered_scheme
+
+        st = self.st
+        assert self.lb_ref is not None and self.topp is not None
+        if name == "ruckig":
+            c: _Candidate | None = ruckig_scheme(st)
+        elif name == "filtered":
+            c = filtered_scheme(st, self.lb_ref, self.topp)
+        else:
+            c = self._re_solve(None)
+        if name != "filtered" and not self._can_scale:
+            c = self._re_solve(c) if name == "lp" else self._re_solve_ruckig(c)
+        if c is not None and not c.check.ok(st.opts.limit_tol) and self._can_scale:
+            c = self._time_scale(c)
+        return c
+
+    @property
+    def _can_scale(self) -> bool:
+        """Repairs may stretch ``s(t/k)``: from rest only, and when the options allow it."""
+        return self.st.v0 == 0 and self.st.opts.time_scaling
+
+    def _re_solve(self, c: _Candidate | None) -> _Candidate | None:
+        """The LP's candidate (``c`` None: the first solve), re-solved up to
+        ``options.max_refinements`` times while it misses: a wider margin for a limit, longer ramps
+        (the window τ times the stretch the check asks for) for the resolution."""
         from .lp import lp_scheme
 
         st = self.st
-        tol = st.opts.limit_tol
-        assert self.lb_ref is not None and self.topp is not None
-        can_scale = st.v0 == 0 and st.opts.time_scaling
-        if name == "ruckig":
-            return ruckig_scheme(st)
-        if name == "filtered":
-            c = filtered_scheme(st, self.lb_ref, self.topp)
-        else:
-            c = lp_scheme(st, self.lb_ref)
-            margin = st.opts.margin
-            for _ in range(st.opts.max_refinements):
-                if c is None or c.check.ok(tol) or can_scale:
-                    break
-                margin = min(0.45, margin + 1.5 * (max(c.check.rv, c.check.ra, c.check.rj) - 1.0) + 1e-3)
-                c = lp_scheme(st, self.lb_ref, margin)
-        if c is not None and not c.check.ok(tol) and can_scale:
-            c = self._time_scale(c)
+        assert self.lb_ref is not None
+        if c is None:
+            return lp_scheme(st, self.lb_ref)
+        margin, tau_min = st.opts.margin, 0.0
+        for _ in range(st.opts.max_refinements):
+            if c is None or c.check.ok(st.opts.limit_tol):
+                break
+            chk = c.check
+            if not chk.limits_ok(st.opts.limit_tol):
+                margin = min(0.45, margin + 1.5 * (max(chk.rv, chk.ra, chk.rj) - 1.0) + 1e-3)
+            if not chk.resolved:
+                tau_min = max(tau_min, c.window) * chk.stretch * 1.05
+            c = lp_scheme(st, self.lb_ref, margin, tau_min)
+        return c
+
+    def _re_solve_ruckig(self, c: _Candidate | None) -> _Candidate | None:
+        """The Ruckig candidate re-solved with its path acceleration and jerk lowered by k², k³
+        while it does not resolve the motion (its limits hold by construction)."""
+        k = 1.0
+        for _ in range(self.st.opts.max_refinements):
+            if c is None or c.check.resolved:
+                break
+            k *= c.check.stretch * 1.05
+            c = ruckig_scheme(self.st, stretch=k)
         return c
 
     # ------------------------------------------------------------------------------ the repairs
     @staticmethod
     def _scale_guess(c: _Candidate) -> float:
+        """The factor k to try next: limits scale exactly (v/k, a/k², j/k³); the resolution
+        figures about as the check says, with 2 % to spare against the samples' alignment."""
         chk = c.check
-        return max(1.0, chk.rv, math.sqrt(max(chk.ra, 0.0)), max(chk.rj, 0.0) ** (1 / 3))
+        k = max(1.0, chk.rv, math.sqrt(max(chk.ra, 0.0)), float(max(chk.rj, 0.0) ** (1 / 3)))
+        return k if chk.resolved else max(k, chk.stretch * 1.02)
 
     def _time_scale(self, c: _Candidate) -> _Candidate:
-        """``s(t/k)`` with the smallest k found (from rest only) at which every limit holds."""
+        """``s(t/k)`` with the smallest k found (from rest only) at which every limit holds and the
+        samples resolve the motion."""
         st = self.st
         tol = st.opts.limit_tol
         k = self._scale_guess(c) * (1 + 1e-9)
         prof = c.profile.base if isinstance(c.profile, _Scaled) else c.profile
         for _ in range(50):
+            if min_samples_for(prof.end * k, st.h) > st.opts.max_samples:
+                raise _Failure("too_long", f"stretched {k:.4g} times it would take {prof.end * k:.4g} s, more than "
+                               f"{st.opts.max_samples} samples at the period {st.h:g} s")
             sp = _Scaled(prof, k)
             cand = _Candidate(c.name + "+scaled", sp, check_profile(st, sp), window=c.window, scale=k)
             if cand.check.ok(tol):
@@ -173,6 +233,7 @@ class _Planner:
         dev = float(np.max(np.linalg.norm(st.path.scipy_eval(traj.s) - traj.q[:, free], axis=1)))
         util = [float(np.max(np.abs(x[:, free]) / lim))
                 for x, lim in zip((traj.qd, traj.qdd, traj.qddd), (st.v, st.a, st.j), strict=True)]
+        cons = [trapezoid_inconsistency(x, dx, st.h) for x, dx in ((traj.q, traj.qd), (traj.qd, traj.qdd))]
         duration = float(traj.t[-1])
         lb = max(t_topp, t_p2p) if math.isfinite(t_p2p) else t_topp
         reason = (f"{c.name}: {duration:.4f} s = {duration / lb:.4f} x the lower bound {lb:.4f} s "
@@ -182,7 +243,17 @@ class _Planner:
         return TimingResult(
             True, "ok", reason, traj, duration, t_topp, t_p2p, lb, duration / lb, dev, util[0], util[1], util[2],
             scheme=c.name, window=c.window, time_scale=c.scale, candidates=cands, toppra_runs=self.toppra_runs,
-            wall_time=time.perf_counter() - self.wall0, path=st.path)
+            wall_time=time.perf_counter() - self.wall0, path=st.path, velocity_consistency=cons[0],
+            acceleration_consistency=cons[1])
+
+
+def trapezoid_inconsistency(x: np.ndarray, dx: np.ndarray, h: float) -> float:
+    """``max |Δx/h − (ẋ_k + ẋ_{k+1})/2|`` over consecutive samples and joints, relative to the peak
+    ``|ẋ|`` (0 for fewer than 2 samples or a zero peak): ``x, dx (K, 6)``, ``h`` [s]."""
+    peak = float(np.max(np.abs(dx), initial=0.0))
+    if len(x) < 2 or peak == 0:
+        return 0.0
+    return float(np.max(np.abs(np.diff(x, axis=0) / h - 0.5 * (dx[1:] + dx[:-1])))) / peak
 
 
 def _sample(st: _Setup, c: _Candidate) -> JointTrajectory:

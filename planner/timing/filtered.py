@@ -17,7 +17,8 @@ ToppFn = Callable[[float, float, float], _Reference]
 def filtered_scheme(st: _Setup, lb_ref: _Reference, topp: ToppFn) -> _Candidate | None:
     """TOPP-RA's profile ``lb_ref`` averaged over the smallest window that meets the jerk limits;
     where averaging breaks a velocity or acceleration limit (not repairable by scaling, i.e. with a
-    start speed) TOPP-RA is re-run by ``topp`` with proportionally lower limits."""
+    start speed) TOPP-RA is re-run by ``topp`` with proportionally lower limits, and where the
+    samples do not resolve the motion the window grows."""
     tol, margin, v0 = st.opts.limit_tol, st.opts.margin, st.v0
     av, aa = 1.0, 1.0
     tau = float(np.max(st.a / st.j)) * 0.5
@@ -45,6 +46,8 @@ def filtered_scheme(st: _Setup, lb_ref: _Reference, topp: ToppFn) -> _Candidate 
             return last
         if v0 == 0 and st.opts.time_scaling:
             return last                       # the caller stretches it
+        if not chk.resolved:                  # longer ramps (and the run-up they need): re-run TOPP-RA
+            tau = fil.tau * chk.stretch * 1.05
         if chk.rv > 1 + tol:
             av /= chk.rv * (1 + 2 * margin)
         if chk.ra > 1 + tol:

@@ -107,13 +107,15 @@ def lp_scheme(st: _Setup, lb_ref: _Reference, margin: float | None = None, tau_m
 
 
 def _gridpoints(st: _Setup, lb_ref: _Reference, tau_min: float) -> tuple[np.ndarray, np.ndarray, float] | None:
-    """Where a jerk-limited guess (TOPP-RA's profile averaged over max a/j, stretched when ``tau_min``
-    asks for longer ramps) is every τ: ``(s, shat, tau)``, or None when fewer than 3 points remain."""
+    """Where a jerk-limited guess (TOPP-RA's profile averaged over max a/j) is every τ: ``(s, shat,
+    tau)``, or None when fewer than 3 points remain. The guess is stretched when ``tau_min`` [s]
+    asks for longer ramps, or when its n intervals would last less than
+    ``options.min_motion_periods`` periods."""
     L, v0, opts = st.path.length, st.v0, st.opts
     guess = _Filtered(lb_ref, float(np.max(st.a / st.j)), v0, L)
     n = int(np.clip(round(guess.end / opts.lp_spacing), 8, opts.lp_max_intervals))
     tau0 = guess.end / n
-    tau = max(tau0, tau_min)
+    tau = max(tau0, tau_min, opts.min_motion_periods * st.h / n)     # n intervals of at least τ
     k = tau / tau0                                   # the guess stretched by k: s(t/k)
     s_start = v0 * tau / 2
     gs, gsd, _, _ = guess.eval((np.arange(1, n - 1) + 0.5) * tau0)   # the reference leads its average by τ/2
@@ -158,7 +160,7 @@ def _acceleration_rows(rows: _Rows, st: _Setup, g: _Grid) -> np.ndarray:
     inv2D = 0.5 / g.D
     A1 = np.abs(g.p1)
     with np.errstate(divide="ignore", invalid="ignore"):
-        Ug = np.min((st.a + np.abs(g.p2) * g.xub[:, None]) / np.maximum(A1, _TINY), axis=1)
+        Ug: np.ndarray = np.min((st.a + np.abs(g.p2) * g.xub[:, None]) / np.maximum(A1, _TINY), axis=1)
     Ui = np.minimum(Ug[ar], Ug[ar + 1])
     for k in (0, 1):
         pk = ar + k

@@ -14,8 +14,12 @@ from robot.errors import InputError
 from ..trajectory import JointTrajectory
 from .path import JointPath
 
-#: The most samples a trajectory may have (10⁷: 11 hours at 4 ms); a longer motion is a failure.
-MAX_SAMPLES = 10_000_000
+#: The most samples a trajectory may have: 10⁶ (67 minutes at 4 ms, 100 s at 0.1 ms); a longer
+#: motion is a failure (``"too_long"``), decided before any solver runs when a cheap lower bound on
+#: the duration already exceeds it. Why so few: 10⁶ rows of a trajectory file are already about
+#: 0.5 GB of CSV, and 10⁷ samples would be about 2 GB of arrays (t, s and q, q̇, q̈, q⃛ for six
+#: joints in float64) before the checks' temporaries.
+MAX_SAMPLES = 1_000_000
 
 #: The candidate schemes, in their default order.
 SCHEMES = ("lp", "ruckig", "filtered")
@@ -33,7 +37,17 @@ class TimingOptions:
     on the LP's size. ``lp_coupling_fold``: where the jerk coupling term is below this fraction of
     the limit, it is folded conservatively into one row. ``max_refinements``: TOPP-RA or LP
     re-solves allowed per scheme. ``time_scaling``: allow the uniform time-scaling fix (never with a
-    start speed, which it would change). ``solver_wrapper``: TOPP-RA's LP solver."""
+    start speed, which it would change). ``solver_wrapper``: TOPP-RA's LP solver. ``max_samples``:
+the most samples a result may have, at most :data:`MAX_SAMPLES` (lower it to fail sooner).
+
+    Resolution (the samples must show the motion; see :mod:`planner.timing` for why these numbers):
+    ``min_motion_periods``: the motion lasts at least this many periods (50). ``min_ramp_periods``:
+    ``max|s̈| / max|s⃛|``, the time a ramp at the peak jerk takes to build the peak acceleration,
+    is at least this many periods (4). ``max_velocity_inconsistency``: the most the trapezoid rule
+    may miss on the samples, ``|Δq/h − (q̇_k + q̇_{k+1})/2|``, relative to the trajectory's own
+    peak |q̇| (1 %); ``max_acceleration_inconsistency``: the same for q̇ against q̈ (5 %). A candidate
+    that misses any of them is stretched (from rest: ``s(t/k)``; with a start speed: re-solved
+    with longer ramps)."""
 
     gridpoints: int = 0
     schemes: tuple[str, ...] = SCHEMES
@@ -45,6 +59,11 @@ class TimingOptions:
     max_refinements: int = 3
     time_scaling: bool = True
     solver_wrapper: str = "seidel"
+    max_samples: int = MAX_SAMPLES
+    min_motion_periods: int = 50
+    min_ramp_periods: float = 4.0
+    max_velocity_inconsistency: float = 0.01
+    max_acceleration_inconsistency: float = 0.05
 
     def __post_init__(self) -> None:
         for name, low in (("gridpoints", 0), ("lp_max_intervals", 8), ("max_refinements", 1)):
@@ -59,6 +78,17 @@ class TimingOptions:
             if not 0 <= v < 0.5:
                 raise InputError(f"options.{name}: expected a number in [0, 0.5), got {v}")
         check_scalar(self.lp_spacing, "options.lp_spacing", positive=True)
+        for name in ("min_motion_periods", "min_ramp_periods"):
+            v = check_scalar(getattr(self, name), f"options.{name}")
+            if not 0 <= v <= 10_000 or isinstance(getattr(self, name), bool):
+                raise InputError(f"options.{name}: expected a number of periods in [0, 10000], got {v}")
+        for name in ("max_velocity_inconsistency", "max_acceleration_inconsistency"):
+            v = check_scalar(getattr(self, name), f"options.{name}")
+            if not 1e-6 <= v <= 0.5:
+                raise InputError(f"options.{name}: expected a fraction in [1e-6, 0.5], got {v}")
+        v = self.max_samples
+        if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or not 2 <= v <= MAX_SAMPLES:
+            raise InputError(f"options.max_samples: expected an integer in [2, {MAX_SAMPLES}], got {v!r}")
 
 
 @dataclass(frozen=True, eq=False)
@@ -66,12 +96,14 @@ class TimingResult:
     """Outcome of :func:`time_parameterize`.
 
     ``status``: ``"ok"``, ``"zero_length"``, ``"toppra_failed"``, ``"infeasible_start"``,
-    ``"too_long"`` (more than :data:`MAX_SAMPLES` samples) or ``"not_converged"``; ``reason`` says
+    ``"too_long"`` (more than ``options.max_samples`` samples, at most :data:`MAX_SAMPLES`) or ``"not_converged"``; ``reason`` says
     it in words. ``trajectory`` (None on failure) is sampled at the period. Durations in s:
     ``duration`` (ours, = ``trajectory.t[-1]``), the lower bounds ``toppra_duration`` and
     ``ruckig_p2p_duration``, ``lower_bound`` = their max, ``ratio`` = duration / lower_bound.
     ``max_path_deviation`` [rad]: max joint-space distance of the samples from the spline.
-    ``*_utilization``: max |value| / limit over samples and free joints. ``scheme``: the candidate
+    ``*_utilization``: max |value| / limit over samples and free joints. ``velocity_consistency``:
+    max ``|Δq/h − (q̇_k + q̇_{k+1})/2|`` over consecutive samples and joints, relative to the peak
+    sampled |q̇|; ``acceleration_consistency``: the same for q̇ against q̈. ``scheme``: the candidate
     returned; ``window`` [s]: its averaging window τ (0 for ``"ruckig"``); ``time_scale``: the
     fallback's k (1 when unused); ``candidates``: duration [s] of every candidate that passed, by
     scheme name; ``toppra_runs``; ``wall_time`` [s] of the call; ``path`` the spline."""
@@ -96,12 +128,15 @@ class TimingResult:
     toppra_runs: int = 0
     wall_time: float = 0.0
     path: JointPath | None = None
+    velocity_consistency: float = math.nan
+    acceleration_consistency: float = math.nan
 
     def to_dict(self) -> dict[str, Any]:
         """The figures as plain values (no trajectory, no path); every key is one word."""
         keys = ("success", "status", "reason", "duration", "toppra_duration", "ruckig_p2p_duration", "lower_bound",
                 "ratio", "max_path_deviation", "velocity_utilization", "acceleration_utilization",
-                "jerk_utilization", "scheme", "window", "time_scale", "toppra_runs", "wall_time")
+                "jerk_utilization", "velocity_consistency", "acceleration_consistency", "scheme", "window",
+                "time_scale", "toppra_runs", "wall_time")
         out = {k: getattr(self, k) for k in keys}
         out["candidates"] = dict(self.candidates)
         return out

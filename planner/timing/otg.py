@@ -44,9 +44,11 @@ def _min_over_joints(num: np.ndarray, Q1: np.ndarray) -> float:
         return float(np.min(np.where(Q1 > 0, num / Q1, np.inf)))
 
 
-def ruckig_scheme(st: _Setup) -> _Candidate:
+def ruckig_scheme(st: _Setup, stretch: float = 1.0) -> _Candidate:
     """The 1-DOF candidate: the shortest Ruckig profile over a few constant path limits, none of
-    which leaves ``[0, L]`` or brakes first. Raises :class:`_Failure` when none is found."""
+    which leaves ``[0, L]`` or brakes first; ``stretch`` k lowers every path acceleration and jerk
+    tried by k², k³ (ramps k times longer, for the resolution with a start speed). Raises
+    :class:`_Failure` when none is found."""
     Q1, Q2, Q3 = st.path.sup_abs()
     m = 1.0 - st.opts.margin
     v, a, j = st.v * m, st.a * m, st.j * m
@@ -68,7 +70,7 @@ def ruckig_scheme(st: _Setup) -> _Candidate:
             J = _min_over_joints(j - 3 * Q2 * V * A - Q3 * V ** 3, Q1)
             if not (J > 0 and math.isfinite(J) and math.isfinite(A)):
                 continue
-            inp.max_velocity, inp.max_acceleration, inp.max_jerk = [V], [A], [J]
+            inp.max_velocity, inp.max_acceleration, inp.max_jerk = [V], [A / stretch ** 2], [J / stretch ** 3]
             if ruckig_calculate(otg, inp, traj) not in _OK:
                 continue
             lo, hi = traj.position_extrema[0].min, traj.position_extrema[0].max

@@ -82,7 +82,8 @@ class JointPath:
         h = np.diff(self.knots)[:, None]
 
         def d1(x: np.ndarray) -> np.ndarray:
-            return (3 * c3 * x + 2 * c2) * x + c1
+            out: np.ndarray = (3 * c3 * x + 2 * c2) * x + c1
+            return out
 
         cand = [np.abs(c1), np.abs(d1(h))]
         with np.errstate(divide="ignore", invalid="ignore"):
