@@ -25,8 +25,9 @@ verified. Aggregates over the random lines: median and max ratio (target <= 1.25
 wall time median and p90 (target <= 100 ms), fraction verified, the worst deviation and pose error,
 limit utilizations and the locked joint's motion, both from the verification figures and re-checked
 here directly from the trajectory arrays (numpy only: limits on q, qd, qdd, qddd at every sample and
-on difference quotients, relative 1e-6; the locked column bit-exact with zero derivatives; numpy FK
-of the samples against the straight segment and the goal pose).
+on difference quotients, relative 1e-6; the trapezoid rule of the samples against their own peak
+velocity and acceleration, to the timing's resolution tolerances; the locked column bit-exact with
+zero derivatives; numpy FK of the samples against the straight segment and the goal pose).
 
 Every code path is called once before any timing (warm-up: numba compile / cache load, toppra and
 casadi imports). Timed calls are interleaved passes over all cases, so a burst of load on this
@@ -63,6 +64,7 @@ from ik_bench import Row, fraction, print_table, rng_for, timed  # noqa: E402  (
 from planner.failure import failure_stop  # noqa: E402
 from planner.grasp import Envelope, choose_grasp  # noqa: E402
 from planner.motion import MotionResult, plan_line  # noqa: E402
+from planner.timing import TimingOptions  # noqa: E402
 from robot import Arm  # noqa: E402
 from robot.errors import InputError  # noqa: E402
 
@@ -184,6 +186,14 @@ def recheck(arm: Arm, case: Case) -> None:
     c["goal_position_error"], c["goal_orientation_error"] = dp, dr
     if dp > POSE_TOL or dr > POSE_TOL:
         fails.append(f"goal missed by {dp:.3g} m and {dr:.3g} rad")
+    opts = TimingOptions()
+    for name, x, dx, lim in (("velocity", q, qd, opts.max_velocity_inconsistency),
+                             ("acceleration", qd, qdd, opts.max_acceleration_inconsistency)):
+        miss = float(np.abs(np.diff(x, axis=0) / h - 0.5 * (dx[1:] + dx[:-1])).max() / np.abs(dx).max())
+        c[f"{name}_inconsistency"] = miss
+        if miss > lim:
+            fails.append(f"sampled {name} misses the trapezoid rule by {100 * miss:.3g} % of its peak (> {100 * lim:g} %)")
+    c["samples"] = float(len(t))
     rest = max(float(np.abs(qd[[0, -1]]).max()), float(np.abs(qdd[[0, -1]]).max()))
     c["rest_at_ends"] = rest
     if rest > LIMIT_REL * min(arm.v_max.min(), arm.a_max.min()):
@@ -373,6 +383,9 @@ def safety(fs: Sequence[dict[str, Any]]) -> dict[str, Any]:
         "locked": worst(f["locked_motion"] for f in fs),
         "moves": sum(bool(f["check"].get("locked_joint_moves", 0.0)) for f in fs),
         "fd": worst(f["check"].get(f"{k}_utilization_fd", nan) for f in fs for k in ("velocity", "acceleration", "jerk")),
+        "incons_v": worst(f["check"].get("velocity_inconsistency", nan) for f in fs),
+        "incons_a": worst(f["check"].get("acceleration_inconsistency", nan) for f in fs),
+        "samples": worst((f["check"].get("samples", nan) for f in fs), min),
     }
     out["pose"] = worst([out["pose_v"], out["pose_c"]])
     for k in ("util_v", "util_a", "util_j", "util_fd"):
@@ -435,6 +448,11 @@ def aggregate_rows(cases: Sequence[Case], fs: Sequence[dict[str, Any]], draws: d
             f"verify: v {sr['util_v']:.7f}, a {sr['util_a']:.7f}, j {sr['util_j']:.7f}, diff. quotients {sr['util_fd']:.7f}; "
             f"re-check: v {sr['velocity']:.7f}, a {sr['acceleration']:.7f}, j {sr['jerk']:.7f}, "
             f"diff. quotients {sr['fd']:.7f}"),
+        Row(sec, "max trapezoid miss of the samples, velocity", 100 * sr["incons_v"], "% of peak",
+            f"<= {100 * TimingOptions().max_velocity_inconsistency:g}%",
+            bool(sr["incons_v"] <= TimingOptions().max_velocity_inconsistency),
+            f"|dq/h - (qd_k + qd_k+1)/2| over the peak |qd|; acceleration {100 * sr['incons_a']:.3g} % "
+            f"(<= {100 * TimingOptions().max_acceleration_inconsistency:g} %); fewest samples {sr['samples']:.0f}"),
         Row(sec, "min position room (fraction of the joint range)", sr["room"], "", f">= -{LIMIT_REL:g}", bool(sr["room"] >= -LIMIT_REL),
             "re-check from the samples" + unret("room", ".3g")),
         Row(sec, "locked joint motion (max over lines)", sr["locked"], "rad", "= 0 bit-exact", bool(sr["locked"] == 0.0 and sr["moves"] == 0),

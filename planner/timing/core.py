@@ -146,13 +146,15 @@ class _Maxima:
                 self.need_tau = max(self.need_tau, float(np.max(np.abs(p1 * (sddd * tau)[:, None]) / room)))
         return p, qd, qdd
 
-    def samples(self, prof: _Profile, t: np.ndarray) -> None:
-        """Limits at consecutive samples ``t``, on their difference quotients, and their consistency."""
+    def samples(self, prof: _Profile, t: np.ndarray, extra: np.ndarray) -> None:
+        """Limits at consecutive samples ``t`` (and at the ``extra`` instants, evaluated with them in
+        one pass), on the samples' difference quotients, and their consistency."""
         st, h = self.st, self.st.h
-        q, qd, qdd = self.points(prof, t)
+        n = len(t)
+        q, qd, qdd = (x[:n] for x in self.points(prof, np.concatenate([t, extra])))
         self.peak_qd = max(self.peak_qd, float(np.max(np.abs(qd))))
         self.peak_qdd = max(self.peak_qdd, float(np.max(np.abs(qdd))))
-        if len(t) < 2:
+        if n < 2:
             return
         dq, dqd, dqdd = (np.diff(x, axis=0) / h for x in (q, qd, qdd))
         self.rv = max(self.rv, float(np.max(np.abs(dq) / st.v)))
@@ -181,10 +183,8 @@ def check_profile(st: _Setup, prof: _Profile, want_tau: bool = False) -> _Check:
     also the window fit's figures. Memory is bounded: the samples are checked in chunks."""
     m = _Maxima(st, want_tau)
     ev = prof.events()
-    sides: tuple[Side, Side] = ("right", "left")
-    for side in sides:
-        m.points(prof, ev, side)
+    m.points(prof, ev, "left")
     ts = sample_times(st, prof)
-    for i0 in range(0, max(len(ts) - 1, 1), _CHUNK):
-        m.samples(prof, ts[i0:i0 + _CHUNK + 1])   # consecutive chunks share one sample
+    for i0 in range(0, max(len(ts) - 1, 1), _CHUNK):       # consecutive chunks share one sample
+        m.samples(prof, ts[i0:i0 + _CHUNK + 1], ev if i0 == 0 else ev[:0])    # the events' right side once
     return m.result(prof)
