@@ -86,3 +86,15 @@ def test_the_bound_on_the_paper_line(arm):
     free = list(r.path.free)
     bound, why = duration_lower_bound(r.path, arm.v_max[free], arm.a_max[free], arm.j_max[free], 0.0)
     assert 0.5 * r.lower_bound < bound <= r.lower_bound, why     # a straight line: the p2p problem
+
+
+def test_toppra_overestimating_does_not_refuse_a_motion_that_fits():
+    """TOPP-RA's discretization overestimates a straight line whose speed limit is reached within its
+    first stage (3.5 % here: 103.5 s for 99.5 s of cruise); the motion itself fits the cap."""
+    W = np.zeros((20, 6))
+    W[:, 0] = np.linspace(0.0, 0.0995, 20)
+    cap = 10_000
+    r = time_parameterize(W, np.full(6, 1e-3), np.full(6, 1.0), np.full(6, 0.1), period=1e-2, locked_joint=2,
+                          options=TimingOptions(max_samples=cap))
+    assert r.success, r.reason
+    assert r.toppra_duration / 1e-2 > cap >= len(r.trajectory.t)

@@ -49,8 +49,9 @@ Before any solver: can it fit? (``"too_long"``)
     from rest the rest-to-rest bounds ``2√(R/a)`` and ``(12R/j)^(1/3)`` on its largest excursion
     R) is compared with the cap, so a hopeless call (e.g. v = a = 10⁻³, j = 10⁻², 1 rad at a
     period of 0.1 ms: ≥ 10⁷ samples) fails at once, in about a millisecond, saying which joint and
-    limit make it so. TOPP-RA's and Ruckig's lower bounds, the stretched candidates and the chosen
-    one are held to the same cap.
+    limit make it so. Ruckig's point-to-point bound, the stretched candidates and the chosen one are
+    held to the same cap, and TOPP-RA's duration less 10 % (its discretization can overestimate: a
+    first stage from rest at constant acceleration takes up to twice its time).
 
 The samples resolve the motion (``options``: numbers and why)
     With very large limits the time-optimal motion can be a few periods long (1 rad in 15 ms at

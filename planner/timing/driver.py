@@ -19,6 +19,12 @@ from .profiles import _Reference, _Scaled
 if TYPE_CHECKING:
     from .topp import ToppraRunner
 
+#: TOPP-RA's duration, a gate before the schemes run, is taken this much (relative) shorter: its
+#: discretization can overestimate the optimum (a first stage from rest at constant acceleration
+#: takes up to twice its time: 4 % over 50 stages on a straight line), and the gate must not refuse
+#: a motion that fits. The chosen candidate is held to the cap exactly.
+_TOPP_SLACK = 0.1
+
 
 class _Planner:
     """One call of :func:`time_parameterize` on a validated :class:`_Setup`; ``wall0`` is
@@ -55,7 +61,8 @@ class _Planner:
         except _Failure as f:
             return self._fail(f.status, f.reason)
         t_topp = self.lb_ref.duration
-        over = self._over_cap(t_topp, "TOPP-RA: are the velocity and acceleration limits that small?", t_topp)
+        over = self._over_cap(t_topp / (1 + _TOPP_SLACK), f"TOPP-RA's {t_topp:.4g} s less {100 * _TOPP_SLACK:g} % for its "
+                              "discretization: are the velocity and acceleration limits that small?", t_topp)
         if over is not None:
             return over
         t_p2p, p2p_note = p2p_duration(st)
