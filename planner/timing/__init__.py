@@ -16,7 +16,9 @@ The scheme: one scalar problem, every output sample is ``q = p(s(t))``
 
     ``"lp"`` (the usual winner on curved paths)
         One LP (HiGHS) in the squared speeds ``x_i = ṡ²`` at gridpoints ``s_i`` that a jerk-limited
-        guess passes every τ = ``options.lp_spacing`` (20 ms; ~100 points for a 2 s motion).
+        guess passes every τ = ``options.lp_spacing`` (20 ms; ~100 points for a 2 s motion; τ is
+        longer when the 8 or more intervals would otherwise last less than ``min_motion_periods``,
+        and on a re-solve for the resolution).
         ``s(t)`` is the moving average over τ of a reference with constant ``s̈ = u_i`` between
         gridpoints, each interval lasting ≥ τ, so every jump of ``u`` becomes exactly one ramp with
         ``s⃛ = Δu/τ``; the average is C², non-decreasing and ends exactly at ``(L, 0, 0)``.
@@ -54,9 +56,9 @@ Before any solver: can it fit? (``"too_long"``)
     first stage from rest at constant acceleration takes up to twice its time).
 
 The samples resolve the motion (``options``: numbers and why)
-    With very large limits the time-optimal motion can be a few periods long (1 rad in 15 ms at
-    j = 10⁷ rad/s³: 6 samples, the difference quotients 10 % away from the sampled velocity), which
-    samples cannot describe. So every candidate must also meet, on its own samples:
+    With very large limits the time-optimal motion can be a few periods long (1 rad in 16-20 ms at
+    j = 10⁷ rad/s³: 5-6 samples, the difference quotients 10 % of the peak away from the sampled
+    velocity), which samples cannot describe. So every candidate must also meet, on its own samples:
 
     * ``min_motion_periods`` = 50: the motion lasts at least 50 periods (51 samples). For the
       bang-bang jerk profile (all ramps, no plateau: the worst case) the velocity trapezoid error is

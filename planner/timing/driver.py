@@ -216,12 +216,14 @@ class _Planner:
 
     # ------------------------------------------------------------------------------- the results
     def _fail(self, status: str, reason: str, t_topp: float = math.nan, t_p2p: float = math.nan) -> TimingResult:
+        """A failed result with the lower bounds [s] known so far."""
         lb = max(t_topp, t_p2p) if math.isfinite(t_topp) and math.isfinite(t_p2p) else math.nan
         return TimingResult(False, status, reason, None, toppra_duration=t_topp, ruckig_p2p_duration=t_p2p,
                             lower_bound=lb, toppra_runs=self.toppra_runs,
                             wall_time=time.perf_counter() - self.wall0, path=self.st.path)
 
     def _zero_length(self) -> TimingResult:
+        """The waypoints are one point: one sample at rest (a failure with a start speed)."""
         st = self.st
         if st.v0 > 0:
             return self._fail("zero_length", f"the path has zero length: it cannot start at {st.v0:g} rad/s")
@@ -234,6 +236,7 @@ class _Planner:
                             wall_time=time.perf_counter() - self.wall0)
 
     def _result(self, c: _Candidate, t_topp: float, t_p2p: float, note: str, cands: dict[str, float]) -> TimingResult:
+        """The success: ``c`` sampled, with its figures against the lower bounds ``t_topp, t_p2p`` [s]."""
         st = self.st
         traj = _sample(st, c)
         free = list(st.path.free)

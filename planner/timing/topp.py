@@ -30,6 +30,7 @@ class ToppraPath(AbstractGeometricPath):  # type: ignore[misc]
         self._interval = np.array([float(s_start), path.length])
 
     def __call__(self, path_positions: Any, order: int = 0) -> np.ndarray:
+        """The free joints (order 0) or their s-derivative at ``path_positions`` (scalar or ``(K,)``)."""
         x = np.asarray(path_positions, dtype=np.float64)
         out = self._path.free_derivatives(np.atleast_1d(x).reshape(-1))[order]
         return out[0] if x.ndim == 0 else out
