@@ -17,13 +17,14 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-from ruckig import ControlInterface, InputParameter, Result, Ruckig, RuckigError, Synchronization, Trajectory
+from ruckig import ControlInterface, InputParameter, Result, Ruckig, Synchronization, Trajectory
 
 from robot import Arm
 from robot.checks import check_joint_number, check_joints, check_scalar
 from robot.errors import InputError
 
-from .trajectory import DEFAULT_PERIOD, JointTrajectory
+from .ruckig_calls import ruckig_calculate
+from .trajectory import DEFAULT_PERIOD, MAX_SAMPLES, JointTrajectory
 
 _OK = (Result.Working, Result.Finished)
 
@@ -80,18 +81,6 @@ def nominal_motion(arm: Arm, q0, qf) -> Trajectory:
     return traj
 
 
-def ruckig_calculate(otg: Any, inp: Any, traj: Any) -> Any:
-    """``otg.calculate`` with every failure as a value: Ruckig raises ``RuckigError`` on bad input,
-    and its Python ``Result`` enum cannot name some error codes (e.g. -101, a trajectory duration
-    beyond its numerical range, as with a velocity limit of 1e-9), which surfaces as ``ValueError``."""
-    try:
-        return otg.calculate(inp, traj)
-    except RuckigError as exc:
-        return f"Ruckig rejected the input: {exc}"
-    except ValueError as exc:
-        return f"Ruckig error code {str(exc).split(' is not')[0]} (e.g. a duration beyond its numerical range)"
-
-
 def seizure_time(arm: Arm, q0: Any, qf: Any, joint: int, *, at_time: float | None = None,
                  at_angle: float | None = None, nominal: Trajectory | None = None) -> tuple[float, Trajectory]:
     """When ``joint`` (1..6) seizes during the nominal motion ``q0 → qf``: ``at_time`` [s] (inside
@@ -138,6 +127,11 @@ def failure_stop(
     j = joint - 1
     h = check_scalar(period, "period", positive=True)
     t_fail, traj = seizure_time(arm, q0, qf, joint, at_time=at_time, at_angle=at_angle)
+    if max(t_fail, traj.duration) / h > MAX_SAMPLES:
+        q_ = np.asarray(q0, float).reshape(6)
+        why = (f"the nominal motion lasts {traj.duration:.4g} s: more than {MAX_SAMPLES:,} samples at the period {h:g} s "
+               "(are the limits that small?)")
+        return _failed(joint, float(q_[j]), t_fail, q_, np.zeros(6), np.zeros(6), _empty(), why)
     qf_, qdf, qddf = (np.array(x) for x in traj.at_time(t_fail))
     angle = float(at_angle) if at_angle is not None else float(qf_[j])
     qf_[j] = angle
@@ -152,6 +146,9 @@ def failure_stop(
     res = ruckig_calculate(Ruckig(5), _stop_input(arm, free, qf_, qdf, qddf), stop_traj)
     if res not in _OK:
         return _failed(joint, angle, t_fail, qf_, qdf, qddf, nominal, f"Ruckig found no stop (result {res})")
+    if stop_traj.duration / h > MAX_SAMPLES:
+        return _failed(joint, angle, t_fail, qf_, qdf, qddf, nominal, f"the stop lasts {stop_traj.duration:.4g} s: more "
+                       f"than {MAX_SAMPLES:,} samples at the period {h:g} s")
     t_rest = t_fail + stop_traj.duration
     ts = _grid(t_fail, t_rest, h)
     if len(ts) == 0 or ts[-1] < t_rest - 1e-9 * h:

@@ -40,7 +40,14 @@ from .problem import Failure, Goal, PlannerOptions, Problem
 from .result import Attempt, PlanResult
 from .solvers import SolverCache
 from .stages import (
-    FailureResult, acceptance_stage, assemble, candidates, failure_stage, grasp_stage, path_stage, timing_stage,
+    FailureResult,
+    acceptance_stage,
+    assemble,
+    candidates,
+    failure_stage,
+    grasp_stage,
+    path_stage,
+    timing_stage,
 )
 from .status import Stage, Status
 from .trajectory import JointTrajectory

@@ -9,6 +9,12 @@ import numpy as np
 
 #: Default sample period [s].
 DEFAULT_PERIOD = 0.004
+#: The most samples a trajectory (and each of its pieces) may have: 10⁶ (67 minutes at 4 ms, 100 s
+#: at 0.1 ms); a longer motion is a failure, decided before it is sampled (for the timing, before
+#: any solver runs, from a cheap lower bound on the duration). Why so few: 10⁶ rows of a trajectory
+#: file are already about 0.5 GB of CSV, and 10⁷ samples would be about 2 GB of arrays (t, s and q,
+#: q̇, q̈, q⃛ for six joints in float64) before the checks' temporaries.
+MAX_SAMPLES = 1_000_000
 #: Phase labels of a planned motion, in the order they happen: the nominal motion the arm was
 #: executing, the healthy joints' stop after the seizure, then the fault-tolerant path (labelled
 #: by its strategy, e.g. ``"line"``).

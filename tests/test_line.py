@@ -95,8 +95,8 @@ def test_a_start_at_the_wrist_singularity_plans(arm):
     standing still (a "reorient" phase), then runs the line; the whole is verified."""
     from planner.pipeline import plan_line
 
-    q0 = np.array([-1.32364, -1.10148, -0.64786, -0.32669, 0.0, 1.82213])
-    d = np.array([0.0, -0.24361, 0.13154, 0.26532, -0.21207, 0.1287])  # joint 1 locked
+    q0 = np.array([0.42581, -0.14345, 1.36639, -2.34827, 0.0, -0.62878])
+    d = np.array([0.0, 0.25888, -0.17569, 0.07805, -0.1211, 0.14505])  # joint 1 locked
     line = cartesian_line(arm, 1, q0, arm.fk(q0 + d), n=60)
     assert line.success, line.reason
     assert line.reorient is not None and np.array_equal(line.reorient[0], q0)
@@ -108,7 +108,7 @@ def test_a_start_at_the_wrist_singularity_plans(arm):
 
 
 def test_a_singular_start_with_a_wrist_joint_locked_says_why(arm):
-    q0 = np.array([-1.32364, -1.10148, -0.64786, -0.32669, 0.0, 1.82213])
-    d = np.array([0.2, -0.24361, 0.13154, 0.0, -0.21207, 0.1287])  # joint 4 locked: θ4 cannot turn
+    q0 = np.array([0.42581, -0.14345, 1.36639, -2.34827, 0.0, -0.62878])
+    d = np.array([0.1, 0.25888, -0.17569, 0.0, -0.1211, 0.14505])  # joint 4 locked: θ4 cannot turn
     line = cartesian_line(arm, 4, q0, arm.fk(q0 + d), n=60)
     assert not line.success and ("wrist singularity" in line.reason or "waypoint" in line.reason), line.reason
