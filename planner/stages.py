@@ -148,7 +148,7 @@ def timing_stage(problem: Problem, failure: FailureResult, path: PathResult) -> 
     done: list[Any] = []
     pieces: list[JointTrajectory] = []
     for k, seg in enumerate(path.segments):
-        speed, miss = _start_speed(failure, seg.waypoints) if k == 0 else (0.0, 0.0)
+        speed, miss = _start_speed(failure, seg.waypoints) if k == 0 else (0.0, "")
         if miss:
             return TimedPath(False, Status.INFEASIBLE, miss, tuple(done), tuple(s.phase for s in path.segments[:k]))
         tm = time_parameterize(seg.waypoints, arm.v_max, arm.a_max, arm.j_max, period=h, locked_joint=failure.joint,

@@ -15,8 +15,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.sparse as sp  # type: ignore[import-untyped]
-from scipy.optimize import linprog  # type: ignore[import-untyped]
+import scipy.sparse as sp
+from scipy.optimize import linprog
 
 from .core import _Candidate, _Failure, _Setup, check_profile
 from .profiles import _Filtered, _Reference

@@ -6,7 +6,7 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
-from scipy.interpolate import CubicSpline  # type: ignore[import-untyped]
+from scipy.interpolate import CubicSpline
 
 #: Consecutive waypoints closer than this (joint-space distance, rad) are one waypoint.
 SAME_WAYPOINT = 1e-12

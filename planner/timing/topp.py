@@ -12,17 +12,17 @@ import math
 from typing import Any
 
 import numpy as np
-import toppra  # type: ignore[import-untyped]
-import toppra.algorithm as talgo  # type: ignore[import-untyped]
-import toppra.constraint as tcon  # type: ignore[import-untyped]
-from toppra.interpolator import AbstractGeometricPath  # type: ignore[import-untyped]
+import toppra
+import toppra.algorithm as talgo
+import toppra.constraint as tcon
+from toppra.interpolator import AbstractGeometricPath
 
 from .core import _Failure, _Setup
 from .path import JointPath
 from .profiles import _Reference
 
 
-class ToppraPath(AbstractGeometricPath):  # type: ignore[misc]
+class ToppraPath(AbstractGeometricPath):
     """The free joints of a :class:`JointPath` on ``[s_start, length]`` [rad], as toppra wants a path."""
 
     def __init__(self, path: JointPath, s_start: float) -> None:
