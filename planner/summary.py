@@ -153,6 +153,5 @@ def _trajectory(r: "PlanResult") -> dict[str, Any] | None:
     tr = r.trajectory
     if tr is None:
         return None
-    return {"samples": len(tr), "period_s": r.problem.planner.period, "duration_s": tr.duration,
-            "joint_names": list(r.problem.arm.joint_names), "goal_q_rad": tr.q[-1].tolist(),
+    return {"joint_names": list(r.problem.arm.joint_names), "goal_q_rad": tr.q[-1].tolist(),
             "phases": [{"name": k, "t0_s": a, "t1_s": b} for k, (a, b) in r.phases.items()]}

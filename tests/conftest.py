@@ -11,8 +11,9 @@ import pytest
 
 from robot import Arm
 
-SHARED = Path(__file__).resolve().parents[1].parent / "shared"
-PRINTED = SHARED / "paper" / "printed_numbers.json"
+ROOT = Path(__file__).resolve().parents[1]
+PRINTED = Path(__file__).parent / "data" / "printed_numbers.json"
+SCHEMA = ROOT / "docs" / "plan.schema.json"
 DEG = math.pi / 180.0
 
 
@@ -23,10 +24,49 @@ def arm() -> Arm:
 
 @pytest.fixture(scope="session")
 def printed() -> dict:
-    """The paper's printed numbers (design.md §1), shipped beside the repo as shared/paper."""
-    if PRINTED.exists():
-        return json.loads(PRINTED.read_text())
-    return json.loads((Path(__file__).parent / "data" / "printed_numbers.json").read_text())
+    """The paper's printed numbers (docs/design.md, "The paper's arm"), kept in tests/data."""
+    return json.loads(PRINTED.read_text())
+
+
+def check_written_plan(d: Path) -> dict:
+    """Everything `ftplan plan` wrote into ``d`` is well formed: plan.json valid against
+    docs/plan.schema.json with no key containing a space, and every trajectory file on a strictly
+    uniform grid t_k = k·period, its phases in order, no ``-0``, and the same as plan.json records.
+    Returns plan.json."""
+    import jsonschema
+
+    from planner.io import read_csv, read_ros
+
+    plan = json.loads((d / "plan.json").read_text())
+    jsonschema.validate(plan, json.loads(SCHEMA.read_text()))
+    _no_spaces_in_keys(plan, "plan.json")
+    h = plan["problem"]["si"]["planner"]["period_s"]
+    for name, read in (("trajectory.csv", read_csv), ("trajectory.ros.json", read_ros)):
+        f = d / name
+        if not f.exists():
+            continue
+        tr, names = read(f)
+        assert names == plan["trajectory"]["joint_names"]
+        tol = 0.0 if name.endswith(".csv") else 5e-10  # ROS time: integer nanoseconds
+        np.testing.assert_allclose(tr.t, np.arange(len(tr.t)) * h, rtol=0, atol=tol, err_msg=f"{name}: not on the grid k·{h}")
+        np.testing.assert_array_equal(tr.q[-1], plan["trajectory"]["goal_q_rad"])
+        if name.endswith(".csv"):
+            text = f.read_text()
+            assert ",-0," not in text and ",-0.0," not in text and not any(line.endswith(",-0.0") for line in text.splitlines())
+            order = list(dict.fromkeys(tr.phase))
+            assert order == [p["name"] for p in plan["trajectory"]["phases"]], order
+            assert all(tr.phase[k] == order[i] for i, ph in enumerate(order) for k in np.flatnonzero(tr.phase == ph))
+    return plan
+
+
+def _no_spaces_in_keys(x, where: str) -> None:
+    if isinstance(x, dict):
+        for k, v in x.items():
+            assert " " not in k, f"{where}: a key with a space: {k!r}"
+            _no_spaces_in_keys(v, f"{where}.{k}")
+    elif isinstance(x, list):
+        for v in x:
+            _no_spaces_in_keys(v, where)
 
 
 def angdiff(a, b):

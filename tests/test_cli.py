@@ -10,6 +10,8 @@ import pytest
 
 from planner.cli import main
 
+from .conftest import check_written_plan
+
 PROBLEMS = Path(__file__).resolve().parent.parent / "problems"
 PNG = b"\x89PNG\r\n\x1a\n"
 
@@ -24,7 +26,7 @@ def test_plan_writes_csv_json_and_plots(tmp_path, capsys):
         assert data.startswith(PNG) and len(data) > 20_000, name
     header = (tmp_path / "trajectory.csv").read_text().splitlines()[0].split(",")
     assert header[:3] == ["t_s", "phase", "joint1_q_rad"] and header[-1] == "joint6_qddd_rad_s3" and len(header) == 26
-    d = json.loads((tmp_path / "plan.json").read_text())
+    d = check_written_plan(tmp_path)
     assert set(d["files"]) == {"trajectory.csv", "tool_path.png", "joint_motion.png", "gamma_sweep.png"}
     assert d["failure"]["t_fail_s"] == pytest.approx(1.330, abs=5e-4)
     assert {"candidates", "reason"} <= set(d["grasp"]) and d["grasp"]["candidates"][0]["terms"]
@@ -110,7 +112,7 @@ def test_an_infeasible_run_leaves_no_stale_trajectory_or_plots(tmp_path, capsys)
     assert main(["plan", str(PROBLEMS / "infeasible.toml"), "-o", str(tmp_path)]) == 1
     names = sorted(p.name for p in tmp_path.iterdir() if not p.name.startswith("."))
     assert names == ["gamma_sweep.png", "notes.txt", "plan.json"], names
-    d = json.loads((tmp_path / "plan.json").read_text())
+    d = check_written_plan(tmp_path)
     assert d["success"] is False and d["reason"] and set(d["files"]) == {"gamma_sweep.png"}
     assert not any(p.name.startswith(".ftplan-tmp") for p in tmp_path.iterdir())  # the temporary folder is gone
 

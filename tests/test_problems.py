@@ -14,6 +14,8 @@ from planner.cli import main
 from planner.io import read_csv
 from robot.spatial import pose_error
 
+from .conftest import check_written_plan
+
 PROBLEMS = Path(__file__).resolve().parent.parent / "problems"
 FILES = sorted(PROBLEMS.glob("*.toml"))
 INFEASIBLE = {"infeasible.toml"}
@@ -27,9 +29,9 @@ def test_the_shipped_set_is_complete():
 
 @pytest.mark.parametrize("path", FILES, ids=[f.stem for f in FILES])
 def test_problem_file_plans_and_verifies(path, tmp_path, capsys):
-    rc = main(["plan", str(path), "-o", str(tmp_path), "--no-plots"])
+    rc = main(["plan", str(path), "-o", str(tmp_path), "--no-plots", "--format", "both"])
     out = capsys.readouterr().out
-    d = json.loads((tmp_path / "plan.json").read_text())
+    d = check_written_plan(tmp_path)
     if path.name in INFEASIBLE:
         assert rc == 1 and "INFEASIBLE" in out and not d["success"] and d["reason"]
         assert not (tmp_path / "trajectory.csv").exists()
