@@ -306,7 +306,6 @@ def optimize_line(
     jump_threshold = check_scalar(jump_threshold, "jump_threshold", positive=True)
     _check_path(arm, joint, path, axis)
     j = joint - 1
-    theta = float(path.q[0, j])
     M = len(path.q)
     N = M - 2
     free = np.delete(np.arange(6), j)
@@ -322,30 +321,10 @@ def optimize_line(
                              np.zeros((M, 2)), nlp_status, t_solve, t_build, iters, checks, candidate)
 
     # ---- solve
-    t0 = time.perf_counter()
-    key = ("trajopt", arm, joint, axis, M, tilt > 0, weights.manipulability > 0, int(max_iter))
-    nlp, built = (SolverCache() if solvers is None else solvers).get(
-        key, lambda: _solver(arm, joint, axis, M, tilt > 0, weights.manipulability > 0, int(max_iter)))
-    t_build = time.perf_counter() - t0 if built else 0.0
-    p = np.concatenate([np.transpose(W[1:-1], (0, 2, 1)).reshape(-1), path.q[0, free], path.q[-1, free], [theta],
-                        weights.as_array()])
-    x0 = path.q[1:-1][:, free].reshape(-1)
-    if tilt > 0:
-        lbg = np.tile([0.0, 0.0, 0.0, math.cos(tilt)], N)
-        ubg = np.tile([0.0, 0.0, 0.0, np.inf], N)
-    else:
-        lbg = ubg = np.zeros(5 * N)
-    lbx, ubx = np.tile(arm.q_min[free], N), np.tile(arm.q_max[free], N)
-    t0 = time.perf_counter()
-    sol = nlp(x0=x0, p=p, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg)
-    t_solve = time.perf_counter() - t0
-    st = nlp.stats()
-    nlp_status = str(st.get("return_status", "?"))
-    iters = int(st.get("iter_count", 0))
-    if not st["success"]:
+    X, nlp_status, t_solve, t_build, iters = _solve(arm, joint, path, axis, tilt, weights, int(max_iter), solvers)
+    if X is None:
         return fallback("nlp_failed", f"optimization did not improve on continuation (nlp status {nlp_status}): "
                         "returned the continuation", nlp_status, t_solve, t_build, iters)
-    X = np.array(sol["x"]).reshape(N, 5)
     q_nlp = np.tile(path.q[0], (N, 1))
     q_nlp[:, free] = X
 
@@ -379,6 +358,34 @@ def optimize_line(
                         nlp_status, t_solve, t_build, iters, obj_o, terms_o, cand)
     return TrajOptResult(True, "optimized", reason, True, cand, obj_c, obj_o, terms_c, terms_o, tilt_arr, tangles,
                          nlp_status, t_solve, t_build, iters, checks, cand)
+
+
+def _solve(arm: Arm, joint: int, path: CartesianPath, axis: str, tilt: float, weights: TrajOptWeights, max_iter: int,
+           solvers: SolverCache | None) -> tuple[np.ndarray | None, str, float, float, int]:
+    """The NLP from the continuation's waypoints: ``(X (N, 5) the interior waypoints' free joints or
+    None when it failed, status, solve time [s], build time [s] (0 when reused), iterations)``."""
+    M = len(path.q)
+    N = M - 2
+    free = np.delete(np.arange(6), joint - 1)
+    W = path.line
+    t0 = time.perf_counter()
+    key = ("trajopt", arm, joint, axis, M, tilt > 0, weights.manipulability > 0, max_iter)
+    nlp, built = (SolverCache() if solvers is None else solvers).get(
+        key, lambda: _solver(arm, joint, axis, M, tilt > 0, weights.manipulability > 0, max_iter))
+    t_build = time.perf_counter() - t0 if built else 0.0
+    p = np.concatenate([np.transpose(W[1:-1], (0, 2, 1)).reshape(-1), path.q[0, free], path.q[-1, free],
+                        [float(path.q[0, joint - 1])], weights.as_array()])
+    x0 = path.q[1:-1][:, free].reshape(-1)
+    if tilt > 0:
+        lbg, ubg = np.tile([0.0, 0.0, 0.0, math.cos(tilt)], N), np.tile([0.0, 0.0, 0.0, np.inf], N)
+    else:
+        lbg = ubg = np.zeros(5 * N)
+    t0 = time.perf_counter()
+    sol = nlp(x0=x0, p=p, lbx=np.tile(arm.q_min[free], N), ubx=np.tile(arm.q_max[free], N), lbg=lbg, ubg=ubg)
+    t_solve = time.perf_counter() - t0
+    st = nlp.stats()
+    status, iters = str(st.get("return_status", "?")), int(st.get("iter_count", 0))
+    return (np.array(sol["x"]).reshape(N, 5) if st["success"] else None), status, t_solve, t_build, iters
 
 
 def _check_path(arm: Arm, joint: int, path: CartesianPath, axis: str) -> None:

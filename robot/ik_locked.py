@@ -61,6 +61,58 @@ def _locked_wrist(j, c, sn, c1, s1, c23, s23, Tk, R):
 
 
 @njit
+def _arm_locked(P, j, th, c, sn, wx, wy, wz, u):
+    """An arm joint ``j`` (0, 1 or 2) held at DH angle ``th`` (cos, sin ``c, sn``), free sign ``u``:
+    θ1..θ3 with their cos/sin, the reachability residual [m], singular, and the shoulder and elbow
+    labels as the 6-DOF solver names them."""
+    if j == 0:  # free: elbow u
+        q1, c1, s1 = th, c, sn
+        fk = c1 * wy - s1 * wx - P[DOFF]
+        r = c1 * wx + s1 * wy
+        X, Y = r - P[A1], P[D1] - wz
+        q2, c2, s2, q3, c3, s3, ok2, sgk = _elbow(P, X, Y, u)
+        if not ok2:  # out of the elbow's reach: report the planar shortfall too
+            fk = math.copysign(_hyp(fk, _reach_gap(P, X, Y)), fk if fk != 0.0 else 1.0)
+        return q1, c1, s1, q2, c2, s2, q3, c3, s3, fk, sgk, (1 if r >= 0.0 else -1), int(u)
+    q1, c1, s1, r, ok1, sgk = _shoulder(P, wx, wy, u)  # joints 2, 3: free shoulder u
+    X, Y = r - P[A1], P[D1] - wz
+    if j == 1:
+        q2, c2, s2 = th, c, sn
+        q3, c3, s3 = _theta3(P, X, Y, c2, s2)
+        x3, y3 = X * c2 + Y * s2 - P[A2], Y * c2 - X * s2
+        fk = _hyp(x3, y3) - math.sqrt(P[L3SQ])
+        return q1, c1, s1, q2, c2, s2, q3, c3, s3, fk, sgk, int(u), _elbow_label(X, Y, c2, s2)
+    q3, c3, s3 = th, c, sn
+    bx, by = P[A3] * c3 + P[D4] * s3 + P[A2], P[A3] * s3 - P[D4] * c3
+    fk = _hyp(X, Y) - _hyp(bx, by)
+    cn, sn2 = X * bx + Y * by, Y * bx - X * by
+    nrm = _hyp(cn, sn2)
+    if nrm > 0.0:
+        c2, s2 = cn / nrm, sn2 / nrm
+    else:
+        c2, s2 = 1.0, 0.0
+        sgk = True
+    return q1, c1, s1, math.atan2(s2, c2), c2, s2, q3, c3, s3, fk, sgk, int(u), _elbow_label(X, Y, c2, s2)
+
+
+@njit
+def _q1_on_axis(P, j, c, sn, c23, s23, Tk, R, u):
+    """Wrist centre on the shoulder axis with wrist joint ``j`` locked: θ1 is free for the position
+    but the locked joint fixes it. θ2, θ3 do not depend on θ1 there and the residual is exactly
+    A·c1 + B·s1 + C: sampled at θ1 = 0, π/2, π, root ``u``. Returns (θ1, cos, sin, found)."""
+    f0 = _locked_wrist(j, c, sn, 1.0, 0.0, c23, s23, Tk, R)[3]
+    f1 = _locked_wrist(j, c, sn, 0.0, 1.0, c23, s23, Tk, R)[3]
+    f2 = _locked_wrist(j, c, sn, -1.0, 0.0, c23, s23, Tk, R)[3]
+    C = 0.5 * (f0 + f2)
+    A, B = 0.5 * (f0 - f2), f1 - 0.5 * (f0 + f2)
+    amp = _hyp(A, B)
+    if amp > 0.0:
+        q1 = math.atan2(B, A) + u * math.acos(min(max(-C / amp, -1.0), 1.0))
+        return q1, math.cos(q1), math.sin(q1), True
+    return 0.0, 1.0, 0.0, False
+
+
+@njit
 def _locked_flange(P, j, th, Tk, q, f, lab, sing, R):
     """Joint ``j`` (0-based) held at DH angle ``th``: the 4 candidate solutions of one flange pose.
 
@@ -76,83 +128,32 @@ def _locked_flange(P, j, th, Tk, q, f, lab, sing, R):
     for k in range(4):
         u = 1.0 - 2.0 * (k // 2)   # first free sign
         v = 1.0 - 2.0 * (k % 2)    # second free sign
-        fk = 0.0
-        sgk = False
-        wsign = 0.0
-        if j == 0:  # free: elbow u, wrist v
-            q1, c1, s1 = th, c, sn
-            fk = c1 * wy - s1 * wx - P[DOFF]
-            r = c1 * wx + s1 * wy
-            X, Y = r - P[A1], P[D1] - wz
-            q2, c2, s2, q3, c3, s3, ok2, sgk = _elbow(P, X, Y, u)
-            if not ok2:  # out of the elbow's reach: report the planar shortfall too
-                fk = math.copysign(_hyp(fk, _reach_gap(P, X, Y)), fk if fk != 0.0 else 1.0)
-            lab[k, 0], lab[k, 1] = (1 if r >= 0.0 else -1), int(u)
-            wsign = v
-        elif j == 1:  # free: shoulder u, wrist v
-            q1, c1, s1, r, ok1, sgk = _shoulder(P, wx, wy, u)
-            X, Y = r - P[A1], P[D1] - wz
-            q2, c2, s2 = th, c, sn
-            q3, c3, s3 = _theta3(P, X, Y, c2, s2)
-            x3, y3 = X * c2 + Y * s2 - P[A2], Y * c2 - X * s2
-            fk = _hyp(x3, y3) - math.sqrt(P[L3SQ])
-            lab[k, 0], lab[k, 1] = int(u), _elbow_label(X, Y, c2, s2)
-            wsign = v
-        elif j == 2:  # free: shoulder u, wrist v
-            q1, c1, s1, r, ok1, sgk = _shoulder(P, wx, wy, u)
-            X, Y = r - P[A1], P[D1] - wz
-            q3, c3, s3 = th, c, sn
-            bx, by = P[A3] * c3 + P[D4] * s3 + P[A2], P[A3] * s3 - P[D4] * c3
-            fk = _hyp(X, Y) - _hyp(bx, by)
-            cn, sn2 = X * bx + Y * by, Y * bx - X * by
-            nrm = _hyp(cn, sn2)
-            if nrm > 0.0:
-                c2, s2 = cn / nrm, sn2 / nrm
-            else:
-                c2, s2 = 1.0, 0.0
-                sgk = True
-            q2 = math.atan2(s2, c2)
-            lab[k, 0], lab[k, 1] = int(u), _elbow_label(X, Y, c2, s2)
-            wsign = v
-        else:  # wrist joint locked; free: shoulder u, elbow v
+        if j <= 2:  # an arm joint locked; free: (elbow or shoulder) u, wrist v
+            q1, c1, s1, q2, c2, s2, q3, c3, s3, fk, sgk, l0, l1 = _arm_locked(P, j, th, c, sn, wx, wy, wz, u)
+            _r36(c1, s1, c2 * c3 - s2 * s3, s2 * c3 + c2 * s3, Tk, R)
+            q4, q5, q6, sgw = _wrist(R)
+            if v < 0.0:
+                q4, q5, q6 = q4 + PI, -q5, q6 + PI
+            lab[k, 0], lab[k, 1], lab[k, 2] = l0, l1, int(v)
+            sing[k] = sgk or sgw
+        else:  # a wrist joint locked; free: shoulder u, elbow v
             q1, c1, s1, r, ok1, sg1 = _shoulder(P, wx, wy, u)
             X, Y = r - P[A1], P[D1] - wz
             q2, c2, s2, q3, c3, s3, ok2, sg2 = _elbow(P, X, Y, v)
-            sgk = sg1 or sg2
-            lab[k, 0], lab[k, 1] = int(u), int(v)
-            if not (ok1 and ok2):
-                fk = 1.0 + abs(_reach_gap(P, X, Y))  # position unreachable: no wrist angle helps
-        c23, s23 = c2 * c3 - s2 * s3, s2 * c3 + c2 * s3
-        if j <= 2:
-            _r36(c1, s1, c23, s23, Tk, R)
-            q4, q5, q6, sgw = _wrist(R)
-            if wsign < 0.0:
-                q4, q5, q6 = q4 + PI, -q5, q6 + PI
-            lab[k, 2] = int(wsign)
-            sgk = sgk or sgw
-        else:
-            if wx * wx + wy * wy <= (AXIS_TOL * P[SCALE]) ** 2 and abs(P[DOFF]) <= AXIS_TOL * P[SCALE]:
-                # Wrist centre on the shoulder axis: θ1 is free for the position but the locked wrist
-                # joint fixes it. θ2, θ3 do not depend on θ1 there and the residual is exactly
-                # A·c1 + B·s1 + C: sample it at θ1 = 0, π/2, π and take root u.
-                f0 = _locked_wrist(j, c, sn, 1.0, 0.0, c23, s23, Tk, R)[3]
-                f1 = _locked_wrist(j, c, sn, 0.0, 1.0, c23, s23, Tk, R)[3]
-                f2 = _locked_wrist(j, c, sn, -1.0, 0.0, c23, s23, Tk, R)[3]
-                C = 0.5 * (f0 + f2)
-                A, B = 0.5 * (f0 - f2), f1 - 0.5 * (f0 + f2)
-                amp = _hyp(A, B)
-                if amp > 0.0:
-                    q1 = math.atan2(B, A) + u * math.acos(min(max(-C / amp, -1.0), 1.0))
-                    c1, s1 = math.cos(q1), math.sin(q1)
-                sgk = True
+            fk = 0.0 if ok1 and ok2 else 1.0 + abs(_reach_gap(P, X, Y))  # position unreachable: no wrist angle helps
+            c23, s23 = c2 * c3 - s2 * s3, s2 * c3 + c2 * s3
+            on_axis = wx * wx + wy * wy <= (AXIS_TOL * P[SCALE]) ** 2 and abs(P[DOFF]) <= AXIS_TOL * P[SCALE]
+            if on_axis:
+                a1, ac1, as1, found = _q1_on_axis(P, j, c, sn, c23, s23, Tk, R, u)
+                if found:
+                    q1, c1, s1 = a1, ac1, as1
             q4, q5, q6, fw, wl, sgw = _locked_wrist(j, c, sn, c1, s1, c23, s23, Tk, R)
             fk += fw
-            lab[k, 2] = wl
-            sgk = sgk or sgw
+            lab[k, 0], lab[k, 1], lab[k, 2] = int(u), int(v), wl
+            sing[k] = sg1 or sg2 or on_axis or sgw
         q[k, 0], q[k, 1], q[k, 2], q[k, 3], q[k, 4], q[k, 5] = q1, q2, q3, q4, q5, q6
         q[k, j] = th
         f[k] = fk
-        sing[k] = sgk
 
 
 @njit
