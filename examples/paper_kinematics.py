@@ -1,5 +1,5 @@
 """The paper's arm in a few lines of API: FK against the printed numbers, all IK branches, the
-locked-joint IK that the paper's eqs 1–15 get silently wrong (design.md erratum E6), and the exact
+locked-joint IK that the paper's eqs 1–15 get silently wrong (docs/design.md, erratum E6), and the exact
 fault-tolerance angles that make the paper's targets reachable.
 
 Run: ``python examples/paper_kinematics.py``

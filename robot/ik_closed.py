@@ -1,6 +1,6 @@
 """Closed-form inverse kinematics of the paper's arm family, 6-DOF and with one joint locked.
 
-The family is the paper's joint layout in standard DH (design.md §1) with any lengths and signs:
+The family is the paper's joint layout in standard DH (docs/design.md §1) with any lengths and signs:
 
     alpha = (−90°, 0, +90°, −90°, +90°, any),  a4 = a5 = d5 = 0,  a2 ≠ 0,  a3² + d4² > 0,
 

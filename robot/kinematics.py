@@ -23,7 +23,7 @@ EXACT_TOL = 1e-9
 
 _DEG = math.pi / 180.0
 
-#: The paper's arm (design.md §1): standard DH rows (a [m], alpha [rad], d [m], offset [rad]).
+#: The paper's arm (docs/design.md §1): standard DH rows (a [m], alpha [rad], d [m], offset [rad]).
 PAPER_DH = (
     (0.0, -90 * _DEG, 0.0, 0.0),
     (0.985, 0.0, 0.0, 0.0),
@@ -91,7 +91,7 @@ class Kinematics:
     # ---------------------------------------------------------------- construction
     @classmethod
     def paper(cls, **limits: Any) -> Self:
-        """The paper's arm (Mu et al. 2016, Table 1 read as standard DH; design.md §1).
+        """The paper's arm (Mu et al. 2016, Table 1 read as standard DH; docs/design.md §1).
 
         The paper prints no limits. Defaults: positions ±180° (its "range of 360°"); velocity 30°/s,
         acceleration 60°/s², jerk 300°/s³ on joints 1–3 and 45°/s, 90°/s², 450°/s³ on the wrist,

@@ -1,4 +1,4 @@
-"""FK against the paper's printed numbers (design.md §1) and the DH conventions."""
+"""FK against the paper's printed numbers (docs/design.md §1) and the DH conventions."""
 
 from __future__ import annotations
 

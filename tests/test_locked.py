@@ -88,7 +88,7 @@ def test_unreachable_returns_closest_with_residual(arm, joint):
 
 def test_erratum_e6_paper_formula_silently_misses(arm):
     """The paper's eqs 3-15 with joint 2 at 59.4° on the q3 = 35° target give a joint vector that
-    misses by about 8 mm (design.md E6). Ours says the pose is unreachable."""
+    misses by about 8 mm (docs/design.md, E6). Ours says the pose is unreachable."""
     T = arm.fk(np.array([5, 60, 35, 10, -120, 90]) * DEG)
     theta = 59.4 * DEG
     q, f, lab, sing, neq, exact, _ = locked_pose(arm._K, 1, theta, theta, T, 1e-9)

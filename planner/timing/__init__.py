@@ -3,7 +3,7 @@ jerk-limited profile of the path parameter, so the arm stays exactly on the path
 
 The path
     A cubic spline ``p(s)`` (scipy ``CubicSpline``, not-a-knot) through the free joints'
-    waypoints, knots at the cumulative joint-space chord length (design.md §4: uniform knots make
+    waypoints, knots at the cumulative joint-space chord length (docs/design.md §5: uniform knots make
     the cubic overshoot); ``s ∈ [0, L]`` [rad]. The locked joint is not a degree of freedom: its
     output column is the waypoints' value, bit for bit, with derivatives exactly 0.
 
