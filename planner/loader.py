@@ -316,6 +316,8 @@ def _planner(t: Table | None, arm: Arm) -> PlannerOptions:
     if att > math.pi:
         raise t.err(t.given("max_attitude_deviation", "angle"), "more than 180° (expected a tolerance up to 180°)")
     tilt = t.quantity("line_tilt", "angle", 0.0, nonneg=True)
+    if tilt >= 0.5 * math.pi:
+        raise t.err(t.given("line_tilt", "angle"), f"{math.degrees(tilt):.6g}° (expected a tilt tolerance below 90°)")
     if tilt > 0 and mode != "optimization":
         raise t.err(t.given("line_tilt", "angle"), "a tilt tolerance along the line needs mode = 'optimization' (continuation keeps the axis)")
     paths = _paths(t)

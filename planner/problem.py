@@ -140,6 +140,8 @@ class PlannerOptions:
         for name in ("path_deviation", "max_attitude_deviation"):
             object.__setattr__(self, name, check_scalar(getattr(self, name), f"planner.{name}", positive=True))
         object.__setattr__(self, "line_tilt", check_scalar(self.line_tilt, "planner.line_tilt", nonneg=True))
+        if self.line_tilt >= 0.5 * math.pi:
+            raise InputError(f"planner.line_tilt: {self.line_tilt:g} rad (expected a tilt tolerance below π/2)")
         paths = (self.paths,) if isinstance(self.paths, str) else tuple(self.paths)
         bad = [p for p in paths if p not in PATH_STRATEGIES]
         if not paths or bad or len(set(paths)) != len(paths):
