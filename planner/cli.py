@@ -256,10 +256,12 @@ def _verify(args: argparse.Namespace) -> int:
         for f in fails:
             print(f"  - {f}")
         return INFEASIBLE
+    from .summary import length
+
     fig, tr = v.figures, rec.trajectory
     dev, cmin = fig.get("path_deviation"), fig.get("clearance_min")
     print(f"{d}: verified against {args.problem}: {len(tr)} samples, {tr.duration:.3f} s, limits hold, locked joint exact"
-          + ("" if dev is None else f", tool within {dev * 1e6:.2g} µm of the line") + ", goal reached"
+          + ("" if dev is None else f", tool within {length(dev)} of the line") + ", goal reached"
           + ("" if cmin is None else f", clearance ≥ {cmin * 1e3:.1f} mm"))
     return OK
 

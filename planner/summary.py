@@ -54,8 +54,8 @@ def summary(r: "PlanResult") -> str:
     util = max((v for k, v in fig.items() if k.endswith("_utilization") and v is not None), default=0.0)
     dev = fig.get("path_deviation")
     lines.append(f"  verified: locked joint exact, limits hold (peak {util * 100:.1f}% of a limit)"
-                 + ("" if dev is None else f", tool within {_length(dev)} of the line")
-                 + f", goal reached to {_length(fig.get('goal_position_error') or 0.0)}")
+                 + ("" if dev is None else f", tool within {length(dev)} of the line")
+                 + f", goal reached to {length(fig.get('goal_position_error') or 0.0)}")
     cmin, ct, cn = fig.get("clearance_min"), fig.get("clearance_min_time"), fig.get("clearance_samples")
     if cmin is not None and ct is not None and cn is not None:
         lines.append(f"  clearance: min {cmin * 1e3:.1f} mm at t = {ct:.3f} s over {int(cn)} samples "
@@ -63,7 +63,7 @@ def summary(r: "PlanResult") -> str:
     return "\n".join(lines)
 
 
-def _length(m: float) -> str:
+def length(m: float) -> str:
     """A length in the unit that reads best: mm, µm or nm (below a nm, in m with an exponent)."""
     for unit, f in (("mm", 1e3), ("µm", 1e6), ("nm", 1e9)):
         if abs(m) * f >= 1:

@@ -182,3 +182,16 @@ def test_the_ros_export_round_trips_into_the_same_samples(tmp_path, capsys):
     assert set(msg) == {"header", "joint_names", "points"}
     assert set(msg["points"][1]) == {"positions", "velocities", "accelerations", "effort", "time_from_start"}
     assert msg["points"][1]["time_from_start"] == {"sec": 0, "nanosec": 4_000_000}
+
+
+def test_help_and_check_load_no_solver():
+    """`ftplan --help` and `ftplan check` import what they need: no numba, scipy, casadi, toppra."""
+    import subprocess
+    import sys
+
+    code = ("import sys; from planner.cli import main; rc = main(['check', {f!r}]); "
+            "heavy = sorted(m for m in ('numba', 'scipy', 'casadi', 'toppra', 'matplotlib', 'fcl', 'trimesh') if m in sys.modules); "
+            "print(rc, heavy)")
+    p = subprocess.run([sys.executable, "-c", code.format(f=str(PROBLEMS / "paper_case2.toml"))], capture_output=True, text=True,
+                       timeout=120)
+    assert p.returncode == 0 and p.stdout.strip().splitlines()[-1] == "0 []", p.stdout + p.stderr

@@ -118,3 +118,48 @@ def test_goal_rotations_given_three_ways_agree():
     for rot in ({"rotation": R.tolist()}, {"quaternion": quat}, {"euler_zyx_rad": euler_zyx_from_matrix(R).tolist()}):
         p = problem_from_dict({**base, "goal": {"position_m": T[:3, 3].tolist(), **rot}})
         np.testing.assert_allclose(p.goal.pose, T, atol=1e-12)
+
+
+def test_plan_and_verify_measure_clearance_on_the_same_samples(tmp_path, capsys):
+    """One sampling rule (planner.verify.clearance_samples): the figures plan records and those
+    ftplan verify measures from the written files are the same numbers."""
+    from planner import verify_plan
+    from planner.io import read_plan
+    from planner.verify import clearance_samples
+
+    path = PROBLEMS / "mesh_grasp.toml"
+    assert main(["plan", str(path), "-o", str(tmp_path), "--no-plots"]) == 0
+    d = json.loads((tmp_path / "plan.json").read_text())
+    planned = d["acceptance"]["figures"]
+    _, rec, mismatch = read_plan(tmp_path)
+    assert not mismatch
+    again = verify_plan(load_problem(path), rec).figures
+    for k in ("clearance_min", "clearance_min_time", "clearance_samples"):
+        assert planned[k] is not None and planned[k] == again[k], k
+    idx = clearance_samples(rec.trajectory)
+    assert planned["clearance_samples"] == len(idx) == int(np.sum(rec.trajectory.phase == "line"))
+
+
+def test_progress_fires_once_per_stage_in_order():
+    from planner.pipeline import ProgressEvent
+    from planner.status import Stage
+
+    events: list[ProgressEvent] = []
+    r = plan(load_problem(PROBLEMS / "paper_case2.toml"), progress=events.append)
+    assert r.success
+    assert [e.stage for e in events] == [Stage.FAILURE, Stage.GRASP, Stage.PATH, Stage.TIMING, Stage.ACCEPTANCE]
+    assert all(isinstance(e.message, str) and e.message for e in events)
+    assert [e.elapsed for e in events] == sorted(e.elapsed for e in events)
+    assert events[2].data["candidates"] >= 1
+
+
+def test_every_stage_result_says_success_status_stage_and_reason():
+    from planner.status import Stage, Status
+
+    r = plan(load_problem(PROBLEMS / "paper_case1.toml"))
+    for part, stage in ((r.failure, Stage.FAILURE), (r.grasp, Stage.GRASP), (r.path, Stage.PATH), (r.timing, Stage.TIMING),
+                        (r.acceptance, Stage.ACCEPTANCE)):
+        assert part.success is True and part.status is Status.OK and part.stage is stage and part.reason, part
+    assert r.status is Status.OK and r.stage is Stage.DONE
+    bad = plan(load_problem(PROBLEMS / "infeasible.toml"))
+    assert bad.status is Status.INFEASIBLE and bad.stage is Stage.GRASP and bad.grasp.status is Status.INFEASIBLE

@@ -117,9 +117,9 @@ check), :mod:`.driver` (one call), :mod:`.options` and :mod:`.api`.
 """
 
 from .api import time_parameterize
-from .options import MAX_SAMPLES, TimingOptions, TimingResult
+from .options import MAX_SAMPLES, TimingOptions, TimingResult, TimingStatus
 from .otg import ruckig_calculate
 from .path import SAME_WAYPOINT, JointPath
 
-__all__ = ["MAX_SAMPLES", "SAME_WAYPOINT", "JointPath", "TimingOptions", "TimingResult", "ruckig_calculate",
+__all__ = ["MAX_SAMPLES", "SAME_WAYPOINT", "JointPath", "TimingOptions", "TimingResult", "TimingStatus", "ruckig_calculate",
            "time_parameterize"]

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from enum import StrEnum
 from typing import Any
 
 import numpy as np
@@ -11,6 +12,7 @@ import numpy as np
 from robot.checks import check_scalar
 from robot.errors import InputError
 
+from ..status import Stage
 from ..trajectory import MAX_SAMPLES, JointTrajectory  # the one sample cap, also on the nominal motion and the stop
 from .path import JointPath
 
@@ -84,6 +86,17 @@ the most samples a result may have, at most :data:`MAX_SAMPLES` (lower it to fai
             raise InputError(f"options.max_samples: expected an integer in [2, {MAX_SAMPLES}], got {v!r}")
 
 
+class TimingStatus(StrEnum):
+    """How :func:`time_parameterize` ended (compares equal to its string value)."""
+
+    OK = "ok"
+    ZERO_LENGTH = "zero_length"
+    TOPPRA_FAILED = "toppra_failed"
+    INFEASIBLE_START = "infeasible_start"
+    TOO_LONG = "too_long"
+    NOT_CONVERGED = "not_converged"
+
+
 @dataclass(frozen=True, eq=False)
 class TimingResult:
     """Outcome of :func:`time_parameterize`.
@@ -102,7 +115,7 @@ class TimingResult:
     scheme name; ``toppra_runs``; ``wall_time`` [s] of the call; ``path`` the spline."""
 
     success: bool
-    status: str
+    status: TimingStatus
     reason: str
     trajectory: JointTrajectory | None
     duration: float = math.nan
@@ -123,6 +136,10 @@ class TimingResult:
     path: JointPath | None = None
     velocity_consistency: float = math.nan
     acceleration_consistency: float = math.nan
+    stage: Stage = Stage.TIMING
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "status", TimingStatus(self.status))
 
     def to_dict(self) -> dict[str, Any]:
         """The figures as plain values (no trajectory, no path); every key is one word."""
