@@ -1,7 +1,7 @@
 """Benchmark of the locked-arm straight line with its jerk-limited time parameterization.
 
 What it measures, on the paper's arm (``Arm.paper()``), every motion planned by
-``planner.motion.plan_line(arm, joint, q_start, T_goal, n=100)`` (line + timing + verification):
+``planner.pipeline.plan_line(arm, joint, q_start, T_goal, n=100)`` (path + timing + acceptance):
 
 1. The paper's two trajectory cases.
    Case 1: joint 2 locked at 60°, q0 = [0, 60, 30, 10, -80, 30]° to the goal FK(qf),
@@ -63,7 +63,8 @@ from ik_bench import Row, fraction, print_table, rng_for, timed  # noqa: E402  (
 
 from planner.failure import failure_stop  # noqa: E402
 from planner.grasp import Envelope, choose_grasp  # noqa: E402
-from planner.motion import MotionResult, plan_line  # noqa: E402
+from planner.pipeline import plan_line  # noqa: E402
+from planner.result import PlanResult  # noqa: E402
 from planner.timing import TimingOptions  # noqa: E402
 from robot import Arm  # noqa: E402
 from robot.errors import InputError  # noqa: E402
@@ -111,7 +112,7 @@ class Case:
     q0: np.ndarray
     T_goal: np.ndarray
     q_goal: np.ndarray | None = None  # the joint vector the goal was made from (random cases)
-    result: MotionResult | None = None
+    result: PlanResult | None = None
     wall_s: list[float] = field(default_factory=list)
     stage_s: dict[str, list[float]] = field(default_factory=dict)
     check: dict[str, float] = field(default_factory=dict)  # the bench's own re-check
@@ -176,7 +177,7 @@ def recheck(arm: Arm, case: Case) -> None:
     if moved:
         fails.append(f"locked joint {case.joint} is not bit-exact at {theta!r} with zero derivatives")
     P = arm.fk(q)
-    line = r.line.line
+    line = r.path.line.line
     dev = segment_distance(P[:, :3, 3], line[0, :3, 3], line[-1, :3, 3])
     c["path_deviation"] = float(dev.max())
     if dev.max() > DEV_TOL:
@@ -209,7 +210,7 @@ def repro(case: Case) -> str:
         goal = f"arm.fk(np.array({arr(case.q_goal)}))"
     else:
         goal = f"np.array({case.T_goal.tolist()!r})"
-    return (f"python -c \"import numpy as np; from robot import Arm; from planner.motion import plan_line; arm = Arm.paper(); "
+    return (f"python -c \"import numpy as np; from robot import Arm; from planner.pipeline import plan_line; arm = Arm.paper(); "
             f"r = plan_line(arm, {case.joint}, np.array({arr(case.q0)}), {goal}, n={N_POINTS}); "
             f"print(r.success, r.stage, r.reason)\"")
 
@@ -264,7 +265,7 @@ def random_cases(arm: Arm, cfg: Config, seed: int) -> tuple[list[Case], dict[int
                 if len(d["messages"]) < 3:
                     d["messages"].append(f"{exc} | {repro(case)}")
                 continue
-            if r.stage == "line":
+            if r.stage == "path":
                 d["line_failed"] += 1
                 continue
             case.result = r
@@ -298,7 +299,7 @@ def time_cases(arm: Arm, cfg: Config, cases: Sequence[Case]) -> None:
         t, res = timed(lambda c: plan_line(arm, c.joint, c.q0, c.T_goal, n=N_POINTS), cases)
         for c, dt, r in zip(cases, t, res, strict=True):
             c.wall_s.append(float(dt))
-            for k, v in r.timings.items():
+            for k, v in r.stage_times.items():
                 c.stage_s.setdefault(k, []).append(v)
             if c.result is None:
                 c.result = r
@@ -307,7 +308,7 @@ def time_cases(arm: Arm, cfg: Config, cases: Sequence[Case]) -> None:
 # ------------------------------------------------------------------------------------ figures
 def figures(case: Case) -> dict[str, Any]:
     r = case.result
-    tm, ver = r.timing, r.verification
+    tm, ver = r.timing, r.acceptance
     vf = ver.figures if ver is not None else {}
     nan = float("nan")
     return {
@@ -317,12 +318,12 @@ def figures(case: Case) -> dict[str, Any]:
         "ruckig_p2p": tm.ruckig_p2p_duration if tm is not None else nan,
         "lb": tm.lower_bound if tm is not None else nan,
         "ratio": tm.ratio if tm is not None and tm.success else nan,
-        "scheme": tm.scheme if tm is not None else "",
+        "scheme": "+".join(x.scheme for x in tm.segments) if tm is not None else "",
         "wall_ms": ms(case.wall_s), "wall_p90_ms": ms(case.wall_s, 90),
         "stage_ms": {k: ms(v) for k, v in case.stage_s.items()},
-        "dev_mm": vf.get("path_deviation", nan) * 1e3,
-        "pose_pos": vf.get("goal_position_error", nan), "pose_rot": vf.get("goal_orientation_error", nan),
-        "attitude_deg": math.degrees(r.line.attitude_deviation),
+        "dev_mm": (vf.get("path_deviation") or nan) * 1e3,
+        "pose_pos": vf.get("goal_position_error") or nan, "pose_rot": vf.get("goal_orientation_error") or nan,
+        "attitude_deg": math.degrees(r.path.line.attitude_deviation) if r.path is not None else nan,
         "verified": bool(ver is not None and ver.ok),
         "util_v": vf.get("velocity_utilization", nan), "util_a": vf.get("acceleration_utilization", nan),
         "util_j": vf.get("jerk_utilization", nan),
