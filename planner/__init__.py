@@ -8,7 +8,20 @@ when a plot is drawn.
 """
 
 from importlib import import_module
-from typing import Any
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:  # what the lazy names below are, for type checkers
+    from .envelope import Envelope, GraspWeights
+    from .grasp import GraspCandidate, GraspGeometry, GraspResult, choose_grasp, grasp_geometry
+    from .loader import load_problem, problem_from_dict
+    from .pipeline import ProgressEvent, plan, plan_line
+    from .problem import Failure, Geometry, Goal, PlannerOptions, Problem, ProblemError, ShapeSpec
+    from .result import PlanResult
+    from .solvers import SolverCache
+    from .status import Stage, Status
+    from .sweep import BranchCurve, GammaSweep, sweep_gamma, sweep_problem
+    from .verify import PlanRecord, Verification, verify_plan
+    from .workspace import WorkspaceReport, workspace_problem
 
 _WHERE = {
     "load_problem": "loader", "problem_from_dict": "loader",
@@ -24,7 +37,13 @@ _WHERE = {
     "choose_grasp": "grasp", "GraspCandidate": "grasp", "GraspResult": "grasp", "GraspGeometry": "grasp",
     "grasp_geometry": "grasp",
 }
-__all__ = sorted(_WHERE)
+__all__ = [
+    "BranchCurve", "Envelope", "Failure", "GammaSweep", "Geometry", "Goal", "GraspCandidate",
+    "GraspGeometry", "GraspResult", "GraspWeights", "PlanRecord", "PlanResult", "PlannerOptions", "Problem",
+    "ProblemError", "ProgressEvent", "ShapeSpec", "SolverCache", "Stage", "Status", "Verification",
+    "WorkspaceReport", "choose_grasp", "grasp_geometry", "load_problem", "plan", "plan_line",
+    "problem_from_dict", "sweep_gamma", "sweep_problem", "verify_plan", "workspace_problem",
+]
 
 
 def __getattr__(name: str) -> Any:

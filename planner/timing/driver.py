@@ -12,7 +12,7 @@ import numpy as np
 from ..trajectory import JointTrajectory
 from .bounds import duration_lower_bound, min_samples_for
 from .core import _Candidate, _Failure, _Setup, check_profile, sample_times
-from .options import TimingResult
+from .options import TimingResult, TimingStatus
 from .otg import p2p_duration, ruckig_scheme
 from .profiles import _Reference, _Scaled
 
@@ -218,7 +218,7 @@ class _Planner:
     def _fail(self, status: str, reason: str, t_topp: float = math.nan, t_p2p: float = math.nan) -> TimingResult:
         """A failed result with the lower bounds [s] known so far."""
         lb = max(t_topp, t_p2p) if math.isfinite(t_topp) and math.isfinite(t_p2p) else math.nan
-        return TimingResult(False, status, reason, None, toppra_duration=t_topp, ruckig_p2p_duration=t_p2p,
+        return TimingResult(False, TimingStatus(status), reason, None, toppra_duration=t_topp, ruckig_p2p_duration=t_p2p,
                             lower_bound=lb, toppra_runs=self.toppra_runs,
                             wall_time=time.perf_counter() - self.wall0, path=self.st.path)
 
@@ -231,7 +231,7 @@ class _Planner:
         q = st.path.first[None].copy()
         traj = JointTrajectory(np.zeros(1), q, z.copy(), z.copy(), z.copy(), st.path.locked_joint,
                                st.path.locked_angle, s=np.zeros(1))
-        return TimingResult(True, "zero_length", "the waypoints are one point: nothing to move", traj, 0.0, 0.0, 0.0,
+        return TimingResult(True, TimingStatus.ZERO_LENGTH, "the waypoints are one point: nothing to move", traj, 0.0, 0.0, 0.0,
                             0.0, 1.0, 0.0, 0.0, 0.0, 0.0, "none", path=st.path,
                             wall_time=time.perf_counter() - self.wall0)
 
@@ -251,7 +251,7 @@ class _Planner:
         if note:
             reason += f"; {note}"
         return TimingResult(
-            True, "ok", reason, traj, duration, t_topp, t_p2p, lb, duration / lb, dev, util[0], util[1], util[2],
+            True, TimingStatus.OK, reason, traj, duration, t_topp, t_p2p, lb, duration / lb, dev, util[0], util[1], util[2],
             scheme=c.name, window=c.window, time_scale=c.scale, candidates=cands, toppra_runs=self.toppra_runs,
             wall_time=time.perf_counter() - self.wall0, path=st.path, velocity_consistency=cons[0],
             acceleration_consistency=cons[1])
