@@ -142,9 +142,9 @@ def test_fig5_fig6_locked_joint_png(paper_sweep, target, tmp_path):
     t = texts(fig)
     assert "Joint 2 locked at θ = 59.4°" in t and "full turn" in t and "zoom" in t
     assert "target p = [" in t and "about its tool x axis" in t
-    assert "γ [deg]" in t and "q2 [deg]" in t
+    assert "γ [°]" in t and "q2 [°]" in t  # the terminal's unit strings
     assert "γ = −1.47°" in t and "γ = −1.469°" in t  # the paper's root (−1.45° sampled), annotated
-    assert "47.3°" in t and "123.2°" in t and "59.18°" in t and "60.82°" in t  # Figs 5, 6 ranges
+    assert "47.35°" in t and "123.23°" in t and "59.18°" in t and "60.82°" in t  # Figs 5, 6 ranges, as printed
     labels = legend_labels(fig)
     # joints 1-3: each wrist-flip pair is one curve with one label
     assert {"S+E+ (W±)", "S+E− (W±)", "S−E+ (W±)", "S−E− (W±)"} <= set(labels)
@@ -160,7 +160,7 @@ def test_fig7_fig8_all_joints_png(paper_sweep, target, tmp_path):
     assert len(fig.axes) == 6
     t = texts(fig)
     assert "Branch S−E+W−" in t and "joint 2 locked at θ = 59.4°" in t and "full turn" in t
-    assert all(f"q{k} [deg]" in t for k in range(1, 7))
+    assert all(f"q{k} [°]" in t for k in range(1, 7))
     # the roots on the paper's branch as vertical lines: −1.47° and −76.66°
     vert = {round(float(ln.get_xdata()[0]), 2) for ax in fig.axes for ln in ax.get_lines()
             if len(ln.get_xdata()) == 2 and ln.get_xdata()[0] == ln.get_xdata()[1]}
@@ -171,14 +171,15 @@ def test_fig7_fig8_all_joints_png(paper_sweep, target, tmp_path):
     assert_png(tmp_path / "fig8.png")
     assert "γ ∈ [−2°, 2°]" in texts(fig) and "60.82°" in texts(fig)
     lo, hi = fig.axes[0].get_xlim()
-    assert (lo, hi) == (-2.0, 2.0)
+    assert lo < -2.0 and hi > 2.0 and hi - 2.0 < 0.5  # the window and a small margin
 
 
 def test_single_window_and_options(paper_sweep, tmp_path):
     fig = plot_locked_joint(paper_sweep, tmp_path / "w.png", window=10 * DEG, branches=["S-E+W-", "S+E+W+"],
                             target="FK(5, 60, 35, 10, −120, 90)°")
     assert_png(tmp_path / "w.png")
-    assert len(fig.axes) == 1 and fig.axes[0].get_xlim() == (-10.0, 10.0)
+    lo, hi = fig.axes[0].get_xlim()
+    assert len(fig.axes) == 1 and lo < -10.0 and hi > 10.0 and hi - 10.0 < 1.0  # ±10° and a small margin
     assert "FK(5, 60, 35, 10, −120, 90)°" in texts(fig)
     assert set(legend_labels(fig)) >= {"S−E+W−", "S+E+W+"}  # half a flip pair: no (W±) label
     fig = plot_locked_joint(paper_sweep, window="full", highlight="S+E-W+")
@@ -206,7 +207,7 @@ def test_wrist_joint_5(arm, target, tmp_path):
     fig = plot_locked_joint(s, tmp_path / "j5.png", target=target)
     assert_png(tmp_path / "j5.png")
     t = texts(fig)
-    assert "Joint 5 locked at θ = −121.4°" in t and "q5 [deg]" in t
+    assert "Joint 5 locked at θ = −121.4°" in t and "q5 [°]" in t
     labels = legend_labels(fig)
     # wrist joints: the flip pairs differ (no "(W±)"); on the paper's arm other branches coincide
     assert not any("(W±)" in s for s in labels)
@@ -315,8 +316,8 @@ def test_joint_motion_png(arm, line_case, tmp_path):
     head = fig._suptitle.get_text()
     assert f"Joint motion — joint 2 locked at 60°, {tr.duration:.2f} s" in head
     assert "peak |value| / limit: velocity" in head
-    assert [ax.get_ylabel() for ax in fig.axes] == ["angle\n[deg]", "velocity\n[deg/s]", "acceleration\n[deg/s²]",
-                                                    "jerk\n[deg/s³]"]
+    assert [ax.get_ylabel() for ax in fig.axes] == ["angle\n[°]", "velocity\n[°/s]", "acceleration\n[°/s²]",
+                                                    "jerk\n[°/s³]"]
     assert fig.axes[-1].get_xlabel() == "time [s]"
     labels = legend_labels(fig)
     assert labels[:6] == ["joint 1", "joint 2 (locked)", "joint 3", "joint 4", "joint 5", "joint 6"]
@@ -377,7 +378,7 @@ def test_tool_path_png(arm, line_case, tmp_path):
     assert len(fig.axes) == 5 and fig.axes[4].name == "3d"
     ax_p, ax_e, ax_d, ax_a, ax_3 = fig.axes
     assert ax_p.get_title() == "Tool position" and ax_p.get_ylabel() == "position [mm]"
-    assert "ZYX Euler" in ax_e.get_title() and ax_e.get_ylabel() == "angle [deg]"
+    assert "ZYX Euler" in ax_e.get_title() and ax_e.get_ylabel() == "angle [°]"
     assert ax_d.get_title().startswith("Off the straight line: max") and ax_a.get_title().startswith("Off the slerped")
     assert ax_d.get_xlabel() == ax_a.get_xlabel() == "time [s]"
     assert "straight line of 457.6 mm" in fig._suptitle.get_text()
