@@ -94,10 +94,14 @@ def save(fig: Figure, path: str | Path | None) -> Figure:
 def suptitle(fig: Figure, text: str, fontsize: float = 11.5) -> Text:
     """The figure's title, its font shrunk (down to 6 pt) until it fits the figure's width."""
     title = fig.suptitle(text, fontsize=fontsize)
-    width = title.get_window_extent(renderer(fig)).width
     room = fig.bbox.width * 0.98
-    if width > room:
-        title.set_fontsize(max(6.0, fontsize * room / width * 0.98))
+    size = fontsize
+    for _ in range(4):  # text widths do not scale exactly with the font size (hinting): measure again
+        width = title.get_window_extent(renderer(fig)).width
+        if width <= room or size <= 6.0:
+            break
+        size = max(6.0, size * room / width * 0.98)
+        title.set_fontsize(size)
     return title
 
 
@@ -164,11 +168,12 @@ def angle_ticks(ax: Axes, which: str) -> None:
 
 
 def few_ticks(ax: Any, nbins: int = 4) -> None:
-    """At most ``nbins`` ticks on each axis of a 3-D ``ax``, small labels close to the axes."""
+    """Few ticks on each axis of a 3-D ``ax`` (none at the ends of an axis, where the labels of two
+    axes meet at the box's corners), small labels close to the axes."""
     from matplotlib.ticker import MaxNLocator
 
     for axis in (ax.xaxis, ax.yaxis, ax.zaxis):
-        axis.set_major_locator(MaxNLocator(nbins=nbins))
+        axis.set_major_locator(MaxNLocator(nbins=nbins, prune="both"))
     ax.tick_params(labelsize=7, pad=1.0)
 
 

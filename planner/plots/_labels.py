@@ -1,6 +1,7 @@
 """Labels outside the panels, where they hide nothing: along the top edge (roots' γ, events) or the
 right edge (limits, compensation ranges), spread apart along the edge so that none overlaps
-another, each tied to its place on the edge by a short leader line.
+another; a leader line ties a label to its place on the edge (on the right edge only when the
+label had to move, as a level dash before a number would read as a minus sign).
 
 Labels are made before the layout (so constrained layout leaves them room) and placed along the
 edge after it (:meth:`EdgeLabels.place`, when the panel's size in pixels is known). Notes and
@@ -117,7 +118,7 @@ class EdgeLabels:
             new[k] = spread(true[k], sizes[k], box.x0 if top else box.y0, box.x1 if top else box.y1)
         for lab, t, n, r, lead in zip(self.labels, true, new, self.rows, self.leaders, strict=True):
             lab.set_transform(self._transform((n - t) / px, r))
-            if not lead:
+            if not lead or (not top and abs(n - t) < 1.0):  # a level dash before a number reads as a minus
                 continue
             off = (_OFF + r * self.row_height()) * px if top else _OFF * px
             xs, ys = ([t, n], [box.y1, box.y1 + off]) if top else ([box.x1, box.x1 + off], [t, n])

@@ -204,6 +204,7 @@ def _locked_panel(ax: Axes, ctx: _Ctx, win: tuple[float, float], zoom_mark: floa
     _theta_line(ax, ctx, thf, side, full, n_here=len(pts), drawn=drawn)
     if thf is not None and pts:
         _mark_roots(ax, ctx, pts, thf, top)
+    _chosen_elsewhere(ax, ctx, pts)
     if notes:
         note(ax, notes, "off scale", xy)
     rows = top.stack()
@@ -274,11 +275,14 @@ def _band(ax: Axes, ctx: _Ctx, rng: tuple[float, float], color: str, side: EdgeL
 
 def _zoom_mark(ax: Axes, ctx: _Ctx, gm: float) -> None:
     """The zoom panel's γ window on the full turn: a light band behind everything, outlined."""
+    from matplotlib.patches import Patch
+
     w = math.degrees(gm)
-    patch = ax.axvspan(-w, w, fc="0.5", ec="0.45", alpha=0.06, lw=0, zorder=0.1, gid="zoom band")
+    ax.axvspan(-w, w, color="0.5", alpha=0.06, lw=0, zorder=0.1, gid="zoom band")
     for v in (-w, w):
         rule(ax, v, True, color="0.45", lw=0.8, ls=(0, (4, 3)), zorder=0.2)
-    ctx.legend.setdefault(f"zoom window ±{num(w, 3)}{DEG} (right panel)", patch)
+    key = Patch(fc=(0.5, 0.5, 0.5, 0.15), ec="0.45", ls=(0, (4, 3)), lw=0.8)
+    ctx.legend.setdefault(f"zoom window ±{num(w, 3)}{DEG} (right panel)", key)
 
 
 def _shade_outside(ax: Axes, lo: float, hi: float) -> None:
@@ -309,13 +313,16 @@ def _theta_line(ax: Axes, ctx: _Ctx, thf: float | None, side: EdgeLabels, full: 
 
 
 def _mark_roots(ax: Axes, ctx: _Ctx, pts: list[A.PanelRoot], thf: float, top: EdgeLabels) -> None:
-    """The roots on θ's line (the chosen one a star), their γ labelled above the panel."""
+    """The roots on θ's line (the chosen one a star) where the line is in view, unclipped so that a
+    root on the panel's edge shows whole; their γ labelled above the panel."""
     star = A.chosen_root(pts, ctx.chosen, ctx.hl)
+    y0, y1 = ax.get_ylim()
+    shown = y0 <= thf <= y1
     for p in pts:
-        if p is star:
+        if p is star or not shown:
             continue
         ax.plot([math.degrees(p.gamma)], [thf], "D" if p.double else "o", ms=8, mfc=p.group.colors[0], mec="k",
-                mew=1.1, zorder=6, clip_on=False, gid="root")
+                mew=1.1, zorder=6, clip_on=False, gid="root")[0].set_in_layout(False)
     n_all = len(A.panel_roots(ctx.sweep, ctx.groups, -math.pi, math.pi))
     ctx.legend.setdefault(f"root: q{ctx.sweep.joint} = θ ({n_all} in ±180{DEG})",
                           ax.plot([], [], "o", ms=8, mfc="white", mec="k", mew=1.1)[0])
@@ -323,15 +330,28 @@ def _mark_roots(ax: Axes, ctx: _Ctx, pts: list[A.PanelRoot], thf: float, top: Ed
         ctx.legend.setdefault("double root (tangency)", ax.plot([], [], "D", ms=7, mfc="white", mec="k", mew=1.1)[0])
     x0, x1 = ax.get_xlim()
     digits = 2 if x1 - x0 > 20 else 3
-    if star is not None:
+    if star is not None and shown:
         h = ax.plot([math.degrees(star.gamma)], [thf], "*", ms=17, mfc=star.group.colors[0], mec="k", mew=1.1,
                     zorder=7, clip_on=False, gid="chosen root")[0]
+        h.set_in_layout(False)
         ctx.legend.setdefault(f"chosen: γ = {num(math.degrees(star.gamma), digits)}{DEG} on {star.group.label}", h)
     order = sorted(pts, key=lambda p: (p is not star, p.group is not ctx.hl, abs(p.gamma)))[:_MAX_LABELS]
     for p in order:
         top.add(math.degrees(p.gamma), f"γ = {num(math.degrees(p.gamma), digits)}{DEG}"
                 + (" (double)" if p.double else ""), color=p.group.colors[0], bold=p is star,
                 gid="chosen label" if p is star else "root label")
+
+
+def _chosen_elsewhere(ax: Axes, ctx: _Ctx, pts: list[A.PanelRoot]) -> None:
+    """A chosen γ that is no root of this sweep (the plan and the sweep disagree): a dotted line
+    there, named so in the legend, rather than nothing."""
+    x0, x1 = ax.get_xlim()
+    if ctx.chosen is None or A.chosen_root(pts, ctx.chosen, ctx.hl) is not None:
+        return
+    gd = math.degrees(ctx.chosen)
+    if x0 <= gd <= x1:
+        line = rule(ax, gd, True, color="k", lw=1.2, ls=":", zorder=4.5, gid="chosen gamma")
+        ctx.legend.setdefault(f"chosen γ = {num(gd, 3)}{DEG} (no root of this sweep there)", line)
 
 
 # ------------------------------------------------------------------------------------ all joints
@@ -400,7 +420,7 @@ def _root_lines(ax: Axes, ctx: _Ctx, pts: list[A.PanelRoot], star: A.PanelRoot |
         r = roots.get(round(p.gamma, 12))
         if r is not None:
             ax.plot([gd], [A.into(math.degrees(r.q[k]), fr)], "*" if is_star else "o", ms=11 if is_star else 5.5,
-                    mfc=p.group.colors[0], mec="k", mew=0.8, zorder=5, clip_on=False)
+                    mfc=p.group.colors[0], mec="k", mew=0.8, zorder=5, clip_on=False)[0].set_in_layout(False)
         if top_row and len(top.labels) < _MAX_LABELS:
             top.add(gd, f"{num(gd, digits)}{DEG}", bold=is_star, gid="chosen label" if is_star else "root label")
     top.stack()
