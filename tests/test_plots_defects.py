@@ -125,6 +125,7 @@ def test_the_chosen_root_is_drawn_apart_and_named(case2_fig, case2_sweep, edge_r
         assert s.get_zorder() > max(o.get_zorder() for o in others)
     legend = [t.get_text() for t in case2_fig.legends[0].get_texts()]
     assert any(t.startswith("chosen: γ = −10°") and "S−E+ (W±)" in t for t in legend)
+    assert sum(t.startswith("chosen") for t in legend) == 1  # one entry for both panels
     bold = [t for t in artists(case2_fig, "chosen label")]
     assert bold and all(t.get_fontweight() == "bold" for t in bold)
     # without ``chosen``: no star; a ``chosen`` that is no root: a dotted line, named so
@@ -257,3 +258,19 @@ def test_the_workspace_shows_the_lost_region(arm):
     lost_mm = np.array(lost) * 1000.0
     got = np.asarray(views[0].get_offsets())
     assert np.allclose(np.sort(got[:, 0]), np.sort(lost_mm[:, 0]))
+
+
+def test_all_joints_marks_each_root_on_its_own_branchs_curve(arm):
+    """Joint 1 locked: a root's γ is shared by the four coinciding branches; each panel marks the
+    drawn branch's own joint value there, on its curve."""
+    s = sweep_gamma(arm, arm.fk(QF), joint=1, theta=5 * DEG)
+    fig = plot_all_joints(s, branch="S-E+W-")
+    for ax in fig.axes:
+        (curve,) = [ln for ln in ax.get_lines() if len(ln.get_xdata()) > 2]
+        x, y = np.asarray(curve.get_xdata(), float), np.asarray(curve.get_ydata(), float)
+        ok = np.isfinite(x) & np.isfinite(y)
+        marks = [ln for ln in ax.get_lines() if len(ln.get_xdata()) == 1 and ln.get_marker() in ("o", "*")]
+        assert marks
+        for m in marks:
+            gx, gy = float(m.get_xdata()[0]), float(m.get_ydata()[0])
+            assert abs((gy - np.interp(gx, x[ok], y[ok]) + 180.0) % 360.0 - 180.0) < 1.0, ax.get_ylabel()

@@ -29,7 +29,7 @@ FIGSIZE = (10.0, 6.0)
 MOTION_FIGSIZE = (10.0, 9.0)
 PATH_FIGSIZE = (14.0, 7.0)
 WORKSPACE_FIGSIZE = (10.0, 9.0)
-#: zlib level of the PNGs: 1 writes ~3 times faster than matplotlib's 6 for a file ~15 % larger.
+#: zlib level of the PNGs: 1 writes in 70 % of the time of matplotlib's 6, the file ~10 % larger.
 PNG_LEVEL = 1
 
 #: Unit strings, the same as the terminal summary's.
@@ -83,11 +83,21 @@ def lay_out(fig: Figure) -> None:
 
 
 def save(fig: Figure, path: str | Path | None) -> Figure:
-    """Save ``fig`` as a PNG at ``path`` (parent folders created) unless ``path`` is None; returns it."""
+    """Save ``fig`` as a PNG at ``path`` (parent folders created) unless ``path`` is None; returns it.
+
+    The figure is drawn once on its canvas and written as an RGB PNG (it is opaque: an alpha
+    channel would only make the file bigger and slower to write) at :data:`PNG_LEVEL`.
+    """
     if path is not None:
+        from PIL import Image
+
         p = Path(path)
         p.parent.mkdir(parents=True, exist_ok=True)
-        fig.savefig(p, format="png", dpi=DPI, pil_kwargs={"compress_level": PNG_LEVEL})
+        fig.canvas.draw()
+        rgba = fig.canvas.buffer_rgba()  # type: ignore[attr-defined]  # FigureCanvasBase lacks it; Agg has it
+        w, h = fig.canvas.get_width_height()
+        img = Image.frombuffer("RGBA", (w, h), rgba, "raw", "RGBA", 0, 1).convert("RGB")
+        img.save(p, format="png", compress_level=PNG_LEVEL, dpi=(DPI, DPI))
     return fig
 
 
@@ -178,7 +188,11 @@ def few_ticks(ax: Any, nbins: int = 4) -> None:
 
 
 def style(ax: Axes, xlabel: str | None = None, ylabel: str | None = None) -> None:
-    """The look of every 2-D panel: light grid, small tick labels, 9 pt axis labels."""
+    """The look of every 2-D panel: light grid, small tick labels, 9 pt axis labels. The spines are
+    left out of the layout: they lie on the panel's edge, inside what its tick labels reach, and
+    measuring them costs the layout a pass over every tick."""
+    for spine in ax.spines.values():
+        spine.set_in_layout(False)
     ax.grid(True, alpha=0.3)
     ax.tick_params(labelsize=8)
     if xlabel is not None:

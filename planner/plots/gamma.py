@@ -334,7 +334,7 @@ def _mark_roots(ax: Axes, ctx: _Ctx, pts: list[A.PanelRoot], thf: float, top: Ed
         h = ax.plot([math.degrees(star.gamma)], [thf], "*", ms=17, mfc=star.group.colors[0], mec="k", mew=1.1,
                     zorder=7, clip_on=False, gid="chosen root")[0]
         h.set_in_layout(False)
-        ctx.legend.setdefault(f"chosen: γ = {num(math.degrees(star.gamma), digits)}{DEG} on {star.group.label}", h)
+        ctx.legend.setdefault(f"chosen: γ = {num(math.degrees(star.gamma), 4)}{DEG} on {star.group.label}", h)
     order = sorted(pts, key=lambda p: (p is not star, p.group is not ctx.hl, abs(p.gamma)))[:_MAX_LABELS]
     for p in order:
         top.add(math.degrees(p.gamma), f"γ = {num(math.degrees(p.gamma), digits)}{DEG}"
@@ -410,13 +410,14 @@ def _root_lines(ax: Axes, ctx: _Ctx, pts: list[A.PanelRoot], star: A.PanelRoot |
     ctx.placers.append(top)
     x0, x1 = ax.get_xlim()
     digits = 2 if x1 - x0 > 20 else 3
-    roots = {round(r.gamma, 12): r for r in A.roots(ctx.sweep)}
+    b = ctx.hl.members[0] if ctx.hl is not None else None  # the figure's one branch: its own roots' joints
+    roots = {round(r.gamma, 12): r for r in A.roots(ctx.sweep) if Branch(*r.branch) == b}
     for p in pts:
         gd = math.degrees(p.gamma)
         is_star = p is star
         ln = rule(ax, gd, True, color="k" if is_star else "0.15", ls="-" if is_star else "--",
                   lw=1.4 if is_star else 0.9, zorder=2, gid="chosen root" if is_star else "root")
-        ctx.legend.setdefault(f"chosen: γ = {num(gd, digits)}{DEG}" if is_star else "root γ", ln)
+        ctx.legend.setdefault(f"chosen: γ = {num(gd, 4)}{DEG}" if is_star else "root γ", ln)
         r = roots.get(round(p.gamma, 12))
         if r is not None:
             ax.plot([gd], [A.into(math.degrees(r.q[k]), fr)], "*" if is_star else "o", ms=11 if is_star else 5.5,

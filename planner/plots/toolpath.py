@@ -104,26 +104,23 @@ def plot_tool_path(
     views = [fig.add_subplot(grid[0, 2], projection="3d"), fig.add_subplot(grid[1, 2], projection="3d")] if split \
         else [fig.add_subplot(grid[:, 2], projection="3d")]
     ax_p.set_xlim(tp.t[0], tp.t[-1])
-    _pose_panels(ax_p, ax_e, tp)
+    placers = _pose_panels(ax_p, ax_e, tp)
     _error_panels(ax_d, ax_a, tp)
     for ax in (ax_p, ax_e, ax_d, ax_a):
         for _, te in ev:
             rule(ax, te, True, color="0.2", ls=":", lw=1.3, zorder=4)
-        curves = [(np.asarray(ln.get_xdata()), np.asarray(ln.get_ydata())) for ln in ax.get_lines()]
-        curves = [c for c in curves if c[0].size > 2]
-        ax.legend(fontsize=8, loc=quiet_corner(ax, curves), framealpha=0.85)
     events_top = EdgeLabels(ax_p, "top", fontsize=8)
     for lab, te in ev:
         events_top.add(te, lab, gid="event label")
+    placers.append(events_top)
     ax_p.set_title("Tool position", fontsize=10, y=1.0, pad=6.0 + events_top.stack() * events_top.row_height())
     _path_3d(views[0], tp)
     if split:
         _line_3d(views[1], tp)
-    if title is None:
-        title = _default_title(traj, tp)
-    suptitle(fig, title)
+    suptitle(fig, _default_title(traj, tp) if title is None else title)
     lay_out(fig)
-    events_top.place()
+    for p in placers:
+        p.place()
     return save(fig, path)
 
 
@@ -183,19 +180,24 @@ def _length_unit(m: float) -> tuple[float, str]:
     return 1e3, MM
 
 
-def _pose_panels(ax_p: Axes, ax_e: Axes, tp: _Path) -> None:
-    """Position [mm] and ZYX Euler angles [°] against time."""
+def _pose_panels(ax_p: Axes, ax_e: Axes, tp: _Path) -> list[EdgeLabels]:
+    """Position [mm] and ZYX Euler angles [°] against time, each curve named right of its panel at
+    its last value (no legend box over the curves)."""
     mk = "." if len(tp.t) < SPARSE else None
-    for k, (nm, col) in enumerate(zip("xyz", XYZ_COLORS, strict=True)):
-        ax_p.plot(tp.t, tp.pos[:, k], color=col, lw=1.6, marker=mk, ms=4, label=nm)
-    names = ("yaw (about z)", "pitch (about y)", "roll (about x)")
-    for k, (nm, col) in enumerate(zip(names, XYZ_COLORS[::-1], strict=True)):
-        ax_e.plot(tp.t, tp.euler[:, k], color=col, lw=1.6, marker=mk, ms=4, label=nm)
+    out = []
+    for ax, data, names, colors in ((ax_p, tp.pos, ("x", "y", "z"), XYZ_COLORS),
+                                    (ax_e, tp.euler, ("yaw (z)", "pitch (y)", "roll (x)"), XYZ_COLORS[::-1])):
+        side = EdgeLabels(ax, "right", fontsize=8)
+        for k, (nm, col) in enumerate(zip(names, colors, strict=True)):
+            ax.plot(tp.t, data[:, k], color=col, lw=1.6, marker=mk, ms=4, label=nm)
+            side.add(float(data[-1, k]), nm, color=col, gid="curve label")
+        out.append(side)
     style(ax_p, None, f"position [{MM}]")
     style(ax_e, None, f"angle [{DEG}]")
     ax_e.set_title("Tool attitude (ZYX Euler angles)", fontsize=10, y=1.0)
     for ax in (ax_p, ax_e):
         ax.tick_params(labelbottom=False)
+    return out
 
 
 def _error_panels(ax_d: Axes, ax_a: Axes, tp: _Path) -> None:
@@ -225,6 +227,8 @@ def _error_panels(ax_d: Axes, ax_a: Axes, tp: _Path) -> None:
     ax_a.set_title(f"Off the slerped attitude: max {sig(amax)}{DEG} at {num(t[ka], 2)} {SEC}", fontsize=10, y=1.0)
     style(ax_d, f"time [{SEC}]", f"distance [{dunit}]")
     style(ax_a, f"time [{SEC}]", f"angle [{DEG}]")
+    ax_a.legend(fontsize=8, loc=quiet_corner(ax_a, [(t, tp.att), (t, np.full(len(t), _PAPER_ATTITUDE_BOUND))]),
+                framealpha=0.85)
 
 
 def _path_3d(ax: Any, tp: _Path) -> None:
