@@ -191,8 +191,13 @@ def style(ax: Axes, xlabel: str | None = None, ylabel: str | None = None) -> Non
     """The look of every 2-D panel: light grid, small tick labels, 9 pt axis labels. The spines are
     left out of the layout: they lie on the panel's edge, inside what its tick labels reach, and
     measuring them costs the layout a pass over every tick."""
+    from matplotlib.ticker import MaxNLocator
+
     for spine in ax.spines.values():
         spine.set_in_layout(False)
+    for axis in (ax.xaxis, ax.yaxis):  # at most 7 ticks: every tick is several artists to lay out and draw
+        if type(axis.get_major_locator()).__name__ == "AutoLocator":
+            axis.set_major_locator(MaxNLocator(nbins=6, steps=[1, 2, 2.5, 5, 10]))
     ax.grid(True, alpha=0.3)
     ax.tick_params(labelsize=8)
     if xlabel is not None:
