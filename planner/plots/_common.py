@@ -9,7 +9,9 @@ run once when the figure is complete (:func:`lay_out`), so that saving draws the
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from pathlib import Path
+from types import MappingProxyType
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -38,7 +40,8 @@ MM, UM, SEC = "mm", "µm", "s"
 MINUS = "\u2212"
 
 #: One colour per shoulder/elbow pair of an IK branch (the same in every plot).
-BRANCH_COLORS = {(1, 1): "#1f77b4", (1, -1): "#9467bd", (-1, 1): "#d62728", (-1, -1): "#2ca02c"}
+BRANCH_COLORS: Mapping[tuple[int, int], str] = MappingProxyType(
+    {(1, 1): "#1f77b4", (1, -1): "#9467bd", (-1, 1): "#d62728", (-1, -1): "#2ca02c"})
 #: One colour per joint 1..6 (index 0..5).
 JOINT_COLORS = ("#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b")
 #: x red, y green, z blue.

@@ -129,8 +129,10 @@ def _tool_path(traj: Any, arm: Any, line: Any, line_poses: Any, line_start: Any)
     t, series = check_traj(traj)
     arm = check_arm(arm)
     P = _poses(traj, arm, series[0])
-    if line_poses is None and hasattr(line, "line") and not isinstance(line, np.ndarray):
-        line_poses, line = line.line, None  # a CartesianPath
+    from planner.line import CartesianPath
+
+    if isinstance(line, CartesianPath):
+        line_poses, line = (line.line if line_poses is None else line_poses), None
     W = None if line_poses is None else check_poses(line_poses, "line_poses")
     k0 = 0
     if line_start is not None:

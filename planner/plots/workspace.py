@@ -60,16 +60,19 @@ class Lost:
 def lost_region(healthy: np.ndarray, failed: np.ndarray, voxel: float) -> Lost:
     """The region lost between the tool positions ``healthy (n, 3)`` and ``failed (m, 3)`` [m] on
     the voxel grid of edge ``voxel`` [m] (see :class:`Lost`)."""
-    h = np.floor(healthy / voxel).astype(np.int64)
-    f = np.floor(failed / voxel).astype(np.int64)
-    kh, kf = _keys(h), _keys(f)
-    near_f = np.unique(np.concatenate([_keys(f + d) for d in _NEIGHBOURS]))
-    near_h = np.unique(np.concatenate([_keys(h + d) for d in _NEIGHBOURS]))
-    inside = ~np.isin(kh, near_f)
-    return Lost(inside, int(np.unique(kh[inside]).size), float(voxel), int(np.unique(kf[~np.isin(kf, near_h)]).size))
+    ih = np.floor(healthy / voxel).astype(np.int64)
+    jf = np.floor(failed / voxel).astype(np.int64)
+    kh, first_h, which = np.unique(_keys(ih), return_index=True, return_inverse=True)  # the healthy voxels
+    kf, first_f = np.unique(_keys(jf), return_index=True)
+    near_f = np.unique(np.concatenate([_keys(jf[first_f] + d) for d in _NEIGHBOURS]))  # in or next to a locked one
+    near_h = np.unique(np.concatenate([_keys(ih[first_h] + d) for d in _NEIGHBOURS]))
+    lost = ~np.isin(kh, near_f, assume_unique=True)  # per healthy voxel
+    gained = int(np.count_nonzero(~np.isin(kf, near_h, assume_unique=True)))
+    return Lost(lost[which.ravel()], int(lost.sum()), float(voxel), gained)
 
 
 _NEIGHBOURS = np.array([(a, b, c) for a in (-1, 0, 1) for b in (-1, 0, 1) for c in (-1, 0, 1)], dtype=np.int64)
+_NEIGHBOURS.setflags(write=False)  # a constant: the 27 offsets of a voxel and its neighbours
 
 
 def _keys(ijk: np.ndarray) -> np.ndarray:
