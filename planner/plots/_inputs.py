@@ -72,7 +72,7 @@ def window(sweep: GammaSweep, win: Window) -> tuple[float, float]:
             raise InputError(f"window: a half-width must be positive and finite [rad], got {win!r}")
         return -min(w, math.pi), min(w, math.pi)
     try:
-        lo, hi = (float(v) for v in win)  # type: ignore[union-attr]  # anything else raises below
+        lo, hi = (float(v) for v in np.asarray(win, dtype=object).ravel())  # exactly two numbers, else it raises
     except (TypeError, ValueError):
         raise InputError(bad) from None
     if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):

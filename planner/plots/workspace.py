@@ -110,7 +110,7 @@ def plot_workspace(
         ax = fig.add_subplot(grid[n // 2, n % 2])
         _view(ax, h, f, gone, (i, j), extent)
         ax.set_title(name, fontsize=10, y=1.0)
-    ax3: Axes3D = fig.add_subplot(grid[1, 1], projection="3d")  # type: ignore[assignment]  # typed to return Axes
+    ax3: Axes3D = fig.add_subplot(grid[1, 1], projection="3d")
     _view_3d(ax3, h if f is None else f, gone, extent, rng)
     _legend(fig, healthy, failed, len(h), None if f is None else len(f), lost)
     suptitle(fig, f"{title or _default_title(failed)}\n{_subtitle(healthy, failed, lost)}")
