@@ -317,7 +317,8 @@ def smallest_rows(checks: Sequence[Check], small_ms: float) -> list[Row]:
         Row(sec, "best peer (project brief)", PEER_MS, "ms", note=f"at {100 * PEER_OPTIMAL:.0f}% optimal"),
         Row(sec, "smallest |γ| = dense smallest |γ| (0.006°)", 100.0 * frac, "%", "= 100%", frac == 1.0,
             f"of {len(feas)} feasible targets; ours smaller and exact {smaller}, larger {larger}, one side empty {absent}"),
-        Row(sec, "speed-up  peer 3 ms / ours", ratio, "x", note=f"ours {small_ms:.3g} ms at {100 * frac:.1f}% vs peer {PEER_MS:g} ms at {100 * PEER_OPTIMAL:.0f}%"),
+        Row(sec, "speed-up  peer 3 ms / ours", ratio, "x",
+            note=f"ours {small_ms:.3g} ms at {100 * frac:.1f}% vs peer {PEER_MS:g} ms at {100 * PEER_OPTIMAL:.0f}%"),
     ]
 
 
@@ -369,7 +370,8 @@ def grasp_rows(arm: Arm, cfg: Config, targets: Sequence[Target]) -> list[Row]:
             f"p90 {ms(plain_a, 90):.3g} ms; full γ range, every root a seed"),
         Row(sec, "with collision scene: time per target median", ms(warm_a), "ms", f"<= {GRASP_TARGET_MS:g} ms",
             ms(warm_a) <= GRASP_TARGET_MS, f"p90 {ms(warm_a, 90):.3g} ms; the scene's NLP already built"),
-        Row(sec, "  first call with a new scene (info)", ms(geo_a), "ms", note=f"p90 {ms(geo_a, 90):.3g} ms; builds the scene's NLP (casadi)"),
+        Row(sec, "  first call with a new scene (info)", ms(geo_a), "ms",
+            note=f"p90 {ms(geo_a, 90):.3g} ms; builds the scene's NLP (casadi)"),
         Row(sec, "with collision scene: a grasp found", 100.0 * ok_geo / max(n, 1), "%", note="the rest: every root blocked or too close"),
         Row(sec, "with collision scene: blocked smallest root avoided", 100.0 * rejected_first / max(ok_geo, 1), "%",
             "= 100%", rejected_first == ok_geo),
@@ -393,7 +395,8 @@ def repro(tg: Target) -> str:
     q0 = "[" + ", ".join(repr(float(x)) for x in tg.q0) + "]"
     return (f"python -c \"import numpy as np; from robot import Arm; arm = Arm.paper(); "
             f"r = arm.lock({tg.joint}, {tg.theta!r}).solve_gamma(arm.fk(np.array({q0})), 'x'); "
-            f"print([(round(float(np.degrees(x.gamma)), 6), x.branch, x.residual, x.orientation_error) for x in r.roots if x.residual > 1e-12])\"")
+            "print([(round(float(np.degrees(x.gamma)), 6), x.branch, x.residual, x.orientation_error) "
+            "for x in r.roots if x.residual > 1e-12])\"")
 
 
 # ------------------------------------------------------------------------------------ main
@@ -428,7 +431,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         (f"targets: {cfg.per_joint} per locked joint x 6 = {len(targets)}; T = FK(q0), q0 ~ U[-pi, pi]^6, "
          f"theta = q0[j-1] + U[-0.5, 0.5] rad"),
         (f"machine: {platform.machine()}, {os.cpu_count()} CPUs, numba threads {numba.get_num_threads()}, load average "
-         f"{' '.join(f'{x:.2f}' for x in load0)} -> {' '.join(f'{x:.2f}' for x in load1)} (start -> end; shared and noisy: medians reported)"),
+         f"{' '.join(f'{x:.2f}' for x in load0)} -> {' '.join(f'{x:.2f}' for x in load1)} "
+         "(start -> end; shared and noisy: medians reported)"),
         f"python {platform.python_version()}, numpy {np.__version__}, numba {numba.__version__}",
         f"warm-up (every kernel called once before timing: numba compile / cache load): {warm_s:.2f} s",
     ]

@@ -172,7 +172,7 @@ def scipy_solver(arm: Arm, T: np.ndarray, q0: np.ndarray, free: np.ndarray) -> n
     for k, start in enumerate(q0):
         q = start.copy()
 
-        def residual(x: np.ndarray) -> np.ndarray:
+        def residual(x: np.ndarray, q: np.ndarray = q) -> np.ndarray:
             q[free] = x
             return pose_residual(arm, q, T)
 
@@ -307,10 +307,10 @@ def bench_locked(arm: Arm, cfg: Config, cases: Sequence[LockedCase]) -> tuple[li
         ok = np.array([r.success for r in res])
         found = np.array([bool(np.any(matches(r.q, qi))) for r, qi in zip(res, c.q)])
         j0, th_dh = c.joint - 1, c.theta + float(arm.dh.offset[c.joint - 1])  # the kernels' arguments
-        t_kernel, _ = timed(lambda T: locked_pose(arm._K, j0, th_dh, c.theta, T, 1e-9), list(T1))
+        t_kernel, _ = timed(lambda T, j0=j0, th_dh=th_dh, th=c.theta: locked_pose(arm._K, j0, th_dh, th, T, 1e-9), list(T1))
         Tb = c.T[:cfg.n_locked_batch]
         tb, resb = timed(locked.ik_batch, [Tb] * cfg.repeats)
-        tk, _ = timed(lambda T: locked_many(arm._K, j0, th_dh, c.theta, T, 1e-9), [Tb] * cfg.repeats)
+        tk, _ = timed(lambda T, j0=j0, th_dh=th_dh, th=c.theta: locked_many(arm._K, j0, th_dh, th, T, 1e-9), [Tb] * cfg.repeats)
         rows += [
             Row(sec, f".ik latency median ({len(T1)} poses)", us(t), "us", note=f"p90 {us(t, 90):.1f} us"),
             Row(sec, "  of which kernel locked_pose (info)", us(t_kernel), "us"),
@@ -359,7 +359,8 @@ def run_baseline(arm: Arm, solver: Solver, cfg: Config, seed: int, q: np.ndarray
 def baseline_rows(sec: str, s: BaselineStats, n_starts: int) -> list[Row]:
     med = float(np.median(s.solve_s) * 1e3)
     return [
-        Row(sec, "per-solve time median", med, "ms", note=f"{n_starts} starts, {med / n_starts:.3g} ms per start; p90 {np.percentile(s.solve_s, 90) * 1e3:.3g} ms"),
+        Row(sec, "per-solve time median", med, "ms",
+            note=f"{n_starts} starts, {med / n_starts:.3g} ms per start; p90 {np.percentile(s.solve_s, 90) * 1e3:.3g} ms"),
         Row(sec, f"found a solution (FK error <= {EXACT_TOL:g})", 100.0 * fraction(s.found_any), "%"),
         Row(sec, "found the original solution", 100.0 * fraction(s.found_orig), "%"),
     ]
@@ -368,13 +369,16 @@ def baseline_rows(sec: str, s: BaselineStats, n_starts: int) -> list[Row]:
 def residual_row(sec: str, arm: Arm, q: np.ndarray, T: np.ndarray) -> Row:
     """Cost of one evaluation of the baseline's residual (``Arm.fk`` + rotation vector), to read its solve time by."""
     t, _ = timed(lambda i: pose_residual(arm, q[i], T[i]), range(len(T)))
-    return Row(sec, "  one pose_residual evaluation (info)", us(t), "us", note="scipy baseline's cost unit: n_free + 1 per LM step (FD Jacobian)")
+    return Row(sec, "  one pose_residual evaluation (info)", us(t), "us",
+               note="scipy baseline's cost unit: n_free + 1 per LM step (FD Jacobian)")
 
 
 def speedup_row(label: str, closed_us: float, numeric: BaselineStats, closed_success: float) -> Row:
     ratio = float(np.median(numeric.solve_s)) * 1e6 / closed_us
-    note = f"closed form {closed_us:.1f} us at {100 * closed_success:.1f}% success vs numerical {np.median(numeric.solve_s) * 1e3:.2f} ms at {100 * fraction(numeric.found_any):.1f}%"
-    return Row("5. speed-up  numerical / closed-form time", label, ratio, "x", ">= 100x @ 100%", ratio >= 100.0 and closed_success == 1.0, note)
+    note = (f"closed form {closed_us:.1f} us at {100 * closed_success:.1f}% success vs numerical "
+            f"{np.median(numeric.solve_s) * 1e3:.2f} ms at {100 * fraction(numeric.found_any):.1f}%")
+    return Row("5. speed-up  numerical / closed-form time", label, ratio, "x", ">= 100x @ 100%",
+               ratio >= 100.0 and closed_success == 1.0, note)
 
 
 # ------------------------------------------------------------------------------------ output

@@ -51,23 +51,24 @@ import os
 import platform
 import sys
 import time
+from collections.abc import Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
-from typing import Any, Sequence
+from typing import Any
 
 import numba
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))  # bench/: the shared helpers of ik_bench
-from ik_bench import Row, fraction, print_table, rng_for, timed  # noqa: E402  (also puts the repo root on sys.path)
+from ik_bench import Row, fraction, print_table, rng_for, timed
 
-from planner.failure import failure_stop  # noqa: E402
-from planner.grasp import Envelope, choose_grasp  # noqa: E402
-from planner.pipeline import plan_line  # noqa: E402
-from planner.result import PlanResult  # noqa: E402
-from planner.timing import TimingOptions  # noqa: E402
-from robot import Arm  # noqa: E402
-from robot.errors import InputError  # noqa: E402
+from planner.failure import failure_stop
+from planner.grasp import Envelope, choose_grasp
+from planner.pipeline import plan_line
+from planner.result import PlanResult
+from planner.timing import TimingOptions
+from robot import Arm
+from robot.errors import InputError
 
 JOINTS = range(1, 7)
 DEG = math.pi / 180.0
@@ -456,7 +457,8 @@ def aggregate_rows(cases: Sequence[Case], fs: Sequence[dict[str, Any]], draws: d
             f"(<= {100 * TimingOptions().max_acceleration_inconsistency:g} %); fewest samples {sr['samples']:.0f}"),
         Row(sec, "min position room (fraction of the joint range)", sr["room"], "", f">= -{LIMIT_REL:g}", bool(sr["room"] >= -LIMIT_REL),
             "re-check from the samples" + unret("room", ".3g")),
-        Row(sec, "locked joint motion (max over lines)", sr["locked"], "rad", "= 0 bit-exact", bool(sr["locked"] == 0.0 and sr["moves"] == 0),
+        Row(sec, "locked joint motion (max over lines)", sr["locked"], "rad", "= 0 bit-exact",
+            bool(sr["locked"] == 0.0 and sr["moves"] == 0),
             f"re-check: {sr['moves']} lines with the locked column not bit-exact or nonzero derivatives" + unret("moves", "d")),
         Row(sec, "attitude deviation max |γ_i| median (info)", float(np.median(att)) if att.size else float("nan"), "deg",
             note=f"max {att.max() if att.size else float('nan'):.3g}°; paper's cases: < 2°"),
@@ -512,7 +514,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         (f"random lines: {cfg.per_joint} per locked joint x 6; q0 ~ U[q_min + {EDGE}, q_max - {EDGE}], joint j locked at q0[j-1], "
          f"goal FK(q0 + d), |d_i| ~ U{list(PERTURB)} rad with random sign on the free joints; {cfg.repeats} timed passes"),
         (f"machine: {platform.machine()}, {os.cpu_count()} CPUs, numba threads {numba.get_num_threads()}, load average "
-         f"{' '.join(f'{x:.2f}' for x in load0)} -> {' '.join(f'{x:.2f}' for x in load1)} (start -> end; shared and noisy: medians reported)"),
+         f"{' '.join(f'{x:.2f}' for x in load0)} -> {' '.join(f'{x:.2f}' for x in load1)} "
+         "(start -> end; shared and noisy: medians reported)"),
         (f"python {platform.python_version()}, numpy {np.__version__}, numba {numba.__version__}, toppra {version('toppra')}, "
          f"ruckig {version('ruckig')}, scipy {version('scipy')}, casadi {version('casadi')}"),
         f"warm-up (every code path once before timing: numba compile / cache load, imports): {warm_s:.2f} s",

@@ -29,7 +29,8 @@ for joint in range(1, 7):
     if r.success:
         line = r.timing.duration  # the fault-tolerant line alone
         print(f"{joint:>5}  {math.degrees(r.locked_angle):>9.3f}°  {'yes':>8}  {math.degrees(r.gamma):>9.4f}  "
-              f"{line:>8.3f}  {r.trajectory.duration:>9.3f}  candidate {r.grasp.candidates.index(r.candidate) + 1} of {len(r.grasp.candidates)}")
+              f"{line:>8.3f}  {r.trajectory.duration:>9.3f}  "
+              f"candidate {r.grasp.candidates.index(r.candidate) + 1} of {len(r.grasp.candidates)}")
     else:
         print(f"{joint:>5}  {math.degrees(r.locked_angle or math.nan):>9.3f}°  {'no':>8}  {'—':>9}  {'—':>8}  {'—':>9}  "
               f"{r.stage}: {r.reason[:110]}")

@@ -63,7 +63,8 @@ def _parser() -> argparse.ArgumentParser:
                        description="Monte-Carlo workspaces of the healthy arm and of the arm with the problem's joint locked.")
     w.add_argument("file", help="the problem file (TOML)")
     _out(w)
-    w.add_argument("--samples", type=int, default=200_000, help="joint configurations sampled per workspace (default 200000, at least 1000)")
+    w.add_argument("--samples", type=int, default=200_000,
+                   help="joint configurations sampled per workspace (default 200000, at least 1000)")
     w.add_argument("--voxel-mm", type=float, default=100.0, help="voxel edge [mm] of the volume estimate (default 100)")
     w.add_argument("--json", action="store_true", help="print workspace.json to stdout instead of the summary")
     w.add_argument("--no-plots", action="store_true", help="skip the PNG plot")
@@ -256,7 +257,7 @@ def _verify(args: argparse.Namespace) -> int:
         for f in fails:
             print(f"  - {f}")
         return INFEASIBLE
-    from .summary import length
+    from .units import length
 
     fig, tr = v.figures, rec.trajectory
     dev, cmin = fig.get("path_deviation"), fig.get("clearance_min")

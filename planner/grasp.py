@@ -290,7 +290,8 @@ def _seeds(locked, T0, env: Envelope, slide_samples: int, tilt_samples: int):
     slides = np.linspace(s_lo, s_hi, max(1, slide_samples)) if s_hi > s_lo else np.array([s_lo])
     tilts = [(0.0, 0.0)]
     if env.tilt > 0:  # the centre and a ring at the full tilt; the NLP moves freely in between
-        tilts += [(env.tilt * math.cos(a), env.tilt * math.sin(a)) for a in np.linspace(0, 2 * math.pi, max(1, tilt_samples), endpoint=False)]
+        ring = np.linspace(0, 2 * math.pi, max(1, tilt_samples), endpoint=False)
+        tilts += [(env.tilt * math.cos(a), env.tilt * math.sin(a)) for a in ring]
     out: list[tuple[float, float, tuple[float, float], np.ndarray, Branch]] = []
     for s in slides:
         for t in tilts:

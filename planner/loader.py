@@ -319,7 +319,8 @@ def _planner(t: Table | None, arm: Arm) -> PlannerOptions:
     if tilt >= 0.5 * math.pi:
         raise t.err(t.given("line_tilt", "angle"), f"{math.degrees(tilt):.6g}° (expected a tilt tolerance below 90°)")
     if tilt > 0 and mode != "optimization":
-        raise t.err(t.given("line_tilt", "angle"), "a tilt tolerance along the line needs mode = 'optimization' (continuation keeps the axis)")
+        raise t.err(t.given("line_tilt", "angle"),
+                    "a tilt tolerance along the line needs mode = 'optimization' (continuation keeps the axis)")
     paths = _paths(t)
     t.finish()
     return PlannerOptions(100 if n is None else n, step, mode, float(period), w, trajopt, float(dev), float(tilt), float(att), paths)

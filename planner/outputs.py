@@ -65,7 +65,7 @@ def plan_plots(r: "PlanResult", od: io.OutputDir) -> list[str]:
         c = r.candidate
         base = p.goal.pose if c is None else p.envelope.base(p.goal.pose, c.slide, c.tilt)
         sw = sweep_problem(p, T=base, theta=r.failure.angle, **zoom(p))
-        plots.plot_locked_joint(sw, od.file("gamma_sweep.png"), highlight=r.branch, target=_target(r))
+        plots.plot_locked_joint(sw, od.file("gamma_sweep.png"), highlight=r.branch, target=_target(r), chosen=r.gamma)
         out.append("gamma_sweep.png")
     return out
 

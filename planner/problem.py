@@ -126,7 +126,8 @@ class PlannerOptions:
     paths: tuple[str, ...] = ("line",)
 
     def __post_init__(self) -> None:
-        if isinstance(self.waypoints, bool) or not isinstance(self.waypoints, (int, np.integer)) or not 1 <= self.waypoints <= MAX_WAYPOINTS:
+        n = self.waypoints
+        if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or not 1 <= n <= MAX_WAYPOINTS:
             raise InputError(f"planner.waypoints: expected an integer 1..{MAX_WAYPOINTS}, got {echo(self.waypoints)}")
         if self.max_step is not None:
             object.__setattr__(self, "max_step", check_scalar(self.max_step, "planner.max_step", positive=True))

@@ -6,6 +6,8 @@ import math
 from importlib import metadata
 from typing import TYPE_CHECKING, Any
 
+from .units import length
+
 if TYPE_CHECKING:
     from .grasp import GraspCandidate
     from .result import PlanResult
@@ -38,7 +40,8 @@ def summary(r: "PlanResult") -> str:
                  + (f", slide {c.slide * 1e3:.1f} mm" if c.slide else "")
                  + (f", tilt {math.degrees(math.hypot(*c.tilt)):.3f}°" if any(c.tilt) else "")
                  + (f", clearance {c.clearance * 1e3:.1f} mm" if c.clearance is not None else "")
-                 + f", manipulability {c.manipulability:.4f}; candidate {_rank(r)} of {sum(x.feasible for x in r.grasp.candidates)} feasible")
+                 + f", manipulability {c.manipulability:.4f}; candidate {_rank(r)} of "
+                 f"{sum(x.feasible for x in r.grasp.candidates)} feasible")
     att, tol = fig.get("attitude_deviation"), r.problem.planner.max_attitude_deviation
     if r.trajectory.duration == 0.0:
         lines.append("  motion  : none — the arm is already at the grasp (a plan of one sample)")
@@ -61,14 +64,6 @@ def summary(r: "PlanResult") -> str:
         lines.append(f"  clearance: min {cmin * 1e3:.1f} mm at t = {ct:.3f} s over {int(cn)} samples "
                      f"(required {r.problem.envelope.min_clearance * 1e3:.1f} mm)")
     return "\n".join(lines)
-
-
-def length(m: float) -> str:
-    """A length in the unit that reads best: mm, µm or nm (below a nm, in m with an exponent)."""
-    for unit, f in (("mm", 1e3), ("µm", 1e6), ("nm", 1e9)):
-        if abs(m) * f >= 1:
-            return f"{m * f:.2g} {unit}"
-    return f"{m:.1e} m"
 
 
 def _rank(r: "PlanResult") -> int:

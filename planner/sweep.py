@@ -18,7 +18,8 @@ from robot.gamma import AXES, GammaRoots, roots_on_grid, sweep_kernel, unwrap_br
 @dataclass(frozen=True, eq=False)
 class BranchCurve:
     """One IK branch along the sweep: joints ``q (G, 6)`` [rad], unwrapped along γ (gaps bridged, so
-    a piece after a gap continues the one before it; NaN where the branch does not exist); ``exists (G,)``; ``joint_range`` (min, max) of the locked joint
+    a piece after a gap continues the one before it; NaN where the branch does not exist);
+    ``exists (G,)``; ``joint_range`` (min, max) of the locked joint
     over the sweep and ``joint_range_within`` over |γ| ≤ γ_max [rad] (None where it never exists)."""
 
     branch: Branch
@@ -79,8 +80,13 @@ def _window_values(v: np.ndarray, win: np.ndarray) -> np.ndarray:
 
 
 def _range(v: np.ndarray) -> tuple[float, float] | None:
+    """(min, max) [rad] of an unwrapped curve, shifted by whole turns so that min lies in [−π, π)."""
     v = v[np.isfinite(v)]
-    return (float(v.min()), float(v.max())) if v.size else None
+    if not v.size:
+        return None
+    lo, hi = float(v.min()), float(v.max())
+    k = math.floor((lo + math.pi) / (2 * math.pi))
+    return lo - 2 * math.pi * k, hi - 2 * math.pi * k
 
 
 def sweep_gamma(

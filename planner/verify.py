@@ -279,7 +279,7 @@ def _lower_bound(problem: "Problem", rec: PlanRecord, fig: dict[str, float]) -> 
         try:
             if Ruckig(1).calculate(inp, out) in (Result.Working, Result.Finished):
                 bound = max(bound, float(out.duration))
-        except Exception:  # noqa: BLE001 - a bound Ruckig cannot compute is simply not used
+        except Exception:
             continue
     took = float(tr.t[k1] - tr.t[k0])
     fig["duration_lower_bound"] = bound

@@ -268,7 +268,7 @@ QF = np.array([5, 60, 65, 10, -120, 90]) * DEG
 @pytest.fixture(scope="module")
 def line_case(arm):
     """The paper's first line (Figs 11–13): joint 2 locked at 60°."""
-    from planner.motion import plan_line
+    from planner.pipeline import plan_line
 
     r = plan_line(arm, 2, np.array([0, 60, 30, 10, -80, 30]) * DEG, arm.fk(QF), n=100)
     assert r.success, r.reason
@@ -279,11 +279,10 @@ def line_case(arm):
 def failure_case(arm):
     """The paper's second case (Figs 17–19): joint 2 seizes at 52.0547° on the way, the others stop,
     the line follows."""
-    from planner.grasp import Envelope
-    from planner.motion import plan_after_failure
+    from planner import Envelope, Failure, Goal, PlannerOptions, Problem, plan
 
-    r = plan_after_failure(arm, np.array([0, 30, 30, 10, -80, 30]) * DEG, QF, 2, at_angle=52.0547 * DEG,
-                           envelope=Envelope(gamma_range=(-10.0001 * DEG, 10.0001 * DEG)), n=100)
+    r = plan(Problem(arm, Failure(2, "at_angle", 52.0547 * DEG, nominal_q=QF), np.array([0, 30, 30, 10, -80, 30]) * DEG,
+                     Goal(arm.fk(QF), QF), Envelope(gamma_range=(-10.0001 * DEG, 10.0001 * DEG)), PlannerOptions(waypoints=100)))
     assert r.success, r.reason
     return r
 
@@ -346,7 +345,7 @@ def test_joint_motion_png(arm, line_case, tmp_path):
 
 
 def test_joint_motion_of_a_failure_with_events(arm, failure_case, tmp_path):
-    tr, stop = failure_case.trajectory, failure_case.stop
+    tr, stop = failure_case.trajectory, failure_case.failure.stop
     assert tr.locked_joint is None  # joined: joint 2 moves, then seizes
     events = {"joint 2 seizes": stop.t_fail, "line starts": stop.stop.t[-1]}
     fig = plot_joint_motion(tr, arm, tmp_path / "fig17.png", events=events, locked_joint=2)
@@ -370,7 +369,7 @@ def test_joint_motion_of_a_failure_with_events(arm, failure_case, tmp_path):
 
 
 def test_tool_path_png(arm, line_case, tmp_path):
-    tr, line = line_case.trajectory, line_case.line
+    tr, line = line_case.trajectory, line_case.path.line
     path = tmp_path / "fig12_13.png"
     fig = plot_tool_path(tr, arm, line, path)
     assert_png(path, *px(PATH_FIGSIZE))
@@ -391,7 +390,7 @@ def test_tool_path_png(arm, line_case, tmp_path):
     assert unit in ("distance [pm]", "distance [nm]", "distance [µm]", "distance [mm]")
     scale = {"pm": 1e12, "nm": 1e9, "µm": 1e6, "mm": 1e3}[unit[10:-1]]
     d = np.asarray(data_lines(ax_d)[0].get_ydata(), float)
-    assert np.nanmax(d) / scale == pytest.approx(line_case.verification.figures["path_deviation"], rel=1e-6, abs=1e-15)
+    assert np.nanmax(d) / scale == pytest.approx(line_case.acceptance.figures["path_deviation"], rel=1e-6, abs=1e-15)
     assert 1.0 <= np.nanmax(d) < 1000.0  # the unit is chosen so the numbers are readable
     # the attitude's deviation from the slerp peaks at the waypoints' largest |γ| (5.9° on this line)
     a = np.asarray(data_lines(ax_a)[0].get_ydata(), float)
@@ -406,7 +405,7 @@ def test_tool_path_png(arm, line_case, tmp_path):
 
 
 def test_tool_path_of_a_failure_from_line_start(arm, failure_case, tmp_path):
-    tr, stop, motion = failure_case.trajectory, failure_case.stop, failure_case.motion
+    tr, stop, motion = failure_case.trajectory, failure_case.failure.stop, failure_case.path
     t_line = float(stop.stop.t[-1])
     fig = plot_tool_path(tr, arm, motion.line, tmp_path / "fig18_19.png", line_start=t_line,
                          events={"joint 2 seizes": stop.t_fail})
@@ -460,7 +459,7 @@ def test_motion_plots_reject_bad_input(arm, line_case, failure_case):
     from robot.workspace import Workspace
 
     tr = line_case.trajectory
-    a, c = line_case.line.line[0, :3, 3], line_case.line.line[-1, :3, 3]
+    a, c = line_case.path.line.line[0, :3, 3], line_case.path.line.line[-1, :3, 3]
     cases = [
         (lambda: plot_joint_motion(replace(tr, q=tr.q[:, :5]), arm), "traj"),
         (lambda: plot_joint_motion(replace(tr, t=tr.t[:-1]), arm), "traj"),

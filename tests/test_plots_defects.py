@@ -95,11 +95,10 @@ def case2_fig(case2_sweep, edge_root):
 
 @pytest.fixture(scope="module")
 def failure_case(arm):
-    from planner.grasp import Envelope
-    from planner.motion import plan_after_failure
+    from planner import Envelope, Failure, Goal, PlannerOptions, Problem, plan
 
-    r = plan_after_failure(arm, np.array([0, 30, 30, 10, -80, 30]) * DEG, QF, 2, at_angle=52.0547 * DEG,
-                           envelope=Envelope(gamma_range=(-10.0001 * DEG, 10.0001 * DEG)), n=100)
+    r = plan(Problem(arm, Failure(2, "at_angle", 52.0547 * DEG, nominal_q=QF), np.array([0, 30, 30, 10, -80, 30]) * DEG,
+                     Goal(arm.fk(QF), QF), Envelope(gamma_range=(-10.0001 * DEG, 10.0001 * DEG)), PlannerOptions(waypoints=100)))
     assert r.success, r.reason
     return r
 
@@ -203,7 +202,7 @@ def test_position_limits_are_drawn_on_scale_and_named_off_it(arm, failure_case):
 
 
 def test_the_recovery_line_has_its_own_view_with_its_ends(arm, failure_case):
-    tr, stop, motion = failure_case.trajectory, failure_case.stop, failure_case.motion
+    tr, stop, motion = failure_case.trajectory, failure_case.failure.stop, failure_case.path
     fig = plot_tool_path(tr, arm, motion.line, line_start=float(stop.stop.t[-1]), events={"joint 2 seizes": stop.t_fail})
     views = [ax for ax in fig.axes if ax.name == "3d"]
     assert len(views) == 2
@@ -221,9 +220,9 @@ def test_the_recovery_line_has_its_own_view_with_its_ends(arm, failure_case):
 
 
 def test_units_are_the_terminals(arm, failure_case, case2_fig):
-    tr, stop = failure_case.trajectory, failure_case.stop
+    tr, stop = failure_case.trajectory, failure_case.failure.stop
     figs = [case2_fig, plot_joint_motion(tr, arm, locked_joint=2),
-            plot_tool_path(tr, arm, failure_case.motion.line, line_start=float(stop.stop.t[-1]))]
+            plot_tool_path(tr, arm, failure_case.path.line, line_start=float(stop.stop.t[-1]))]
     for fig in figs:
         t = all_text(fig)
         assert "deg" not in t and "um" not in t.replace("umn", "")  # "°", "°/s", "µm", never "deg"/"um"

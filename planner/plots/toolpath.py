@@ -14,13 +14,13 @@ import numpy as np
 
 from robot.errors import InputError
 
+from ..units import length_unit
 from ._common import (
     DEG,
     MM,
     PATH_FIGSIZE,
     SEC,
     SPARSE,
-    UM,
     XYZ_COLORS,
     few_ticks,
     lay_out,
@@ -171,17 +171,6 @@ def _poses(traj: JointTrajectory, arm: Arm, q: np.ndarray) -> np.ndarray:
     return np.asarray(arm.fk(q), dtype=np.float64)
 
 
-def _length_unit(m: float) -> tuple[float, str]:
-    """A scale and unit for lengths up to ``m`` [m]: pm, nm, µm or mm."""
-    if m < 1e-9:
-        return 1e12, "pm"
-    if m < 1e-6:
-        return 1e9, "nm"
-    if m < 1e-3:
-        return 1e6, UM
-    return 1e3, MM
-
-
 def _pose_panels(ax_p: Axes, ax_e: Axes, tp: _Path) -> list[EdgeLabels]:
     """Position [mm] and ZYX Euler angles [°] against time, each curve named right of its panel at
     its last value (no legend box over the curves)."""
@@ -206,7 +195,7 @@ def _error_panels(ax_d: Axes, ax_a: Axes, tp: _Path) -> None:
     """The distance from the line and the angle to the slerped attitude against time, peaks circled."""
     t, mk = tp.t, "." if len(tp.t) < SPARSE else None
     dmax, amax = float(np.nanmax(tp.dist)), float(np.nanmax(tp.att))
-    scale, dunit = _length_unit(dmax)
+    scale, dunit = length_unit(dmax)
     kd, ka = int(np.nanargmax(tp.dist)), int(np.nanargmax(tp.att))
     ax_d.plot(t, tp.dist * scale, color=_PATH, lw=1.4, marker=mk, ms=4, label="distance from the line")
     ax_a.plot(t, tp.att, color="#9467bd", lw=1.4, marker=mk, ms=4, label="angle to the slerped attitude")

@@ -28,7 +28,7 @@ from ._inputs import check_count, check_workspace
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
     from matplotlib.figure import Figure
-    from mpl_toolkits.mplot3d import Axes3D  # type: ignore[import-untyped]  # mplot3d ships no type stubs
+    from mpl_toolkits.mplot3d import Axes3D  # mplot3d ships no type stubs
 
     from robot.workspace import Workspace
 
