@@ -18,7 +18,7 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
-TARGET = 3.0
+TARGET = 4.0  # issue 9: the main job may take up to 4 s once plots are drawn in-process
 #: The installed console script beside this interpreter (what a user runs), else the module.
 _SCRIPT = Path(sys.executable).parent / "ftplan"
 COMMAND = [str(_SCRIPT)] if _SCRIPT.exists() else [sys.executable, "-m", "planner.cli"]

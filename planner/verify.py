@@ -40,8 +40,7 @@ __all__ = ["FIGURES", "PlanRecord", "Verification", "VerifyTolerances", "clearan
 
 def verify_joined(
     arm: Kinematics, traj: JointTrajectory, *, joint: int, angle: float, t_fail: float, t_line: float,
-    goal_pose: np.ndarray, line: tuple[np.ndarray, np.ndarray] | None = None, tol: VerifyTolerances = VerifyTolerances(),
-    period: float | None = None,
+    goal_pose: np.ndarray, tol: VerifyTolerances = VerifyTolerances(), period: float | None = None,
 ) -> Verification:
     """Check a failure-during-motion trajectory as a whole: the nominal motion (``t < t_fail``)
     from rest, the stop (``t_fail ≤ t ≤ t_line``) with ``joint`` (1..6) held at ``angle`` [rad] bit
@@ -50,7 +49,7 @@ def verify_joined(
     qdd may change across a junction only as their v, a and j limits allow over the actual
     interval, and the failed joint is held from the seizure on. The failed joint's own seizure (its
     velocity dropping to 0) is the failure, not a planned motion, and is not held to its limits.
-    ``line`` is accepted for compatibility and must match the segment (it is re-derived)."""
+    The line's segment is re-derived: from where the stop ends to ``goal_pose``."""
     t = np.asarray(traj.t, float)
     if len(t) < 2 or np.any(np.diff(t) <= 0):
         return Verification(False, ("time does not increase strictly (or too few samples)",), _figures({}))

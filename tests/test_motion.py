@@ -124,8 +124,8 @@ def test_joined_verification_catches_a_jump_at_the_seizure(arm):
     assert r.success and r.acceptance.ok, r.reason
     tr = r.trajectory
     stop = r.failure.stop
-    kw = dict(joint=2, angle=stop.angle, t_fail=stop.t_fail, t_line=float(stop.stop.t[-1]),
-              goal_pose=r.candidate.pose, line=(r.path.line.line[0, :3, 3], r.path.line.line[-1, :3, 3]))
+    kw = dict(joint=2, angle=stop.angle, t_fail=stop.t_fail, t_line=float(stop.stop.t[-1]), goal_pose=r.candidate.pose)
+    assert verify_joined(arm, tr, **kw).ok
     k = int(np.searchsorted(tr.t, stop.t_fail))
     q = tr.q.copy()
     q[k:, 0] += 0.01  # joint 1 jumps by 0.57° at the seizure
