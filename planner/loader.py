@@ -27,6 +27,7 @@ from robot import Arm
 from robot.arm import PAPER_DH
 from robot.checks import echo
 from robot.errors import InputError
+from robot.kinematics import LIMIT_RANGE, MAX_JOINT_RANGE
 from robot.shapes import MESH_SUFFIXES, SPEC_KINDS
 
 from .envelope import MAX_WEIGHT, Envelope, GraspWeights
@@ -49,8 +50,6 @@ from .table import Table, array
 from .trajectory import DEFAULT_PERIOD
 
 PRESETS = ("paper",)
-#: Accepted rate limits (SI): far beyond any arm both ways, they keep the timing's work bounded.
-LIMIT_RANGE = {"v_max": (1e-3, 1e3), "a_max": (1e-3, 1e5), "j_max": (1e-2, 1e7)}
 #: Positions and sizes in a problem file must lie within this many metres of the origin / be this large at most.
 MAX_LENGTH = 1e4
 #: A problem file larger than this [bytes] is refused before parsing (the shipped ones are ~2 kB).
@@ -142,6 +141,10 @@ def _limits(lim: Table) -> dict[str, np.ndarray]:
         k = int(np.argmax(lo >= hi))
         raise lim.err(lim.given("q_max", "angle"), f"joint {k + 1}: q_max {math.degrees(hi[k]):.6g}° <= q_min "
                       f"{math.degrees(lo[k]):.6g}° (expected q_min < q_max)")
+    if np.any(hi - lo > MAX_JOINT_RANGE):
+        k = int(np.argmax(hi - lo > MAX_JOINT_RANGE))
+        raise lim.err(lim.given("q_max", "angle"), f"joint {k + 1}'s range is {math.degrees(hi[k] - lo[k]):.6g}° "
+                      "(expected at most three turns, 1080°: each turn multiplies the IK solutions)")
     return kw
 
 

@@ -66,26 +66,64 @@ def limits(arm: Kinematics, q: np.ndarray, d: dict[str, np.ndarray], dt: np.ndar
 
 def consistency(arm: Kinematics, q: np.ndarray, d: dict[str, np.ndarray], dt: np.ndarray,
                 tol: dict[str, float]) -> Found:
-    """The sampled derivative must be the derivative: the difference quotient of the order below
-    equals the trapezoid of it up to O(h²·next derivative). Measured relative to the joint's own
-    peak of that derivative (not only to its limit), so a motion too fast for the sample period —
-    one the samples do not resolve — fails. Jerk may jump, so it is not tested itself."""
+    """The sampled derivatives must be the derivatives of the samples.
+
+    Velocity and acceleration: the difference quotient of the order below against the trapezoid of
+    the sampled derivative. With the jerk within its limit j between samples, the trapezoid rule
+    bounds the disagreement by h²·j/12 for the velocity and by h·j/4 for the acceleration (q̈ is
+    then j-Lipschitz); more than that (with 50 % slack) means a wrong column. And relative to the
+    joint's own peak of that derivative, ``tol`` bounds it too: a motion too fast for the sample
+    period — one the samples do not resolve — fails even inside every limit.
+
+    Jerk: the difference quotient of q̈ over an interval is the mean jerk there; the sampled jerk
+    must agree with it on average over the motion (:data:`JERK_MEAN_TOL`)."""
     fails: list[str] = []
     fig: dict[str, float] = {}
     if not len(dt):
         return fails, fig
+    h = dt[:, None]
+    bounds = {"velocity": 1.5 * h * h * arm.j_max / 12.0, "acceleration": 1.5 * h * arm.j_max / 4.0}
     for (name, attr, lim_name), below in zip(ORDERS[:2], (q, d["qd"]), strict=True):
         x = d[attr]
-        err = np.abs(np.diff(below, axis=0) / dt[:, None] - 0.5 * (x[1:] + x[:-1])).max(axis=0)
+        err = np.abs(np.diff(below, axis=0) / h - 0.5 * (x[1:] + x[:-1]))
         scale = np.maximum(np.abs(x).max(axis=0), 1e-3 * getattr(arm, lim_name))
-        rel = err / scale
+        rel = err.max(axis=0) / scale
         fig[f"{name}_consistency"] = float(rel.max())
-        if rel.max() > tol[name]:
-            j = int(np.argmax(rel))
-            fails.append(f"joint {j + 1}: sampled {name} disagrees with the finite difference of the samples by "
-                         f"{err[j]:.3g} ({rel[j] * 100:.3g}% of its peak; expected within {tol[name] * 100:g}%): "
+        over = err - bounds[name] - 1e-12
+        if np.any(over > 0):
+            k, jj = np.unravel_index(int(np.argmax(over)), over.shape)
+            fails.append(f"joint {jj + 1}: sampled {name} disagrees with the finite difference of the samples by "
+                         f"{err[k, jj]:.3g} at sample {k}, more than the jerk limit allows between samples "
+                         f"({bounds[name][k, jj]:.3g})")
+        elif rel.max() > tol[name]:
+            jj = int(np.argmax(rel))
+            fails.append(f"joint {jj + 1}: sampled {name} disagrees with the finite difference of the samples by "
+                         f"{rel[jj] * 100:.3g}% of its peak (expected within {tol[name] * 100:g}%): "
                          "the samples do not resolve the motion")
+    fails += _jerk_mean(d, h, fig)
     return fails, fig
+
+
+#: The jerk column's mean disagreement with the finite difference of the accelerations, relative to
+#: the mean |Δq̈/h| on the joint: at most this. Jerk is piecewise constant and switches between
+#: samples, so single intervals disagree by design (measured ≤ 10 % on average over a motion); a
+#: zeroed, negated or stale jerk column disagrees by 100 % or more.
+JERK_MEAN_TOL = 0.3
+
+
+def _jerk_mean(d: dict[str, np.ndarray], h: np.ndarray, fig: dict[str, float]) -> list[str]:
+    """The sampled jerk on average agrees with Δq̈/h (see :data:`JERK_MEAN_TOL`)."""
+    fd = np.diff(d["qdd"], axis=0) / h
+    trap = 0.5 * (d["qddd"][1:] + d["qddd"][:-1])
+    den = np.abs(fd).mean(axis=0)
+    moving = np.abs(fd).max(axis=0) > 1e-6
+    rel = np.where(moving, np.abs(fd - trap).mean(axis=0) / np.maximum(den, 1e-300), 0.0)
+    fig["jerk_consistency"] = float(rel.max())
+    if rel.max() > JERK_MEAN_TOL:
+        jj = int(np.argmax(rel))
+        return [f"joint {jj + 1}: sampled jerk disagrees with the finite difference of the accelerations by "
+                f"{rel[jj] * 100:.3g}% on average (expected within {JERK_MEAN_TOL * 100:g}%)"]
+    return []
 
 
 def locked(q: np.ndarray, d: dict[str, np.ndarray], joint: int, angle: float) -> Found:

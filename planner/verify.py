@@ -26,9 +26,12 @@ from typing import TYPE_CHECKING, Any, Protocol
 import numpy as np
 
 from robot import Kinematics
+from robot.checks import check_array, check_joints, check_scalar, echo
+from robot.errors import InputError
 
 from . import sample_checks as sc
 from .trajectory import PHASES, JointTrajectory
+from .verify_reference import Prefix, grasp_pose, prefix
 from .verify_samples import FIGURES, Verification, VerifyTolerances, _figures, _merge, verify
 
 if TYPE_CHECKING:
@@ -112,18 +115,21 @@ def _path(arm: Kinematics, tr: JointTrajectory, k0: int, goal: np.ndarray, tol: 
         return ["the plan has no fault-tolerant path"], fig
     for n, name in enumerate(names):
         idx = np.flatnonzero(ph == name)
+        if np.any(np.diff(idx) != 1):
+            fails.append(f"{name}: its samples are split by other phases (expected one contiguous phase)")
+            continue
         start = int(idx[0]) - 1 if idx[0] > 0 else int(idx[0])
         sub = _sub(tr, np.arange(start, int(idx[-1]) + 1), joint, angle)
         P0 = arm.fk(sub.q[0])
         if name == "line":
-            kw: dict[str, Any] = {"line": (P0[:3, 3], goal[:3, 3]), "goal_pose": goal}
-        elif name == "reorient":
-            kw = {"line": (P0[:3, 3], P0[:3, 3]), "goal_pose": P0}
+            kw: dict[str, Any] = {"line": (P0[:3, 3], goal[:3, 3]), "goal_pose": goal, "tol": tol}
+        elif name == "reorient":  # the tool stands still: position and attitude to the pose tolerance
+            kw = {"line": (P0[:3, 3], P0[:3, 3]), "goal_pose": P0,
+                  "tol": replace(tol, path_deviation=tol.pose, attitude=tol.pose)}
         else:
             fails.append(f"{name}: an unknown path phase (expected line or reorient)")
             continue
-        rest: bool | str = "end" if n == 0 and moving_start else True
-        v = verify(arm, sub, at_rest=rest, tol=tol, period=period, **kw)
+        v = verify(arm, sub, at_rest="end" if n == 0 and moving_start else True, period=period, **kw)
         fails.extend(f"{name}: {f}" for f in v.failures)
         _merge(fig, {k: x for k, x in v.figures.items() if x is not None and k not in ("duration", "samples")})
     if names[-1] != "line":
@@ -137,7 +143,7 @@ class PlanRecord:
     """What a plan claims, the input of :func:`verify_plan`: the ``trajectory`` with its phase
     labels, the grasp it chose (``gamma`` [rad], ``slide`` [m], ``tilt`` (t1, t2) [rad]), the path
     ``strategy``, the seizure time ``t_fail`` [s] (None for a joint already locked) and the
-    ``locked_angle`` [rad] it held the failed joint at."""
+    ``locked_angle`` [rad] it held the failed joint at. Validated on construction."""
 
     trajectory: JointTrajectory
     gamma: float
@@ -146,6 +152,30 @@ class PlanRecord:
     strategy: str
     t_fail: float | None
     locked_angle: float
+
+    def __post_init__(self) -> None:
+        tr = self.trajectory
+        if not isinstance(tr, JointTrajectory):
+            raise InputError(f"trajectory: expected a planner.trajectory.JointTrajectory, got {type(tr).__name__}")
+        t = check_array(tr.t, "trajectory.t", ())
+        if t.ndim != 1 or len(t) < 1:
+            raise InputError(f"trajectory.t: expected shape (K,) with K >= 1, got {t.shape}")
+        arrays = {k: check_joints(getattr(tr, k), f"trajectory.{k}") for k in ("q", "qd", "qdd", "qddd")}
+        for k, a in arrays.items():
+            if a.shape != (len(t), 6):
+                raise InputError(f"trajectory.{k}: expected shape ({len(t)}, 6), got {a.shape}")
+        ph = np.asarray(tr.phase)
+        if ph.shape != t.shape or not all(isinstance(x, (str, np.str_)) for x in ph.tolist()):
+            raise InputError(f"trajectory.phase: expected one label (a string) per sample, got {echo(tr.phase)}")
+        object.__setattr__(self, "trajectory", replace(tr, t=t, phase=ph.astype(str), **arrays))
+        for name in ("gamma", "slide", "locked_angle"):
+            object.__setattr__(self, name, check_scalar(getattr(self, name), name))
+        tilt = check_array(self.tilt, "tilt", (2,), allow_batch=False)
+        object.__setattr__(self, "tilt", (float(tilt[0]), float(tilt[1])))
+        if self.t_fail is not None:
+            object.__setattr__(self, "t_fail", check_scalar(self.t_fail, "t_fail", nonneg=True))
+        if not isinstance(self.strategy, str) or not self.strategy:
+            raise InputError(f"strategy: expected the path strategy's name, got {echo(self.strategy)}")
 
 
 class _HasRecord(Protocol):
@@ -166,19 +196,30 @@ def verify_plan(problem: "Problem", plan: "PlanRecord | _HasRecord", *, scene: A
     """Verify a plan (a :class:`PlanRecord`, or anything with a ``record``, such as a
     :class:`planner.result.PlanResult`) against ``problem``; see the module docstring. ``scene``:
     the problem's :class:`robot.collision.ClearanceScene` if already built (else built here)."""
-    rec = plan if isinstance(plan, PlanRecord) else plan.record
+    from .problem import Problem
+
+    if not isinstance(problem, Problem):
+        raise InputError(f"problem: expected a planner.Problem, got {type(problem).__name__}")
+    rec = plan if isinstance(plan, PlanRecord) else getattr(plan, "record", plan)
     if rec is None:
         return Verification(False, ("the plan has no trajectory to verify",), _figures({}))
-    tr = rec.trajectory
-    fig: dict[str, float] = {"duration": float(tr.t[-1] - tr.t[0]) if len(tr) else 0.0, "samples": float(len(tr))}
-    bad = _shape(tr)
-    if bad:
-        return Verification(False, (bad,), _figures(fig))
-    env, opts = problem.envelope, problem.planner
+    if not isinstance(rec, PlanRecord):
+        raise InputError(f"plan: expected a planner.verify.PlanRecord or a PlanResult, got {type(plan).__name__}")
+    with np.errstate(all="ignore"):  # a bad plan's NaN fails a check below; it must not print warnings
+        return _verify_plan(problem, rec, scene)
+
+
+def _verify_plan(problem: "Problem", rec: PlanRecord, scene: Any) -> Verification:
+    tr, env, opts = rec.trajectory, problem.envelope, problem.planner
+    fig: dict[str, float] = {"duration": float(tr.t[-1] - tr.t[0]), "samples": float(len(tr))}
+    if not all(np.all(np.isfinite(x)) for x in (tr.t, tr.q, tr.qd, tr.qdd, tr.qddd)):
+        return Verification(False, ("samples contain NaN or inf",), _figures(fig))
     fails: list[str] = []
     if not env.contains(rec.gamma, rec.slide, rec.tilt):
         fails.append("the recorded grasp lies outside the problem's envelope")
-    goal = env.pose(problem.goal.pose, rec.gamma, rec.slide, rec.tilt)  # re-derived, not read from the plan
+    if rec.strategy not in opts.paths:
+        fails.append(f"the plan's path strategy {rec.strategy!r} is not one the problem allows ({', '.join(opts.paths)})")
+    goal = grasp_pose(problem, rec.gamma, rec.slide, rec.tilt)  # re-derived, not read from the plan
     tol = VerifyTolerances(path_deviation=opts.path_deviation, attitude=opts.max_attitude_deviation)
     if tr.t[0] != 0.0:
         fails.append(f"the trajectory starts at t = {tr.t[0]:.6g} s, not 0")
@@ -190,20 +231,11 @@ def verify_plan(problem: "Problem", plan: "PlanRecord | _HasRecord", *, scene: A
     fails += f
     _merge(fig, g)
     fails += _lower_bound(problem, rec, fig)
+    warnings: list[str] = []
     if problem.geometry is not None:
-        fails += _clearance(problem, tr, fig, scene)
-    return Verification(not fails, tuple(fails), _figures(fig))
-
-
-def _shape(tr: JointTrajectory) -> str:
-    K = len(tr.t)
-    if K < 1 or any(np.shape(x) != (K, 6) for x in (tr.q, tr.qd, tr.qdd, tr.qddd)):
-        return f"shapes: t {np.shape(tr.t)}, q {np.shape(tr.q)}, qd {np.shape(tr.qd)} (expected (K,) and (K, 6), K >= 1)"
-    if len(tr.phase) != K:
-        return "the samples have no phase labels (nominal, stop, line)"
-    if not all(np.all(np.isfinite(x)) for x in (tr.t, tr.q, tr.qd, tr.qdd, tr.qddd)):
-        return "samples contain NaN or inf"
-    return ""
+        f, warnings = _clearance(problem, tr, fig, scene)
+        fails += f
+    return Verification(not fails, tuple(fails), _figures(fig), tuple(warnings))
 
 
 def _locked(problem: "Problem", rec: PlanRecord, goal: np.ndarray, tol: VerifyTolerances) -> tuple[list[str], dict[str, float]]:
@@ -217,7 +249,7 @@ def _locked(problem: "Problem", rec: PlanRecord, goal: np.ndarray, tol: VerifyTo
                      f"{math.degrees(angle):.6f}°")
     qd0 = problem.start_qd
     moving = qd0 is not None and bool(np.any(qd0))
-    if qd0 is not None and moving and np.abs(tr.qd[0] - qd0).max() > 1e-9 * max(1.0, float(np.abs(qd0).max())):
+    if qd0 is not None and moving and np.abs(tr.qd[0] - qd0).max() > START_VELOCITY_TOL * max(1.0, float(np.linalg.norm(qd0))):
         fails.append("the trajectory does not start with the problem's start velocity")
     if np.abs(tr.q[0] - problem.start_q).max() > 1e-12:
         fails.append("the trajectory does not start at the problem's start configuration")
@@ -225,37 +257,71 @@ def _locked(problem: "Problem", rec: PlanRecord, goal: np.ndarray, tol: VerifyTo
     return fails + f2, fig
 
 
+#: The start velocity must be the problem's to this fraction of its norm (1 rad/s at least): the
+#: timing projects it onto the path, accepting a miss up to this much.
+START_VELOCITY_TOL = 1e-6
+
+
 def _during_motion(problem: "Problem", rec: PlanRecord, goal: np.ndarray,
                    tol: VerifyTolerances) -> tuple[list[str], dict[str, float]]:
-    from .failure import seizure_time
-
+    """The samples before the path are the problem's nominal motion and stop, labelled as such,
+    re-derived here (:mod:`planner.verify_reference`); then each piece and the path are checked."""
     arm, f, tr = problem.arm, problem.failure, rec.trajectory
     if rec.t_fail is None:
         return ["the plan is for a joint already locked, the problem for a failure during motion"], {}
-    t_ref, nominal = seizure_time(arm, problem.start_q, problem.nominal_q, f.joint, at_time=f.time, at_angle=f.angle)
-    angle = float(f.angle) if f.angle is not None else float(nominal.at_time(t_ref)[0][f.joint - 1])
+    ref = prefix(problem)
+    if ref.error:
+        return [ref.error], {}
     fails: list[str] = []
-    if abs(rec.t_fail - t_ref) > 1e-9:
-        fails.append(f"the joint seizes at t = {rec.t_fail:.6f} s in the plan, at {t_ref:.6f} s in the problem")
-    if rec.locked_angle != angle:
+    if abs(rec.t_fail - ref.t_fail) > 1e-9:
+        fails.append(f"the joint seizes at t = {rec.t_fail:.6f} s in the plan, at {ref.t_fail:.6f} s in the problem")
+    if rec.locked_angle != ref.angle:
         fails.append(f"joint {f.joint} is held at {math.degrees(rec.locked_angle):.6f}°, not the seizure angle "
-                     f"{math.degrees(angle):.6f}°")
-    t, ph = np.asarray(tr.t), np.asarray(tr.phase)
-    if np.any((ph == "nominal") != (t < t_ref - 1e-12)):
-        fails.append("the samples labelled nominal are not exactly those before the problem's seizure time")
-    before = t < t_ref
+                     f"{math.degrees(ref.angle):.6f}°")
+    fails += _labels(tr, ref)
     fig: dict[str, float] = {}
-    if before.any():
-        q_ref = np.array([nominal.at_time(float(x))[0] for x in t[before]])
-        fig["nominal_deviation"] = miss = float(np.abs(q_ref - tr.q[before]).max())
-        if miss > 1e-9:
-            fails.append(f"the samples before the failure leave the problem's nominal motion by {miss:.3g} rad")
-    f2, g = _prefix(arm, tr, f.joint, angle, t_ref, tol, problem.planner.period)
+    f1, dev = _against_reference(tr, ref)
+    fails += f1
+    fig["nominal_deviation"] = dev
+    f2, g = _prefix(arm, tr, f.joint, ref.angle, ref.t_fail, tol, problem.planner.period)
     _merge(fig, g)
-    k0 = int(np.flatnonzero(np.isin(ph, PHASES))[-1]) if np.isin(ph, PHASES).any() else 0
-    f3, g = _path(arm, tr, k0, goal, tol, f.joint, angle, False, problem.planner.period)
+    k0 = int(np.searchsorted(tr.t, ref.t_path - 1e-9 * problem.planner.period))
+    f3, g = _path(arm, tr, min(k0, len(tr) - 1), goal, tol, f.joint, ref.angle, False, problem.planner.period)
     _merge(fig, g)
     return fails + f2 + f3, fig
+
+
+def _labels(tr: JointTrajectory, ref: Prefix) -> list[str]:
+    """Nominal strictly before the seizure, stop from it to the first grid time at rest, the path after."""
+    t, ph = np.asarray(tr.t), np.asarray(tr.phase)
+    eps = 1e-9 * max(1e-3, float(np.median(np.diff(t))) if len(t) > 1 else 1e-3)
+    want = np.where(t < ref.t_fail - 1e-12, "nominal", np.where(t <= ref.t_path + eps, "stop", ""))
+    bad = np.flatnonzero((want != "") & (ph != want) | (want == "") & np.isin(ph, PHASES))
+    if len(bad):
+        k = int(bad[0])
+        expected = want[k] or "a path phase"
+        return [f"sample {k} (t = {t[k]:.4f} s) is labelled '{ph[k]}', but the problem's motion there is {expected} "
+                f"(seizure at {ref.t_fail:.4f} s, rest at {ref.t_rest:.4f} s)"]
+    if t[-1] < ref.t_path - eps:
+        return [f"the trajectory ends at {t[-1]:.4f} s, before the healthy joints come to rest ({ref.t_rest:.4f} s)"]
+    return []
+
+
+def _against_reference(tr: JointTrajectory, ref: Prefix) -> tuple[list[str], float]:
+    """q, qd, qdd of every nominal and stop sample against the problem's own motion (to 1e-9)."""
+    idx = np.flatnonzero(np.isin(np.asarray(tr.phase), PHASES))
+    worst, where = 0.0, -1
+    for k in idx:
+        q, qd, qdd = ref.state(float(tr.t[k]))
+        if tr.t[k] >= ref.t_fail - 1e-12 and tr.phase[k] == "stop":
+            qd[ref.joint - 1] = qdd[ref.joint - 1] = 0.0
+        miss = max(float(np.abs(q - tr.q[k]).max()), float(np.abs(qd - tr.qd[k]).max()), float(np.abs(qdd - tr.qdd[k]).max()))
+        if miss > worst:
+            worst, where = miss, int(k)
+    if worst > 1e-9:
+        return [f"sample {where} (t = {tr.t[where]:.4f} s, {tr.phase[where]}) leaves the problem's nominal motion and stop by "
+                f"{worst:.3g} (rad, rad/s, rad/s²)"], worst
+    return [], worst
 
 
 def _lower_bound(problem: "Problem", rec: PlanRecord, fig: dict[str, float]) -> list[str]:
@@ -278,7 +344,7 @@ def _lower_bound(problem: "Problem", rec: PlanRecord, fig: dict[str, float]) -> 
         try:
             if Ruckig(1).calculate(inp, out) in (Result.Working, Result.Finished):
                 bound = max(bound, float(out.duration))
-        except Exception:
+        except Exception:  # noqa: BLE001 - a bound Ruckig cannot compute is simply not used
             continue
     took = float(tr.t[k1] - tr.t[k0])
     fig["duration_lower_bound"] = bound
@@ -287,19 +353,26 @@ def _lower_bound(problem: "Problem", rec: PlanRecord, fig: dict[str, float]) -> 
     return []
 
 
-def _clearance(problem: "Problem", tr: JointTrajectory, fig: dict[str, float], scene: Any) -> list[str]:
-    """Clearance [m] of the gripper to the problem's geometry at :func:`clearance_samples`."""
+def _clearance(problem: "Problem", tr: JointTrajectory, fig: dict[str, float], scene: Any) -> tuple[list[str], list[str]]:
+    """Clearance [m] of the gripper to the problem's geometry: at :func:`clearance_samples` (the
+    criterion), and over the motion before the path (a warning: that motion is the problem's own
+    and the stop a stop; nothing can be planned differently there)."""
     assert problem.geometry is not None
     scene = problem.geometry.scene() if scene is None else scene
-    idx = clearance_samples(tr)
-    if not len(idx):
-        return []
-    T = problem.arm.fk(tr.q[idx])
-    d = np.array([float(scene.clearance(Ti).distance) for Ti in T])
-    k = int(np.argmin(d))
-    fig.update(clearance_min=float(d[k]), clearance_min_time=float(tr.t[idx[k]]), clearance_samples=float(len(idx)))
     need = problem.envelope.min_clearance
-    if not d[k] >= need:
-        return [f"the gripper passes within {d[k] * 1e3:.2f} mm of the geometry at t = {tr.t[idx[k]]:.3f} s "
-                f"(min_clearance {need * 1e3:.2f} mm)"]
-    return []
+    d = np.array([float(scene.clearance(Ti).distance) for Ti in problem.arm.fk(tr.q)])
+    idx = clearance_samples(tr)
+    fails: list[str] = []
+    if len(idx):
+        k = int(idx[np.argmin(d[idx])])
+        fig.update(clearance_min=float(d[k]), clearance_min_time=float(tr.t[k]), clearance_samples=float(len(idx)))
+        if not d[k] >= need:
+            fails.append(f"the gripper passes within {d[k] * 1e3:.2f} mm of the geometry at t = {tr.t[k]:.3f} s "
+                         f"(min_clearance {need * 1e3:.2f} mm)")
+    before = np.setdiff1d(np.arange(len(tr)), idx)
+    warnings = []
+    if len(before) and not d[before].min() >= need:
+        k = int(before[np.argmin(d[before])])
+        warnings.append(f"before the path, during the {tr.phase[k]}, the gripper comes within {d[k] * 1e3:.2f} mm of the "
+                        f"geometry at t = {tr.t[k]:.3f} s (min_clearance {need * 1e3:.2f} mm): that motion is not planned here")
+    return fails, warnings

@@ -22,7 +22,7 @@ FIGURES = (
     "duration", "samples", "period", "position_margin_min",
     "velocity_utilization", "acceleration_utilization", "jerk_utilization",
     "velocity_utilization_fd", "acceleration_utilization_fd", "jerk_utilization_fd",
-    "velocity_consistency", "acceleration_consistency", "locked_joint_motion", "rest_at_end",
+    "velocity_consistency", "acceleration_consistency", "jerk_consistency", "locked_joint_motion", "rest_at_end",
     "path_deviation", "attitude_deviation", "start_position_error", "start_orientation_error",
     "goal_position_error", "goal_orientation_error", "position_jump", "velocity_jump", "acceleration_jump",
     "nominal_deviation", "duration_lower_bound", "clearance_min", "clearance_min_time", "clearance_samples",
@@ -52,11 +52,14 @@ class VerifyTolerances:
 class Verification:
     """``ok`` when every check passed; ``failures`` says which did not and by how much; ``figures``
     holds the measured margins under the names of :data:`FIGURES` (utilizations are max |value| /
-    limit). As a stage result: ``success`` = ``ok``, ``stage`` acceptance, ``reason``."""
+    limit); ``warnings`` what the plan does that it could not avoid and a user should know (such as
+    clearance lost during the motion before the path). As a stage result: ``success`` = ``ok``,
+    ``stage`` acceptance, ``reason``."""
 
     ok: bool
     failures: tuple[str, ...]
     figures: dict[str, float | None] = field(default_factory=dict)
+    warnings: tuple[str, ...] = ()
 
     @property
     def success(self) -> bool:
@@ -75,7 +78,7 @@ class Verification:
         return "verified" if self.ok else "failed verification: " + "; ".join(self.failures)
 
     def to_dict(self) -> dict[str, Any]:
-        return {"ok": self.ok, "failures": list(self.failures), "figures": dict(self.figures)}
+        return {"ok": self.ok, "failures": list(self.failures), "warnings": list(self.warnings), "figures": dict(self.figures)}
 
 
 def _figures(found: dict[str, float]) -> dict[str, float | None]:
@@ -147,14 +150,20 @@ def _line(P: np.ndarray, t: np.ndarray, line: tuple[np.ndarray, np.ndarray], goa
     if dev.max() > tol.path_deviation:
         k = int(np.argmax(dev))
         fails.append(f"the tool leaves the straight line by {dev[k] * 1e3:.4g} mm at t = {t[k]:.3f} s")
-    if goal_pose is not None and float(np.linalg.norm(c - a)) > 1e-9:
-        ref = sc.slerp(P[0, :3, :3], np.asarray(goal_pose, float)[:3, :3], u)
-        att = rotation_angle(P[:, :3, :3], ref)
+    if goal_pose is not None:
+        R0, R1 = P[0, :3, :3], np.asarray(goal_pose, float)[:3, :3]
+        if float(np.linalg.norm(c - a)) > 1e-9:  # the position says how far along the line each sample is
+            att = rotation_angle(P[:, :3, :3], sc.slerp(R0, R1, u))
+        elif float(rotation_angle(R0, R1)) < 1e-12:  # standing still
+            att = rotation_angle(P[:, :3, :3], R0[None])
+        else:  # a turn in place: the angle to the nearest attitude on the slerp's geodesic
+            ref = sc.slerp(R0, R1, np.linspace(0.0, 1.0, 2001))
+            att = np.array([float(rotation_angle(Ri[None], ref).min()) for Ri in P[:, :3, :3]])
         fig["attitude_deviation"] = float(att.max())
         if tol.attitude is not None and att.max() > tol.attitude:
             k = int(np.argmax(att))
             fails.append(f"the tool turns {math.degrees(att[k]):.3f}° off the slerped attitude at t = {t[k]:.3f} s "
-                         f"(max_attitude_deviation {math.degrees(tol.attitude):.3g}°)")
+                         f"(allowed {math.degrees(tol.attitude):.3g}°)")
     return fails, fig
 
 

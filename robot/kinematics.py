@@ -20,6 +20,12 @@ from .spatial import invert, rot_x, translation
 
 #: A joint vector is an exact solution when FK of it is this close to the target (m and rad).
 EXACT_TOL = 1e-9
+#: The widest joint range [rad] (three turns): every equivalent angle inside a range is an IK
+#: solution of its own, so the solutions multiply per turn and per joint.
+MAX_JOINT_RANGE = 6 * math.pi + 1e-9
+#: Accepted rate limits (SI: rad/s, rad/s², rad/s³): far beyond any arm both ways; outside them the
+#: timing's arithmetic is not worth trusting.
+LIMIT_RANGE = {"v_max": (1e-3, 1e3), "a_max": (1e-3, 1e5), "j_max": (1e-2, 1e7)}
 
 _DEG = math.pi / 180.0
 
@@ -85,8 +91,21 @@ class Kinematics:
         if np.any(bad):
             i = int(np.argmax(bad))
             raise InputError(f"q_max: joint {i + 1} has q_max = {self.q_max[i]} <= q_min = {self.q_min[i]}")
+        wide = self.q_max - self.q_min > MAX_JOINT_RANGE
+        if np.any(wide):
+            i = int(np.argmax(wide))
+            raise InputError(f"q_max: joint {i + 1}'s range of {math.degrees(self.q_max[i] - self.q_min[i]):.6g}° is more than "
+                             f"three turns (expected q_max − q_min ≤ 1080°: each turn multiplies the IK solutions)")
         for nm in ("v_max", "a_max", "j_max"):
-            object.__setattr__(self, nm, _vec6(getattr(self, nm), nm, positive=True))
+            v = _vec6(getattr(self, nm), nm, positive=True)
+            lo, hi = LIMIT_RANGE[nm]
+            out = (v < lo) | (v > hi)
+            if np.any(out):
+                i = int(np.argmax(out))
+                raise InputError(f"{nm}: joint {i + 1} has {v[i]:.4g}, outside any arm's (expected {lo:g} to {hi:g} in SI units)")
+            object.__setattr__(self, nm, v)
+        if not isinstance(self.name, str):
+            raise InputError(f"name: expected a string, got {type(self.name).__name__}")
 
     # ---------------------------------------------------------------- construction
     @classmethod

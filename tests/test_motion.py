@@ -150,15 +150,23 @@ def test_a_failure_at_the_very_start_plans_from_rest(arm, how):
 
 
 def test_ruckig_error_codes_the_enum_cannot_name_are_reasons(arm):
-    """A velocity limit of 1e-9 rad/s: Ruckig returns -101, which its Python enum cannot name."""
+    """A velocity limit of 1e-9 rad/s: Ruckig returns -101, which its Python enum cannot name; the
+    call reports it as a reason. (An arm with such a limit is refused: outside any arm's range.)"""
     from dataclasses import replace
 
-    from planner.failure import nominal_motion
+    from ruckig import InputParameter, Ruckig, Trajectory
+
+    from planner.ruckig_calls import ruckig_calculate
     from robot.errors import InputError
 
-    slow = replace(arm, v_max=np.full(6, 1e-9))
-    with pytest.raises(InputError, match="Ruckig"):
-        nominal_motion(slow, np.zeros(6), np.full(6, 0.1))
+    inp = InputParameter(6)
+    inp.current_position, inp.target_position = [0.0] * 6, [0.1] * 6
+    inp.max_velocity, inp.max_acceleration, inp.max_jerk = [1e-9] * 6, arm.a_max.tolist(), arm.j_max.tolist()
+    res = ruckig_calculate(Ruckig(6), inp, Trajectory(6))
+    assert isinstance(res, str) and "Ruckig error code" in res
+    with pytest.raises(InputError, match="v_max: joint 1 has 1e-09, outside any arm's"):
+        replace(arm, v_max=np.full(6, 1e-9))
+    slow = replace(arm, v_max=np.full(6, 1e-3), a_max=np.full(6, 1e-3), j_max=np.full(6, 1e-2))
     q0 = np.array([0, 60, 30, 10, -80, 30]) * DEG
-    r = plan_line(slow, 2, q0, slow.fk(QF), n=50)
-    assert not r.success and r.stage == "timing" and "at least" in r.reason
+    r = plan_line(slow, 2, q0, slow.fk(QF), n=50, period=1e-4)  # hours at 0.1 ms: refused before any solver runs
+    assert not r.success and r.stage == "timing" and "at least" in r.reason and r.timing.segments[0].status == "too_long"

@@ -102,8 +102,12 @@ class _Candidate:
 
 
 def sample_times(st: _Setup, prof: _Profile) -> np.ndarray:
-    """The output samples' times ``k·h`` [s]: up to the first at or after the profile's end."""
-    K = math.ceil(prof.end / st.h - 1e-9)
+    """The output samples' times ``k·h`` [s]: up to the first at or after the profile's end.
+    Raises :class:`_Failure` ("too_long") rather than allocate more than ``options.max_samples``."""
+    K = math.ceil(prof.end / st.h - 1e-9) if math.isfinite(prof.end) else math.inf
+    if not K + 1 <= st.opts.max_samples:
+        raise _Failure("too_long", f"a candidate profile lasts {prof.end:.4g} s: more than {st.opts.max_samples:,} samples "
+                       f"at the period {st.h:g} s")
     return np.arange(K + 1) * st.h
 
 
