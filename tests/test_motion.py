@@ -169,4 +169,4 @@ def test_ruckig_error_codes_the_enum_cannot_name_are_reasons(arm):
     slow = replace(arm, v_max=np.full(6, 1e-3), a_max=np.full(6, 1e-3), j_max=np.full(6, 1e-2))
     q0 = np.array([0, 60, 30, 10, -80, 30]) * DEG
     r = plan_line(slow, 2, q0, slow.fk(QF), n=50, period=1e-4)  # hours at 0.1 ms: refused before any solver runs
-    assert not r.success and r.stage == "timing" and "at least" in r.reason and r.timing.segments[0].status == "too_long"
+    assert not r.success and r.stage == "timing" and "at least" in r.reason and "1000000 samples" in r.reason, r.reason
