@@ -30,10 +30,14 @@ from typing import Any
 
 import numpy as np
 
+from robot.checks import echo
 from robot.errors import InputError
 
 from .trajectory import JointTrajectory
 from .verify import PlanRecord
+
+#: The layout version of plan.json this code reads and writes.
+FORMAT_VERSION = 1
 
 CSV_NAME, ROS_NAME, JSON_NAME = "trajectory.csv", "trajectory.ros.json", "plan.json"
 ORDERS = (("q", "rad"), ("qd", "rad_s"), ("qdd", "rad_s2"), ("qddd", "rad_s3"))
@@ -66,6 +70,10 @@ def plain(x: Any) -> Any:
     return str(x)
 
 
+def _no_constant(name: str) -> Any:
+    raise ValueError(f"{name} is not a JSON number")
+
+
 def dumps(d: Any) -> str:
     """Strict JSON (no NaN), indented."""
     return json.dumps(plain(d), indent=1, allow_nan=False, ensure_ascii=False)
@@ -74,7 +82,15 @@ def dumps(d: Any) -> str:
 def read_json(path: Path, what: str) -> Any:
     """A JSON file written by ftplan, or one :class:`InputError` naming it."""
     try:
-        return json.loads(Path(path).read_text(encoding="utf-8"))
+        if Path(path).stat().st_size > 256 << 20:
+            raise InputError(f"{path}: larger than 256 MB (expected {what})")
+        return json.loads(Path(path).read_text(encoding="utf-8"), parse_constant=_no_constant)
+    except RecursionError:
+        raise InputError(f"{path}: nested too deeply to read (expected {what})") from None
+    except ValueError as exc:
+        if isinstance(exc, InputError):
+            raise
+        raise InputError(f"{path}: not strict JSON ({echo(str(exc))})") from None
     except FileNotFoundError:
         raise InputError(f"{path}: no such file (expected {what})") from None
     except IsADirectoryError:
@@ -171,33 +187,115 @@ def sha256(path: Path) -> str:
 
 
 def read_plan(d: Path) -> tuple[dict[str, Any], PlanRecord | None, list[str]]:
-    """``plan.json`` of the directory ``d``, the plan it records (None when infeasible) and the
-    mismatches between plan.json and the files beside it (sizes and SHA-256 of the run's files)."""
+    """``plan.json`` of the directory ``d``, the plan it records (None when infeasible) and what is
+    wrong between plan.json and the files beside it: a trajectory file the manifest does not list
+    or whose SHA-256 differs, joint names that are not the plan's, a ROS file whose samples are not
+    the CSV's, a ``-0`` in the CSV. Bad JSON or a field of the wrong type raises :class:`InputError`."""
     where = Path(d) / JSON_NAME
     plan = read_json(where, "a directory written by 'ftplan plan'")
-    if not isinstance(plan, dict) or plan.get("format_version") is None:
-        raise InputError(f"{where}: not a plan written by 'ftplan plan' (no format_version)")
-    if not plan.get("success"):
+    if not isinstance(plan, dict) or plan.get("format_version") != FORMAT_VERSION:
+        raise InputError(f"{where}: not a plan of this ftplan (expected format_version {FORMAT_VERSION}, "
+                         f"got {plan.get('format_version') if isinstance(plan, dict) else type(plan).__name__!r})")
+    if not isinstance(plan.get("success"), bool):
+        raise InputError(f"{where}: success: expected true or false")
+    if not plan["success"]:
         return plan, None, []
-    traj, _ = read_csv(Path(d) / CSV_NAME)
-    mismatch = []
-    for name, meta in (plan.get("files") or {}).items():
-        f = Path(d) / name
-        if name == CSV_NAME or name == ROS_NAME:
-            if not f.is_file() or sha256(f) != meta.get("sha256"):
-                mismatch.append(f"{name} is not the file this plan.json was written with (its SHA-256 differs)")
+    files = plan.get("files")
+    if not isinstance(files, dict) or not all(isinstance(v, dict) and isinstance(v.get("sha256"), str) for v in files.values()):
+        raise InputError(f"{where}: files: expected the run's files with their sha256")
+    present = [n for n in (CSV_NAME, ROS_NAME) if n in files]
+    if not present:
+        raise InputError(f"{where}: files: lists no trajectory file ({CSV_NAME} or {ROS_NAME})")
+    problems = [f"{n} is not the file this plan.json was written with (its SHA-256 differs)" for n in present
+                if not (Path(d) / n).is_file() or sha256(Path(d) / n) != files[n]["sha256"]]
+    traj, names = _read_trajectory(Path(d), plan, present, problems)
+    if names != _field(plan, ("trajectory", "joint_names"), list, where):
+        problems.append(f"the trajectory's joint names {names} are not the plan's")
+    return plan, _record(plan, traj, where), problems
+
+
+def _field(plan: dict[str, Any], path: tuple[str, ...], kind: type | tuple[type, ...], where: Path) -> Any:
+    x: Any = plan
+    for k in path:
+        if not isinstance(x, dict) or k not in x:
+            raise InputError(f"{where}: {'.'.join(path)}: missing")
+        x = x[k]
+    if isinstance(x, bool) and bool not in (kind if isinstance(kind, tuple) else (kind,)) or not isinstance(x, kind):
+        raise InputError(f"{where}: {'.'.join(path)}: expected {getattr(kind, '__name__', kind)}, got {type(x).__name__}")
+    return x
+
+
+def _read_trajectory(d: Path, plan: dict[str, Any], present: list[str], problems: list[str]) -> tuple[JointTrajectory, list[str]]:
+    """The CSV, its phase labels those of plan.json's phases (else the ROS file, its phases from
+    plan.json and its jerk from its accelerations); with both, they must hold the same samples."""
+    if CSV_NAME in present:
+        traj, names = read_csv(d / CSV_NAME)
+        if any(x in (d / CSV_NAME).read_text() for x in (",-0,", ",-0.0,", ",-0.0\n", ",-0\n")):
+            problems.append(f"{CSV_NAME} contains -0 (the writer never writes it)")
+        if not np.array_equal(_labels(plan, traj.t, d / JSON_NAME), traj.phase):
+            problems.append(f"the phases of {CSV_NAME} are not the plan's trajectory.phases")
+        if ROS_NAME in present:
+            ros, ros_names = read_ros(d / ROS_NAME)
+            same = (len(ros) == len(traj) and ros_names == names and np.abs(ros.t - traj.t).max() <= 1e-9
+                    and all(np.array_equal(getattr(ros, k), getattr(traj, k)) for k in ("q", "qd", "qdd")))
+            if not same:
+                problems.append(f"{ROS_NAME} does not hold the samples of {CSV_NAME}")
+        return traj, names
+    ros, names = read_ros(d / ROS_NAME)
+    h = float(np.median(np.diff(ros.t))) if len(ros) > 1 else 1.0
+    t = np.round(ros.t / h) * h if len(ros) > 1 else ros.t  # ROS time is in whole nanoseconds: back on the grid
+    phase = _labels(plan, t, d / JSON_NAME)
+    qddd = np.zeros_like(ros.qdd)
+    if len(t) > 1:
+        qddd[:-1] = np.diff(ros.qdd, axis=0) / np.diff(t)[:, None]  # the message has no jerk: its accelerations' own
+    return JointTrajectory(t, ros.q, ros.qd, ros.qdd, qddd, phase=phase), names
+
+
+def _labels(plan: dict[str, Any], t: np.ndarray, where: Path) -> np.ndarray:
+    """The phase label of each time ``t`` (s, shape (K,)) by plan.json's ``trajectory.phases``."""
+    phase = np.full(len(t), "", dtype="<U16")
+    for ph in _field(plan, ("trajectory", "phases"), list, where):
+        if not (isinstance(ph, dict) and isinstance(ph.get("name"), str)
+                and all(isinstance(ph.get(k), (int, float)) and not isinstance(ph.get(k), bool) for k in ("t0_s", "t1_s"))):
+            raise InputError(f"{where}: trajectory.phases: expected {{name, t0_s, t1_s}} entries, got {echo(ph)}")
+        phase[(t >= ph["t0_s"] - 1e-9) & (t <= ph["t1_s"] + 1e-9)] = ph["name"]
+    return phase
+
+
+def _record(plan: dict[str, Any], traj: JointTrajectory, where: Path) -> PlanRecord:
+    num = (int, float)
     try:
-        ch, fl, pa = plan["grasp"]["chosen"], plan["failure"], plan["path"]
-        rec = PlanRecord(traj, float(ch["gamma_rad"]), float(ch["slide_m"]), (float(ch["tilt_rad"][0]), float(ch["tilt_rad"][1])),
-                         str(pa["strategy"]), None if fl["t_fail_s"] is None else float(fl["t_fail_s"]), float(fl["angle_rad"]))
-    except (KeyError, TypeError, ValueError, IndexError) as exc:
-        raise InputError(f"{where}: grasp.chosen/failure/path: missing or malformed ({type(exc).__name__}: {exc})") from None
-    if not all(math.isfinite(x) for x in (rec.gamma, rec.slide, *rec.tilt, rec.locked_angle)):
-        raise InputError(f"{where}: grasp.chosen: a non-finite number (expected finite γ, slide, tilt and angle)")
-    return plan, rec, mismatch
+        _field(plan, ("grasp", "chosen"), dict, where)
+        tilt = _field(plan, ("grasp", "chosen", "tilt_rad"), list, where)
+        if len(tilt) != 2:
+            raise InputError(f"{where}: grasp.chosen.tilt_rad: expected 2 angles, got {len(tilt)}")
+        t_fail = plan.get("failure", {}).get("t_fail_s") if isinstance(plan.get("failure"), dict) else None
+        if t_fail is not None and (isinstance(t_fail, bool) or not isinstance(t_fail, num)):
+            raise InputError(f"{where}: failure.t_fail_s: expected a number or null")
+        return PlanRecord(traj, _field(plan, ("grasp", "chosen", "gamma_rad"), num, where), _field(plan, ("grasp", "chosen", "slide_m"),
+                          num, where), (tilt[0], tilt[1]), _field(plan, ("path", "strategy"), str, where), t_fail,
+                          _field(plan, ("failure", "angle_rad"), num, where))
+    except InputError as exc:
+        if str(exc).startswith(str(where)):
+            raise
+        raise InputError(f"{where}: grasp.chosen / failure / path: {exc}") from None
 
 
 # ------------------------------------------------------------------------------------ the directory
+def _sync(path: Path) -> None:
+    """fsync a file or a directory (where the platform allows it)."""
+    try:
+        fd = os.open(path, os.O_RDONLY)
+    except OSError:
+        return
+    try:
+        os.fsync(fd)
+    except OSError:
+        pass
+    finally:
+        os.close(fd)
+
+
 class OutputDir:
     """One run's hold on an output directory. On entering: the directory is created, checked
     writable and locked (a second run into it is refused, so no mix of two runs is ever written);
@@ -219,6 +317,8 @@ class OutputDir:
         if not os.access(self.path, os.W_OK | os.X_OK):
             raise InputError(f"{self.path}: the output directory is not writable (expected a directory you can write into)")
         self._acquire()
+        for old in self.path.glob(".ftplan-tmp-*"):  # left by a run that was killed: we hold the lock, it is no one's
+            shutil.rmtree(old, ignore_errors=True)
         try:
             self._tmp = Path(tempfile.mkdtemp(prefix=".ftplan-tmp-", dir=self.path))
         except OSError as exc:
@@ -261,16 +361,22 @@ class OutputDir:
         return self._tmp / name
 
     def commit(self, last: str | None = None) -> list[str]:
-        """Move the written files in (``last`` at the end), remove the stale owned ones; returns the
-        names moved in."""
+        """Move the written files in, ``last`` (the file that describes the others) at the end and
+        its previous version removed first: a commit cut short leaves no ``last`` describing a mix
+        of old and new files. Stale owned files are removed; returns the names moved in."""
         assert self._tmp is not None
         new = sorted(p.name for p in self._tmp.iterdir())
+        for name in new:
+            _sync(self._tmp / name)  # on disk before its name is
+        if last is not None and (self.path / last).exists():
+            (self.path / last).unlink()
         for name in self.owned:
             if name not in new and (self.path / name).exists():
                 (self.path / name).unlink()
         order = [n for n in new if n != last] + ([last] if last in new else [])
         for name in order:
             os.replace(self._tmp / name, self.path / name)
+        _sync(self.path)
         return order
 
     def manifest(self, names: Iterable[str]) -> dict[str, dict[str, Any]]:

@@ -21,8 +21,6 @@ if TYPE_CHECKING:
     from .problem import Problem
     from .trajectory import JointTrajectory
 
-#: The layout version of ``plan.json``; it changes whenever a key changes meaning or moves.
-FORMAT_VERSION = 1
 
 
 @dataclass(frozen=True)

@@ -91,7 +91,7 @@ def consistency(arm: Kinematics, q: np.ndarray, d: dict[str, np.ndarray], dt: np
         fig[f"{name}_consistency"] = float(rel.max())
         over = err - bounds[name] - 1e-12
         if np.any(over > 0):
-            k, jj = np.unravel_index(int(np.argmax(over)), over.shape)
+            k, jj = (int(x) for x in np.unravel_index(int(np.argmax(over)), over.shape))
             fails.append(f"joint {jj + 1}: sampled {name} disagrees with the finite difference of the samples by "
                          f"{err[k, jj]:.3g} at sample {k}, more than the jerk limit allows between samples "
                          f"({bounds[name][k, jj]:.3g})")

@@ -82,7 +82,7 @@ def candidate_dict(c: "GraspCandidate") -> dict[str, Any]:
 
 def plan_dict(r: "PlanResult") -> dict[str, Any]:
     """``plan.json``'s contents (before :func:`planner.io.plain`): each fact once."""
-    from .result import FORMAT_VERSION
+    from .io import FORMAT_VERSION
 
     return {
         "format_version": FORMAT_VERSION, "ftplan_version": _version(),

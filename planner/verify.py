@@ -167,7 +167,8 @@ class PlanRecord:
         ph = np.asarray(tr.phase)
         if ph.shape != t.shape or not all(isinstance(x, (str, np.str_)) for x in ph.tolist()):
             raise InputError(f"trajectory.phase: expected one label (a string) per sample, got {echo(tr.phase)}")
-        object.__setattr__(self, "trajectory", replace(tr, t=t, phase=ph.astype(str), **arrays))
+        object.__setattr__(self, "trajectory", replace(tr, t=t, phase=ph.astype(str), q=arrays["q"], qd=arrays["qd"],
+                                                              qdd=arrays["qdd"], qddd=arrays["qddd"]))
         for name in ("gamma", "slide", "locked_angle"):
             object.__setattr__(self, name, check_scalar(getattr(self, name), name))
         tilt = check_array(self.tilt, "tilt", (2,), allow_batch=False)
@@ -344,7 +345,7 @@ def _lower_bound(problem: "Problem", rec: PlanRecord, fig: dict[str, float]) -> 
         try:
             if Ruckig(1).calculate(inp, out) in (Result.Working, Result.Finished):
                 bound = max(bound, float(out.duration))
-        except Exception:  # noqa: BLE001 - a bound Ruckig cannot compute is simply not used
+        except Exception:
             continue
     took = float(tr.t[k1] - tr.t[k0])
     fig["duration_lower_bound"] = bound

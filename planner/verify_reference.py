@@ -76,7 +76,7 @@ def _nominal(problem: "Problem") -> tuple[Any, str]:
         try:
             if Ruckig(6).calculate(inp, out) in _OK:
                 return out, ""
-        except Exception as exc:  # noqa: BLE001 - Ruckig's own errors: no reference motion
+        except Exception as exc:
             why = str(exc)
         else:
             why = "no phase- or time-synchronized motion"
@@ -92,7 +92,7 @@ def prefix(problem: "Problem") -> Prefix:
     if nominal is None:
         return none
     if f.mode == "at_angle":
-        t_fail = nominal.get_first_time_at_position(j, float(f.angle))
+        t_fail = nominal.get_first_time_at_position(j, float(f.angle))  # type: ignore[arg-type]
         if t_fail is None:
             return Prefix(math.nan, math.nan, math.nan, math.nan, None, None, f.joint, np.zeros(6),
                           "the problem's joint never reaches its seizure angle")
@@ -100,7 +100,7 @@ def prefix(problem: "Problem") -> Prefix:
     else:
         t_fail = float(f.time)  # type: ignore[arg-type]
     q, qd, qdd = (np.array(x) for x in nominal.at_time(t_fail))
-    angle = float(f.angle) if f.mode == "at_angle" else float(q[j])
+    angle = float(f.angle) if f.angle is not None and f.mode == "at_angle" else float(q[j])
     free = [i for i in range(6) if i != j]
     inp = InputParameter(5)
     inp.control_interface, inp.synchronization = ControlInterface.Velocity, Synchronization.No
@@ -111,7 +111,7 @@ def prefix(problem: "Problem") -> Prefix:
     stop = Trajectory(5)
     try:
         ok = Ruckig(5).calculate(inp, stop) in _OK
-    except Exception:  # noqa: BLE001
+    except Exception:
         ok = False
     if not ok:
         return Prefix(t_fail, angle, math.nan, math.nan, nominal, None, f.joint, q, "the problem's stop cannot be derived")

@@ -70,7 +70,10 @@ def check_scalar(x: Any, name: str, *, positive: bool = False, nonneg: bool = Fa
         if not (isinstance(x, np.ndarray) and x.shape == () and np.issubdtype(x.dtype, np.number)
                 and not np.iscomplexobj(x)):
             raise InputError(f"{name}: expected a number, got {type(x).__name__} {echo(x)}")
-    v = float(x)
+    try:
+        v = float(x)
+    except OverflowError:  # a Python int beyond any float
+        raise InputError(f"{name}: expected a finite number, got an integer of {len(str(abs(int(x))))} digits") from None
     if not math.isfinite(v):
         raise InputError(f"{name}: expected a finite number, got {v}")
     if positive and v <= 0:

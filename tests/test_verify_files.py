@@ -1,0 +1,162 @@
+"""Issue 10: `ftplan verify` reads a written plan it did not make. Whatever is wrong with the files
+(plan.json of the wrong shape or types, a trajectory that is not the one the manifest lists, a ROS
+file that disagrees with the CSV), the answer is one clear line and a non-zero exit, never a
+traceback and never a pass."""
+
+from __future__ import annotations
+
+import json
+import shutil
+from pathlib import Path
+
+import pytest
+
+from planner.cli import main
+
+PROBLEMS = Path(__file__).resolve().parents[1] / "problems"
+PROBLEM = str(PROBLEMS / "paper_case1.toml")
+
+
+@pytest.fixture(scope="module")
+def written(tmp_path_factory) -> Path:
+    d = tmp_path_factory.mktemp("written")
+    assert main(["plan", PROBLEM, "-o", str(d), "--no-plots", "--format", "both"]) == 0
+    return d
+
+
+def _copy(written: Path, tmp_path: Path) -> Path:
+    d = tmp_path / "plan"
+    shutil.copytree(written, d, ignore=shutil.ignore_patterns(".ftplan*"))
+    return d
+
+
+def _set(path: tuple[str, ...], value):
+    def edit(p):
+        o = p
+        for k in path[:-1]:
+            o = o[k]
+        if value is KeyError:
+            del o[path[-1]]
+        else:
+            o[path[-1]] = value
+        return p
+    return edit
+
+
+BAD_PLANS = {
+    "not an object": (lambda p: [1], "format_version"),
+    "no version": (_set(("format_version",), KeyError), "format_version"),
+    "a later version": (_set(("format_version",), 99), "format_version 1"),
+    "success a string": (_set(("success",), "no"), "success"),
+    "gamma a boolean": (_set(("grasp", "chosen", "gamma_rad"), False), "gamma_rad"),
+    "gamma a string": (_set(("grasp", "chosen", "gamma_rad"), "0"), "gamma_rad"),
+    "gamma beyond a float": (_set(("grasp", "chosen", "gamma_rad"), 10**400), "gamma"),
+    "one tilt angle": (_set(("grasp", "chosen", "tilt_rad"), [0]), "tilt_rad"),
+    "three tilt angles": (_set(("grasp", "chosen", "tilt_rad"), [0, 0, 5]), "tilt_rad"),
+    "tilt a string": (_set(("grasp", "chosen", "tilt_rad"), "00"), "tilt_rad"),
+    "t_fail a string": (_set(("failure", "t_fail_s"), "x"), "t_fail_s"),
+    "chosen null": (_set(("grasp", "chosen"), None), "grasp.chosen"),
+    "a null manifest entry": (_set(("files", "trajectory.csv"), None), "files"),
+    "manifest a list": (_set(("files",), []), "files"),
+    "manifest a string": (_set(("files",), "abc"), "files"),
+    "no trajectory in the manifest": (lambda p: {**p, "files": {}}, "lists no trajectory file"),
+    "strategy a list": (_set(("path", "strategy"), [1]), "strategy"),
+    "angle a string": (_set(("failure", "angle_rad"), "nan"), "angle_rad"),
+    "phases malformed": (_set(("trajectory", "phases"), [{"name": 1}]), None),
+    "NaN in the JSON": (lambda p: json.dumps(p).replace('"slide_m": 0.0', '"slide_m": NaN'), "not strict JSON"),
+    "nested too deeply": (lambda p: "[" * 100000 + "]" * 100000, "nested too deeply"),
+}
+
+
+@pytest.mark.parametrize("case", sorted(BAD_PLANS))
+def test_a_malformed_plan_json_is_one_clear_error(case, written, tmp_path, capsys):
+    edit, expected = BAD_PLANS[case]
+    d = _copy(written, tmp_path)
+    p = edit(json.loads((d / "plan.json").read_text()))
+    (d / "plan.json").write_text(p if isinstance(p, str) else json.dumps(p))
+    capsys.readouterr()
+    rc = main(["verify", str(d), "--problem", PROBLEM])
+    out, err = capsys.readouterr()
+    assert rc in (1, 2), (case, rc, out, err)
+    assert "Traceback" not in out + err and "verified against" not in out
+    if rc == 2:
+        assert err.count("\n") == 1 and "plan.json" in err, err
+        if expected:
+            assert expected in err, err
+    elif expected:
+        assert expected in out, out
+
+
+def _only(d: Path, name: str) -> None:
+    """Keep the plan's ``name`` trajectory file only: drop the other and its manifest entry."""
+    other = "trajectory.csv" if name == "trajectory.ros.json" else "trajectory.ros.json"
+    (d / other).unlink()
+    p = json.loads((d / "plan.json").read_text())
+    del p["files"][other]
+    (d / "plan.json").write_text(json.dumps(p))
+
+
+def test_a_ros_only_plan_is_verified(written, tmp_path, capsys):
+    """`--format ros` writes no CSV: verify reads the ROS message (phases from plan.json, jerk from
+    the accelerations' differences) and passes it."""
+    d = _copy(written, tmp_path)
+    _only(d, "trajectory.ros.json")
+    assert main(["verify", str(d), "--problem", PROBLEM]) == 0, capsys.readouterr()
+    assert "verified against" in capsys.readouterr().out
+
+
+def test_a_ros_only_plan_run_from_the_cli_is_verified(tmp_path, capsys):
+    assert main(["plan", PROBLEM, "-o", str(tmp_path), "--no-plots", "--format", "ros"]) == 0
+    assert not (tmp_path / "trajectory.csv").exists()
+    assert main(["verify", str(tmp_path), "--problem", PROBLEM]) == 0, capsys.readouterr()
+
+
+def _tamper_ros(f: Path, k: int = 40, joint: int = 2, dq: float = 1e-3) -> None:
+    msg = json.loads(f.read_text())
+    msg["points"][k]["positions"][joint] += dq
+    f.write_text(json.dumps(msg))
+
+
+def test_a_tampered_ros_file_is_caught_beside_the_csv(written, tmp_path, capsys):
+    d = _copy(written, tmp_path)
+    _tamper_ros(d / "trajectory.ros.json")
+    assert main(["verify", str(d), "--problem", PROBLEM]) == 1
+    out = capsys.readouterr().out
+    assert "trajectory.ros.json is not the file" in out and "does not hold the samples of trajectory.csv" in out
+
+
+def test_a_tampered_ros_only_plan_fails_even_with_its_hash_rewritten(written, tmp_path, capsys):
+    """The manifest's hash brought up to date with the edit: the motion itself is then checked."""
+    from planner.io import sha256
+
+    d = _copy(written, tmp_path)
+    _only(d, "trajectory.ros.json")
+    _tamper_ros(d / "trajectory.ros.json")
+    p = json.loads((d / "plan.json").read_text())
+    p["files"]["trajectory.ros.json"]["sha256"] = sha256(d / "trajectory.ros.json")
+    (d / "plan.json").write_text(json.dumps(p))
+    assert main(["verify", str(d), "--problem", PROBLEM]) == 1
+    assert "FAILED verification" in capsys.readouterr().out
+
+
+def test_renamed_joint_columns_are_not_the_plan(written, tmp_path, capsys):
+    d = _copy(written, tmp_path)
+    _only(d, "trajectory.csv")
+    f = d / "trajectory.csv"
+    f.write_text(f.read_text().replace("joint1_", "shoulder_"))
+    assert main(["verify", str(d), "--problem", PROBLEM]) == 1
+    out = capsys.readouterr().out
+    assert "joint names" in out and "SHA-256 differs" in out
+
+
+def test_a_negative_zero_in_the_csv_is_reported(written, tmp_path, capsys):
+    d = _copy(written, tmp_path)
+    _only(d, "trajectory.csv")
+    f = d / "trajectory.csv"
+    rows = f.read_text().splitlines()
+    cells = rows[-1].split(",")
+    cells[-1] = "-0.0"  # the last jerk of the rest sample is zero
+    rows[-1] = ",".join(cells)
+    f.write_text("\n".join(rows) + "\n")
+    assert main(["verify", str(d), "--problem", PROBLEM]) == 1
+    assert "contains -0" in capsys.readouterr().out
