@@ -7,9 +7,9 @@
     ftplan verify DIR --problem FILE
 
 Exit codes: 0 success, 1 the task is infeasible (or a written plan fails verification; the reason
-is printed), 2 bad input (``FILE: key.path: what is wrong (what was expected)``), 3 an internal
-error. No traceback unless ``--debug``. Progress goes to stderr on a terminal. Each subcommand
-imports what it needs when it runs.
+is printed), 2 bad input (``FILE: key.path: what is wrong (what was expected)``) or a file that
+cannot be written, 3 an internal error. No traceback unless ``--debug``. Progress goes to stderr
+on a terminal. Each subcommand imports what it needs when it runs.
 """
 
 from __future__ import annotations
@@ -64,8 +64,8 @@ def _parser() -> argparse.ArgumentParser:
     w.add_argument("file", help="the problem file (TOML)")
     _out(w)
     w.add_argument("--samples", type=int, default=200_000,
-                   help="joint configurations sampled per workspace (default 200000, at least 1000)")
-    w.add_argument("--voxel-mm", type=float, default=100.0, help="voxel edge [mm] of the volume estimate (default 100)")
+                   help="joint configurations sampled per workspace (default 200000; 1000 to 10,000,000)")
+    w.add_argument("--voxel-mm", type=float, default=100.0, help="voxel edge [mm] of the volume estimate (default 100; 1 to 10000)")
     w.add_argument("--json", action="store_true", help="print workspace.json to stdout instead of the summary")
     w.add_argument("--no-plots", action="store_true", help="skip the PNG plot")
     c = sub.add_parser("check", help="validate a problem file without planning",
@@ -99,6 +99,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     except BrokenPipeError:  # the reader went away (e.g. | head): not an error of ours
         sys.stderr.close()
         return OK
+    except OSError as exc:  # the machine, not the input nor a bug: a full disk, a file removed under us
+        if args.debug:
+            raise
+        print(f"ftplan: error: {exc.filename or 'the output'}: {exc.strerror or exc}", file=sys.stderr)
+        return BAD_INPUT
     except KeyboardInterrupt:
         print("ftplan: interrupted", file=sys.stderr)
         return 130
@@ -136,6 +141,10 @@ class _Progress:
 
 
 def _outdir(args: argparse.Namespace, name: str) -> Path:
+    from robot.errors import InputError
+
+    if args.out is not None and not args.out.strip():
+        raise InputError("-o/--out: an empty path (expected an output directory)")
     return Path(args.out) if args.out else Path("ftplan-out") / _safe_name(name)
 
 
@@ -220,10 +229,10 @@ def _workspace(args: argparse.Namespace) -> int:
     from .workspace import workspace_problem
 
     p = load_problem(args.file)
-    if args.samples < 1000:
-        raise InputError(f"--samples: expected at least 1000 samples, got {args.samples}")
-    if not math.isfinite(args.voxel_mm) or not args.voxel_mm > 0:
-        raise InputError(f"--voxel-mm: expected a positive voxel edge, got {args.voxel_mm}")
+    if not 1000 <= args.samples <= 10_000_000:
+        raise InputError(f"--samples: expected 1000 to 10,000,000 samples, got {args.samples:,}")
+    if not math.isfinite(args.voxel_mm) or not 1.0 <= args.voxel_mm <= 10_000.0:
+        raise InputError(f"--voxel-mm: expected a voxel edge of 1 mm to 10 m, got {args.voxel_mm:g}")
     prog = _Progress(args.json)
     with OutputDir(_outdir(args, p.name), WORKSPACE_FILES) as od:
         prog(f"sampling {args.samples} configurations twice")

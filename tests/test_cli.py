@@ -195,3 +195,63 @@ def test_help_and_check_load_no_solver():
     p = subprocess.run([sys.executable, "-c", code.format(f=str(PROBLEMS / "paper_case2.toml"))], capture_output=True, text=True,
                        timeout=120)
     assert p.returncode == 0 and p.stdout.strip().splitlines()[-1] == "0 []", p.stdout + p.stderr
+
+
+def test_a_killed_run_leaves_nothing_the_next_run_keeps(tmp_path, capsys):
+    """A run killed mid-way leaves its temporary folder: the next run into the directory removes it."""
+    (tmp_path / ".ftplan-tmp-killed").mkdir()
+    (tmp_path / ".ftplan-tmp-killed" / "trajectory.csv").write_text("half")
+    assert main(["plan", str(PROBLEMS / "paper_case1.toml"), "-o", str(tmp_path), "--no-plots"]) == 0
+    assert not any(p.name.startswith(".ftplan-tmp") for p in tmp_path.iterdir())
+
+
+def test_a_commit_cut_short_leaves_no_plan_json_describing_a_mix(tmp_path, monkeypatch):
+    """The previous plan.json goes first and the new one comes last: cut between, there is no
+    plan.json at all (verify then says so) rather than an old one beside new files."""
+    import os
+
+    from planner.io import OutputDir
+
+    for name, text in (("plan.json", "old"), ("trajectory.csv", "old")):
+        (tmp_path / name).write_text(text)
+    real, calls = os.replace, []
+
+    def crash_second(a, b):
+        calls.append(b)
+        if len(calls) == 2:
+            raise OSError("disk full")
+        real(a, b)
+
+    with OutputDir(tmp_path, ("plan.json", "trajectory.csv", "trajectory.ros.json")) as od:
+        for name in ("trajectory.csv", "trajectory.ros.json", "plan.json"):
+            od.file(name).write_text("new")
+        monkeypatch.setattr("os.replace", crash_second)
+        with pytest.raises(OSError):
+            od.commit(last="plan.json")
+    assert not (tmp_path / "plan.json").exists()
+    assert (tmp_path / "trajectory.csv").read_text() == "new"
+
+
+def test_a_disk_that_fails_while_writing_is_one_line_not_a_bug(tmp_path, monkeypatch, capsys):
+    def full(*a, **k):
+        raise OSError(28, "No space left on device", str(a[1]))
+
+    monkeypatch.setattr("os.replace", full)
+    assert main(["plan", str(PROBLEMS / "paper_case1.toml"), "-o", str(tmp_path), "--no-plots"]) == 2
+    err = capsys.readouterr().err
+    assert "No space left on device" in err and err.count("\n") == 1 and "internal error" not in err
+    assert not (tmp_path / "plan.json").exists()
+
+
+@pytest.mark.parametrize("args, words", [
+    (["--samples", "100000000"], "--samples: expected 1000 to 10,000,000"),
+    (["--samples", "10"], "--samples"),
+    (["--voxel-mm", "0.001"], "--voxel-mm: expected a voxel edge of 1 mm to 10 m"),
+    (["--voxel-mm", "nan"], "--voxel-mm"),
+    (["-o", " "], "-o/--out: an empty path"),
+])
+def test_workspace_options_beyond_their_range_are_refused(tmp_path, capsys, args, words):
+    assert main(["workspace", str(PROBLEMS / "paper_case1.toml"), "--no-plots", *(["-o", str(tmp_path)] if "-o" not in args else []),
+                 *args]) == 2
+    err = capsys.readouterr().err
+    assert words in err and err.count("\n") == 1, err
