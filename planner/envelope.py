@@ -22,6 +22,10 @@ from robot.spatial import AXES, rot_axis, translation
 MAX_WEIGHT = 1e6
 
 
+#: The largest length [m] a task states (a slide, a clearance, a position): beyond any arm's.
+MAX_LENGTH = 1e4
+
+
 def _pair(v: Any, name: str) -> tuple[float, float]:
     try:
         lo, hi = v
@@ -50,12 +54,16 @@ class Envelope:
         for name in ("gamma_range", "slide_range"):
             object.__setattr__(self, name, _pair(getattr(self, name), f"envelope.{name}"))
         lo, hi = self.gamma_range
-        if hi - lo > 2 * math.pi + 1e-12:
-            raise InputError(f"envelope.gamma_range: spans more than 2π rad: {self.gamma_range}")
+        if lo < -math.pi - 1e-12 or hi > math.pi + 1e-12:
+            raise InputError(f"envelope.gamma_range: {echo(self.gamma_range)} rad (expected a range within [-π, π])")
+        if max(map(abs, self.slide_range)) > MAX_LENGTH:
+            raise InputError(f"envelope.slide_range: {echo(self.slide_range)} m (expected a slide within {MAX_LENGTH:g} m)")
         object.__setattr__(self, "tilt", check_scalar(self.tilt, "envelope.tilt", nonneg=True))
         if self.tilt > 0.5 * math.pi:
             raise InputError(f"envelope.tilt: {self.tilt:g} rad is more than a quarter turn (expected 0 to π/2)")
         object.__setattr__(self, "min_clearance", check_scalar(self.min_clearance, "envelope.min_clearance", nonneg=True))
+        if self.min_clearance > MAX_LENGTH:
+            raise InputError(f"envelope.min_clearance: {self.min_clearance:g} m (expected a clearance within {MAX_LENGTH:g} m)")
 
     def pose(self, T0: np.ndarray, gamma: float, slide: float = 0.0, tilt: tuple[float, float] = (0.0, 0.0)) -> np.ndarray:
         """``T0 · Trans(s·e_axis) · R_u(t1) · R_v(t2) · R_axis(γ)`` (4, 4)."""

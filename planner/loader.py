@@ -30,7 +30,7 @@ from robot.errors import InputError
 from robot.kinematics import LIMIT_RANGE, MAX_JOINT_RANGE
 from robot.shapes import MESH_SUFFIXES, SPEC_KINDS
 
-from .envelope import MAX_WEIGHT, Envelope, GraspWeights
+from .envelope import MAX_LENGTH, MAX_WEIGHT, Envelope, GraspWeights
 from .problem import (
     FAILURE_MODES,
     MAX_WAYPOINTS,
@@ -38,6 +38,7 @@ from .problem import (
     PERIOD_RANGE,
     PLANNER_MODES,
     ROTATION_TOL,
+    TRAJOPT_WEIGHTS,
     Failure,
     Geometry,
     Goal,
@@ -50,13 +51,10 @@ from .table import Table, array
 from .trajectory import DEFAULT_PERIOD
 
 PRESETS = ("paper",)
-#: Positions and sizes in a problem file must lie within this many metres of the origin / be this large at most.
-MAX_LENGTH = 1e4
 #: A problem file larger than this [bytes] is refused before parsing (the shipped ones are ~2 kB).
 MAX_FILE_BYTES = 1 << 20
 #: Dotted keys and table headers deeper than this are refused before parsing.
 MAX_KEY_DEPTH = 32
-TRAJOPT_WEIGHTS = ("gamma", "smooth", "tilt", "manipulability")
 ROTATION_KEYS = ("rotation", "quaternion", "euler_zyx_deg", "euler_zyx_rad")
 
 
@@ -87,6 +85,8 @@ def _pose(t: Table, *, require_position: bool = True) -> np.ndarray:
     t.known.update(("rotation", "quaternion"))
     if e is not None:
         given.append(t.given("euler_zyx", "angle"))
+        if np.abs(e).max() > 2 * math.pi + 1e-9:
+            raise t.err(given[-1], f"{math.degrees(np.abs(e).max()):.6g}° (expected Euler angles within one turn, ±360°)")
     if len(given) > 1:
         raise t.err(given[1], f"given together with {given[0]} (expected one way to state the rotation)")
     if "rotation" in t.data:
@@ -298,16 +298,13 @@ def _weights(t: Table | None) -> GraspWeights:
     return GraspWeights(**kw)
 
 
-def _planner(t: Table | None, arm: Arm) -> PlannerOptions:
+def _planner(t: Table | None) -> PlannerOptions:
     if t is None:
         return PlannerOptions()
     n = t.integer("waypoints", None, lo=1, hi=MAX_WAYPOINTS)
     step = t.quantity("max_step", "length", None, positive=True)
     if n is not None and step is not None:
         raise t.err(t.given("max_step", "length"), "given together with waypoints (expected one way to space the line)")
-    if step is not None and step < 2 * arm.reach / MAX_WAYPOINTS:
-        raise t.err(t.given("max_step", "length"), f"{step * 1e3:.4g} mm could need more than {MAX_WAYPOINTS:,} waypoints "
-                    f"on this arm (expected at least {2e3 * arm.reach / MAX_WAYPOINTS:.3g} mm: its longest line / {MAX_WAYPOINTS:,})")
     mode = t.string("mode", "continuation", PLANNER_MODES) or "continuation"
     period = t.quantity("period", "time", DEFAULT_PERIOD, positive=True)
     if not PERIOD_RANGE[0] <= period <= PERIOD_RANGE[1]:
@@ -324,6 +321,9 @@ def _planner(t: Table | None, arm: Arm) -> PlannerOptions:
     if tilt > 0 and mode != "optimization":
         raise t.err(t.given("line_tilt", "angle"),
                     "a tilt tolerance along the line needs mode = 'optimization' (continuation keeps the axis)")
+    if trajopt and mode != "optimization":
+        raise t.err("optimization", "weights of the trajectory optimization need mode = 'optimization' (continuation does not "
+                    "optimize)")
     paths = _paths(t)
     t.finish()
     return PlannerOptions(100 if n is None else n, step, mode, float(period), w, trajopt, float(dev), float(tilt), float(att), paths)
@@ -400,6 +400,8 @@ def _mesh(t: Table) -> dict[str, Any]:
         raise t.err("file", f"{full} is a directory (expected an STL/OBJ/PLY file)")
     if full.suffix.lower() not in MESH_SUFFIXES:
         raise t.err("file", f"unsupported mesh format {full.suffix!r} (expected {', '.join(MESH_SUFFIXES)})")
+    if full.exists() and not full.is_file():
+        raise t.err("file", f"{full} is not a regular file (a pipe or a device; expected an STL/OBJ/PLY file)")
     if not full.is_file():
         raise t.err("file", f"mesh file not found: {full} (expected an STL/OBJ/PLY path relative to the problem file)")
     if not 1e-9 <= scale <= 1e6:
@@ -416,6 +418,8 @@ def _geometry(t: Table | None, goal: np.ndarray) -> Geometry | None:
     ex = t.raw("exclude", [])
     if not isinstance(ex, list) or not all(isinstance(x, str) for x in ex):
         raise t.err("exclude", f"expected a list of target shape names, got {echo(ex)}")
+    if len(set(ex)) != len(ex):
+        raise t.err("exclude", f"a shape is named twice: {echo(ex)} (expected each excluded shape once)")
     t.finish()
     if not gripper:
         raise t.missing(["gripper"], "expected at least one [[geometry.gripper]] shape")
@@ -449,7 +453,7 @@ def problem_from_dict(data: Mapping[str, Any], *, source: str = "<dict>", base_d
     q0, qd0 = _start(top.table("start", required=True))  # type: ignore[arg-type]
     goal = _goal(top.table("goal", required=True), arm)  # type: ignore[arg-type]
     envelope = _envelope(top.table("envelope"))
-    planner = _planner(top.table("planner"), arm)
+    planner = _planner(top.table("planner"))
     geometry = _geometry(top.table("geometry"), goal.pose)
     top.finish()
     if failure.nominal_q is not None and not np.all(arm.within_limits(failure.nominal_q)):
@@ -461,23 +465,7 @@ def problem_from_dict(data: Mapping[str, Any], *, source: str = "<dict>", base_d
         raise
     except InputError as exc:
         raise ProblemError(source, "", str(exc)) from None
-    _check_seizure(p)
     return p
-
-
-def _check_seizure(p: Problem) -> None:
-    """A joint set to seize at an angle must reach it during the nominal motion, and a seizure
-    time must fall inside it: said here, with the key, rather than only when planning."""
-    from .failure import seizure_time
-
-    f = p.failure
-    if not f.during_motion:
-        return
-    try:
-        seizure_time(p.arm, p.start_q, p.nominal_q, f.joint, at_time=f.time, at_angle=f.angle)
-    except InputError as exc:
-        what = str(exc).split(": ", 1)[-1]
-        raise ProblemError(p.source, p.key("failure", "angle" if f.mode == "at_angle" else "time"), what) from None
 
 
 def load_problem(path: str | Path) -> Problem:

@@ -30,7 +30,7 @@ from typing import Any
 import numpy as np
 
 from robot import Arm
-from robot.checks import check_joints, check_one_pose
+from robot.checks import check_joint_number, check_joints, check_one_pose
 from robot.errors import InputError
 
 from .envelope import Envelope
@@ -197,10 +197,10 @@ def plan_line(
     timing and acceptance stages of :func:`plan` for a problem whose goal is that one pose (γ = 0).
     ``start_qd (6,)`` [rad/s] must point along the path; ``mode="optimization"`` refines the line
     by :func:`planner.trajopt.optimize_line` (free axis tilt up to ``line_tilt`` [rad])."""
+    joint = check_joint_number(joint)
     q0 = check_joints(q_start, "q_start").reshape(6).copy()
-    weights = {} if trajopt_weights is None else {k: float(v) for k, v in vars(trajopt_weights).items()}
-    opts = PlannerOptions(waypoints=100 if n is None else int(n), max_step=max_step, mode=mode, period=period,
-                          trajopt=weights, path_deviation=path_deviation, line_tilt=line_tilt,
+    opts = PlannerOptions(waypoints=100 if n is None else n, max_step=max_step, mode=mode, period=period,
+                          trajopt={} if trajopt_weights is None else trajopt_weights, path_deviation=path_deviation, line_tilt=line_tilt,
                           max_attitude_deviation=max_attitude_deviation)
     prob = Problem(arm, Failure(joint, "locked", float(q0[joint - 1])), q0, Goal(check_one_pose(T_goal, "T_goal")),
                    Envelope(axis=axis, gamma_range=(0.0, 0.0)), opts, start_qd=start_qd, name="line")

@@ -65,7 +65,10 @@ class Failure:
         if self.time is not None:
             object.__setattr__(self, "time", check_scalar(self.time, "failure.time", nonneg=True))
         if self.nominal_q is not None:
-            object.__setattr__(self, "nominal_q", check_joints(self.nominal_q, "failure.nominal_q").reshape(6).copy())
+            nq = check_joints(self.nominal_q, "failure.nominal_q")
+            if nq.shape != (6,):
+                raise InputError(f"failure.nominal_q: expected 6 joint angles, got shape {nq.shape}")
+            object.__setattr__(self, "nominal_q", nq.copy())
         if self.mode == "at_angle" and self.angle is None:
             raise InputError("failure.angle: mode 'at_angle' needs the angle at which the joint seizes")
         if self.mode == "at_time" and self.time is None:
@@ -143,11 +146,37 @@ class PlannerOptions:
         object.__setattr__(self, "line_tilt", check_scalar(self.line_tilt, "planner.line_tilt", nonneg=True))
         if self.line_tilt >= 0.5 * math.pi:
             raise InputError(f"planner.line_tilt: {self.line_tilt:g} rad (expected a tilt tolerance below π/2)")
+        if self.max_attitude_deviation > math.pi:
+            raise InputError(f"planner.max_attitude_deviation: {self.max_attitude_deviation:g} rad (expected a tolerance up to π)")
+        if self.line_tilt > 0 and self.mode != "optimization":
+            raise InputError("planner.line_tilt: a tilt tolerance along the line needs mode 'optimization' "
+                             "(continuation keeps the axis)")
+        object.__setattr__(self, "trajopt", _trajopt_weights(self.trajopt, self.mode))
         paths = (self.paths,) if isinstance(self.paths, str) else tuple(self.paths)
         bad = [p for p in paths if p not in PATH_STRATEGIES]
         if not paths or bad or len(set(paths)) != len(paths):
             raise InputError(f"planner.paths: expected distinct names from {', '.join(PATH_STRATEGIES)}, got {echo(self.paths)}")
         object.__setattr__(self, "paths", paths)
+
+
+#: The trajectory optimization's weights (:class:`planner.trajopt.TrajOptWeights`'s fields).
+TRAJOPT_WEIGHTS = ("gamma", "smooth", "tilt", "manipulability")
+
+
+def _trajopt_weights(w: Any, mode: str) -> dict[str, float]:
+    """``trajopt`` as a plain dict of known weights ≥ 0 (a mapping or a TrajOptWeights); only in
+    optimization mode, where they have an effect."""
+    if hasattr(w, "as_array") and not isinstance(w, Mapping):  # a TrajOptWeights
+        w = {k: getattr(w, k) for k in TRAJOPT_WEIGHTS}
+    if not isinstance(w, Mapping):
+        raise InputError(f"planner.optimization: expected weights by name ({', '.join(TRAJOPT_WEIGHTS)}), got {echo(w)}")
+    bad = [k for k in w if k not in TRAJOPT_WEIGHTS]
+    if bad:
+        raise InputError(f"planner.optimization: unknown weight {echo(bad[0])} (expected {', '.join(TRAJOPT_WEIGHTS)})")
+    if w and mode != "optimization":
+        raise InputError("planner.optimization: weights of the trajectory optimization need mode 'optimization' "
+                         "(continuation does not optimize)")
+    return {k: check_scalar(v, f"planner.optimization.{k}", nonneg=True) for k, v in w.items()}
 
 
 #: The most interior line points a problem may ask for (directly or through ``max_step``).
@@ -234,6 +263,11 @@ class Problem:
                                    f"expected a robot.Arm, got {type(self.arm).__name__}")
         if self.geometry is not None and not isinstance(self.geometry, Geometry):
             raise ProblemError(src, "geometry", f"expected a planner.Geometry, got {type(self.geometry).__name__}")
+        if not isinstance(self.data, Mapping):
+            raise ProblemError(src, "data", f"expected the problem's contents as a mapping, got {type(self.data).__name__}")
+        for name in ("name", "description", "source"):
+            if not isinstance(getattr(self, name), str):
+                raise ProblemError(src, name, f"expected a string, got {echo(getattr(self, name))}")
         code = not self.data  # built in code: name the attributes; from a file: its keys
         try:
             object.__setattr__(self, "start_q", _joints6(self.start_q, "start_q" if code else self.key("start", "q")))
@@ -243,12 +277,17 @@ class Problem:
             raise ProblemError(src, "", str(exc)) from None
         self._check_failure()
         self._check_limits()
+        self._check_goal()
+        self._check_clearance()
+        self._check_seizure()
 
     def _check_failure(self) -> None:
         src, f = self.source, self.failure
         j = f.joint - 1
         if f.mode == "locked":
             if f.angle is None:  # a new Failure: the caller's object is never written into
+                object.__setattr__(self, "failure", Failure(f.joint, "locked", float(self.start_q[j])))
+            elif 0 < abs(float(self.start_q[j]) - f.angle) <= 1e-12:  # the same angle, printed twice: one value
                 object.__setattr__(self, "failure", Failure(f.joint, "locked", float(self.start_q[j])))
             elif abs(float(self.start_q[j]) - f.angle) > 1e-12:
                 raise ProblemError(src, self.key("failure", "angle"), f"joint {f.joint} is locked at {math.degrees(f.angle):.6g}° "
@@ -272,11 +311,52 @@ class Problem:
             key = self.key("start", "q") if section == "start" else self.key("failure", "nominal")
             raise ProblemError(self.source, key, f"joint {k + 1} at {math.degrees(q[k]):.6g}° is outside its limits "
                                f"[{math.degrees(arm.q_min[k]):.6g}°, {math.degrees(arm.q_max[k]):.6g}°]")
+        if self.start_qd is not None and np.any(np.abs(self.start_qd) > arm.v_max):
+            k = int(np.argmax(np.abs(self.start_qd) / arm.v_max))
+            raise ProblemError(self.source, self.key("start", "qd"), f"joint {k + 1} moves at {math.degrees(self.start_qd[k]):.6g}°/s, "
+                               f"beyond its speed limit {math.degrees(arm.v_max[k]):.6g}°/s")
         a = self.failure.angle
         k = self.failure.joint - 1
         if a is not None and not arm.q_min[k] - 1e-12 <= a <= arm.q_max[k] + 1e-12:
             raise ProblemError(self.source, self.key("failure", "angle"), f"{math.degrees(a):.6g}° is outside joint {k + 1}'s "
                                f"limits [{math.degrees(arm.q_min[k]):.6g}°, {math.degrees(arm.q_max[k]):.6g}°]")
+
+    def _check_goal(self) -> None:
+        g, opts = self.goal, self.planner
+        if g.q is not None:
+            err = float(np.abs(self.arm.fk(g.q) - g.pose).max())
+            if err > 1e-9:
+                raise ProblemError(self.source, "goal", f"goal.pose is not FK(goal.q) of this arm (they differ by {err:.3g}; "
+                                   "expected the pose the joints reach)")
+        if opts.max_step is not None and opts.max_step < 2 * self.arm.reach / MAX_WAYPOINTS:
+            raise ProblemError(self.source, self.key("planner", "max_step"), f"{opts.max_step * 1e3:.4g} mm could need more "
+                               f"than {MAX_WAYPOINTS:,} waypoints on this arm (expected at least "
+                               f"{2e3 * self.arm.reach / MAX_WAYPOINTS:.3g} mm: its longest line / {MAX_WAYPOINTS:,})")
+
+    def _check_clearance(self) -> None:
+        """A clearance asked for (a minimum, or a weight rewarding it) needs shapes to measure it."""
+        if self.geometry is not None:
+            return
+        if self.envelope.min_clearance > 0:
+            raise ProblemError(self.source, self.key("envelope", "min_clearance"), "a clearance with no [geometry] to keep clear "
+                               "of (expected [geometry] gripper and target shapes, or no min_clearance)")
+        if self.planner.weights.clearance > 0:
+            raise ProblemError(self.source, "planner.weights.clearance", "a clearance weight with no [geometry] to measure "
+                               "it (expected [geometry] gripper and target shapes, or no clearance weight)")
+
+    def _check_seizure(self) -> None:
+        """A joint set to seize at an angle must reach it during the nominal motion, and a seizure
+        time must fall inside it: said here, with the key, rather than only when planning."""
+        from .failure import seizure_time
+
+        f = self.failure
+        if not f.during_motion:
+            return
+        try:
+            seizure_time(self.arm, self.start_q, self.nominal_q, f.joint, at_time=f.time, at_angle=f.angle)
+        except InputError as exc:
+            what = str(exc).split(": ", 1)[-1]
+            raise ProblemError(self.source, self.key("failure", "angle" if f.mode == "at_angle" else "time"), what) from None
 
     def key(self, section: str, family: str) -> str:
         """The key as the file wrote it (``failure.angle_deg``), or ``section.family`` from code."""

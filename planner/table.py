@@ -10,7 +10,9 @@ by the time a required one turns out to be missing.
 from __future__ import annotations
 
 import difflib
+import json
 import math
+import re
 from collections.abc import Iterable, Mapping
 from pathlib import Path
 from typing import Any
@@ -42,6 +44,9 @@ class Table:
         self.known: set[str] = set()
 
     def key(self, k: str) -> str:
+        """The dotted path of key ``k``, quoted as TOML quotes it when it is not a bare key (``""``)."""
+        if not re.fullmatch(r"[A-Za-z0-9_-]+(\[[0-9]+\])*", k):
+            k = json.dumps(k, ensure_ascii=False)
         return f"{self.path}.{k}" if self.path else k
 
     def err(self, k: str, what: str) -> ProblemError:

@@ -234,6 +234,8 @@ def _read_mesh(path: Path, name: str) -> Any:
 
     if path.suffix.lower() not in MESH_SUFFIXES:
         raise InputError(f"{name}: expected a mesh file ({', '.join(MESH_SUFFIXES)}), got {str(path)!r}")
+    if path.exists() and not path.is_file():
+        raise InputError(f"{name}: {str(path)!r} is not a regular file (a directory, a pipe or a device)")
     if not path.is_file():
         raise InputError(f"{name}: mesh file not found: {str(path)!r}")
     if path.suffix.lower() == ".stl":

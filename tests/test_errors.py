@@ -135,6 +135,16 @@ def test_robot_misuse_names_the_argument(call, name):
     (lambda: __import__("planner").GraspWeights(gamma=-1), "weights.gamma"),
     (lambda: __import__("planner").PlannerOptions(period=1.0), "planner.period"),
     (lambda: __import__("planner").PlannerOptions(paths=("teleport",)), "planner.paths"),
+    (lambda: __import__("planner").PlannerOptions(line_tilt=0.1), "planner.line_tilt"),
+    (lambda: __import__("planner").PlannerOptions(max_attitude_deviation=4.0), "planner.max_attitude_deviation"),
+    (lambda: __import__("planner").PlannerOptions(trajopt={"gamma": 1.0}), "planner.optimization"),
+    (lambda: __import__("planner").PlannerOptions(mode="optimization", trajopt={"gama": 1.0}), "planner.optimization"),
+    (lambda: __import__("planner").PlannerOptions(mode="optimization", trajopt={"gamma": -1.0}), "planner.optimization.gamma"),
+    (lambda: __import__("planner").PlannerOptions(mode="optimization", trajopt=[1.0]), "planner.optimization"),
+    (lambda: __import__("planner").Failure(2, "at_angle", 0.5, nominal_q=np.zeros(12)), "failure.nominal_q"),
+    (lambda: __import__("planner").Envelope(gamma_range=(0.0, 4.0)), "envelope.gamma_range"),
+    (lambda: __import__("planner").Envelope(slide_range=(0.0, 1e5)), "envelope.slide_range"),
+    (lambda: __import__("planner").Envelope(min_clearance=1e5), "envelope.min_clearance"),
 ])
 def test_planner_misuse_names_the_argument(make, name):
     with pytest.raises(InputError, match=rf"^{name}"):
@@ -165,3 +175,57 @@ def test_numba_without_a_cache_location_compiles_in_memory_with_one_warning(monk
     assert f(1) == 2 and g(2) == 4
     assert [c.get("cache") for c in calls] == [True, False, True, False]
     assert len(w) == 1 and "NUMBA_CACHE_DIR" in str(w[0].message)
+
+
+def _problem(**kw):
+    from planner import Failure, Goal, Problem
+
+    arm = Arm.paper()
+    q0 = np.deg2rad([0, 60, 30, 10, -80, 30])
+    qf = np.deg2rad([5, 60, 65, 10, -120, 90])
+    args = dict(arm=arm, failure=Failure(2), start_q=q0, goal=Goal(arm.fk(qf), qf))
+    args.update(kw)
+    return Problem(**args)
+
+
+@pytest.mark.parametrize("kw, words", [
+    (dict(goal=lambda: __import__("planner").Goal(GOOD_T, np.deg2rad([5, 60, 65, 10, -120, 90]))), ["goal", "FK(goal.q)"]),
+    (dict(name=3), ["name", "string"]),
+    (dict(data=[1]), ["data", "mapping"]),
+    (dict(planner=lambda: __import__("planner").PlannerOptions(max_step=1e-9)), ["max_step", "waypoints"]),
+    (dict(failure=lambda: __import__("planner").Failure(2, "at_angle", 1.9)), ["failure.angle"]),
+    (dict(failure=lambda: __import__("planner").Failure(2, "at_time", time=1e3)), ["failure.time"]),
+])
+def test_a_problem_built_in_code_is_held_to_the_files_rules(kw, words):
+    """What the loader refuses in a file, a Problem built in code refuses too, naming the attribute."""
+    kw = {k: v() if callable(v) else v for k, v in kw.items()}
+    with pytest.raises(InputError) as e:
+        _problem(**kw)
+    for w in words:
+        assert w in str(e.value), (w, str(e.value))
+
+
+@pytest.mark.parametrize("call, name", [
+    (lambda arm, q0, T: __import__("planner").plan_line(arm, 7, q0, T), "joint"),
+    (lambda arm, q0, T: __import__("planner").plan_line(arm, 2.0, q0, T), "joint"),
+    (lambda arm, q0, T: __import__("planner").plan_line(arm, 2, q0, T, n=10.5), "planner.waypoints"),
+    (lambda arm, q0, T: __import__("planner").plan_line(arm, 2, q0, T, trajopt_weights={"gamma": 1.0}), "planner.optimization"),
+])
+def test_plan_line_misuse_names_the_argument(call, name):
+    arm = Arm.paper()
+    q0 = np.deg2rad([0, 60, 30, 10, -80, 30])
+    with pytest.raises(InputError, match=rf"^{name}"):
+        call(arm, q0, arm.fk(np.deg2rad([5, 60, 65, 10, -120, 90])))
+
+
+def test_plan_line_takes_trajopt_weights_as_a_dataclass_or_a_dict():
+    from planner import plan_line
+    from planner.trajopt import TrajOptWeights
+
+    arm = Arm.paper()
+    q0 = np.deg2rad([0, 60, 30, 10, -80, 30])
+    T = arm.fk(np.deg2rad([5, 60, 65, 10, -120, 90]))
+    a = plan_line(arm, 2, q0, T, n=40, mode="optimization", trajopt_weights=TrajOptWeights(smooth=2.0))
+    b = plan_line(arm, 2, q0, T, n=40, mode="optimization", trajopt_weights={"smooth": 2.0})
+    assert a.success and b.success
+    np.testing.assert_array_equal(a.trajectory.q, b.trajectory.q)

@@ -124,6 +124,20 @@ CASES = {
     "unknown_path_strategy": (GOOD + '\n[planner]\npaths = ["lien"]\n', "planner.paths", "did you mean 'line'?"),
     "attitude_tolerance_zero": (GOOD + "\n[planner]\nmax_attitude_deviation_deg = 0\n", "planner.max_attitude_deviation_deg", "positive"),
     "preset_with_a_name": (_edit('preset = "paper"', 'preset = "paper"\nname = "mine"'), "robot.name", "its own name"),
+    # issue 10, review: settings that would have no effect, and keys that could not be named
+    "clearance_without_geometry": (_edit("gamma_deg = [-10, 10]", "gamma_deg = [-10, 10]\nmin_clearance_mm = 5"),
+                                   "envelope.min_clearance_mm", "no [geometry]"),
+    "clearance_weight_without_geometry": (GOOD + "\n[planner.weights]\nclearance = 1.0\n", "planner.weights.clearance",
+                                          "no [geometry]"),
+    "optimization_weights_in_continuation": (GOOD + "\n[planner.optimization]\nsmooth = 2.0\n", "planner.optimization",
+                                             "need mode = 'optimization'"),
+    "line_tilt_in_continuation": (GOOD + "\n[planner]\nline_tilt_deg = 5\n", "planner.line_tilt_deg", "needs mode = 'optimization'"),
+    "empty_key": (GOOD.replace('name = "t"', '"" = 1\nname = "t"'), '"": unknown key', "expected one of"),
+    "euler_beyond_a_turn": (GOOD.replace("[goal]\nq_deg = [5, 60, 65, 10, -120, 90]",
+                                         "[goal]\nposition_mm = [0, 0, 1000]\neuler_zyx_deg = [1e20, 0, 0]"),
+                            "goal.euler_zyx_deg", "within one turn"),
+    "start_faster_than_its_limit": (_edit("q_deg = [0, 60, 30, 10, -80, 30]", "q_deg = [0, 60, 30, 10, -80, 30]\n"
+                                          "qd_deg_s = [0, 0, 1000, 0, 0, 0]"), "start.qd_deg_s", "beyond its speed limit"),
 }
 
 
@@ -305,3 +319,25 @@ def test_a_problem_built_in_code_is_validated_too(q, words):
     with pytest.raises(ProblemError, match=words) as e:
         Problem(Arm.paper(), Failure(2), q, Goal(np.eye(4)))
     assert "start_q" in str(e.value)
+
+
+@pytest.mark.parametrize("kind", ["fifo", "device", "exclude_twice"])
+def test_a_mesh_that_is_not_a_regular_file_is_named(tmp_path, capsys, kind):
+    import os
+
+    f = tmp_path / "p.toml"
+    text = GOOD + GEOM.replace("nowhere/part.stl", "part.stl")
+    if kind == "fifo":
+        os.mkfifo(tmp_path / "part.stl")
+        key, words = "geometry.target[0].file", "not a regular file"
+    elif kind == "device":
+        os.symlink("/dev/zero", tmp_path / "part.stl")
+        key, words = "geometry.target[0].file", "not a regular file"
+    else:
+        text = GOOD + GEOM.replace('kind = "mesh"\nname = "part"\nfile = "nowhere/part.stl"', 'kind = "sphere"\nname = "part"\n'
+                                   'radius_mm = 5\nposition_mm = [0, 0, 900]') + '[geometry]\nexclude = ["part", "part"]\n'
+        key, words = "geometry.exclude", "named twice"
+    f.write_text(text)
+    assert main(["check", str(f)]) == 2
+    err = capsys.readouterr().err
+    assert f": {key}" in err and words in err and err.count("\n") == 1, err
