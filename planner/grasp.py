@@ -180,24 +180,46 @@ class GraspGeometry:
         self.surrogate = surrogate
 
 
+#: The surrogate's size: at most this many gripper surface points, and planes per counted shape
+#: (a hull with more faces is replaced by its 26-plane outer bounding polytope, which contains it,
+#: so the surrogate stays a lower bound). Its cost in the NLP grows with their product.
+SURROGATE_POINTS = 120
+SURROGATE_PLANES = 26
+#: The 26 outward directions of the bounding polytope: the axes, the face and the body diagonals.
+_KDOP = np.array([(x, y, z) for x in (-1, 0, 1) for y in (-1, 0, 1) for z in (-1, 0, 1) if (x, y, z) != (0, 0, 0)], float)
+_KDOP /= np.linalg.norm(_KDOP, axis=1, keepdims=True)
+
+
+def _planes(shape: Any, sections: int) -> np.ndarray:
+    """Outward half-spaces ``(m, 4)`` rows ``(n, b)``, n·x ≤ b, whose intersection contains ``shape``."""
+    hull = shape.to_trimesh(sections=sections).convex_hull
+    n = np.asarray(hull.face_normals)
+    rows = np.unique(np.round(np.c_[n, np.einsum("ij,ij->i", n, np.asarray(hull.triangles)[:, 0])], 9), axis=0)
+    if len(rows) <= SURROGATE_PLANES:
+        return rows
+    V = np.asarray(hull.vertices)
+    return np.c_[_KDOP, (V @ _KDOP.T).max(axis=0)]
+
+
 def grasp_geometry(scene: Any, *, spacing: float = 0.01, sections: int = 16) -> GraspGeometry:
     """A :class:`GraspGeometry` from a :class:`robot.collision.ClearanceScene`.
 
     The verdict is the scene's signed clearance (FCL, certified lower bound) to the target — its
     excluded grasped feature left out — and every obstacle. The surrogate samples the gripper's
-    surface every ``spacing`` [m] and bounds every other counted shape by the planes of its convex
-    hull (curved shapes faceted with ``sections`` segments).
+    surface every ``spacing`` [m] (coarser when that gives more than :data:`SURROGATE_POINTS`) and
+    bounds every other counted shape by the planes of its convex hull (curved shapes faceted with
+    ``sections`` segments; at most :data:`SURROGATE_PLANES` planes each).
     """
     from robot.collision import sample_points
 
     spacing = check_scalar(spacing, "spacing", positive=True)
     pts = sample_points(scene.gripper, spacing)
+    while len(pts) > SURROGATE_POINTS:
+        spacing *= math.sqrt(len(pts) / SURROGATE_POINTS) * 1.05
+        pts = sample_points(scene.gripper, spacing)
     planes, piece = [], []
     for k, (_, shp) in enumerate(scene.counted_shapes()):
-        hull = shp.to_trimesh(sections=sections).convex_hull
-        n = np.asarray(hull.face_normals)
-        b = np.einsum("ij,ij->i", n, np.asarray(hull.triangles)[:, 0])
-        rows = np.unique(np.round(np.c_[n, b], 9), axis=0)
+        rows = _planes(shp, sections)
         planes.append(rows)
         piece.append(np.full(len(rows), k))
     if not planes:

@@ -50,10 +50,10 @@ def sample_workspace(
         j = check_joint_number(locked_joint, "locked_joint") - 1
         th = check_scalar(locked_angle, "locked_angle")
     voxel = check_scalar(voxel, "voxel", positive=True)
-    if int(n) <= 0:
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or not 1 <= int(n) <= 10**7:
         from .errors import InputError
 
-        raise InputError(f"n: expected a positive sample count, got {n}")
+        raise InputError(f"n: expected a sample count from 1 to 10⁷, got {n!r}")
     rng = np.random.default_rng(seed)
     lo = np.maximum(arm.q_min, -np.pi)
     hi = np.minimum(arm.q_max, np.pi)

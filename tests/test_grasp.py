@@ -146,3 +146,22 @@ def test_clearance_blocking_every_root_is_reported(arm):
     r = choose_grasp(arm, T0, 2, 52.0547 * DEG, envelope=Envelope(min_clearance=0.5), geometry=grasp_geometry(scene))
     assert not r.success and "rejected" in r.reason and "clearance" in r.reason
     assert r.candidates and not any(c.feasible for c in r.candidates)
+
+
+def test_the_surrogate_stays_small_and_contains_each_shape(arm):
+    """A big gripper and a finely faceted target: the NLP's surrogate is capped (points, planes per
+    shape), and each capped shape's planes still contain the shape (the surrogate stays a lower bound)."""
+    from planner.grasp import SURROGATE_PLANES, SURROGATE_POINTS, grasp_geometry
+    from robot.collision import Body, ClearanceScene, Shape
+    from robot.spatial import translation
+
+    grip = Body("gripper", [Shape.box([0.3, 0.3, 0.3], name="palm")])
+    ball = Shape.sphere(0.05, pose=translation([1.0, 0.2, 0.5]), name="ball")
+    scene = ClearanceScene(grip, Body("target", [ball, Shape.cylinder(0.02, 0.3, pose=translation([1, 0, 0]), name="rod")]))
+    s = grasp_geometry(scene, sections=64).surrogate
+    assert len(s.points) <= SURROGATE_POINTS
+    for pc in np.unique(s.piece):
+        assert (s.piece == pc).sum() <= SURROGATE_PLANES
+    rows = s.planes[s.piece == 0]
+    V = np.asarray(ball.to_trimesh(sections=64).vertices)
+    assert np.all(V @ rows[:, :3].T <= rows[:, 3] + 1e-9)
