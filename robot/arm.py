@@ -29,11 +29,12 @@ class Arm(Kinematics):
     ``"closed-form"`` for the paper's family, else ``"numerical"``.
     """
 
-    def ik(self, T: Any, **options: Any) -> "IKSolutions":
-        """Every IK solution of one tool pose ``T (4, 4)``; see :func:`robot.ik.solve`."""
+    def ik(self, T: Any, *, seed: int = 0, n_starts: int = 48) -> "IKSolutions":
+        """Every IK solution of one tool pose ``T (4, 4)``; see :func:`robot.ik.solve` (``seed`` and
+        ``n_starts`` only matter for arms outside the closed-form family)."""
         from .ik import solve
 
-        return solve(self, T, **options)
+        return solve(self, T, seed=seed, n_starts=n_starts)
 
     def ik_batch(self, T: Any) -> "IKBatch":
         """Vectorized IK of poses ``T (N, 4, 4)`` -> :class:`robot.ik.IKBatch` with ``q (N, 8, 6)``."""

@@ -14,7 +14,8 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from .branch import BRANCHES, PAPER_BRANCH, Branch
-from .checks import check_one_pose, check_pose_batch
+from .checks import check_one_pose, check_pose_batch, echo
+from .errors import InputError
 from .ik_closed import ik6_many, ik6_pose
 from .ik_numeric import numeric_ik
 from .kernels import LIMIT_TOL, TWO_PI, _to_limits
@@ -147,6 +148,9 @@ def solve(arm: "Kinematics", T: Any, *, seed: int = 0, n_starts: int = 48) -> IK
     guarantee of finding all of them.
     """
     T = check_one_pose(T)
+    for name, v, lo, hi in (("seed", seed, 0, 2**63 - 1), ("n_starts", n_starts, 1, 10_000)):
+        if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or not lo <= v <= hi:
+            raise InputError(f"{name}: expected an integer {lo}..{hi:,}, got {echo(v)}")
     if arm.beyond_reach(T) is not None:
         return assemble(arm, _NO_ROWS, np.empty((0, 6), np.int64), [], [], arm.ik_method)
     P = arm.family
