@@ -208,10 +208,29 @@ def read_plan(d: Path) -> tuple[dict[str, Any], PlanRecord | None, list[str]]:
         raise InputError(f"{where}: files: lists no trajectory file ({CSV_NAME} or {ROS_NAME})")
     problems = [f"{n} is not the file this plan.json was written with (its SHA-256 differs)" for n in present
                 if not (Path(d) / n).is_file() or sha256(Path(d) / n) != files[n]["sha256"]]
+    problems += [f"{n} is here but plan.json does not list it (a file of another run?)" for n in (CSV_NAME, ROS_NAME)
+                 if n not in files and (Path(d) / n).exists()]
     traj, names = _read_trajectory(Path(d), plan, present, problems)
     if names != _field(plan, ("trajectory", "joint_names"), list, where):
         problems.append(f"the trajectory's joint names {names} are not the plan's")
-    return plan, _record(plan, traj, where), problems
+    problems += _claims(plan, traj, where)
+    return plan, _record(plan, traj, names, where), problems
+
+
+def _claims(plan: dict[str, Any], traj: JointTrajectory, where: Path) -> list[str]:
+    """What plan.json says about the trajectory, held to the trajectory read."""
+    num = (int, float)
+    out = []
+    if _field(plan, ("acceptance", "figures", "samples"), num, where) != len(traj):
+        out.append(f"plan.json claims {plan['acceptance']['figures']['samples']:g} samples, the trajectory has {len(traj)}")
+    dur = _field(plan, ("acceptance", "figures", "duration"), num, where)
+    if abs(dur - traj.duration) > 1e-9:
+        out.append(f"plan.json claims a duration of {dur:.6g} s, the trajectory lasts {traj.duration:.6g} s")
+    goal = _field(plan, ("trajectory", "goal_q_rad"), list, where)
+    if len(goal) != 6 or not all(isinstance(x, num) and not isinstance(x, bool) for x in goal) \
+            or np.abs(np.asarray(goal, float) - traj.q[-1]).max() > 1e-12:
+        out.append("plan.json's trajectory.goal_q_rad is not where the trajectory ends")
+    return out
 
 
 def _field(plan: dict[str, Any], path: tuple[str, ...], kind: type | tuple[type, ...], where: Path) -> Any:
@@ -242,12 +261,17 @@ def _read_trajectory(d: Path, plan: dict[str, Any], present: list[str], problems
                 problems.append(f"{ROS_NAME} does not hold the samples of {CSV_NAME}")
         return traj, names
     ros, names = read_ros(d / ROS_NAME)
-    h = float(np.median(np.diff(ros.t))) if len(ros) > 1 else 1.0
-    t = np.round(ros.t / h) * h if len(ros) > 1 else ros.t  # ROS time is in whole nanoseconds: back on the grid
+    h = _field(plan, ("problem", "si", "planner", "period_s"), (int, float), d / JSON_NAME)
+    if not h > 0:
+        raise InputError(f"{d / JSON_NAME}: problem.si.planner.period_s: expected a positive period, got {h!r}")
+    k = np.round(ros.t / h)  # ROS time is in whole nanoseconds: a time within 1 ns of the grid is put back on it
+    t = np.where(np.abs(ros.t - k * h) <= 1e-9, k * h, ros.t)  # any other is left as written, for verify to refuse
     phase = _labels(plan, t, d / JSON_NAME)
     qddd = np.zeros_like(ros.qdd)
     if len(t) > 1:
-        qddd[:-1] = np.diff(ros.qdd, axis=0) / np.diff(t)[:, None]  # the message has no jerk: its accelerations' own
+        dt = np.diff(t)
+        with np.errstate(all="ignore"):  # the message has no jerk: its accelerations' own differences
+            qddd[:-1] = np.where(dt[:, None] > 0, np.diff(ros.qdd, axis=0) / dt[:, None], 0.0)
     return JointTrajectory(t, ros.q, ros.qd, ros.qdd, qddd, phase=phase), names
 
 
@@ -262,7 +286,7 @@ def _labels(plan: dict[str, Any], t: np.ndarray, where: Path) -> np.ndarray:
     return phase
 
 
-def _record(plan: dict[str, Any], traj: JointTrajectory, where: Path) -> PlanRecord:
+def _record(plan: dict[str, Any], traj: JointTrajectory, names: list[str], where: Path) -> PlanRecord:
     num = (int, float)
     try:
         _field(plan, ("grasp", "chosen"), dict, where)
@@ -274,10 +298,12 @@ def _record(plan: dict[str, Any], traj: JointTrajectory, where: Path) -> PlanRec
             raise InputError(f"{where}: failure.t_fail_s: expected a number or null")
         return PlanRecord(traj, _field(plan, ("grasp", "chosen", "gamma_rad"), num, where), _field(plan, ("grasp", "chosen", "slide_m"),
                           num, where), (tilt[0], tilt[1]), _field(plan, ("path", "strategy"), str, where), t_fail,
-                          _field(plan, ("failure", "angle_rad"), num, where))
+                          _field(plan, ("failure", "angle_rad"), num, where), tuple(names))
     except InputError as exc:
         if str(exc).startswith(str(where)):
             raise
+        if str(exc).startswith("trajectory"):
+            raise InputError(f"{where.parent}: the trajectory: {exc}") from None
         raise InputError(f"{where}: grasp.chosen / failure / path: {exc}") from None
 
 
@@ -316,6 +342,9 @@ class OutputDir:
             raise InputError(f"{self.path}: cannot create the output directory ({exc.strerror})") from None
         if not os.access(self.path, os.W_OK | os.X_OK):
             raise InputError(f"{self.path}: the output directory is not writable (expected a directory you can write into)")
+        taken = [n for n in self.owned if (self.path / n).is_dir()]
+        if taken:
+            raise InputError(f"{self.path / taken[0]}: a directory where this run writes its {taken[0]} (expected a file, or nothing)")
         self._acquire()
         for old in self.path.glob(".ftplan-tmp-*"):  # left by a run that was killed: we hold the lock, it is no one's
             shutil.rmtree(old, ignore_errors=True)

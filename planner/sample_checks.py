@@ -100,7 +100,7 @@ def consistency(arm: Kinematics, q: np.ndarray, d: dict[str, np.ndarray], dt: np
             fails.append(f"joint {jj + 1}: sampled {name} disagrees with the finite difference of the samples by "
                          f"{rel[jj] * 100:.3g}% of its peak (expected within {tol[name] * 100:g}%): "
                          "the samples do not resolve the motion")
-    fails += _jerk_mean(d, h, fig)
+    fails += _jerk_mean(d, h, fig, arm.j_max)
     return fails, fig
 
 
@@ -111,11 +111,13 @@ def consistency(arm: Kinematics, q: np.ndarray, d: dict[str, np.ndarray], dt: np
 JERK_MEAN_TOL = 0.3
 
 
-def _jerk_mean(d: dict[str, np.ndarray], h: np.ndarray, fig: dict[str, float]) -> list[str]:
-    """The sampled jerk on average agrees with Δq̈/h (see :data:`JERK_MEAN_TOL`)."""
+def _jerk_mean(d: dict[str, np.ndarray], h: np.ndarray, fig: dict[str, float], j_max: np.ndarray) -> list[str]:
+    """The sampled jerk on average agrees with Δq̈/h (see :data:`JERK_MEAN_TOL`), relative to the
+    joint's mean |Δq̈/h| or a thousandth of its jerk limit, whichever is larger (a joint that barely
+    moves has jerks of round-off size, which need not agree)."""
     fd = np.diff(d["qdd"], axis=0) / h
     trap = 0.5 * (d["qddd"][1:] + d["qddd"][:-1])
-    den = np.abs(fd).mean(axis=0)
+    den = np.maximum(np.abs(fd).mean(axis=0), 1e-3 * j_max)
     moving = np.abs(fd).max(axis=0) > 1e-6
     rel = np.where(moving, np.abs(fd - trap).mean(axis=0) / np.maximum(den, 1e-300), 0.0)
     fig["jerk_consistency"] = float(rel.max())

@@ -28,6 +28,7 @@ import numpy as np
 from robot import Kinematics
 from robot.checks import check_array, check_joints, check_scalar, echo
 from robot.errors import InputError
+from robot.spatial import pose_error
 
 from . import sample_checks as sc
 from .trajectory import PHASES, JointTrajectory
@@ -112,7 +113,7 @@ def _path(arm: Kinematics, tr: JointTrajectory, k0: int, goal: np.ndarray, tol: 
     ph = np.asarray(tr.phase)
     names = list(dict.fromkeys(str(x) for x in ph[k0:] if x not in PHASES))
     if not names:
-        return ["the plan has no fault-tolerant path"], fig
+        return _already_there(arm, tr, goal, tol)
     for n, name in enumerate(names):
         idx = np.flatnonzero(ph == name)
         if np.any(np.diff(idx) != 1):
@@ -137,13 +138,24 @@ def _path(arm: Kinematics, tr: JointTrajectory, k0: int, goal: np.ndarray, tol: 
     return fails, fig
 
 
+def _already_there(arm: Kinematics, tr: JointTrajectory, goal: np.ndarray, tol: VerifyTolerances) -> tuple[list[str], dict[str, float]]:
+    """No path samples: right only if the arm came to rest on the goal pose before any path (a
+    seizure at the very end of the nominal motion, on its goal)."""
+    dp, dr = (float(x) for x in pose_error(arm.fk(tr.q[-1]), goal))
+    rest, fig = sc.at_rest(arm, {"qd": tr.qd, "qdd": tr.qdd}, len(tr) - 1, tol.limit_rel, "end")
+    if dp > tol.pose or dr > tol.pose or rest:
+        return ["the plan has no fault-tolerant path (and its last sample is not at rest on the goal)"], fig
+    return [], {**fig, "goal_position_error": dp, "goal_orientation_error": dr, "path_deviation": 0.0, "attitude_deviation": 0.0}
+
+
 # ------------------------------------------------------------------------------------ problem level
 @dataclass(frozen=True, eq=False)
 class PlanRecord:
     """What a plan claims, the input of :func:`verify_plan`: the ``trajectory`` with its phase
     labels, the grasp it chose (``gamma`` [rad], ``slide`` [m], ``tilt`` (t1, t2) [rad]), the path
     ``strategy``, the seizure time ``t_fail`` [s] (None for a joint already locked) and the
-    ``locked_angle`` [rad] it held the failed joint at. Validated on construction."""
+    ``locked_angle`` [rad] it held the failed joint at, and the ``joint_names`` its columns carry
+    (when read from files: they must be the problem arm's). Validated on construction."""
 
     trajectory: JointTrajectory
     gamma: float
@@ -152,6 +164,7 @@ class PlanRecord:
     strategy: str
     t_fail: float | None
     locked_angle: float
+    joint_names: tuple[str, ...] | None = None
 
     def __post_init__(self) -> None:
         tr = self.trajectory
@@ -175,6 +188,11 @@ class PlanRecord:
         object.__setattr__(self, "tilt", (float(tilt[0]), float(tilt[1])))
         if self.t_fail is not None:
             object.__setattr__(self, "t_fail", check_scalar(self.t_fail, "t_fail", nonneg=True))
+        if self.joint_names is not None and (not isinstance(self.joint_names, (tuple, list)) or len(self.joint_names) != 6
+                                             or not all(isinstance(n, str) for n in self.joint_names)):
+            raise InputError(f"joint_names: expected the 6 joint names the trajectory's columns carry, got {echo(self.joint_names)}")
+        if self.joint_names is not None:
+            object.__setattr__(self, "joint_names", tuple(self.joint_names))
         if not isinstance(self.strategy, str) or not self.strategy:
             raise InputError(f"strategy: expected the path strategy's name, got {echo(self.strategy)}")
 
@@ -218,6 +236,9 @@ def _verify_plan(problem: "Problem", rec: PlanRecord, scene: Any) -> Verificatio
     fails: list[str] = []
     if not env.contains(rec.gamma, rec.slide, rec.tilt):
         fails.append("the recorded grasp lies outside the problem's envelope")
+    if rec.joint_names is not None and rec.joint_names != tuple(problem.arm.joint_names):
+        fails.append(f"the trajectory's joints are named {list(rec.joint_names)}, the problem's arm's "
+                     f"{list(problem.arm.joint_names)} (a controller maps them by name)")
     if rec.strategy not in opts.paths:
         fails.append(f"the plan's path strategy {rec.strategy!r} is not one the problem allows ({', '.join(opts.paths)})")
     goal = grasp_pose(problem, rec.gamma, rec.slide, rec.tilt)  # re-derived, not read from the plan

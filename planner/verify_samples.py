@@ -150,6 +150,7 @@ def _line(P: np.ndarray, t: np.ndarray, line: tuple[np.ndarray, np.ndarray], goa
     if dev.max() > tol.path_deviation:
         k = int(np.argmax(dev))
         fails.append(f"the tool leaves the straight line by {dev[k] * 1e3:.4g} mm at t = {t[k]:.3f} s")
+    fails += _forward(P, t, a, c, tol)
     if goal_pose is not None:
         R0, R1 = P[0, :3, :3], np.asarray(goal_pose, float)[:3, :3]
         if float(np.linalg.norm(c - a)) > 1e-9:  # the position says how far along the line each sample is
@@ -165,6 +166,24 @@ def _line(P: np.ndarray, t: np.ndarray, line: tuple[np.ndarray, np.ndarray], goa
             fails.append(f"the tool turns {math.degrees(att[k]):.3f}° off the slerped attitude at t = {t[k]:.3f} s "
                          f"(allowed {math.degrees(tol.attitude):.3g}°)")
     return fails, fig
+
+
+def _forward(P: np.ndarray, t: np.ndarray, a: np.ndarray, c: np.ndarray, tol: VerifyTolerances) -> list[str]:
+    """The tool only moves forward: along the line from ``a`` to ``c`` it never goes back by more
+    than twice the allowed deviation; on a turn in place it never turns back by more than the
+    allowed attitude deviation (a plan that goes there, back and there again is not the line)."""
+    L = float(np.linalg.norm(c - a))
+    if L > 1e-9:
+        prog, allowed, unit = (P[:, :3, 3] - a) @ (c - a) / L, 2.0 * tol.path_deviation, ("mm", 1e3)
+    else:
+        prog = rotation_angle(P[:1, :3, :3], P[:, :3, :3])
+        allowed, unit = (tol.attitude if tol.attitude is not None else tol.pose), ("°", 180.0 / math.pi)
+    back = np.maximum.accumulate(prog) - prog
+    if back.max() <= allowed + 1e-12:
+        return []
+    k = int(np.argmax(back))
+    return [f"the tool goes back along its path by {back[k] * unit[1]:.4g} {unit[0]} at t = {t[k]:.3f} s (it must only move "
+            "forward)"]
 
 
 def _ends(P: np.ndarray, start_pose: np.ndarray | None, goal_pose: np.ndarray | None, tol: float) -> sc.Found:

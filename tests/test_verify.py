@@ -124,3 +124,38 @@ def test_figure_names_do_not_depend_on_the_failure_mode():
     assert list(a) == list(b) == list(FIGURES)
     for k in ("path_deviation", "goal_position_error", "velocity_utilization", "attitude_deviation"):
         assert a[k] is not None and b[k] is not None, k
+
+
+def test_there_back_and_there_again_is_not_the_line(arm):
+    """Review 2: the line run forward, backward and forward again (each sample on the segment and on
+    the slerp, every limit kept, the grid uniform) is not the straight line to the goal."""
+    from dataclasses import replace
+
+    from planner import load_problem, plan, verify_plan
+    from planner.verify import PlanRecord
+
+    p = load_problem(PROBLEMS / "paper_case1.toml")
+    rec = plan(p).record
+    tr = rec.trajectory
+    back = slice(None, None, -1)
+    q = np.concatenate([tr.q, tr.q[back][1:], tr.q[1:]])
+    qd = np.concatenate([tr.qd, -tr.qd[back][1:], tr.qd[1:]])
+    qdd = np.concatenate([tr.qdd, tr.qdd[back][1:], tr.qdd[1:]])
+    qddd = np.concatenate([tr.qddd, -tr.qddd[back][1:], tr.qddd[1:]])
+    t = np.arange(len(q)) * p.planner.period
+    three = replace(tr, t=t, q=q, qd=qd, qdd=qdd, qddd=qddd, phase=np.full(len(q), "line"))
+    v = verify_plan(p, PlanRecord(three, rec.gamma, rec.slide, rec.tilt, rec.strategy, rec.t_fail, rec.locked_angle))
+    assert not v.ok and any("goes back along its path" in f for f in v.failures), v.failures
+
+
+def test_joint_names_that_are_not_the_arms_fail(arm):
+    from planner import load_problem, plan, verify_plan
+    from planner.verify import PlanRecord
+
+    p = load_problem(PROBLEMS / "paper_case1.toml")
+    rec = plan(p).record
+    names = ("joint2", "joint1", "joint3", "joint4", "joint5", "joint6")
+    args = (rec.trajectory, rec.gamma, rec.slide, rec.tilt, rec.strategy, rec.t_fail, rec.locked_angle)
+    assert verify_plan(p, PlanRecord(*args, tuple(p.arm.joint_names))).ok
+    v = verify_plan(p, PlanRecord(*args, names))
+    assert not v.ok and any("maps them by name" in f for f in v.failures)

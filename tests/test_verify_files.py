@@ -160,3 +160,75 @@ def test_a_negative_zero_in_the_csv_is_reported(written, tmp_path, capsys):
     f.write_text("\n".join(rows) + "\n")
     assert main(["verify", str(d), "--problem", PROBLEM]) == 1
     assert "contains -0" in capsys.readouterr().out
+
+
+def _rewrite_hash(d: Path, name: str) -> None:
+    from planner.io import sha256
+
+    p = json.loads((d / "plan.json").read_text())
+    p["files"][name]["sha256"] = sha256(d / name)
+    (d / "plan.json").write_text(json.dumps(p))
+
+
+def test_ros_times_off_the_grid_are_refused_not_rounded(written, tmp_path, capsys):
+    """Review 2: ±1.99 ms on two points of every six keeps the median step: the times must still be
+    the grid's to the nanosecond, or a controller interpolating by time runs 200x too fast."""
+    d = _copy(written, tmp_path)
+    _only(d, "trajectory.ros.json")
+    f = d / "trajectory.ros.json"
+    msg = json.loads(f.read_text())
+    for k in range(6, len(msg["points"]) - 2, 6):
+        for j, dt in ((k, 1_990_000), (k + 1, -1_990_000)):
+            tfs = msg["points"][j]["time_from_start"]
+            ns = tfs["sec"] * 1_000_000_000 + tfs["nanosec"] + dt
+            tfs["sec"], tfs["nanosec"] = divmod(ns, 1_000_000_000)
+    f.write_text(json.dumps(msg))
+    _rewrite_hash(d, "trajectory.ros.json")
+    assert main(["verify", str(d), "--problem", PROBLEM]) == 1
+    assert "time base not uniform" in capsys.readouterr().out
+
+
+def test_joint_names_must_be_the_problem_arms(written, tmp_path, capsys):
+    """Review 2: the names swapped everywhere (CSV header and plan.json): a controller maps by name."""
+    d = _copy(written, tmp_path)
+    _only(d, "trajectory.csv")
+    f = d / "trajectory.csv"
+    f.write_text(f.read_text().replace("joint1_", "tmp_").replace("joint2_", "joint1_").replace("tmp_", "joint2_"))
+    p = json.loads((d / "plan.json").read_text())
+    p["trajectory"]["joint_names"][:2] = ["joint2", "joint1"]
+    (d / "plan.json").write_text(json.dumps(p))
+    _rewrite_hash(d, "trajectory.csv")
+    assert main(["verify", str(d), "--problem", PROBLEM]) == 1
+    assert "a controller maps them by name" in capsys.readouterr().out
+
+
+def test_a_trajectory_file_the_manifest_does_not_list_is_reported(written, tmp_path, capsys):
+    d = _copy(written, tmp_path)
+    _only(d, "trajectory.csv")
+    shutil.copy(written / "trajectory.ros.json", d / "trajectory.ros.json")  # a stale file beside the plan
+    assert main(["verify", str(d), "--problem", PROBLEM]) == 1
+    assert "trajectory.ros.json is here but plan.json does not list it" in capsys.readouterr().out
+
+
+def test_plan_json_claims_are_held_to_the_trajectory(written, tmp_path, capsys):
+    """Ten seconds of rest appended (hash rewritten): the motion is safe but plan.json's account is not."""
+    d = _copy(written, tmp_path)
+    _only(d, "trajectory.csv")
+    f = d / "trajectory.csv"
+    rows = f.read_text().splitlines()
+    last = rows[-1].split(",")
+    h = float(rows[2].split(",")[0]) - float(rows[1].split(",")[0])
+    for _ in range(2500):
+        rows.append(",".join([repr(round((len(rows) - 1) * h, 12)), *last[1:]]))
+    f.write_text("\n".join(rows) + "\n")
+    _rewrite_hash(d, "trajectory.csv")
+    assert main(["verify", str(d), "--problem", PROBLEM]) == 1
+    out = capsys.readouterr().out
+    assert "plan.json claims" in out and "samples" in out
+
+
+def test_a_directory_in_place_of_an_output_file_is_refused_before_planning(tmp_path, capsys):
+    (tmp_path / "trajectory.ros.json").mkdir()
+    assert main(["plan", PROBLEM, "-o", str(tmp_path), "--no-plots"]) == 2
+    err = capsys.readouterr().err
+    assert "a directory where this run writes its trajectory.ros.json" in err and err.count("\n") == 1
