@@ -170,3 +170,32 @@ def test_ruckig_error_codes_the_enum_cannot_name_are_reasons(arm):
     q0 = np.array([0, 60, 30, 10, -80, 30]) * DEG
     r = plan_line(slow, 2, q0, slow.fk(QF), n=50, period=1e-4)  # hours at 0.1 ms: refused before any solver runs
     assert not r.success and r.stage == "timing" and "at least" in r.reason and "1000000 samples" in r.reason, r.reason
+
+
+@pytest.mark.parametrize("dq_deg", [1e-5, 1e-6, 1e-7, 1e-8])
+def test_a_goal_a_hair_away_is_planned(arm, dq_deg):
+    """Review 2: a goal 1e-5° to 1e-8° away was infeasible (the spline through waypoints 1e-9 rad
+    apart turned their round-off into curvature; TOPP-RA's absolute tolerances swallowed the path)."""
+    q0 = QF.copy()
+    qg = QF.copy()
+    qg[0] += dq_deg * DEG
+    r = plan_line(arm, 2, q0, arm.fk(qg), n=100)
+    _check(arm, r, q0, arm.fk(qg), max_ratio=math.inf)
+    assert len(r.trajectory) >= 50  # still resolved by the samples
+
+
+@pytest.mark.parametrize("mode", ["at_angle", "at_time"])
+def test_a_seizure_at_the_end_of_the_nominal_motion_needs_no_path(arm, mode):
+    """Review 2: the joint seizes as the arm arrives at rest on the goal: nothing is left to do, and
+    the plan (the nominal motion, a stop of one sample) is verified rather than called infeasible."""
+    from planner.failure import nominal_motion
+
+    q0 = np.array([0, 30, 30, 10, -80, 30]) * DEG
+    nominal = nominal_motion(arm, q0, QF)
+    f = Failure(2, "at_angle", QF[1], nominal_q=QF) if mode == "at_angle" else Failure(2, "at_time", time=nominal.duration,
+                                                                                        nominal_q=QF)
+    p = Problem(arm, f, q0, Goal(arm.fk(QF), QF), Envelope(gamma_range=(-0.1, 0.1)))
+    r = plan(p)
+    assert r.success, r.reason
+    assert "none after the stop" in r.summary()
+    np.testing.assert_allclose(r.trajectory.q[-1], QF, atol=1e-12)

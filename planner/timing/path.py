@@ -10,6 +10,30 @@ from scipy.interpolate import CubicSpline
 
 #: Consecutive waypoints closer than this (joint-space distance, rad) are one waypoint.
 SAME_WAYPOINT = 1e-12
+#: Waypoints kept at least this far apart [rad] (the first and the last always kept): the spline's
+#: second and third derivatives grow as the waypoints' round-off over the spacing squared and
+#: cubed, so on a very short path (a goal 1e-7 rad away) waypoints 1e-9 rad apart would make a
+#: straight path look violently curved. A normal path (waypoints ~1e-2 rad apart) keeps them all.
+MIN_SPACING = 1e-6
+
+
+def _kept(Wf: np.ndarray) -> np.ndarray:
+    """Which waypoints ``(N, nf)`` the spline goes through: repeats merged, the rest thinned to
+    :data:`MIN_SPACING` along the way, the first and the last kept."""
+    if len(Wf) < 2 or bool(np.all(np.linalg.norm(np.diff(Wf, axis=0), axis=1) >= MIN_SPACING)):
+        return np.ones(len(Wf), bool)  # the usual path: every waypoint
+    keep = np.zeros(len(Wf), bool)
+    keep[0] = True
+    last = Wf[0]
+    for i in range(1, len(Wf)):
+        if np.linalg.norm(Wf[i] - last) >= MIN_SPACING:
+            keep[i], last = True, Wf[i]
+    if len(Wf) > 1 and np.linalg.norm(Wf[-1] - Wf[0]) > SAME_WAYPOINT:
+        if not keep[-1]:  # the end replaces the last kept one, unless that is the start
+            k = int(np.flatnonzero(keep)[-1])
+            keep[k] = k == 0
+            keep[-1] = True
+    return keep
 
 
 class JointPath:
@@ -28,7 +52,7 @@ class JointPath:
         self.free = tuple(i for i in range(6) if locked_joint is None or i != locked_joint - 1)
         self.locked_angle = None if locked_joint is None else float(W[0, locked_joint - 1])
         Wf = W[:, list(self.free)]
-        keep = np.concatenate([[True], np.linalg.norm(np.diff(Wf, axis=0), axis=1) > SAME_WAYPOINT])
+        keep = _kept(Wf)
         self.first = W[0].copy()
         self.last = W[-1].copy()
         self.waypoints = W[keep]

@@ -21,18 +21,24 @@ from .core import _Failure, _Setup
 from .path import JointPath
 from .profiles import _Reference
 
+#: A path shorter than this [rad] is handed to TOPP-RA in a rescaled parameter σ = s / c: its
+#: tolerances are absolute, so on a path 1e-9 rad long they swallow the whole motion, and no single
+#: scale suits every short path; c = √L, L^¼, L^¾, 1, L are tried in turn (each run takes ~1 ms).
+SHORT_PATH = 1e-3
+
 
 class ToppraPath(AbstractGeometricPath):
-    """The free joints of a :class:`JointPath` on ``[s_start, length]`` [rad], as toppra wants a path."""
+    """The free joints of a :class:`JointPath` on ``[s_start, length]`` [rad], as toppra wants a path,
+    in the parameter σ = s / ``scale`` (derivatives scaled by ``scale``^order)."""
 
-    def __init__(self, path: JointPath, s_start: float) -> None:
-        self._path = path
-        self._interval = np.array([float(s_start), path.length])
+    def __init__(self, path: JointPath, s_start: float, scale: float = 1.0) -> None:
+        self._path, self.scale = path, float(scale)
+        self._interval = np.array([float(s_start), path.length]) / self.scale
 
     def __call__(self, path_positions: Any, order: int = 0) -> np.ndarray:
-        """The free joints (order 0) or their s-derivative at ``path_positions`` (scalar or ``(K,)``)."""
+        """The free joints (order 0) or their σ-derivative at ``path_positions`` (scalar or ``(K,)``)."""
         x = np.asarray(path_positions, dtype=np.float64)
-        out = self._path.free_derivatives(np.atleast_1d(x).reshape(-1))[order]
+        out = self._path.free_derivatives(np.atleast_1d(x).reshape(-1) * self.scale)[order] * self.scale**order
         return out[0] if x.ndim == 0 else out
 
     @property
@@ -45,7 +51,7 @@ class ToppraPath(AbstractGeometricPath):
 
     @property
     def waypoints(self) -> tuple[np.ndarray, np.ndarray]:
-        return self._path.knots, self._path.waypoints[:, list(self._path.free)]
+        return self._path.knots / self.scale, self._path.waypoints[:, list(self._path.free)]
 
 
 class ToppraRunner:
@@ -73,20 +79,34 @@ class ToppraRunner:
         if not s_start < L:
             raise _Failure("infeasible_start", f"the start speed {st.v0:g} rad/s needs a run-up of {s_start:.4g} rad "
                            f"but the path is {L:.4g} rad long")
-        toppath = ToppraPath(st.path, s_start)
-        grid = np.linspace(s_start, L, st.n_grid + 1)
-        grid[0], grid[-1] = toppath.path_interval          # exactly on the path interval (toppra demands it)
+        first: _Failure | None = None
+        for c in ((1.0,) if L >= SHORT_PATH else (L ** 0.5, L ** 0.25, L ** 0.75, 1.0, L)):
+            try:
+                return self._run(s_start, av, aa, c)
+            except _Failure as f:
+                first = first or f
+        assert first is not None
+        raise first
+
+    def _run(self, s_start: float, av: float, aa: float, c: float) -> _Reference:
+        """One TOPP-RA run in the parameter σ = s / c."""
+        st, L = self.st, self.st.path.length
+        toppath = ToppraPath(st.path, s_start, c)
+        sigma = np.linspace(s_start / c, L / c, st.n_grid + 1)
+        sigma[0], sigma[-1] = toppath.path_interval          # exactly on the path interval (toppra demands it)
+        grid = sigma * c
+        grid[0], grid[-1] = s_start, L
         self.runs += 1
         try:
-            algo = talgo.TOPPRA(self.constraints(av, aa), toppath, gridpoints=grid,
+            algo = talgo.TOPPRA(self.constraints(av, aa), toppath, gridpoints=sigma,
                                 solver_wrapper=st.opts.solver_wrapper, parametrizer="ParametrizeConstAccel")
-            traj = algo.compute_trajectory(st.v0, 0.0)
+            traj = algo.compute_trajectory(st.v0 / c, 0.0)
         except (ValueError, AssertionError, toppra.exceptions.ToppraError) as exc:   # pragma: no cover - defensive
             raise _Failure("toppra_failed", f"TOPP-RA raised {type(exc).__name__}: {exc}") from None
         data = algo.problem_data
         if traj is None:
             raise _Failure("toppra_failed", self._why_none(data, grid))
-        return self._reference(np.asarray(data.sd_vec, dtype=np.float64), grid)
+        return self._reference(np.asarray(data.sd_vec, dtype=np.float64) * c, grid)
 
     def _why_none(self, data: Any, grid: np.ndarray) -> str:
         """Why TOPP-RA returned no trajectory, from its controllable sets ``K``."""
