@@ -47,13 +47,14 @@ def write_plan(od: io.OutputDir, r: "PlanResult", *, fmt: str = "csv", plots: bo
 
 def plan_plots(r: "PlanResult", od: io.OutputDir) -> list[str]:
     """joint_motion.png (Figs 11/14/17/20), tool_path.png (Figs 12–13, 18–19), gamma_sweep.png
-    (Figs 5–6; also for an infeasible plan whose locked angle is known)."""
+    (Figs 5–6; also for an infeasible plan whose locked angle is known). A plan of one sample (the
+    arm already at the grasp) has no motion to draw."""
     from . import plots
     from .sweep import sweep_problem
 
     p = r.problem
     out: list[str] = []
-    if r.success and r.trajectory is not None and r.candidate is not None:
+    if r.success and r.trajectory is not None and r.candidate is not None and len(r.trajectory) > 1:
         events, head = _events(r), _head(r)
         start = r.path_start
         plots.plot_tool_path(r.trajectory, p.arm, r.path.line if r.path else None, od.file("tool_path.png"),

@@ -43,12 +43,15 @@ def summary(r: "PlanResult") -> str:
                  + f", manipulability {c.manipulability:.4f}; candidate {_rank(r)} of "
                  f"{sum(x.feasible for x in r.grasp.candidates)} feasible")
     att, tol = fig.get("attitude_deviation"), r.problem.planner.max_attitude_deviation
+    strategy = r.path.strategy if r.path else "path"
+    what = f"the path (reorient, then {strategy})" if "reorient" in set(r.trajectory.phase.tolist()) else f"the {strategy}"
     if r.trajectory.duration == 0.0:
         lines.append("  motion  : none — the arm is already at the grasp (a plan of one sample)")
+    elif rep["path_duration"] == 0.0:
+        lines.append(f"  motion  : {r.trajectory.duration:.3f} s in all; none after the stop — the arm stopped on the grasp")
     else:
-        lines.append(f"  motion  : {r.trajectory.duration:.3f} s in all; the {r.path.strategy if r.path else 'path'} "
-                     f"{rep['path_duration']:.3f} s = {rep['ratio']:.3f} x the lower bound {rep['lower_bound']:.3f} s "
-                     f"({rep['waypoints']} waypoints)")
+        lines.append(f"  motion  : {r.trajectory.duration:.3f} s in all; {what} {rep['path_duration']:.3f} s = "
+                     f"{rep['ratio']:.3f} x the lower bound {rep['lower_bound']:.3f} s ({rep['waypoints']} waypoints)")
     if att is not None:
         lines.append(f"  attitude: within {math.degrees(att):.3f}° of the slerp along the line "
                      f"(max_attitude_deviation {math.degrees(tol):.3g}°)")

@@ -190,12 +190,15 @@ class Shape:
 
         if self.kind == "box":
             m = trimesh.creation.box(self.extents)
-        elif self.kind == "cylinder":
-            m = trimesh.creation.cylinder(self.radius, self.length, sections=sections)
+        elif self.kind == "cylinder":  # built at unit radius, then scaled: trimesh merges vertices closer than 1e-8
+            m = trimesh.creation.cylinder(1.0, self.length / self.radius, sections=sections)
+            m.apply_scale(self.radius)
         elif self.kind == "sphere":
-            m = trimesh.creation.icosphere(4, self.radius)
+            m = trimesh.creation.icosphere(4, 1.0)
+            m.apply_scale(self.radius)
         elif self.kind == "capsule":
-            m = trimesh.creation.capsule(self.length, self.radius, count=[sections, sections])
+            m = trimesh.creation.capsule(self.length / self.radius, 1.0, count=[sections, sections])
+            m.apply_scale(self.radius)
         else:
             m = trimesh.Trimesh(self.vertices, self.faces, process=False)
         m.apply_transform(self.pose)

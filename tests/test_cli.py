@@ -161,8 +161,9 @@ def test_start_equal_to_goal_is_a_zero_length_plan(tmp_path, capsys):
     f = tmp_path / "same.toml"
     text = (PROBLEMS / "paper_case1.toml").read_text().replace("[5, 60, 65, 10, -120, 90]", "[0, 60, 30, 10, -80, 30]")
     f.write_text(text)
-    assert main(["plan", str(f), "-o", str(tmp_path / "out"), "--no-plots"]) == 0
+    assert main(["plan", str(f), "-o", str(tmp_path / "out")]) == 0  # with plots: only the γ sweep has anything to draw
     assert "already at the grasp" in capsys.readouterr().out
+    assert sorted(p.name for p in (tmp_path / "out").glob("*.png")) == ["gamma_sweep.png"]
     rows = (tmp_path / "out" / "trajectory.csv").read_text().splitlines()
     assert len(rows) == 2 and rows[1].startswith("0.0,line,")
     assert main(["verify", str(tmp_path / "out"), "--problem", str(f)]) == 0

@@ -609,3 +609,17 @@ def test_shape_from_spec():
     s = Shape.from_spec({"kind": "capsule", "name": "k", "radius": 0.1, "length": 0.2, "pose": tr(1).tolist()})
     assert s.kind == "capsule" and s.radius == 0.1 and s.length == 0.2 and s.pose[0, 3] == 1.0
     assert Shape.from_spec({"kind": "box", "extents": [1, 2, 3]}).name == "box"
+
+
+@pytest.mark.parametrize("make", [lambda S: S.cylinder(1e-6, 0.1), lambda S: S.capsule(1e-6, 0.1), lambda S: S.sphere(1e-6)])
+def test_a_shape_a_micrometre_thin_has_a_surface(make):
+    """Review 2: trimesh merges vertices closer than 1e-8 m, so a 1 µm cylinder had no faces and
+    sampling the gripper's surface failed (exit 3). Meshes are built at unit size, then scaled."""
+    from robot.shapes import Shape, sample_points
+
+    s = make(Shape)
+    m = s.to_trimesh()
+    assert len(m.faces) > 0 and m.area > 0
+    P = sample_points(s, 0.01)
+    assert len(P) >= 1 and np.all(np.isfinite(P))
+    assert np.abs(np.hypot(P[:, 0], P[:, 1])).max() <= 1e-6 * (1 + 1e-9) + 1e-15

@@ -205,7 +205,7 @@ def _error_panels(ax_d: Axes, ax_a: Axes, tp: _Path) -> None:
     off = amax < 0.25 * _PAPER_ATTITUDE_BOUND
     ax_a.axhline(_PAPER_ATTITUDE_BOUND, color="k", ls="--", lw=1.0,
                  label=f"paper's bound {num(_PAPER_ATTITUDE_BOUND, 1)}{DEG}" + (" (above, off the scale)" if off else ""))
-    ax_a.set_ylim(0.0, amax * 1.3 if off else max(amax, _PAPER_ATTITUDE_BOUND) * 1.15)
+    ax_a.set_ylim(0.0, max(amax, 1e-9) * 1.3 if off else max(amax, _PAPER_ATTITUDE_BOUND) * 1.15)
     if tp.k0 > 0:
         t0, t1 = t[0], t[tp.k0]
         for ax in (ax_d, ax_a):
