@@ -236,7 +236,8 @@ def _checked(arm: Arm, locked: Any, q: np.ndarray, gamma: np.ndarray, good: np.n
     if big.size:
         k = int(big[0]) + 1
         return CartesianPath(False, f"waypoint {k}: joints jump by {math.degrees(steps[k - 1]):.2f}° "
-                             f"(> jump_threshold {math.degrees(jump_threshold):.2f}°) on branch {branch}", **common,
+                             f"(more than {math.degrees(jump_threshold):.2f}° between waypoints) on branch {branch}: "
+                             "more waypoints (planner.waypoints or max_step) may resolve it", **common,
                              failed_waypoint=k)
     if abs(gamma[-1]) > 1e-9 or pose_error(arm.fk(q[-1]), T_goal)[0] > 1e-9:
         on_branch = any(r.branch == branch and abs(r.gamma) <= 1e-9 for r in locked.solve_gamma(T_goal, axis).roots)

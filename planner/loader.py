@@ -446,8 +446,10 @@ def _geometry(t: Table | None, goal: np.ndarray) -> Geometry | None:
 def problem_from_dict(data: Mapping[str, Any], *, source: str = "<dict>", base_dir: str | Path | None = None) -> Problem:
     """A :class:`Problem` from the parsed contents of a problem file (see ``docs/problem-format.md``)."""
     top = Table(data, "", source, None if base_dir is None else Path(base_dir))
-    name = top.string("name", Path(source).stem if source != "<dict>" else "problem") or "problem"
-    desc = top.string("description", "") or ""
+    name = top.string("name", Path(source).stem if source != "<dict>" else "problem", max_len=200) or "problem"
+    if any(not c.isprintable() for c in name):
+        raise top.err("name", f"{echo(name)} holds a control character (expected one printable line)")
+    desc = top.string("description", "", max_len=2000) or ""
     arm = _robot(top.table("robot", required=True))  # type: ignore[arg-type]
     failure = _failure(top.table("failure", required=True))  # type: ignore[arg-type]
     q0, qd0 = _start(top.table("start", required=True))  # type: ignore[arg-type]

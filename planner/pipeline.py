@@ -103,6 +103,10 @@ def plan(problem: Problem, *, progress: Progress | None = None, solvers: SolverC
     to reuse built NLPs across calls (default: one for this call)."""
     if not isinstance(problem, Problem):
         raise InputError(f"problem: expected a planner.Problem (load_problem(path)), got {type(problem).__name__}")
+    if progress is not None and not callable(progress):
+        raise InputError(f"progress: expected a callable taking a ProgressEvent, got {type(progress).__name__}")
+    if solvers is not None and not isinstance(solvers, SolverCache):
+        raise InputError(f"solvers: expected a planner.SolverCache, got {type(solvers).__name__}")
     p, run = problem, _Run(progress)
     solvers = SolverCache() if solvers is None else solvers
     run.start(Stage.FAILURE, "the failure: " + ("the joint is locked" if not p.failure.during_motion else

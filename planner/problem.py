@@ -152,6 +152,8 @@ class PlannerOptions:
             raise InputError("planner.line_tilt: a tilt tolerance along the line needs mode 'optimization' "
                              "(continuation keeps the axis)")
         object.__setattr__(self, "trajopt", _trajopt_weights(self.trajopt, self.mode))
+        if not isinstance(self.paths, (str, tuple, list)):
+            raise InputError(f"planner.paths: expected strategy names from {', '.join(PATH_STRATEGIES)}, got {echo(self.paths)}")
         paths = (self.paths,) if isinstance(self.paths, str) else tuple(self.paths)
         bad = [p for p in paths if p not in PATH_STRATEGIES]
         if not paths or bad or len(set(paths)) != len(paths):

@@ -72,7 +72,8 @@ class Table:
         return self.data.get(k, default)
 
     def string(self, k: str, default: str | None = None, choices: Iterable[str] | None = None,
-               required: bool = False) -> str | None:
+               required: bool = False, max_len: int = 4096) -> str | None:
+        """A string value (one of ``choices`` when given), at most ``max_len`` characters."""
         self.known.add(k)
         choices = None if choices is None else tuple(choices)
         if k not in self.data:
@@ -82,6 +83,8 @@ class Table:
         v = self.data[k]
         if not isinstance(v, str):
             raise self.err(k, f"expected a string, got {typename(v)} {echo(v)}")
+        if len(v) > max_len:
+            raise self.err(k, f"a string of {len(v):,} characters (expected at most {max_len:,})")
         if choices is not None and v not in choices:
             hint = difflib.get_close_matches(v, choices, n=1)
             raise self.err(k, f"unknown value {echo(v)}" + (f"; did you mean {hint[0]!r}?" if hint else "")
@@ -177,8 +180,11 @@ def article(word: str) -> str:
 
 
 def typename(v: Any) -> str:
-    return {bool: "a boolean", int: "an integer", float: "a number", str: "a string", list: "an array",
-            dict: "a table"}.get(type(v), type(v).__name__)
+    import datetime as dt
+
+    kinds = {bool: "a boolean", int: "an integer", float: "a number", str: "a string", list: "an array", dict: "a table",
+             dt.datetime: "a date-time", dt.date: "a date", dt.time: "a time"}
+    return kinds.get(type(v), type(v).__name__)
 
 
 def number(v: Any, t: Table, k: str, *, positive: bool = False, nonneg: bool = False) -> float:

@@ -22,7 +22,7 @@ ECHO_MAX = 80
 
 def echo(x: Any, limit: int = ECHO_MAX) -> str:
     """``repr(x)`` for a message, cut to ``limit`` characters (with its full length said)."""
-    r = repr(x)
+    r = x.isoformat() if hasattr(x, "isoformat") and not isinstance(x, (str, bytes)) else repr(x)  # a TOML date as written
     return r if len(r) <= limit else f"{r[:limit]}… ({len(r)} characters)"
 
 

@@ -136,6 +136,9 @@ CASES = {
     "euler_beyond_a_turn": (GOOD.replace("[goal]\nq_deg = [5, 60, 65, 10, -120, 90]",
                                          "[goal]\nposition_mm = [0, 0, 1000]\neuler_zyx_deg = [1e20, 0, 0]"),
                             "goal.euler_zyx_deg", "within one turn"),
+    "name_too_long": (GOOD.replace('name = "t"', 'name = "' + "n" * 5000 + '"'), "name", "at most 200"),
+    "name_with_a_newline": (GOOD.replace('name = "t"', 'name = "a\\nb"'), "name", "control character"),
+    "date_for_a_number": (_edit("angle_deg = 60", "angle_deg = 1979-05-27"), "failure.angle_deg", "a date 1979-05-27"),
     "start_faster_than_its_limit": (_edit("q_deg = [0, 60, 30, 10, -80, 30]", "q_deg = [0, 60, 30, 10, -80, 30]\n"
                                           "qd_deg_s = [0, 0, 1000, 0, 0, 0]"), "start.qd_deg_s", "beyond its speed limit"),
 }
@@ -199,12 +202,17 @@ def test_unusable_meshes_are_named_by_check(tmp_path, capsys, what, data, scale,
 
 
 def test_a_long_value_is_echoed_cut(tmp_path, capsys):
-    """Issue 10, item 9: a 100,000-character value is cut in the message, saying how long it was."""
+    """Issue 10, item 9: a long value is cut in the message, saying how long it was; a string
+    beyond any key's use is refused by its length alone."""
     f = tmp_path / "long.toml"
+    f.write_text(_edit("angle_deg = 60", f'angle_deg = 60\nmode = "{"y" * 4000}"'))
+    assert main(["check", str(f)]) == 2
+    err = capsys.readouterr().err
+    assert "failure.mode" in err and "(4002 characters)" in err and len(err) < 600
     f.write_text(_edit("angle_deg = 60", f'angle_deg = 60\nmode = "{"y" * 100_000}"'))
     assert main(["check", str(f)]) == 2
     err = capsys.readouterr().err
-    assert "failure.mode" in err and "(100002 characters)" in err and len(err) < 600
+    assert "failure.mode: a string of 100,000 characters (expected at most 4,096)" in err and len(err) < 600
 
 
 @pytest.mark.parametrize("text", [
