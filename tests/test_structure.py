@@ -101,11 +101,10 @@ def test_no_module_over_600_lines_and_no_function_over_80():
 
 
 def test_the_documents_never_point_outside_the_repository():
+    outside = "/".join(("..", "shared"))  # the development notes' folder, which a clone does not have
     for f in [ROOT / "README.md", *ROOT.glob("docs/*.md"), *ROOT.glob("robot/*.py"), *ROOT.glob("planner/**/*.py"),
               *ROOT.glob("tests/*.py"), *ROOT.glob("examples/*.py"), *ROOT.glob("problems/*.toml")]:
-        if f.name == "test_structure.py":
-            continue
-        assert "../shared" not in f.read_text(), f
+        assert outside not in f.read_text(), f
 
 
 def _tool(name: str) -> list[str]:
