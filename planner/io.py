@@ -221,8 +221,9 @@ def _claims(plan: dict[str, Any], traj: JointTrajectory, where: Path) -> list[st
     """What plan.json says about the trajectory, held to the trajectory read."""
     num = (int, float)
     out = []
-    if _field(plan, ("acceptance", "figures", "samples"), num, where) != len(traj):
-        out.append(f"plan.json claims {plan['acceptance']['figures']['samples']:g} samples, the trajectory has {len(traj)}")
+    n = _field(plan, ("acceptance", "figures", "samples"), num, where)
+    if n != len(traj):
+        out.append(f"plan.json claims {n:g} samples, the trajectory has {len(traj)}")
     dur = _field(plan, ("acceptance", "figures", "duration"), num, where)
     if abs(dur - traj.duration) > 1e-9:
         out.append(f"plan.json claims a duration of {dur:.6g} s, the trajectory lasts {traj.duration:.6g} s")
@@ -249,8 +250,8 @@ def _read_trajectory(d: Path, plan: dict[str, Any], present: list[str], problems
     plan.json and its jerk from its accelerations); with both, they must hold the same samples."""
     if CSV_NAME in present:
         traj, names = read_csv(d / CSV_NAME)
-        if any(x in (d / CSV_NAME).read_text() for x in (",-0,", ",-0.0,", ",-0.0\n", ",-0\n")):
-            problems.append(f"{CSV_NAME} contains -0 (the writer never writes it)")
+        if any(np.any((a == 0) & np.signbit(a)) for a in (traj.t, traj.q, traj.qd, traj.qdd, traj.qddd)):
+            problems.append(f"{CSV_NAME} contains -0 (the writer never writes it)")  # read from the numbers, not the text again
         if not np.array_equal(_labels(plan, traj.t, d / JSON_NAME), traj.phase):
             problems.append(f"the phases of {CSV_NAME} are not the plan's trajectory.phases")
         if ROS_NAME in present:

@@ -321,12 +321,13 @@ def _planner(t: Table | None) -> PlannerOptions:
     if tilt > 0 and mode != "optimization":
         raise t.err(t.given("line_tilt", "angle"),
                     "a tilt tolerance along the line needs mode = 'optimization' (continuation keeps the axis)")
-    if trajopt and mode != "optimization":
-        raise t.err("optimization", "weights of the trajectory optimization need mode = 'optimization' (continuation does not "
-                    "optimize)")
     paths = _paths(t)
     t.finish()
-    return PlannerOptions(100 if n is None else n, step, mode, float(period), w, trajopt, float(dev), float(tilt), float(att), paths)
+    try:  # PlannerOptions checks itself; its message gets the file's name
+        return PlannerOptions(100 if n is None else n, step, mode, float(period), w, trajopt, float(dev), float(tilt), float(att),
+                              paths)
+    except InputError as exc:
+        raise ProblemError(t.src, "", str(exc)) from None
 
 
 def _trajopt(to: Table | None) -> dict[str, float]:

@@ -280,6 +280,7 @@ class Problem:
         self._check_failure()
         self._check_limits()
         self._check_goal()
+        self._check_spacing()
         self._check_clearance()
         self._check_seizure()
 
@@ -287,9 +288,9 @@ class Problem:
         src, f = self.source, self.failure
         j = f.joint - 1
         if f.mode == "locked":
-            if f.angle is None:  # a new Failure: the caller's object is never written into
-                object.__setattr__(self, "failure", Failure(f.joint, "locked", float(self.start_q[j])))
-            elif 0 < abs(float(self.start_q[j]) - f.angle) <= 1e-12:  # the same angle, printed twice: one value
+            if f.angle is None or 0 < abs(float(self.start_q[j]) - f.angle) <= 1e-12:
+                # the start's angle (none given, or the same one printed twice): a new Failure, the
+                # caller's object is never written into
                 object.__setattr__(self, "failure", Failure(f.joint, "locked", float(self.start_q[j])))
             elif abs(float(self.start_q[j]) - f.angle) > 1e-12:
                 raise ProblemError(src, self.key("failure", "angle"), f"joint {f.joint} is locked at {math.degrees(f.angle):.6g}° "
@@ -324,12 +325,16 @@ class Problem:
                                f"limits [{math.degrees(arm.q_min[k]):.6g}°, {math.degrees(arm.q_max[k]):.6g}°]")
 
     def _check_goal(self) -> None:
-        g, opts = self.goal, self.planner
+        g = self.goal
         if g.q is not None:
             err = float(np.abs(self.arm.fk(g.q) - g.pose).max())
             if err > 1e-9:
                 raise ProblemError(self.source, "goal", f"goal.pose is not FK(goal.q) of this arm (they differ by {err:.3g}; "
                                    "expected the pose the joints reach)")
+
+    def _check_spacing(self) -> None:
+        """``max_step`` may not ask for more waypoints than :data:`MAX_WAYPOINTS` on this arm."""
+        opts = self.planner
         if opts.max_step is not None and opts.max_step < 2 * self.arm.reach / MAX_WAYPOINTS:
             raise ProblemError(self.source, self.key("planner", "max_step"), f"{opts.max_step * 1e3:.4g} mm could need more "
                                f"than {MAX_WAYPOINTS:,} waypoints on this arm (expected at least "

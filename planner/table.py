@@ -9,6 +9,7 @@ by the time a required one turns out to be missing.
 
 from __future__ import annotations
 
+import datetime as dt
 import difflib
 import json
 import math
@@ -180,8 +181,6 @@ def article(word: str) -> str:
 
 
 def typename(v: Any) -> str:
-    import datetime as dt
-
     kinds = {bool: "a boolean", int: "an integer", float: "a number", str: "a string", list: "an array", dict: "a table",
              dt.datetime: "a date-time", dt.date: "a date", dt.time: "a time"}
     return kinds.get(type(v), type(v).__name__)

@@ -130,7 +130,7 @@ CASES = {
     "clearance_weight_without_geometry": (GOOD + "\n[planner.weights]\nclearance = 1.0\n", "planner.weights.clearance",
                                           "no [geometry]"),
     "optimization_weights_in_continuation": (GOOD + "\n[planner.optimization]\nsmooth = 2.0\n", "planner.optimization",
-                                             "need mode = 'optimization'"),
+                                             "need mode 'optimization'"),
     "line_tilt_in_continuation": (GOOD + "\n[planner]\nline_tilt_deg = 5\n", "planner.line_tilt_deg", "needs mode = 'optimization'"),
     "empty_key": (GOOD.replace('name = "t"', '"" = 1\nname = "t"'), '"": unknown key', "expected one of"),
     "euler_beyond_a_turn": (GOOD.replace("[goal]\nq_deg = [5, 60, 65, 10, -120, 90]",
