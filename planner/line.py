@@ -106,7 +106,7 @@ def start_branches(arm: Arm, q: np.ndarray) -> list[tuple[Branch, np.ndarray]]:
         b = sols.branch[k]
         assert b is not None
         return [(b, q.copy())]
-    s5 = math.sin(float(q[4] + arm.dh.offset[4]))
+    s5 = math.sin(arm.kernel_angle(5, float(q[4])))
     same = [k for k in range(len(sols.q)) if d[k, [0, 1, 2, 4]].max() <= 1e-6]
     if abs(s5) <= WRIST_SINGULAR and same:
         out: list[tuple[Branch, np.ndarray]] = []
@@ -161,7 +161,7 @@ def _line_on_branch(arm: Arm, locked: Any, q_start: np.ndarray, q_ik: np.ndarray
     """The line on one branch: γ continued waypoint by waypoint, joints unwrapped, then checked."""
     b = BRANCHES.index(branch)
     j = locked.index
-    th_dh = locked.angle + float(arm.dh.offset[j])
+    th_dh = arm.kernel_angle(locked.joint, locked.angle)
     A = np.ascontiguousarray(arm._base_inv @ W[1:])
     g, ok = continue_gamma(arm._K, A, AXES[axis], b, j, th_dh, 0.0, gamma_step, gamma_search, TOL)
     gamma = np.r_[0.0, g]
@@ -170,7 +170,7 @@ def _line_on_branch(arm: Arm, locked: Any, q_start: np.ndarray, q_ik: np.ndarray
     good = np.r_[True, ok]
     for i in np.flatnonzero(good)[1:]:
         qd, _ = branch_at(arm._K, A[i - 1], AXES[axis], b, gamma[i])
-        q[i] = q[i - 1] + angle_diff(qd - arm.dh.offset, q[i - 1])  # continuous, not wrapped
+        q[i] = q[i - 1] + angle_diff(arm.kernel_joints(qd), q[i - 1])  # continuous, not wrapped
         q[i, j] = locked.angle
     pre = None
     if not np.array_equal(q[0], q_start):  # the wrist singularity: turn θ4, θ6 together first
@@ -191,7 +191,7 @@ def _self_motion(arm: Arm, q_start: np.ndarray, q_next: np.ndarray, j: int, jump
         return q_start[None].copy()
     if j in (3, 5):
         return None
-    c5 = 1.0 if math.cos(float(q_start[4] + arm.dh.offset[4])) > 0 else -1.0
+    c5 = 1.0 if math.cos(arm.kernel_angle(5, float(q_start[4]))) > 0 else -1.0
     k = max(2, math.ceil(abs(d4) / (0.5 * jump)) + 1)
     u = np.linspace(0.0, 1.0, k)
     pre = np.repeat(q_start[None], k, axis=0)

@@ -161,10 +161,20 @@ def _robot(t: Table) -> Arm:
             kw[frame] = _pose(tb, require_position=False)
             tb.finish()
     preset = t.string("preset", None, PRESETS)
+    urdf = t.string("urdf", None)
+    links = {k: t.string(k, None) for k in ("base_link", "tip_link")}
     t.finish()
-    if (preset is None) == (dh is None):
-        raise (t.err("preset", "give exactly one of robot.preset or a [robot.dh] table (both given)") if preset else
-               t.missing(["preset", "dh"], f"give robot.preset = {PRESETS[0]!r} or a [robot.dh] table"))
+    given = [k for k, v in (("preset", preset), ("dh", dh), ("urdf", urdf)) if v is not None]
+    if len(given) != 1:
+        what = f"robot.preset = {PRESETS[0]!r}, a [robot.dh] table or robot.urdf = \"path/to/arm.urdf\""
+        if given:
+            raise t.err(given[0], f"give exactly one of {what} ({' and '.join(given)} given)")
+        raise t.missing(["preset", "dh", "urdf"], f"give {what}")
+    for k, v in links.items():
+        if v is not None and urdf is None:
+            raise t.err(k, "robot.base_link and robot.tip_link name links of robot.urdf (expected them with robot.urdf)")
+    if urdf is not None:
+        return _urdf_arm(t, urdf, links, name, kw)
     if dh is not None:
         return _dh_arm(t, dh, name or "custom", kw)
     if name is not None:
@@ -177,25 +187,51 @@ def _robot(t: Table) -> Arm:
         raise ProblemError(t.src, t.path, str(exc)) from None
 
 
+def _urdf_arm(t: Table, urdf: str, links: dict[str, str | None], name: str | None, kw: dict[str, Any]) -> Arm:
+    """An arm from ``robot.urdf`` (a path relative to the problem file); acceleration and jerk limits
+    from [robot.limits], which the URDF format has no place for."""
+    missing = [k for k in ("a_max", "j_max") if k not in kw]
+    if missing:
+        lim = t.table("limits") or Table({}, t.key("limits"), t.src, t.base_dir)
+        kind = {"a_max": "acceleration", "j_max": "jerk"}[missing[0]]
+        raise lim.missing([lim.given(missing[0], kind)], f"a URDF has no {kind} limits: give them in [robot.limits]")
+    path = Path(urdf) if Path(urdf).is_absolute() or t.base_dir is None else t.base_dir / urdf
+    try:
+        return Arm.from_urdf(path, base_link=links["base_link"], tip_link=links["tip_link"], name=name, **kw)
+    except InputError as exc:
+        raise ProblemError(t.src, t.key("urdf"), str(exc)) from None
+
+
+def _directions(dh: Table) -> list[int] | None:
+    """``[robot.dh] direction``: 6 of +1 / −1 (a joint counting against its DH z axis), or None."""
+    v = dh.raw("direction")
+    if v is None:
+        return None
+    if not isinstance(v, list) or len(v) != 6 or any(isinstance(x, bool) or x not in (1, -1) for x in v):
+        raise dh.err("direction", f"expected 6 numbers each 1 or -1 (-1: the joint turns about -z of its DH frame), got {echo(v)}")
+    return [int(x) for x in v]
+
+
 def _dh_arm(t: Table, dh: Table, name: str, kw: dict[str, Any]) -> Arm:
     conv = dh.string("convention", "standard", ("standard", "modified"))
     off = dh.quantity("offset", "angle", np.zeros(6), shape=(6,))
     a = dh.quantity("a", "length", None, shape=(6,), required=True)
     d = dh.quantity("d", "length", None, shape=(6,), required=True)
     alpha = dh.quantity("alpha", "angle", None, shape=(6,), required=True)
+    direction = _directions(dh)
     dh.finish()
     for fam, v in (("a", a), ("d", d)):
         if np.abs(v).max() > MAX_LENGTH:
             raise dh.err(dh.given(fam, "length"), f"{np.abs(v).max():.4g} m (expected link lengths within {MAX_LENGTH:g} m)")
     try:
-        arm = Arm.from_dh(np.c_[a, alpha, d, off].tolist(), convention=conv or "standard", name=name, **kw)
+        arm = Arm.from_dh(np.c_[a, alpha, d, off].tolist(), convention=conv or "standard", name=name, direction=direction, **kw)
     except InputError as exc:
         raise ProblemError(t.src, t.key("dh"), str(exc)) from None
     if arm.family is None:
         raise ProblemError(t.src, t.key("dh"), "this arm is outside the closed-form family the planner needs "
-                           "(expected the paper's joint layout, in standard DH: alpha1..5 = -90°, 0°, 90°, -90°, 90° with "
-                           "any alpha6; a4 = a5 = d5 = 0; a2 != 0; any a1, a3, d1, d2 + d3, d4, d6, a6 and offsets); "
-                           "robot.Arm still gives this arm FK and numerical IK")
+                           "(expected an ortho-parallel arm with a spherical wrist: axis 1 ⟂ axis 2 ∥ axis 3 ⟂ axis 4 ⟂ "
+                           "axis 5 ⟂ axis 6, axes 4–6 meeting in one point, any lengths, twist signs, offsets and "
+                           "directions); robot.Arm still gives this arm FK and numerical IK")
     return arm
 
 

@@ -114,7 +114,7 @@ def sweep_gamma(
     g = np.union1d(np.linspace(-math.pi, math.pi, int(n)), np.linspace(-gamma_max, gamma_max, int(n_within)))
     qd_p, ok_p = sweep_kernel(arm._K, A, AXES[axis], g[:-1])
     qd, ok = np.concatenate([qd_p, qd_p[:1]]), np.concatenate([ok_p, ok_p[:1]])
-    q = unwrap_branches(qd, ok, arm.dh.offset)  # (G, 8, 6) user angles
+    q = unwrap_branches(qd, ok, arm.model.dh.offset, arm.model.dh.direction)  # (G, 8, 6) user angles
     win = np.abs(g) <= gamma_max + 1e-15
     curves = tuple(BranchCurve(br, q[:, b], ok[:, b].copy(), _range(q[:, b, j]), _range(_window_values(q[:, b, j], win)))
                    for b, br in enumerate(BRANCHES))

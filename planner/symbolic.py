@@ -34,6 +34,6 @@ def dh_sx(a: float, alpha: float, d: float, th: Any) -> Any:
 def fk_frames_sx(arm: Kinematics, q: Any) -> list[Any]:
     """Symbolic world frames 0..6 of ``arm`` for SX joints ``q (6,)``; the tool is ``frames[6]·tool``."""
     F = [ca.SX(arm.base)]
-    for i in range(6):
-        F.append(F[-1] @ dh_sx(float(arm.dh.a[i]), float(arm.dh.alpha[i]), float(arm.dh.d[i]), q[i] + float(arm.dh.offset[i])))
+    for i, (a, alpha, d, off, sign) in enumerate(arm.dh.packed.tolist()):
+        F.append(F[-1] @ dh_sx(a, alpha, d, sign * q[i] + off))
     return F

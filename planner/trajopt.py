@@ -445,7 +445,7 @@ def _polish(arm: Arm, joint: int, path: CartesianPath, axis: str, tilt: float, q
     g_nlp = np.arctan2(R2[:, v, u], R2[:, u, u])
     A = np.ascontiguousarray(arm._base_inv @ base)
     b = BRANCHES.index(path.branch)
-    th_dh = theta + float(arm.dh.offset[j])
+    th_dh = arm.kernel_angle(j + 1, theta)
     q = path.q.copy()
     gamma = np.zeros(M)
     gamma[[0, -1]] = path.gamma[[0, -1]]
@@ -457,7 +457,7 @@ def _polish(arm: Arm, joint: int, path: CartesianPath, axis: str, tilt: float, q
             return (f"waypoint {i + 1}: the exact γ lies {abs(g[0] - g_nlp[i]):.3g} rad from the NLP's "
                     f"(> {POLISH_TOL:g})")
         qd, okb = branch_at(arm._K, A[i], k, b, float(g[0]))
-        d = angle_diff(qd - arm.dh.offset, q_nlp[i])
+        d = angle_diff(arm.kernel_joints(qd), q_nlp[i])
         if not okb or np.abs(d).max() > BRANCH_TOL:
             return f"waypoint {i + 1}: the NLP left branch {path.branch} (joints differ by {np.abs(d).max():.3g} rad)"
         q[i + 1] = q_nlp[i] + d

@@ -2,9 +2,10 @@
 
 Internally every arm is held in **standard (distal) DH** form,
 
-    A_i = Rz(θ_i) · Tz(d_i) · Tx(a_i) · Rx(α_i),   θ_i = q_i + offset_i,
+    A_i = Rz(θ_i) · Tz(d_i) · Tx(a_i) · Rx(α_i),   θ_i = direction_i · q_i + offset_i,
 
-with a constant base transform in front and a constant tool transform behind. A **modified
+with a constant base transform in front and a constant tool transform behind. ``direction`` (±1 per
+joint, default +1) says whether the joint turns about +z or −z of its DH frame. A **modified
 (Craig)** table, A_i = Rx(α_{i−1}) · Tx(a_{i−1}) · Rz(θ_i) · Tz(d_i), converts exactly: since
 Rx(α)·Tx(a) = Tx(a)·Rx(α), the product regroups into standard links with row i taking a_i, α_i from
 the modified row i+1, the first row's Rx(α_0)·Tx(a_0) moving into the base transform and the last
@@ -13,7 +14,7 @@ standard row having a = α = 0.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -24,24 +25,38 @@ from .spatial import rot_x, translation
 
 @dataclass(frozen=True, eq=False)
 class DHTable:
-    """Standard-DH parameters of a 6R arm, each ``(6,)``: a [m], alpha [rad], d [m], offset [rad]."""
+    """Standard-DH parameters of a 6R arm, each ``(6,)``: a [m], alpha [rad], d [m], offset [rad],
+    and the joint directions (±1): θ = direction · q + offset."""
 
     a: np.ndarray
     alpha: np.ndarray
     d: np.ndarray
     offset: np.ndarray
+    direction: np.ndarray = field(default_factory=lambda: np.ones(6))
 
     def __post_init__(self) -> None:
-        for name in ("a", "alpha", "d", "offset"):
+        for name in ("a", "alpha", "d", "offset", "direction"):
             v = getattr(self, name)
             v = check_array(v, f"dh.{name}", (6,), allow_batch=False).copy()
             v.setflags(write=False)
             object.__setattr__(self, name, v)
+        bad = np.abs(self.direction) != 1.0
+        if np.any(bad):
+            i = int(np.argmax(bad))
+            raise InputError(f"direction: joint {i + 1} has {self.direction[i]:g} (expected +1 or -1: the joint turns about +z or -z)")
 
     @property
     def packed(self) -> np.ndarray:
-        """``(6, 4)`` rows (a, alpha, d, offset), C-contiguous, for the compiled kernels."""
-        return np.ascontiguousarray(np.stack([self.a, self.alpha, self.d, self.offset], axis=1))
+        """``(6, 5)`` rows (a, alpha, d, offset, direction), C-contiguous, for the compiled kernels."""
+        return np.ascontiguousarray(np.stack([self.a, self.alpha, self.d, self.offset, self.direction], axis=1))
+
+    def theta(self, q: np.ndarray) -> np.ndarray:
+        """DH angles ``θ = direction · q + offset`` of joint vectors ``q (..., 6)`` [rad]."""
+        return q * self.direction + self.offset
+
+    def joints(self, theta: np.ndarray) -> np.ndarray:
+        """Joint angles ``q = direction · (θ − offset)`` of DH angles ``(..., 6)`` [rad] (not wrapped)."""
+        return (theta - self.offset) * self.direction
 
     def rows(self) -> list[tuple[float, float, float, float]]:
         """``[(a, alpha, d, offset), ...]`` one tuple per joint."""
@@ -81,8 +96,8 @@ def table_from_rows(rows, convention: str = "standard") -> tuple[DHTable, np.nda
 
 def link_transforms(P: np.ndarray, Q: np.ndarray) -> np.ndarray:
     """The standard-DH link transforms ``A_i(q_i)`` for joint vectors ``Q (M, 6)``; ``P (6, 4)`` rows
-    (a, α, d, offset) -> ``(M, 6, 4, 4)``."""
-    th = Q + P[:, 3]
+    (a, α, d, offset) or ``(6, 5)`` rows with the direction too -> ``(M, 6, 4, 4)``."""
+    th = (Q * P[:, 4] if P.shape[1] > 4 else Q) + P[:, 3]
     ct, st = np.cos(th), np.sin(th)
     ca, sa = np.cos(P[:, 1]), np.sin(P[:, 1])
     a, d = P[:, 0], P[:, 2]
@@ -95,7 +110,7 @@ def link_transforms(P: np.ndarray, Q: np.ndarray) -> np.ndarray:
 
 
 def chain_frames(P: np.ndarray, base: np.ndarray, Q: np.ndarray) -> np.ndarray:
-    """World frames 0..6 for joint vectors ``Q (M, 6)``; ``P (6, 4)`` rows (a, α, d, offset) -> ``(M, 7, 4, 4)``."""
+    """World frames 0..6 for joint vectors ``Q (M, 6)``; ``P`` as in :func:`link_transforms` -> ``(M, 7, 4, 4)``."""
     A = link_transforms(P, Q)
     F = np.empty((Q.shape[0], 7, 4, 4))
     F[:, 0] = base
@@ -117,7 +132,9 @@ def chain_jacobian(P: np.ndarray, base: np.ndarray, tool: np.ndarray, Q: np.ndar
     """Geometric Jacobians of the tool point, world frame, rows ``[v; ω]``: ``Q (M, 6) -> (M, 6, 6)``."""
     F = chain_frames(P, base, Q)
     p = F[:, 6, :3, :3] @ tool[:3, 3] + F[:, 6, :3, 3]  # (M, 3) the tool point
-    z = F[:, :6, :3, 2]  # (M, 6, 3) joint axes
+    z = F[:, :6, :3, 2]  # (M, 6, 3) joint axes, each turned the way its joint turns
+    if P.shape[1] > 4:
+        z = z * P[:, 4][None, :, None]
     r = p[:, None, :] - F[:, :6, :3, 3]
     J = np.empty((Q.shape[0], 6, 6))
     J[:, :3, :] = np.swapaxes(np.cross(z, r), 1, 2)

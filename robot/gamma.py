@@ -27,9 +27,10 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from .branch import BRANCHES, Branch
-from .family import A1, D1, D6, PI, TWO_PI
+from .family import A1, D1, D6, KIND, PI, TWO_PI, UR
 from .ik import to_limits
-from .ik_closed import _elbow, _ik6_flange, _r36, _shoulder, _wrist
+from .ik_closed import UR_ROW, _elbow, _ik6_any, _r36, _shoulder, _wrist
+from .ik_ur import _ur_flange
 from .jit import njit, prange
 from .kernels import INV_TWO_PI, PARALLEL_MIN, _unpack
 from .kinematics import EXACT_TOL
@@ -66,6 +67,13 @@ def _pose_at(A, Tinv, axis, g, Tk):
 @njit
 def _branch_q(P, Tk, b, R, q):
     """DH angles of branch ``b`` (index into BRANCHES) of flange pose Tk into ``q (6,)``; returns ok."""
+    if P[KIND] == UR:
+        qu = np.empty((8, 6))
+        oku = np.empty(8, np.bool_)
+        su = np.empty(8, np.bool_)
+        _ur_flange(P, Tk, qu, oku, su)
+        q[:] = qu[UR_ROW[b], :]
+        return oku[UR_ROW[b]]
     s = 1.0 - 2.0 * (b // 4)
     e = 1.0 - 2.0 * ((b // 2) % 2)
     flip = b % 2 == 1
@@ -103,7 +111,7 @@ def _sweep_block(K, A, axis, gammas, q, ok, start, stop):
     sing = np.empty(8, np.bool_)
     for i in range(start, stop):
         _pose_at(A, Tinv, axis, gammas[i], Tk)
-        _ik6_flange(P, Tk, q[i], ok[i], sing, R)
+        _ik6_any(P, Tk, q[i], ok[i], sing, R)
 
 
 @njit
@@ -128,8 +136,8 @@ def sweep_kernel(K: np.ndarray, A: np.ndarray, axis: int, gammas: np.ndarray) ->
 
 
 @njit
-def unwrap_branches(qd, ok, offset):
-    """User angles ``(G, 8, 6)`` from DH angles, unwrapped along γ through the samples where each
+def unwrap_branches(qd, ok, offset, sign):
+    """User angles ``(G, 8, 6)`` from the model's DH angles (``(θ − offset) · sign``), unwrapped along γ through the samples where each
     branch exists (gaps bridged by the last value, so no false 2π jump), NaN where it does not;
     the first sample of each branch lies in [−π, π)."""
     G = qd.shape[0]
@@ -141,7 +149,7 @@ def unwrap_branches(qd, ok, offset):
                 if not ok[i, b]:
                     out[i, b, jj] = np.nan
                     continue
-                v = qd[i, b, jj] - offset[jj]
+                v = (qd[i, b, jj] - offset[jj]) * sign[jj]
                 if prev != prev:  # first sample of the branch
                     v = _wrapd(v)
                 else:
@@ -259,17 +267,27 @@ class GammaRoot:
     position_error: float
     orientation_error: float
     within_limits: bool
+    #: ``(lo, hi)`` [rad] when this root stands for a continuum: every γ in it works (see :class:`GammaRoots`).
+    interval: tuple[float, float] | None = None
 
 
 @dataclass(frozen=True, eq=False)
 class GammaRoots:
-    """Every root of one target on every branch, sorted by |γ|; ``gamma_range`` [rad] searched."""
+    """Every root of one target on every branch, sorted by |γ|; ``gamma_range`` [rad] searched.
+
+    Where turning the target about the axis does not move the locked joint at all (the axis passes
+    through the wrist centre with a proximal joint locked, say), a branch whose locked joint already
+    sits at θ works for *every* γ of an interval: such a continuum is reported once, as
+    ``intervals`` ``(lo, hi, branch)`` [rad], and stands in ``roots`` by its γ of smallest |γ|
+    (with ``interval`` set), not by grid samples.
+    """
 
     roots: tuple[GammaRoot, ...]
     joint: int
     angle: float
     axis: str
     gamma_range: tuple[float, float]
+    intervals: tuple[tuple[float, float, Branch], ...] = ()
 
     def __len__(self) -> int:
         return len(self.roots)
@@ -321,16 +339,22 @@ def roots_on_grid(arm: "Kinematics", joint: int, angle: float, T: np.ndarray, ax
     K = arm._K
     ax = AXES[axis]
     j = joint - 1
-    th_dh = angle + float(arm.dh.offset[j])
+    th_dh = arm.kernel_angle(joint, angle)
     A = np.ascontiguousarray(arm._base_inv @ T)
-    branches = range(0, 8, 2) if j <= 2 else range(8)  # flip pairs share q1..q3
+    paired = _wrist_pairs_share(arm, j)
+    branches = range(0, 8, 2) if paired else range(8)
     found: list[tuple[float, int, bool, float]] = []
+    spans: list[tuple[float, float, int]] = []
     for b in branches:
-        found.extend(_branch_roots(K, A, ax, b, j, th_dh, g, qd[:, b, j], ok[:, b], periodic, tol))
-    roots = []
+        runs, flat = _flat_runs(K, A, ax, b, j, th_dh, g, qd[:, b, j], ok[:, b], periodic, tol)
+        spans.extend(runs)
+        found.extend(r for r in _branch_roots(K, A, ax, b, j, th_dh, g, qd[:, b, j], ok[:, b], periodic, tol)
+                     if not flat and not any(lo - 1e-9 <= r[0] + s <= hi + 1e-9 for lo, hi, _ in runs for s in (0.0, TWO_PI)))
+    intervals, reps = _interval_roots_of(arm, j, angle, K, A, ax, spans, T, axis, paired)
+    roots = list(reps)
     seen: list[tuple[int, float]] = []
     for gam, b, double, res in found:
-        members = (b, b + 1) if j <= 2 else (b,)
+        members = (b, b + 1) if paired else (b,)
         for bb in members:
             gw = float(_wrapd(gam)) if periodic else gam
             if any(bb == sb and abs(_wrapd(gw - sg)) < 1e-9 for sb, sg in seen):
@@ -340,7 +364,78 @@ def roots_on_grid(arm: "Kinematics", joint: int, angle: float, T: np.ndarray, ax
             if r.residual <= 1e3 * tol and r.position_error <= EXACT_TOL and r.orientation_error <= EXACT_TOL:
                 roots.append(r)
     roots.sort(key=lambda r: (abs(r.gamma), r.gamma, BRANCHES.index(r.branch)))
-    return GammaRoots(tuple(roots), joint, angle, axis, (float(gamma_range[0]), float(gamma_range[1])))
+    return GammaRoots(tuple(roots), joint, angle, axis, (float(gamma_range[0]), float(gamma_range[1])), intervals)
+
+
+#: A branch whose locked joint stays within this [rad] of θ at 3 or more grid nodes in a row is flat there.
+FLAT_TOL = 1e-10
+
+
+def _flat_runs(K, A, ax, b, j, th_dh, g, qj, ok, periodic, tol):
+    """The continua of one branch: ``([(lo, hi, b), ...], whole)`` — runs of ≥ 3 grid nodes where
+    |q_j − θ| ≤ :data:`FLAT_TOL`, each end pushed by bisection to where the branch stops existing or
+    leaves the tolerance; ``whole`` when the run is the branch's every node (no isolated roots left)."""
+    d = np.abs(np.mod(qj - th_dh + PI, TWO_PI) - PI)
+    flat = ok & (d <= FLAT_TOL)
+    n = len(g)
+    if flat.sum() < 3:
+        return [], False
+    if periodic and flat.all():
+        return [(float(g[0]), float(g[0] + TWO_PI), b)], True
+    runs = []
+    i = 0
+    start = int(np.argmin(flat)) if periodic else 0  # a periodic grid is walked from a node off the runs
+    order = [(start + k) % n for k in range(n)] if periodic else list(range(n))
+    while i < n:
+        if not flat[order[i]]:
+            i += 1
+            continue
+        k = i
+        while k + 1 < n and flat[order[k + 1]]:
+            k += 1
+        if k - i >= 2:
+            lo_in, hi_in = order[i], order[k]
+            glo, ghi = float(g[lo_in]), float(g[hi_in])
+            if ghi < glo:
+                ghi += TWO_PI
+            lo = _flat_end(K, A, ax, b, j, th_dh, glo, glo - (g[1] - g[0]) if i > 0 or periodic else glo)
+            hi = _flat_end(K, A, ax, b, j, th_dh, ghi, ghi + (g[1] - g[0]) if k < n - 1 or periodic else ghi)
+            runs.append((lo, hi, b))
+        i = k + 1
+    return runs, int(flat.sum()) == int(ok.sum())
+
+
+def _flat_end(K, A, ax, b, j, th_dh, g_in, g_out, iters: int = 50) -> float:
+    """Bisect between ``g_in`` (flat) and ``g_out`` for the last γ where the branch is still flat."""
+    for _ in range(iters if g_out != g_in else 0):
+        m = 0.5 * (g_in + g_out)
+        qm, okm = branch_at(K, A, ax, b, m)
+        if okm and abs(float(_wrapd(qm[j] - th_dh))) <= FLAT_TOL:
+            g_in = m
+        else:
+            g_out = m
+    return float(g_in)
+
+
+def _wrist_pairs_share(arm: "Kinematics", j: int) -> bool:
+    """Whether the two wrist branches of a pair share joint j (0-based): joints 1–3 in the paper's
+    layout (the wrist centre fixes them), joint 1 alone in the UR layout."""
+    P = arm.family
+    return P is not None and (j == 0 if P[KIND] == UR else j <= 2)
+
+
+def _interval_roots_of(arm, j, angle, K, A, ax, spans, T, axis, paired):
+    """The reported continua and one representative root each (its γ of smallest |γ|)."""
+    intervals, reps = [], []
+    for lo, hi, b in spans:
+        for bb in ((b, b + 1) if paired else (b,)):
+            g0 = min((min(max(0.0, lo - s), hi - s) for s in (0.0, TWO_PI) if s == 0.0 or hi > PI), key=abs)
+            r = _make_root(arm, j, angle, K, A, ax, bb, float(_wrapd(g0)), False, 0.0, T, axis)
+            if r.position_error <= EXACT_TOL and r.orientation_error <= EXACT_TOL:
+                reps.append(GammaRoot(r.gamma, r.q, r.branch, False, r.residual, r.position_error, r.orientation_error,
+                                      r.within_limits, (lo, hi)))
+                intervals.append((lo, hi, BRANCHES[bb]))
+    return tuple(intervals), reps
 
 
 def _branch_roots(K, A, ax, b, j, th_dh, g, qj, ok, periodic, tol):
@@ -416,13 +511,13 @@ def _root(K, A, ax, b, j, th_dh, ga, gb, fa, fb, tol):
 
 def _make_root(arm, j, angle, K, A, ax, b, gam, double, res, T, axis) -> GammaRoot:
     qd, ok = branch_at(K, A, ax, b, gam)
-    q = np.mod(qd - arm.dh.offset + PI, TWO_PI) - PI
+    q = np.mod(arm.kernel_joints(qd) + PI, TWO_PI) - PI
     q[j] = angle
     Tg = T @ rot_axis(axis, gam)
     dp, dr = pose_error(arm.fk(q), Tg)
     inside = bool(arm.within_limits(q))
     if not inside:  # an equivalent angle may be inside the limits
-        q2, neq = to_limits(arm, q + arm.dh.offset, keep=j, keep_value=angle)
+        q2, neq = to_limits(arm, arm.kernel_theta(q), keep=j, keep_value=angle)
         if np.all(neq > 0):
             q, inside = q2, True
     return GammaRoot(float(gam), q, BRANCHES[b], bool(double), float(res), float(dp), float(dr), inside)

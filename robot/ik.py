@@ -72,12 +72,14 @@ class IKBatch:
     ``q (N, 8, 6)`` [rad]: each joint is its wrap to [−π, π) when that is inside its limits, else
     the lowest equivalent inside them (else the wrap). ``reachable (N, 8)``: the branch
     exists for the pose; ``within_limits (N, 8)``; ``singular (N, 8)``. ``valid`` = both.
+    ``method`` is the solver that made them (``"closed-form"`` or ``"numerical"``).
     """
 
     q: np.ndarray
     reachable: np.ndarray
     within_limits: np.ndarray
     singular: np.ndarray
+    method: str = "closed-form"
 
     @property
     def valid(self) -> np.ndarray:
@@ -97,7 +99,8 @@ def to_limits(arm: "Kinematics", q_dh: np.ndarray, keep: int = -1, keep_value: f
     flat = np.ascontiguousarray(q_dh, dtype=np.float64).reshape(-1, 6)
     out = np.empty_like(flat)
     neq = np.empty(flat.shape, np.int64)
-    _to_limits(flat, arm.dh.offset, arm.q_min, arm.q_max, keep, keep_value, out, neq)
+    m = arm.model.dh
+    _to_limits(flat, m.offset, m.direction, arm.q_min, arm.q_max, keep, keep_value, out, neq)
     return out.reshape(q_dh.shape), neq.reshape(q_dh.shape)
 
 
@@ -155,7 +158,7 @@ def solve(arm: "Kinematics", T: Any, *, seed: int = 0, n_starts: int = 48) -> IK
         return assemble(arm, _NO_ROWS, np.empty((0, 6), np.int64), [], [], arm.ik_method)
     P = arm.family
     if P is None:
-        q_dh = numeric_ik(arm, T, seed=seed, n_starts=n_starts) + arm.dh.offset
+        q_dh = arm.kernel_theta(numeric_ik(arm, T, seed=seed, n_starts=n_starts))
         q, neq = to_limits(arm, q_dh)
         return assemble(arm, q, neq, [None] * len(q), [False] * len(q), "numerical")
     q, idx, sing, neq, simple = ik6_pose(arm._K, T)
@@ -185,7 +188,8 @@ def _numeric_batch(arm: "Kinematics", T: np.ndarray) -> IKBatch:
     ok = np.zeros((N, 8), bool)
     for i in range(N):
         sols = numeric_ik(arm, T[i])[:8]
-        q_dh[i, : len(sols)] = sols + arm.dh.offset
+        q_dh[i, : len(sols)] = arm.kernel_theta(sols)
         ok[i, : len(sols)] = True
     q, neq = to_limits(arm, q_dh)
-    return IKBatch(q=q, reachable=ok, within_limits=np.all(neq > 0, axis=-1) & ok, singular=np.zeros((N, 8), bool))
+    return IKBatch(q=q, reachable=ok, within_limits=np.all(neq > 0, axis=-1) & ok, singular=np.zeros((N, 8), bool),
+                   method="numerical")

@@ -38,9 +38,14 @@ import math
 
 import numpy as np
 
-from .family import A1, A2, A3, D1, D4, D6, DOFF, L3SQ, PI, SCALE
+from .family import A1, A2, A3, D1, D4, D6, DOFF, KIND, L3SQ, PI, SCALE, UR
+from .ik_ur import _ur_flange
 from .jit import njit, prange
 from .kernels import PARALLEL_MIN, _flange, _to_limits, _unpack
+
+#: Row of the UR kernel (:mod:`robot.ik_ur`: b = 4·shoulder + 2·wrist + elbow) for each branch in
+#: :data:`robot.branch.BRANCHES` order (b = 4·shoulder + 2·elbow + wrist).
+UR_ROW = np.array([0, 2, 1, 3, 4, 6, 5, 7])
 
 #: Singular when the relevant discriminant is this small (relative to the arm's length scale).
 SINGULAR_TOL = 1e-9
@@ -170,6 +175,24 @@ def _ik6_flange(P, Tk, q, ok, sing, R):
 
 
 @njit
+def _ik6_any(P, Tk, q, ok, sing, R):
+    """All 8 branches of the flange pose Tk with the arm's closed form (``P[KIND]``), rows in
+    :data:`robot.branch.BRANCHES` order."""
+    if P[KIND] == UR:
+        qu = np.empty((8, 6))
+        oku = np.empty(8, np.bool_)
+        su = np.empty(8, np.bool_)
+        _ur_flange(P, Tk, qu, oku, su)
+        for b in range(8):
+            r = UR_ROW[b]
+            q[b, :] = qu[r, :]
+            ok[b] = oku[r]
+            sing[b] = su[r]
+        return
+    _ik6_flange(P, Tk, q, ok, sing, R)
+
+
+@njit
 def _all_inside(neq, k):
     for j in range(6):
         if neq[k, j] == 0:
@@ -208,15 +231,15 @@ def _compact(q, ok, sing, neq):
 def ik6_pose(K, T):
     """One tool pose -> its reachable branches: ``(q (k, 6) user angles, branch index (k,),
     singular (k,), neq (k, 6), simple)`` (see :func:`_compact`)."""
-    P, Binv, Tinv, offset, qmin, qmax = _unpack(K)
+    P, Binv, Tinv, offset, qmin, qmax, sign = _unpack(K)
     Tk = np.empty((4, 4))
     _flange(Binv, T, Tinv, Tk)
     q = np.empty((8, 6))
     ok = np.empty(8, np.bool_)
     sing = np.empty(8, np.bool_)
-    _ik6_flange(P, Tk, q, ok, sing, np.empty((3, 3)))
+    _ik6_any(P, Tk, q, ok, sing, np.empty((3, 3)))
     neq = np.empty((8, 6), np.int64)
-    _to_limits(q, offset, qmin, qmax, -1, 0.0, q, neq)
+    _to_limits(q, offset, sign, qmin, qmax, -1, 0.0, q, neq)
     return _compact(q, ok, sing, neq)
 
 
@@ -225,14 +248,14 @@ _BLOCK = 512
 
 @njit
 def _ik6_block(K, T, q, ok, sing, inside, start, stop):
-    P, Binv, Tinv, offset, qmin, qmax = _unpack(K)
+    P, Binv, Tinv, offset, qmin, qmax, sign = _unpack(K)
     Tk = np.empty((4, 4))
     R = np.empty((3, 3))
     neq = np.empty((8, 6), np.int64)
     for i in range(start, stop):
         _flange(Binv, T[i], Tinv, Tk)
-        _ik6_flange(P, Tk, q[i], ok[i], sing[i], R)
-        _to_limits(q[i], offset, qmin, qmax, -1, 0.0, q[i], neq)
+        _ik6_any(P, Tk, q[i], ok[i], sing[i], R)
+        _to_limits(q[i], offset, sign, qmin, qmax, -1, 0.0, q[i], neq)
         for k in range(8):
             inside[i, k] = _all_inside(neq, k)
 

@@ -174,7 +174,7 @@ def locked_pose(K, j, th_dh, th_user, T, tol):
     ``distinct`` marking the exact rows that do not repeat an earlier exact row (singular poses
     make candidates coincide). ``q[:, j] == th_user`` exactly.
     """
-    P, Binv, Tinv, offset, qmin, qmax = _unpack(K)
+    P, Binv, Tinv, offset, qmin, qmax, sign = _unpack(K)
     Tk = np.empty((4, 4))
     _flange(Binv, T, Tinv, Tk)
     qd = np.empty((4, 6))
@@ -184,7 +184,7 @@ def locked_pose(K, j, th_dh, th_user, T, tol):
     _locked_flange(P, j, th_dh, Tk, qd, f, lab, sing, np.empty((3, 3)))
     q = np.empty((4, 6))
     neq = np.empty((4, 6), np.int64)
-    _to_limits(qd, offset, qmin, qmax, j, th_user, q, neq)
+    _to_limits(qd, offset, sign, qmin, qmax, j, th_user, q, neq)
     exact = np.empty(4, np.bool_)
     _confirm(K, q, T, tol, exact, np.empty((4, 4, 4)))
     distinct = np.zeros(4, np.bool_)
@@ -205,7 +205,7 @@ def locked_pose(K, j, th_dh, th_user, T, tol):
 
 @njit
 def _locked_block(K, j, th_dh, th_user, T, tol, q, f, lab, sing, inside, exact, start, stop):
-    P, Binv, Tinv, offset, qmin, qmax = _unpack(K)
+    P, Binv, Tinv, offset, qmin, qmax, sign = _unpack(K)
     Tk = np.empty((4, 4))
     R = np.empty((3, 3))
     neq = np.empty((4, 6), np.int64)
@@ -213,7 +213,7 @@ def _locked_block(K, j, th_dh, th_user, T, tol, q, f, lab, sing, inside, exact, 
     for i in range(start, stop):
         _flange(Binv, T[i], Tinv, Tk)
         _locked_flange(P, j, th_dh, Tk, q[i], f[i], lab[i], sing[i], R)
-        _to_limits(q[i], offset, qmin, qmax, j, th_user, q[i], neq)
+        _to_limits(q[i], offset, sign, qmin, qmax, j, th_user, q[i], neq)
         for k in range(4):
             inside[i, k] = _all_inside(neq, k)
         _confirm(K, q[i], T[i], tol, exact[i], scratch)

@@ -36,7 +36,7 @@ def _tool_row(P, base, tool, q, X, Y, out):
     """``base · A1 ⋯ A6 · tool`` of one joint vector into ``out (4, 4)``; X, Y are (4, 4) scratch."""
     X[:] = base
     for i in range(6):
-        _mul_link(X, P[i, 0], np.cos(P[i, 1]), np.sin(P[i, 1]), P[i, 2], q[i] + P[i, 3], Y)
+        _mul_link(X, P[i, 0], np.cos(P[i, 1]), np.sin(P[i, 1]), P[i, 2], q[i] * P[i, 4] + P[i, 3], Y)
         X[:] = Y
     for r in range(4):
         for c in range(4):
@@ -65,13 +65,16 @@ def _pose_error_row(A, B, dp, dr, m):
 
 @njit
 def _unpack(K):
-    return K[0:9], K[9:25].reshape((4, 4)), K[25:41].reshape((4, 4)), K[41:47], K[47:53], K[53:59]
+    """``(P, base⁻¹, tool⁻¹, offset, q_min, q_max, direction)`` of the kernel model (see
+    :func:`robot.family.pack_constants`)."""
+    return (K[0:10], K[10:26].reshape((4, 4)), K[26:42].reshape((4, 4)), K[42:48], K[48:54], K[54:60],
+            K[122:128])
 
 
 @njit
 def _unpack_fk(K):
-    """The DH table ``(6, 4)``, base and tool ``(4, 4)`` for the FK check."""
-    return K[59:83].reshape((6, 4)), K[83:99].reshape((4, 4)), K[99:115].reshape((4, 4))
+    """The arm's own DH table ``(6, 5)``, base and tool ``(4, 4)`` for the FK check."""
+    return K[60:90].reshape((6, 5)), K[90:106].reshape((4, 4)), K[106:122].reshape((4, 4))
 
 
 @njit
@@ -101,8 +104,8 @@ def _flange(Binv, T, Tinv, Tk):
 
 
 @njit
-def _to_limits(q, offset, qmin, qmax, keep, keep_value, out, neq):
-    """User angles from DH angles ``q (k, 6)``: subtract offsets, pick the representative inside the
+def _to_limits(q, offset, sign, qmin, qmax, keep, keep_value, out, neq):
+    """User angles from DH angles ``q (k, 6)``: ``(θ − offset) · sign``, pick the representative inside the
     limits (the wrap to [−π, π) if inside, else the lowest equivalent inside), count equivalents.
 
     Joint ``keep`` (0-based, −1 for none) is set to ``keep_value`` exactly. ``neq (k, 6)`` is the
@@ -115,7 +118,7 @@ def _to_limits(q, offset, qmin, qmax, keep, keep_value, out, neq):
                 inside = qmin[j] - LIMIT_TOL <= keep_value <= qmax[j] + LIMIT_TOL
                 neq[i, j] = 1 if inside else 0
                 continue
-            v = q[i, j] - offset[j]
+            v = (q[i, j] - offset[j]) * sign[j]
             w = v - TWO_PI * math.floor((v + PI) * INV_TWO_PI)
             lo, hi = qmin[j] - LIMIT_TOL, qmax[j] + LIMIT_TOL
             if lo <= w <= hi and hi - lo < 2.0 * TWO_PI:  # the common case: count the neighbours

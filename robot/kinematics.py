@@ -8,15 +8,19 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from functools import cached_property
-from typing import Any, Self
+from typing import TYPE_CHECKING, Any, Self
 
 import numpy as np
 
 from .checks import check_array, check_joint_number, check_joints, check_transform
 from .dh import DHTable, chain_frames, chain_jacobian, chain_tool, table_from_rows
 from .errors import InputError
-from .family import family_params, pack_constants
+from .family import KIND, OPW, closed_form_model, pack_constants
+from .geometry import Model, dh_from_lines
 from .spatial import invert, rot_x, translation
+
+if TYPE_CHECKING:
+    from .urdf import UrdfChain
 
 #: A joint vector is an exact solution when FK of it is this close to the target (m and rad).
 EXACT_TOL = 1e-9
@@ -73,6 +77,8 @@ class Kinematics:
     j_max: np.ndarray = field(default_factory=lambda: np.full(6, 5.0))
     name: str = "custom"
     joint_names: tuple[str, ...] = ("joint1", "joint2", "joint3", "joint4", "joint5", "joint6")
+    #: The URDF chain the arm was read from (:meth:`from_urdf`; its link geometry is kept), or None.
+    urdf: "UrdfChain | None" = None
 
     def __post_init__(self) -> None:
         names = tuple(self.joint_names) if not isinstance(self.joint_names, str) else ()
@@ -140,37 +146,119 @@ class Kinematics:
         a_max: Any = None,
         j_max: Any = None,
         name: str = "custom",
+        direction: Any = None,
     ) -> Self:
         """An arm from 6 DH rows ``(a, alpha, d[, offset])`` in m and rad.
 
         ``convention="modified"`` reads rows as Craig's ``(a_{i-1}, alpha_{i-1}, d_i, offset_i)``.
         ``base``/``tool`` are (4, 4) transforms (``T_world_base``, ``T_flange_tool``). Scalar limits
-        apply to every joint.
+        apply to every joint. ``direction`` (6 of ±1, default all +1): a joint with −1 turns about −z
+        of its DH frame (θ = −q + offset), as when the arm's encoder counts the other way.
         """
         table, conv_base = table_from_rows(rows, convention)
+        if direction is not None:
+            table = DHTable(table.a, table.alpha, table.d, table.offset, _vec6(direction, "direction"))
         base_T = np.eye(4) if base is None else check_transform(base, "base")
         kw = {k: v for k, v in dict(q_min=q_min, q_max=q_max, v_max=v_max, a_max=a_max, j_max=j_max).items() if v is not None}
         return cls(dh=table, base=base_T @ conv_base, tool=np.eye(4) if tool is None else tool, name=name, **kw)
 
+    @classmethod
+    def from_urdf(
+        cls,
+        path: Any,
+        *,
+        base_link: str | None = None,
+        tip_link: str | None = None,
+        tool: Any = None,
+        a_max: Any = None,
+        j_max: Any = None,
+        v_max: Any = None,
+        q_min: Any = None,
+        q_max: Any = None,
+        name: str | None = None,
+    ) -> Self:
+        """An arm from the 6 revolute joints from ``base_link`` to ``tip_link`` of a URDF file.
+
+        Kinematics: a standard-DH model derived from the joint axes (:func:`robot.geometry.dh_from_lines`),
+        checked against the URDF chain's own FK at random q (to 1e-12 relative, else an error).
+        Limits: positions and velocities from the URDF (a continuous joint gets ±180°; a missing
+        velocity the default), acceleration and jerk from ``a_max``/``j_max`` (URDF has none); any
+        of them can be overridden. ``tool`` (4, 4) is an extra ``T_tip_tool``; the tool frame is
+        tip_link's otherwise. The chain, with its links' collision and visual geometry, is kept as
+        :attr:`urdf`.
+        """
+        from .urdf import load_urdf
+
+        chain = load_urdf(path, base_link=base_link, tip_link=tip_link)
+        points, dirs, tip = chain.joint_lines()
+        model = dh_from_lines(points, dirs, tip)
+        extra = np.eye(4) if tool is None else check_transform(tool, "tool")
+        Q = np.random.default_rng(0).uniform(-math.pi, math.pi, (64, 6))
+        gap = np.abs(chain_tool(model.dh.packed, model.base, model.tool, Q) - chain.fk(Q)).max()
+        size = 1.0 + float(np.abs(points).sum())
+        if not gap <= 1e-12 * size:
+            raise InputError(f"{chain.path}: the DH model derived from the joint axes misses the URDF's FK by {gap:.3g} "
+                             "(expected agreement to 1e-12)")
+        lo = np.array([j.lower if math.isfinite(j.lower) else -math.pi for j in chain.joints])
+        hi = np.array([j.upper if math.isfinite(j.upper) else math.pi for j in chain.joints])
+        vel = np.array([j.velocity if math.isfinite(j.velocity) and j.velocity > 0 else 0.5 for j in chain.joints])
+        kw = {k: v for k, v in dict(a_max=a_max, j_max=j_max).items() if v is not None}
+        return cls(dh=model.dh, base=model.base, tool=model.tool @ extra, q_min=lo if q_min is None else q_min,
+                   q_max=hi if q_max is None else q_max, v_max=vel if v_max is None else v_max,
+                   name=name or chain.robot_name, joint_names=tuple(j.name for j in chain.joints), urdf=chain, **kw)
+
     # ---------------------------------------------------------------- derived, cached
     @cached_property
+    def _closed_form(self) -> tuple[Model, np.ndarray] | None:
+        return closed_form_model(self.dh, self.base, self.tool)
+
+    @property
     def family(self) -> np.ndarray | None:
-        """Closed-form kernel parameters ``(9,)`` (see :mod:`robot.ik_closed`), or ``None``: IK is numerical."""
-        return family_params(self.dh)
+        """Closed-form kernel parameters ``(10,)`` (see :mod:`robot.ik_closed`), or ``None``: IK is numerical."""
+        cf = self._closed_form
+        return None if cf is None else cf[1]
+
+    @property
+    def model(self) -> Model:
+        """The standard-DH description the IK works in: the arm's axes rewritten in the closed form's
+        layout (:func:`robot.family.closed_form_model`), else the arm's own table."""
+        cf = self._closed_form
+        return Model(self.dh, self.base, self.tool) if cf is None else cf[0]
 
     @property
     def ik_method(self) -> str:
         """``"closed-form"`` for arms of the paper's family, else ``"numerical"``."""
         return "closed-form" if self.family is not None else "numerical"
 
+    @property
+    def opw(self) -> bool:
+        """Whether the arm has the paper's (ortho-parallel, spherical-wrist) layout, whose locked-joint
+        IK has a closed form of its own (:mod:`robot.ik_locked`)."""
+        P = self.family
+        return P is not None and float(P[KIND]) == OPW
+
+    def kernel_theta(self, q: Any) -> np.ndarray:
+        """The IK model's DH angles of joint vectors ``q (..., 6)`` [rad] (:attr:`model`)."""
+        return self.model.dh.theta(np.asarray(q, dtype=np.float64))
+
+    def kernel_joints(self, theta: Any) -> np.ndarray:
+        """Joint angles ``(..., 6)`` [rad] of the IK model's DH angles (not wrapped)."""
+        return self.model.dh.joints(np.asarray(theta, dtype=np.float64))
+
+    def kernel_angle(self, joint: int, angle: float) -> float:
+        """The IK model's DH angle [rad] of joint ``joint`` (numbered 1..6) at ``angle`` [rad]."""
+        m = self.model.dh
+        return float(m.direction[joint - 1]) * float(angle) + float(m.offset[joint - 1])
+
     @cached_property
     def _tool_total(self) -> np.ndarray:
-        """Constant transform from the joint-6 ``Rz·Tz`` frame to the tool: ``Tx(a6)·Rx(α6)·tool``."""
-        return translation([self.dh.a[5], 0.0, 0.0]) @ rot_x(self.dh.alpha[5]) @ self.tool
+        """Constant transform from the model's joint-6 ``Rz·Tz`` frame to the tool: ``Tx(a6)·Rx(α6)·tool``."""
+        m = self.model
+        return translation([m.dh.a[5], 0.0, 0.0]) @ rot_x(m.dh.alpha[5]) @ m.tool
 
     @cached_property
     def _base_inv(self) -> np.ndarray:
-        return invert(self.base)
+        return invert(self.model.base)
 
     @cached_property
     def _tool_total_inv(self) -> np.ndarray:
@@ -179,7 +267,7 @@ class Kinematics:
     @cached_property
     def _K(self) -> np.ndarray:
         """Packed constants for the compiled kernels (:func:`robot.ik_closed.pack_constants`)."""
-        return pack_constants(self.family, self._base_inv, self._tool_total_inv, self.dh.offset, self.q_min, self.q_max,
+        return pack_constants(self.family, self._base_inv, self._tool_total_inv, self.model.dh, self.q_min, self.q_max,
                               self._dh_packed, self.base, self.tool)
 
     def to_kernel_frame(self, T: np.ndarray) -> np.ndarray:

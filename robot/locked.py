@@ -24,7 +24,7 @@ from .branch import Branch
 from .checks import check_one_pose, check_pose_batch, check_tolerance, echo
 from .errors import InputError
 from .gamma import AXES, GammaRoots, solve_gamma
-from .ik import _NO_ROWS, IKSolutions, assemble, to_limits
+from .ik import _NO_ROWS, IKSolutions, assemble, solve, to_limits
 from .ik_locked import locked_many, locked_pose
 from .ik_numeric import DEFAULT_LM, LMOptions, dedupe, least_squares
 from .kinematics import EXACT_TOL
@@ -150,8 +150,8 @@ class LockedArm:
         if far is not None:
             return LockedIKResult(False, assemble(arm, _NO_ROWS, np.empty((0, 6), np.int64), [], [], self.method), (),
                                   far, self.joint, self.angle)
-        if arm.family is not None:
-            q, f, lab, sing, neq, exact, distinct = locked_pose(arm._K, j, self.angle + float(arm.dh.offset[j]), self.angle, T, tol)
+        if arm.opw:
+            q, f, lab, sing, neq, exact, distinct = locked_pose(arm._K, j, arm.kernel_angle(self.joint, self.angle), self.angle, T, tol)
             keep = np.flatnonzero(distinct).tolist()
             labels = lab.tolist()
             if keep and bool((neq[keep] == 1).all()):  # the common case, kept lean
@@ -159,8 +159,8 @@ class LockedArm:
                 return LockedIKResult(True, sols, (), f"{len(keep)} exact solution(s)", self.joint, self.angle)
             branches: list[Branch | None] = [Branch(*row) for row in labels]
         else:
-            q, sing, branches = self._numeric_candidates(T, options)
-            neq = to_limits(arm, q + arm.dh.offset, keep=j, keep_value=self.angle)[1]
+            q, sing, branches = (self._six_dof_candidates(T) if arm.family is not None else self._numeric_candidates(T, options))
+            neq = to_limits(arm, arm.kernel_theta(q), keep=j, keep_value=self.angle)[1]
             dp, dr = pose_error(arm.fk(q), T) if len(q) else (np.empty(0), np.empty(0))
             keep = _distinct(q, (dp <= tol) & (dr <= tol))
         refined = None
@@ -174,7 +174,7 @@ class LockedArm:
             if good:
                 q, branches = rq, branches + [None] * (len(rq) - len(branches))
                 sing = np.ones(len(rq), bool)
-                neq = to_limits(arm, rq + arm.dh.offset, keep=j, keep_value=self.angle)[1]
+                neq = to_limits(arm, arm.kernel_theta(rq), keep=j, keep_value=self.angle)[1]
                 keep = good
         sols = assemble(arm, q[keep], neq[keep], [branches[i] for i in keep], [bool(sing[i]) for i in keep], self.method)
         if sols.success:
@@ -199,9 +199,9 @@ class LockedArm:
         T = check_pose_batch(T)
         tol = check_tolerance(tol)
         arm, j = self.arm, self.index
-        if arm.family is None:
-            raise InputError("arm: ik_batch of a locked arm needs the closed-form family; use ik() pose by pose")
-        q, f, lab, sing, inside, exact = locked_many(arm._K, j, self.angle + float(arm.dh.offset[j]), self.angle, T, tol)
+        if not arm.opw:
+            raise InputError("arm: ik_batch of a locked arm needs the paper's (OPW) layout; use ik() pose by pose")
+        q, f, lab, sing, inside, exact = locked_many(arm._K, j, arm.kernel_angle(self.joint, self.angle), self.angle, T, tol)
         return LockedIKBatch(q, f, lab, sing, inside, exact)
 
     def solve_gamma(self, T: Any, axis: str = "x", *, gamma_range: tuple[float, float] = (-math.pi, math.pi),
@@ -235,9 +235,23 @@ class LockedArm:
         starts = np.vstack([seeds, centre]) if len(seeds) else centre[None]
         starts[:, self.index] = self.angle
         q, _ = least_squares(arm, T, starts, self.free, options)
-        q, _ = to_limits(arm, q + arm.dh.offset, keep=self.index, keep_value=self.angle)
+        q, _ = to_limits(arm, arm.kernel_theta(q), keep=self.index, keep_value=self.angle)
         dp, dr = pose_error(arm.fk(q), T)
         return q, dp, dr
+
+    def _six_dof_candidates(self, T: np.ndarray):
+        """The arm's every 6-DOF solution of T (inside the limits or not) with joint j at its
+        locked angle, within :data:`LOCKED_MATCH` — a locked-arm solution is one of them — that
+        joint then set bit-exact; the rest, with it set, seed the nearest-pose search."""
+        sols = solve(self.arm, T)
+        q = np.vstack([sols.q, sols.out_of_limits])
+        br = list(sols.branch) + list(sols.out_of_limits_branch)
+        sg = np.r_[sols.singular, np.ones(len(sols.out_of_limits), bool)]
+        d = np.abs(np.mod(q[:, self.index] - self.angle + np.pi, 2 * np.pi) - np.pi)
+        order = np.argsort(d, kind="stable")
+        q, sg, br = q[order], sg[order], [br[i] for i in order]
+        q[:, self.index] = self.angle
+        return q, sg, br
 
     def _numeric_candidates(self, T: np.ndarray, options: LMOptions, n_starts: int = 48, seed: int = 0):
         arm = self.arm

@@ -1,0 +1,166 @@
+"""Arms nobody tuned ftplan to: the closed form is decided from the joint axes, not from how the DH
+table is written (twist signs, joint directions, offsets), so the PUMA 560 as published and
+KUKA/ABB-like ortho-parallel arms get it; every solution, every locked joint, every γ root."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from robot import BRANCHES, Arm
+from robot.ik_numeric import numeric_ik
+from robot.spatial import pose_error, rot_x
+
+D = math.pi / 180
+
+#: The PUMA 560 in standard DH exactly as the Robotics Toolbox writes it (a, alpha, d).
+PUMA = [(0, 90 * D, 0), (0.4318, 0, 0), (0.0203, -90 * D, 0.15005), (0, 90 * D, 0.4318), (0, -90 * D, 0), (0, 0, 0)]
+#: A KUKA KR-6-like arm as a vendor table writes it: other twist signs, an offset, joints counting
+#: the other way (1, 4 and 6); flange 80 mm past the wrist centre.
+KUKA = dict(rows=[(0.025, -90 * D, 0.400, 0), (0.315, 0, 0, -90 * D), (0.035, -90 * D, 0, 0), (0, 90 * D, 0.365, 0),
+                  (0, -90 * D, 0, 0), (0, 0, 0.080, 0)], direction=[-1, 1, 1, -1, 1, -1])
+#: An ABB IRB-140-like arm (shoulder offset 70 mm, flange 65 mm), joint 2 offset by −90°.
+ABB = dict(rows=[(0.070, -90 * D, 0.352, 0), (0.360, 0, 0, -90 * D), (0, -90 * D, 0, 0), (0, 90 * D, 0.380, 0),
+                 (0, -90 * D, 0, 0), (0, 0, 0.065, 0)])
+
+
+def puma(**kw):
+    return Arm.from_dh(PUMA, name="puma560", **kw)
+
+
+#: The UR5 in standard DH (Universal Robots' published table): three parallel axes, no spherical wrist.
+UR5 = [(0, 90 * D, 0.089159), (-0.425, 0, 0), (-0.39225, 0, 0), (0, 90 * D, 0.10915), (0, -90 * D, 0.09465), (0, 0, 0.0823)]
+
+ARMS = {
+    "puma560": puma,
+    "ur5": lambda: Arm.from_dh(UR5, name="ur5"),
+    "kuka": lambda: Arm.from_dh(KUKA["rows"], direction=KUKA["direction"], name="kuka"),
+    "abb": lambda: Arm.from_dh(ABB["rows"], name="abb", tool=np.array([[1, 0, 0, 0.01], [0, 1, 0, 0], [0, 0, 1, 0.1], [0, 0, 0, 1.0]])),
+}
+
+
+def _wrapped(x):
+    return np.mod(x + np.pi, 2 * np.pi) - np.pi
+
+
+@pytest.mark.parametrize("name", ARMS)
+def test_the_closed_form_is_chosen_and_describes_the_same_arm(name):
+    arm = ARMS[name]()
+    assert arm.ik_method == "closed-form"
+    rng = np.random.default_rng(0)
+    Q = rng.uniform(-np.pi, np.pi, (64, 6))
+    m = arm.model
+    from robot.dh import chain_tool
+
+    np.testing.assert_allclose(chain_tool(m.dh.packed, m.base, m.tool, Q), arm.fk(Q), atol=1e-13)
+
+
+@pytest.mark.parametrize("name", ARMS)
+def test_every_solution_on_1000_poses(name):
+    arm = ARMS[name]()
+    rng = np.random.default_rng(1)
+    Q = rng.uniform(-np.pi, np.pi, (1000, 6))
+    T = arm.fk(Q)
+    batch = arm.ik_batch(T)
+    assert batch.method == "closed-form"
+    n = batch.reachable.sum(axis=1)
+    assert (batch.valid == batch.reachable).all()  # limits are ±180°
+    if name == "puma560":
+        assert (n == 8).all()  # no shoulder offset: every pose has all 8
+    else:  # some branches run out of reach (a1 ≠ 0; the UR's wrist and elbow): as an independent search confirms
+        assert set(n.tolist()) <= {2, 4, 6, 8} and (n == 8).mean() > 0.7
+        for k in sorted(set(n.tolist()) - {8}):
+            for i in np.flatnonzero(n == k)[:2]:
+                assert len(numeric_ik(arm, T[i], n_starts=400)) == k
+    dp, dr = pose_error(arm.fk(batch.q[batch.reachable]), np.repeat(T, n, axis=0))
+    assert dp.max() <= 1e-9 and dr.max() <= 1e-9
+    planted = np.abs(_wrapped(batch.q - Q[:, None, :])).max(axis=2).min(axis=1)
+    assert planted.max() <= 1e-8
+    for i in range(0, 1000, 5):  # the single-pose call too: 8 distinct, the same set
+        s = arm.ik(T[i])
+        assert s.method == "closed-form" and len(s.q) == n[i]
+        assert np.abs(_wrapped(s.q[:, None, :] - s.q[None, :, :])).max(axis=2)[~np.eye(n[i], dtype=bool)].min() > 1e-6
+
+
+@pytest.mark.parametrize("q", [[0.96922, -3.01647, 1.62226, -0.09400, -2.35210, -0.10674],
+                               [2.81882, -2.52096, 1.61410, -0.55745, 2.42702, -2.23644]])
+def test_the_puma_poses_the_numerical_fallback_called_unreachable(q):
+    arm = puma()
+    s = arm.ik(arm.fk(np.array(q)))
+    assert len(s.q) == 8
+    assert np.abs(_wrapped(s.q - np.array(q))).max(axis=1).min() <= 1e-5  # q is printed to 5 decimals
+
+
+def test_a_joint_counting_the_other_way_keeps_the_closed_form():
+    """The PUMA with joints 2 and 3 counting the other way (their DH rows re-written with z
+    flipped): the same arm, same poses, the closed form, q2 and q3 mirrored."""
+    base = puma()
+    rev = puma(direction=[1, -1, -1, 1, 1, 1])
+    assert rev.ik_method == "closed-form"
+    q = np.array([0.3, -0.8, 1.1, 0.4, -0.9, 1.3])
+    s = rev.ik(rev.fk(q))
+    assert np.abs(_wrapped(s.q - q)).max(axis=1).min() <= 1e-12
+    np.testing.assert_allclose(rev.fk(q * [1, -1, -1, 1, 1, 1]), base.fk(q), atol=1e-15)
+
+
+@pytest.mark.parametrize("name", ARMS)
+@pytest.mark.parametrize("joint", range(1, 7))
+def test_locked_joint_ik_on_200_poses(name, joint):
+    arm = ARMS[name]()
+    rng = np.random.default_rng(10 + joint)
+    Q = rng.uniform(-np.pi, np.pi, (200, 6))
+    T = arm.fk(Q)
+    for i in range(200):
+        r = arm.lock(joint, Q[i, joint - 1]).ik(T[i])
+        assert r.success and r.solutions.method == "closed-form"
+        assert np.all(r.q[:, joint - 1] == Q[i, joint - 1])
+        assert np.abs(_wrapped(r.q - Q[i])).max(axis=1).min() <= 1e-7
+
+
+def _scan_crossings(arm, T, joint, theta, step_deg=0.01):
+    """Every sign change of wrap(q_j(γ) − θ) per branch on a γ scan through the public batched IK."""
+    g = np.arange(-180.0, 180.0, step_deg) * D
+    b = arm.ik_batch(T @ rot_x(g))
+    d = _wrapped(b.q[:, :, joint - 1] - theta)
+    ok = b.reachable
+    dn, okn = np.roll(d, -1, axis=0), np.roll(ok, -1, axis=0)
+    i, k = np.nonzero(ok & okn & (d * dn < 0) & (np.abs(dn - d) < 0.5))
+    return [(float(g[a] + 0.5 * step_deg * D), BRANCHES[c]) for a, c in zip(i, k, strict=True)]
+
+
+@pytest.mark.parametrize("name", ARMS)
+@pytest.mark.parametrize("joint", range(1, 7))
+def test_gamma_roots_against_a_scan(name, joint):
+    arm = ARMS[name]()
+    rng = np.random.default_rng(100 + joint)
+    for _ in range(3):
+        q0 = rng.uniform(-np.pi, np.pi, 6)
+        T = arm.fk(q0)
+        theta = float(_wrapped(q0[joint - 1] + rng.uniform(-0.4, 0.4)))
+        roots = arm.lock(joint, theta).solve_gamma(T)
+        for r in roots.roots:  # none spurious
+            assert r.q[joint - 1] == theta
+            dp, dr = pose_error(arm.fk(r.q), T @ rot_x(r.gamma))
+            assert dp <= 1e-9 and dr <= 1e-9
+        ours = [(r.gamma, r.branch) for r in roots.roots]
+        for g, br in _scan_crossings(arm, T, joint, theta):  # none missed
+            assert any(ob == br and abs(_wrapped(og - g)) <= 0.011 * D for og, ob in ours), (name, joint, math.degrees(g), br)
+
+
+@pytest.mark.parametrize("joint", [1, 2, 3])
+def test_a_continuum_comes_back_as_an_interval(joint):
+    """The PUMA has no tool offset: turning about the tool x axis leaves the wrist centre, so with a
+    proximal joint locked at its own angle every γ works on the branches that hold it."""
+    arm = puma()
+    q0 = np.array([0.4, -0.7, 0.9, 0.3, 1.1, -0.5])
+    roots = arm.lock(joint, q0[joint - 1]).solve_gamma(arm.fk(q0))
+    assert roots.intervals and len(roots.roots) == len(roots.intervals) <= 8
+    for lo, hi, _ in roots.intervals:
+        assert (lo, hi) == (-math.pi, math.pi)
+    assert roots.smallest().gamma == 0.0 and roots.smallest().interval == (-math.pi, math.pi)
+    for g in np.linspace(-3, 3, 7):  # every γ of the interval works: check the claim
+        assert arm.lock(joint, q0[joint - 1]).ik(arm.fk(q0) @ rot_x(g)).success
+    off = arm.lock(joint, q0[joint - 1] + 0.2).solve_gamma(arm.fk(q0))
+    assert len(off.roots) == 0 and not off.intervals  # off the continuum: no γ at all
