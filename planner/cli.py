@@ -197,9 +197,13 @@ def _sweep(args: argparse.Namespace) -> int:
     from .io import OutputDir
     from .loader import load_problem
     from .outputs import SWEEP_FILES, write_sweep, zoom
+    from .problem import ProblemError
     from .sweep import sweep_problem
 
     p = load_problem(args.file)
+    if not p.arm.closed_form:
+        raise ProblemError(str(args.file), "robot", "the γ sweep draws the curves of the closed forms' 8 IK branches; this arm has "
+                           "no closed form (general IK): `ftplan plan` still finds its every γ root")
     with OutputDir(_outdir(args, p.name), SWEEP_FILES) as od:
         sw = sweep_problem(p, **zoom(p))
         rep = write_sweep(od, p, sw, plots=not args.no_plots)

@@ -46,7 +46,14 @@ from .symbolic import fk_frames_sx, rot_sx
 
 #: Solutions equal within this (rad, m) are one candidate.
 SAME = 1e-7
+#: Arms with no closed form: the exact root a seed or an NLP answer polishes to lies this near its joints [rad].
+SAME_CONFIGURATION = 0.5
 
+
+
+def on_branch(branch: Branch | None) -> str:
+    """`` on branch S+E-W+`` for a closed-form arm's IK branch, ``""`` for an arm with none (general IK)."""
+    return "" if branch is None else f" on branch {branch}"
 
 @dataclass(frozen=True, eq=False)
 class GraspCandidate:
@@ -56,7 +63,7 @@ class GraspCandidate:
     slide: float
     tilt: tuple[float, float]
     q: np.ndarray
-    branch: Branch
+    branch: Branch | None  # None for an arm with no closed form (no branches)
     pose: np.ndarray
     objective: float
     terms: dict[str, float]
@@ -284,7 +291,9 @@ def choose_grasp(
         for c in found:
             if c is not None and not any(_same(c, o) for o in candidates):
                 candidates.append(c)
-    for c in [c for c in candidates if c.feasible]:  # every pose with both wrist flips (an NLP may fail on one)
+    for c in [c for c in candidates if c.feasible]:  # both wrist flips (an NLP may fail on one)
+        if c.branch is None:
+            continue  # an arm with no closed form: no branches, no twins
         flip = Branch(c.branch.shoulder, c.branch.elbow, -c.branch.wrist)
         if not any(o.branch == flip and np.abs(o.pose - c.pose).max() <= 1e-12 for o in candidates):
             xt = np.r_[c.gamma, c.slide, c.tilt[0], c.tilt[1], np.delete(c.q, joint - 1)]
@@ -298,7 +307,7 @@ def choose_grasp(
         res = _infeasible(arm, locked, T0, envelope, f"every root in the envelope is rejected ({why})")
         return GraspResult(False, Status.INFEASIBLE, res.reason, None, tuple(ranked), res.diagnostics)
     win = ranked[0]
-    reason = (f"γ = {math.degrees(win.gamma):.4f}° on branch {win.branch}"
+    reason = (f"γ = {math.degrees(win.gamma):.4f}°{on_branch(win.branch)}"
               + (f", slide {win.slide * 1e3:.1f} mm" if s_hi > s_lo else "")
               + (f", tilt {math.degrees(math.hypot(*win.tilt)):.3f}°" if tl > 0 else "")
               + (f", clearance {win.clearance * 1e3:.1f} mm" if win.clearance is not None else "")
@@ -335,12 +344,13 @@ def _polish(arm, locked, T0, env, weights, geometry, terms, p, x, branch, status
     r = None
     if abs(s - s0) <= SAME and abs(t[0] - t0[0]) <= SAME and abs(t[1] - t0[1]) <= SAME:
         s, t = s0, t0  # the envelope pose did not move: the seed root is the exact answer
-        r = _root_near(locked, env.base(T0, s, t), env.axis, branch, gam0, lo, hi)
+        r = _root_near(locked, env.base(T0, s, t), env.axis, branch, gam0, lo, hi, seed[3])
     else:
-        r = _root_near(locked, env.base(T0, s, t), env.axis, branch, float(x[0]), lo, hi)
+        r = _root_near(locked, env.base(T0, s, t), env.axis, branch, float(x[0]), lo, hi,
+                       np.insert(np.asarray(x[4:], dtype=float), locked.index, locked.angle))
         if r is None:  # the NLP left the branch's feasible set: keep the exact seed instead
             s, t, status = s0, t0, status + " (kept seed)"
-            r = _root_near(locked, env.base(T0, s, t), env.axis, branch, gam0, lo, hi)
+            r = _root_near(locked, env.base(T0, s, t), env.axis, branch, gam0, lo, hi, seed[3])
     if r is None:
         return None
     xq = np.r_[r.gamma, s, t[0], t[1], np.delete(r.q, locked.index)]
@@ -397,12 +407,17 @@ def _tighten(arm, locked, T0, env, weights, geometry, terms, p, x, branch, statu
     return best
 
 
-def _root_near(locked, T_base, axis, branch, gamma, lo, hi, window=math.radians(3.0)):
-    """The exact root on ``branch`` nearest ``gamma`` within ±window (clipped to [lo, hi]), or None."""
+def _root_near(locked, T_base, axis, branch, gamma, lo, hi, q_hint, window=math.radians(3.0)):
+    """The exact root on ``branch`` nearest ``gamma`` within ±window (clipped to [lo, hi]), or None.
+    An arm with no closed form has no branches (``branch`` None): the root whose joints lie nearest
+    ``q_hint (6,)`` instead, within :data:`SAME_CONFIGURATION` rad."""
     a, b = max(lo, gamma - window), min(hi, gamma + window)
     if b <= a:
         return None
     roots = [r for r in locked.solve_gamma(T_base, axis, gamma_range=(a, b)).roots if r.branch == branch and r.within_limits]
+    if branch is None:
+        near = [(float(np.abs(angle_diff(r.q, q_hint)).max()), r) for r in roots]
+        return min((dr for dr in near if dr[0] <= SAME_CONFIGURATION), key=lambda dr: dr[0], default=(0.0, None))[1]
     return min(roots, key=lambda r: abs(r.gamma - gamma), default=None)
 
 
@@ -425,17 +440,17 @@ def _active(arm, locked, env, r, s, t, clearance, tol=1e-6) -> tuple[str, ...]:
 
 def _same(a: GraspCandidate, b: GraspCandidate) -> bool:
     return (a.branch == b.branch and abs(a.gamma - b.gamma) <= SAME and abs(a.slide - b.slide) <= SAME
-            and abs(a.tilt[0] - b.tilt[0]) <= SAME and abs(a.tilt[1] - b.tilt[1]) <= SAME)
+            and abs(a.tilt[0] - b.tilt[0]) <= SAME and abs(a.tilt[1] - b.tilt[1]) <= SAME
+            and (a.branch is not None or float(np.abs(angle_diff(a.q, b.q)).max()) <= SAME))
 
 
 def _infeasible(arm, locked, T0, env: Envelope, headline: str) -> GraspResult:
     """Say why nothing in the envelope works: compensation range against θ, the nearest root outside."""
     from .sweep import sweep_gamma
 
-    sweep = sweep_gamma(arm, T0, locked.joint, env.axis)
     th = math.degrees(locked.angle)
     ranges = {}
-    for c in sweep.curves:
+    for c in sweep_gamma(arm, T0, locked.joint, env.axis).curves if arm.closed_form else ():
         if c.joint_range:  # shift each branch's range by whole turns to sit nearest θ
             a, b = (math.degrees(v) for v in c.joint_range)
             k = round((th - 0.5 * (a + b)) / 360.0)
@@ -450,7 +465,7 @@ def _infeasible(arm, locked, T0, env: Envelope, headline: str) -> GraspResult:
         parts.append(f"joint {locked.joint} locked at {th:.4f}° lies outside the compensation range of every branch"
                      if not covered else f"joint {locked.joint} at {th:.4f}° is only reachable on {covered} outside the joint limits")
     elif nearest is not None:
-        parts.append(f"nearest exact γ outside the envelope: {math.degrees(nearest.gamma):.4f}° on {nearest.branch}")
+        parts.append(f"nearest exact γ outside the envelope: {math.degrees(nearest.gamma):.4f}°{on_branch(nearest.branch)}")
     diagnostics = {"compensation_range_deg": ranges, "locked_angle_deg": th,
                    "nearest_gamma_outside_deg": None if nearest is None else math.degrees(nearest.gamma)}
     return GraspResult(False, Status.INFEASIBLE, "; ".join(parts), None, (), diagnostics)

@@ -22,6 +22,7 @@ from robot import BRANCHES, Arm, Branch
 from robot.checks import check_joints, check_one_pose, check_scalar
 from robot.errors import InputError
 from robot.gamma import AXES, branch_at, continue_gamma
+from robot.gamma_virtual import VirtualChain
 from robot.spatial import angle_diff, pose_error, rot_axis
 
 #: Residual tolerance of every waypoint's γ [rad].
@@ -136,8 +137,6 @@ def cartesian_line(
     the γ continuation brackets from ``gamma_step`` out to ``gamma_search`` [rad]. A start at the
     wrist singularity first turns θ4 and θ6 together, the tool standing still, to the split its
     branch leaves the singularity with (both wrist branches are tried)."""
-    if arm.family is None:
-        raise InputError("arm: the locked-arm line needs the closed-form family")
     q_start = check_joints(q_start, "q_start").reshape(6).copy()
     T_goal = check_one_pose(T_goal, "T_goal")
     locked = arm.lock(joint, float(q_start[joint - 1]))
@@ -151,6 +150,8 @@ def cartesian_line(
         raise InputError(f"n: expected 1 to {MAX_WAYPOINTS:,} interior points, got {n:,}"
                          + (f" (max_step {max_step * 1e3:.4g} mm on a {length * 1e3:.4g} mm line)" if max_step else ""))
     W = line_poses(T_start, T_goal, int(n))
+    if not arm.closed_form:
+        return _line_tracked(arm, locked, q_start, W, T_goal, axis, jump_threshold, gamma_search)
     tried = [_line_on_branch(arm, locked, q_start, q_ik, W, T_goal, axis, b, jump_threshold, gamma_step, gamma_search)
              for b, q_ik in start_branches(arm, q_start)]
     return next((r for r in tried if r.success), tried[0])
@@ -182,6 +183,33 @@ def _line_on_branch(arm: Arm, locked: Any, q_start: np.ndarray, q_ik: np.ndarray
     return line if pre is None or len(pre) < 2 else replace(line, reorient=pre)
 
 
+def _line_tracked(arm: Arm, locked: Any, q_start: np.ndarray, W: np.ndarray, T_goal: np.ndarray, axis: str,
+                  jump_threshold: float, gamma_search: float) -> CartesianPath:
+    """The line of an arm with no closed form (no branches to continue on): at each waypoint every
+    exact root within ±``gamma_search`` of the previous γ (the virtual-joint chain,
+    :mod:`robot.gamma_virtual`), the one whose joints lie nearest the previous waypoint's."""
+    chain = VirtualChain(arm, locked.joint, locked.angle, axis)
+    M, j = len(W), locked.index
+    q = np.full((M, 6), np.nan)
+    gamma = np.full(M, np.nan)
+    good = np.zeros(M, bool)
+    q[0], gamma[0], good[0] = q_start, 0.0, True
+    for i in range(1, M):
+        g0 = float(gamma[i - 1])
+        roots = [r for r in chain.roots(W[i], (g0 - gamma_search, g0 + gamma_search)).roots if r.within_limits]
+        if not roots:
+            break
+        steps = [float(np.abs(angle_diff(r.q, q[i - 1])).max()) for r in roots]
+        best = roots[int(np.argmin(steps))]
+        q[i] = q[i - 1] + angle_diff(best.q, q[i - 1])  # continuous, not wrapped
+        q[i, j] = locked.angle
+        gamma[i] = g0 + math.remainder(best.gamma - g0, 2 * math.pi)
+        good[i] = True
+    if good.all() and abs(gamma[-1]) <= 1e-9:  # the goal pose itself, not its nearest root
+        gamma[-1] = 0.0
+    return _checked(arm, locked, q, gamma, good, W, T_goal, axis, None, jump_threshold, gamma_search)
+
+
 def _self_motion(arm: Arm, q_start: np.ndarray, q_next: np.ndarray, j: int, jump: float) -> np.ndarray | None:
     """Waypoints ``(k, 6)`` from ``q_start`` (at the wrist singularity, cos θ5 = ±1) turning θ4 to
     ``q_next``'s with θ6 compensating (θ4 + cos θ5 · θ6 fixed), so the tool stands still; None when
@@ -208,9 +236,11 @@ def _fail_start(arm: Arm, q_start: np.ndarray, W: np.ndarray, branch: Branch, j:
 
 
 def _checked(arm: Arm, locked: Any, q: np.ndarray, gamma: np.ndarray, good: np.ndarray, W: np.ndarray, T_goal: np.ndarray,
-             axis: str, branch: Branch, jump_threshold: float, gamma_search: float) -> CartesianPath:
-    """The line's verdict: every waypoint reached, inside the limits, no joint jump, the goal reached."""
+             axis: str, branch: Branch | None, jump_threshold: float, gamma_search: float) -> CartesianPath:
+    """The line's verdict: every waypoint reached, inside the limits, no joint jump, the goal reached.
+    ``branch`` None: an arm with no closed form (roots tracked by their joints, not by branch)."""
     M = len(W)
+    on = f" on branch {branch}" if branch is not None else ""
     targets = W @ np.stack([rot_axis(axis, x) if np.isfinite(x) else np.eye(4) for x in gamma])
     n_ok = int(np.argmin(good)) if not good.all() else M
     steps = np.abs(np.diff(q[:n_ok], axis=0)).max(axis=1) if n_ok > 1 else np.zeros(0)
@@ -220,8 +250,7 @@ def _checked(arm: Arm, locked: Any, q: np.ndarray, gamma: np.ndarray, good: np.n
                   position_error=float(dp.max(initial=0.0)), orientation_error=float(dr.max(initial=0.0)))
     if n_ok < M:
         err, how = _best_orientation_error(locked, W[n_ok], axis)
-        head = (f"waypoint {n_ok} of {M - 1}: no exact γ on branch {branch} within ±{math.degrees(gamma_search):.0f}° "
-                f"of the previous one; ")
+        head = f"waypoint {n_ok} of {M - 1}: no exact γ{on} within ±{math.degrees(gamma_search):.0f}° of the previous one; "
         tail = (f"the pose there is reachable ({how}), but a line cannot change branch" if err < 1e-9 else
                 f"at best the locked arm gets within {math.degrees(err):.3g}° of the line's attitude there ({how})")
         return CartesianPath(False, head + tail, **common, failed_waypoint=n_ok, min_orientation_error=err)
@@ -230,22 +259,25 @@ def _checked(arm: Arm, locked: Any, q: np.ndarray, gamma: np.ndarray, good: np.n
         k = int(np.argmax(outside))
         i = int(np.argmax((q[k] < arm.q_min - 1e-12) | (q[k] > arm.q_max + 1e-12)))
         return CartesianPath(False, f"waypoint {k}: joint {i + 1} reaches {math.degrees(q[k, i]):.3f}°, outside its limits "
-                             f"[{math.degrees(arm.q_min[i]):.1f}°, {math.degrees(arm.q_max[i]):.1f}°], on branch {branch}",
+                             f"[{math.degrees(arm.q_min[i]):.1f}°, {math.degrees(arm.q_max[i]):.1f}°]{on}",
                              **common, failed_waypoint=k)
     big = np.flatnonzero(steps > jump_threshold)
     if big.size:
         k = int(big[0]) + 1
         return CartesianPath(False, f"waypoint {k}: joints jump by {math.degrees(steps[k - 1]):.2f}° "
-                             f"(more than {math.degrees(jump_threshold):.2f}° between waypoints) on branch {branch}: "
+                             f"(more than {math.degrees(jump_threshold):.2f}° between waypoints){on}: "
                              "more waypoints (planner.waypoints or max_step) may resolve it", **common,
                              failed_waypoint=k)
     if abs(gamma[-1]) > 1e-9 or pose_error(arm.fk(q[-1]), T_goal)[0] > 1e-9:
         on_branch = any(r.branch == branch and abs(r.gamma) <= 1e-9 for r in locked.solve_gamma(T_goal, axis).roots)
-        why = (f"the goal is on branch {branch} too, but the root continued from the start is not the goal's "
-               "(the branch has several roots along the line)" if on_branch else f"the goal is not on the start's branch {branch}")
+        if branch is None:
+            why = "the roots followed from the start lead to another pose"
+        else:
+            why = (f"the goal is on branch {branch} too, but the root continued from the start is not the goal's "
+                   "(the branch has several roots along the line)" if on_branch else f"the goal is not on the start's branch {branch}")
         return CartesianPath(False, f"the line ends at γ = {math.degrees(gamma[-1]):.4f}°, not on the goal pose: {why}",
                              **common, failed_waypoint=M - 1)
-    return CartesianPath(True, f"{M} waypoints on branch {branch}, attitude within {math.degrees(common['attitude_deviation']):.3f}° "
+    return CartesianPath(True, f"{M} waypoints{on}, attitude within {math.degrees(common['attitude_deviation']):.3f}° "
                          f"of the slerped line", **common)
 
 
@@ -256,9 +288,10 @@ def _best_orientation_error(locked, W: np.ndarray, axis: str) -> tuple[float, st
     roots = locked.solve_gamma(W, axis).roots
     if roots:
         best = min(roots, key=lambda r: abs(r.gamma))
+        on = f" on branch {best.branch}" if best.branch is not None else ""
         if abs(best.gamma) < 1e-9:
-            return 0.0, f"as it is, on branch {best.branch}"
-        return abs(best.gamma), f"by turning {math.degrees(best.gamma):.3g}° on branch {best.branch}"
+            return 0.0, f"as it is{on}"
+        return abs(best.gamma), f"by turning {math.degrees(best.gamma):.3g}°{on}"
     r = locked.ik(W)
     if r.success:
         return 0.0, "off the start's branch"

@@ -227,11 +227,6 @@ def _dh_arm(t: Table, dh: Table, name: str, kw: dict[str, Any]) -> Arm:
         arm = Arm.from_dh(np.c_[a, alpha, d, off].tolist(), convention=conv or "standard", name=name, direction=direction, **kw)
     except InputError as exc:
         raise ProblemError(t.src, t.key("dh"), str(exc)) from None
-    if arm.family is None:
-        raise ProblemError(t.src, t.key("dh"), "this arm is outside the closed-form family the planner needs "
-                           "(expected an ortho-parallel arm with a spherical wrist: axis 1 ⟂ axis 2 ∥ axis 3 ⟂ axis 4 ⟂ "
-                           "axis 5 ⟂ axis 6, axes 4–6 meeting in one point, any lengths, twist signs, offsets and "
-                           "directions); robot.Arm still gives this arm FK and numerical IK")
     return arm
 
 

@@ -62,7 +62,7 @@ def plan_plots(r: "PlanResult", od: io.OutputDir) -> list[str]:
         plots.plot_joint_motion(r.trajectory, p.arm, od.file("joint_motion.png"), title=f"Joint motion — {head}",
                                 events=events, locked_joint=p.joint)
         out += ["tool_path.png", "joint_motion.png"]
-    if r.failure is not None and r.failure.success:
+    if r.failure is not None and r.failure.success and p.arm.closed_form:  # the sweep draws the closed forms' branches
         c = r.candidate
         base = p.goal.pose if c is None else p.envelope.base(p.goal.pose, c.slide, c.tilt)
         sw = sweep_problem(p, T=base, theta=r.failure.angle, **zoom(p))

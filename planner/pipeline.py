@@ -34,7 +34,7 @@ from robot.checks import check_joint_number, check_joints, check_one_pose
 from robot.errors import InputError
 
 from .envelope import Envelope
-from .grasp import GraspCandidate, GraspResult
+from .grasp import GraspCandidate, GraspResult, on_branch
 from .paths import PathResult, strategies
 from .problem import Failure, Goal, PlannerOptions, Problem
 from .result import Attempt, PlanResult
@@ -169,7 +169,7 @@ def _own_branch(gr: GraspResult, cand: GraspCandidate, pr: PathResult) -> GraspC
 
 
 def _reason(c: GraspCandidate, pr: PathResult, traj: JointTrajectory) -> str:
-    return f"γ = {math.degrees(c.gamma):.4f}° on {c.branch}, {pr.strategy}; {traj.duration:.3f} s, verified"
+    return f"γ = {math.degrees(c.gamma):.4f}°{on_branch(c.branch)}, {pr.strategy}; {traj.duration:.3f} s, verified"
 
 
 def _why_not(attempts: list[Attempt]) -> tuple[Stage, str]:
@@ -217,5 +217,5 @@ def plan_line(
 
 def _single_candidate(p: Problem) -> GraspCandidate:
     """The goal pose itself as the one grasp candidate (γ = slide = tilt = 0)."""
-    return GraspCandidate(0.0, 0.0, (0.0, 0.0), np.full(6, np.nan), None, p.goal.pose, 0.0, {}, math.nan,  # type: ignore[arg-type]
+    return GraspCandidate(0.0, 0.0, (0.0, 0.0), np.full(6, np.nan), None, p.goal.pose, 0.0, {}, math.nan,
                           None, (), True, None, 0.0, 0.0, "given", 1.0)

@@ -277,6 +277,10 @@ class Problem:
                 object.__setattr__(self, "start_qd", _joints6(self.start_qd, "start_qd" if code else self.key("start", "qd")))
         except InputError as exc:
             raise ProblemError(src, "", str(exc)) from None
+        if self.planner.mode == "optimization" and not self.arm.closed_form:
+            raise ProblemError(src, "planner.mode",
+                               "the trajectory optimization polishes on the closed forms' IK branches; this arm has no closed "
+                               "form (general IK): expected mode 'continuation'")
         self._check_failure()
         self._check_limits()
         self._check_goal()

@@ -35,7 +35,8 @@ class Attempt:
     reason: str
 
     def describe(self) -> str:
-        return f"γ = {math.degrees(self.candidate.gamma):.4f}° on {self.candidate.branch} by {self.strategy} fails: {self.reason}"
+        c = self.candidate
+        return f"γ = {math.degrees(c.gamma):.4f}°{'' if c.branch is None else f' on {c.branch}'} by {self.strategy} fails: {self.reason}"
 
     def to_dict(self) -> dict[str, Any]:
         return {"candidate": self.index, "gamma_rad": self.candidate.gamma, "branch": str(self.candidate.branch),

@@ -103,8 +103,9 @@ def sweep_gamma(
     j = check_joint_number(joint) - 1
     if axis not in AXES:
         raise InputError(f"axis: expected one of 'x', 'y', 'z' (the tool's free axis), got {axis!r}")
-    if arm.family is None:
-        raise InputError("arm: the γ sweep needs the closed-form family (this arm's IK is numerical)")
+    if not arm.closed_form:
+        raise InputError("arm: the γ sweep draws the curves of the closed forms' 8 IK branches; this arm has no closed form "
+                         "(general IK, no branches): its γ roots are LockedArm.solve_gamma's")
     gamma_max = check_scalar(gamma_max, "gamma_max", positive=True)
     if int(n) < 3 or int(n_within) < 3:
         raise InputError(f"n: expected at least 3 samples, got n={n}, n_within={n_within}")

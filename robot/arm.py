@@ -25,16 +25,15 @@ __all__ = ["Arm", "PAPER_DH"]
 class Arm(Kinematics):
     """A 6R serial arm with FK, Jacobian, manipulability (:class:`Kinematics`) and IK.
 
-    Build with :meth:`paper` or :meth:`from_dh`. ``ik_method`` says which IK solver the arm gets:
-    ``"closed-form"`` for the paper's family, else ``"numerical"``.
+    Build with :meth:`paper`, :meth:`from_dh` or :meth:`from_urdf`. ``ik_method`` says which IK
+    solver the arm gets, decided from its joint axes: ``"opw"``, ``"ur"`` (closed forms) or ``"general"``.
     """
 
-    def ik(self, T: Any, *, seed: int = 0, n_starts: int = 48) -> "IKSolutions":
-        """Every IK solution of one tool pose ``T (4, 4)``; see :func:`robot.ik.solve` (``seed`` and
-        ``n_starts`` only matter for arms outside the closed-form family)."""
+    def ik(self, T: Any) -> "IKSolutions":
+        """Every IK solution of one tool pose ``T (4, 4)``; see :func:`robot.ik.solve`."""
         from .ik import solve
 
-        return solve(self, T, seed=seed, n_starts=n_starts)
+        return solve(self, T)
 
     def ik_batch(self, T: Any) -> "IKBatch":
         """Vectorized IK of poses ``T (N, 4, 4)`` -> :class:`robot.ik.IKBatch` with ``q (N, 8, 6)``."""

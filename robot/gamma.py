@@ -261,7 +261,7 @@ class GammaRoot:
 
     gamma: float
     q: np.ndarray
-    branch: Branch
+    branch: Branch | None  # None for arms with no closed form (no branches)
     double: bool
     residual: float  # |q_j(γ) − θ| before q_j is set to θ [rad]
     position_error: float

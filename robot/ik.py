@@ -1,7 +1,8 @@
 """IK front end: joint-limit handling and result types for the 6-DOF arm.
 
-Closed form for arms of the paper's family (:mod:`robot.ik_closed`), multi-start damped least
-squares for any other 6R arm (:mod:`robot.ik_numeric`), behind the same calls.
+Closed forms for arms with the paper's (OPW) or the UR layout (:mod:`robot.ik_closed`,
+:mod:`robot.ik_ur`), the general 6R solver for any other arm (:mod:`robot.ik_general`: every
+solution, up to 16), behind the same calls.
 """
 
 from __future__ import annotations
@@ -14,11 +15,10 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from .branch import BRANCHES, PAPER_BRANCH, Branch
-from .checks import check_one_pose, check_pose_batch, echo
-from .errors import InputError
+from .checks import check_one_pose, check_pose_batch
 from .ik_closed import ik6_many, ik6_pose
-from .ik_numeric import numeric_ik
 from .kernels import LIMIT_TOL, TWO_PI, _to_limits
+from .spatial import invert
 
 if TYPE_CHECKING:
     from .kinematics import Kinematics
@@ -32,9 +32,9 @@ class IKSolutions:
 
     ``q (k, 6)`` [rad] lists the solutions inside the joint limits — where a joint's range exceeds
     360°, every equivalent angle inside it is a separate row — with ``branch[i]`` (``None`` for
-    numerical solutions of arms outside the family) and ``singular[i]``. Solutions that exist but
+    arms solved by the general solver) and ``singular[i]``. Solutions that exist but
     violate a limit are in ``out_of_limits (m, 6)`` (wrapped to [−π, π)) with
-    ``out_of_limits_branch``. ``method`` is ``"closed-form"`` or ``"numerical"``.
+    ``out_of_limits_branch``. ``method`` is the solver, as :attr:`robot.kinematics.Kinematics.ik_method`.
     """
 
     q: np.ndarray
@@ -72,14 +72,15 @@ class IKBatch:
     ``q (N, 8, 6)`` [rad]: each joint is its wrap to [−π, π) when that is inside its limits, else
     the lowest equivalent inside them (else the wrap). ``reachable (N, 8)``: the branch
     exists for the pose; ``within_limits (N, 8)``; ``singular (N, 8)``. ``valid`` = both.
-    ``method`` is the solver that made them (``"closed-form"`` or ``"numerical"``).
+    ``method`` is the solver that made them (:attr:`robot.kinematics.Kinematics.ik_method`); arms
+    without a closed form have up to 16 columns instead of 8, in no branch order.
     """
 
     q: np.ndarray
     reachable: np.ndarray
     within_limits: np.ndarray
     singular: np.ndarray
-    method: str = "closed-form"
+    method: str = "opw"
 
     @property
     def valid(self) -> np.ndarray:
@@ -143,53 +144,51 @@ _NO_ROWS.setflags(write=False)
 
 
 # ------------------------------------------------------------------------------------ solvers
-def solve(arm: "Kinematics", T: Any, *, seed: int = 0, n_starts: int = 48) -> IKSolutions:
-    """Every IK solution of the tool pose ``T (4, 4)``.
-
-    Closed form on all 8 branches for arms of the paper's family; otherwise multi-start damped least
-    squares (``n_starts`` seeded starts), which finds the solutions its starts converge to, with no
-    guarantee of finding all of them.
-    """
+def solve(arm: "Kinematics", T: Any) -> IKSolutions:
+    """Every IK solution of the tool pose ``T (4, 4)``: the closed form on all 8 branches for arms
+    with the OPW or UR layout; otherwise the general 6R solver (every solution, up to 16; its
+    guarantee in :mod:`robot.ik_general`)."""
     T = check_one_pose(T)
-    for name, v, lo, hi in (("seed", seed, 0, 2**63 - 1), ("n_starts", n_starts, 1, 10_000)):
-        if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or not lo <= v <= hi:
-            raise InputError(f"{name}: expected an integer {lo}..{hi:,}, got {echo(v)}")
+    method = arm.ik_method
     if arm.beyond_reach(T) is not None:
-        return assemble(arm, _NO_ROWS, np.empty((0, 6), np.int64), [], [], arm.ik_method)
-    P = arm.family
-    if P is None:
-        q_dh = arm.kernel_theta(numeric_ik(arm, T, seed=seed, n_starts=n_starts))
-        q, neq = to_limits(arm, q_dh)
-        return assemble(arm, q, neq, [None] * len(q), [False] * len(q), "numerical")
+        return assemble(arm, _NO_ROWS, np.empty((0, 6), np.int64), [], [], method)
+    if not arm.closed_form:
+        q, neq = to_limits(arm, general_theta(arm, T))
+        return assemble(arm, q, neq, [None] * len(q), [False] * len(q), method)
     q, idx, sing, neq, simple = ik6_pose(arm._K, T)
     branch = tuple(BRANCHES[i] for i in idx.tolist())
     if simple:  # the common case, kept lean: every solution has one representative inside the limits
-        return IKSolutions(q, branch, sing, _NO_ROWS, (), "closed-form")
-    return assemble(arm, q, neq, list(branch), sing.tolist(), "closed-form")
+        return IKSolutions(q, branch, sing, _NO_ROWS, (), method)
+    return assemble(arm, q, neq, list(branch), sing.tolist(), method)
+
+
+def general_theta(arm: "Kinematics", T: np.ndarray) -> np.ndarray:
+    """Every solution's DH angles ``(k, 6)`` of the tool pose ``T`` by the general 6R solver."""
+    return arm.general_solver.solve(arm._base_inv @ T @ invert(arm.tool)).theta
 
 
 def solve_batch(arm: "Kinematics", T: Any) -> IKBatch:
-    """Vectorized IK of ``T (N, 4, 4)`` (or one (4, 4), as N = 1) on all 8 branches.
+    """Vectorized IK of ``T (N, 4, 4)`` (or one (4, 4), as N = 1).
 
-    A compiled parallel loop over poses for arms of the family. Arms outside it fall back to the
-    numerical solver pose by pose (slow; the first 8 solutions found).
+    Closed-form arms: all 8 branches, a compiled parallel loop over poses. Other arms: the general
+    solver pose by pose, up to 16 solutions a pose (``q (N, 16, 6)``, no branch order).
     """
     T = check_pose_batch(T)
-    P = arm.family
-    if P is None:
-        return _numeric_batch(arm, T)
+    if not arm.closed_form:
+        return _general_batch(arm, T)
     q, ok, sing, inside = ik6_many(arm._K, T)
-    return IKBatch(q=q, reachable=ok, within_limits=inside, singular=sing)
+    return IKBatch(q=q, reachable=ok, within_limits=inside, singular=sing, method=arm.ik_method)
 
 
-def _numeric_batch(arm: "Kinematics", T: np.ndarray) -> IKBatch:
+def _general_batch(arm: "Kinematics", T: np.ndarray) -> IKBatch:
     N = T.shape[0]
-    q_dh = np.zeros((N, 8, 6))
-    ok = np.zeros((N, 8), bool)
+    q_dh = np.zeros((N, 16, 6))
+    ok = np.zeros((N, 16), bool)
     for i in range(N):
-        sols = numeric_ik(arm, T[i])[:8]
-        q_dh[i, : len(sols)] = arm.kernel_theta(sols)
-        ok[i, : len(sols)] = True
+        if arm.beyond_reach(T[i]) is None:
+            th = general_theta(arm, T[i])
+            q_dh[i, : len(th)] = th
+            ok[i, : len(th)] = True
     q, neq = to_limits(arm, q_dh)
-    return IKBatch(q=q, reachable=ok, within_limits=np.all(neq > 0, axis=-1) & ok, singular=np.zeros((N, 8), bool),
-                   method="numerical")
+    return IKBatch(q=q, reachable=ok, within_limits=np.all(neq > 0, axis=-1) & ok, singular=np.zeros((N, 16), bool),
+                   method="general")

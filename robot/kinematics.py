@@ -20,6 +20,7 @@ from .geometry import Model, dh_from_lines
 from .spatial import invert, rot_x, translation
 
 if TYPE_CHECKING:
+    from .ik_general import GeneralSolver
     from .urdf import UrdfChain
 
 #: A joint vector is an exact solution when FK of it is this close to the target (m and rad).
@@ -227,8 +228,25 @@ class Kinematics:
 
     @property
     def ik_method(self) -> str:
-        """``"closed-form"`` for arms of the paper's family, else ``"numerical"``."""
-        return "closed-form" if self.family is not None else "numerical"
+        """The IK solver the arm gets, from its joint axes: ``"opw"`` (the paper's ortho-parallel
+        layout with a spherical wrist: closed form), ``"ur"`` (three parallel axes: closed form) or
+        ``"general"`` (any other 6R arm: every solution by elimination, :mod:`robot.ik_general`)."""
+        P = self.family
+        if P is None:
+            return "general"
+        return "opw" if float(P[KIND]) == OPW else "ur"
+
+    @property
+    def closed_form(self) -> bool:
+        """Whether the arm's IK is a closed form (:attr:`ik_method` ``"opw"`` or ``"ur"``)."""
+        return self.family is not None
+
+    @cached_property
+    def general_solver(self) -> "GeneralSolver":
+        """The general 6R solver of the arm's own table (built on first use; per-arm work cached)."""
+        from .ik_general import GeneralSolver
+
+        return GeneralSolver(self.dh.packed[:, :3])
 
     @property
     def opw(self) -> bool:

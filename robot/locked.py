@@ -8,8 +8,9 @@ hold (for joint 2 it is the paper's missing check, erratum E6: (U c2 + V s2 − 
 :meth:`Arm.fk`, not by the kernel). When none does, the closest pose is found by damped least
 squares over the five free joints from every candidate, and reported with its residual.
 
-Arms outside the family use multi-start damped least squares for both (no guarantee of finding
-every solution).
+Arms of the UR layout, and arms with no closed form, take the solutions of the 6-DOF IK (closed
+form or the general solver: every solution) whose joint j sits at its locked angle — a locked-arm
+solution is one of them — with that joint then set bit-exact and FK checked.
 """
 
 from __future__ import annotations
@@ -24,9 +25,10 @@ from .branch import Branch
 from .checks import check_one_pose, check_pose_batch, check_tolerance, echo
 from .errors import InputError
 from .gamma import AXES, GammaRoots, solve_gamma
+from .gamma_virtual import VirtualChain
 from .ik import _NO_ROWS, IKSolutions, assemble, solve, to_limits
 from .ik_locked import locked_many, locked_pose
-from .ik_numeric import DEFAULT_LM, LMOptions, dedupe, least_squares
+from .ik_numeric import DEFAULT_LM, LMOptions, least_squares
 from .kinematics import EXACT_TOL
 from .spatial import distinct_rows, pose_error
 
@@ -121,7 +123,7 @@ class LockedArm:
 
     @property
     def method(self) -> str:
-        """The IK solver the locked arm uses: ``"closed-form"`` or ``"numerical"``."""
+        """The IK solver the locked arm uses (:attr:`robot.kinematics.Kinematics.ik_method`)."""
         return self.arm.ik_method
 
     def full(self, q_free: Any) -> np.ndarray:
@@ -155,11 +157,11 @@ class LockedArm:
             keep = np.flatnonzero(distinct).tolist()
             labels = lab.tolist()
             if keep and bool((neq[keep] == 1).all()):  # the common case, kept lean
-                sols = IKSolutions(q[keep], tuple(Branch(*labels[i]) for i in keep), sing[keep], _NO_ROWS, (), "closed-form")
+                sols = IKSolutions(q[keep], tuple(Branch(*labels[i]) for i in keep), sing[keep], _NO_ROWS, (), self.method)
                 return LockedIKResult(True, sols, (), f"{len(keep)} exact solution(s)", self.joint, self.angle)
             branches: list[Branch | None] = [Branch(*row) for row in labels]
         else:
-            q, sing, branches = (self._six_dof_candidates(T) if arm.family is not None else self._numeric_candidates(T, options))
+            q, sing, branches = self._six_dof_candidates(T)
             neq = to_limits(arm, arm.kernel_theta(q), keep=j, keep_value=self.angle)[1]
             dp, dr = pose_error(arm.fk(q), T) if len(q) else (np.empty(0), np.empty(0))
             keep = _distinct(q, (dp <= tol) & (dr <= tol))
@@ -209,15 +211,17 @@ class LockedArm:
         """Every fault-tolerance angle γ [rad] in ``gamma_range`` at which this arm reaches
         ``T · R_axis(γ)`` exactly, on every branch (:func:`robot.gamma.solve_gamma`).
 
-        Closed-form family only. Each root's ``q[joint-1]`` equals the locked angle bit for bit,
-        |q_j(γ) − θ| ≤ ``tol`` before it is set, and FK of the root is checked against T'(γ).
+        Closed-form arms: the γ grid search with exact refinement (continua come back as intervals).
+        Other arms: every root at once from the virtual-joint 6R chain (:mod:`robot.gamma_virtual`;
+        ``grid`` and ``tol`` unused, roots without branch labels). Each root's ``q[joint-1]`` equals
+        the locked angle bit for bit and FK of the root is checked against T'(γ).
         """
         T = check_one_pose(T)
         if axis not in AXES:
             raise InputError(f"axis: expected one of 'x', 'y', 'z' (the tool's free axis), got {echo(axis)}")
-        if self.arm.family is None:
-            raise InputError("arm: the γ search needs the closed-form family (this arm's IK is numerical)")
         lo, hi = _gamma_range(gamma_range)
+        if not self.arm.closed_form:  # every root at once through the virtual-joint chain
+            return VirtualChain(self.arm, self.joint, self.angle, axis).roots(T, (lo, hi))
         if isinstance(grid, bool) or not isinstance(grid, (int, np.integer)) or not 8 <= int(grid) <= 10**6:
             raise InputError(f"grid: expected an integer from 8 to 10⁶ (intervals over the full turn), got {echo(grid)}")
         return solve_gamma(self.arm, self.joint, self.angle, T, axis, gamma_range=(lo, hi), grid=int(grid),
@@ -252,17 +256,6 @@ class LockedArm:
         q, sg, br = q[order], sg[order], [br[i] for i in order]
         q[:, self.index] = self.angle
         return q, sg, br
-
-    def _numeric_candidates(self, T: np.ndarray, options: LMOptions, n_starts: int = 48, seed: int = 0):
-        arm = self.arm
-        rng = np.random.default_rng(seed)
-        q0 = rng.uniform(np.maximum(arm.q_min, -np.pi), np.minimum(arm.q_max, np.pi), size=(n_starts, 6))
-        q0[:, self.index] = self.angle
-        q, cost = least_squares(arm, T, q0, self.free, options)
-        q = q[np.argsort(cost)]
-        keep = dedupe(q)
-        keep[:, self.index] = self.angle
-        return keep, np.zeros(len(keep), bool), [None] * len(keep)
 
 
 def _gamma_range(gamma_range: Any) -> tuple[float, float]:

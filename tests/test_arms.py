@@ -5,13 +5,14 @@ KUKA/ABB-like ortho-parallel arms get it; every solution, every locked joint, ev
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 from robot import BRANCHES, Arm
 from robot.ik_numeric import numeric_ik
-from robot.spatial import pose_error, rot_x
+from robot.spatial import pose_error, rot_x, rot_z
 
 D = math.pi / 180
 
@@ -48,7 +49,7 @@ def _wrapped(x):
 @pytest.mark.parametrize("name", ARMS)
 def test_the_closed_form_is_chosen_and_describes_the_same_arm(name):
     arm = ARMS[name]()
-    assert arm.ik_method == "closed-form"
+    assert arm.ik_method == ("ur" if name == "ur5" else "opw") and arm.closed_form
     rng = np.random.default_rng(0)
     Q = rng.uniform(-np.pi, np.pi, (64, 6))
     m = arm.model
@@ -64,7 +65,7 @@ def test_every_solution_on_1000_poses(name):
     Q = rng.uniform(-np.pi, np.pi, (1000, 6))
     T = arm.fk(Q)
     batch = arm.ik_batch(T)
-    assert batch.method == "closed-form"
+    assert batch.method == arm.ik_method
     n = batch.reachable.sum(axis=1)
     assert (batch.valid == batch.reachable).all()  # limits are ±180°
     if name == "puma560":
@@ -80,7 +81,7 @@ def test_every_solution_on_1000_poses(name):
     assert planted.max() <= 1e-8
     for i in range(0, 1000, 5):  # the single-pose call too: 8 distinct, the same set
         s = arm.ik(T[i])
-        assert s.method == "closed-form" and len(s.q) == n[i]
+        assert s.method == arm.ik_method and len(s.q) == n[i]
         assert np.abs(_wrapped(s.q[:, None, :] - s.q[None, :, :])).max(axis=2)[~np.eye(n[i], dtype=bool)].min() > 1e-6
 
 
@@ -98,7 +99,7 @@ def test_a_joint_counting_the_other_way_keeps_the_closed_form():
     flipped): the same arm, same poses, the closed form, q2 and q3 mirrored."""
     base = puma()
     rev = puma(direction=[1, -1, -1, 1, 1, 1])
-    assert rev.ik_method == "closed-form"
+    assert rev.ik_method == "opw"
     q = np.array([0.3, -0.8, 1.1, 0.4, -0.9, 1.3])
     s = rev.ik(rev.fk(q))
     assert np.abs(_wrapped(s.q - q)).max(axis=1).min() <= 1e-12
@@ -114,7 +115,7 @@ def test_locked_joint_ik_on_200_poses(name, joint):
     T = arm.fk(Q)
     for i in range(200):
         r = arm.lock(joint, Q[i, joint - 1]).ik(T[i])
-        assert r.success and r.solutions.method == "closed-form"
+        assert r.success and r.solutions.method == arm.ik_method
         assert np.all(r.q[:, joint - 1] == Q[i, joint - 1])
         assert np.abs(_wrapped(r.q - Q[i])).max(axis=1).min() <= 1e-7
 
@@ -164,3 +165,80 @@ def test_a_continuum_comes_back_as_an_interval(joint):
         assert arm.lock(joint, q0[joint - 1]).ik(arm.fk(q0) @ rot_x(g)).success
     off = arm.lock(joint, q0[joint - 1] + 0.2).solve_gamma(arm.fk(q0))
     assert len(off.roots) == 0 and not off.intervals  # off the continuum: no γ at all
+
+
+# ------------------------------------------------------------------------------------ URDF arms
+def _erd(rel):
+    from robot.urdf import example_robot_data_dir
+
+    d = example_robot_data_dir()
+    if d is None:
+        pytest.skip("example-robot-data is not installed (a test dependency)")
+    return d / "robots" / rel
+
+
+URDFS = {  # file, tip link, the solver its axes call for
+    "ur5": ("ur_description/urdf/ur5_robot.urdf", "tool0", "ur"),
+    "ur3": ("ur_description/urdf/ur3_robot.urdf", "tool0", "ur"),
+    "ur10": ("ur_description/urdf/ur10_robot.urdf", "tool0", "ur"),
+    "kinova": ("kinova_description/robots/kinova.urdf", "j2s6s200_end_effector", "opw"),
+    "z1": ("z1_description/urdf/z1.urdf", "gripperStator", "general"),
+}
+
+
+@pytest.mark.parametrize("name", URDFS)
+def test_urdf_arms_get_their_solver_and_the_urdf_fk(name):
+    rel, tip, method = URDFS[name]
+    arm = Arm.from_urdf(_erd(rel), tip_link=tip, a_max=2.0, j_max=10.0)
+    assert arm.ik_method == method and arm.urdf is not None and arm.joint_names == tuple(j.name for j in arm.urdf.joints)
+    Q = np.random.default_rng(5).uniform(-np.pi, np.pi, (100, 6))
+    np.testing.assert_allclose(arm.fk(Q), arm.urdf.fk(Q), atol=1e-12, rtol=0)  # derived DH = URDF chain
+    n = 100 if arm.closed_form else 10
+    for q in Q[:n]:
+        s = arm.ik(arm.fk(q))
+        assert s.method == method
+        d = np.abs(_wrapped(s.q - q)).max(axis=1) if len(s.q) else np.array([1.0])
+        inside = bool(arm.within_limits(q))
+        assert d.min() <= 1e-7 or not inside  # the original, when the file's limits allow it
+        if len(s.q):
+            dp, dr = pose_error(arm.fk(s.q), arm.fk(q))
+            assert dp.max() <= 1e-9 and dr.max() <= 1e-9
+
+
+def test_the_ur5_from_its_urdf_solves_the_pose_the_fallback_missed():
+    arm = Arm.from_urdf(ROOT_UR5, tip_link="tool0", q_min=-np.pi, q_max=np.pi)
+    q = np.array([-0.16631, 1.17222, -2.38090, 1.54411, -2.21885, 2.88017])
+    s = arm.ik(arm.fk(q))
+    assert len(s.q) == 8 and np.abs(_wrapped(s.q - q)).max(axis=1).min() <= 1e-12
+    dh = Arm.from_dh(UR5)  # the published table: the same arm (base_link is Rz(π) from the DH base; π/2 rounded in the file)
+    np.testing.assert_allclose(arm.fk(q), rot_z(np.pi) @ dh.fk(q), atol=5e-11)
+
+
+ROOT_UR5 = Path(__file__).resolve().parents[1] / "problems/urdf/example-robot-data/robots/ur_description/urdf/ur5_robot.urdf"
+
+
+# ------------------------------------------------------------------------------------ general arms
+@pytest.mark.parametrize("joint", range(1, 7))
+def test_general_arm_locked_ik_and_gamma_roots(joint):
+    """An arm with no closed form: locked IK from the general solver's every solution, and the γ
+    roots of the virtual-joint chain checked against a γ scan of the 6-DOF general IK."""
+    rng = np.random.default_rng(40 + joint)
+    arm = Arm.from_dh([(rng.uniform(-1, 1), rng.uniform(-np.pi, np.pi), rng.uniform(-1, 1), 0.0) for _ in range(6)])
+    assert arm.ik_method == "general"
+    for _ in range(20):
+        q = rng.uniform(-np.pi, np.pi, 6)
+        r = arm.lock(joint, q[joint - 1]).ik(arm.fk(q))
+        assert r.success and r.solutions.method == "general" and np.all(r.q[:, joint - 1] == q[joint - 1])
+        assert np.abs(_wrapped(r.q - q)).max(axis=1).min() <= 1e-7
+    q = rng.uniform(-np.pi, np.pi, 6)
+    theta = float(_wrapped(q[joint - 1] + 0.2))
+    roots = arm.lock(joint, theta).solve_gamma(arm.fk(q))
+    for rt in roots.roots:
+        assert rt.q[joint - 1] == theta and rt.branch is None
+        dp, dr = pose_error(arm.fk(rt.q), arm.fk(q) @ rot_x(rt.gamma))
+        assert dp <= 1e-9 and dr <= 1e-9
+    g = np.arange(-180.0, 180.0, 1.0) * D  # a coarse scan: each root shows as a joint-j crossing of θ nearby
+    for gg in g:
+        s = arm.ik(arm.fk(q) @ rot_x(gg))
+        if len(s.q) and np.abs(_wrapped(s.q[:, joint - 1] - theta)).min() <= 1e-3:
+            assert any(abs(_wrapped(rt.gamma - gg)) <= 1.5 * D for rt in roots.roots), math.degrees(gg)

@@ -116,8 +116,6 @@ def test_an_absurd_target_is_an_unreachable_result_not_an_error():
     (lambda a: a.lock(2, "1"), "angle"),
     (lambda a: a.ik(GOOD_T.astype(complex)), "T"),
     (lambda a: a.fk(np.zeros(6, complex)), "q"),
-    (lambda a: a.ik(GOOD_T, n_starts=0), "n_starts"),
-    (lambda a: a.ik(GOOD_T, seed=-1), "seed"),
 ])
 def test_robot_misuse_names_the_argument(call, name):
     with pytest.raises(InputError, match=rf"^{name}:"):

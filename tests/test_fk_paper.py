@@ -40,7 +40,7 @@ def test_eq21_from_eq22(arm, printed):
 
 def test_paper_arm_is_closed_form(arm):
     assert arm.family is not None
-    assert "closed-form" in repr(arm)
+    assert "opw IK" in repr(arm) and arm.ik_method == "opw"
 
 
 def modified_paper_rows():

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from planner.sweep import sweep_gamma
-from robot import BRANCHES, PAPER_BRANCH, Arm, InputError
+from robot import BRANCHES, PAPER_BRANCH, InputError
 from robot.gamma import AXES, sweep_kernel
 from robot.spatial import pose_error, rot_axis, rot_x
 
@@ -148,7 +148,6 @@ def test_sweep_curves_are_continuous(arm):
     (lambda a, T: sweep_gamma(a, T, joint=0), "joint"),
     (lambda a, T: sweep_gamma(a, T, joint=2, gamma_max=-1.0), "gamma_max"),
     (lambda a, T: sweep_gamma(a, np.eye(3), joint=2), "T"),
-    (lambda a, T: Arm.from_dh([(0.1, 0.3, 0.2, 0.0)] * 6).lock(2, 0.0).solve_gamma(T), "closed-form"),
 ])
 def test_bad_gamma_calls(arm, call, word):
     with pytest.raises(InputError, match=word):

@@ -54,7 +54,7 @@ def test_single_pose_matches_batch(arm):
     B = arm.ik_batch(T)
     for i in range(len(Q)):
         s = arm.ik(T[i])
-        assert s.method == "closed-form"
+        assert s.method == "opw"
         want = B.q[i][B.valid[i]]
         assert len(s.q) == len(want), repro(q=Q[i])
         np.testing.assert_array_equal(s.q, want)

@@ -1,4 +1,4 @@
-"""Arms outside the closed-form family: numerical IK behind the same calls."""
+"""Arms with no closed form: the general 6R solver behind the same calls (every solution)."""
 
 from __future__ import annotations
 
@@ -14,19 +14,19 @@ ODD = [(0.1, 0.3, 0.2, 0.1), (0.5, -1.0, 0.1, 0.0), (0.2, 0.7, -0.3, 0.2),
        (0.1, 1.2, 0.4, 0.0), (0.05, -0.5, 0.1, 0.3), (0.05, 0.0, 0.2, 0.0)]
 
 
-def test_generic_arm_uses_numerical_ik_and_finds_the_pose():
+def test_generic_arm_uses_the_general_solver_and_finds_the_pose():
     arm = Arm.from_dh(ODD)
-    assert arm.family is None and "numerical" in repr(arm)
+    assert arm.family is None and "general IK" in repr(arm) and arm.ik_method == "general"
     rng = np.random.default_rng(31)
     hits = 0
     for q in rng.uniform(-np.pi, np.pi, (10, 6)):
         T = arm.fk(q)
         s = arm.ik(T)
-        assert s.method == "numerical" and s.success
+        assert s.method == "general" and s.success
         dp, dr = pose_error(arm.fk(s.q), T)
         assert dp.max() <= 1e-9 and dr.max() <= 1e-9
         hits += bool(np.any(np.abs(angdiff(s.q, q)).max(axis=1) < 1e-6))
-    assert hits >= 7  # multi-start finds the original in most cases (no completeness guarantee)
+    assert hits == 10  # every solution: the original among them
 
 
 def test_generic_arm_locked_ik():

@@ -96,8 +96,9 @@ CASES = {
                       "exactly one"),
     "gamma_beyond_half_turn": (_edit("gamma_deg = [-10, 10]", "gamma_deg = [170, 530]"), "envelope.gamma_deg", "outside [-180°, 180°]"),
     "gamma_empty_range": (_edit("gamma_deg = [-10, 10]", "gamma_deg = [0, 0]"), "envelope.gamma_deg", "empty range"),
-    "dh_outside_family": (_edit('preset = "paper"', '[robot.dh]\na_mm = [0, 985, 0, 30, 0, 0]\nalpha_deg = [-90, 0, 90, -90, 90, 0]\n'
-                                'd_mm = [0, 0, 0, -765, 0, 382]'), "robot.dh", "outside the closed-form family"),
+    "optimization_without_closed_form": (_edit('preset = "paper"', '[robot.dh]\na_mm = [0, 985, 0, 30, 0, 0]\nalpha_deg = [-90, 0, 90, -90, 90, 0]\n'
+                                               'd_mm = [0, 0, 0, -765, 0, 382]') + '[planner]\nmode = "optimization"\n',
+                                         "planner.mode", "no closed form"),
     "obstacles_only": (GOOD + '[[geometry.gripper]]\nkind = "sphere"\nradius_mm = 5\n[[geometry.obstacles]]\nkind = "sphere"\n'
                        'radius_mm = 5\nposition_m = [1, 1, 1]\n', "geometry.target", "at least one"),
     "period_tiny": (GOOD + "\n[planner]\nperiod_ms = 0.000001\n", "planner.period_ms", "between 0.1 ms and 0.1 s"),

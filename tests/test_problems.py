@@ -25,7 +25,7 @@ def test_the_shipped_set_is_complete():
     names = {f.name for f in FILES}
     assert {"paper_case1.toml", "paper_case2.toml", "paper_sweep.toml", "infeasible.toml", "mesh_grasp.toml"} <= names
     assert {f"lock_joint{j}.toml" for j in range(1, 7)} <= names
-    assert {"puma560_lock3.toml", "kuka_kr6_lock5.toml", "ur5_urdf_lock2.toml"} <= names  # arms not of the paper
+    assert {"puma560_lock3.toml", "kuka_kr6_lock5.toml", "ur5_urdf_lock2.toml", "offset_wrist_lock2.toml"} <= names  # other arms
 
 
 @pytest.mark.parametrize("path", FILES, ids=[f.stem for f in FILES])

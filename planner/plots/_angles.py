@@ -56,6 +56,12 @@ class PanelRoot:
     double: bool
 
 
+def root_branch(root: Any) -> Branch:
+    """The branch of a closed-form γ root (the sweep's arms always have branches)."""
+    assert root.branch is not None
+    return Branch(*root.branch)
+
+
 def sign(v: int) -> str:
     return "+" if v > 0 else MINUS
 
@@ -74,11 +80,11 @@ def default_branch(sweep: GammaSweep, chosen: float | None = None) -> Branch:
     else the smallest-|γ| root's, else the first that exists."""
     rs = roots(sweep)
     if chosen is not None and rs:
-        return Branch(*min(rs, key=lambda r: abs(r.gamma - chosen)).branch)
+        return root_branch(min(rs, key=lambda r: abs(r.gamma - chosen)))
     if sweep.curve(PAPER_BRANCH).exists.any():
         return PAPER_BRANCH
     if rs:
-        return Branch(*min(rs, key=lambda r: abs(r.gamma)).branch)
+        return root_branch(min(rs, key=lambda r: abs(r.gamma)))
     return next((Branch(*c.branch) for c in sweep.curves if c.exists.any()), PAPER_BRANCH)
 
 
@@ -127,7 +133,7 @@ def panel_roots(sweep: GammaSweep, gs: list[Group], lo: float, hi: float) -> lis
     for r in roots(sweep):
         if not lo - 1e-12 <= r.gamma <= hi + 1e-12:
             continue
-        gr = next((g for g in gs if Branch(*r.branch) in g.members), None)
+        gr = next((g for g in gs if root_branch(r) in g.members), None)
         if gr is None or any(p.group is gr and abs(p.gamma - r.gamma) < 1e-9 for p in pts):
             continue
         pts.append(PanelRoot(float(r.gamma), gr, bool(r.double)))

@@ -411,7 +411,7 @@ def _root_lines(ax: Axes, ctx: _Ctx, pts: list[A.PanelRoot], star: A.PanelRoot |
     x0, x1 = ax.get_xlim()
     digits = 2 if x1 - x0 > 20 else 3
     b = ctx.hl.members[0] if ctx.hl is not None else None  # the figure's one branch: its own roots' joints
-    roots = {round(r.gamma, 12): r for r in A.roots(ctx.sweep) if Branch(*r.branch) == b}
+    roots = {round(r.gamma, 12): r for r in A.roots(ctx.sweep) if A.root_branch(r) == b}
     for p in pts:
         gd = math.degrees(p.gamma)
         is_star = p is star

@@ -1,0 +1,103 @@
+"""Every γ root of a target at once: the locked arm with γ as a virtual sixth joint.
+
+With joint j locked at θ, the five healthy joints and a rotation about the tool's free axis make a
+6R chain: its tool pose is FK(q) · R_axis(v). The locked arm reaches T · R_axis(γ) exactly iff that
+chain reaches T with v = −γ, so one 6R IK of T (:mod:`robot.ik_general`: every solution, up to 16)
+gives every root on every branch, with no γ grid. The chain is written in standard DH from its axes
+at q = 0 (:func:`robot.geometry.dh_from_lines`), its FK checked against the arm's own.
+
+Used for arms with no closed form (whose roots have no branch labels), and as an independent check
+of the closed forms' γ search (same roots, same targets; ``bench/arms_bench.py``). When the chain
+has a continuum (γ that does not move the locked joint) the solver says so (``degenerate``); the
+closed forms' search reports such continua as intervals.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from .branch import Branch
+from .dh import chain_tool
+from .gamma import GammaRoot, GammaRoots
+from .geometry import Model, dh_from_lines
+from .ik_general import GeneralSolver
+from .kinematics import EXACT_TOL
+from .spatial import AXES, invert, pose_error, rot_axis
+
+if TYPE_CHECKING:
+    from .kinematics import Kinematics
+
+__all__ = ["VirtualChain", "virtual_gamma"]
+
+
+class VirtualChain:
+    """The 6R chain of ``arm`` with ``joint`` (1..6) locked at ``angle`` [rad] and a virtual joint
+    turning about the tool's ``axis`` (``"x"``, ``"y"``, ``"z"``): build once, :meth:`roots` per target."""
+
+    def __init__(self, arm: "Kinematics", joint: int, angle: float, axis: str = "x") -> None:
+        self.arm, self.joint, self.angle, self.axis = arm, joint, float(angle), axis
+        j = joint - 1
+        q = np.zeros(6)
+        q[j] = angle
+        F = arm.link_frames(q)
+        free = [i for i in range(6) if i != j]
+        tip = arm.fk(q)
+        points = np.vstack([F[free, :3, 3], tip[:3, 3]])
+        dirs = np.vstack([F[free, :3, 2] * arm.dh.direction[free, None], tip[:3, AXES[axis]]])
+        self.model: Model = dh_from_lines(points, dirs, tip)
+        self.free = np.array(free)
+        self.solver = GeneralSolver(self.model.dh.packed[:, :3])
+        self._frames = (invert(self.model.base), invert(self.model.tool))
+        self.check = self._fk_gap()
+
+    def _fk_gap(self) -> float:
+        """How far the chain's FK lies from the arm's (relative; rounding only) at random joints."""
+        rng = np.random.default_rng(0)
+        Q = rng.uniform(-math.pi, math.pi, (16, 6))
+        full = np.insert(Q[:, :5], self.joint - 1, self.angle, axis=1)
+        T_arm = self.arm.fk(full) @ rot_axis(self.axis, Q[:, 5])
+        m = self.model
+        T_v = chain_tool(m.dh.packed, m.base, m.tool, Q)
+        return float(np.abs(T_arm - T_v).max())
+
+    def roots(self, T: np.ndarray, gamma_range: tuple[float, float] = (-math.pi, math.pi)) -> GammaRoots:
+        """Every root γ in ``gamma_range`` [rad] of the target ``T (4, 4)``, sorted by |γ|; each
+        root's q has the locked joint bit-exact and FK checked against T·R_axis(γ)."""
+        Binv, Tinv = self._frames
+        res = self.solver.solve(Binv @ T @ Tinv)
+        lo, hi = gamma_range
+        out = []
+        for th in res.theta:
+            qv = self.model.dh.joints(th)
+            g = -float(qv[5])
+            g = g - 2 * math.pi * math.floor((g - lo) / (2 * math.pi))  # into [lo, lo + 2π)
+            if g > hi + 1e-12:
+                continue
+            q = np.insert(qv[:5], self.joint - 1, self.angle)
+            q = np.mod(q + math.pi, 2 * math.pi) - math.pi
+            q[self.joint - 1] = self.angle
+            dp, dr = pose_error(self.arm.fk(q), T @ rot_axis(self.axis, g))
+            if dp <= EXACT_TOL and dr <= EXACT_TOL:
+                out.append(GammaRoot(g, q, _branch(self.arm, q), False, 0.0, float(dp), float(dr), bool(self.arm.within_limits(q))))
+        out.sort(key=lambda r: (abs(r.gamma), r.gamma))
+        return GammaRoots(tuple(out), self.joint, self.angle, self.axis, (float(lo), float(hi)))
+
+
+def _branch(arm: "Kinematics", q: np.ndarray) -> Branch | None:
+    """The closed form's branch label of the joint vector ``q``, or None (no closed form)."""
+    if not arm.closed_form:
+        return None
+    from .ik import solve
+
+    sols = solve(arm, arm.fk(q))
+    d = np.abs(np.mod(sols.q - q + math.pi, 2 * math.pi) - math.pi).max(axis=1) if len(sols.q) else np.array([])
+    return sols.branch[int(np.argmin(d))] if len(d) and d.min() <= 1e-6 else None
+
+
+def virtual_gamma(arm: "Kinematics", joint: int, angle: float, T: np.ndarray, axis: str = "x", *,
+                  gamma_range: tuple[float, float] = (-math.pi, math.pi)) -> GammaRoots:
+    """Every γ root of ``T`` through the virtual-joint chain (see the module doc)."""
+    return VirtualChain(arm, joint, angle, axis).roots(T, gamma_range)
