@@ -149,7 +149,17 @@ def eaik_compare(arm: Arm, n: int, rng: np.random.Generator) -> dict | None:
         ours = arm.ik(T[i]).q
         found += _planted(qe, Q[i])
         same += len(qe) == len(ours) and all(_planted(ours, q) for q in qe)
-    return dict(eaik_median_us=_pct(lat, 50), eaik_planted=found / n, same_solution_set=same / n)
+    Tb = arm.fk(rng.uniform(-math.pi, math.pi, (20_000, 6)))  # batched, both at a size that runs on every core
+    bot.IK_batched(Tb[:100])
+    arm.ik_batch(Tb)
+    t = time.perf_counter()
+    bot.IK_batched(Tb)
+    eb = len(Tb) / (time.perf_counter() - t)
+    t = time.perf_counter()
+    arm.ik_batch(Tb)
+    ob = len(Tb) / (time.perf_counter() - t)
+    return dict(eaik_median_us=_pct(lat, 50), eaik_planted=found / n, same_solution_set=same / n,
+                eaik_batch_poses_per_s=eb, ours_batch_20000_poses_per_s=ob)
 
 
 def gamma_two_ways(arm: Arm, per_joint: int, rng: np.random.Generator) -> dict:
@@ -199,7 +209,8 @@ def main() -> None:
         elif e is not None:
             out["eaik"][name] = e
             print(f"{'':12} EAIK     {e['eaik_median_us']:7.1f} µs, planted {e['eaik_planted']:.3f}, "
-                  f"same solution set as ours on {e['same_solution_set']:.1%} of poses")
+                  f"same solution set as ours on {e['same_solution_set']:.1%} of poses; batched 20,000 poses: "
+                  f"EAIK {e['eaik_batch_poses_per_s']:.3g}/s, ours {e['ours_batch_20000_poses_per_s']:.3g}/s")
     g = general_vs_multistart(20 if args.quick else 100, 3 if args.quick else 10, 5 if args.quick else 20)
     out["general"] = g
     print(f"\ngeneral 6R, {g['poses']} poses on random arms: {g['median_ms']:.2f} ms median, {g['p90_ms']:.2f} ms p90 "
