@@ -58,8 +58,7 @@ import scipy.linalg
 from .checks import check_array, check_one_pose, check_tolerance
 from .dh import link_transforms
 from .errors import InputError
-from .ik_general_eqs import Formulation, Pencil, dh_link, formulations, rz, trig3
-from .spatial import invert
+from .ik_general_eqs import Formulation, Pencil, dh_from_axes, dh_link, formulations, rz, trig3
 
 __all__ = ["GeneralIK", "GeneralSolver", "dh_from_axes", "general_ik"]
 
@@ -70,8 +69,9 @@ CLUSTER, NULL_TOL = 1e-5, 1e-7
 #: Rows closer than DEDUPE [rad] in every joint (mod 2π) are one solution; a candidate moving farther than
 #: JUMP [rad] under polishing left its eigenvalue's solution.
 DEDUPE, JUMP = 1e-7, 1e-3
-#: Newton steps; the shift ρ in x4 + ρ·x5; changes of the θ3 origin [rad] tried for the companion form.
-NEWTON_STEPS, RHO, SHIFTS = 8, 0.6180339887, (0.0, 0.7, -1.9)
+#: Newton steps at most, and the pose error (normalized) at which a row counts as polished; the shift ρ in
+#: x4 + ρ·x5; changes of the θ3 origin [rad] tried for the companion form.
+NEWTON_STEPS, CONVERGED, RHO, SHIFTS = 8, 1e-13, 0.6180339887, (0.0, 0.7, -1.9)
 #: Largest condition number (1-norm) of the companion's leading coefficient (it multiplies the eigenvalue
 #: errors); when no shift gets below it, QZ on the pencil (backward stable, slower).
 COND_MAX = 1e5
@@ -260,7 +260,7 @@ class GeneralSolver:
             res[active] = np.maximum(np.linalg.norm(e[:, :3], axis=1), np.linalg.norm(e[:, 3:], axis=1))
             jac[active] = J
             ee = np.einsum("ki,ki->k", e, e)
-            go = (ee > 1e-28) & ((it < 3) | (ee < 1e-6))  # neither converged nor hopeless
+            go = (ee > CONVERGED**2) & ((it < 3) | (ee < 1e-6))  # neither converged nor hopeless
             active, e, J, ee = active[go], e[go], J[go], ee[go]
             if not len(active) or it == NEWTON_STEPS:
                 break
@@ -421,7 +421,7 @@ def _split_clusters(M: np.ndarray, t: np.ndarray, labels: np.ndarray, sizes: np.
     big = np.flatnonzero(sizes > 1)
     if not len(big):
         return np.zeros(0), np.zeros((0, 12)), np.zeros(0, bool)
-    tc = np.array([np.angle(np.mean(np.exp(1j * t[labels == lab]))) for lab in big])
+    tc = np.angle(np.bincount(labels, weights=np.cos(t)) + 1j * np.bincount(labels, weights=np.sin(t)))[big]  # circular means
     b, a = np.cos(tc / 2.0), np.sin(tc / 2.0)
     Mc = (b * b)[:, None, None] * M[0] + (a * b)[:, None, None] * M[1] + (a * a)[:, None, None] * M[2]
     _, s, Vh = np.linalg.svd(Mc)
@@ -439,11 +439,15 @@ def _split_clusters(M: np.ndarray, t: np.ndarray, labels: np.ndarray, sizes: np.
         Q, R = np.linalg.qr(N[:, S])
         A = np.swapaxes(Q, 1, 2) @ (N[:, S + 3] + RHO * N[:, S + 1])
         d = np.abs(np.diagonal(R, axis1=1, axis2=2))
-        for c, n, lam, C in zip(cs, N, *_small_eigs(A, R, d.min(axis=1) > 1e-8 * d.max(axis=1))):
-            real = np.isfinite(lam) & (np.abs(lam.imag) < 1e-8 * (1.0 + np.abs(lam)))
-            fin = lam[np.isfinite(lam)]
-            split[c] = r == sizes[big[c]] and len(fin) == r and bool(np.all(np.abs(fin[:, None] - fin[None, :]) + np.eye(r) > 1e-6))
-            vecs[c] = _realify((n @ C[:, real]).T)
+        lam, C = _small_eigs(A, R, d.min(axis=1) > 1e-8 * d.max(axis=1))
+        fin = np.isfinite(lam)
+        real = fin & (np.abs(lam.imag) < 1e-8 * (1.0 + np.abs(lam)))
+        lamf = np.where(fin, lam, 0.0)
+        gaps = np.abs(lamf[:, :, None] - lamf[:, None, :]) + np.eye(r)
+        split[cs] = (sizes[big[cs]] == r) & np.all(fin, axis=1) & np.all(gaps > 1e-6, axis=(1, 2))
+        V = _realify(np.swapaxes(N @ C, 1, 2).reshape(-1, 12)).reshape(len(cs), r, 12)
+        for k, c in enumerate(cs):
+            vecs[c] = V[k, real[k]]
     return np.concatenate([np.full(len(v), t) for v, t in zip(vecs, tc)]), np.concatenate(vecs), split
 
 
@@ -548,55 +552,3 @@ def general_ik(dh: np.ndarray, T: np.ndarray, *, tol: float = 1e-9) -> GeneralIK
     Only rows whose FK matches T within ``tol`` (position relative to Σ(|a| + |d|), orientation in rad) are
     returned. Builds a :class:`GeneralSolver` (keep one to solve many poses of one arm)."""
     return GeneralSolver(dh).solve(T, tol=tol)
-
-
-def dh_from_axes(points: np.ndarray, directions: np.ndarray, tip: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Standard DH of the chain turning about the lines (``points (6, 3)`` [m], ``directions (6, 3)``) at q = 0,
-    with tool pose ``tip (4, 4)`` at q = 0 (product of exponentials: FK(q) = exp(ξ1·q1) ⋯ exp(ξ6·q6)·tip).
-    Returns ``(dh (6, 4)`` rows (a, α, d, offset), ``base (4, 4)``, ``tool (4, 4))`` with FK(q) =
-    base · A1(q1 + offset1) ⋯ A6(q6 + offset6) · tool; for parallel axes the common normal through the
-    previous origin is used (d = 0), for coincident ones the previous x axis."""
-    pts = check_array(points, "points", (6, 3), allow_batch=False)
-    dirs = check_array(directions, "directions", (6, 3), allow_batch=False)
-    tip = check_array(tip, "tip", (4, 4), allow_batch=False)
-    norms = np.linalg.norm(dirs, axis=1)
-    if np.any(norms < 1e-12):
-        raise InputError("directions: a joint axis direction is zero")
-    z = dirs / norms[:, None]
-    frames = [_frame(None, pts[0], z[0], pts[1], z[1])]
-    for i in range(1, 6):
-        frames.append(_frame(frames[-1], pts[i], z[i]))
-    dh = np.zeros((6, 4))
-    for i in range(5):
-        rel = invert(frames[i]) @ frames[i + 1]
-        th = np.arctan2(rel[1, 0], rel[0, 0])
-        dh[i] = [rel[0, 3] * np.cos(th) + rel[1, 3] * np.sin(th), np.arctan2(rel[2, 1], rel[2, 2]), rel[2, 3], th]
-    return dh, frames[0], invert(frames[5]) @ tip
-
-
-def _frame(prev: np.ndarray | None, p: np.ndarray, z: np.ndarray, p_next: np.ndarray | None = None,
-           z_next: np.ndarray | None = None) -> np.ndarray:
-    """The standard-DH frame (z on the line p + s·z, x along the common normal from the previous frame's z axis,
-    origin at its foot). Without ``prev`` (frame 0): x along the normal to the next line, origin on this one."""
-    if prev is None:
-        assert p_next is not None and z_next is not None
-        o0, z0, sign = p_next, z_next, -1.0  # the normal from the next axis, reversed, gives frame 0 on this axis
-        x_fallback = np.cross(z, [1.0, 0.0, 0.0] if abs(z[0]) < 0.9 else [0.0, 1.0, 0.0])
-    else:
-        o0, z0, sign, x_fallback = prev[:3, 3], prev[:3, 2], 1.0, prev[:3, 0]
-    n = np.cross(z0, z)
-    if np.linalg.norm(n) < 1e-9:  # parallel: the normal through the previous origin
-        origin = p + ((o0 - p) @ z) * z
-        x = origin - o0
-    else:
-        w, b = o0 - p, z0 @ z
-        s0, s1 = (b * (z @ w) - z0 @ w) / (1.0 - b * b), ((z @ w) - b * (z0 @ w)) / (1.0 - b * b)
-        origin = p + s1 * z
-        x = origin - (o0 + s0 * z0)
-        x = x if np.linalg.norm(x) > 1e-12 else sign * n
-    x = sign * x if np.linalg.norm(x) > 1e-12 else x_fallback
-    x = x - (x @ z) * z
-    F = np.eye(4)
-    F[:3, 0], F[:3, 2], F[:3, 3] = x / np.linalg.norm(x), z, origin
-    F[:3, 1] = np.cross(z, F[:3, 0])
-    return F

@@ -200,7 +200,7 @@ def test_counts_agree_with_the_dense_search():
         for _ in range(3):
             T = fk(dh, rng.uniform(-np.pi, np.pi, 6))[0]
             r = solver.solve(T)
-            dense = numeric_all_solutions(dh, T)
+            dense = numeric_all_solutions(dh, T, n_starts=1000)  # 2000 (the default) agreed on 100 poses too
             assert len(r.theta) == len(dense), (len(r.theta), len(dense))
             assert all(nearest(r.theta, q) < 1e-6 for q in dense)
             assert not r.degenerate
