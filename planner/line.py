@@ -22,7 +22,6 @@ from robot import BRANCHES, Arm, Branch
 from robot.checks import check_joints, check_one_pose, check_scalar
 from robot.errors import InputError
 from robot.gamma import AXES, branch_at, continue_gamma
-from robot.gamma_virtual import VirtualChain
 from robot.spatial import angle_diff, pose_error, rot_axis
 
 #: Residual tolerance of every waypoint's γ [rad].
@@ -188,6 +187,8 @@ def _line_tracked(arm: Arm, locked: Any, q_start: np.ndarray, W: np.ndarray, T_g
     """The line of an arm with no closed form (no branches to continue on): at each waypoint every
     exact root within ±``gamma_search`` of the previous γ (the virtual-joint chain,
     :mod:`robot.gamma_virtual`), the one whose joints lie nearest the previous waypoint's."""
+    from robot.gamma_virtual import VirtualChain  # the general solver loads only for arms that need it
+
     chain = VirtualChain(arm, locked.joint, locked.angle, axis)
     M, j = len(W), locked.index
     q = np.full((M, 6), np.nan)

@@ -25,7 +25,6 @@ from .branch import Branch
 from .checks import check_one_pose, check_pose_batch, check_tolerance, echo
 from .errors import InputError
 from .gamma import AXES, GammaRoots, solve_gamma
-from .gamma_virtual import VirtualChain
 from .ik import _NO_ROWS, IKSolutions, assemble, solve, to_limits
 from .ik_locked import locked_many, locked_pose
 from .ik_numeric import DEFAULT_LM, LMOptions, least_squares
@@ -221,6 +220,8 @@ class LockedArm:
             raise InputError(f"axis: expected one of 'x', 'y', 'z' (the tool's free axis), got {echo(axis)}")
         lo, hi = _gamma_range(gamma_range)
         if not self.arm.closed_form:  # every root at once through the virtual-joint chain
+            from .gamma_virtual import VirtualChain
+
             return VirtualChain(self.arm, self.joint, self.angle, axis).roots(T, (lo, hi))
         if isinstance(grid, bool) or not isinstance(grid, (int, np.integer)) or not 8 <= int(grid) <= 10**6:
             raise InputError(f"grid: expected an integer from 8 to 10⁶ (intervals over the full turn), got {echo(grid)}")
