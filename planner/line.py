@@ -149,7 +149,9 @@ def cartesian_line(
         raise InputError(f"n: expected 1 to {MAX_WAYPOINTS:,} interior points, got {n:,}"
                          + (f" (max_step {max_step * 1e3:.4g} mm on a {length * 1e3:.4g} mm line)" if max_step else ""))
     W = line_poses(T_start, T_goal, int(n))
-    if not arm.closed_form:
+    if not arm.closed_form or (arm.ik_method == "ur" and not _on_a_branch(arm, q_start)):
+        # no branches, or a UR start at its wrist singularity (θ5 = 0: axes 2, 3, 4 and 6 parallel,
+        # a self-motion of four joints that no branch's split matches): follow the roots by their joints
         return _line_tracked(arm, locked, q_start, W, T_goal, axis, jump_threshold, gamma_search)
     tried = [_line_on_branch(arm, locked, q_start, q_ik, W, T_goal, axis, b, jump_threshold, gamma_step, gamma_search)
              for b, q_ik in start_branches(arm, q_start)]
@@ -180,6 +182,12 @@ def _line_on_branch(arm: Arm, locked: Any, q_start: np.ndarray, q_ik: np.ndarray
         q[0] = pre[-1]
     line = _checked(arm, locked, q, gamma, good, W, T_goal, axis, branch, jump_threshold, gamma_search)
     return line if pre is None or len(pre) < 2 else replace(line, reorient=pre)
+
+
+def _on_a_branch(arm: Arm, q: np.ndarray) -> bool:
+    """Whether ``q (6,)`` is one of its own pose's IK solutions (to 1e-6 rad)."""
+    sols = arm.ik(arm.fk(q))
+    return bool(len(sols.q)) and float(np.abs(angle_diff(sols.q, q)).max(axis=1).min()) <= 1e-6
 
 
 def _line_tracked(arm: Arm, locked: Any, q_start: np.ndarray, W: np.ndarray, T_goal: np.ndarray, axis: str,

@@ -242,3 +242,19 @@ def test_general_arm_locked_ik_and_gamma_roots(joint):
         s = arm.ik(arm.fk(q) @ rot_x(gg))
         if len(s.q) and np.abs(_wrapped(s.q[:, joint - 1] - theta)).min() <= 1e-3:
             assert any(abs(_wrapped(rt.gamma - gg)) <= 1.5 * D for rt in roots.roots), math.degrees(gg)
+
+
+def test_a_ur_line_from_its_wrist_singularity():
+    """θ5 = 0 on a UR: axes 2, 3, 4 and 6 parallel, no branch's split matches the start; the line
+    follows the roots by their joints instead (it used to be refused as 'not among its own IK solutions')."""
+    from planner.line import cartesian_line
+
+    arm = ARMS["ur5"]()
+    q0 = np.array([0.3, -1.0, 1.2, -0.5, 0.0, 0.4])
+    qg = q0 + np.array([0.1, 0.0, -0.05, 0.1, 0.2, 0.1])
+    path = cartesian_line(arm, 2, q0, arm.fk(qg))
+    assert path.success, path.reason
+    np.testing.assert_array_equal(path.q[0], q0)
+    assert np.all(path.q[:, 1] == q0[1]) and path.max_joint_step <= 0.2
+    dp, dr = pose_error(arm.fk(path.q), path.targets)
+    assert dp.max() <= 1e-9 and dr.max() <= 1e-9
