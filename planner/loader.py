@@ -192,9 +192,11 @@ def _urdf_arm(t: Table, urdf: str, links: dict[str, str | None], name: str | Non
     from [robot.limits], which the URDF format has no place for."""
     missing = [k for k in ("a_max", "j_max") if k not in kw]
     if missing:
-        lim = t.table("limits") or Table({}, t.key("limits"), t.src, t.base_dir)
         kind = {"a_max": "acceleration", "j_max": "jerk"}[missing[0]]
-        raise lim.missing([lim.given(missing[0], kind)], f"a URDF has no {kind} limits: give them in [robot.limits]")
+        unit = {"a_max": "deg_s2", "j_max": "deg_s3"}[missing[0]]
+        key = f"{missing[0]}_{unit}"
+        raise ProblemError(t.src, f"{t.key('limits')}.{key}",
+                           f"missing (a URDF has no {kind} limits: give {key} or {missing[0]}_rad_{unit[4:]} in [robot.limits])")
     path = Path(urdf) if Path(urdf).is_absolute() or t.base_dir is None else t.base_dir / urdf
     try:
         return Arm.from_urdf(path, base_link=links["base_link"], tip_link=links["tip_link"], name=name, **kw)

@@ -22,10 +22,14 @@ import numpy as np
 from .dh import DHTable
 from .geometry import Model, axis_lines, dh_from_lines, fk_gap
 
-#: Axes within this of a layout's angles (rad) and zeros (relative to the arm's size) get its closed
-#: form, the layout's exact values put in: a URDF that writes π/2 as 1.57079632679 (4.9e-12 short)
-#: still gets it, its FK then within :attr:`robot.geometry.Model.deviation` of the file's.
+#: Axes within this of a layout's angles (rad) and zeros (relative to the arm's size) are tried in
+#: its closed form, the layout's exact values put in (a URDF that writes π/2 as 1.57079632679, 4.9e-12
+#: short, still gets it) ...
 LAYOUT_TOL = 1e-9
+#: ... and get it if the model's FK then lies within this of the arm's own (m and rotation-matrix
+#: entries; :attr:`robot.geometry.Model.deviation`): a tenth of the FK check every IK result
+#: passes (:data:`robot.kinematics.EXACT_TOL` is 1e-9), so the closed form's answers stay exact.
+LAYOUT_ACCEPT = 1e-10
 
 PI = math.pi
 TWO_PI = 2.0 * math.pi
@@ -116,10 +120,11 @@ def closed_form_model(dh: DHTable, base: np.ndarray, tool: np.ndarray) -> tuple[
         flip = _flips(dirs, twists)
         if flip is None:
             continue
-        model = _snapped(dh_from_lines(points, dirs, tip, flip=flip, twist_sign=twists), twists)
+        model = _snapped(dh_from_lines(points, dirs, tip, flip=flip, twist_sign=twists, parallel=[t == 0 for t in twists]),
+                         twists)
         P = params(model.dh)
         gap = fk_gap(model, own) if P is not None else math.inf
-        if P is not None and gap <= LAYOUT_TOL:
+        if P is not None and gap <= LAYOUT_ACCEPT:
             return Model(model.dh, model.base, model.tool, gap if gap > 1e-13 else 0.0), P
     return None
 

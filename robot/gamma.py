@@ -418,10 +418,11 @@ def _flat_end(K, A, ax, b, j, th_dh, g_in, g_out, iters: int = 50) -> float:
 
 
 def _wrist_pairs_share(arm: "Kinematics", j: int) -> bool:
-    """Whether the two wrist branches of a pair share joint j (0-based): joints 1–3 in the paper's
-    layout (the wrist centre fixes them), joint 1 alone in the UR layout."""
+    """Whether the two wrist branches of a pair share joint j (0-based) and exist together: joints
+    1–3 in the paper's layout (the wrist centre fixes them). In the UR layout the pair shares joint 1
+    but not where it exists (θ5's sign changes the elbow's reach), so every branch is searched."""
     P = arm.family
-    return P is not None and (j == 0 if P[KIND] == UR else j <= 2)
+    return P is not None and P[KIND] != UR and j <= 2
 
 
 def _interval_roots_of(arm, j, angle, K, A, ax, spans, T, axis, paired):
@@ -457,11 +458,17 @@ def _branch_roots(K, A, ax, b, j, th_dh, g, qj, ok, periodic, tol):
         g_in, d_in = (ga[i], da[i]) if inside else (gb[i], db[i])
         e = _edge(K, A, ax, b, g_in, gb[i] if inside else ga[i], 60)
         d_e = float(_wrapd(branch_at(K, A, ax, b, e)[0][j] - th_dh))
+        lo, hi = (g_in, d_in), (e, d_e)
+        if e < g_in:
+            lo, hi = hi, lo
         if d_in * d_e <= 0.0 and abs(d_e - d_in) < PI:  # a zero, not the ±π wrap
-            lo, hi = (g_in, d_in), (e, d_e)
-            if e < g_in:
-                lo, hi = hi, lo
             out.append(_root(K, A, ax, b, j, th_dh, lo[0], hi[0], lo[1], hi[1], tol))
+        elif abs(d_e - d_in) < PI:  # no sign change, but a close pair may dip through zero by the end
+            sgn = 1.0 if d_in > 0.0 else -1.0
+            gm, fm = _extremum(K, A, ax, b, j, th_dh, lo[0], hi[0], sgn)
+            if sgn * fm < 0.0:
+                out.append(_root(K, A, ax, b, j, th_dh, lo[0], gm, lo[1], fm, tol))
+                out.append(_root(K, A, ax, b, j, th_dh, gm, hi[0], fm, hi[1], tol))
     # Local extrema of |d| at a node whose two intervals are smooth pieces of the curve, that a
     # parabola through the neighbours says could reach zero: tangencies and close pairs of roots.
     smooth = both & ~fast

@@ -23,6 +23,7 @@ from .branch import Branch
 from .dh import chain_tool
 from .gamma import GammaRoot, GammaRoots
 from .geometry import Model, dh_from_lines
+from .ik import to_limits
 from .ik_general import GeneralSolver
 from .kinematics import EXACT_TOL
 from .spatial import AXES, invert, pose_error, rot_axis
@@ -49,6 +50,8 @@ class VirtualChain:
         dirs = np.vstack([F[free, :3, 2] * arm.dh.direction[free, None], tip[:3, AXES[axis]]])
         self.model: Model = dh_from_lines(points, dirs, tip)
         self.free = np.array(free)
+        self.twin = _coaxial(points[4], dirs[4], tip[:3, 3], tip[:3, AXES[axis]], float(np.abs(points).sum()) + 1.0)
+        self.last = free[-1]
         self.solver = GeneralSolver(self.model.dh.packed[:, :3])
         self._frames = (invert(self.model.base), invert(self.model.tool))
         self.check = self._fk_gap()
@@ -66,9 +69,11 @@ class VirtualChain:
     def roots(self, T: np.ndarray, gamma_range: tuple[float, float] = (-math.pi, math.pi)) -> GammaRoots:
         """Every root γ in ``gamma_range`` [rad] of the target ``T (4, 4)``, sorted by |γ|; each
         root's q has the locked joint bit-exact and FK checked against T·R_axis(γ)."""
+        lo, hi = gamma_range
+        if self.twin:
+            return self._continuum(T, lo, hi)
         Binv, Tinv = self._frames
         res = self.solver.solve(Binv @ T @ Tinv)
-        lo, hi = gamma_range
         out = []
         for th in res.theta:
             qv = self.model.dh.joints(th)
@@ -77,13 +82,51 @@ class VirtualChain:
             if g > hi + 1e-12:
                 continue
             q = np.insert(qv[:5], self.joint - 1, self.angle)
-            q = np.mod(q + math.pi, 2 * math.pi) - math.pi
-            q[self.joint - 1] = self.angle
+            q, neq = to_limits(self.arm, self.arm.kernel_theta(q), keep=self.joint - 1, keep_value=self.angle)
             dp, dr = pose_error(self.arm.fk(q), T @ rot_axis(self.axis, g))
-            if dp <= EXACT_TOL and dr <= EXACT_TOL:
-                out.append(GammaRoot(g, q, _branch(self.arm, q), False, 0.0, float(dp), float(dr), bool(self.arm.within_limits(q))))
+            if dp <= EXACT_TOL and dr <= EXACT_TOL:  # q inside the limits where an equivalent angle is (neq > 0)
+                out.append(GammaRoot(g, q, _branch(self.arm, q), False, 0.0, float(dp), float(dr), bool(np.all(neq > 0))))
+        if lo <= 0.0 <= hi and not any(abs(r.gamma) <= 1e-9 for r in out):
+            out.extend(self._at_zero(T))  # the target as given: a near-degenerate chain may have lost it
         out.sort(key=lambda r: (abs(r.gamma), r.gamma))
         return GammaRoots(tuple(out), self.joint, self.angle, self.axis, (float(lo), float(hi)))
+
+    def _at_zero(self, T: np.ndarray) -> list[GammaRoot]:
+        """The locked arm's exact solutions of T itself (γ = 0), from the 6-DOF IK."""
+        from .locked import LockedArm
+
+        r = LockedArm(self.arm, self.joint, self.angle).ik(T)
+        return [GammaRoot(0.0, q, _branch(self.arm, q), False, 0.0, 0.0, 0.0, True) for q in r.q]
+
+    def _continuum(self, T: np.ndarray, lo: float, hi: float) -> GammaRoots:
+        """The turn's axis is the last free joint's: T·R(γ) is T with that joint turned by ±γ, so
+        every γ works that keeps it inside its limits, if T is reachable at all: one interval."""
+        reps = self._at_zero(T)
+        k = self.last
+        out, spans = [], []
+        for r in reps:
+            s = self.twin
+            a, b = sorted(((self.arm.q_min[k] - r.q[k]) * s, (self.arm.q_max[k] - r.q[k]) * s))
+            a, b = max(a, lo), min(b, hi)
+            if a <= b:
+                g0 = min(max(0.0, a), b)
+                q = r.q.copy()
+                q[k] += s * g0
+                out.append(GammaRoot(g0, q, r.branch, False, 0.0, 0.0, 0.0, True, (a, b)))
+                spans.append((a, b, r.branch))
+        out.sort(key=lambda r: (abs(r.gamma), r.gamma))
+        return GammaRoots(tuple(out), self.joint, self.angle, self.axis, (float(lo), float(hi)), tuple(spans))
+
+
+def _coaxial(p: np.ndarray, u: np.ndarray, c: np.ndarray, v: np.ndarray, size: float, tol: float = 1e-9) -> int:
+    """+1 or −1 when the lines (p, u) and (c, v) are the same line (with u = ±v), else 0."""
+    u, v = u / np.linalg.norm(u), v / np.linalg.norm(v)
+    if np.linalg.norm(np.cross(u, v)) > tol:
+        return 0
+    w = c - p
+    if np.linalg.norm(w - (w @ u) * u) > tol * size:
+        return 0
+    return 1 if float(u @ v) > 0 else -1
 
 
 def _branch(arm: "Kinematics", q: np.ndarray) -> Branch | None:

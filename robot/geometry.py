@@ -59,16 +59,19 @@ def _closest(p: np.ndarray, u: np.ndarray, q: np.ndarray, v: np.ndarray) -> tupl
     """The closest points of the non-parallel lines (p, u) and (q, v), unit directions."""
     w = p - q
     b, d, e = float(u @ v), float(u @ w), float(v @ w)
-    den = 1.0 - b * b
+    c = np.cross(u, v)
+    den = float(c @ c)  # = 1 − b², without its cancellation for nearly parallel lines
     s = (b * e - d) / den
     t = (e - b * d) / den
     return p + s * u, q + t * v
 
 
-def _normal(o: np.ndarray, z0: np.ndarray, x_prev: np.ndarray | None, p: np.ndarray, z1: np.ndarray, scale: float):
-    """The common normal from the axis (o, z0) to the axis (p, z1): ``(x, a, d, origin)``."""
+def _normal(o: np.ndarray, z0: np.ndarray, x_prev: np.ndarray | None, p: np.ndarray, z1: np.ndarray, scale: float,
+            parallel: bool = False):
+    """The common normal from the axis (o, z0) to the axis (p, z1): ``(x, a, d, origin)``; with
+    ``parallel`` the axes are taken as parallel (a layout's exact value for a pair within rounding of it)."""
     c = np.cross(z0, z1)
-    if np.linalg.norm(c) > ANGLE_TOL:
+    if not parallel and np.linalg.norm(c) > ANGLE_TOL:
         A, B = _closest(o, z0, p, z1)
         x = c / np.linalg.norm(c)
         return x, float((B - A) @ x), float((A - o) @ z0), B
@@ -90,23 +93,27 @@ def _frame(x: np.ndarray, z: np.ndarray, o: np.ndarray) -> np.ndarray:
 
 
 def dh_from_lines(points: np.ndarray, dirs: np.ndarray, tip: np.ndarray, *, flip: Sequence[bool] = (False,) * 6,
-                  twist_sign: Sequence[int] = (0,) * 5) -> Model:
+                  twist_sign: Sequence[int] = (0,) * 5, parallel: Sequence[bool] = (False,) * 5) -> Model:
     """The standard-DH model of the joint axes ``(points (6, 3), dirs (6, 3))`` with tool pose ``tip``.
 
     ``flip[i]`` turns joint i+1's z axis against its direction (that joint's ``direction`` = −1);
     ``twist_sign[i]`` (+1, −1, or 0 for any) picks the sense of the common normal x_{i+1} so the
-    twist α_{i+1} gets that sign (a_{i+1} changes sign with it).
+    twist α_{i+1} gets that sign (a_{i+1} changes sign with it); ``parallel[i]`` builds axes i+1 and
+    i+2 as parallel (a layout's pair within rounding of parallel: the caller measures the model's gap).
+    Nearly parallel axes that are not flagged give a correct but ill-conditioned table (the common
+    normal's foot far away): check the model's FK (:func:`fk_gap`).
     """
     scale = 1.0 + float(np.abs(points).sum())
     eps = np.where(np.asarray(flip, bool), -1.0, 1.0)
     z = dirs / np.linalg.norm(dirs, axis=1)[:, None] * eps[:, None]
     xs: list[np.ndarray] = []
     a, alpha, d, off = np.zeros(6), np.zeros(6), np.zeros(6), np.zeros(6)
-    o = points[0] - ((points[0] - points[1]) @ z[0]) * z[0] if np.linalg.norm(np.cross(z[0], z[1])) <= ANGLE_TOL else None
+    first_parallel = parallel[0] or np.linalg.norm(np.cross(z[0], z[1])) <= ANGLE_TOL
+    o = points[0] - ((points[0] - points[1]) @ z[0]) * z[0] if first_parallel else None
     o = _closest(points[0], z[0], points[1], z[1])[0] if o is None else o
     origins = [o]
     for i in range(1, 6):
-        x, ai, di, oi = _normal(origins[-1], z[i - 1], xs[-1] if xs else None, points[i], z[i], scale)
+        x, ai, di, oi = _normal(origins[-1], z[i - 1], xs[-1] if xs else None, points[i], z[i], scale, bool(parallel[i - 1]))
         al = math.atan2(float(np.cross(z[i - 1], z[i]) @ x), float(z[i - 1] @ z[i]))
         if twist_sign[i - 1] and abs(al) > ANGLE_TOL and math.copysign(1.0, al) != twist_sign[i - 1]:
             x, ai, al = -x, -ai, -al
@@ -124,13 +131,12 @@ def dh_from_lines(points: np.ndarray, dirs: np.ndarray, tip: np.ndarray, *, flip
 
 def fk_gap(m1: Model, m2: Model, *, samples: int = 32, seed: int = 0) -> float:
     """The largest difference of two models' tool poses at random joint vectors: rotation-matrix
-    entries, and positions divided by the arm's size (1 m + the sum of its lengths)."""
+    entries, and positions [m]."""
     rng = np.random.default_rng(seed)
     Q = rng.uniform(-math.pi, math.pi, (samples, 6))
     T1 = chain_tool(m1.dh.packed, m1.base, m1.tool, Q)
     T2 = chain_tool(m2.dh.packed, m2.base, m2.tool, Q)
-    scale = 1.0 + float(np.abs(m1.dh.a).sum() + np.abs(m1.dh.d).sum() + np.abs(m1.tool[:3, 3]).sum() + np.abs(m1.base[:3, 3]).sum())
-    return float(max(np.abs(T1[:, :3, :3] - T2[:, :3, :3]).max(), np.abs(T1[:, :3, 3] - T2[:, :3, 3]).max() / scale))
+    return float(max(np.abs(T1[:, :3, :3] - T2[:, :3, :3]).max(), np.abs(T1[:, :3, 3] - T2[:, :3, 3]).max()))
 
 
 def same_arm(m1: Model, m2: Model, *, tol: float = 1e-11) -> bool:

@@ -198,8 +198,13 @@ class Kinematics:
         gap = np.abs(chain_tool(model.dh.packed, model.base, model.tool, Q) - chain.fk(Q)).max()
         size = 1.0 + float(np.abs(points).sum())
         if not gap <= 1e-12 * size:
+            u = dirs / np.linalg.norm(dirs, axis=1)[:, None]
+            sines = np.linalg.norm(np.cross(u[:-1], u[1:]), axis=1)
+            near = [f"joints {i + 1} and {i + 2} are parallel to within {s:.2g} rad" for i, s in enumerate(sines) if 0 < s < 1e-4]
+            why = ("; ".join(near) + ": standard DH writes nearly parallel axes only through a common normal far away, "
+                   "which loses the digits (write the file's angles exactly, e.g. ${pi} in xacro, not 3.1416)") if near else ""
             raise InputError(f"{chain.path}: the DH model derived from the joint axes misses the URDF's FK by {gap:.3g} "
-                             "(expected agreement to 1e-12)")
+                             f"(expected agreement to 1e-12){'; ' + why if why else ''}")
         lo = np.array([j.lower if math.isfinite(j.lower) else -math.pi for j in chain.joints])
         hi = np.array([j.upper if math.isfinite(j.upper) else math.pi for j in chain.joints])
         vel = np.array([j.velocity if math.isfinite(j.velocity) and j.velocity > 0 else 0.5 for j in chain.joints])

@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from robot import BRANCHES, Arm
+from robot import BRANCHES, Arm, InputError
 from robot.ik_numeric import numeric_ik
 from robot.spatial import pose_error, rot_x, rot_z
 
@@ -258,3 +258,91 @@ def test_a_ur_line_from_its_wrist_singularity():
     assert np.all(path.q[:, 1] == q0[1]) and path.max_joint_step <= 0.2
     dp, dr = pose_error(arm.fk(path.q), path.targets)
     assert dp.max() <= 1e-9 and dr.max() <= 1e-9
+
+
+# ------------------------------------------------------------------------------------ review findings
+@pytest.mark.parametrize("alpha2, method", [(1e-11, "opw"), (1e-10, "opw"), (1e-8, "general"), (1e-6, "general")])
+def test_nearly_parallel_axes(alpha2, method):
+    """Axes 2 and 3 a hair from parallel: within rounding the layout's exact value is put in (the
+    model's gap measured), beyond it the general solver; never a division by zero (it used to be)."""
+    rows = [list(r) for r in PUMA]
+    rows[1][1] = alpha2
+    arm = Arm.from_dh(rows)
+    assert arm.ik_method == method and arm.model.deviation <= 1e-10
+    q = np.array([0.4, -0.7, 0.9, 0.3, 1.1, -0.5])
+    s = arm.ik(arm.fk(q))
+    assert np.abs(_wrapped(s.q - q)).max(axis=1).min() <= 1e-7
+    dp, dr = pose_error(arm.fk(s.q), arm.fk(q))
+    assert dp.max() <= 1e-9 and dr.max() <= 1e-9
+
+
+def test_a_layout_off_by_more_than_rounding_takes_the_general_solver():
+    """d5 = 1.5 nm: the OPW model would miss the arm by about that (more than the FK check's 1e-9
+    allows once rounding adds up), so the arm gets the general solver and every γ root stays exact."""
+    rows = [list(r) for r in PUMA]
+    rows[4][2] = 1.5e-9
+    arm = Arm.from_dh(rows)
+    assert arm.ik_method == "general"
+    q = np.array([0.4, -0.7, 0.9, 0.3, 1.1, -0.5])
+    roots = arm.lock(3, q[2]).solve_gamma(arm.fk(q))
+    assert any(abs(r.gamma) <= 1e-9 for r in roots.roots)
+
+
+def test_a_urdf_with_pi_to_four_decimals_is_refused_naming_the_joints(tmp_path):
+    text = ROOT_UR5.read_text()
+    # the forearm's origin: the elbow frame written with π rounded, as CAD exporters do
+    marker = '<joint name="elbow_joint" type="revolute">'
+    head, tail = text.split(marker)
+    i = tail.index("<origin")
+    j = tail.index("/>", i)
+    tail = tail[:i] + '<origin rpy="3.1416 0.0 0.0" xyz="0.0 -0.1197 0.425"' + tail[j:]
+    bad = ROOT_UR5.parent / "_pi4_test.urdf"  # beside the original, so its package:// meshes resolve
+    try:
+        bad.write_text(head + marker + tail)
+        with pytest.raises(InputError, match=r"parallel to within .* rad.*exactly"):
+            Arm.from_urdf(bad, tip_link="tool0")
+    finally:
+        bad.unlink(missing_ok=True)
+
+
+def test_ur_joint_1_locked_every_root():
+    """The UR's wrist pairs share joint 1 but not where they exist: both members are searched
+    (one of each pair used to stand for both, losing the γ = 0 root of 13% of targets)."""
+    arm = ARMS["ur5"]()
+    q = np.array([-1.9513, -1.4838, -1.081, -0.9293, -0.9348, 0.3835])
+    roots = arm.lock(1, q[0]).solve_gamma(arm.fk(q))
+    assert arm.lock(1, q[0]).ik(arm.fk(q)).success
+    assert sum(abs(r.gamma) <= 1e-9 for r in roots.roots) == 2
+
+
+def test_general_arm_roots_inside_limits_that_are_not_around_zero():
+    rows = [(0, 90 * D, 0), (0.4318, 0, 0), (0.0203, -90 * D, 0.15005), (0.03, 90 * D, 0.4318), (0, -90 * D, 0.02), (0, 0, 0.1)]
+    arm = Arm.from_dh(rows, q_min=0.0, q_max=2 * np.pi)
+    q = np.deg2rad([200, 30, 250, 300, 100, 190])
+    r = arm.lock(2, q[1]).solve_gamma(arm.fk(q))
+    best = r.smallest()
+    assert best is not None and abs(best.gamma) <= 1e-9 and arm.within_limits(best.q)
+    assert np.abs(_wrapped(best.q - q)).max() <= 1e-7
+
+
+def test_general_arm_continuum_comes_back_as_an_interval():
+    """The tool's x axis along joint 6's axis: turning the target about it is turning joint 6, so
+    every γ that keeps joint 6 inside its limits works — one interval, not an arbitrary root."""
+    rows = [(0, 90 * D, 0), (0.4318, 0, 0), (0.0203, -90 * D, 0.15005), (0.03, 90 * D, 0.4318), (0, -90 * D, 0.02), (0, 0, 0.1)]
+    tool = np.eye(4)
+    tool[:3, :3] = [[0, 0, -1], [0, 1, 0], [1, 0, 0]]  # rot_y(-90°): tool x = flange z
+    arm = Arm.from_dh(rows, tool=tool)
+    q = np.array([0.4, -0.7, 0.9, 0.3, 1.1, -0.5])
+    r = arm.lock(2, q[1]).solve_gamma(arm.fk(q))
+    assert r.intervals and r.smallest().gamma == 0.0
+    lo, hi, _ = r.intervals[0]
+    assert lo <= -2.5 and hi >= 2.5  # joint 6 at -0.5 rad inside ±180°: γ from -2.64 to +3.14 (or mirrored)
+    for g in np.linspace(lo + 1e-6, hi - 1e-6, 5):
+        assert arm.lock(2, q[1]).ik(arm.fk(q) @ rot_x(g)).success
+
+
+def test_opw_close_pair_of_roots_by_a_branch_end():
+    arm = Arm.from_dh(PUMA, tool=np.array([[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0.1], [0, 0, 0, 1.0]]))
+    q = np.array([-1.7907, -0.4754, 1.5953, -1.5319, 2.0671, 2.3596])
+    g = sorted(r.gamma for r in arm.lock(5, q[4]).solve_gamma(arm.fk(q)).roots)
+    assert len(g) == 2 and abs(g[1]) <= 1e-9 and abs(math.degrees(g[0]) + 0.0392) <= 1e-3
