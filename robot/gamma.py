@@ -287,7 +287,7 @@ class GammaRoots:
     angle: float
     axis: str
     gamma_range: tuple[float, float]
-    intervals: tuple[tuple[float, float, Branch], ...] = ()
+    intervals: tuple[tuple[float, float, Branch | None], ...] = ()
 
     def __len__(self) -> int:
         return len(self.roots)
