@@ -225,7 +225,7 @@ def test_general_arm_locked_ik_and_gamma_roots(joint):
     rng = np.random.default_rng(40 + joint)
     arm = Arm.from_dh([(rng.uniform(-1, 1), rng.uniform(-np.pi, np.pi), rng.uniform(-1, 1), 0.0) for _ in range(6)])
     assert arm.ik_method == "general"
-    for _ in range(20):
+    for _ in range(200):
         q = rng.uniform(-np.pi, np.pi, 6)
         r = arm.lock(joint, q[joint - 1]).ik(arm.fk(q))
         assert r.success and r.solutions.method == "general" and np.all(r.q[:, joint - 1] == q[joint - 1])
