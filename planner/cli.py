@@ -197,13 +197,9 @@ def _sweep(args: argparse.Namespace) -> int:
     from .io import OutputDir
     from .loader import load_problem
     from .outputs import SWEEP_FILES, write_sweep, zoom
-    from .problem import ProblemError
     from .sweep import sweep_problem
 
     p = load_problem(args.file)
-    if not p.arm.closed_form:
-        raise ProblemError(str(args.file), "robot", "the γ sweep draws the curves of the closed forms' 8 IK branches; this arm has "
-                           "no closed form (general IK): `ftplan plan` still finds its every γ root")
     with OutputDir(_outdir(args, p.name), SWEEP_FILES) as od:
         sw = sweep_problem(p, **zoom(p))
         rep = write_sweep(od, p, sw, plots=not args.no_plots)
@@ -218,7 +214,8 @@ def _sweep(args: argparse.Namespace) -> int:
               + " over ±180°; " + ("nothing" if w is None else f"{w[0]:.2f}° … {w[1]:.2f}°") + f" within ±{rep['gamma_max_deg']:.0f}°")
     print(f"  {len(rep['roots'])} exact root(s):")
     for x in rep["roots"]:
-        print(f"    γ = {x['gamma_deg']:9.4f}° on {x['branch']}" + ("" if x["within_limits"] else " (outside joint limits)")
+        on = "" if x["branch"] == "None" else f" on {x['branch']}"
+        print(f"    γ = {x['gamma_deg']:9.4f}°{on}" + ("" if x["within_limits"] else " (outside joint limits)")
               + (" — in the envelope" if x["in_envelope"] else ""))
     print(f"  wrote: {', '.join(str(od.path / n) for n in names)}")
     return OK

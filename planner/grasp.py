@@ -446,11 +446,12 @@ def _same(a: GraspCandidate, b: GraspCandidate) -> bool:
 
 def _infeasible(arm, locked, T0, env: Envelope, headline: str) -> GraspResult:
     """Say why nothing in the envelope works: compensation range against θ, the nearest root outside."""
-    from .sweep import sweep_gamma
+    from .sweep import GammaSweep, sweep_gamma
 
     th = math.degrees(locked.angle)
     ranges = {}
-    for c in sweep_gamma(arm, T0, locked.joint, env.axis).curves if arm.closed_form else ():
+    sw = sweep_gamma(arm, T0, locked.joint, env.axis) if arm.closed_form else None  # branches' ranges: closed forms
+    for c in sw.curves if isinstance(sw, GammaSweep) else ():
         if c.joint_range:  # shift each branch's range by whole turns to sit nearest θ
             a, b = (math.degrees(v) for v in c.joint_range)
             k = round((th - 0.5 * (a + b)) / 360.0)

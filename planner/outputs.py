@@ -17,6 +17,7 @@ from . import io
 if TYPE_CHECKING:
     from .result import PlanResult
     from .sweep import GammaSweep
+    from .sweep_general import GeneralSweep
     from .workspace import WorkspaceReport
 
 PLOTS = ("tool_path.png", "joint_motion.png", "gamma_sweep.png")
@@ -51,6 +52,7 @@ def plan_plots(r: "PlanResult", od: io.OutputDir) -> list[str]:
     arm already at the grasp) has no motion to draw."""
     from . import plots
     from .sweep import sweep_problem
+    from .sweep_general import GeneralSweep
 
     p = r.problem
     out: list[str] = []
@@ -62,11 +64,14 @@ def plan_plots(r: "PlanResult", od: io.OutputDir) -> list[str]:
         plots.plot_joint_motion(r.trajectory, p.arm, od.file("joint_motion.png"), title=f"Joint motion — {head}",
                                 events=events, locked_joint=p.joint)
         out += ["tool_path.png", "joint_motion.png"]
-    if r.failure is not None and r.failure.success and p.arm.closed_form:  # the sweep draws the closed forms' branches
+    if r.failure is not None and r.failure.success:
         c = r.candidate
         base = p.goal.pose if c is None else p.envelope.base(p.goal.pose, c.slide, c.tilt)
         sw = sweep_problem(p, T=base, theta=r.failure.angle, **zoom(p))
-        plots.plot_locked_joint(sw, od.file("gamma_sweep.png"), highlight=r.branch, target=_target(r), chosen=r.gamma)
+        if isinstance(sw, GeneralSweep):  # no IK branches: the solutions followed along γ
+            plots.plot_general_sweep(sw, od.file("gamma_sweep.png"), target=f"{p.name}'s goal", chosen=r.gamma)
+        else:
+            plots.plot_locked_joint(sw, od.file("gamma_sweep.png"), highlight=r.branch, target=_target(r), chosen=r.gamma)
         out.append("gamma_sweep.png")
     return out
 
@@ -98,13 +103,18 @@ def zoom(p: Any) -> dict[str, float]:
     return {"gamma_max": max(abs(lo), abs(hi))} if hi - lo < 2 * math.pi - 1e-9 and max(abs(lo), abs(hi)) > 0 else {}
 
 
-def write_sweep(od: io.OutputDir, p: Any, sw: "GammaSweep", *, plots: bool = True) -> dict[str, Any]:
+def write_sweep(od: io.OutputDir, p: Any, sw: "GammaSweep | GeneralSweep", *, plots: bool = True) -> dict[str, Any]:
     rep = {"problem": p.name, **sw.to_dict(p.envelope.gamma_range)}
     if plots:
         from . import plots as pl
+        from .sweep_general import GeneralSweep
 
-        pl.plot_locked_joint(sw, od.file("sweep_locked_joint.png"), target=p.name)
-        pl.plot_all_joints(sw, od.file("sweep_all_joints.png"), target=p.name)
+        if isinstance(sw, GeneralSweep):  # no IK branches: the solutions followed along γ
+            pl.plot_general_sweep(sw, od.file("sweep_locked_joint.png"), target=p.name)
+            pl.plot_general_all_joints(sw, od.file("sweep_all_joints.png"), target=p.name)
+        else:
+            pl.plot_locked_joint(sw, od.file("sweep_locked_joint.png"), target=p.name)
+            pl.plot_all_joints(sw, od.file("sweep_all_joints.png"), target=p.name)
     od.file("sweep.json").write_text(io.dumps(rep), encoding="utf-8")
     return rep
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -13,6 +13,9 @@ from robot import BRANCHES, Arm, Branch
 from robot.checks import check_joint_number, check_one_pose, check_scalar
 from robot.errors import InputError
 from robot.gamma import AXES, GammaRoots, roots_on_grid, sweep_kernel, unwrap_branches
+
+if TYPE_CHECKING:
+    from .sweep_general import GeneralSweep
 
 
 @dataclass(frozen=True, eq=False)
@@ -92,7 +95,7 @@ def _range(v: np.ndarray) -> tuple[float, float] | None:
 def sweep_gamma(
     arm: Arm, T: Any, joint: int, axis: str = "x", *, n: int = 721, gamma_max: float = math.radians(2.0),
     theta: float | None = None, n_within: int = 401,
-) -> GammaSweep:
+) -> "GammaSweep | GeneralSweep":
     """Sweep γ over [−180°, 180°] (``n`` samples, both ends included) for the target ``T (4, 4)``.
 
     ``joint`` is numbered 1..6. ``gamma_max`` [rad] bounds the window of the second compensation
@@ -103,12 +106,14 @@ def sweep_gamma(
     j = check_joint_number(joint) - 1
     if axis not in AXES:
         raise InputError(f"axis: expected one of 'x', 'y', 'z' (the tool's free axis), got {axis!r}")
-    if not arm.closed_form:
-        raise InputError("arm: the γ sweep draws the curves of the closed forms' 8 IK branches; this arm has no closed form "
-                         "(general IK, no branches): its γ roots are LockedArm.solve_gamma's")
     gamma_max = check_scalar(gamma_max, "gamma_max", positive=True)
     if int(n) < 3 or int(n_within) < 3:
         raise InputError(f"n: expected at least 3 samples, got n={n}, n_within={n_within}")
+    if not arm.closed_form:  # no IK branches: the solutions followed along γ (planner.sweep_general)
+        from .sweep_general import sweep_general
+
+        th = None if theta is None else arm.lock(j + 1, check_scalar(theta, "theta")).angle
+        return sweep_general(arm, T, j + 1, axis, gamma_max, int(n), int(n_within), th)
     A = np.ascontiguousarray(arm._base_inv @ T)
     # one grid: the full turn (both ends) merged with the fine window, so curves, ranges and plots
     # all see the window finely; without its repeated end it is a periodic grid for the roots
@@ -141,7 +146,7 @@ def locked_angle(problem: Any) -> float:
     return float(traj.at_time(t)[0][f.joint - 1])
 
 
-def sweep_problem(problem: Any, *, T: Any = None, theta: float | None = None, **kw: Any) -> GammaSweep:
+def sweep_problem(problem: Any, *, T: Any = None, theta: float | None = None, **kw: Any) -> "GammaSweep | GeneralSweep":
     """The γ sweep (:func:`sweep_gamma`) of a :class:`planner.problem.Problem`'s goal pose (or ``T``,
     e.g. the chosen grasp before its γ turn) with its joint locked at its angle (``theta``, default:
     the problem's, :func:`locked_angle`)."""

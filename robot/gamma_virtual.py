@@ -92,11 +92,20 @@ class VirtualChain:
         return GammaRoots(tuple(out), self.joint, self.angle, self.axis, (float(lo), float(hi)))
 
     def _at_zero(self, T: np.ndarray) -> list[GammaRoot]:
-        """The locked arm's exact solutions of T itself (γ = 0), from the 6-DOF IK."""
-        from .locked import LockedArm
+        """The locked arm's exact solutions of T itself (γ = 0): the 6-DOF IK's solutions (every
+        one) with the locked joint at its angle, that joint set bit-exact, FK checked."""
+        from .ik import solve
 
-        r = LockedArm(self.arm, self.joint, self.angle).ik(T)
-        return [GammaRoot(0.0, q, _branch(self.arm, q), False, 0.0, 0.0, 0.0, True) for q in r.q]
+        j = self.joint - 1
+        out = []
+        for q in solve(self.arm, T).q:
+            if abs(math.remainder(float(q[j]) - self.angle, 2 * math.pi)) <= 1e-9:
+                q = q.copy()
+                q[j] = self.angle
+                dp, dr = pose_error(self.arm.fk(q), T)
+                if dp <= EXACT_TOL and dr <= EXACT_TOL:
+                    out.append(GammaRoot(0.0, q, _branch(self.arm, q), False, 0.0, float(dp), float(dr), True))
+        return out
 
     def _continuum(self, T: np.ndarray, lo: float, hi: float) -> GammaRoots:
         """The turn's axis is the last free joint's: T·R(γ) is T with that joint turned by ±γ, so

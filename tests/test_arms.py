@@ -346,3 +346,24 @@ def test_opw_close_pair_of_roots_by_a_branch_end():
     q = np.array([-1.7907, -0.4754, 1.5953, -1.5319, 2.0671, 2.3596])
     g = sorted(r.gamma for r in arm.lock(5, q[4]).solve_gamma(arm.fk(q)).roots)
     assert len(g) == 2 and abs(g[1]) <= 1e-9 and abs(math.degrees(g[0]) + 0.0392) <= 1e-3
+
+
+def test_general_arm_sweep_follows_the_solutions_and_its_roots_lie_on_them():
+    from planner.sweep import sweep_gamma
+
+    rows = [(0, 90 * D, 0), (0.4318, 0, 0), (0.0203, -90 * D, 0.15005), (0.03, 90 * D, 0.4318), (0, -90 * D, 0.02), (0, 0, 0.1)]
+    arm = Arm.from_dh(rows)
+    q = np.deg2rad([90.1, 40.9, 116.5, -80.5, 24.6, -33.1])
+    theta = math.radians(36.2)
+    sw = sweep_gamma(arm, arm.fk(q), 2, theta=theta, n=361, n_within=41)
+    assert sw.curves and sw.roots is not None and len(sw.roots) >= 1
+    for c in sw.curves:  # every curve is continuous and every point an exact solution
+        qq = c.q[c.exists]
+        assert np.all(np.abs(np.diff(qq, axis=0)) <= 0.35 + 1e-12) or len(qq) < 2
+    k = np.flatnonzero(sw.curves[0].exists)[len(np.flatnonzero(sw.curves[0].exists)) // 2]
+    dp, dr = pose_error(arm.fk(sw.curves[0].q[k]), arm.fk(q) @ rot_x(sw.gamma[k]))
+    assert dp <= 1e-9 and dr <= 1e-9
+    for r in sw.roots.roots:  # each exact root is where some curve crosses θ
+        near = [c for c in sw.curves if c.exists.any()
+                and np.nanmin(np.abs(_wrapped(c.q[np.abs(_wrapped(sw.gamma - r.gamma)) <= 0.02, 1] - theta)), initial=9.0) <= 0.05]
+        assert near, math.degrees(r.gamma)
