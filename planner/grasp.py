@@ -461,7 +461,10 @@ def _infeasible(arm, locked, T0, env: Envelope, headline: str) -> GraspResult:
     outside = [r for r in all_roots if r.within_limits and not (lo <= r.gamma <= hi)]
     nearest = min(outside, key=lambda r: min(abs(r.gamma - lo), abs(r.gamma - hi)), default=None)
     parts = [headline]
-    if not all_roots and not arm.closed_form:
+    far = arm.beyond_reach(T0)
+    if far is not None:
+        parts.append(far)
+    elif not all_roots and not arm.closed_form:
         parts.append(f"no γ of the full turn makes the target reachable with joint {locked.joint} locked at {th:.4f}° "
                      "(every root of the virtual-joint chain checked)")
     elif not all_roots:

@@ -275,7 +275,8 @@ def _checked(arm: Arm, locked: Any, q: np.ndarray, gamma: np.ndarray, good: np.n
         k = int(big[0]) + 1
         return CartesianPath(False, f"waypoint {k}: joints jump by {math.degrees(steps[k - 1]):.2f}° "
                              f"(more than {math.degrees(jump_threshold):.2f}° between waypoints){on}: "
-                             "more waypoints (planner.waypoints or max_step) may resolve it", **common,
+                             "more waypoints (planner.waypoints or max_step) may resolve it, unless the joints flip there "
+                             "(a singularity the branch crosses: then no straight line does)", **common,
                              failed_waypoint=k)
     if abs(gamma[-1]) > 1e-9 or pose_error(arm.fk(q[-1]), T_goal)[0] > 1e-9:
         on_branch = any(r.branch == branch and abs(r.gamma) <= 1e-9 for r in locked.solve_gamma(T_goal, axis).roots)
@@ -284,6 +285,7 @@ def _checked(arm: Arm, locked: Any, q: np.ndarray, gamma: np.ndarray, good: np.n
         else:
             why = (f"the goal is on branch {branch} too, but the root continued from the start is not the goal's "
                    "(the branch has several roots along the line)" if on_branch else f"the goal is not on the start's branch {branch}")
+        why += " (the line's goal pose is taken as given: to reach it turned by a root γ, give T·R(γ))"
         return CartesianPath(False, f"the line ends at γ = {math.degrees(gamma[-1]):.4f}°, not on the goal pose: {why}",
                              **common, failed_waypoint=M - 1)
     return CartesianPath(True, f"{M} waypoints{on}, attitude within {math.degrees(common['attitude_deviation']):.3f}° "

@@ -27,9 +27,11 @@ from .geometry import Model, axis_lines, dh_from_lines, fk_gap
 #: short, still gets it) ...
 LAYOUT_TOL = 1e-9
 #: ... and get it if the model's FK then lies within this of the arm's own (m and rotation-matrix
-#: entries; :attr:`robot.geometry.Model.deviation`): a tenth of the FK check every IK result
-#: passes (:data:`robot.kinematics.EXACT_TOL` is 1e-9), so the closed form's answers stay exact.
-LAYOUT_ACCEPT = 1e-10
+#: entries; :attr:`robot.geometry.Model.deviation`), below the FK check every IK result passes
+#: (:data:`robot.kinematics.EXACT_TOL`, 1e-9): ROS-Industrial's UR10e, which writes π/2 as
+#: 1.570796327, lies 5.4e-10 from the UR layout. :func:`robot.ik.solve` polishes such an arm's
+#: solutions onto its own FK (to rounding); batched and γ results keep the model's ≤ 1e-9.
+LAYOUT_ACCEPT = 1e-9
 
 PI = math.pi
 TWO_PI = 2.0 * math.pi

@@ -17,8 +17,12 @@ import numpy as np
 from .branch import BRANCHES, PAPER_BRANCH, Branch
 from .checks import check_one_pose, check_pose_batch
 from .ik_closed import ik6_many, ik6_pose
+from .ik_numeric import LMOptions, least_squares
 from .kernels import LIMIT_TOL, TWO_PI, _to_limits
 from .spatial import invert
+
+#: Newton (LM) steps that take a near-layout arm's closed-form solution onto its own FK.
+POLISH = LMOptions(max_iter=6, tol=1e-15, lam0=1e-12)
 
 if TYPE_CHECKING:
     from .kinematics import Kinematics
@@ -157,6 +161,8 @@ def solve(arm: "Kinematics", T: Any) -> IKSolutions:
         return assemble(arm, q, neq, [None] * len(q), [False] * len(q), method)
     q, idx, sing, neq, simple = ik6_pose(arm._K, T)
     branch = tuple(BRANCHES[i] for i in idx.tolist())
+    if arm.model.deviation > 0.0 and len(q):  # a layout within rounding: onto the arm's own FK
+        q = least_squares(arm, T, q, options=POLISH)[0]
     if simple:  # the common case, kept lean: every solution has one representative inside the limits
         return IKSolutions(q, branch, sing, _NO_ROWS, (), method)
     return assemble(arm, q, neq, list(branch), sing.tolist(), method)

@@ -170,6 +170,7 @@ class Kinematics:
         *,
         base_link: str | None = None,
         tip_link: str | None = None,
+        base: Any = None,
         tool: Any = None,
         a_max: Any = None,
         j_max: Any = None,
@@ -184,9 +185,9 @@ class Kinematics:
         checked against the URDF chain's own FK at random q (to 1e-12 relative, else an error).
         Limits: positions and velocities from the URDF (a continuous joint gets ±180°; a missing
         velocity the default), acceleration and jerk from ``a_max``/``j_max`` (URDF has none); any
-        of them can be overridden. ``tool`` (4, 4) is an extra ``T_tip_tool``; the tool frame is
-        tip_link's otherwise. The chain, with its links' collision and visual geometry, is kept as
-        :attr:`urdf`.
+        of them can be overridden. ``base`` (4, 4) places base_link in the world (``T_world_base``);
+        ``tool`` (4, 4) is an extra ``T_tip_tool``; the tool frame is tip_link's otherwise. The
+        chain, with its links' collision and visual geometry, is kept as :attr:`urdf`.
         """
         from .urdf import load_urdf
 
@@ -194,6 +195,7 @@ class Kinematics:
         points, dirs, tip = chain.joint_lines()
         model = dh_from_lines(points, dirs, tip)
         extra = np.eye(4) if tool is None else check_transform(tool, "tool")
+        world = np.eye(4) if base is None else check_transform(base, "base")
         Q = np.random.default_rng(0).uniform(-math.pi, math.pi, (64, 6))
         gap = np.abs(chain_tool(model.dh.packed, model.base, model.tool, Q) - chain.fk(Q)).max()
         size = 1.0 + float(np.abs(points).sum())
@@ -209,7 +211,7 @@ class Kinematics:
         hi = np.array([j.upper if math.isfinite(j.upper) else math.pi for j in chain.joints])
         vel = np.array([j.velocity if math.isfinite(j.velocity) and j.velocity > 0 else 0.5 for j in chain.joints])
         kw = {k: v for k, v in dict(a_max=a_max, j_max=j_max).items() if v is not None}
-        return cls(dh=model.dh, base=model.base, tool=model.tool @ extra, q_min=lo if q_min is None else q_min,
+        return cls(dh=model.dh, base=world @ model.base, tool=model.tool @ extra, q_min=lo if q_min is None else q_min,
                    q_max=hi if q_max is None else q_max, v_max=vel if v_max is None else v_max,
                    name=name or chain.robot_name, joint_names=tuple(j.name for j in chain.joints), urdf=chain, **kw)
 

@@ -268,7 +268,7 @@ def test_nearly_parallel_axes(alpha2, method):
     rows = [list(r) for r in PUMA]
     rows[1][1] = alpha2
     arm = Arm.from_dh(rows)
-    assert arm.ik_method == method and arm.model.deviation <= 1e-10
+    assert arm.ik_method == method and arm.model.deviation <= 1e-9
     q = np.array([0.4, -0.7, 0.9, 0.3, 1.1, -0.5])
     s = arm.ik(arm.fk(q))
     assert np.abs(_wrapped(s.q - q)).max(axis=1).min() <= 1e-7
@@ -367,3 +367,33 @@ def test_general_arm_sweep_follows_the_solutions_and_its_roots_lie_on_them():
         near = [c for c in sw.curves if c.exists.any()
                 and np.nanmin(np.abs(_wrapped(c.q[np.abs(_wrapped(sw.gamma - r.gamma)) <= 0.02, 1] - theta)), initial=9.0) <= 0.05]
         assert near, math.degrees(r.gamma)
+
+
+def test_an_arm_within_rounding_of_the_ur_layout_gets_it_and_exact_solutions():
+    """ROS-Industrial's newer URDFs write π/2 as 1.570796327 (2e-10 long): the UR layout's model then
+    lies some 1e-10 from the arm; the closed form is kept and each solution polished onto the arm's FK."""
+    rows = [list(r) for r in UR5]
+    rows[0][1] = rows[3][1] = 1.570796327
+    arm = Arm.from_dh(rows)
+    assert arm.ik_method == "ur" and 1e-13 < arm.model.deviation <= 1e-9
+    for q in np.random.default_rng(8).uniform(-np.pi, np.pi, (50, 6)):
+        s = arm.ik(arm.fk(q))
+        dp, dr = pose_error(arm.fk(s.q), arm.fk(q))
+        assert dp.max() <= 1e-13 and dr.max() <= 1e-13
+        assert np.abs(_wrapped(s.q - q)).max(axis=1).min() <= 1e-9
+
+
+def test_a_urdf_arm_placed_by_a_base_transform(tmp_path):
+    from planner.loader import load_problem
+
+    src = (Path(__file__).resolve().parents[1] / "problems" / "ur5_urdf_lock2.toml").read_text()
+    urdf = str(ROOT_UR5)
+    text = src.replace('urdf = "urdf/example-robot-data/robots/ur_description/urdf/ur5_robot.urdf"', f'urdf = "{urdf}"')
+    text = text.replace("[robot.limits]", "[robot.base]\nposition_m = [0.1, 0.2, 0.3]\n\n[robot.limits]")
+    f = tmp_path / "placed.toml"
+    f.write_text(text)
+    p = load_problem(f)
+    plain = Arm.from_urdf(ROOT_UR5, tip_link="tool0")
+    q = np.array([0.3, -1.0, 1.2, -0.5, 0.7, 0.4])
+    np.testing.assert_allclose(p.arm.fk(q)[:3, 3], plain.fk(q)[:3, 3] + [0.1, 0.2, 0.3], atol=1e-14)
+    assert p.arm.ik_method == "ur"
