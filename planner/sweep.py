@@ -56,19 +56,25 @@ class GammaSweep:
     def to_dict(self, gamma_range: tuple[float, float] | None = None) -> dict[str, Any]:
         """JSON-ready report in degrees: the compensation ranges per branch (full turn and within
         ±γ_max) and every root; ``gamma_range`` [rad] (an envelope) marks the roots inside it."""
-        def deg(r: tuple[float, float] | None) -> list[float] | None:
-            return None if r is None else [math.degrees(r[0]), math.degrees(r[1])]
+        return sweep_report(self, [str(c.branch) for c in self.curves], gamma_range)
 
-        lo, hi = gamma_range if gamma_range is not None else (-math.inf, math.inf)
-        roots = [] if self.roots is None else list(self.roots.roots)
-        return {
-            "joint": self.joint, "axis": self.axis, "gamma_max_deg": math.degrees(self.gamma_max),
-            "locked_angle_deg": None if self.theta is None else math.degrees(self.theta),
-            "compensation_range_deg": {str(c.branch): deg(c.joint_range) for c in self.curves},
-            "compensation_range_within_deg": {str(c.branch): deg(c.joint_range_within) for c in self.curves},
-            "roots": [{"gamma_deg": math.degrees(r.gamma), "branch": str(r.branch), "q_deg": np.degrees(r.q).tolist(),
-                       "within_limits": bool(r.within_limits), "in_envelope": bool(lo <= r.gamma <= hi)} for r in roots],
-        }
+
+def sweep_report(sw: Any, names: list[str], gamma_range: tuple[float, float] | None) -> dict[str, Any]:
+    """A sweep's JSON-ready report in degrees, its curves under ``names`` (branches, or the general
+    arm's followed solutions)."""
+    def deg(r: tuple[float, float] | None) -> list[float] | None:
+        return None if r is None else [math.degrees(r[0]), math.degrees(r[1])]
+
+    lo, hi = gamma_range if gamma_range is not None else (-math.inf, math.inf)
+    roots = [] if sw.roots is None else list(sw.roots.roots)
+    return {
+        "joint": sw.joint, "axis": sw.axis, "gamma_max_deg": math.degrees(sw.gamma_max),
+        "locked_angle_deg": None if sw.theta is None else math.degrees(sw.theta),
+        "compensation_range_deg": {n: deg(c.joint_range) for n, c in zip(names, sw.curves)},
+        "compensation_range_within_deg": {n: deg(c.joint_range_within) for n, c in zip(names, sw.curves)},
+        "roots": [{"gamma_deg": math.degrees(r.gamma), "branch": str(r.branch), "q_deg": np.degrees(r.q).tolist(),
+                   "within_limits": bool(r.within_limits), "in_envelope": bool(lo <= r.gamma <= hi)} for r in roots],
+    }
 
 
 def _window_values(v: np.ndarray, win: np.ndarray) -> np.ndarray:

@@ -55,20 +55,10 @@ class GeneralSweep:
 
     def to_dict(self, gamma_range: tuple[float, float] | None = None) -> dict[str, Any]:
         """JSON-ready report in degrees, keyed like the closed forms' (curves in place of branches)."""
-        def deg(r: tuple[float, float] | None) -> list[float] | None:
-            return None if r is None else [math.degrees(r[0]), math.degrees(r[1])]
+        from .sweep import sweep_report
 
-        lo, hi = gamma_range if gamma_range is not None else (-math.inf, math.inf)
-        roots = [] if self.roots is None else list(self.roots.roots)
-        return {
-            "joint": self.joint, "axis": self.axis, "gamma_max_deg": math.degrees(self.gamma_max),
-            "locked_angle_deg": None if self.theta is None else math.degrees(self.theta),
-            "ik": "general (no IK branches: solutions followed along γ as curves)",
-            "compensation_range_deg": {c.label: deg(c.joint_range) for c in self.curves},
-            "compensation_range_within_deg": {c.label: deg(c.joint_range_within) for c in self.curves},
-            "roots": [{"gamma_deg": math.degrees(r.gamma), "branch": "None", "q_deg": np.degrees(r.q).tolist(),
-                       "within_limits": bool(r.within_limits), "in_envelope": bool(lo <= r.gamma <= hi)} for r in roots],
-        }
+        rep = sweep_report(self, [c.label for c in self.curves], gamma_range)
+        return {**rep, "ik": "general (no IK branches: solutions followed along γ as curves)"}
 
 
 def _range(v: np.ndarray) -> tuple[float, float] | None:
