@@ -60,7 +60,8 @@ def plan_plots(r: "PlanResult", od: io.OutputDir) -> list[str]:
         events, head = _events(r), _head(r)
         start = r.path_start
         plots.plot_tool_path(r.trajectory, p.arm, r.path.line if r.path else None, od.file("tool_path.png"),
-                             title=f"Tool path — {head}", events=events, line_start=start if start > 0 else None)
+                             title=f"Tool path — {head}", events=events, line_start=start if start > 0 else None,
+                             attitude_bound=p.planner.max_attitude_deviation)
         plots.plot_joint_motion(r.trajectory, p.arm, od.file("joint_motion.png"), title=f"Joint motion — {head}",
                                 events=events, locked_joint=p.joint)
         out += ["tool_path.png", "joint_motion.png"]

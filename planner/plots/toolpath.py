@@ -76,11 +76,12 @@ class _Path:
 def plot_tool_path(
     traj: JointTrajectory, arm: Arm, line: Any = None, path: str | Path | None = None, *,
     line_poses: np.ndarray | None = None, title: str | None = None, events: Mapping[str, float] | None = None,
-    line_start: float | None = None,
+    line_start: float | None = None, attitude_bound: float | None = None,
 ) -> Figure:
     """The tool against time [s] (paper Figs 12–13, 18–19): its position x, y, z [mm], its attitude as
     ZYX Euler angles [°], its distance from the straight line (in pm, nm, µm or mm, whichever reads)
-    and the angle [°] between its attitude and the slerped one (with the paper's 2° bound), beside
+    and the angle [°] between its attitude and the slerped one (with the problem's bound
+    ``attitude_bound`` [rad], its ``max_attitude_deviation``, else the paper's 2°), beside
     a 3-D view of the path and the line (equal scale); when motion comes before the line, a second
     3-D view shows the line alone, its ends marked.
 
@@ -105,7 +106,7 @@ def plot_tool_path(
         else [fig.add_subplot(grid[:, 2], projection="3d")]
     ax_p.set_xlim(tp.t[0], tp.t[-1])
     placers = _pose_panels(ax_p, ax_e, tp)
-    _error_panels(ax_d, ax_a, tp)
+    _error_panels(ax_d, ax_a, tp, None if attitude_bound is None else math.degrees(attitude_bound))
     for ax in (ax_p, ax_e, ax_d, ax_a):
         for _, te in ev:
             rule(ax, te, True, color="0.2", ls=":", lw=1.3, zorder=4)
@@ -191,8 +192,9 @@ def _pose_panels(ax_p: Axes, ax_e: Axes, tp: _Path) -> list[EdgeLabels]:
     return out
 
 
-def _error_panels(ax_d: Axes, ax_a: Axes, tp: _Path) -> None:
-    """The distance from the line and the angle to the slerped attitude against time, peaks circled."""
+def _error_panels(ax_d: Axes, ax_a: Axes, tp: _Path, bound_deg: float | None = None) -> None:
+    """The distance from the line and the angle to the slerped attitude against time, peaks circled;
+    the attitude's bound [°] (the problem's, else the paper's)."""
     t, mk = tp.t, "." if len(tp.t) < SPARSE else None
     dmax, amax = float(np.nanmax(tp.dist)), float(np.nanmax(tp.att))
     scale, dunit = length_unit(dmax)
@@ -202,10 +204,11 @@ def _error_panels(ax_d: Axes, ax_a: Axes, tp: _Path) -> None:
     ax_d.plot([t[kd]], [dmax * scale], "o", ms=5, mfc="none", mec=_PATH, zorder=5)
     ax_a.plot([t[ka]], [amax], "o", ms=5, mfc="none", mec="#9467bd", zorder=5)
     ax_d.set_ylim(0.0, max(dmax * scale, 1e-12) * 1.25 if dmax > 0 else 1.0)
-    off = amax < 0.25 * _PAPER_ATTITUDE_BOUND
-    ax_a.axhline(_PAPER_ATTITUDE_BOUND, color="k", ls="--", lw=1.0,
-                 label=f"paper's bound {num(_PAPER_ATTITUDE_BOUND, 1)}{DEG}" + (" (above, off the scale)" if off else ""))
-    ax_a.set_ylim(0.0, max(amax, 1e-9) * 1.3 if off else max(amax, _PAPER_ATTITUDE_BOUND) * 1.15)
+    bound = _PAPER_ATTITUDE_BOUND if bound_deg is None else bound_deg
+    name = "paper's bound" if bound_deg is None else "allowed (max_attitude_deviation)"
+    off = amax < 0.25 * bound
+    ax_a.axhline(bound, color="k", ls="--", lw=1.0, label=f"{name} {num(bound, 1)}{DEG}" + (" (above, off the scale)" if off else ""))
+    ax_a.set_ylim(0.0, max(amax, 1e-9) * 1.3 if off else max(amax, bound) * 1.15)
     if tp.k0 > 0:
         t0, t1 = t[0], t[tp.k0]
         for ax in (ax_d, ax_a):
@@ -218,7 +221,7 @@ def _error_panels(ax_d: Axes, ax_a: Axes, tp: _Path) -> None:
     ax_a.set_title(f"Off the slerped attitude: max {sig(amax)}{DEG} at {num(t[ka], 2)} {SEC}", fontsize=10, y=1.0)
     style(ax_d, f"time [{SEC}]", f"distance [{dunit}]")
     style(ax_a, f"time [{SEC}]", f"angle [{DEG}]")
-    ax_a.legend(fontsize=8, loc=quiet_corner(ax_a, [(t, tp.att), (t, np.full(len(t), _PAPER_ATTITUDE_BOUND))]),
+    ax_a.legend(fontsize=8, loc=quiet_corner(ax_a, [(t, tp.att), (t, np.full(len(t), bound))]),
                 framealpha=0.85)
 
 
