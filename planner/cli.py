@@ -79,6 +79,8 @@ def _parser() -> argparse.ArgumentParser:
 
 
 def _out(p: argparse.ArgumentParser) -> None:
+    p.add_argument("-v", "--verbose", action="store_true", default=argparse.SUPPRESS,
+                   help="log each planning stage to stderr (as ftplan -v COMMAND)")
     p.add_argument("-o", "--out", help="output directory (default: ftplan-out/<problem name>); "
                    "the run replaces all of its kind's files there")
 
