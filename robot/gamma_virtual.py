@@ -57,7 +57,8 @@ class VirtualChain:
         self.check = self._fk_gap()
 
     def _fk_gap(self) -> float:
-        """How far the chain's FK lies from the arm's (relative; rounding only) at random joints."""
+        """How far [m, rotation entries] the chain's FK lies from the arm's at random joints (rounding, unless
+        nearly parallel axes make its DH ill-conditioned; every root is FK-checked against the arm anyway)."""
         rng = np.random.default_rng(0)
         Q = rng.uniform(-math.pi, math.pi, (16, 6))
         full = np.insert(Q[:, :5], self.joint - 1, self.angle, axis=1)
