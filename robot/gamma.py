@@ -469,16 +469,16 @@ def _branch_roots(K, A, ax, b, j, th_dh, g, qj, ok, periodic, tol):
             if sgn * fm < 0.0:
                 out.append(_root(K, A, ax, b, j, th_dh, lo[0], gm, lo[1], fm, tol))
                 out.append(_root(K, A, ax, b, j, th_dh, gm, hi[0], fm, hi[1], tol))
-    # Local extrema of |d| at a node whose two intervals are smooth pieces of the curve, that a
-    # parabola through the neighbours says could reach zero: tangencies and close pairs of roots.
-    smooth = both & ~fast
+    # Local extrema of |d| at a node where the branch exists on both sides (a side may move fast: a
+    # sharp peak by the wrist singularity), that a parabola through the neighbours says could reach
+    # zero: tangencies and close pairs of roots.
     if periodic:
         left = np.roll(idx, 1)  # interval ending at node k (= idx[k])
         k, km, kp = idx, (idx - 1) % n, nxt
-        okk = smooth & smooth[left]
+        okk = both & both[left]  # a fast side too: a sharp peak by the wrist singularity can dip through θ
     else:
         k, km, kp = idx[1:], idx[:-1], nxt[1:]
-        okk = smooth[1:] & smooth[:-1]
+        okk = both[1:] & both[:-1]
     dm, d0, dp = d[km], d[k], d[kp]
     curv = np.abs(dm - 2.0 * d0 + dp)
     cand = (okk & (d0 != 0.0) & (np.sign(dm) == np.sign(d0)) & (np.sign(dp) == np.sign(d0))
@@ -508,6 +508,11 @@ def _interval_roots(K, A, ax, b, j, th_dh, ga, gb, da, db, tol, depth):
                     + _interval_roots(K, A, ax, b, j, th_dh, m, gb, dm, db, tol, depth + 1))
     if da == 0.0 or (da * db < 0.0 and abs(db - da) < PI):
         return [_root(K, A, ax, b, j, th_dh, ga, gb, da, db, tol)]
+    if da * db > 0.0 and min(abs(da), abs(db)) <= MAX_STEP:  # a close pair may dip through zero inside
+        sgn = 1.0 if da > 0.0 else -1.0
+        gm, fm = _extremum(K, A, ax, b, j, th_dh, ga, gb, sgn)
+        if sgn * fm < 0.0:
+            return [_root(K, A, ax, b, j, th_dh, ga, gm, da, fm, tol), _root(K, A, ax, b, j, th_dh, gm, gb, fm, db, tol)]
     return []
 
 

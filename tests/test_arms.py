@@ -397,3 +397,24 @@ def test_a_urdf_arm_placed_by_a_base_transform(tmp_path):
     q = np.array([0.3, -1.0, 1.2, -0.5, 0.7, 0.4])
     np.testing.assert_allclose(p.arm.fk(q)[:3, 3], plain.fk(q)[:3, 3] + [0.1, 0.2, 0.3], atol=1e-14)
     assert p.arm.ik_method == "ur"
+
+
+def test_gamma_roots_by_a_sharp_peak_near_the_wrist_singularity():
+    """The paper arm, joint 5 locked, along a line near a singular configuration (tests/data/
+    line_near_singular.json): q5(γ) rises to a sharp peak between two grid nodes and dips through θ
+    there — a close pair of roots the search used to miss when a side of the peak moved fast. The
+    closed form's roots now equal the virtual-joint chain's at every waypoint."""
+    import json
+
+    from planner.line import line_poses
+    from robot.gamma_virtual import VirtualChain
+
+    case = json.loads((Path(__file__).parent / "data" / "line_near_singular.json").read_text())
+    arm = Arm.paper()
+    theta = case["locked_angle_rad"]
+    W = line_poses(arm.fk(np.array(case["q_start_rad"])), np.array(case["T_goal"]), 100)
+    chain = VirtualChain(arm, 5, theta)
+    for i in range(0, len(W), 3):
+        ours = sorted(arm.lock(5, theta).solve_gamma(W[i]).gamma)
+        ref = sorted(chain.roots(W[i]).gamma)
+        assert len(ours) == len(ref) and np.allclose(ours, ref, atol=1e-7), (i, np.degrees(ours), np.degrees(ref))
