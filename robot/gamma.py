@@ -570,6 +570,16 @@ def continue_gamma(K, A, axis, b, j, th_dh, g0, step, max_step, tol):
                     if not found or abs(gr - g) < abs(g_new - g):
                         g_new = gr
                     found = True
+                elif okb and abs(fb - f0) < PI:  # no sign change: a close pair may dip through θ in between
+                    s0 = 1.0 if f0 > 0.0 else -1.0
+                    lo, hi = (g, gb) if sgn > 0 else (gb, g)
+                    gm, fm = _extremum(K, A[i], axis, b, j, th_dh, lo, hi, s0)
+                    if s0 * fm < 0.0:  # the root of the pair nearer g
+                        a, c, fa, fc = (g, gm, f0, fm) if sgn > 0 else (gm, g, fm, f0)
+                        gr, fr = _refine(K, A[i], axis, b, j, th_dh, a, c, fa, fc, tol)
+                        if not found or abs(gr - g) < abs(g_new - g):
+                            g_new = gr
+                        found = True
             h *= 2.0
         if not found:
             return out, okm
