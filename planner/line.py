@@ -160,20 +160,42 @@ def cartesian_line(
 
 def _line_on_branch(arm: Arm, locked: Any, q_start: np.ndarray, q_ik: np.ndarray, W: np.ndarray, T_goal: np.ndarray,
                     axis: str, branch: Branch, jump_threshold: float, gamma_step: float, gamma_search: float) -> CartesianPath:
-    """The line on one branch: γ continued waypoint by waypoint, joints unwrapped, then checked."""
+    """The line from one branch: γ continued waypoint by waypoint, joints unwrapped, then checked.
+    Where the branch's root ends on a singular set that the joints pass through continuously (an
+    elbow stretched, a wrist at s5 = 0), the line goes on from the root of another branch whose
+    joints lie within ``jump_threshold`` of the last waypoint's (:func:`_switch`)."""
     b = BRANCHES.index(branch)
     j = locked.index
     th_dh = arm.kernel_angle(locked.joint, locked.angle)
     A = np.ascontiguousarray(arm._base_inv @ W[1:])
-    g, ok = continue_gamma(arm._K, A, AXES[axis], b, j, th_dh, 0.0, gamma_step, gamma_search, TOL)
-    gamma = np.r_[0.0, g]
-    q = np.full((len(W), 6), np.nan)
+    M = len(W)
+    gamma = np.full(M, np.nan)
+    gamma[0] = 0.0
+    q = np.full((M, 6), np.nan)
     q[0] = q_start if np.array_equal(q_ik, q_start) else q_ik
-    good = np.r_[True, ok]
-    for i in np.flatnonzero(good)[1:]:
-        qd, _ = branch_at(arm._K, A[i - 1], AXES[axis], b, gamma[i])
-        q[i] = q[i - 1] + angle_diff(arm.kernel_joints(qd), q[i - 1])  # continuous, not wrapped
-        q[i, j] = locked.angle
+    good = np.zeros(M, bool)
+    good[0] = True
+    k, g0 = 1, 0.0
+    while k < M:
+        g, ok = continue_gamma(arm._K, A[k - 1:], AXES[axis], b, j, th_dh, g0, gamma_step, gamma_search, TOL)
+        n = len(ok) if ok.all() else int(np.argmin(ok))
+        for i in range(k, k + n):
+            qd, _ = branch_at(arm._K, A[i - 1], AXES[axis], b, g[i - k])
+            q[i] = q[i - 1] + angle_diff(arm.kernel_joints(qd), q[i - 1])  # continuous, not wrapped
+            q[i, j] = locked.angle
+            gamma[i], good[i] = g[i - k], True
+        k += n
+        if k >= M:
+            break
+        sw = _switch(locked, W[k], q[k - 1], float(gamma[k - 1]), b, axis, jump_threshold, gamma_search)
+        if sw is None:
+            break
+        b, gamma[k], qk = sw
+        q[k] = q[k - 1] + angle_diff(qk, q[k - 1])
+        q[k, j] = locked.angle
+        good[k] = True
+        g0, k = float(gamma[k]), k + 1
+    branch = BRANCHES[b]  # the branch the line ends on (the goal's)
     pre = None
     if not np.array_equal(q[0], q_start):  # the wrist singularity: turn θ4, θ6 together first
         pre = _self_motion(arm, q_start, q[1] if good[1] else q[0], j, jump_threshold)
@@ -188,6 +210,20 @@ def _on_a_branch(arm: Arm, q: np.ndarray) -> bool:
     """Whether ``q (6,)`` is one of its own pose's IK solutions (to 1e-6 rad)."""
     sols = arm.ik(arm.fk(q))
     return bool(len(sols.q)) and float(np.abs(angle_diff(sols.q, q)).max(axis=1).min()) <= 1e-6
+
+
+def _switch(locked: Any, W: np.ndarray, q_prev: np.ndarray, g_prev: float, b: int, axis: str, jump: float,
+            search: float) -> tuple[int, float, np.ndarray] | None:
+    """At the waypoint ``W`` where branch ``b``'s root ends: the root of another branch within
+    ±``search`` of ``g_prev`` whose joints lie nearest ``q_prev`` and within ``jump`` [rad] of them,
+    as ``(branch index, γ, q)``, else None."""
+    roots = locked.solve_gamma(W, axis, gamma_range=(g_prev - search, g_prev + search)).roots
+    near = [(float(np.abs(angle_diff(r.q, q_prev)).max()), r) for r in roots
+            if r.branch is not None and BRANCHES.index(r.branch) != b and r.within_limits]
+    d, r = min(near, key=lambda x: x[0], default=(math.inf, None))
+    if r is None or d > jump:
+        return None
+    return BRANCHES.index(r.branch), g_prev + math.remainder(r.gamma - g_prev, 2 * math.pi), r.q
 
 
 def _line_tracked(arm: Arm, locked: Any, q_start: np.ndarray, W: np.ndarray, T_goal: np.ndarray, axis: str,

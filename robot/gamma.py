@@ -542,6 +542,8 @@ def continue_gamma(K, A, axis, b, j, th_dh, g0, step, max_step, tol):
     From ``g0`` (a root of the pose before ``A[0]``), for each pose find the root of
     wrap(q_j(γ) − θ) = 0 on branch ``b`` nearest the previous one: bracket on [γ − h, γ] and
     [γ, γ + h] for h = ``step``, 2·step, … up to ``max_step`` [rad], refine (Illinois) to ``tol``.
+    Of two roots found (one a side, or a close pair), the one whose joints lie nearest the previous
+    waypoint's is taken (near a fold the root nearest in γ can be the other one of the pair).
     Returns ``gamma (M,)`` and ``ok (M,)``; after the first failure the rest stay NaN / False.
     """
     P = _unpack(K)[0]
@@ -552,12 +554,15 @@ def continue_gamma(K, A, axis, b, j, th_dh, g0, step, max_step, tol):
     Tk = np.empty((4, 4))
     R = np.empty((3, 3))
     q = np.empty(6)
+    qp = np.empty(6)
     g = g0
+    _resid(P, A[0], Tinv, axis, g, b, j, th_dh, Tk, R, qp)  # the joints to continue from (near enough)
     for i in range(M):
         f0, ok0 = _resid(P, A[i], Tinv, axis, g, b, j, th_dh, Tk, R, q)
         if not ok0:
             return out, okm
         g_new = g
+        d_new = np.inf
         found = abs(f0) <= tol
         h = step
         while not found and h <= max_step:
@@ -567,23 +572,36 @@ def continue_gamma(K, A, axis, b, j, th_dh, g0, step, max_step, tol):
                 if okb and f0 * fb <= 0.0 and abs(fb - f0) < PI:
                     lo, hi, flo, fhi = (g, gb, f0, fb) if sgn > 0 else (gb, g, fb, f0)
                     gr, fr = _refine(K, A[i], axis, b, j, th_dh, lo, hi, flo, fhi, tol)
-                    if not found or abs(gr - g) < abs(g_new - g):
-                        g_new = gr
+                    dr = _joint_gap(P, A[i], Tinv, axis, gr, b, Tk, R, q, qp)
+                    if not found or dr < d_new:
+                        g_new, d_new = gr, dr
                     found = True
                 elif okb and abs(fb - f0) < PI:  # no sign change: a close pair may dip through θ in between
                     s0 = 1.0 if f0 > 0.0 else -1.0
-                    lo, hi = (g, gb) if sgn > 0 else (gb, g)
+                    lo, hi, flo, fhi = (g, gb, f0, fb) if sgn > 0 else (gb, g, fb, f0)
                     gm, fm = _extremum(K, A[i], axis, b, j, th_dh, lo, hi, s0)
-                    if s0 * fm < 0.0:  # the root of the pair nearer g
-                        a, c, fa, fc = (g, gm, f0, fm) if sgn > 0 else (gm, g, fm, f0)
-                        gr, fr = _refine(K, A[i], axis, b, j, th_dh, a, c, fa, fc, tol)
-                        if not found or abs(gr - g) < abs(g_new - g):
-                            g_new = gr
-                        found = True
+                    if s0 * fm < 0.0:  # both roots of the pair
+                        for a, c, fa, fc in ((lo, gm, flo, fm), (gm, hi, fm, fhi)):
+                            gr = _refine(K, A[i], axis, b, j, th_dh, a, c, fa, fc, tol)[0]
+                            dr = _joint_gap(P, A[i], Tinv, axis, gr, b, Tk, R, q, qp)
+                            if not found or dr < d_new:
+                                g_new, d_new = gr, dr
+                            found = True
             h *= 2.0
         if not found:
             return out, okm
         g = g_new
+        _resid(P, A[i], Tinv, axis, g, b, j, th_dh, Tk, R, qp)
         out[i] = g
         okm[i] = True
     return out, okm
+
+
+@njit
+def _joint_gap(P, A, Tinv, axis, g, b, Tk, R, q, qp):
+    """The largest joint change [rad] from ``qp`` to branch b's joints at γ = g (q: scratch)."""
+    _resid(P, A, Tinv, axis, g, b, 0, 0.0, Tk, R, q)
+    d = 0.0
+    for k in range(6):
+        d = max(d, abs(_wrapd(q[k] - qp[k])))
+    return d

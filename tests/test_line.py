@@ -108,8 +108,37 @@ def test_a_start_at_the_wrist_singularity_plans(arm):
     assert "the path (reorient, then line)" in r.summary()  # the reorient is not counted as the line
 
 
-def test_a_singular_start_with_a_wrist_joint_locked_says_why(arm):
+def test_a_singular_start_with_a_wrist_joint_locked_leaves_on_the_other_wrist_branch(arm):
+    """Start at s5 = 0 with joint 4 locked: θ4 cannot turn to the split its own branch leaves with,
+    but the other wrist branch, whose joints are continuous with the start there, can take the line
+    (a branch switch through the singular set; this used to be refused)."""
     q0 = np.array([0.42581, -0.14345, 1.36639, -2.34827, 0.0, -0.62878])
-    d = np.array([0.1, 0.25888, -0.17569, 0.0, -0.1211, 0.14505])  # joint 4 locked: θ4 cannot turn
+    d = np.array([0.1, 0.25888, -0.17569, 0.0, -0.1211, 0.14505])
     line = cartesian_line(arm, 4, q0, arm.fk(q0 + d), n=60)
-    assert not line.success and ("wrist singularity" in line.reason or "waypoint" in line.reason), line.reason
+    assert line.success, line.reason
+    assert np.all(line.q[:, 3] == q0[3]) and line.max_joint_step <= 0.2
+    dp, dr = pose_error(arm.fk(line.q), line.targets)
+    assert dp.max() <= 1e-9 and dr.max() <= 1e-9
+    assert np.abs(line.q[0] - q0).max() <= 0.2  # it starts where the arm is
+
+
+def test_the_near_singular_line_plans():
+    """Issue 12's case (tests/data/line_near_singular.json): the paper arm, joint 5 locked, a line that
+    exists (the witness: exact roots at every 1%, |γ| ≤ 2.66°) and passes near a singular
+    configuration, where the branch's two roots fold (a close pair) and the line crosses from one IK
+    branch to another with the joints continuous. It used to fail at waypoint 23."""
+    import json
+    from pathlib import Path
+
+    from robot import Arm
+
+    case = json.loads((Path(__file__).parent / "data" / "line_near_singular.json").read_text())
+    arm = Arm.paper()
+    q0 = np.array(case["q_start_rad"])
+    line = cartesian_line(arm, 5, q0, np.array(case["T_goal"]))
+    assert line.success, line.reason
+    assert math.degrees(line.attitude_deviation) <= case["witness_max_abs_gamma_deg"] + 1e-3
+    assert line.max_joint_step <= 0.05 and np.all(line.q[:, 4] == q0[4])
+    dp, dr = pose_error(arm.fk(line.q), line.targets)
+    assert dp.max() <= 1e-9 and dr.max() <= 1e-9
+    np.testing.assert_allclose(line.q[-1], case["witness"]["q_rad"][-1], atol=1e-9)
