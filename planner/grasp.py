@@ -35,6 +35,7 @@ import casadi as ca
 import numpy as np
 
 from robot import Arm, Branch
+from robot.branch import on_branch
 from robot.checks import check_joint_number, check_one_pose, check_scalar
 from robot.errors import InputError
 from robot.spatial import AXES, angle_diff
@@ -50,10 +51,6 @@ SAME = 1e-7
 SAME_CONFIGURATION = 0.5
 
 
-
-def on_branch(branch: Branch | None) -> str:
-    """`` on branch S+E-W+`` for a closed-form arm's IK branch, ``""`` for an arm with none (general IK)."""
-    return "" if branch is None else f" on branch {branch}"
 
 @dataclass(frozen=True, eq=False)
 class GraspCandidate:

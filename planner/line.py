@@ -19,6 +19,7 @@ from typing import Any
 import numpy as np
 
 from robot import BRANCHES, Arm, Branch
+from robot.branch import on_branch
 from robot.checks import check_joints, check_one_pose, check_scalar
 from robot.errors import InputError
 from robot.gamma import AXES, branch_at, continue_gamma
@@ -149,12 +150,18 @@ def cartesian_line(
         raise InputError(f"n: expected 1 to {MAX_WAYPOINTS:,} interior points, got {n:,}"
                          + (f" (max_step {max_step * 1e3:.4g} mm on a {length * 1e3:.4g} mm line)" if max_step else ""))
     W = line_poses(T_start, T_goal, int(n))
-    if not arm.closed_form or (arm.ik_method == "ur" and not _on_a_branch(arm, q_start)):
-        # no branches, or a UR start at its wrist singularity (θ5 = 0: axes 2, 3, 4 and 6 parallel,
-        # a self-motion of four joints that no branch's split matches): follow the roots by their joints
+    if not arm.closed_form:  # no branches: follow the roots by their joints
+        return _line_tracked(arm, locked, q_start, W, T_goal, axis, jump_threshold, gamma_search)
+    try:
+        starts = start_branches(arm, q_start)
+    except InputError:
+        if arm.ik_method != "ur":
+            raise
+        # a UR start at its wrist singularity (θ5 = 0: axes 2, 3, 4 and 6 parallel, a self-motion of
+        # four joints that no branch's split matches): follow the roots by their joints
         return _line_tracked(arm, locked, q_start, W, T_goal, axis, jump_threshold, gamma_search)
     tried = [_line_on_branch(arm, locked, q_start, q_ik, W, T_goal, axis, b, jump_threshold, gamma_step, gamma_search)
-             for b, q_ik in start_branches(arm, q_start)]
+             for b, q_ik in starts]
     return next((r for r in tried if r.success), tried[0])
 
 
@@ -206,12 +213,6 @@ def _line_on_branch(arm: Arm, locked: Any, q_start: np.ndarray, q_ik: np.ndarray
     return line if pre is None or len(pre) < 2 else replace(line, reorient=pre)
 
 
-def _on_a_branch(arm: Arm, q: np.ndarray) -> bool:
-    """Whether ``q (6,)`` is one of its own pose's IK solutions (to 1e-6 rad)."""
-    sols = arm.ik(arm.fk(q))
-    return bool(len(sols.q)) and float(np.abs(angle_diff(sols.q, q)).max(axis=1).min()) <= 1e-6
-
-
 def _switch(locked: Any, W: np.ndarray, q_prev: np.ndarray, g_prev: float, b: int, axis: str, jump: float,
             search: float) -> tuple[int, float, np.ndarray] | None:
     """At the waypoint ``W`` where branch ``b``'s root ends: the root of another branch within
@@ -231,9 +232,7 @@ def _line_tracked(arm: Arm, locked: Any, q_start: np.ndarray, W: np.ndarray, T_g
     """The line of an arm with no closed form (no branches to continue on): at each waypoint every
     exact root within ±``gamma_search`` of the previous γ (the virtual-joint chain,
     :mod:`robot.gamma_virtual`), the one whose joints lie nearest the previous waypoint's."""
-    from robot.gamma_virtual import VirtualChain  # the general solver loads only for arms that need it
-
-    chain = VirtualChain(arm, locked.joint, locked.angle, axis)
+    chain = locked.virtual_chain(axis)
     M, j = len(W), locked.index
     q = np.full((M, 6), np.nan)
     gamma = np.full(M, np.nan)
@@ -285,7 +284,7 @@ def _checked(arm: Arm, locked: Any, q: np.ndarray, gamma: np.ndarray, good: np.n
     """The line's verdict: every waypoint reached, inside the limits, no joint jump, the goal reached.
     ``branch`` None: an arm with no closed form (roots tracked by their joints, not by branch)."""
     M = len(W)
-    on = f" on branch {branch}" if branch is not None else ""
+    on = on_branch(branch)
     targets = W @ np.stack([rot_axis(axis, x) if np.isfinite(x) else np.eye(4) for x in gamma])
     n_ok = int(np.argmin(good)) if not good.all() else M
     steps = np.abs(np.diff(q[:n_ok], axis=0)).max(axis=1) if n_ok > 1 else np.zeros(0)
@@ -315,12 +314,12 @@ def _checked(arm: Arm, locked: Any, q: np.ndarray, gamma: np.ndarray, good: np.n
                              "(a singularity the branch crosses: then no straight line does)", **common,
                              failed_waypoint=k)
     if abs(gamma[-1]) > 1e-9 or pose_error(arm.fk(q[-1]), T_goal)[0] > 1e-9:
-        on_branch = any(r.branch == branch and abs(r.gamma) <= 1e-9 for r in locked.solve_gamma(T_goal, axis).roots)
+        goal_on_it = any(r.branch == branch and abs(r.gamma) <= 1e-9 for r in locked.solve_gamma(T_goal, axis).roots)
         if branch is None:
             why = "the roots followed from the start lead to another pose"
         else:
             why = (f"the goal is on branch {branch} too, but the root continued from the start is not the goal's "
-                   "(the branch has several roots along the line)" if on_branch else f"the goal is not on the start's branch {branch}")
+                   "(the branch has several roots along the line)" if goal_on_it else f"the goal is not on the start's branch {branch}")
         why += " (the line's goal pose is taken as given: to reach it turned by a root γ, give T·R(γ))"
         return CartesianPath(False, f"the line ends at γ = {math.degrees(gamma[-1]):.4f}°, not on the goal pose: {why}",
                              **common, failed_waypoint=M - 1)
@@ -335,7 +334,7 @@ def _best_orientation_error(locked, W: np.ndarray, axis: str) -> tuple[float, st
     roots = locked.solve_gamma(W, axis).roots
     if roots:
         best = min(roots, key=lambda r: abs(r.gamma))
-        on = f" on branch {best.branch}" if best.branch is not None else ""
+        on = on_branch(best.branch)
         if abs(best.gamma) < 1e-9:
             return 0.0, f"as it is{on}"
         return abs(best.gamma), f"by turning {math.degrees(best.gamma):.3g}°{on}"

@@ -30,11 +30,12 @@ from typing import Any
 import numpy as np
 
 from robot import Arm
+from robot.branch import on_branch
 from robot.checks import check_joint_number, check_joints, check_one_pose
 from robot.errors import InputError
 
 from .envelope import Envelope
-from .grasp import GraspCandidate, GraspResult, on_branch
+from .grasp import GraspCandidate, GraspResult
 from .paths import PathResult, strategies
 from .problem import Failure, Goal, PlannerOptions, Problem
 from .result import Attempt, PlanResult

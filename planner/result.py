@@ -9,6 +9,8 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from robot.branch import on_branch
+
 from .status import Stage, Status
 from .verify import PlanRecord, Verification
 
@@ -36,7 +38,7 @@ class Attempt:
 
     def describe(self) -> str:
         c = self.candidate
-        return f"γ = {math.degrees(c.gamma):.4f}°{'' if c.branch is None else f' on {c.branch}'} by {self.strategy} fails: {self.reason}"
+        return f"γ = {math.degrees(c.gamma):.4f}°{on_branch(c.branch)} by {self.strategy} fails: {self.reason}"
 
     def to_dict(self) -> dict[str, Any]:
         return {"candidate": self.index, "gamma_rad": self.candidate.gamma, "branch": str(self.candidate.branch),

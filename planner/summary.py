@@ -6,6 +6,8 @@ import math
 from importlib import metadata
 from typing import TYPE_CHECKING, Any
 
+from robot.branch import on_branch
+
 from .units import length
 
 if TYPE_CHECKING:
@@ -36,7 +38,7 @@ def summary(r: "PlanResult") -> str:
         return "\n".join(lines)
     assert r.grasp is not None and r.candidate is not None and r.trajectory is not None and r.acceptance is not None
     c, fig, rep = r.candidate, r.acceptance.figures, r.report
-    lines.append(f"  grasp   : γ = {math.degrees(c.gamma):.4f}°{'' if c.branch is None else f' on branch {c.branch}'}"
+    lines.append(f"  grasp   : γ = {math.degrees(c.gamma):.4f}°{on_branch(c.branch)}"
                  + (f", slide {c.slide * 1e3:.1f} mm" if c.slide else "")
                  + (f", tilt {math.degrees(math.hypot(*c.tilt)):.3f}°" if any(c.tilt) else "")
                  + (f", clearance {c.clearance * 1e3:.1f} mm" if c.clearance is not None else "")

@@ -27,6 +27,12 @@ class Branch(NamedTuple):
         return f"S{f(self.shoulder)}E{f(self.elbow)}W{f(self.wrist)}"
 
 
+def on_branch(branch: Branch | None) -> str:
+    """``" on branch S+E-W+"`` for a closed form's IK branch, ``""`` for none (an arm solved by the
+    general solver has no branches): the phrase every message puts after a γ or a failure."""
+    return "" if branch is None else f" on branch {branch}"
+
+
 #: The 8 branches in the order of :attr:`IKBatch.q`'s second axis.
 BRANCHES: tuple[Branch, ...] = tuple(Branch(*(int(v) for v in row)) for row in BRANCH_SIGNS)
 PAPER_BRANCH = Branch(-1, 1, -1)

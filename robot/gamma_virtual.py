@@ -20,7 +20,6 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from .branch import Branch
-from .dh import chain_tool
 from .gamma import GammaRoot, GammaRoots
 from .geometry import Model, dh_from_lines
 from .ik import to_limits
@@ -49,23 +48,10 @@ class VirtualChain:
         points = np.vstack([F[free, :3, 3], tip[:3, 3]])
         dirs = np.vstack([F[free, :3, 2] * arm.dh.direction[free, None], tip[:3, AXES[axis]]])
         self.model: Model = dh_from_lines(points, dirs, tip)
-        self.free = np.array(free)
         self.twin = _coaxial(points[4], dirs[4], tip[:3, 3], tip[:3, AXES[axis]], float(np.abs(points).sum()) + 1.0)
         self.last = free[-1]
         self.solver = GeneralSolver(self.model.dh.packed[:, :3])
         self._frames = (invert(self.model.base), invert(self.model.tool))
-        self.check = self._fk_gap()
-
-    def _fk_gap(self) -> float:
-        """How far [m, rotation entries] the chain's FK lies from the arm's at random joints (rounding, unless
-        nearly parallel axes make its DH ill-conditioned; every root is FK-checked against the arm anyway)."""
-        rng = np.random.default_rng(0)
-        Q = rng.uniform(-math.pi, math.pi, (16, 6))
-        full = np.insert(Q[:, :5], self.joint - 1, self.angle, axis=1)
-        T_arm = self.arm.fk(full) @ rot_axis(self.axis, Q[:, 5])
-        m = self.model
-        T_v = chain_tool(m.dh.packed, m.base, m.tool, Q)
-        return float(np.abs(T_arm - T_v).max())
 
     def roots(self, T: np.ndarray, gamma_range: tuple[float, float] = (-math.pi, math.pi)) -> GammaRoots:
         """Every root γ in ``gamma_range`` [rad] of the target ``T (4, 4)``, sorted by |γ|; each

@@ -226,7 +226,7 @@ class Kinematics:
         cf = self._closed_form
         return None if cf is None else cf[1]
 
-    @property
+    @cached_property
     def model(self) -> Model:
         """The standard-DH description the IK works in: the arm's axes rewritten in the closed form's
         layout (:func:`robot.family.closed_form_model`), else the arm's own table."""

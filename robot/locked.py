@@ -16,7 +16,7 @@ solution is one of them — with that joint then set bit-exact and FK checked.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -32,6 +32,7 @@ from .kinematics import EXACT_TOL
 from .spatial import distinct_rows, pose_error
 
 if TYPE_CHECKING:
+    from .gamma_virtual import VirtualChain
     from .kinematics import Kinematics
 
 __all__ = ["EXACT_TOL", "Closest", "LockedIKResult", "LockedIKBatch", "LockedArm"]
@@ -107,6 +108,18 @@ class LockedArm:
     arm: "Kinematics"
     joint: int
     angle: float
+    #: The virtual-joint chains built so far, one per free axis (:meth:`virtual_chain`).
+    _chains: dict[str, "VirtualChain"] = field(default_factory=dict, init=False, repr=False)
+
+    def virtual_chain(self, axis: str = "x") -> "VirtualChain":
+        """The 6R chain of the five healthy joints and a turn about the tool's ``axis``
+        (:mod:`robot.gamma_virtual`), built once per axis: its general solver's per-arm work
+        (~10 ms) is not repeated for every target."""
+        if axis not in self._chains:
+            from .gamma_virtual import VirtualChain
+
+            self._chains[axis] = VirtualChain(self.arm, self.joint, self.angle, axis)
+        return self._chains[axis]
 
     @property
     def index(self) -> int:
@@ -220,9 +233,7 @@ class LockedArm:
             raise InputError(f"axis: expected one of 'x', 'y', 'z' (the tool's free axis), got {echo(axis)}")
         lo, hi = _gamma_range(gamma_range)
         if not self.arm.closed_form:  # every root at once through the virtual-joint chain
-            from .gamma_virtual import VirtualChain
-
-            return VirtualChain(self.arm, self.joint, self.angle, axis).roots(T, (lo, hi))
+            return self.virtual_chain(axis).roots(T, (lo, hi))
         if isinstance(grid, bool) or not isinstance(grid, (int, np.integer)) or not 8 <= int(grid) <= 10**6:
             raise InputError(f"grid: expected an integer from 8 to 10⁶ (intervals over the full turn), got {echo(grid)}")
         return solve_gamma(self.arm, self.joint, self.angle, T, axis, gamma_range=(lo, hi), grid=int(grid),
