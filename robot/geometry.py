@@ -7,7 +7,7 @@ sign pattern of its twists. :func:`axis_lines` reads the axes of any arm at q = 
 asks for — each joint's z axis turned the way the form wants (which may reverse the joint: its
 ``direction`` becomes −1) and each common normal's sense picked so the twists get the form's signs.
 The result describes the same arm exactly: FK of both agree to rounding (checked by the caller,
-:func:`same_arm`).
+:func:`fk_gap`).
 
 Frames (standard DH): frame i−1 has z along joint i's axis; x_i is the common normal from axis i to
 axis i+1, the origin of frame i where it meets axis i+1. Where two axes are parallel the normal is
@@ -137,8 +137,3 @@ def fk_gap(m1: Model, m2: Model, *, samples: int = 32, seed: int = 0) -> float:
     T1 = chain_tool(m1.dh.packed, m1.base, m1.tool, Q)
     T2 = chain_tool(m2.dh.packed, m2.base, m2.tool, Q)
     return float(max(np.abs(T1[:, :3, :3] - T2[:, :3, :3]).max(), np.abs(T1[:, :3, 3] - T2[:, :3, 3]).max()))
-
-
-def same_arm(m1: Model, m2: Model, *, tol: float = 1e-11) -> bool:
-    """Whether two models give the same tool pose (:func:`fk_gap` within ``tol``)."""
-    return fk_gap(m1, m2) <= tol

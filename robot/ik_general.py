@@ -58,9 +58,9 @@ import scipy.linalg
 from .checks import check_array, check_one_pose, check_tolerance
 from .dh import link_transforms
 from .errors import InputError
-from .ik_general_eqs import Formulation, Pencil, dh_from_axes, dh_link, formulations, rz, trig3
+from .ik_general_eqs import Formulation, Pencil, dh_link, formulations, rz, trig3
 
-__all__ = ["GeneralIK", "GeneralSolver", "dh_from_axes", "general_ik"]
+__all__ = ["GeneralIK", "GeneralSolver", "general_ik"]
 
 #: Eigenvalues with |Im x| / (1 + |x|²) below NEAR_REAL give candidates; below CONFIDENT (and alone) they must solve.
 NEAR_REAL, CONFIDENT = 1e-4, 1e-10

@@ -17,8 +17,8 @@ misfit above :data:`FIT_TOL` raises ``RuntimeError`` (it would be a bug, not a h
 
 Lengths are in units of the arm's scale (the caller normalizes), so every quantity is O(1).
 
-:func:`dh_from_axes` turns joint axis lines (at q = 0) and a tool pose into standard DH with base and tool
-frames, e.g. for "virtual" chains (a locked arm's healthy joints plus a rotation about a tool axis).
+Chains given as joint axis lines (a locked arm's healthy joints plus a turn about a tool axis) are
+written in standard DH by :func:`robot.geometry.dh_from_lines`.
 """
 
 from __future__ import annotations
@@ -27,8 +27,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .checks import check_array
-from .errors import InputError
 from .spatial import invert
 
 #: The sample angles [rad] of the exact fits and the inverse of the basis matrix of rows (sin g, cos g, 1).
@@ -232,55 +230,3 @@ def _matrix_polynomial(E: np.ndarray) -> np.ndarray:
         M[:, 6:, 3 * i + 3:3 * i + 6] = blk
     norm = np.sqrt(np.einsum("krc,krc->r", M, M))
     return M / np.where(norm > 0.0, norm, 1.0)[None, :, None]
-
-
-def dh_from_axes(points: np.ndarray, directions: np.ndarray, tip: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Standard DH of the chain turning about the lines (``points (6, 3)`` [m], ``directions (6, 3)``) at q = 0,
-    with tool pose ``tip (4, 4)`` at q = 0 (product of exponentials: FK(q) = exp(ξ1·q1) ⋯ exp(ξ6·q6)·tip).
-    Returns ``(dh (6, 4)`` rows (a, α, d, offset), ``base (4, 4)``, ``tool (4, 4))`` with FK(q) =
-    base · A1(q1 + offset1) ⋯ A6(q6 + offset6) · tool; for parallel axes the common normal through the
-    previous origin is used (d = 0), for coincident ones the previous x axis."""
-    pts = check_array(points, "points", (6, 3), allow_batch=False)
-    dirs = check_array(directions, "directions", (6, 3), allow_batch=False)
-    tip = check_array(tip, "tip", (4, 4), allow_batch=False)
-    norms = np.linalg.norm(dirs, axis=1)
-    if np.any(norms < 1e-12):
-        raise InputError("directions: a joint axis direction is zero")
-    z = dirs / norms[:, None]
-    frames = [_frame(None, pts[0], z[0], pts[1], z[1])]
-    for i in range(1, 6):
-        frames.append(_frame(frames[-1], pts[i], z[i]))
-    dh = np.zeros((6, 4))
-    for i in range(5):
-        rel = invert(frames[i]) @ frames[i + 1]
-        th = np.arctan2(rel[1, 0], rel[0, 0])
-        dh[i] = [rel[0, 3] * np.cos(th) + rel[1, 3] * np.sin(th), np.arctan2(rel[2, 1], rel[2, 2]), rel[2, 3], th]
-    return dh, frames[0], invert(frames[5]) @ tip
-
-
-def _frame(prev: np.ndarray | None, p: np.ndarray, z: np.ndarray, p_next: np.ndarray | None = None,
-           z_next: np.ndarray | None = None) -> np.ndarray:
-    """The standard-DH frame (z on the line p + s·z, x along the common normal from the previous frame's z axis,
-    origin at its foot). Without ``prev`` (frame 0): x along the normal to the next line, origin on this one."""
-    if prev is None:
-        assert p_next is not None and z_next is not None
-        o0, z0, sign = p_next, z_next, -1.0  # the normal from the next axis, reversed, gives frame 0 on this axis
-        x_fallback = np.cross(z, [1.0, 0.0, 0.0] if abs(z[0]) < 0.9 else [0.0, 1.0, 0.0])
-    else:
-        o0, z0, sign, x_fallback = prev[:3, 3], prev[:3, 2], 1.0, prev[:3, 0]
-    n = np.cross(z0, z)
-    if np.linalg.norm(n) < 1e-9:  # parallel: the normal through the previous origin
-        origin = p + ((o0 - p) @ z) * z
-        x = origin - o0
-    else:
-        w, b = o0 - p, z0 @ z
-        s0, s1 = (b * (z @ w) - z0 @ w) / (1.0 - b * b), ((z @ w) - b * (z0 @ w)) / (1.0 - b * b)
-        origin = p + s1 * z
-        x = origin - (o0 + s0 * z0)
-        x = x if np.linalg.norm(x) > 1e-12 else sign * n
-    x = sign * x if np.linalg.norm(x) > 1e-12 else x_fallback
-    x = x - (x @ z) * z
-    F = np.eye(4)
-    F[:3, 0], F[:3, 2], F[:3, 3] = x / np.linalg.norm(x), z, origin
-    F[:3, 1] = np.cross(z, F[:3, 0])
-    return F

@@ -15,7 +15,8 @@ import pytest
 
 from robot.dh import chain_frames, chain_jacobian, chain_tool, link_transforms
 from robot.errors import InputError
-from robot.ik_general import GeneralSolver, dh_from_axes, general_ik
+from robot.geometry import dh_from_lines
+from robot.ik_general import GeneralSolver, general_ik
 from robot.ik_general_eqs import FIT_TOL, dh_link, formulations, right_misfit
 from robot.spatial import pose_error, rot_x
 
@@ -153,9 +154,16 @@ def numeric_all_solutions(dh, T, n_starts=2000, seed=0) -> np.ndarray:
     return np.array(out).reshape(-1, 6)
 
 
+def dh_from_axes(pts: np.ndarray, dirs: np.ndarray, tip: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Standard DH rows (a, α, d, offset), base and tool of the chain turning about the lines at q = 0."""
+    m = dh_from_lines(pts, dirs, tip)
+    assert np.all(m.dh.direction == 1.0)
+    return m.dh.packed[:, :4], m.base, m.tool
+
+
 def virtual_chain(dh: np.ndarray, j: int, angle: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The 6R chain of joint ``j`` (0-based) locked at ``angle``: the five healthy joints and a rotation about
-    the tool (frame 6) x axis, in standard DH with base and tool (via dh_from_axes)."""
+    the tool (frame 6) x axis, in standard DH with base and tool (via dh_from_axes: robot.geometry.dh_from_lines)."""
     q0 = np.zeros(6)
     q0[j] = angle
     F = chain_frames(packed(dh), np.eye(4), q0[None])[0]
