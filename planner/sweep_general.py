@@ -66,9 +66,9 @@ def _range(v: np.ndarray) -> tuple[float, float] | None:
     return None if v.size == 0 else (float(v.min()), float(v.max()))
 
 
-def _link(tracks: list[list[np.ndarray | None]], sols: np.ndarray) -> None:
-    """Append grid point's solutions ``sols (k, 6)`` to the curves (nearest continuing, else new)."""
-    i = len(tracks[0]) if tracks else 0
+def _link(tracks: list[list[np.ndarray | None]], sols: np.ndarray, i: int) -> None:
+    """Append grid point ``i``'s solutions ``sols (k, 6)`` to the curves (nearest continuing, else a
+    new curve, absent at the ``i`` points before)."""
     last = [t[-1] if t and t[-1] is not None else None for t in tracks]
     used: set[int] = set()
     pairs = []
@@ -95,8 +95,8 @@ def sweep_general(arm: "Arm", T: np.ndarray, joint: int, axis: str, gamma_max: f
     ``n_within`` over |γ| ≤ ``gamma_max``); see the module doc."""
     g = np.union1d(np.linspace(-math.pi, math.pi, int(n)), np.linspace(-gamma_max, gamma_max, int(n_within)))
     tracks: list[list[np.ndarray | None]] = []
-    for x in g:
-        _link(tracks, arm.ik(T @ rot_axis(axis, float(x))).q)
+    for i, x in enumerate(g):
+        _link(tracks, arm.ik(T @ rot_axis(axis, float(x))).q, i)
     win = np.abs(g) <= gamma_max + 1e-15
     curves = []
     for k, t in enumerate(tracks):

@@ -237,11 +237,19 @@ def test_general_arm_locked_ik_and_gamma_roots(joint):
         assert rt.q[joint - 1] == theta and rt.branch is None
         dp, dr = pose_error(arm.fk(rt.q), arm.fk(q) @ rot_x(rt.gamma))
         assert dp <= 1e-9 and dr <= 1e-9
-    g = np.arange(-180.0, 180.0, 1.0) * D  # a coarse scan: each root shows as a joint-j crossing of θ nearby
-    for gg in g:
-        s = arm.ik(arm.fk(q) @ rot_x(gg))
-        if len(s.q) and np.abs(_wrapped(s.q[:, joint - 1] - theta)).min() <= 1e-3:
-            assert any(abs(_wrapped(rt.gamma - gg)) <= 1.5 * D for rt in roots.roots), math.degrees(gg)
+    # none missed: every crossing of θ by an IK solution followed along a 0.5° γ scan (the general
+    # sweep's curves, made by the 6-DOF solver, not the virtual chain) has a root in its interval
+    from planner.sweep import sweep_gamma
+
+    sw = sweep_gamma(arm, arm.fk(q), joint, n=721, n_within=3)
+    crossings = 0
+    for c in sw.curves:
+        d = _wrapped(c.q[:, joint - 1] - theta)
+        k = np.flatnonzero(c.exists[:-1] & c.exists[1:] & (d[:-1] * d[1:] < 0) & (np.abs(d[1:] - d[:-1]) < 0.5))
+        for i in k:
+            crossings += 1
+            assert any(sw.gamma[i] - 1e-9 <= rt.gamma <= sw.gamma[i + 1] + 1e-9 for rt in roots.roots), math.degrees(sw.gamma[i])
+    assert len(roots.roots) >= crossings and (crossings > 0) == (len(roots.roots) > 0)
 
 
 def test_a_ur_line_from_its_wrist_singularity():
