@@ -197,7 +197,8 @@ def main() -> None:
     rng = np.random.default_rng(3)
     out: dict = {"arms": {}, "eaik": {}, "gamma": {}}
     print(f"{'arm':12} {'method':8} {'ik µs (p90)':>14} {'batch poses/s':>14} {'planted':>8} {'worst FK':>9}  counts")
-    for name, arm in arms().items():
+    built = arms()
+    for name, arm in built.items():
         r = per_arm(arm, n // 10 if not arm.closed_form else n, rng)
         out["arms"][name] = r
         print(f"{name:12} {r['method']:8} {r['ik_median_us']:7.1f} ({r['ik_p90_us']:5.1f}) {r['batch_poses_per_s']:14.3g} "
@@ -219,7 +220,7 @@ def main() -> None:
           "of the general solver's solutions")
     print(f"\n{'γ roots':12} {'targets':>7} {'roots':>6} {'sweep ms':>9} {'virtual ms':>10} {'missed':>6} {'extra':>6}")
     for name in ("paper", "puma560", "ur5 (DH)"):
-        r = gamma_two_ways(arms()[name], 2 if args.quick else 5, rng)
+        r = gamma_two_ways(built[name], 2 if args.quick else 5, rng)
         out["gamma"][name] = r
         print(f"{name:12} {r['targets']:7d} {r['sweep_roots']:6d} {r['sweep_median_ms']:9.2f} {r['virtual_median_ms']:10.2f} "
               f"{r['virtual_missed']:6d} {r['virtual_extra']:6d}")
