@@ -32,6 +32,7 @@ from robot.shapes import MESH_SUFFIXES, SPEC_KINDS
 
 from .envelope import MAX_LENGTH, MAX_WEIGHT, Envelope, GraspWeights
 from .problem import (
+    BODY_SOURCES,
     FAILURE_MODES,
     MAX_WAYPOINTS,
     PATH_STRATEGIES,
@@ -45,6 +46,7 @@ from .problem import (
     PlannerOptions,
     Problem,
     ProblemError,
+    RobotGeometry,
     ShapeSpec,
 )
 from .table import Table, array
@@ -148,7 +150,36 @@ def _limits(lim: Table) -> dict[str, np.ndarray]:
     return kw
 
 
-def _robot(t: Table) -> Arm:
+def _robot_geometry(t: Table | None, arm: Arm) -> RobotGeometry | None:
+    """[robot.geometry]: link capsules' radii, or the URDF's collision meshes; allowed pairs."""
+    if t is None:
+        return None
+    r = t.quantity("link_radius", "length", None, shape=(6,), nonneg=True, broadcast=6)
+    source = t.string("source", "urdf" if arm.urdf is not None and r is None else "capsules", BODY_SOURCES)
+    allowed = t.raw("allowed", [])
+    if not isinstance(allowed, list) or not all(isinstance(p, list) and len(p) == 2 and all(isinstance(x, str) for x in p)
+                                                for p in allowed):
+        raise t.err("allowed", f"expected a list of pairs of body or shape names, e.g. [[\"link2\", \"link6\"]], got {echo(allowed)}")
+    t.finish()
+    if source == "capsules" and r is None:
+        raise t.missing(["link_radius_mm"], "expected six link radii (link_radius_mm = [...], 0 for a link without a body), "
+                        "or source = \"urdf\" for a URDF arm's collision meshes")
+    if source == "urdf" and r is not None:
+        raise t.err(t.given("link_radius", "length"), "link radii make capsules (expected no radii with source = \"urdf\")")
+    if source == "urdf" and arm.urdf is None:
+        raise t.err("source", "\"urdf\" needs an arm read from robot.urdf (expected source = \"capsules\" with link radii)")
+    if r is not None and np.max(r) > MAX_LENGTH:
+        raise t.err(t.given("link_radius", "length"), f"beyond {MAX_LENGTH:g} m")
+    return RobotGeometry(str(source), None if r is None else np.asarray(r, dtype=float), tuple((p[0], p[1]) for p in allowed))
+
+
+def _robot(t: Table) -> tuple[Arm, RobotGeometry | None]:
+    geometry = t.table("geometry")
+    arm = _robot_arm(t)
+    return arm, _robot_geometry(geometry, arm)
+
+
+def _robot_arm(t: Table) -> Arm:
     name = t.string("name", None)
     dh = t.table("dh")
     kw: dict[str, Any] = {}
@@ -484,7 +515,7 @@ def problem_from_dict(data: Mapping[str, Any], *, source: str = "<dict>", base_d
     if any(not c.isprintable() for c in name):
         raise top.err("name", f"{echo(name)} holds a control character (expected one printable line)")
     desc = top.string("description", "", max_len=2000) or ""
-    arm = _robot(top.table("robot", required=True))  # type: ignore[arg-type]
+    arm, robot_geometry = _robot(top.table("robot", required=True))  # type: ignore[arg-type]
     failure = _failure(top.table("failure", required=True))  # type: ignore[arg-type]
     q0, qd0 = _start(top.table("start", required=True))  # type: ignore[arg-type]
     goal = _goal(top.table("goal", required=True), arm)  # type: ignore[arg-type]
@@ -496,7 +527,7 @@ def problem_from_dict(data: Mapping[str, Any], *, source: str = "<dict>", base_d
         raise ProblemError(source, "failure.nominal." + Table(data.get("failure", {}).get("nominal", {}), "", source,
                                                               None).given("q", "angle"), "outside the joint limits")
     try:
-        p = Problem(arm, failure, q0, goal, envelope, planner, geometry, qd0, name, desc, source, data)
+        p = Problem(arm, failure, q0, goal, envelope, planner, geometry, qd0, name, desc, source, data, robot_geometry)
     except ProblemError:
         raise
     except InputError as exc:

@@ -147,7 +147,7 @@ def _paths(p: Problem, run: _Run, fr: FailureResult, gr: GraspResult, scene: Any
             traj = assemble(p, fr, tm)
             rec = PlanRecord(traj, cand.gamma, cand.slide, cand.tilt, strat.name, fr.t_fail, fr.angle)
             run.start(Stage.ACCEPTANCE, "verifying the plan independently")
-            acc = acceptance_stage(p, rec, scene=scene)
+            acc = acceptance_stage(p, rec)
             run.done(Stage.ACCEPTANCE, acc)
             if not acc.ok:
                 attempts.append(Attempt(i, cand, strat.name, Stage.ACCEPTANCE, acc.reason))

@@ -236,6 +236,41 @@ class Geometry:
         return ClearanceScene(body("gripper", self.gripper), body("target", self.target), obstacles, exclude=self.exclude)
 
 
+#: Where a problem's arm links' collision shapes come from ([robot.geometry] source).
+BODY_SOURCES = ("capsules", "urdf")
+
+
+@dataclass(frozen=True, eq=False)
+class RobotGeometry:
+    """The arm's own collision geometry ([robot.geometry]): ``source`` "capsules" (along the DH
+    table, ``link_radius (6,)`` [m] per link, 0 for none) or "urdf" (the URDF's collision meshes),
+    and ``allowed`` pairs of names that never count as a collision, beyond adjacent links: arm
+    bodies ("link1".."link6" or URDF link names, "gripper"), world bodies ("target",
+    "obstacle:<name>") or their shapes' names."""
+
+    source: str = "capsules"
+    link_radius: np.ndarray | None = None
+    allowed: tuple[tuple[str, str], ...] = ()
+
+    def bodies(self, arm: Arm) -> Any:
+        """The :class:`robot.bodies.ArmBodies` of ``arm`` (allowed pairs not yet added)."""
+        from robot.bodies import ArmBodies
+
+        if self.source == "urdf":
+            return ArmBodies.from_urdf(arm)
+        return ArmBodies.capsules(arm, self.link_radius)
+
+
+def _world(geometry: Geometry | None) -> tuple[Any, ...]:
+    """The world bodies: "target" (its shapes) and one "obstacle:<name>" per obstacle shape."""
+    from robot.shapes import Body
+
+    if geometry is None:
+        return ()
+    return (Body("target", tuple(s.build() for s in geometry.target)),
+            *(Body(f"obstacle:{s.name}", (s.build(),)) for s in geometry.obstacles))
+
+
 @dataclass(frozen=True, eq=False)
 class Problem:
     """A whole task, SI inside. Build from a file with :func:`planner.loader.load_problem`, from a
@@ -254,6 +289,7 @@ class Problem:
     description: str = ""
     source: str = "<code>"
     data: Mapping[str, Any] = field(default_factory=dict)
+    robot_geometry: RobotGeometry | None = None
 
     def __post_init__(self) -> None:
         src = self.source
@@ -287,6 +323,49 @@ class Problem:
         self._check_spacing()
         self._check_clearance()
         self._check_seizure()
+        if self.robot_geometry is not None:
+            self._check_bodies()
+
+    def arm_scene(self) -> Any:
+        """The whole-arm :class:`robot.arm_collision.ArmScene`: the links ([robot.geometry]) and the
+        gripper ([geometry]) against the target and obstacles and each other; None when the problem
+        has neither. Built once (FCL objects; meshes read)."""
+        cached = self.__dict__.get("_arm_scene")
+        if cached is None and (self.robot_geometry is not None or self.geometry is not None):
+            cached = self._build_scene()
+            object.__setattr__(self, "_arm_scene", cached)
+        return cached
+
+    def _build_scene(self) -> Any:
+        from robot.arm_collision import ArmScene
+        from robot.bodies import TOOL_FRAME, ArmBodies, LinkBody
+        from robot.shapes import Body
+
+        g, rg = self.geometry, self.robot_geometry
+        gripper = None if g is None else Body("gripper", tuple(s.build() for s in g.gripper))
+        if rg is None:
+            assert gripper is not None
+            bodies = ArmBodies((LinkBody("gripper", TOOL_FRAME, gripper.shapes),), frozenset(), "gripper")
+        else:
+            bodies = rg.bodies(self.arm)
+            bodies = (bodies if gripper is None else bodies.with_gripper(gripper)).allowing(rg.allowed)
+        return ArmScene(self.arm, bodies, _world(g), exclude=() if g is None else g.exclude)
+
+    def _check_bodies(self) -> None:
+        """[robot.geometry]'s allowed pairs name bodies or shapes that exist."""
+        rg = self.robot_geometry
+        assert rg is not None
+        try:
+            scene = self.arm_scene()
+        except InputError as exc:
+            raise ProblemError(self.source, "robot.geometry", str(exc)) from None
+        known = set(scene.bodies.names) | {s.name for b in scene.bodies.bodies for s in b.shapes}
+        known |= {b.name for b in scene.world} | {s.name for b in scene.world for s in b.shapes}
+        for k, pair in enumerate(rg.allowed):
+            bad = [x for x in pair if x not in known]
+            if bad:
+                raise ProblemError(self.source, f"robot.geometry.allowed[{k}]", f"no body or shape named {bad[0]!r} "
+                                   f"(expected one of {sorted(known)})")
 
     def _check_failure(self) -> None:
         src, f = self.source, self.failure

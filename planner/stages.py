@@ -194,6 +194,6 @@ def assemble(problem: Problem, failure: FailureResult, timed: TimedPath) -> Join
     return replace(whole, pose=problem.arm.fk(whole.q))
 
 
-def acceptance_stage(problem: Problem, record: PlanRecord, *, scene: Any = None) -> Verification:
+def acceptance_stage(problem: Problem, record: PlanRecord) -> Verification:
     """:func:`planner.verify.verify_plan` of the plan against its problem."""
-    return verify_plan(problem, record, scene=scene)
+    return verify_plan(problem, record)

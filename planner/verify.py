@@ -105,9 +105,10 @@ def _prefix(arm: Kinematics, tr: JointTrajectory, joint: int, angle: float, t_fa
 def _path(arm: Kinematics, tr: JointTrajectory, k0: int, goal: np.ndarray, tol: VerifyTolerances, joint: int,
           angle: float, moving_start: bool, period: float | None) -> tuple[list[str], dict[str, float]]:
     """Every path phase after sample ``k0`` (where the path starts, at rest unless
-    ``moving_start``), by what its label promises: ``line`` the tool on the straight segment from
-    where the phase starts to the goal, ending there; ``reorient`` the tool standing still. Each
-    phase starts where the previous one ended; the last must be a line to ``goal``."""
+    ``moving_start``), by what its label promises: ``line`` and ``approach`` the tool on the
+    straight segment from where the phase starts to the goal, ending there; ``reorient`` the tool
+    standing still; ``transfer`` a joint-space move (limits only; on the goal if it is the last).
+    Each phase starts where the previous one ended; the last must end on ``goal``."""
     fails: list[str] = []
     fig: dict[str, float] = {}
     ph = np.asarray(tr.phase)
@@ -122,19 +123,21 @@ def _path(arm: Kinematics, tr: JointTrajectory, k0: int, goal: np.ndarray, tol: 
         start = int(idx[0]) - 1 if idx[0] > 0 else int(idx[0])
         sub = _sub(tr, np.arange(start, int(idx[-1]) + 1), joint, angle)
         P0 = arm.fk(sub.q[0])
-        if name == "line":
+        if name in ("line", "approach"):
             kw: dict[str, Any] = {"line": (P0[:3, 3], goal[:3, 3]), "goal_pose": goal, "tol": tol}
+        elif name == "transfer":  # a joint-space move: the limits, and the goal when it is the last phase
+            kw = {"goal_pose": goal if n == len(names) - 1 else None, "tol": tol}
         elif name == "reorient":  # the tool stands still: position and attitude to the pose tolerance
             kw = {"line": (P0[:3, 3], P0[:3, 3]), "goal_pose": P0,
                   "tol": replace(tol, path_deviation=tol.pose, attitude=tol.pose)}
         else:
-            fails.append(f"{name}: an unknown path phase (expected line or reorient)")
+            fails.append(f"{name}: an unknown path phase (expected line, approach, transfer or reorient)")
             continue
         v = verify(arm, sub, at_rest="end" if n == 0 and moving_start else True, period=period, **kw)
         fails.extend(f"{name}: {f}" for f in v.failures)
         _merge(fig, {k: x for k, x in v.figures.items() if x is not None and k not in ("duration", "samples")})
-    if names[-1] != "line":
-        fails.append(f"the path ends with {names[-1]}, not with the line to the goal")
+    if names[-1] not in ("line", "approach", "transfer"):
+        fails.append(f"the path ends with {names[-1]}, not with a move to the goal")
     return fails, fig
 
 
@@ -214,7 +217,8 @@ def clearance_samples(traj: JointTrajectory) -> np.ndarray:
 def verify_plan(problem: "Problem", plan: "PlanRecord | _HasRecord", *, scene: Any = None) -> Verification:
     """Verify a plan (a :class:`PlanRecord`, or anything with a ``record``, such as a
     :class:`planner.result.PlanResult`) against ``problem``; see the module docstring. ``scene``:
-    the problem's :class:`robot.collision.ClearanceScene` if already built (else built here)."""
+    a :class:`robot.arm_collision.ArmScene` to measure clearance in (default: the problem's own,
+    :meth:`planner.problem.Problem.arm_scene`)."""
     from .problem import Problem
 
     if not isinstance(problem, Problem):
@@ -254,7 +258,7 @@ def _verify_plan(problem: "Problem", rec: PlanRecord, scene: Any) -> Verificatio
     _merge(fig, g)
     fails += _lower_bound(problem, rec, fig)
     warnings: list[str] = []
-    if problem.geometry is not None:
+    if problem.geometry is not None or problem.robot_geometry is not None:
         f, warnings = _clearance(problem, tr, fig, scene)
         fails += f
     return Verification(not fails, tuple(fails), _figures(fig), tuple(warnings))
@@ -376,25 +380,33 @@ def _lower_bound(problem: "Problem", rec: PlanRecord, fig: dict[str, float]) -> 
 
 
 def _clearance(problem: "Problem", tr: JointTrajectory, fig: dict[str, float], scene: Any) -> tuple[list[str], list[str]]:
-    """Clearance [m] of the gripper to the problem's geometry: at :func:`clearance_samples` (the
-    criterion), and over the motion before the path (a warning: that motion is the problem's own
-    and the stop a stop; nothing can be planned differently there)."""
-    assert problem.geometry is not None
-    scene = problem.geometry.scene() if scene is None else scene
+    """Whole-arm clearance [m] (:mod:`planner.verify_clearance`): at every sample of the path and,
+    certified, between them (the criterion); over the motion before the path a warning (that motion
+    is the problem's own and the stop a stop; nothing can be planned differently there)."""
+    from .verify_clearance import swept_clearance
+
+    scene = problem.arm_scene() if scene is None else scene
     need = problem.envelope.min_clearance
-    d = np.array([float(scene.clearance(Ti).distance) for Ti in problem.arm.fk(tr.q)])
     idx = clearance_samples(tr)
     fails: list[str] = []
-    if len(idx):
-        k = int(idx[np.argmin(d[idx])])
-        fig.update(clearance_min=float(d[k]), clearance_min_time=float(tr.t[k]), clearance_samples=float(len(idx)))
-        if not d[k] >= need:
-            fails.append(f"the gripper passes within {d[k] * 1e3:.2f} mm of the geometry at t = {tr.t[k]:.3f} s "
-                         f"(min_clearance {need * 1e3:.2f} mm)")
+    if not len(idx):
+        return fails, []
+    rep = swept_clearance(problem, tr, idx, need, scene)
+    fig.update(clearance_min=min(rep.sample_min, rep.swept_min), clearance_min_time=rep.sample_time if rep.sample_min <= rep.swept_min
+               else rep.swept_time, clearance_samples=float(len(idx)), clearance_swept_refined=float(rep.refined))
+    if not rep.sample_min >= need:
+        fails.append(_too_close(rep.sample_pair, rep.sample_min, rep.sample_time, need, "at"))
+    elif not rep.swept_min >= need:
+        fails.append(_too_close(rep.swept_pair, rep.swept_min, rep.swept_time, need, "between the samples, about"))
     before = np.setdiff1d(np.arange(len(tr)), idx)
     warnings = []
-    if len(before) and not d[before].min() >= need:
-        k = int(before[np.argmin(d[before])])
-        warnings.append(f"before the path, during the {tr.phase[k]}, the gripper comes within {d[k] * 1e3:.2f} mm of the "
-                        f"geometry at t = {tr.t[k]:.3f} s (min_clearance {need * 1e3:.2f} mm): that motion is not planned here")
+    if len(before) and not rep.distance[before].min() >= need:
+        k = int(before[np.argmin(rep.distance[before])])
+        warnings.append(f"before the path, during the {tr.phase[k]}, {rep.labels[k]} come within {rep.distance[k] * 1e3:.2f} mm "
+                        f"at t = {tr.t[k]:.3f} s (min_clearance {need * 1e3:.2f} mm): that motion is not planned here")
     return fails, warnings
+
+
+def _too_close(pair: str, d: float, t: float, need: float, where: str) -> str:
+    what = f"penetrate by {-d * 1e3:.2f} mm" if d < 0 else f"come within {d * 1e3:.2f} mm"
+    return f"{pair} {what} {where} t = {t:.3f} s (min_clearance {need * 1e3:.2f} mm)"

@@ -26,6 +26,7 @@ FIGURES = (
     "path_deviation", "attitude_deviation", "start_position_error", "start_orientation_error",
     "goal_position_error", "goal_orientation_error", "position_jump", "velocity_jump", "acceleration_jump",
     "nominal_deviation", "duration_lower_bound", "clearance_min", "clearance_min_time", "clearance_samples",
+    "clearance_swept_refined",
 )
 _MAX = ("utilization", "consistency", "locked_joint_motion", "rest_at", "deviation", "error", "jump")
 

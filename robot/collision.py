@@ -51,6 +51,7 @@ import numpy as np
 from .checks import check_scalar, check_transform
 from .errors import InputError
 from .jit import njit
+from .segments import closest_points
 from .shapes import SHAPE_KINDS, Body, Shape, _check_pose, load_mesh, sample_points
 
 __all__ = [
@@ -432,11 +433,8 @@ def _pair_distance(A: _Solid, B: _Solid, opt: ClearanceOptions) -> tuple[float, 
     """Signed distance of B from A: (distance, point on A, point on B, unit normal A→B, certified)."""
     tol = opt.tol
     rr = A.radius + B.radius
-    if A.kind == "sphere" and B.kind == "sphere":  # closed form (FCL's EPA hangs on deep overlaps)
-        c = B.t - A.t
-        d = float(np.linalg.norm(c))
-        n = c / d if d > 0 else np.array([1.0, 0.0, 0.0])
-        return d - rr, A.t + A.radius * n, B.t - B.radius * n, n, True
+    if A.kind in _ROUND and B.kind in _ROUND:  # closed form (FCL's EPA hangs on nearly concentric ones)
+        return _round_distance(A, B)
 
     req = fcl.DistanceRequest(enable_nearest_points=True, enable_signed_distance=True)
     res = fcl.DistanceResult()  # fresh: a reused result keeps its old minimum
@@ -485,6 +483,20 @@ def _pair_distance(A: _Solid, B: _Solid, opt: ClearanceOptions) -> tuple[float, 
     # a point inside a cylinder is deepest along the axis or radially: those two are complete
     point_cyl = {A.kind, B.kind} == {"sphere", "cylinder"}
     return best, pa, pb, best_n, bool(A.polytope and B.polytope and crosses or point_cyl)
+
+
+_ROUND = ("sphere", "capsule")
+
+
+def _round_distance(A: _Solid, B: _Solid) -> tuple[float, np.ndarray, np.ndarray, np.ndarray, bool]:
+    """Spheres and capsules: their cores' (points', segments') distance less the radii, exactly."""
+    ends = lambda S: (S.t - S.half * S.R[:, 2], S.t + S.half * S.R[:, 2])
+    d, ca, cb = closest_points(*ends(A), *ends(B))
+    if d > 0.0:
+        n = (cb - ca) / d
+    else:  # the cores meet: any direction orthogonal to both cores is a deepest one
+        n = _perp(np.vstack([A.edges(), B.edges()]))
+    return d - A.radius - B.radius, ca + A.radius * n, cb - B.radius * n, n, True
 
 
 def _radial(A: _Solid, B: _Solid) -> np.ndarray:
