@@ -1,0 +1,374 @@
+"""The 3-D motion page (planner.view3d): its data, its self-containedness, and (when a Chromium is
+installed) that it draws without a script error and shows a non-blank picture."""
+
+from __future__ import annotations
+
+import json
+import re
+import shutil
+import subprocess
+import tempfile
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import robot
+from planner import view3d
+from planner.view3d import Mesh, ViewData, arm_meshes, frame_indices, render_html, write_html
+from robot.errors import InputError
+from robot.shapes import Shape
+from robot.spatial import translation
+
+Q0 = np.array([-0.7, -1.0, -0.9, 0.0, 0.6, 0.0])
+Q1 = np.array([0.9, -0.5, -1.5, 0.3, 0.9, 0.2])
+
+
+def make_view(n: int = 50, *, static: bool = True, clearance: bool = True, phases: bool = True, line: bool = True,
+              title: str = "paper arm", min_at: float = 0.49) -> ViewData:
+    """The paper arm moving between two joint vectors over ``n`` samples (5 s), a box obstacle, a
+    target, a clearance series with its minimum at fraction ``min_at`` of the motion."""
+    arm = robot.Arm.paper()
+    s = np.linspace(0.0, 1.0, n)
+    Q = Q0 + (Q1 - Q0) * (3 * s**2 - 2 * s**3)[:, None]
+    meshes, poses = arm_meshes(arm, Q)
+    tool = arm.fk(Q)[:, :3, 3]
+    scene: tuple[Mesh, ...] = ()
+    if static:
+        box = Shape.box([0.3, 0.3, 0.5], pose=translation([1.25, 0.1, 0.25])).to_trimesh()
+        target = Shape.cylinder(0.06, 0.3, pose=translation(tool[-1] - [0.0, 0.0, 0.2])).to_trimesh(24)
+        scene = (Mesh.from_trimesh("box", box, view3d.OBSTACLE_COLOR), Mesh.from_trimesh("target", target, view3d.TARGET_COLOR))
+    t = np.linspace(0.0, 5.0, n)
+    c = 0.25 + 0.2 * np.cos(2 * np.pi * (s - min_at + 0.5)) if clearance else None
+    return ViewData(
+        title, "success: reached the target along the line", scene, meshes, poses, t, tool,
+        line=tool[[int(0.35 * (n - 1)), int(0.8 * (n - 1))]] if line and n > 1 else None,
+        clearance=c,
+        closest=tuple("link4–box" if x < 0.5 else "link6–target" for x in s) if clearance else None,
+        phases=tuple("nominal" if x < 0.2 else "stop" if x < 0.35 else "line" if x < 0.8 else "approach" for x in s) if phases else None,
+    )
+
+
+def page_data(html: str) -> dict:
+    m = re.search(r'<script type="application/json" id="view3d-data">(.*?)</script>', html, re.S)
+    assert m is not None
+    return json.loads(m.group(1))
+
+
+# ------------------------------------------------------------------------------------------
+# The page's text
+# ------------------------------------------------------------------------------------------
+
+def test_page_is_self_contained():
+    html = render_html(make_view())
+    low = html.lower()
+    for bad in ("http://", "https://", "src=", "<link", "url(", "@import", "//cdn"):
+        assert bad not in low, bad
+    assert low.startswith("<!doctype html>") and low.rstrip().endswith("</html>")
+    assert low.count("<script") == 3 and low.count("</script>") == 3  # guard, data, renderer
+
+
+def test_json_round_trip_counts():
+    v = make_view(50)
+    d = page_data(render_html(v))
+    assert d["title"] == "paper arm" and d["nSamples"] == 50
+    assert [m["name"] for m in d["static"]] == ["box", "target"]
+    assert [m["name"] for m in d["moving"]] == ["base", "link2", "link4", "link6"]
+    for m, mj in zip(v.static + v.moving, d["static"] + d["moving"]):
+        assert len(mj["v"]) == 3 * len(m.vertices) and len(mj["f"]) == 3 * len(m.faces)
+        assert mj["closed"] is True  # trimesh's solids: back faces can be culled
+        assert np.allclose(np.reshape(mj["v"], (-1, 3)), m.vertices * 1000, atol=0.051)
+    assert len(d["t"]) == 50 and d["frames"] == list(range(50))
+    assert len(d["poses"]) == 50 * 4 * 12 and len(d["tool"]) == 50 * 3
+    # poses: 9 rotation entries then the position in mm
+    p = np.reshape(d["poses"], (50, 4, 12))
+    assert np.allclose(p[:, :, :9].reshape(50, 4, 3, 3), v.poses[:, :, :3, :3], atol=6e-6)
+    assert np.allclose(p[:, :, 9:], v.poses[:, :, :3, 3] * 1000, atol=0.051)
+    assert np.allclose(np.reshape(d["tool"], (-1, 3)), v.tool * 1000, atol=0.051)
+    assert len(d["line"]) == 6 and len(d["clearance"]) == 50
+    assert d["minClearance"] == pytest.approx(float(v.clearance.min()) * 1000, abs=0.006)
+    assert d["minTime"] == pytest.approx(v.t[int(np.argmin(v.clearance))], abs=1e-5)
+    assert d["minPair"] == v.closest[int(np.argmin(v.clearance))]
+    assert d["phases"]["names"] == ["nominal", "stop", "line", "approach"] and len(d["phases"]["idx"]) == 50
+    assert d["closest"]["names"] == ["link4–box", "link6–target"]
+
+
+def test_min_clearance_given_is_marked():
+    v = make_view(20)
+    v2 = ViewData(v.title, v.subtitle, v.static, v.moving, v.poses, v.t, v.tool, clearance=v.clearance, min_clearance=0.0123)
+    d = page_data(render_html(v2))
+    assert d["minClearance"] == 12.3 and d["minPair"] is None and d["closest"] is None
+
+
+def test_subsampling_keeps_first_last_and_minimum():
+    n, k = 1000, 60
+    for at in (0.0, 0.4373, 0.999):
+        v = make_view(n, min_at=at)
+        imin = int(np.argmin(v.clearance))
+        d = page_data(render_html(v, max_frames=k))
+        f = d["frames"]
+        assert len(f) <= k and f[0] == 0 and f[-1] == n - 1 and imin in f and f == sorted(set(f))
+        assert len(d["t"]) == len(f) and len(d["poses"]) == len(f) * 4 * 12 and len(d["clearance"]) == len(f)
+        assert d["frames"][d["minFrame"]] == imin
+        assert d["clearance"][d["minFrame"]] == d["minClearance"]
+    assert frame_indices(5, 400).tolist() == [0, 1, 2, 3, 4]
+    assert frame_indices(1, 3).tolist() == [0]
+    assert frame_indices(10, 3, (4,)).tolist() == [0, 4, 9]
+    with pytest.raises(InputError, match="max_frames"):
+        frame_indices(10, 2, (4,))
+
+
+def test_names_cannot_close_the_script():
+    evil = "</script><script>alert(1)</script><!--"
+    v = make_view(5, title=evil)
+    v = ViewData(evil, evil, (Mesh(evil, v.static[0].vertices, v.static[0].faces, "red"),), v.moving, v.poses, v.t, v.tool,
+                 closest=(evil,) * 5, clearance=v.clearance, phases=(evil,) * 5)
+    html = render_html(v)
+    assert html.lower().count("</script") == 3 and "<script>alert" not in html
+    d = page_data(html)
+    assert d["title"] == evil and d["static"][0]["name"] == evil and d["minPair"] == evil
+
+
+def test_sizes_and_rounding():
+    html = render_html(make_view(400))
+    assert len(html.encode()) < 600_000
+    d = page_data(html)
+    assert all(round(x, 1) == x for x in d["tool"])
+    assert all(round(x, 5) == x for x in d["t"])
+
+
+def test_write_html_atomically(tmp_path):
+    p = tmp_path / "view.html"
+    p.write_text("old")
+    out = write_html(p, make_view(5))
+    assert out == p and p.read_text(encoding="utf-8").startswith("<!DOCTYPE html>")
+    assert sorted(x.name for x in tmp_path.iterdir()) == ["view.html"]
+    with pytest.raises(InputError):
+        write_html(tmp_path / "bad.html", make_view(5), max_frames=1)
+    assert sorted(x.name for x in tmp_path.iterdir()) == ["view.html"]
+
+
+def test_bad_inputs():
+    v = make_view(5)
+    with pytest.raises(InputError, match="poses"):
+        ViewData("a", "b", (), v.moving, v.poses[:4], v.t, v.tool)
+    with pytest.raises(InputError, match="tool"):
+        ViewData("a", "b", (), v.moving, v.poses, v.t, v.tool[:, :2])
+    with pytest.raises(InputError, match="t:"):
+        ViewData("a", "b", (), v.moving, v.poses, v.t[::-1], v.tool)
+    with pytest.raises(InputError, match="clearance"):
+        ViewData("a", "b", (), v.moving, v.poses, v.t, v.tool, clearance=np.ones(4))
+    with pytest.raises(InputError, match="phases"):
+        ViewData("a", "b", (), v.moving, v.poses, v.t, v.tool, phases=("x",))
+    with pytest.raises(InputError, match="faces"):
+        Mesh("m", np.zeros((3, 3)), np.array([[0, 1, 3]]), "red")
+    with pytest.raises(InputError, match="vertices"):
+        Mesh("m", np.full((3, 3), np.nan), np.array([[0, 1, 2]]), "red")
+    # no clearance at all measured: the chart is dropped
+    nan = ViewData("a", "b", (), v.moving, v.poses, v.t, v.tool, clearance=np.full(5, np.nan))
+    assert nan.clearance is None and page_data(render_html(nan))["clearance"] is None
+
+
+# ------------------------------------------------------------------------------------------
+# arm_meshes
+# ------------------------------------------------------------------------------------------
+
+def test_arm_meshes_follow_the_frames():
+    arm = robot.Arm.paper()
+    Q = np.array([Q0, Q1, np.zeros(6)])
+    meshes, poses = arm_meshes(arm, Q, radius=0.04)
+    assert [m.name for m in meshes] == ["base", "link2", "link4", "link6"]
+    assert poses.shape == (3, 4, 4, 4)
+    F = arm.link_frames(Q)
+    for k, (i, m) in enumerate(zip((1, 3, 5), meshes[1:])):  # link i+1 spans origins i .. i+1
+        r = 0.04 * 0.9**k
+        for j in range(3):
+            W = m.vertices @ poses[j, k + 1, :3, :3].T + poses[j, k + 1, :3, 3]
+            for o in (F[j, i, :3, 3], F[j, i + 1, :3, 3]):
+                d = np.linalg.norm(W - o, axis=1)
+                assert d.min() == pytest.approx(r, rel=0.02)  # the cap's pole, one radius from the origin
+    one, p1 = arm_meshes(arm, Q0)
+    assert p1.shape == (1, 4, 4, 4) and len(one) == 4
+    tooled = robot.Arm.from_dh(robot.PAPER_DH, tool=translation([0.0, 0.0, 0.2]))
+    names = [m.name for m in arm_meshes(tooled, Q0)[0]]
+    assert names == ["base", "link2", "link4", "link6", "tool"]
+    with pytest.raises(InputError, match="radius"):
+        arm_meshes(arm, Q0, radius=0.0)
+
+
+# ------------------------------------------------------------------------------------------
+# In a browser
+# ------------------------------------------------------------------------------------------
+
+def _browser() -> str | None:
+    for name in ("chromium", "chromium-browser", "google-chrome", "google-chrome-stable"):
+        path = shutil.which(name)
+        if path:
+            return path
+    return None
+
+
+BROWSER = _browser()
+needs_browser = pytest.mark.skipif(BROWSER is None, reason="no Chromium on PATH (chromium, chromium-browser, google-chrome): "
+                                                          "the page's rendering is not checked")
+
+
+def _chromium(args: list[str], timeout: float = 90.0) -> subprocess.CompletedProcess[str]:
+    assert BROWSER is not None
+    with tempfile.TemporaryDirectory(prefix="ftplan-chromium-") as profile:
+        cmd = [BROWSER, "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+               "--disable-background-networking", "--disable-component-update", "--disable-sync", "--hide-scrollbars",
+               f"--user-data-dir={profile}", "--window-size=1200,900", "--virtual-time-budget=4000", *args]
+        return subprocess.run(cmd, capture_output=True, text=True, timeout=timeout)
+
+
+def page_status(path: Path, fragment: str = "") -> tuple[str, str, str]:
+    """(status, error, DOM) of the page once loaded: the page sets ``data-view3d`` on ``<html>`` to
+    "ok" after its first draw, to "error" (and ``data-view3d-error``) on any script error."""
+    r = _chromium(["--dump-dom", path.resolve().as_uri() + fragment])
+    head = re.search(r"<html[^>]*>", r.stdout)
+    assert head is not None, f"no DOM dumped (rc {r.returncode}): {r.stderr[-2000:]}"
+    status = re.search(r'\sdata-view3d="([^"]*)"', head.group(0))
+    error = re.search(r'\sdata-view3d-error="([^"]*)"', head.group(0))
+    return (status.group(1) if status else "none"), (error.group(1) if error else ""), r.stdout
+
+
+@needs_browser
+def test_browser_draws_without_errors(tmp_path):
+    p = write_html(tmp_path / "view.html", make_view(50))
+    status, error, dom = page_status(p)
+    assert (status, error) == ("ok", "")
+    assert '<span id="tlabel">0.000 s (1/50)</span>' in dom
+    assert dom.count('class="i"') == 2 + 4 + 4 + 2  # legend: scene, arm, path phases, line + tool
+
+
+@needs_browser
+@pytest.mark.parametrize("kind", ["bare", "one_sample", "no_clearance", "no_arm"])
+def test_browser_edge_cases(tmp_path, kind):
+    def no_arm() -> ViewData:
+        v = make_view(10)
+        return ViewData(v.title, v.subtitle, v.static, (), np.zeros((10, 0, 4, 4)), v.t, v.tool, clearance=v.clearance)
+
+    v = {"bare": lambda: make_view(30, static=False, clearance=False, phases=False, line=False),
+         "one_sample": lambda: make_view(1),
+         "no_clearance": lambda: make_view(10, clearance=False),
+         "no_arm": no_arm}[kind]()
+    status, error, dom = page_status(write_html(tmp_path / "view.html", v))
+    assert (status, error) == ("ok", "")
+    if v.clearance is None:
+        assert re.search(r'id="chartwrap" style="display: none;"', dom)
+
+
+@needs_browser
+def test_browser_time_from_the_address(tmp_path):
+    p = write_html(tmp_path / "view.html", make_view(50))
+    status, error, dom = page_status(p, "#t=2.45&az=30&el=15&zoom=1.3")
+    assert (status, error) == ("ok", "")
+    assert '<span id="tlabel">2.449 s (25/50)</span>' in dom
+
+
+@needs_browser
+def test_browser_check_catches_script_errors(tmp_path):
+    """The check can fail: a page whose script throws, or calls console.error, is reported."""
+    html = render_html(make_view(10))
+    marker = "drawAll();  // the first draw"
+    assert marker in html
+    for i, bad in enumerate(("noSuchFunction();", 'console.error("bad data");', "var x = ;")):
+        p = tmp_path / f"bad{i}.html"
+        p.write_text(html.replace(marker, bad + " " + marker), encoding="utf-8")
+        status, error, _ = page_status(p)
+        assert status == "error" and error, (bad, status)
+
+
+@needs_browser
+def test_browser_screenshot_is_not_blank(tmp_path):
+    pytest.importorskip("PIL")
+    from PIL import Image
+
+    p = write_html(tmp_path / "view.html", make_view(50))
+    png = tmp_path / "view.png"
+    r = _chromium([f"--screenshot={png}", p.resolve().as_uri() + "#t=2.45"])
+    assert png.is_file(), r.stderr[-2000:]
+    img = np.asarray(Image.open(png).convert("RGB"), dtype=np.float64)
+    assert img.shape[:2] == (900, 1200)
+    assert img.std() > 20
+    view = img[80:660, 330:1020]  # the 3-D view, left of the legend: bodies drawn, not only the background
+    assert view.std() > 20 and len(np.unique(view.reshape(-1, 3).astype(np.uint8), axis=0)) > 200
+    orange = (view[..., 0] > 180) & (view[..., 1] > 80) & (view[..., 1] < 190) & (view[..., 2] < 120)
+    assert orange.mean() > 0.01  # the arm
+
+
+_POKE = """<script>
+(function () {
+  var cv = document.getElementById("c3d"), r = cv.getBoundingClientRect(), tip = document.getElementById("tip"), found = "";
+  function ev(el, type, x, y, extra) {
+    var o = {clientX: r.left + x, clientY: r.top + y, bubbles: true, cancelable: true, pointerId: 1, button: 0};
+    for (var k in extra || {}) o[k] = extra[k];
+    el.dispatchEvent(type === "wheel" ? new WheelEvent(type, o) : type === "dblclick" ? new MouseEvent(type, o) : new PointerEvent(type, o));
+  }
+  for (var y = 10; y < r.height && !found; y += 12) for (var x = 10; x < r.width && !found; x += 12) {
+    ev(cv, "pointermove", x, y); if (tip.style.display === "block") found = tip.textContent;
+  }
+  document.documentElement.setAttribute("data-hover", found);
+  ev(cv, "pointerdown", 300, 300); ev(cv, "pointermove", 360, 320); ev(cv, "pointerup", 360, 320);
+  ev(cv, "pointerdown", 300, 300, {shiftKey: true}); ev(cv, "pointermove", 320, 330); ev(cv, "pointerup", 320, 330);
+  ev(cv, "wheel", 300, 300, {deltaY: -300}); ev(cv, "dblclick", 300, 300);
+  document.querySelectorAll("#legend .i").forEach(function (d) { d.click(); d.click(); });
+  var ch = document.getElementById("chart"), cr = ch.getBoundingClientRect();
+  if (cr.width) { r = cr; ev(ch, "pointerdown", cr.width * 0.7, 50); ev(ch, "pointerup", cr.width * 0.7, 50); }
+  var s = document.getElementById("slider"); s.value = "3"; s.dispatchEvent(new Event("input"));
+  window.location.hash = "#t=1.0";
+  document.getElementById("play").click();
+})();
+</script>"""
+
+
+@needs_browser
+def test_browser_interactions(tmp_path):
+    """Hovering (the tooltip names a body), dragging, panning, zooming, the legend's toggles, the
+    chart, the slider, a new #t= and playing all run without a script error."""
+    p = tmp_path / "view.html"
+    p.write_text(render_html(make_view(50)).replace("</body>", _POKE + "</body>"), encoding="utf-8")
+    status, error, dom = page_status(p)
+    assert (status, error) == ("ok", "")
+    hover = re.search(r'\sdata-hover="([^"]*)"', dom)
+    assert hover is not None and hover.group(1) in {"box", "target", "base", "link2", "link4", "link6"}
+    assert 'id="play" type="button">' in dom
+
+
+@needs_browser
+def test_browser_play_advances(tmp_path):
+    """Play moves the slider in real time (headless Chromium draws no animation frames while it
+    dumps the DOM, so requestAnimationFrame is stood in for by a timer)."""
+    shim = "<script>window.requestAnimationFrame = function (cb) { return setTimeout(function () { cb(performance.now()); }, 16); };</script>"
+    poke = ('<script>document.getElementById("play").click(); setTimeout(function () { document.documentElement.setAttribute('
+            '"data-mid", document.getElementById("tlabel").textContent); }, 2000);</script>')
+    p = tmp_path / "view.html"
+    p.write_text(render_html(make_view(50)).replace("<style>", shim + "<style>", 1).replace("</body>", poke + "</body>"), encoding="utf-8")
+    status, error, dom = page_status(p)
+    assert (status, error) == ("ok", "")
+    mid = re.search(r'\sdata-mid="([\d.]+) s', dom)
+    assert mid is not None and 1.0 < float(mid.group(1)) < 3.0  # about 2 s of 5 s played after 2 s
+
+
+def test_inward_faces_are_turned_outward():
+    box = Shape.box([0.2, 0.3, 0.4]).to_trimesh()
+    out = Mesh.from_trimesh("out", box, "red")
+    inw = Mesh("in", out.vertices, out.faces[:, ::-1], "red")
+    v = make_view(3, static=False)
+    d = page_data(render_html(ViewData("a", "b", (out, inw), v.moving, v.poses, v.t, v.tool)))
+    assert d["static"][0]["closed"] and d["static"][1]["closed"]
+    assert d["static"][0]["f"] == d["static"][1]["f"] == out.faces.ravel().tolist()
+    open_mesh = Mesh("open", out.vertices, out.faces[:-2], "red")  # a face missing: no culling
+    d = page_data(render_html(ViewData("a", "b", (open_mesh,), v.moving, v.poses, v.t, v.tool)))
+    assert d["static"][0]["closed"] is False
+
+
+def test_mesh_from_body():
+    from robot.shapes import Body
+
+    body = Body("gripper", (Shape.box([0.1, 0.1, 0.02], name="palm"), Shape.cylinder(0.01, 0.08, translation([0.03, 0, 0.05]), name="finger")))
+    m = Mesh.from_body(body, "#345", sections=12)
+    parts = [s.to_trimesh(12) for s in body.shapes]
+    assert m.name == "gripper" and len(m.vertices) == sum(len(p.vertices) for p in parts)
+    assert len(m.faces) == sum(len(p.faces) for p in parts) and m.faces.max() == len(m.vertices) - 1
