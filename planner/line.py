@@ -127,7 +127,7 @@ def branch_of(arm: Arm, q: np.ndarray) -> Branch:
 def cartesian_line(
     arm: Arm, joint: int, q_start: Any, T_goal: Any, *, axis: str = "x", n: int | None = None,
     max_step: float | None = None, jump_threshold: float = 0.2, gamma_step: float = math.radians(0.5),
-    gamma_search: float = math.radians(30.0),
+    gamma_search: float = math.radians(30.0), free_end: bool = False,
 ) -> CartesianPath:
     """The line from the locked arm's configuration ``q_start (6,)`` to the tool pose ``T_goal``.
 
@@ -136,7 +136,9 @@ def cartesian_line(
     :data:`MAX_WAYPOINTS`). ``jump_threshold`` [rad] bounds any joint's change between waypoints;
     the γ continuation brackets from ``gamma_step`` out to ``gamma_search`` [rad]. A start at the
     wrist singularity first turns θ4 and θ6 together, the tool standing still, to the split its
-    branch leaves the singularity with (both wrist branches are tried)."""
+    branch leaves the singularity with (both wrist branches are tried). ``free_end``: the line
+    may end on ``T_goal`` turned by any root γ about the axis (the end pose is ``targets[-1]``),
+    not only on ``T_goal`` itself."""
     q_start = check_joints(q_start, "q_start").reshape(6).copy()
     T_goal = check_one_pose(T_goal, "T_goal")
     locked = arm.lock(joint, float(q_start[joint - 1]))
@@ -151,7 +153,7 @@ def cartesian_line(
                          + (f" (max_step {max_step * 1e3:.4g} mm on a {length * 1e3:.4g} mm line)" if max_step else ""))
     W = line_poses(T_start, T_goal, int(n))
     if not arm.closed_form:  # no branches: follow the roots by their joints
-        return _line_tracked(arm, locked, q_start, W, T_goal, axis, jump_threshold, gamma_search)
+        return _line_tracked(arm, locked, q_start, W, T_goal, axis, jump_threshold, gamma_search, free_end)
     try:
         starts = start_branches(arm, q_start)
     except InputError:
@@ -159,14 +161,15 @@ def cartesian_line(
             raise
         # a UR start at its wrist singularity (θ5 = 0: axes 2, 3, 4 and 6 parallel, a self-motion of
         # four joints that no branch's split matches): follow the roots by their joints
-        return _line_tracked(arm, locked, q_start, W, T_goal, axis, jump_threshold, gamma_search)
-    tried = [_line_on_branch(arm, locked, q_start, q_ik, W, T_goal, axis, b, jump_threshold, gamma_step, gamma_search)
+        return _line_tracked(arm, locked, q_start, W, T_goal, axis, jump_threshold, gamma_search, free_end)
+    tried = [_line_on_branch(arm, locked, q_start, q_ik, W, T_goal, axis, b, jump_threshold, gamma_step, gamma_search, free_end)
              for b, q_ik in starts]
     return next((r for r in tried if r.success), tried[0])
 
 
 def _line_on_branch(arm: Arm, locked: Any, q_start: np.ndarray, q_ik: np.ndarray, W: np.ndarray, T_goal: np.ndarray,
-                    axis: str, branch: Branch, jump_threshold: float, gamma_step: float, gamma_search: float) -> CartesianPath:
+                    axis: str, branch: Branch, jump_threshold: float, gamma_step: float, gamma_search: float,
+                    free_end: bool = False) -> CartesianPath:
     """The line from one branch: γ continued waypoint by waypoint, joints unwrapped, then checked.
     Where the branch's root ends on a singular set that the joints pass through continuously (an
     elbow stretched, a wrist at s5 = 0), the line goes on from the root of another branch whose
@@ -209,7 +212,7 @@ def _line_on_branch(arm: Arm, locked: Any, q_start: np.ndarray, q_ik: np.ndarray
         if pre is None:
             return _fail_start(arm, q_start, W, branch, j)
         q[0] = pre[-1]
-    line = _checked(arm, locked, q, gamma, good, W, T_goal, axis, branch, jump_threshold, gamma_search)
+    line = _checked(arm, locked, q, gamma, good, W, T_goal, axis, branch, jump_threshold, gamma_search, free_end)
     return line if pre is None or len(pre) < 2 else replace(line, reorient=pre)
 
 
@@ -228,7 +231,7 @@ def _switch(locked: Any, W: np.ndarray, q_prev: np.ndarray, g_prev: float, b: in
 
 
 def _line_tracked(arm: Arm, locked: Any, q_start: np.ndarray, W: np.ndarray, T_goal: np.ndarray, axis: str,
-                  jump_threshold: float, gamma_search: float) -> CartesianPath:
+                  jump_threshold: float, gamma_search: float, free_end: bool = False) -> CartesianPath:
     """The line of an arm with no closed form (no branches to continue on): at each waypoint every
     exact root within ±``gamma_search`` of the previous γ (the virtual-joint chain,
     :mod:`robot.gamma_virtual`), the one whose joints lie nearest the previous waypoint's."""
@@ -251,7 +254,7 @@ def _line_tracked(arm: Arm, locked: Any, q_start: np.ndarray, W: np.ndarray, T_g
         good[i] = True
     if good.all() and abs(gamma[-1]) <= 1e-9:  # the goal pose itself, not its nearest root
         gamma[-1] = 0.0
-    return _checked(arm, locked, q, gamma, good, W, T_goal, axis, None, jump_threshold, gamma_search)
+    return _checked(arm, locked, q, gamma, good, W, T_goal, axis, None, jump_threshold, gamma_search, free_end)
 
 
 def _self_motion(arm: Arm, q_start: np.ndarray, q_next: np.ndarray, j: int, jump: float) -> np.ndarray | None:
@@ -280,7 +283,7 @@ def _fail_start(arm: Arm, q_start: np.ndarray, W: np.ndarray, branch: Branch, j:
 
 
 def _checked(arm: Arm, locked: Any, q: np.ndarray, gamma: np.ndarray, good: np.ndarray, W: np.ndarray, T_goal: np.ndarray,
-             axis: str, branch: Branch | None, jump_threshold: float, gamma_search: float) -> CartesianPath:
+             axis: str, branch: Branch | None, jump_threshold: float, gamma_search: float, free_end: bool = False) -> CartesianPath:
     """The line's verdict: every waypoint reached, inside the limits, no joint jump, the goal reached.
     ``branch`` None: an arm with no closed form (roots tracked by their joints, not by branch)."""
     M = len(W)
@@ -313,7 +316,7 @@ def _checked(arm: Arm, locked: Any, q: np.ndarray, gamma: np.ndarray, good: np.n
                              "more waypoints (planner.waypoints or max_step) may resolve it, unless the joints flip there "
                              "(a singularity the branch crosses: then no straight line does)", **common,
                              failed_waypoint=k)
-    if abs(gamma[-1]) > 1e-9 or pose_error(arm.fk(q[-1]), T_goal)[0] > 1e-9:
+    if not free_end and (abs(gamma[-1]) > 1e-9 or pose_error(arm.fk(q[-1]), T_goal)[0] > 1e-9):
         goal_on_it = any(r.branch == branch and abs(r.gamma) <= 1e-9 for r in locked.solve_gamma(T_goal, axis).roots)
         if branch is None:
             why = "the roots followed from the start lead to another pose"

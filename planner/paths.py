@@ -5,11 +5,13 @@ The path stage of :func:`planner.pipeline.plan` tries the strategies a problem n
 is timed and accepted wins. A strategy turns a :class:`PathRequest` into a :class:`PathResult`: a
 joint path (waypoints with the locked joint constant, which the timing stage parameterizes) and
 what the acceptance must check it against (for the line: the straight segment). A new strategy is
-a class with a ``name`` and a ``plan`` method, registered in :data:`STRATEGIES`.
+a class with a ``name`` and a ``plan`` method, listed in :func:`strategies`.
 
-Today: ``"line"``, the paper's Cartesian straight line (eqs 19–20) on the arm's own IK branch
+``"line"``: the paper's Cartesian straight line (eqs 19–20) on the arm's own IK branch
 (:func:`planner.line.cartesian_line`), optionally refined by the trajectory optimization
-(:func:`planner.trajopt.optimize_line`).
+(:func:`planner.trajopt.optimize_line`); ``"approach"`` and ``"free"``: joint-space moves
+(:mod:`planner.paths_joint`). The path stage checks every waypoint of any strategy against the
+whole-arm scene.
 """
 
 from __future__ import annotations
@@ -32,7 +34,9 @@ class PathRequest:
     """A path to plan: ``arm`` with ``joint`` (1..6) locked at ``angle`` [rad], from ``q_start (6,)``
     [rad] (at rest, or moving with the problem's start velocity) to the tool pose ``goal (4, 4)``
     (the grasp candidate), ``axis`` the tool's free axis, the problem's planner ``options``, and
-    the ``solvers`` cache for any NLP."""
+    the ``solvers`` cache for any NLP; ``goal_q (6,)`` the candidate's own configuration (None:
+    any), ``scene`` the problem's :class:`robot.arm_collision.ArmScene` (None: nothing to hit) and
+    ``clearance`` [m] the minimum it asks for."""
 
     arm: Arm
     joint: int
@@ -42,12 +46,16 @@ class PathRequest:
     axis: str
     options: PlannerOptions
     solvers: SolverCache
+    goal_q: np.ndarray | None = None
+    scene: Any = None
+    clearance: float = 0.0
 
 
-#: What a path phase promises, by its label (the acceptance checks it): ``"line"`` the tool on the
-#: straight segment from where the phase starts to the goal; ``"reorient"`` the tool standing still
-#: (joints turning in the null space, e.g. θ4 and θ6 together at the wrist singularity).
-PHASE_KINDS = ("line", "reorient")
+#: What a path phase promises, by its label (the acceptance checks it): ``"line"`` and
+#: ``"approach"`` the tool on the straight segment from where the phase starts to the goal;
+#: ``"reorient"`` the tool standing still (joints turning in the null space, e.g. θ4 and θ6
+#: together at the wrist singularity); ``"transfer"`` a joint-space move (on the goal if last).
+PHASE_KINDS = ("line", "approach", "reorient", "transfer")
 
 
 @dataclass(frozen=True, eq=False)
@@ -112,10 +120,10 @@ class LineStrategy:
         return PathResult(True, Status.OK, reason, self.name, segs, line, opt)
 
 
-#: The strategies by name.
-STRATEGIES: dict[str, PathStrategy] = {"line": LineStrategy()}
-
-
 def strategies(names: tuple[str, ...]) -> list[PathStrategy]:
-    """The strategies ``names`` (as a problem's ``planner.paths`` lists them), in that order."""
-    return [STRATEGIES[n] for n in names]
+    """The strategies ``names`` (as a problem's ``planner.paths`` lists them), in that order:
+    ``line`` (:class:`LineStrategy`), ``approach`` and ``free`` (:mod:`planner.paths_joint`)."""
+    from .paths_joint import ApproachStrategy, FreeStrategy
+
+    known: dict[str, PathStrategy] = {"line": LineStrategy(), "approach": ApproachStrategy(), "free": FreeStrategy()}
+    return [known[n] for n in names]

@@ -133,7 +133,7 @@ def _paths(p: Problem, run: _Run, fr: FailureResult, gr: GraspResult, scene: Any
         for strat in strategies(p.planner.paths):
             run.start(Stage.PATH, f"planning the path ({', '.join(p.planner.paths)}) to the best of {len(cands)} grasp "
                       "candidate(s)", candidates=len(cands))
-            pr = path_stage(p, fr, cand.pose, strat, solvers)
+            pr = path_stage(p, fr, cand.pose, strat, solvers, cand.q)
             run.done(Stage.PATH, pr)
             if not pr.success:
                 attempts.append(Attempt(i, cand, strat.name, Stage.PATH, pr.reason))

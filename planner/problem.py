@@ -26,7 +26,7 @@ from .trajectory import DEFAULT_PERIOD
 FAILURE_MODES = ("locked", "at_angle", "at_time")
 PLANNER_MODES = ("continuation", "optimization")
 #: Path strategies the path stage knows (see :mod:`planner.paths`), tried in the order given.
-PATH_STRATEGIES = ("line",)
+PATH_STRATEGIES = ("line", "approach", "free")
 #: A printed rotation matrix may be this far from orthonormal (max |RᵀR − I|): the paper prints 4
 #: decimals (1e-4). The nearest rotation (SVD) is used.
 ROTATION_TOL = 1e-3
@@ -115,7 +115,10 @@ class PlannerOptions:
     trajectory-optimization weights ``trajopt`` (name → value), the free axis' tilt tolerance
     along the line ``line_tilt`` [rad] (optimization mode), the allowed tool ``path_deviation``
     [m] from the straight line, the largest allowed turn of the tool off the slerped attitude along
-    the line ``max_attitude_deviation`` [rad], and the path strategies ``paths`` to try in order."""
+    the line ``max_attitude_deviation`` [rad], the path strategies ``paths`` to try in order, the
+    ``approach`` strategy's distance [m] from the pre-grasp to the grasp along the tool's approach
+    axis (z), and the ``free`` strategy's planning budget ``free_time`` [s] per goal
+    configuration and its check ``free_resolution`` [rad]."""
 
     waypoints: int = 100
     max_step: float | None = None
@@ -127,6 +130,9 @@ class PlannerOptions:
     line_tilt: float = 0.0
     max_attitude_deviation: float = math.radians(10.0)
     paths: tuple[str, ...] = ("line",)
+    approach: float = 0.1
+    free_time: float = 2.0
+    free_resolution: float = 0.005
 
     def __post_init__(self) -> None:
         n = self.waypoints
@@ -159,6 +165,11 @@ class PlannerOptions:
         if not paths or bad or len(set(paths)) != len(paths):
             raise InputError(f"planner.paths: expected distinct names from {', '.join(PATH_STRATEGIES)}, got {echo(self.paths)}")
         object.__setattr__(self, "paths", paths)
+        for name, hi in (("approach", 10.0), ("free_time", 600.0), ("free_resolution", 0.1)):
+            v = check_scalar(getattr(self, name), f"planner.{name}", positive=True)
+            if v > hi:
+                raise InputError(f"planner.{name}: {v:g} (expected at most {hi:g})")
+            object.__setattr__(self, name, v)
 
 
 #: The trajectory optimization's weights (:class:`planner.trajopt.TrajOptWeights`'s fields).
