@@ -10,8 +10,7 @@ a class with a ``name`` and a ``plan`` method, listed in :func:`strategies`.
 ``"line"``: the paper's Cartesian straight line (eqs 19–20) on the arm's own IK branch
 (:func:`planner.line.cartesian_line`), optionally refined by the trajectory optimization
 (:func:`planner.trajopt.optimize_line`); ``"approach"`` and ``"free"``: joint-space moves
-(:mod:`planner.paths_joint`). The path stage checks every waypoint of any strategy against the
-whole-arm scene.
+(:mod:`planner.paths_joint`), which check their moves against the whole-arm scene.
 """
 
 from __future__ import annotations

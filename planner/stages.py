@@ -88,24 +88,13 @@ def candidates(grasp: GraspResult) -> list[GraspCandidate]:
 def path_stage(problem: Problem, failure: FailureResult, goal: np.ndarray, strategy: PathStrategy,
                solvers: SolverCache, goal_q: np.ndarray | None = None) -> PathResult:
     """One strategy's path for the locked arm from where it starts to the tool pose ``goal (4, 4)``
-    (the candidate's configuration ``goal_q (6,)`` if known); every waypoint is then checked
-    against the problem's whole-arm scene (the acceptance certifies the timed motion)."""
+    (the candidate's configuration ``goal_q (6,)`` if known). The joint-space strategies check
+    their moves against the problem's whole-arm scene; the acceptance checks and certifies the
+    timed motion of every strategy (and names the time and the pair when it collides)."""
     scene = problem.arm_scene()
     req = PathRequest(problem.arm, failure.joint, failure.angle, failure.q_start, goal, problem.envelope.axis,
                       problem.planner, solvers, goal_q, scene, problem.envelope.min_clearance)
-    pr = strategy.plan(req)
-    if not pr.success or scene is None:
-        return pr
-    W = np.concatenate([s.waypoints for s in pr.segments])
-    c = scene.clearance(W)
-    k = int(np.argmin(c.distance))
-    if c.distance[k] < problem.envelope.min_clearance:
-        d = float(c.distance[k])
-        what = f"penetrate by {-d * 1e3:.2f} mm" if d < 0 else f"come within {d * 1e3:.2f} mm"
-        return replace(pr, success=False, status=Status.INFEASIBLE, segments=(),
-                       reason=f"{c.labels[k]} {what} at waypoint {k} of {len(W) - 1} "
-                              f"(min_clearance {problem.envelope.min_clearance * 1e3:.2f} mm)")
-    return pr
+    return strategy.plan(req)
 
 
 @dataclass(frozen=True, eq=False)
