@@ -7,9 +7,10 @@
   line. The five free joints move there from the start — straight in joint space when that is
   collision-free, else along an OMPL path (:func:`planner.free_path.plan_free`) — then the
   approach line runs to the grasp.
-- :class:`FreeStrategy`: a collision-free joint path from the start to the grasp configuration by
-  OMPL's RRTConnect and simplification, the whole-arm clearance (with a margin) as its validity
-  checker, checked at ``free_resolution`` [rad].
+- :class:`FreeStrategy`: a collision-free joint path from the start to the grasp configuration:
+  straight in joint space when that is collision-free, else by OMPL's RRTConnect and
+  simplification, the whole-arm clearance (with a margin) as its validity checker, checked at
+  ``free_resolution`` [rad].
 
 Every exact locked-arm IK solution of the grasp pose is a goal configuration; they are tried in
 order: the grasp candidate's own first, then by joint distance from the start.
@@ -130,17 +131,14 @@ class FreeStrategy:
     name = "free"
 
     def plan(self, request: PathRequest) -> PathResult:
-        r, o = request, request.options
+        r = request
         why: list[str] = []
         for k, qg in enumerate(goal_configurations(r)):
-            valid = valid_fn(r, (r.q_start, qg))
-            if not valid(qg):
+            if not valid_fn(r, (r.q_start, qg))(qg):
                 why.append(f"goal configuration {k + 1} is in collision")
                 continue
-            fp = plan_free(r.q_start, qg, r.joint, r.arm.q_min, r.arm.q_max, valid,
-                           FreePathOptions(time_limit=o.free_time, resolution=o.free_resolution, max_step=0.05))
-            if fp.success:
-                return PathResult(True, Status.OK, f"OMPL RRTConnect to goal configuration {k + 1}: {fp.reason}", self.name,
-                                  (PathSegment("transfer", fp.waypoints),))
-            why.append(f"goal configuration {k + 1}: {fp.reason}")
+            W, how, miss = joint_move(r, r.q_start, qg)
+            if W is not None:
+                return PathResult(True, Status.OK, f"{how} to goal configuration {k + 1}", self.name, (PathSegment("transfer", W),))
+            why.append(f"goal configuration {k + 1}: {miss}")
         return PathResult(False, Status.INFEASIBLE, "; ".join(why) or "no exact locked-arm configuration at the grasp", self.name)

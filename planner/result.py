@@ -131,8 +131,8 @@ class PlanResult:
         ok = tm is not None and tm.success
         for k in ("duration", "toppra_duration", "ruckig_p2p_duration", "lower_bound", "ratio"):
             out[f"path_{k}" if k == "duration" else k] = float(getattr(tm, k)) if ok else None
-        line = None if self.path is None else self.path.line
-        out["waypoints"] = None if line is None else len(line.q)
+        segs = () if self.path is None else self.path.segments
+        out["waypoints"] = sum(len(g.waypoints) for g in segs) if segs else None
         return out
 
     # -- for people and for files

@@ -46,7 +46,12 @@ def summary(r: "PlanResult") -> str:
                  f"{sum(x.feasible for x in r.grasp.candidates)} feasible")
     att, tol = fig.get("attitude_deviation"), r.problem.planner.max_attitude_deviation
     strategy = r.path.strategy if r.path else "path"
-    what = f"the path (reorient, then {strategy})" if "reorient" in set(r.trajectory.phase.tolist()) else f"the {strategy}"
+    if r.path is not None and len(r.problem.planner.paths) > 1:
+        lines.append(f"  path    : {strategy} — {_short(r.path.reason)}")
+    for a in r.attempts:
+        lines.append(f"  tried   : candidate {a.index + 1}, {_short(a.describe())}")
+    name = {"line": "line", "approach": "transfer and approach", "free": "free path"}.get(strategy, strategy)
+    what = f"the path (reorient, then {name})" if "reorient" in set(r.trajectory.phase.tolist()) else f"the {name}"
     if r.trajectory.duration == 0.0:
         lines.append("  motion  : none — the arm is already at the grasp (a plan of one sample)")
     elif rep["path_duration"] == 0.0:
@@ -69,6 +74,10 @@ def summary(r: "PlanResult") -> str:
         lines.append(f"  clearance: min {cmin * 1e3:.1f} mm at t = {ct:.3f} s over {int(cn)} samples "
                      f"(required {r.problem.envelope.min_clearance * 1e3:.1f} mm)")
     return "\n".join(lines)
+
+
+def _short(text: str, n: int = 220) -> str:
+    return text if len(text) <= n else text[: n - 1] + "…"
 
 
 def _rank(r: "PlanResult") -> int:
