@@ -1,10 +1,11 @@
 """The ``ftplan`` command line: argument parsing and printing only.
 
-    ftplan plan FILE [-o DIR] [--format csv|ros|both] [--json] [--no-plots]
+    ftplan plan FILE [-o DIR] [--format csv|ros|both] [--json] [--no-plots] [--html]
     ftplan sweep FILE [-o DIR] [--json] [--no-plots]
     ftplan workspace FILE [-o DIR] [--samples N] [--voxel-mm MM] [--json] [--no-plots]
     ftplan check FILE
     ftplan verify DIR --problem FILE
+    ftplan view DIR --problem FILE [-o OUT]
 
 Exit codes: 0 success, 1 the task is infeasible (or a written plan fails verification; the reason
 is printed), 2 bad input (``FILE: key.path: what is wrong (what was expected)``) or a file that
@@ -52,6 +53,7 @@ def _parser() -> argparse.ArgumentParser:
                    help="trajectory file: trajectory.csv (default), trajectory.ros.json (a ROS JointTrajectory), or both")
     p.add_argument("--json", action="store_true", help="print plan.json to stdout instead of the summary")
     p.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
+    p.add_argument("--html", action="store_true", help="also write view.html: the motion in 3-D, one self-contained page")
     s = sub.add_parser("sweep", help="the fault-tolerance angle sweep of the problem's goal (paper Figs 5–8)",
                        description="Sweep γ over a full turn for the problem's goal with its joint locked: every branch, "
                        "the compensation ranges and every exact root.")
@@ -75,6 +77,12 @@ def _parser() -> argparse.ArgumentParser:
                        description="Re-verify the files 'ftplan plan' wrote against the problem, from the files alone.")
     v.add_argument("dir", help="the output directory of 'ftplan plan'")
     v.add_argument("--problem", required=True, help="the problem file the plan was made for")
+    h = sub.add_parser("view", help="write the 3-D page (view.html) of a written plan",
+                       description="Write view.html, the planned motion in 3-D as one self-contained HTML page, for the "
+                       "files 'ftplan plan' wrote, read back as 'ftplan verify' reads them.")
+    h.add_argument("dir", help="the output directory of 'ftplan plan'")
+    h.add_argument("--problem", required=True, help="the problem file the plan was made for")
+    h.add_argument("-o", "--out", help="the page to write (default: DIR/view.html; a directory: view.html in it)")
     return ap
 
 
@@ -92,7 +100,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     if args.verbose:
         _log_to_stderr()
     try:
-        return {"plan": _plan, "sweep": _sweep, "workspace": _workspace, "check": _check, "verify": _verify}[args.cmd](args)
+        return {"plan": _plan, "sweep": _sweep, "workspace": _workspace, "check": _check, "verify": _verify,
+                "view": _view}[args.cmd](args)
     except FtplanError as exc:
         if args.debug:
             raise
@@ -185,7 +194,9 @@ def _plan(args: argparse.Namespace) -> int:
         r = plan(p, progress=prog)
         if not args.no_plots:
             prog("drawing the plots")
-        d = write_plan(od, r, fmt=args.format, plots=not args.no_plots)
+        if args.html:
+            prog("drawing the 3-D view")
+        d = write_plan(od, r, fmt=args.format, plots=not args.no_plots, html=args.html)
         names = od.commit(last=JSON_NAME)
     if args.json:
         _emit(d)
@@ -276,6 +287,33 @@ def _verify(args: argparse.Namespace) -> int:
     print(f"{d}: verified against {args.problem}: {len(tr)} samples, {tr.duration:.3f} s, limits hold, locked joint exact"
           + ("" if dev is None else f", tool within {length(dev)} of the line") + ", goal reached"
           + ("" if cmin is None else f", clearance ≥ {cmin * 1e3:.1f} mm"))
+    return OK
+
+
+def _view(args: argparse.Namespace) -> int:
+    from robot.errors import InputError
+
+    from .io import JSON_NAME, OutputDir
+    from .loader import load_problem
+    from .view3d import write_html
+    from .view_plan import VIEW_NAME, plan_dir, view_of_dir
+
+    p = load_problem(args.problem)
+    d = plan_dir(args.dir)
+    if args.out is not None and not args.out.strip():
+        raise InputError("-o/--out: an empty path (expected the page to write)")
+    out = Path(args.out) if args.out else d / VIEW_NAME
+    if out.is_dir():
+        out = out / VIEW_NAME
+    if not out.parent.is_dir():
+        raise InputError(f"{out}: no directory {out.parent} to write it into (expected an existing directory)")
+    if out.resolve() != (d / VIEW_NAME).resolve() or not (d / JSON_NAME).is_file():  # without plan.json: view_of_dir says why
+        out = write_html(out, view_of_dir(d, p))
+    else:  # into the plan's own directory: under its lock, so no plan run replaces the plan while its view is drawn
+        with OutputDir(d, (VIEW_NAME,)) as od:
+            write_html(od.file(VIEW_NAME), view_of_dir(d, p))
+            od.commit()
+    print(out)
     return OK
 
 

@@ -1,8 +1,9 @@
 """What each command writes into its output directory, and the plots drawn for it.
 
 ``ftplan plan``: ``plan.json`` always (also when infeasible: the reason), ``trajectory.csv`` and/or
-``trajectory.ros.json`` on success, and the plots: ``tool_path.png``, ``joint_motion.png`` (on
-success) and ``gamma_sweep.png`` (whenever the locked angle is known). ``ftplan sweep``:
+``trajectory.ros.json`` on success, the plots: ``tool_path.png``, ``joint_motion.png`` (on
+success) and ``gamma_sweep.png`` (whenever the locked angle is known), and with ``--html`` the 3-D
+page ``view.html`` (on success). ``ftplan sweep``:
 ``sweep.json`` and two plots; ``ftplan workspace``: ``workspace.json`` and a plot. Everything is
 written through an :class:`planner.io.OutputDir`, so a run replaces all of its kind's files at once.
 """
@@ -13,6 +14,7 @@ import math
 from typing import TYPE_CHECKING, Any
 
 from . import io
+from .view_plan import VIEW_NAME
 
 if TYPE_CHECKING:
     from .result import PlanResult
@@ -21,14 +23,15 @@ if TYPE_CHECKING:
     from .workspace import WorkspaceReport
 
 PLOTS = ("tool_path.png", "joint_motion.png", "gamma_sweep.png")
-PLAN_FILES = (io.JSON_NAME, io.CSV_NAME, io.ROS_NAME, *PLOTS)
+PLAN_FILES = (io.JSON_NAME, io.CSV_NAME, io.ROS_NAME, *PLOTS, VIEW_NAME)
 SWEEP_FILES = ("sweep.json", "sweep_locked_joint.png", "sweep_all_joints.png")
 WORKSPACE_FILES = ("workspace.json", "workspace.png")
 FORMATS = ("csv", "ros", "both")
 
 
-def write_plan(od: io.OutputDir, r: "PlanResult", *, fmt: str = "csv", plots: bool = True) -> dict[str, Any]:
-    """Write a plan's files into ``od`` (not yet committed); returns the plan.json dictionary."""
+def write_plan(od: io.OutputDir, r: "PlanResult", *, fmt: str = "csv", plots: bool = True, html: bool = False) -> dict[str, Any]:
+    """Write a plan's files into ``od`` (not yet committed), with ``html`` the 3-D page (when there
+    is a trajectory); returns the plan.json dictionary."""
     written: list[str] = []
     if r.success and r.trajectory is not None:
         names = r.problem.arm.joint_names
@@ -40,6 +43,14 @@ def write_plan(od: io.OutputDir, r: "PlanResult", *, fmt: str = "csv", plots: bo
             written.append(io.ROS_NAME)
     if plots:
         written += plan_plots(r, od)
+    if html:
+        from .view3d import write_html
+        from .view_plan import view_of_result
+
+        view = view_of_result(r)
+        if view is not None:
+            write_html(od.file(VIEW_NAME), view)
+            written.append(VIEW_NAME)
     d = r.to_dict()
     d["files"] = od.manifest(written)
     od.file(io.JSON_NAME).write_text(io.dumps(d), encoding="utf-8")

@@ -327,7 +327,7 @@ header p{margin:2px 0 0;color:#4a5563}
 #legend .i.off{opacity:.35}
 #legend .s{width:13px;height:13px;border-radius:3px;border:1px solid rgba(0,0,0,.25);flex:none}
 #legend .ln{width:16px;height:0;border-top:3px solid;flex:none}
-#info{position:absolute;top:8px;left:8px;background:rgba(255,255,255,.88);border:1px solid #d6dce4;border-radius:6px;
+#info{position:absolute;bottom:84px;left:8px;background:rgba(255,255,255,.88);border:1px solid #d6dce4;border-radius:6px;
  padding:6px 9px;font-size:12px;font-variant-numeric:tabular-nums;pointer-events:none}
 #info b{font-weight:600}
 #hint{position:absolute;bottom:6px;right:10px;color:#7a8594;font-size:11px;pointer-events:none}

@@ -1,0 +1,286 @@
+"""A plan's 3-D page (planner.view_plan): ``ftplan plan --html`` and ``ftplan view`` write it,
+self-contained, with the trajectory's frames, the straight line where the plan's line runs, the
+clearance and the world's bodies when the problem has geometry; a rerun without --html or an
+infeasible one leaves no stale page; bad input is one message; and (with a Chromium) it renders."""
+
+from __future__ import annotations
+
+import json
+import math
+import re
+import shutil
+import tomllib
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from planner import view3d
+from planner.cli import main
+from planner.io import read_csv
+from planner.loader import load_problem, problem_from_dict
+from planner.problem import Problem
+from planner.trajectory import JointTrajectory
+from planner.view3d import frame_indices, write_html
+from planner.view_plan import FULL_CLEARANCE, GRIPPER_COLOR, straight_line, view_from_plan, view_of_result
+
+from .conftest import check_written_plan
+from .test_view3d import needs_browser, page_data, page_status
+
+PROBLEMS = Path(__file__).resolve().parent.parent / "problems"
+CASE2, MESH = PROBLEMS / "paper_case2.toml", PROBLEMS / "mesh_grasp.toml"
+
+
+def _plan(tmp: Path, problem: Path, *extra: str) -> int:
+    return main(["plan", str(problem), "-o", str(tmp), "--no-plots", *extra])
+
+
+@pytest.fixture(scope="module")
+def case2(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    d = tmp_path_factory.mktemp("case2")
+    assert _plan(d, CASE2, "--html") == 0
+    return d
+
+
+@pytest.fixture(scope="module")
+def mesh(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    d = tmp_path_factory.mktemp("mesh")
+    assert _plan(d, MESH, "--html") == 0
+    return d
+
+
+def _self_contained(html: str) -> None:
+    low = html.lower()
+    for bad in ("http://", "https://", "<link", " src=", "@import", "url("):
+        assert bad not in low, bad
+    assert low.startswith("<!doctype html>") and low.rstrip().endswith("</html>")
+
+
+# ------------------------------------------------------------------------------------------
+# ftplan plan --html
+# ------------------------------------------------------------------------------------------
+
+def test_plan_html_writes_a_self_contained_page_of_the_trajectory(case2, capsys):
+    html = (case2 / "view.html").read_text(encoding="utf-8")
+    _self_contained(html)
+    d = page_data(html)
+    tr, _ = read_csv(case2 / "trajectory.csv")
+    n = len(tr)
+    assert d["nSamples"] == n and d["frames"] == frame_indices(n, 400).tolist() and len(d["frames"]) == min(n, 400)
+    idx = np.asarray(d["frames"])
+    np.testing.assert_allclose(d["t"], tr.t[idx], atol=6e-6)
+    arm = load_problem(CASE2).arm
+    np.testing.assert_allclose(np.reshape(d["tool"], (-1, 3)), arm.fk(tr.q[idx])[:, :3, 3] * 1e3, atol=0.051)
+    assert [m["name"] for m in d["moving"]] == ["base", "link2", "link4", "link6"] and d["static"] == []
+    assert d["clearance"] is None and d["closest"] is None  # no geometry: nothing to measure
+    assert d["phases"]["names"] == ["nominal", "stop", "line"]
+    # the line: from where the line phase starts (the arm at rest after the stop) to the goal
+    k = int(np.flatnonzero(tr.phase == "line")[0]) - 1
+    line = np.reshape(d["line"], (2, 3))
+    np.testing.assert_allclose(line[0], arm.fk(tr.q[k])[:3, 3] * 1e3, atol=0.051)
+    np.testing.assert_allclose(line[1], arm.fk(tr.q[-1])[:3, 3] * 1e3, atol=0.051)
+    assert d["title"].startswith("paper_case2: joint 2 seizes at 52.0547°") and "γ = -10.0000°" in d["subtitle"]
+
+
+def test_plan_json_lists_the_page(case2):
+    """plan.json's manifest lists view.html (and stays valid against docs/plan.schema.json)."""
+    from planner.io import sha256
+
+    plan = json.loads((case2 / "plan.json").read_text())
+    assert set(plan["files"]) == {"trajectory.csv", "view.html"}
+    assert plan["files"]["view.html"] == {"bytes": (case2 / "view.html").stat().st_size, "sha256": sha256(case2 / "view.html")}
+    check_written_plan(case2)
+
+
+def test_the_summary_names_the_page(tmp_path, capsys):
+    assert _plan(tmp_path, CASE2, "--html") == 0
+    wrote = next(line for line in capsys.readouterr().out.splitlines() if "wrote" in line)
+    assert str(tmp_path / "view.html") in wrote
+    assert _plan(tmp_path, CASE2, "--html", "--json") == 0
+    assert "view.html" in json.loads(capsys.readouterr().out)["files"]
+
+
+def test_a_rerun_without_html_removes_the_stale_page(tmp_path, capsys):
+    assert _plan(tmp_path, CASE2, "--html") == 0 and (tmp_path / "view.html").is_file()
+    assert _plan(tmp_path, CASE2) == 0
+    assert not (tmp_path / "view.html").exists()
+    assert "view.html" not in json.loads((tmp_path / "plan.json").read_text())["files"]
+
+
+def test_an_infeasible_plan_has_no_page_and_leaves_none(tmp_path, capsys):
+    assert _plan(tmp_path, PROBLEMS / "paper_case1.toml", "--html") == 0 and (tmp_path / "view.html").is_file()
+    assert _plan(tmp_path, PROBLEMS / "infeasible.toml", "--html") == 1
+    assert not (tmp_path / "view.html").exists()
+    from planner.pipeline import plan
+
+    r = plan(load_problem(PROBLEMS / "infeasible.toml"))
+    assert not r.success and view_of_result(r) is None
+
+
+# ------------------------------------------------------------------------------------------
+# ftplan view
+# ------------------------------------------------------------------------------------------
+
+def test_view_writes_the_same_page_from_the_files(case2, tmp_path, capsys):
+    d = tmp_path / "plan"
+    shutil.copytree(case2, d)
+    planned = page_data((d / "view.html").read_text(encoding="utf-8"))
+    (d / "view.html").unlink()
+    assert main(["view", str(d), "--problem", str(CASE2)]) == 0
+    assert capsys.readouterr().out.strip() == str(d / "view.html")
+    html = (d / "view.html").read_text(encoding="utf-8")
+    _self_contained(html)
+    again = page_data(html)
+    np.testing.assert_allclose(again.pop("line"), planned.pop("line"), atol=0.11)  # the goal re-derived from γ: to rounding
+    assert again == planned
+    assert sorted(p.name for p in d.iterdir() if not p.name.startswith(".")) == ["plan.json", "trajectory.csv", "view.html"]
+    # elsewhere: a file, or view.html in a directory
+    out = tmp_path / "elsewhere.html"
+    assert main(["view", str(d), "--problem", str(CASE2), "-o", str(out)]) == 0
+    assert page_data(out.read_text(encoding="utf-8"))["nSamples"] == again["nSamples"]
+    capsys.readouterr()
+    assert main(["view", str(d), "--problem", str(CASE2), "-o", str(tmp_path)]) == 0
+    assert capsys.readouterr().out.strip() == str(tmp_path / "view.html") and (tmp_path / "view.html").is_file()
+
+
+def _err(argv: list[str], capsys: pytest.CaptureFixture[str]) -> tuple[int, str]:
+    rc = main(argv)
+    err = capsys.readouterr().err
+    assert "Traceback" not in err and len(err.strip().splitlines()) == 1, err
+    return rc, err
+
+
+def test_view_refuses_bad_input_in_one_line(case2, tmp_path, capsys):
+    empty = tmp_path / "empty"
+    empty.mkdir()
+    rc, err = _err(["view", str(empty), "--problem", str(CASE2)], capsys)
+    assert rc == 2 and f"{empty / 'plan.json'}: no such file" in err and "ftplan plan" in err
+    assert list(empty.iterdir()) == []  # nothing written into a directory that is not a plan's
+    rc, err = _err(["view", str(tmp_path / "missing"), "--problem", str(CASE2)], capsys)
+    assert rc == 2 and f"{tmp_path / 'missing'}: no such directory" in err and not (tmp_path / "missing").exists()
+    rc, err = _err(["view", str(case2), "--problem", str(PROBLEMS / "paper_case1.toml")], capsys)
+    assert rc == 2 and f"{case2 / 'plan.json'}: was written for problem 'paper_case2'" in err and "paper_case1.toml" in err
+    bad = tmp_path / "tampered"
+    shutil.copytree(case2, bad)
+    with open(bad / "trajectory.csv", "a", encoding="utf-8") as fh:
+        fh.write("\n")  # same samples, other bytes: its SHA-256 is not the manifest's
+    rc, err = _err(["view", str(bad), "--problem", str(CASE2)], capsys)
+    assert rc == 2 and "trajectory.csv is not the file this plan.json was written with" in err
+    infeasible = tmp_path / "infeasible"
+    assert _plan(infeasible, PROBLEMS / "infeasible.toml") == 1
+    capsys.readouterr()
+    rc, err = _err(["view", str(infeasible), "--problem", str(PROBLEMS / "infeasible.toml")], capsys)
+    assert rc == 2 and f"{infeasible / 'plan.json'}: the plan is infeasible" in err and "no trajectory" in err
+    rc, err = _err(["view", str(case2), "--problem", str(CASE2), "-o", str(tmp_path / "no" / "such" / "v.html")], capsys)
+    assert rc == 2 and "no directory" in err
+
+
+# ------------------------------------------------------------------------------------------
+# Geometry: clearance, the world's bodies, the arm's own bodies
+# ------------------------------------------------------------------------------------------
+
+def test_a_problem_with_geometry_shows_its_clearance_and_bodies(mesh):
+    d = page_data((mesh / "view.html").read_text(encoding="utf-8"))
+    plan = json.loads((mesh / "plan.json").read_text())
+    assert [(m["name"], m["color"]) for m in d["static"]] == [("target/rod", "#237a3b"), ("target/clamp", view3d.TARGET_COLOR)]
+    assert [m["name"] for m in d["moving"]][-1] == "gripper" and d["moving"][-1]["color"] == GRIPPER_COLOR
+    assert len(d["clearance"]) == len(d["frames"]) and None not in d["clearance"]
+    p = load_problem(MESH)
+    tr, _ = read_csv(mesh / "trajectory.csv")
+    every = p.arm_scene().clearance(tr.q).distance
+    assert d["minClearance"] == round(float(every.min()) * 1e3, 2)  # every sample measured (≤ 3000 of them)
+    need, bound = p.envelope.min_clearance * 1e3, plan["acceptance"]["figures"]["clearance_min"] * 1e3
+    assert d["minClearance"] >= max(need, bound) - 0.01  # the acceptance's minimum bounds the motion between samples too
+    assert d["minPair"] == "gripper ↔ target/clamp" and d["frames"][d["minFrame"]] == d["nSamples"] - 1  # at the grasp
+    assert "clearance required ≥ 5.0 mm" in d["subtitle"] and "slide -20.0 mm" in d["subtitle"]
+
+
+def _with_links_and_an_obstacle() -> Problem:
+    data = tomllib.loads(MESH.read_text())
+    data["robot"]["geometry"] = {"link_radius_mm": [60, 50, 45, 40, 35, 30]}
+    data["geometry"]["obstacles"] = [{"kind": "box", "name": "panel", "size_mm": [400, 20, 300], "position_mm": [300, -350, -300]}]
+    return problem_from_dict(data, source=str(MESH), base_dir=PROBLEMS)
+
+
+def test_link_bodies_and_obstacles(mesh):
+    p = _with_links_and_an_obstacle()
+    tr, _ = read_csv(mesh / "trajectory.csv")
+    v = view_from_plan(p, tr, title="t", subtitle="s")
+    scene = p.arm_scene()
+    assert [m.name for m in v.moving] == ["link2", "link4", "link6", "gripper"] == list(scene.bodies.names)
+    assert [m.color for m in v.moving] == [*view3d.ARM_COLORS, view3d.ARM_COLORS[0], GRIPPER_COLOR]
+    np.testing.assert_array_equal(v.poses, scene.bodies.poses(p.arm, tr.q))
+    assert [m.name for m in v.static] == ["target/rod", "target/clamp", "obstacle:panel"]
+    assert v.static[-1].color == view3d.OBSTACLE_COLOR
+    full = scene.clearance(tr.q)
+    assert v.clearance is not None
+    np.testing.assert_allclose(v.clearance, full.distance, rtol=0, atol=1e-12)  # ≤ 3000 samples: every one
+    assert v.closest == full.labels and v.line is None and v.phases == tuple(tr.phase)
+    d = page_data(view3d.render_html(v))
+    assert d["static"][-1]["name"] == "obstacle:panel" and len(d["clearance"]) == len(d["frames"])
+
+
+def test_a_long_trajectory_is_measured_sparsely_but_keeps_its_minimum(mesh, monkeypatch):
+    p = load_problem(MESH)
+    tr, _ = read_csv(mesh / "trajectory.csv")
+    half = FULL_CLEARANCE + 3  # there and back: the least clearance at sample half - 1, between the every-k-th ones
+    s = np.linspace(0.0, len(tr) - 1, half)
+    s = np.concatenate([s, s[-2::-1]])
+    n = len(s)
+    q = np.stack([np.interp(s, np.arange(len(tr)), tr.q[:, j]) for j in range(6)], axis=1)
+    z = np.zeros_like(q)
+    long = JointTrajectory(np.arange(n) * 0.004, q, z, z, z, phase=np.asarray(tr.phase)[np.round(s).astype(int)])
+    scene = p.arm_scene()
+    truth = scene.clearance(q).distance
+    assert int(np.argmin(truth)) == half - 1 and (half - 1) % math.ceil(n / (FULL_CLEARANCE // 2)) != 0
+    calls: list[int] = []
+    measure = type(scene).clearance
+
+    def counted(self: object, qq: np.ndarray) -> object:
+        calls.append(len(qq))
+        return measure(self, qq)
+
+    monkeypatch.setattr(type(scene), "clearance", counted)
+    v = view_from_plan(p, long, title="t", subtitle="s")
+    assert v.clearance is not None and sum(calls) < n / 2  # not every sample
+    assert v.min_index == half - 1 and v.clearance[half - 1] == truth.min()
+    kept = frame_indices(n, 400, (half - 1,))
+    assert np.all(np.isfinite(v.clearance[kept]))  # every frame the page keeps has its clearance
+    d = page_data(view3d.render_html(v))
+    assert d["frames"] == kept.tolist() and None not in d["clearance"]
+
+
+def test_straight_line_only_for_line_or_approach_phases():
+    p = load_problem(CASE2)
+    q = np.tile(p.start_q, (4, 1))
+    z = np.zeros_like(q)
+    goal = p.goal.pose
+    for phases, first in ((["nominal", "stop", "approach", "approach"], 1), (["transfer", "approach", "approach", "approach"], 0),
+                          (["line", "line", "line", "line"], 0)):
+        tr = JointTrajectory(np.arange(4) * 0.004, q, z, z, z, phase=np.asarray(phases))
+        line = straight_line(p.arm, tr, goal)
+        assert line is not None and np.allclose(line, [p.arm.fk(q[first])[:3, 3], goal[:3, 3]])
+    tr = JointTrajectory(np.arange(4) * 0.004, q, z, z, z, phase=np.asarray(["nominal", "stop", "transfer", "transfer"]))
+    assert straight_line(p.arm, tr, goal) is None
+
+
+# ------------------------------------------------------------------------------------------
+# In a browser
+# ------------------------------------------------------------------------------------------
+
+@needs_browser
+@pytest.mark.parametrize("which", ["case2", "mesh"])
+def test_the_page_renders_without_errors(which, request, tmp_path):
+    d = request.getfixturevalue(which)
+    status, error, dom = page_status(d / "view.html", "#t=2.5")
+    assert (status, error) == ("ok", "")
+    n = page_data((d / "view.html").read_text(encoding="utf-8"))["nSamples"]
+    assert re.search(rf'<span id="tlabel">2\.\d+ s \(\d+/{min(n, 400)}\)</span>', dom)
+
+
+@needs_browser
+def test_the_link_bodies_page_renders(mesh, tmp_path):
+    p = _with_links_and_an_obstacle()
+    tr, _ = read_csv(mesh / "trajectory.csv")
+    page = write_html(tmp_path / "view.html", view_from_plan(p, tr, title="links", subtitle="and a panel"))
+    assert page_status(page)[:2] == ("ok", "")
