@@ -8,11 +8,17 @@ the target's excluded shapes (the grasped feature).
 
 :meth:`ArmScene.clearance` answers, for joint vectors ``q (N, 6)``, the signed minimum distance [m]
 (negative = penetration depth) of each sample and the pair that has it. Samples are batched: the
-link frames of all samples in one call, then bounding-sphere lower bounds of every pair of every
-sample at once; per sample, pairs are measured in the order of their bounds and only while a bound
-is below the best distance so far (the others cannot be closer). Each measured distance is FCL's,
-certified by the exact support functions as in :mod:`robot.collision` (a lower bound on the true
-signed distance). :meth:`ArmScene.valid` stops at the first pair closer than a margin.
+link frames of all samples in one call, then lower bounds of every pair of every sample at once:
+the signed distance of the two shapes' bounding capsules (a segment and a radius each: a sphere's
+or capsule's own, a box's along its longest edge, a hull's along its principal axis), which never
+exceeds the shapes' own, in closed form (:mod:`robot.segments`); per sample, pairs are measured in
+the order of their bounds and only while a bound is below the best distance so far (the others
+cannot be closer). Each measured distance is a lower bound on the true signed distance, certified
+within the options' tolerance: spheres and capsules in closed form; a pair with any other shape by
+GJK on the exact support functions when the cores are apart (FCL's own answer for a curved shape is
+off by up to 1e-3 m and would be refined anyway), else by FCL certified as in :mod:`robot.collision`
+(:func:`robot.collision._pair_distance`). :meth:`ArmScene.valid` measures the pairs whose bound is
+below a margin, closest bound first, and stops at the first one closer than the margin.
 """
 
 from __future__ import annotations
@@ -24,9 +30,10 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from .bodies import ArmBodies
-from .collision import ClearanceOptions, _pair_distance, _Solid
+from .bodies import TOOL_FRAME, ArmBodies
+from .collision import ClearanceOptions, _gjk, _pair_distance, _Solid
 from .errors import InputError
+from .segments import pair_distances
 from .shapes import Body, Shape
 
 if TYPE_CHECKING:
@@ -76,24 +83,36 @@ class _Part:
     body: str
     index: int  # the arm body index, or -1 for the world
     T: np.ndarray  # pose in its body's frame (arm) or the world (world)
-    centre: np.ndarray  # bounding-sphere centre in the same frame
-    radius: float
+    ends: np.ndarray  # (2, 3): a bounding capsule's segment in the same frame ...
+    radius: float  # ... and its radius
 
 
 def _bounding(s: Shape) -> tuple[np.ndarray, float]:
-    """A bounding sphere of a shape, in its parent frame: (centre (3,), radius)."""
+    """A bounding capsule of a shape, in its parent frame: (segment ends (2, 3), radius). Spheres
+    and capsules are their own; a cylinder its axis and radius; a box the segment along its longest
+    edge through its centre, with the half diagonal of the other two; a hull the segment along its
+    principal axis spanning its vertices, with their largest distance from it."""
     R, t = s.pose[:3, :3], s.pose[:3, 3]
-    if s.kind == "convex":
-        assert s.vertices is not None
-        V = s.vertices @ R.T + t
-        c = 0.5 * (V.min(axis=0) + V.max(axis=0))
-        return c, float(np.linalg.norm(V - c, axis=1).max())
+    if s.kind == "sphere":
+        return np.array([t, t]), float(s.radius)
+    if s.kind in ("capsule", "cylinder"):
+        return t + np.outer([-0.5, 0.5], R[:, 2] * s.length), float(s.radius)
     if s.kind == "box":
         assert s.extents is not None
-        return t.copy(), 0.5 * float(np.linalg.norm(s.extents))
-    if s.kind == "sphere":
-        return t.copy(), float(s.radius)
-    return t.copy(), float(math.hypot(0.5 * s.length, s.radius) if s.kind == "cylinder" else 0.5 * s.length + s.radius)
+        e = 0.5 * s.extents
+        i = int(np.argmax(e))
+        return t + np.outer([-e[i], e[i]], R[:, i]), float(np.hypot(*np.delete(e, i)))
+    assert s.vertices is not None
+    V = s.vertices @ R.T + t
+    c = V.mean(axis=0)
+    u = np.linalg.svd(V - c, full_matrices=False)[2][0]
+    x = (V - c) @ u
+    r = float(np.linalg.norm((V - c) - np.outer(x, u), axis=1).max())
+    return c + np.outer([x.min(), x.max()], u), r * (1.0 + 1e-12) + 1e-15
+
+
+#: Shapes whose core is a point or a segment (their pairs are measured in closed form).
+_ROUND = ("sphere", "capsule")
 
 
 @dataclass(eq=False)
@@ -122,6 +141,13 @@ class ArmScene:
         self._world = [_Part(_Solid(s, b.name), b.name, -1, s.pose, *_bounding(s))
                        for b in self.world for s in b.shapes if not (b.name == "target" and self._excluded(s))]
         self._pairs = self._count_pairs()
+        self._parts = self._arm + self._world
+        self._body_of = np.array([p.index for p in self._arm], dtype=np.int64)
+        self._T_local = np.stack([p.T for p in self._arm]) if self._arm else np.zeros((0, 4, 4))
+        self._ends_local = np.stack([p.ends for p in self._arm]) if self._arm else np.zeros((0, 2, 3))
+        self._ends_world = np.stack([p.ends for p in self._world]) if self._world else np.zeros((0, 2, 3))
+        radii = np.array([p.radius for p in self._parts])
+        self._pair_radii = radii[self._pairs[:, 0]] + radii[self._pairs[:, 1]]
 
     def _excluded(self, s: Shape) -> bool:
         return s.name in self.exclude or (s.group != "" and s.group in self.exclude)
@@ -146,28 +172,33 @@ class ArmScene:
 
     # ------------------------------------------------------------------------------ queries
     def _placed(self, q: Any) -> tuple[np.ndarray, np.ndarray]:
-        """World poses of every arm part ``(N, n_parts, 4, 4)`` and the pair bounds ``(N, P)``."""
+        """World poses of every arm part ``(N, n_parts, 4, 4)`` and the pair bounds ``(N, P)``: the
+        signed distances of the parts' bounding capsules, which never exceed the parts' own."""
         Q = np.asarray(q, dtype=float).reshape(-1, 6)
-        B = self.bodies.poses(self.arm, Q)
-        idx = [p.index for p in self._arm]
-        Bp = B[:, idx]
-        T = Bp @ np.stack([p.T for p in self._arm])[None]
-        c_arm = np.einsum("npij,pj->npi", Bp[..., :3, :3], np.stack([p.centre for p in self._arm])) + Bp[..., :3, 3]
-        c_world = np.stack([p.centre for p in self._world]) if self._world else np.zeros((0, 3))
-        C = np.concatenate([c_arm, np.broadcast_to(c_world, (len(Q),) + c_world.shape)], axis=1)
-        r = np.array([p.radius for p in self._arm + self._world])
+        Bp = self.bodies.poses(self.arm, Q)[:, self._body_of]
+        T = Bp @ self._T_local[None]
+        ends_arm = np.einsum("npij,pkj->npki", Bp[..., :3, :3], self._ends_local) + Bp[:, :, None, :3, 3]
+        ends = np.concatenate([ends_arm, np.broadcast_to(self._ends_world, (len(Q),) + self._ends_world.shape)], axis=1)
         i, j = self._pairs[:, 0], self._pairs[:, 1]
-        lb = np.linalg.norm(C[:, i] - C[:, j], axis=2) - r[i] - r[j]
-        return T, lb
+        return T, pair_distances(ends, i, j) - self._pair_radii
 
     def _measure(self, T: np.ndarray, i: int, j: int) -> PairPoint:
-        parts, n = self._arm + self._world, len(self._arm)
+        parts, n = self._parts, len(self._arm)
         for k in (i, j):
             if k < n:
                 parts[k].solid.place(T[k])
         a, b = parts[i], parts[j]
-        d, pa, pb, _, ok = _pair_distance(a.solid, b.solid, self.options)
-        return PairPoint(a.body, a.solid.name, b.body, b.solid.name, float(d), pa, pb, bool(ok))
+        A, B = a.solid, b.solid
+        if A.kind not in _ROUND or B.kind not in _ROUND:
+            # GJK on the exact support functions first: certified when its bounds meet (FCL's own
+            # answer for a curved shape is off by up to 1e-3 m and always refined), else the full path
+            g = _gjk(A, B, B.centre() - A.centre() + 1e-300, self.options.tol, self.options.max_iter)
+            if g.separated and g.upper - g.lower <= self.options.tol:
+                rr = A.radius + B.radius
+                return PairPoint(a.body, A.name, b.body, B.name, float(g.lower - rr), g.pa + A.radius * g.n,
+                                 g.pb - B.radius * g.n, True)
+        d, pa, pb, _, ok = _pair_distance(A, B, self.options)
+        return PairPoint(a.body, A.name, b.body, B.name, float(d), pa, pb, bool(ok))
 
     def clearance(self, q: Any) -> ArmClearance:
         """The signed minimum distance of each sample ``q (N, 6)`` [rad] and its pair."""
@@ -190,23 +221,65 @@ class ArmScene:
     def valid(self, q: Any, margin: float = 0.0) -> bool:
         """Whether every counted pair is at least ``margin`` [m] apart at ``q (6,)`` [rad]."""
         T, lb = self._placed(q)
-        for p in np.flatnonzero(lb[0] < margin):
+        close = np.flatnonzero(lb[0] < margin)
+        for p in close[np.argsort(lb[0, close], kind="stable")]:
             if self._measure(T[0], *self._pairs[p]).distance < margin:
                 return False
         return True
 
 
+def _core_points(s: Shape, T: np.ndarray) -> tuple[np.ndarray, float]:
+    """Points ``(m, 3)`` whose convex hull grown by a radius contains shape ``s`` placed by ``T``
+    (its pose in the frame measured in), and that radius: the largest distance of the shape from a
+    point or a line is then at most the points' largest plus the radius (distance is convex)."""
+    P = T @ s.pose
+    R, t = P[:3, :3], P[:3, 3]
+    if s.kind == "convex":
+        assert s.vertices is not None
+        return s.vertices @ R.T + t, 0.0
+    if s.kind == "box":
+        assert s.extents is not None
+        corners = 0.5 * np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)]) * s.extents
+        return corners @ R.T + t, 0.0
+    if s.kind == "sphere":
+        return t[None], float(s.radius)
+    return t + np.outer([-0.5, 0.5], R[:, 2] * s.length), float(s.radius)  # capsule, cylinder: its axis
+
+
+def _reach(points: list[tuple[np.ndarray, float]], origin: np.ndarray, axis: np.ndarray | None = None) -> float:
+    """The largest distance of the shapes from ``origin``, or from the line through it along ``axis``."""
+    out = 0.0
+    for P, r in points:
+        D = P - origin
+        if axis is not None:
+            D = D - np.outer(D @ axis, axis)
+        out = max(out, float(np.linalg.norm(D, axis=1).max()) + r)
+    return out
+
+
 def lever_arms(arm: "Kinematics", bodies: ArmBodies) -> np.ndarray:
     """``(6, n_bodies)`` [m]: a bound, for every configuration, on the distance of any point of
-    body b from joint j's axis (0 where joint j does not move body b). A point of a body on frame
-    k is reached from frame j−1's origin (on joint j's axis) through the links j..k, each at most
-    √(a² + d²) long, then at most the body's extent from its frame's origin."""
+    body b from joint j's axis (0 where joint j does not move body b), so that its points move at
+    most at ``Σ_j |q̇_j| L[j, b]``. A body on frame k (the tool frame's bodies: frame 6, through the
+    tool transform) is rigid with frame k, in which joint k's axis is a fixed line (through frame
+    k−1's origin o_{k−1}, along z_{k−1}): its distance from that line is measured exactly. For
+    j < k, frame j's origin lies |a_j| from joint j's axis, and a point p of the body is at most
+    |p − o_m| + Σ_{i=j+1..m} √(a_i² + d_i²) from o_j, for m = k−1 or k (|p − o_{k−1}| is fixed in
+    frame k too): the lesser of the two, plus |a_j|."""
     dh = arm.dh
-    link = np.hypot(dh.a, dh.d)
-    tool = float(np.linalg.norm(arm.tool[:3, 3]))
+    link = np.hypot(dh.a, dh.d)  # |o_i − o_{i−1}|, i = 1..6 (index i − 1)
     L = np.zeros((6, len(bodies.bodies)))
     for b, body in enumerate(bodies.bodies):
+        if body.frame == 0:
+            continue
         k = min(body.frame, 6)
-        for j in range(k):
-            L[j, b] = float(link[j:k].sum()) + (tool if body.frame == 7 else 0.0) + body.extent
+        T = arm.tool if body.frame == TOOL_FRAME else np.eye(4)
+        pts = [_core_points(s, T) for s in body.shapes]
+        a, d, al = float(dh.a[k - 1]), float(dh.d[k - 1]), float(dh.alpha[k - 1])
+        o_prev = np.array([-a, -d * math.sin(al), -d * math.cos(al)])  # o_{k−1} in frame k
+        z_prev = np.array([0.0, math.sin(al), math.cos(al)])  # joint k's axis in frame k
+        L[k - 1, b] = _reach(pts, o_prev, z_prev)
+        e_prev, e_k = _reach(pts, o_prev), _reach(pts, np.zeros(3))
+        for j in range(1, k):  # joint j (1-based)
+            L[j - 1, b] = abs(float(dh.a[j - 1])) + min(float(link[j:k - 1].sum()) + e_prev, float(link[j:k].sum()) + e_k)
     return L

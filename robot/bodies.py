@@ -15,9 +15,13 @@ Two sources:
   hulls, which contain them: clearance can only be under-estimated), attached to the DH frame the
   link moves with (checked against the URDF chain's own frames at random joint angles).
 
-Adjacent bodies — consecutive bodies along the chain, and bodies moving with the same or
-neighbouring frames — touch by construction and are allowed to; every other pair of arm bodies is
-checked for self-collision.
+Adjacent bodies touch by construction and are allowed to: bodies moving with the same or
+neighbouring frames, and then for capsules, bodies whose frames are joined by links of zero length
+only (the paper arm's links 2 and 4 meet where the zero-length link 3 is; the gripper, on the tool
+frame, is adjacent to frame 6's bodies, and to frame 5's when link 6 has no length), for URDF
+meshes (and bodies built without the arm's link lengths), consecutive bodies along the chain.
+Every other pair of arm bodies is checked for self-collision — for capsules also across a link
+that has a length but no body (a radius of 0): the bodies on either side of it do not touch.
 """
 
 from __future__ import annotations
@@ -97,12 +101,16 @@ def segment_capsule(p0: Any, p1: Any, radius: float, name: str) -> Shape:
 @dataclass(frozen=True, eq=False)
 class ArmBodies:
     """The arm's bodies (``bodies``, in chain order, the gripper last if any), the pairs of body
-    names that never count (``allowed``: adjacent ones, and any the caller adds), and where they
-    came from (``source``: "capsules" or "urdf")."""
+    names that never count (``allowed``: adjacent ones, and any the caller adds), where they came
+    from (``source``: "capsules" or "urdf") and, for capsules, the arm's link lengths ``lengths``
+    (6,) [m] (√(a² + d²) of each DH row), which decide adjacency; None (URDF meshes, which meet at
+    the joints whatever the DH model's lengths, and bodies built by hand): consecutive bodies are
+    adjacent."""
 
     bodies: tuple[LinkBody, ...]
     allowed: frozenset[frozenset[str]]
     source: str
+    lengths: tuple[float, ...] | None = None
 
     def __post_init__(self) -> None:
         names = [b.name for b in self.bodies]
@@ -127,12 +135,12 @@ class ArmBodies:
         if not isinstance(gripper, Body):
             raise InputError(f"gripper: expected a robot.shapes.Body, got {type(gripper).__name__}")
         bodies = tuple(b for b in self.bodies if b.frame != TOOL_FRAME) + (LinkBody(gripper.name, TOOL_FRAME, gripper.shapes),)
-        return ArmBodies(bodies, _adjacent(bodies) | self.allowed, self.source)
+        return ArmBodies(bodies, _adjacent(bodies, self.lengths) | self.allowed, self.source, self.lengths)
 
     def allowing(self, pairs: Iterable[Sequence[str]]) -> "ArmBodies":
         """These bodies with ``pairs`` of body names added to the allowed collisions."""
         extra = frozenset(frozenset(p) for p in pairs)
-        return ArmBodies(self.bodies, self.allowed | extra, self.source)
+        return ArmBodies(self.bodies, self.allowed | extra, self.source, self.lengths)
 
     def poses(self, arm: "Kinematics", q: Any) -> np.ndarray:
         """World poses of each body's frame, ``q (N, 6)`` [rad] -> ``(N, n_bodies, 4, 4)``."""
@@ -163,7 +171,8 @@ class ArmBodies:
                 bodies.append(LinkBody(name, i + 1, tuple(shapes)))
         if not bodies:
             raise InputError("radii: every link is of zero length or radius: no body to check")
-        return cls(tuple(bodies), _adjacent(bodies), "capsules")
+        lengths = _lengths(arm)
+        return cls(tuple(bodies), _adjacent(bodies, lengths), "capsules", lengths)
 
     @classmethod
     def from_urdf(cls, arm: "Kinematics") -> "ArmBodies":
@@ -181,13 +190,30 @@ class ArmBodies:
             pose = offsets[k] @ T_k_link @ g.origin
             by_link.setdefault(g.link, []).append(_urdf_shape(g, pose, f"{g.link}.{len(by_link.get(g.link, []))}"))
         bodies = sorted((LinkBody(n, chain.link_frames[n][0], tuple(s)) for n, s in by_link.items()), key=lambda b: b.frame)
-        return cls(tuple(bodies), _adjacent(bodies), "urdf")
+        return cls(tuple(bodies), _adjacent(bodies, None), "urdf")  # meshes meet at the joints, whatever the DH lengths
 
 
-def _adjacent(bodies: Sequence[LinkBody]) -> frozenset[frozenset[str]]:
-    """Pairs that touch by construction: consecutive along the chain, or on frames ≤ 1 apart."""
-    pairs = {frozenset((a.name, b.name)) for a, b in zip(bodies[:-1], bodies[1:])}
-    pairs |= {frozenset((a.name, b.name)) for a in bodies for b in bodies if a is not b and abs(a.frame - b.frame) <= 1}
+#: A link shorter than this [m] joins the bodies on either side of it.
+ZERO_LENGTH = 1e-9
+
+
+def _lengths(arm: "Kinematics") -> tuple[float, ...]:
+    return tuple(float(x) for x in np.hypot(arm.dh.a, arm.dh.d))
+
+
+def _adjacent(bodies: Sequence[LinkBody], lengths: Sequence[float] | None) -> frozenset[frozenset[str]]:
+    """Pairs that touch by construction: on frames ≤ 1 apart, or joined by zero-length links only
+    (links fa+1 .. fb−1 between frames fa < fb; the tool frame's bodies are mounted on frame 6);
+    without ``lengths``, consecutive bodies along the chain."""
+    pairs = {frozenset((a.name, b.name)) for a in bodies for b in bodies if a is not b and abs(a.frame - b.frame) <= 1}
+    if lengths is None:
+        pairs |= {frozenset((a.name, b.name)) for a, b in zip(bodies[:-1], bodies[1:])}
+        return frozenset(pairs)
+    for a in bodies:
+        for b in bodies:
+            lo, hi = sorted((a.frame, b.frame))
+            if a is not b and all(lengths[i - 1] < ZERO_LENGTH for i in range(lo + 1, hi)):
+                pairs.add(frozenset((a.name, b.name)))
     return frozenset(pairs)
 
 
