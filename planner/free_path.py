@@ -44,17 +44,24 @@ class FreePathOptions:
     every motion is checked at configurations no further apart than this (and than ``max_step``),
     Euclidean over the free joints, so in any joint (see the module docstring); ``simplify``: run OMPL's PathSimplifier in the time left;
     ``seed`` (1..2³²−1): OMPL's RNG seed; ``max_step`` [rad]: consecutive returned waypoints differ
-    by at most this in every joint."""
+    by at most this in every joint; ``max_checks``: RRTConnect stops after this many validity
+    checks, and the simplification after as many more — the budget that makes a run reproducible
+    (the same inputs and seed give the same path, whatever the machine's load); ``time_limit`` is
+    only a cap on top (a machine too slow to spend the checks in time gives a load-dependent result)."""
 
     time_limit: float = 5.0
     resolution: float = 0.01
     simplify: bool = True
     seed: int = 1
     max_step: float = 0.05
+    max_checks: int = 20_000
 
     def __post_init__(self) -> None:
         for name in ("time_limit", "resolution", "max_step"):
             object.__setattr__(self, name, check_scalar(getattr(self, name), f"options.{name}", positive=True))
+        m = self.max_checks
+        if isinstance(m, (bool, np.bool_)) or not isinstance(m, (int, np.integer)) or not 1 <= int(m) <= 10**8:
+            raise InputError(f"options.max_checks: expected an integer 1..1e8, got {echo(m)}")
         if not isinstance(self.simplify, (bool, np.bool_)):
             raise InputError(f"options.simplify: expected True or False, got {echo(self.simplify)}")
         s = self.seed
@@ -185,20 +192,24 @@ def _plan(chk: _Checker, x0: np.ndarray, xf: np.ndarray, lo: np.ndarray, hi: np.
     planner = og.RRTConnect(si)
     planner.setProblemDefinition(pdef)
     planner.setup()
-    stop = ob.PlannerTerminationCondition(lambda: chk.error is not None or time.perf_counter() >= deadline)
+    budget = chk.calls + o.max_checks
+    stop = ob.PlannerTerminationCondition(lambda: chk.error is not None or chk.calls >= budget or time.perf_counter() >= deadline)
     planner.solve(stop)
     if chk.error is not None:
         return None, [], "is_valid raised"
     if not pdef.hasExactSolution():
         gap = f"; its nearest approach to the goal was {pdef.getSolutionDifference():.3g} rad" if pdef.hasApproximateSolution() else ""
-        return None, [], (f"RRTConnect found no path within the time limit of {o.time_limit:g} s ({chk.calls} validity checks{gap}): "
+        limit = f"{o.max_checks} validity checks" if chk.calls >= budget else f"the time limit of {o.time_limit:g} s"
+        return None, [], (f"RRTConnect found no path within {limit} ({chk.calls} checks{gap}): "
                       f"the goal may be unreachable from the start")
     path = pdef.getSolutionPath()
     found = path.getStateCount()
     note = f"RRTConnect found a path of {found} states"
-    if o.simplify and time.perf_counter() >= deadline:
+    if o.simplify and time.perf_counter() >= deadline:  # the cap, not the budget: say so
         note += " (no time left to simplify it)"
     elif o.simplify:
+        more = chk.calls + o.max_checks
+        stop = ob.PlannerTerminationCondition(lambda: chk.error is not None or chk.calls >= more or time.perf_counter() >= deadline)
         ok = og.PathSimplifier(si).simplify(path, stop, False)
         if chk.error is not None:
             return None, [], "is_valid raised"

@@ -387,16 +387,17 @@ def _planner(t: Table | None) -> PlannerOptions:
                     "a tilt tolerance along the line needs mode = 'optimization' (continuation keeps the axis)")
     paths = _paths(t)
     approach = t.quantity("approach", "length", 0.1, positive=True)
-    free_time = t.quantity("free_time_limit", "time", 2.0, positive=True)
+    free_time = t.quantity("free_time_limit", "time", 10.0, positive=True)
     free_res = t.quantity("free_resolution", "angle", 0.005, positive=True)
-    for key, v, hi, unit in (("approach", approach, 10.0, "m"), ("free_time_limit", free_time, 600.0, "s"),
-                             ("free_resolution", free_res, 0.1, "rad")):
-        if v > hi:
-            raise t.err(t.given(key, {"m": "length", "s": "time", "rad": "angle"}[unit]), f"expected at most {hi:g} {unit}")
+    free_checks = t.integer("free_checks", 20_000, lo=100, hi=10**7)
+    for key, v, lo, hi, unit in (("approach", approach, 0.0, 10.0, "m"), ("free_time_limit", free_time, 0.0, 600.0, "s"),
+                                 ("free_resolution", free_res, 1e-4, 0.1, "rad")):
+        if not lo <= v <= hi:
+            raise t.err(t.given(key, {"m": "length", "s": "time", "rad": "angle"}[unit]), f"expected {lo:g} to {hi:g} {unit}")
     t.finish()
     try:  # PlannerOptions checks itself; its message gets the file's name
         return PlannerOptions(100 if n is None else n, step, mode, float(period), w, trajopt, float(dev), float(tilt), float(att),
-                              paths, float(approach), float(free_time), float(free_res))
+                              paths, float(approach), float(free_time), float(free_res), int(free_checks))
     except InputError as exc:
         raise ProblemError(t.src, "", str(exc)) from None
 

@@ -87,7 +87,7 @@ def joint_move(r: PathRequest, q0: np.ndarray, q1: np.ndarray) -> tuple[np.ndarr
     if all(valid(q) for q in W):
         return W, "a straight joint move", ""
     fp = plan_free(q0, q1, r.joint, r.arm.q_min, r.arm.q_max, valid,
-                   FreePathOptions(time_limit=o.free_time, resolution=o.free_resolution, max_step=0.05))
+                   FreePathOptions(time_limit=o.free_time, resolution=o.free_resolution, max_step=0.05, max_checks=o.free_checks))
     if not fp.success:
         return None, "", fp.reason
     return fp.waypoints, f"OMPL ({fp.reason})", ""

@@ -117,8 +117,8 @@ class PlannerOptions:
     [m] from the straight line, the largest allowed turn of the tool off the slerped attitude along
     the line ``max_attitude_deviation`` [rad], the path strategies ``paths`` to try in order, the
     ``approach`` strategy's distance [m] from the pre-grasp to the grasp along the tool's approach
-    axis (z), and the ``free`` strategy's planning budget ``free_time`` [s] per goal
-    configuration and its check ``free_resolution`` [rad]."""
+    axis (z), and the joint moves' OMPL budget per goal configuration, ``free_checks`` validity
+    checks (reproducible) capped at ``free_time`` [s], checked every ``free_resolution`` [rad]."""
 
     waypoints: int = 100
     max_step: float | None = None
@@ -131,8 +131,9 @@ class PlannerOptions:
     max_attitude_deviation: float = math.radians(10.0)
     paths: tuple[str, ...] = ("line",)
     approach: float = 0.1
-    free_time: float = 2.0
+    free_time: float = 10.0
     free_resolution: float = 0.005
+    free_checks: int = 20_000
 
     def __post_init__(self) -> None:
         n = self.waypoints
@@ -165,11 +166,14 @@ class PlannerOptions:
         if not paths or bad or len(set(paths)) != len(paths):
             raise InputError(f"planner.paths: expected distinct names from {', '.join(PATH_STRATEGIES)}, got {echo(self.paths)}")
         object.__setattr__(self, "paths", paths)
-        for name, hi in (("approach", 10.0), ("free_time", 600.0), ("free_resolution", 0.1)):
+        for name, lo, hi in (("approach", 0.0, 10.0), ("free_time", 0.0, 600.0), ("free_resolution", 1e-4, 0.1)):
             v = check_scalar(getattr(self, name), f"planner.{name}", positive=True)
-            if v > hi:
-                raise InputError(f"planner.{name}: {v:g} (expected at most {hi:g})")
+            if not lo <= v <= hi:
+                raise InputError(f"planner.{name}: {v:g} (expected {lo:g} to {hi:g})")
             object.__setattr__(self, name, v)
+        c = self.free_checks
+        if isinstance(c, bool) or not isinstance(c, (int, np.integer)) or not 100 <= c <= 10**7:
+            raise InputError(f"planner.free_checks: expected an integer 100..1e7, got {echo(c)}")
 
 
 #: The trajectory optimization's weights (:class:`planner.trajopt.TrajOptWeights`'s fields).

@@ -159,12 +159,31 @@ def test_enclosed_goal_fails_within_the_time_limit():
     def cage(q):
         return not 0.2 <= np.abs(q[free] - qf[free]).max() <= 0.3
 
-    r = plan_free(q0, qf, 3, LO, HI, cage, FreePathOptions(time_limit=0.5))
+    r = plan_free(q0, qf, 3, LO, HI, cage, FreePathOptions(time_limit=0.5, max_checks=10**8))
     assert not r.success
     assert "no path within the time limit of 0.5 s" in r.reason
     assert r.waypoints.shape == (0, 6) and r.length == 0.0
     assert 0.5 <= r.planning_time < 0.8
     assert r.checks > 1000
+    b = plan_free(q0, qf, 3, LO, HI, cage, FreePathOptions(time_limit=60, max_checks=3000))
+    assert not b.success and "no path within 3000 validity checks" in b.reason
+    assert 3000 <= b.checks <= 3500 and b.planning_time < 30  # OMPL polls the budget between iterations
+
+
+def test_the_check_budget_makes_the_path_independent_of_speed():
+    """The same inputs give the same path however slow the validity checks run (machine load)."""
+    import time as _time
+
+    q0, qf = ends(3)
+    fast = plan_free(q0, qf, 3, LO, HI, padded, FreePathOptions(max_checks=4000))
+
+    def slow(q):
+        _time.sleep(2e-5)
+        return padded(q)
+
+    again = plan_free(q0, qf, 3, LO, HI, slow, FreePathOptions(max_checks=4000))
+    assert fast.success and again.success
+    assert np.array_equal(fast.waypoints, again.waypoints)
 
 
 @pytest.mark.parametrize("which", ["start", "goal"])
