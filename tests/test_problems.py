@@ -18,7 +18,7 @@ from .conftest import check_written_plan
 
 PROBLEMS = Path(__file__).resolve().parent.parent / "problems"
 FILES = sorted(PROBLEMS.glob("*.toml"))
-INFEASIBLE = {"infeasible.toml"}
+INFEASIBLE = {"infeasible.toml", "panel_everything_collides.toml"}
 
 
 def test_the_shipped_set_is_complete():
@@ -43,7 +43,7 @@ def test_problem_file_plans_and_verifies(path, tmp_path, capsys):
     traj, _ = read_csv(tmp_path / "trajectory.csv")
     j = p.joint - 1
     phases = {x["name"]: (x["t0_s"], x["t1_s"]) for x in d["trajectory"]["phases"]}
-    after = traj.t >= (phases["stop"][0] if "stop" in phases else phases["line"][0])
+    after = traj.t >= (phases["stop"][0] if "stop" in phases else 0.0)
     assert np.all(traj.q[after, j] == traj.q[-1, j])  # the CSV keeps the locked joint bit-exact
     chosen = d["grasp"]["chosen"]
     goal = np.array(chosen["pose"])
