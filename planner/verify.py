@@ -245,6 +245,7 @@ def _verify_plan(problem: "Problem", rec: PlanRecord, scene: Any) -> Verificatio
                      f"{list(problem.arm.joint_names)} (a controller maps them by name)")
     if rec.strategy not in opts.paths:
         fails.append(f"the plan's path strategy {rec.strategy!r} is not one the problem allows ({', '.join(opts.paths)})")
+    fails += _phases_of(rec)
     goal = grasp_pose(problem, rec.gamma, rec.slide, rec.tilt)  # re-derived, not read from the plan
     tol = VerifyTolerances(path_deviation=opts.path_deviation, attitude=opts.max_attitude_deviation)
     if tr.t[0] != 0.0:
@@ -262,6 +263,22 @@ def _verify_plan(problem: "Problem", rec: PlanRecord, scene: Any) -> Verificatio
         f, warnings = _clearance(problem, tr, fig, scene)
         fails += f
     return Verification(not fails, tuple(fails), _figures(fig), tuple(warnings))
+
+
+#: The path phases each strategy may produce, in order (what its samples are checked against).
+STRATEGY_PHASES = {"line": (("line",), ("reorient", "line")), "approach": (("transfer", "approach"),), "free": (("transfer",),)}
+
+
+def _phases_of(rec: PlanRecord) -> list[str]:
+    """The path's phase sequence must be one its strategy produces (a relabelled line would escape
+    the straight-line check)."""
+    ph = [str(x) for x in np.asarray(rec.trajectory.phase) if x not in PHASES]
+    seq = tuple(dict.fromkeys(ph))
+    allowed = STRATEGY_PHASES.get(rec.strategy, ())
+    if not seq or seq in allowed:
+        return []
+    want = " or ".join("[" + ", ".join(a) + "]" for a in allowed) or "none (an unknown strategy)"
+    return [f"the path's phases [{', '.join(seq)}] are not what the {rec.strategy} strategy makes ({want})"]
 
 
 def _locked(problem: "Problem", rec: PlanRecord, goal: np.ndarray, tol: VerifyTolerances) -> tuple[list[str], dict[str, float]]:

@@ -159,3 +159,22 @@ def test_joint_names_that_are_not_the_arms_fail(arm):
     assert verify_plan(p, PlanRecord(*args, tuple(p.arm.joint_names))).ok
     v = verify_plan(p, PlanRecord(*args, names))
     assert not v.ok and any("maps them by name" in f for f in v.failures)
+
+
+@pytest.mark.parametrize("relabel, strategy", [("transfer", "line"), ("approach", "line"), ("line", "free")])
+def test_phase_labels_must_be_what_the_strategy_makes(relabel, strategy):
+    """A line's samples relabelled as a joint move would escape the straight-line check; a free
+    path relabelled as a line would claim a straight line it need not keep."""
+    from planner import plan
+    from planner.loader import load_problem
+    from planner.verify import verify_plan
+
+    p = load_problem(Path(__file__).resolve().parent.parent / "problems" / "paper_case2.toml")
+    rec = plan(p).record
+    assert verify_plan(p, rec).ok
+    ph = np.asarray(rec.trajectory.phase).copy()
+    ph[~np.isin(ph, ["nominal", "stop"])] = relabel
+    p2 = dataclasses.replace(p, planner=dataclasses.replace(p.planner, paths=("line", "approach", "free")))
+    bad = dataclasses.replace(rec, trajectory=dataclasses.replace(rec.trajectory, phase=ph), strategy=strategy)
+    v = verify_plan(p2, bad)
+    assert not v.ok and any("are not what the" in f for f in v.failures), v.failures
