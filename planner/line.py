@@ -323,7 +323,6 @@ def _checked(arm: Arm, locked: Any, q: np.ndarray, gamma: np.ndarray, good: np.n
         else:
             why = (f"the goal is on branch {branch} too, but the root continued from the start is not the goal's "
                    "(the branch has several roots along the line)" if goal_on_it else f"the goal is not on the start's branch {branch}")
-        why += " (the line's goal pose is taken as given: to reach it turned by a root γ, give T·R(γ))"
         return CartesianPath(False, f"the line ends at γ = {math.degrees(gamma[-1]):.4f}°, not on the goal pose: {why}",
                              **common, failed_waypoint=M - 1)
     return CartesianPath(True, f"{M} waypoints{on}, attitude within {math.degrees(common['attitude_deviation']):.3f}° "

@@ -168,8 +168,10 @@ def _robot_geometry(t: Table | None, arm: Arm) -> RobotGeometry | None:
         raise t.err(t.given("link_radius", "length"), "link radii make capsules (expected no radii with source = \"urdf\")")
     if source == "urdf" and arm.urdf is None:
         raise t.err("source", "\"urdf\" needs an arm read from robot.urdf (expected source = \"capsules\" with link radii)")
-    if r is not None and np.max(r) > MAX_LENGTH:
-        raise t.err(t.given("link_radius", "length"), f"beyond {MAX_LENGTH:g} m")
+    if r is not None and np.max(r) > 10.0:
+        raise t.err(t.given("link_radius", "length"), f"{echo(np.asarray(r).tolist())} m (expected link radii up to 10 m)")
+    if r is not None and not np.any(r > 0):
+        raise t.err(t.given("link_radius", "length"), "every radius is 0 (expected at least one link with a body)")
     return RobotGeometry(str(source), None if r is None else np.asarray(r, dtype=float), tuple((p[0], p[1]) for p in allowed))
 
 

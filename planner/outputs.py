@@ -13,6 +13,8 @@ from __future__ import annotations
 import math
 from typing import TYPE_CHECKING, Any
 
+import numpy as np
+
 from . import io
 from .view_plan import VIEW_NAME
 
@@ -69,13 +71,19 @@ def plan_plots(r: "PlanResult", od: io.OutputDir) -> list[str]:
     out: list[str] = []
     if r.success and r.trajectory is not None and r.candidate is not None and len(r.trajectory) > 1:
         events, head = _events(r), _head(r)
-        start = r.path_start
-        plots.plot_tool_path(r.trajectory, p.arm, r.path.line if r.path else None, od.file("tool_path.png"),
-                             title=f"Tool path — {head}", events=events, line_start=start if start > 0 else None,
-                             attitude_bound=p.planner.max_attitude_deviation)
+        strategy = r.path.strategy if r.path else "line"
+        if strategy != "free":  # a free path has no straight line to measure the tool against
+            line, start = (r.path.line if r.path else None), r.path_start
+            if strategy == "approach":  # the approach line: from where its phase starts (its CartesianPath runs backwards)
+                k = int(np.argmax(np.asarray(r.trajectory.phase) == "approach"))
+                line, start = None, float(r.trajectory.t[max(k - 1, 0)])
+            plots.plot_tool_path(r.trajectory, p.arm, line, od.file("tool_path.png"),
+                                 title=f"Tool path — {head}", events=events, line_start=start if start > 0 else None,
+                                 attitude_bound=p.planner.max_attitude_deviation)
+            out.append("tool_path.png")
         plots.plot_joint_motion(r.trajectory, p.arm, od.file("joint_motion.png"), title=f"Joint motion — {head}",
                                 events=events, locked_joint=p.joint)
-        out += ["tool_path.png", "joint_motion.png"]
+        out.append("joint_motion.png")
     if r.failure is not None and r.failure.success:
         c = r.candidate
         base = p.goal.pose if c is None else p.envelope.base(p.goal.pose, c.slide, c.tilt)

@@ -69,6 +69,14 @@ def valid_fn(r: PathRequest, ends: tuple[np.ndarray, ...] = (), margin: float = 
     return valid
 
 
+def in_collision(r: PathRequest, q: np.ndarray, margin: float = 0.0) -> str:
+    """Why ``q (6,)`` is refused: the closest pair and its distance (for messages)."""
+    c = r.scene.clearance(np.asarray(q, float)[None])
+    d = float(c.distance[0])
+    what = f"penetrate by {-d * 1e3:.2f} mm" if d < 0 else f"come within {d * 1e3:.2f} mm"
+    return f"{c.labels[0]} {what} (min_clearance {r.clearance * 1e3:.2f} mm" + (f" + {margin * 1e3:.0f} mm margin)" if margin else ")")
+
+
 def straight(q0: np.ndarray, q1: np.ndarray, step: float) -> np.ndarray:
     """Joint-space straight line ``(M, 6)`` from q0 to q1, no joint moving more than ``step`` [rad]
     between rows (both ends exact)."""
@@ -83,6 +91,9 @@ def joint_move(r: PathRequest, q0: np.ndarray, q1: np.ndarray) -> tuple[np.ndarr
     space when every configuration along it (``free_resolution`` apart) is valid, else OMPL."""
     o = r.options
     valid = valid_fn(r, (q0, q1))
+    for q, what in ((q0, "the start"), (q1, "the end")):
+        if not valid(q):
+            return None, "", f"{what} of the move is in collision: {in_collision(r, q)}"
     W = straight(q0, q1, o.free_resolution)
     if all(valid(q) for q in W):
         return W, "a straight joint move", ""
@@ -112,15 +123,16 @@ class ApproachStrategy:
             A = back.q[::-1].copy()
             bad = next((i for i, q in enumerate(A) if not on_line(q)), None)
             if bad is not None:
-                why.append(f"goal configuration {k + 1}: the approach line collides at waypoint {bad} of {len(A) - 1}")
+                why.append(f"goal configuration {k + 1}: on the approach line at waypoint {bad} of {len(A) - 1}, "
+                           f"{in_collision(r, A[bad])}")
                 continue
             T, how, miss = joint_move(r, r.q_start, A[0])
             if T is None:
                 why.append(f"goal configuration {k + 1}: no joint move to the pre-grasp: {miss}")
                 continue
             g = math.degrees(float(back.gamma[-1]))
-            reason = (f"{how} to the pre-grasp {o.approach * 1e3:.0f} mm back along the approach axis (turned by γ = {g:.3f}°), "
-                      f"then the approach line ({len(A)} waypoints, attitude within {math.degrees(back.attitude_deviation):.3f}°)")
+            reason = (f"{how} to the pre-grasp {o.approach * 1e3:.0f} mm back along the approach axis (turned by γ = {g:.3f}° "
+                      f"about the free axis), then the approach line ({len(A)} waypoints)")
             return PathResult(True, Status.OK, reason, self.name, (PathSegment("transfer", T), PathSegment("approach", A)), back)
         return PathResult(False, Status.INFEASIBLE, "; ".join(why) or "no exact locked-arm configuration at the grasp", self.name)
 
@@ -135,7 +147,7 @@ class FreeStrategy:
         why: list[str] = []
         for k, qg in enumerate(goal_configurations(r)):
             if not valid_fn(r, (r.q_start, qg))(qg):
-                why.append(f"goal configuration {k + 1} is in collision")
+                why.append(f"goal configuration {k + 1}: {in_collision(r, qg)}")
                 continue
             W, how, miss = joint_move(r, r.q_start, qg)
             if W is not None:

@@ -142,6 +142,27 @@ CASES = {
     "date_for_a_number": (_edit("angle_deg = 60", "angle_deg = 1979-05-27"), "failure.angle_deg", "a date 1979-05-27"),
     "start_faster_than_its_limit": (_edit("q_deg = [0, 60, 30, 10, -80, 30]", "q_deg = [0, 60, 30, 10, -80, 30]\n"
                                           "qd_deg_s = [0, 0, 1000, 0, 0, 0]"), "start.qd_deg_s", "beyond its speed limit"),
+    # the arm's own bodies and the path strategies
+    "robot_geometry_unknown_key": (_edit('preset = "paper"', 'preset = "paper"\n[robot.geometry]\nlink_radius_mm = 50\nradius_mm = 3'),
+                                   "robot.geometry.radius_mm", "unknown"),
+    "robot_geometry_no_radii": (_edit('preset = "paper"', 'preset = "paper"\n[robot.geometry]\nallowed = []'),
+                                "robot.geometry.link_radius_mm", "six link radii"),
+    "robot_geometry_negative_radius": (_edit('preset = "paper"', 'preset = "paper"\n[robot.geometry]\nlink_radius_mm = [0, -5, 0, 5, 0, 5]'),
+                                       "robot.geometry.link_radius_mm", ""),
+    "robot_geometry_huge_radius": (_edit('preset = "paper"', 'preset = "paper"\n[robot.geometry]\nlink_radius_mm = 20000'),
+                                   "robot.geometry.link_radius_mm", "up to 10 m"),
+    "robot_geometry_zero_radii": (_edit('preset = "paper"', 'preset = "paper"\n[robot.geometry]\nlink_radius_mm = 0'),
+                                  "robot.geometry.link_radius_mm", "every radius is 0"),
+    "robot_geometry_urdf_on_dh": (_edit('preset = "paper"', 'preset = "paper"\n[robot.geometry]\nsource = "urdf"'),
+                                  "robot.geometry.source", "needs an arm read from robot.urdf"),
+    "robot_geometry_bad_pair": (_edit('preset = "paper"', 'preset = "paper"\n[robot.geometry]\nlink_radius_mm = 50\nallowed = [["link2"]]'),
+                                "robot.geometry.allowed", "pairs"),
+    "robot_geometry_unknown_body": (_edit('preset = "paper"', 'preset = "paper"\n[robot.geometry]\nlink_radius_mm = 50\n'
+                                          'allowed = [["link2", "link9"]]'), "robot.geometry.allowed[0]", "no body or shape named 'link9'"),
+    "unknown_strategy": (GOOD + '\n[planner]\npaths = ["line", "fre"]\n', "planner.paths", "did you mean 'free'"),
+    "approach_too_long": (GOOD + '\n[planner]\napproach_m = 50\n', "planner.approach_m", "expected 0 to 10 m"),
+    "free_resolution_tiny": (GOOD + '\n[planner]\nfree_resolution_deg = 1e-12\n', "planner.free_resolution_deg", "expected 0.0001 to 0.1"),
+    "free_checks_not_integer": (GOOD + '\n[planner]\nfree_checks = 1.5\n', "planner.free_checks", "integer"),
 }
 
 
