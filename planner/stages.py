@@ -157,6 +157,12 @@ def timing_stage(problem: Problem, failure: FailureResult, path: PathResult) -> 
             return TimedPath(False, Status.INFEASIBLE, miss, tuple(done), tuple(s.phase for s in path.segments[:k]))
         tm = time_parameterize(seg.waypoints, arm.v_max, arm.a_max, arm.j_max, period=h, locked_joint=failure.joint,
                                start_speed=speed)
+        if (not tm.success or tm.trajectory is None) and seg.phase == "transfer" and speed == 0.0:
+            tms = _at_corners(seg.waypoints, arm, h, failure.joint)  # a joint polyline: stop at its corners instead
+            if tms is not None:
+                done += tms
+                pieces += [t.trajectory.labelled(seg.phase) for t in tms if t.trajectory is not None]
+                continue
         if not tm.success or tm.trajectory is None:
             why = f"time parameterization failed{'' if len(path.segments) == 1 else f' ({seg.phase})'}: {tm.reason}"
             return TimedPath(False, Status.INFEASIBLE, why, tuple(done + [tm]))
@@ -167,6 +173,30 @@ def timing_stage(problem: Problem, failure: FailureResult, path: PathResult) -> 
     phases = tuple(s.phase for s in path.segments)
     total = sum(t.duration for t in done)
     return TimedPath(True, Status.OK, f"{total:.3f} s over {len(done)} segment(s)", tuple(done), phases, whole)
+
+
+#: A joint polyline turning by more than this [rad] between steps has a corner there.
+CORNER = math.radians(1.0)
+
+
+def _at_corners(W: np.ndarray, arm: Any, h: float, joint: int) -> list[Any] | None:
+    """A joint-space polyline ``W (M, 6)`` whose spline cannot be timed under the limits (sharp
+    corners): each straight piece between corners timed from rest to rest, or None."""
+    from .timing import time_parameterize
+
+    d = np.diff(W, axis=0)
+    n = np.linalg.norm(d, axis=1)
+    keep = np.flatnonzero(n > 0)
+    u = d[keep] / n[keep, None]
+    turn = np.arccos(np.clip(np.sum(u[1:] * u[:-1], axis=1), -1.0, 1.0))
+    cuts = [0, *(keep[1:][turn > CORNER]).tolist(), len(W) - 1]
+    out = []
+    for a, b in zip(cuts[:-1], cuts[1:]):
+        tm = time_parameterize(W[a:b + 1], arm.v_max, arm.a_max, arm.j_max, period=h, locked_joint=joint)
+        if not tm.success or tm.trajectory is None:
+            return None
+        out.append(tm)
+    return out
 
 
 def _start_speed(failure: FailureResult, W: np.ndarray) -> tuple[float, str]:

@@ -4,6 +4,8 @@ speed, durations against the lower bounds, clear failures, and misuse. No timed 
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation, Slerp
@@ -328,3 +330,23 @@ def test_non_constant_locked_column(arm):
 def test_bad_options(kw, name):
     with pytest.raises(InputError, match=name):
         TimingOptions(**kw)
+
+
+def test_a_joint_polyline_with_sharp_corners_is_timed_stopping_at_them():
+    """OMPL's simplified paths turn sharply at their vertices; when the spline through them cannot be
+    timed, the timing stage times each straight piece from rest to rest (stopping at the corners)."""
+    import json
+
+    from planner.stages import _at_corners
+    from planner.timing import time_parameterize
+    from robot import Arm
+
+    d = json.loads((Path(__file__).parent / "data" / "sharp_transfer.json").read_text())
+    W, j, arm = np.array(d["waypoints_rad"]), d["locked_joint"], Arm.paper()
+    assert not time_parameterize(W, arm.v_max, arm.a_max, arm.j_max, period=0.004, locked_joint=j).success
+    pieces = _at_corners(W, arm, 0.004, j)
+    assert pieces is not None and len(pieces) >= 2
+    ends = [p.trajectory for p in pieces]
+    assert np.array_equal(ends[0].q[0], W[0]) and np.abs(ends[-1].q[-1] - W[-1]).max() <= 1e-12
+    for a, b in zip(ends[:-1], ends[1:]):
+        assert np.abs(a.q[-1] - b.q[0]).max() <= 1e-12 and not a.qd[-1].any() and not b.qd[0].any()
