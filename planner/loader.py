@@ -392,6 +392,7 @@ def _planner(t: Table | None) -> PlannerOptions:
     free_time = t.quantity("free_time_limit", "time", 10.0, positive=True)
     free_res = t.quantity("free_resolution", "angle", 0.005, positive=True)
     free_checks = t.integer("free_checks", 20_000, lo=100, hi=10**7)
+    assert free_checks is not None
     for key, v, lo, hi, unit in (("approach", approach, 0.0, 10.0, "m"), ("free_time_limit", free_time, 0.0, 600.0, "s"),
                                  ("free_resolution", free_res, 1e-4, 0.1, "rad")):
         if not lo <= v <= hi:

@@ -71,8 +71,38 @@ def grasp_stage(problem: Problem, failure: FailureResult, *, scene: Any = None,
     against ``scene``, the problem's geometry, when it has one)."""
     p = problem
     geometry = None if scene is None else grasp_geometry(scene)
-    return choose_grasp(p.arm, p.goal.pose, failure.joint, failure.angle, envelope=p.envelope, weights=p.planner.weights,
-                        geometry=geometry, q_ref=failure.q_start, solvers=solvers)
+    gr = choose_grasp(p.arm, p.goal.pose, failure.joint, failure.angle, envelope=p.envelope, weights=p.planner.weights,
+                      geometry=geometry, q_ref=failure.q_start, solvers=solvers)
+    if not gr.success or p.robot_geometry is None:
+        return gr
+    return _whole_arm(p, failure, gr)
+
+
+def _whole_arm(p: Problem, failure: FailureResult, gr: GraspResult) -> GraspResult:
+    """Candidates where every exact arm configuration at the grasp has a link (or the gripper) in
+    collision — with the world or with another link — cannot be reached by any path: rejected,
+    naming the pair. (The grasp's NLP sees the gripper only.)"""
+    scene, need = p.arm_scene(), p.envelope.min_clearance
+    locked = p.arm.lock(failure.joint, failure.angle)
+    out: list[GraspCandidate] = []
+    for c in gr.candidates:
+        if c.feasible:
+            Q = np.vstack([c.q[None], locked.ik(c.pose).q]) if np.all(np.isfinite(c.q)) else locked.ik(c.pose).q
+            cl = scene.clearance(Q) if len(Q) else None
+            if cl is not None and not np.any(cl.distance >= need):
+                k = int(np.argmax(cl.distance))
+                d = float(cl.distance[k])
+                what = f"penetrate by {-d * 1e3:.2f} mm" if d < 0 else f"come within {d * 1e3:.2f} mm"
+                c = replace(c, feasible=False, rejected=f"every arm configuration at this grasp collides (at best {cl.labels[k]} "
+                            f"{what}; min_clearance {need * 1e3:.2f} mm)")
+        out.append(c)
+    ranked = tuple([c for c in out if c.feasible] + [c for c in out if not c.feasible])
+    winner = ranked[0] if ranked and ranked[0].feasible else None
+    if winner is None:
+        why = "every fault-tolerant grasp collides: " + "; ".join(
+            f"γ = {math.degrees(c.gamma):.4f}°: {c.rejected}" for c in out if c.rejected and "every arm configuration" in c.rejected)
+        return replace(gr, success=False, status=Status.INFEASIBLE, reason=why, winner=None, candidates=ranked)
+    return replace(gr, winner=winner, candidates=ranked)
 
 
 def candidates(grasp: GraspResult) -> list[GraspCandidate]:

@@ -342,3 +342,14 @@ def test_everything_collides_exits_1_naming_the_pair_and_the_time(tmp_path):
     assert plan_json["success"] is False and plan_json["stage"] == "acceptance"
     assert {a["strategy"] for a in plan_json["attempts"]} == {"line", "approach", "free"}
     assert not (out / "trajectory.csv").exists()
+
+
+def test_a_grasp_where_every_arm_configuration_collides_is_rejected_naming_the_pair(with_panel):
+    """The grasp's NLP sees the gripper only; the grasp stage then rejects the candidates at which
+    every exact arm configuration has a link in collision (here link 6 folded onto link 2), so no
+    strategy is tried on them."""
+    _, r = with_panel
+    bad = [c for c in r.grasp.candidates if c.rejected and "every arm configuration at this grasp collides" in c.rejected]
+    assert bad and all("link2 ↔ link6 penetrate" in c.rejected and not c.feasible for c in bad)
+    tried = {a.candidate.gamma for a in r.attempts}
+    assert not tried & {c.gamma for c in bad}
