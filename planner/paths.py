@@ -35,7 +35,8 @@ class PathRequest:
     (the grasp candidate), ``axis`` the tool's free axis, the problem's planner ``options``, and
     the ``solvers`` cache for any NLP; ``goal_q (6,)`` the candidate's own configuration (None:
     any), ``scene`` the problem's :class:`robot.arm_collision.ArmScene` (None: nothing to hit) and
-    ``clearance`` [m] the minimum it asks for."""
+    ``clearance`` [m] the minimum it asks for; ``scene_grasped`` the same with the grasped feature
+    counted (for moves that end away from it)."""
 
     arm: Arm
     joint: int
@@ -48,6 +49,7 @@ class PathRequest:
     goal_q: np.ndarray | None = None
     scene: Any = None
     clearance: float = 0.0
+    scene_grasped: Any = None
 
 
 #: What a path phase promises, by its label (the acceptance checks it): ``"line"`` and

@@ -5,12 +5,13 @@
   grasp configuration back to the pre-grasp (each waypoint turned by the exact γ its branch
   allows; any γ at the pre-grasp) gives the pre-grasp configuration and, reversed, the approach
   line. The five free joints move there from the start — straight in joint space when that is
-  collision-free, else along an OMPL path (:func:`planner.free_path.plan_free`) — then the
-  approach line runs to the grasp.
+  collision-free, else along an OMPL path (:func:`planner.free_path.plan_free`), the grasped
+  feature counted as an obstacle too — then the approach line runs to the grasp.
 - :class:`FreeStrategy`: a collision-free joint path from the start to the grasp configuration:
   straight in joint space when that is collision-free, else by OMPL's RRTConnect and
   simplification, the whole-arm clearance (with a margin) as its validity checker, checked at
-  ``free_resolution`` [rad].
+  ``free_resolution`` [rad]. The grasped feature does not count (the gripper closes on it at the
+  end, from any side): where the way in matters, ``approach`` is the strategy.
 
 Every exact locked-arm IK solution of the grasp pose is a goal configuration; they are tried in
 order: the grasp candidate's own first, then by joint distance from the start.
@@ -55,23 +56,26 @@ def goal_configurations(r: PathRequest) -> list[np.ndarray]:
 TAPER = 0.1
 
 
-def valid_fn(r: PathRequest, ends: tuple[np.ndarray, ...] = (), margin: float = CHECK_MARGIN) -> Any:
+def valid_fn(r: PathRequest, ends: tuple[np.ndarray, ...] = (), margin: float = CHECK_MARGIN, grasped: bool = False) -> Any:
     """``is_valid(q (6,)) -> bool``: the whole-arm clearance at least the problem's minimum plus
-    ``margin``, tapered to nothing near the configurations ``ends`` (always True without a scene)."""
-    if r.scene is None:
+    ``margin``, tapered to nothing near the configurations ``ends`` (always True without a scene);
+    ``grasped``: the grasped feature counts too."""
+    scene = r.scene_grasped if grasped and r.scene_grasped is not None else r.scene
+    if scene is None:
         return lambda q: True
     E = np.array(ends, dtype=float).reshape(-1, 6)
 
     def valid(q: np.ndarray) -> bool:
         near = float(np.abs(E - q).max(axis=1).min()) / TAPER if len(E) else 1.0
-        return bool(r.scene.valid(q, r.clearance + margin * min(1.0, near)))
+        return bool(scene.valid(q, r.clearance + margin * min(1.0, near)))
 
     return valid
 
 
-def in_collision(r: PathRequest, q: np.ndarray, margin: float = 0.0) -> str:
+def in_collision(r: PathRequest, q: np.ndarray, margin: float = 0.0, grasped: bool = False) -> str:
     """Why ``q (6,)`` is refused: the closest pair and its distance (for messages)."""
-    c = r.scene.clearance(np.asarray(q, float)[None])
+    scene = r.scene_grasped if grasped and r.scene_grasped is not None else r.scene
+    c = scene.clearance(np.asarray(q, float)[None])
     d = float(c.distance[0])
     what = f"penetrate by {-d * 1e3:.2f} mm" if d < 0 else f"come within {d * 1e3:.2f} mm"
     return f"{c.labels[0]} {what} (min_clearance {r.clearance * 1e3:.2f} mm" + (f" + {margin * 1e3:.0f} mm margin)" if margin else ")")
@@ -86,14 +90,15 @@ def straight(q0: np.ndarray, q1: np.ndarray, step: float) -> np.ndarray:
     return W
 
 
-def joint_move(r: PathRequest, q0: np.ndarray, q1: np.ndarray) -> tuple[np.ndarray | None, str, str]:
+def joint_move(r: PathRequest, q0: np.ndarray, q1: np.ndarray, grasped: bool = False) -> tuple[np.ndarray | None, str, str]:
     """From q0 to q1 with the free joints: (waypoints or None, how, why not). Straight in joint
-    space when every configuration along it (``free_resolution`` apart) is valid, else OMPL."""
+    space when every configuration along it (``free_resolution`` apart) is valid, else OMPL.
+    ``grasped``: the grasped feature counts (a move that ends away from it)."""
     o = r.options
-    valid = valid_fn(r, (q0, q1))
+    valid = valid_fn(r, (q0, q1), grasped=grasped)
     for q, what in ((q0, "the start"), (q1, "the end")):
         if not valid(q):
-            return None, "", f"{what} of the move is in collision: {in_collision(r, q)}"
+            return None, "", f"{what} of the move is in collision: {in_collision(r, q, grasped=grasped)}"
     W = straight(q0, q1, o.free_resolution)
     if all(valid(q) for q in W):
         return W, "a straight joint move", ""
@@ -126,7 +131,7 @@ class ApproachStrategy:
                 why.append(f"goal configuration {k + 1}: on the approach line at waypoint {bad} of {len(A) - 1}, "
                            f"{in_collision(r, A[bad])}")
                 continue
-            T, how, miss = joint_move(r, r.q_start, A[0])
+            T, how, miss = joint_move(r, r.q_start, A[0], grasped=True)  # the grasped feature counts until the approach
             if T is None:
                 why.append(f"goal configuration {k + 1}: no joint move to the pre-grasp: {miss}")
                 continue

@@ -341,17 +341,20 @@ class Problem:
         if self.robot_geometry is not None:
             self._check_bodies()
 
-    def arm_scene(self) -> Any:
+    def arm_scene(self, *, grasped: bool = False) -> Any:
         """The whole-arm :class:`robot.arm_collision.ArmScene`: the links ([robot.geometry]) and the
         gripper ([geometry]) against the target and obstacles and each other; None when the problem
-        has neither. Built once (FCL objects; meshes read)."""
-        cached = self.__dict__.get("_arm_scene")
+        has neither. ``grasped``: the grasped feature (``[geometry] exclude``) counts too — for a
+        move that ends away from it (the approach's transfer to the pre-grasp). Built once each
+        (FCL objects; meshes read)."""
+        key = "_arm_scene_grasped" if grasped else "_arm_scene"
+        cached = self.__dict__.get(key)
         if cached is None and (self.robot_geometry is not None or self.geometry is not None):
-            cached = self._build_scene()
-            object.__setattr__(self, "_arm_scene", cached)
+            cached = self._build_scene(grasped)
+            object.__setattr__(self, key, cached)
         return cached
 
-    def _build_scene(self) -> Any:
+    def _build_scene(self, grasped: bool = False) -> Any:
         from robot.arm_collision import ArmScene
         from robot.bodies import TOOL_FRAME, ArmBodies, LinkBody
         from robot.shapes import Body
@@ -364,7 +367,7 @@ class Problem:
         else:
             bodies = rg.bodies(self.arm)
             bodies = (bodies if gripper is None else bodies.with_gripper(gripper)).allowing(rg.allowed)
-        return ArmScene(self.arm, bodies, _world(g), exclude=() if g is None else g.exclude)
+        return ArmScene(self.arm, bodies, _world(g), exclude=() if g is None or grasped else g.exclude)
 
     def _check_bodies(self) -> None:
         """[robot.geometry]'s allowed pairs name bodies or shapes that exist."""

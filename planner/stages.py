@@ -123,7 +123,8 @@ def path_stage(problem: Problem, failure: FailureResult, goal: np.ndarray, strat
     timed motion of every strategy (and names the time and the pair when it collides)."""
     scene = problem.arm_scene()
     req = PathRequest(problem.arm, failure.joint, failure.angle, failure.q_start, goal, problem.envelope.axis,
-                      problem.planner, solvers, goal_q, scene, problem.envelope.min_clearance)
+                      problem.planner, solvers, goal_q, scene, problem.envelope.min_clearance,
+                      None if scene is None else problem.arm_scene(grasped=True))
     return strategy.plan(req)
 
 

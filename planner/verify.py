@@ -415,6 +415,7 @@ def _clearance(problem: "Problem", tr: JointTrajectory, fig: dict[str, float], s
         fails.append(_too_close(rep.sample_pair, rep.sample_min, rep.sample_time, need, "at"))
     elif not rep.swept_min >= need:
         fails.append(_too_close(rep.swept_pair, rep.swept_min, rep.swept_time, need, "between the samples, about"))
+    fails += _transfer_clear_of_the_feature(problem, tr, need, fig, scene if scene is not None else None)
     before = np.setdiff1d(np.arange(len(tr)), idx)
     warnings = []
     if len(before) and not rep.distance[before].min() >= need:
@@ -422,6 +423,32 @@ def _clearance(problem: "Problem", tr: JointTrajectory, fig: dict[str, float], s
         warnings.append(f"before the path, during the {tr.phase[k]}, {rep.labels[k]} come within {rep.distance[k] * 1e3:.2f} mm "
                         f"at t = {tr.t[k]:.3f} s (min_clearance {need * 1e3:.2f} mm): that motion is not planned here")
     return fails, warnings
+
+
+def _transfer_clear_of_the_feature(problem: "Problem", tr: JointTrajectory, need: float, fig: dict[str, float],
+                                   scene: Any) -> list[str]:
+    """An approach plan's transfer ends at the pre-grasp, away from the grasped feature: there the
+    feature counts like any other body (only the approach line may close on it)."""
+    from .verify_clearance import swept_clearance
+
+    ph = np.asarray(tr.phase)
+    g = problem.geometry
+    if not np.any(ph == "approach") or g is None or not g.exclude:
+        return []
+    idx = np.flatnonzero(ph == "transfer")
+    if len(idx) < 1:
+        return []
+    full = problem.arm_scene(grasped=True)
+    rep = swept_clearance(problem, tr, idx, need, full)
+    low = min(rep.sample_min, rep.swept_min)
+    if low < fig.get("clearance_min", math.inf):
+        fig.update(clearance_min=low, clearance_min_time=rep.sample_time if rep.sample_min <= rep.swept_min else rep.swept_time)
+    if not rep.sample_min >= need:
+        return [_too_close(rep.sample_pair, rep.sample_min, rep.sample_time, need, "during the transfer to the pre-grasp, at")]
+    if not rep.swept_min >= need:
+        return [_too_close(rep.swept_pair, rep.swept_min, rep.swept_time, need,
+                           "during the transfer to the pre-grasp, between the samples about")]
+    return []
 
 
 def _too_close(pair: str, d: float, t: float, need: float, where: str) -> str:

@@ -178,3 +178,25 @@ def test_phase_labels_must_be_what_the_strategy_makes(relabel, strategy):
     bad = dataclasses.replace(rec, trajectory=dataclasses.replace(rec.trajectory, phase=ph), strategy=strategy)
     v = verify_plan(p2, bad)
     assert not v.ok and any("are not what the" in f for f in v.failures), v.failures
+
+
+def test_an_approach_transfer_may_not_pass_through_the_grasped_feature():
+    """The grasped feature (excluded) never counts on the approach line, which closes on it, but the
+    transfer to the pre-grasp ends 100 mm away from it: there it counts like any other body."""
+    import tomllib
+
+    from planner import plan
+    from planner.loader import problem_from_dict
+    from planner.verify import verify_plan
+
+    root = Path(__file__).resolve().parent.parent / "problems"
+    d = tomllib.loads((root / "mesh_grasp.toml").read_text())
+    d["planner"]["paths"] = ["approach"]
+    p = problem_from_dict(d, source="mesh_grasp.toml", base_dir=root)
+    r = plan(p)
+    assert r.success and r.path.strategy == "approach", r.reason
+    assert verify_plan(p, r).ok
+    rod = next(s for s in d["geometry"]["target"] if s["name"] == "rod")
+    rod["radius_mm"] = 400  # the excluded rod now fills the transfer's way
+    v = verify_plan(problem_from_dict(d, source="mesh_grasp.toml", base_dir=root), r)
+    assert not v.ok and any("during the transfer to the pre-grasp" in f and "target/rod" in f for f in v.failures), v.failures
