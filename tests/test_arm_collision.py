@@ -5,7 +5,7 @@ Primitive pairs are placed in the local frame of one arm body (link 2 of the pap
 along its frame's −x axis from −a2 to 0; or the gripper on the tool frame), at seeded random joint
 angles, so the analytic distance is the same whatever the pose: ArmScene must find it through the
 link frames, and the pair function (robot.collision._pair_distance) on the same world shapes.
-Certified distances are exact to ClearanceOptions.tol (1e-9 m): compared at TOL = 2e-9 m.
+Certified distances are exact to ClearanceOptions.tol (1e-9 m): compared at TOL = 1e-9 m.
 """
 
 from __future__ import annotations
@@ -27,7 +27,7 @@ from robot.shapes import Body, Shape
 
 from .conftest import ROOT
 
-TOL = 2e-9
+TOL = 1e-9
 ARM = Arm.paper()
 A2 = 0.985  # the paper arm's a2: link 2 is the segment from (−A2, 0, 0) to 0 in frame 2
 R2 = 0.05  # link 2's radius in these tests
