@@ -162,9 +162,47 @@ def cartesian_line(
         # a UR start at its wrist singularity (θ5 = 0: axes 2, 3, 4 and 6 parallel, a self-motion of
         # four joints that no branch's split matches): follow the roots by their joints
         return _line_tracked(arm, locked, q_start, W, T_goal, axis, jump_threshold, gamma_search, free_end)
-    tried = [_line_on_branch(arm, locked, q_start, q_ik, W, T_goal, axis, b, jump_threshold, gamma_step, gamma_search, free_end)
+    tried = [_line_adaptive(arm, locked, q_start, q_ik, W, T_goal, axis, b, jump_threshold, gamma_step, gamma_search, free_end)
              for b, q_ik in starts]
     return next((r for r in tried if r.success), tried[0])
+
+
+#: Adaptive steps: where a branch's line fails between two waypoints (the root lost, the joints
+#: jumping to another root family, or wrapping through a limit — a step too long for the root to be
+#: followed), that step is cut into SUBDIVIDE + 1 (poses on the line) and the line run again, up to
+#: REFINEMENTS times.
+SUBDIVIDE = 7
+REFINEMENTS = 6
+_REFINABLE = ("no exact γ", "joints jump", "outside its limits")
+
+
+def _line_adaptive(arm: Arm, locked: Any, q_start: np.ndarray, q_ik: np.ndarray, W: np.ndarray, T_goal: np.ndarray,
+                   axis: str, branch: Branch, jump_threshold: float, gamma_step: float, gamma_search: float,
+                   free_end: bool = False) -> CartesianPath:
+    """:func:`_line_on_branch` with adaptive steps (:data:`REFINEMENTS`)."""
+    line = _line_on_branch(arm, locked, q_start, q_ik, W, T_goal, axis, branch, jump_threshold, gamma_step, gamma_search, free_end)
+    for _ in range(REFINEMENTS):
+        k = line.failed_waypoint
+        if line.success or not k or not any(w in line.reason for w in _REFINABLE) or len(W) + SUBDIVIDE > MAX_WAYPOINTS + 2:
+            break
+        W = _subdivided(W, k)
+        finer = _line_on_branch(arm, locked, q_start, q_ik, W, T_goal, axis, branch, jump_threshold, gamma_step, gamma_search,
+                                free_end)
+        if not finer.success and finer.failed_waypoint is not None and finer.failed_waypoint <= k:
+            break  # no further along with finer steps: the failure is not the step's
+        line = finer
+    return line
+
+
+def _subdivided(W: np.ndarray, k: int) -> np.ndarray:
+    """``W`` with :data:`SUBDIVIDE` poses inserted between ``W[k-1]`` and ``W[k]``, on the line
+    (positions interpolated, attitudes slerped between the two)."""
+    u = np.arange(1, SUBDIVIDE + 1) / (SUBDIVIDE + 1)
+    mid = np.zeros((SUBDIVIDE, 4, 4))
+    mid[:, :3, :3] = slerp(W[k - 1, :3, :3], W[k, :3, :3], u)
+    mid[:, :3, 3] = W[k - 1, :3, 3] + u[:, None] * (W[k, :3, 3] - W[k - 1, :3, 3])
+    mid[:, 3, 3] = 1.0
+    return np.concatenate([W[:k], mid, W[k:]])
 
 
 def _line_on_branch(arm: Arm, locked: Any, q_start: np.ndarray, q_ik: np.ndarray, W: np.ndarray, T_goal: np.ndarray,

@@ -142,3 +142,27 @@ def test_the_near_singular_line_plans():
     dp, dr = pose_error(arm.fk(line.q), line.targets)
     assert dp.max() <= 1e-9 and dr.max() <= 1e-9
     np.testing.assert_allclose(line.q[-1], case["witness"]["q_rad"][-1], atol=1e-9)
+
+
+def test_adaptive_steps_follow_the_root_where_coarse_steps_lose_it(monkeypatch):
+    """The near-singular line with 10 waypoints: steps that long jump to another root family (the
+    joints wrap through a limit); cut finer where that happens, the line plans, every waypoint exact."""
+    import json
+    from pathlib import Path
+
+    from planner import line as line_mod
+    from robot import Arm
+
+    case = json.loads((Path(__file__).parent / "data" / "line_near_singular.json").read_text())
+    arm, q0, T = Arm.paper(), np.array(case["q_start_rad"]), np.array(case["T_goal"])
+    monkeypatch.setattr(line_mod, "REFINEMENTS", 0)
+    assert not cartesian_line(arm, 5, q0, T, n=10).success
+    monkeypatch.undo()
+    line = cartesian_line(arm, 5, q0, T, n=10)
+    assert line.success, line.reason
+    assert len(line.q) > 12 and line.max_joint_step <= 0.2
+    dp, dr = pose_error(arm.fk(line.q), line.targets)
+    assert dp.max() <= 1e-9 and dr.max() <= 1e-9
+    d = np.linalg.norm(np.cross(line.line[:, :3, 3] - line.line[0, :3, 3], line.line[-1, :3, 3] - line.line[0, :3, 3]), axis=1)
+    assert d.max() <= 1e-12  # the inserted poses lie on the line
+    np.testing.assert_allclose(line.q[-1], case["witness"]["q_rad"][-1], atol=1e-9)
