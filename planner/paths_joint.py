@@ -14,7 +14,8 @@
   end, from any side): where the way in matters, ``approach`` is the strategy.
 
 Every exact locked-arm IK solution of the grasp pose is a goal configuration; they are tried in
-order: the grasp candidate's own first, then by joint distance from the start.
+order: the grasp candidate's own first, then by joint distance from the start, at most
+:data:`MAX_GOALS` of them.
 """
 
 from __future__ import annotations
@@ -40,15 +41,29 @@ CHECK_MARGIN = 0.01
 APPROACH_STEP = 0.005
 
 
+#: At most this many goal configurations of one grasp are tried by a joint-space strategy.
+MAX_GOALS = 4
+
+
 def goal_configurations(r: PathRequest) -> list[np.ndarray]:
-    """Every exact locked-arm solution ``(6,)`` of the grasp pose inside the limits, the
-    candidate's own first, then nearest the start first (max joint difference)."""
+    """The exact locked-arm solutions ``(6,)`` of the grasp pose inside the limits, the
+    candidate's own first, then nearest the start first (max joint difference); at most
+    :data:`MAX_GOALS` (a UR arm with ±360° limits has 16 or more)."""
     locked = r.arm.lock(r.joint, r.angle)
     sols = list(locked.ik(r.goal).q)
     if r.goal_q is not None and np.all(np.isfinite(r.goal_q)):
         sols = [np.asarray(r.goal_q, float)] + [q for q in sols if np.abs(q - r.goal_q).max() > 1e-9]
-        return sols[:1] + sorted(sols[1:], key=lambda q: float(np.abs(q - r.q_start).max()))
-    return sorted(sols, key=lambda q: float(np.abs(q - r.q_start).max()))
+        return (sols[:1] + sorted(sols[1:], key=lambda q: float(np.abs(q - r.q_start).max())))[:MAX_GOALS]
+    return sorted(sols, key=lambda q: float(np.abs(q - r.q_start).max()))[:MAX_GOALS]
+
+
+def _why(why: list[tuple[int, str]]) -> str:
+    """The reasons per goal configuration, those alike said once ("goal configurations 1, 2: …")."""
+    groups: dict[str, list[int]] = {}
+    for k, text in why:
+        groups.setdefault(text, []).append(k)
+    return "; ".join(f"goal configuration{'s' if len(ks) > 1 else ''} {', '.join(map(str, ks))}: {text}"
+                     for text, ks in groups.items())
 
 
 #: Within this joint distance [rad, max norm] of a move's ends the margin tapers to zero (a grasp
@@ -78,7 +93,10 @@ def in_collision(r: PathRequest, q: np.ndarray, margin: float = 0.0, grasped: bo
     c = scene.clearance(np.asarray(q, float)[None])
     d = float(c.distance[0])
     what = f"penetrate by {-d * 1e3:.2f} mm" if d < 0 else f"come within {d * 1e3:.2f} mm"
-    return f"{c.labels[0]} {what} (min_clearance {r.clearance * 1e3:.2f} mm" + (f" + {margin * 1e3:.0f} mm margin)" if margin else ")")
+    from .verify import self_hint
+
+    tail = f" + {margin * 1e3:.0f} mm margin)" if margin else ")"
+    return f"{c.labels[0]} {what} (min_clearance {r.clearance * 1e3:.2f} mm{tail}{self_hint(c.labels[0])}"
 
 
 def straight(q0: np.ndarray, q1: np.ndarray, step: float) -> np.ndarray:
@@ -119,27 +137,26 @@ class ApproachStrategy:
         on_line = valid_fn(r, margin=0.0)  # the approach line is checked every APPROACH_STEP
         pre = r.goal @ translation([0.0, 0.0, -o.approach])  # backed off along the approach axis
         n = max(2, math.ceil(o.approach / APPROACH_STEP) - 1)
-        why: list[str] = []
-        for k, qg in enumerate(goal_configurations(r)):
+        why: list[tuple[int, str]] = []
+        for k, qg in enumerate(goal_configurations(r), 1):
             back = cartesian_line(r.arm, r.joint, qg, pre, axis=r.axis, n=n, free_end=True)
             if not back.success:
-                why.append(f"goal configuration {k + 1}: the approach line: {back.reason}")
+                why.append((k, f"the approach line: {back.reason}"))
                 continue
             A = back.q[::-1].copy()
             bad = next((i for i, q in enumerate(A) if not on_line(q)), None)
             if bad is not None:
-                why.append(f"goal configuration {k + 1}: on the approach line at waypoint {bad} of {len(A) - 1}, "
-                           f"{in_collision(r, A[bad])}")
+                why.append((k, f"on the approach line at waypoint {bad} of {len(A) - 1}, {in_collision(r, A[bad])}"))
                 continue
             T, how, miss = joint_move(r, r.q_start, A[0], grasped=True)  # the grasped feature counts until the approach
             if T is None:
-                why.append(f"goal configuration {k + 1}: no joint move to the pre-grasp: {miss}")
+                why.append((k, f"no joint move to the pre-grasp: {miss}"))
                 continue
             g = math.degrees(float(back.gamma[-1]))
-            reason = (f"{how} to the pre-grasp {o.approach * 1e3:.0f} mm back along the approach axis (turned by γ = {g:.3f}° "
-                      f"about the free axis), then the approach line ({len(A)} waypoints)")
+            reason = (f"{how} to the pre-grasp {o.approach * 1e3:.0f} mm back along the approach axis (its attitude "
+                      f"{g:.3f}° about the free axis from the grasp's), then the approach line ({len(A)} waypoints)")
             return PathResult(True, Status.OK, reason, self.name, (PathSegment("transfer", T), PathSegment("approach", A)), back)
-        return PathResult(False, Status.INFEASIBLE, "; ".join(why) or "no exact locked-arm configuration at the grasp", self.name)
+        return PathResult(False, Status.INFEASIBLE, _why(why) or "no exact locked-arm configuration at the grasp", self.name)
 
 
 class FreeStrategy:
@@ -149,13 +166,13 @@ class FreeStrategy:
 
     def plan(self, request: PathRequest) -> PathResult:
         r = request
-        why: list[str] = []
-        for k, qg in enumerate(goal_configurations(r)):
+        why: list[tuple[int, str]] = []
+        for k, qg in enumerate(goal_configurations(r), 1):
             if not valid_fn(r, (r.q_start, qg))(qg):
-                why.append(f"goal configuration {k + 1}: {in_collision(r, qg)}")
+                why.append((k, in_collision(r, qg)))
                 continue
             W, how, miss = joint_move(r, r.q_start, qg)
             if W is not None:
-                return PathResult(True, Status.OK, f"{how} to goal configuration {k + 1}", self.name, (PathSegment("transfer", W),))
-            why.append(f"goal configuration {k + 1}: {miss}")
-        return PathResult(False, Status.INFEASIBLE, "; ".join(why) or "no exact locked-arm configuration at the grasp", self.name)
+                return PathResult(True, Status.OK, f"{how} to goal configuration {k}", self.name, (PathSegment("transfer", W),))
+            why.append((k, miss))
+        return PathResult(False, Status.INFEASIBLE, _why(why) or "no exact locked-arm configuration at the grasp", self.name)

@@ -453,4 +453,13 @@ def _transfer_clear_of_the_feature(problem: "Problem", tr: JointTrajectory, need
 
 def _too_close(pair: str, d: float, t: float, need: float, where: str) -> str:
     what = f"penetrate by {-d * 1e3:.2f} mm" if d < 0 else f"come within {d * 1e3:.2f} mm"
-    return f"{pair} {what} {where} t = {t:.3f} s (min_clearance {need * 1e3:.2f} mm)"
+    return f"{pair} {what} {where} t = {t:.3f} s (min_clearance {need * 1e3:.2f} mm){self_hint(pair)}"
+
+
+def self_hint(pair: str) -> str:
+    """For two of the arm's own bodies: how to allow the pair if they cannot really touch."""
+    sides = pair.split(" ↔ ")
+    if len(sides) != 2 or any(x.startswith(("obstacle:", "target")) for x in sides):
+        return ""
+    return (f"; a self-collision: if {sides[0]} and {sides[1]} cannot touch (a mesh's convex hull is larger than the "
+            f"mesh), allow the pair: [robot.geometry] allowed = [[\"{sides[0]}\", \"{sides[1]}\"]]")

@@ -223,9 +223,30 @@ class ArmScene:
         T, lb = self._placed(q)
         close = np.flatnonzero(lb[0] < margin)
         for p in close[np.argsort(lb[0, close], kind="stable")]:
-            if self._measure(T[0], *self._pairs[p]).distance < margin:
+            i, j = self._pairs[p]
+            if not self._apart(T[0], int(i), int(j), margin):
                 return False
         return True
+
+    def _apart(self, T: np.ndarray, i: int, j: int, margin: float) -> bool:
+        """Whether pair (i, j) is at least ``margin`` ≥ 0 apart: no penetration depth is needed to say
+        no (overlapping cores are closer than any margin), so polytopes skip the depth search."""
+        parts, n = self._parts, len(self._arm)
+        A, B = parts[i].solid, parts[j].solid
+        if A.kind in _ROUND and B.kind in _ROUND or margin < 0:
+            return self._measure(T, i, j).distance >= margin
+        for k in (i, j):
+            if k < n:
+                parts[k].solid.place(T[k])
+        g = _gjk(A, B, B.centre() - A.centre() + 1e-300, self.options.tol, self.options.max_iter)
+        rr = A.radius + B.radius
+        if not g.separated:
+            return False
+        if g.lower - rr >= margin:  # a certified lower bound
+            return True
+        if g.upper - g.lower <= self.options.tol:
+            return False
+        return self._measure(T, i, j).distance >= margin
 
 
 def _core_points(s: Shape, T: np.ndarray) -> tuple[np.ndarray, float]:

@@ -32,7 +32,7 @@ import numpy as np
 import pytest
 
 from planner import plan
-from planner.loader import problem_from_dict
+from planner.loader import load_problem, problem_from_dict
 
 from .conftest import ROOT
 
@@ -334,14 +334,24 @@ def test_everything_collides_exits_1_naming_the_pair_and_the_time(tmp_path):
     print(p.stdout)
     assert p.returncode == 1, p.stdout + p.stderr
     assert "Traceback" not in p.stderr
-    assert "INFEASIBLE at the acceptance stage" in p.stdout
+    assert "INFEASIBLE at the path stage: the locked arm starts in collision" in p.stdout
     assert re.search(r"link4 ↔ obstacle:wall penetrate by 12\.\d\d mm at t = 0\.000 s \(min_clearance 10\.00 mm\)", p.stdout), p.stdout
-    for strategy in ("line", "approach", "free"):
-        assert f"by {strategy} fails" in p.stdout
     plan_json = json.loads((out / "plan.json").read_text(encoding="utf-8"))
-    assert plan_json["success"] is False and plan_json["stage"] == "acceptance"
-    assert {a["strategy"] for a in plan_json["attempts"]} == {"line", "approach", "free"}
+    assert plan_json["success"] is False and plan_json["stage"] == "path"
     assert not (out / "trajectory.csv").exists()
+
+
+def test_with_the_early_check_off_every_strategy_fails_naming_the_pair_and_the_time(monkeypatch):
+    """Without the start check, each strategy meets the wall itself: the line's acceptance names
+    the pair, the depth and the time; approach and free refuse the start configuration."""
+    from planner import pipeline
+
+    monkeypatch.setattr(pipeline, "_start_clash", lambda p, fr: "")
+    r = pipeline.plan(load_problem(EVERYTHING))
+    assert not r.success and r.stage.value == "acceptance"
+    assert re.search(r"link4 ↔ obstacle:wall penetrate by 12\.\d\d mm at t = 0\.000 s", r.reason), r.reason
+    assert {a.strategy for a in r.attempts} == {"line", "approach", "free"}
+    assert all("link4 ↔ obstacle:wall" in a.reason for a in r.attempts)
 
 
 def test_a_grasp_where_every_arm_configuration_collides_is_rejected_naming_the_pair(with_panel):
