@@ -6,8 +6,6 @@ import math
 from importlib import metadata
 from typing import TYPE_CHECKING, Any
 
-import numpy as np
-
 from robot.branch import on_branch
 
 from .units import length
@@ -73,22 +71,15 @@ def summary(r: "PlanResult") -> str:
                  + f", goal reached to {length(fig.get('goal_position_error') or 0.0)}")
     cmin, ct, cn = fig.get("clearance_min"), fig.get("clearance_min_time"), fig.get("clearance_samples")
     if cmin is not None and ct is not None and cn is not None:
-        lines.append(f"  clearance: min {cmin * 1e3:.1f} mm{_pair_at(r, ct)} at t = {ct:.3f} s, certified over {int(cn)} samples "
-                     f"and the motion between them (required {r.problem.envelope.min_clearance * 1e3:.1f} mm)")
+        pair = f", {r.acceptance.clearance_pair}" if r.acceptance.clearance_pair else ""
+        smin = fig.get("clearance_sample_min")
+        at = "" if smin is None or smin == cmin else f"; {smin * 1e3:.1f} mm least at a sample"
+        lines.append(f"  clearance: min {cmin * 1e3:.1f} mm{pair} at t = {ct:.3f} s, certified over {int(cn)} samples "
+                     f"and the motion between them{at} (required {r.problem.envelope.min_clearance * 1e3:.1f} mm)")
     return "\n".join(lines)
 
 
-def _pair_at(r: "PlanResult", t: float) -> str:
-    """", <pair>": the closest pair at the sample nearest ``t`` [s] (the figures keep numbers only)."""
-    scene, tr = r.problem.arm_scene(), r.trajectory
-    if scene is None or tr is None:
-        return ""
-    k = int(np.argmin(np.abs(tr.t - t)))
-    label = scene.clearance(tr.q[k][None]).labels[0]
-    return f", {label}" if label else ""
-
-
-def _short(text: str, n: int = 220) -> str:
+def _short(text: str, n: int = 320) -> str:
     return text if len(text) <= n else text[: n - 1] + "…"
 
 

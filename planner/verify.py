@@ -259,10 +259,11 @@ def _verify_plan(problem: "Problem", rec: PlanRecord, scene: Any) -> Verificatio
     _merge(fig, g)
     fails += _lower_bound(problem, rec, fig)
     warnings: list[str] = []
+    pair = None
     if problem.geometry is not None or problem.robot_geometry is not None:
-        f, warnings = _clearance(problem, tr, fig, scene)
+        f, warnings, pair = _clearance(problem, tr, fig, scene)
         fails += f
-    return Verification(not fails, tuple(fails), _figures(fig), tuple(warnings))
+    return Verification(not fails, tuple(fails), _figures(fig), tuple(warnings), pair)
 
 
 #: The path phases each strategy may produce, in order (what its samples are checked against).
@@ -396,10 +397,12 @@ def _lower_bound(problem: "Problem", rec: PlanRecord, fig: dict[str, float]) -> 
     return []
 
 
-def _clearance(problem: "Problem", tr: JointTrajectory, fig: dict[str, float], scene: Any) -> tuple[list[str], list[str]]:
+def _clearance(problem: "Problem", tr: JointTrajectory, fig: dict[str, float],
+               scene: Any) -> tuple[list[str], list[str], str | None]:
     """Whole-arm clearance [m] (:mod:`planner.verify_clearance`): at every sample of the path and,
     certified, between them (the criterion); over the motion before the path a warning (that motion
-    is the problem's own and the stop a stop; nothing can be planned differently there)."""
+    is the problem's own and the stop a stop; nothing can be planned differently there). Also the
+    closest pair, where the clearance is least."""
     from .verify_clearance import swept_clearance
 
     scene = problem.arm_scene() if scene is None else scene
@@ -407,10 +410,12 @@ def _clearance(problem: "Problem", tr: JointTrajectory, fig: dict[str, float], s
     idx = clearance_samples(tr)
     fails: list[str] = []
     if not len(idx):
-        return fails, []
+        return fails, [], None
     rep = swept_clearance(problem, tr, idx, need, scene)
-    fig.update(clearance_min=min(rep.sample_min, rep.swept_min), clearance_min_time=rep.sample_time if rep.sample_min <= rep.swept_min
-               else rep.swept_time, clearance_samples=float(len(idx)), clearance_swept_refined=float(rep.refined))
+    at_sample = rep.sample_min <= rep.swept_min
+    fig.update(clearance_min=min(rep.sample_min, rep.swept_min), clearance_min_time=rep.sample_time if at_sample
+               else rep.swept_time, clearance_samples=float(len(idx)), clearance_swept_refined=float(rep.refined),
+               clearance_sample_min=rep.sample_min)
     if not rep.sample_min >= need:
         fails.append(_too_close(rep.sample_pair, rep.sample_min, rep.sample_time, need, "at"))
     elif not rep.swept_min >= need:
@@ -422,7 +427,7 @@ def _clearance(problem: "Problem", tr: JointTrajectory, fig: dict[str, float], s
         k = int(before[np.argmin(rep.distance[before])])
         warnings.append(f"before the path, during the {tr.phase[k]}, {rep.labels[k]} come within {rep.distance[k] * 1e3:.2f} mm "
                         f"at t = {tr.t[k]:.3f} s (min_clearance {need * 1e3:.2f} mm): that motion is not planned here")
-    return fails, warnings
+    return fails, warnings, rep.sample_pair if at_sample else rep.swept_pair
 
 
 def _transfer_clear_of_the_feature(problem: "Problem", tr: JointTrajectory, need: float, fig: dict[str, float],

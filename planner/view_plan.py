@@ -183,10 +183,16 @@ def headline(problem: "Problem") -> str:
     return f"{problem.name}: joint {f.joint} seizes {f.time:.3f} s into the nominal motion"
 
 
-def _subtitle(problem: "Problem", reason: str, slide: float) -> str:
-    """The plan's reason, the grasp's slide [m] along the free axis and the clearance required."""
+def _subtitle(problem: "Problem", reason: str, slide: float, certified: float | None = None) -> str:
+    """The plan's reason, the grasp's slide [m] along the free axis, the clearance required and the
+    acceptance's certified minimum [m] (the chart shows the samples' clearance; between samples the
+    certified bound can be lower); links drawn but not checked are said to be."""
     need = problem.envelope.min_clearance if problem.geometry is not None else 0.0
     parts = [reason] + ([f"slide {slide * 1e3:.1f} mm"] if slide else []) + ([f"clearance required ≥ {need * 1e3:.1f} mm"] if need else [])
+    if certified is not None and math.isfinite(certified):
+        parts.append(f"certified ≥ {certified * 1e3:.1f} mm between samples")
+    if problem.robot_geometry is None:
+        parts.append("links drawn, not checked (no [robot.geometry])")
     return " · ".join(p for p in parts if p)
 
 
@@ -196,8 +202,9 @@ def view_of_result(r: "PlanResult", *, max_frames: int = 400) -> ViewData | None
     if tr is None or not len(tr):
         return None
     line = None if c is None else straight_line(r.problem.arm, tr, c.pose)
-    return view_from_plan(r.problem, tr, title=headline(r.problem), subtitle=_subtitle(r.problem, r.reason, 0.0 if c is None else c.slide),
-                          line=line, max_frames=max_frames)
+    cmin = None if r.acceptance is None else r.acceptance.figures.get("clearance_min")
+    return view_from_plan(r.problem, tr, title=headline(r.problem), line=line, max_frames=max_frames,
+                          subtitle=_subtitle(r.problem, r.reason, 0.0 if c is None else c.slide, cmin))
 
 
 # --------------------------------------------------------------------------------------------
@@ -258,5 +265,7 @@ def view_of_dir(d: str | Path, problem: "Problem", *, max_frames: int = 400) -> 
     reason = plan["reason"] if isinstance(plan.get("reason"), str) else ""
     goal = grasp_pose(problem, rec.gamma, rec.slide, rec.tilt)
     line = straight_line(problem.arm, rec.trajectory, goal)
-    return view_from_plan(problem, rec.trajectory, title=headline(problem), subtitle=_subtitle(problem, reason, rec.slide),
+    fig = plan.get("acceptance", {}).get("figures", {}) if isinstance(plan.get("acceptance"), dict) else {}
+    cmin = fig.get("clearance_min") if isinstance(fig.get("clearance_min"), (int, float)) else None
+    return view_from_plan(problem, rec.trajectory, title=headline(problem), subtitle=_subtitle(problem, reason, rec.slide, cmin),
                           line=line, max_frames=max_frames)
