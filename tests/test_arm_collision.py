@@ -26,27 +26,13 @@ from robot.segments import closest_points
 from robot.shapes import Body, Shape
 
 from .conftest import ROOT
+from .test_collision import rot, tr  # the same pose helpers
 
 TOL = 1e-9
 ARM = Arm.paper()
 A2 = 0.985  # the paper arm's a2: link 2 is the segment from (−A2, 0, 0) to 0 in frame 2
 R2 = 0.05  # link 2's radius in these tests
 OPT = ClearanceOptions()
-
-
-def tr(x=0.0, y=0.0, z=0.0, R=None) -> np.ndarray:
-    T = np.eye(4)
-    if R is not None:
-        T[:3, :3] = R
-    T[:3, 3] = (x, y, z)
-    return T
-
-
-def rot(axis: str, a: float) -> np.ndarray:
-    c, s = math.cos(a), math.sin(a)
-    return {"x": np.array([[1, 0, 0], [0, c, -s], [0, s, c]]),
-            "y": np.array([[c, 0, s], [0, 1, 0], [-s, 0, c]]),
-            "z": np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]])}[axis]
 
 
 def seg_pose(p0, p1) -> tuple[float, np.ndarray]:
@@ -338,13 +324,13 @@ def test_verify_names_the_pair_the_time_and_the_depth_between_samples():
     problem = plate_problem()
     tr_ = sweep_joint1(*SWEEPS[0], n=3)
     fig: dict[str, float] = {}
-    fails, warnings = _clearance(problem, tr_, fig, None)
+    fails, warnings, _pair = _clearance(problem, tr_, fig, None)
     assert len(fails) == 1 and not warnings
     msg = fails[0]
     assert msg.startswith("link2 ↔ obstacle:plate penetrate by ") and "between the samples, about t = 1.8" in msg, msg
     assert "(min_clearance 10.00 mm)" in msg
     assert fig["clearance_min"] < 0 and 1.2 < fig["clearance_min_time"] < 2.4
-    fails, _ = _clearance(plate_problem(z=-0.35), tr_, {}, None)
+    fails, _, _pair = _clearance(plate_problem(z=-0.35), tr_, {}, None)
     assert fails == []
 
 
