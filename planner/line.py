@@ -188,8 +188,8 @@ def _line_adaptive(arm: Arm, locked: Any, q_start: np.ndarray, q_ik: np.ndarray,
         W = _subdivided(W, k)
         finer = _line_on_branch(arm, locked, q_start, q_ik, W, T_goal, axis, branch, jump_threshold, gamma_step, gamma_search,
                                 free_end)
-        if not finer.success and finer.failed_waypoint is not None and finer.failed_waypoint <= k:
-            break  # no further along with finer steps: the failure is not the step's
+        if not finer.success and finer.failed_waypoint is not None and finer.failed_waypoint <= k + SUBDIVIDE:
+            break  # no further along with finer steps (old waypoint k is now k + SUBDIVIDE): not the step's fault
         line = finer
     return line
 

@@ -92,11 +92,19 @@ def in_collision(r: PathRequest, q: np.ndarray, margin: float = 0.0, grasped: bo
     scene = r.scene_grasped if grasped and r.scene_grasped is not None else r.scene
     c = scene.clearance(np.asarray(q, float)[None])
     d = float(c.distance[0])
-    what = f"penetrate by {-d * 1e3:.2f} mm" if d < 0 else f"come within {d * 1e3:.2f} mm"
+    what = f"penetrate by {-d * 1e3:.2f} mm" if d < 0 else f"come within {d * 1e3:.{_digits(d, r.clearance)}f} mm"
     from .verify import self_hint
 
     tail = f" + {margin * 1e3:.0f} mm margin)" if margin else ")"
     return f"{c.labels[0]} {what} (min_clearance {r.clearance * 1e3:.2f} mm{tail}{self_hint(c.labels[0])}"
+
+
+def _digits(d: float, need: float) -> int:
+    """Decimals [mm] that tell ``d`` from ``need`` (both m): 2, more when they round alike."""
+    n = 2
+    while n < 6 and round(d * 1e3, n) == round(need * 1e3, n):
+        n += 1
+    return n
 
 
 def straight(q0: np.ndarray, q1: np.ndarray, step: float) -> np.ndarray:
@@ -113,6 +121,8 @@ def joint_move(r: PathRequest, q0: np.ndarray, q1: np.ndarray, grasped: bool = F
     space when every configuration along it (``free_resolution`` apart) is valid, else OMPL.
     ``grasped``: the grasped feature counts (a move that ends away from it)."""
     o = r.options
+    if grasped and not valid_fn(r, (q0,), grasped=True)(q0) and valid_fn(r, (q0,))(q0):
+        grasped = False  # the arm starts on the grasped feature (a seizure on the way in): it cannot keep clear of it
     valid = valid_fn(r, (q0, q1), grasped=grasped)
     for q, what in ((q0, "the start"), (q1, "the end")):
         if not valid(q):

@@ -180,30 +180,29 @@ def timing_stage(problem: Problem, failure: FailureResult, path: PathResult) -> 
     from .timing import time_parameterize
 
     arm, h = problem.arm, problem.planner.period
-    done: list[Any] = []
+    done: list[Any] = []  # one timing result per piece, labelled by ``labels``
+    labels: list[str] = []
     pieces: list[JointTrajectory] = []
     for k, seg in enumerate(path.segments):
         speed, miss = _start_speed(failure, seg.waypoints) if k == 0 else (0.0, "")
         if miss:
-            return TimedPath(False, Status.INFEASIBLE, miss, tuple(done), tuple(s.phase for s in path.segments[:k]))
+            return TimedPath(False, Status.INFEASIBLE, miss, tuple(done), tuple(labels))
         tm = time_parameterize(seg.waypoints, arm.v_max, arm.a_max, arm.j_max, period=h, locked_joint=failure.joint,
                                start_speed=speed)
+        tms = [tm]
         if (not tm.success or tm.trajectory is None) and seg.phase == "transfer" and speed == 0.0:
-            tms = _at_corners(seg.waypoints, arm, h, failure.joint)  # a joint polyline: stop at its corners instead
-            if tms is not None:
-                done += tms
-                pieces += [t.trajectory.labelled(seg.phase) for t in tms if t.trajectory is not None]
-                continue
-        if not tm.success or tm.trajectory is None:
+            tms = _at_corners(seg.waypoints, arm, h, failure.joint) or tms  # a joint polyline: stop at its corners instead
+        if not all(t.success and t.trajectory is not None for t in tms):
             why = f"time parameterization failed{'' if len(path.segments) == 1 else f' ({seg.phase})'}: {tm.reason}"
-            return TimedPath(False, Status.INFEASIBLE, why, tuple(done + [tm]))
-        done.append(tm)
-        pieces.append(tm.trajectory.labelled(seg.phase))
+            return TimedPath(False, Status.INFEASIBLE, why, tuple(done + [tm]), tuple(labels + [seg.phase]))
+        done += tms
+        labels += [seg.phase] * len(tms)
+        pieces += [t.trajectory.labelled(seg.phase) for t in tms if t.trajectory is not None]
     whole = join(pieces, h)
     whole = replace(whole, locked_joint=failure.joint, locked_angle=failure.angle)
-    phases = tuple(s.phase for s in path.segments)
     total = sum(t.duration for t in done)
-    return TimedPath(True, Status.OK, f"{total:.3f} s over {len(done)} segment(s)", tuple(done), phases, whole)
+    split = "" if len(done) == len(path.segments) else f" ({len(done)} pieces: a joint move stops at its corners)"
+    return TimedPath(True, Status.OK, f"{total:.3f} s over {len(path.segments)} segment(s){split}", tuple(done), tuple(labels), whole)
 
 
 #: A joint polyline turning by more than this [rad] between steps has a corner there.

@@ -420,40 +420,50 @@ def _clearance(problem: "Problem", tr: JointTrajectory, fig: dict[str, float],
         fails.append(_too_close(rep.sample_pair, rep.sample_min, rep.sample_time, need, "at"))
     elif not rep.swept_min >= need:
         fails.append(_too_close(rep.swept_pair, rep.swept_min, rep.swept_time, need, "between the samples, about"))
-    fails += _transfer_clear_of_the_feature(problem, tr, need, fig, scene if scene is not None else None)
+    f, feature_pair = _transfer_clear_of_the_feature(problem, tr, need, fig)
+    fails += f
     before = np.setdiff1d(np.arange(len(tr)), idx)
     warnings = []
     if len(before) and not rep.distance[before].min() >= need:
         k = int(before[np.argmin(rep.distance[before])])
         warnings.append(f"before the path, during the {tr.phase[k]}, {rep.labels[k]} come within {rep.distance[k] * 1e3:.2f} mm "
                         f"at t = {tr.t[k]:.3f} s (min_clearance {need * 1e3:.2f} mm): that motion is not planned here")
-    return fails, warnings, rep.sample_pair if at_sample else rep.swept_pair
+    return fails, warnings, feature_pair or (rep.sample_pair if at_sample else rep.swept_pair)
 
 
-def _transfer_clear_of_the_feature(problem: "Problem", tr: JointTrajectory, need: float, fig: dict[str, float],
-                                   scene: Any) -> list[str]:
+def _transfer_clear_of_the_feature(problem: "Problem", tr: JointTrajectory, need: float,
+                                   fig: dict[str, float]) -> tuple[list[str], str | None]:
     """An approach plan's transfer ends at the pre-grasp, away from the grasped feature: there the
-    feature counts like any other body (only the approach line may close on it)."""
+    feature counts like any other body (only the approach line may close on it) — unless the arm
+    starts on it (a seizure during the final approach), when the transfer cannot keep clear of it.
+    Updates the clearance figures where it is the least; returns the failures and, when the least
+    clearance is here, its pair."""
     from .verify_clearance import swept_clearance
 
     ph = np.asarray(tr.phase)
     g = problem.geometry
-    if not np.any(ph == "approach") or g is None or not g.exclude:
-        return []
     idx = np.flatnonzero(ph == "transfer")
-    if len(idx) < 1:
-        return []
+    if not np.any(ph == "approach") or g is None or not g.exclude or not len(idx):
+        return [], None
     full = problem.arm_scene(grasped=True)
+    first = max(int(idx[0]) - 1, 0)
+    if not float(full.clearance(tr.q[first][None]).distance[0]) >= need:
+        return [], None  # the arm starts on the feature
     rep = swept_clearance(problem, tr, idx, need, full)
+    pair = None
+    if rep.sample_min < fig.get("clearance_sample_min", math.inf):
+        fig["clearance_sample_min"] = rep.sample_min
     low = min(rep.sample_min, rep.swept_min)
     if low < fig.get("clearance_min", math.inf):
-        fig.update(clearance_min=low, clearance_min_time=rep.sample_time if rep.sample_min <= rep.swept_min else rep.swept_time)
+        at_sample = rep.sample_min <= rep.swept_min
+        fig.update(clearance_min=low, clearance_min_time=rep.sample_time if at_sample else rep.swept_time)
+        pair = rep.sample_pair if at_sample else rep.swept_pair
     if not rep.sample_min >= need:
-        return [_too_close(rep.sample_pair, rep.sample_min, rep.sample_time, need, "during the transfer to the pre-grasp, at")]
+        return [_too_close(rep.sample_pair, rep.sample_min, rep.sample_time, need, "during the transfer to the pre-grasp, at")], pair
     if not rep.swept_min >= need:
         return [_too_close(rep.swept_pair, rep.swept_min, rep.swept_time, need,
-                           "during the transfer to the pre-grasp, between the samples about")]
-    return []
+                           "during the transfer to the pre-grasp, between the samples about")], pair
+    return [], pair
 
 
 def _too_close(pair: str, d: float, t: float, need: float, where: str) -> str:

@@ -350,3 +350,26 @@ def test_a_joint_polyline_with_sharp_corners_is_timed_stopping_at_them():
     assert np.array_equal(ends[0].q[0], W[0]) and np.abs(ends[-1].q[-1] - W[-1]).max() <= 1e-12
     for a, b in zip(ends[:-1], ends[1:]):
         assert np.abs(a.q[-1] - b.q[0]).max() <= 1e-12 and not a.qd[-1].any() and not b.qd[0].any()
+
+
+def test_the_timing_stage_labels_every_piece_of_a_transfer_split_at_its_corners():
+    """plan.json pairs each timed piece with its phase: a transfer timed in pieces keeps its label on
+    every piece, and the approach after it its own (the durations add up to the whole)."""
+    import dataclasses
+    import json
+
+    from planner.loader import load_problem
+    from planner.paths import PathResult, PathSegment
+    from planner.stages import failure_stage, timing_stage
+    from planner.status import Status
+
+    root = Path(__file__).parent
+    W = np.array(json.loads((root / "data" / "sharp_transfer.json").read_text())["waypoints_rad"])
+    p = load_problem(root.parent / "problems" / "panel_collision.toml")
+    fr = dataclasses.replace(failure_stage(p), q_start=W[0])
+    A = W[-1] + np.linspace(0, 1, 5)[:, None] * np.array([0.05, 0, 0, 0, 0, 0.0])
+    tm = timing_stage(p, fr, PathResult(True, Status.OK, "", "approach", (PathSegment("transfer", W), PathSegment("approach", A))))
+    segs = tm.to_dict()["segments"]
+    assert tm.success and len(segs) > 2 and [s["phase"] for s in segs] == ["transfer"] * (len(segs) - 1) + ["approach"]
+    assert sum(s["duration"] for s in segs) == pytest.approx(tm.duration) == pytest.approx(tm.trajectory.duration, abs=0.05)
+    assert "over 2 segment(s)" in tm.reason

@@ -182,7 +182,8 @@ def test_phase_labels_must_be_what_the_strategy_makes(relabel, strategy):
 
 def test_an_approach_transfer_may_not_pass_through_the_grasped_feature():
     """The grasped feature (excluded) never counts on the approach line, which closes on it, but the
-    transfer to the pre-grasp ends 100 mm away from it: there it counts like any other body."""
+    transfer to the pre-grasp ends 100 mm away from it: there it counts like any other body. (The
+    rod moved to where the transfer ends; the grasp pose does not depend on it.)"""
     import tomllib
 
     from planner import plan
@@ -196,7 +197,11 @@ def test_an_approach_transfer_may_not_pass_through_the_grasped_feature():
     r = plan(p)
     assert r.success and r.path.strategy == "approach", r.reason
     assert verify_plan(p, r).ok
+    ph = np.asarray(r.trajectory.phase)
+    mid = np.flatnonzero(ph == "transfer")[-1]  # the pre-grasp, far from where the transfer starts
     rod = next(s for s in d["geometry"]["target"] if s["name"] == "rod")
-    rod["radius_mm"] = 400  # the excluded rod now fills the transfer's way
+    rod.update(frame="world", position_mm=(p.arm.fk(r.trajectory.q[mid])[:3, 3] * 1e3).tolist())  # where the gripper goes
+    rod.pop("euler_zyx_deg", None)
+    rod.update(radius_mm=5, length_mm=20)  # small: clear of the gripper where the transfer starts
     v = verify_plan(problem_from_dict(d, source="mesh_grasp.toml", base_dir=root), r)
     assert not v.ok and any("during the transfer to the pre-grasp" in f and "target/rod" in f for f in v.failures), v.failures
