@@ -177,7 +177,16 @@ def _check(args: argparse.Namespace) -> int:
     when = f" at {math.degrees(f.angle):.4f}°" if f.angle is not None else f" at t = {f.time} s"
     print(f"{args.file}: ok — {p.name}: {p.arm.name} arm, joint {f.joint} {f.mode}{when}, envelope γ ∈ "
           f"[{math.degrees(p.envelope.gamma_range[0]):.4f}°, {math.degrees(p.envelope.gamma_range[1]):.4f}°]"
-          + (", with geometry" if p.geometry is not None else ""))
+          + (", with geometry" if p.geometry is not None else "")
+          + (", with the arm's own bodies" if p.robot_geometry is not None else ""))
+    scene = p.arm_scene() if not f.during_motion else None
+    if scene is not None:  # the start is known now: a start in collision will make the plan infeasible
+        c = scene.clearance(p.start_q[None])
+        if not float(c.distance[0]) >= p.envelope.min_clearance:
+            d = float(c.distance[0])
+            print(f"  note: the start configuration collides: {c.labels[0]} "
+                  + (f"penetrate by {-d * 1e3:.2f} mm" if d < 0 else f"come within {d * 1e3:.2f} mm")
+                  + f" (min_clearance {p.envelope.min_clearance * 1e3:.2f} mm): planning will be infeasible")
     return OK
 
 

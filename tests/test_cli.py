@@ -256,3 +256,13 @@ def test_workspace_options_beyond_their_range_are_refused(tmp_path, capsys, args
                  *args]) == 2
     err = capsys.readouterr().err
     assert words in err and err.count("\n") == 1, err
+
+
+def test_check_says_when_the_start_collides(capsys):
+    """A locked arm's start is known before planning: check says when it collides (the plan will be
+    infeasible), and stays quiet when it does not."""
+    assert main(["check", str(PROBLEMS / "panel_everything_collides.toml")]) == 0
+    out = capsys.readouterr().out
+    assert "note: the start configuration collides: link4 ↔ obstacle:wall penetrate by 12.00 mm" in out
+    assert main(["check", str(PROBLEMS / "panel_collision.toml")]) == 0
+    assert "collides" not in capsys.readouterr().out
