@@ -179,14 +179,13 @@ def _check(args: argparse.Namespace) -> int:
           f"[{math.degrees(p.envelope.gamma_range[0]):.4f}°, {math.degrees(p.envelope.gamma_range[1]):.4f}°]"
           + (", with geometry" if p.geometry is not None else "")
           + (", with the arm's own bodies" if p.robot_geometry is not None else ""))
-    scene = p.arm_scene() if not f.during_motion else None
-    if scene is not None:  # the start is known now: a start in collision will make the plan infeasible
-        c = scene.clearance(p.start_q[None])
-        if not float(c.distance[0]) >= p.envelope.min_clearance:
-            d = float(c.distance[0])
-            print(f"  note: the start configuration collides: {c.labels[0]} "
-                  + (f"penetrate by {-d * 1e3:.2f} mm" if d < 0 else f"come within {d * 1e3:.2f} mm")
-                  + f" (min_clearance {p.envelope.min_clearance * 1e3:.2f} mm): planning will be infeasible")
+    if not f.during_motion and p.arm_scene() is not None:  # the start is known now
+        from .pipeline import start_clash
+        from .stages import failure_stage
+
+        clash = start_clash(p, failure_stage(p))
+        if clash:
+            print(f"  note: {clash}: planning will be infeasible")
     return OK
 
 

@@ -31,6 +31,7 @@ from .free_path import FreePathOptions, plan_free
 from .line import cartesian_line
 from .paths import PathRequest, PathResult, PathSegment
 from .status import Status
+from .units import closeness, self_hint
 
 #: Added to the problem's minimum clearance when a joint move's configurations are checked [m]:
 #: the joint motion between checked configurations (``free_resolution`` rad) moves a link point by
@@ -87,24 +88,12 @@ def valid_fn(r: PathRequest, ends: tuple[np.ndarray, ...] = (), margin: float = 
     return valid
 
 
-def in_collision(r: PathRequest, q: np.ndarray, margin: float = 0.0, grasped: bool = False) -> str:
+def in_collision(r: PathRequest, q: np.ndarray, grasped: bool = False) -> str:
     """Why ``q (6,)`` is refused: the closest pair and its distance (for messages)."""
     scene = r.scene_grasped if grasped and r.scene_grasped is not None else r.scene
     c = scene.clearance(np.asarray(q, float)[None])
-    d = float(c.distance[0])
-    what = f"penetrate by {-d * 1e3:.2f} mm" if d < 0 else f"come within {d * 1e3:.{_digits(d, r.clearance)}f} mm"
-    from .verify import self_hint
-
-    tail = f" + {margin * 1e3:.0f} mm margin)" if margin else ")"
-    return f"{c.labels[0]} {what} (min_clearance {r.clearance * 1e3:.2f} mm{tail}{self_hint(c.labels[0])}"
-
-
-def _digits(d: float, need: float) -> int:
-    """Decimals [mm] that tell ``d`` from ``need`` (both m): 2, more when they round alike."""
-    n = 2
-    while n < 6 and round(d * 1e3, n) == round(need * 1e3, n):
-        n += 1
-    return n
+    label = c.labels[0]
+    return f"{label} {closeness(float(c.distance[0]), r.clearance)} (min_clearance {r.clearance * 1e3:.2f} mm){self_hint(label)}"
 
 
 def straight(q0: np.ndarray, q1: np.ndarray, step: float) -> np.ndarray:

@@ -52,6 +52,7 @@ from .stages import (
 )
 from .status import Stage, Status
 from .trajectory import JointTrajectory
+from .units import closeness, self_hint
 from .verify import PlanRecord
 
 log = logging.getLogger("ftplan.pipeline")
@@ -116,7 +117,7 @@ def plan(problem: Problem, *, progress: Progress | None = None, solvers: SolverC
     run.done(Stage.FAILURE, fr)
     if not fr.success:
         return _finish(p, run, Stage.FAILURE, fr.reason, failure=fr)
-    clash = _start_clash(p, fr)
+    clash = start_clash(p, fr)
     if clash:
         return _finish(p, run, Stage.PATH, clash, failure=fr)
     scene = p.geometry.scene() if p.geometry is not None else None
@@ -162,9 +163,9 @@ def _paths(p: Problem, run: _Run, fr: FailureResult, gr: GraspResult, scene: Any
     return _finish(p, run, stage, why, failure=fr, grasp=gr, attempts=tuple(attempts))
 
 
-def _start_clash(p: Problem, fr: FailureResult) -> str:
+def start_clash(p: Problem, fr: FailureResult) -> str:
     """Why no path can leave from where the locked arm starts (a body of it already closer than
-    the minimum clearance to the world or to another of its bodies), or ""."""
+    the minimum clearance to the world or to another of its bodies), or "" (also for ``ftplan check``)."""
     scene = p.arm_scene()
     if scene is None:
         return ""
@@ -172,9 +173,7 @@ def _start_clash(p: Problem, fr: FailureResult) -> str:
     d, need = float(c.distance[0]), p.envelope.min_clearance
     if d >= need:
         return ""
-    from .verify import self_hint
-
-    what = f"penetrate by {-d * 1e3:.2f} mm" if d < 0 else f"come within {d * 1e3:.2f} mm"
+    what = closeness(d, need)
     where = "starts" if fr.stop is None else "comes to rest"
     t = 0.0 if fr.prefix is None else float(fr.prefix.t[-1])
     return (f"the locked arm {where} in collision: {c.labels[0]} {what} at t = {t:.3f} s (min_clearance {need * 1e3:.2f} mm), "

@@ -23,6 +23,7 @@ from .problem import Problem
 from .solvers import SolverCache
 from .status import Stage, Status
 from .trajectory import JointTrajectory, join
+from .units import closeness
 from .verify import PlanRecord, Verification, verify_plan
 
 
@@ -91,10 +92,8 @@ def _whole_arm(p: Problem, failure: FailureResult, gr: GraspResult) -> GraspResu
             cl = scene.clearance(Q) if len(Q) else None
             if cl is not None and not np.any(cl.distance >= need):
                 k = int(np.argmax(cl.distance))
-                d = float(cl.distance[k])
-                what = f"penetrate by {-d * 1e3:.2f} mm" if d < 0 else f"come within {d * 1e3:.2f} mm"
                 c = replace(c, feasible=False, rejected=f"every arm configuration at this grasp collides (at best {cl.labels[k]} "
-                            f"{what}; min_clearance {need * 1e3:.2f} mm)")
+                            f"{closeness(float(cl.distance[k]), need)}; min_clearance {need * 1e3:.2f} mm)")
         out.append(c)
     ranked = tuple([c for c in out if c.feasible] + [c for c in out if not c.feasible])
     winner = ranked[0] if ranked and ranked[0].feasible else None

@@ -1,4 +1,5 @@
-"""How lengths read, in the terminal and on the plots alike: the unit that keeps the digits few."""
+"""How lengths read, in the terminal and on the plots alike: the unit that keeps the digits few;
+and how a pair of bodies' closeness reads in messages."""
 
 from __future__ import annotations
 
@@ -21,3 +22,23 @@ def length(m: float) -> str:
         return "0 mm"
     scale, unit = length_unit(m)
     return f"{m * scale:.2g} {unit}"
+
+
+def closeness(d: float, need: float) -> str:
+    """A pair's signed distance ``d`` [m] against the clearance ``need`` [m]: "penetrate by 12.00 mm"
+    or "come within 9.99 mm" (more decimals where 2 would print the two alike)."""
+    if d < 0:
+        return f"penetrate by {-d * 1e3:.2f} mm"
+    n = 2
+    while n < 6 and round(d * 1e3, n) == round(need * 1e3, n):
+        n += 1
+    return f"come within {d * 1e3:.{n}f} mm"
+
+
+def self_hint(pair: str) -> str:
+    """For a pair "a ↔ b" of the arm's own bodies: how to allow it if they cannot really touch; "" else."""
+    sides = pair.split(" ↔ ")
+    if len(sides) != 2 or any(x.startswith(("obstacle:", "target")) for x in sides):
+        return ""
+    return (f"; a self-collision: if {sides[0]} and {sides[1]} cannot touch (a mesh's convex hull is larger than the "
+            f"mesh), allow the pair: [robot.geometry] allowed = [[\"{sides[0]}\", \"{sides[1]}\"]]")

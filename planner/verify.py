@@ -32,6 +32,7 @@ from robot.spatial import pose_error
 
 from . import sample_checks as sc
 from .trajectory import PHASES, JointTrajectory
+from .units import closeness, self_hint
 from .verify_reference import Prefix, grasp_pose, prefix
 from .verify_samples import FIGURES, Verification, VerifyTolerances, _figures, _merge, verify
 
@@ -412,23 +413,35 @@ def _clearance(problem: "Problem", tr: JointTrajectory, fig: dict[str, float],
     if not len(idx):
         return fails, [], None
     rep = swept_clearance(problem, tr, idx, need, scene)
-    at_sample = rep.sample_min <= rep.swept_min
-    fig.update(clearance_min=min(rep.sample_min, rep.swept_min), clearance_min_time=rep.sample_time if at_sample
-               else rep.swept_time, clearance_samples=float(len(idx)), clearance_swept_refined=float(rep.refined),
-               clearance_sample_min=rep.sample_min)
-    if not rep.sample_min >= need:
-        fails.append(_too_close(rep.sample_pair, rep.sample_min, rep.sample_time, need, "at"))
-    elif not rep.swept_min >= need:
-        fails.append(_too_close(rep.swept_pair, rep.swept_min, rep.swept_time, need, "between the samples, about"))
+    fig.update(clearance_samples=float(len(idx)), clearance_swept_refined=float(rep.refined))
+    fails, pair = _judge(rep, need, fig)
     f, feature_pair = _transfer_clear_of_the_feature(problem, tr, need, fig)
     fails += f
     before = np.setdiff1d(np.arange(len(tr)), idx)
     warnings = []
     if len(before) and not rep.distance[before].min() >= need:
         k = int(before[np.argmin(rep.distance[before])])
-        warnings.append(f"before the path, during the {tr.phase[k]}, {rep.labels[k]} come within {rep.distance[k] * 1e3:.2f} mm "
+        warnings.append(f"before the path, during the {tr.phase[k]}, {rep.labels[k]} {closeness(float(rep.distance[k]), need)} "
                         f"at t = {tr.t[k]:.3f} s (min_clearance {need * 1e3:.2f} mm): that motion is not planned here")
-    return fails, warnings, feature_pair or (rep.sample_pair if at_sample else rep.swept_pair)
+    return fails, warnings, feature_pair or pair
+
+
+def _judge(rep: Any, need: float, fig: dict[str, float], during: str = "") -> tuple[list[str], str | None]:
+    """Fold one :class:`planner.verify_clearance.SweptReport` into the clearance figures (keeping the
+    least) and judge it against ``need`` [m]: (the failure, if any; the pair where the clearance is
+    least, None when an earlier report's is less)."""
+    if rep.sample_min < fig.get("clearance_sample_min", math.inf):
+        fig["clearance_sample_min"] = rep.sample_min
+    at_sample = rep.sample_min <= rep.swept_min
+    pair = None
+    if min(rep.sample_min, rep.swept_min) < fig.get("clearance_min", math.inf):
+        fig.update(clearance_min=min(rep.sample_min, rep.swept_min), clearance_min_time=rep.sample_time if at_sample else rep.swept_time)
+        pair = rep.sample_pair if at_sample else rep.swept_pair
+    if not rep.sample_min >= need:
+        return [_too_close(rep.sample_pair, rep.sample_min, rep.sample_time, need, f"{during}at")], pair
+    if not rep.swept_min >= need:
+        return [_too_close(rep.swept_pair, rep.swept_min, rep.swept_time, need, f"{during}between the samples, about")], pair
+    return [], pair
 
 
 def _transfer_clear_of_the_feature(problem: "Problem", tr: JointTrajectory, need: float,
@@ -449,32 +462,8 @@ def _transfer_clear_of_the_feature(problem: "Problem", tr: JointTrajectory, need
     first = max(int(idx[0]) - 1, 0)
     if not float(full.clearance(tr.q[first][None]).distance[0]) >= need:
         return [], None  # the arm starts on the feature
-    rep = swept_clearance(problem, tr, idx, need, full)
-    pair = None
-    if rep.sample_min < fig.get("clearance_sample_min", math.inf):
-        fig["clearance_sample_min"] = rep.sample_min
-    low = min(rep.sample_min, rep.swept_min)
-    if low < fig.get("clearance_min", math.inf):
-        at_sample = rep.sample_min <= rep.swept_min
-        fig.update(clearance_min=low, clearance_min_time=rep.sample_time if at_sample else rep.swept_time)
-        pair = rep.sample_pair if at_sample else rep.swept_pair
-    if not rep.sample_min >= need:
-        return [_too_close(rep.sample_pair, rep.sample_min, rep.sample_time, need, "during the transfer to the pre-grasp, at")], pair
-    if not rep.swept_min >= need:
-        return [_too_close(rep.swept_pair, rep.swept_min, rep.swept_time, need,
-                           "during the transfer to the pre-grasp, between the samples about")], pair
-    return [], pair
+    return _judge(swept_clearance(problem, tr, idx, need, full), need, fig, "during the transfer to the pre-grasp, ")
 
 
 def _too_close(pair: str, d: float, t: float, need: float, where: str) -> str:
-    what = f"penetrate by {-d * 1e3:.2f} mm" if d < 0 else f"come within {d * 1e3:.2f} mm"
-    return f"{pair} {what} {where} t = {t:.3f} s (min_clearance {need * 1e3:.2f} mm){self_hint(pair)}"
-
-
-def self_hint(pair: str) -> str:
-    """For two of the arm's own bodies: how to allow the pair if they cannot really touch."""
-    sides = pair.split(" ↔ ")
-    if len(sides) != 2 or any(x.startswith(("obstacle:", "target")) for x in sides):
-        return ""
-    return (f"; a self-collision: if {sides[0]} and {sides[1]} cannot touch (a mesh's convex hull is larger than the "
-            f"mesh), allow the pair: [robot.geometry] allowed = [[\"{sides[0]}\", \"{sides[1]}\"]]")
+    return f"{pair} {closeness(d, need)} {where} t = {t:.3f} s (min_clearance {need * 1e3:.2f} mm){self_hint(pair)}"

@@ -182,17 +182,25 @@ class ArmScene:
         i, j = self._pairs[:, 0], self._pairs[:, 1]
         return T, pair_distances(ends, i, j) - self._pair_radii
 
-    def _measure(self, T: np.ndarray, i: int, j: int) -> PairPoint:
+    def _place(self, T: np.ndarray, i: int, j: int) -> tuple[_Part, _Part]:
+        """Parts i and j, the arm's placed by ``T (n_parts, 4, 4)`` (the world's never move)."""
         parts, n = self._parts, len(self._arm)
         for k in (i, j):
             if k < n:
                 parts[k].solid.place(T[k])
-        a, b = parts[i], parts[j]
+        return parts[i], parts[j]
+
+    def _core_gjk(self, A: _Solid, B: _Solid) -> Any:
+        """GJK on the exact support functions of two placed shapes' cores."""
+        return _gjk(A, B, B.centre() - A.centre() + 1e-300, self.options.tol, self.options.max_iter)
+
+    def _measure(self, T: np.ndarray, i: int, j: int) -> PairPoint:
+        a, b = self._place(T, i, j)
         A, B = a.solid, b.solid
         if A.kind not in _ROUND or B.kind not in _ROUND:
             # GJK on the exact support functions first: certified when its bounds meet (FCL's own
             # answer for a curved shape is off by up to 1e-3 m and always refined), else the full path
-            g = _gjk(A, B, B.centre() - A.centre() + 1e-300, self.options.tol, self.options.max_iter)
+            g = self._core_gjk(A, B)
             if g.separated and g.upper - g.lower <= self.options.tol:
                 rr = A.radius + B.radius
                 return PairPoint(a.body, A.name, b.body, B.name, float(g.lower - rr), g.pa + A.radius * g.n,
@@ -231,22 +239,18 @@ class ArmScene:
     def _apart(self, T: np.ndarray, i: int, j: int, margin: float) -> bool:
         """Whether pair (i, j) is at least ``margin`` ≥ 0 apart: no penetration depth is needed to say
         no (overlapping cores are closer than any margin), so polytopes skip the depth search."""
-        parts, n = self._parts, len(self._arm)
-        A, B = parts[i].solid, parts[j].solid
+        a, b = self._place(T, i, j)
+        A, B = a.solid, b.solid
         if A.kind in _ROUND and B.kind in _ROUND or margin < 0:
             return self._measure(T, i, j).distance >= margin
-        for k in (i, j):
-            if k < n:
-                parts[k].solid.place(T[k])
-        g = _gjk(A, B, B.centre() - A.centre() + 1e-300, self.options.tol, self.options.max_iter)
-        rr = A.radius + B.radius
+        g = self._core_gjk(A, B)
         if not g.separated:
             return False
-        if g.lower - rr >= margin:  # a certified lower bound
+        if g.lower - (A.radius + B.radius) >= margin:  # a certified lower bound
             return True
         if g.upper - g.lower <= self.options.tol:
             return False
-        return self._measure(T, i, j).distance >= margin
+        return float(_pair_distance(A, B, self.options)[0]) >= margin
 
 
 def _core_points(s: Shape, T: np.ndarray) -> tuple[np.ndarray, float]:

@@ -60,29 +60,6 @@ class LinkBody:
             raise InputError(f"{self.name}.frame: expected 0..{TOOL_FRAME}, got {self.frame!r}")
         object.__setattr__(self, "shapes", Body(self.name, tuple(self.shapes)).shapes)
 
-    @property
-    def extent(self) -> float:
-        """The largest distance [m] of any of its points from its frame's origin."""
-        return max(_extent(s) for s in self.shapes)
-
-
-def _extent(s: Shape) -> float:
-    """The largest distance [m] of a shape's points from its parent frame's origin."""
-    c, R = s.pose[:3, 3], s.pose[:3, :3]
-    if s.kind == "convex":
-        assert s.vertices is not None
-        return float(np.linalg.norm(s.vertices @ R.T + c, axis=1).max())
-    if s.kind == "box":
-        assert s.extents is not None
-        corners = 0.5 * np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)]) * s.extents
-        return float(np.linalg.norm(corners @ R.T + c, axis=1).max())
-    if s.kind == "sphere":
-        return float(np.linalg.norm(c) + s.radius)
-    ends = c + np.outer([-0.5, 0.5], R[:, 2] * s.length)  # cylinder or capsule axis ends
-    if s.kind == "capsule":
-        return float(np.linalg.norm(ends, axis=1).max() + s.radius)
-    return float(np.linalg.norm(ends, axis=1).max() + s.radius)  # a cylinder's rim is within r of its axis ends
-
 
 def segment_capsule(p0: Any, p1: Any, radius: float, name: str) -> Shape:
     """The capsule of ``radius`` [m] around the segment ``p0 → p1 (3,)`` [m] (its parent frame)."""
@@ -123,12 +100,6 @@ class ArmBodies:
     @property
     def names(self) -> tuple[str, ...]:
         return tuple(b.name for b in self.bodies)
-
-    def body(self, name: str) -> LinkBody:
-        for b in self.bodies:
-            if b.name == name:
-                return b
-        raise InputError(f"arm bodies: no body named {name!r} (has {list(self.names)})")
 
     def with_gripper(self, gripper: Body) -> "ArmBodies":
         """These bodies and ``gripper`` (shape poses in the tool frame), adjacent to the last link."""

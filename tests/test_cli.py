@@ -263,6 +263,6 @@ def test_check_says_when_the_start_collides(capsys):
     infeasible), and stays quiet when it does not."""
     assert main(["check", str(PROBLEMS / "panel_everything_collides.toml")]) == 0
     out = capsys.readouterr().out
-    assert "note: the start configuration collides: link4 ↔ obstacle:wall penetrate by 12.00 mm" in out
+    assert "note: the locked arm starts in collision: link4 ↔ obstacle:wall penetrate by 12.00 mm at t = 0.000 s" in out
     assert main(["check", str(PROBLEMS / "panel_collision.toml")]) == 0
     assert "collides" not in capsys.readouterr().out

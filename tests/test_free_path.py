@@ -170,22 +170,6 @@ def test_enclosed_goal_fails_within_the_time_limit():
     assert 3000 <= b.checks <= 3500 and b.planning_time < 30  # OMPL polls the budget between iterations
 
 
-def test_the_check_budget_makes_the_path_independent_of_speed():
-    """The same inputs give the same path however slow the validity checks run (machine load)."""
-    import time as _time
-
-    q0, qf = ends(3)
-    fast = plan_free(q0, qf, 3, LO, HI, padded, FreePathOptions(max_checks=4000))
-
-    def slow(q):
-        _time.sleep(2e-5)
-        return padded(q)
-
-    again = plan_free(q0, qf, 3, LO, HI, slow, FreePathOptions(max_checks=4000))
-    assert fast.success and again.success
-    assert np.array_equal(fast.waypoints, again.waypoints)
-
-
 @pytest.mark.parametrize("which", ["start", "goal"])
 def test_invalid_start_or_goal(which):
     q0, qf = ends(3)

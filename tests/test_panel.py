@@ -346,7 +346,7 @@ def test_with_the_early_check_off_every_strategy_fails_naming_the_pair_and_the_t
     the pair, the depth and the time; approach and free refuse the start configuration."""
     from planner import pipeline
 
-    monkeypatch.setattr(pipeline, "_start_clash", lambda p, fr: "")
+    monkeypatch.setattr(pipeline, "start_clash", lambda p, fr: "")
     r = pipeline.plan(load_problem(EVERYTHING))
     assert not r.success and r.stage.value == "acceptance"
     assert re.search(r"link4 ↔ obstacle:wall penetrate by 12\.\d\d mm at t = 0\.000 s", r.reason), r.reason
