@@ -97,10 +97,16 @@ def plan_plots(r: "PlanResult", od: io.OutputDir) -> list[str]:
 
 
 def _events(r: "PlanResult") -> dict[str, float]:
-    f = r.failure
-    if f is None or f.stop is None:
+    """The times marked on the plots: the seizure and where each phase of the path begins."""
+    f, tr = r.failure, r.trajectory
+    if f is None or f.stop is None or tr is None:
         return {}
-    return {f"joint {r.problem.joint} seizes": float(f.stop.t_fail), f"{r.path.strategy if r.path else 'path'} starts": r.path_start}
+    out = {f"joint {r.problem.joint} seizes": float(f.stop.t_fail)}
+    ph = np.asarray(tr.phase)
+    for name in dict.fromkeys(str(x) for x in ph if x not in ("nominal", "stop")):
+        k = int(np.argmax(ph == name))
+        out[f"{name} starts"] = float(tr.t[max(k - 1, 0)])
+    return out
 
 
 def _head(r: "PlanResult") -> str:
