@@ -38,9 +38,9 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from robot import Arm
-from robot.gamma_virtual import VirtualChain
-from robot.ik_numeric import numeric_ik
-from robot.spatial import pose_error
+from robot.fault.virtual import VirtualChain
+from robot.ik.numeric import numeric_ik
+from robot.model.spatial import pose_error
 
 D = math.pi / 180
 ROOT = Path(__file__).resolve().parents[1]

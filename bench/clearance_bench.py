@@ -56,11 +56,11 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from planner import plan
-from planner.loader import problem_from_dict
+from planner.problem.loader import problem_from_dict
 from robot import Arm
-from robot.arm_collision import ArmScene
-from robot.bodies import ArmBodies
-from robot.shapes import Body, Shape
+from robot.collision.bodies import ArmBodies
+from robot.collision.clearance import ArmScene
+from robot.collision.shapes import Body, Shape
 
 ROOT = Path(__file__).resolve().parents[1]
 RADII = [0.0, 0.06, 0.0, 0.05, 0.0, 0.04]

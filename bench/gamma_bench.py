@@ -52,13 +52,13 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))  # bench/: the shared helpers of ik_bench
 from ik_bench import Row, fraction, print_table, rng_for, timed
 
-from planner.sweep import sweep_gamma
+from planner.analysis.sweep import sweep_gamma
 
 _SWEEP_DEFAULTS = sweep_gamma.__kwdefaults__ or {}
 SWEEP_SAMPLES = f"{_SWEEP_DEFAULTS.get('n')} + {_SWEEP_DEFAULTS.get('n_within')}"
 from robot import BRANCHES, Arm  # noqa: E402
-from robot.gamma import AXES, GammaRoot, sweep_kernel  # noqa: E402
-from robot.spatial import pose_error, rot_axis  # noqa: E402
+from robot.fault.gamma import AXES, GammaRoot, sweep_kernel  # noqa: E402
+from robot.model.spatial import pose_error, rot_axis  # noqa: E402
 
 AXIS = "x"
 JOINTS = range(1, 7)
@@ -328,8 +328,8 @@ GRASP_TARGET_MS = 50.0
 def _finger_scene(arm: Arm, tg: Target, root_gamma: float):
     """A finger along tool +y and a target block where that finger sits at the root γ (so the
     optimizer must reject that root), the grasped rod along tool x excluded."""
-    from robot.collision import Body, ClearanceScene, Shape
-    from robot.spatial import rot_x, rot_y, translation
+    from robot.collision.distance import Body, ClearanceScene, Shape
+    from robot.model.spatial import rot_x, rot_y, translation
 
     grip = Body("gripper", [Shape.box([0.01, 0.15, 0.01], pose=translation([0, 0.085, 0]), name="finger")])
     block = tg.T @ rot_x(root_gamma) @ translation([0, 0.10, 0])
@@ -342,7 +342,7 @@ def grasp_rows(arm: Arm, cfg: Config, targets: Sequence[Target]) -> list[Row]:
     """choose_grasp per target: plain (full γ range, no geometry) and with a collision scene that
     blocks the smallest root (FCL verdict, surrogate in the NLP; the NLP for a scene is built once
     per scene, which is counted: each target has its own scene)."""
-    from planner.grasp import Envelope, choose_grasp, grasp_geometry
+    from planner.stages.grasp import Envelope, choose_grasp, grasp_geometry
 
     sec = "5. grasp optimization  choose_grasp (casadi sqpmethod from every root, FCL verdict)"
     feas = [tg for tg in targets if arm.lock(tg.joint, tg.theta).solve_gamma(tg.T, AXIS).smallest() is not None]

@@ -50,10 +50,10 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # run from a checkout, no install needed
 
 from robot import Arm
-from robot.ik_locked import locked_many, locked_pose
-from robot.ik_numeric import least_squares as lm_least_squares
-from robot.locked import EXACT_TOL
-from robot.spatial import pose_error
+from robot.fault.locked import EXACT_TOL
+from robot.ik.locked import locked_many, locked_pose
+from robot.ik.numeric import least_squares as lm_least_squares
+from robot.model.spatial import pose_error
 
 #: Original q counts as found when a solution equals it modulo 2 pi per joint within this [rad].
 MATCH_TOL = 1e-6

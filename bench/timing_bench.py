@@ -62,13 +62,13 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))  # bench/: the shared helpers of ik_bench
 from ik_bench import Row, fraction, print_table, rng_for, timed
 
-from planner.failure import failure_stop
-from planner.grasp import Envelope, choose_grasp
-from planner.pipeline import plan_line
-from planner.result import PlanResult
+from planner.stages.failure import failure_stop
+from planner.stages.grasp import Envelope, choose_grasp
+from planner.stages.pipeline import plan_line
+from planner.stages.result import PlanResult
 from planner.timing import TimingOptions
 from robot import Arm
-from robot.errors import InputError
+from robot.core.errors import InputError
 
 JOINTS = range(1, 7)
 DEG = math.pi / 180.0

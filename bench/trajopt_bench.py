@@ -58,10 +58,10 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))  # bench/: timing_bench's case generators
 import timing_bench as tb
 
-from planner.line import CartesianPath, cartesian_line
+from planner.paths.line import CartesianPath, cartesian_line
+from planner.paths.trajopt import TrajOptResult, TrajOptWeights, objective, optimize_line
 from planner.timing import TimingResult, time_parameterize
-from planner.trajopt import TrajOptResult, TrajOptWeights, objective, optimize_line
-from planner.verify import Verification, verify
+from planner.verify.acceptance import Verification, verify
 from robot import Arm
 
 N_POINTS = tb.N_POINTS  # interior waypoints of every line (paper eq. 19)

@@ -24,11 +24,11 @@ from pathlib import Path
 import numpy as np
 
 from planner import load_problem, plan
-from planner.io import JSON_NAME, OutputDir
-from planner.outputs import PLAN_FILES, write_plan
-from planner.verify import clearance_samples
-from robot.arm_collision import ArmScene
-from robot.branch import on_branch
+from planner.output.files import JSON_NAME, OutputDir
+from planner.output.writers import PLAN_FILES, write_plan
+from planner.verify.acceptance import clearance_samples
+from robot.collision.clearance import ArmScene
+from robot.model.branch import on_branch
 
 PROBLEM = Path(__file__).resolve().parent.parent / "problems" / "capture_lock2.toml"
 NAME = Path(__file__).stem

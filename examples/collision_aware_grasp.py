@@ -13,9 +13,9 @@ import math
 import numpy as np
 
 from planner import Envelope, Failure, Geometry, Goal, Problem, ShapeSpec, plan
-from planner.failure import failure_stop
+from planner.stages.failure import failure_stop
 from robot import Arm
-from robot.spatial import rot_y, translation
+from robot.model.spatial import rot_y, translation
 
 DEG = math.pi / 180
 arm = Arm.paper()

@@ -28,12 +28,12 @@ from typing import Any
 import numpy as np
 
 from planner import plan
-from planner.io import JSON_NAME, OutputDir
-from planner.loader import problem_from_dict
-from planner.outputs import PLAN_FILES, write_plan
-from planner.verify import clearance_samples
-from robot.arm_collision import ArmScene
-from robot.branch import on_branch
+from planner.output.files import JSON_NAME, OutputDir
+from planner.output.writers import PLAN_FILES, write_plan
+from planner.problem.loader import problem_from_dict
+from planner.verify.acceptance import clearance_samples
+from robot.collision.clearance import ArmScene
+from robot.model.branch import on_branch
 
 PROBLEM = Path(__file__).resolve().parent.parent / "problems" / "panel_collision.toml"
 NAME = Path(__file__).stem

@@ -11,31 +11,32 @@ from importlib import import_module
 from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:  # what the lazy names below are, for type checkers
-    from .envelope import Envelope, GraspWeights
-    from .grasp import GraspCandidate, GraspGeometry, GraspResult, choose_grasp, grasp_geometry
-    from .loader import load_problem, problem_from_dict
-    from .pipeline import ProgressEvent, plan, plan_line
-    from .problem import Failure, Geometry, Goal, PlannerOptions, Problem, ProblemError, ShapeSpec
-    from .result import PlanResult
-    from .solvers import SolverCache
-    from .status import Stage, Status
-    from .sweep import BranchCurve, GammaSweep, sweep_gamma, sweep_problem
-    from .verify import PlanRecord, Verification, verify_plan
-    from .workspace import WorkspaceReport, workspace_problem
+    from planner.analysis.sweep import BranchCurve, GammaSweep, sweep_gamma, sweep_problem
+    from planner.analysis.workspace import WorkspaceReport, workspace_problem
+    from planner.core.solvers import SolverCache
+    from planner.core.status import Stage, Status
+    from planner.problem.envelope import Envelope, GraspWeights
+    from planner.problem.loader import load_problem, problem_from_dict
+    from planner.problem.spec import Failure, Geometry, Goal, PlannerOptions, Problem, ProblemError, ShapeSpec
+    from planner.stages.grasp import GraspCandidate, GraspGeometry, GraspResult, choose_grasp, grasp_geometry
+    from planner.stages.pipeline import ProgressEvent, plan, plan_line
+    from planner.stages.result import PlanResult
+    from planner.verify.acceptance import PlanRecord, Verification, verify_plan
 
 _WHERE = {
-    "load_problem": "loader", "problem_from_dict": "loader",
-    "Problem": "problem", "ProblemError": "problem", "Failure": "problem", "Goal": "problem", "Geometry": "problem",
-    "ShapeSpec": "problem", "PlannerOptions": "problem",
-    "Envelope": "envelope", "GraspWeights": "envelope",
-    "plan": "pipeline", "plan_line": "pipeline", "ProgressEvent": "pipeline",
-    "PlanResult": "result", "Stage": "status", "Status": "status",
-    "verify_plan": "verify", "Verification": "verify", "PlanRecord": "verify",
-    "SolverCache": "solvers",
-    "sweep_gamma": "sweep", "sweep_problem": "sweep", "GammaSweep": "sweep", "BranchCurve": "sweep",
-    "workspace_problem": "workspace", "WorkspaceReport": "workspace",
-    "choose_grasp": "grasp", "GraspCandidate": "grasp", "GraspResult": "grasp", "GraspGeometry": "grasp",
-    "grasp_geometry": "grasp",
+    "load_problem": "problem.loader", "problem_from_dict": "problem.loader",
+    "Problem": "problem.spec", "ProblemError": "problem.spec", "Failure": "problem.spec", "Goal": "problem.spec",
+    "Geometry": "problem.spec",
+    "ShapeSpec": "problem.spec", "PlannerOptions": "problem.spec",
+    "Envelope": "problem.envelope", "GraspWeights": "problem.envelope",
+    "plan": "stages.pipeline", "plan_line": "stages.pipeline", "ProgressEvent": "stages.pipeline",
+    "PlanResult": "stages.result", "Stage": "core.status", "Status": "core.status",
+    "verify_plan": "verify.acceptance", "Verification": "verify.acceptance", "PlanRecord": "verify.acceptance",
+    "SolverCache": "core.solvers",
+    "sweep_gamma": "analysis.sweep", "sweep_problem": "analysis.sweep", "GammaSweep": "analysis.sweep", "BranchCurve": "analysis.sweep",
+    "workspace_problem": "analysis.workspace", "WorkspaceReport": "analysis.workspace",
+    "choose_grasp": "stages.grasp", "GraspCandidate": "stages.grasp", "GraspResult": "stages.grasp", "GraspGeometry": "stages.grasp",
+    "grasp_geometry": "stages.grasp",
 }
 __all__ = [
     "BranchCurve", "Envelope", "Failure", "GammaSweep", "Geometry", "Goal", "GraspCandidate",

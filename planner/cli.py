@@ -95,7 +95,7 @@ def _out(p: argparse.ArgumentParser) -> None:
 
 def main(argv: Sequence[str] | None = None) -> int:
     args = _parser().parse_args(argv)
-    from robot.errors import FtplanError
+    from robot.core.errors import FtplanError
 
     if args.verbose:
         _log_to_stderr()
@@ -152,7 +152,7 @@ class _Progress:
 
 
 def _outdir(args: argparse.Namespace, name: str) -> Path:
-    from robot.errors import InputError
+    from robot.core.errors import InputError
 
     if args.out is not None and not args.out.strip():
         raise InputError("-o/--out: an empty path (expected an output directory)")
@@ -170,7 +170,7 @@ def _emit(d: dict[str, Any]) -> None:
 
 # ------------------------------------------------------------------------------------ commands
 def _check(args: argparse.Namespace) -> int:
-    from .loader import load_problem
+    from planner.problem.loader import load_problem
 
     p = load_problem(args.file)
     f = p.failure
@@ -180,8 +180,8 @@ def _check(args: argparse.Namespace) -> int:
           + (", with geometry" if p.geometry is not None else "")
           + (", with the arm's own bodies" if p.robot_geometry is not None else ""))
     if not f.during_motion and p.arm_scene() is not None:  # the start is known now
-        from .pipeline import start_clash
-        from .stages import failure_stage
+        from planner.stages.pipeline import start_clash
+        from planner.stages.steps import failure_stage
 
         clash = start_clash(p, failure_stage(p))
         if clash:
@@ -190,10 +190,10 @@ def _check(args: argparse.Namespace) -> int:
 
 
 def _plan(args: argparse.Namespace) -> int:
-    from .io import JSON_NAME, OutputDir
-    from .loader import load_problem
-    from .outputs import PLAN_FILES, write_plan
-    from .pipeline import plan
+    from planner.output.files import JSON_NAME, OutputDir
+    from planner.output.writers import PLAN_FILES, write_plan
+    from planner.problem.loader import load_problem
+    from planner.stages.pipeline import plan
 
     prog = _Progress(args.json)
     prog("reading the problem")
@@ -215,10 +215,10 @@ def _plan(args: argparse.Namespace) -> int:
 
 
 def _sweep(args: argparse.Namespace) -> int:
-    from .io import OutputDir
-    from .loader import load_problem
-    from .outputs import SWEEP_FILES, write_sweep, zoom
-    from .sweep import sweep_problem
+    from planner.analysis.sweep import sweep_problem
+    from planner.output.files import OutputDir
+    from planner.output.writers import SWEEP_FILES, write_sweep, zoom
+    from planner.problem.loader import load_problem
 
     p = load_problem(args.file)
     with OutputDir(_outdir(args, p.name), SWEEP_FILES) as od:
@@ -243,12 +243,11 @@ def _sweep(args: argparse.Namespace) -> int:
 
 
 def _workspace(args: argparse.Namespace) -> int:
-    from robot.errors import InputError
-
-    from .io import OutputDir
-    from .loader import load_problem
-    from .outputs import WORKSPACE_FILES, write_workspace
-    from .workspace import workspace_problem
+    from planner.analysis.workspace import workspace_problem
+    from planner.output.files import OutputDir
+    from planner.output.writers import WORKSPACE_FILES, write_workspace
+    from planner.problem.loader import load_problem
+    from robot.core.errors import InputError
 
     p = load_problem(args.file)
     if not 1000 <= args.samples <= 10_000_000:
@@ -271,9 +270,9 @@ def _workspace(args: argparse.Namespace) -> int:
 
 
 def _verify(args: argparse.Namespace) -> int:
-    from .io import read_plan
-    from .loader import load_problem
-    from .verify import verify_plan
+    from planner.output.files import read_plan
+    from planner.problem.loader import load_problem
+    from planner.verify.acceptance import verify_plan
 
     p = load_problem(args.problem)
     d = Path(args.dir)
@@ -288,7 +287,7 @@ def _verify(args: argparse.Namespace) -> int:
         for f in fails:
             print(f"  - {f}")
         return INFEASIBLE
-    from .units import length
+    from planner.core.units import length
 
     fig, tr = v.figures, rec.trajectory
     dev, cmin = fig.get("path_deviation"), fig.get("clearance_min")
@@ -299,12 +298,11 @@ def _verify(args: argparse.Namespace) -> int:
 
 
 def _view(args: argparse.Namespace) -> int:
-    from robot.errors import InputError
-
-    from .io import JSON_NAME, OutputDir
-    from .loader import load_problem
-    from .view3d import write_html
-    from .view_plan import VIEW_NAME, plan_dir, view_of_dir
+    from planner.output.files import JSON_NAME, OutputDir
+    from planner.output.view3d import write_html
+    from planner.output.view_plan import VIEW_NAME, plan_dir, view_of_dir
+    from planner.problem.loader import load_problem
+    from robot.core.errors import InputError
 
     p = load_problem(args.problem)
     d = plan_dir(args.dir)

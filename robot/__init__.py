@@ -7,10 +7,11 @@ Importing ``robot`` compiles nothing: the IK kernels (numba) load when IK is fir
 import logging
 from typing import Any
 
+from robot.core.errors import FtplanError, InputError
+from robot.model.branch import BRANCHES, PAPER_BRANCH, Branch
+from robot.model.kinematics import Kinematics
+
 from .arm import PAPER_DH, Arm
-from .branch import BRANCHES, PAPER_BRANCH, Branch
-from .errors import FtplanError, InputError
-from .kinematics import Kinematics
 
 logging.getLogger("ftplan").addHandler(logging.NullHandler())
 
@@ -22,7 +23,7 @@ __all__ = [
 
 def __getattr__(name: str) -> Any:
     if name in ("IKBatch", "IKSolutions"):  # their module loads the compiled kernels
-        from . import ik
+        from .ik import solutions as ik
 
         return getattr(ik, name)
     raise AttributeError(f"module 'robot' has no attribute {name!r}")

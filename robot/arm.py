@@ -10,13 +10,13 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
-from .checks import check_joint_number, check_scalar
-from .errors import InputError
-from .kinematics import PAPER_DH, Kinematics
+from robot.core.checks import check_joint_number, check_scalar
+from robot.core.errors import InputError
+from robot.model.kinematics import PAPER_DH, Kinematics
 
 if TYPE_CHECKING:
-    from .ik import IKBatch, IKSolutions
-    from .locked import LockedArm
+    from robot.fault.locked import LockedArm
+    from robot.ik.solutions import IKBatch, IKSolutions
 
 __all__ = ["Arm", "PAPER_DH"]
 
@@ -31,19 +31,19 @@ class Arm(Kinematics):
 
     def ik(self, T: Any) -> "IKSolutions":
         """Every IK solution of one tool pose ``T (4, 4)``; see :func:`robot.ik.solve`."""
-        from .ik import solve
+        from robot.ik.solutions import solve
 
         return solve(self, T)
 
     def ik_batch(self, T: Any) -> "IKBatch":
         """Vectorized IK of poses ``T (N, 4, 4)`` -> :class:`robot.ik.IKBatch` with ``q (N, 8, 6)``."""
-        from .ik import solve_batch
+        from robot.ik.solutions import solve_batch
 
         return solve_batch(self, T)
 
     def lock(self, joint: int, angle: float) -> "LockedArm":
         """The 5-DOF arm with ``joint`` (numbered 1..6) held at ``angle`` [rad], inside its limits."""
-        from .locked import LockedArm
+        from robot.fault.locked import LockedArm
 
         j = check_joint_number(joint)
         a = check_scalar(angle, "angle")

@@ -35,7 +35,7 @@ def check_written_plan(d: Path) -> dict:
     Returns plan.json."""
     import jsonschema
 
-    from planner.io import read_csv, read_ros
+    from planner.output.files import read_csv, read_ros
 
     plan = json.loads((d / "plan.json").read_text())
     jsonschema.validate(plan, json.loads(SCHEMA.read_text()))

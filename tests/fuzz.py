@@ -231,7 +231,7 @@ def numpy_check(csv: Path, problem: Any) -> list[str]:
 
 
 def run_one(path: Path, out: Path, tally: Tally) -> None:
-    from planner.loader import load_problem
+    from planner.problem.loader import load_problem
 
     tally.files += 1
     rc_c, err_c = _run(["check", str(path)])

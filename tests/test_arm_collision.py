@@ -19,11 +19,11 @@ import numpy as np
 import pytest
 
 from robot import Arm
-from robot.arm_collision import ArmScene, lever_arms
-from robot.bodies import TOOL_FRAME, ArmBodies, LinkBody
-from robot.collision import ClearanceOptions, _pair_distance, _Solid
-from robot.segments import closest_points
-from robot.shapes import Body, Shape
+from robot.collision.bodies import TOOL_FRAME, ArmBodies, LinkBody
+from robot.collision.clearance import ArmScene, lever_arms
+from robot.collision.distance import ClearanceOptions, _pair_distance, _Solid
+from robot.collision.segments import closest_points
+from robot.collision.shapes import Body, Shape
 
 from .conftest import ROOT
 from .test_collision import rot, tr  # the same pose helpers
@@ -253,7 +253,7 @@ THETA_P = 0.4  # the plate's angle about the base axis
 def plate_problem(z: float = 0.0, radii=(0, 20, 0, 0, 0, 0)):
     """Paper case 1 with link 2 a 20 mm capsule, a 10 mm cube gripper, a far target, min_clearance
     10 mm and a 1 mm plate standing radially (x: 0.3 … 0.9 m from the base axis) at THETA_P, z ± 0.2 m."""
-    from planner.loader import problem_from_dict
+    from planner.problem.loader import problem_from_dict
 
     src = ROOT / "problems" / "paper_case1.toml"
     data = tomllib.loads(src.read_text())
@@ -273,7 +273,7 @@ def plate_problem(z: float = 0.0, radii=(0, 20, 0, 0, 0, 0)):
 def sweep_joint1(theta0: float, v: float, a: float, jerk: float, h: float, n: int):
     """Samples t_k = k h of joint 1 moving as the cubic θ0 + v t + a t²/2 + jerk t³/6 (so q̇, q̈,
     q⃛ are exactly consistent with each other and with any jerk limit ≥ |jerk|), the other joints at 0."""
-    from planner.trajectory import JointTrajectory
+    from planner.core.trajectory import JointTrajectory
 
     t = np.arange(n) * h
     q, qd, qdd, qddd = (np.zeros((n, 6)) for _ in range(4))
@@ -291,7 +291,7 @@ SWEEPS = [(THETA_P - 0.9, 0.5, 0.0, 0.0, 1.2), (THETA_P - 0.6, 0.2, 0.12, 0.5 * 
 
 @pytest.mark.parametrize("sweep", SWEEPS)
 def test_swept_check_catches_a_thin_plate_between_two_samples(sweep):
-    from planner.verify_clearance import swept_clearance
+    from planner.verify.clearance import swept_clearance
 
     problem = plate_problem()
     tr_ = sweep_joint1(*sweep, n=3)
@@ -319,7 +319,7 @@ def test_swept_check_catches_a_thin_plate_between_two_samples(sweep):
 
 
 def test_verify_names_the_pair_the_time_and_the_depth_between_samples():
-    from planner.verify import _clearance
+    from planner.verify.acceptance import _clearance
 
     problem = plate_problem()
     tr_ = sweep_joint1(*SWEEPS[0], n=3)
@@ -339,7 +339,7 @@ def test_halving_stops_at_max_depth_and_returns_the_deepest_bound(monkeypatch):
     (the bound is the samples' less the speed bound times half an interval): the halving stops after
     MAX_DEPTH levels, having measured every one of the 2^MAX_DEPTH − 1 midpoints, and returns the
     bound of a deepest interval. Joint 1 turns link 2 under a ball on its axis: the distance is constant."""
-    from planner import verify_clearance as vc
+    from planner.verify import clearance as vc
 
     arm = Arm.paper(j_max=np.radians(1.0))
     scene = ArmScene(arm, ArmBodies.capsules(arm, [0, 0.02, 0, 0, 0, 0]), [Body("obstacle:ball", (Shape.sphere(0.1, tr(0, 0, 0.5)),))])
@@ -366,7 +366,7 @@ def test_halving_stops_at_max_depth_and_returns_the_deepest_bound(monkeypatch):
 
 @pytest.fixture(scope="module")
 def ur5():
-    from planner.loader import problem_from_dict
+    from planner.problem.loader import problem_from_dict
 
     src = ROOT / "problems" / "ur5_urdf_lock2.toml"
     data = tomllib.loads(src.read_text())
@@ -606,8 +606,8 @@ def jerk_limited(rng, J: np.ndarray, h: float, pieces: int = 5):
 
 
 def test_speed_bounds_and_the_taylor_midpoint_hold_for_jerk_limited_motions():
-    from planner import verify_clearance as vc
-    from planner.trajectory import JointTrajectory
+    from planner.core.trajectory import JointTrajectory
+    from planner.verify import clearance as vc
 
     rng = np.random.default_rng(11)
     J = ARM.j_max
@@ -630,7 +630,7 @@ def test_speed_bounds_and_the_taylor_midpoint_hold_for_jerk_limited_motions():
 def test_a_self_pair_moves_only_with_the_joints_between_its_bodies():
     """Link 2 and link 6 turn together with joints 1 and 2: their distance does not change with
     them, and changes with joints 3..6 at most at link 6's lever arms about those joints."""
-    from planner import verify_clearance as vc
+    from planner.verify import clearance as vc
 
     scene = ArmScene(ARM, ArmBodies.capsules(ARM, [0, 0.05, 0, 0.04, 0, 0.03]))
     sw = vc._Sweep(SimpleNamespace(arm=ARM), scene)

@@ -11,8 +11,8 @@ import numpy as np
 import pytest
 
 from robot import BRANCHES, Arm, InputError
-from robot.ik_numeric import numeric_ik
-from robot.spatial import pose_error, rot_x, rot_z
+from robot.ik.numeric import numeric_ik
+from robot.model.spatial import pose_error, rot_x, rot_z
 
 D = math.pi / 180
 
@@ -53,7 +53,7 @@ def test_the_closed_form_is_chosen_and_describes_the_same_arm(name):
     rng = np.random.default_rng(0)
     Q = rng.uniform(-np.pi, np.pi, (64, 6))
     m = arm.model
-    from robot.dh import chain_tool
+    from robot.model.dh import chain_tool
 
     np.testing.assert_allclose(chain_tool(m.dh.packed, m.base, m.tool, Q), arm.fk(Q), atol=1e-13)
 
@@ -169,7 +169,7 @@ def test_a_continuum_comes_back_as_an_interval(joint):
 
 # ------------------------------------------------------------------------------------ URDF arms
 def _erd(rel):
-    from robot.urdf import example_robot_data_dir
+    from robot.model.urdf import example_robot_data_dir
 
     d = example_robot_data_dir()
     if d is None:
@@ -239,7 +239,7 @@ def test_general_arm_locked_ik_and_gamma_roots(joint):
         assert dp <= 1e-9 and dr <= 1e-9
     # none missed: every crossing of θ by an IK solution followed along a 0.5° γ scan (the general
     # sweep's curves, made by the 6-DOF solver, not the virtual chain) has a root in its interval
-    from planner.sweep import sweep_gamma
+    from planner.analysis.sweep import sweep_gamma
 
     sw = sweep_gamma(arm, arm.fk(q), joint, n=721, n_within=3)
     crossings = 0
@@ -255,7 +255,7 @@ def test_general_arm_locked_ik_and_gamma_roots(joint):
 def test_a_ur_line_from_its_wrist_singularity():
     """θ5 = 0 on a UR: axes 2, 3, 4 and 6 parallel, no branch's split matches the start; the line
     follows the roots by their joints instead (it used to be refused as 'not among its own IK solutions')."""
-    from planner.line import cartesian_line
+    from planner.paths.line import cartesian_line
 
     arm = ARMS["ur5"]()
     q0 = np.array([0.3, -1.0, 1.2, -0.5, 0.0, 0.4])
@@ -357,7 +357,7 @@ def test_opw_close_pair_of_roots_by_a_branch_end():
 
 
 def test_general_arm_sweep_follows_the_solutions_and_its_roots_lie_on_them():
-    from planner.sweep import sweep_gamma
+    from planner.analysis.sweep import sweep_gamma
 
     rows = [(0, 90 * D, 0), (0.4318, 0, 0), (0.0203, -90 * D, 0.15005), (0.03, 90 * D, 0.4318), (0, -90 * D, 0.02), (0, 0, 0.1)]
     arm = Arm.from_dh(rows)
@@ -392,7 +392,7 @@ def test_an_arm_within_rounding_of_the_ur_layout_gets_it_and_exact_solutions():
 
 
 def test_a_urdf_arm_placed_by_a_base_transform(tmp_path):
-    from planner.loader import load_problem
+    from planner.problem.loader import load_problem
 
     src = (Path(__file__).resolve().parents[1] / "problems" / "ur5_urdf_lock2.toml").read_text()
     urdf = str(ROOT_UR5)
@@ -414,8 +414,8 @@ def test_gamma_roots_by_a_sharp_peak_near_the_wrist_singularity():
     closed form's roots now equal the virtual-joint chain's at every waypoint."""
     import json
 
-    from planner.line import line_poses
-    from robot.gamma_virtual import VirtualChain
+    from planner.paths.line import line_poses
+    from robot.fault.virtual import VirtualChain
 
     case = json.loads((Path(__file__).parent / "data" / "line_near_singular.json").read_text())
     arm = Arm.paper()

@@ -120,7 +120,7 @@ def test_an_infeasible_run_leaves_no_stale_trajectory_or_plots(tmp_path, capsys)
 def test_a_directory_another_run_holds_is_refused(tmp_path, capsys):
     """Issue 10, item 3: while one run holds the directory, a second is refused (exit 2) and
     writes nothing, so no mix of two runs is ever written."""
-    from planner.io import OutputDir
+    from planner.output.files import OutputDir
 
     with OutputDir(tmp_path, ("plan.json",)):
         assert main(["plan", str(PROBLEMS / "paper_case1.toml"), "-o", str(tmp_path), "--no-plots"]) == 2
@@ -135,12 +135,12 @@ def test_an_unusable_output_directory_is_refused_before_planning(tmp_path, capsy
     blocker.write_text("")
     assert main(["plan", str(PROBLEMS / "paper_case1.toml"), "-o", str(blocker / "out"), "--no-plots"]) == 2
     assert "cannot create the output directory" in capsys.readouterr().err
-    import planner.pipeline
+    import planner.stages.pipeline
 
     def no_planning(*a, **k):
         raise AssertionError("planned into an unwritable directory")
 
-    monkeypatch.setattr(planner.pipeline, "plan", no_planning)
+    monkeypatch.setattr(planner.stages.pipeline, "plan", no_planning)
     monkeypatch.setattr("os.access", lambda *a, **k: False)  # root writes anywhere: pretend it cannot
     assert main(["plan", str(PROBLEMS / "paper_case1.toml"), "-o", str(tmp_path / "ro"), "--no-plots"]) == 2
     assert "not writable" in capsys.readouterr().err
@@ -170,7 +170,7 @@ def test_start_equal_to_goal_is_a_zero_length_plan(tmp_path, capsys):
 
 
 def test_the_ros_export_round_trips_into_the_same_samples(tmp_path, capsys):
-    from planner.io import read_csv, read_ros
+    from planner.output.files import read_csv, read_ros
 
     assert main(["plan", str(PROBLEMS / "paper_case2.toml"), "-o", str(tmp_path), "--no-plots", "--format", "both"]) == 0
     a, names = read_csv(tmp_path / "trajectory.csv")
@@ -211,7 +211,7 @@ def test_a_commit_cut_short_leaves_no_plan_json_describing_a_mix(tmp_path, monke
     plan.json at all (verify then says so) rather than an old one beside new files."""
     import os
 
-    from planner.io import OutputDir
+    from planner.output.files import OutputDir
 
     for name, text in (("plan.json", "old"), ("trajectory.csv", "old")):
         (tmp_path / name).write_text(text)

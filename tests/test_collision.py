@@ -18,7 +18,7 @@ import numpy as np
 import pytest
 import trimesh
 
-from robot.collision import (
+from robot.collision.distance import (
     Body,
     Clearance,
     ClearanceOptions,
@@ -29,7 +29,7 @@ from robot.collision import (
     load_mesh,
     sample_points,
 )
-from robot.errors import InputError
+from robot.core.errors import InputError
 
 from .conftest import random_transform, repro
 
@@ -615,7 +615,7 @@ def test_shape_from_spec():
 def test_a_shape_a_micrometre_thin_has_a_surface(make):
     """Review 2: trimesh merges vertices closer than 1e-8 m, so a 1 µm cylinder had no faces and
     sampling the gripper's surface failed (exit 3). Meshes are built at unit size, then scaled."""
-    from robot.shapes import Shape, sample_points
+    from robot.collision.shapes import Shape, sample_points
 
     s = make(Shape)
     m = s.to_trimesh()

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from robot import Arm, FtplanError, InputError
-from robot.spatial import rot_z
+from robot.model.spatial import rot_z
 
 GOOD_T = Arm.paper().fk(np.array([0.1, 0.5, 0.3, 0.2, -0.8, 0.4]))
 
@@ -159,7 +159,7 @@ def test_numba_without_a_cache_location_compiles_in_memory_with_one_warning(monk
     ``cache=True`` ("no locator available"); the kernels then compile uncached, with a warning."""
     import warnings
 
-    import robot.jit as jit
+    import robot.core.jit as jit
 
     calls = []
 
@@ -223,7 +223,7 @@ def test_plan_line_misuse_names_the_argument(call, name):
 
 def test_plan_line_takes_trajopt_weights_as_a_dataclass_or_a_dict():
     from planner import plan_line
-    from planner.trajopt import TrajOptWeights
+    from planner.paths.trajopt import TrajOptWeights
 
     arm = Arm.paper()
     q0 = np.deg2rad([0, 60, 30, 10, -80, 30])

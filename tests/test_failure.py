@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from planner.failure import failure_stop, nominal_motion
-from planner.verify import verify
+from planner.stages.failure import failure_stop, nominal_motion
+from planner.verify.acceptance import verify
 from robot import InputError
 
 from .conftest import DEG

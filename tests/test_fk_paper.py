@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from robot import Arm
-from robot.spatial import euler_zyx_from_matrix, matrix_from_euler_zyx
+from robot.model.spatial import euler_zyx_from_matrix, matrix_from_euler_zyx
 
 from .conftest import DEG, random_transform
 

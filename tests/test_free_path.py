@@ -1,4 +1,4 @@
-"""planner.free_path: OMPL's RRTConnect around toy joint-space obstacles, re-checked independently."""
+"""planner.paths.sampling: OMPL's RRTConnect around toy joint-space obstacles, re-checked independently."""
 
 from __future__ import annotations
 
@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 from ompl import util as ou
 
-import planner.free_path as fp
-from planner.free_path import FreePathOptions, edge_points, plan_free
+import planner.paths.sampling as fp
+from planner.paths.sampling import FreePathOptions, edge_points, plan_free
 from robot import InputError
 
 from .conftest import ROOT
@@ -221,7 +221,7 @@ def test_quiet_and_log_level_restored():
     q0, qf = ends(3)
     plan_free(q0, qf, 3, LO, HI, wall)
     assert ou.getLogLevel() == level
-    code = ("import numpy as np\nfrom planner.free_path import plan_free, FreePathOptions\n"
+    code = ("import numpy as np\nfrom planner.paths.sampling import plan_free, FreePathOptions\n"
             "lo, hi = np.full(6, -1.5), np.full(6, 1.5)\n"
             "ok = lambda q: not (abs(q[1]) < 0.1 and not 0.5 < q[0] < 0.8)\n"
             "q0, qf = np.array([0, -0.8, 0.3, 0.2, -0.1, 0.4]), np.array([0, 0.8, 0.3, -0.2, 0.1, -0.4])\n"

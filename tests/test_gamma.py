@@ -7,10 +7,10 @@ import math
 import numpy as np
 import pytest
 
-from planner.sweep import sweep_gamma
+from planner.analysis.sweep import sweep_gamma
 from robot import BRANCHES, PAPER_BRANCH, InputError
-from robot.gamma import AXES, sweep_kernel
-from robot.spatial import pose_error, rot_axis, rot_x
+from robot.fault.gamma import AXES, sweep_kernel
+from robot.model.spatial import pose_error, rot_axis, rot_x
 
 from .conftest import DEG, angdiff, repro
 

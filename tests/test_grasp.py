@@ -7,9 +7,9 @@ import math
 import numpy as np
 import pytest
 
-from planner.grasp import Envelope, GraspWeights, choose_grasp
+from planner.stages.grasp import Envelope, GraspWeights, choose_grasp
 from robot import PAPER_BRANCH, InputError
-from robot.spatial import pose_error
+from robot.model.spatial import pose_error
 
 from .conftest import DEG
 
@@ -42,7 +42,7 @@ def test_envelope_without_roots_is_infeasible_and_says_why(arm):
 def test_locked_angle_outside_every_compensation_range(arm):
     q0 = np.array([0.1, 1.0, 0.6, 0.3, -1.2, 0.5])
     T0 = arm.fk(q0)
-    from planner.sweep import sweep_gamma
+    from planner.analysis.sweep import sweep_gamma
 
     ranges = [c.joint_range for c in sweep_gamma(arm, T0, joint=2).curves if c.joint_range]
     covered = lambda th: any(lo - 0.02 <= th + 2 * np.pi * k <= hi + 0.02 for lo, hi in ranges for k in (-1, 0, 1))
@@ -108,8 +108,8 @@ def test_bad_grasp_arguments(arm, kw, word):
 def _blocked_scene(arm):
     """A finger along tool +y and a target whose flange sits where the finger goes at the smallest
     root (γ = −10°); the rod being grasped (along tool x) is excluded from the clearance."""
-    from robot.collision import Body, ClearanceScene, Shape
-    from robot.spatial import rot_x, rot_y, translation
+    from robot.collision.distance import Body, ClearanceScene, Shape
+    from robot.model.spatial import rot_x, rot_y, translation
 
     T0 = arm.fk(PAPER_T)
     T_small = T0 @ rot_x(-10.0000148 * DEG)
@@ -120,7 +120,7 @@ def _blocked_scene(arm):
 
 
 def test_collision_rejects_the_smallest_root_and_fcl_confirms_the_winner(arm):
-    from planner.grasp import grasp_geometry
+    from planner.stages.grasp import grasp_geometry
 
     T0, scene = _blocked_scene(arm)
     geo = grasp_geometry(scene)
@@ -140,7 +140,7 @@ def test_collision_rejects_the_smallest_root_and_fcl_confirms_the_winner(arm):
 
 
 def test_clearance_blocking_every_root_is_reported(arm):
-    from planner.grasp import grasp_geometry
+    from planner.stages.grasp import grasp_geometry
 
     T0, scene = _blocked_scene(arm)
     r = choose_grasp(arm, T0, 2, 52.0547 * DEG, envelope=Envelope(min_clearance=0.5), geometry=grasp_geometry(scene))
@@ -151,9 +151,9 @@ def test_clearance_blocking_every_root_is_reported(arm):
 def test_the_surrogate_stays_small_and_contains_each_shape(arm):
     """A big gripper and a finely faceted target: the NLP's surrogate is capped (points, planes per
     shape), and each capped shape's planes still contain the shape (the surrogate stays a lower bound)."""
-    from planner.grasp import SURROGATE_PLANES, SURROGATE_POINTS, grasp_geometry
-    from robot.collision import Body, ClearanceScene, Shape
-    from robot.spatial import translation
+    from planner.stages.grasp import SURROGATE_PLANES, SURROGATE_POINTS, grasp_geometry
+    from robot.collision.distance import Body, ClearanceScene, Shape
+    from robot.model.spatial import translation
 
     grip = Body("gripper", [Shape.box([0.3, 0.3, 0.3], name="palm")])
     ball = Shape.sphere(0.05, pose=translation([1.0, 0.2, 0.5]), name="ball")

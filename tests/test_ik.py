@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from robot import BRANCHES, PAPER_BRANCH, Arm, Branch
-from robot.spatial import pose_error
+from robot.model.spatial import pose_error
 
 from .conftest import DEG, angdiff, random_family_arm, repro
 

@@ -13,12 +13,12 @@ import time
 import numpy as np
 import pytest
 
-from robot.dh import chain_frames, chain_jacobian, chain_tool, link_transforms
-from robot.errors import InputError
-from robot.geometry import dh_from_lines
-from robot.ik_general import GeneralSolver, general_ik
-from robot.ik_general_eqs import FIT_TOL, dh_link, formulations, right_misfit
-from robot.spatial import pose_error, rot_x
+from robot.core.errors import InputError
+from robot.ik.general import GeneralSolver, general_ik
+from robot.ik.general_eqs import FIT_TOL, dh_link, formulations, right_misfit
+from robot.model.axes import dh_from_lines
+from robot.model.dh import chain_frames, chain_jacobian, chain_tool, link_transforms
+from robot.model.spatial import pose_error, rot_x
 
 DEG = math.pi / 180.0
 PUMA560 = np.stack([[0, 0.4318, 0.0203, 0, 0, 0], np.array([90, 0, -90, 90, -90, 0]) * DEG, [0, 0, 0.15005, 0.4318, 0, 0]], axis=1)

@@ -11,7 +11,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from robot import Arm
-from robot.spatial import pose_error
+from robot.model.spatial import pose_error
 
 from .conftest import angdiff, repro
 

@@ -11,8 +11,8 @@ import time
 import numpy as np
 import pytest
 
-from robot.ik_ur import A2, A3, D1, D4, D5, D6, REACH_TOL, UR_P_SIZE, _ur_flange, ur_ik, ur_ik_many, ur_params
-from robot.kernels import PARALLEL_MIN
+from robot.ik.kernels import PARALLEL_MIN
+from robot.ik.ur import A2, A3, D1, D4, D5, D6, REACH_TOL, UR_P_SIZE, _ur_flange, ur_ik, ur_ik_many, ur_params
 
 ALPHA = np.array([0.5 * math.pi, 0.0, 0.0, 0.5 * math.pi, -0.5 * math.pi, 0.0])
 #: (d1, a2, a3, d4, d5, d6) [m], the makers' published DH tables.

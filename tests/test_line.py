@@ -7,9 +7,9 @@ import math
 import numpy as np
 import pytest
 
-from planner.line import cartesian_line, line_poses, slerp
+from planner.paths.line import cartesian_line, line_poses, slerp
 from robot import InputError
-from robot.spatial import pose_error, rot_x, rotation_angle
+from robot.model.spatial import pose_error, rot_x, rotation_angle
 
 from .conftest import DEG
 
@@ -93,7 +93,7 @@ def test_a_start_at_the_wrist_singularity_plans(arm):
     """Issue 10, item 10: q5 = 0 used to fail with "the start configuration is not among its own IK
     solutions". There θ4 and θ6 turn about one axis: the path first turns them together, the tool
     standing still (a "reorient" phase), then runs the line; the whole is verified."""
-    from planner.pipeline import plan_line
+    from planner.stages.pipeline import plan_line
 
     q0 = np.array([0.42581, -0.14345, 1.36639, -2.34827, 0.0, -0.62878])
     d = np.array([0.0, 0.25888, -0.17569, 0.07805, -0.1211, 0.14505])  # joint 1 locked
@@ -150,7 +150,7 @@ def test_adaptive_steps_follow_the_root_where_coarse_steps_lose_it(monkeypatch):
     import json
     from pathlib import Path
 
-    from planner import line as line_mod
+    from planner.paths import line as line_mod
     from robot import Arm
 
     case = json.loads((Path(__file__).parent / "data" / "line_near_singular.json").read_text())

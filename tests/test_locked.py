@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 from robot import PAPER_BRANCH, Arm, InputError
-from robot.ik_locked import locked_pose
-from robot.spatial import pose_error, rot_x
+from robot.ik.locked import locked_pose
+from robot.model.spatial import pose_error, rot_x
 
 from .conftest import DEG, angdiff, random_family_arm, repro
 

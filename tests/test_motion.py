@@ -8,11 +8,11 @@ import numpy as np
 import pytest
 
 from planner import Envelope, Failure, Goal, PlannerOptions, Problem, plan
-from planner.failure import failure_stop
-from planner.grasp import choose_grasp
-from planner.pipeline import plan_line
+from planner.stages.failure import failure_stop
+from planner.stages.grasp import choose_grasp
+from planner.stages.pipeline import plan_line
 from robot import PAPER_BRANCH
-from robot.spatial import pose_error
+from robot.model.spatial import pose_error
 
 from .conftest import DEG
 
@@ -116,7 +116,7 @@ def test_start_velocity_along_the_path_plans_and_across_it_is_refused(arm):
 def test_joined_verification_catches_a_jump_at_the_seizure(arm):
     from dataclasses import replace
 
-    from planner.verify import verify_joined
+    from planner.verify.acceptance import verify_joined
 
     q0 = np.array([0, 30, 30, 10, -80, 30]) * DEG
     env = Envelope(gamma_range=(-10.0001 * DEG, 10.0001 * DEG))
@@ -156,8 +156,8 @@ def test_ruckig_error_codes_the_enum_cannot_name_are_reasons(arm):
 
     from ruckig import InputParameter, Ruckig, Trajectory
 
-    from planner.ruckig_calls import ruckig_calculate
-    from robot.errors import InputError
+    from planner.core.ruckig_calls import ruckig_calculate
+    from robot.core.errors import InputError
 
     inp = InputParameter(6)
     inp.current_position, inp.target_position = [0.0] * 6, [0.1] * 6
@@ -188,7 +188,7 @@ def test_a_goal_a_hair_away_is_planned(arm, dq_deg):
 def test_a_seizure_at_the_end_of_the_nominal_motion_needs_no_path(arm, mode):
     """Review 2: the joint seizes as the arm arrives at rest on the goal: nothing is left to do, and
     the plan (the nominal motion, a stop of one sample) is verified rather than called infeasible."""
-    from planner.failure import nominal_motion
+    from planner.stages.failure import nominal_motion
 
     q0 = np.array([0, 30, 30, 10, -80, 30]) * DEG
     nominal = nominal_motion(arm, q0, QF)

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from robot import Arm
-from robot.spatial import pose_error
+from robot.model.spatial import pose_error
 
 from .conftest import angdiff
 

@@ -32,7 +32,7 @@ import numpy as np
 import pytest
 
 from planner import plan
-from planner.loader import load_problem, problem_from_dict
+from planner.problem.loader import load_problem, problem_from_dict
 
 from .conftest import ROOT
 
@@ -344,7 +344,7 @@ def test_everything_collides_exits_1_naming_the_pair_and_the_time(tmp_path):
 def test_with_the_early_check_off_every_strategy_fails_naming_the_pair_and_the_time(monkeypatch):
     """Without the start check, each strategy meets the wall itself: the line's acceptance names
     the pair, the depth and the time; approach and free refuse the start configuration."""
-    from planner import pipeline
+    from planner.stages import pipeline
 
     monkeypatch.setattr(pipeline, "start_clash", lambda p, fr: "")
     r = pipeline.plan(load_problem(EVERYTHING))

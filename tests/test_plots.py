@@ -15,7 +15,8 @@ import pytest
 
 pytest.importorskip("matplotlib", reason="the plots need matplotlib")
 
-from planner.plots import (
+from planner.analysis.sweep import sweep_gamma
+from planner.output.plots import (
     DPI,
     FIGSIZE,
     MOTION_FIGSIZE,
@@ -27,9 +28,8 @@ from planner.plots import (
     plot_tool_path,
     plot_workspace,
 )
-from planner.sweep import sweep_gamma
 from robot import InputError
-from robot.spatial import translation
+from robot.model.spatial import translation
 
 from .conftest import DEG
 
@@ -268,7 +268,7 @@ QF = np.array([5, 60, 65, 10, -120, 90]) * DEG
 @pytest.fixture(scope="module")
 def line_case(arm):
     """The paper's first line (Figs 11–13): joint 2 locked at 60°."""
-    from planner.pipeline import plan_line
+    from planner.stages.pipeline import plan_line
 
     r = plan_line(arm, 2, np.array([0, 60, 30, 10, -80, 30]) * DEG, arm.fk(QF), n=100)
     assert r.success, r.reason
@@ -422,7 +422,7 @@ def test_tool_path_of_a_failure_from_line_start(arm, failure_case, tmp_path):
 
 
 def test_workspace_png(arm, tmp_path):
-    from robot.workspace import sample_workspace
+    from robot.model.workspace import sample_workspace
 
     healthy = sample_workspace(arm, 8000, seed=1)
     failed = sample_workspace(arm, 8000, locked_joint=2, locked_angle=60 * DEG, seed=1)
@@ -456,7 +456,7 @@ def test_workspace_png(arm, tmp_path):
 def test_motion_plots_reject_bad_input(arm, line_case, failure_case):
     from dataclasses import replace
 
-    from robot.workspace import Workspace
+    from robot.model.workspace import Workspace
 
     tr = line_case.trajectory
     a, c = line_case.path.line.line[0, :3, 3], line_case.path.line.line[-1, :3, 3]

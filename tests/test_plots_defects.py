@@ -13,14 +13,14 @@ import pytest
 
 pytest.importorskip("matplotlib", reason="the plots need matplotlib")
 
-from planner.plots import (
+from planner.analysis.sweep import sweep_gamma
+from planner.output.plots import (
     plot_all_joints,
     plot_joint_motion,
     plot_locked_joint,
     plot_tool_path,
     plot_workspace,
 )
-from planner.sweep import sweep_gamma
 from robot import Arm, Branch
 
 from .conftest import DEG
@@ -232,7 +232,7 @@ def test_units_are_the_terminals(arm, failure_case, case2_fig):
 
 # ------------------------------------------------------------------------------------ workspace
 def test_the_workspace_shows_the_lost_region(arm):
-    from robot.workspace import sample_workspace
+    from robot.model.workspace import sample_workspace
 
     h = sample_workspace(arm, 4000, seed=3)
     f = sample_workspace(arm, 4000, locked_joint=2, locked_angle=60 * DEG, seed=3)

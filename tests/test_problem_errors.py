@@ -12,7 +12,7 @@ from hypothesis import strategies as st
 
 from planner import ProblemError, load_problem, problem_from_dict
 from planner.cli import main
-from robot.errors import FtplanError
+from robot.core.errors import FtplanError
 
 GOOD = """
 name = "t"

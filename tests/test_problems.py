@@ -11,8 +11,8 @@ import pytest
 
 from planner import load_problem, plan
 from planner.cli import main
-from planner.io import read_csv
-from robot.spatial import pose_error
+from planner.output.files import read_csv
+from robot.model.spatial import pose_error
 
 from .conftest import check_written_plan
 
@@ -108,7 +108,7 @@ def test_goal_rotations_given_three_ways_agree():
     """The same goal as a matrix, a [w, x, y, z] quaternion and ZYX Euler angles (the paper's)."""
     from planner import problem_from_dict
     from robot import Arm
-    from robot.spatial import euler_zyx_from_matrix
+    from robot.model.spatial import euler_zyx_from_matrix
 
     arm = Arm.paper()
     T = arm.fk(np.deg2rad([5, 60, 65, 10, -120, 90]))
@@ -125,8 +125,8 @@ def test_plan_and_verify_measure_clearance_on_the_same_samples(tmp_path, capsys)
     """One sampling rule (planner.verify.clearance_samples): the figures plan records and those
     ftplan verify measures from the written files are the same numbers."""
     from planner import verify_plan
-    from planner.io import read_plan
-    from planner.verify import clearance_samples
+    from planner.output.files import read_plan
+    from planner.verify.acceptance import clearance_samples
 
     path = PROBLEMS / "mesh_grasp.toml"
     assert main(["plan", str(path), "-o", str(tmp_path), "--no-plots"]) == 0
@@ -142,8 +142,8 @@ def test_plan_and_verify_measure_clearance_on_the_same_samples(tmp_path, capsys)
 
 
 def test_progress_fires_once_per_stage_in_order():
-    from planner.pipeline import ProgressEvent
-    from planner.status import Stage
+    from planner.core.status import Stage
+    from planner.stages.pipeline import ProgressEvent
 
     events: list[ProgressEvent] = []
     r = plan(load_problem(PROBLEMS / "paper_case2.toml"), progress=events.append)
@@ -155,7 +155,7 @@ def test_progress_fires_once_per_stage_in_order():
 
 
 def test_every_stage_result_says_success_status_stage_and_reason():
-    from planner.status import Stage, Status
+    from planner.core.status import Stage, Status
 
     r = plan(load_problem(PROBLEMS / "paper_case1.toml"))
     for part, stage in ((r.failure, Stage.FAILURE), (r.grasp, Stage.GRASP), (r.path, Stage.PATH), (r.timing, Stage.TIMING),

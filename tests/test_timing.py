@@ -11,7 +11,7 @@ import pytest
 from scipy.spatial.transform import Rotation, Slerp
 
 from planner.timing import JointPath, TimingOptions, time_parameterize
-from robot.errors import InputError
+from robot.core.errors import InputError
 
 from .conftest import DEG, repro
 
@@ -337,7 +337,7 @@ def test_a_joint_polyline_with_sharp_corners_is_timed_stopping_at_them():
     timed, the timing stage times each straight piece from rest to rest (stopping at the corners)."""
     import json
 
-    from planner.stages import _at_corners
+    from planner.stages.steps import _at_corners
     from planner.timing import time_parameterize
     from robot import Arm
 
@@ -358,10 +358,10 @@ def test_the_timing_stage_labels_every_piece_of_a_transfer_split_at_its_corners(
     import dataclasses
     import json
 
-    from planner.loader import load_problem
-    from planner.paths import PathResult, PathSegment
-    from planner.stages import failure_stage, timing_stage
-    from planner.status import Status
+    from planner.core.status import Status
+    from planner.paths.registry import PathResult, PathSegment
+    from planner.problem.loader import load_problem
+    from planner.stages.steps import failure_stage, timing_stage
 
     root = Path(__file__).parent
     W = np.array(json.loads((root / "data" / "sharp_transfer.json").read_text())["waypoints_rad"])

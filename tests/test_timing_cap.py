@@ -9,7 +9,7 @@ import pytest
 
 from planner.timing import MAX_SAMPLES, JointPath, TimingOptions, time_parameterize
 from planner.timing.bounds import duration_lower_bound
-from robot.errors import InputError
+from robot.core.errors import InputError
 
 from .test_timing import joint_line, smooth_random_path
 

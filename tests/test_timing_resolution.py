@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from planner.timing import TimingOptions, time_parameterize
-from robot.errors import InputError
+from robot.core.errors import InputError
 
 from .test_timing import assert_ok, sine_path
 

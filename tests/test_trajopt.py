@@ -9,13 +9,13 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from planner.line import cartesian_line
+from planner.paths.line import cartesian_line
+from planner.paths.trajopt import TrajOptWeights, objective, optimize_line
 from planner.timing import time_parameterize
-from planner.trajopt import TrajOptWeights, objective, optimize_line
-from planner.verify import verify
+from planner.verify.acceptance import verify
 from robot import InputError
-from robot.gamma import AXES
-from robot.spatial import pose_error, rot_axis
+from robot.fault.gamma import AXES
+from robot.model.spatial import pose_error, rot_axis
 
 from .conftest import DEG
 
@@ -34,8 +34,8 @@ def case1(arm):
 @pytest.fixture(scope="module")
 def case2(arm):
     """Paper case 2: joint 2 seizes at 52.0547° on the way to QF; the line to the chosen grasp."""
-    from planner.failure import failure_stop
-    from planner.grasp import Envelope, choose_grasp
+    from planner.stages.failure import failure_stop
+    from planner.stages.grasp import Envelope, choose_grasp
 
     fs = failure_stop(arm, np.array([0, 30, 30, 10, -80, 30]) * DEG, QF, 2, at_angle=52.0547 * DEG)
     env = Envelope(gamma_range=(-10.0001 * DEG, 10.0001 * DEG))
@@ -175,7 +175,7 @@ def test_objective_is_scale_free_in_the_waypoint_count(arm):
 def test_hand_assembled_derivatives_match_casadi_ad(arm, case1, tilted, manip):
     import casadi as ca
 
-    from planner.trajopt import _solver
+    from planner.paths.trajopt import _solver
 
     M, N = 7, 5
     nlp = _solver(arm, 2, "x", M, tilted, manip)
@@ -198,7 +198,7 @@ def test_hand_assembled_derivatives_match_casadi_ad(arm, case1, tilted, manip):
 
 
 def test_solver_is_kept_by_the_callers_cache(arm, case1):
-    from planner.solvers import SolverCache
+    from planner.core.solvers import SolverCache
 
     cache = SolverCache()
     assert optimize_line(arm, 2, case1, tilt=TILT, solvers=cache).build_time > 0.0

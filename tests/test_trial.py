@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 from planner import plan
-from planner.loader import problem_from_dict
-from planner.verify import verify_plan
+from planner.problem.loader import problem_from_dict
+from planner.verify.acceptance import verify_plan
 
 Q0 = [0, 30, 30, 10, -80, 30]
 QF = [5, 60, 65, 10, -120, 90]

@@ -9,10 +9,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from robot.dh import chain_tool
-from robot.errors import InputError
-from robot.spatial import invert, rot_z
-from robot.urdf import UrdfChain, cmeel_share_dirs, example_robot_data_dir, load_urdf, mesh_filename_handler
+from robot.core.errors import InputError
+from robot.model.dh import chain_tool
+from robot.model.spatial import invert, rot_z
+from robot.model.urdf import UrdfChain, cmeel_share_dirs, example_robot_data_dir, load_urdf, mesh_filename_handler
 
 ERD = example_robot_data_dir()
 needs_erd = pytest.mark.skipif(ERD is None, reason="example-robot-data is not installed (pip install -e '.[test]')")

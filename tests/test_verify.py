@@ -8,8 +8,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from planner.trajectory import JointTrajectory
-from planner.verify import verify
+from planner.core.trajectory import JointTrajectory
+from planner.verify.acceptance import verify
 
 PROBLEMS = Path(__file__).resolve().parents[1] / "problems"
 
@@ -86,7 +86,7 @@ def test_a_time_scaled_plan_fails_against_the_problems_period(arm, tmp_path):
     from dataclasses import replace
 
     from planner import load_problem, plan, verify_plan
-    from planner.verify import PlanRecord
+    from planner.verify.acceptance import PlanRecord
 
     p = load_problem(PROBLEMS / "paper_case1.toml")
     r = plan(p)
@@ -103,7 +103,7 @@ def test_a_plan_faster_than_physics_fails(arm):
     from dataclasses import replace
 
     from planner import load_problem, plan, verify_plan
-    from planner.verify import PlanRecord
+    from planner.verify.acceptance import PlanRecord
 
     p = load_problem(PROBLEMS / "paper_case1.toml")
     rec = plan(p).record
@@ -117,7 +117,7 @@ def test_a_plan_faster_than_physics_fails(arm):
 
 def test_figure_names_do_not_depend_on_the_failure_mode():
     from planner import load_problem, plan
-    from planner.verify import FIGURES
+    from planner.verify.acceptance import FIGURES
 
     a = plan(load_problem(PROBLEMS / "paper_case1.toml")).acceptance.figures
     b = plan(load_problem(PROBLEMS / "paper_case2.toml")).acceptance.figures
@@ -132,7 +132,7 @@ def test_there_back_and_there_again_is_not_the_line(arm):
     from dataclasses import replace
 
     from planner import load_problem, plan, verify_plan
-    from planner.verify import PlanRecord
+    from planner.verify.acceptance import PlanRecord
 
     p = load_problem(PROBLEMS / "paper_case1.toml")
     rec = plan(p).record
@@ -150,7 +150,7 @@ def test_there_back_and_there_again_is_not_the_line(arm):
 
 def test_joint_names_that_are_not_the_arms_fail(arm):
     from planner import load_problem, plan, verify_plan
-    from planner.verify import PlanRecord
+    from planner.verify.acceptance import PlanRecord
 
     p = load_problem(PROBLEMS / "paper_case1.toml")
     rec = plan(p).record
@@ -166,8 +166,8 @@ def test_phase_labels_must_be_what_the_strategy_makes(relabel, strategy):
     """A line's samples relabelled as a joint move would escape the straight-line check; a free
     path relabelled as a line would claim a straight line it need not keep."""
     from planner import plan
-    from planner.loader import load_problem
-    from planner.verify import verify_plan
+    from planner.problem.loader import load_problem
+    from planner.verify.acceptance import verify_plan
 
     p = load_problem(Path(__file__).resolve().parent.parent / "problems" / "paper_case2.toml")
     rec = plan(p).record
@@ -187,8 +187,8 @@ def test_an_approach_transfer_may_not_pass_through_the_grasped_feature():
     import tomllib
 
     from planner import plan
-    from planner.loader import problem_from_dict
-    from planner.verify import verify_plan
+    from planner.problem.loader import problem_from_dict
+    from planner.verify.acceptance import verify_plan
 
     root = Path(__file__).resolve().parent.parent / "problems"
     d = tomllib.loads((root / "mesh_grasp.toml").read_text())

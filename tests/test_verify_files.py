@@ -127,7 +127,7 @@ def test_a_tampered_ros_file_is_caught_beside_the_csv(written, tmp_path, capsys)
 
 def test_a_tampered_ros_only_plan_fails_even_with_its_hash_rewritten(written, tmp_path, capsys):
     """The manifest's hash brought up to date with the edit: the motion itself is then checked."""
-    from planner.io import sha256
+    from planner.output.files import sha256
 
     d = _copy(written, tmp_path)
     _only(d, "trajectory.ros.json")
@@ -163,7 +163,7 @@ def test_a_negative_zero_in_the_csv_is_reported(written, tmp_path, capsys):
 
 
 def _rewrite_hash(d: Path, name: str) -> None:
-    from planner.io import sha256
+    from planner.output.files import sha256
 
     p = json.loads((d / "plan.json").read_text())
     p["files"][name]["sha256"] = sha256(d / name)

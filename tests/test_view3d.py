@@ -14,11 +14,11 @@ import numpy as np
 import pytest
 
 import robot
-from planner import view3d
-from planner.view3d import Mesh, ViewData, arm_meshes, frame_indices, render_html, write_html
-from robot.errors import InputError
-from robot.shapes import Shape
-from robot.spatial import translation
+from planner.output import view3d
+from planner.output.view3d import Mesh, ViewData, arm_meshes, frame_indices, render_html, write_html
+from robot.collision.shapes import Shape
+from robot.core.errors import InputError
+from robot.model.spatial import translation
 
 Q0 = np.array([-0.7, -1.0, -0.9, 0.0, 0.6, 0.0])
 Q1 = np.array([0.9, -0.5, -1.5, 0.3, 0.9, 0.2])
@@ -365,7 +365,7 @@ def test_inward_faces_are_turned_outward():
 
 
 def test_mesh_from_body():
-    from robot.shapes import Body
+    from robot.collision.shapes import Body
 
     body = Body("gripper", (Shape.box([0.1, 0.1, 0.02], name="palm"), Shape.cylinder(0.01, 0.08, translation([0.03, 0, 0.05]), name="finger")))
     m = Mesh.from_body(body, "#345", sections=12)

@@ -15,14 +15,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from planner import view3d
 from planner.cli import main
-from planner.io import read_csv
-from planner.loader import load_problem, problem_from_dict
-from planner.problem import Problem
-from planner.trajectory import JointTrajectory
-from planner.view3d import frame_indices, write_html
-from planner.view_plan import FULL_CLEARANCE, GRIPPER_COLOR, straight_line, view_from_plan, view_of_result
+from planner.core.trajectory import JointTrajectory
+from planner.output import view3d
+from planner.output.files import read_csv
+from planner.output.view3d import frame_indices, write_html
+from planner.output.view_plan import FULL_CLEARANCE, GRIPPER_COLOR, straight_line, view_from_plan, view_of_result
+from planner.problem.loader import load_problem, problem_from_dict
+from planner.problem.spec import Problem
 
 from .conftest import check_written_plan
 from .test_view3d import needs_browser, page_data, page_status
@@ -84,7 +84,7 @@ def test_plan_html_writes_a_self_contained_page_of_the_trajectory(case2, capsys)
 
 def test_plan_json_lists_the_page(case2):
     """plan.json's manifest lists view.html (and stays valid against docs/plan.schema.json)."""
-    from planner.io import sha256
+    from planner.output.files import sha256
 
     plan = json.loads((case2 / "plan.json").read_text())
     assert set(plan["files"]) == {"trajectory.csv", "view.html"}
@@ -111,7 +111,7 @@ def test_an_infeasible_plan_has_no_page_and_leaves_none(tmp_path, capsys):
     assert _plan(tmp_path, PROBLEMS / "paper_case1.toml", "--html") == 0 and (tmp_path / "view.html").is_file()
     assert _plan(tmp_path, PROBLEMS / "infeasible.toml", "--html") == 1
     assert not (tmp_path / "view.html").exists()
-    from planner.pipeline import plan
+    from planner.stages.pipeline import plan
 
     r = plan(load_problem(PROBLEMS / "infeasible.toml"))
     assert not r.success and view_of_result(r) is None

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from robot import InputError
-from robot.workspace import sample_workspace
+from robot.model.workspace import sample_workspace
 
 from .conftest import DEG
 

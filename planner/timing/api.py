@@ -7,10 +7,10 @@ from typing import Any
 
 import numpy as np
 
-from robot.checks import check_array, check_joint_number, check_scalar
-from robot.errors import InputError
+from planner.core.trajectory import DEFAULT_PERIOD
+from robot.core.checks import check_array, check_joint_number, check_scalar
+from robot.core.errors import InputError
 
-from ..trajectory import DEFAULT_PERIOD
 from .core import _Setup
 from .driver import _Planner
 from .options import TimingOptions, TimingResult

@@ -9,7 +9,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..trajectory import JointTrajectory
+from planner.core.trajectory import JointTrajectory
+
 from .bounds import duration_lower_bound, min_samples_for
 from .core import _Candidate, _Failure, _Setup, check_profile, sample_times
 from .options import TimingResult, TimingStatus

@@ -9,11 +9,11 @@ from typing import Any
 
 import numpy as np
 
-from robot.checks import check_scalar
-from robot.errors import InputError
+from planner.core.status import Stage
+from planner.core.trajectory import MAX_SAMPLES, JointTrajectory  # the one sample cap, also on the nominal motion and the stop
+from robot.core.checks import check_scalar
+from robot.core.errors import InputError
 
-from ..status import Stage
-from ..trajectory import MAX_SAMPLES, JointTrajectory  # the one sample cap, also on the nominal motion and the stop
 from .path import JointPath
 
 #: The candidate schemes, in their default order.

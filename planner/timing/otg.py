@@ -14,7 +14,8 @@ from typing import Any
 import numpy as np
 from ruckig import InputParameter, Result, Ruckig, Trajectory
 
-from ..ruckig_calls import ruckig_calculate
+from planner.core.ruckig_calls import ruckig_calculate
+
 from .core import _Candidate, _Failure, _Setup, check_profile
 from .profiles import _RuckigProfile
 

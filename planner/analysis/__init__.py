@@ -1,0 +1,25 @@
+"""Analyses beside planning: the γ sweep of a locked joint (Figs 5–8; :mod:`.sweep`, and for arms
+with no closed form :mod:`.sweep_general`) and the workspace a failure leaves (:mod:`.workspace`).
+
+Names are handed on lazily: importing this package imports none of its modules.
+"""
+
+from typing import TYPE_CHECKING
+
+from robot.core.faces import lazy_face
+
+if TYPE_CHECKING:
+    from .sweep import BranchCurve, GammaSweep, sweep_gamma, sweep_problem
+    from .sweep_general import GeneralSweep
+    from .workspace import WorkspaceReport, workspace_problem
+
+__all__ = ['BranchCurve', 'GammaSweep', 'GeneralSweep', 'WorkspaceReport', 'sweep_gamma', 'sweep_problem', 'workspace_problem']
+__getattr__, __dir__ = lazy_face(__name__, {
+    "sweep_gamma": ".sweep",
+    "sweep_problem": ".sweep",
+    "GammaSweep": ".sweep",
+    "BranchCurve": ".sweep",
+    "GeneralSweep": ".sweep_general",
+    "workspace_problem": ".workspace",
+    "WorkspaceReport": ".workspace",
+})

@@ -1,0 +1,29 @@
+"""The planner's shared vocabulary: result statuses and stages, the sampled joint trajectory, units
+for messages, the casadi solver cache and symbolic FK, and the one guarded call into Ruckig.
+
+Names are handed on lazily: importing this package imports none of its modules.
+"""
+
+from typing import TYPE_CHECKING
+
+from robot.core.faces import lazy_face
+
+if TYPE_CHECKING:
+    from .ruckig_calls import ruckig_calculate
+    from .solvers import SolverCache
+    from .status import Stage, Status
+    from .trajectory import DEFAULT_PERIOD, PHASES, JointTrajectory
+    from .units import closeness, length
+
+__all__ = ['DEFAULT_PERIOD', 'JointTrajectory', 'PHASES', 'SolverCache', 'Stage', 'Status', 'closeness', 'length', 'ruckig_calculate']
+__getattr__, __dir__ = lazy_face(__name__, {
+    "Stage": ".status",
+    "Status": ".status",
+    "JointTrajectory": ".trajectory",
+    "DEFAULT_PERIOD": ".trajectory",
+    "PHASES": ".trajectory",
+    "SolverCache": ".solvers",
+    "length": ".units",
+    "closeness": ".units",
+    "ruckig_calculate": ".ruckig_calls",
+})

@@ -1,0 +1,413 @@
+"""Every file ftplan writes or reads back: ``trajectory.csv``, the ROS-style joint trajectory
+(``trajectory.ros.json``), ``plan.json`` and the written plan as a :class:`~planner.verify.PlanRecord`;
+the one JSON sanitizer (:func:`plain`); and :class:`OutputDir`, which owns an output directory for
+one run: locked against other runs, written into a temporary folder, then moved in, with every
+stale file of the same kind removed.
+
+``trajectory.csv``: one row per sample on the uniform grid t_k = k·period; columns ``t_s``,
+``phase`` (``nominal`` / ``stop`` / the path's strategy, e.g. ``line``), then per joint (named as
+the arm names them) ``<name>_q_rad``, ``…_qd_rad_s``, ``…_qdd_rad_s2``, ``…_qddd_rad_s3``. Numbers
+are printed in the shortest form that reads back bit for bit (so the locked joint stays exact),
+never as ``-0``.
+
+``trajectory.ros.json``: the fields of a ROS ``trajectory_msgs/JointTrajectory`` (``header``,
+``joint_names``, ``points[]`` with ``positions``, ``velocities``, ``accelerations``, ``effort``
+and ``time_from_start`` {``sec``, ``nanosec``}), the layout MoveIt and ros2_control consume.
+"""
+
+from __future__ import annotations
+
+import enum
+import hashlib
+import json
+import math
+import os
+import shutil
+import tempfile
+from collections.abc import Iterable
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from planner.core.trajectory import JointTrajectory
+from planner.verify.acceptance import PlanRecord
+from robot.core.checks import echo
+from robot.core.errors import InputError
+
+#: The layout version of plan.json this code reads and writes.
+FORMAT_VERSION = 1
+
+CSV_NAME, ROS_NAME, JSON_NAME = "trajectory.csv", "trajectory.ros.json", "plan.json"
+ORDERS = (("q", "rad"), ("qd", "rad_s"), ("qdd", "rad_s2"), ("qddd", "rad_s3"))
+LOCK_NAME = ".ftplan.lock"
+
+
+# ------------------------------------------------------------------------------------ JSON
+def plain(x: Any) -> Any:
+    """numpy scalars and arrays, tuples, enums and non-finite floats -> strict-JSON values (NaN and
+    inf become null); mapping keys become strings."""
+    if isinstance(x, dict):
+        return {str(k.value if isinstance(k, enum.Enum) else k): plain(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [plain(v) for v in x]
+    if isinstance(x, np.ndarray):
+        return plain(x.tolist())
+    if isinstance(x, enum.Enum):
+        return plain(x.value)
+    if isinstance(x, (bool, np.bool_)):
+        return bool(x)
+    if isinstance(x, (np.floating, float)):
+        v = float(x)
+        return v if math.isfinite(v) else None
+    if isinstance(x, np.integer):
+        return int(x)
+    if isinstance(x, (str, int)) or x is None:
+        return x
+    if hasattr(x, "isoformat"):  # TOML dates and times
+        return x.isoformat()
+    return str(x)
+
+
+def _no_constant(name: str) -> Any:
+    raise ValueError(f"{name} is not a JSON number")
+
+
+def dumps(d: Any) -> str:
+    """Strict JSON (no NaN), indented."""
+    return json.dumps(plain(d), indent=1, allow_nan=False, ensure_ascii=False)
+
+
+def read_json(path: Path, what: str) -> Any:
+    """A JSON file written by ftplan, or one :class:`InputError` naming it."""
+    try:
+        if Path(path).stat().st_size > 256 << 20:
+            raise InputError(f"{path}: larger than 256 MB (expected {what})")
+        return json.loads(Path(path).read_text(encoding="utf-8"), parse_constant=_no_constant)
+    except RecursionError:
+        raise InputError(f"{path}: nested too deeply to read (expected {what})") from None
+    except ValueError as exc:
+        if isinstance(exc, InputError):
+            raise
+        raise InputError(f"{path}: not strict JSON ({echo(str(exc))})") from None
+    except FileNotFoundError:
+        raise InputError(f"{path}: no such file (expected {what})") from None
+    except IsADirectoryError:
+        raise InputError(f"{path}: is a directory (expected {what})") from None
+    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+        raise InputError(f"{path}: not JSON ({exc})") from None
+    except OSError as exc:
+        raise InputError(f"{path}: cannot read ({exc.strerror})") from None
+
+
+# ------------------------------------------------------------------------------------ CSV
+def csv_columns(joint_names: Iterable[str]) -> list[str]:
+    names = list(joint_names)
+    return ["t_s", "phase"] + [f"{n}_{o}_{u}" for o, u in ORDERS for n in names]
+
+
+def _num(v: float) -> str:
+    return repr(v + 0.0)  # + 0.0 turns -0.0 into 0.0; repr is the shortest exact form
+
+
+def write_csv(path: Path, traj: JointTrajectory, joint_names: Iterable[str]) -> None:
+    """t, phase and q, qd, qdd, qddd per joint, one row per sample (see the module docstring)."""
+    phase = traj.phase if len(traj.phase) == len(traj) else np.full(len(traj), "")
+    data = np.column_stack([traj.q, traj.qd, traj.qdd, traj.qddd]).tolist()
+    with open(path, "w", encoding="utf-8", newline="\n") as fh:
+        fh.write(",".join(csv_columns(joint_names)) + "\n")
+        for t, ph, row in zip(traj.t.tolist(), phase.tolist(), data, strict=True):
+            fh.write(f"{_num(t)},{ph},{','.join(map(_num, row))}\n")
+
+
+def read_csv(path: Path) -> tuple[JointTrajectory, list[str]]:
+    """A trajectory (with its phase labels) and the joint names from :func:`write_csv`'s file."""
+    path = Path(path)
+    if path.is_dir():
+        raise InputError(f"{path}: is a directory (expected the plan's {CSV_NAME})")
+    try:
+        with open(path, encoding="utf-8") as fh:
+            header = fh.readline().rstrip("\n").split(",")
+            rows = [line.rstrip("\n").split(",") for line in fh if line.strip()]
+    except FileNotFoundError:
+        raise InputError(f"{path}: no such file (expected the plan's {CSV_NAME})") from None
+    except (UnicodeDecodeError, OSError) as exc:
+        raise InputError(f"{path}: cannot read as text ({exc})") from None
+    names = [c[: -len("_q_rad")] for c in header[2:8] if c.endswith("_q_rad")]
+    if len(names) != 6 or header != csv_columns(names):
+        raise InputError(f"{path}: header: not an ftplan trajectory (expected the columns t_s,phase,<joint>_q_rad,…)")
+    if not rows or any(len(r) != len(header) for r in rows):
+        bad = next((i for i, r in enumerate(rows) if len(r) != len(header)), 0)
+        raise InputError(f"{path}: row {bad + 2}: expected {len(header)} columns (at least one row of samples)")
+    try:
+        num = np.array([[float(x) for x in [r[0], *r[2:]]] for r in rows])
+    except ValueError as exc:
+        raise InputError(f"{path}: malformed numbers ({exc})") from None
+    phase = np.array([r[1] for r in rows], dtype="<U16")
+    q, qd, qdd, qddd = (num[:, 1 + 6 * k: 7 + 6 * k] for k in range(4))
+    return JointTrajectory(num[:, 0], q, qd, qdd, qddd, phase=phase), names
+
+
+# ------------------------------------------------------------------------------------ ROS
+def ros_message(traj: JointTrajectory, joint_names: Iterable[str], frame_id: str = "base") -> dict[str, Any]:
+    """The trajectory as the fields of a ROS ``trajectory_msgs/JointTrajectory``."""
+    points = []
+    for t, q, qd, qdd in zip(traj.t.tolist(), traj.q.tolist(), traj.qd.tolist(), traj.qdd.tolist(), strict=True):
+        sec = int(math.floor(t))
+        ns = int(round((t - sec) * 1e9))
+        if ns >= 1_000_000_000:
+            sec, ns = sec + 1, ns - 1_000_000_000
+        points.append({"positions": q, "velocities": qd, "accelerations": qdd, "effort": [],
+                       "time_from_start": {"sec": sec, "nanosec": ns}})
+    return {"header": {"stamp": {"sec": 0, "nanosec": 0}, "frame_id": frame_id}, "joint_names": list(joint_names),
+            "points": points}
+
+
+def read_ros(path: Path) -> tuple[JointTrajectory, list[str]]:
+    """A trajectory from :func:`ros_message`'s file (jerk is not part of the message: zeros)."""
+    d = read_json(path, f"the plan's {ROS_NAME}")
+    try:
+        names = [str(n) for n in d["joint_names"]]
+        pts = d["points"]
+        t = np.array([p["time_from_start"]["sec"] + 1e-9 * p["time_from_start"]["nanosec"] for p in pts], dtype=float)
+        q, qd, qdd = (np.array([p[k] for p in pts], dtype=float).reshape(-1, 6) for k in ("positions", "velocities", "accelerations"))
+    except (KeyError, TypeError, ValueError) as exc:
+        raise InputError(f"{path}: not a joint trajectory message ({type(exc).__name__}: {exc})") from None
+    return JointTrajectory(t, q, qd, qdd, np.zeros_like(q)), names
+
+
+# ------------------------------------------------------------------------------------ the written plan
+def sha256(path: Path) -> str:
+    h = hashlib.sha256()
+    with open(path, "rb") as fh:
+        for block in iter(lambda: fh.read(1 << 20), b""):
+            h.update(block)
+    return h.hexdigest()
+
+
+def read_plan(d: Path) -> tuple[dict[str, Any], PlanRecord | None, list[str]]:
+    """``plan.json`` of the directory ``d``, the plan it records (None when infeasible) and what is
+    wrong between plan.json and the files beside it: a trajectory file the manifest does not list
+    or whose SHA-256 differs, joint names that are not the plan's, a ROS file whose samples are not
+    the CSV's, a ``-0`` in the CSV. Bad JSON or a field of the wrong type raises :class:`InputError`."""
+    where = Path(d) / JSON_NAME
+    plan = read_json(where, "a directory written by 'ftplan plan'")
+    if not isinstance(plan, dict) or plan.get("format_version") != FORMAT_VERSION:
+        raise InputError(f"{where}: not a plan of this ftplan (expected format_version {FORMAT_VERSION}, "
+                         f"got {plan.get('format_version') if isinstance(plan, dict) else type(plan).__name__!r})")
+    if not isinstance(plan.get("success"), bool):
+        raise InputError(f"{where}: success: expected true or false")
+    if not plan["success"]:
+        return plan, None, []
+    files = plan.get("files")
+    if not isinstance(files, dict) or not all(isinstance(v, dict) and isinstance(v.get("sha256"), str) for v in files.values()):
+        raise InputError(f"{where}: files: expected the run's files with their sha256")
+    present = [n for n in (CSV_NAME, ROS_NAME) if n in files]
+    if not present:
+        raise InputError(f"{where}: files: lists no trajectory file ({CSV_NAME} or {ROS_NAME})")
+    problems = [f"{n} is not the file this plan.json was written with (its SHA-256 differs)" for n in present
+                if not (Path(d) / n).is_file() or sha256(Path(d) / n) != files[n]["sha256"]]
+    problems += [f"{n} is here but plan.json does not list it (a file of another run?)" for n in (CSV_NAME, ROS_NAME)
+                 if n not in files and (Path(d) / n).exists()]
+    traj, names = _read_trajectory(Path(d), plan, present, problems)
+    if names != _field(plan, ("trajectory", "joint_names"), list, where):
+        problems.append(f"the trajectory's joint names {names} are not the plan's")
+    problems += _claims(plan, traj, where)
+    return plan, _record(plan, traj, names, where), problems
+
+
+def _claims(plan: dict[str, Any], traj: JointTrajectory, where: Path) -> list[str]:
+    """What plan.json says about the trajectory, held to the trajectory read."""
+    num = (int, float)
+    out = []
+    n = _field(plan, ("acceptance", "figures", "samples"), num, where)
+    if n != len(traj):
+        out.append(f"plan.json claims {n:g} samples, the trajectory has {len(traj)}")
+    dur = _field(plan, ("acceptance", "figures", "duration"), num, where)
+    if abs(dur - traj.duration) > 1e-9:
+        out.append(f"plan.json claims a duration of {dur:.6g} s, the trajectory lasts {traj.duration:.6g} s")
+    goal = _field(plan, ("trajectory", "goal_q_rad"), list, where)
+    if len(goal) != 6 or not all(isinstance(x, num) and not isinstance(x, bool) for x in goal) \
+            or np.abs(np.asarray(goal, float) - traj.q[-1]).max() > 1e-12:
+        out.append("plan.json's trajectory.goal_q_rad is not where the trajectory ends")
+    return out
+
+
+def _field(plan: dict[str, Any], path: tuple[str, ...], kind: type | tuple[type, ...], where: Path) -> Any:
+    x: Any = plan
+    for k in path:
+        if not isinstance(x, dict) or k not in x:
+            raise InputError(f"{where}: {'.'.join(path)}: missing")
+        x = x[k]
+    if isinstance(x, bool) and bool not in (kind if isinstance(kind, tuple) else (kind,)) or not isinstance(x, kind):
+        raise InputError(f"{where}: {'.'.join(path)}: expected {getattr(kind, '__name__', kind)}, got {type(x).__name__}")
+    return x
+
+
+def _read_trajectory(d: Path, plan: dict[str, Any], present: list[str], problems: list[str]) -> tuple[JointTrajectory, list[str]]:
+    """The CSV, its phase labels those of plan.json's phases (else the ROS file, its phases from
+    plan.json and its jerk from its accelerations); with both, they must hold the same samples."""
+    if CSV_NAME in present:
+        traj, names = read_csv(d / CSV_NAME)
+        if any(np.any((a == 0) & np.signbit(a)) for a in (traj.t, traj.q, traj.qd, traj.qdd, traj.qddd)):
+            problems.append(f"{CSV_NAME} contains -0 (the writer never writes it)")  # read from the numbers, not the text again
+        if not np.array_equal(_labels(plan, traj.t, d / JSON_NAME), traj.phase):
+            problems.append(f"the phases of {CSV_NAME} are not the plan's trajectory.phases")
+        if ROS_NAME in present:
+            ros, ros_names = read_ros(d / ROS_NAME)
+            same = (len(ros) == len(traj) and ros_names == names and np.abs(ros.t - traj.t).max() <= 1e-9
+                    and all(np.array_equal(getattr(ros, k), getattr(traj, k)) for k in ("q", "qd", "qdd")))
+            if not same:
+                problems.append(f"{ROS_NAME} does not hold the samples of {CSV_NAME}")
+        return traj, names
+    ros, names = read_ros(d / ROS_NAME)
+    h = _field(plan, ("problem", "si", "planner", "period_s"), (int, float), d / JSON_NAME)
+    if not h > 0:
+        raise InputError(f"{d / JSON_NAME}: problem.si.planner.period_s: expected a positive period, got {h!r}")
+    k = np.round(ros.t / h)  # ROS time is in whole nanoseconds: a time within 1 ns of the grid is put back on it
+    t = np.where(np.abs(ros.t - k * h) <= 1e-9, k * h, ros.t)  # any other is left as written, for verify to refuse
+    phase = _labels(plan, t, d / JSON_NAME)
+    qddd = np.zeros_like(ros.qdd)
+    if len(t) > 1:
+        dt = np.diff(t)
+        with np.errstate(all="ignore"):  # the message has no jerk: its accelerations' own differences
+            qddd[:-1] = np.where(dt[:, None] > 0, np.diff(ros.qdd, axis=0) / dt[:, None], 0.0)
+    return JointTrajectory(t, ros.q, ros.qd, ros.qdd, qddd, phase=phase), names
+
+
+def _labels(plan: dict[str, Any], t: np.ndarray, where: Path) -> np.ndarray:
+    """The phase label of each time ``t`` (s, shape (K,)) by plan.json's ``trajectory.phases``."""
+    phase = np.full(len(t), "", dtype="<U16")
+    for ph in _field(plan, ("trajectory", "phases"), list, where):
+        if not (isinstance(ph, dict) and isinstance(ph.get("name"), str)
+                and all(isinstance(ph.get(k), (int, float)) and not isinstance(ph.get(k), bool) for k in ("t0_s", "t1_s"))):
+            raise InputError(f"{where}: trajectory.phases: expected {{name, t0_s, t1_s}} entries, got {echo(ph)}")
+        phase[(t >= ph["t0_s"] - 1e-9) & (t <= ph["t1_s"] + 1e-9)] = ph["name"]
+    return phase
+
+
+def _record(plan: dict[str, Any], traj: JointTrajectory, names: list[str], where: Path) -> PlanRecord:
+    num = (int, float)
+    try:
+        _field(plan, ("grasp", "chosen"), dict, where)
+        tilt = _field(plan, ("grasp", "chosen", "tilt_rad"), list, where)
+        if len(tilt) != 2:
+            raise InputError(f"{where}: grasp.chosen.tilt_rad: expected 2 angles, got {len(tilt)}")
+        t_fail = plan.get("failure", {}).get("t_fail_s") if isinstance(plan.get("failure"), dict) else None
+        if t_fail is not None and (isinstance(t_fail, bool) or not isinstance(t_fail, num)):
+            raise InputError(f"{where}: failure.t_fail_s: expected a number or null")
+        return PlanRecord(traj, _field(plan, ("grasp", "chosen", "gamma_rad"), num, where), _field(plan, ("grasp", "chosen", "slide_m"),
+                          num, where), (tilt[0], tilt[1]), _field(plan, ("path", "strategy"), str, where), t_fail,
+                          _field(plan, ("failure", "angle_rad"), num, where), tuple(names))
+    except InputError as exc:
+        if str(exc).startswith(str(where)):
+            raise
+        if str(exc).startswith("trajectory"):
+            raise InputError(f"{where.parent}: the trajectory: {exc}") from None
+        raise InputError(f"{where}: grasp.chosen / failure / path: {exc}") from None
+
+
+# ------------------------------------------------------------------------------------ the directory
+def _sync(path: Path) -> None:
+    """fsync a file or a directory (where the platform allows it)."""
+    try:
+        fd = os.open(path, os.O_RDONLY)
+    except OSError:
+        return
+    try:
+        os.fsync(fd)
+    except OSError:
+        pass
+    finally:
+        os.close(fd)
+
+
+class OutputDir:
+    """One run's hold on an output directory. On entering: the directory is created, checked
+    writable and locked (a second run into it is refused, so no mix of two runs is ever written);
+    files are written into a temporary folder inside it (:meth:`file`). :meth:`commit` then removes
+    every file of ``owned`` the run did not write (nothing stale stays beside a newer result) and
+    moves the new ones in, ``plan.json`` (or the summary JSON) last. Leaving without a commit keeps
+    the previous files untouched."""
+
+    def __init__(self, path: Path, owned: Iterable[str]) -> None:
+        self.path, self.owned = Path(path), tuple(owned)
+        self._lock: Any = None
+        self._tmp: Path | None = None
+
+    def __enter__(self) -> "OutputDir":
+        try:
+            self.path.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise InputError(f"{self.path}: cannot create the output directory ({exc.strerror})") from None
+        if not os.access(self.path, os.W_OK | os.X_OK):
+            raise InputError(f"{self.path}: the output directory is not writable (expected a directory you can write into)")
+        taken = [n for n in self.owned if (self.path / n).is_dir()]
+        if taken:
+            raise InputError(f"{self.path / taken[0]}: a directory where this run writes its {taken[0]} (expected a file, or nothing)")
+        self._acquire()
+        for old in self.path.glob(".ftplan-tmp-*"):  # left by a run that was killed: we hold the lock, it is no one's
+            shutil.rmtree(old, ignore_errors=True)
+        try:
+            self._tmp = Path(tempfile.mkdtemp(prefix=".ftplan-tmp-", dir=self.path))
+        except OSError as exc:
+            self._release()
+            raise InputError(f"{self.path}: cannot write into the output directory ({exc.strerror})") from None
+        return self
+
+    def __exit__(self, *exc: Any) -> None:
+        if self._tmp is not None:
+            shutil.rmtree(self._tmp, ignore_errors=True)
+            self._tmp = None
+        self._release()
+
+    def _acquire(self) -> None:
+        lock = self.path / LOCK_NAME
+        try:
+            fh = open(lock, "a+")
+        except OSError as exc:
+            raise InputError(f"{self.path}: cannot write into the output directory ({exc.strerror})") from None
+        try:
+            import fcntl
+
+            fcntl.flock(fh.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except ImportError:  # pragma: no cover - not POSIX: no advisory locks, the temporary folder still keeps runs apart
+            pass
+        except OSError:
+            fh.close()
+            raise InputError(f"{self.path}: another ftplan run is writing into this directory (wait for it, or "
+                             "choose another with -o)") from None
+        self._lock = fh
+
+    def _release(self) -> None:
+        if self._lock is not None:
+            self._lock.close()  # closing the file releases the lock
+            self._lock = None
+
+    def file(self, name: str) -> Path:
+        """Where to write ``name`` now (inside the temporary folder)."""
+        assert self._tmp is not None, "use OutputDir as a context manager"
+        return self._tmp / name
+
+    def commit(self, last: str | None = None) -> list[str]:
+        """Move the written files in, ``last`` (the file that describes the others) at the end and
+        its previous version removed first: a commit cut short leaves no ``last`` describing a mix
+        of old and new files. Stale owned files are removed; returns the names moved in."""
+        assert self._tmp is not None
+        new = sorted(p.name for p in self._tmp.iterdir())
+        for name in new:
+            _sync(self._tmp / name)  # on disk before its name is
+        if last is not None and (self.path / last).exists():
+            (self.path / last).unlink()
+        for name in self.owned:
+            if name not in new and (self.path / name).exists():
+                (self.path / name).unlink()
+        order = [n for n in new if n != last] + ([last] if last in new else [])
+        for name in order:
+            os.replace(self._tmp / name, self.path / name)
+        _sync(self.path)
+        return order
+
+    def manifest(self, names: Iterable[str]) -> dict[str, dict[str, Any]]:
+        """``{name: {bytes, sha256}}`` of files already written into the temporary folder."""
+        return {n: {"bytes": self.file(n).stat().st_size, "sha256": sha256(self.file(n))} for n in names}

@@ -1,0 +1,32 @@
+"""The pipeline, one stage a function with a typed result: the failure (nominal motion, seizure,
+stop; :mod:`.failure`), the grasp choice (:mod:`.grasp`, casadi), the path (strategies of
+:mod:`planner.paths`), the timing (:mod:`planner.timing`) and the acceptance
+(:mod:`planner.verify`), composed by :func:`plan` (:mod:`.pipeline`).
+
+Names are handed on lazily: importing this package imports none of its modules.
+"""
+
+from typing import TYPE_CHECKING
+
+from robot.core.faces import lazy_face
+
+if TYPE_CHECKING:
+    from .grasp import GraspCandidate, GraspGeometry, GraspResult, choose_grasp, grasp_geometry
+    from .pipeline import ProgressEvent, plan, plan_line
+    from .result import PlanResult
+
+__all__ = [
+    'GraspCandidate', 'GraspGeometry', 'GraspResult', 'PlanResult', 'ProgressEvent', 'choose_grasp',
+    'grasp_geometry', 'plan', 'plan_line',
+]
+__getattr__, __dir__ = lazy_face(__name__, {
+    "plan": ".pipeline",
+    "plan_line": ".pipeline",
+    "ProgressEvent": ".pipeline",
+    "PlanResult": ".result",
+    "choose_grasp": ".grasp",
+    "grasp_geometry": ".grasp",
+    "GraspCandidate": ".grasp",
+    "GraspGeometry": ".grasp",
+    "GraspResult": ".grasp",
+})

@@ -1,0 +1,474 @@
+"""Choosing the grasp: an optimization over the task's grasp envelope (casadi), seeded from every
+exact fault-tolerance root, checked with FCL.
+
+The envelope around the nominal grasp ``T0`` (a tool pose): a rotation γ about the free tool axis
+within ``gamma_range``, a slide ``s`` along that axis within ``slide_range`` (a rod may be grasped
+anywhere along it) and a tilt (t1, t2) of the axis about the other two tool axes with
+t1² + t2² ≤ ``tilt``²:
+
+    T(γ, s, t) = T0 · Trans(s·e_axis) · R_u(t1) · R_v(t2) · R_axis(γ)
+
+Decision: (γ, s, t1, t2) and the five free joints. Constraints: FK(q) = T(γ, s, t) exactly, joint
+limits, clearance ≥ ``min_clearance``. Objective (minimized):
+
+    w_γ·γ² + w_s·s² + w_t·(t1² + t2²) − w_m·m(q) − w_c·min(clearance, cap)
+
+with m the locked arm's manipulability (:meth:`robot.Arm.manipulability`). The clearance inside
+the NLP is a smooth surrogate (soft minimum of signed distances from gripper sample points to the
+target's convex pieces); every candidate's clearance is then measured by FCL
+(:mod:`robot.collision`) and that figure decides feasibility and ranking.
+
+Global in practice: for every (slide, tilt) grid point every root of :meth:`LockedArm.solve_gamma`
+in the envelope, on every branch, seeds one sqpmethod solve; each solution's γ is then polished to an
+exact root on its branch at the optimized (s, t), so the reported joints reach the pose to FK
+precision. The ranked candidates carry every objective term and their active constraints.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+import casadi as ca
+import numpy as np
+
+from planner.core.solvers import SolverCache
+from planner.core.status import Stage, Status
+from planner.core.symbolic import fk_frames_sx, rot_sx
+from planner.problem.envelope import Envelope, GraspWeights
+from robot import Arm, Branch
+from robot.core.checks import check_joint_number, check_one_pose, check_scalar
+from robot.core.errors import InputError
+from robot.model.branch import on_branch
+from robot.model.spatial import AXES, angle_diff
+
+#: Solutions equal within this (rad, m) are one candidate.
+SAME = 1e-7
+#: Arms with no closed form: the exact root a seed or an NLP answer polishes to lies this near its joints [rad].
+SAME_CONFIGURATION = 0.5
+
+
+
+@dataclass(frozen=True, eq=False)
+class GraspCandidate:
+    """One locally optimal grasp. ``q (6,)`` [rad] reaches ``pose`` exactly (FK-checked)."""
+
+    gamma: float
+    slide: float
+    tilt: tuple[float, float]
+    q: np.ndarray
+    branch: Branch | None  # None for an arm with no closed form (no branches)
+    pose: np.ndarray
+    objective: float
+    terms: dict[str, float]
+    manipulability: float
+    clearance: float | None  # FCL, m (None without geometry)
+    active: tuple[str, ...]
+    feasible: bool
+    rejected: str | None
+    position_error: float
+    orientation_error: float
+    nlp_status: str
+    clearance_surrogate: float  # the NLP's smooth estimate at the answer, m (1.0 without geometry)
+
+
+@dataclass(frozen=True, eq=False)
+class GraspResult:
+    """The choice and why (the grasp stage's result). ``candidates`` ranked: feasible first by
+    objective, then the rejected; ``winner`` the best feasible one (None when infeasible)."""
+
+    success: bool
+    status: Status
+    reason: str
+    winner: GraspCandidate | None
+    candidates: tuple[GraspCandidate, ...]
+    diagnostics: dict[str, Any] = field(default_factory=dict)
+    stage: Stage = Stage.GRASP
+
+
+@dataclass(frozen=True, eq=False)
+class ClearanceSurrogate:
+    """Smooth stand-in for the gripper–target clearance inside the NLP.
+
+    ``points (n, 3)``: gripper surface samples in the tool frame [m]. ``planes (m, 4)``: the target's
+    convex pieces as outward half-spaces ``n·x ≤ b`` in the world frame, rows ``(n, b)`` with unit n;
+    ``piece (m,)`` says which piece each plane bounds. Signed distance of a point to a piece is
+    approximated by the largest plane distance (exact inside, a lower bound outside); soft max over
+    planes and soft min over points and pieces with sharpness ``beta`` [1/m].
+    """
+
+    points: np.ndarray
+    planes: np.ndarray
+    piece: np.ndarray
+    beta: float = 300.0
+
+    def expression(self, T_tool):
+        """Soft clearance [m] as a casadi expression of a symbolic (4, 4) tool pose."""
+        X = T_tool[:3, :3] @ ca.DM(self.points.T) + ca.repmat(T_tool[:3, 3], 1, len(self.points))  # 3 × n
+        per_piece = []
+        for pc in np.unique(self.piece):
+            rows = self.planes[self.piece == pc]
+            D = ca.DM(rows[:, :3]) @ X - ca.repmat(ca.DM(rows[:, 3]), 1, len(self.points))  # planes × n
+            per_piece.append(_softmax_cols(D, self.beta))  # 1 × n
+        allp = ca.horzcat(*per_piece)
+        return -_softmax_cols(-allp.T, self.beta)
+
+
+def _softmax_cols(D, beta):
+    """Column-wise smooth maximum (log-sum-exp, shifted for stability) of a casadi matrix -> 1 × cols."""
+    m = ca.mmax(D)
+    return m + ca.log(ca.sum1(ca.exp(beta * (D - m)))) / beta
+
+
+def _nlp(arm: Arm, joint: int, axis: str, surrogate: ClearanceSurrogate | None) -> tuple[Any, Any]:
+    """The parametric NLP solver and a term evaluator for (arm, joint, axis, geometry) (kept in a
+    :class:`planner.solvers.SolverCache` by :func:`choose_grasp`).
+
+    Decision x = [γ, s, t1, t2, q_free (5)]; parameters p = [T0 (16, column-major), θ, w (6), cap,
+    min_clearance, tilt², q_ref free (5)].
+    """
+    k = AXES[axis]
+    j = joint - 1
+    x = ca.SX.sym("x", 9)
+    gam, s, t1, t2 = x[0], x[1], x[2], x[3]
+    qf = x[4:]
+    T0s = ca.SX.sym("T0", 16)
+    T0 = ca.reshape(T0s, 4, 4)
+    theta = ca.SX.sym("theta")
+    w = ca.SX.sym("w", 6)
+    cap, cmin, tilt2 = ca.SX.sym("cap"), ca.SX.sym("cmin"), ca.SX.sym("tilt2")
+    qref = ca.SX.sym("qref", 5)
+    q = ca.vertcat(*[theta if i == j else qf[i if i < j else i - 1] for i in range(6)])
+    F = fk_frames_sx(arm, q)
+    Ttool = F[6] @ ca.SX(arm.tool)
+    Tr = ca.SX.eye(4)
+    Tr[k, 3] = s
+    u, v = (k + 1) % 3, (k + 2) % 3
+    Tenv = T0 @ Tr @ rot_sx(u, t1) @ rot_sx(v, t2) @ rot_sx(k, gam)
+    dp = Ttool[:3, 3] - Tenv[:3, 3]
+    Rr = Tenv[:3, :3].T @ Ttool[:3, :3]
+    dr = 0.5 * ca.vertcat(Rr[2, 1] - Rr[1, 2], Rr[0, 2] - Rr[2, 0], Rr[1, 0] - Rr[0, 1])
+    cols = []  # geometric Jacobian of the tool point without the locked column -> manipulability
+    for i in range(6):
+        if i != j:
+            z, o = F[i][:3, 2], F[i][:3, 3]
+            cols.append(ca.vertcat(ca.cross(z, Ttool[:3, 3] - o), z))
+    J = ca.horzcat(*cols)
+    manip = ca.sqrt(ca.fmax(ca.det(J.T @ J), 1e-30))
+    if surrogate is not None:
+        clear = surrogate.expression(Ttool)
+        reward = -ca.log(ca.exp(-surrogate.beta * clear) + ca.exp(-surrogate.beta * cap)) / surrogate.beta
+    else:
+        clear, reward = ca.SX(1.0), ca.SX(0.0)
+    f = (w[0] * gam**2 + w[1] * s**2 + w[2] * (t1**2 + t2**2) - w[3] * manip - w[4] * reward
+         + w[5] * ca.sumsqr(qf - qref))
+    g = ca.vertcat(dp, dr, t1**2 + t2**2 - tilt2, clear - cmin)
+    p = ca.vertcat(T0s, theta, w, cap, cmin, tilt2, qref)
+    opts: dict[str, Any] = {"qpsol": "qrqp", "qpsol_options": {"print_iter": False, "print_header": False, "error_on_fail": False},
+            "print_header": False, "print_iteration": False, "print_status": False, "print_time": False,
+            "error_on_fail": False, "max_iter": 60, "tol_pr": 1e-11, "tol_du": 1e-9}
+    solver = ca.nlpsol("grasp", "sqpmethod", {"x": x, "p": p, "f": f, "g": g}, opts)
+    terms = ca.Function("grasp_terms", [x, p], [f, manip, clear])
+    return solver, terms
+
+
+class GraspGeometry:
+    """The grasp's collision model: the measured clearance [m] of the gripper at a tool pose (the
+    verdict) and the smooth surrogate the NLP uses. Build with :func:`grasp_geometry`."""
+
+    def __init__(self, clearance: Callable[[np.ndarray], float], surrogate: ClearanceSurrogate) -> None:
+        self.clearance = clearance
+        self.surrogate = surrogate
+
+
+#: The surrogate's size: at most this many gripper surface points, and planes per counted shape
+#: (a hull with more faces is replaced by its 26-plane outer bounding polytope, which contains it,
+#: so the surrogate stays a lower bound). Its cost in the NLP grows with their product.
+SURROGATE_POINTS = 120
+SURROGATE_PLANES = 26
+#: The 26 outward directions of the bounding polytope: the axes, the face and the body diagonals.
+_KDOP = np.array([(x, y, z) for x in (-1, 0, 1) for y in (-1, 0, 1) for z in (-1, 0, 1) if (x, y, z) != (0, 0, 0)], float)
+_KDOP /= np.linalg.norm(_KDOP, axis=1, keepdims=True)
+
+
+def _planes(shape: Any, sections: int) -> np.ndarray:
+    """Outward half-spaces ``(m, 4)`` rows ``(n, b)``, n·x ≤ b, whose intersection contains ``shape``."""
+    hull = shape.to_trimesh(sections=sections).convex_hull
+    n = np.asarray(hull.face_normals)
+    rows = np.unique(np.round(np.c_[n, np.einsum("ij,ij->i", n, np.asarray(hull.triangles)[:, 0])], 9), axis=0)
+    if len(rows) <= SURROGATE_PLANES:
+        return rows
+    V = np.asarray(hull.vertices)
+    return np.c_[_KDOP, (V @ _KDOP.T).max(axis=0)]
+
+
+def grasp_geometry(scene: Any, *, spacing: float = 0.01, sections: int = 16) -> GraspGeometry:
+    """A :class:`GraspGeometry` from a :class:`robot.collision.ClearanceScene`.
+
+    The verdict is the scene's signed clearance (FCL, certified lower bound) to the target — its
+    excluded grasped feature left out — and every obstacle. The surrogate samples the gripper's
+    surface every ``spacing`` [m] (coarser when that gives more than :data:`SURROGATE_POINTS`) and
+    bounds every other counted shape by the planes of its convex hull (curved shapes faceted with
+    ``sections`` segments; at most :data:`SURROGATE_PLANES` planes each).
+    """
+    from robot.collision.distance import sample_points
+
+    spacing = check_scalar(spacing, "spacing", positive=True)
+    pts = sample_points(scene.gripper, spacing)
+    while len(pts) > SURROGATE_POINTS:
+        spacing *= math.sqrt(len(pts) / SURROGATE_POINTS) * 1.05
+        pts = sample_points(scene.gripper, spacing)
+    planes, piece = [], []
+    for k, (_, shp) in enumerate(scene.counted_shapes()):
+        rows = _planes(shp, sections)
+        planes.append(rows)
+        piece.append(np.full(len(rows), k))
+    if not planes:
+        raise InputError("geometry: nothing to keep clear of (every target shape is excluded and there are no obstacles)")
+    sur = ClearanceSurrogate(np.ascontiguousarray(pts), np.vstack(planes), np.concatenate(piece))
+    return GraspGeometry(lambda T: float(scene.clearance(T).distance), sur)
+
+
+# ------------------------------------------------------------------------------------ driver
+def choose_grasp(
+    arm: Arm,
+    T0: Any,
+    joint: int,
+    theta: float,
+    *,
+    envelope: Envelope = Envelope(),
+    weights: GraspWeights = GraspWeights(),
+    geometry: GraspGeometry | None = None,
+    q_ref: Any = None,
+    slide_samples: int = 3,
+    tilt_samples: int = 4,
+    solvers: SolverCache | None = None,
+) -> GraspResult:
+    """Choose the grasp for joint ``joint`` (1..6) locked at ``theta`` [rad] around the nominal
+    tool pose ``T0 (4, 4)``; ``q_ref (6,)`` [rad] is the arm's current configuration (default: all
+    free joints at 0 and the locked one at θ). See the module docstring. Infeasible is a result.
+    ``solvers``: where the NLP is kept for reuse (default: built for this call)."""
+    from robot.core.checks import check_joints
+
+    T0 = check_one_pose(T0, "T0")
+    joint = check_joint_number(joint)
+    theta = check_scalar(theta, "theta")
+    q_ref = np.zeros(6) if q_ref is None else check_joints(q_ref, "q_ref").reshape(6).copy()
+    q_ref[joint - 1] = theta
+    locked = arm.lock(joint, theta)
+    seeds = _seeds(locked, T0, envelope, slide_samples, tilt_samples)
+    if not seeds:
+        return _infeasible(arm, locked, T0, envelope, "no exact fault-tolerance root inside the envelope")
+    sur = None if geometry is None else geometry.surrogate
+    cache = SolverCache() if solvers is None else solvers
+    (solver, terms), _ = cache.get(("grasp", arm, joint, envelope.axis, sur), lambda: _nlp(arm, joint, envelope.axis, sur))
+    free = np.delete(np.arange(6), joint - 1)
+    w = [weights.gamma, weights.slide, weights.tilt, weights.manipulability, weights.clearance, weights.motion]
+    p_fixed = np.concatenate([T0.ravel(order="F"), [theta], w, [weights.clearance_cap, envelope.min_clearance, envelope.tilt**2]])
+    (g_lo, g_hi), (s_lo, s_hi), tl = envelope.gamma_range, envelope.slide_range, envelope.tilt
+    lbx = np.r_[g_lo, s_lo, -tl, -tl, arm.q_min[free]]
+    ubx = np.r_[g_hi, s_hi, tl, tl, arm.q_max[free]]
+    lbg = np.r_[np.zeros(6), -np.inf, envelope.min_clearance - 1.0 if geometry is None else 0.0]
+    ubg = np.r_[np.zeros(6), 0.0, np.inf]
+    candidates: list[GraspCandidate] = []
+    for gam, s, t, q, branch in seeds:
+        x0 = np.r_[gam, s, t[0], t[1], q[free]]
+        p = np.r_[p_fixed, _near(q_ref, q)[free]]
+        sol = solver(x0=x0, p=p, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg)
+        status = str(solver.stats()["return_status"])
+        x = np.array(sol["x"]).ravel() if solver.stats()["success"] else x0
+        cand = _polish(arm, locked, T0, envelope, weights, geometry, terms, p, x, branch, status, (gam, s, t, q), q_ref)
+        found = [cand]
+        if cand is not None and geometry is not None and cand.feasible:  # keep the NLP's own answer too: more margin
+            found.insert(0, _tighten(arm, locked, T0, envelope, weights, geometry, terms, p, x, branch, status,
+                                     (gam, s, t, q), q_ref, cand))
+        for c in found:
+            if c is not None and not any(_same(c, o) for o in candidates):
+                candidates.append(c)
+    for c in [c for c in candidates if c.feasible]:  # both wrist flips (an NLP may fail on one)
+        if c.branch is None:
+            continue  # an arm with no closed form: no branches, no twins
+        flip = Branch(c.branch.shoulder, c.branch.elbow, -c.branch.wrist)
+        if not any(o.branch == flip and np.abs(o.pose - c.pose).max() <= 1e-12 for o in candidates):
+            xt = np.r_[c.gamma, c.slide, c.tilt[0], c.tilt[1], np.delete(c.q, joint - 1)]
+            twin = _polish(arm, locked, T0, envelope, weights, geometry, terms, np.r_[p_fixed, _near(q_ref, c.q)[free]], xt,
+                           flip, c.nlp_status + " (wrist-flip twin)", (c.gamma, c.slide, c.tilt, c.q), q_ref)
+            if twin is not None and twin.branch == flip and np.abs(twin.pose - c.pose).max() <= 1e-12:
+                candidates.append(twin)
+    ranked = sorted(candidates, key=lambda c: (not c.feasible, c.objective))
+    if not ranked or not ranked[0].feasible:
+        why = ranked[0].rejected if ranked else "no candidate survived"
+        res = _infeasible(arm, locked, T0, envelope, f"every root in the envelope is rejected ({why})")
+        return GraspResult(False, Status.INFEASIBLE, res.reason, None, tuple(ranked), res.diagnostics)
+    win = ranked[0]
+    reason = (f"γ = {math.degrees(win.gamma):.4f}°{on_branch(win.branch)}"
+              + (f", slide {win.slide * 1e3:.1f} mm" if s_hi > s_lo else "")
+              + (f", tilt {math.degrees(math.hypot(*win.tilt)):.3f}°" if tl > 0 else "")
+              + (f", clearance {win.clearance * 1e3:.1f} mm" if win.clearance is not None else "")
+              + f", manipulability {win.manipulability:.4f}; best of {sum(c.feasible for c in ranked)} feasible candidate(s)")
+    return GraspResult(True, Status.OK, reason, win, tuple(ranked), {"seeds": len(seeds)})
+
+
+def _seeds(locked, T0, env: Envelope, slide_samples: int, tilt_samples: int):
+    """(γ, s, t, q, branch) for every exact root in the envelope at every (slide, tilt) grid point."""
+    s_lo, s_hi = env.slide_range
+    slides = np.linspace(s_lo, s_hi, max(1, slide_samples)) if s_hi > s_lo else np.array([s_lo])
+    tilts = [(0.0, 0.0)]
+    if env.tilt > 0:  # the centre and a ring at the full tilt; the NLP moves freely in between
+        ring = np.linspace(0, 2 * math.pi, max(1, tilt_samples), endpoint=False)
+        tilts += [(env.tilt * math.cos(a), env.tilt * math.sin(a)) for a in ring]
+    out: list[tuple[float, float, tuple[float, float], np.ndarray, Branch]] = []
+    for s in slides:
+        for t in tilts:
+            roots = locked.solve_gamma(env.base(T0, float(s), t), env.axis, gamma_range=env.gamma_range)
+            out.extend((r.gamma, float(s), t, r.q, r.branch) for r in roots.roots if r.within_limits)
+    return out
+
+
+def _near(q_ref: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """``q_ref`` shifted by whole turns per joint to lie within π of ``q`` (joint motion is modulo 2π)."""
+    return q + angle_diff(q_ref, q)
+
+
+def _polish(arm, locked, T0, env, weights, geometry, terms, p, x, branch, status, seed, q_ref):
+    """Make the NLP's answer exact: at its (s, t), the root on its branch nearest its γ; measure it."""
+    gam0, s0, t0, _ = seed
+    s, t = float(x[1]), (float(x[2]), float(x[3]))
+    lo, hi = env.gamma_range
+    r = None
+    if abs(s - s0) <= SAME and abs(t[0] - t0[0]) <= SAME and abs(t[1] - t0[1]) <= SAME:
+        s, t = s0, t0  # the envelope pose did not move: the seed root is the exact answer
+        r = _root_near(locked, env.base(T0, s, t), env.axis, branch, gam0, lo, hi, seed[3])
+    else:
+        r = _root_near(locked, env.base(T0, s, t), env.axis, branch, float(x[0]), lo, hi,
+                       np.insert(np.asarray(x[4:], dtype=float), locked.index, locked.angle))
+        if r is None:  # the NLP left the branch's feasible set: keep the exact seed instead
+            s, t, status = s0, t0, status + " (kept seed)"
+            r = _root_near(locked, env.base(T0, s, t), env.axis, branch, gam0, lo, hi, seed[3])
+    if r is None:
+        return None
+    xq = np.r_[r.gamma, s, t[0], t[1], np.delete(r.q, locked.index)]
+    _, _, clear_sur = (float(v) for v in terms(xq, p))
+    manip = float(arm.manipulability(r.q, locked_joint=locked.joint))
+    pose = env.pose(T0, r.gamma, s, t)
+    clearance = None if geometry is None else float(geometry.clearance(arm.fk(r.q)))
+    term = {
+        "gamma": weights.gamma * r.gamma**2,
+        "slide": weights.slide * s**2,
+        "tilt": weights.tilt * (t[0] ** 2 + t[1] ** 2),
+        "manipulability": -weights.manipulability * manip,
+        "clearance": 0.0 if clearance is None else -weights.clearance * min(clearance, weights.clearance_cap),
+        "motion": weights.motion * float(np.sum((r.q - _near(q_ref, r.q)) ** 2)),
+    }
+    rejected = None
+    if clearance is not None and clearance < env.min_clearance:
+        rejected = f"clearance {clearance * 1e3:.2f} mm < min_clearance {env.min_clearance * 1e3:.2f} mm (FCL)"
+    active = _active(arm, locked, env, r, s, t, clearance)
+    return GraspCandidate(r.gamma, s, t, r.q, r.branch, pose, float(sum(term.values())), term, manip, clearance, active,
+                          rejected is None, rejected, r.position_error, r.orientation_error, status, clear_sur)
+
+
+def _tighten(arm, locked, T0, env, weights, geometry, terms, p, x, branch, status, seed, q_ref, cand, steps: int = 8):
+    """The NLP's clearance is a smooth lower bound, so with geometry it may stop short: farther
+    along the slide or tilt than FCL requires. Walk back along the segment from its (γ, s, t) to the
+    seed's by bisection while FCL still measures ``min_clearance``, polishing every trial point to an
+    exact root; keep the point with the lowest objective (the NLP's own answer if nothing beats it)."""
+    gam0, s0, t0, _ = seed
+    if abs(cand.slide - s0) <= SAME and abs(cand.tilt[0] - t0[0]) <= SAME and abs(cand.tilt[1] - t0[1]) <= SAME:
+        return cand
+
+    def at(lam: float):
+        xl = np.array(x, dtype=float)
+        xl[0] = gam0 + lam * (cand.gamma - gam0)
+        xl[1] = s0 + lam * (cand.slide - s0)
+        xl[2] = t0[0] + lam * (cand.tilt[0] - t0[0])
+        xl[3] = t0[1] + lam * (cand.tilt[1] - t0[1])
+        c = _polish(arm, locked, T0, env, weights, geometry, terms, p, xl, branch, status + " (tightened by FCL)", seed, q_ref)
+        return c if c is not None and c.feasible and c.branch == branch else None
+
+    best, lo, hi = cand, 0.0, 1.0
+    for lam in [0.0] + [None] * steps:
+        mid = lam if lam is not None else 0.5 * (lo + hi)
+        c = at(mid)
+        if c is not None:
+            hi = mid
+            if c.objective < best.objective:
+                best = c
+            if mid == 0.0:
+                break  # the seed itself clears: nothing nearer to find
+        else:
+            lo = mid
+    return best
+
+
+def _root_near(locked, T_base, axis, branch, gamma, lo, hi, q_hint, window=math.radians(3.0)):
+    """The exact root on ``branch`` nearest ``gamma`` within ±window (clipped to [lo, hi]), or None.
+    An arm with no closed form has no branches (``branch`` None): the root whose joints lie nearest
+    ``q_hint (6,)`` instead, within :data:`SAME_CONFIGURATION` rad."""
+    a, b = max(lo, gamma - window), min(hi, gamma + window)
+    if b <= a:
+        return None
+    roots = [r for r in locked.solve_gamma(T_base, axis, gamma_range=(a, b)).roots if r.branch == branch and r.within_limits]
+    if branch is None:
+        near = [(float(np.abs(angle_diff(r.q, q_hint)).max()), r) for r in roots]
+        return min((dr for dr in near if dr[0] <= SAME_CONFIGURATION), key=lambda dr: dr[0], default=(0.0, None))[1]
+    return min(roots, key=lambda r: abs(r.gamma - gamma), default=None)
+
+
+def _active(arm, locked, env, r, s, t, clearance, tol=1e-6) -> tuple[str, ...]:
+    act = []
+    lo, hi = env.gamma_range
+    if hi - lo < 2 * math.pi - 1e-9 and min(abs(r.gamma - lo), abs(r.gamma - hi)) <= tol:
+        act.append("gamma_range")
+    if env.slide_range[1] > env.slide_range[0] and min(abs(s - env.slide_range[0]), abs(s - env.slide_range[1])) <= tol:
+        act.append("slide_range")
+    if env.tilt > 0 and abs(math.hypot(*t) - env.tilt) <= tol:
+        act.append("tilt")
+    for i in np.flatnonzero((np.abs(r.q - arm.q_min) <= tol) | (np.abs(r.q - arm.q_max) <= tol)):
+        if i != locked.index:
+            act.append(f"joint {i + 1} limit")
+    if clearance is not None and abs(clearance - env.min_clearance) <= 1e-4:
+        act.append("min_clearance")
+    return tuple(act)
+
+
+def _same(a: GraspCandidate, b: GraspCandidate) -> bool:
+    return (a.branch == b.branch and abs(a.gamma - b.gamma) <= SAME and abs(a.slide - b.slide) <= SAME
+            and abs(a.tilt[0] - b.tilt[0]) <= SAME and abs(a.tilt[1] - b.tilt[1]) <= SAME
+            and (a.branch is not None or float(np.abs(angle_diff(a.q, b.q)).max()) <= SAME))
+
+
+def _infeasible(arm, locked, T0, env: Envelope, headline: str) -> GraspResult:
+    """Say why nothing in the envelope works: compensation range against θ, the nearest root outside."""
+    from planner.analysis.sweep import GammaSweep, sweep_gamma
+
+    th = math.degrees(locked.angle)
+    ranges = {}
+    sw = sweep_gamma(arm, T0, locked.joint, env.axis) if arm.closed_form else None  # branches' ranges: closed forms
+    for c in sw.curves if isinstance(sw, GammaSweep) else ():
+        if c.joint_range:  # shift each branch's range by whole turns to sit nearest θ
+            a, b = (math.degrees(v) for v in c.joint_range)
+            k = round((th - 0.5 * (a + b)) / 360.0)
+            ranges[str(c.branch)] = (a + 360.0 * k, b + 360.0 * k)
+    all_roots = locked.solve_gamma(T0, env.axis).roots
+    lo, hi = env.gamma_range
+    outside = [r for r in all_roots if r.within_limits and not (lo <= r.gamma <= hi)]
+    nearest = min(outside, key=lambda r: min(abs(r.gamma - lo), abs(r.gamma - hi)), default=None)
+    parts = [headline]
+    far = arm.beyond_reach(T0)
+    if far is not None:
+        parts.append(far)
+    elif not all_roots and not arm.closed_form:
+        parts.append(f"no γ of the full turn makes the target reachable with joint {locked.joint} locked at {th:.4f}° "
+                     "(every root of the virtual-joint chain checked)")
+    elif not all_roots:
+        covered = [b for b, (a, c) in ranges.items() if a <= th <= c]
+        parts.append(f"joint {locked.joint} locked at {th:.4f}° lies outside the compensation range of every branch"
+                     if not covered else f"joint {locked.joint} at {th:.4f}° is only reachable on {covered} outside the joint limits")
+    elif nearest is not None:
+        parts.append(f"nearest exact γ outside the envelope: {math.degrees(nearest.gamma):.4f}°{on_branch(nearest.branch)}")
+    diagnostics = {"compensation_range_deg": ranges, "locked_angle_deg": th,
+                   "nearest_gamma_outside_deg": None if nearest is None else math.degrees(nearest.gamma)}
+    return GraspResult(False, Status.INFEASIBLE, "; ".join(parts), None, (), diagnostics)

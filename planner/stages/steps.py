@@ -1,0 +1,263 @@
+"""The stages of the planning pipeline, each a function with a typed input and a typed result
+(``success``, ``status``, ``stage``, ``reason``); :func:`planner.pipeline.plan` composes them.
+
+1. :func:`failure_stage` — where the locked arm starts, and the motion before (nominal, stop).
+2. :func:`grasp_stage` — the ranked grasp candidates (:func:`planner.grasp.choose_grasp`).
+3. :func:`path_stage` — one path strategy's path to one candidate (:mod:`planner.paths`).
+4. :func:`timing_stage` — each path segment timed from rest to rest (:mod:`planner.timing`).
+5. :func:`acceptance_stage` — :func:`planner.verify.verify_plan`.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+from typing import Any
+
+import numpy as np
+
+from planner.core.solvers import SolverCache
+from planner.core.status import Stage, Status
+from planner.core.trajectory import JointTrajectory, join
+from planner.core.units import closeness
+from planner.paths.registry import PathRequest, PathResult, PathStrategy
+from planner.problem.spec import Problem
+from planner.verify.acceptance import PlanRecord, Verification, verify_plan
+
+from .failure import FailureStop, failure_stop
+from .grasp import GraspCandidate, GraspResult, choose_grasp, grasp_geometry
+
+
+@dataclass(frozen=True, eq=False)
+class FailureResult:
+    """The failure stage's result: the locked ``joint`` (1..6) and ``angle`` [rad], where the
+    locked arm starts (``q_start (6,)`` [rad], at rest or with ``qd_start``), and for a failure
+    during motion the ``stop`` (:class:`planner.failure.FailureStop`) and the samples before the
+    path (``prefix``: nominal motion and stop, on the period's grid)."""
+
+    success: bool
+    status: Status
+    reason: str
+    joint: int
+    angle: float
+    q_start: np.ndarray
+    qd_start: np.ndarray | None = None
+    stop: FailureStop | None = None
+    prefix: JointTrajectory | None = None
+    stage: Stage = Stage.FAILURE
+
+    @property
+    def t_fail(self) -> float | None:
+        return None if self.stop is None else self.stop.t_fail
+
+
+def failure_stage(problem: Problem) -> FailureResult:
+    """The joint already locked (the arm starts where the problem says), or seizing during the
+    nominal motion: the nominal samples before it, the healthy joints' jerk-limited stop."""
+    p, f = problem, problem.failure
+    if not f.during_motion:
+        angle = float(f.angle if f.angle is not None else p.start_q[f.joint - 1])
+        return FailureResult(True, Status.OK, f"joint {f.joint} locked at {math.degrees(angle):.4f}°", f.joint, angle,
+                             p.start_q.copy(), p.start_qd)
+    stop = failure_stop(p.arm, p.start_q, p.nominal_q, f.joint, at_time=f.time if f.mode == "at_time" else None,
+                        at_angle=f.angle if f.mode == "at_angle" else None, period=p.planner.period)
+    if not stop.success:
+        return FailureResult(False, Status.INFEASIBLE, stop.reason, f.joint, stop.angle, stop.q_stopped, None, stop)
+    prefix = join([stop.nominal, stop.stop], p.planner.period)
+    return FailureResult(True, Status.OK, stop.reason, f.joint, stop.angle, stop.q_stopped.copy(), None, stop, prefix)
+
+
+def grasp_stage(problem: Problem, failure: FailureResult, *, scene: Any = None,
+                solvers: SolverCache | None = None) -> GraspResult:
+    """The ranked grasp candidates for the locked arm around the problem's goal (clearance by FCL
+    against ``scene``, the problem's geometry, when it has one)."""
+    p = problem
+    geometry = None if scene is None else grasp_geometry(scene)
+    gr = choose_grasp(p.arm, p.goal.pose, failure.joint, failure.angle, envelope=p.envelope, weights=p.planner.weights,
+                      geometry=geometry, q_ref=failure.q_start, solvers=solvers)
+    if not gr.success or p.robot_geometry is None:
+        return gr
+    return _whole_arm(p, failure, gr)
+
+
+def _whole_arm(p: Problem, failure: FailureResult, gr: GraspResult) -> GraspResult:
+    """Candidates where every exact arm configuration at the grasp has a link (or the gripper) in
+    collision — with the world or with another link — cannot be reached by any path: rejected,
+    naming the pair. (The grasp's NLP sees the gripper only.)"""
+    scene, need = p.arm_scene(), p.envelope.min_clearance
+    locked = p.arm.lock(failure.joint, failure.angle)
+    out: list[GraspCandidate] = []
+    for c in gr.candidates:
+        if c.feasible:
+            Q = np.vstack([c.q[None], locked.ik(c.pose).q]) if np.all(np.isfinite(c.q)) else locked.ik(c.pose).q
+            cl = scene.clearance(Q) if len(Q) else None
+            if cl is not None and not np.any(cl.distance >= need):
+                k = int(np.argmax(cl.distance))
+                c = replace(c, feasible=False, rejected=f"every arm configuration at this grasp collides (at best {cl.labels[k]} "
+                            f"{closeness(float(cl.distance[k]), need)}; min_clearance {need * 1e3:.2f} mm)")
+        out.append(c)
+    ranked = tuple([c for c in out if c.feasible] + [c for c in out if not c.feasible])
+    winner = ranked[0] if ranked and ranked[0].feasible else None
+    if winner is None:
+        why = "every fault-tolerant grasp collides: " + "; ".join(
+            f"γ = {math.degrees(c.gamma):.4f}°: {c.rejected}" for c in out if c.rejected and "every arm configuration" in c.rejected)
+        return replace(gr, success=False, status=Status.INFEASIBLE, reason=why, winner=None, candidates=ranked)
+    return replace(gr, winner=winner, candidates=ranked)
+
+
+def candidates(grasp: GraspResult) -> list[GraspCandidate]:
+    """The feasible candidates in rank order, each pose once (a wrist-flip twin has the same pose,
+    so the same path from the arm's own branch)."""
+    out: list[GraspCandidate] = []
+    for c in grasp.candidates:
+        if c.feasible and not any(np.abs(c.pose - o.pose).max() <= 1e-12 for o in out):
+            out.append(c)
+    return out
+
+
+def path_stage(problem: Problem, failure: FailureResult, goal: np.ndarray, strategy: PathStrategy,
+               solvers: SolverCache, goal_q: np.ndarray | None = None) -> PathResult:
+    """One strategy's path for the locked arm from where it starts to the tool pose ``goal (4, 4)``
+    (the candidate's configuration ``goal_q (6,)`` if known). The joint-space strategies check
+    their moves against the problem's whole-arm scene; the acceptance checks and certifies the
+    timed motion of every strategy (and names the time and the pair when it collides)."""
+    scene = problem.arm_scene()
+    req = PathRequest(problem.arm, failure.joint, failure.angle, failure.q_start, goal, problem.envelope.axis,
+                      problem.planner, solvers, goal_q, scene, problem.envelope.min_clearance,
+                      None if scene is None else problem.arm_scene(grasped=True))
+    return strategy.plan(req)
+
+
+@dataclass(frozen=True, eq=False)
+class TimedPath:
+    """The timing stage's result: every path segment timed (``segments``, one
+    :class:`planner.timing.TimingResult` each, labelled ``phases``) and joined into one labelled
+    ``trajectory`` (None on failure). ``duration`` and the lower bounds [s] are the sums over the
+    segments (each runs from rest to rest), ``ratio`` = duration / lower bound."""
+
+    success: bool
+    status: Status
+    reason: str
+    segments: tuple[Any, ...] = ()
+    phases: tuple[str, ...] = ()
+    trajectory: JointTrajectory | None = None
+    stage: Stage = Stage.TIMING
+
+    def _sum(self, name: str) -> float:
+        return float(sum(getattr(s, name) for s in self.segments)) if self.success else math.nan
+
+    @property
+    def duration(self) -> float:
+        return self._sum("duration")
+
+    @property
+    def lower_bound(self) -> float:
+        return self._sum("lower_bound")
+
+    @property
+    def toppra_duration(self) -> float:
+        return self._sum("toppra_duration")
+
+    @property
+    def ruckig_p2p_duration(self) -> float:
+        return self._sum("ruckig_p2p_duration")
+
+    @property
+    def ratio(self) -> float:
+        lb = self.lower_bound
+        return self.duration / lb if lb > 0 else 1.0 if self.duration == 0 else math.nan
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"success": self.success, "status": self.status.value, "reason": self.reason, "duration": self.duration,
+                "lower_bound": self.lower_bound, "toppra_duration": self.toppra_duration,
+                "ruckig_p2p_duration": self.ruckig_p2p_duration, "ratio": self.ratio,
+                "segments": [{"phase": ph, **s.to_dict()} for ph, s in zip(self.phases, self.segments)]}
+
+
+def timing_stage(problem: Problem, failure: FailureResult, path: PathResult) -> TimedPath:
+    """Each path segment timed under the arm's limits at the problem's period, from rest to rest
+    (the first from the start velocity, which must point along the path), joined."""
+    from planner.timing import time_parameterize
+
+    arm, h = problem.arm, problem.planner.period
+    done: list[Any] = []  # one timing result per piece, labelled by ``labels``
+    labels: list[str] = []
+    pieces: list[JointTrajectory] = []
+    for k, seg in enumerate(path.segments):
+        speed, miss = _start_speed(failure, seg.waypoints) if k == 0 else (0.0, "")
+        if miss:
+            return TimedPath(False, Status.INFEASIBLE, miss, tuple(done), tuple(labels))
+        tm = time_parameterize(seg.waypoints, arm.v_max, arm.a_max, arm.j_max, period=h, locked_joint=failure.joint,
+                               start_speed=speed)
+        tms = [tm]
+        if (not tm.success or tm.trajectory is None) and seg.phase == "transfer" and speed == 0.0:
+            tms = _at_corners(seg.waypoints, arm, h, failure.joint) or tms  # a joint polyline: stop at its corners instead
+        if not all(t.success and t.trajectory is not None for t in tms):
+            why = f"time parameterization failed{'' if len(path.segments) == 1 else f' ({seg.phase})'}: {tm.reason}"
+            return TimedPath(False, Status.INFEASIBLE, why, tuple(done + [tm]), tuple(labels + [seg.phase]))
+        done += tms
+        labels += [seg.phase] * len(tms)
+        pieces += [t.trajectory.labelled(seg.phase) for t in tms if t.trajectory is not None]
+    whole = join(pieces, h)
+    whole = replace(whole, locked_joint=failure.joint, locked_angle=failure.angle)
+    total = sum(t.duration for t in done)
+    split = "" if len(done) == len(path.segments) else f" ({len(done)} pieces: a joint move stops at its corners)"
+    return TimedPath(True, Status.OK, f"{total:.3f} s over {len(path.segments)} segment(s){split}", tuple(done), tuple(labels), whole)
+
+
+#: A joint polyline turning by more than this [rad] between steps has a corner there.
+CORNER = math.radians(1.0)
+
+
+def _at_corners(W: np.ndarray, arm: Any, h: float, joint: int) -> list[Any] | None:
+    """A joint-space polyline ``W (M, 6)`` whose spline cannot be timed under the limits (sharp
+    corners): each straight piece between corners timed from rest to rest, or None."""
+    from planner.timing import time_parameterize
+
+    d = np.diff(W, axis=0)
+    n = np.linalg.norm(d, axis=1)
+    keep = np.flatnonzero(n > 0)
+    u = d[keep] / n[keep, None]
+    turn = np.arccos(np.clip(np.sum(u[1:] * u[:-1], axis=1), -1.0, 1.0))
+    cuts = [0, *(keep[1:][turn > CORNER]).tolist(), len(W) - 1]
+    out = []
+    for a, b in zip(cuts[:-1], cuts[1:]):
+        tm = time_parameterize(W[a:b + 1], arm.v_max, arm.a_max, arm.j_max, period=h, locked_joint=joint)
+        if not tm.success or tm.trajectory is None:
+            return None
+        out.append(tm)
+    return out
+
+
+def _start_speed(failure: FailureResult, W: np.ndarray) -> tuple[float, str]:
+    """The path speed ṡ [1/s] of the timing's chord-length parameter that the start velocity is,
+    or a reason when the start velocity does not point along the path."""
+    from planner.timing import JointPath
+
+    qd0 = failure.qd_start
+    if qd0 is None or not np.any(qd0):
+        return 0.0, ""
+    tangent = JointPath(W, locked_joint=failure.joint)(np.zeros(1), 1)[0]
+    speed = max(0.0, float(qd0 @ tangent) / float(tangent @ tangent)) if np.any(tangent) else 0.0
+    miss = float(np.linalg.norm(qd0 - speed * tangent))
+    if miss > 1e-6 * max(1.0, float(np.linalg.norm(qd0))):
+        return 0.0, (f"the start velocity is not along the path: it misses the path's initial joint direction by "
+                     f"{miss:.3g} rad/s (expected a multiple of it)")
+    return speed, ""
+
+
+def assemble(problem: Problem, failure: FailureResult, timed: TimedPath) -> JointTrajectory:
+    """The whole motion on one uniform grid: the prefix (nominal motion and stop) and the timed
+    path, each sample labelled with its phase, tool poses filled."""
+    assert timed.trajectory is not None
+    h = problem.planner.period
+    if failure.prefix is None:
+        whole = timed.trajectory
+    else:
+        whole = replace(join([failure.prefix, timed.trajectory], h), locked_joint=None, locked_angle=None)
+    return replace(whole, pose=problem.arm.fk(whole.q))
+
+
+def acceptance_stage(problem: Problem, record: PlanRecord) -> Verification:
+    """:func:`planner.verify.verify_plan` of the plan against its problem."""
+    return verify_plan(problem, record)

@@ -1,0 +1,135 @@
+"""Compiled (numba) building blocks shared by the IK kernels: the DH chain product and the pose
+error of one joint vector (the kernels' own FK check), the flange frame, the packed constants and
+the placement of joint angles inside their limits. Scalar code, one pose at a time; the callers
+loop over poses (serially, or in parallel from :data:`PARALLEL_MIN` poses)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from robot.core.jit import njit
+from robot.model.family import PI, TWO_PI
+
+INV_TWO_PI = 1.0 / TWO_PI
+#: Slack (rad) when testing a joint angle against its limits.
+LIMIT_TOL = 1e-12
+#: Batches at least this large run on every core (below it, thread start-up costs more than it saves).
+PARALLEL_MIN = 4096
+
+
+@njit(inline="always")
+def _mul_link(F, a, ca, sa, d, th, out):
+    """out = F · A(θ) for the standard-DH link (a, α, d): F, out (4, 4) (may not alias)."""
+    ct, st = np.cos(th), np.sin(th)
+    for i in range(4):
+        f0, f1, f2, f3 = F[i, 0], F[i, 1], F[i, 2], F[i, 3]
+        out[i, 0] = f0 * ct + f1 * st
+        out[i, 1] = -f0 * st * ca + f1 * ct * ca + f2 * sa
+        out[i, 2] = f0 * st * sa - f1 * ct * sa + f2 * ca
+        out[i, 3] = f0 * a * ct + f1 * a * st + f2 * d + f3
+
+
+@njit
+def _tool_row(P, base, tool, q, X, Y, out):
+    """``base · A1 ⋯ A6 · tool`` of one joint vector into ``out (4, 4)``; X, Y are (4, 4) scratch."""
+    X[:] = base
+    for i in range(6):
+        _mul_link(X, P[i, 0], np.cos(P[i, 1]), np.sin(P[i, 1]), P[i, 2], q[i] * P[i, 4] + P[i, 3], Y)
+        X[:] = Y
+    for r in range(4):
+        for c in range(4):
+            out[r, c] = X[r, 0] * tool[0, c] + X[r, 1] * tool[1, c] + X[r, 2] * tool[2, c] + X[r, 3] * tool[3, c]
+
+
+@njit
+def _pose_error_row(A, B, dp, dr, m):
+    """Position [m] and rotation-angle [rad] errors of transforms ``A[m], B[m]`` into dp[m], dr[m].
+
+    With R = A_Rᵀ B_R, sin θ is half the norm of R's skew part and cos θ = (tr R − 1)/2: atan2 of
+    the two keeps small angles exact (acos of the trace alone loses half the digits).
+    """
+    dx, dy, dz = A[m, 0, 3] - B[m, 0, 3], A[m, 1, 3] - B[m, 1, 3], A[m, 2, 3] - B[m, 2, 3]
+    dp[m] = np.sqrt(dx * dx + dy * dy + dz * dz)
+    tr = 0.0
+    for i in range(3):
+        tr += A[m, 0, i] * B[m, 0, i] + A[m, 1, i] * B[m, 1, i] + A[m, 2, i] * B[m, 2, i]
+    v = np.zeros(3)
+    for k in range(3):
+        i, j = (k + 1) % 3, (k + 2) % 3  # v_k = R[j, i] − R[i, j]
+        v[k] = (A[m, 0, j] * B[m, 0, i] + A[m, 1, j] * B[m, 1, i] + A[m, 2, j] * B[m, 2, i]
+                - A[m, 0, i] * B[m, 0, j] - A[m, 1, i] * B[m, 1, j] - A[m, 2, i] * B[m, 2, j])
+    dr[m] = np.arctan2(0.5 * np.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]), 0.5 * (tr - 1.0))
+
+
+@njit
+def _unpack(K):
+    """``(P, base⁻¹, tool⁻¹, offset, q_min, q_max, direction)`` of the kernel model (see
+    :func:`robot.family.pack_constants`)."""
+    return (K[0:10], K[10:26].reshape((4, 4)), K[26:42].reshape((4, 4)), K[42:48], K[48:54], K[54:60],
+            K[122:128])
+
+
+@njit
+def _unpack_fk(K):
+    """The arm's own DH table ``(6, 5)``, base and tool ``(4, 4)`` for the FK check."""
+    return K[60:90].reshape((6, 5)), K[90:106].reshape((4, 4)), K[106:122].reshape((4, 4))
+
+
+@njit
+def _confirm(K, q, T, tol, exact, scratch):
+    """``exact[k]``: FK of ``q[k]`` (the DH chain product, not the IK algebra) is within ``tol``
+    (m and rad) of ``T``. ``scratch (4, 4, 4)``."""
+    Pdh, base, tool = _unpack_fk(K)
+    dp = np.empty(1)
+    dr = np.empty(1)
+    for k in range(q.shape[0]):
+        _tool_row(Pdh, base, tool, q[k], scratch[0], scratch[1], scratch[2])
+        scratch[3] = T
+        _pose_error_row(scratch[2:3], scratch[3:4], dp, dr, 0)
+        exact[k] = dp[0] <= tol and dr[0] <= tol
+
+
+@njit
+def _flange(Binv, T, Tinv, Tk):
+    """Tk = Binv · T · Tinv for 4×4 rigid transforms."""
+    tmp = np.empty((4, 4))
+    for i in range(4):
+        for j in range(4):
+            tmp[i, j] = Binv[i, 0] * T[0, j] + Binv[i, 1] * T[1, j] + Binv[i, 2] * T[2, j] + Binv[i, 3] * T[3, j]
+    for i in range(4):
+        for j in range(4):
+            Tk[i, j] = tmp[i, 0] * Tinv[0, j] + tmp[i, 1] * Tinv[1, j] + tmp[i, 2] * Tinv[2, j] + tmp[i, 3] * Tinv[3, j]
+
+
+@njit
+def _to_limits(q, offset, sign, qmin, qmax, keep, keep_value, out, neq):
+    """User angles from DH angles ``q (k, 6)``: ``(θ − offset) · sign``, pick the representative inside the
+    limits (the wrap to [−π, π) if inside, else the lowest equivalent inside), count equivalents.
+
+    Joint ``keep`` (0-based, −1 for none) is set to ``keep_value`` exactly. ``neq (k, 6)`` is the
+    number of equivalent angles inside the limits (0: the joint cannot be placed). Returns nothing.
+    """
+    for i in range(q.shape[0]):
+        for j in range(6):
+            if j == keep:
+                out[i, j] = keep_value
+                inside = qmin[j] - LIMIT_TOL <= keep_value <= qmax[j] + LIMIT_TOL
+                neq[i, j] = 1 if inside else 0
+                continue
+            v = (q[i, j] - offset[j]) * sign[j]
+            w = v - TWO_PI * math.floor((v + PI) * INV_TWO_PI)
+            lo, hi = qmin[j] - LIMIT_TOL, qmax[j] + LIMIT_TOL
+            if lo <= w <= hi and hi - lo < 2.0 * TWO_PI:  # the common case: count the neighbours
+                out[i, j] = w
+                neq[i, j] = 1 + (w + TWO_PI <= hi) + (w - TWO_PI >= lo)
+                continue
+            k0 = math.ceil((lo - w) * INV_TWO_PI)
+            k1 = math.floor((hi - w) * INV_TWO_PI)
+            n = k1 - k0 + 1
+            neq[i, j] = max(n, 0)
+            if lo <= w <= hi or n <= 0:
+                out[i, j] = w
+            else:
+                out[i, j] = w + TWO_PI * k0

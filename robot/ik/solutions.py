@@ -1,0 +1,201 @@
+"""IK front end: joint-limit handling and result types for the 6-DOF arm.
+
+Closed forms for arms with the paper's (OPW) or the UR layout (:mod:`robot.ik_closed`,
+:mod:`robot.ik_ur`), the general 6R solver for any other arm (:mod:`robot.ik_general`: every
+solution, up to 16), behind the same calls.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from robot.core.checks import check_one_pose, check_pose_batch
+from robot.model.branch import BRANCHES, PAPER_BRANCH, Branch
+from robot.model.spatial import invert
+
+from .closed import ik6_many, ik6_pose
+from .kernels import LIMIT_TOL, TWO_PI, _to_limits
+from .numeric import LMOptions, least_squares
+
+#: Newton (LM) steps that take a near-layout arm's closed-form solution onto its own FK.
+POLISH = LMOptions(max_iter=6, tol=1e-15, lam0=1e-12)
+
+if TYPE_CHECKING:
+    from robot.model.kinematics import Kinematics
+
+__all__ = ["BRANCHES", "PAPER_BRANCH", "Branch", "IKSolutions", "IKBatch", "to_limits", "assemble", "solve", "solve_batch"]
+
+
+@dataclass(frozen=True, eq=False)
+class IKSolutions:
+    """Every IK solution of one pose.
+
+    ``q (k, 6)`` [rad] lists the solutions inside the joint limits — where a joint's range exceeds
+    360°, every equivalent angle inside it is a separate row — with ``branch[i]`` (``None`` for
+    arms solved by the general solver) and ``singular[i]``. Solutions that exist but
+    violate a limit are in ``out_of_limits (m, 6)`` (wrapped to [−π, π)) with
+    ``out_of_limits_branch``. ``method`` is the solver, as :attr:`robot.kinematics.Kinematics.ik_method`.
+    """
+
+    q: np.ndarray
+    branch: tuple[Branch | None, ...]
+    singular: np.ndarray
+    out_of_limits: np.ndarray
+    out_of_limits_branch: tuple[Branch | None, ...]
+    method: str
+
+    @property
+    def success(self) -> bool:
+        return len(self.q) > 0
+
+    @property
+    def reason(self) -> str:
+        if self.success:
+            return f"{len(self.q)} solution(s) within the joint limits"
+        if len(self.out_of_limits):
+            return f"{len(self.out_of_limits)} solution(s) exist but all violate a joint limit"
+        return "pose is outside the workspace: no IK solution"
+
+    def __len__(self) -> int:
+        return len(self.q)
+
+    def of_branch(self, branch: Branch) -> np.ndarray:
+        """The rows of ``q`` on ``branch`` ``(j, 6)``."""
+        b = Branch(*branch)
+        return self.q[[i for i, x in enumerate(self.branch) if x == b]]
+
+
+@dataclass(frozen=True, eq=False)
+class IKBatch:
+    """Vectorized IK of N poses, all 8 branches in :data:`BRANCHES` order.
+
+    ``q (N, 8, 6)`` [rad]: each joint is its wrap to [−π, π) when that is inside its limits, else
+    the lowest equivalent inside them (else the wrap). ``reachable (N, 8)``: the branch
+    exists for the pose; ``within_limits (N, 8)``; ``singular (N, 8)``. ``valid`` = both.
+    ``method`` is the solver that made them (:attr:`robot.kinematics.Kinematics.ik_method`); arms
+    without a closed form have up to 16 columns instead of 8, in no branch order.
+    """
+
+    q: np.ndarray
+    reachable: np.ndarray
+    within_limits: np.ndarray
+    singular: np.ndarray
+    method: str = "opw"
+
+    @property
+    def valid(self) -> np.ndarray:
+        return self.reachable & self.within_limits
+
+    branches = BRANCHES
+
+
+# ------------------------------------------------------------------------------------ helpers
+def to_limits(arm: "Kinematics", q_dh: np.ndarray, keep: int = -1, keep_value: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+    """User angles inside the limits from DH angles ``q_dh (..., 6)``.
+
+    Returns ``(q (..., 6), neq (..., 6))``: each joint is its wrap to [−π, π) when that is inside the
+    limits, else the lowest equivalent inside; ``neq`` counts the equivalents inside (0 = none).
+    Joint ``keep`` (0-based) is set to ``keep_value`` bit for bit.
+    """
+    flat = np.ascontiguousarray(q_dh, dtype=np.float64).reshape(-1, 6)
+    out = np.empty_like(flat)
+    neq = np.empty(flat.shape, np.int64)
+    m = arm.model.dh
+    _to_limits(flat, m.offset, m.direction, arm.q_min, arm.q_max, keep, keep_value, out, neq)
+    return out.reshape(q_dh.shape), neq.reshape(q_dh.shape)
+
+
+def expand_equivalents(q: np.ndarray, neq: np.ndarray, q_min: np.ndarray) -> list[tuple[float, ...]]:
+    """Every joint vector equal to ``q (6,)`` modulo 2π per joint inside the limits (``neq`` per joint)."""
+    if np.all(neq == 1):
+        return [tuple(q.tolist())]
+    per_joint = []
+    for v, n, lo in zip(q.tolist(), neq.tolist(), q_min.tolist(), strict=True):
+        if n == 1:
+            per_joint.append([v])
+            continue
+        low = v - TWO_PI * math.floor((v - lo + LIMIT_TOL) / TWO_PI)
+        per_joint.append([low + TWO_PI * m for m in range(n)])
+    return [tuple(c) for c in itertools.product(*per_joint)]
+
+
+def assemble(
+    arm: "Kinematics", q: np.ndarray, neq: np.ndarray, branch: list[Branch | None], singular: list[bool], method: str
+) -> IKSolutions:
+    """:class:`IKSolutions` from candidate rows ``q (k, 6)`` in user angles with their ``neq (k, 6)``."""
+    qs, br, sg, bad, bad_br = [], [], [], [], []
+    for i in range(len(q)):
+        if np.any(neq[i] == 0):
+            bad.append(q[i])
+            bad_br.append(branch[i])
+            continue
+        eq = expand_equivalents(q[i], neq[i], arm.q_min)
+        qs.extend(eq)
+        br.extend([branch[i]] * len(eq))
+        sg.extend([singular[i]] * len(eq))
+    return IKSolutions(
+        q=np.array(qs, dtype=np.float64).reshape(-1, 6), branch=tuple(br), singular=np.array(sg, dtype=bool),
+        out_of_limits=np.array(bad, dtype=np.float64).reshape(-1, 6), out_of_limits_branch=tuple(bad_br), method=method,
+    )
+
+
+_NO_ROWS = np.empty((0, 6))
+_NO_ROWS.setflags(write=False)
+
+
+# ------------------------------------------------------------------------------------ solvers
+def solve(arm: "Kinematics", T: Any) -> IKSolutions:
+    """Every IK solution of the tool pose ``T (4, 4)``: the closed form on all 8 branches for arms
+    with the OPW or UR layout; otherwise the general 6R solver (every solution, up to 16; its
+    guarantee in :mod:`robot.ik_general`)."""
+    T = check_one_pose(T)
+    method = arm.ik_method
+    if arm.beyond_reach(T) is not None:
+        return assemble(arm, _NO_ROWS, np.empty((0, 6), np.int64), [], [], method)
+    if not arm.closed_form:
+        q, neq = to_limits(arm, general_theta(arm, T))
+        return assemble(arm, q, neq, [None] * len(q), [False] * len(q), method)
+    q, idx, sing, neq, simple = ik6_pose(arm._K, T)
+    branch = tuple(BRANCHES[i] for i in idx.tolist())
+    if arm.model.deviation > 0.0 and len(q):  # a layout within rounding: onto the arm's own FK
+        q = least_squares(arm, T, q, options=POLISH)[0]
+    if simple:  # the common case, kept lean: every solution has one representative inside the limits
+        return IKSolutions(q, branch, sing, _NO_ROWS, (), method)
+    return assemble(arm, q, neq, list(branch), sing.tolist(), method)
+
+
+def general_theta(arm: "Kinematics", T: np.ndarray) -> np.ndarray:
+    """Every solution's DH angles ``(k, 6)`` of the tool pose ``T`` by the general 6R solver."""
+    return arm.general_solver.solve(arm._base_inv @ T @ invert(arm.tool)).theta
+
+
+def solve_batch(arm: "Kinematics", T: Any) -> IKBatch:
+    """Vectorized IK of ``T (N, 4, 4)`` (or one (4, 4), as N = 1).
+
+    Closed-form arms: all 8 branches, a compiled parallel loop over poses. Other arms: the general
+    solver pose by pose, up to 16 solutions a pose (``q (N, 16, 6)``, no branch order).
+    """
+    T = check_pose_batch(T)
+    if not arm.closed_form:
+        return _general_batch(arm, T)
+    q, ok, sing, inside = ik6_many(arm._K, T)
+    return IKBatch(q=q, reachable=ok, within_limits=inside, singular=sing, method=arm.ik_method)
+
+
+def _general_batch(arm: "Kinematics", T: np.ndarray) -> IKBatch:
+    N = T.shape[0]
+    q_dh = np.zeros((N, 16, 6))
+    ok = np.zeros((N, 16), bool)
+    for i in range(N):
+        if arm.beyond_reach(T[i]) is None:
+            th = general_theta(arm, T[i])
+            q_dh[i, : len(th)] = th
+            ok[i, : len(th)] = True
+    q, neq = to_limits(arm, q_dh)
+    return IKBatch(q=q, reachable=ok, within_limits=np.all(neq > 0, axis=-1) & ok, singular=np.zeros((N, 16), bool),
+                   method="general")
