@@ -211,7 +211,7 @@ def repro(case: Case) -> str:
         goal = f"arm.fk(np.array({arr(case.q_goal)}))"
     else:
         goal = f"np.array({case.T_goal.tolist()!r})"
-    return (f"python -c \"import numpy as np; from robot import Arm; from planner.pipeline import plan_line; arm = Arm.paper(); "
+    return (f"python -c \"import numpy as np; from robot import Arm; from planner.stages.pipeline import plan_line; arm = Arm.paper(); "
             f"r = plan_line(arm, {case.joint}, np.array({arr(case.q0)}), {goal}, n={N_POINTS}); "
             f"print(r.success, r.stage, r.reason)\"")
 

@@ -338,8 +338,8 @@ def aggregate_table(by_tilt: dict[float, list[Run]]) -> list[str]:
 
 def repro(c: Line, tilt_deg: float) -> str:
     arr = lambda x: "[" + ", ".join(repr(float(v)) for v in x) + "]"
-    return (f"python -c \"import math, numpy as np; from robot import Arm; from planner.line import cartesian_line; "
-            f"from planner.trajopt import optimize_line; arm = Arm.paper(); "
+    return (f"python -c \"import math, numpy as np; from robot import Arm; from planner.paths.line import cartesian_line; "
+            f"from planner.paths.trajopt import optimize_line; arm = Arm.paper(); "
             f"L = cartesian_line(arm, {c.joint}, np.array({arr(c.q0)}), np.array({c.T_goal.tolist()!r}), n={N_POINTS}); "
             f"r = optimize_line(arm, {c.joint}, L, axis='{AXIS}', tilt=math.radians({tilt_deg!r})); print(r.status, r.reason)\"")
 

@@ -1,5 +1,6 @@
-"""The code's shape: robot layered bottom-up and never importing planner, planner's acceptance apart
-from the code it checks, no process-wide tricks, ruff and mypy clean, modules and functions small."""
+"""The code's shape: the layers of pyproject.toml's import-linter contracts hold, no import cycle, no
+module reads another package's underscore names, no process-wide tricks, no dead code, ruff and mypy
+clean, modules and functions small, folders that say what they do."""
 
 from __future__ import annotations
 
@@ -10,102 +11,149 @@ import subprocess
 import sys
 from pathlib import Path
 
+import networkx as nx
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
-
-#: robot's layers, bottom-up: a module may import only modules of lower layers.
-ROBOT_LAYERS = [
-    ["errors", "jit"],
-    ["checks"],
-    ["spatial", "segments"],
-    ["dh", "branch", "shapes", "urdf"],
-    ["geometry", "ik_general_eqs"],
-    ["family", "ik_general"],
-    ["kinematics"],
-    ["kernels", "workspace", "collision", "bodies"],
-    ["ik_ur", "arm_collision"],
-    ["ik_closed"],
-    ["ik_locked", "ik_numeric"],
-    ["ik"],
-    ["gamma"],
-    ["gamma_virtual"],
-    ["locked"],
-    ["arm"],
-    ["__init__"],
-]
-#: planner modules that acceptance must never import (verify checks what they make).
-MAKERS = {"pipeline", "paths", "line", "trajopt", "grasp", "timing", "result", "summary", "cli", "outputs", "io"}
+PACKAGES = ("robot", "planner")
+MAX_MODULE_LINES, MAX_FUNCTION_LINES = 600, 80
 
 
-def _imports(path: Path, package: str) -> set[tuple[str, str]]:
-    """Every (package, module) imported anywhere in the file (module level, in functions, under TYPE_CHECKING)."""
-    out: set[tuple[str, str]] = set()
-    for node in ast.walk(ast.parse(path.read_text())):
-        if isinstance(node, ast.ImportFrom):
-            if node.level:  # relative: within the package
-                base = (node.module or "").split(".")[0]
-                if base:
-                    out.add((package, base))
-                else:
-                    out.update((package, a.name) for a in node.names)
-            elif node.module:
-                parts = node.module.split(".")
-                out.add((parts[0], parts[1] if len(parts) > 1 else ""))
-        elif isinstance(node, ast.Import):
-            for a in node.names:
-                parts = a.name.split(".")
-                out.add((parts[0], parts[1] if len(parts) > 1 else ""))
+def _modules() -> dict[str, Path]:
+    """Every module of the project by its dotted name (a package by its own name)."""
+    out = {}
+    for pkg in PACKAGES:
+        for f in (ROOT / pkg).rglob("*.py"):
+            parts = list(f.relative_to(ROOT).with_suffix("").parts)
+            out[".".join(parts[:-1] if parts[-1] == "__init__" else parts)] = f
     return out
 
 
-def test_robot_never_imports_planner():
-    for f in (ROOT / "robot").glob("*.py"):
-        assert not any(pkg == "planner" for pkg, _ in _imports(f, "robot")), f.name
+def _type_checking_lines(tree: ast.AST) -> set[int]:
+    """Line numbers inside ``if TYPE_CHECKING:`` blocks (their imports make no runtime edge)."""
+    lines: set[int] = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.If) and "TYPE_CHECKING" in ast.unparse(node.test):
+            for sub in node.body:
+                lines.update(range(sub.lineno, (sub.end_lineno or sub.lineno) + 1))
+    return lines
 
 
-def test_robot_modules_import_only_modules_below_them():
-    rank = {m: i for i, layer in enumerate(ROBOT_LAYERS) for m in layer}
-    files = {f.stem: f for f in (ROOT / "robot").glob("*.py")}
-    assert set(files) == set(rank), f"every robot module has a layer: {sorted(set(files) ^ set(rank))}"
-    for name, f in files.items():
-        for pkg, mod in _imports(f, "robot"):
-            if pkg == "robot" and mod:
-                assert rank[mod] < rank[name], f"robot.{name} (layer {rank[name]}) imports robot.{mod} (layer {rank[mod]})"
+def _imported(name: str, path: Path, modules: dict[str, Path]) -> set[str]:
+    """The project modules that module ``name`` imports at run time (module level or in functions)."""
+    tree = ast.parse(path.read_text())
+    skip, out = _type_checking_lines(tree), set()
+    package = name if path.name == "__init__.py" else name.rpartition(".")[0]
+    for node in ast.walk(tree):
+        if getattr(node, "lineno", None) in skip:
+            continue
+        if isinstance(node, ast.Import):
+            out.update(a.name for a in node.names if a.name in modules)
+        elif isinstance(node, ast.ImportFrom):
+            base = node.module or ""
+            if node.level:
+                up = package.split(".")[: len(package.split(".")) - (node.level - 1)]
+                base = ".".join(up + ([base] if base else []))
+            if base in modules:
+                out.add(base)
+            out.update(f"{base}.{a.name}" for a in node.names if f"{base}.{a.name}" in modules)
+    return out - {name}
 
 
-def test_acceptance_does_not_import_what_it_checks():
-    for name in ("verify", "sample_checks"):
-        imported = {mod for pkg, mod in _imports(ROOT / "planner" / f"{name}.py", "planner") if pkg == "planner"}
-        assert not imported & MAKERS, f"planner.{name} imports {sorted(imported & MAKERS)}"
+def test_import_linter_contracts_hold():
+    """robot below planner; robot's and planner's layers; acceptance apart from the code it checks."""
+    exe = Path(sys.executable).with_name("lint-imports")
+    if not exe.exists() and shutil.which("lint-imports") is None:
+        pytest.skip("import-linter is not installed (pip install -e '.[test]')")
+    p = subprocess.run([str(exe) if exe.exists() else "lint-imports"], cwd=ROOT, capture_output=True, text=True, timeout=300)
+    assert p.returncode == 0, p.stdout[-6000:] + p.stderr[-2000:]
+    assert "BROKEN" not in p.stdout and " kept" in p.stdout
+
+
+def test_no_import_cycle():
+    """No two modules import each other, directly or through others (imports under TYPE_CHECKING aside)."""
+    modules = _modules()
+    graph = nx.DiGraph()
+    graph.add_nodes_from(modules)
+    for name, path in modules.items():
+        graph.add_edges_from((name, dep) for dep in _imported(name, path, modules))
+    cycles = [sorted(c) for c in nx.strongly_connected_components(graph) if len(c) > 1]
+    assert not cycles, f"import cycles: {cycles}"
+
+
+def test_the_graph_sees_function_level_imports():
+    """The cycle test would miss nothing it should catch: a function-level import is an edge."""
+    modules = _modules()
+    assert "robot.model.urdf" in _imported("robot.model.kinematics", modules["robot.model.kinematics"], modules)
+
+
+_PRIVATE_ATTR = re.compile(r"\._K\b|_base_inv|\b(arm|locked|kin|model|chain|scene)\._[a-zA-Z]")
+
+
+def test_no_module_reads_another_packages_underscore_names():
+    """``from other.package.module import _name`` and ``arm._K``-style reads never cross a package border."""
+    bad = []
+    for name, path in _modules().items():
+        package = name if path.name == "__init__.py" else name.rpartition(".")[0]
+        tree = ast.parse(path.read_text())
+        for node in ast.walk(tree):
+            if isinstance(node, ast.ImportFrom) and not node.level and node.module and node.module.split(".")[0] in PACKAGES:
+                source_pkg = node.module if node.module in _packages() else node.module.rpartition(".")[0]
+                private = [a.name for a in node.names if a.name.startswith("_") and a.name != "__version__"]
+                if private and source_pkg != package:
+                    bad.append(f"{name} imports {private} from {node.module}")
+        for n, line in enumerate(path.read_text().splitlines(), 1):
+            if name.startswith("planner") and _PRIVATE_ATTR.search(line) and "self._" not in line:
+                bad.append(f"{path.relative_to(ROOT)}:{n}: {line.strip()}")
+    assert not bad, "\n".join(bad)
+
+
+def _packages() -> set[str]:
+    return {n for n, p in _modules().items() if p.name == "__init__.py"}
+
+
+def test_every_folder_has_a_face_that_says_its_job():
+    """Each package's ``__init__`` has a docstring and hands on its public names (``__all__``)."""
+    for name in _packages():
+        tree = ast.parse(_modules()[name].read_text())
+        assert ast.get_docstring(tree), f"{name}/__init__.py says nothing of its job"
+        if name.count(".") and name not in ("planner.output.plots",):
+            assert any(isinstance(n, ast.Assign) and any(getattr(t, "id", "") == "__all__" for t in n.targets)
+                       for n in tree.body), f"{name}/__init__.py hands on no names (__all__)"
+        for public in getattr(__import__(name, fromlist=["__all__"]), "__all__", []):
+            assert getattr(__import__(name, fromlist=[public]), public) is not None, f"{name}.{public}"
 
 
 def test_no_process_wide_tricks():
     pattern = re.compile(r"sys\.modules\[|os\._exit|os\.fork\b|lru_cache|functools\.cache\b")
-    for pkg in ("robot", "planner"):
-        for f in (ROOT / pkg).rglob("*.py"):
-            for n, line in enumerate(f.read_text().splitlines(), 1):
-                assert not pattern.search(line), f"{f.relative_to(ROOT)}:{n}: {line.strip()}"
+    for f in _modules().values():
+        for n, line in enumerate(f.read_text().splitlines(), 1):
+            assert not pattern.search(line), f"{f.relative_to(ROOT)}:{n}: {line.strip()}"
+
+
+def _sizes() -> tuple[tuple[str, int], tuple[str, int]]:
+    """The largest module [lines] and the longest function [lines] of robot/ and planner/."""
+    worst_mod, worst_fn = ("", 0), ("", 0)
+    for f in _modules().values():
+        src = f.read_text()
+        worst_mod = max(worst_mod, (str(f.relative_to(ROOT)), len(src.splitlines())), key=lambda x: x[1])
+        for node in ast.walk(ast.parse(src)):
+            if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                length = (node.end_lineno or node.lineno) - node.lineno + 1
+                worst_fn = max(worst_fn, (f"{f.relative_to(ROOT)}:{node.name}", length), key=lambda x: x[1])
+    return worst_mod, worst_fn
 
 
 def test_no_module_over_600_lines_and_no_function_over_80():
-    worst_mod, worst_fn = ("", 0), ("", 0)
-    for pkg in ("robot", "planner"):
-        for f in (ROOT / pkg).rglob("*.py"):
-            src = f.read_text()
-            n = len(src.splitlines())
-            worst_mod = max(worst_mod, (str(f.relative_to(ROOT)), n), key=lambda x: x[1])
-            for node in ast.walk(ast.parse(src)):
-                if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
-                    length = node.end_lineno - node.lineno + 1
-                    worst_fn = max(worst_fn, (f"{f.relative_to(ROOT)}:{node.name}", length), key=lambda x: x[1])
-    assert worst_mod[1] <= 620, worst_mod
-    assert worst_fn[1] <= 85, worst_fn
+    worst_mod, worst_fn = _sizes()
+    print(f"largest module {worst_mod}, longest function {worst_fn}")
+    assert worst_mod[1] <= MAX_MODULE_LINES, worst_mod
+    assert worst_fn[1] <= MAX_FUNCTION_LINES, worst_fn
 
 
 def test_the_documents_never_point_outside_the_repository():
     outside = "/".join(("..", "shared"))  # the development notes' folder, which a clone does not have
-    for f in [ROOT / "README.md", *ROOT.glob("docs/*.md"), *ROOT.glob("robot/*.py"), *ROOT.glob("planner/**/*.py"),
+    for f in [ROOT / "README.md", *ROOT.glob("docs/*.md"), *ROOT.glob("robot/**/*.py"), *ROOT.glob("planner/**/*.py"),
               *ROOT.glob("tests/*.py"), *ROOT.glob("examples/*.py"), *ROOT.glob("problems/*.toml")]:
         assert outside not in f.read_text(), f
 
@@ -114,6 +162,13 @@ def _tool(name: str) -> list[str]:
     if shutil.which(name) is None and subprocess.run([sys.executable, "-m", name, "--version"], capture_output=True).returncode:
         pytest.skip(f"{name} is not installed (pip install -e '.[test]')")
     return [sys.executable, "-m", name]
+
+
+def test_no_dead_code():
+    """vulture at 80% confidence finds nothing in robot/ and planner/ (survivors would be whitelisted with why)."""
+    p = subprocess.run([*_tool("vulture"), "robot", "planner", "--min-confidence", "80"], cwd=ROOT,
+                       capture_output=True, text=True, timeout=300)
+    assert p.returncode == 0, p.stdout[-4000:] + p.stderr[-2000:]
 
 
 def test_ruff_is_clean():

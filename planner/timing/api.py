@@ -11,8 +11,8 @@ from planner.core.trajectory import DEFAULT_PERIOD
 from robot.core.checks import check_array, check_joint_number, check_scalar
 from robot.core.errors import InputError
 
-from .core import _Setup
-from .driver import _Planner
+from .core import Setup
+from .driver import TimingPlanner
 from .options import TimingOptions, TimingResult
 from .path import JointPath
 
@@ -56,5 +56,5 @@ def time_parameterize(
     path = JointPath(W, locked_joint)
     free = list(path.free)
     n_grid = opts.gridpoints or int(min(150, max(50, len(path.knots))))
-    st = _Setup(path, lims[0][free], lims[1][free], lims[2][free], h, v0, opts, n_grid)
-    return _Planner(st, wall0).run()
+    st = Setup(path, lims[0][free], lims[1][free], lims[2][free], h, v0, opts, n_grid)
+    return TimingPlanner(st, wall0).run()

@@ -1,4 +1,4 @@
-"""What every scheme shares: the problem of one call (:class:`_Setup`), a candidate profile and its
+"""What every scheme shares: the problem of one call (:class:`Setup`), a candidate profile and its
 check against the limits, and the internal failure that becomes a ``TimingResult``."""
 
 from __future__ import annotations
@@ -8,13 +8,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .options import TimingOptions
+from .options import TimingOptions, TimingStatus
 from .path import JointPath
-from .profiles import Side, _Profile
+from .profiles import Profile, Side
 
 
 @dataclass
-class _Setup:
+class Setup:
     """One call's problem: the ``path``, the free joints' limits ``v, a, j`` ``(nf,)`` [rad/s,
     rad/s², rad/s³], the period ``h`` [s], the start speed ``v0`` [rad/s] along s, the options and
     TOPP-RA's stage count ``n_grid``."""
@@ -29,16 +29,16 @@ class _Setup:
     n_grid: int
 
 
-class _Failure(Exception):
+class SchemeFailure(Exception):
     """A scheme (or the whole call) cannot go on: ``status`` and ``reason`` for the result."""
 
-    def __init__(self, status: str, reason: str) -> None:
+    def __init__(self, status: TimingStatus, reason: str) -> None:
         super().__init__(reason)
         self.status, self.reason = status, reason
 
 
 @dataclass
-class _Check:
+class ProfileCheck:
     """What the check measured on a profile. Limits: max |value|/limit per order (``rv, ra, rj``)
     over samples, difference quotients and both sides of every switch instant. Resolution:
     ``cv, ca``, the trapezoid inconsistencies of the samples (max ``|Δq/h − (q̇_k + q̇_{k+1})/2|``
@@ -85,13 +85,13 @@ class _Check:
 
 
 @dataclass
-class _Candidate:
+class Candidate:
     """A scheme's profile with its check; ``window`` [s] (the averaging window, 0 for Ruckig) and
     ``scale`` (the time-scaling factor k, 1 when unused)."""
 
     name: str
-    profile: _Profile
-    check: _Check
+    profile: Profile
+    check: ProfileCheck
     window: float = 0.0
     scale: float = 1.0
 
@@ -101,12 +101,12 @@ class _Candidate:
         return self.profile.end
 
 
-def sample_times(st: _Setup, prof: _Profile) -> np.ndarray:
+def sample_times(st: Setup, prof: Profile) -> np.ndarray:
     """The output samples' times ``k·h`` [s]: up to the first at or after the profile's end.
-    Raises :class:`_Failure` ("too_long") rather than allocate more than ``options.max_samples``."""
+    Raises :class:`SchemeFailure` ("too_long") rather than allocate more than ``options.max_samples``."""
     K = math.ceil(prof.end / st.h - 1e-9) if math.isfinite(prof.end) else math.inf
     if not K + 1 <= st.opts.max_samples:
-        raise _Failure("too_long", f"a candidate profile lasts {prof.end:.4g} s: more than {st.opts.max_samples:,} samples "
+        raise SchemeFailure(TimingStatus.TOO_LONG, f"a candidate profile lasts {prof.end:.4g} s: more than {st.opts.max_samples:,} samples "
                        f"at the period {st.h:g} s")
     return np.arange(K + 1) * st.h
 
@@ -118,7 +118,7 @@ _CHUNK = 1 << 15
 class _Maxima:
     """Running maxima of :func:`check_profile` over the points it evaluates."""
 
-    def __init__(self, st: _Setup, want_tau: bool) -> None:
+    def __init__(self, st: Setup, want_tau: bool) -> None:
         self.st, self.want_tau = st, want_tau
         self.rv = self.ra = self.rj = 0.0
         self.sdd = self.sddd = 0.0
@@ -126,7 +126,7 @@ class _Maxima:
         self.room_ok = True
         self.ev = self.ea = self.peak_qd = self.peak_qdd = 0.0
 
-    def points(self, prof: _Profile, t: np.ndarray, side: Side = "right") -> tuple[np.ndarray, ...]:
+    def points(self, prof: Profile, t: np.ndarray, side: Side = "right") -> tuple[np.ndarray, ...]:
         """Limits (and the window fit's figures) at ``t``; returns ``(q, q̇, q̈)`` of the free joints."""
         st = self.st
         s, sd, sdd, sddd = prof.eval(t, side)
@@ -150,7 +150,7 @@ class _Maxima:
                 self.need_tau = max(self.need_tau, float(np.max(np.abs(p1 * (sddd * tau)[:, None]) / room)))
         return p, qd, qdd
 
-    def samples(self, prof: _Profile, t: np.ndarray, extra: np.ndarray) -> None:
+    def samples(self, prof: Profile, t: np.ndarray, extra: np.ndarray) -> None:
         """Limits at consecutive samples ``t`` (and at the ``extra`` instants, evaluated with them in
         one pass), on the samples' difference quotients, and their consistency."""
         st, h = self.st, self.st.h
@@ -167,7 +167,7 @@ class _Maxima:
         self.ev = max(self.ev, float(np.max(np.abs(dq - 0.5 * (qd[1:] + qd[:-1])))))
         self.ea = max(self.ea, float(np.max(np.abs(dqd - 0.5 * (qdd[1:] + qdd[:-1])))))
 
-    def result(self, prof: _Profile) -> _Check:
+    def result(self, prof: Profile) -> ProfileCheck:
         """The figures, with the time scaling the resolution rules still ask for."""
         o, h = self.st.opts, self.st.h
         cv = self.ev / self.peak_qd if self.peak_qd > 0 else 0.0
@@ -176,11 +176,11 @@ class _Maxima:
         need = [o.min_motion_periods * h / prof.end if prof.end > 0 else math.inf,
                 o.min_ramp_periods * h / ramp, ca / o.max_acceleration_inconsistency,
                 math.sqrt(cv / o.max_velocity_inconsistency)]
-        return _Check(self.rv, self.ra, self.rj, self.need_tau if self.room_ok else 0.0, self.jerk_blocked,
+        return ProfileCheck(self.rv, self.ra, self.rj, self.need_tau if self.room_ok else 0.0, self.jerk_blocked,
                       cv, ca, prof.end, ramp, max(1.0, *need))
 
 
-def check_profile(st: _Setup, prof: _Profile, want_tau: bool = False) -> _Check:
+def check_profile(st: Setup, prof: Profile, want_tau: bool = False) -> ProfileCheck:
     """Every limit on exact values of ``s(t)``: at the output samples, on both sides of every switch
     instant, and the difference quotients of consecutive samples; and the resolution of the samples
     (``options.min_motion_periods``, ``min_ramp_periods``, ``max_*_inconsistency``). ``want_tau``:

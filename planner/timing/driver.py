@@ -12,10 +12,10 @@ import numpy as np
 from planner.core.trajectory import JointTrajectory
 
 from .bounds import duration_lower_bound, min_samples_for
-from .core import _Candidate, _Failure, _Setup, check_profile, sample_times
+from .core import Candidate, SchemeFailure, Setup, check_profile, sample_times
 from .options import TimingResult, TimingStatus
 from .otg import p2p_duration, ruckig_scheme
-from .profiles import _Reference, _Scaled
+from .profiles import ReferenceProfile, ScaledProfile
 
 if TYPE_CHECKING:
     from .topp import ToppraRunner
@@ -27,14 +27,14 @@ if TYPE_CHECKING:
 _TOPP_SLACK = 0.1
 
 
-class _Planner:
-    """One call of :func:`time_parameterize` on a validated :class:`_Setup`; ``wall0`` is
+class TimingPlanner:
+    """One call of :func:`time_parameterize` on a validated :class:`Setup`; ``wall0`` is
     ``time.perf_counter()`` at the call's start."""
 
-    def __init__(self, st: _Setup, wall0: float) -> None:
+    def __init__(self, st: Setup, wall0: float) -> None:
         self.st, self.wall0 = st, wall0
         self.topp: ToppraRunner | None = None
-        self.lb_ref: _Reference | None = None
+        self.lb_ref: ReferenceProfile | None = None
         self.statuses: list[str] = []       # the status of every scheme that failed outright
 
     @property
@@ -50,7 +50,7 @@ class _Planner:
             return self._zero_length()
         bad_start = self._start_state_error()
         if bad_start:
-            return self._fail("infeasible_start", bad_start)
+            return self._fail(TimingStatus.INFEASIBLE_START, bad_start)
         t_est, why = duration_lower_bound(st.path, st.v, st.a, st.j, st.v0)
         over = self._over_cap(t_est, why)          # before any solver: the cheap bound
         if over is not None:
@@ -59,7 +59,7 @@ class _Planner:
         self.topp = ToppraRunner(st)
         try:
             self.lb_ref = self.topp(0.0, 1.0, 1.0)
-        except _Failure as f:
+        except SchemeFailure as f:
             return self._fail(f.status, f.reason)
         t_topp = self.lb_ref.duration
         over = self._over_cap(t_topp / (1 + _TOPP_SLACK), f"TOPP-RA's {t_topp:.4g} s less {100 * _TOPP_SLACK:g} % for its "
@@ -73,9 +73,9 @@ class _Planner:
         passed, notes = self._candidates()
         if not passed:
             why = "; ".join(notes) or "no scheme ran"
-            status = "infeasible_start" if st.v0 > 0 else "not_converged"
-            if self.statuses and all(x == "too_long" for x in self.statuses):
-                status = "too_long"
+            status = TimingStatus.INFEASIBLE_START if st.v0 > 0 else TimingStatus.NOT_CONVERGED
+            if self.statuses and all(x == TimingStatus.TOO_LONG for x in self.statuses):
+                status = TimingStatus.TOO_LONG
             return self._fail(status, f"no jerk-limited profile met every limit ({why})", t_topp, t_p2p)
         best = min(passed, key=lambda c: c.duration)
         over = self._over_cap(best.duration, f"the shortest jerk-limited profile, {best.name}", t_topp, t_p2p)
@@ -91,7 +91,7 @@ class _Planner:
         cap = st.opts.max_samples
         if math.isnan(duration) or min_samples_for(duration, st.h) <= cap:
             return None
-        return self._fail("too_long", f"the motion takes at least {duration:.4g} s ({what}): more than {cap} samples "
+        return self._fail(TimingStatus.TOO_LONG, f"the motion takes at least {duration:.4g} s ({what}): more than {cap} samples "
                           f"at the period {st.h:g} s", t_topp, t_p2p)
 
     def _start_state_error(self) -> str:
@@ -108,17 +108,17 @@ class _Planner:
                         f"{what} limit {lim[k]:.6g}")
         return ""
 
-    def _candidates(self) -> tuple[list[_Candidate], list[str]]:
+    def _candidates(self) -> tuple[list[Candidate], list[str]]:
         """Every scheme in order: the candidates that passed, and a note for each that did not."""
         tol = self.st.opts.limit_tol
-        passed: list[_Candidate] = []
+        passed: list[Candidate] = []
         notes: list[str] = []
         for name in self.st.opts.schemes:
             if name == "filtered" and passed:
                 continue                          # the fallback
             try:
                 c = self._scheme(name)
-            except _Failure as f:
+            except SchemeFailure as f:
                 notes.append(f"{name}: {f.reason}")
                 self.statuses.append(f.status)
                 continue
@@ -130,7 +130,7 @@ class _Planner:
                 notes.append(f"{name}: {c.check.describe()}")
         return passed, notes
 
-    def _scheme(self, name: str) -> _Candidate | None:
+    def _scheme(self, name: str) -> Candidate | None:
         """One candidate, repaired if it breaks a limit or does not resolve the motion: by time
         scaling when it starts at rest; with a start speed (which scaling would change) by
         re-solving, with a wider margin or longer ramps."""
@@ -139,7 +139,7 @@ class _Planner:
         st = self.st
         assert self.lb_ref is not None and self.topp is not None
         if name == "ruckig":
-            c: _Candidate | None = ruckig_scheme(st)
+            c: Candidate | None = ruckig_scheme(st)
         elif name == "filtered":
             c = filtered_scheme(st, self.lb_ref, self.topp)
         else:
@@ -155,7 +155,7 @@ class _Planner:
         """Repairs may stretch ``s(t/k)``: from rest only, and when the options allow it."""
         return self.st.v0 == 0 and self.st.opts.time_scaling
 
-    def _re_solve(self, c: _Candidate | None) -> _Candidate | None:
+    def _re_solve(self, c: Candidate | None) -> Candidate | None:
         """The LP's candidate (``c`` None: the first solve), re-solved up to
         ``options.max_refinements`` times while it misses: a wider margin for a limit, longer ramps
         (the window τ times the stretch the check asks for) for the resolution."""
@@ -177,7 +177,7 @@ class _Planner:
             c = lp_scheme(st, self.lb_ref, margin, tau_min)
         return c
 
-    def _re_solve_ruckig(self, c: _Candidate | None) -> _Candidate | None:
+    def _re_solve_ruckig(self, c: Candidate | None) -> Candidate | None:
         """The Ruckig candidate re-solved with its path acceleration and jerk lowered by k², k³
         while it does not resolve the motion (its limits hold by construction)."""
         k = 1.0
@@ -190,33 +190,33 @@ class _Planner:
 
     # ------------------------------------------------------------------------------ the repairs
     @staticmethod
-    def _scale_guess(c: _Candidate) -> float:
+    def _scale_guess(c: Candidate) -> float:
         """The factor k to try next: limits scale exactly (v/k, a/k², j/k³); the resolution
         figures about as the check says, with 2 % to spare against the samples' alignment."""
         chk = c.check
         k = max(1.0, chk.rv, math.sqrt(max(chk.ra, 0.0)), float(max(chk.rj, 0.0) ** (1 / 3)))
         return k if chk.resolved else max(k, chk.stretch * 1.02)
 
-    def _time_scale(self, c: _Candidate) -> _Candidate:
+    def _time_scale(self, c: Candidate) -> Candidate:
         """``s(t/k)`` with the smallest k found (from rest only) at which every limit holds and the
         samples resolve the motion."""
         st = self.st
         tol = st.opts.limit_tol
         k = self._scale_guess(c) * (1 + 1e-9)
-        prof = c.profile.base if isinstance(c.profile, _Scaled) else c.profile
+        prof = c.profile.base if isinstance(c.profile, ScaledProfile) else c.profile
         for _ in range(50):
             if min_samples_for(prof.end * k, st.h) > st.opts.max_samples:
-                raise _Failure("too_long", f"stretched {k:.4g} times it would take {prof.end * k:.4g} s, more than "
+                raise SchemeFailure(TimingStatus.TOO_LONG, f"stretched {k:.4g} times it would take {prof.end * k:.4g} s, more than "
                                f"{st.opts.max_samples} samples at the period {st.h:g} s")
-            sp = _Scaled(prof, k)
-            cand = _Candidate(c.name + "+scaled", sp, check_profile(st, sp), window=c.window, scale=k)
+            sp = ScaledProfile(prof, k)
+            cand = Candidate(c.name + "+scaled", sp, check_profile(st, sp), window=c.window, scale=k)
             if cand.check.ok(tol):
                 return cand
             k *= self._scale_guess(cand) * (1 + 1e-6)
-        raise _Failure("not_converged", "time scaling did not converge")   # pragma: no cover - defensive
+        raise SchemeFailure(TimingStatus.NOT_CONVERGED, "time scaling did not converge")   # pragma: no cover - defensive
 
     # ------------------------------------------------------------------------------- the results
-    def _fail(self, status: str, reason: str, t_topp: float = math.nan, t_p2p: float = math.nan) -> TimingResult:
+    def _fail(self, status: TimingStatus, reason: str, t_topp: float = math.nan, t_p2p: float = math.nan) -> TimingResult:
         """A failed result with the lower bounds [s] known so far."""
         lb = max(t_topp, t_p2p) if math.isfinite(t_topp) and math.isfinite(t_p2p) else math.nan
         return TimingResult(False, TimingStatus(status), reason, None, toppra_duration=t_topp, ruckig_p2p_duration=t_p2p,
@@ -227,7 +227,7 @@ class _Planner:
         """The waypoints are one point: one sample at rest (a failure with a start speed)."""
         st = self.st
         if st.v0 > 0:
-            return self._fail("zero_length", f"the path has zero length: it cannot start at {st.v0:g} rad/s")
+            return self._fail(TimingStatus.ZERO_LENGTH, f"the path has zero length: it cannot start at {st.v0:g} rad/s")
         z = np.zeros((1, 6))
         q = st.path.first[None].copy()
         traj = JointTrajectory(np.zeros(1), q, z.copy(), z.copy(), z.copy(), st.path.locked_joint,
@@ -236,7 +236,7 @@ class _Planner:
                             0.0, 1.0, 0.0, 0.0, 0.0, 0.0, "none", path=st.path,
                             wall_time=time.perf_counter() - self.wall0)
 
-    def _result(self, c: _Candidate, t_topp: float, t_p2p: float, note: str, cands: dict[str, float]) -> TimingResult:
+    def _result(self, c: Candidate, t_topp: float, t_p2p: float, note: str, cands: dict[str, float]) -> TimingResult:
         """The success: ``c`` sampled, with its figures against the lower bounds ``t_topp, t_p2p`` [s]."""
         st = self.st
         traj = _sample(st, c)
@@ -267,7 +267,7 @@ def trapezoid_inconsistency(x: np.ndarray, dx: np.ndarray, h: float) -> float:
     return float(np.max(np.abs(np.diff(x, axis=0) / h - 0.5 * (dx[1:] + dx[:-1])))) / peak
 
 
-def _sample(st: _Setup, c: _Candidate) -> JointTrajectory:
+def _sample(st: Setup, c: Candidate) -> JointTrajectory:
     """The candidate sampled at the period: ``q = p(s(t))`` and its exact derivatives; the first
     sample is the first waypoint and every sample from the end of the motion on the last one,
     bit for bit; the locked column is the waypoints' value with zero derivatives."""

@@ -7,14 +7,14 @@ from collections.abc import Callable
 
 import numpy as np
 
-from .core import _Candidate, _Check, _Setup, check_profile
-from .profiles import _Filtered, _Reference
+from .core import Candidate, ProfileCheck, Setup, check_profile
+from .profiles import FilteredProfile, ReferenceProfile
 
 #: TOPP-RA from ``s_start`` [rad] with limits scaled by ``(av, aa)``: the adapter's runner.
-ToppFn = Callable[[float, float, float], _Reference]
+ToppFn = Callable[[float, float, float], ReferenceProfile]
 
 
-def filtered_scheme(st: _Setup, lb_ref: _Reference, topp: ToppFn) -> _Candidate | None:
+def filtered_scheme(st: Setup, lb_ref: ReferenceProfile, topp: ToppFn) -> Candidate | None:
     """TOPP-RA's profile ``lb_ref`` averaged over the smallest window that meets the jerk limits;
     where averaging breaks a velocity or acceleration limit (not repairable by scaling, i.e. with a
     start speed) TOPP-RA is re-run by ``topp`` with proportionally lower limits, and where the
@@ -25,9 +25,9 @@ def filtered_scheme(st: _Setup, lb_ref: _Reference, topp: ToppFn) -> _Candidate 
     if v0 > 0:     # the run-up s_0 = v0·τ/2 needs τ first: estimate it on a profile without run-up
         _, _, tau = fit_window(st, lb_ref, tau, free=True)
         tau *= 1.05
-    ref: _Reference | None = None
+    ref: ReferenceProfile | None = None
     key: tuple[float, float, float] | None = None
-    last: _Candidate | None = None
+    last: Candidate | None = None
     for _ in range(st.opts.max_refinements):
         s_start = v0 * tau / 2
         if key != (av, aa, s_start):
@@ -41,7 +41,7 @@ def filtered_scheme(st: _Setup, lb_ref: _Reference, topp: ToppFn) -> _Candidate 
         if v0 > 0 and tau_fit > tau * (1 + 1e-12):
             tau = tau_fit * 1.02              # the run-up depends on the window: re-run TOPP-RA
             continue
-        last = _Candidate("filtered", fil, chk, window=fil.tau)
+        last = Candidate("filtered", fil, chk, window=fil.tau)
         if chk.ok(tol):
             return last
         if v0 == 0 and st.opts.time_scaling:
@@ -55,13 +55,13 @@ def filtered_scheme(st: _Setup, lb_ref: _Reference, topp: ToppFn) -> _Candidate 
     return last
 
 
-def fit_window(st: _Setup, ref: _Reference, tau: float, free: bool = True) -> tuple[_Filtered | None, _Check, float]:
+def fit_window(st: Setup, ref: ReferenceProfile, tau: float, free: bool = True) -> tuple[FilteredProfile | None, ProfileCheck, float]:
     """The smallest window [s] (fixed point, from below ``tau``) at which every jerk sample holds:
     ``(profile or None when the jerk fails whatever the window, its check, the window)``. When not
     ``free`` (a start speed: the run-up was planned for ``tau``) returns the window it needs."""
     tol = st.opts.limit_tol
     L = st.path.length
-    fil = _Filtered(ref, tau, st.v0, L)
+    fil = FilteredProfile(ref, tau, st.v0, L)
     chk = check_profile(st, fil, want_tau=True)
     for _ in range(12):
         if chk.need_tau == 0.0 and chk.jerk_blocked >= 1.0:
@@ -73,6 +73,6 @@ def fit_window(st: _Setup, ref: _Reference, tau: float, free: bool = True) -> tu
         if chk.need_tau <= tau * (1 + 1e-9):
             return fil, chk, tau              # not the window's fault: the caller repairs it
         tau = chk.need_tau
-        fil = _Filtered(ref, tau, st.v0, L)
+        fil = FilteredProfile(ref, tau, st.v0, L)
         chk = check_profile(st, fil, want_tau=True)
     return fil, chk, tau

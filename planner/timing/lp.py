@@ -3,7 +3,7 @@ gridpoints ``s_i`` that a jerk-limited guess passes every τ seconds.
 
 The LP's reference has constant ``s̈ = u_i = (x_{i+1} − x_i) / (2 D_i)`` on every interval
 ``D_i = s_{i+1} − s_i`` and every interval lasts at least τ; its moving average over τ (a
-:class:`_Filtered`) turns each jump of ``u`` into exactly one ramp of jerk ``Δu/τ``. Rows: the
+:class:`FilteredProfile`) turns each jump of ``u`` into exactly one ramp of jerk ``Δu/τ``. Rows: the
 velocity limits and TOPP-RA's profile (as bounds on x), the acceleration limits at both ends of
 every interval, the jerk of every ramp including the coupling ``ṡ(3p''s̈ + p'''ṡ²)`` (ṡ replaced by
 its TOPP-RA bound, so conservative), every interval at least τ long (tangents of √x, conservative).
@@ -18,8 +18,9 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.optimize import linprog
 
-from .core import _Candidate, _Failure, _Setup, check_profile
-from .profiles import _Filtered, _Reference
+from .core import Candidate, SchemeFailure, Setup, check_profile
+from .options import TimingStatus
+from .profiles import FilteredProfile, ReferenceProfile
 
 _TINY = 1e-300
 
@@ -85,7 +86,7 @@ class _Rows:
         return A, b
 
 
-def lp_scheme(st: _Setup, lb_ref: _Reference, margin: float | None = None, tau_min: float = 0.0) -> _Candidate | None:
+def lp_scheme(st: Setup, lb_ref: ReferenceProfile, margin: float | None = None, tau_min: float = 0.0) -> Candidate | None:
     """The LP's candidate (None when the grid degenerates), with limits shrunk by ``margin``
     (default ``options.margin``) and ramps at least ``tau_min`` [s] long."""
     g = _grid(st, lb_ref, st.opts.margin if margin is None else margin, tau_min)
@@ -101,18 +102,18 @@ def lp_scheme(st: _Setup, lb_ref: _Reference, margin: float | None = None, tau_m
     if np.any(vs <= 0):
         return None
     dt = 2 * g.D / vs
-    ref = _Reference(t=np.concatenate([[0.0], np.cumsum(dt)]), s=g.s, v=sd, u=(x[1:] - x[:-1]) / (2 * g.D))
-    fil = _Filtered(ref, g.tau, st.v0, st.path.length)
-    return _Candidate("lp", fil, check_profile(st, fil), window=g.tau)
+    ref = ReferenceProfile(t=np.concatenate([[0.0], np.cumsum(dt)]), s=g.s, v=sd, u=(x[1:] - x[:-1]) / (2 * g.D))
+    fil = FilteredProfile(ref, g.tau, st.v0, st.path.length)
+    return Candidate("lp", fil, check_profile(st, fil), window=g.tau)
 
 
-def _gridpoints(st: _Setup, lb_ref: _Reference, tau_min: float) -> tuple[np.ndarray, np.ndarray, float] | None:
+def _gridpoints(st: Setup, lb_ref: ReferenceProfile, tau_min: float) -> tuple[np.ndarray, np.ndarray, float] | None:
     """Where a jerk-limited guess (TOPP-RA's profile averaged over max a/j) is every τ: ``(s, shat,
     tau)``, or None when fewer than 3 points remain. The guess is stretched when ``tau_min`` [s]
     asks for longer ramps, or when its n intervals would last less than
     ``options.min_motion_periods`` periods."""
     L, v0, opts = st.path.length, st.v0, st.opts
-    guess = _Filtered(lb_ref, float(np.max(st.a / st.j)), v0, L)
+    guess = FilteredProfile(lb_ref, float(np.max(st.a / st.j)), v0, L)
     n = int(np.clip(round(guess.end / opts.lp_spacing), 8, opts.lp_max_intervals))
     tau0 = guess.end / n
     tau = max(tau0, tau_min, opts.min_motion_periods * st.h / n)     # n intervals of at least τ
@@ -131,7 +132,7 @@ def _gridpoints(st: _Setup, lb_ref: _Reference, tau_min: float) -> tuple[np.ndar
     return s[good], shat[good], tau
 
 
-def _grid(st: _Setup, lb_ref: _Reference, margin: float, tau_min: float) -> _Grid | None:
+def _grid(st: Setup, lb_ref: ReferenceProfile, margin: float, tau_min: float) -> _Grid | None:
     """The gridpoints with the path's derivatives, their sups, and the bounds on x."""
     found = _gridpoints(st, lb_ref, tau_min)
     if found is None:
@@ -148,12 +149,12 @@ def _grid(st: _Setup, lb_ref: _Reference, margin: float, tau_min: float) -> _Gri
     with np.errstate(over="ignore"):
         xvel = np.min((v / np.maximum(P1, _TINY)) ** 2, axis=1)
     if v0 * v0 > xvel[0] * (1 + 1e-12):
-        raise _Failure("infeasible_start", f"the start speed {v0:g} rad/s makes a joint exceed its velocity limit")
+        raise SchemeFailure(TimingStatus.INFEASIBLE_START, f"the start speed {v0:g} rad/s makes a joint exceed its velocity limit")
     return _Grid(s=s, shat=shat, D=np.diff(s), tau=tau, p1=p1, p2=p2, p3=p3, P1=P1, P2=P2, P3=P3,
                  xub=np.minimum(xbar, xvel), sbar=np.sqrt(np.maximum(xbar, 0.0)), v=v, a=a, j=j)
 
 
-def _acceleration_rows(rows: _Rows, st: _Setup, g: _Grid) -> np.ndarray:
+def _acceleration_rows(rows: _Rows, st: Setup, g: _Grid) -> np.ndarray:
     """The acceleration limits at both ends of every interval (rows that cannot bind are left
     out). Returns ``Ug (N,)``, a bound on |s̈| [rad/s²] at each gridpoint."""
     ar = np.arange(g.n)
@@ -176,7 +177,7 @@ def _acceleration_rows(rows: _Rows, st: _Setup, g: _Grid) -> np.ndarray:
     return Ug
 
 
-def _jerk_rows(rows: _Rows, st: _Setup, g: _Grid, Ug: np.ndarray) -> None:
+def _jerk_rows(rows: _Rows, st: Setup, g: _Grid, Ug: np.ndarray) -> None:
     """The jerk of the ramp at every gridpoint (``u_{-1} = 0`` before the start, ``u_n = 0`` after
     the end): ``|p'||Δu|/τ`` plus the coupling bound; where the coupling is small, one pair of rows
     with it folded in."""
@@ -209,7 +210,7 @@ def _jerk_rows(rows: _Rows, st: _Setup, g: _Grid, Ug: np.ndarray) -> None:
             rows.add([(idx[gi, m], c[:, m]) for m in range(3)], j[jj])
 
 
-def _duration_rows(rows: _Rows, st: _Setup, g: _Grid) -> None:
+def _duration_rows(rows: _Rows, st: Setup, g: _Grid) -> None:
     """Every interval lasts at least τ: ``√x_i + √x_{i+1} <= 2 D_i / τ``, with the tangent bound
     ``√x <= x/(2c) + c/2`` (x_0 and x_n are fixed: exact roots there)."""
     ar = np.arange(g.n)
@@ -223,7 +224,7 @@ def _duration_rows(rows: _Rows, st: _Setup, g: _Grid) -> None:
     rows.add([(ar, ci), (ar + 1, cn)], bt)
 
 
-def _solve(rows: _Rows, st: _Setup, g: _Grid) -> np.ndarray:
+def _solve(rows: _Rows, st: Setup, g: _Grid) -> np.ndarray:
     """The LP's solution: the squared speeds ``x (N,)`` including the fixed ends."""
     n, v0 = g.n, st.v0
     A, b = rows.matrix(n, v0)
@@ -231,5 +232,5 @@ def _solve(rows: _Rows, st: _Setup, g: _Grid) -> np.ndarray:
     res = linprog(-wgt / wgt.max(), A_ub=A, b_ub=b, bounds=np.stack([np.zeros(n - 1), g.xub[1:-1]], axis=1),
                   method="highs-ds", options={"presolve": False})
     if res.status != 0 or res.x is None:
-        raise _Failure("not_converged", f"the LP found no profile ({res.message})")
+        raise SchemeFailure(TimingStatus.NOT_CONVERGED, f"the LP found no profile ({res.message})")
     return np.concatenate([[v0 * v0], np.clip(res.x, 0.0, None), [0.0]])

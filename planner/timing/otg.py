@@ -16,8 +16,9 @@ from ruckig import InputParameter, Result, Ruckig, Trajectory
 
 from planner.core.ruckig_calls import ruckig_calculate
 
-from .core import _Candidate, _Failure, _Setup, check_profile
-from .profiles import _RuckigProfile
+from .core import Candidate, SchemeFailure, Setup, check_profile
+from .options import TimingStatus
+from .profiles import RuckigProfile
 
 _OK = (Result.Working, Result.Finished)
 
@@ -33,11 +34,11 @@ def _min_over_joints(num: np.ndarray, Q1: np.ndarray) -> float:
         return float(np.min(np.where(Q1 > 0, num / Q1, np.inf)))
 
 
-def ruckig_scheme(st: _Setup, stretch: float = 1.0) -> _Candidate:
+def ruckig_scheme(st: Setup, stretch: float = 1.0) -> Candidate:
     """The 1-DOF candidate: the shortest Ruckig profile over a few constant path limits, none of
     which leaves ``[0, L]`` or brakes first; ``stretch`` k lowers every path acceleration and jerk
     tried by k², k³ (ramps k times longer, for the resolution with a start speed). Raises
-    :class:`_Failure` when none is found."""
+    :class:`SchemeFailure` when none is found."""
     Q1, Q2, Q3 = st.path.sup_abs()
     m = 1.0 - st.opts.margin
     v, a, j = st.v * m, st.a * m, st.j * m
@@ -68,12 +69,12 @@ def ruckig_scheme(st: _Setup, stretch: float = 1.0) -> _Candidate:
             if best is None or traj.duration < best[0]:
                 best = (traj.duration, traj.profiles[0][0])
     if best is None:
-        raise _Failure("not_converged", "no constant path limits admit the start speed")
-    prof = _RuckigProfile(best[1], L)
-    return _Candidate("ruckig", prof, check_profile(st, prof))
+        raise SchemeFailure(TimingStatus.NOT_CONVERGED, "no constant path limits admit the start speed")
+    prof = RuckigProfile(best[1], L)
+    return Candidate("ruckig", prof, check_profile(st, prof))
 
 
-def p2p_duration(st: _Setup) -> tuple[float, str]:
+def p2p_duration(st: Setup) -> tuple[float, str]:
     """Ruckig's synchronized point-to-point duration [s] from our start state to the last waypoint
     at rest, same per-joint limits, free to leave the path: a lower bound. ``(nan, why)`` if Ruckig
     fails."""

@@ -14,7 +14,7 @@ Side = Literal["left", "right"]
 State = tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]
 
 
-class _Profile(Protocol):
+class Profile(Protocol):
     """``s(t)`` on ``[0, end]`` [s]; at rest at the path's end from ``end`` on."""
 
     end: float
@@ -29,7 +29,7 @@ class _Profile(Protocol):
 
 
 @dataclass
-class _Reference:
+class ReferenceProfile:
     """A reference ``s_r(t)`` (TOPP-RA's or the LP's): knots ``t`` [s], ``s`` [rad], ``v = ṡ``
     [rad/s] (each ``(n+1,)``) and the constant ``u = s̈`` [rad/s²] on each interval ``(n,)``."""
 
@@ -44,12 +44,12 @@ class _Reference:
         return float(self.t[-1])
 
 
-class _Filtered:
+class FilteredProfile:
     """Moving average (window ``tau`` [s]) of the reference, with a constant-speed prefix before
     t = 0 (``s_r = s_0 + v0·t``, ``s_0 = v0·τ/2``) and rest at ``length`` after its end. It is C²,
     and every jump of the reference's ``u`` becomes one ramp of jerk ``Δu/τ`` lasting exactly τ."""
 
-    def __init__(self, ref: _Reference, tau: float, v0: float, length: float) -> None:
+    def __init__(self, ref: ReferenceProfile, tau: float, v0: float, length: float) -> None:
         self.tau, self.length = tau, length
         self.T0 = np.concatenate([[-tau], ref.t])
         self.S0 = np.concatenate([[ref.s[0] - v0 * tau], ref.s])
@@ -83,7 +83,7 @@ class _Filtered:
         return e[(e >= 0) & (e <= self.end)]
 
 
-class _RuckigProfile:
+class RuckigProfile:
     """One Ruckig 1-DOF profile of s (seven constant-jerk phases), from ``ruckig.Profile``."""
 
     def __init__(self, profile: Any, length: float) -> None:
@@ -108,11 +108,11 @@ class _RuckigProfile:
         return self.Tk.copy()
 
 
-class _Scaled:
+class ScaledProfile:
     """``s(t/k)`` of a profile that starts at rest: velocity, acceleration and jerk divided by k,
     k², k³ exactly, every duration multiplied by k."""
 
-    def __init__(self, base: _Profile, k: float) -> None:
+    def __init__(self, base: Profile, k: float) -> None:
         self.base, self.k = base, k
         self.end = base.end * k
 

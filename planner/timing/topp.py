@@ -1,6 +1,6 @@
 """The TOPP-RA adapter: the time-optimal profile of ``s`` under the velocity and acceleration limits
 (``toppra``: ``JointVelocityConstraint``, ``JointAccelerationConstraint``, ``TOPPRA``,
-``ParametrizeConstAccel``), as a :class:`_Reference` with piecewise-constant ``s̈``.
+``ParametrizeConstAccel``), as a :class:`ReferenceProfile` with piecewise-constant ``s̈``.
 
 This module imports ``toppra`` (which imports ``matplotlib.pyplot``) at module level; the driver
 imports it only when a call gets as far as timing. It keeps no state between calls: a
@@ -17,9 +17,10 @@ import toppra.algorithm as talgo
 import toppra.constraint as tcon
 from toppra.interpolator import AbstractGeometricPath
 
-from .core import _Failure, _Setup
+from .core import SchemeFailure, Setup
+from .options import TimingStatus
 from .path import JointPath
-from .profiles import _Reference
+from .profiles import ReferenceProfile
 
 #: A path shorter than this [rad] is handed to TOPP-RA in a rescaled parameter σ = s / c: its
 #: tolerances are absolute, so on a path 1e-9 rad long they swallow the whole motion, and no single
@@ -58,7 +59,7 @@ class ToppraRunner:
     """TOPP-RA for one call: counts its ``runs`` and builds each set of constraints once per call
     (they hold nothing but the limits)."""
 
-    def __init__(self, st: _Setup) -> None:
+    def __init__(self, st: Setup) -> None:
         self.st = st
         self.runs = 0
         self._constraints: dict[tuple[float, float], list[Any]] = {}
@@ -71,24 +72,24 @@ class ToppraRunner:
             self._constraints[(av, aa)] = found
         return found
 
-    def __call__(self, s_start: float, av: float, aa: float) -> _Reference:
+    def __call__(self, s_start: float, av: float, aa: float) -> ReferenceProfile:
         """TOPP-RA from ``s_start`` [rad] (speed v0) to the path's end (rest) with limits ``av·v``,
-        ``aa·a``. Raises :class:`_Failure` when there is no profile, saying why."""
+        ``aa·a``. Raises :class:`SchemeFailure` when there is no profile, saying why."""
         st = self.st
         L = st.path.length
         if not s_start < L:
-            raise _Failure("infeasible_start", f"the start speed {st.v0:g} rad/s needs a run-up of {s_start:.4g} rad "
+            raise SchemeFailure(TimingStatus.INFEASIBLE_START, f"the start speed {st.v0:g} rad/s needs a run-up of {s_start:.4g} rad "
                            f"but the path is {L:.4g} rad long")
-        first: _Failure | None = None
+        first: SchemeFailure | None = None
         for c in ((1.0,) if L >= SHORT_PATH else (L ** 0.5, L ** 0.25, L ** 0.75, 1.0, L)):
             try:
                 return self._run(s_start, av, aa, c)
-            except _Failure as f:
+            except SchemeFailure as f:
                 first = first or f
         assert first is not None
         raise first
 
-    def _run(self, s_start: float, av: float, aa: float, c: float) -> _Reference:
+    def _run(self, s_start: float, av: float, aa: float, c: float) -> ReferenceProfile:
         """One TOPP-RA run in the parameter σ = s / c."""
         st, L = self.st, self.st.path.length
         toppath = ToppraPath(st.path, s_start, c)
@@ -102,10 +103,10 @@ class ToppraRunner:
                                 solver_wrapper=st.opts.solver_wrapper, parametrizer="ParametrizeConstAccel")
             traj = algo.compute_trajectory(st.v0 / c, 0.0)
         except (ValueError, AssertionError, toppra.exceptions.ToppraError) as exc:   # pragma: no cover - defensive
-            raise _Failure("toppra_failed", f"TOPP-RA raised {type(exc).__name__}: {exc}") from None
+            raise SchemeFailure(TimingStatus.TOPPRA_FAILED, f"TOPP-RA raised {type(exc).__name__}: {exc}") from None
         data = algo.problem_data
         if traj is None:
-            raise _Failure("toppra_failed", self._why_none(data, grid))
+            raise SchemeFailure(TimingStatus.TOPPRA_FAILED, self._why_none(data, grid))
         return self._reference(np.asarray(data.sd_vec, dtype=np.float64) * c, grid)
 
     def _why_none(self, data: Any, grid: np.ndarray) -> str:
@@ -122,20 +123,20 @@ class ToppraRunner:
             msg += f": no controllable speed at s = {grid[bad]:.6g} rad (stage {bad} of {st.n_grid})"
         return msg
 
-    def _reference(self, sd: np.ndarray, grid: np.ndarray) -> _Reference:
+    def _reference(self, sd: np.ndarray, grid: np.ndarray) -> ReferenceProfile:
         """TOPP-RA's speeds ``sd`` at ``grid`` as a reference with constant s̈ between gridpoints."""
         v0 = self.st.v0
         if not np.all(np.isfinite(sd)) or sd[-1] != 0.0:
-            raise _Failure("toppra_failed", "TOPP-RA returned a non-finite or non-resting velocity profile")
+            raise SchemeFailure(TimingStatus.TOPPRA_FAILED, "TOPP-RA returned a non-finite or non-resting velocity profile")
         if abs(sd[0] - v0) > 1e-9 * max(1.0, v0):
-            raise _Failure("toppra_failed", f"TOPP-RA could only start at {sd[0]:.9g} rad/s, not the requested start "
+            raise SchemeFailure(TimingStatus.TOPPRA_FAILED, f"TOPP-RA could only start at {sd[0]:.9g} rad/s, not the requested start "
                            f"speed {v0:.9g} rad/s (it lowers an infeasible start speed silently)")
         ds = np.diff(grid)
         vs = sd[:-1] + sd[1:]
         if np.any(vs <= 0):
             k = int(np.argmax(vs <= 0))
-            raise _Failure("toppra_failed", f"TOPP-RA's profile stops inside the path (s = {grid[k]:.6g} rad)")
+            raise SchemeFailure(TimingStatus.TOPPRA_FAILED, f"TOPP-RA's profile stops inside the path (s = {grid[k]:.6g} rad)")
         dt = 2 * ds / vs
         u = (sd[1:] ** 2 - sd[:-1] ** 2) / (2 * ds)
         t = np.concatenate([[0.0], np.cumsum(dt)])
-        return _Reference(t=t, s=grid, v=sd, u=u)
+        return ReferenceProfile(t=t, s=grid, v=sd, u=u)
