@@ -342,22 +342,22 @@ def grasp_rows(arm: Arm, cfg: Config, targets: Sequence[Target]) -> list[Row]:
     """choose_grasp per target: plain (full γ range, no geometry) and with a collision scene that
     blocks the smallest root (FCL verdict, surrogate in the NLP; the NLP for a scene is built once
     per scene, which is counted: each target has its own scene)."""
-    from planner.stages.grasp import Envelope, choose_grasp, grasp_geometry
+    from planner.stages.grasp import choose_grasp, grasp_geometry
 
     sec = "5. grasp optimization  choose_grasp (casadi sqpmethod from every root, FCL verdict)"
     feas = [tg for tg in targets if arm.lock(tg.joint, tg.theta).solve_gamma(tg.T, AXIS).smallest() is not None]
     plain, geo, warm, ok_geo, rejected_first = [], [], [], 0, 0
     for _ in range(max(1, cfg.repeats // 2)):
         plain.append(timed(lambda tg: choose_grasp(arm, tg.T, tg.joint, tg.theta), feas)[0])
-    env = Envelope(min_clearance=0.005)
+    need = 0.005
     for tg in feas:
         first = arm.lock(tg.joint, tg.theta).solve_gamma(tg.T, AXIS).smallest()
         g = grasp_geometry(_finger_scene(arm, tg, first.gamma))
         t0 = time.perf_counter()
-        r = choose_grasp(arm, tg.T, tg.joint, tg.theta, envelope=env, geometry=g)
+        r = choose_grasp(arm, tg.T, tg.joint, tg.theta, geometry=g, min_clearance=need)
         geo.append(time.perf_counter() - t0)
         t0 = time.perf_counter()  # the same scene again: its NLP is built, as in a mission's repeated plans
-        choose_grasp(arm, tg.T, tg.joint, tg.theta, envelope=env, geometry=g)
+        choose_grasp(arm, tg.T, tg.joint, tg.theta, geometry=g, min_clearance=need)
         warm.append(time.perf_counter() - t0)
         if r.success:
             ok_geo += 1

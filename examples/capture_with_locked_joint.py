@@ -26,6 +26,7 @@ import numpy as np
 from planner import load_problem, plan
 from planner.output.files import JSON_NAME, OutputDir
 from planner.output.writers import PLAN_FILES, write_plan
+from planner.problem.scenes import arm_scene
 from planner.verify.acceptance import clearance_samples
 from robot.collision.clearance import ArmScene
 from robot.model.branch import on_branch
@@ -69,13 +70,13 @@ def main(out: Path) -> int:
 
     # Where the clearance is least: the certified minimum the acceptance found (at the samples and
     # between them), and the least measured at a sample, with its pair.
-    scene = problem.arm_scene()
+    scene = arm_scene(problem)
     idx = clearance_samples(tr)
     d, k, pair = closest(scene, tr.q[idx])
     fig = r.acceptance.figures
     print(f"  clearance: certified >= {fig['clearance_min'] * 1e3:.1f} mm over the path (near t = {fig['clearance_min_time']:.3f} s); "
           f"least at a sample {d * 1e3:.1f} mm, {pair}, at t = {tr.t[idx][k]:.3f} s ({tr.phase[idx][k]}); "
-          f"required {problem.envelope.min_clearance * 1e3:.0f} mm")
+          f"required {problem.clearance.min_clearance * 1e3:.0f} mm")
     panels = [b for b in scene.world if b.name.startswith("obstacle:")]
     d, k, pair = closest(ArmScene(problem.arm, scene.bodies, panels), tr.q)
     print(f"  panels   : the arm comes within {d * 1e3:.0f} mm of the solar panels ({pair}, at t = {tr.t[k]:.3f} s)")

@@ -12,7 +12,8 @@ import math
 
 import numpy as np
 
-from planner import Envelope, Failure, Geometry, Goal, Problem, ShapeSpec, plan
+from planner import ClearanceOptions, Envelope, Failure, Geometry, Goal, Problem, ShapeSpec, plan
+from planner.problem.scenes import world_scene
 from planner.stages.failure import failure_stop
 from robot import Arm
 from robot.model.spatial import rot_y, translation
@@ -32,8 +33,8 @@ geometry = Geometry(
     exclude=("rod",),  # the grasped feature itself
 )
 problem = Problem(arm, Failure(2, "locked", q_rest[1]), q_rest, Goal(T0, qf),
-                  Envelope(gamma_range=(-40 * DEG, 40 * DEG), slide_range=(-0.1, 0.1), min_clearance=0.005),
-                  geometry=geometry, name="rod behind a bracket")
+                  Envelope(gamma_range=(-40 * DEG, 40 * DEG), slide_range=(-0.1, 0.1)),
+                  geometry=geometry, name="rod behind a bracket", clearance=ClearanceOptions(min_clearance=0.005))
 
 r = plan(problem)
 print(r.summary())
@@ -47,6 +48,6 @@ for why in r.grasp.diagnostics.get("skipped", []):
 
 # why not the paper's grasp: its smallest root, measured in the same scene
 root = arm.lock(2, q_rest[1]).solve_gamma(T0).smallest()
-d = geometry.scene().clearance(arm.fk(root.q)).distance
+d = world_scene(geometry).clearance(arm.fk(root.q)).distance
 print(f"\nthe paper's grasp (γ = {math.degrees(root.gamma):.4f}°, no slide) would leave {d * 1e3:.1f} mm to the bracket "
       f"({'a collision' if d < 0 else 'too close'}; 5 mm required)")

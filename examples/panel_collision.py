@@ -31,6 +31,7 @@ from planner import plan
 from planner.output.files import JSON_NAME, OutputDir
 from planner.output.writers import PLAN_FILES, write_plan
 from planner.problem.loader import problem_from_dict
+from planner.problem.scenes import arm_scene
 from planner.verify.acceptance import clearance_samples
 from robot.collision.clearance import ArmScene
 from robot.model.branch import on_branch
@@ -69,7 +70,7 @@ def column(r: Any, took: float, panel_scene: ArmScene, present: bool) -> dict[st
         return {"result": [f"infeasible at the {r.stage.value} stage"], "why": short(r.reason)}
     c, tr = r.candidate, r.trajectory
     idx = clearance_samples(tr)
-    cl = r.problem.arm_scene().clearance(tr.q[idx])
+    cl = arm_scene(r.problem).clearance(tr.q[idx])
     k = int(np.argmin(cl.distance))
     failed = [f"{a.strategy} to γ = {math.degrees(a.candidate.gamma):.4f}°: {a.reason}" for a in r.attempts]
     return {
@@ -96,7 +97,7 @@ def main(out: Path) -> int:
         r = plan(p)
         runs[label] = (r, time.perf_counter() - t0, out / sub)
     # the arm's bodies against the panel alone (the scene of the problem with the panel)
-    scene = runs["with the panel"][0].problem.arm_scene()
+    scene = arm_scene(runs["with the panel"][0].problem)
     panel_scene = ArmScene(scene.arm, scene.bodies, [b for b in scene.world if b.name == "obstacle:panel"])
 
     print(f"{data['name']}: {data['description']}")

@@ -16,8 +16,9 @@ if TYPE_CHECKING:  # what the lazy names below are, for type checkers
     from planner.core.solvers import SolverCache
     from planner.core.status import Stage, Status
     from planner.problem.envelope import Envelope, GraspWeights
+    from planner.problem.errors import ProblemError
     from planner.problem.loader import load_problem, problem_from_dict
-    from planner.problem.spec import Failure, Geometry, Goal, PlannerOptions, Problem, ProblemError, ShapeSpec
+    from planner.problem.spec import ClearanceOptions, Failure, Geometry, Goal, PlannerOptions, Problem, ShapeSpec
     from planner.stages.grasp import GraspCandidate, GraspGeometry, GraspResult, choose_grasp, grasp_geometry
     from planner.stages.pipeline import ProgressEvent, plan, plan_line
     from planner.stages.result import PlanResult
@@ -25,7 +26,8 @@ if TYPE_CHECKING:  # what the lazy names below are, for type checkers
 
 _WHERE = {
     "load_problem": "problem.loader", "problem_from_dict": "problem.loader",
-    "Problem": "problem.spec", "ProblemError": "problem.spec", "Failure": "problem.spec", "Goal": "problem.spec",
+    "Problem": "problem.spec", "ProblemError": "problem.errors", "ClearanceOptions": "problem.spec",
+    "Failure": "problem.spec", "Goal": "problem.spec",
     "Geometry": "problem.spec",
     "ShapeSpec": "problem.spec", "PlannerOptions": "problem.spec",
     "Envelope": "problem.envelope", "GraspWeights": "problem.envelope",
@@ -39,7 +41,7 @@ _WHERE = {
     "grasp_geometry": "stages.grasp",
 }
 __all__ = [
-    "BranchCurve", "Envelope", "Failure", "GammaSweep", "Geometry", "Goal", "GraspCandidate",
+    "BranchCurve", "ClearanceOptions", "Envelope", "Failure", "GammaSweep", "Geometry", "Goal", "GraspCandidate",
     "GraspGeometry", "GraspResult", "GraspWeights", "PlanRecord", "PlanResult", "PlannerOptions", "Problem",
     "ProblemError", "ProgressEvent", "ShapeSpec", "SolverCache", "Stage", "Status", "Verification",
     "WorkspaceReport", "choose_grasp", "grasp_geometry", "load_problem", "plan", "plan_line",

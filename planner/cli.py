@@ -179,7 +179,7 @@ def _check(args: argparse.Namespace) -> int:
           f"[{math.degrees(p.envelope.gamma_range[0]):.4f}°, {math.degrees(p.envelope.gamma_range[1]):.4f}°]"
           + (", with geometry" if p.geometry is not None else "")
           + (", with the arm's own bodies" if p.robot_geometry is not None else ""))
-    if not f.during_motion and p.arm_scene() is not None:  # the start is known now
+    if not f.during_motion and (p.geometry is not None or p.robot_geometry is not None):  # the start is known now
         from planner.stages.pipeline import start_clash
         from planner.stages.steps import failure_stage
 

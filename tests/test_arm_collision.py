@@ -18,6 +18,7 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
+from planner.problem.scenes import arm_scene
 from robot import Arm
 from robot.collision.bodies import TOOL_FRAME, ArmBodies, LinkBody
 from robot.collision.clearance import ArmScene, lever_arms
@@ -297,9 +298,9 @@ def test_swept_check_catches_a_thin_plate_between_two_samples(sweep):
     tr_ = sweep_joint1(*sweep, n=3)
     assert tr_.q[1, 0] < THETA_P - 0.1 and tr_.q[2, 0] > THETA_P + 0.1
     crossing = float(np.interp(THETA_P, tr_.q[:, 0], tr_.t)) if sweep[2] == 0 else None
-    scene = problem.arm_scene()
+    scene = arm_scene(problem)
     d = scene.clearance(tr_.q).distance
-    need = problem.envelope.min_clearance
+    need = problem.clearance.min_clearance
     assert np.all(d >= need) and need == pytest.approx(0.01)  # every sample is clear
     rep = swept_clearance(problem, tr_, np.arange(3), need, scene)
     assert rep.sample_min == pytest.approx(d.min()) and rep.sample_min >= need
@@ -314,7 +315,7 @@ def test_swept_check_catches_a_thin_plate_between_two_samples(sweep):
     assert scene.clearance(q).distance[0] < 0
     # moved out of the way (0.35 m down), the same motion passes, after refining
     low = plate_problem(z=-0.35)
-    rep = swept_clearance(low, tr_, np.arange(3), need, low.arm_scene())
+    rep = swept_clearance(low, tr_, np.arange(3), need, arm_scene(low))
     assert rep.swept_min >= need and rep.refined >= 1 and rep.certified
 
 
@@ -386,7 +387,7 @@ def test_urdf_bodies_follow_the_urdf_link_frames(ur5, placed):
 
     arm = _ur5_placed() if placed else ur5.arm
     chain = arm.urdf
-    bodies = ArmBodies.from_urdf(arm) if placed else ur5.arm_scene().bodies
+    bodies = ArmBodies.from_urdf(arm) if placed else arm_scene(ur5).bodies
     assert bodies.source == "urdf"
     collision = [g for g in chain.geometry if g.role == "collision"]
     assert sorted(b.name for b in bodies.bodies) == sorted({g.link for g in collision})
@@ -419,7 +420,7 @@ UR5_Q = {"zero": [0, 0, 0, 0, 0, 0], "start": [95.4, -55.6, -25.8, -1.7, 42.4, -
 
 
 def test_no_self_collision_of_the_ur5_at_ordinary_configurations(ur5):
-    scene = ur5.arm_scene()
+    scene = arm_scene(ur5)
     names = [b.name for b in scene.bodies.bodies]
     assert {("upper_arm_link", "wrist_1_link"), ("forearm_link", "wrist_2_link"), ("wrist_1_link", "wrist_3_link"),
             ("base_link", "upper_arm_link")} <= set(scene.pairs)  # meshes: not joined by the DH model's zero-length link 1

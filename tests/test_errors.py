@@ -129,7 +129,7 @@ def test_robot_misuse_names_the_argument(call, name):
     (lambda: __import__("planner").Failure(2, "sometimes"), "failure.mode"),
     (lambda: __import__("planner").Goal(GOOD_T, np.zeros(5)), "goal.q"),
     (lambda: __import__("planner").Goal(np.eye(3)), "goal.pose"),
-    (lambda: __import__("planner").Envelope(min_clearance=-1), "envelope.min_clearance"),
+    (lambda: __import__("planner").ClearanceOptions(min_clearance=-1), "clearance.min_clearance"),
     (lambda: __import__("planner").Envelope(gamma_range=(1.0,)), "envelope.gamma_range"),
     (lambda: __import__("planner").Envelope(axis="w"), "envelope.axis"),
     (lambda: __import__("planner").GraspWeights(gamma=-1), "weights.gamma"),
@@ -147,7 +147,7 @@ def test_robot_misuse_names_the_argument(call, name):
     (lambda: __import__("planner").Failure(2, "at_angle", 0.5, nominal_q=np.zeros(12)), "failure.nominal_q"),
     (lambda: __import__("planner").Envelope(gamma_range=(0.0, 4.0)), "envelope.gamma_range"),
     (lambda: __import__("planner").Envelope(slide_range=(0.0, 1e5)), "envelope.slide_range"),
-    (lambda: __import__("planner").Envelope(min_clearance=1e5), "envelope.min_clearance"),
+    (lambda: __import__("planner").ClearanceOptions(min_clearance=1e5), "clearance.min_clearance"),
 ])
 def test_planner_misuse_names_the_argument(make, name):
     with pytest.raises(InputError, match=rf"^{name}"):
@@ -196,14 +196,29 @@ def _problem(**kw):
     (dict(name=3), ["name", "string"]),
     (dict(data=[1]), ["data", "mapping"]),
     (dict(planner=lambda: __import__("planner").PlannerOptions(max_step=1e-9)), ["max_step", "waypoints"]),
-    (dict(failure=lambda: __import__("planner").Failure(2, "at_angle", 1.9)), ["failure.angle"]),
-    (dict(failure=lambda: __import__("planner").Failure(2, "at_time", time=1e3)), ["failure.time"]),
 ])
 def test_a_problem_built_in_code_is_held_to_the_files_rules(kw, words):
     """What the loader refuses in a file, a Problem built in code refuses too, naming the attribute."""
     kw = {k: v() if callable(v) else v for k, v in kw.items()}
     with pytest.raises(InputError) as e:
         _problem(**kw)
+    for w in words:
+        assert w in str(e.value), (w, str(e.value))
+
+
+@pytest.mark.parametrize("failure, words", [
+    (lambda: __import__("planner").Failure(2, "at_angle", 1.9), ["failure.angle", "never reaches"]),
+    (lambda: __import__("planner").Failure(2, "at_time", time=1e3), ["failure.time", "outside the nominal motion"]),
+])
+def test_a_seizure_that_cannot_happen_is_refused_when_planned(failure, words):
+    """A problem is plain data: whether its seizure can happen is the failure model's to say (the
+    loader says it for a file); a problem built in code hears it from the failure stage, before any
+    planning, as the same error."""
+    from planner import ProblemError, plan
+
+    p = _problem(failure=failure())
+    with pytest.raises(ProblemError) as e:
+        plan(p)
     for w in words:
         assert w in str(e.value), (w, str(e.value))
 

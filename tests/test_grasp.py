@@ -124,15 +124,15 @@ def test_collision_rejects_the_smallest_root_and_fcl_confirms_the_winner(arm):
 
     T0, scene = _blocked_scene(arm)
     geo = grasp_geometry(scene)
-    env = Envelope(min_clearance=0.005)
-    r = choose_grasp(arm, T0, 2, 52.0547 * DEG, envelope=env, geometry=geo, q_ref=PAPER_Q0)
+    need = 0.005
+    r = choose_grasp(arm, T0, 2, 52.0547 * DEG, geometry=geo, min_clearance=need, q_ref=PAPER_Q0)
     smallest = min(r.candidates, key=lambda c: abs(c.gamma))
     assert round(math.degrees(smallest.gamma), 4) == -10.0
     assert not smallest.feasible and smallest.clearance < 0 and "FCL" in smallest.rejected
     w = r.winner
     assert r.success and w.feasible and abs(w.gamma) > abs(smallest.gamma)
     c = scene.clearance(arm.fk(w.q))  # the verdict, measured again on the returned joints
-    assert c.distance >= env.min_clearance and not c.in_collision
+    assert c.distance >= need and not c.in_collision
     assert math.isclose(c.distance, w.clearance, abs_tol=1e-9)
     # without the geometry the optimizer would have taken the colliding root
     plain = choose_grasp(arm, T0, 2, 52.0547 * DEG, q_ref=PAPER_Q0)
@@ -143,7 +143,7 @@ def test_clearance_blocking_every_root_is_reported(arm):
     from planner.stages.grasp import grasp_geometry
 
     T0, scene = _blocked_scene(arm)
-    r = choose_grasp(arm, T0, 2, 52.0547 * DEG, envelope=Envelope(min_clearance=0.5), geometry=grasp_geometry(scene))
+    r = choose_grasp(arm, T0, 2, 52.0547 * DEG, geometry=grasp_geometry(scene), min_clearance=0.5)
     assert not r.success and "rejected" in r.reason and "clearance" in r.reason
     assert r.candidates and not any(c.feasible for c in r.candidates)
 

@@ -33,6 +33,7 @@ import pytest
 
 from planner import plan
 from planner.problem.loader import load_problem, problem_from_dict
+from planner.problem.scenes import arm_scene
 
 from .conftest import ROOT
 
@@ -293,7 +294,7 @@ def test_the_forearm_not_the_gripper_blocks_the_line_to_the_smallest_root(data, 
     assert all(d >= 0 for (b, w), (d, _) in mins.items() if w == "obstacle:panel" and b != "link4"), mins
     assert float(m.group(1)) == pytest.approx(-d4 * 1e3, abs=1.0)  # the depth the acceptance names
     # ... and by the planner's whole-arm scene: link4 ↔ the panel is the closest pair, penetrating
-    c = p.arm_scene().clearance(r_far.trajectory.q)
+    c = arm_scene(p).clearance(r_far.trajectory.q)
     k = int(np.argmin(c.distance))
     assert c.labels[k] == "link4 ↔ obstacle:panel" and c.distance[k] < 0
     assert float(m.group(2)) == pytest.approx(r_far.trajectory.t[k], abs=0.01)
@@ -346,7 +347,7 @@ def test_with_the_early_check_off_every_strategy_fails_naming_the_pair_and_the_t
     the pair, the depth and the time; approach and free refuse the start configuration."""
     from planner.stages import pipeline
 
-    monkeypatch.setattr(pipeline, "start_clash", lambda p, fr: "")
+    monkeypatch.setattr(pipeline, "start_clash", lambda p, fr, scene=None: "")
     r = pipeline.plan(load_problem(EVERYTHING))
     assert not r.success and r.stage.value == "acceptance"
     assert re.search(r"link4 ↔ obstacle:wall penetrate by 12\.\d\d mm at t = 0\.000 s", r.reason), r.reason

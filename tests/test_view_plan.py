@@ -22,6 +22,7 @@ from planner.output.files import read_csv
 from planner.output.view3d import frame_indices, write_html
 from planner.output.view_plan import FULL_CLEARANCE, GRIPPER_COLOR, straight_line, view_from_plan, view_of_result
 from planner.problem.loader import load_problem, problem_from_dict
+from planner.problem.scenes import arm_scene
 from planner.problem.spec import Problem
 
 from .conftest import check_written_plan
@@ -187,9 +188,9 @@ def test_a_problem_with_geometry_shows_its_clearance_and_bodies(mesh):
     assert len(d["clearance"]) == len(d["frames"]) and None not in d["clearance"]
     p = load_problem(MESH)
     tr, _ = read_csv(mesh / "trajectory.csv")
-    every = p.arm_scene().clearance(tr.q).distance
+    every = arm_scene(p).clearance(tr.q).distance
     assert d["minClearance"] == round(float(every.min()) * 1e3, 2)  # every sample measured (≤ 3000 of them)
-    need, bound = p.envelope.min_clearance * 1e3, plan["acceptance"]["figures"]["clearance_min"] * 1e3
+    need, bound = p.clearance.min_clearance * 1e3, plan["acceptance"]["figures"]["clearance_min"] * 1e3
     assert d["minClearance"] >= max(need, bound) - 0.01  # the acceptance's minimum bounds the motion between samples too
     assert d["minPair"] == "gripper ↔ target/clamp" and d["frames"][d["minFrame"]] == d["nSamples"] - 1  # at the grasp
     assert "clearance required ≥ 5.0 mm" in d["subtitle"] and "slide -20.0 mm" in d["subtitle"]
@@ -206,7 +207,7 @@ def test_link_bodies_and_obstacles(mesh):
     p = _with_links_and_an_obstacle()
     tr, _ = read_csv(mesh / "trajectory.csv")
     v = view_from_plan(p, tr, title="t", subtitle="s")
-    scene = p.arm_scene()
+    scene = arm_scene(p)
     assert [m.name for m in v.moving] == ["link2", "link4", "link6", "gripper"] == list(scene.bodies.names)
     assert [m.color for m in v.moving] == [*view3d.ARM_COLORS, view3d.ARM_COLORS[0], GRIPPER_COLOR]
     np.testing.assert_array_equal(v.poses, scene.bodies.poses(p.arm, tr.q))
@@ -230,7 +231,7 @@ def test_a_long_trajectory_is_measured_sparsely_but_keeps_its_minimum(mesh, monk
     q = np.stack([np.interp(s, np.arange(len(tr)), tr.q[:, j]) for j in range(6)], axis=1)
     z = np.zeros_like(q)
     long = JointTrajectory(np.arange(n) * 0.004, q, z, z, z, phase=np.asarray(tr.phase)[np.round(s).astype(int)])
-    scene = p.arm_scene()
+    scene = arm_scene(p)
     truth = scene.clearance(q).distance
     assert int(np.argmin(truth)) == half - 1 and (half - 1) % math.ceil(n / (FULL_CLEARANCE // 2)) != 0
     calls: list[int] = []

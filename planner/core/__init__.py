@@ -1,5 +1,6 @@
 """The planner's shared vocabulary: result statuses and stages, the sampled joint trajectory, units
-for messages, the casadi solver cache and symbolic FK, and the one guarded call into Ruckig.
+for messages, the casadi solver cache and symbolic FK, the one guarded call into Ruckig, and the
+nominal motion a problem defines (and when its joint seizes).
 
 Names are handed on lazily: importing this package imports none of its modules.
 """
@@ -9,13 +10,15 @@ from typing import TYPE_CHECKING
 from robot.core.faces import lazy_face
 
 if TYPE_CHECKING:
+    from .nominal import nominal_motion, seizure_time
     from .ruckig_calls import ruckig_calculate
     from .solvers import SolverCache
     from .status import Stage, Status
     from .trajectory import DEFAULT_PERIOD, PHASES, JointTrajectory
     from .units import closeness, length
 
-__all__ = ['DEFAULT_PERIOD', 'JointTrajectory', 'PHASES', 'SolverCache', 'Stage', 'Status', 'closeness', 'length', 'ruckig_calculate']
+__all__ = ['DEFAULT_PERIOD', 'JointTrajectory', 'PHASES', 'SolverCache', 'Stage', 'Status', 'closeness', 'length', 'nominal_motion',
+           'ruckig_calculate', 'seizure_time']
 __getattr__, __dir__ = lazy_face(__name__, {
     "Stage": ".status",
     "Status": ".status",
@@ -26,4 +29,6 @@ __getattr__, __dir__ = lazy_face(__name__, {
     "length": ".units",
     "closeness": ".units",
     "ruckig_calculate": ".ruckig_calls",
+    "nominal_motion": ".nominal",
+    "seizure_time": ".nominal",
 })

@@ -74,7 +74,7 @@ def summary(r: "PlanResult") -> str:
         smin = fig.get("clearance_sample_min")
         at = "" if smin is None or smin == cmin else f"; {smin * 1e3:.1f} mm least at a sample"
         lines.append(f"  clearance: min {cmin * 1e3:.1f} mm{pair} at t = {ct:.3f} s, certified over {int(cn)} samples "
-                     f"and the motion between them{at} (required {r.problem.envelope.min_clearance * 1e3:.1f} mm)")
+                     f"and the motion between them{at} (required {r.problem.clearance.min_clearance * 1e3:.1f} mm)")
     return "\n".join(lines)
 
 

@@ -55,10 +55,11 @@ LINE_PHASES = ("line", "approach")
 
 def _arm(problem: "Problem", q: np.ndarray) -> tuple[tuple[Mesh, ...], np.ndarray]:
     """The moving meshes (each in its body frame) and their poses ``(N, M, 4, 4)`` over ``q (N, 6)``."""
+    from planner.problem.scenes import arm_scene
     from robot.collision.bodies import TOOL_FRAME
     from robot.collision.shapes import Body
 
-    scene = problem.arm_scene()
+    scene = arm_scene(problem)
     if scene is not None and problem.robot_geometry is not None:
         bodies = scene.bodies.bodies
         meshes, k = [], 0
@@ -83,9 +84,10 @@ def _arm(problem: "Problem", q: np.ndarray) -> tuple[tuple[Mesh, ...], np.ndarra
 def _world(problem: "Problem") -> tuple[Mesh, ...]:
     """The static meshes (world frame): one per target shape ("target/<shape>", the grasped
     feature darker) and one per obstacle body."""
+    from planner.problem.scenes import arm_scene
     from robot.collision.shapes import Body
 
-    scene = problem.arm_scene()
+    scene = arm_scene(problem)
     if scene is None:
         return ()
     out = []
@@ -165,7 +167,9 @@ def view_from_plan(problem: "Problem", trajectory: "JointTrajectory", *, title: 
     moving, poses = _arm(problem, q)
     tool = np.asarray(problem.arm.fk(q), dtype=np.float64)[:, :3, 3]
     phases = tuple(str(x) for x in trajectory.phase) if len(trajectory.phase) == len(q) else None
-    scene = problem.arm_scene()
+    from planner.problem.scenes import arm_scene
+
+    scene = arm_scene(problem)
     c = None if scene is None else _clearance(scene, q, max_frames)
     return ViewData(title, subtitle, _world(problem), moving, poses, np.asarray(trajectory.t, dtype=np.float64), tool,
                     line=line, clearance=None if c is None else c[0], closest=None if c is None else tuple(c[1]), phases=phases)
@@ -186,7 +190,7 @@ def _subtitle(problem: "Problem", reason: str, slide: float, certified: float | 
     """The plan's reason, the grasp's slide [m] along the free axis, the clearance required and the
     acceptance's certified minimum [m] (the chart shows the samples' clearance; between samples the
     certified bound can be lower); links drawn but not checked are said to be."""
-    need = problem.envelope.min_clearance if problem.geometry is not None else 0.0
+    need = problem.clearance.min_clearance if problem.geometry is not None else 0.0
     parts = [reason] + ([f"slide {slide * 1e3:.1f} mm"] if slide else []) + ([f"clearance required ≥ {need * 1e3:.1f} mm"] if need else [])
     if certified is not None and math.isfinite(certified):
         parts.append(f"certified ≥ {certified * 1e3:.1f} mm between samples")

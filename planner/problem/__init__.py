@@ -1,6 +1,7 @@
-"""A planning problem as typed data: the dataclasses (:mod:`.spec`), the grasp envelope and weights
-(:mod:`.envelope`), and the TOML loader (:mod:`.loader`, on :mod:`.table`) whose messages name the
-file, the key and what was expected.
+"""A planning problem as plain data, validated once: the dataclasses (:mod:`.spec`), the grasp
+envelope and weights (:mod:`.envelope`), their errors (:mod:`.errors`), the TOML loader
+(:mod:`.loader`, on :mod:`.table`) whose messages name the file, the key and what was expected,
+and the collision scenes the problem's geometry makes (:mod:`.scenes`).
 
 Names are handed on lazily: importing this package imports none of its modules.
 """
@@ -11,16 +12,19 @@ from robot.core.faces import lazy_face
 
 if TYPE_CHECKING:
     from .envelope import Envelope, GraspWeights
+    from .errors import FieldError, ProblemError
     from .loader import load_problem, problem_from_dict
-    from .spec import Failure, Geometry, Goal, PlannerOptions, Problem, ProblemError, ShapeSpec
+    from .spec import ClearanceOptions, Failure, Geometry, Goal, PlannerOptions, Problem, ShapeSpec
 
 __all__ = [
-    'Envelope', 'Failure', 'Geometry', 'Goal', 'GraspWeights', 'PlannerOptions', 'Problem', 'ProblemError',
-    'ShapeSpec', 'load_problem', 'problem_from_dict',
+    'ClearanceOptions', 'Envelope', 'Failure', 'FieldError', 'Geometry', 'Goal', 'GraspWeights', 'PlannerOptions',
+    'Problem', 'ProblemError', 'ShapeSpec', 'load_problem', 'problem_from_dict',
 ]
 __getattr__, __dir__ = lazy_face(__name__, {
     "Problem": ".spec",
-    "ProblemError": ".spec",
+    "ProblemError": ".errors",
+    "FieldError": ".errors",
+    "ClearanceOptions": ".spec",
     "Failure": ".spec",
     "Goal": ".spec",
     "Geometry": ".spec",

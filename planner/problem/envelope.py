@@ -15,11 +15,17 @@ from typing import Any
 import numpy as np
 
 from robot.core.checks import check_scalar, echo
-from robot.core.errors import InputError
 from robot.model.spatial import AXES, rot_axis, translation
+
+from .errors import FieldError
 
 #: The largest objective weight accepted: beyond it the NLPs overflow (a weight of 1e308 gives inf).
 MAX_WEIGHT = 1e6
+
+
+def too_large(weight: float) -> str:
+    """What is wrong with a weight above :data:`MAX_WEIGHT` (grasp and trajectory-optimization weights)."""
+    return f"{weight:g} is too large (expected a weight in [0, {MAX_WEIGHT:g}]; only ratios between weights matter)"
 
 
 #: The largest length [m] a task states (a slide, a clearance, a position): beyond any arm's.
@@ -30,40 +36,38 @@ def _pair(v: Any, name: str) -> tuple[float, float]:
     try:
         lo, hi = v
     except (TypeError, ValueError):
-        raise InputError(f"{name}: expected a pair (low, high), got {echo(v)}") from None
+        raise FieldError(name, f"expected a pair (low, high), got {echo(v)}") from None
     lo, hi = check_scalar(lo, f"{name}[0]"), check_scalar(hi, f"{name}[1]")
     if lo > hi:
-        raise InputError(f"{name}: expected (low, high) with low <= high, got {echo(v)}")
+        raise FieldError(name, "expected [low, high] with low <= high")
     return lo, hi
 
 
 @dataclass(frozen=True)
 class Envelope:
     """The task's grasp envelope: ``axis`` the tool's free axis ("x", "y" or "z"), ``gamma_range``
-    [rad] (within one turn), ``slide_range`` [m], ``tilt`` [rad] ≥ 0, ``min_clearance`` [m] ≥ 0."""
+    [rad] (within one turn), ``slide_range`` [m], ``tilt`` [rad] in [0, π/2]. (The clearance the
+    whole path keeps is the problem's, :class:`planner.problem.spec.ClearanceOptions`.)"""
 
     axis: str = "x"
     gamma_range: tuple[float, float] = (-math.pi, math.pi)
     slide_range: tuple[float, float] = (0.0, 0.0)
     tilt: float = 0.0
-    min_clearance: float = 0.0
 
     def __post_init__(self) -> None:
         if not isinstance(self.axis, str) or self.axis not in AXES:
-            raise InputError(f"envelope.axis: expected 'x', 'y' or 'z', got {echo(self.axis)}")
+            raise FieldError("envelope.axis", f"expected 'x', 'y' or 'z', got {echo(self.axis)}")
         for name in ("gamma_range", "slide_range"):
             object.__setattr__(self, name, _pair(getattr(self, name), f"envelope.{name}"))
         lo, hi = self.gamma_range
         if lo < -math.pi - 1e-12 or hi > math.pi + 1e-12:
-            raise InputError(f"envelope.gamma_range: {echo(self.gamma_range)} rad (expected a range within [-π, π])")
+            raise FieldError("envelope.gamma_range", "outside [-180°, 180°] (expected a range of γ within one turn centred "
+                             "on 0, e.g. [-10°, 10°])")
         if max(map(abs, self.slide_range)) > MAX_LENGTH:
-            raise InputError(f"envelope.slide_range: {echo(self.slide_range)} m (expected a slide within {MAX_LENGTH:g} m)")
+            raise FieldError("envelope.slide_range", f"beyond {MAX_LENGTH:g} m (expected a slide along the grasped feature)")
         object.__setattr__(self, "tilt", check_scalar(self.tilt, "envelope.tilt", nonneg=True))
         if self.tilt > 0.5 * math.pi:
-            raise InputError(f"envelope.tilt: {self.tilt:g} rad is more than a quarter turn (expected 0 to π/2)")
-        object.__setattr__(self, "min_clearance", check_scalar(self.min_clearance, "envelope.min_clearance", nonneg=True))
-        if self.min_clearance > MAX_LENGTH:
-            raise InputError(f"envelope.min_clearance: {self.min_clearance:g} m (expected a clearance within {MAX_LENGTH:g} m)")
+            raise FieldError("envelope.tilt", f"{math.degrees(self.tilt):.6g}° (expected a tilt tolerance of 0° to 90°)")
 
     def pose(self, T0: np.ndarray, gamma: float, slide: float = 0.0, tilt: tuple[float, float] = (0.0, 0.0)) -> np.ndarray:
         """``T0 · Trans(s·e_axis) · R_u(t1) · R_v(t2) · R_axis(γ)`` (4, 4)."""
@@ -103,6 +107,5 @@ class GraspWeights:
         for f in fields(self):
             v = check_scalar(getattr(self, f.name), f"weights.{f.name}", nonneg=True, positive=f.name == "clearance_cap")
             if f.name != "clearance_cap" and v > MAX_WEIGHT:
-                raise InputError(f"weights.{f.name}: {v:g} is too large (expected a weight in [0, {MAX_WEIGHT:g}]; "
-                                 "only ratios between weights matter)")
+                raise FieldError(f"weights.{f.name}", too_large(v))
             object.__setattr__(self, f.name, v)

@@ -6,8 +6,11 @@ name: angles ``*_deg`` / ``*_rad``, lengths ``*_mm`` / ``*_m``, times ``*_s`` / 
 
 Loading validates everything, every table rejects unknown keys, and the first problem found raises
 :class:`~planner.problem.ProblemError` with one line ``FILE: key.path: what is wrong (what was
-expected)``. It also checks what only running the task would otherwise reveal: that a joint set
-to seize at an angle reaches it during the nominal motion, and that meshes are usable. The file is
+expected)``. The loader reads what the file says (types, units, shapes, unknown keys); the rules on
+the values and their defaults are the dataclasses' (:mod:`.spec`), whose :class:`FieldError` names
+a field that the loader maps to the file's key and unit. It also checks what only running the task
+would otherwise reveal: that a joint set to seize at an angle reaches it during the nominal motion
+(:mod:`planner.core.nominal`), that allowed pairs name bodies, and that meshes are usable. The file is
 bounded before it is parsed (size, key depth), so no input makes the reader hang.
 """
 
@@ -17,40 +20,42 @@ import difflib
 import math
 import re
 import tomllib
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeVar
 
 import numpy as np
 
-from planner.core.trajectory import DEFAULT_PERIOD
+from planner.core.nominal import seizure_time
 from robot import Arm
 from robot.arm import PAPER_DH
 from robot.collision.shapes import MESH_SUFFIXES, SPEC_KINDS
 from robot.core.checks import echo
 from robot.core.errors import InputError
 from robot.model.kinematics import LIMIT_RANGE, MAX_JOINT_RANGE
+from robot.model.spatial import AXES
 
-from .envelope import MAX_LENGTH, MAX_WEIGHT, Envelope, GraspWeights
+from .envelope import MAX_LENGTH, Envelope, GraspWeights
+from .errors import FieldError, ProblemError
 from .spec import (
     BODY_SOURCES,
     FAILURE_MODES,
-    MAX_WAYPOINTS,
     PATH_STRATEGIES,
-    PERIOD_RANGE,
     PLANNER_MODES,
     ROTATION_TOL,
     TRAJOPT_WEIGHTS,
+    ClearanceOptions,
     Failure,
     Geometry,
     Goal,
     PlannerOptions,
     Problem,
-    ProblemError,
     RobotGeometry,
     ShapeSpec,
 )
-from .table import Table, array
+from .table import Table, array, file_key
+
+_T = TypeVar("_T")
 
 PRESETS = ("paper",)
 #: A problem file larger than this [bytes] is refused before parsing (the shipped ones are ~2 kB).
@@ -61,13 +66,34 @@ ROTATION_KEYS = ("rotation", "quaternion", "euler_zyx_deg", "euler_zyx_rad")
 
 
 # ------------------------------------------------------------------------------------ values
-def _range(t: Table, family: str, kind: str, default: tuple[float, float]) -> tuple[float, float]:
+def _range(t: Table, family: str, kind: str) -> tuple[float, float] | None:
     v = t.quantity(family, kind, None, shape=(2,))
-    if v is None:
-        return default
-    if v[0] > v[1]:
-        raise t.err(t.given(family, kind), "expected [low, high] with low <= high")
-    return float(v[0]), float(v[1])
+    return None if v is None else (float(v[0]), float(v[1]))
+
+
+def _named(t: Table, exc: FieldError, aliases: Mapping[str, str] | None = None) -> ProblemError:
+    """A dataclass's :class:`FieldError` as the file's error: the field (``planner.period``,
+    within the dataclass read from table ``t``) named by the key the file wrote (``period_ms``),
+    ``aliases`` mapping fields to keys named differently (``gamma_range`` → ``gamma``)."""
+    rest = exc.field.split(".", 1)[1] if "." in exc.field else exc.field
+    rest = (aliases or {}).get(rest, rest)
+    head, _, family = rest.rpartition(".")
+    sub = t
+    for part in head.split(".") if head else ():
+        sub = Table(sub.data.get(part, {}), sub.key(part), sub.src, sub.base_dir)
+    if exc.missing:
+        return sub.missing(sub.names(family), exc.what)
+    return sub.err(sub.written(family), exc.what)
+
+
+def _built(t: Table, make: Callable[[], _T], aliases: Mapping[str, str] | None = None) -> _T:
+    """``make()`` (a dataclass of the problem, from table ``t``'s values), its errors named by the file's keys."""
+    try:
+        return make()
+    except FieldError as exc:
+        raise _named(t, exc, aliases) from None
+    except InputError as exc:  # a robot-level check of one value (its type or sign): the table's reading rules it out
+        raise ProblemError(t.src, "", str(exc)) from None
 
 
 def _pose(t: Table, *, require_position: bool = True) -> np.ndarray:
@@ -273,24 +299,14 @@ def _failure(t: Table) -> Failure:
     nominal = t.table("nominal")
     joint = t.integer("joint", lo=1, hi=6, required=True)
     assert joint is not None
-    if mode is None:
+    if mode is None:  # a file's default: a seizure time says when
         mode = "at_time" if time_ is not None else "locked"
-    if time_ is not None and mode != "at_time":
-        raise t.err(t.given("time", "time"), f"a seizure time belongs to mode 'at_time', not {mode!r}")
-    if mode == "at_time" and angle is not None:
-        raise t.err(t.given("angle", "angle"), "mode 'at_time' takes the time, not an angle (the angle is where the joint is then)")
-    if mode == "at_angle" and angle is None:
-        raise t.missing(["angle_deg", "angle_rad"], "mode 'at_angle' needs the angle at which the joint seizes")
-    if mode == "at_time" and time_ is None:
-        raise t.missing(["time_s", "time_ms"], "mode 'at_time' needs the time at which the joint seizes")
     nq = None
     if nominal is not None:
-        if mode == "locked":
-            raise nominal.err("q_deg", "a nominal motion belongs to a failure during motion (mode 'at_angle' or 'at_time')")
         nq = _joints(nominal, "q", required=True)
         nominal.finish()
     t.finish()
-    return Failure(joint, mode, angle, time_, nq)
+    return _built(t, lambda: Failure(joint, mode, angle, time_, nq), {"nominal_q": "nominal.q"})
 
 
 def _start(t: Table) -> tuple[np.ndarray, np.ndarray | None]:
@@ -324,92 +340,59 @@ def _goal(t: Table, arm: Arm) -> Goal:
 
 
 # ------------------------------------------------------------------------------------ [envelope], [planner]
-def _envelope(t: Table | None) -> Envelope:
+def _envelope(t: Table | None) -> tuple[Envelope, ClearanceOptions]:
+    """[envelope]: the grasp envelope, and the clearance the whole motion keeps (``min_clearance``)."""
     if t is None:
-        return Envelope()
-    axis = t.string("axis", "x", ("x", "y", "z")) or "x"
-    g = _range(t, "gamma", "angle", (-math.pi, math.pi))
-    gk = t.given("gamma", "angle")
-    if not g[0] < g[1]:
-        raise t.err(gk, "an empty range (expected [low, high] with low < high)")
-    if g[0] < -math.pi - 1e-12 or g[1] > math.pi + 1e-12:
-        raise t.err(gk, "outside [-180°, 180°] (expected a range of γ within one turn centred on 0, e.g. [-10, 10])")
-    s = _range(t, "slide", "length", (0.0, 0.0))
-    if max(abs(s[0]), abs(s[1])) > MAX_LENGTH:
-        raise t.err(t.given("slide", "length"), f"beyond {MAX_LENGTH:g} m (expected a slide along the grasped feature)")
-    tilt = t.quantity("tilt", "angle", 0.0, nonneg=True)
-    if tilt > 0.5 * math.pi:
-        raise t.err(t.given("tilt", "angle"), f"{math.degrees(tilt):.6g}° (expected a tilt tolerance of 0° to 90°)")
-    clr = t.quantity("min_clearance", "length", 0.0, nonneg=True)
-    if clr > MAX_LENGTH:
-        raise t.err(t.given("min_clearance", "length"), f"beyond {MAX_LENGTH:g} m")
+        return Envelope(), ClearanceOptions()
+    kw: dict[str, Any] = {"axis": t.string("axis", None, tuple(AXES)), "gamma_range": _range(t, "gamma", "angle"),
+                          "slide_range": _range(t, "slide", "length"), "tilt": t.quantity("tilt", "angle", None, nonneg=True)}
+    g = kw["gamma_range"]
+    if g is not None and g[0] == g[1]:  # a file asks for a range of γ; code may pin it (plan_line)
+        raise t.err(t.given("gamma", "angle"), "an empty range (expected [low, high] with low < high)")
+    clr = t.quantity("min_clearance", "length", None, nonneg=True)
     t.finish()
-    return Envelope(axis, g, s, float(tilt), float(clr))
-
-
-def _weight(t: Table, k: str, default: float | None) -> float | None:
-    v = t.number(k, default, nonneg=True)
-    if v is not None and v > MAX_WEIGHT:
-        raise t.err(k, f"{v:g} is too large (expected a weight in [0, {MAX_WEIGHT:g}]; only ratios between weights matter)")
-    return v
+    env = _built(t, lambda: Envelope(**{k: v for k, v in kw.items() if v is not None}), {"gamma_range": "gamma", "slide_range": "slide"})
+    return env, _built(t, lambda: ClearanceOptions() if clr is None else ClearanceOptions(clr))
 
 
 def _weights(t: Table | None) -> GraspWeights:
     if t is None:
         return GraspWeights()
-    d = GraspWeights()
-    kw: dict[str, Any] = {k: _weight(t, k, getattr(d, k)) for k in ("gamma", "slide", "tilt", "manipulability", "clearance", "motion")}
-    kw["clearance_cap"] = t.quantity("clearance_cap", "length", d.clearance_cap, positive=True)
+    kw: dict[str, Any] = {k: t.number(k, None, nonneg=True) for k in ("gamma", "slide", "tilt", "manipulability", "clearance", "motion")}
+    kw["clearance_cap"] = t.quantity("clearance_cap", "length", None, positive=True)
     t.finish()
-    return GraspWeights(**kw)
+    return _built(t, lambda: GraspWeights(**{k: v for k, v in kw.items() if v is not None}))
 
 
 def _planner(t: Table | None) -> PlannerOptions:
     if t is None:
         return PlannerOptions()
-    n = t.integer("waypoints", None, lo=1, hi=MAX_WAYPOINTS)
+    n = t.integer("waypoints", None)
     step = t.quantity("max_step", "length", None, positive=True)
     if n is not None and step is not None:
         raise t.err(t.given("max_step", "length"), "given together with waypoints (expected one way to space the line)")
-    mode = t.string("mode", "continuation", PLANNER_MODES) or "continuation"
-    period = t.quantity("period", "time", DEFAULT_PERIOD, positive=True)
-    if not PERIOD_RANGE[0] <= period <= PERIOD_RANGE[1]:
-        raise t.err(t.given("period", "time", "period_s"), f"{period:g} s (expected a controller cycle between 0.1 ms and 0.1 s)")
-    w = _weights(t.table("weights"))
-    trajopt = _trajopt(t.table("optimization"))
-    dev = t.quantity("path_deviation", "length", 1e-4, positive=True)
-    att = t.quantity("max_attitude_deviation", "angle", math.radians(10.0), positive=True)
-    if att > math.pi:
-        raise t.err(t.given("max_attitude_deviation", "angle"), "more than 180° (expected a tolerance up to 180°)")
-    tilt = t.quantity("line_tilt", "angle", 0.0, nonneg=True)
-    if tilt >= 0.5 * math.pi:
-        raise t.err(t.given("line_tilt", "angle"), f"{math.degrees(tilt):.6g}° (expected a tilt tolerance below 90°)")
-    if tilt > 0 and mode != "optimization":
-        raise t.err(t.given("line_tilt", "angle"),
-                    "a tilt tolerance along the line needs mode = 'optimization' (continuation keeps the axis)")
-    paths = _paths(t)
-    approach = t.quantity("approach", "length", 0.1, positive=True)
-    free_time = t.quantity("free_time_limit", "time", 10.0, positive=True)
-    free_res = t.quantity("free_resolution", "angle", 0.005, positive=True)
-    free_checks = t.integer("free_checks", 20_000, lo=100, hi=10**7)
-    assert free_checks is not None
-    for key, v, lo, hi, unit in (("approach", approach, 0.0, 10.0, "m"), ("free_time_limit", free_time, 0.0, 600.0, "s"),
-                                 ("free_resolution", free_res, 1e-4, 0.1, "rad")):
-        if not lo <= v <= hi:
-            raise t.err(t.given(key, {"m": "length", "s": "time", "rad": "angle"}[unit]), f"expected {lo:g} to {hi:g} {unit}")
+    kw: dict[str, Any] = {
+        "waypoints": n, "max_step": step, "mode": t.string("mode", None, PLANNER_MODES),
+        "period": t.quantity("period", "time", None, positive=True), "weights": _weights(t.table("weights")),
+        "trajopt": _trajopt(t.table("optimization")),
+        "path_deviation": t.quantity("path_deviation", "length", None, positive=True),
+        "max_attitude_deviation": t.quantity("max_attitude_deviation", "angle", None, positive=True),
+        "line_tilt": t.quantity("line_tilt", "angle", None, nonneg=True),
+    }
+    kw["paths"] = _paths(t)
+    kw.update(approach=t.quantity("approach", "length", None, positive=True),
+              free_time=t.quantity("free_time_limit", "time", None, positive=True),
+              free_resolution=t.quantity("free_resolution", "angle", None, positive=True), free_checks=t.integer("free_checks", None))
     t.finish()
-    try:  # PlannerOptions checks itself; its message gets the file's name
-        return PlannerOptions(100 if n is None else n, step, mode, float(period), w, trajopt, float(dev), float(tilt), float(att),
-                              paths, float(approach), float(free_time), float(free_res), int(free_checks))
-    except InputError as exc:
-        raise ProblemError(t.src, "", str(exc)) from None
+    return _built(t, lambda: PlannerOptions(**{k: v for k, v in kw.items() if v is not None}),
+                  {"free_time": "free_time_limit", "trajopt": "optimization"})
 
 
 def _trajopt(to: Table | None) -> dict[str, float]:
     out: dict[str, float] = {}
     if to is not None:
         for k in TRAJOPT_WEIGHTS:
-            v = _weight(to, k, None)
+            v = to.number(k, None, nonneg=True)
             if v is not None:
                 out[k] = v
         to.finish()
@@ -530,7 +513,7 @@ def problem_from_dict(data: Mapping[str, Any], *, source: str = "<dict>", base_d
     failure = _failure(top.table("failure", required=True))  # type: ignore[arg-type]
     q0, qd0 = _start(top.table("start", required=True))  # type: ignore[arg-type]
     goal = _goal(top.table("goal", required=True), arm)  # type: ignore[arg-type]
-    envelope = _envelope(top.table("envelope"))
+    envelope, clearance = _envelope(top.table("envelope"))
     planner = _planner(top.table("planner"))
     geometry = _geometry(top.table("geometry"), goal.pose)
     top.finish()
@@ -538,12 +521,39 @@ def problem_from_dict(data: Mapping[str, Any], *, source: str = "<dict>", base_d
         raise ProblemError(source, "failure.nominal." + Table(data.get("failure", {}).get("nominal", {}), "", source,
                                                               None).given("q", "angle"), "outside the joint limits")
     try:
-        p = Problem(arm, failure, q0, goal, envelope, planner, geometry, qd0, name, desc, source, data, robot_geometry)
-    except ProblemError:
-        raise
+        p = Problem(arm, failure, q0, goal, envelope, planner, geometry, qd0, name, desc, source, data, robot_geometry, clearance)
+    except ProblemError as exc:  # a rule between the parts: named by the field, here by the file's key
+        raise ProblemError(source, file_key(data, exc.key), exc.what) from None
     except InputError as exc:
         raise ProblemError(source, "", str(exc)) from None
+    _check_models(p)
     return p
+
+
+def _check_models(p: Problem) -> None:
+    """What only the planner's models tell, said at load time with the key: that a joint set to
+    seize reaches its angle during the nominal motion (or its time falls inside it), and that
+    [robot.geometry]'s allowed pairs name bodies or shapes (the whole-arm scene is built for it)."""
+    f = p.failure
+    if f.during_motion:
+        try:
+            seizure_time(p.arm, p.start_q, p.nominal_q, f.joint, at_time=f.time, at_angle=f.angle)
+        except InputError as exc:
+            what = str(exc).split(": ", 1)[-1]
+            raise ProblemError(p.source, file_key(p.data, "failure.angle" if f.mode == "at_angle" else "failure.time"),
+                               what) from None
+    if p.robot_geometry is None:
+        return
+    from .scenes import arm_scene, check_allowed  # FCL: only for a problem with the arm's own bodies
+
+    try:
+        scene = arm_scene(p)
+    except InputError as exc:
+        raise ProblemError(p.source, "robot.geometry", str(exc)) from None
+    try:
+        check_allowed(p, scene)
+    except FieldError as exc:
+        raise ProblemError(p.source, exc.field, exc.what) from None
 
 
 def load_problem(path: str | Path) -> Problem:

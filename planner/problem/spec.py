@@ -4,13 +4,16 @@ A problem says which arm, which joint fails and how, where the arm starts, where
 the grasp envelope around that goal, the geometry to keep clear of, and how to plan. Build it from
 a TOML file (:func:`planner.loader.load_problem`), from the parsed contents
 (:func:`planner.loader.problem_from_dict`) or directly from these classes. Every part validates
-itself: misuse raises :class:`ProblemError` (a :class:`robot.errors.InputError`) naming the field.
+itself, and is the one home of each rule and default: misuse raises :class:`FieldError` naming the
+field (the loader names the file's key instead); :class:`Problem` raises :class:`ProblemError`. A
+problem is plain data: what the planner builds from it (the failure model, the collision scenes) the
+stages build (:mod:`planner.stages`).
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable, Mapping
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -21,7 +24,9 @@ from robot import Arm
 from robot.core.checks import check_joint_number, check_joints, check_scalar, check_transform, echo
 from robot.core.errors import InputError
 
-from .envelope import Envelope, GraspWeights
+from .envelope import MAX_LENGTH, MAX_WEIGHT, Envelope, GraspWeights, too_large
+from .errors import FieldError, ProblemError
+from .table import file_key
 
 FAILURE_MODES = ("locked", "at_angle", "at_time")
 PLANNER_MODES = ("continuation", "optimization")
@@ -32,15 +37,6 @@ PATH_STRATEGIES = ("line", "approach", "free")
 ROTATION_TOL = 1e-3
 #: The range of a controller's sample period [s].
 PERIOD_RANGE = (1e-4, 0.1)
-
-
-class ProblemError(InputError):
-    """A problem file or problem dict is malformed. ``source`` (the file or ``<dict>``), ``key``
-    (dotted path) and ``what`` are kept apart for programs; ``str()`` is the one-line message."""
-
-    def __init__(self, source: str, key: str, what: str) -> None:
-        self.source, self.key, self.what = source, key, what
-        super().__init__(f"{source}: {key}: {what}" if key else f"{source}: {what}")
 
 
 @dataclass(frozen=True, eq=False)
@@ -59,7 +55,7 @@ class Failure:
     def __post_init__(self) -> None:
         object.__setattr__(self, "joint", check_joint_number(self.joint, "failure.joint"))
         if not isinstance(self.mode, str) or self.mode not in FAILURE_MODES:
-            raise InputError(f"failure.mode: expected one of {', '.join(FAILURE_MODES)}, got {echo(self.mode)}")
+            raise FieldError("failure.mode", f"expected one of {', '.join(FAILURE_MODES)}, got {echo(self.mode)}")
         if self.angle is not None:
             object.__setattr__(self, "angle", check_scalar(self.angle, "failure.angle"))
         if self.time is not None:
@@ -67,18 +63,19 @@ class Failure:
         if self.nominal_q is not None:
             nq = check_joints(self.nominal_q, "failure.nominal_q")
             if nq.shape != (6,):
-                raise InputError(f"failure.nominal_q: expected 6 joint angles, got shape {nq.shape}")
+                raise FieldError("failure.nominal_q", f"expected 6 joint angles, got shape {nq.shape}")
             object.__setattr__(self, "nominal_q", nq.copy())
-        if self.mode == "at_angle" and self.angle is None:
-            raise InputError("failure.angle: mode 'at_angle' needs the angle at which the joint seizes")
-        if self.mode == "at_time" and self.time is None:
-            raise InputError("failure.time: mode 'at_time' needs the time at which the joint seizes")
         if self.mode != "at_time" and self.time is not None:
-            raise InputError(f"failure.time: a seizure time belongs to mode 'at_time', not {self.mode!r}")
+            raise FieldError("failure.time", f"a seizure time belongs to mode 'at_time', not {self.mode!r}")
         if self.mode == "at_time" and self.angle is not None:
-            raise InputError("failure.angle: mode 'at_time' takes the time, not an angle (the angle is where the joint is then)")
+            raise FieldError("failure.angle", "mode 'at_time' takes the time, not an angle (the angle is where the joint is then)")
+        if self.mode == "at_angle" and self.angle is None:
+            raise FieldError("failure.angle", "mode 'at_angle' needs the angle at which the joint seizes", missing=True)
+        if self.mode == "at_time" and self.time is None:
+            raise FieldError("failure.time", "mode 'at_time' needs the time at which the joint seizes", missing=True)
         if self.mode == "locked" and self.nominal_q is not None:
-            raise InputError("failure.nominal_q: a nominal motion belongs to a failure during motion")
+            raise FieldError("failure.nominal_q", "a nominal motion belongs to a failure during motion (mode 'at_angle' or "
+                             "'at_time')")
 
     @property
     def during_motion(self) -> bool:
@@ -95,14 +92,14 @@ class Goal:
     def __post_init__(self) -> None:
         T = check_transform(self.pose, "goal.pose", tol=ROTATION_TOL)
         if T.shape != (4, 4):
-            raise InputError(f"goal.pose: expected one (4, 4) pose, got shape {T.shape}")
+            raise FieldError("goal.pose", f"expected one (4, 4) pose, got shape {T.shape}")
         T = T.copy()
         T.setflags(write=False)
         object.__setattr__(self, "pose", T)
         if self.q is not None:
             q = check_joints(self.q, "goal.q")
             if q.shape != (6,):
-                raise InputError(f"goal.q: expected 6 joint angles, got shape {q.shape}")
+                raise FieldError("goal.q", f"expected 6 joint angles, got shape {q.shape}")
             q = q.copy()
             q.setflags(write=False)
             object.__setattr__(self, "q", q)
@@ -137,26 +134,28 @@ class PlannerOptions:
 
     def __post_init__(self) -> None:
         n = self.waypoints
-        if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or not 1 <= n <= MAX_WAYPOINTS:
-            raise InputError(f"planner.waypoints: expected an integer 1..{MAX_WAYPOINTS}, got {echo(self.waypoints)}")
+        if isinstance(n, bool) or not isinstance(n, (int, np.integer)):
+            raise FieldError("planner.waypoints", f"expected an integer 1..{MAX_WAYPOINTS}, got {echo(self.waypoints)}")
+        if not 1 <= n <= MAX_WAYPOINTS:
+            raise FieldError("planner.waypoints", f"{echo(n)} is out of range (expected 1..{MAX_WAYPOINTS})")
         if self.max_step is not None:
             object.__setattr__(self, "max_step", check_scalar(self.max_step, "planner.max_step", positive=True))
         if self.mode not in PLANNER_MODES:
-            raise InputError(f"planner.mode: expected one of {', '.join(PLANNER_MODES)}, got {echo(self.mode)}")
+            raise FieldError("planner.mode", f"expected one of {', '.join(PLANNER_MODES)}, got {echo(self.mode)}")
         h = check_scalar(self.period, "planner.period", positive=True)
         if not PERIOD_RANGE[0] <= h <= PERIOD_RANGE[1]:
-            raise InputError(f"planner.period: {h:g} s (expected a controller cycle between 0.1 ms and 0.1 s)")
+            raise FieldError("planner.period", f"{h:g} s (expected a controller cycle between 0.1 ms and 0.1 s)")
         if not isinstance(self.weights, GraspWeights):
-            raise InputError(f"planner.weights: expected a GraspWeights, got {type(self.weights).__name__}")
+            raise FieldError("planner.weights", f"expected a GraspWeights, got {type(self.weights).__name__}")
         for name in ("path_deviation", "max_attitude_deviation"):
             object.__setattr__(self, name, check_scalar(getattr(self, name), f"planner.{name}", positive=True))
+        if self.max_attitude_deviation > math.pi:
+            raise FieldError("planner.max_attitude_deviation", "more than 180° (expected a tolerance up to 180°)")
         object.__setattr__(self, "line_tilt", check_scalar(self.line_tilt, "planner.line_tilt", nonneg=True))
         if self.line_tilt >= 0.5 * math.pi:
-            raise InputError(f"planner.line_tilt: {self.line_tilt:g} rad (expected a tilt tolerance below π/2)")
-        if self.max_attitude_deviation > math.pi:
-            raise InputError(f"planner.max_attitude_deviation: {self.max_attitude_deviation:g} rad (expected a tolerance up to π)")
+            raise FieldError("planner.line_tilt", f"{math.degrees(self.line_tilt):.6g}° (expected a tilt tolerance below 90°)")
         if self.line_tilt > 0 and self.mode != "optimization":
-            raise InputError("planner.line_tilt: a tilt tolerance along the line needs mode 'optimization' "
+            raise FieldError("planner.line_tilt", "a tilt tolerance along the line needs mode = 'optimization' "
                              "(continuation keeps the axis)")
         object.__setattr__(self, "trajopt", _trajopt_weights(self.trajopt, self.mode))
         if not isinstance(self.paths, (str, tuple, list)):
@@ -166,14 +165,16 @@ class PlannerOptions:
         if not paths or bad or len(set(paths)) != len(paths):
             raise InputError(f"planner.paths: expected distinct names from {', '.join(PATH_STRATEGIES)}, got {echo(self.paths)}")
         object.__setattr__(self, "paths", paths)
-        for name, lo, hi in (("approach", 0.0, 10.0), ("free_time", 0.0, 600.0), ("free_resolution", 1e-4, 0.1)):
+        for name, lo, hi, unit in (("approach", 0.0, 10.0, "m"), ("free_time", 0.0, 600.0, "s"), ("free_resolution", 1e-4, 0.1, "rad")):
             v = check_scalar(getattr(self, name), f"planner.{name}", positive=True)
             if not lo <= v <= hi:
-                raise InputError(f"planner.{name}: {v:g} (expected {lo:g} to {hi:g})")
+                raise FieldError(f"planner.{name}", f"expected {lo:g} to {hi:g} {unit}")
             object.__setattr__(self, name, v)
         c = self.free_checks
-        if isinstance(c, bool) or not isinstance(c, (int, np.integer)) or not 100 <= c <= 10**7:
-            raise InputError(f"planner.free_checks: expected an integer 100..1e7, got {echo(c)}")
+        if isinstance(c, bool) or not isinstance(c, (int, np.integer)):
+            raise FieldError("planner.free_checks", f"expected an integer 100..1e7, got {echo(c)}")
+        if not 100 <= c <= 10**7:
+            raise FieldError("planner.free_checks", f"{echo(c)} is out of range (expected 100..{10**7})")
 
 
 #: The trajectory optimization's weights (:class:`planner.trajopt.TrajOptWeights`'s fields).
@@ -181,19 +182,23 @@ TRAJOPT_WEIGHTS = ("gamma", "smooth", "tilt", "manipulability")
 
 
 def _trajopt_weights(w: Any, mode: str) -> dict[str, float]:
-    """``trajopt`` as a plain dict of known weights ≥ 0 (a mapping or a TrajOptWeights); only in
-    optimization mode, where they have an effect."""
+    """``trajopt`` as a plain dict of known weights in [0, :data:`MAX_WEIGHT`] (a mapping or a
+    TrajOptWeights); only in optimization mode, where they have an effect."""
     if hasattr(w, "as_array") and not isinstance(w, Mapping):  # a TrajOptWeights
         w = {k: getattr(w, k) for k in TRAJOPT_WEIGHTS}
     if not isinstance(w, Mapping):
-        raise InputError(f"planner.optimization: expected weights by name ({', '.join(TRAJOPT_WEIGHTS)}), got {echo(w)}")
+        raise FieldError("planner.optimization", f"expected weights by name ({', '.join(TRAJOPT_WEIGHTS)}), got {echo(w)}")
     bad = [k for k in w if k not in TRAJOPT_WEIGHTS]
     if bad:
-        raise InputError(f"planner.optimization: unknown weight {echo(bad[0])} (expected {', '.join(TRAJOPT_WEIGHTS)})")
+        raise FieldError("planner.optimization", f"unknown weight {echo(bad[0])} (expected {', '.join(TRAJOPT_WEIGHTS)})")
+    out = {k: check_scalar(v, f"planner.optimization.{k}", nonneg=True) for k, v in w.items()}
+    big = [k for k, v in out.items() if v > MAX_WEIGHT]
+    if big:
+        raise FieldError(f"planner.optimization.{big[0]}", too_large(out[big[0]]))
     if w and mode != "optimization":
-        raise InputError("planner.optimization: weights of the trajectory optimization need mode 'optimization' "
+        raise FieldError("planner.optimization", "weights of the trajectory optimization need mode 'optimization' "
                          "(continuation does not optimize)")
-    return {k: check_scalar(v, f"planner.optimization.{k}", nonneg=True) for k, v in w.items()}
+    return out
 
 
 #: The most interior line points a problem may ask for (directly or through ``max_step``).
@@ -233,22 +238,13 @@ class ShapeSpec:
 class Geometry:
     """The gripper (shape poses in the tool frame), the target and the obstacles (world frame;
     ``frame = "goal"`` in a file places a shape relative to the nominal goal pose), and the names
-    of the target's grasped features (``exclude``) that never count as a collision."""
+    of the target's grasped features (``exclude``) that never count as a collision. The scenes
+    made of it are built by :mod:`planner.problem.scenes`."""
 
     gripper: tuple[ShapeSpec, ...]
     target: tuple[ShapeSpec, ...]
     obstacles: tuple[ShapeSpec, ...] = ()
     exclude: tuple[str, ...] = ()
-
-    def scene(self) -> Any:
-        """The :class:`robot.collision.ClearanceScene` (builds FCL objects; meshes are read here)."""
-        from robot.collision.distance import Body, ClearanceScene
-
-        def body(name: str, specs: Iterable[ShapeSpec]) -> Body:
-            return Body(name, tuple(s.build() for s in specs))
-
-        obstacles = tuple(body(f"obstacle:{s.name}", [s]) for s in self.obstacles)
-        return ClearanceScene(body("gripper", self.gripper), body("target", self.target), obstacles, exclude=self.exclude)
 
 
 #: Where a problem's arm links' collision shapes come from ([robot.geometry] source).
@@ -267,30 +263,30 @@ class RobotGeometry:
     link_radius: np.ndarray | None = None
     allowed: tuple[tuple[str, str], ...] = ()
 
-    def bodies(self, arm: Arm) -> Any:
-        """The :class:`robot.bodies.ArmBodies` of ``arm`` (allowed pairs not yet added)."""
-        from robot.collision.bodies import ArmBodies
 
-        if self.source == "urdf":
-            return ArmBodies.from_urdf(arm)
-        return ArmBodies.capsules(arm, self.link_radius)
+@dataclass(frozen=True)
+class ClearanceOptions:
+    """The clearance the whole motion keeps: ``min_clearance`` [m] ≥ 0 between every body of the
+    arm (its links, the gripper) and the world (the target, the obstacles) and between its bodies;
+    the grasp is chosen and every path is planned and verified against it. (A file states it as
+    ``[envelope] min_clearance_mm``.)"""
 
+    min_clearance: float = 0.0
 
-def _world(geometry: Geometry | None) -> tuple[Any, ...]:
-    """The world bodies: "target" (its shapes) and one "obstacle:<name>" per obstacle shape."""
-    from robot.collision.shapes import Body
-
-    if geometry is None:
-        return ()
-    return (Body("target", tuple(s.build() for s in geometry.target)),
-            *(Body(f"obstacle:{s.name}", (s.build(),)) for s in geometry.obstacles))
+    def __post_init__(self) -> None:
+        v = check_scalar(self.min_clearance, "clearance.min_clearance", nonneg=True)
+        if v > MAX_LENGTH:
+            raise FieldError("clearance.min_clearance", f"beyond {MAX_LENGTH:g} m")
+        object.__setattr__(self, "min_clearance", v)
 
 
 @dataclass(frozen=True, eq=False)
 class Problem:
-    """A whole task, SI inside. Build from a file with :func:`planner.loader.load_problem`, from a
-    dict with :func:`planner.loader.problem_from_dict`, or directly. ``data`` keeps the file's own
-    contents (for the plan's echo and for naming keys as the file wrote them)."""
+    """A whole task, SI inside, plain data validated once, here. Build from a file with
+    :func:`planner.loader.load_problem`, from a dict with :func:`planner.loader.problem_from_dict`,
+    or directly. ``data`` keeps the file's own contents (for the plan's echo). Rules that need the
+    planner's models — that a seizure can happen, that allowed pairs name bodies — are checked by
+    the loader and, for a problem built in code, by the stage that builds the model."""
 
     arm: Arm
     failure: Failure
@@ -305,88 +301,50 @@ class Problem:
     source: str = "<code>"
     data: Mapping[str, Any] = field(default_factory=dict)
     robot_geometry: RobotGeometry | None = None
+    clearance: ClearanceOptions = field(default_factory=ClearanceOptions)
 
     def __post_init__(self) -> None:
         src = self.source
         for name, cls in (("arm", Arm), ("failure", Failure), ("goal", Goal), ("envelope", Envelope),
-                          ("planner", PlannerOptions)):
+                          ("planner", PlannerOptions), ("clearance", ClearanceOptions)):
             if not isinstance(getattr(self, name), cls):
                 key = {"arm": "robot"}.get(name, name)
                 raise ProblemError(src, key, f"expected a planner.{cls.__name__}" if cls is not Arm else
                                    f"expected a robot.Arm, got {type(self.arm).__name__}")
         if self.geometry is not None and not isinstance(self.geometry, Geometry):
             raise ProblemError(src, "geometry", f"expected a planner.Geometry, got {type(self.geometry).__name__}")
+        if self.robot_geometry is not None and not isinstance(self.robot_geometry, RobotGeometry):
+            raise ProblemError(src, "robot.geometry", f"expected a planner.problem.spec.RobotGeometry, got "
+                               f"{type(self.robot_geometry).__name__}")
         if not isinstance(self.data, Mapping):
             raise ProblemError(src, "data", f"expected the problem's contents as a mapping, got {type(self.data).__name__}")
         for name in ("name", "description", "source"):
             if not isinstance(getattr(self, name), str):
                 raise ProblemError(src, name, f"expected a string, got {echo(getattr(self, name))}")
-        code = not self.data  # built in code: name the attributes; from a file: its keys
         try:
-            object.__setattr__(self, "start_q", _joints6(self.start_q, "start_q" if code else self.key("start", "q")))
+            object.__setattr__(self, "start_q", _joints6(self.start_q, "start_q"))
             if self.start_qd is not None:
-                object.__setattr__(self, "start_qd", _joints6(self.start_qd, "start_qd" if code else self.key("start", "qd")))
+                object.__setattr__(self, "start_qd", _joints6(self.start_qd, "start_qd"))
         except InputError as exc:
             raise ProblemError(src, "", str(exc)) from None
+        try:
+            self._check()
+        except FieldError as exc:
+            raise ProblemError(src, exc.field, exc.what) from None
+
+    def _check(self) -> None:
+        """The rules between the parts; each raises :class:`FieldError` naming the field."""
         if self.planner.mode == "optimization" and not self.arm.closed_form:
-            raise ProblemError(src, "planner.mode",
-                               "the trajectory optimization polishes on the closed forms' IK branches; this arm has no closed "
-                               "form (general IK): expected mode 'continuation'")
+            raise FieldError("planner.mode", "the trajectory optimization polishes on the closed forms' IK branches; this "
+                             "arm has no closed form (general IK): expected mode 'continuation'")
         self._check_failure()
         self._check_limits()
         self._check_goal()
         self._check_spacing()
         self._check_clearance()
-        self._check_seizure()
-        if self.robot_geometry is not None:
-            self._check_bodies()
-
-    def arm_scene(self, *, grasped: bool = False) -> Any:
-        """The whole-arm :class:`robot.arm_collision.ArmScene`: the links ([robot.geometry]) and the
-        gripper ([geometry]) against the target and obstacles and each other; None when the problem
-        has neither. ``grasped``: the grasped feature (``[geometry] exclude``) counts too — for a
-        move that ends away from it (the approach's transfer to the pre-grasp). Built once each
-        (FCL objects; meshes read)."""
-        key = "_arm_scene_grasped" if grasped else "_arm_scene"
-        cached = self.__dict__.get(key)
-        if cached is None and (self.robot_geometry is not None or self.geometry is not None):
-            cached = self._build_scene(grasped)
-            object.__setattr__(self, key, cached)
-        return cached
-
-    def _build_scene(self, grasped: bool = False) -> Any:
-        from robot.collision.bodies import TOOL_FRAME, ArmBodies, LinkBody
-        from robot.collision.clearance import ArmScene
-        from robot.collision.shapes import Body
-
-        g, rg = self.geometry, self.robot_geometry
-        gripper = None if g is None else Body("gripper", tuple(s.build() for s in g.gripper))
-        if rg is None:
-            assert gripper is not None
-            bodies = ArmBodies((LinkBody("gripper", TOOL_FRAME, gripper.shapes),), frozenset(), "gripper")
-        else:
-            bodies = rg.bodies(self.arm)
-            bodies = (bodies if gripper is None else bodies.with_gripper(gripper)).allowing(rg.allowed)
-        return ArmScene(self.arm, bodies, _world(g), exclude=() if g is None or grasped else g.exclude)
-
-    def _check_bodies(self) -> None:
-        """[robot.geometry]'s allowed pairs name bodies or shapes that exist."""
-        rg = self.robot_geometry
-        assert rg is not None
-        try:
-            scene = self.arm_scene()
-        except InputError as exc:
-            raise ProblemError(self.source, "robot.geometry", str(exc)) from None
-        known = set(scene.bodies.names) | {s.name for b in scene.bodies.bodies for s in b.shapes}
-        known |= {b.name for b in scene.world} | {s.name for b in scene.world for s in b.shapes}
-        for k, pair in enumerate(rg.allowed):
-            bad = [x for x in pair if x not in known]
-            if bad:
-                raise ProblemError(self.source, f"robot.geometry.allowed[{k}]", f"no body or shape named {bad[0]!r} "
-                                   f"(expected one of {sorted(known)})")
 
     def _check_failure(self) -> None:
-        src, f = self.source, self.failure
+        f = self.failure
         j = f.joint - 1
         if f.mode == "locked":
             if f.angle is None or 0 < abs(float(self.start_q[j]) - f.angle) <= 1e-12:
@@ -394,85 +352,66 @@ class Problem:
                 # caller's object is never written into
                 object.__setattr__(self, "failure", Failure(f.joint, "locked", float(self.start_q[j])))
             elif abs(float(self.start_q[j]) - f.angle) > 1e-12:
-                raise ProblemError(src, self.key("failure", "angle"), f"joint {f.joint} is locked at {math.degrees(f.angle):.6g}° "
-                                   f"but the start configuration has it at {math.degrees(self.start_q[j]):.6g}° (expected them equal)")
+                raise FieldError("failure.angle", f"joint {f.joint} is locked at {math.degrees(f.angle):.6g}° but the start "
+                                 f"configuration has it at {math.degrees(self.start_q[j]):.6g}° (expected them equal)")
             if self.start_qd is not None and self.start_qd[j] != 0.0:
-                raise ProblemError(src, self.key("start", "qd"), f"the locked joint {f.joint} cannot move (expected its velocity 0)")
+                raise FieldError("start.qd", f"the locked joint {f.joint} cannot move (expected its velocity 0)")
         else:
             if self.start_qd is not None and np.any(self.start_qd != 0.0):
-                raise ProblemError(src, self.key("start", "qd"), "the nominal motion starts at rest (expected no start "
-                                   "velocity with a failure during motion)")
+                raise FieldError("start.qd", "the nominal motion starts at rest (expected no start velocity with a failure "
+                                 "during motion)")
             if self.nominal_q is None:
-                raise ProblemError(src, "failure.nominal", "a failure during motion needs the nominal motion's end: "
-                                   "[failure.nominal] q_deg, or a goal given as joints")
+                raise FieldError("failure.nominal", "a failure during motion needs the nominal motion's end: "
+                                 "[failure.nominal] q_deg, or a goal given as joints")
 
     def _check_limits(self) -> None:
         arm = self.arm
-        for section, q in (("start", self.start_q), ("failure.nominal", self.nominal_q)):
+        for key, q in (("start.q", self.start_q), ("failure.nominal", self.nominal_q)):
             if q is None or bool(np.all(arm.within_limits(q))):
                 continue
             k = int(np.argmax((q < arm.q_min - 1e-12) | (q > arm.q_max + 1e-12)))
-            key = self.key("start", "q") if section == "start" else self.key("failure", "nominal")
-            raise ProblemError(self.source, key, f"joint {k + 1} at {math.degrees(q[k]):.6g}° is outside its limits "
-                               f"[{math.degrees(arm.q_min[k]):.6g}°, {math.degrees(arm.q_max[k]):.6g}°]")
+            raise FieldError(key, f"joint {k + 1} at {math.degrees(q[k]):.6g}° is outside its limits "
+                             f"[{math.degrees(arm.q_min[k]):.6g}°, {math.degrees(arm.q_max[k]):.6g}°]")
         if self.start_qd is not None and np.any(np.abs(self.start_qd) > arm.v_max):
             k = int(np.argmax(np.abs(self.start_qd) / arm.v_max))
-            raise ProblemError(self.source, self.key("start", "qd"), f"joint {k + 1} moves at {math.degrees(self.start_qd[k]):.6g}°/s, "
-                               f"beyond its speed limit {math.degrees(arm.v_max[k]):.6g}°/s")
+            raise FieldError("start.qd", f"joint {k + 1} moves at {math.degrees(self.start_qd[k]):.6g}°/s, beyond its speed "
+                             f"limit {math.degrees(arm.v_max[k]):.6g}°/s")
         a = self.failure.angle
         k = self.failure.joint - 1
         if a is not None and not arm.q_min[k] - 1e-12 <= a <= arm.q_max[k] + 1e-12:
-            raise ProblemError(self.source, self.key("failure", "angle"), f"{math.degrees(a):.6g}° is outside joint {k + 1}'s "
-                               f"limits [{math.degrees(arm.q_min[k]):.6g}°, {math.degrees(arm.q_max[k]):.6g}°]")
+            raise FieldError("failure.angle", f"{math.degrees(a):.6g}° is outside joint {k + 1}'s limits "
+                             f"[{math.degrees(arm.q_min[k]):.6g}°, {math.degrees(arm.q_max[k]):.6g}°]")
 
     def _check_goal(self) -> None:
         g = self.goal
         if g.q is not None:
             err = float(np.abs(self.arm.fk(g.q) - g.pose).max())
             if err > 1e-9:
-                raise ProblemError(self.source, "goal", f"goal.pose is not FK(goal.q) of this arm (they differ by {err:.3g}; "
-                                   "expected the pose the joints reach)")
+                raise FieldError("goal", f"goal.pose is not FK(goal.q) of this arm (they differ by {err:.3g}; expected the "
+                                 "pose the joints reach)")
 
     def _check_spacing(self) -> None:
         """``max_step`` may not ask for more waypoints than :data:`MAX_WAYPOINTS` on this arm."""
         opts = self.planner
         if opts.max_step is not None and opts.max_step < 2 * self.arm.reach / MAX_WAYPOINTS:
-            raise ProblemError(self.source, self.key("planner", "max_step"), f"{opts.max_step * 1e3:.4g} mm could need more "
-                               f"than {MAX_WAYPOINTS:,} waypoints on this arm (expected at least "
-                               f"{2e3 * self.arm.reach / MAX_WAYPOINTS:.3g} mm: its longest line / {MAX_WAYPOINTS:,})")
+            raise FieldError("planner.max_step", f"{opts.max_step * 1e3:.4g} mm could need more than {MAX_WAYPOINTS:,} "
+                             f"waypoints on this arm (expected at least {2e3 * self.arm.reach / MAX_WAYPOINTS:.3g} mm: its "
+                             f"longest line / {MAX_WAYPOINTS:,})")
 
     def _check_clearance(self) -> None:
         """A clearance asked for (a minimum, or a weight rewarding it) needs shapes to measure it."""
         if self.geometry is not None:
             return
-        if self.envelope.min_clearance > 0:
-            raise ProblemError(self.source, self.key("envelope", "min_clearance"), "a clearance with no [geometry] to keep clear "
-                               "of (expected [geometry] gripper and target shapes, or no min_clearance)")
+        if self.clearance.min_clearance > 0:
+            raise FieldError("clearance.min_clearance", "a clearance with no [geometry] to keep clear of (expected "
+                             "[geometry] gripper and target shapes, or no min_clearance)")
         if self.planner.weights.clearance > 0:
-            raise ProblemError(self.source, "planner.weights.clearance", "a clearance weight with no [geometry] to measure "
-                               "it (expected [geometry] gripper and target shapes, or no clearance weight)")
-
-    def _check_seizure(self) -> None:
-        """A joint set to seize at an angle must reach it during the nominal motion, and a seizure
-        time must fall inside it: said here, with the key, rather than only when planning."""
-        from planner.stages.failure import seizure_time
-
-        f = self.failure
-        if not f.during_motion:
-            return
-        try:
-            seizure_time(self.arm, self.start_q, self.nominal_q, f.joint, at_time=f.time, at_angle=f.angle)
-        except InputError as exc:
-            what = str(exc).split(": ", 1)[-1]
-            raise ProblemError(self.source, self.key("failure", "angle" if f.mode == "at_angle" else "time"), what) from None
+            raise FieldError("planner.weights.clearance", "a clearance weight with no [geometry] to measure it (expected "
+                             "[geometry] gripper and target shapes, or no clearance weight)")
 
     def key(self, section: str, family: str) -> str:
         """The key as the file wrote it (``failure.angle_deg``), or ``section.family`` from code."""
-        sec: Any = self.data
-        for part in section.split("."):
-            sec = sec.get(part) if isinstance(sec, Mapping) else None
-        given = [k for k in sec if k.startswith(family + "_")] if isinstance(sec, Mapping) else []
-        return f"{section}.{given[0]}" if given else f"{section}.{family}"
+        return file_key(self.data, f"{section}.{family}")
 
     @property
     def joint(self) -> int:
@@ -495,7 +434,7 @@ class Problem:
                 "failure_time_s": f.time, "start_q_rad": self.start_q.tolist(), "goal_pose": self.goal.pose.tolist(),
                 "goal_q_rad": None if self.goal.q is None else self.goal.q.tolist(),
                 "envelope": {"axis": e.axis, "gamma_range_rad": list(e.gamma_range), "slide_range_m": list(e.slide_range),
-                             "tilt_rad": e.tilt, "min_clearance_m": e.min_clearance},
+                             "tilt_rad": e.tilt, "min_clearance_m": self.clearance.min_clearance},
                 "planner": {"waypoints": p.waypoints, "max_step_m": p.max_step, "mode": p.mode, "period_s": p.period,
                             "paths": list(p.paths), "path_deviation_m": p.path_deviation,
                             "max_attitude_deviation_rad": p.max_attitude_deviation},

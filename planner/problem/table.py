@@ -22,7 +22,7 @@ import numpy as np
 
 from robot.core.checks import echo
 
-from .spec import ProblemError
+from .errors import ProblemError
 
 #: Unit suffixes per quantity kind and their factor to SI.
 UNITS: dict[str, dict[str, float]] = {
@@ -33,6 +33,27 @@ UNITS: dict[str, dict[str, float]] = {
     "acceleration": {"deg_s2": math.pi / 180.0, "rad_s2": 1.0},
     "jerk": {"deg_s3": math.pi / 180.0, "rad_s3": 1.0},
 }
+
+
+#: Every unit suffix of a key (``deg``, ``mm``, ``deg_s`` …).
+_UNIT_SUFFIXES = frozenset(u for units in UNITS.values() for u in units)
+#: Problem fields whose file keys are named otherwise.
+_KEYS = {"clearance.min_clearance": "envelope.min_clearance", "start_q": "start.q", "start_qd": "start.qd"}
+
+
+def file_key(data: Mapping[str, Any], field: str) -> str:
+    """The file's key for a problem field (``clearance.min_clearance`` → ``envelope.min_clearance_mm``,
+    ``start.q`` → ``start.q_deg``): the key ``data`` holds, with the unit it was written in."""
+    if not field:
+        return field
+    *sections, family = _KEYS.get(field, field).split(".")
+    sec: Any = data
+    for part in sections:
+        sec = sec.get(part) if isinstance(sec, Mapping) else None
+    if isinstance(sec, Mapping):
+        given = [k for k in sec if k == family or (k.startswith(family + "_") and k[len(family) + 1:] in _UNIT_SUFFIXES)]
+        family = given[0] if given else family
+    return ".".join([*sections, family])
 
 
 class Table:
@@ -52,9 +73,6 @@ class Table:
 
     def err(self, k: str, what: str) -> ProblemError:
         return ProblemError(self.src, self.key(k), what)
-
-    def has(self, k: str) -> bool:
-        return k in self.data
 
     def missing(self, names: Iterable[str], what: str) -> ProblemError:
         """The error for a missing required key (one of ``names``): a present unknown key that is a
@@ -165,6 +183,22 @@ class Table:
             if f"{family}_{u}" in self.data:
                 return f"{family}_{u}"
         return fallback or f"{family}_{next(iter(UNITS[kind]))}"
+
+    def written(self, family: str) -> str:
+        """The key the file wrote for ``family`` (``period_ms``, or ``waypoints`` for a key without a
+        unit), else the one it would be (its first unit's), for messages."""
+        if family in self.data:
+            return family
+        names = self.names(family)
+        return next((n for n in names if n in self.data), names[0])
+
+    def names(self, family: str) -> list[str]:
+        """The keys that may state ``family``: one per unit of its kind, or the family itself."""
+        for units in UNITS.values():
+            names = [f"{family}_{u}" for u in units]
+            if any(n in self.known or n in self.data for n in names):
+                return names
+        return [family]
 
     def finish(self, extra_known: Iterable[str] = ()) -> None:
         """Unknown keys are errors, with the closest known key as a suggestion."""

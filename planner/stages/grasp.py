@@ -241,6 +241,7 @@ def choose_grasp(
     envelope: Envelope = Envelope(),
     weights: GraspWeights = GraspWeights(),
     geometry: GraspGeometry | None = None,
+    min_clearance: float = 0.0,
     q_ref: Any = None,
     slide_samples: int = 3,
     tilt_samples: int = 4,
@@ -249,12 +250,15 @@ def choose_grasp(
     """Choose the grasp for joint ``joint`` (1..6) locked at ``theta`` [rad] around the nominal
     tool pose ``T0 (4, 4)``; ``q_ref (6,)`` [rad] is the arm's current configuration (default: all
     free joints at 0 and the locked one at θ). See the module docstring. Infeasible is a result.
-    ``solvers``: where the NLP is kept for reuse (default: built for this call)."""
+    ``min_clearance`` [m]: the least FCL clearance a feasible grasp keeps (with ``geometry``; the
+    problem's :class:`planner.problem.spec.ClearanceOptions`). ``solvers``: where the NLP is kept
+    for reuse (default: built for this call)."""
     from robot.core.checks import check_joints
 
     T0 = check_one_pose(T0, "T0")
     joint = check_joint_number(joint)
     theta = check_scalar(theta, "theta")
+    need = check_scalar(min_clearance, "min_clearance", nonneg=True)
     q_ref = np.zeros(6) if q_ref is None else check_joints(q_ref, "q_ref").reshape(6).copy()
     q_ref[joint - 1] = theta
     locked = arm.lock(joint, theta)
@@ -266,11 +270,11 @@ def choose_grasp(
     (solver, terms), _ = cache.get(("grasp", arm, joint, envelope.axis, sur), lambda: _nlp(arm, joint, envelope.axis, sur))
     free = np.delete(np.arange(6), joint - 1)
     w = [weights.gamma, weights.slide, weights.tilt, weights.manipulability, weights.clearance, weights.motion]
-    p_fixed = np.concatenate([T0.ravel(order="F"), [theta], w, [weights.clearance_cap, envelope.min_clearance, envelope.tilt**2]])
+    p_fixed = np.concatenate([T0.ravel(order="F"), [theta], w, [weights.clearance_cap, need, envelope.tilt**2]])
     (g_lo, g_hi), (s_lo, s_hi), tl = envelope.gamma_range, envelope.slide_range, envelope.tilt
     lbx = np.r_[g_lo, s_lo, -tl, -tl, arm.q_min[free]]
     ubx = np.r_[g_hi, s_hi, tl, tl, arm.q_max[free]]
-    lbg = np.r_[np.zeros(6), -np.inf, envelope.min_clearance - 1.0 if geometry is None else 0.0]
+    lbg = np.r_[np.zeros(6), -np.inf, need - 1.0 if geometry is None else 0.0]
     ubg = np.r_[np.zeros(6), 0.0, np.inf]
     candidates: list[GraspCandidate] = []
     for gam, s, t, q, branch in seeds:
@@ -279,10 +283,10 @@ def choose_grasp(
         sol = solver(x0=x0, p=p, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg)
         status = str(solver.stats()["return_status"])
         x = np.array(sol["x"]).ravel() if solver.stats()["success"] else x0
-        cand = _polish(arm, locked, T0, envelope, weights, geometry, terms, p, x, branch, status, (gam, s, t, q), q_ref)
+        cand = _polish(arm, locked, T0, envelope, weights, geometry, need, terms, p, x, branch, status, (gam, s, t, q), q_ref)
         found = [cand]
         if cand is not None and geometry is not None and cand.feasible:  # keep the NLP's own answer too: more margin
-            found.insert(0, _tighten(arm, locked, T0, envelope, weights, geometry, terms, p, x, branch, status,
+            found.insert(0, _tighten(arm, locked, T0, envelope, weights, geometry, need, terms, p, x, branch, status,
                                      (gam, s, t, q), q_ref, cand))
         for c in found:
             if c is not None and not any(_same(c, o) for o in candidates):
@@ -293,7 +297,7 @@ def choose_grasp(
         flip = Branch(c.branch.shoulder, c.branch.elbow, -c.branch.wrist)
         if not any(o.branch == flip and np.abs(o.pose - c.pose).max() <= 1e-12 for o in candidates):
             xt = np.r_[c.gamma, c.slide, c.tilt[0], c.tilt[1], np.delete(c.q, joint - 1)]
-            twin = _polish(arm, locked, T0, envelope, weights, geometry, terms, np.r_[p_fixed, _near(q_ref, c.q)[free]], xt,
+            twin = _polish(arm, locked, T0, envelope, weights, geometry, need, terms, np.r_[p_fixed, _near(q_ref, c.q)[free]], xt,
                            flip, c.nlp_status + " (wrist-flip twin)", (c.gamma, c.slide, c.tilt, c.q), q_ref)
             if twin is not None and twin.branch == flip and np.abs(twin.pose - c.pose).max() <= 1e-12:
                 candidates.append(twin)
@@ -332,7 +336,7 @@ def _near(q_ref: np.ndarray, q: np.ndarray) -> np.ndarray:
     return q + angle_diff(q_ref, q)
 
 
-def _polish(arm, locked, T0, env, weights, geometry, terms, p, x, branch, status, seed, q_ref):
+def _polish(arm, locked, T0, env, weights, geometry, need, terms, p, x, branch, status, seed, q_ref):
     """Make the NLP's answer exact: at its (s, t), the root on its branch nearest its γ; measure it."""
     gam0, s0, t0, _ = seed
     s, t = float(x[1]), (float(x[2]), float(x[3]))
@@ -363,14 +367,14 @@ def _polish(arm, locked, T0, env, weights, geometry, terms, p, x, branch, status
         "motion": weights.motion * float(np.sum((r.q - _near(q_ref, r.q)) ** 2)),
     }
     rejected = None
-    if clearance is not None and clearance < env.min_clearance:
-        rejected = f"clearance {clearance * 1e3:.2f} mm < min_clearance {env.min_clearance * 1e3:.2f} mm (FCL)"
-    active = _active(arm, locked, env, r, s, t, clearance)
+    if clearance is not None and clearance < need:
+        rejected = f"clearance {clearance * 1e3:.2f} mm < min_clearance {need * 1e3:.2f} mm (FCL)"
+    active = _active(arm, locked, env, need, r, s, t, clearance)
     return GraspCandidate(r.gamma, s, t, r.q, r.branch, pose, float(sum(term.values())), term, manip, clearance, active,
                           rejected is None, rejected, r.position_error, r.orientation_error, status, clear_sur)
 
 
-def _tighten(arm, locked, T0, env, weights, geometry, terms, p, x, branch, status, seed, q_ref, cand, steps: int = 8):
+def _tighten(arm, locked, T0, env, weights, geometry, need, terms, p, x, branch, status, seed, q_ref, cand, steps: int = 8):
     """The NLP's clearance is a smooth lower bound, so with geometry it may stop short: farther
     along the slide or tilt than FCL requires. Walk back along the segment from its (γ, s, t) to the
     seed's by bisection while FCL still measures ``min_clearance``, polishing every trial point to an
@@ -385,7 +389,7 @@ def _tighten(arm, locked, T0, env, weights, geometry, terms, p, x, branch, statu
         xl[1] = s0 + lam * (cand.slide - s0)
         xl[2] = t0[0] + lam * (cand.tilt[0] - t0[0])
         xl[3] = t0[1] + lam * (cand.tilt[1] - t0[1])
-        c = _polish(arm, locked, T0, env, weights, geometry, terms, p, xl, branch, status + " (tightened by FCL)", seed, q_ref)
+        c = _polish(arm, locked, T0, env, weights, geometry, need, terms, p, xl, branch, status + " (tightened by FCL)", seed, q_ref)
         return c if c is not None and c.feasible and c.branch == branch else None
 
     best, lo, hi = cand, 0.0, 1.0
@@ -417,7 +421,7 @@ def _root_near(locked, T_base, axis, branch, gamma, lo, hi, q_hint, window=math.
     return min(roots, key=lambda r: abs(r.gamma - gamma), default=None)
 
 
-def _active(arm, locked, env, r, s, t, clearance, tol=1e-6) -> tuple[str, ...]:
+def _active(arm, locked, env, need, r, s, t, clearance, tol=1e-6) -> tuple[str, ...]:
     act = []
     lo, hi = env.gamma_range
     if hi - lo < 2 * math.pi - 1e-9 and min(abs(r.gamma - lo), abs(r.gamma - hi)) <= tol:
@@ -429,7 +433,7 @@ def _active(arm, locked, env, r, s, t, clearance, tol=1e-6) -> tuple[str, ...]:
     for i in np.flatnonzero((np.abs(r.q - arm.q_min) <= tol) | (np.abs(r.q - arm.q_max) <= tol)):
         if i != locked.index:
             act.append(f"joint {i + 1} limit")
-    if clearance is not None and abs(clearance - env.min_clearance) <= 1e-4:
+    if clearance is not None and abs(clearance - need) <= 1e-4:
         act.append("min_clearance")
     return tuple(act)
 

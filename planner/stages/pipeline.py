@@ -35,6 +35,7 @@ from planner.core.trajectory import JointTrajectory
 from planner.core.units import closeness, self_hint
 from planner.paths.registry import PathResult, strategies
 from planner.problem.envelope import Envelope
+from planner.problem.scenes import arm_scene
 from planner.problem.spec import Failure, Goal, PlannerOptions, Problem
 from planner.verify.acceptance import PlanRecord
 from robot import Arm
@@ -44,6 +45,7 @@ from robot.model.branch import on_branch
 
 from .grasp import GraspCandidate, GraspResult
 from .result import Attempt, PlanResult
+from .scenes import Scenes, build_scenes
 from .steps import (
     FailureResult,
     acceptance_stage,
@@ -117,19 +119,19 @@ def plan(problem: Problem, *, progress: Progress | None = None, solvers: SolverC
     run.done(Stage.FAILURE, fr)
     if not fr.success:
         return _finish(p, run, Stage.FAILURE, fr.reason, failure=fr)
-    clash = start_clash(p, fr)
+    scenes = build_scenes(p)  # once per plan, shared by the stages
+    clash = start_clash(p, fr, scenes.arm)
     if clash:
         return _finish(p, run, Stage.PATH, clash, failure=fr)
-    scene = p.geometry.scene() if p.geometry is not None else None
     run.start(Stage.GRASP, "choosing the grasp")
-    gr = grasp_stage(p, fr, scene=scene, solvers=solvers)
+    gr = grasp_stage(p, fr, scenes, solvers=solvers)
     run.done(Stage.GRASP, gr)
     if not gr.success:
         return _finish(p, run, Stage.GRASP, gr.reason, failure=fr, grasp=gr)
-    return _paths(p, run, fr, gr, scene, solvers)
+    return _paths(p, run, fr, gr, scenes, solvers)
 
 
-def _paths(p: Problem, run: _Run, fr: FailureResult, gr: GraspResult, scene: Any, solvers: SolverCache) -> PlanResult:
+def _paths(p: Problem, run: _Run, fr: FailureResult, gr: GraspResult, scenes: Scenes, solvers: SolverCache) -> PlanResult:
     """Each candidate in rank order, each strategy in order: path, timing, acceptance."""
     attempts: list[Attempt] = []
     cands = candidates(gr)
@@ -137,7 +139,7 @@ def _paths(p: Problem, run: _Run, fr: FailureResult, gr: GraspResult, scene: Any
         for strat in strategies(p.planner.paths):
             run.start(Stage.PATH, f"planning the path ({', '.join(p.planner.paths)}) to the best of {len(cands)} grasp "
                       "candidate(s)", candidates=len(cands))
-            pr = path_stage(p, fr, cand.pose, strat, solvers, cand.q)
+            pr = path_stage(p, fr, cand.pose, strat, solvers, scenes, cand.q)
             run.done(Stage.PATH, pr)
             if not pr.success:
                 attempts.append(Attempt(i, cand, strat.name, Stage.PATH, pr.reason))
@@ -151,7 +153,7 @@ def _paths(p: Problem, run: _Run, fr: FailureResult, gr: GraspResult, scene: Any
             traj = assemble(p, fr, tm)
             rec = PlanRecord(traj, cand.gamma, cand.slide, cand.tilt, strat.name, fr.t_fail, fr.angle)
             run.start(Stage.ACCEPTANCE, "verifying the plan independently")
-            acc = acceptance_stage(p, rec)
+            acc = acceptance_stage(p, rec, scenes)
             run.done(Stage.ACCEPTANCE, acc)
             if not acc.ok:
                 attempts.append(Attempt(i, cand, strat.name, Stage.ACCEPTANCE, acc.reason))
@@ -163,14 +165,15 @@ def _paths(p: Problem, run: _Run, fr: FailureResult, gr: GraspResult, scene: Any
     return _finish(p, run, stage, why, failure=fr, grasp=gr, attempts=tuple(attempts))
 
 
-def start_clash(p: Problem, fr: FailureResult) -> str:
+def start_clash(p: Problem, fr: FailureResult, scene: Any = None) -> str:
     """Why no path can leave from where the locked arm starts (a body of it already closer than
-    the minimum clearance to the world or to another of its bodies), or "" (also for ``ftplan check``)."""
-    scene = p.arm_scene()
+    the minimum clearance to the world or to another of its bodies) in ``scene``, the whole arm's
+    (default: built here, as for ``ftplan check``), or ""."""
+    scene = arm_scene(p) if scene is None else scene
     if scene is None:
         return ""
     c = scene.clearance(fr.q_start[None])
-    d, need = float(c.distance[0]), p.envelope.min_clearance
+    d, need = float(c.distance[0]), p.clearance.min_clearance
     if d >= need:
         return ""
     what = closeness(d, need)
@@ -214,27 +217,32 @@ def _finish(p: Problem, run: _Run, stage: Stage, reason: str, **parts: Any) -> P
 
 # ------------------------------------------------------------------------------------ conveniences
 def plan_line(
-    arm: Arm, joint: int, q_start: Any, T_goal: Any, *, axis: str = "x", n: int | None = None, max_step: float | None = None,
-    period: float = 0.004, path_deviation: float = 1e-4, max_attitude_deviation: float = math.pi,
-    start_qd: Any = None, mode: str = "continuation", line_tilt: float = 0.0, trajopt_weights: Any = None,
+    arm: Arm, joint: int, q_start: Any, T_goal: Any, *, axis: str | None = None, n: int | None = None,
+    max_step: float | None = None, period: float | None = None, path_deviation: float | None = None,
+    max_attitude_deviation: float | None = None, start_qd: Any = None, mode: str | None = None,
+    line_tilt: float | None = None, trajopt_weights: Any = None,
 ) -> PlanResult:
     """The locked arm (``joint`` 1..6 held at ``q_start[joint-1]``) moves in a straight line from
     ``q_start (6,)`` [rad] to exactly the tool pose ``T_goal (4, 4)``, timed and verified: the path,
     timing and acceptance stages of :func:`plan` for a problem whose goal is that one pose (γ = 0).
     ``start_qd (6,)`` [rad/s] must point along the path; ``mode="optimization"`` refines the line
-    by :func:`planner.trajopt.optimize_line` (free axis tilt up to ``line_tilt`` [rad])."""
+    by :func:`planner.trajopt.optimize_line` (free axis tilt up to ``line_tilt`` [rad]). Every
+    option not given is the problem's default (:class:`planner.problem.spec.PlannerOptions`,
+    :class:`planner.problem.envelope.Envelope`): ``n`` the waypoints, ``period`` [s],
+    ``path_deviation`` [m], ``max_attitude_deviation`` [rad], ``axis``."""
     joint = check_joint_number(joint)
     q0 = check_joints(q_start, "q_start").reshape(6).copy()
-    opts = PlannerOptions(waypoints=100 if n is None else n, max_step=max_step, mode=mode, period=period,
-                          trajopt={} if trajopt_weights is None else trajopt_weights, path_deviation=path_deviation, line_tilt=line_tilt,
-                          max_attitude_deviation=max_attitude_deviation)
+    given = {"waypoints": n, "max_step": max_step, "mode": mode, "period": period, "trajopt": trajopt_weights,
+             "path_deviation": path_deviation, "line_tilt": line_tilt, "max_attitude_deviation": max_attitude_deviation}
+    opts = PlannerOptions(**{k: v for k, v in given.items() if v is not None})
+    envelope = Envelope(gamma_range=(0.0, 0.0)) if axis is None else Envelope(axis=axis, gamma_range=(0.0, 0.0))
     prob = Problem(arm, Failure(joint, "locked", float(q0[joint - 1])), q0, Goal(check_one_pose(T_goal, "T_goal")),
-                   Envelope(axis=axis, gamma_range=(0.0, 0.0)), opts, start_qd=start_qd, name="line")
+                   envelope, opts, start_qd=start_qd, name="line")
     fr = failure_stage(prob)
     c = _single_candidate(prob)
     run = _Run(None)
     gr = GraspResult(True, Status.OK, "the goal pose as given", c, (c,))
-    return _paths(prob, run, fr, gr, None, SolverCache())
+    return _paths(prob, run, fr, gr, build_scenes(prob), SolverCache())
 
 
 def _single_candidate(p: Problem) -> GraspCandidate:

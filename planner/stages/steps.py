@@ -21,11 +21,14 @@ from planner.core.status import Stage, Status
 from planner.core.trajectory import JointTrajectory, join
 from planner.core.units import closeness
 from planner.paths.registry import PathRequest, PathResult, PathStrategy
+from planner.problem.errors import ProblemError
 from planner.problem.spec import Problem
 from planner.verify.acceptance import PlanRecord, Verification, verify_plan
+from robot.core.errors import InputError
 
 from .failure import FailureStop, failure_stop
 from .grasp import GraspCandidate, GraspResult, choose_grasp, grasp_geometry
+from .scenes import Scenes
 
 
 @dataclass(frozen=True, eq=False)
@@ -53,38 +56,44 @@ class FailureResult:
 
 def failure_stage(problem: Problem) -> FailureResult:
     """The joint already locked (the arm starts where the problem says), or seizing during the
-    nominal motion: the nominal samples before it, the healthy joints' jerk-limited stop."""
+    nominal motion: the nominal samples before it, the healthy joints' jerk-limited stop. A seizure
+    that cannot happen (the angle never reached, the time outside the motion) raises
+    :class:`ProblemError` naming the field (the loader says it for a file, at load time)."""
     p, f = problem, problem.failure
     if not f.during_motion:
         angle = float(f.angle if f.angle is not None else p.start_q[f.joint - 1])
         return FailureResult(True, Status.OK, f"joint {f.joint} locked at {math.degrees(angle):.4f}°", f.joint, angle,
                              p.start_q.copy(), p.start_qd)
-    stop = failure_stop(p.arm, p.start_q, p.nominal_q, f.joint, at_time=f.time if f.mode == "at_time" else None,
-                        at_angle=f.angle if f.mode == "at_angle" else None, period=p.planner.period)
+    try:
+        stop = failure_stop(p.arm, p.start_q, p.nominal_q, f.joint, at_time=f.time if f.mode == "at_time" else None,
+                            at_angle=f.angle if f.mode == "at_angle" else None, period=p.planner.period)
+    except InputError as exc:  # the seizure, of a problem built in code
+        raise ProblemError(p.source, "failure.angle" if f.mode == "at_angle" else "failure.time",
+                           str(exc).split(": ", 1)[-1]) from None
     if not stop.success:
         return FailureResult(False, Status.INFEASIBLE, stop.reason, f.joint, stop.angle, stop.q_stopped, None, stop)
     prefix = join([stop.nominal, stop.stop], p.planner.period)
     return FailureResult(True, Status.OK, stop.reason, f.joint, stop.angle, stop.q_stopped.copy(), None, stop, prefix)
 
 
-def grasp_stage(problem: Problem, failure: FailureResult, *, scene: Any = None,
+def grasp_stage(problem: Problem, failure: FailureResult, scenes: Scenes, *,
                 solvers: SolverCache | None = None) -> GraspResult:
     """The ranked grasp candidates for the locked arm around the problem's goal (clearance by FCL
-    against ``scene``, the problem's geometry, when it has one)."""
+    in ``scenes.world``, the problem's geometry, when it has one; then the whole arm's)."""
     p = problem
-    geometry = None if scene is None else grasp_geometry(scene)
+    geometry = None if scenes.world is None else grasp_geometry(scenes.world)
     gr = choose_grasp(p.arm, p.goal.pose, failure.joint, failure.angle, envelope=p.envelope, weights=p.planner.weights,
-                      geometry=geometry, q_ref=failure.q_start, solvers=solvers)
-    if not gr.success or p.robot_geometry is None:
+                      geometry=geometry, min_clearance=p.clearance.min_clearance, q_ref=failure.q_start, solvers=solvers)
+    if not gr.success or p.robot_geometry is None or scenes.arm is None:
         return gr
-    return _whole_arm(p, failure, gr)
+    return _whole_arm(p, failure, gr, scenes.arm)
 
 
-def _whole_arm(p: Problem, failure: FailureResult, gr: GraspResult) -> GraspResult:
+def _whole_arm(p: Problem, failure: FailureResult, gr: GraspResult, scene: Any) -> GraspResult:
     """Candidates where every exact arm configuration at the grasp has a link (or the gripper) in
-    collision — with the world or with another link — cannot be reached by any path: rejected,
-    naming the pair. (The grasp's NLP sees the gripper only.)"""
-    scene, need = p.arm_scene(), p.envelope.min_clearance
+    collision — with the world or with another link — in ``scene`` (the whole arm's) cannot be
+    reached by any path: rejected, naming the pair. (The grasp's NLP sees the gripper only.)"""
+    need = p.clearance.min_clearance
     locked = p.arm.lock(failure.joint, failure.angle)
     out: list[GraspCandidate] = []
     for c in gr.candidates:
@@ -116,15 +125,13 @@ def candidates(grasp: GraspResult) -> list[GraspCandidate]:
 
 
 def path_stage(problem: Problem, failure: FailureResult, goal: np.ndarray, strategy: PathStrategy,
-               solvers: SolverCache, goal_q: np.ndarray | None = None) -> PathResult:
+               solvers: SolverCache, scenes: Scenes, goal_q: np.ndarray | None = None) -> PathResult:
     """One strategy's path for the locked arm from where it starts to the tool pose ``goal (4, 4)``
     (the candidate's configuration ``goal_q (6,)`` if known). The joint-space strategies check
-    their moves against the problem's whole-arm scene; the acceptance checks and certifies the
-    timed motion of every strategy (and names the time and the pair when it collides)."""
-    scene = problem.arm_scene()
+    their moves against the whole-arm scene (``scenes.arm``); the acceptance checks and certifies
+    the timed motion of every strategy (and names the time and the pair when it collides)."""
     req = PathRequest(problem.arm, failure.joint, failure.angle, failure.q_start, goal, problem.envelope.axis,
-                      problem.planner, solvers, goal_q, scene, problem.envelope.min_clearance,
-                      None if scene is None else problem.arm_scene(grasped=True))
+                      problem.planner, solvers, goal_q, scenes.arm, problem.clearance.min_clearance, scenes.arm_grasped)
     return strategy.plan(req)
 
 
@@ -258,6 +265,6 @@ def assemble(problem: Problem, failure: FailureResult, timed: TimedPath) -> Join
     return replace(whole, pose=problem.arm.fk(whole.q))
 
 
-def acceptance_stage(problem: Problem, record: PlanRecord) -> Verification:
-    """:func:`planner.verify.verify_plan` of the plan against its problem."""
-    return verify_plan(problem, record)
+def acceptance_stage(problem: Problem, record: PlanRecord, scenes: Scenes) -> Verification:
+    """:func:`planner.verify.verify_plan` of the plan against its problem, in the plan's scenes."""
+    return verify_plan(problem, record, scene=scenes.arm, grasped_scene=scenes.arm_grasped)

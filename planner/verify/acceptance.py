@@ -215,11 +215,13 @@ def clearance_samples(traj: JointTrajectory) -> np.ndarray:
     return np.flatnonzero(~np.isin(ph, PHASES))
 
 
-def verify_plan(problem: "Problem", plan: "PlanRecord | _HasRecord", *, scene: Any = None) -> Verification:
+def verify_plan(problem: "Problem", plan: "PlanRecord | _HasRecord", *, scene: Any = None,
+                grasped_scene: Any = None) -> Verification:
     """Verify a plan (a :class:`PlanRecord`, or anything with a ``record``, such as a
     :class:`planner.result.PlanResult`) against ``problem``; see the module docstring. ``scene``:
-    a :class:`robot.arm_collision.ArmScene` to measure clearance in (default: the problem's own,
-    :meth:`planner.problem.Problem.arm_scene`)."""
+    a :class:`robot.collision.clearance.ArmScene` to measure clearance in, ``grasped_scene`` the
+    same with the grasped feature counted (default: built here from the problem,
+    :func:`planner.problem.scenes.arm_scene`)."""
     from planner.problem.spec import Problem
 
     if not isinstance(problem, Problem):
@@ -230,10 +232,10 @@ def verify_plan(problem: "Problem", plan: "PlanRecord | _HasRecord", *, scene: A
     if not isinstance(rec, PlanRecord):
         raise InputError(f"plan: expected a planner.verify.PlanRecord or a PlanResult, got {type(plan).__name__}")
     with np.errstate(all="ignore"):  # a bad plan's NaN fails a check below; it must not print warnings
-        return _verify_plan(problem, rec, scene)
+        return _verify_plan(problem, rec, scene, grasped_scene)
 
 
-def _verify_plan(problem: "Problem", rec: PlanRecord, scene: Any) -> Verification:
+def _verify_plan(problem: "Problem", rec: PlanRecord, scene: Any, grasped_scene: Any) -> Verification:
     tr, env, opts = rec.trajectory, problem.envelope, problem.planner
     fig: dict[str, float] = {"duration": float(tr.t[-1] - tr.t[0]), "samples": float(len(tr))}
     if not all(np.all(np.isfinite(x)) for x in (tr.t, tr.q, tr.qd, tr.qdd, tr.qddd)):
@@ -262,7 +264,7 @@ def _verify_plan(problem: "Problem", rec: PlanRecord, scene: Any) -> Verificatio
     warnings: list[str] = []
     pair = None
     if problem.geometry is not None or problem.robot_geometry is not None:
-        f, warnings, pair = _clearance(problem, tr, fig, scene)
+        f, warnings, pair = _clearance(problem, tr, fig, scene, grasped_scene)
         fails += f
     return Verification(not fails, tuple(fails), _figures(fig), tuple(warnings), pair)
 
@@ -399,15 +401,17 @@ def _lower_bound(problem: "Problem", rec: PlanRecord, fig: dict[str, float]) -> 
 
 
 def _clearance(problem: "Problem", tr: JointTrajectory, fig: dict[str, float],
-               scene: Any) -> tuple[list[str], list[str], str | None]:
+               scene: Any, grasped_scene: Any) -> tuple[list[str], list[str], str | None]:
     """Whole-arm clearance [m] (:mod:`planner.verify_clearance`): at every sample of the path and,
     certified, between them (the criterion); over the motion before the path a warning (that motion
     is the problem's own and the stop a stop; nothing can be planned differently there). Also the
     closest pair, where the clearance is least."""
+    from planner.problem.scenes import arm_scene
+
     from .clearance import swept_clearance
 
-    scene = problem.arm_scene() if scene is None else scene
-    need = problem.envelope.min_clearance
+    scene = arm_scene(problem) if scene is None else scene
+    need = problem.clearance.min_clearance
     idx = clearance_samples(tr)
     fails: list[str] = []
     if not len(idx):
@@ -415,7 +419,7 @@ def _clearance(problem: "Problem", tr: JointTrajectory, fig: dict[str, float],
     rep = swept_clearance(problem, tr, idx, need, scene)
     fig.update(clearance_samples=float(len(idx)), clearance_swept_refined=float(rep.refined))
     fails, pair = _judge(rep, need, fig)
-    f, feature_pair = _transfer_clear_of_the_feature(problem, tr, need, fig)
+    f, feature_pair = _transfer_clear_of_the_feature(problem, tr, need, fig, grasped_scene)
     fails += f
     before = np.setdiff1d(np.arange(len(tr)), idx)
     warnings = []
@@ -444,13 +448,15 @@ def _judge(rep: Any, need: float, fig: dict[str, float], during: str = "") -> tu
     return [], pair
 
 
-def _transfer_clear_of_the_feature(problem: "Problem", tr: JointTrajectory, need: float,
-                                   fig: dict[str, float]) -> tuple[list[str], str | None]:
+def _transfer_clear_of_the_feature(problem: "Problem", tr: JointTrajectory, need: float, fig: dict[str, float],
+                                   full: Any = None) -> tuple[list[str], str | None]:
     """An approach plan's transfer ends at the pre-grasp, away from the grasped feature: there the
     feature counts like any other body (only the approach line may close on it) — unless the arm
     starts on it (a seizure during the final approach), when the transfer cannot keep clear of it.
     Updates the clearance figures where it is the least; returns the failures and, when the least
-    clearance is here, its pair."""
+    clearance is here, its pair. ``full``: the scene with the feature counted (default: built here)."""
+    from planner.problem.scenes import arm_scene
+
     from .clearance import swept_clearance
 
     ph = np.asarray(tr.phase)
@@ -458,7 +464,7 @@ def _transfer_clear_of_the_feature(problem: "Problem", tr: JointTrajectory, need
     idx = np.flatnonzero(ph == "transfer")
     if not np.any(ph == "approach") or g is None or not g.exclude or not len(idx):
         return [], None
-    full = problem.arm_scene(grasped=True)
+    full = arm_scene(problem, grasped=True) if full is None else full
     first = max(int(idx[0]) - 1, 0)
     if not float(full.clearance(tr.q[first][None]).distance[0]) >= need:
         return [], None  # the arm starts on the feature
