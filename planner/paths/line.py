@@ -18,6 +18,7 @@ from typing import Any
 
 import numpy as np
 
+from planner.problem.spec import MAX_WAYPOINTS
 from robot import BRANCHES, Arm, Branch
 from robot.core.checks import check_joints, check_one_pose, check_scalar
 from robot.core.errors import InputError
@@ -25,10 +26,9 @@ from robot.fault.gamma import AXES, branch_at, continue_gamma
 from robot.model.branch import on_branch
 from robot.model.spatial import angle_diff, pose_error, rot_axis
 
-#: Residual tolerance of every waypoint's γ [rad].
+#: Residual tolerance of every waypoint's γ [rad]. (The most interior points a line may have is
+#: the problem's :data:`planner.problem.spec.MAX_WAYPOINTS`.)
 TOL = 1e-12
-#: The most interior points a line may have.
-MAX_WAYPOINTS = 100_000
 
 
 @dataclass(frozen=True, eq=False)

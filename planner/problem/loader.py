@@ -20,9 +20,9 @@ import difflib
 import math
 import re
 import tomllib
-from collections.abc import Callable, Mapping
+from collections.abc import Mapping
 from pathlib import Path
-from typing import Any, TypeVar
+from typing import Any
 
 import numpy as np
 
@@ -53,9 +53,7 @@ from .spec import (
     RobotGeometry,
     ShapeSpec,
 )
-from .table import Table, array, file_key
-
-_T = TypeVar("_T")
+from .table import Table, array, built, file_key
 
 PRESETS = ("paper",)
 #: A problem file larger than this [bytes] is refused before parsing (the shipped ones are ~2 kB).
@@ -69,31 +67,6 @@ ROTATION_KEYS = ("rotation", "quaternion", "euler_zyx_deg", "euler_zyx_rad")
 def _range(t: Table, family: str, kind: str) -> tuple[float, float] | None:
     v = t.quantity(family, kind, None, shape=(2,))
     return None if v is None else (float(v[0]), float(v[1]))
-
-
-def _named(t: Table, exc: FieldError, aliases: Mapping[str, str] | None = None) -> ProblemError:
-    """A dataclass's :class:`FieldError` as the file's error: the field (``planner.period``,
-    within the dataclass read from table ``t``) named by the key the file wrote (``period_ms``),
-    ``aliases`` mapping fields to keys named differently (``gamma_range`` → ``gamma``)."""
-    rest = exc.field.split(".", 1)[1] if "." in exc.field else exc.field
-    rest = (aliases or {}).get(rest, rest)
-    head, _, family = rest.rpartition(".")
-    sub = t
-    for part in head.split(".") if head else ():
-        sub = Table(sub.data.get(part, {}), sub.key(part), sub.src, sub.base_dir)
-    if exc.missing:
-        return sub.missing(sub.names(family), exc.what)
-    return sub.err(sub.written(family), exc.what)
-
-
-def _built(t: Table, make: Callable[[], _T], aliases: Mapping[str, str] | None = None) -> _T:
-    """``make()`` (a dataclass of the problem, from table ``t``'s values), its errors named by the file's keys."""
-    try:
-        return make()
-    except FieldError as exc:
-        raise _named(t, exc, aliases) from None
-    except InputError as exc:  # a robot-level check of one value (its type or sign): the table's reading rules it out
-        raise ProblemError(t.src, "", str(exc)) from None
 
 
 def _pose(t: Table, *, require_position: bool = True) -> np.ndarray:
@@ -306,7 +279,7 @@ def _failure(t: Table) -> Failure:
         nq = _joints(nominal, "q", required=True)
         nominal.finish()
     t.finish()
-    return _built(t, lambda: Failure(joint, mode, angle, time_, nq), {"nominal_q": "nominal.q"})
+    return built(t, lambda: Failure(joint, mode, angle, time_, nq), {"nominal_q": "nominal.q"})
 
 
 def _start(t: Table) -> tuple[np.ndarray, np.ndarray | None]:
@@ -351,8 +324,8 @@ def _envelope(t: Table | None) -> tuple[Envelope, ClearanceOptions]:
         raise t.err(t.given("gamma", "angle"), "an empty range (expected [low, high] with low < high)")
     clr = t.quantity("min_clearance", "length", None, nonneg=True)
     t.finish()
-    env = _built(t, lambda: Envelope(**{k: v for k, v in kw.items() if v is not None}), {"gamma_range": "gamma", "slide_range": "slide"})
-    return env, _built(t, lambda: ClearanceOptions() if clr is None else ClearanceOptions(clr))
+    env = built(t, lambda: Envelope(**{k: v for k, v in kw.items() if v is not None}), {"gamma_range": "gamma", "slide_range": "slide"})
+    return env, built(t, lambda: ClearanceOptions() if clr is None else ClearanceOptions(clr))
 
 
 def _weights(t: Table | None) -> GraspWeights:
@@ -361,7 +334,7 @@ def _weights(t: Table | None) -> GraspWeights:
     kw: dict[str, Any] = {k: t.number(k, None, nonneg=True) for k in ("gamma", "slide", "tilt", "manipulability", "clearance", "motion")}
     kw["clearance_cap"] = t.quantity("clearance_cap", "length", None, positive=True)
     t.finish()
-    return _built(t, lambda: GraspWeights(**{k: v for k, v in kw.items() if v is not None}))
+    return built(t, lambda: GraspWeights(**{k: v for k, v in kw.items() if v is not None}))
 
 
 def _planner(t: Table | None) -> PlannerOptions:
@@ -384,7 +357,7 @@ def _planner(t: Table | None) -> PlannerOptions:
               free_time=t.quantity("free_time_limit", "time", None, positive=True),
               free_resolution=t.quantity("free_resolution", "angle", None, positive=True), free_checks=t.integer("free_checks", None))
     t.finish()
-    return _built(t, lambda: PlannerOptions(**{k: v for k, v in kw.items() if v is not None}),
+    return built(t, lambda: PlannerOptions(**{k: v for k, v in kw.items() if v is not None}),
                   {"free_time": "free_time_limit", "trajopt": "optimization"})
 
 

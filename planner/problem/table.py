@@ -4,7 +4,9 @@
 known; :meth:`Table.finish` then rejects every other key with the closest known one as a
 suggestion. A missing required key whose typo is present gets the same suggestion. Section parsers
 read their optional keys first and their required keys last, so that every known key is recorded
-by the time a required one turns out to be missing.
+by the time a required one turns out to be missing. :func:`built` makes a problem dataclass from a
+table's values and names its :class:`FieldError` by the file's key (:func:`file_key` does it for
+a field of the whole problem).
 """
 
 from __future__ import annotations
@@ -14,15 +16,18 @@ import difflib
 import json
 import math
 import re
-from collections.abc import Iterable, Mapping
+from collections.abc import Callable, Iterable, Mapping
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeVar
 
 import numpy as np
 
 from robot.core.checks import echo
+from robot.core.errors import InputError
 
-from .errors import ProblemError
+from .errors import FieldError, ProblemError
+
+_T = TypeVar("_T")
 
 #: Unit suffixes per quantity kind and their factor to SI.
 UNITS: dict[str, dict[str, float]] = {
@@ -262,3 +267,28 @@ def array(v: Any, t: Table, k: str, shape: tuple[int, ...] | None, *, positive: 
     if shape is None and arr.ndim != 1:
         raise t.err(k, f"expected a flat list of numbers, got shape {arr.shape}")
     return arr
+
+
+def _named(t: Table, exc: FieldError, aliases: Mapping[str, str] | None = None) -> ProblemError:
+    """A dataclass's :class:`FieldError` as the file's error: the field (``planner.period``,
+    within the dataclass read from table ``t``) named by the key the file wrote (``period_ms``),
+    ``aliases`` mapping fields to keys named differently (``gamma_range`` → ``gamma``)."""
+    rest = exc.field.split(".", 1)[1] if "." in exc.field else exc.field
+    rest = (aliases or {}).get(rest, rest)
+    head, _, family = rest.rpartition(".")
+    sub = t
+    for part in head.split(".") if head else ():
+        sub = Table(sub.data.get(part, {}), sub.key(part), sub.src, sub.base_dir)
+    if exc.missing:
+        return sub.missing(sub.names(family), exc.what)
+    return sub.err(sub.written(family), exc.what)
+
+
+def built(t: Table, make: Callable[[], _T], aliases: Mapping[str, str] | None = None) -> _T:
+    """``make()`` (a dataclass of the problem, from table ``t``'s values), its errors named by the file's keys."""
+    try:
+        return make()
+    except FieldError as exc:
+        raise _named(t, exc, aliases) from None
+    except InputError as exc:  # a robot-level check of one value (its type or sign): the table's reading rules it out
+        raise ProblemError(t.src, "", str(exc)) from None

@@ -250,9 +250,8 @@ def choose_grasp(
     """Choose the grasp for joint ``joint`` (1..6) locked at ``theta`` [rad] around the nominal
     tool pose ``T0 (4, 4)``; ``q_ref (6,)`` [rad] is the arm's current configuration (default: all
     free joints at 0 and the locked one at θ). See the module docstring. Infeasible is a result.
-    ``min_clearance`` [m]: the least FCL clearance a feasible grasp keeps (with ``geometry``; the
-    problem's :class:`planner.problem.spec.ClearanceOptions`). ``solvers``: where the NLP is kept
-    for reuse (default: built for this call)."""
+    ``min_clearance`` [m]: the FCL clearance a feasible grasp keeps (with ``geometry``). ``solvers``:
+    where the NLP is kept for reuse (default: built for this call)."""
     from robot.core.checks import check_joints
 
     T0 = check_one_pose(T0, "T0")

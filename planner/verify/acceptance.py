@@ -401,7 +401,7 @@ def _lower_bound(problem: "Problem", rec: PlanRecord, fig: dict[str, float]) -> 
 
 
 def _clearance(problem: "Problem", tr: JointTrajectory, fig: dict[str, float],
-               scene: Any, grasped_scene: Any) -> tuple[list[str], list[str], str | None]:
+               scene: Any, grasped_scene: Any = None) -> tuple[list[str], list[str], str | None]:
     """Whole-arm clearance [m] (:mod:`planner.verify_clearance`): at every sample of the path and,
     certified, between them (the criterion); over the motion before the path a warning (that motion
     is the problem's own and the stop a stop; nothing can be planned differently there). Also the
