@@ -163,12 +163,12 @@ def view_from_plan(problem: "Problem", trajectory: "JointTrajectory", *, title: 
     """The page's data for ``trajectory`` (N samples) of ``problem``: the arm's bodies moving, the
     target and obstacles, the tool path (FK), ``line (K, 3)`` [m] if given, the clearance (when the
     problem has geometry) on the ``max_frames`` samples the page keeps, and the phase labels."""
+    from planner.problem.scenes import arm_scene
+
     q = np.asarray(trajectory.q, dtype=np.float64).reshape(-1, 6)
     moving, poses = _arm(problem, q)
     tool = np.asarray(problem.arm.fk(q), dtype=np.float64)[:, :3, 3]
     phases = tuple(str(x) for x in trajectory.phase) if len(trajectory.phase) == len(q) else None
-    from planner.problem.scenes import arm_scene
-
     scene = arm_scene(problem)
     c = None if scene is None else _clearance(scene, q, max_frames)
     return ViewData(title, subtitle, _world(problem), moving, poses, np.asarray(trajectory.t, dtype=np.float64), tool,
