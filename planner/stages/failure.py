@@ -4,10 +4,10 @@ healthy joints (Ruckig, state to state), and where the arm comes to rest.
 The nominal motion is Ruckig's time-optimal, jerk-limited, phase-synchronized point-to-point move
 from rest to rest (what the arm was executing; defined once, in :mod:`planner.core.nominal`). The
 failure happens at a time or when the failing joint first reaches a given angle (Ruckig's exact
-first passage). From then on the failed joint is held at that angle (its velocity drops to zero, as a seized joint's does), and the other five are
-brought from their (q, qd, qdd) to rest by Ruckig's velocity interface with their own limits:
-within limits by construction, and each joint's stop is jerk-limited. Never uses
-``intermediate_positions`` (it calls a remote server).
+first passage). From then on the failed joint is held at that angle (its velocity drops to zero,
+as a seized joint's does), and the other five are brought from their (q, qd, qdd) to rest by
+Ruckig's velocity interface with their own limits: within limits by construction, and each joint's
+stop is jerk-limited. Never uses ``intermediate_positions`` (it calls a remote server).
 """
 
 from __future__ import annotations
