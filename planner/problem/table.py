@@ -4,7 +4,9 @@
 known; :meth:`Table.finish` then rejects every other key with the closest known one as a
 suggestion. A missing required key whose typo is present gets the same suggestion. Section parsers
 read their optional keys first and their required keys last, so that every known key is recorded
-by the time a required one turns out to be missing.
+by the time a required one turns out to be missing. :func:`built` makes a problem dataclass from a
+table's values and names its :class:`FieldError` by the file's key (:func:`file_key` does it for
+a field of the whole problem).
 """
 
 from __future__ import annotations
@@ -14,15 +16,18 @@ import difflib
 import json
 import math
 import re
-from collections.abc import Iterable, Mapping
+from collections.abc import Callable, Iterable, Mapping
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeVar
 
 import numpy as np
 
 from robot.core.checks import echo
+from robot.core.errors import InputError
 
-from .spec import ProblemError
+from .errors import FieldError, ProblemError
+
+_T = TypeVar("_T")
 
 #: Unit suffixes per quantity kind and their factor to SI.
 UNITS: dict[str, dict[str, float]] = {
@@ -33,6 +38,27 @@ UNITS: dict[str, dict[str, float]] = {
     "acceleration": {"deg_s2": math.pi / 180.0, "rad_s2": 1.0},
     "jerk": {"deg_s3": math.pi / 180.0, "rad_s3": 1.0},
 }
+
+
+#: Every unit suffix of a key (``deg``, ``mm``, ``deg_s`` …).
+_UNIT_SUFFIXES = frozenset(u for units in UNITS.values() for u in units)
+#: Problem fields whose file keys are named otherwise.
+_KEYS = {"clearance.min_clearance": "envelope.min_clearance", "start_q": "start.q", "start_qd": "start.qd"}
+
+
+def file_key(data: Mapping[str, Any], field: str) -> str:
+    """The file's key for a problem field (``clearance.min_clearance`` → ``envelope.min_clearance_mm``,
+    ``start.q`` → ``start.q_deg``): the key ``data`` holds, with the unit it was written in."""
+    if not field:
+        return field
+    *sections, family = _KEYS.get(field, field).split(".")
+    sec: Any = data
+    for part in sections:
+        sec = sec.get(part) if isinstance(sec, Mapping) else None
+    if isinstance(sec, Mapping):
+        given = [k for k in sec if k == family or (k.startswith(family + "_") and k[len(family) + 1:] in _UNIT_SUFFIXES)]
+        family = given[0] if given else family
+    return ".".join([*sections, family])
 
 
 class Table:
@@ -52,9 +78,6 @@ class Table:
 
     def err(self, k: str, what: str) -> ProblemError:
         return ProblemError(self.src, self.key(k), what)
-
-    def has(self, k: str) -> bool:
-        return k in self.data
 
     def missing(self, names: Iterable[str], what: str) -> ProblemError:
         """The error for a missing required key (one of ``names``): a present unknown key that is a
@@ -166,6 +189,22 @@ class Table:
                 return f"{family}_{u}"
         return fallback or f"{family}_{next(iter(UNITS[kind]))}"
 
+    def written(self, family: str) -> str:
+        """The key the file wrote for ``family`` (``period_ms``, or ``waypoints`` for a key without a
+        unit), else the one it would be (its first unit's), for messages."""
+        if family in self.data:
+            return family
+        names = self.names(family)
+        return next((n for n in names if n in self.data), names[0])
+
+    def names(self, family: str) -> list[str]:
+        """The keys that may state ``family``: one per unit of its kind, or the family itself."""
+        for units in UNITS.values():
+            names = [f"{family}_{u}" for u in units]
+            if any(n in self.known or n in self.data for n in names):
+                return names
+        return [family]
+
     def finish(self, extra_known: Iterable[str] = ()) -> None:
         """Unknown keys are errors, with the closest known key as a suggestion."""
         known = self.known | set(extra_known)
@@ -228,3 +267,28 @@ def array(v: Any, t: Table, k: str, shape: tuple[int, ...] | None, *, positive: 
     if shape is None and arr.ndim != 1:
         raise t.err(k, f"expected a flat list of numbers, got shape {arr.shape}")
     return arr
+
+
+def _named(t: Table, exc: FieldError, aliases: Mapping[str, str] | None = None) -> ProblemError:
+    """A dataclass's :class:`FieldError` as the file's error: the field (``planner.period``,
+    within the dataclass read from table ``t``) named by the key the file wrote (``period_ms``),
+    ``aliases`` mapping fields to keys named differently (``gamma_range`` → ``gamma``)."""
+    rest = exc.field.split(".", 1)[1] if "." in exc.field else exc.field
+    rest = (aliases or {}).get(rest, rest)
+    head, _, family = rest.rpartition(".")
+    sub = t
+    for part in head.split(".") if head else ():
+        sub = Table(sub.data.get(part, {}), sub.key(part), sub.src, sub.base_dir)
+    if exc.missing:
+        return sub.missing(sub.names(family), exc.what)
+    return sub.err(sub.written(family), exc.what)
+
+
+def built(t: Table, make: Callable[[], _T], aliases: Mapping[str, str] | None = None) -> _T:
+    """``make()`` (a dataclass of the problem, from table ``t``'s values), its errors named by the file's keys."""
+    try:
+        return make()
+    except FieldError as exc:
+        raise _named(t, exc, aliases) from None
+    except InputError as exc:  # a robot-level check of one value (its type or sign): the table's reading rules it out
+        raise ProblemError(t.src, "", str(exc)) from None
