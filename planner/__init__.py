@@ -51,7 +51,7 @@ def __getattr__(name: str) -> Any:
     if name in _WHERE:
         return getattr(import_module(f".{_WHERE[name]}", __name__), name)
     if name == "__version__":
-        from importlib.metadata import version
+        from planner.core.version import ftplan_version
 
-        return version("ftplan")
+        return ftplan_version()
     raise AttributeError(f"module 'planner' has no attribute {name!r}")

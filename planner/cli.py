@@ -29,19 +29,12 @@ from typing import Any
 OK, INFEASIBLE, BAD_INPUT, INTERNAL = 0, 1, 2, 3
 
 
-def _version() -> str:
-    from importlib.metadata import PackageNotFoundError, version
-
-    try:
-        return version("ftplan")
-    except PackageNotFoundError:  # pragma: no cover
-        return "unknown"
-
-
 def _parser() -> argparse.ArgumentParser:
+    from planner.core.version import ftplan_version
+
     ap = argparse.ArgumentParser(prog="ftplan", description="Fault-tolerant motion planning for a 6-DOF arm after a joint "
                                  "locks: what the arm can still do, the best grasp, and a verified jerk-limited trajectory.")
-    ap.add_argument("--version", action="version", version=f"ftplan {_version()}", help="print the version and exit")
+    ap.add_argument("--version", action="version", version=f"ftplan {ftplan_version()}", help="print the version and exit")
     ap.add_argument("--debug", action="store_true", help="show the traceback of an error instead of one line")
     ap.add_argument("-v", "--verbose", action="store_true", help="log each planning stage to stderr")
     sub = ap.add_subparsers(dest="cmd", required=True, metavar="COMMAND")

@@ -14,8 +14,10 @@ if TYPE_CHECKING:
     from .status import Stage, Status
     from .trajectory import DEFAULT_PERIOD, PHASES, JointTrajectory
     from .units import closeness, length
+    from .version import ftplan_version
 
-__all__ = ['DEFAULT_PERIOD', 'JointTrajectory', 'PHASES', 'SolverCache', 'Stage', 'Status', 'closeness', 'length', 'ruckig_calculate']
+__all__ = ['DEFAULT_PERIOD', 'JointTrajectory', 'PHASES', 'SolverCache', 'Stage', 'Status', 'closeness', 'ftplan_version',
+           'length', 'ruckig_calculate']
 __getattr__, __dir__ = lazy_face(__name__, {
     "Stage": ".status",
     "Status": ".status",
@@ -26,4 +28,5 @@ __getattr__, __dir__ = lazy_face(__name__, {
     "length": ".units",
     "closeness": ".units",
     "ruckig_calculate": ".ruckig_calls",
+    "ftplan_version": ".version",
 })

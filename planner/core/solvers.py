@@ -21,7 +21,6 @@ class SolverCache:
         self.max_entries = int(max_entries)
         self._store: OrderedDict[Hashable, Any] = OrderedDict()
         self.hits = 0
-        self.builds = 0
 
     def get(self, key: Hashable, build: Callable[[], Any]) -> tuple[Any, bool]:
         """``(solver, built_now)``: the solver stored under ``key``, else ``build()``'s, stored."""
@@ -30,7 +29,6 @@ class SolverCache:
             self.hits += 1
             return self._store[key], False
         value = build()
-        self.builds += 1
         self._store[key] = value
         while len(self._store) > self.max_entries:
             self._store.popitem(last=False)

@@ -3,10 +3,10 @@
 from __future__ import annotations
 
 import math
-from importlib import metadata
 from typing import TYPE_CHECKING, Any
 
 from planner.core.units import length
+from planner.core.version import ftplan_version
 from robot.model.branch import on_branch
 
 if TYPE_CHECKING:
@@ -101,7 +101,7 @@ def plan_dict(r: "PlanResult") -> dict[str, Any]:
     from .files import FORMAT_VERSION
 
     return {
-        "format_version": FORMAT_VERSION, "ftplan_version": _version(),
+        "format_version": FORMAT_VERSION, "ftplan_version": ftplan_version(),
         "success": r.success, "status": r.status.value, "stage": r.stage.value, "reason": r.reason,
         "problem": r.problem.to_dict(),
         "failure": _failure(r),
@@ -113,13 +113,6 @@ def plan_dict(r: "PlanResult") -> dict[str, Any]:
         "trajectory": _trajectory(r),
         "stage_times_s": dict(r.stage_times),
     }
-
-
-def _version() -> str:
-    try:
-        return metadata.version("ftplan")
-    except metadata.PackageNotFoundError:  # pragma: no cover - running from an uninstalled tree
-        return "unknown"
 
 
 def _failure(r: "PlanResult") -> dict[str, Any] | None:

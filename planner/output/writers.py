@@ -29,7 +29,6 @@ PLOTS = ("tool_path.png", "joint_motion.png", "gamma_sweep.png")
 PLAN_FILES = (io.JSON_NAME, io.CSV_NAME, io.ROS_NAME, *PLOTS, VIEW_NAME)
 SWEEP_FILES = ("sweep.json", "sweep_locked_joint.png", "sweep_all_joints.png")
 WORKSPACE_FILES = ("workspace.json", "workspace.png")
-FORMATS = ("csv", "ros", "both")
 
 
 def write_plan(od: io.OutputDir, r: "PlanResult", *, fmt: str = "csv", plots: bool = True, html: bool = False) -> dict[str, Any]:

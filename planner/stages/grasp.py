@@ -71,7 +71,6 @@ class GraspCandidate:
     position_error: float
     orientation_error: float
     nlp_status: str
-    clearance_surrogate: float  # the NLP's smooth estimate at the answer, m (1.0 without geometry)
 
 
 @dataclass(frozen=True, eq=False)
@@ -122,8 +121,8 @@ def _softmax_cols(D, beta):
     return m + ca.log(ca.sum1(ca.exp(beta * (D - m)))) / beta
 
 
-def _nlp(arm: Arm, joint: int, axis: str, surrogate: ClearanceSurrogate | None) -> tuple[Any, Any]:
-    """The parametric NLP solver and a term evaluator for (arm, joint, axis, geometry) (kept in a
+def _nlp(arm: Arm, joint: int, axis: str, surrogate: ClearanceSurrogate | None) -> Any:
+    """The parametric NLP solver for (arm, joint, axis, geometry) (kept in a
     :class:`planner.solvers.SolverCache` by :func:`choose_grasp`).
 
     Decision x = [γ, s, t1, t2, q_free (5)]; parameters p = [T0 (16, column-major), θ, w (6), cap,
@@ -170,8 +169,7 @@ def _nlp(arm: Arm, joint: int, axis: str, surrogate: ClearanceSurrogate | None) 
             "print_header": False, "print_iteration": False, "print_status": False, "print_time": False,
             "error_on_fail": False, "max_iter": 60, "tol_pr": 1e-11, "tol_du": 1e-9}
     solver = ca.nlpsol("grasp", "sqpmethod", {"x": x, "p": p, "f": f, "g": g}, opts)
-    terms = ca.Function("grasp_terms", [x, p], [f, manip, clear])
-    return solver, terms
+    return solver
 
 
 class GraspGeometry:
@@ -263,7 +261,7 @@ def choose_grasp(
         return _infeasible(arm, locked, T0, envelope, "no exact fault-tolerance root inside the envelope")
     sur = None if geometry is None else geometry.surrogate
     cache = SolverCache() if solvers is None else solvers
-    (solver, terms), _ = cache.get(("grasp", arm, joint, envelope.axis, sur), lambda: _nlp(arm, joint, envelope.axis, sur))
+    solver, _ = cache.get(("grasp", arm, joint, envelope.axis, sur), lambda: _nlp(arm, joint, envelope.axis, sur))
     free = np.delete(np.arange(6), joint - 1)
     w = [weights.gamma, weights.slide, weights.tilt, weights.manipulability, weights.clearance, weights.motion]
     p_fixed = np.concatenate([T0.ravel(order="F"), [theta], w, [weights.clearance_cap, envelope.min_clearance, envelope.tilt**2]])
@@ -279,10 +277,10 @@ def choose_grasp(
         sol = solver(x0=x0, p=p, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg)
         status = str(solver.stats()["return_status"])
         x = np.array(sol["x"]).ravel() if solver.stats()["success"] else x0
-        cand = _polish(arm, locked, T0, envelope, weights, geometry, terms, p, x, branch, status, (gam, s, t, q), q_ref)
+        cand = _polish(arm, locked, T0, envelope, weights, geometry, x, branch, status, (gam, s, t, q), q_ref)
         found = [cand]
         if cand is not None and geometry is not None and cand.feasible:  # keep the NLP's own answer too: more margin
-            found.insert(0, _tighten(arm, locked, T0, envelope, weights, geometry, terms, p, x, branch, status,
+            found.insert(0, _tighten(arm, locked, T0, envelope, weights, geometry, x, branch, status,
                                      (gam, s, t, q), q_ref, cand))
         for c in found:
             if c is not None and not any(_same(c, o) for o in candidates):
@@ -293,7 +291,7 @@ def choose_grasp(
         flip = Branch(c.branch.shoulder, c.branch.elbow, -c.branch.wrist)
         if not any(o.branch == flip and np.abs(o.pose - c.pose).max() <= 1e-12 for o in candidates):
             xt = np.r_[c.gamma, c.slide, c.tilt[0], c.tilt[1], np.delete(c.q, joint - 1)]
-            twin = _polish(arm, locked, T0, envelope, weights, geometry, terms, np.r_[p_fixed, _near(q_ref, c.q)[free]], xt,
+            twin = _polish(arm, locked, T0, envelope, weights, geometry, xt,
                            flip, c.nlp_status + " (wrist-flip twin)", (c.gamma, c.slide, c.tilt, c.q), q_ref)
             if twin is not None and twin.branch == flip and np.abs(twin.pose - c.pose).max() <= 1e-12:
                 candidates.append(twin)
@@ -332,7 +330,7 @@ def _near(q_ref: np.ndarray, q: np.ndarray) -> np.ndarray:
     return q + angle_diff(q_ref, q)
 
 
-def _polish(arm, locked, T0, env, weights, geometry, terms, p, x, branch, status, seed, q_ref):
+def _polish(arm, locked, T0, env, weights, geometry, x, branch, status, seed, q_ref):
     """Make the NLP's answer exact: at its (s, t), the root on its branch nearest its γ; measure it."""
     gam0, s0, t0, _ = seed
     s, t = float(x[1]), (float(x[2]), float(x[3]))
@@ -349,8 +347,6 @@ def _polish(arm, locked, T0, env, weights, geometry, terms, p, x, branch, status
             r = _root_near(locked, env.base(T0, s, t), env.axis, branch, gam0, lo, hi, seed[3])
     if r is None:
         return None
-    xq = np.r_[r.gamma, s, t[0], t[1], np.delete(r.q, locked.index)]
-    _, _, clear_sur = (float(v) for v in terms(xq, p))
     manip = float(arm.manipulability(r.q, locked_joint=locked.joint))
     pose = env.pose(T0, r.gamma, s, t)
     clearance = None if geometry is None else float(geometry.clearance(arm.fk(r.q)))
@@ -367,10 +363,10 @@ def _polish(arm, locked, T0, env, weights, geometry, terms, p, x, branch, status
         rejected = f"clearance {clearance * 1e3:.2f} mm < min_clearance {env.min_clearance * 1e3:.2f} mm (FCL)"
     active = _active(arm, locked, env, r, s, t, clearance)
     return GraspCandidate(r.gamma, s, t, r.q, r.branch, pose, float(sum(term.values())), term, manip, clearance, active,
-                          rejected is None, rejected, r.position_error, r.orientation_error, status, clear_sur)
+                          rejected is None, rejected, r.position_error, r.orientation_error, status)
 
 
-def _tighten(arm, locked, T0, env, weights, geometry, terms, p, x, branch, status, seed, q_ref, cand, steps: int = 8):
+def _tighten(arm, locked, T0, env, weights, geometry, x, branch, status, seed, q_ref, cand, steps: int = 8):
     """The NLP's clearance is a smooth lower bound, so with geometry it may stop short: farther
     along the slide or tilt than FCL requires. Walk back along the segment from its (γ, s, t) to the
     seed's by bisection while FCL still measures ``min_clearance``, polishing every trial point to an
@@ -385,7 +381,7 @@ def _tighten(arm, locked, T0, env, weights, geometry, terms, p, x, branch, statu
         xl[1] = s0 + lam * (cand.slide - s0)
         xl[2] = t0[0] + lam * (cand.tilt[0] - t0[0])
         xl[3] = t0[1] + lam * (cand.tilt[1] - t0[1])
-        c = _polish(arm, locked, T0, env, weights, geometry, terms, p, xl, branch, status + " (tightened by FCL)", seed, q_ref)
+        c = _polish(arm, locked, T0, env, weights, geometry, xl, branch, status + " (tightened by FCL)", seed, q_ref)
         return c if c is not None and c.feasible and c.branch == branch else None
 
     best, lo, hi = cand, 0.0, 1.0

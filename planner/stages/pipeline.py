@@ -240,4 +240,4 @@ def plan_line(
 def _single_candidate(p: Problem) -> GraspCandidate:
     """The goal pose itself as the one grasp candidate (γ = slide = tilt = 0)."""
     return GraspCandidate(0.0, 0.0, (0.0, 0.0), np.full(6, np.nan), None, p.goal.pose, 0.0, {}, math.nan,
-                          None, (), True, None, 0.0, 0.0, "given", 1.0)
+                          None, (), True, None, 0.0, 0.0, "given")

@@ -36,7 +36,7 @@ PNG_LEVEL = 1
 
 #: Unit strings, the same as the terminal summary's.
 DEG, DEG_S, DEG_S2, DEG_S3 = "°", "°/s", "°/s²", "°/s³"
-MM, UM, SEC = "mm", "µm", "s"
+MM, SEC = "mm", "s"
 MINUS = "\u2212"
 
 #: One colour per shoulder/elbow pair of an IK branch (the same in every plot).
