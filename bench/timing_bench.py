@@ -62,10 +62,10 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))  # bench/: the shared helpers of ik_bench
 from ik_bench import Row, fraction, print_table, rng_for, timed
 
+from planner.core.results import PlanResult
 from planner.stages.failure import failure_stop
 from planner.stages.grasp import Envelope, choose_grasp
 from planner.stages.pipeline import plan_line
-from planner.stages.result import PlanResult
 from planner.timing import TimingOptions
 from robot import Arm
 from robot.core.errors import InputError

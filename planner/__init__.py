@@ -13,14 +13,15 @@ from typing import TYPE_CHECKING, Any
 if TYPE_CHECKING:  # what the lazy names below are, for type checkers
     from planner.analysis.sweep import BranchCurve, GammaSweep, sweep_gamma, sweep_problem
     from planner.analysis.workspace import WorkspaceReport, workspace_problem
+    from planner.core.results import GraspCandidate, GraspResult, PlanResult
     from planner.core.solvers import SolverCache
     from planner.core.status import Stage, Status
+    from planner.output.writers import save_plan
     from planner.problem.envelope import Envelope, GraspWeights
     from planner.problem.loader import load_problem, problem_from_dict
     from planner.problem.spec import Failure, Geometry, Goal, PlannerOptions, Problem, ProblemError, ShapeSpec
-    from planner.stages.grasp import GraspCandidate, GraspGeometry, GraspResult, choose_grasp, grasp_geometry
+    from planner.stages.grasp import GraspGeometry, choose_grasp, grasp_geometry
     from planner.stages.pipeline import ProgressEvent, plan, plan_line
-    from planner.stages.result import PlanResult
     from planner.verify.acceptance import PlanRecord, Verification, verify_plan
 
 _WHERE = {
@@ -30,12 +31,12 @@ _WHERE = {
     "ShapeSpec": "problem.spec", "PlannerOptions": "problem.spec",
     "Envelope": "problem.envelope", "GraspWeights": "problem.envelope",
     "plan": "stages.pipeline", "plan_line": "stages.pipeline", "ProgressEvent": "stages.pipeline",
-    "PlanResult": "stages.result", "Stage": "core.status", "Status": "core.status",
+    "PlanResult": "core.results", "Stage": "core.status", "Status": "core.status",
     "verify_plan": "verify.acceptance", "Verification": "verify.acceptance", "PlanRecord": "verify.acceptance",
-    "SolverCache": "core.solvers",
+    "SolverCache": "core.solvers", "save_plan": "output.writers",
     "sweep_gamma": "analysis.sweep", "sweep_problem": "analysis.sweep", "GammaSweep": "analysis.sweep", "BranchCurve": "analysis.sweep",
     "workspace_problem": "analysis.workspace", "WorkspaceReport": "analysis.workspace",
-    "choose_grasp": "stages.grasp", "GraspCandidate": "stages.grasp", "GraspResult": "stages.grasp", "GraspGeometry": "stages.grasp",
+    "choose_grasp": "stages.grasp", "GraspCandidate": "core.results", "GraspResult": "core.results", "GraspGeometry": "stages.grasp",
     "grasp_geometry": "stages.grasp",
 }
 __all__ = [
@@ -43,7 +44,7 @@ __all__ = [
     "GraspGeometry", "GraspResult", "GraspWeights", "PlanRecord", "PlanResult", "PlannerOptions", "Problem",
     "ProblemError", "ProgressEvent", "ShapeSpec", "SolverCache", "Stage", "Status", "Verification",
     "WorkspaceReport", "choose_grasp", "grasp_geometry", "load_problem", "plan", "plan_line",
-    "problem_from_dict", "sweep_gamma", "sweep_problem", "verify_plan", "workspace_problem",
+    "problem_from_dict", "save_plan", "sweep_gamma", "sweep_problem", "verify_plan", "workspace_problem",
 ]
 
 

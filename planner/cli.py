@@ -184,26 +184,27 @@ def _check(args: argparse.Namespace) -> int:
 
 def _plan(args: argparse.Namespace) -> int:
     from planner.output.files import JSON_NAME, OutputDir
-    from planner.output.writers import PLAN_FILES, write_plan
+    from planner.output.summary import summary
+    from planner.output.writers import PLAN_FILES, commit_plan
     from planner.problem.loader import load_problem
     from planner.stages.pipeline import plan
 
     prog = _Progress(args.json)
     prog("reading the problem")
     p = load_problem(args.file)
+    formats = ("csv", "ros") if args.format == "both" else (args.format,)
     with OutputDir(_outdir(args, p.name), PLAN_FILES) as od:  # writable and ours before any planning
         r = plan(p, progress=prog)
         if not args.no_plots:
             prog("drawing the plots")
         if args.html:
             prog("drawing the 3-D view")
-        d = write_plan(od, r, fmt=args.format, plots=not args.no_plots, html=args.html)
-        names = od.commit(last=JSON_NAME)
+        paths, d = commit_plan(od, r, formats=formats, plots=not args.no_plots, html=args.html)  # as planner.save_plan
     if args.json:
         _emit(d)
     else:
-        print(r.summary())
-        print(f"  wrote   : {', '.join(str(od.path / n) for n in [JSON_NAME] + [n for n in names if n != JSON_NAME])}")
+        print(summary(r))
+        print(f"  wrote   : {', '.join(str(q) for q in [od.path / JSON_NAME] + [q for q in paths if q.name != JSON_NAME])}")
     return OK if r.success else INFEASIBLE
 
 

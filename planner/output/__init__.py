@@ -14,16 +14,17 @@ if TYPE_CHECKING:
     from .files import OutputDir, read_csv, read_plan
     from .summary import plan_dict, summary
     from .view_plan import view_of_dir, view_of_result
-    from .writers import write_plan, write_sweep, write_workspace
+    from .writers import save_plan, write_plan, write_sweep, write_workspace
 
 __all__ = [
     'OutputDir', 'plan_dict', 'read_csv', 'read_plan', 'summary', 'view_of_dir', 'view_of_result',
-    'write_plan', 'write_sweep', 'write_workspace',
+    'save_plan', 'write_plan', 'write_sweep', 'write_workspace',
 ]
 __getattr__, __dir__ = lazy_face(__name__, {
     "OutputDir": ".files",
     "read_plan": ".files",
     "read_csv": ".files",
+    "save_plan": ".writers",
     "write_plan": ".writers",
     "write_sweep": ".writers",
     "write_workspace": ".writers",

@@ -1,4 +1,5 @@
-"""A plan for people (the terminal summary) and for files (the ``plan.json`` dictionary)."""
+"""A plan for people (the terminal summary, :func:`summary`) and for files (the ``plan.json``
+dictionary, :func:`plan_dict`): both read a :class:`planner.PlanResult` and nothing else."""
 
 from __future__ import annotations
 
@@ -9,9 +10,10 @@ from planner.core.units import length
 from planner.core.version import ftplan_version
 from robot.model.branch import on_branch
 
+from .files import FORMAT_VERSION, plain
+
 if TYPE_CHECKING:
-    from planner.stages.grasp import GraspCandidate
-    from planner.stages.result import PlanResult
+    from planner.core.results import Attempt, GraspCandidate, PlanResult, TimedPath
 
 
 def _deg(x: float | None) -> str:
@@ -96,23 +98,35 @@ def candidate_dict(c: "GraspCandidate") -> dict[str, Any]:
             "rejected": c.rejected, "active": list(c.active), "nlp_status": c.nlp_status}
 
 
-def plan_dict(r: "PlanResult") -> dict[str, Any]:
-    """``plan.json``'s contents (before :func:`planner.io.plain`): each fact once."""
-    from .files import FORMAT_VERSION
+def attempt_dict(a: "Attempt") -> dict[str, Any]:
+    return {"candidate": a.index, "gamma_rad": a.candidate.gamma, "branch": str(a.candidate.branch),
+            "strategy": a.strategy, "stage": a.stage.value, "reason": a.reason}
 
-    return {
+
+def timing_dict(tm: "TimedPath") -> dict[str, Any]:
+    """The timing stage's figures [s] and each timed segment with its phase."""
+    return {"success": tm.success, "status": tm.status.value, "reason": tm.reason, "duration": tm.duration,
+            "lower_bound": tm.lower_bound, "toppra_duration": tm.toppra_duration,
+            "ruckig_p2p_duration": tm.ruckig_p2p_duration, "ratio": tm.ratio,
+            "segments": [{"phase": ph, **s.to_dict()} for ph, s in zip(tm.phases, tm.segments)]}
+
+
+def plan_dict(r: "PlanResult") -> dict[str, Any]:
+    """``plan.json``'s contents, strict JSON values (:func:`planner.output.files.plain`: no NaN or
+    inf), each fact once; the layout ``docs/plan.schema.json`` documents."""
+    return plain({
         "format_version": FORMAT_VERSION, "ftplan_version": ftplan_version(),
         "success": r.success, "status": r.status.value, "stage": r.stage.value, "reason": r.reason,
         "problem": r.problem.to_dict(),
         "failure": _failure(r),
         "grasp": _grasp(r),
         "path": _path(r),
-        "attempts": [a.to_dict() for a in r.attempts],
-        "timing": None if r.timing is None else r.timing.to_dict(),
+        "attempts": [attempt_dict(a) for a in r.attempts],
+        "timing": None if r.timing is None else timing_dict(r.timing),
         "acceptance": None if r.acceptance is None else r.acceptance.to_dict(),
         "trajectory": _trajectory(r),
         "stage_times_s": dict(r.stage_times),
-    }
+    })
 
 
 def _failure(r: "PlanResult") -> dict[str, Any] | None:

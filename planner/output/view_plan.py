@@ -29,9 +29,9 @@ from robot.core.errors import InputError
 from .view3d import ARM_COLORS, BASE_COLOR, OBSTACLE_COLOR, TARGET_COLOR, Mesh, ViewData, arm_meshes, frame_indices
 
 if TYPE_CHECKING:
+    from planner.core.results import PlanResult
     from planner.core.trajectory import JointTrajectory
     from planner.problem.spec import Problem
-    from planner.stages.result import PlanResult
     from robot.model.kinematics import Kinematics
 
 __all__ = ["VIEW_NAME", "view_from_plan", "view_of_result", "view_of_dir", "plan_dir", "straight_line", "headline", "check_problem",

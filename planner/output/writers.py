@@ -1,9 +1,9 @@
 """What each command writes into its output directory, and the plots drawn for it.
 
-``ftplan plan``: ``plan.json`` always (also when infeasible: the reason), ``trajectory.csv`` and/or
-``trajectory.ros.json`` on success, the plots: ``tool_path.png``, ``joint_motion.png`` (on
-success) and ``gamma_sweep.png`` (whenever the locked angle is known), and with ``--html`` the 3-D
-page ``view.html`` (on success). ``ftplan sweep``:
+``ftplan plan`` (and :func:`save_plan`, which it uses): ``plan.json`` always (also when infeasible:
+the reason), ``trajectory.csv`` and/or ``trajectory.ros.json`` on success, the plots:
+``tool_path.png``, ``joint_motion.png`` (on success) and ``gamma_sweep.png`` (whenever the locked
+angle is known), and with ``--html`` the 3-D page ``view.html`` (on success). ``ftplan sweep``:
 ``sweep.json`` and two plots; ``ftplan workspace``: ``workspace.json`` and a plot. Everything is
 written through an :class:`planner.io.OutputDir`, so a run replaces all of its kind's files at once.
 """
@@ -11,36 +11,78 @@ written through an :class:`planner.io.OutputDir`, so a run replaces all of its k
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable
+from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from planner.core.results import PlanResult
 from planner.output import files as io
+from robot.core.checks import echo
+from robot.core.errors import InputError
 
+from .summary import plan_dict
 from .view_plan import VIEW_NAME
 
 if TYPE_CHECKING:
     from planner.analysis.sweep import GammaSweep
     from planner.analysis.sweep_general import GeneralSweep
     from planner.analysis.workspace import WorkspaceReport
-    from planner.stages.result import PlanResult
 
 PLOTS = ("tool_path.png", "joint_motion.png", "gamma_sweep.png")
 PLAN_FILES = (io.JSON_NAME, io.CSV_NAME, io.ROS_NAME, *PLOTS, VIEW_NAME)
+#: The trajectory files a plan can be written as: ``"csv"`` trajectory.csv, ``"ros"`` trajectory.ros.json.
+TRAJECTORY_FORMATS = {"csv": io.CSV_NAME, "ros": io.ROS_NAME}
 SWEEP_FILES = ("sweep.json", "sweep_locked_joint.png", "sweep_all_joints.png")
 WORKSPACE_FILES = ("workspace.json", "workspace.png")
 
 
-def write_plan(od: io.OutputDir, r: "PlanResult", *, fmt: str = "csv", plots: bool = True, html: bool = False) -> dict[str, Any]:
-    """Write a plan's files into ``od`` (not yet committed), with ``html`` the 3-D page (when there
-    is a trajectory); returns the plan.json dictionary."""
+def save_plan(result: PlanResult, directory: str | Path, *, formats: Iterable[str] = ("csv",), plots: bool = True,
+              html: bool = False) -> list[Path]:
+    """Write what ``ftplan plan`` writes for ``result`` (:func:`planner.plan`'s) into ``directory``
+    (made if missing): ``plan.json``; on success the trajectory in each of ``formats`` (``"csv"``
+    trajectory.csv, ``"ros"`` trajectory.ros.json); with ``plots`` the PNGs; with ``html`` the 3-D
+    page view.html. As the CLI does: locked against another run into the same directory, written
+    aside and moved in at once, plan.json last, and every file of a plan this run did not write
+    (e.g. an earlier run's plots) removed. Returns the paths written, plan.json last."""
+    if not isinstance(directory, (str, Path)) or not str(directory).strip():
+        raise InputError(f"directory: expected a directory to write the plan into, got {echo(directory)}")
+    with io.OutputDir(Path(directory), PLAN_FILES) as od:
+        return commit_plan(od, result, formats=formats, plots=plots, html=html)[0]
+
+
+def commit_plan(od: io.OutputDir, r: PlanResult, *, formats: Iterable[str] = ("csv",), plots: bool = True,
+                html: bool = False) -> tuple[list[Path], dict[str, Any]]:
+    """:func:`save_plan` into an output directory already held (``ftplan plan`` holds it while it
+    plans): write, then commit; returns the paths moved in (plan.json last) and plan.json's dictionary."""
+    d = write_plan(od, r, formats=formats, plots=plots, html=html)
+    return [od.path / n for n in od.commit(last=io.JSON_NAME)], d
+
+
+def _formats(formats: Iterable[str]) -> tuple[str, ...]:
+    """``formats`` checked: a name of :data:`TRAJECTORY_FORMATS` or several, at least one."""
+    fmts = (formats,) if isinstance(formats, str) else tuple(formats)
+    bad = [f for f in fmts if f not in TRAJECTORY_FORMATS]
+    if bad or not fmts:
+        raise InputError(f"formats: expected one or more of {', '.join(map(repr, TRAJECTORY_FORMATS))}, got {echo(formats)}")
+    return fmts
+
+
+def write_plan(od: io.OutputDir, r: PlanResult, *, formats: Iterable[str] = ("csv",), plots: bool = True,
+               html: bool = False) -> dict[str, Any]:
+    """Write a plan's files into ``od`` (not yet committed; see :func:`save_plan`), with ``html``
+    the 3-D page (when there is a trajectory); returns the plan.json dictionary."""
+    if not isinstance(r, PlanResult):
+        raise InputError(f"result: expected a planner.PlanResult (what planner.plan returns), got {type(r).__name__}")
+    fmts = _formats(formats)
     written: list[str] = []
     if r.success and r.trajectory is not None:
         names = r.problem.arm.joint_names
-        if fmt in ("csv", "both"):
+        if "csv" in fmts:
             io.write_csv(od.file(io.CSV_NAME), r.trajectory, names)
             written.append(io.CSV_NAME)
-        if fmt in ("ros", "both"):
+        if "ros" in fmts:
             od.file(io.ROS_NAME).write_text(io.dumps(io.ros_message(r.trajectory, names)), encoding="utf-8")
             written.append(io.ROS_NAME)
     if plots:
@@ -53,13 +95,13 @@ def write_plan(od: io.OutputDir, r: "PlanResult", *, fmt: str = "csv", plots: bo
         if view is not None:
             write_html(od.file(VIEW_NAME), view)
             written.append(VIEW_NAME)
-    d = r.to_dict()
+    d = plan_dict(r)
     d["files"] = od.manifest(written)
     od.file(io.JSON_NAME).write_text(io.dumps(d), encoding="utf-8")
     return d
 
 
-def plan_plots(r: "PlanResult", od: io.OutputDir) -> list[str]:
+def plan_plots(r: PlanResult, od: io.OutputDir) -> list[str]:
     """joint_motion.png (Figs 11/14/17/20), tool_path.png (Figs 12–13, 18–19), gamma_sweep.png
     (Figs 5–6; also for an infeasible plan whose locked angle is known). A plan of one sample (the
     arm already at the grasp) has no motion to draw."""
@@ -96,7 +138,7 @@ def plan_plots(r: "PlanResult", od: io.OutputDir) -> list[str]:
     return out
 
 
-def _events(r: "PlanResult") -> dict[str, float]:
+def _events(r: PlanResult) -> dict[str, float]:
     """The times marked on the plots: the seizure and where each phase of the path begins."""
     f, tr = r.failure, r.trajectory
     if f is None or f.stop is None or tr is None:
@@ -109,14 +151,14 @@ def _events(r: "PlanResult") -> dict[str, float]:
     return out
 
 
-def _head(r: "PlanResult") -> str:
+def _head(r: PlanResult) -> str:
     p = r.problem
     verb = "locked at" if p.failure.mode == "locked" else "seizes at"
     g = "" if r.gamma is None else f", γ = {math.degrees(r.gamma):.4f}°"
     return f"{p.name}: joint {p.joint} {verb} {math.degrees(r.locked_angle or 0.0):.4f}°{g}"
 
 
-def _target(r: "PlanResult") -> str:
+def _target(r: PlanResult) -> str:
     c = r.candidate
     moved = [] if c is None or not c.slide else [f"slide {c.slide * 1e3:.1f} mm"]
     moved += [f"tilt {math.degrees(math.hypot(*c.tilt)):.2f}°"] if c is not None and any(c.tilt) else []

@@ -20,12 +20,11 @@ from typing import Any, Protocol
 
 import numpy as np
 
+from planner.core.results import PathResult, PathSegment  # their home; named here too, as before
 from planner.core.solvers import SolverCache
-from planner.core.status import Stage, Status
+from planner.core.status import Status
 from planner.problem.spec import PlannerOptions
 from robot import Arm
-
-from .line import CartesianPath
 
 
 @dataclass(frozen=True, eq=False)
@@ -57,31 +56,6 @@ class PathRequest:
 #: ``"reorient"`` the tool standing still (joints turning in the null space, e.g. θ4 and θ6
 #: together at the wrist singularity); ``"transfer"`` a joint-space move (on the goal if last).
 PHASE_KINDS = ("line", "approach", "reorient", "transfer")
-
-
-@dataclass(frozen=True, eq=False)
-class PathSegment:
-    """One phase of a path, timed from rest to rest: its label ``phase`` (one of :data:`PHASE_KINDS`)
-    and its joint ``waypoints (M, 6)`` [rad] (the locked joint constant)."""
-
-    phase: str
-    waypoints: np.ndarray
-
-
-@dataclass(frozen=True, eq=False)
-class PathResult:
-    """One strategy's path (the path stage's result): its ``segments`` in order (empty on failure),
-    ``line`` the strategy's geometric detail (for the line strategy the
-    :class:`planner.line.CartesianPath`), ``trajopt`` the optimization's report if it ran."""
-
-    success: bool
-    status: Status
-    reason: str
-    strategy: str
-    segments: tuple[PathSegment, ...] = ()
-    line: CartesianPath | None = None
-    trajopt: Any = None
-    stage: Stage = Stage.PATH
 
 
 class PathStrategy(Protocol):

@@ -11,9 +11,10 @@ from typing import TYPE_CHECKING
 from robot.core.faces import lazy_face
 
 if TYPE_CHECKING:
-    from .grasp import GraspCandidate, GraspGeometry, GraspResult, choose_grasp, grasp_geometry
+    from planner.core.results import GraspCandidate, GraspResult, PlanResult
+
+    from .grasp import GraspGeometry, choose_grasp, grasp_geometry
     from .pipeline import ProgressEvent, plan, plan_line
-    from .result import PlanResult
 
 __all__ = [
     'GraspCandidate', 'GraspGeometry', 'GraspResult', 'PlanResult', 'ProgressEvent', 'choose_grasp',
@@ -23,10 +24,10 @@ __getattr__, __dir__ = lazy_face(__name__, {
     "plan": ".pipeline",
     "plan_line": ".pipeline",
     "ProgressEvent": ".pipeline",
-    "PlanResult": ".result",
+    "PlanResult": "planner.core.results",  # the result types live in planner.core.results
     "choose_grasp": ".grasp",
     "grasp_geometry": ".grasp",
-    "GraspCandidate": ".grasp",
+    "GraspCandidate": "planner.core.results",
     "GraspGeometry": ".grasp",
-    "GraspResult": ".grasp",
+    "GraspResult": "planner.core.results",
 })

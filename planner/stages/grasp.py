@@ -28,14 +28,15 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any
 
 import casadi as ca
 import numpy as np
 
+from planner.core.results import GraspCandidate, GraspResult
 from planner.core.solvers import SolverCache
-from planner.core.status import Stage, Status
+from planner.core.status import Status
 from planner.core.symbolic import fk_frames_sx, rot_sx
 from planner.problem.envelope import Envelope, GraspWeights
 from robot import Arm, Branch
@@ -48,43 +49,6 @@ from robot.model.spatial import AXES, angle_diff
 SAME = 1e-7
 #: Arms with no closed form: the exact root a seed or an NLP answer polishes to lies this near its joints [rad].
 SAME_CONFIGURATION = 0.5
-
-
-
-@dataclass(frozen=True, eq=False)
-class GraspCandidate:
-    """One locally optimal grasp. ``q (6,)`` [rad] reaches ``pose`` exactly (FK-checked)."""
-
-    gamma: float
-    slide: float
-    tilt: tuple[float, float]
-    q: np.ndarray
-    branch: Branch | None  # None for an arm with no closed form (no branches)
-    pose: np.ndarray
-    objective: float
-    terms: dict[str, float]
-    manipulability: float
-    clearance: float | None  # FCL, m (None without geometry)
-    active: tuple[str, ...]
-    feasible: bool
-    rejected: str | None
-    position_error: float
-    orientation_error: float
-    nlp_status: str
-
-
-@dataclass(frozen=True, eq=False)
-class GraspResult:
-    """The choice and why (the grasp stage's result). ``candidates`` ranked: feasible first by
-    objective, then the rejected; ``winner`` the best feasible one (None when infeasible)."""
-
-    success: bool
-    status: Status
-    reason: str
-    winner: GraspCandidate | None
-    candidates: tuple[GraspCandidate, ...]
-    diagnostics: dict[str, Any] = field(default_factory=dict)
-    stage: Stage = Stage.GRASP
 
 
 @dataclass(frozen=True, eq=False)

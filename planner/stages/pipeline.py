@@ -29,11 +29,12 @@ from typing import Any
 
 import numpy as np
 
+from planner.core.results import Attempt, FailureResult, GraspCandidate, GraspResult, PathResult, PlanResult
 from planner.core.solvers import SolverCache
 from planner.core.status import Stage, Status
 from planner.core.trajectory import JointTrajectory
 from planner.core.units import closeness, self_hint
-from planner.paths.registry import PathResult, strategies
+from planner.paths.registry import strategies
 from planner.problem.envelope import Envelope
 from planner.problem.spec import Failure, Goal, PlannerOptions, Problem
 from planner.verify.acceptance import PlanRecord
@@ -42,10 +43,7 @@ from robot.core.checks import check_joint_number, check_joints, check_one_pose
 from robot.core.errors import InputError
 from robot.model.branch import on_branch
 
-from .grasp import GraspCandidate, GraspResult
-from .result import Attempt, PlanResult
 from .steps import (
-    FailureResult,
     acceptance_stage,
     assemble,
     candidates,
@@ -157,8 +155,9 @@ def _paths(p: Problem, run: _Run, fr: FailureResult, gr: GraspResult, scene: Any
                 attempts.append(Attempt(i, cand, strat.name, Stage.ACCEPTANCE, acc.reason))
                 continue
             used = _own_branch(gr, cand, pr)
+            claim = PlanRecord(traj, used.gamma, used.slide, used.tilt, pr.strategy, fr.t_fail, fr.angle)
             return _finish(p, run, Stage.DONE, _reason(used, pr, traj), failure=fr, grasp=gr, candidate=used, path=pr,
-                           timing=tm, acceptance=acc, trajectory=traj, attempts=tuple(attempts))
+                           timing=tm, acceptance=acc, trajectory=traj, attempts=tuple(attempts), record=claim)
     stage, why = _why_not(attempts)
     return _finish(p, run, stage, why, failure=fr, grasp=gr, attempts=tuple(attempts))
 

@@ -11,44 +11,22 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import replace
 from typing import Any
 
 import numpy as np
 
+from planner.core.results import FailureResult, GraspCandidate, GraspResult, PathResult, TimedPath
 from planner.core.solvers import SolverCache
-from planner.core.status import Stage, Status
+from planner.core.status import Status
 from planner.core.trajectory import JointTrajectory, join
 from planner.core.units import closeness
-from planner.paths.registry import PathRequest, PathResult, PathStrategy
+from planner.paths.registry import PathRequest, PathStrategy
 from planner.problem.spec import Problem
 from planner.verify.acceptance import PlanRecord, Verification, verify_plan
 
-from .failure import FailureStop, failure_stop
-from .grasp import GraspCandidate, GraspResult, choose_grasp, grasp_geometry
-
-
-@dataclass(frozen=True, eq=False)
-class FailureResult:
-    """The failure stage's result: the locked ``joint`` (1..6) and ``angle`` [rad], where the
-    locked arm starts (``q_start (6,)`` [rad], at rest or with ``qd_start``), and for a failure
-    during motion the ``stop`` (:class:`planner.failure.FailureStop`) and the samples before the
-    path (``prefix``: nominal motion and stop, on the period's grid)."""
-
-    success: bool
-    status: Status
-    reason: str
-    joint: int
-    angle: float
-    q_start: np.ndarray
-    qd_start: np.ndarray | None = None
-    stop: FailureStop | None = None
-    prefix: JointTrajectory | None = None
-    stage: Stage = Stage.FAILURE
-
-    @property
-    def t_fail(self) -> float | None:
-        return None if self.stop is None else self.stop.t_fail
+from .failure import failure_stop
+from .grasp import choose_grasp, grasp_geometry
 
 
 def failure_stage(problem: Problem) -> FailureResult:
@@ -126,52 +104,6 @@ def path_stage(problem: Problem, failure: FailureResult, goal: np.ndarray, strat
                       problem.planner, solvers, goal_q, scene, problem.envelope.min_clearance,
                       None if scene is None else problem.arm_scene(grasped=True))
     return strategy.plan(req)
-
-
-@dataclass(frozen=True, eq=False)
-class TimedPath:
-    """The timing stage's result: every path segment timed (``segments``, one
-    :class:`planner.timing.TimingResult` each, labelled ``phases``) and joined into one labelled
-    ``trajectory`` (None on failure). ``duration`` and the lower bounds [s] are the sums over the
-    segments (each runs from rest to rest), ``ratio`` = duration / lower bound."""
-
-    success: bool
-    status: Status
-    reason: str
-    segments: tuple[Any, ...] = ()
-    phases: tuple[str, ...] = ()
-    trajectory: JointTrajectory | None = None
-    stage: Stage = Stage.TIMING
-
-    def _sum(self, name: str) -> float:
-        return float(sum(getattr(s, name) for s in self.segments)) if self.success else math.nan
-
-    @property
-    def duration(self) -> float:
-        return self._sum("duration")
-
-    @property
-    def lower_bound(self) -> float:
-        return self._sum("lower_bound")
-
-    @property
-    def toppra_duration(self) -> float:
-        return self._sum("toppra_duration")
-
-    @property
-    def ruckig_p2p_duration(self) -> float:
-        return self._sum("ruckig_p2p_duration")
-
-    @property
-    def ratio(self) -> float:
-        lb = self.lower_bound
-        return self.duration / lb if lb > 0 else 1.0 if self.duration == 0 else math.nan
-
-    def to_dict(self) -> dict[str, Any]:
-        return {"success": self.success, "status": self.status.value, "reason": self.reason, "duration": self.duration,
-                "lower_bound": self.lower_bound, "toppra_duration": self.toppra_duration,
-                "ruckig_p2p_duration": self.ruckig_p2p_duration, "ratio": self.ratio,
-                "segments": [{"phase": ph, **s.to_dict()} for ph, s in zip(self.phases, self.segments)]}
 
 
 def timing_stage(problem: Problem, failure: FailureResult, path: PathResult) -> TimedPath:
