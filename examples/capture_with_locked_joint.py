@@ -23,12 +23,10 @@ from pathlib import Path
 
 import numpy as np
 
-from planner import load_problem, plan
-from planner.output.files import JSON_NAME, OutputDir
-from planner.output.writers import PLAN_FILES, write_plan
+from planner import load_problem, plan, save_plan
 from planner.verify.acceptance import clearance_samples
-from robot.collision.clearance import ArmScene
-from robot.model.branch import on_branch
+from robot.collision import ArmScene
+from robot.model import on_branch
 
 PROBLEM = Path(__file__).resolve().parent.parent / "problems" / "capture_lock2.toml"
 NAME = Path(__file__).stem
@@ -81,9 +79,7 @@ def main(out: Path) -> int:
     print(f"  panels   : the arm comes within {d * 1e3:.0f} mm of the solar panels ({pair}, at t = {tr.t[k]:.3f} s)")
 
     t1 = time.perf_counter()
-    with OutputDir(out, PLAN_FILES) as od:
-        write_plan(od, r, plots=True, html=True)
-        names = od.commit(last=JSON_NAME)
+    names = [p.name for p in save_plan(r, out, plots=True, html=True)]
     print(f"  planned in {took:.1f} s, files written in {time.perf_counter() - t1:.1f} s")
     print(f"  wrote    : {out}/ — {', '.join(names)}")
     print(f"  view     : open {out / 'view.html'} (drag to turn; #t=<s> in the address picks a time)")

@@ -13,9 +13,10 @@ import math
 import numpy as np
 
 from planner import Envelope, Failure, Geometry, Goal, Problem, ShapeSpec, plan
+from planner.output import summary
 from planner.stages.failure import failure_stop
 from robot import Arm
-from robot.model.spatial import rot_y, translation
+from robot.model import rot_y, translation
 
 DEG = math.pi / 180
 arm = Arm.paper()
@@ -36,7 +37,7 @@ problem = Problem(arm, Failure(2, "locked", q_rest[1]), q_rest, Goal(T0, qf),
                   geometry=geometry, name="rod behind a bracket")
 
 r = plan(problem)
-print(r.summary())
+print(summary(r))
 print("\ngrasp candidates (best first):")
 for c in r.grasp.candidates:
     clear = "—" if c.clearance is None else f"{c.clearance * 1e3:6.1f} mm"

@@ -21,8 +21,7 @@ import time
 
 import numpy as np
 
-from planner import Envelope, Failure, Goal, PlannerOptions, Problem, SolverCache, plan
-from planner.problem.loader import problem_from_dict
+from planner import Envelope, Failure, Goal, PlannerOptions, Problem, SolverCache, plan, problem_from_dict
 from robot import Arm
 
 Q0 = [0, 30, 30, 10, -80, 30]

@@ -27,13 +27,10 @@ from typing import Any
 
 import numpy as np
 
-from planner import plan
-from planner.output.files import JSON_NAME, OutputDir
-from planner.output.writers import PLAN_FILES, write_plan
-from planner.problem.loader import problem_from_dict
+from planner import plan, problem_from_dict, save_plan
 from planner.verify.acceptance import clearance_samples
-from robot.collision.clearance import ArmScene
-from robot.model.branch import on_branch
+from robot.collision import ArmScene
+from robot.model import on_branch
 
 PROBLEM = Path(__file__).resolve().parent.parent / "problems" / "panel_collision.toml"
 NAME = Path(__file__).stem
@@ -110,9 +107,7 @@ def main(out: Path) -> int:
             print((f"  {row if i == 0 else '':<13}" + "".join(f"{(x[i] if i < len(x) else ''):<{w}}" for x in cells)).rstrip())
 
     for label, (r, _, d) in runs.items():
-        with OutputDir(d, PLAN_FILES) as od:
-            write_plan(od, r, plots=True, html=True)
-            names = od.commit(last=JSON_NAME)
+        names = [p.name for p in save_plan(r, d, plots=True, html=True)]
         print(f"  wrote ({label}): {d}/ — {', '.join(names)}")
     return 0 if all(r.success for r, _, _ in runs.values()) else 1
 

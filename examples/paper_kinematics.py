@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from robot import PAPER_BRANCH, Arm
-from robot.model.spatial import euler_zyx_from_matrix, pose_error
+from robot.model import euler_zyx_from_matrix, pose_error
 
 DEG = np.pi / 180
 

@@ -7,6 +7,7 @@ import math
 import numpy as np
 import pytest
 
+from planner.output import summary
 from planner.paths.line import cartesian_line, line_poses, slerp
 from robot import InputError
 from robot.model.spatial import pose_error, rot_x, rotation_angle
@@ -105,7 +106,7 @@ def test_a_start_at_the_wrist_singularity_plans(arm):
     r = plan_line(arm, 1, q0, arm.fk(q0 + d), n=60)
     assert r.success, r.reason
     assert list(r.phases) == ["reorient", "line"] and r.acceptance.ok
-    assert "the path (reorient, then line)" in r.summary()  # the reorient is not counted as the line
+    assert "the path (reorient, then line)" in summary(r)  # the reorient is not counted as the line
 
 
 def test_a_singular_start_with_a_wrist_joint_locked_leaves_on_the_other_wrist_branch(arm):

@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from planner import Envelope, Failure, Goal, PlannerOptions, Problem, plan
+from planner.output import summary
 from planner.stages.failure import failure_stop
 from planner.stages.grasp import choose_grasp
 from planner.stages.pipeline import plan_line
@@ -197,5 +198,5 @@ def test_a_seizure_at_the_end_of_the_nominal_motion_needs_no_path(arm, mode):
     p = Problem(arm, f, q0, Goal(arm.fk(QF), QF), Envelope(gamma_range=(-0.1, 0.1)))
     r = plan(p)
     assert r.success, r.reason
-    assert "none after the stop" in r.summary()
+    assert "none after the stop" in summary(r)
     np.testing.assert_allclose(r.trajectory.q[-1], QF, atol=1e-12)

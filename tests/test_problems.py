@@ -11,6 +11,7 @@ import pytest
 
 from planner import load_problem, plan
 from planner.cli import main
+from planner.output import plan_dict
 from planner.output.files import read_csv
 from robot.model.spatial import pose_error
 
@@ -63,7 +64,7 @@ def test_paper_case2_reproduces_the_paper(printed):
     np.testing.assert_allclose(np.degrees(r.goal_q), printed["eq22_qq_deg"], atol=1e-4)
     assert math.degrees(r.acceptance.figures["attitude_deviation"]) < 2.0  # the paper: "< 2°"
     assert list(r.phases) == ["nominal", "stop", "line"]
-    json.dumps(r.to_dict(), allow_nan=False)
+    json.dumps(plan_dict(r), allow_nan=False)
 
 
 def test_mesh_problem_avoids_the_clamp():

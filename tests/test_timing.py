@@ -359,6 +359,7 @@ def test_the_timing_stage_labels_every_piece_of_a_transfer_split_at_its_corners(
     import json
 
     from planner.core.status import Status
+    from planner.output.summary import timing_dict
     from planner.paths.registry import PathResult, PathSegment
     from planner.problem.loader import load_problem
     from planner.stages.steps import failure_stage, timing_stage
@@ -369,7 +370,7 @@ def test_the_timing_stage_labels_every_piece_of_a_transfer_split_at_its_corners(
     fr = dataclasses.replace(failure_stage(p), q_start=W[0])
     A = W[-1] + np.linspace(0, 1, 5)[:, None] * np.array([0.05, 0, 0, 0, 0, 0.0])
     tm = timing_stage(p, fr, PathResult(True, Status.OK, "", "approach", (PathSegment("transfer", W), PathSegment("approach", A))))
-    segs = tm.to_dict()["segments"]
+    segs = timing_dict(tm)["segments"]
     assert tm.success and len(segs) > 2 and [s["phase"] for s in segs] == ["transfer"] * (len(segs) - 1) + ["approach"]
     assert sum(s["duration"] for s in segs) == pytest.approx(tm.duration) == pytest.approx(tm.trajectory.duration, abs=0.05)
     assert "over 2 segment(s)" in tm.reason

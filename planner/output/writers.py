@@ -46,6 +46,8 @@ def save_plan(result: PlanResult, directory: str | Path, *, formats: Iterable[st
     page view.html. As the CLI does: locked against another run into the same directory, written
     aside and moved in at once, plan.json last, and every file of a plan this run did not write
     (e.g. an earlier run's plots) removed. Returns the paths written, plan.json last."""
+    _check(result)
+    formats = _formats(formats)
     if not isinstance(directory, (str, Path)) or not str(directory).strip():
         raise InputError(f"directory: expected a directory to write the plan into, got {echo(directory)}")
     with io.OutputDir(Path(directory), PLAN_FILES) as od:
@@ -58,6 +60,11 @@ def commit_plan(od: io.OutputDir, r: PlanResult, *, formats: Iterable[str] = ("c
     plans): write, then commit; returns the paths moved in (plan.json last) and plan.json's dictionary."""
     d = write_plan(od, r, formats=formats, plots=plots, html=html)
     return [od.path / n for n in od.commit(last=io.JSON_NAME)], d
+
+
+def _check(r: Any) -> None:
+    if not isinstance(r, PlanResult):
+        raise InputError(f"result: expected a planner.PlanResult (what planner.plan returns), got {type(r).__name__}")
 
 
 def _formats(formats: Iterable[str]) -> tuple[str, ...]:
@@ -73,8 +80,7 @@ def write_plan(od: io.OutputDir, r: PlanResult, *, formats: Iterable[str] = ("cs
                html: bool = False) -> dict[str, Any]:
     """Write a plan's files into ``od`` (not yet committed; see :func:`save_plan`), with ``html``
     the 3-D page (when there is a trajectory); returns the plan.json dictionary."""
-    if not isinstance(r, PlanResult):
-        raise InputError(f"result: expected a planner.PlanResult (what planner.plan returns), got {type(r).__name__}")
+    _check(r)
     fmts = _formats(formats)
     written: list[str] = []
     if r.success and r.trajectory is not None:

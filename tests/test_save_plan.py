@@ -1,0 +1,66 @@
+"""planner.save_plan writes what ``ftplan plan`` writes (the same files, as atomically), and a second
+save into the same directory leaves nothing of the first that the second did not write."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+import planner
+from planner import load_problem, plan, save_plan
+from planner.cli import main
+from planner.output import plan_dict
+from robot import InputError
+
+PROBLEMS = Path(__file__).resolve().parents[1] / "problems"
+PROBLEM = PROBLEMS / "lock_joint3.toml"
+
+
+@pytest.fixture(scope="module")
+def result():
+    return plan(load_problem(PROBLEM))
+
+
+def _files(d: Path) -> list[str]:
+    return sorted(p.name for p in d.iterdir() if not p.name.startswith("."))
+
+
+def _untimed(d: dict) -> dict:
+    return {k: v for k, v in d.items() if k not in ("stage_times_s", "files")}
+
+
+def test_save_plan_writes_the_files_ftplan_plan_writes(result, tmp_path, capsys):
+    assert planner.save_plan is save_plan and result.success
+    cli, api = tmp_path / "cli", tmp_path / "api"
+    assert main(["plan", str(PROBLEM), "-o", str(cli), "--format", "both", "--html"]) == 0
+    capsys.readouterr()
+    written = save_plan(result, api, formats=("csv", "ros"), html=True)
+    assert [p.name for p in written][-1] == "plan.json" and all(p.parent == api and p.is_file() for p in written)
+    assert sorted(p.name for p in written) == _files(api) == _files(cli)
+    assert set(_files(api)) == {"plan.json", "trajectory.csv", "trajectory.ros.json", "tool_path.png", "joint_motion.png",
+                                "gamma_sweep.png", "view.html"}
+    for name in ("trajectory.csv", "trajectory.ros.json"):
+        assert (api / name).read_bytes() == (cli / name).read_bytes(), name
+    a, c = (json.loads((d / "plan.json").read_text()) for d in (api, cli))
+    assert list(a["files"]) == list(c["files"]) and a["files"]["trajectory.csv"] == c["files"]["trajectory.csv"]
+    assert a["timing"]["duration"] == c["timing"]["duration"] and a["grasp"]["chosen"] == c["grasp"]["chosen"]
+    assert _untimed(a) == _untimed(json.loads(json.dumps(plan_dict(result))))
+
+
+def test_a_second_save_leaves_no_stale_file(result, tmp_path):
+    save_plan(result, tmp_path, formats=("csv", "ros"), html=True)
+    again = save_plan(result, tmp_path, formats="ros", plots=False)
+    assert sorted(p.name for p in again) == _files(tmp_path) == ["plan.json", "trajectory.ros.json"]
+    assert list(json.loads((tmp_path / "plan.json").read_text())["files"]) == ["trajectory.ros.json"]
+
+
+def test_save_plan_says_what_is_wrong(result, tmp_path):
+    with pytest.raises(InputError, match=r"formats: expected one or more of 'csv', 'ros', got \('both',\)"):
+        save_plan(result, tmp_path, formats=("both",))
+    with pytest.raises(InputError, match="result: expected a planner.PlanResult"):
+        save_plan(result.problem, tmp_path)  # type: ignore[arg-type]
+    with pytest.raises(InputError, match="directory: expected a directory"):
+        save_plan(result, "  ")
+    assert _files(tmp_path) == []  # nothing written by a refused save
