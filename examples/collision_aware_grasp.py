@@ -12,8 +12,7 @@ import math
 
 import numpy as np
 
-from planner import Envelope, Failure, Geometry, Goal, Problem, ShapeSpec, plan
-from planner.output import summary
+from planner import Envelope, Failure, Geometry, Goal, Problem, ShapeSpec, plan, summary
 from planner.stages.failure import failure_stop
 from robot import Arm
 from robot.model import rot_y, translation

@@ -1,6 +1,8 @@
 """ftplan's task level: problems, the planning pipeline (failure → grasp → path → timing →
 acceptance), the fault-tolerance angle γ (sweep, roots, grasp choice), verification, files, the CLI
-and plots. It builds on :mod:`robot`, which knows arms and nothing of tasks (``docs/design.md``).
+and plots. A run's result is data (:class:`PlanResult`); :func:`summary` and :func:`plan_dict`
+read it for people and for plan.json, :func:`save_plan` writes what ``ftplan plan`` writes. It
+builds on :mod:`robot`, which knows arms and nothing of tasks (``docs/design.md``).
 
 Names are imported when first used, so ``import planner`` is cheap (the CLI's ``--help`` and
 ``check`` pay for no solver); plotting lives in :mod:`planner.plots` and imports matplotlib only
@@ -16,6 +18,7 @@ if TYPE_CHECKING:  # what the lazy names below are, for type checkers
     from planner.core.results import GraspCandidate, GraspResult, PlanResult
     from planner.core.solvers import SolverCache
     from planner.core.status import Stage, Status
+    from planner.output.summary import plan_dict, summary
     from planner.output.writers import save_plan
     from planner.problem.envelope import Envelope, GraspWeights
     from planner.problem.loader import load_problem, problem_from_dict
@@ -34,6 +37,7 @@ _WHERE = {
     "PlanResult": "core.results", "Stage": "core.status", "Status": "core.status",
     "verify_plan": "verify.acceptance", "Verification": "verify.acceptance", "PlanRecord": "verify.acceptance",
     "SolverCache": "core.solvers", "save_plan": "output.writers",
+    "summary": "output.summary", "plan_dict": "output.summary",
     "sweep_gamma": "analysis.sweep", "sweep_problem": "analysis.sweep", "GammaSweep": "analysis.sweep", "BranchCurve": "analysis.sweep",
     "workspace_problem": "analysis.workspace", "WorkspaceReport": "analysis.workspace",
     "choose_grasp": "stages.grasp", "GraspCandidate": "core.results", "GraspResult": "core.results", "GraspGeometry": "stages.grasp",
@@ -44,7 +48,8 @@ __all__ = [
     "GraspGeometry", "GraspResult", "GraspWeights", "PlanRecord", "PlanResult", "PlannerOptions", "Problem",
     "ProblemError", "ProgressEvent", "ShapeSpec", "SolverCache", "Stage", "Status", "Verification",
     "WorkspaceReport", "choose_grasp", "grasp_geometry", "load_problem", "plan", "plan_line",
-    "problem_from_dict", "save_plan", "sweep_gamma", "sweep_problem", "verify_plan", "workspace_problem",
+    "plan_dict", "problem_from_dict", "save_plan", "summary", "sweep_gamma", "sweep_problem", "verify_plan",
+    "workspace_problem",
 ]
 
 

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from planner.output import summary
+from planner import summary
 from planner.paths.line import cartesian_line, line_poses, slerp
 from robot import InputError
 from robot.model.spatial import pose_error, rot_x, rotation_angle

@@ -7,8 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from planner import Envelope, Failure, Goal, PlannerOptions, Problem, plan
-from planner.output import summary
+from planner import Envelope, Failure, Goal, PlannerOptions, Problem, plan, summary
 from planner.stages.failure import failure_stop
 from planner.stages.grasp import choose_grasp
 from planner.stages.pipeline import plan_line

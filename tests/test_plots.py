@@ -249,7 +249,7 @@ def test_bad_arguments(paper_sweep):
 
 
 def test_import_planner_leaves_matplotlib_alone():
-    code = ("import sys, planner, planner.sweep, planner.plots; "
+    code = ("import sys, planner, planner.analysis.sweep, planner.output.plots, planner.output.writers; "
             "sys.exit(1 if any(m.split('.')[0] == 'matplotlib' for m in sys.modules) else 0)")
     assert subprocess.run([sys.executable, "-c", code], check=False, capture_output=True).returncode == 0
 

@@ -9,9 +9,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from planner import load_problem, plan
+from planner import load_problem, plan, plan_dict
 from planner.cli import main
-from planner.output import plan_dict
 from planner.output.files import read_csv
 from robot.model.spatial import pose_error
 

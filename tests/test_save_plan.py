@@ -9,9 +9,8 @@ from pathlib import Path
 import pytest
 
 import planner
-from planner import load_problem, plan, save_plan
+from planner import load_problem, plan, plan_dict, save_plan
 from planner.cli import main
-from planner.output import plan_dict
 from robot import InputError
 
 PROBLEMS = Path(__file__).resolve().parents[1] / "problems"
@@ -64,3 +63,24 @@ def test_save_plan_says_what_is_wrong(result, tmp_path):
     with pytest.raises(InputError, match="directory: expected a directory"):
         save_plan(result, "  ")
     assert _files(tmp_path) == []  # nothing written by a refused save
+
+
+def test_the_plot_draws_the_sweep_the_grasp_stage_made(tmp_path, monkeypatch):
+    """An infeasible grasp's γ sweep (made to say why) is carried on its result and drawn as it is:
+    the same picture as a sweep computed afresh, and none is computed."""
+    import dataclasses
+    import tomllib
+
+    from planner import problem_from_dict
+    from planner.analysis import sweep
+
+    d = tomllib.loads((PROBLEMS / "infeasible.toml").read_text())
+    d["envelope"]["gamma_deg"] = [-2, 2]  # the plot's window is then the grasp stage's sweep's own (±2°)
+    r = plan(problem_from_dict(d))
+    assert r.stage is planner.Stage.GRASP and r.grasp is not None and r.grasp.sweep is not None
+    assert r.grasp.sweep.roots is not None and r.grasp.sweep.theta == r.failure.angle
+    fresh = dataclasses.replace(r, grasp=dataclasses.replace(r.grasp, sweep=None))
+    save_plan(fresh, tmp_path / "fresh")
+    monkeypatch.setattr(sweep, "sweep_problem", lambda *a, **k: pytest.fail("the sweep was computed again"))
+    save_plan(r, tmp_path / "carried")
+    assert (tmp_path / "carried" / "gamma_sweep.png").read_bytes() == (tmp_path / "fresh" / "gamma_sweep.png").read_bytes()

@@ -17,19 +17,24 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from planner.analysis.sweep import sweep_problem
+from planner.analysis.sweep_general import GeneralSweep
 from planner.core.results import PlanResult
 from planner.output import files as io
+from planner.output import plots as pl
 from robot.core.checks import echo
 from robot.core.errors import InputError
 
 from .summary import plan_dict
-from .view_plan import VIEW_NAME
+from .view3d import write_html
+from .view_plan import VIEW_NAME, view_of_result
 
 if TYPE_CHECKING:
     from planner.analysis.sweep import GammaSweep
-    from planner.analysis.sweep_general import GeneralSweep
     from planner.analysis.workspace import WorkspaceReport
 
+#: The γ window [rad] a sweep is drawn finely in unless the envelope is narrower (sweep_gamma's default).
+SWEEP_WINDOW = math.radians(2.0)
 PLOTS = ("tool_path.png", "joint_motion.png", "gamma_sweep.png")
 PLAN_FILES = (io.JSON_NAME, io.CSV_NAME, io.ROS_NAME, *PLOTS, VIEW_NAME)
 #: The trajectory files a plan can be written as: ``"csv"`` trajectory.csv, ``"ros"`` trajectory.ros.json.
@@ -94,9 +99,6 @@ def write_plan(od: io.OutputDir, r: PlanResult, *, formats: Iterable[str] = ("cs
     if plots:
         written += plan_plots(r, od)
     if html:
-        from .view3d import write_html
-        from .view_plan import view_of_result
-
         view = view_of_result(r)
         if view is not None:
             write_html(od.file(VIEW_NAME), view)
@@ -111,10 +113,6 @@ def plan_plots(r: PlanResult, od: io.OutputDir) -> list[str]:
     """joint_motion.png (Figs 11/14/17/20), tool_path.png (Figs 12–13, 18–19), gamma_sweep.png
     (Figs 5–6; also for an infeasible plan whose locked angle is known). A plan of one sample (the
     arm already at the grasp) has no motion to draw."""
-    from planner.analysis.sweep import sweep_problem
-    from planner.analysis.sweep_general import GeneralSweep
-    from planner.output import plots
-
     p = r.problem
     out: list[str] = []
     if r.success and r.trajectory is not None and r.candidate is not None and len(r.trajectory) > 1:
@@ -125,23 +123,35 @@ def plan_plots(r: PlanResult, od: io.OutputDir) -> list[str]:
             if strategy == "approach":  # the approach line: from where its phase starts (its CartesianPath runs backwards)
                 k = int(np.argmax(np.asarray(r.trajectory.phase) == "approach"))
                 line, start = None, float(r.trajectory.t[max(k - 1, 0)])
-            plots.plot_tool_path(r.trajectory, p.arm, line, od.file("tool_path.png"),
+            pl.plot_tool_path(r.trajectory, p.arm, line, od.file("tool_path.png"),
                                  title=f"Tool path — {head}", events=events, line_start=start if start > 0 else None,
                                  attitude_bound=p.planner.max_attitude_deviation)
             out.append("tool_path.png")
-        plots.plot_joint_motion(r.trajectory, p.arm, od.file("joint_motion.png"), title=f"Joint motion — {head}",
+        pl.plot_joint_motion(r.trajectory, p.arm, od.file("joint_motion.png"), title=f"Joint motion — {head}",
                                 events=events, locked_joint=p.joint)
         out.append("joint_motion.png")
     if r.failure is not None and r.failure.success:
-        c = r.candidate
-        base = p.goal.pose if c is None else p.envelope.base(p.goal.pose, c.slide, c.tilt)
-        sw = sweep_problem(p, T=base, theta=r.failure.angle, **zoom(p))
+        sw = _grasp_sweep(r)
+        if sw is None:  # the sweep of the grasp used (before its γ turn), in the envelope's window
+            c = r.candidate
+            base = p.goal.pose if c is None else p.envelope.base(p.goal.pose, c.slide, c.tilt)
+            sw = sweep_problem(p, T=base, theta=r.failure.angle, **zoom(p))
         if isinstance(sw, GeneralSweep):  # no IK branches: the solutions followed along γ
-            plots.plot_general_sweep(sw, od.file("gamma_sweep.png"), target=f"{p.name}'s goal", chosen=r.gamma)
+            pl.plot_general_sweep(sw, od.file("gamma_sweep.png"), target=f"{p.name}'s goal", chosen=r.gamma)
         else:
-            plots.plot_locked_joint(sw, od.file("gamma_sweep.png"), highlight=r.branch, target=_target(r), chosen=r.gamma)
+            pl.plot_locked_joint(sw, od.file("gamma_sweep.png"), highlight=r.branch, target=_target(r), chosen=r.gamma)
         out.append("gamma_sweep.png")
     return out
+
+
+def _grasp_sweep(r: PlanResult) -> Any:
+    """The sweep the grasp stage made (of the nominal grasp, when it found none), when it is the one
+    gamma_sweep.png draws: no candidate chosen, the locked angle's roots, the plot's window; else None."""
+    sw = None if r.grasp is None else r.grasp.sweep
+    if sw is None or r.candidate is not None or r.failure is None:
+        return None
+    window = zoom(r.problem).get("gamma_max", SWEEP_WINDOW)
+    return sw if sw.theta == r.failure.angle and sw.gamma_max == window else None
 
 
 def _events(r: PlanResult) -> dict[str, float]:
@@ -180,9 +190,6 @@ def zoom(p: Any) -> dict[str, float]:
 def write_sweep(od: io.OutputDir, p: Any, sw: "GammaSweep | GeneralSweep", *, plots: bool = True) -> dict[str, Any]:
     rep = {"problem": p.name, **sw.to_dict(p.envelope.gamma_range)}
     if plots:
-        from planner.analysis.sweep_general import GeneralSweep
-        from planner.output import plots as pl
-
         if isinstance(sw, GeneralSweep):  # no IK branches: the solutions followed along γ
             pl.plot_general_sweep(sw, od.file("sweep_locked_joint.png"), target=p.name)
             pl.plot_general_all_joints(sw, od.file("sweep_all_joints.png"), target=p.name)
@@ -196,8 +203,6 @@ def write_sweep(od: io.OutputDir, p: Any, sw: "GammaSweep | GeneralSweep", *, pl
 def write_workspace(od: io.OutputDir, p: Any, w: "WorkspaceReport", *, plots: bool = True) -> dict[str, Any]:
     rep = {"problem": p.name, **w.to_dict()}
     if plots:
-        from planner.output import plots as pl
-
         title = f"{p.name}: healthy arm vs joint {p.joint} locked at {math.degrees(w.failed.locked_angle or 0.0):.2f}°"
         pl.plot_workspace(w.healthy, w.failed, od.file("workspace.png"), title=title)
     od.file("workspace.json").write_text(io.dumps(rep), encoding="utf-8")

@@ -401,12 +401,13 @@ def _same(a: GraspCandidate, b: GraspCandidate) -> bool:
 
 
 def _infeasible(arm, locked, T0, env: Envelope, headline: str) -> GraspResult:
-    """Say why nothing in the envelope works: compensation range against θ, the nearest root outside."""
+    """Say why nothing in the envelope works: compensation range against θ, the nearest root outside
+    (the γ sweep of ``T0`` that tells the ranges, with θ's roots, is carried on the result)."""
     from planner.analysis.sweep import GammaSweep, sweep_gamma
 
     th = math.degrees(locked.angle)
     ranges = {}
-    sw = sweep_gamma(arm, T0, locked.joint, env.axis) if arm.closed_form else None  # branches' ranges: closed forms
+    sw = sweep_gamma(arm, T0, locked.joint, env.axis, theta=locked.angle) if arm.closed_form else None  # closed forms: branches
     for c in sw.curves if isinstance(sw, GammaSweep) else ():
         if c.joint_range:  # shift each branch's range by whole turns to sit nearest θ
             a, b = (math.degrees(v) for v in c.joint_range)
@@ -431,4 +432,4 @@ def _infeasible(arm, locked, T0, env: Envelope, headline: str) -> GraspResult:
         parts.append(f"nearest exact γ outside the envelope: {math.degrees(nearest.gamma):.4f}°{on_branch(nearest.branch)}")
     diagnostics = {"compensation_range_deg": ranges, "locked_angle_deg": th,
                    "nearest_gamma_outside_deg": None if nearest is None else math.degrees(nearest.gamma)}
-    return GraspResult(False, Status.INFEASIBLE, "; ".join(parts), None, (), diagnostics)
+    return GraspResult(False, Status.INFEASIBLE, "; ".join(parts), None, (), diagnostics, sweep=sw)
