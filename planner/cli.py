@@ -29,19 +29,12 @@ from typing import Any
 OK, INFEASIBLE, BAD_INPUT, INTERNAL = 0, 1, 2, 3
 
 
-def _version() -> str:
-    from importlib.metadata import PackageNotFoundError, version
-
-    try:
-        return version("ftplan")
-    except PackageNotFoundError:  # pragma: no cover
-        return "unknown"
-
-
 def _parser() -> argparse.ArgumentParser:
+    from planner.core.version import ftplan_version
+
     ap = argparse.ArgumentParser(prog="ftplan", description="Fault-tolerant motion planning for a 6-DOF arm after a joint "
                                  "locks: what the arm can still do, the best grasp, and a verified jerk-limited trajectory.")
-    ap.add_argument("--version", action="version", version=f"ftplan {_version()}", help="print the version and exit")
+    ap.add_argument("--version", action="version", version=f"ftplan {ftplan_version()}", help="print the version and exit")
     ap.add_argument("--debug", action="store_true", help="show the traceback of an error instead of one line")
     ap.add_argument("-v", "--verbose", action="store_true", help="log each planning stage to stderr")
     sub = ap.add_subparsers(dest="cmd", required=True, metavar="COMMAND")
@@ -191,26 +184,27 @@ def _check(args: argparse.Namespace) -> int:
 
 def _plan(args: argparse.Namespace) -> int:
     from planner.output.files import JSON_NAME, OutputDir
-    from planner.output.writers import PLAN_FILES, write_plan
+    from planner.output.summary import summary
+    from planner.output.writers import PLAN_FILES, commit_plan
     from planner.problem.loader import load_problem
     from planner.stages.pipeline import plan
 
     prog = _Progress(args.json)
     prog("reading the problem")
     p = load_problem(args.file)
+    formats = ("csv", "ros") if args.format == "both" else (args.format,)
     with OutputDir(_outdir(args, p.name), PLAN_FILES) as od:  # writable and ours before any planning
         r = plan(p, progress=prog)
         if not args.no_plots:
             prog("drawing the plots")
         if args.html:
             prog("drawing the 3-D view")
-        d = write_plan(od, r, fmt=args.format, plots=not args.no_plots, html=args.html)
-        names = od.commit(last=JSON_NAME)
+        paths, d = commit_plan(od, r, formats=formats, plots=not args.no_plots, html=args.html)  # as planner.save_plan
     if args.json:
         _emit(d)
     else:
-        print(r.summary())
-        print(f"  wrote   : {', '.join(str(od.path / n) for n in [JSON_NAME] + [n for n in names if n != JSON_NAME])}")
+        print(summary(r))
+        print(f"  wrote   : {', '.join(str(q) for q in [od.path / JSON_NAME] + [q for q in paths if q.name != JSON_NAME])}")
     return OK if r.success else INFEASIBLE
 
 

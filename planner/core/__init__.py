@@ -16,9 +16,10 @@ if TYPE_CHECKING:
     from .status import Stage, Status
     from .trajectory import DEFAULT_PERIOD, PHASES, JointTrajectory
     from .units import closeness, length
+    from .version import ftplan_version
 
-__all__ = ['DEFAULT_PERIOD', 'JointTrajectory', 'PHASES', 'SolverCache', 'Stage', 'Status', 'closeness', 'length', 'nominal_motion',
-           'ruckig_calculate', 'seizure_time']
+__all__ = ['DEFAULT_PERIOD', 'JointTrajectory', 'PHASES', 'SolverCache', 'Stage', 'Status', 'closeness', 'ftplan_version',
+           'length', 'nominal_motion', 'ruckig_calculate', 'seizure_time']
 __getattr__, __dir__ = lazy_face(__name__, {
     "Stage": ".status",
     "Status": ".status",
@@ -31,4 +32,5 @@ __getattr__, __dir__ = lazy_face(__name__, {
     "ruckig_calculate": ".ruckig_calls",
     "nominal_motion": ".nominal",
     "seizure_time": ".nominal",
+    "ftplan_version": ".version",
 })

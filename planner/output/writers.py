@@ -1,9 +1,9 @@
 """What each command writes into its output directory, and the plots drawn for it.
 
-``ftplan plan``: ``plan.json`` always (also when infeasible: the reason), ``trajectory.csv`` and/or
-``trajectory.ros.json`` on success, the plots: ``tool_path.png``, ``joint_motion.png`` (on
-success) and ``gamma_sweep.png`` (whenever the locked angle is known), and with ``--html`` the 3-D
-page ``view.html`` (on success). ``ftplan sweep``:
+``ftplan plan`` (and :func:`save_plan`, which it uses): ``plan.json`` always (also when infeasible:
+the reason), ``trajectory.csv`` and/or ``trajectory.ros.json`` on success, the plots:
+``tool_path.png``, ``joint_motion.png`` (on success) and ``gamma_sweep.png`` (whenever the locked
+angle is known), and with ``--html`` the 3-D page ``view.html`` (on success). ``ftplan sweep``:
 ``sweep.json`` and two plots; ``ftplan workspace``: ``workspace.json`` and a plot. Everything is
 written through an :class:`planner.io.OutputDir`, so a run replaces all of its kind's files at once.
 """
@@ -11,63 +11,108 @@ written through an :class:`planner.io.OutputDir`, so a run replaces all of its k
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable
+from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from planner.analysis.sweep import sweep_problem
+from planner.analysis.sweep_general import GeneralSweep
+from planner.core.results import PlanResult
 from planner.output import files as io
+from planner.output import plots as pl
+from robot.core.checks import echo
+from robot.core.errors import InputError
 
-from .view_plan import VIEW_NAME
+from .summary import plan_dict
+from .view3d import write_html
+from .view_plan import VIEW_NAME, view_of_result
 
 if TYPE_CHECKING:
     from planner.analysis.sweep import GammaSweep
-    from planner.analysis.sweep_general import GeneralSweep
     from planner.analysis.workspace import WorkspaceReport
-    from planner.stages.result import PlanResult
 
+#: The γ window [rad] a sweep is drawn finely in unless the envelope is narrower (sweep_gamma's default).
+SWEEP_WINDOW = math.radians(2.0)
 PLOTS = ("tool_path.png", "joint_motion.png", "gamma_sweep.png")
 PLAN_FILES = (io.JSON_NAME, io.CSV_NAME, io.ROS_NAME, *PLOTS, VIEW_NAME)
+#: The trajectory files a plan can be written as: ``"csv"`` trajectory.csv, ``"ros"`` trajectory.ros.json.
+TRAJECTORY_FORMATS = {"csv": io.CSV_NAME, "ros": io.ROS_NAME}
 SWEEP_FILES = ("sweep.json", "sweep_locked_joint.png", "sweep_all_joints.png")
 WORKSPACE_FILES = ("workspace.json", "workspace.png")
-FORMATS = ("csv", "ros", "both")
 
 
-def write_plan(od: io.OutputDir, r: "PlanResult", *, fmt: str = "csv", plots: bool = True, html: bool = False) -> dict[str, Any]:
-    """Write a plan's files into ``od`` (not yet committed), with ``html`` the 3-D page (when there
-    is a trajectory); returns the plan.json dictionary."""
+def save_plan(result: PlanResult, directory: str | Path, *, formats: Iterable[str] = ("csv",), plots: bool = True,
+              html: bool = False) -> list[Path]:
+    """Write what ``ftplan plan`` writes for ``result`` (:func:`planner.plan`'s) into ``directory``
+    (made if missing): ``plan.json``; on success the trajectory in each of ``formats`` (``"csv"``
+    trajectory.csv, ``"ros"`` trajectory.ros.json); with ``plots`` the PNGs; with ``html`` the 3-D
+    page view.html. As the CLI does: locked against another run into the same directory, written
+    aside and moved in at once, plan.json last, and every file of a plan this run did not write
+    (e.g. an earlier run's plots) removed. Returns the paths written, plan.json last."""
+    _check(result)
+    formats = _formats(formats)
+    if not isinstance(directory, (str, Path)) or not str(directory).strip():
+        raise InputError(f"directory: expected a directory to write the plan into, got {echo(directory)}")
+    with io.OutputDir(Path(directory), PLAN_FILES) as od:
+        return commit_plan(od, result, formats=formats, plots=plots, html=html)[0]
+
+
+def commit_plan(od: io.OutputDir, r: PlanResult, *, formats: Iterable[str] = ("csv",), plots: bool = True,
+                html: bool = False) -> tuple[list[Path], dict[str, Any]]:
+    """:func:`save_plan` into an output directory already held (``ftplan plan`` holds it while it
+    plans): write, then commit; returns the paths moved in (plan.json last) and plan.json's dictionary."""
+    d = write_plan(od, r, formats=formats, plots=plots, html=html)
+    return [od.path / n for n in od.commit(last=io.JSON_NAME)], d
+
+
+def _check(r: Any) -> None:
+    if not isinstance(r, PlanResult):
+        raise InputError(f"result: expected a planner.PlanResult (what planner.plan returns), got {type(r).__name__}")
+
+
+def _formats(formats: Iterable[str]) -> tuple[str, ...]:
+    """``formats`` checked: a name of :data:`TRAJECTORY_FORMATS` or several, at least one."""
+    fmts = (formats,) if isinstance(formats, str) else tuple(formats)
+    bad = [f for f in fmts if f not in TRAJECTORY_FORMATS]
+    if bad or not fmts:
+        raise InputError(f"formats: expected one or more of {', '.join(map(repr, TRAJECTORY_FORMATS))}, got {echo(formats)}")
+    return fmts
+
+
+def write_plan(od: io.OutputDir, r: PlanResult, *, formats: Iterable[str] = ("csv",), plots: bool = True,
+               html: bool = False) -> dict[str, Any]:
+    """Write a plan's files into ``od`` (not yet committed; see :func:`save_plan`), with ``html``
+    the 3-D page (when there is a trajectory); returns the plan.json dictionary."""
+    _check(r)
+    fmts = _formats(formats)
     written: list[str] = []
     if r.success and r.trajectory is not None:
         names = r.problem.arm.joint_names
-        if fmt in ("csv", "both"):
+        if "csv" in fmts:
             io.write_csv(od.file(io.CSV_NAME), r.trajectory, names)
             written.append(io.CSV_NAME)
-        if fmt in ("ros", "both"):
+        if "ros" in fmts:
             od.file(io.ROS_NAME).write_text(io.dumps(io.ros_message(r.trajectory, names)), encoding="utf-8")
             written.append(io.ROS_NAME)
     if plots:
         written += plan_plots(r, od)
     if html:
-        from .view3d import write_html
-        from .view_plan import view_of_result
-
         view = view_of_result(r)
         if view is not None:
             write_html(od.file(VIEW_NAME), view)
             written.append(VIEW_NAME)
-    d = r.to_dict()
+    d = plan_dict(r)
     d["files"] = od.manifest(written)
     od.file(io.JSON_NAME).write_text(io.dumps(d), encoding="utf-8")
     return d
 
 
-def plan_plots(r: "PlanResult", od: io.OutputDir) -> list[str]:
+def plan_plots(r: PlanResult, od: io.OutputDir) -> list[str]:
     """joint_motion.png (Figs 11/14/17/20), tool_path.png (Figs 12–13, 18–19), gamma_sweep.png
     (Figs 5–6; also for an infeasible plan whose locked angle is known). A plan of one sample (the
     arm already at the grasp) has no motion to draw."""
-    from planner.analysis.sweep import sweep_problem
-    from planner.analysis.sweep_general import GeneralSweep
-    from planner.output import plots
-
     p = r.problem
     out: list[str] = []
     if r.success and r.trajectory is not None and r.candidate is not None and len(r.trajectory) > 1:
@@ -78,26 +123,38 @@ def plan_plots(r: "PlanResult", od: io.OutputDir) -> list[str]:
             if strategy == "approach":  # the approach line: from where its phase starts (its CartesianPath runs backwards)
                 k = int(np.argmax(np.asarray(r.trajectory.phase) == "approach"))
                 line, start = None, float(r.trajectory.t[max(k - 1, 0)])
-            plots.plot_tool_path(r.trajectory, p.arm, line, od.file("tool_path.png"),
+            pl.plot_tool_path(r.trajectory, p.arm, line, od.file("tool_path.png"),
                                  title=f"Tool path — {head}", events=events, line_start=start if start > 0 else None,
                                  attitude_bound=p.planner.max_attitude_deviation)
             out.append("tool_path.png")
-        plots.plot_joint_motion(r.trajectory, p.arm, od.file("joint_motion.png"), title=f"Joint motion — {head}",
+        pl.plot_joint_motion(r.trajectory, p.arm, od.file("joint_motion.png"), title=f"Joint motion — {head}",
                                 events=events, locked_joint=p.joint)
         out.append("joint_motion.png")
     if r.failure is not None and r.failure.success:
-        c = r.candidate
-        base = p.goal.pose if c is None else p.envelope.base(p.goal.pose, c.slide, c.tilt)
-        sw = sweep_problem(p, T=base, theta=r.failure.angle, **zoom(p))
+        sw = _grasp_sweep(r)
+        if sw is None:  # the sweep of the grasp used (before its γ turn), in the envelope's window
+            c = r.candidate
+            base = p.goal.pose if c is None else p.envelope.base(p.goal.pose, c.slide, c.tilt)
+            sw = sweep_problem(p, T=base, theta=r.failure.angle, **zoom(p))
         if isinstance(sw, GeneralSweep):  # no IK branches: the solutions followed along γ
-            plots.plot_general_sweep(sw, od.file("gamma_sweep.png"), target=f"{p.name}'s goal", chosen=r.gamma)
+            pl.plot_general_sweep(sw, od.file("gamma_sweep.png"), target=f"{p.name}'s goal", chosen=r.gamma)
         else:
-            plots.plot_locked_joint(sw, od.file("gamma_sweep.png"), highlight=r.branch, target=_target(r), chosen=r.gamma)
+            pl.plot_locked_joint(sw, od.file("gamma_sweep.png"), highlight=r.branch, target=_target(r), chosen=r.gamma)
         out.append("gamma_sweep.png")
     return out
 
 
-def _events(r: "PlanResult") -> dict[str, float]:
+def _grasp_sweep(r: PlanResult) -> Any:
+    """The sweep the grasp stage made (of the nominal grasp, when it found none), when it is the one
+    gamma_sweep.png draws: no candidate chosen, the locked angle's roots, the plot's window; else None."""
+    sw = None if r.grasp is None else r.grasp.sweep
+    if sw is None or r.candidate is not None or r.failure is None:
+        return None
+    window = zoom(r.problem).get("gamma_max", SWEEP_WINDOW)
+    return sw if sw.theta == r.failure.angle and sw.gamma_max == window else None
+
+
+def _events(r: PlanResult) -> dict[str, float]:
     """The times marked on the plots: the seizure and where each phase of the path begins."""
     f, tr = r.failure, r.trajectory
     if f is None or f.stop is None or tr is None:
@@ -110,14 +167,14 @@ def _events(r: "PlanResult") -> dict[str, float]:
     return out
 
 
-def _head(r: "PlanResult") -> str:
+def _head(r: PlanResult) -> str:
     p = r.problem
     verb = "locked at" if p.failure.mode == "locked" else "seizes at"
     g = "" if r.gamma is None else f", γ = {math.degrees(r.gamma):.4f}°"
     return f"{p.name}: joint {p.joint} {verb} {math.degrees(r.locked_angle or 0.0):.4f}°{g}"
 
 
-def _target(r: "PlanResult") -> str:
+def _target(r: PlanResult) -> str:
     c = r.candidate
     moved = [] if c is None or not c.slide else [f"slide {c.slide * 1e3:.1f} mm"]
     moved += [f"tilt {math.degrees(math.hypot(*c.tilt)):.2f}°"] if c is not None and any(c.tilt) else []
@@ -133,9 +190,6 @@ def zoom(p: Any) -> dict[str, float]:
 def write_sweep(od: io.OutputDir, p: Any, sw: "GammaSweep | GeneralSweep", *, plots: bool = True) -> dict[str, Any]:
     rep = {"problem": p.name, **sw.to_dict(p.envelope.gamma_range)}
     if plots:
-        from planner.analysis.sweep_general import GeneralSweep
-        from planner.output import plots as pl
-
         if isinstance(sw, GeneralSweep):  # no IK branches: the solutions followed along γ
             pl.plot_general_sweep(sw, od.file("sweep_locked_joint.png"), target=p.name)
             pl.plot_general_all_joints(sw, od.file("sweep_all_joints.png"), target=p.name)
@@ -149,8 +203,6 @@ def write_sweep(od: io.OutputDir, p: Any, sw: "GammaSweep | GeneralSweep", *, pl
 def write_workspace(od: io.OutputDir, p: Any, w: "WorkspaceReport", *, plots: bool = True) -> dict[str, Any]:
     rep = {"problem": p.name, **w.to_dict()}
     if plots:
-        from planner.output import plots as pl
-
         title = f"{p.name}: healthy arm vs joint {p.joint} locked at {math.degrees(w.failed.locked_angle or 0.0):.2f}°"
         pl.plot_workspace(w.healthy, w.failed, od.file("workspace.png"), title=title)
     od.file("workspace.json").write_text(io.dumps(rep), encoding="utf-8")

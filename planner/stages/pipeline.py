@@ -29,11 +29,12 @@ from typing import Any
 
 import numpy as np
 
+from planner.core.results import Attempt, FailureResult, GraspCandidate, GraspResult, PathResult, PlanResult
 from planner.core.solvers import SolverCache
 from planner.core.status import Stage, Status
 from planner.core.trajectory import JointTrajectory
 from planner.core.units import closeness, self_hint
-from planner.paths.registry import PathResult, strategies
+from planner.paths.registry import strategies
 from planner.problem.envelope import Envelope
 from planner.problem.scenes import arm_scene
 from planner.problem.spec import Failure, Goal, PlannerOptions, Problem
@@ -43,11 +44,8 @@ from robot.core.checks import check_joint_number, check_joints, check_one_pose
 from robot.core.errors import InputError
 from robot.model.branch import on_branch
 
-from .grasp import GraspCandidate, GraspResult
-from .result import Attempt, PlanResult
 from .scenes import Scenes, build_scenes
 from .steps import (
-    FailureResult,
     acceptance_stage,
     assemble,
     candidates,
@@ -159,8 +157,9 @@ def _paths(p: Problem, run: _Run, fr: FailureResult, gr: GraspResult, scenes: Sc
                 attempts.append(Attempt(i, cand, strat.name, Stage.ACCEPTANCE, acc.reason))
                 continue
             used = _own_branch(gr, cand, pr)
+            claim = PlanRecord(traj, used.gamma, used.slide, used.tilt, pr.strategy, fr.t_fail, fr.angle)
             return _finish(p, run, Stage.DONE, _reason(used, pr, traj), failure=fr, grasp=gr, candidate=used, path=pr,
-                           timing=tm, acceptance=acc, trajectory=traj, attempts=tuple(attempts))
+                           timing=tm, acceptance=acc, trajectory=traj, attempts=tuple(attempts), record=claim)
     stage, why = _why_not(attempts)
     return _finish(p, run, stage, why, failure=fr, grasp=gr, attempts=tuple(attempts))
 
@@ -248,4 +247,4 @@ def plan_line(
 def _single_candidate(p: Problem) -> GraspCandidate:
     """The goal pose itself as the one grasp candidate (γ = slide = tilt = 0)."""
     return GraspCandidate(0.0, 0.0, (0.0, 0.0), np.full(6, np.nan), None, p.goal.pose, 0.0, {}, math.nan,
-                          None, (), True, None, 0.0, 0.0, "given", 1.0)
+                          None, (), True, None, 0.0, 0.0, "given")
