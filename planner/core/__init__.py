@@ -1,5 +1,6 @@
 """The planner's shared vocabulary: result statuses and stages, the sampled joint trajectory, units
-for messages, the casadi solver cache and symbolic FK, and the one guarded call into Ruckig.
+for messages, what each path strategy promises (:mod:`.strategy`), the casadi solver cache and
+symbolic FK, and the one guarded call into Ruckig.
 
 Names are handed on lazily: importing this package imports none of its modules.
 """
@@ -12,10 +13,12 @@ if TYPE_CHECKING:
     from .ruckig_calls import ruckig_calculate
     from .solvers import SolverCache
     from .status import Stage, Status
+    from .strategy import Promise, StrategySpec, register_spec, spec_of
     from .trajectory import DEFAULT_PERIOD, PHASES, JointTrajectory
     from .units import closeness, length
 
-__all__ = ['DEFAULT_PERIOD', 'JointTrajectory', 'PHASES', 'SolverCache', 'Stage', 'Status', 'closeness', 'length', 'ruckig_calculate']
+__all__ = ['DEFAULT_PERIOD', 'JointTrajectory', 'PHASES', 'SolverCache', 'Stage', 'Status', 'closeness', 'length', 'ruckig_calculate',
+           'Promise', 'StrategySpec', 'register_spec', 'spec_of']
 __getattr__, __dir__ = lazy_face(__name__, {
     "Stage": ".status",
     "Status": ".status",
@@ -26,4 +29,8 @@ __getattr__, __dir__ = lazy_face(__name__, {
     "length": ".units",
     "closeness": ".units",
     "ruckig_calculate": ".ruckig_calls",
+    "Promise": ".strategy",
+    "StrategySpec": ".strategy",
+    "register_spec": ".strategy",
+    "spec_of": ".strategy",
 })

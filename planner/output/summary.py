@@ -6,6 +6,7 @@ import math
 from importlib import metadata
 from typing import TYPE_CHECKING, Any
 
+from planner.core.strategy import find_spec
 from planner.core.units import length
 from robot.model.branch import on_branch
 
@@ -49,7 +50,8 @@ def summary(r: "PlanResult") -> str:
         lines.append(f"  path    : {strategy} — {_short(r.path.reason)}")
     for a in r.attempts:
         lines.append(f"  tried   : candidate {a.index + 1}, {_short(a.describe())}")
-    name = {"line": "line", "approach": "transfer and approach", "free": "free path"}.get(strategy, strategy)
+    spec = find_spec(strategy)
+    name = strategy if spec is None else spec.title
     what = f"the path (reorient, then {name})" if "reorient" in set(r.trajectory.phase.tolist()) else f"the {name}"
     if r.trajectory.duration == 0.0:
         lines.append("  motion  : none — the arm is already at the grasp (a plan of one sample)")

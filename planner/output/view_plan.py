@@ -23,6 +23,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from planner.core.strategy import find_spec
 from planner.output import files as io
 from robot.core.errors import InputError
 
@@ -45,8 +46,6 @@ GRIPPER_COLOR = "#6741d9"
 GRASPED_COLOR = "#237a3b"
 #: Clearance is measured on every sample up to this many; beyond, on every k-th and around the least.
 FULL_CLEARANCE = 3000
-#: The path phases whose tool moves on the straight segment to the goal (as :mod:`planner.verify` checks them).
-LINE_PHASES = ("line", "approach")
 
 
 # --------------------------------------------------------------------------------------------
@@ -137,14 +136,15 @@ def _clearance(scene: Any, q: np.ndarray, max_frames: int) -> tuple[np.ndarray, 
     return None
 
 
-def straight_line(arm: "Kinematics", trajectory: "JointTrajectory", goal: np.ndarray) -> np.ndarray | None:
-    """The straight segment ``(2, 3)`` [m] the tool must follow: from where the first ``line`` or
-    ``approach`` phase starts (the tool at the sample before its first, as :mod:`planner.verify`
-    measures it) to the position of ``goal (4, 4)``; None for a plan without such a phase."""
+def straight_line(arm: "Kinematics", trajectory: "JointTrajectory", goal: np.ndarray, phase: str | None) -> np.ndarray | None:
+    """The straight segment ``(2, 3)`` [m] the tool must follow: from where the ``phase`` on the
+    line starts (its strategy's :attr:`planner.core.strategy.StrategySpec.line_phase`; the tool at
+    the sample before its first, as :mod:`planner.verify` measures it) to the position of
+    ``goal (4, 4)``; None for a plan without such a phase (or ``phase`` None)."""
     ph = np.asarray(trajectory.phase).astype(str)
-    if len(ph) != len(trajectory):
+    if phase is None or len(ph) != len(trajectory):
         return None
-    hits = np.flatnonzero(np.isin(ph, LINE_PHASES))
+    hits = np.flatnonzero(ph == phase)
     if not len(hits):
         return None
     k = max(int(hits[0]) - 1, 0)
@@ -200,7 +200,8 @@ def view_of_result(r: "PlanResult", *, max_frames: int = 400) -> ViewData | None
     tr, c = r.trajectory, r.candidate
     if tr is None or not len(tr):
         return None
-    line = None if c is None else straight_line(r.problem.arm, tr, c.pose)
+    spec = None if r.path is None else find_spec(r.path.strategy)
+    line = None if c is None or spec is None else straight_line(r.problem.arm, tr, c.pose, spec.line_phase)
     cmin = None if r.acceptance is None else r.acceptance.figures.get("clearance_min")
     return view_from_plan(r.problem, tr, title=headline(r.problem), line=line, max_frames=max_frames,
                           subtitle=_subtitle(r.problem, r.reason, 0.0 if c is None else c.slide, cmin))
@@ -263,7 +264,8 @@ def view_of_dir(d: str | Path, problem: "Problem", *, max_frames: int = 400) -> 
         raise InputError(f"{d}: the written plan's files disagree: {mismatch[0]} (expected the files of one 'ftplan plan' run)")
     reason = plan["reason"] if isinstance(plan.get("reason"), str) else ""
     goal = grasp_pose(problem, rec.gamma, rec.slide, rec.tilt)
-    line = straight_line(problem.arm, rec.trajectory, goal)
+    spec = find_spec(rec.strategy)
+    line = None if spec is None else straight_line(problem.arm, rec.trajectory, goal, spec.line_phase)
     fig = plan.get("acceptance", {}).get("figures", {}) if isinstance(plan.get("acceptance"), dict) else {}
     cmin = fig.get("clearance_min") if isinstance(fig.get("clearance_min"), (int, float)) else None
     return view_from_plan(problem, rec.trajectory, title=headline(problem), subtitle=_subtitle(problem, reason, rec.slide, cmin),

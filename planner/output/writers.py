@@ -15,6 +15,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from planner.core.strategy import spec_of
 from planner.output import files as io
 
 from .view_plan import VIEW_NAME
@@ -72,11 +73,11 @@ def plan_plots(r: "PlanResult", od: io.OutputDir) -> list[str]:
     out: list[str] = []
     if r.success and r.trajectory is not None and r.candidate is not None and len(r.trajectory) > 1:
         events, head = _events(r), _head(r)
-        strategy = r.path.strategy if r.path else "line"
-        if strategy != "free":  # a free path has no straight line to measure the tool against
+        spec = spec_of(r.path.strategy) if r.path else None
+        if spec is None or spec.line_phase is not None:  # a path without a straight line has no tool-path figure
             line, start = (r.path.line if r.path else None), r.path_start
-            if strategy == "approach":  # the approach line: from where its phase starts (its CartesianPath runs backwards)
-                k = int(np.argmax(np.asarray(r.trajectory.phase) == "approach"))
+            if spec is not None and not spec.own_line:  # the line from where its phase starts (e.g. the approach's)
+                k = int(np.argmax(np.asarray(r.trajectory.phase) == spec.line_phase))
                 line, start = None, float(r.trajectory.t[max(k - 1, 0)])
             plots.plot_tool_path(r.trajectory, p.arm, line, od.file("tool_path.png"),
                                  title=f"Tool path — {head}", events=events, line_start=start if start > 0 else None,

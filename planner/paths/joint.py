@@ -1,17 +1,9 @@
-"""The path strategies that move in joint space: ``approach`` (MoveIt's pick pattern) and ``free``.
+"""Joint moves, shared by the strategies that move in joint space (:mod:`.approach`, :mod:`.free`).
 
-- :class:`ApproachStrategy`: the grasp pose backed off along the tool's approach axis (z) by the
-  problem's ``approach`` distance is the pre-grasp. The fault-tolerant Cartesian line from the
-  grasp configuration back to the pre-grasp (each waypoint turned by the exact γ its branch
-  allows; any γ at the pre-grasp) gives the pre-grasp configuration and, reversed, the approach
-  line. The five free joints move there from the start — straight in joint space when that is
-  collision-free, else along an OMPL path (:func:`planner.free_path.plan_free`), the grasped
-  feature counted as an obstacle too — then the approach line runs to the grasp.
-- :class:`FreeStrategy`: a collision-free joint path from the start to the grasp configuration:
-  straight in joint space when that is collision-free, else by OMPL's RRTConnect and
-  simplification, the whole-arm clearance (with a margin) as its validity checker, checked at
-  ``free_resolution`` [rad]. The grasped feature does not count (the gripper closes on it at the
-  end, from any side): where the way in matters, ``approach`` is the strategy.
+A move from one configuration to another with the five free joints: straight in joint space when
+that is collision-free, else by OMPL's RRTConnect and simplification
+(:func:`planner.paths.sampling.plan_free`), the whole-arm clearance (with a margin) as its
+validity checker, checked every ``resolution`` [rad] (:class:`JointMoveOptions`).
 
 Every exact locked-arm IK solution of the grasp pose is a goal configuration; they are tried in
 order: the grasp candidate's own first, then by joint distance from the start, at most
@@ -21,16 +13,15 @@ order: the grasp candidate's own first, then by joint distance from the start, a
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
-from planner.core.status import Status
 from planner.core.units import closeness, self_hint
-from robot.model.spatial import translation
+from planner.problem.spec import PlannerOptions
 
-from .line import cartesian_line
-from .registry import PathRequest, PathResult, PathSegment
+from .contract import PathRequest
 from .sampling import FreePathOptions, plan_free
 
 #: Added to the problem's minimum clearance when a joint move's configurations are checked [m]:
@@ -38,10 +29,6 @@ from .sampling import FreePathOptions, plan_free
 #: up to its lever arm times half that, the timing's spline leaves the polyline a little, and the
 #: acceptance certifies the timed motion between samples.
 CHECK_MARGIN = 0.01
-#: The approach line's waypoint spacing [m].
-APPROACH_STEP = 0.005
-
-
 #: At most this many goal configurations of one grasp are tried by a joint-space strategy.
 MAX_GOALS = 4
 
@@ -58,7 +45,22 @@ def goal_configurations(r: PathRequest) -> list[np.ndarray]:
     return sorted(sols, key=lambda q: float(np.abs(q - r.q_start).max()))[:MAX_GOALS]
 
 
-def _why(why: list[tuple[int, str]]) -> str:
+@dataclass(frozen=True)
+class JointMoveOptions:
+    """A joint move's OMPL budget: at most ``checks`` validity checks (reproducible), capped at
+    ``time`` [s], configurations checked every ``resolution`` [rad]."""
+
+    time: float = 10.0
+    resolution: float = 0.005
+    checks: int = 20_000
+
+    @classmethod
+    def from_planner(cls, options: PlannerOptions) -> "JointMoveOptions":
+        """The problem's ``free_time``, ``free_resolution`` and ``free_checks``."""
+        return cls(options.free_time, options.free_resolution, options.free_checks)
+
+
+def reasons_per_goal(why: list[tuple[int, str]]) -> str:
     """The reasons per goal configuration, those alike said once ("goal configurations 1, 2: …")."""
     groups: dict[str, list[int]] = {}
     for k, text in why:
@@ -105,73 +107,22 @@ def straight(q0: np.ndarray, q1: np.ndarray, step: float) -> np.ndarray:
     return W
 
 
-def joint_move(r: PathRequest, q0: np.ndarray, q1: np.ndarray, grasped: bool = False) -> tuple[np.ndarray | None, str, str]:
+def joint_move(r: PathRequest, q0: np.ndarray, q1: np.ndarray, o: JointMoveOptions,
+               grasped: bool = False) -> tuple[np.ndarray | None, str, str]:
     """From q0 to q1 with the free joints: (waypoints or None, how, why not). Straight in joint
-    space when every configuration along it (``free_resolution`` apart) is valid, else OMPL.
+    space when every configuration along it (``o.resolution`` apart) is valid, else OMPL.
     ``grasped``: the grasped feature counts (a move that ends away from it)."""
-    o = r.options
     if grasped and not valid_fn(r, (q0,), grasped=True)(q0) and valid_fn(r, (q0,))(q0):
         grasped = False  # the arm starts on the grasped feature (a seizure on the way in): it cannot keep clear of it
     valid = valid_fn(r, (q0, q1), grasped=grasped)
     for q, what in ((q0, "the start"), (q1, "the end")):
         if not valid(q):
             return None, "", f"{what} of the move is in collision: {in_collision(r, q, grasped=grasped)}"
-    W = straight(q0, q1, o.free_resolution)
+    W = straight(q0, q1, o.resolution)
     if all(valid(q) for q in W):
         return W, "a straight joint move", ""
     fp = plan_free(q0, q1, r.joint, r.arm.q_min, r.arm.q_max, valid,
-                   FreePathOptions(time_limit=o.free_time, resolution=o.free_resolution, max_step=0.05, max_checks=o.free_checks))
+                   FreePathOptions(time_limit=o.time, resolution=o.resolution, max_step=0.05, max_checks=o.checks))
     if not fp.success:
         return None, "", fp.reason
     return fp.waypoints, f"OMPL ({fp.reason})", ""
-
-
-class ApproachStrategy:
-    """The pick pattern: a joint move to the pre-grasp, then the fault-tolerant approach line."""
-
-    name = "approach"
-
-    def plan(self, request: PathRequest) -> PathResult:
-        r, o = request, request.options
-        on_line = valid_fn(r, margin=0.0)  # the approach line is checked every APPROACH_STEP
-        pre = r.goal @ translation([0.0, 0.0, -o.approach])  # backed off along the approach axis
-        n = max(2, math.ceil(o.approach / APPROACH_STEP) - 1)
-        why: list[tuple[int, str]] = []
-        for k, qg in enumerate(goal_configurations(r), 1):
-            back = cartesian_line(r.arm, r.joint, qg, pre, axis=r.axis, n=n, free_end=True)
-            if not back.success:
-                why.append((k, f"the approach line: {back.reason}"))
-                continue
-            A = back.q[::-1].copy()
-            bad = next((i for i, q in enumerate(A) if not on_line(q)), None)
-            if bad is not None:
-                why.append((k, f"on the approach line at waypoint {bad} of {len(A) - 1}, {in_collision(r, A[bad])}"))
-                continue
-            T, how, miss = joint_move(r, r.q_start, A[0], grasped=True)  # the grasped feature counts until the approach
-            if T is None:
-                why.append((k, f"no joint move to the pre-grasp: {miss}"))
-                continue
-            g = math.degrees(float(back.gamma[-1]))
-            reason = (f"{how} to the pre-grasp {o.approach * 1e3:.0f} mm back along the approach axis (its attitude "
-                      f"{g:.3f}° about the free axis from the grasp's), then the approach line ({len(A)} waypoints)")
-            return PathResult(True, Status.OK, reason, self.name, (PathSegment("transfer", T), PathSegment("approach", A)), back)
-        return PathResult(False, Status.INFEASIBLE, _why(why) or "no exact locked-arm configuration at the grasp", self.name)
-
-
-class FreeStrategy:
-    """A collision-free joint path from the start to a grasp configuration (OMPL)."""
-
-    name = "free"
-
-    def plan(self, request: PathRequest) -> PathResult:
-        r = request
-        why: list[tuple[int, str]] = []
-        for k, qg in enumerate(goal_configurations(r), 1):
-            if not valid_fn(r, (r.q_start, qg))(qg):
-                why.append((k, in_collision(r, qg)))
-                continue
-            W, how, miss = joint_move(r, r.q_start, qg)
-            if W is not None:
-                return PathResult(True, Status.OK, f"{how} to goal configuration {k}", self.name, (PathSegment("transfer", W),))
-            why.append((k, miss))
-        return PathResult(False, Status.INFEASIBLE, _why(why) or "no exact locked-arm configuration at the grasp", self.name)

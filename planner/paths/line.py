@@ -119,11 +119,6 @@ def start_branches(arm: Arm, q: np.ndarray) -> list[tuple[Branch, np.ndarray]]:
     raise InputError("q: the start configuration is not among its own IK solutions (within the joint limits)")
 
 
-def branch_of(arm: Arm, q: np.ndarray) -> Branch:
-    """The 6-DOF IK branch of joint vector ``q (6,)`` (the first of both at the wrist singularity)."""
-    return start_branches(arm, q)[0][0]
-
-
 def cartesian_line(
     arm: Arm, joint: int, q_start: Any, T_goal: Any, *, axis: str = "x", n: int | None = None,
     max_step: float | None = None, jump_threshold: float = 0.2, gamma_step: float = math.radians(0.5),

@@ -1,130 +1,83 @@
 """Path strategies: how the locked arm gets from where it rests to a grasp candidate.
 
-The path stage of :func:`planner.pipeline.plan` tries the strategies a problem names
+The path stage of :func:`planner.stages.pipeline.plan` tries the strategies a problem names
 (``[planner] paths``), in that order, for each grasp candidate in rank order; the first whose path
-is timed and accepted wins. A strategy turns a :class:`PathRequest` into a :class:`PathResult`: a
-joint path (waypoints with the locked joint constant, which the timing stage parameterizes) and
-what the acceptance must check it against (for the line: the straight segment). A new strategy is
-a class with a ``name`` and a ``plan`` method, listed in :func:`strategies`.
+is timed and accepted wins. A strategy (:class:`PathStrategy`) has a ``name``, its ``spec`` (a
+:class:`planner.core.strategy.StrategySpec`: the phases it writes and what each promises, what
+the summary calls it, the phase the plots measure the tool against), its own options taken from
+the problem's (``options_from``), and ``plan(request) -> PathResult``
+(:mod:`planner.paths.contract`): a joint path in labelled phases (waypoints with the locked joint
+constant, which the timing stage parameterizes) and its geometric detail.
 
-``"line"``: the paper's Cartesian straight line (eqs 19–20) on the arm's own IK branch
-(:func:`planner.line.cartesian_line`), optionally refined by the trajectory optimization
-(:func:`planner.trajopt.optimize_line`); ``"approach"`` and ``"free"``: joint-space moves
-(:mod:`planner.paths_joint`), which check their moves against the whole-arm scene.
+A new strategy is one module that defines such a class and calls :func:`register_strategy`; the
+built-ins are registered here: ``line`` (:mod:`.line_strategy`), ``approach``
+(:mod:`.approach`) and ``free`` (:mod:`.free`).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from typing import Any, Protocol
 
-import numpy as np
-
-from planner.core.solvers import SolverCache
-from planner.core.status import Stage, Status
+from planner.core.strategy import StrategySpec, register_spec, spec_of, unregister_spec
 from planner.problem.spec import PlannerOptions
-from robot import Arm
+from robot.core.errors import InputError
 
-from .line import CartesianPath
+from .approach import ApproachStrategy
+from .contract import PathRequest, PathResult, PathSegment
+from .free import FreeStrategy
+from .line_strategy import LineStrategy
 
-
-@dataclass(frozen=True, eq=False)
-class PathRequest:
-    """A path to plan: ``arm`` with ``joint`` (1..6) locked at ``angle`` [rad], from ``q_start (6,)``
-    [rad] (at rest, or moving with the problem's start velocity) to the tool pose ``goal (4, 4)``
-    (the grasp candidate), ``axis`` the tool's free axis, the problem's planner ``options``, and
-    the ``solvers`` cache for any NLP; ``goal_q (6,)`` the candidate's own configuration (None:
-    any), ``scene`` the problem's :class:`robot.arm_collision.ArmScene` (None: nothing to hit) and
-    ``clearance`` [m] the minimum it asks for; ``scene_grasped`` the same with the grasped feature
-    counted (for moves that end away from it)."""
-
-    arm: Arm
-    joint: int
-    angle: float
-    q_start: np.ndarray
-    goal: np.ndarray
-    axis: str
-    options: PlannerOptions
-    solvers: SolverCache
-    goal_q: np.ndarray | None = None
-    scene: Any = None
-    clearance: float = 0.0
-    scene_grasped: Any = None
-
-
-#: What a path phase promises, by its label (the acceptance checks it): ``"line"`` and
-#: ``"approach"`` the tool on the straight segment from where the phase starts to the goal;
-#: ``"reorient"`` the tool standing still (joints turning in the null space, e.g. θ4 and θ6
-#: together at the wrist singularity); ``"transfer"`` a joint-space move (on the goal if last).
-PHASE_KINDS = ("line", "approach", "reorient", "transfer")
-
-
-@dataclass(frozen=True, eq=False)
-class PathSegment:
-    """One phase of a path, timed from rest to rest: its label ``phase`` (one of :data:`PHASE_KINDS`)
-    and its joint ``waypoints (M, 6)`` [rad] (the locked joint constant)."""
-
-    phase: str
-    waypoints: np.ndarray
-
-
-@dataclass(frozen=True, eq=False)
-class PathResult:
-    """One strategy's path (the path stage's result): its ``segments`` in order (empty on failure),
-    ``line`` the strategy's geometric detail (for the line strategy the
-    :class:`planner.line.CartesianPath`), ``trajopt`` the optimization's report if it ran."""
-
-    success: bool
-    status: Status
-    reason: str
-    strategy: str
-    segments: tuple[PathSegment, ...] = ()
-    line: CartesianPath | None = None
-    trajopt: Any = None
-    stage: Stage = Stage.PATH
+__all__ = ["PathRequest", "PathResult", "PathSegment", "PathStrategy", "register_strategy", "strategies",
+           "unregister_strategy"]
 
 
 class PathStrategy(Protocol):
-    """What the path stage calls: a ``name`` and ``plan(request) -> PathResult``."""
+    """What the path stage calls: a ``name`` (its ``spec``'s), its ``spec``, ``options_from(options)``
+    (its own options dataclass, from the problem's :class:`planner.problem.spec.PlannerOptions`)
+    and ``plan(request) -> PathResult`` (its segments labelled with phases its spec promises
+    something for)."""
 
     name: str
+    spec: StrategySpec
+
+    def options_from(self, options: PlannerOptions) -> Any: ...
 
     def plan(self, request: PathRequest) -> PathResult: ...
 
 
-class LineStrategy:
-    """The paper's Cartesian line from the rest configuration to the candidate pose, each waypoint
-    turned by the exact γ its branch allows; in ``"optimization"`` mode refined by the casadi
-    trajectory optimization (never worse than the continuation)."""
+_STRATEGIES: dict[str, PathStrategy] = {}
 
-    name = "line"
 
-    def plan(self, request: PathRequest) -> PathResult:
-        from .line import cartesian_line
+def register_strategy(strategy: PathStrategy) -> PathStrategy:
+    """Make ``strategy`` known by its name, its spec too (:func:`planner.core.strategy.register_spec`),
+    so that problems may name it in ``[planner] paths``. Returns it. Raises :class:`InputError`
+    for another strategy of a known name or a spec that does not fit."""
+    spec = getattr(strategy, "spec", None)
+    if not isinstance(spec, StrategySpec) or getattr(strategy, "name", None) != spec.name or not callable(getattr(strategy, "plan", None)):
+        raise InputError(f"strategy: expected a path strategy (name, its spec of that name, plan), got {type(strategy).__name__}")
+    old = _STRATEGIES.get(spec.name)
+    if old is not None and old is not strategy:
+        raise InputError(f"path strategy {spec.name!r} is already registered (unregister it first)")
+    register_spec(spec)
+    _STRATEGIES[spec.name] = strategy
+    return strategy
 
-        r, o = request, request.options
-        n = None if o.max_step is not None else o.waypoints
-        line = cartesian_line(r.arm, r.joint, r.q_start, r.goal, axis=r.axis, n=n, max_step=o.max_step)
-        if not line.success:
-            return PathResult(False, Status.INFEASIBLE, line.reason, self.name, line=line)
-        opt = None
-        if o.mode == "optimization":
-            from .trajopt import TrajOptWeights, optimize_line
 
-            opt = optimize_line(r.arm, r.joint, line, axis=r.axis, tilt=o.line_tilt,
-                                weights=TrajOptWeights(**dict(o.trajopt)), solvers=r.solvers)
-            line = opt.path
-        reason = line.reason + ("" if opt is None else f"; optimization: {opt.reason}")
-        segs = (() if line.reorient is None else (PathSegment("reorient", line.reorient),)) + (PathSegment("line", line.q),)
-        if line.reorient is not None:
-            reason = f"from the wrist singularity, θ4 and θ6 turn together first ({len(line.reorient)} waypoints); " + reason
-        return PathResult(True, Status.OK, reason, self.name, segs, line, opt)
+def unregister_strategy(name: str) -> None:
+    """Forget the strategy ``name`` and its spec (nothing if unknown)."""
+    if _STRATEGIES.pop(name, None) is not None:
+        unregister_spec(name)
 
 
 def strategies(names: tuple[str, ...]) -> list[PathStrategy]:
-    """The strategies ``names`` (as a problem's ``planner.paths`` lists them), in that order:
-    ``line`` (:class:`LineStrategy`), ``approach`` and ``free`` (:mod:`planner.paths_joint`)."""
-    from .joint import ApproachStrategy, FreeStrategy
+    """The strategies ``names`` (as a problem's ``planner.paths`` lists them), in that order;
+    :class:`InputError` naming the known ones for a name without one."""
+    for n in names:
+        if n not in _STRATEGIES:
+            spec_of(n)  # unknown: says so, naming the known ones
+            raise InputError(f"path strategy {n!r} has a spec but no strategy (expected one of {', '.join(map(repr, _STRATEGIES))})")
+    return [_STRATEGIES[n] for n in names]
 
-    known: dict[str, PathStrategy] = {"line": LineStrategy(), "approach": ApproachStrategy(), "free": FreeStrategy()}
-    return [known[n] for n in names]
+
+for _builtin in (LineStrategy(), ApproachStrategy(), FreeStrategy()):
+    register_strategy(_builtin)

@@ -23,6 +23,7 @@ from typing import Any
 
 import numpy as np
 
+from planner.core.strategy import DEFAULT_PATHS, strategy_names
 from planner.core.trajectory import DEFAULT_PERIOD
 from robot import Arm
 from robot.arm import PAPER_DH
@@ -36,7 +37,6 @@ from .spec import (
     BODY_SOURCES,
     FAILURE_MODES,
     MAX_WAYPOINTS,
-    PATH_STRATEGIES,
     PERIOD_RANGE,
     PLANNER_MODES,
     ROTATION_TOL,
@@ -417,15 +417,16 @@ def _trajopt(to: Table | None) -> dict[str, float]:
 
 
 def _paths(t: Table) -> tuple[str, ...]:
-    v = t.raw("paths", ["line"])
+    known = strategy_names()  # the registered strategies (planner.core.strategy)
+    v = t.raw("paths", list(DEFAULT_PATHS))
     if not isinstance(v, list) or not v or not all(isinstance(x, str) for x in v):
         raise t.err("paths", f"expected a non-empty list of strategy names, got {echo(v)} (expected a list from "
-                    f"{', '.join(map(repr, PATH_STRATEGIES))})")
+                    f"{', '.join(map(repr, known))})")
     for x in v:
-        if x not in PATH_STRATEGIES:
-            hint = difflib.get_close_matches(x, PATH_STRATEGIES, n=1)
+        if x not in known:
+            hint = difflib.get_close_matches(x, known, n=1)
             raise t.err("paths", f"unknown path strategy {echo(x)}" + (f"; did you mean {hint[0]!r}?" if hint else "")
-                        + f" (expected names from {', '.join(map(repr, PATH_STRATEGIES))})")
+                        + f" (expected names from {', '.join(map(repr, known))})")
     if len(set(v)) != len(v):
         raise t.err("paths", f"a strategy is named twice: {echo(v)}")
     return tuple(v)

@@ -16,6 +16,7 @@ from typing import Any
 
 import numpy as np
 
+from planner.core.strategy import DEFAULT_PATHS, strategy_names
 from planner.core.trajectory import DEFAULT_PERIOD
 from robot import Arm
 from robot.core.checks import check_joint_number, check_joints, check_scalar, check_transform, echo
@@ -25,8 +26,6 @@ from .envelope import Envelope, GraspWeights
 
 FAILURE_MODES = ("locked", "at_angle", "at_time")
 PLANNER_MODES = ("continuation", "optimization")
-#: Path strategies the path stage knows (see :mod:`planner.paths`), tried in the order given.
-PATH_STRATEGIES = ("line", "approach", "free")
 #: A printed rotation matrix may be this far from orthonormal (max |RᵀR − I|): the paper prints 4
 #: decimals (1e-4). The nearest rotation (SVD) is used.
 ROTATION_TOL = 1e-3
@@ -129,7 +128,7 @@ class PlannerOptions:
     path_deviation: float = 1e-4
     line_tilt: float = 0.0
     max_attitude_deviation: float = math.radians(10.0)
-    paths: tuple[str, ...] = ("line",)
+    paths: tuple[str, ...] = DEFAULT_PATHS
     approach: float = 0.1
     free_time: float = 10.0
     free_resolution: float = 0.005
@@ -159,12 +158,13 @@ class PlannerOptions:
             raise InputError("planner.line_tilt: a tilt tolerance along the line needs mode 'optimization' "
                              "(continuation keeps the axis)")
         object.__setattr__(self, "trajopt", _trajopt_weights(self.trajopt, self.mode))
+        known = strategy_names()  # the registered strategies (planner.core.strategy)
         if not isinstance(self.paths, (str, tuple, list)):
-            raise InputError(f"planner.paths: expected strategy names from {', '.join(PATH_STRATEGIES)}, got {echo(self.paths)}")
+            raise InputError(f"planner.paths: expected strategy names from {', '.join(known)}, got {echo(self.paths)}")
         paths = (self.paths,) if isinstance(self.paths, str) else tuple(self.paths)
-        bad = [p for p in paths if p not in PATH_STRATEGIES]
+        bad = [p for p in paths if p not in known]
         if not paths or bad or len(set(paths)) != len(paths):
-            raise InputError(f"planner.paths: expected distinct names from {', '.join(PATH_STRATEGIES)}, got {echo(self.paths)}")
+            raise InputError(f"planner.paths: expected distinct names from {', '.join(known)}, got {echo(self.paths)}")
         object.__setattr__(self, "paths", paths)
         for name, lo, hi in (("approach", 0.0, 10.0), ("free_time", 0.0, 600.0), ("free_resolution", 1e-4, 0.1)):
             v = check_scalar(getattr(self, name), f"planner.{name}", positive=True)

@@ -25,6 +25,7 @@ from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
 
+from planner.core.strategy import ENDS_ON_GOAL, Promise, find_spec, phase_labels, phase_promise
 from planner.core.trajectory import PHASES, JointTrajectory
 from planner.core.units import closeness, self_hint
 from planner.verify import checks as sc
@@ -106,10 +107,11 @@ def _prefix(arm: Kinematics, tr: JointTrajectory, joint: int, angle: float, t_fa
 def _path(arm: Kinematics, tr: JointTrajectory, k0: int, goal: np.ndarray, tol: VerifyTolerances, joint: int,
           angle: float, moving_start: bool, period: float | None) -> tuple[list[str], dict[str, float]]:
     """Every path phase after sample ``k0`` (where the path starts, at rest unless
-    ``moving_start``), by what its label promises: ``line`` and ``approach`` the tool on the
-    straight segment from where the phase starts to the goal, ending there; ``reorient`` the tool
-    standing still; ``transfer`` a joint-space move (limits only; on the goal if it is the last).
-    Each phase starts where the previous one ended; the last must end on ``goal``."""
+    ``moving_start``), by what its label promises (:class:`planner.core.strategy.Promise`, e.g.
+    ``line`` and ``approach`` the tool on the straight segment from where the phase starts to the
+    goal, ending there; ``reorient`` the tool standing still; ``transfer`` a joint-space move,
+    limits only, on the goal if it is the last). Each phase starts where the previous one ended;
+    the last must end on ``goal``."""
     fails: list[str] = []
     fig: dict[str, float] = {}
     ph = np.asarray(tr.phase)
@@ -124,20 +126,22 @@ def _path(arm: Kinematics, tr: JointTrajectory, k0: int, goal: np.ndarray, tol: 
         start = int(idx[0]) - 1 if idx[0] > 0 else int(idx[0])
         sub = _sub(tr, np.arange(start, int(idx[-1]) + 1), joint, angle)
         P0 = arm.fk(sub.q[0])
-        if name in ("line", "approach"):
+        promise = phase_promise(name)
+        if promise is Promise.ON_LINE:
             kw: dict[str, Any] = {"line": (P0[:3, 3], goal[:3, 3]), "goal_pose": goal, "tol": tol}
-        elif name == "transfer":  # a joint-space move: the limits, and the goal when it is the last phase
+        elif promise is Promise.JOINT_MOVE:  # the limits, and the goal when it is the last phase
             kw = {"goal_pose": goal if n == len(names) - 1 else None, "tol": tol}
-        elif name == "reorient":  # the tool stands still: position and attitude to the pose tolerance
+        elif promise is Promise.STANDS_STILL:  # position and attitude to the pose tolerance
             kw = {"line": (P0[:3, 3], P0[:3, 3]), "goal_pose": P0,
                   "tol": replace(tol, path_deviation=tol.pose, attitude=tol.pose)}
         else:
-            fails.append(f"{name}: an unknown path phase (expected line, approach, transfer or reorient)")
+            known = phase_labels()
+            fails.append(f"{name}: an unknown path phase (expected {', '.join(known[:-1])} or {known[-1]})")
             continue
         v = verify(arm, sub, at_rest="end" if n == 0 and moving_start else True, period=period, **kw)
         fails.extend(f"{name}: {f}" for f in v.failures)
         _merge(fig, {k: x for k, x in v.figures.items() if x is not None and k not in ("duration", "samples")})
-    if names[-1] not in ("line", "approach", "transfer"):
+    if phase_promise(names[-1]) not in ENDS_ON_GOAL:
         fails.append(f"the path ends with {names[-1]}, not with a move to the goal")
     return fails, fig
 
@@ -267,16 +271,14 @@ def _verify_plan(problem: "Problem", rec: PlanRecord, scene: Any) -> Verificatio
     return Verification(not fails, tuple(fails), _figures(fig), tuple(warnings), pair)
 
 
-#: The path phases each strategy may produce, in order (what its samples are checked against).
-STRATEGY_PHASES = {"line": (("line",), ("reorient", "line")), "approach": (("transfer", "approach"),), "free": (("transfer",),)}
-
-
 def _phases_of(rec: PlanRecord) -> list[str]:
-    """The path's phase sequence must be one its strategy produces (a relabelled line would escape
-    the straight-line check)."""
+    """The path's phase sequence must be one its strategy produces, as its
+    :class:`planner.core.strategy.StrategySpec` says (a relabelled line would escape the
+    straight-line check)."""
     ph = [str(x) for x in np.asarray(rec.trajectory.phase) if x not in PHASES]
     seq = tuple(dict.fromkeys(ph))
-    allowed = STRATEGY_PHASES.get(rec.strategy, ())
+    spec = find_spec(rec.strategy)
+    allowed = () if spec is None else spec.sequences
     if not seq or seq in allowed:
         return []
     want = " or ".join("[" + ", ".join(a) + "]" for a in allowed) or "none (an unknown strategy)"
@@ -446,23 +448,26 @@ def _judge(rep: Any, need: float, fig: dict[str, float], during: str = "") -> tu
 
 def _transfer_clear_of_the_feature(problem: "Problem", tr: JointTrajectory, need: float,
                                    fig: dict[str, float]) -> tuple[list[str], str | None]:
-    """An approach plan's transfer ends at the pre-grasp, away from the grasped feature: there the
-    feature counts like any other body (only the approach line may close on it) — unless the arm
-    starts on it (a seizure during the final approach), when the transfer cannot keep clear of it.
-    Updates the clearance figures where it is the least; returns the failures and, when the least
-    clearance is here, its pair."""
+    """A joint move that is not the path's last phase (an approach plan's transfer) ends away from
+    the grasped feature, at the pre-grasp: there the feature counts like any other body (only the
+    last phase, e.g. the approach line, may close on it) — unless the arm starts on it (a seizure
+    during the final approach), when the move cannot keep clear of it. Updates the clearance
+    figures where it is the least; returns the failures and, when the least clearance is here, its
+    pair."""
     from .clearance import swept_clearance
 
     ph = np.asarray(tr.phase)
     g = problem.geometry
-    idx = np.flatnonzero(ph == "transfer")
-    if not np.any(ph == "approach") or g is None or not g.exclude or not len(idx):
+    names = list(dict.fromkeys(str(x) for x in ph if x not in PHASES))
+    away = [n for n in names[:-1] if phase_promise(n) is Promise.JOINT_MOVE]
+    idx = np.flatnonzero(np.isin(ph, away))
+    if g is None or not g.exclude or not len(idx):
         return [], None
     full = problem.arm_scene(grasped=True)
     first = max(int(idx[0]) - 1, 0)
     if not float(full.clearance(tr.q[first][None]).distance[0]) >= need:
         return [], None  # the arm starts on the feature
-    return _judge(swept_clearance(problem, tr, idx, need, full), need, fig, "during the transfer to the pre-grasp, ")
+    return _judge(swept_clearance(problem, tr, idx, need, full), need, fig, f"during the {away[0]} to the pre-grasp, ")
 
 
 def _too_close(pair: str, d: float, t: float, need: float, where: str) -> str:
