@@ -250,18 +250,24 @@ def test_a_long_trajectory_is_measured_sparsely_but_keeps_its_minimum(mesh, monk
     assert d["frames"] == kept.tolist() and None not in d["clearance"]
 
 
-def test_straight_line_only_for_line_or_approach_phases():
+def test_straight_line_only_for_the_strategys_line_phase():
+    """From where the phase the strategy's spec names as its line starts (the approach's, the
+    line's); none for a strategy without one (free)."""
+    from planner.core.strategy import spec_of
+
     p = load_problem(CASE2)
     q = np.tile(p.start_q, (4, 1))
     z = np.zeros_like(q)
     goal = p.goal.pose
-    for phases, first in ((["nominal", "stop", "approach", "approach"], 1), (["transfer", "approach", "approach", "approach"], 0),
-                          (["line", "line", "line", "line"], 0)):
+    for strategy, phases, first in (("approach", ["nominal", "stop", "approach", "approach"], 1),
+                                    ("approach", ["transfer", "approach", "approach", "approach"], 0),
+                                    ("line", ["line", "line", "line", "line"], 0)):
         tr = JointTrajectory(np.arange(4) * 0.004, q, z, z, z, phase=np.asarray(phases))
-        line = straight_line(p.arm, tr, goal)
+        line = straight_line(p.arm, tr, goal, spec_of(strategy).line_phase)
         assert line is not None and np.allclose(line, [p.arm.fk(q[first])[:3, 3], goal[:3, 3]])
     tr = JointTrajectory(np.arange(4) * 0.004, q, z, z, z, phase=np.asarray(["nominal", "stop", "transfer", "transfer"]))
-    assert straight_line(p.arm, tr, goal) is None
+    assert straight_line(p.arm, tr, goal, spec_of("free").line_phase) is None
+    assert straight_line(p.arm, tr, goal, "approach") is None  # no such phase
 
 
 # ------------------------------------------------------------------------------------------
