@@ -17,7 +17,7 @@ DEFAULT_PERIOD = 0.004
 MAX_SAMPLES = 1_000_000
 #: Phase labels of a planned motion, in the order they happen: the nominal motion the arm was
 #: executing, the healthy joints' stop after the seizure, then the fault-tolerant path (labelled
-#: by its strategy, e.g. ``"line"``).
+#: with its strategy's phases, e.g. ``"line"``: :mod:`planner.core.strategy`).
 PHASES = ("nominal", "stop")
 
 
@@ -26,7 +26,7 @@ class JointTrajectory:
     """Samples ``t (K,)`` and ``q, qd, qdd, qddd (K, 6)``; ``locked_joint`` (1..6 or None) and its
     ``locked_angle`` [rad] — when set, ``q[:, locked_joint-1]`` equals it bit for bit and its
     derivatives are exactly 0. ``phase (K,)`` labels each sample (``"nominal"``, ``"stop"``, the
-    path strategy's name; empty when unlabelled). ``pose (K, 4, 4)`` is the tool pose at each
+    path strategy's phases; empty when unlabelled). ``pose (K, 4, 4)`` is the tool pose at each
     sample (filled by the planner), ``s (K,)`` the path parameter where the trajectory follows a
     path (else empty)."""
 
