@@ -1,6 +1,7 @@
 """The planner's shared vocabulary: result statuses and stages, the sampled joint trajectory, units
-for messages, the casadi solver cache and symbolic FK, the one guarded call into Ruckig, and the
-nominal motion a problem defines (and when its joint seizes).
+for messages, what each path strategy promises (:mod:`.strategy`), the casadi solver cache and
+symbolic FK, the one guarded call into Ruckig, and the nominal motion a problem defines (and when
+its joint seizes).
 
 Names are handed on lazily: importing this package imports none of its modules.
 """
@@ -14,12 +15,14 @@ if TYPE_CHECKING:
     from .ruckig_calls import ruckig_calculate
     from .solvers import SolverCache
     from .status import Stage, Status
+    from .strategy import Promise, StrategySpec, register_spec, spec_of
     from .trajectory import DEFAULT_PERIOD, PHASES, JointTrajectory
     from .units import closeness, length
     from .version import ftplan_version
 
-__all__ = ['DEFAULT_PERIOD', 'JointTrajectory', 'PHASES', 'SolverCache', 'Stage', 'Status', 'closeness', 'ftplan_version',
-           'length', 'nominal_motion', 'ruckig_calculate', 'seizure_time']
+__all__ = ['DEFAULT_PERIOD', 'JointTrajectory', 'PHASES', 'Promise', 'SolverCache', 'Stage', 'Status', 'StrategySpec',
+           'closeness', 'ftplan_version', 'length', 'nominal_motion', 'register_spec', 'ruckig_calculate', 'seizure_time',
+           'spec_of']
 __getattr__, __dir__ = lazy_face(__name__, {
     "Stage": ".status",
     "Status": ".status",
@@ -33,4 +36,8 @@ __getattr__, __dir__ = lazy_face(__name__, {
     "nominal_motion": ".nominal",
     "seizure_time": ".nominal",
     "ftplan_version": ".version",
+    "Promise": ".strategy",
+    "StrategySpec": ".strategy",
+    "register_spec": ".strategy",
+    "spec_of": ".strategy",
 })

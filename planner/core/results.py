@@ -93,8 +93,9 @@ class GraspResult:
 
 @dataclass(frozen=True, eq=False)
 class PathSegment:
-    """One phase of a path, timed from rest to rest: its label ``phase`` (one of :data:`planner.paths.registry.PHASE_KINDS`)
-    and its joint ``waypoints (M, 6)`` [rad] (the locked joint constant)."""
+    """One phase of a path, timed from rest to rest: its label ``phase`` (a label its strategy's
+    :class:`planner.core.strategy.StrategySpec` promises something for) and its joint
+    ``waypoints (M, 6)`` [rad] (the locked joint constant)."""
 
     phase: str
     waypoints: np.ndarray
@@ -104,7 +105,7 @@ class PathSegment:
 class PathResult:
     """One strategy's path (the path stage's result): its ``segments`` in order (empty on failure),
     ``line`` the strategy's geometric detail (for the line strategy the
-    :class:`planner.line.CartesianPath`), ``trajopt`` the optimization's report if it ran."""
+    :class:`planner.paths.line.CartesianPath`), ``trajopt`` the optimization's report if it ran."""
 
     success: bool
     status: Status
