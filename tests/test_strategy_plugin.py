@@ -1,21 +1,19 @@
 """Strategies are plugins: a strategy defined and registered here, in the test module alone, runs
 through plan, plan.json, the summary and verify_plan with no other edit; verify holds it to what
-its spec promises. And no module of the path strategies is in an import cycle."""
+its spec promises (tests/test_structure.py finds no import cycle anywhere)."""
 
 from __future__ import annotations
 
 import json
 from dataclasses import dataclass, replace
 
-import grimp
 import numpy as np
 import pytest
 
-from planner import plan, verify_plan
+from planner import plan, save_plan, summary, verify_plan
 from planner.core.status import Status
 from planner.core.strategy import Promise, StrategySpec, find_spec, spec_of, strategy_names
-from planner.output.files import JSON_NAME, OutputDir, read_plan
-from planner.output.writers import PLAN_FILES, write_plan
+from planner.output.files import JSON_NAME, read_plan
 from planner.paths.contract import PathRequest, PathResult, PathSegment
 from planner.paths.registry import register_strategy, strategies, unregister_strategy
 from planner.problem.loader import problem_from_dict
@@ -76,13 +74,12 @@ def test_a_strategy_registered_from_a_test_runs_through_plan_files_summary_and_v
     assert r.success, r.reason
     assert r.path.strategy == "toy" and set(r.trajectory.phase.tolist()) == {"glide"}
     assert verify_plan(p, r).ok
-    text = r.summary()
+    text = summary(r)
     assert "the toy glide" in text and "verified" in text, text
-    with OutputDir(tmp_path, PLAN_FILES) as od:
-        d = write_plan(od, r, plots=True, html=True)
-        od.commit(last=JSON_NAME)
+    written = save_plan(r, tmp_path, plots=True, html=True)
+    assert tmp_path / JSON_NAME in written and tmp_path / "view.html" in written
+    d = json.loads((tmp_path / JSON_NAME).read_text())
     assert d["path"]["strategy"] == "toy" and d["path"]["reason"] == "a toy glide of 50 waypoints"
-    assert json.loads((tmp_path / JSON_NAME).read_text())["path"]["strategy"] == "toy"
     assert (tmp_path / "joint_motion.png").exists() and not (tmp_path / "tool_path.png").exists()  # no straight line
     _, rec, mismatch = read_plan(tmp_path)
     assert not mismatch and rec is not None and rec.strategy == "toy"
@@ -132,11 +129,3 @@ def test_the_built_in_specs_say_what_the_output_reads():
     assert [spec_of(n).title for n in ("line", "approach", "free")] == ["line", "transfer and approach", "free path"]
     assert [spec_of(n).line_phase for n in ("line", "approach", "free")] == ["line", "approach", None]
 
-
-def test_no_path_strategy_module_is_in_an_import_cycle():
-    """Outside ``if TYPE_CHECKING:``, no module of planner.paths or planner.core imports one that
-    imports it back (the registry imports the built-ins, which import only the contract)."""
-    g = grimp.build_graph("planner", "robot", exclude_type_checking_imports=True)
-    for m in sorted(g.find_descendants("planner.paths") | g.find_descendants("planner.core")):
-        for other in g.find_modules_that_directly_import(m):
-            assert not g.chain_exists(importer=m, imported=other), f"{m} and {other} import each other"
