@@ -137,8 +137,8 @@ def ms(t: np.ndarray, pct: float = 50.0) -> float:
 def dense_crossings(arm: Arm, tg: Target, g: np.ndarray) -> tuple[list[np.ndarray], int]:
     """Per branch, the γ [rad, in [-π, π)] of every dense crossing; and the number of skipped jumps."""
     j = tg.joint - 1
-    A = np.ascontiguousarray(arm._base_inv @ tg.T)
-    qd, ok = sweep_kernel(arm._K, A, AXES[AXIS], g)
+    A = np.ascontiguousarray(arm.kernel_base_inv @ tg.T)
+    qd, ok = sweep_kernel(arm.kernel_constants, A, AXES[AXIS], g)
     d = wrap(qd[:, :, j] - arm.dh.offset[j] - tg.theta)  # (G, 8)
     dn, okn = np.roll(d, -1, axis=0), np.roll(ok, -1, axis=0)  # periodic: last sample -> first
     both = ok & okn
@@ -160,8 +160,8 @@ def independent(arm: Arm, tg: Target, r: GammaRoot) -> tuple[float, float]:
     """|q_j(γ) − θ| from the dense kernel at the root's γ (inf where the branch is absent) and the
     numpy FK error of the root's q against T·R(γ) (max of position [m] and rotation [rad])."""
     j, b = tg.joint - 1, BRANCHES.index(r.branch)
-    A = np.ascontiguousarray(arm._base_inv @ tg.T)
-    qd, ok = sweep_kernel(arm._K, A, AXES[AXIS], np.array([r.gamma]))
+    A = np.ascontiguousarray(arm.kernel_base_inv @ tg.T)
+    qd, ok = sweep_kernel(arm.kernel_constants, A, AXES[AXIS], np.array([r.gamma]))
     res = float(abs(wrap(qd[0, b, j] - arm.dh.offset[j] - tg.theta))) if ok[0, b] else math.inf
     dp, dr = pose_error(arm.fk(r.q), tg.T @ rot_axis(AXIS, r.gamma))
     return res, float(max(dp, dr))

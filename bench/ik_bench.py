@@ -307,10 +307,11 @@ def bench_locked(arm: Arm, cfg: Config, cases: Sequence[LockedCase]) -> tuple[li
         ok = np.array([r.success for r in res])
         found = np.array([bool(np.any(matches(r.q, qi))) for r, qi in zip(res, c.q)])
         j0, th_dh = c.joint - 1, c.theta + float(arm.dh.offset[c.joint - 1])  # the kernels' arguments
-        t_kernel, _ = timed(lambda T, j0=j0, th_dh=th_dh, th=c.theta: locked_pose(arm._K, j0, th_dh, th, T, 1e-9), list(T1))
+        K = arm.kernel_constants
+        t_kernel, _ = timed(lambda T, K=K, j0=j0, th_dh=th_dh, th=c.theta: locked_pose(K, j0, th_dh, th, T, 1e-9), list(T1))
         Tb = c.T[:cfg.n_locked_batch]
         tb, resb = timed(locked.ik_batch, [Tb] * cfg.repeats)
-        tk, _ = timed(lambda T, j0=j0, th_dh=th_dh, th=c.theta: locked_many(arm._K, j0, th_dh, th, T, 1e-9), [Tb] * cfg.repeats)
+        tk, _ = timed(lambda T, K=K, j0=j0, th_dh=th_dh, th=c.theta: locked_many(K, j0, th_dh, th, T, 1e-9), [Tb] * cfg.repeats)
         rows += [
             Row(sec, f".ik latency median ({len(T1)} poses)", us(t), "us", note=f"p90 {us(t, 90):.1f} us"),
             Row(sec, "  of which kernel locked_pose (info)", us(t_kernel), "us"),

@@ -8,6 +8,7 @@ compiles nothing (the IK kernels are numba-compiled, cached on disk after the fi
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 from typing import TYPE_CHECKING, Any
 
 from robot.core.checks import check_joint_number, check_scalar
@@ -16,6 +17,7 @@ from robot.model.kinematics import PAPER_DH, Kinematics
 
 if TYPE_CHECKING:
     from robot.fault.locked import LockedArm
+    from robot.ik.general import GeneralSolver
     from robot.ik.solutions import IKBatch, IKSolutions
 
 __all__ = ["Arm", "PAPER_DH"]
@@ -29,17 +31,25 @@ class Arm(Kinematics):
     solver the arm gets, decided from its joint axes: ``"opw"``, ``"ur"`` (closed forms) or ``"general"``.
     """
 
+    @cached_property
+    def general_solver(self) -> "GeneralSolver":
+        """The general 6R solver of the arm's own table, for arms with no closed form (built on first
+        use; its per-arm work cached here)."""
+        from robot.ik.solutions import general_solver
+
+        return general_solver(self)
+
     def ik(self, T: Any) -> "IKSolutions":
-        """Every IK solution of one tool pose ``T (4, 4)``; see :func:`robot.ik.solve`."""
+        """Every IK solution of one tool pose ``T (4, 4)``; see :func:`robot.ik.solutions.solve`."""
         from robot.ik.solutions import solve
 
-        return solve(self, T)
+        return solve(self, T, None if self.closed_form else self.general_solver)
 
     def ik_batch(self, T: Any) -> "IKBatch":
         """Vectorized IK of poses ``T (N, 4, 4)`` -> :class:`robot.ik.IKBatch` with ``q (N, 8, 6)``."""
         from robot.ik.solutions import solve_batch
 
-        return solve_batch(self, T)
+        return solve_batch(self, T, None if self.closed_form else self.general_solver)
 
     def lock(self, joint: int, angle: float) -> "LockedArm":
         """The 5-DOF arm with ``joint`` (numbered 1..6) held at ``angle`` [rad], inside its limits."""

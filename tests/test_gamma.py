@@ -57,8 +57,8 @@ def test_lock_52_0547_gives_minus_10_and_eq22(arm, printed):
 def _dense_sign_changes(arm, T, joint, theta, axis, step_deg=0.005):
     """Brute force: sign changes of wrap(q_j − θ) on a dense grid, per branch: [(γ, branch index)]."""
     g = np.arange(-180.0, 180.0, step_deg) * DEG
-    A = np.ascontiguousarray(arm._base_inv @ T)
-    qd, ok = sweep_kernel(arm._K, A, AXES[axis], g)
+    A = np.ascontiguousarray(arm.kernel_base_inv @ T)
+    qd, ok = sweep_kernel(arm.kernel_constants, A, AXES[axis], g)
     j = joint - 1
     d = np.mod(qd[:, :, j] - (theta + arm.dh.offset[j]) + np.pi, 2 * np.pi) - np.pi
     dn, okn = np.roll(d, -1, axis=0), np.roll(ok, -1, axis=0)

@@ -81,7 +81,7 @@ def test_unreachable_returns_closest_with_residual(arm, joint):
         assert math.isclose(dp, c.position_error, abs_tol=1e-12) and math.isclose(dr, c.orientation_error, abs_tol=1e-12)
         assert c.position_error + c.orientation_error > 1e-6, msg
         # no better than any closed-form candidate (least squares starts from them and only descends)
-        qc, *_ = locked_pose(arm._K, joint - 1, theta, theta, T, 1e-9)
+        qc, *_ = locked_pose(arm.kernel_constants, joint - 1, theta, theta, T, 1e-9)
         pc, rc = pose_error(arm.fk(qc), T)
         assert (c.position_error**2 + c.orientation_error**2) <= (pc**2 + rc**2).min() + 1e-12, msg
 
@@ -91,7 +91,7 @@ def test_erratum_e6_paper_formula_silently_misses(arm):
     misses by about 8 mm (docs/design.md, E6). Ours says the pose is unreachable."""
     T = arm.fk(np.array([5, 60, 35, 10, -120, 90]) * DEG)
     theta = 59.4 * DEG
-    q, f, lab, sing, neq, exact, _ = locked_pose(arm._K, 1, theta, theta, T, 1e-9)
+    q, f, lab, sing, neq, exact, _ = locked_pose(arm.kernel_constants, 1, theta, theta, T, 1e-9)
     assert not exact.any()
     paper = [k for k in range(4) if tuple(lab[k]) == tuple(PAPER_BRANCH)][0]
     miss = pose_error(arm.fk(q[paper]), T)[0]

@@ -120,11 +120,11 @@ def sweep_gamma(
 
         th = None if theta is None else arm.lock(j + 1, check_scalar(theta, "theta")).angle
         return sweep_general(arm, T, j + 1, axis, gamma_max, int(n), int(n_within), th)
-    A = np.ascontiguousarray(arm._base_inv @ T)
+    A = np.ascontiguousarray(arm.kernel_base_inv @ T)
     # one grid: the full turn (both ends) merged with the fine window, so curves, ranges and plots
     # all see the window finely; without its repeated end it is a periodic grid for the roots
     g = np.union1d(np.linspace(-math.pi, math.pi, int(n)), np.linspace(-gamma_max, gamma_max, int(n_within)))
-    qd_p, ok_p = sweep_kernel(arm._K, A, AXES[axis], g[:-1])
+    qd_p, ok_p = sweep_kernel(arm.kernel_constants, A, AXES[axis], g[:-1])
     qd, ok = np.concatenate([qd_p, qd_p[:1]]), np.concatenate([ok_p, ok_p[:1]])
     q = unwrap_branches(qd, ok, arm.model.dh.offset, arm.model.dh.direction)  # (G, 8, 6) user angles
     win = np.abs(g) <= gamma_max + 1e-15

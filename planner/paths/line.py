@@ -215,7 +215,7 @@ def _line_on_branch(arm: Arm, locked: Any, q_start: np.ndarray, q_ik: np.ndarray
     b = BRANCHES.index(branch)
     j = locked.index
     th_dh = arm.kernel_angle(locked.joint, locked.angle)
-    A = np.ascontiguousarray(arm._base_inv @ W[1:])
+    A = np.ascontiguousarray(arm.kernel_base_inv @ W[1:])
     M = len(W)
     gamma = np.full(M, np.nan)
     gamma[0] = 0.0
@@ -225,10 +225,10 @@ def _line_on_branch(arm: Arm, locked: Any, q_start: np.ndarray, q_ik: np.ndarray
     good[0] = True
     k, g0 = 1, 0.0
     while k < M:
-        g, ok = continue_gamma(arm._K, A[k - 1:], AXES[axis], b, j, th_dh, g0, gamma_step, gamma_search, TOL)
+        g, ok = continue_gamma(arm.kernel_constants, A[k - 1:], AXES[axis], b, j, th_dh, g0, gamma_step, gamma_search, TOL)
         n = len(ok) if ok.all() else int(np.argmin(ok))
         for i in range(k, k + n):
-            qd, _ = branch_at(arm._K, A[i - 1], AXES[axis], b, g[i - k])
+            qd, _ = branch_at(arm.kernel_constants, A[i - 1], AXES[axis], b, g[i - k])
             q[i] = q[i - 1] + angle_diff(arm.kernel_joints(qd), q[i - 1])  # continuous, not wrapped
             q[i, j] = locked.angle
             gamma[i], good[i] = g[i - k], True

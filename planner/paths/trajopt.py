@@ -443,20 +443,20 @@ def _polish(arm: Arm, joint: int, path: CartesianPath, axis: str, tilt: float, q
     base = W[1:-1] @ Ru @ Rv
     R2 = np.swapaxes(base[:, :3, :3], 1, 2) @ arm.fk(q_nlp)[:, :3, :3]
     g_nlp = np.arctan2(R2[:, v, u], R2[:, u, u])
-    A = np.ascontiguousarray(arm._base_inv @ base)
+    A = np.ascontiguousarray(arm.kernel_base_inv @ base)
     b = BRANCHES.index(path.branch)
     th_dh = arm.kernel_angle(j + 1, theta)
     q = path.q.copy()
     gamma = np.zeros(M)
     gamma[[0, -1]] = path.gamma[[0, -1]]
     for i in range(N):
-        g, ok = continue_gamma(arm._K, A[i:i + 1], k, b, j, th_dh, float(g_nlp[i]), 1e-9, 1e-3, TOL)
+        g, ok = continue_gamma(arm.kernel_constants, A[i:i + 1], k, b, j, th_dh, float(g_nlp[i]), 1e-9, 1e-3, TOL)
         if not ok[0]:
             return f"waypoint {i + 1}: no exact γ on branch {path.branch} near the NLP's {math.degrees(g_nlp[i]):.6f}°"
         if abs(g[0] - g_nlp[i]) > POLISH_TOL:
             return (f"waypoint {i + 1}: the exact γ lies {abs(g[0] - g_nlp[i]):.3g} rad from the NLP's "
                     f"(> {POLISH_TOL:g})")
-        qd, okb = branch_at(arm._K, A[i], k, b, float(g[0]))
+        qd, okb = branch_at(arm.kernel_constants, A[i], k, b, float(g[0]))
         d = angle_diff(arm.kernel_joints(qd), q_nlp[i])
         if not okb or np.abs(d).max() > BRANCH_TOL:
             return f"waypoint {i + 1}: the NLP left branch {path.branch} (joints differ by {np.abs(d).max():.3g} rad)"

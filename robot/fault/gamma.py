@@ -322,9 +322,9 @@ def solve_gamma(arm: "Kinematics", joint: int, angle: float, T: np.ndarray, axis
                 gamma_range: tuple[float, float] = (-PI, PI), grid: int = GRID, tol: float = 1e-12) -> GammaRoots:
     """Every γ in ``gamma_range`` at which ``arm`` with ``joint`` (1..6) locked at ``angle`` [rad]
     reaches ``T · R_axis(γ)`` exactly; see the module doc."""
-    A = np.ascontiguousarray(arm._base_inv @ T)
+    A = np.ascontiguousarray(arm.kernel_base_inv @ T)
     g, periodic = grid_for(gamma_range, grid)
-    qd, ok = sweep_kernel(arm._K, A, AXES[axis], g)
+    qd, ok = sweep_kernel(arm.kernel_constants, A, AXES[axis], g)
     return roots_on_grid(arm, joint, angle, T, axis, g, qd, ok, periodic, gamma_range, tol)
 
 
@@ -336,11 +336,11 @@ def roots_on_grid(arm: "Kinematics", joint: int, angle: float, T: np.ndarray, ax
     A root is returned only if it is confirmed exact: |q_j(γ) − θ| ≤ 1e3·``tol`` and FK within 1e-9 m
     and rad of T'(γ) (:data:`robot.kinematics.EXACT_TOL`).
     """
-    K = arm._K
+    K = arm.kernel_constants
     ax = AXES[axis]
     j = joint - 1
     th_dh = arm.kernel_angle(joint, angle)
-    A = np.ascontiguousarray(arm._base_inv @ T)
+    A = np.ascontiguousarray(arm.kernel_base_inv @ T)
     paired = _wrist_pairs_share(arm, j)
     branches = range(0, 8, 2) if paired else range(8)
     found: list[tuple[float, int, bool, float]] = []

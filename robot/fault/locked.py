@@ -25,7 +25,7 @@ from robot.core.checks import check_one_pose, check_pose_batch, check_tolerance,
 from robot.core.errors import InputError
 from robot.ik.locked import locked_many, locked_pose
 from robot.ik.numeric import DEFAULT_LM, LMOptions, least_squares
-from robot.ik.solutions import _NO_ROWS, IKSolutions, assemble, solve, to_limits
+from robot.ik.solutions import NO_ROWS, IKSolutions, assemble, to_limits
 from robot.model.branch import Branch
 from robot.model.kinematics import EXACT_TOL
 from robot.model.spatial import distinct_rows, pose_error
@@ -33,7 +33,7 @@ from robot.model.spatial import distinct_rows, pose_error
 from .gamma import AXES, GammaRoots, solve_gamma
 
 if TYPE_CHECKING:
-    from robot.model.kinematics import Kinematics
+    from robot.arm import Arm
 
     from .virtual import VirtualChain
 
@@ -107,7 +107,7 @@ class LockedIKBatch:
 class LockedArm:
     """``arm`` with ``joint`` (numbered 1..6) held at ``angle`` [rad]. Make it with :meth:`Arm.lock`."""
 
-    arm: "Kinematics"
+    arm: "Arm"
     joint: int
     angle: float
     #: The virtual-joint chains built so far, one per free axis (:meth:`virtual_chain`).
@@ -164,14 +164,15 @@ class LockedArm:
         arm, j = self.arm, self.index
         far = arm.beyond_reach(T)
         if far is not None:
-            return LockedIKResult(False, assemble(arm, _NO_ROWS, np.empty((0, 6), np.int64), [], [], self.method), (),
+            return LockedIKResult(False, assemble(arm, NO_ROWS, np.empty((0, 6), np.int64), [], [], self.method), (),
                                   far, self.joint, self.angle)
         if arm.opw:
-            q, f, lab, sing, neq, exact, distinct = locked_pose(arm._K, j, arm.kernel_angle(self.joint, self.angle), self.angle, T, tol)
+            th_dh = arm.kernel_angle(self.joint, self.angle)
+            q, f, lab, sing, neq, exact, distinct = locked_pose(arm.kernel_constants, j, th_dh, self.angle, T, tol)
             keep = np.flatnonzero(distinct).tolist()
             labels = lab.tolist()
             if keep and bool((neq[keep] == 1).all()):  # the common case, kept lean
-                sols = IKSolutions(q[keep], tuple(Branch(*labels[i]) for i in keep), sing[keep], _NO_ROWS, (), self.method)
+                sols = IKSolutions(q[keep], tuple(Branch(*labels[i]) for i in keep), sing[keep], NO_ROWS, (), self.method)
                 return LockedIKResult(True, sols, (), f"{len(keep)} exact solution(s)", self.joint, self.angle)
             branches: list[Branch | None] = [Branch(*row) for row in labels]
         else:
@@ -217,7 +218,7 @@ class LockedArm:
         arm, j = self.arm, self.index
         if not arm.opw:
             raise InputError("arm: ik_batch of a locked arm needs the paper's (OPW) layout; use ik() pose by pose")
-        q, f, lab, sing, inside, exact = locked_many(arm._K, j, arm.kernel_angle(self.joint, self.angle), self.angle, T, tol)
+        q, f, lab, sing, inside, exact = locked_many(arm.kernel_constants, j, arm.kernel_angle(self.joint, self.angle), self.angle, T, tol)
         return LockedIKBatch(q, f, lab, sing, inside, exact)
 
     def solve_gamma(self, T: Any, axis: str = "x", *, gamma_range: tuple[float, float] = (-math.pi, math.pi),
@@ -261,7 +262,7 @@ class LockedArm:
         """The arm's every 6-DOF solution of T (inside the limits or not) with joint j at its
         locked angle, within :data:`LOCKED_MATCH` — a locked-arm solution is one of them — that
         joint then set bit-exact; the rest, with it set, seed the nearest-pose search."""
-        sols = solve(self.arm, T)
+        sols = self.arm.ik(T)
         q = np.vstack([sols.q, sols.out_of_limits])
         br = list(sols.branch) + list(sols.out_of_limits_branch)
         sg = np.r_[sols.singular, np.ones(len(sols.out_of_limits), bool)]

@@ -29,6 +29,7 @@ from robot.model.spatial import AXES, invert, pose_error, rot_axis
 from .gamma import GammaRoot, GammaRoots
 
 if TYPE_CHECKING:
+    from robot.arm import Arm
     from robot.model.kinematics import Kinematics
 
 __all__ = ["VirtualChain", "virtual_gamma"]
@@ -38,7 +39,7 @@ class VirtualChain:
     """The 6R chain of ``arm`` with ``joint`` (1..6) locked at ``angle`` [rad] and a virtual joint
     turning about the tool's ``axis`` (``"x"``, ``"y"``, ``"z"``): build once, :meth:`roots` per target."""
 
-    def __init__(self, arm: "Kinematics", joint: int, angle: float, axis: str = "x") -> None:
+    def __init__(self, arm: "Arm", joint: int, angle: float, axis: str = "x") -> None:
         self.arm, self.joint, self.angle, self.axis = arm, joint, float(angle), axis
         j = joint - 1
         q = np.zeros(6)
@@ -82,11 +83,9 @@ class VirtualChain:
     def _at_zero(self, T: np.ndarray) -> list[GammaRoot]:
         """The locked arm's exact solutions of T itself (γ = 0): the 6-DOF IK's solutions (every
         one) with the locked joint at its angle, that joint set bit-exact, FK checked."""
-        from robot.ik.solutions import solve
-
         j = self.joint - 1
         out = []
-        for q in solve(self.arm, T).q:
+        for q in self.arm.ik(T).q:
             if abs(math.remainder(float(q[j]) - self.angle, 2 * math.pi)) <= 1e-9:
                 q = q.copy()
                 q[j] = self.angle
@@ -137,7 +136,7 @@ def _branch(arm: "Kinematics", q: np.ndarray) -> Branch | None:
     return sols.branch[int(np.argmin(d))] if len(d) and d.min() <= 1e-6 else None
 
 
-def virtual_gamma(arm: "Kinematics", joint: int, angle: float, T: np.ndarray, axis: str = "x", *,
+def virtual_gamma(arm: "Arm", joint: int, angle: float, T: np.ndarray, axis: str = "x", *,
                   gamma_range: tuple[float, float] = (-math.pi, math.pi)) -> GammaRoots:
     """Every γ root of ``T`` through the virtual-joint chain (see the module doc)."""
     return VirtualChain(arm, joint, angle, axis).roots(T, gamma_range)

@@ -28,7 +28,10 @@ POLISH = LMOptions(max_iter=6, tol=1e-15, lam0=1e-12)
 if TYPE_CHECKING:
     from robot.model.kinematics import Kinematics
 
-__all__ = ["BRANCHES", "PAPER_BRANCH", "Branch", "IKSolutions", "IKBatch", "to_limits", "assemble", "solve", "solve_batch"]
+    from .general import GeneralSolver
+
+__all__ = ["NO_ROWS", "BRANCHES", "PAPER_BRANCH", "Branch", "IKSolutions", "IKBatch", "to_limits", "assemble", "solve", "solve_batch",
+           "general_solver"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -144,37 +147,48 @@ def assemble(
     )
 
 
-_NO_ROWS = np.empty((0, 6))
-_NO_ROWS.setflags(write=False)
+#: No joint vectors, ``(0, 6)``, read-only.
+NO_ROWS = np.empty((0, 6))
+NO_ROWS.setflags(write=False)
 
 
 # ------------------------------------------------------------------------------------ solvers
-def solve(arm: "Kinematics", T: Any) -> IKSolutions:
+def solve(arm: "Kinematics", T: Any, general: "GeneralSolver | None" = None) -> IKSolutions:
     """Every IK solution of the tool pose ``T (4, 4)``: the closed form on all 8 branches for arms
     with the OPW or UR layout; otherwise the general 6R solver (every solution, up to 16; its
-    guarantee in :mod:`robot.ik_general`)."""
+    guarantee in :mod:`robot.ik.general`): ``general``, the arm's own (:attr:`robot.arm.Arm.general_solver`,
+    built once per arm), or one built for this call (:func:`general_solver`)."""
     T = check_one_pose(T)
     method = arm.ik_method
     if arm.beyond_reach(T) is not None:
-        return assemble(arm, _NO_ROWS, np.empty((0, 6), np.int64), [], [], method)
+        return assemble(arm, NO_ROWS, np.empty((0, 6), np.int64), [], [], method)
     if not arm.closed_form:
-        q, neq = to_limits(arm, general_theta(arm, T))
+        q, neq = to_limits(arm, general_theta(arm, T, general))
         return assemble(arm, q, neq, [None] * len(q), [False] * len(q), method)
-    q, idx, sing, neq, simple = ik6_pose(arm._K, T)
+    q, idx, sing, neq, simple = ik6_pose(arm.kernel_constants, T)
     branch = tuple(BRANCHES[i] for i in idx.tolist())
     if arm.model.deviation > 0.0 and len(q):  # a layout within rounding: onto the arm's own FK
         q = least_squares(arm, T, q, options=POLISH)[0]
     if simple:  # the common case, kept lean: every solution has one representative inside the limits
-        return IKSolutions(q, branch, sing, _NO_ROWS, (), method)
+        return IKSolutions(q, branch, sing, NO_ROWS, (), method)
     return assemble(arm, q, neq, list(branch), sing.tolist(), method)
 
 
-def general_theta(arm: "Kinematics", T: np.ndarray) -> np.ndarray:
-    """Every solution's DH angles ``(k, 6)`` of the tool pose ``T`` by the general 6R solver."""
-    return arm.general_solver.solve(arm._base_inv @ T @ invert(arm.tool)).theta
+def general_solver(arm: "Kinematics") -> "GeneralSolver":
+    """A general 6R solver of the arm's own table (its per-arm work, ~10 ms, is done here: keep it)."""
+    from .general import GeneralSolver
+
+    return GeneralSolver(arm.dh.packed[:, :3])
 
 
-def solve_batch(arm: "Kinematics", T: Any) -> IKBatch:
+def general_theta(arm: "Kinematics", T: np.ndarray, solver: "GeneralSolver | None" = None) -> np.ndarray:
+    """Every solution's DH angles ``(k, 6)`` of the tool pose ``T`` by the general 6R solver ``solver``
+    (the arm's, :func:`general_solver`, built for this call when None)."""
+    solver = general_solver(arm) if solver is None else solver
+    return solver.solve(arm.kernel_base_inv @ T @ invert(arm.tool)).theta
+
+
+def solve_batch(arm: "Kinematics", T: Any, general: "GeneralSolver | None" = None) -> IKBatch:
     """Vectorized IK of ``T (N, 4, 4)`` (or one (4, 4), as N = 1).
 
     Closed-form arms: all 8 branches, a compiled parallel loop over poses. Other arms: the general
@@ -182,18 +196,18 @@ def solve_batch(arm: "Kinematics", T: Any) -> IKBatch:
     """
     T = check_pose_batch(T)
     if not arm.closed_form:
-        return _general_batch(arm, T)
-    q, ok, sing, inside = ik6_many(arm._K, T)
+        return _general_batch(arm, T, general_solver(arm) if general is None else general)
+    q, ok, sing, inside = ik6_many(arm.kernel_constants, T)
     return IKBatch(q=q, reachable=ok, within_limits=inside, singular=sing, method=arm.ik_method)
 
 
-def _general_batch(arm: "Kinematics", T: np.ndarray) -> IKBatch:
+def _general_batch(arm: "Kinematics", T: np.ndarray, solver: "GeneralSolver") -> IKBatch:
     N = T.shape[0]
     q_dh = np.zeros((N, 16, 6))
     ok = np.zeros((N, 16), bool)
     for i in range(N):
         if arm.beyond_reach(T[i]) is None:
-            th = general_theta(arm, T[i])
+            th = general_theta(arm, T[i], solver)
             q_dh[i, : len(th)] = th
             ok[i, : len(th)] = True
     q, neq = to_limits(arm, q_dh)

@@ -21,8 +21,6 @@ from .family import KIND, OPW, closed_form_model, pack_constants
 from .spatial import invert, rot_x, translation
 
 if TYPE_CHECKING:
-    from robot.ik.general import GeneralSolver
-
     from .urdf import UrdfChain
 
 #: A joint vector is an exact solution when FK of it is this close to the target (m and rad).
@@ -250,13 +248,6 @@ class Kinematics:
         """Whether the arm's IK is a closed form (:attr:`ik_method` ``"opw"`` or ``"ur"``)."""
         return self.family is not None
 
-    @cached_property
-    def general_solver(self) -> "GeneralSolver":
-        """The general 6R solver of the arm's own table (built on first use; per-arm work cached)."""
-        from robot.ik.general import GeneralSolver
-
-        return GeneralSolver(self.dh.packed[:, :3])
-
     @property
     def opw(self) -> bool:
         """Whether the arm has the paper's (ortho-parallel, spherical-wrist) layout, whose locked-joint
@@ -284,7 +275,8 @@ class Kinematics:
         return translation([m.dh.a[5], 0.0, 0.0]) @ rot_x(m.dh.alpha[5]) @ m.tool
 
     @cached_property
-    def _base_inv(self) -> np.ndarray:
+    def kernel_base_inv(self) -> np.ndarray:
+        """``(4, 4)`` inverse of the IK model's base (:attr:`model`): world poses -> the kernels' base frame."""
         return invert(self.model.base)
 
     @cached_property
@@ -292,14 +284,15 @@ class Kinematics:
         return invert(self._tool_total)
 
     @cached_property
-    def _K(self) -> np.ndarray:
-        """Packed constants for the compiled kernels (:func:`robot.ik_closed.pack_constants`)."""
-        return pack_constants(self.family, self._base_inv, self._tool_total_inv, self.model.dh, self.q_min, self.q_max,
-                              self._dh_packed, self.base, self.tool)
+    def kernel_constants(self) -> np.ndarray:
+        """The read-only vector every compiled kernel reads about this arm
+        (:func:`robot.model.family.pack_constants`, :data:`robot.model.family.K_SIZE` floats)."""
+        return pack_constants(self.family, self.kernel_base_inv, self._tool_total_inv, self.model.dh, self.q_min,
+                              self.q_max, self._dh_packed, self.base, self.tool)
 
     def to_kernel_frame(self, T: np.ndarray) -> np.ndarray:
         """Tool pose(s) in the world -> the closed-form kernel's flange pose(s) ``(..., 4, 4)``."""
-        return self._base_inv @ T @ self._tool_total_inv
+        return self.kernel_base_inv @ T @ self._tool_total_inv
 
     # ---------------------------------------------------------------- kinematics
     @cached_property
