@@ -4,7 +4,7 @@ check between samples (planner.verify_clearance), against distances worked out b
 Primitive pairs are placed in the local frame of one arm body (link 2 of the paper arm, a capsule
 along its frame's −x axis from −a2 to 0; or the gripper on the tool frame), at seeded random joint
 angles, so the analytic distance is the same whatever the pose: ArmScene must find it through the
-link frames, and the pair function (robot.collision._pair_distance) on the same world shapes.
+link frames, and the pair function (robot.collision.pair.pair_distance) on the same world shapes.
 Certified distances are exact to ClearanceOptions.tol (1e-9 m): compared at TOL = 1e-9 m.
 """
 
@@ -21,7 +21,7 @@ import pytest
 from robot import Arm
 from robot.collision.bodies import TOOL_FRAME, ArmBodies, LinkBody
 from robot.collision.clearance import ArmScene, lever_arms
-from robot.collision.distance import ClearanceOptions, _pair_distance, _Solid
+from robot.collision.pair import ClearanceOptions, Solid, pair_distance
 from robot.collision.segments import closest_points
 from robot.collision.shapes import Body, Shape
 
@@ -163,7 +163,7 @@ def test_link_capsule_against_primitives(case, make, exact):
         # the pair function on the same world shapes (link 2 built here, not by ArmBodies)
         link = capsule([-A2, 0, 0], [0, 0, 0], R2, F2)
         for A, B in ((link, shape), (shape, link)):
-            d, *_, ok = _pair_distance(_Solid(A, "a"), _Solid(B, "b"), OPT)
+            d, *_, ok = pair_distance(Solid(A, "a"), Solid(B, "b"), OPT)
             assert ok and d == pytest.approx(exact, abs=TOL), (case, q)
 
 
@@ -196,7 +196,7 @@ def test_gripper_on_the_tool_frame_against_primitives(case, grip, make, exact):
         c = ArmScene(arm, bodies, [Body("obstacle:o", (shape,))]).clearance(q)
         assert c.distance[0] == pytest.approx(exact, abs=TOL), (case, q)
         g = Shape(grip.kind, grip.name, T @ grip.pose, grip.extents, grip.radius, grip.length)
-        d, *_, ok = _pair_distance(_Solid(g, "gripper"), _Solid(shape, "o"), OPT)
+        d, *_, ok = pair_distance(Solid(g, "gripper"), Solid(shape, "o"), OPT)
         assert ok and d == pytest.approx(exact, abs=TOL), case
 
 
@@ -530,12 +530,12 @@ def brute(scene: ArmScene, q) -> list[tuple[float, bool]]:
     parts, n = scene._arm + scene._world, len(scene._arm)
     out = []
     for i, j in scene._pairs:
-        A = _Solid(parts[i].solid.shape, "a")
+        A = Solid(parts[i].solid.shape, "a")
         A.place(T[0, i])
-        B = _Solid(parts[j].solid.shape, "b")
+        B = Solid(parts[j].solid.shape, "b")
         if j < n:
             B.place(T[0, j])
-        d, *_, ok = _pair_distance(A, B, OPT)
+        d, *_, ok = pair_distance(A, B, OPT)
         out.append((d, ok))
     return out
 

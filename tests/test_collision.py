@@ -24,11 +24,10 @@ from robot.collision.distance import (
     ClearanceOptions,
     ClearanceScene,
     Shape,
-    _pair_distance,
-    _Solid,
     load_mesh,
     sample_points,
 )
+from robot.collision.pair import Solid, pair_distance
 from robot.core.errors import InputError
 
 from .conftest import random_transform, repro
@@ -63,7 +62,7 @@ def rot(axis: str, a: float) -> np.ndarray:
 
 def pair(a: Shape, b: Shape, options: ClearanceOptions | None = None):
     """(distance, point on a, point on b, normal a→b, certified) for two world-frame shapes."""
-    return _pair_distance(_Solid(a, "A"), _Solid(b, "B"), options or ClearanceOptions())
+    return pair_distance(Solid(a, "A"), Solid(b, "B"), options or ClearanceOptions())
 
 
 def sd_point_box(p, T, extents) -> float:
@@ -203,7 +202,7 @@ def test_raw_fcl_overestimates_where_we_are_exact():
     unit boxes 4 m apart along y (it reports √10 = 3.1623 instead of 3), and between a convex box
     and a box 3 m apart along x (√6 = 2.449 instead of 2). GJK can only over-estimate."""
     for geom_a, t, true in [(fcl.Box(1, 1, 1), [0, 4.0, 0], 3.0),
-                            (_Solid(Shape.mesh(trimesh.creation.box((1, 1, 1))), "A").geom, [3.0, 0, 0], 2.0)]:
+                            (Solid(Shape.mesh(trimesh.creation.box((1, 1, 1))), "A").geom, [3.0, 0, 0], 2.0)]:
         oa = fcl.CollisionObject(geom_a, fcl.Transform())
         ob = fcl.CollisionObject(fcl.Box(1, 1, 1), fcl.Transform(np.eye(3), np.array(t, dtype=np.float64)))
         raw = fcl.distance(oa, ob, fcl.DistanceRequest(enable_nearest_points=True, enable_signed_distance=True),

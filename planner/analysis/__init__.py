@@ -1,5 +1,5 @@
-"""Analyses beside planning: the γ sweep of a locked joint (Figs 5–8; :mod:`.sweep`, and for arms
-with no closed form :mod:`.sweep_general`) and the workspace a failure leaves (:mod:`.workspace`).
+"""Analyses beside planning: the γ sweep of a problem's locked joint (Figs 5–8; :mod:`.sweep`, the
+sweep itself :mod:`robot.fault.sweep`) and the workspace a failure leaves (:mod:`.workspace`).
 
 Names are handed on lazily: importing this package imports none of its modules.
 """
@@ -9,8 +9,7 @@ from typing import TYPE_CHECKING
 from robot.core.faces import lazy_face
 
 if TYPE_CHECKING:
-    from .sweep import BranchCurve, GammaSweep, sweep_gamma, sweep_problem
-    from .sweep_general import GeneralSweep
+    from .sweep import BranchCurve, GammaSweep, GeneralSweep, sweep_gamma, sweep_problem
     from .workspace import WorkspaceReport, workspace_problem
 
 __all__ = ['BranchCurve', 'GammaSweep', 'GeneralSweep', 'WorkspaceReport', 'sweep_gamma', 'sweep_problem', 'workspace_problem']
@@ -19,7 +18,7 @@ __getattr__, __dir__ = lazy_face(__name__, {
     "sweep_problem": ".sweep",
     "GammaSweep": ".sweep",
     "BranchCurve": ".sweep",
-    "GeneralSweep": ".sweep_general",
+    "GeneralSweep": ".sweep",
     "workspace_problem": ".workspace",
     "WorkspaceReport": ".workspace",
 })

@@ -1,140 +1,17 @@
-"""The γ sweep of the paper's Figs 5–8: every joint of every IK branch as the target turns about a
-tool axis, the locked joint's compensation range, and the exact roots."""
+"""The γ sweep of a problem (the paper's Figs 5–8): the problem's goal swept with its joint locked at
+its angle. The sweep itself is the robot's (:mod:`robot.fault.sweep`, :meth:`robot.fault.locked.LockedArm.sweep`);
+its names are handed on here."""
 
 from __future__ import annotations
 
-import math
-from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
-import numpy as np
-
-from robot import BRANCHES, Arm, Branch
-from robot.core.checks import check_joint_number, check_one_pose, check_scalar
 from robot.core.errors import InputError
-from robot.fault.gamma import AXES, GammaRoots, roots_on_grid, sweep_kernel, unwrap_branches
+from robot.fault.sweep import BranchCurve, GammaSweep, sweep_gamma, sweep_report
+from robot.fault.sweep_general import GeneralSweep, SolutionCurve
 
-if TYPE_CHECKING:
-    from .sweep_general import GeneralSweep
-
-
-@dataclass(frozen=True, eq=False)
-class BranchCurve:
-    """One IK branch along the sweep: joints ``q (G, 6)`` [rad], unwrapped along γ (gaps bridged, so
-    a piece after a gap continues the one before it; NaN where the branch does not exist);
-    ``exists (G,)``; ``joint_range`` (min, max) of the locked joint
-    over the sweep and ``joint_range_within`` over |γ| ≤ γ_max [rad] (None where it never exists)."""
-
-    branch: Branch
-    q: np.ndarray
-    exists: np.ndarray
-    joint_range: tuple[float, float] | None
-    joint_range_within: tuple[float, float] | None
-
-
-@dataclass(frozen=True, eq=False)
-class GammaSweep:
-    """``sweep_gamma``'s report. ``gamma (G,)`` [rad], sorted, fine inside ±γ_max; ``curves`` on the 8 branches in
-    :data:`robot.BRANCHES` order; ``roots`` when a locked angle was given."""
-
-    gamma: np.ndarray
-    joint: int
-    axis: str
-    gamma_max: float
-    curves: tuple[BranchCurve, ...]
-    theta: float | None
-    roots: GammaRoots | None
-
-    def curve(self, branch: Branch) -> BranchCurve:
-        return self.curves[BRANCHES.index(Branch(*branch))]
-
-    def compensation_range(self, branch: Branch, within: bool = False) -> tuple[float, float] | None:
-        """(min, max) [rad] of the locked joint on ``branch`` over the sweep (or |γ| ≤ γ_max)."""
-        c = self.curve(branch)
-        return c.joint_range_within if within else c.joint_range
-
-    def to_dict(self, gamma_range: tuple[float, float] | None = None) -> dict[str, Any]:
-        """JSON-ready report in degrees: the compensation ranges per branch (full turn and within
-        ±γ_max) and every root; ``gamma_range`` [rad] (an envelope) marks the roots inside it."""
-        return sweep_report(self, [str(c.branch) for c in self.curves], gamma_range)
-
-
-def sweep_report(sw: Any, names: list[str], gamma_range: tuple[float, float] | None) -> dict[str, Any]:
-    """A sweep's JSON-ready report in degrees, its curves under ``names`` (branches, or the general
-    arm's followed solutions)."""
-    def deg(r: tuple[float, float] | None) -> list[float] | None:
-        return None if r is None else [math.degrees(r[0]), math.degrees(r[1])]
-
-    lo, hi = gamma_range if gamma_range is not None else (-math.inf, math.inf)
-    roots = [] if sw.roots is None else list(sw.roots.roots)
-    return {
-        "joint": sw.joint, "axis": sw.axis, "gamma_max_deg": math.degrees(sw.gamma_max),
-        "locked_angle_deg": None if sw.theta is None else math.degrees(sw.theta),
-        "compensation_range_deg": {n: deg(c.joint_range) for n, c in zip(names, sw.curves)},
-        "compensation_range_within_deg": {n: deg(c.joint_range_within) for n, c in zip(names, sw.curves)},
-        "roots": [{"gamma_deg": math.degrees(r.gamma), "branch": str(r.branch), "q_deg": np.degrees(r.q).tolist(),
-                   "within_limits": bool(r.within_limits), "in_envelope": bool(lo <= r.gamma <= hi)} for r in roots],
-    }
-
-
-def _window_values(v: np.ndarray, win: np.ndarray) -> np.ndarray:
-    """The window's values, re-unwrapped from its own first sample (a piece of curve inside the
-    window must not inherit a 2π offset from the turn before it)."""
-    w = v[win]
-    ok = np.isfinite(w)
-    if not ok.any():
-        return w
-    first = w[ok][0]
-    return w + (np.mod(first + math.pi, 2 * math.pi) - math.pi - first) if np.isfinite(first) else w
-
-
-def _range(v: np.ndarray) -> tuple[float, float] | None:
-    """(min, max) [rad] of an unwrapped curve, shifted by whole turns so that min lies in [−π, π)."""
-    v = v[np.isfinite(v)]
-    if not v.size:
-        return None
-    lo, hi = float(v.min()), float(v.max())
-    k = math.floor((lo + math.pi) / (2 * math.pi))
-    return lo - 2 * math.pi * k, hi - 2 * math.pi * k
-
-
-def sweep_gamma(
-    arm: Arm, T: Any, joint: int, axis: str = "x", *, n: int = 721, gamma_max: float = math.radians(2.0),
-    theta: float | None = None, n_within: int = 401,
-) -> "GammaSweep | GeneralSweep":
-    """Sweep γ over [−180°, 180°] (``n`` samples, both ends included) for the target ``T (4, 4)``.
-
-    ``joint`` is numbered 1..6. ``gamma_max`` [rad] bounds the window of the second compensation
-    range (paper Fig. 6: ±2°), sampled with ``n_within`` more points; ``gamma`` is the sorted union. With ``theta`` (the locked angle,
-    rad) the exact roots are found too (:meth:`robot.locked.LockedArm.solve_gamma`).
-    """
-    T = check_one_pose(T)
-    j = check_joint_number(joint) - 1
-    if axis not in AXES:
-        raise InputError(f"axis: expected one of 'x', 'y', 'z' (the tool's free axis), got {axis!r}")
-    gamma_max = check_scalar(gamma_max, "gamma_max", positive=True)
-    if int(n) < 3 or int(n_within) < 3:
-        raise InputError(f"n: expected at least 3 samples, got n={n}, n_within={n_within}")
-    if not arm.closed_form:  # no IK branches: the solutions followed along γ (planner.sweep_general)
-        from .sweep_general import sweep_general
-
-        th = None if theta is None else arm.lock(j + 1, check_scalar(theta, "theta")).angle
-        return sweep_general(arm, T, j + 1, axis, gamma_max, int(n), int(n_within), th)
-    A = np.ascontiguousarray(arm.kernel_base_inv @ T)
-    # one grid: the full turn (both ends) merged with the fine window, so curves, ranges and plots
-    # all see the window finely; without its repeated end it is a periodic grid for the roots
-    g = np.union1d(np.linspace(-math.pi, math.pi, int(n)), np.linspace(-gamma_max, gamma_max, int(n_within)))
-    qd_p, ok_p = sweep_kernel(arm.kernel_constants, A, AXES[axis], g[:-1])
-    qd, ok = np.concatenate([qd_p, qd_p[:1]]), np.concatenate([ok_p, ok_p[:1]])
-    q = unwrap_branches(qd, ok, arm.model.dh.offset, arm.model.dh.direction)  # (G, 8, 6) user angles
-    win = np.abs(g) <= gamma_max + 1e-15
-    curves = tuple(BranchCurve(br, q[:, b], ok[:, b].copy(), _range(q[:, b, j]), _range(_window_values(q[:, b, j], win)))
-                   for b, br in enumerate(BRANCHES))
-    roots = None
-    if theta is not None:
-        locked = arm.lock(j + 1, check_scalar(theta, "theta"))  # validates θ against the joint's limits
-        roots = roots_on_grid(arm, locked.joint, locked.angle, T, axis, g[:-1], qd_p, ok_p, True, (-math.pi, math.pi))
-    return GammaSweep(g, j + 1, axis, gamma_max, curves, None if theta is None else float(theta), roots)
+__all__ = ["BranchCurve", "GammaSweep", "GeneralSweep", "SolutionCurve", "locked_angle", "sweep_gamma", "sweep_problem",
+           "sweep_report"]
 
 
 def locked_angle(problem: Any) -> float:

@@ -20,8 +20,8 @@ from planner.output import files as io
 from .view_plan import VIEW_NAME
 
 if TYPE_CHECKING:
-    from planner.analysis.sweep import GammaSweep
-    from planner.analysis.sweep_general import GeneralSweep
+    from robot.fault.sweep import GammaSweep
+    from robot.fault.sweep_general import GeneralSweep
     from planner.analysis.workspace import WorkspaceReport
     from planner.stages.result import PlanResult
 
@@ -65,7 +65,7 @@ def plan_plots(r: "PlanResult", od: io.OutputDir) -> list[str]:
     (Figs 5–6; also for an infeasible plan whose locked angle is known). A plan of one sample (the
     arm already at the grasp) has no motion to draw."""
     from planner.analysis.sweep import sweep_problem
-    from planner.analysis.sweep_general import GeneralSweep
+    from robot.fault.sweep_general import GeneralSweep
     from planner.output import plots
 
     p = r.problem
@@ -133,7 +133,7 @@ def zoom(p: Any) -> dict[str, float]:
 def write_sweep(od: io.OutputDir, p: Any, sw: "GammaSweep | GeneralSweep", *, plots: bool = True) -> dict[str, Any]:
     rep = {"problem": p.name, **sw.to_dict(p.envelope.gamma_range)}
     if plots:
-        from planner.analysis.sweep_general import GeneralSweep
+        from robot.fault.sweep_general import GeneralSweep
         from planner.output import plots as pl
 
         if isinstance(sw, GeneralSweep):  # no IK branches: the solutions followed along γ

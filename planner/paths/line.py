@@ -21,9 +21,8 @@ import numpy as np
 from robot import BRANCHES, Arm, Branch
 from robot.core.checks import check_joints, check_one_pose, check_scalar
 from robot.core.errors import InputError
-from robot.fault.gamma import AXES, branch_at, continue_gamma
 from robot.model.branch import on_branch
-from robot.model.spatial import angle_diff, pose_error, rot_axis
+from robot.model.spatial import AXES, angle_diff, pose_error, rot_axis
 
 #: Residual tolerance of every waypoint's γ [rad].
 TOL = 1e-12
@@ -214,8 +213,6 @@ def _line_on_branch(arm: Arm, locked: Any, q_start: np.ndarray, q_ik: np.ndarray
     joints lie within ``jump_threshold`` of the last waypoint's (:func:`_switch`)."""
     b = BRANCHES.index(branch)
     j = locked.index
-    th_dh = arm.kernel_angle(locked.joint, locked.angle)
-    A = np.ascontiguousarray(arm.kernel_base_inv @ W[1:])
     M = len(W)
     gamma = np.full(M, np.nan)
     gamma[0] = 0.0
@@ -225,11 +222,11 @@ def _line_on_branch(arm: Arm, locked: Any, q_start: np.ndarray, q_ik: np.ndarray
     good[0] = True
     k, g0 = 1, 0.0
     while k < M:
-        g, ok = continue_gamma(arm.kernel_constants, A[k - 1:], AXES[axis], b, j, th_dh, g0, gamma_step, gamma_search, TOL)
+        g, ok = locked.continue_gamma(W[k:], b, g0, axis=axis, step=gamma_step, max_step=gamma_search, tol=TOL)
         n = len(ok) if ok.all() else int(np.argmin(ok))
         for i in range(k, k + n):
-            qd, _ = branch_at(arm.kernel_constants, A[i - 1], AXES[axis], b, g[i - k])
-            q[i] = q[i - 1] + angle_diff(arm.kernel_joints(qd), q[i - 1])  # continuous, not wrapped
+            qi, _ = locked.branch_at(W[i], b, g[i - k], axis=axis)
+            q[i] = q[i - 1] + angle_diff(qi, q[i - 1])  # continuous, not wrapped
             q[i, j] = locked.angle
             gamma[i], good[i] = g[i - k], True
         k += n

@@ -54,8 +54,8 @@ from planner.core.symbolic import fk_frames_sx
 from robot import BRANCHES, Arm
 from robot.core.checks import check_joint_number, check_joints, check_scalar
 from robot.core.errors import InputError
-from robot.fault.gamma import AXES, branch_at, continue_gamma
-from robot.model.spatial import angle_diff, pose_error, rot_axis, rotation_angle
+from robot.fault.locked import LockedArm
+from robot.model.spatial import AXES, angle_diff, pose_error, rot_axis, rotation_angle
 
 from .line import TOL, CartesianPath
 
@@ -443,21 +443,20 @@ def _polish(arm: Arm, joint: int, path: CartesianPath, axis: str, tilt: float, q
     base = W[1:-1] @ Ru @ Rv
     R2 = np.swapaxes(base[:, :3, :3], 1, 2) @ arm.fk(q_nlp)[:, :3, :3]
     g_nlp = np.arctan2(R2[:, v, u], R2[:, u, u])
-    A = np.ascontiguousarray(arm.kernel_base_inv @ base)
+    locked = LockedArm(arm, j + 1, theta)  # (not arm.lock: the path's angle was checked where it was made)
     b = BRANCHES.index(path.branch)
-    th_dh = arm.kernel_angle(j + 1, theta)
     q = path.q.copy()
     gamma = np.zeros(M)
     gamma[[0, -1]] = path.gamma[[0, -1]]
     for i in range(N):
-        g, ok = continue_gamma(arm.kernel_constants, A[i:i + 1], k, b, j, th_dh, float(g_nlp[i]), 1e-9, 1e-3, TOL)
+        g, ok = locked.continue_gamma(base[i:i + 1], b, float(g_nlp[i]), axis=axis, step=1e-9, max_step=1e-3, tol=TOL)
         if not ok[0]:
             return f"waypoint {i + 1}: no exact γ on branch {path.branch} near the NLP's {math.degrees(g_nlp[i]):.6f}°"
         if abs(g[0] - g_nlp[i]) > POLISH_TOL:
             return (f"waypoint {i + 1}: the exact γ lies {abs(g[0] - g_nlp[i]):.3g} rad from the NLP's "
                     f"(> {POLISH_TOL:g})")
-        qd, okb = branch_at(arm.kernel_constants, A[i], k, b, float(g[0]))
-        d = angle_diff(arm.kernel_joints(qd), q_nlp[i])
+        qi, okb = locked.branch_at(base[i], b, float(g[0]), axis=axis)
+        d = angle_diff(qi, q_nlp[i])
         if not okb or np.abs(d).max() > BRANCH_TOL:
             return f"waypoint {i + 1}: the NLP left branch {path.branch} (joints differ by {np.abs(d).max():.3g} rad)"
         q[i + 1] = q_nlp[i] + d

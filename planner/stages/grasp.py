@@ -442,11 +442,11 @@ def _same(a: GraspCandidate, b: GraspCandidate) -> bool:
 
 def _infeasible(arm, locked, T0, env: Envelope, headline: str) -> GraspResult:
     """Say why nothing in the envelope works: compensation range against θ, the nearest root outside."""
-    from planner.analysis.sweep import GammaSweep, sweep_gamma
+    from robot.fault.sweep import GammaSweep
 
     th = math.degrees(locked.angle)
     ranges = {}
-    sw = sweep_gamma(arm, T0, locked.joint, env.axis) if arm.closed_form else None  # branches' ranges: closed forms
+    sw = locked.sweep(T0, env.axis, roots=False) if arm.closed_form else None  # branches' ranges: closed forms
     for c in sw.curves if isinstance(sw, GammaSweep) else ():
         if c.joint_range:  # shift each branch's range by whole turns to sit nearest θ
             a, b = (math.degrees(v) for v in c.joint_range)

@@ -17,7 +17,7 @@ cannot be closer). Each measured distance is a lower bound on the true signed di
 within the options' tolerance: spheres and capsules in closed form; a pair with any other shape by
 GJK on the exact support functions when the cores are apart (FCL's own answer for a curved shape is
 off by up to 1e-3 m and would be refined anyway), else by FCL certified as in :mod:`robot.collision`
-(:func:`robot.collision._pair_distance`). :meth:`ArmScene.valid` measures the pairs whose bound is
+(:func:`robot.collision.pair.pair_distance`). :meth:`ArmScene.valid` measures the pairs whose bound is
 below a margin, closest bound first, and stops at the first one closer than the margin.
 """
 
@@ -33,7 +33,7 @@ import numpy as np
 from robot.core.errors import InputError
 
 from .bodies import TOOL_FRAME, ArmBodies
-from .distance import ClearanceOptions, _gjk, _pair_distance, _Solid
+from .pair import ClearanceOptions, Solid, gjk, pair_distance
 from .segments import pair_distances
 from .shapes import Body, Shape
 
@@ -80,7 +80,7 @@ class ArmClearance:
 
 @dataclass
 class _Part:
-    solid: _Solid
+    solid: Solid
     body: str
     index: int  # the arm body index, or -1 for the world
     T: np.ndarray  # pose in its body's frame (arm) or the world (world)
@@ -137,9 +137,9 @@ class ArmScene:
         if dup:
             raise InputError(f"bodies: arm and world body names must be unique, repeated: {dup}")
         self.exclude = frozenset([self.exclude] if isinstance(self.exclude, str) else self.exclude)
-        self._arm = [_Part(_Solid(s, b.name), b.name, i, s.pose, *_bounding(s))
+        self._arm = [_Part(Solid(s, b.name), b.name, i, s.pose, *_bounding(s))
                      for i, b in enumerate(self.bodies.bodies) for s in b.shapes]
-        self._world = [_Part(_Solid(s, b.name), b.name, -1, s.pose, *_bounding(s))
+        self._world = [_Part(Solid(s, b.name), b.name, -1, s.pose, *_bounding(s))
                        for b in self.world for s in b.shapes if not (b.name == "target" and self._excluded(s))]
         self._pairs = self._count_pairs()
         self._parts = self._arm + self._world
@@ -191,9 +191,9 @@ class ArmScene:
                 parts[k].solid.place(T[k])
         return parts[i], parts[j]
 
-    def _core_gjk(self, A: _Solid, B: _Solid) -> Any:
+    def _core_gjk(self, A: Solid, B: Solid) -> Any:
         """GJK on the exact support functions of two placed shapes' cores."""
-        return _gjk(A, B, B.centre() - A.centre() + 1e-300, self.options.tol, self.options.max_iter)
+        return gjk(A, B, B.centre() - A.centre() + 1e-300, self.options.tol, self.options.max_iter)
 
     def _measure(self, T: np.ndarray, i: int, j: int) -> PairPoint:
         a, b = self._place(T, i, j)
@@ -206,7 +206,7 @@ class ArmScene:
                 rr = A.radius + B.radius
                 return PairPoint(a.body, A.name, b.body, B.name, float(g.lower - rr), g.pa + A.radius * g.n,
                                  g.pb - B.radius * g.n, True)
-        d, pa, pb, _, ok = _pair_distance(A, B, self.options)
+        d, pa, pb, _, ok = pair_distance(A, B, self.options)
         return PairPoint(a.body, A.name, b.body, B.name, float(d), pa, pb, bool(ok))
 
     def clearance(self, q: Any) -> ArmClearance:
@@ -251,7 +251,7 @@ class ArmScene:
             return True
         if g.upper - g.lower <= self.options.tol:
             return False
-        return float(_pair_distance(A, B, self.options)[0]) >= margin
+        return float(pair_distance(A, B, self.options)[0]) >= margin
 
 
 def _core_points(s: Shape, T: np.ndarray) -> tuple[np.ndarray, float]:

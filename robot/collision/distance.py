@@ -45,15 +45,13 @@ from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
-import fcl
 import numpy as np
 
-from robot.core.checks import check_scalar, check_transform
+from robot.core.checks import check_transform
 from robot.core.errors import InputError
-from robot.core.jit import njit
 
-from .segments import closest_points
-from .shapes import SHAPE_KINDS, Body, Shape, _check_pose, load_mesh, sample_points
+from .pair import ClearanceOptions, Solid, pair_distance
+from .shapes import SHAPE_KINDS, Body, Shape, check_pose, load_mesh, sample_points
 
 __all__ = [
     "SHAPE_KINDS", "Shape", "Body", "ClearanceOptions", "PairDistance", "Clearance", "ClearanceScene",
@@ -64,26 +62,8 @@ log = logging.getLogger("ftplan.collision")
 
 
 # --------------------------------------------------------------------------------------------
-# Results and options
+# Results (the options, and the distance of one pair of shapes: :mod:`.pair`)
 # --------------------------------------------------------------------------------------------
-
-@dataclass(frozen=True)
-class ClearanceOptions:
-    """``tol`` [m]: a distance is *certified* when proven within ``tol`` of the exact value (FCL's
-    answer is refined by GJK when it is not). ``max_iter``: GJK iteration cap. ``max_axes``: cap on
-    edge–edge cross products tried for a penetration depth (larger hull pairs are not certified)."""
-
-    tol: float = 1e-9
-    max_iter: int = 200
-    max_axes: int = 20_000
-
-    def __post_init__(self) -> None:
-        check_scalar(self.tol, "options.tol", positive=True)
-        if not isinstance(self.max_iter, int) or self.max_iter < 1:
-            raise InputError(f"options.max_iter: expected a positive integer, got {self.max_iter!r}")
-        if not isinstance(self.max_axes, int) or self.max_axes < 0:
-            raise InputError(f"options.max_axes: expected a non-negative integer, got {self.max_axes!r}")
-
 
 @dataclass(frozen=True, eq=False)
 class PairDistance:
@@ -131,385 +111,6 @@ class Clearance:
 
 
 # --------------------------------------------------------------------------------------------
-# Support functions and GJK on the exact shapes
-# --------------------------------------------------------------------------------------------
-
-_I3 = np.eye(3)
-_Z = np.array([[0.0, 0.0, 1.0]])
-_EMPTY = np.zeros((0, 3))
-
-
-def _unit_rows(D: np.ndarray, eps: float = 1e-9) -> np.ndarray:
-    n = np.linalg.norm(D, axis=1)
-    keep = n > eps
-    return D[keep] / n[keep, None]
-
-
-def _unique_dirs(D: np.ndarray) -> np.ndarray:
-    """Unit directions up to sign, deduplicated (any non-zero length counts: tiny facets matter)."""
-    D = _unit_rows(D, eps=1e-300)
-    if len(D) == 0:
-        return D
-    k = np.argmax(np.abs(D), axis=1)
-    D = D * np.sign(D[np.arange(len(D)), k])[:, None]
-    _, idx = np.unique(np.round(D, 9), axis=0, return_index=True)
-    return D[np.sort(idx)]
-
-
-class _Solid:
-    """A shape placed in the world: persistent FCL object, core support function, feature axes.
-
-    Every shape is a *core* (point, segment, box, cylinder or polytope) grown by ``radius``
-    (sphere = point + r, capsule = segment + r, the others r = 0), so h(n) = h_core(n) + r |n|."""
-
-    def __init__(self, shape: Shape, body: str):
-        self.shape, self.body, self.name = shape, body, shape.name
-        k = shape.kind
-        self.kind = k
-        self.radius = shape.radius if k in ("sphere", "capsule") else 0.0
-        self.half = 0.5 * shape.length if k in ("cylinder", "capsule") else 0.0
-        self.e = 0.5 * np.asarray(shape.extents) if k == "box" else np.zeros(3)
-        self.V = np.asarray(shape.vertices) if k == "convex" else np.zeros((0, 3))
-        self.polytope = k != "cylinder"  # core is a point, segment, box or polytope
-        if k == "box":
-            geom = fcl.Box(*(2.0 * self.e))
-            self.faces_l, self.edges_l = _I3, _I3
-        elif k == "sphere":
-            geom = fcl.Sphere(shape.radius)
-            self.faces_l, self.edges_l = _EMPTY, _EMPTY
-        elif k == "cylinder":
-            geom = fcl.Cylinder(shape.radius, shape.length)
-            self.faces_l, self.edges_l = _Z, _Z
-        elif k == "capsule":
-            geom = fcl.Capsule(shape.radius, shape.length)
-            self.faces_l, self.edges_l = _EMPTY, _Z
-        else:
-            F = np.asarray(shape.faces)
-            flat = np.hstack([np.full((len(F), 1), 3, dtype=np.int64), F]).ravel()
-            geom = fcl.Convex(np.ascontiguousarray(self.V, dtype=np.float64), len(F), flat)
-            tri = self.V[F]
-            self.faces_l = _unique_dirs(np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]))
-            edges = np.unique(np.sort(np.concatenate([F[:, [0, 1]], F[:, [1, 2]], F[:, [2, 0]]]), axis=1), axis=0)
-            self.edges_l = _unique_dirs(self.V[edges[:, 1]] - self.V[edges[:, 0]])
-        self.code = {"box": _K_BOX, "sphere": _K_POINT, "cylinder": _K_CYL, "capsule": _K_SEG, "convex": _K_HULL}[k]
-        self.p = (self.e if k == "box" else np.array([shape.radius if k == "cylinder" else 0.0, self.half, 0.0]))
-        self.Vc = np.ascontiguousarray(self.V, dtype=np.float64) if k == "convex" else np.zeros((0, 3))
-        self.geom = geom
-        self.obj = fcl.CollisionObject(geom, fcl.Transform())
-        self.R = np.eye(3)
-        self.t = np.zeros(3)
-        self.place(shape.pose)
-
-    def place(self, T_world_shape: np.ndarray) -> None:
-        self.R = np.ascontiguousarray(T_world_shape[:3, :3], dtype=np.float64)
-        self.t = np.ascontiguousarray(T_world_shape[:3, 3], dtype=np.float64)
-        self.obj.setTransform(fcl.Transform(self.R, self.t))
-
-    # support of the core, world frame: argmax_{x in core} d·x
-    def support(self, d: np.ndarray) -> np.ndarray:
-        return _support_nb(self.code, self.R, self.t, self.p, self.Vc, np.asarray(d, dtype=np.float64))
-
-    # support value of the whole shape for unit world directions N (k, 3)
-    def h(self, N: np.ndarray) -> np.ndarray:
-        L = N @ self.R  # rows: R^T n
-        k = self.kind
-        if k == "sphere":
-            hc = np.zeros(len(N))
-        elif k == "capsule":
-            hc = self.half * np.abs(L[:, 2])
-        elif k == "box":
-            hc = np.abs(L) @ self.e
-        elif k == "cylinder":
-            hc = self.half * np.abs(L[:, 2]) + self.shape.radius * np.hypot(L[:, 0], L[:, 1])
-        else:
-            hc = np.max(L @ self.V.T, axis=1)
-        return N @ self.t + hc + self.radius
-
-    def faces(self) -> np.ndarray:
-        return self.faces_l @ self.R.T
-
-    def edges(self) -> np.ndarray:
-        return self.edges_l @ self.R.T
-
-    def centre(self) -> np.ndarray:
-        return self.t if self.kind != "convex" else self.t + self.R @ self.V.mean(axis=0)
-
-
-def _sep(A: _Solid, B: _Solid, N: np.ndarray) -> np.ndarray:
-    """Separation of B from A along each unit row of N (pointing from A to B): −h_A(n) − h_B(−n)."""
-    return -A.h(N) - B.h(-N)
-
-
-# Kinds of cores for the compiled kernels.
-_K_BOX, _K_POINT, _K_CYL, _K_SEG, _K_HULL = 0, 1, 2, 3, 4
-
-
-@njit
-def _support_nb(kind, R, t, p, V, d):
-    """Support point of a core in the world frame: argmax over the core of d·x. ``p`` = box half
-    extents, or (radius, half length, 0) for a cylinder, (0, half length, 0) for a segment."""
-    dl = R.T @ d
-    x = np.zeros(3)
-    if kind == _K_BOX:
-        for i in range(3):
-            x[i] = p[i] if dl[i] >= 0.0 else -p[i]
-    elif kind == _K_SEG:
-        x[2] = p[1] if dl[2] >= 0.0 else -p[1]
-    elif kind == _K_CYL:
-        rho = math.sqrt(dl[0] * dl[0] + dl[1] * dl[1])
-        if rho > 1e-300:
-            x[0] = p[0] * dl[0] / rho
-            x[1] = p[0] * dl[1] / rho
-        x[2] = p[1] if dl[2] >= 0.0 else -p[1]
-    elif kind == _K_HULL:
-        best, j = -np.inf, 0
-        for i in range(V.shape[0]):
-            v = V[i, 0] * dl[0] + V[i, 1] * dl[1] + V[i, 2] * dl[2]
-            if v > best:
-                best, j = v, i
-        x[:] = V[j]
-    return t + R @ x
-
-
-@njit
-def _affine_min(W, idx, m):
-    """Minimum-norm point of the affine hull of rows ``W[idx[:m]]`` and its barycentric weights;
-    ok = False when the points are affinely dependent (that face is covered by a smaller one)."""
-    lam = np.zeros(m)
-    P0 = W[idx[0]]
-    if m == 1:
-        lam[0] = 1.0
-        return True, P0.copy(), lam
-    Q = np.zeros((m - 1, 3))
-    Rt = np.zeros((m - 1, m - 1))  # d_i = sum_j Rt[i, j] q_j, j <= i
-    for i in range(m - 1):
-        d = W[idx[i + 1]] - P0
-        nd = math.sqrt(d @ d)
-        r = d.copy()
-        for j in range(i):
-            c = r @ Q[j]
-            Rt[i, j] = c
-            r = r - c * Q[j]
-        nr = math.sqrt(r @ r)
-        if nr <= 1e-10 * nd or nd == 0.0:
-            return False, P0.copy(), lam
-        Q[i] = r / nr
-        Rt[i, i] = nr
-    c = np.zeros(m - 1)
-    x = P0.copy()
-    for j in range(m - 1):
-        c[j] = -(P0 @ Q[j])
-        x = x + c[j] * Q[j]
-    mu = np.zeros(m - 1)
-    for j in range(m - 2, -1, -1):  # sum_{i >= j} mu_i Rt[i, j] = c_j
-        acc = c[j]
-        for i in range(j + 1, m - 1):
-            acc -= mu[i] * Rt[i, j]
-        mu[j] = acc / Rt[j, j]
-    lam[0] = 1.0 - mu.sum()
-    lam[1:] = mu
-    return True, x, lam
-
-
-@njit
-def _min_norm_nb(W, k):
-    """Point of minimum norm in the convex hull of rows ``W[:k]`` (k ≤ 4): every face is tried, a
-    face's affine minimiser counts when its weights are ≥ 0, the smallest one wins (the optimum lies
-    inside some face). Returns (x, keep mask, weights over W[:k])."""
-    best_x = W[0].copy()
-    best_n2 = best_x @ best_x
-    best_mask = 1
-    best_lam = np.zeros(k)
-    best_lam[0] = 1.0
-    idx = np.zeros(4, dtype=np.int64)
-    for m in range(1, k + 1):
-        for mask in range(1, 1 << k):
-            cnt = 0
-            for i in range(k):
-                if mask >> i & 1:
-                    idx[cnt] = i
-                    cnt += 1
-            if cnt != m:
-                continue
-            ok, x, lam = _affine_min(W, idx, m)
-            if not ok or lam.min() < -1e-12:
-                continue
-            n2 = x @ x
-            if n2 < best_n2 * (1.0 - 1e-12):
-                best_x, best_n2, best_mask = x, n2, mask
-                best_lam = np.zeros(k)
-                s = 0.0
-                for i in range(m):
-                    s += max(lam[i], 0.0)
-                for i in range(m):
-                    best_lam[idx[i]] = max(lam[i], 0.0) / s
-    return best_x, best_mask, best_lam
-
-
-@njit
-def _gjk_nb(ka, Ra, ta, pa_, Va, kb, Rb, tb, pb_, Vb, n0, tol, max_iter):
-    """GJK distance between two cores, warm-started along ``n0`` (from A to B).
-
-    Returns (separated, lower, upper, n, pa, pb): ``lower`` a certified lower bound on the core
-    distance (the separation along the unit ``n``, from A to B), ``upper = |pa − pb|`` a realised
-    distance between core points ``pa``, ``pb``; separated = False when the cores touch or overlap."""
-    W = np.zeros((4, 3))
-    WA = np.zeros((4, 3))
-    WB = np.zeros((4, 3))
-    WA[0] = _support_nb(ka, Ra, ta, pa_, Va, n0)
-    WB[0] = _support_nb(kb, Rb, tb, pb_, Vb, -n0)
-    W[0] = WA[0] - WB[0]
-    k = 1
-    lam = np.zeros(4)
-    lam[0] = 1.0
-    v = W[0].copy()
-    best_lb = -np.inf
-    best_n = n0.copy()
-    eps = 1e-12
-    for _ in range(max_iter):
-        vn = math.sqrt(v @ v)
-        if vn <= eps:
-            break
-        a = _support_nb(ka, Ra, ta, pa_, Va, -v)
-        b = _support_nb(kb, Rb, tb, pb_, Vb, v)
-        w = a - b
-        lb = (w @ v) / vn
-        if lb > best_lb:
-            best_lb = lb
-            best_n = -v / vn
-        if vn - best_lb <= tol:
-            break
-        dup = False
-        for i in range(k):
-            if np.all(np.abs(W[i] - w) <= 1e-15 * (1.0 + np.abs(w))):
-                dup = True
-        if dup or k == 4:
-            break
-        W[k], WA[k], WB[k] = w, a, b
-        k += 1
-        v, mask, lw = _min_norm_nb(W, k)
-        j = 0
-        for i in range(k):
-            if mask >> i & 1:
-                W[j], WA[j], WB[j], lam[j] = W[i], WA[i], WB[i], lw[i]
-                j += 1
-        k = j
-        if k == 4:  # the origin is inside a tetrahedron of A − B
-            v = np.zeros(3)
-    pa = np.zeros(3)
-    pb = np.zeros(3)
-    for i in range(k):
-        pa += lam[i] * WA[i]
-        pb += lam[i] * WB[i]
-    vn = math.sqrt(v @ v)
-    separated = vn > eps and best_lb > 0.0
-    return separated, max(best_lb, 0.0) if separated else 0.0, vn, best_n, pa, pb
-
-
-@dataclass
-class _Gjk:
-    separated: bool
-    lower: float   # certified lower bound on the core distance (when separated)
-    upper: float   # a realised core distance
-    n: np.ndarray  # unit direction from A to B achieving ``lower``
-    pa: np.ndarray  # core points
-    pb: np.ndarray
-
-
-def _gjk(A: "_Solid", B: "_Solid", n0: np.ndarray, tol: float, max_iter: int) -> _Gjk:
-    out = _gjk_nb(A.code, A.R, A.t, A.p, A.Vc, B.code, B.R, B.t, B.p, B.Vc,
-                  np.ascontiguousarray(n0, dtype=np.float64), float(tol), int(max_iter))
-    return _Gjk(*out)
-
-
-def _perp(D: np.ndarray) -> np.ndarray:
-    """A unit vector orthogonal to every row of D (rows of rank ≤ 2)."""
-    if len(D) == 0:
-        return np.array([1.0, 0.0, 0.0])
-    _, _, vt = np.linalg.svd(np.vstack([D, np.zeros((3 - min(len(D), 2), 3))]))
-    return vt[-1]
-
-
-def _pair_distance(A: _Solid, B: _Solid, opt: ClearanceOptions) -> tuple[float, np.ndarray, np.ndarray, np.ndarray, bool]:
-    """Signed distance of B from A: (distance, point on A, point on B, unit normal A→B, certified)."""
-    tol = opt.tol
-    rr = A.radius + B.radius
-    if A.kind in _ROUND and B.kind in _ROUND:  # closed form (FCL's EPA hangs on nearly concentric ones)
-        return _round_distance(A, B)
-
-    req = fcl.DistanceRequest(enable_nearest_points=True, enable_signed_distance=True)
-    res = fcl.DistanceResult()  # fresh: a reused result keeps its old minimum
-    dd = float(fcl.distance(A.obj, B.obj, req, res))
-    p1, p2 = (np.asarray(p, dtype=np.float64) for p in res.nearest_points)
-    N0 = _unit_rows(np.array([p2 - p1, B.centre() - A.centre(), [1.0, 0.0, 0.0]]))[:2]
-    N = np.vstack([N0, -N0])
-    s = _sep(A, B, N)
-    i = int(np.argmax(s))
-    best, best_n = float(s[i]), N[i]
-    upper = max(dd, math.sqrt(float((p2 - p1) @ (p2 - p1))))
-    if dd >= 0.0 and upper - best <= tol:  # FCL's answer, certified by the support functions
-        return best, p1, p2, best_n, True
-    log.debug("fcl %s/%s vs %s/%s: fcl %.12g, certified lower bound %.12g; refining", A.body, A.name, B.body, B.name, dd, best)
-
-    g = _gjk(A, B, best_n, tol, opt.max_iter)
-    if g.separated:  # the cores are apart: GJK's nearest points, the best certified lower bound
-        if g.lower - rr >= best:
-            best, best_n = g.lower - rr, g.n
-        pa, pb = g.pa + A.radius * g.n, g.pb - B.radius * g.n
-        return best, pa, pb, best_n, (g.upper - rr) - best <= tol
-
-    # The cores touch or overlap.
-    if A.kind in ("sphere", "capsule") and B.kind in ("sphere", "capsule"):
-        # point/segment cores: their Minkowski difference is flat, so the core distance is 0 exactly
-        n = _perp(np.vstack([A.edges(), B.edges()]))
-        if float(_sep(A, B, -n[None])[0]) > float(_sep(A, B, n[None])[0]):
-            n = -n
-        return -rr, g.pa + A.radius * n, g.pb - B.radius * n, n, True
-    # Depth = min over directions of the overlap; for polytope cores the optimum is a face normal
-    # of A − B: a face normal of A or B or a cross product of an edge of A and an edge of B.
-    ea, eb = A.edges(), B.edges()
-    crosses = len(ea) * len(eb) <= opt.max_axes
-    parts = [A.faces(), B.faces(), _I3, A.R.T, B.R.T, N0, g.n[None], _radial(A, B), -_radial(B, A)]
-    if crosses and len(ea) and len(eb):
-        ca, cb = ea[:, None, :], eb[None, :, :]
-        parts.append((ca[..., [1, 2, 0]] * cb[..., [2, 0, 1]] - ca[..., [2, 0, 1]] * cb[..., [1, 2, 0]]).reshape(-1, 3))
-    N = _unit_rows(np.vstack(parts))
-    N = np.vstack([N, -N])
-    s = _sep(A, B, N)
-    i = int(np.argmax(s))
-    if s[i] >= best:
-        best, best_n = float(s[i]), N[i]
-    pa = A.support(best_n) + A.radius * best_n
-    pb = B.support(-best_n) - B.radius * best_n
-    # a point inside a cylinder is deepest along the axis or radially: those two are complete
-    point_cyl = {A.kind, B.kind} == {"sphere", "cylinder"}
-    return best, pa, pb, best_n, bool(A.polytope and B.polytope and crosses or point_cyl)
-
-
-_ROUND = ("sphere", "capsule")
-
-
-def _round_distance(A: _Solid, B: _Solid) -> tuple[float, np.ndarray, np.ndarray, np.ndarray, bool]:
-    """Spheres and capsules: their cores' (points', segments') distance less the radii, exactly."""
-    ends = lambda S: (S.t - S.half * S.R[:, 2], S.t + S.half * S.R[:, 2])
-    d, ca, cb = closest_points(*ends(A), *ends(B))
-    if d > 0.0:
-        n = (cb - ca) / d
-    else:  # the cores meet: any direction orthogonal to both cores is a deepest one
-        n = _perp(np.vstack([A.edges(), B.edges()]))
-    return d - A.radius - B.radius, ca + A.radius * n, cb - B.radius * n, n, True
-
-
-def _radial(A: _Solid, B: _Solid) -> np.ndarray:
-    """For a cylinder A: the direction from its axis towards B's centre, else nothing (0, 3)."""
-    if A.kind != "cylinder":
-        return _EMPTY
-    c = B.centre() - A.t
-    z = A.R[:, 2]
-    return (c - (c @ z) * z)[None]
-
-
-# --------------------------------------------------------------------------------------------
 # The scene
 # --------------------------------------------------------------------------------------------
 
@@ -544,9 +145,9 @@ class ClearanceScene:
             raise InputError(f"bodies: names must be unique (gripper, target, obstacles), repeated: {dup}")
         if not isinstance(self.options, ClearanceOptions):
             raise InputError(f"options: expected ClearanceOptions, got {type(self.options).__name__}")
-        self._gripper = [_Solid(s, self.gripper.name) for s in self.gripper.shapes]
+        self._gripper = [Solid(s, self.gripper.name) for s in self.gripper.shapes]
         self._T_tool_shape = [s.pose for s in self.gripper.shapes]
-        self._world = [(b.name, [_Solid(s, b.name) for s in b.shapes]) for b in (self.target, *self.obstacles)]
+        self._world = [(b.name, [Solid(s, b.name) for s in b.shapes]) for b in (self.target, *self.obstacles)]
         self.exclude = self._check_exclude(self.exclude or ())
 
     def _check_exclude(self, exclude: Iterable[str] | None) -> frozenset[str]:
@@ -575,7 +176,7 @@ class ClearanceScene:
     def clearance(self, T_world_tool: Any, *, exclude: Iterable[str] | None = None) -> Clearance:
         """Signed clearance [m] of the gripper placed at ``T_world_tool (4, 4)``. ``exclude``
         overrides the scene's excluded target shapes for this query."""
-        T = _check_pose(T_world_tool, "T_world_tool")
+        T = check_pose(T_world_tool, "T_world_tool")
         return self._query(T, self._check_exclude(exclude))
 
     def clearances(self, T_world_tool: Any, *, exclude: Iterable[str] | None = None) -> np.ndarray:
@@ -597,7 +198,7 @@ class ClearanceScene:
                 if self._excluded(body, other.shape, exclude):
                     continue
                 for g in self._gripper:
-                    d, pg, po, n, ok = _pair_distance(g, other, self.options)
+                    d, pg, po, n, ok = pair_distance(g, other, self.options)
                     pairs.append(PairDistance(g.name, body, other.name, d, pg, po, n, ok))
                     by_body[body] = min(by_body[body], d)
         closest = min(pairs, key=lambda p: p.distance) if pairs else None

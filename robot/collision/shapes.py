@@ -40,7 +40,7 @@ MESH_SUFFIXES = (".stl", ".obj", ".ply")
 # Shapes and bodies
 # --------------------------------------------------------------------------------------------
 
-def _check_pose(pose: Any, name: str) -> np.ndarray:
+def check_pose(pose: Any, name: str) -> np.ndarray:
     if pose is None:
         return np.eye(4)
     T = check_transform(pose, name)
@@ -81,7 +81,7 @@ class Shape:
         if self.kind not in SHAPE_KINDS:
             raise InputError(f"{name}.kind: expected one of {', '.join(SHAPE_KINDS)}, got {self.kind!r}")
         set_ = lambda k, v: object.__setattr__(self, k, v)
-        set_("pose", _check_pose(self.pose, f"{name}.pose"))
+        set_("pose", check_pose(self.pose, f"{name}.pose"))
         if self.kind == "box":
             e = check_array(self.extents, f"{name}.extents", (3,), allow_batch=False)
             if np.any(e <= 0):
@@ -324,7 +324,7 @@ class Body:
 
     def transformed(self, T: Any, name: str | None = None) -> "Body":
         """This body moved by ``T (4, 4)``: every shape pose becomes ``T @ pose``."""
-        T = _check_pose(T, "T")
+        T = check_pose(T, "T")
         return Body(name or self.name, tuple(_replace_pose(s, T @ s.pose) for s in self.shapes))
 
 

@@ -1,6 +1,7 @@
-"""The arm with a locked joint: :class:`LockedArm` (exact locked IK, every γ root, closest poses),
-the γ roots by sweep and exact refinement (:mod:`.gamma`) and, for arms with no closed form, the
-virtual-joint 6R chain (:mod:`.virtual`).
+"""The arm with a locked joint: :class:`LockedArm` (exact locked IK, every γ root, closest poses, the
+γ sweep), the γ roots by sweep and exact refinement (:mod:`.gamma`, its compiled kernels in
+:mod:`.gamma_kernels`), the γ sweep of the paper's Figs 5–8 (:mod:`.sweep`; :mod:`.sweep_general`
+for arms with no closed form) and, for those arms, the virtual-joint 6R chain (:mod:`.virtual`).
 
 Names are handed on lazily: importing this package imports none of its modules.
 """
@@ -12,13 +13,21 @@ from robot.core.faces import lazy_face
 if TYPE_CHECKING:
     from .gamma import GammaRoot, GammaRoots
     from .locked import EXACT_TOL, LockedArm
+    from .sweep import BranchCurve, GammaSweep, sweep_gamma
+    from .sweep_general import GeneralSweep, SolutionCurve
     from .virtual import VirtualChain
 
-__all__ = ['EXACT_TOL', 'GammaRoot', 'GammaRoots', 'LockedArm', 'VirtualChain']
+__all__ = ['BranchCurve', 'EXACT_TOL', 'GammaRoot', 'GammaRoots', 'GammaSweep', 'GeneralSweep', 'LockedArm', 'SolutionCurve',
+           'VirtualChain', 'sweep_gamma']
 __getattr__, __dir__ = lazy_face(__name__, {
     "LockedArm": ".locked",
     "EXACT_TOL": ".locked",
     "GammaRoot": ".gamma",
     "GammaRoots": ".gamma",
     "VirtualChain": ".virtual",
+    "GammaSweep": ".sweep",
+    "BranchCurve": ".sweep",
+    "sweep_gamma": ".sweep",
+    "GeneralSweep": ".sweep_general",
+    "SolutionCurve": ".sweep_general",
 })

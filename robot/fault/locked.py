@@ -26,14 +26,19 @@ from robot.core.errors import InputError
 from robot.ik.locked import locked_many, locked_pose
 from robot.ik.numeric import DEFAULT_LM, LMOptions, least_squares
 from robot.ik.solutions import NO_ROWS, IKSolutions, assemble, to_limits
-from robot.model.branch import Branch
+from robot.model.branch import BRANCHES, Branch
 from robot.model.kinematics import EXACT_TOL
 from robot.model.spatial import distinct_rows, pose_error
 
 from .gamma import AXES, GammaRoots, solve_gamma
+from .gamma_kernels import branch_at, continue_gamma
+from .sweep import sweep_gamma
 
 if TYPE_CHECKING:
     from robot.arm import Arm
+
+    from .sweep import GammaSweep
+    from .sweep_general import GeneralSweep
 
     from .virtual import VirtualChain
 
@@ -242,6 +247,37 @@ class LockedArm:
         return solve_gamma(self.arm, self.joint, self.angle, T, axis, gamma_range=(lo, hi), grid=int(grid),
                            tol=check_tolerance(tol))
 
+    def sweep(self, T: Any, axis: str = "x", *, roots: bool = True, n: int = 721, gamma_max: float = math.radians(2.0),
+              n_within: int = 401) -> "GammaSweep | GeneralSweep":
+        """The γ sweep of the target ``T (4, 4)`` about the tool's ``axis`` (paper Figs 5–8): every branch's
+        joints over the full turn (``n`` samples) and finely within ±``gamma_max`` [rad] (``n_within``), the
+        locked joint's compensation ranges and, with ``roots``, every exact root at the locked angle
+        (:func:`.sweep.sweep_gamma`). Arms with no closed form: their solutions followed along γ."""
+        return sweep_gamma(self.arm, T, self.joint, axis, n=n, gamma_max=gamma_max, n_within=n_within,
+                           theta=self.angle if roots else None)
+
+    def continue_gamma(self, W: np.ndarray, branch: Branch | int, gamma0: float, *, axis: str = "x", step: float,
+                       max_step: float, tol: float) -> tuple[np.ndarray, np.ndarray]:
+        """One closed-form branch's root γ followed along the poses ``W (M, 4, 4)``, from ``gamma0`` [rad] (a
+        root of the pose before ``W[0]``): at each pose the root nearest the last, bracketed on ±``step``,
+        doubling up to ``max_step`` [rad], refined to ``tol`` (:func:`.gamma_kernels.continue_gamma`).
+
+        ``branch`` is a :class:`Branch` or its index in :data:`BRANCHES`. Returns ``(gamma (M,) [rad], ok (M,))``;
+        after the first pose with no root the rest stay NaN / False. Arms of the closed-form family only.
+        """
+        arm = self.arm
+        A = np.ascontiguousarray(arm.kernel_base_inv @ W)
+        return continue_gamma(arm.kernel_constants, A, AXES[axis], _branch_index(branch), self.index,
+                              arm.kernel_angle(self.joint, self.angle), gamma0, step, max_step, tol)
+
+    def branch_at(self, W: np.ndarray, branch: Branch | int, gamma: float, *, axis: str = "x") -> tuple[np.ndarray, bool]:
+        """The 6-DOF IK branch ``branch`` of ``W · R_axis(gamma)`` (``W (4, 4)``, γ [rad]): joints ``(6,)`` [rad],
+        not wrapped and the locked joint where the branch puts it, and whether the branch exists there."""
+        arm = self.arm
+        qd, ok = branch_at(arm.kernel_constants, np.ascontiguousarray(arm.kernel_base_inv @ W), AXES[axis],
+                           _branch_index(branch), gamma)
+        return arm.kernel_joints(qd), bool(ok)
+
     # ------------------------------------------------------------------ helpers
     def _refine(self, T: np.ndarray, seeds: np.ndarray, options: LMOptions) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Damped least squares over the free joints from every candidate (and the limits' centre).
@@ -282,6 +318,11 @@ def _gamma_range(gamma_range: Any) -> tuple[float, float]:
     if not (np.isfinite(lo) and np.isfinite(hi) and lo < hi and hi - lo <= 2 * math.pi + 1e-12):
         raise InputError(f"gamma_range: expected lo < hi spanning at most 2π rad, got {echo(gamma_range)}")
     return lo, hi
+
+
+def _branch_index(branch: Branch | int) -> int:
+    """The index in :data:`BRANCHES` of a branch given as a :class:`Branch` or an index."""
+    return int(branch) if isinstance(branch, (int, np.integer)) else BRANCHES.index(Branch(*branch))
 
 
 def _distinct(q: np.ndarray, exact: np.ndarray, tol: float = 1e-9) -> list[int]:

@@ -21,7 +21,7 @@ from robot.model.spatial import angle_diff
 from ._common import BRANCH_COLORS, MINUS, is_full
 
 if TYPE_CHECKING:
-    from planner.analysis.sweep import BranchCurve, GammaSweep
+    from robot.fault.sweep import BranchCurve, GammaSweep
     from robot.fault.gamma import GammaRoot
 
 #: A range at least this wide [°] is every angle.

@@ -16,7 +16,7 @@ from robot.core.errors import InputError
 from ._common import MINUS
 
 if TYPE_CHECKING:
-    from planner.analysis.sweep import GammaSweep
+    from robot.fault.sweep import GammaSweep
     from robot import Arm, Branch
     from robot.model.workspace import Workspace
 
@@ -32,7 +32,7 @@ def finite(v: Any, name: str) -> float:
 
 
 def check_sweep(sweep: Any) -> GammaSweep:
-    from planner.analysis.sweep import GammaSweep
+    from robot.fault.sweep import GammaSweep
 
     if not isinstance(sweep, GammaSweep):
         raise InputError(f"sweep: expected a planner.sweep.GammaSweep (from sweep_gamma), got {type(sweep).__name__}")

@@ -46,7 +46,7 @@ if TYPE_CHECKING:
     from matplotlib.axes import Axes
     from matplotlib.figure import Figure
 
-    from planner.analysis.sweep import GammaSweep
+    from robot.fault.sweep import GammaSweep
 
 _MAX_LABELS = 6  # root labels per panel
 _MARGIN = 0.04  # of a zoom window's width, left and right of it: roots on its edges stay whole

@@ -1,4 +1,4 @@
-"""The γ sweep of an arm with no closed form (:mod:`planner.sweep_general`): its solutions followed
+"""The γ sweep of an arm with no closed form (:mod:`robot.fault.sweep_general`): its solutions followed
 along γ as curves, the locked angle, the exact roots, the chosen one."""
 
 from __future__ import annotations
@@ -14,7 +14,7 @@ from ._common import DEG, FIGSIZE, JOINT_COLORS, MINUS, lay_out, new_figure, sav
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
-    from planner.analysis.sweep_general import GeneralSweep
+    from robot.fault.sweep_general import GeneralSweep
 
 _CURVE_COLORS = ("#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b", "#e377c2", "#17becf",
                  "#7f7f7f", "#bcbd22", "#aec7e8", "#ff9896", "#98df8a", "#c5b0d5", "#ffbb78", "#c49c94")

@@ -1,12 +1,12 @@
 """The γ sweep of an arm with no closed form: its IK solutions followed along γ as curves.
 
-A closed-form arm's sweep draws its 8 IK branches (:mod:`planner.sweep`). An arm solved by the
+A closed-form arm's sweep draws its 8 IK branches (:mod:`.sweep`). An arm solved by the
 general 6R solver has no branches: at each γ of the grid it has some number of solutions (up to 16).
 They are linked from one γ to the next by their joints — each solution continues the curve whose
 previous joints lie nearest (at most :data:`LINK` rad away, every joint) — so every curve is one
 continuous piece of a solution set; a curve ends where its solution stops existing, and a solution
 that continues none starts a new one. The roots are the exact ones of
-:meth:`robot.locked.LockedArm.solve_gamma` (the virtual-joint chain), not read off the curves.
+:meth:`robot.fault.locked.LockedArm.solve_gamma` (the virtual-joint chain), not read off the curves.
 """
 
 from __future__ import annotations
@@ -19,9 +19,14 @@ import numpy as np
 
 from robot.model.spatial import angle_diff, rot_axis
 
+from .sweep_report import sweep_report
+
 if TYPE_CHECKING:
-    from robot import Arm
-    from robot.fault.gamma import GammaRoots
+    from robot.arm import Arm
+
+    from .gamma import GammaRoots
+
+__all__ = ["LINK", "SolutionCurve", "GeneralSweep", "sweep_general"]
 
 #: The most any joint may move between two grid points for a solution to continue a curve [rad].
 LINK = 0.35
@@ -55,8 +60,6 @@ class GeneralSweep:
 
     def to_dict(self, gamma_range: tuple[float, float] | None = None) -> dict[str, Any]:
         """JSON-ready report in degrees, keyed like the closed forms' (curves in place of branches)."""
-        from .sweep import sweep_report
-
         rep = sweep_report(self, [c.label for c in self.curves], gamma_range)
         return {**rep, "ik": "general (no IK branches: solutions followed along γ as curves)"}
 
