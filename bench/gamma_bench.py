@@ -6,7 +6,7 @@ seeded random targets spread over all six locked joints: T = FK(q0) with q0 unif
 to [-pi, pi)), so some targets are reachable at some γ and some are not:
 
 1. Time per target of ``arm.lock(j, theta).solve_gamma(T)`` (every root) and of
-   ``planner.sweep.sweep_gamma(arm, T, j, theta=theta)`` (the figure sweeps + every root): median
+   ``robot.fault.sweep.sweep_gamma(arm, T, j, theta=theta)`` (the figure sweeps + every root): median
    and p90 [ms] over every timed call (``LockedArm`` built inside the timing: theta differs per
    target).
 2. Completeness against a dense sweep of 72 000 γ (0.005° steps over the full turn, the compiled
@@ -52,12 +52,13 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))  # bench/: the shared helpers of ik_bench
 from ik_bench import Row, fraction, print_table, rng_for, timed
 
-from planner.analysis.sweep import sweep_gamma
+from robot.fault.sweep import sweep_gamma
 
 _SWEEP_DEFAULTS = sweep_gamma.__kwdefaults__ or {}
 SWEEP_SAMPLES = f"{_SWEEP_DEFAULTS.get('n')} + {_SWEEP_DEFAULTS.get('n_within')}"
 from robot import BRANCHES, Arm  # noqa: E402
-from robot.fault.gamma import AXES, GammaRoot, sweep_kernel  # noqa: E402
+from robot.fault.gamma import AXES, GammaRoot  # noqa: E402
+from robot.fault.gamma_kernels import sweep_kernel  # noqa: E402
 from robot.model.spatial import pose_error, rot_axis  # noqa: E402
 
 AXIS = "x"

@@ -239,7 +239,7 @@ def test_general_arm_locked_ik_and_gamma_roots(joint):
         assert dp <= 1e-9 and dr <= 1e-9
     # none missed: every crossing of θ by an IK solution followed along a 0.5° γ scan (the general
     # sweep's curves, made by the 6-DOF solver, not the virtual chain) has a root in its interval
-    from planner.analysis.sweep import sweep_gamma
+    from robot.fault.sweep import sweep_gamma
 
     sw = sweep_gamma(arm, arm.fk(q), joint, n=721, n_within=3)
     crossings = 0
@@ -357,7 +357,7 @@ def test_opw_close_pair_of_roots_by_a_branch_end():
 
 
 def test_general_arm_sweep_follows_the_solutions_and_its_roots_lie_on_them():
-    from planner.analysis.sweep import sweep_gamma
+    from robot.fault.sweep import sweep_gamma
 
     rows = [(0, 90 * D, 0), (0.4318, 0, 0), (0.0203, -90 * D, 0.15005), (0.03, 90 * D, 0.4318), (0, -90 * D, 0.02), (0, 0, 0.1)]
     arm = Arm.from_dh(rows)

@@ -7,9 +7,10 @@ import math
 import numpy as np
 import pytest
 
-from planner.analysis.sweep import sweep_gamma
 from robot import BRANCHES, PAPER_BRANCH, InputError
-from robot.fault.gamma import AXES, sweep_kernel
+from robot.fault.gamma import AXES
+from robot.fault.gamma_kernels import sweep_kernel
+from robot.fault.sweep import sweep_gamma
 from robot.model.spatial import pose_error, rot_axis, rot_x
 
 from .conftest import DEG, angdiff, repro

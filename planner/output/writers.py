@@ -20,10 +20,10 @@ from planner.output import files as io
 from .view_plan import VIEW_NAME
 
 if TYPE_CHECKING:
-    from robot.fault.sweep import GammaSweep
-    from robot.fault.sweep_general import GeneralSweep
     from planner.analysis.workspace import WorkspaceReport
     from planner.stages.result import PlanResult
+    from robot.fault.sweep import GammaSweep
+    from robot.fault.sweep_general import GeneralSweep
 
 PLOTS = ("tool_path.png", "joint_motion.png", "gamma_sweep.png")
 PLAN_FILES = (io.JSON_NAME, io.CSV_NAME, io.ROS_NAME, *PLOTS, VIEW_NAME)
@@ -65,8 +65,8 @@ def plan_plots(r: "PlanResult", od: io.OutputDir) -> list[str]:
     (Figs 5–6; also for an infeasible plan whose locked angle is known). A plan of one sample (the
     arm already at the grasp) has no motion to draw."""
     from planner.analysis.sweep import sweep_problem
-    from robot.fault.sweep_general import GeneralSweep
     from planner.output import plots
+    from robot.fault.sweep_general import GeneralSweep
 
     p = r.problem
     out: list[str] = []
@@ -133,8 +133,8 @@ def zoom(p: Any) -> dict[str, float]:
 def write_sweep(od: io.OutputDir, p: Any, sw: "GammaSweep | GeneralSweep", *, plots: bool = True) -> dict[str, Any]:
     rep = {"problem": p.name, **sw.to_dict(p.envelope.gamma_range)}
     if plots:
-        from robot.fault.sweep_general import GeneralSweep
         from planner.output import plots as pl
+        from robot.fault.sweep_general import GeneralSweep
 
         if isinstance(sw, GeneralSweep):  # no IK branches: the solutions followed along γ
             pl.plot_general_sweep(sw, od.file("sweep_locked_joint.png"), target=p.name)

@@ -39,7 +39,6 @@ if TYPE_CHECKING:
 
     from .sweep import GammaSweep
     from .sweep_general import GeneralSweep
-
     from .virtual import VirtualChain
 
 __all__ = ["EXACT_TOL", "Closest", "LockedIKResult", "LockedIKBatch", "LockedArm"]

@@ -21,8 +21,8 @@ from robot.model.spatial import angle_diff
 from ._common import BRANCH_COLORS, MINUS, is_full
 
 if TYPE_CHECKING:
-    from robot.fault.sweep import BranchCurve, GammaSweep
     from robot.fault.gamma import GammaRoot
+    from robot.fault.sweep import BranchCurve, GammaSweep
 
 #: A range at least this wide [°] is every angle.
 FULL_CIRCLE = 360.0 - 1e-6

@@ -16,8 +16,8 @@ from robot.core.errors import InputError
 from ._common import MINUS
 
 if TYPE_CHECKING:
-    from robot.fault.sweep import GammaSweep
     from robot import Arm, Branch
+    from robot.fault.sweep import GammaSweep
     from robot.model.workspace import Workspace
 
 #: A γ window: "full", "zoom", a half-width [rad], (lo, hi) [rad], or None (the figure's default).
