@@ -2,7 +2,7 @@
 
 Checked against planted solutions (random arms and poses, industrial arms, the paper arm's
 "virtual" chains: five healthy joints plus a rotation about the tool x axis), against an independent
-dense search (many-start damped least squares, :func:`numeric_all_solutions`), and on an arm and pose
+dense search (many-start Gauss–Newton on another residual, :func:`numeric_all_solutions`), and on an arm and pose
 with 16 real solutions. Every returned row is re-checked here by FK of the original DH table."""
 
 from __future__ import annotations
@@ -17,7 +17,7 @@ from robot.core.errors import InputError
 from robot.ik.general import GeneralSolver, general_ik
 from robot.ik.general_eqs import FIT_TOL, dh_link, formulations, right_misfit
 from robot.model.axes import dh_from_lines
-from robot.model.dh import chain_frames, chain_jacobian, chain_tool, link_transforms
+from robot.model.dh import chain_frames, chain_jacobian, chain_tool
 from robot.model.spatial import pose_error, rot_x
 
 DEG = math.pi / 180.0
@@ -106,26 +106,26 @@ def check_result(dh: np.ndarray, T: np.ndarray, r, tol: float = 1e-9) -> None:
             assert np.abs(wrapped(r.theta[i] - r.theta[j])).max() > 1e-7
 
 
-def _lm_error(P: np.ndarray, th: np.ndarray, T: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    A = link_transforms(P, th)
-    F = np.empty((len(th), 7, 4, 4))
-    F[:, 0] = np.eye(4)
-    for i in range(6):
-        F[:, i + 1] = F[:, i] @ A[:, i]
+def _gn_residual(P: np.ndarray, th: np.ndarray, T: np.ndarray, jacobian: bool = True) -> tuple[np.ndarray, np.ndarray]:
+    """The 12 entries ``[p − p_T; vec(R − R_T)]`` of the pose residual of ``θ (n, 6)`` (a residual the
+    solver does not use: no rotation vector) and, if asked, their Jacobian ``(n, 12, 6)``: turning joint
+    i moves p by z_i × (p − o_i) and R by [z_i]× R (frames from robot.model.dh, not the solver's chain)."""
+    F = chain_frames(P, np.eye(4), np.ascontiguousarray(th))
     p, R = F[:, 6, :3, 3], F[:, 6, :3, :3]
-    Rr = T[:3, :3] @ np.swapaxes(R, 1, 2)
-    v = 0.5 * np.stack([Rr[:, 2, 1] - Rr[:, 1, 2], Rr[:, 0, 2] - Rr[:, 2, 0], Rr[:, 1, 0] - Rr[:, 0, 1]], axis=-1)
-    s = np.linalg.norm(v, axis=1)
-    ang = np.arctan2(s, 0.5 * (np.trace(Rr, axis1=1, axis2=2) - 1.0))
-    e = np.concatenate([T[:3, 3] - p, v * np.where(s > 1e-300, ang / np.maximum(s, 1e-300), 1.0)[:, None]], axis=1)
+    r = np.concatenate([p - T[:3, 3], (R - T[:3, :3]).reshape(-1, 9)], axis=1)
+    if not jacobian:
+        return r, np.zeros(0)
     z, o = F[:, :6, :3, 2], F[:, :6, :3, 3]
-    J = np.concatenate([np.cross(z, p[:, None] - o), z], axis=2).transpose(0, 2, 1)
-    return e, J
+    dp = np.cross(z, p[:, None, :] - o)  # (n, 6, 3)
+    dR = np.cross(z[:, :, None, :], R.transpose(0, 2, 1)[:, None, :, :]).transpose(0, 1, 3, 2)  # [z]× R, column by column
+    return r, np.concatenate([dp, dR.reshape(len(th), 6, 9)], axis=2).transpose(0, 2, 1)
 
 
 def numeric_all_solutions(dh, T, n_starts=2000, seed=0) -> np.ndarray:
-    """Independent dense check: accept/reject Levenberg–Marquardt from ``n_starts`` uniform random joint
-    vectors (normalized arm), converged rows (residual < 1e-10) wrapped and deduplicated at 1e-6 rad."""
+    """Independent dense check: Gauss–Newton with a backtracking line search on the 12-entry pose residual
+    (:func:`_gn_residual`; not the solver's damped least squares on its rotation vector) from ``n_starts``
+    uniform random joint vectors (normalized arm); rows solving within 1e-10 (:func:`residuals`) wrapped and
+    deduplicated at 1e-6 rad."""
     dh = np.asarray(dh, dtype=np.float64)
     L = scale(dh) or 1.0
     P = packed(dh)
@@ -133,22 +133,33 @@ def numeric_all_solutions(dh, T, n_starts=2000, seed=0) -> np.ndarray:
     Tn = np.array(T, dtype=np.float64)
     Tn[:3, 3] /= L
     th = np.random.default_rng(seed).uniform(-np.pi, np.pi, (n_starts, 6))
-    lam = np.full(n_starts, 1e-2)
-    e, J = _lm_error(P, th, Tn)
-    cost = np.einsum("ki,ki->k", e, e)
+    r, J = _gn_residual(P, th, Tn)
+    cost = np.einsum("ki,ki->k", r, r)
+    active = np.arange(n_starts)  # rows neither solved nor stuck
     for _ in range(150):
-        H = np.einsum("kij,kil->kjl", J, J) + lam[:, None, None] * np.eye(6)
-        trial = th + np.linalg.solve(H, np.einsum("kij,ki->kj", J, e)[..., None])[..., 0]
-        e2, J2 = _lm_error(P, trial, Tn)
-        c2 = np.einsum("ki,ki->k", e2, e2)
-        acc = c2 < cost
-        th[acc], e[acc], J[acc], cost[acc] = trial[acc], e2[acc], J2[acc], c2[acc]
-        lam = np.where(acc, np.maximum(lam / 5.0, 1e-15), np.minimum(lam * 4.0, 1e6))
-        if np.all((cost < 1e-26) | (lam >= 1e6)):
+        step = -(np.linalg.pinv(J) @ r[..., None])[..., 0]
+        step *= np.minimum(1.0, 1.0 / np.maximum(np.abs(step).max(axis=1), 1e-300))[:, None]  # at most 1 rad a joint
+        todo = np.ones(len(active), bool)
+        for alpha in 0.5 ** np.arange(12):  # halve the step until the residual falls
+            k = np.flatnonzero(todo)
+            rt, _ = _gn_residual(P, th[active[k]] + alpha * step[k], Tn, jacobian=False)
+            down = np.einsum("ki,ki->k", rt, rt) < cost[active[k]]
+            th[active[k[down]]] += alpha * step[k[down]]
+            todo[k[down]] = False
+            if not todo.any():
+                break
+        active = active[~todo]  # a row whose residual no step lowers is done (solved or stuck)
+        if not len(active):
             break
-    res = np.maximum(np.linalg.norm(e[:, :3], axis=1), np.linalg.norm(e[:, 3:], axis=1))
+        r, J = _gn_residual(P, th[active], Tn)
+        before, cost[active] = cost[active], np.einsum("ki,ki->k", r, r)
+        # solved, or creeping into a local minimum (a solution's basin converges quadratically)
+        keep = (cost[active] > 1e-26) & ((cost[active] < 0.999 * before) | (cost[active] < 1e-12))
+        active, r, J = active[keep], r[keep], J[keep]
+        if not len(active):
+            break
     out: list[np.ndarray] = []
-    for q in wrapped(th[res < 1e-10]):
+    for q in wrapped(th[residuals(dh, th, T) < 1e-10]):
         if all(np.abs(wrapped(q - k)).max() > 1e-6 for k in out):
             out.append(q)
     return np.array(out).reshape(-1, 6)

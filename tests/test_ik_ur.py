@@ -6,13 +6,12 @@ FK here is a plain numpy DH product written for these tests (independent of the 
 from __future__ import annotations
 
 import math
-import time
 
 import numpy as np
 import pytest
 
 from robot.ik.kernels import PARALLEL_MIN
-from robot.ik.ur import A2, A3, D1, D4, D5, D6, REACH_TOL, UR_P_SIZE, _ur_flange, ur_ik, ur_ik_many, ur_params
+from robot.ik.ur import A2, A3, D1, D4, D5, D6, REACH_TOL, UR_P_SIZE, ur_ik, ur_ik_many, ur_params
 
 ALPHA = np.array([0.5 * math.pi, 0.0, 0.0, 0.5 * math.pi, -0.5 * math.pi, 0.0])
 #: (d1, a2, a3, d4, d5, d6) [m], the makers' published DH tables.
@@ -394,26 +393,3 @@ def test_batch_equals_single_bit_for_bit():
         for i in list(range(60)) + list(rng.integers(60, len(batch), 100)):
             q, ok, s = ur_ik(P, batch[i])
             assert np.array_equal(q, qb[i]) and np.array_equal(ok, okb[i]) and np.array_equal(s, sb[i]), i
-
-
-def test_timing():
-    P = params(ARMS["UR5"])
-    T = fk(P, random_q(np.random.default_rng(10), 100_000))
-    ur_ik(P, T[0])
-    ur_ik_many(P, T[:PARALLEL_MIN])
-    q, ok, sing = np.empty((8, 6)), np.empty(8, np.bool_), np.empty(8, np.bool_)
-    one, raw = [], []
-    for i in range(2000):
-        t0 = time.perf_counter()
-        ur_ik(P, T[i])
-        t1 = time.perf_counter()
-        _ur_flange(P, T[i], q, ok, sing)
-        raw.append(time.perf_counter() - t1)
-        one.append(t1 - t0)
-    best = np.inf
-    for _ in range(3):
-        t0 = time.perf_counter()
-        ur_ik_many(P, T)
-        best = min(best, time.perf_counter() - t0)
-    print(f"\nur_ik one pose: median {np.median(one) * 1e6:.2f} µs (kernel alone {np.median(raw) * 1e6:.2f} µs); "
-          f"ur_ik_many N = 100,000: {best * 1e3:.1f} ms, {len(T) / best:.3g} poses/s")

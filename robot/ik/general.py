@@ -58,8 +58,10 @@ import scipy.linalg
 from robot.core.checks import check_array, check_one_pose, check_tolerance
 from robot.core.errors import InputError
 from robot.model.dh import link_transforms
+from robot.model.spatial import pose_residual
 
 from .general_eqs import Formulation, Pencil, dh_link, formulations, rz, trig3
+from .numeric import damped_step
 
 __all__ = ["GeneralIK", "GeneralSolver", "general_ik"]
 
@@ -265,12 +267,7 @@ class GeneralSolver:
             active, e, J, ee = active[go], e[go], J[go], ee[go]
             if not len(active) or it == NEWTON_STEPS:
                 break
-            H = np.einsum("kij,kil->kjl", J, J) + (ee + 1e-13)[:, None, None] * np.eye(6)
-            g = np.einsum("kij,ki->kj", J, e)[..., None]
-            try:
-                step = np.linalg.solve(H, g)[..., 0]
-            except np.linalg.LinAlgError:
-                step = (np.linalg.pinv(H) @ g)[..., 0]
+            step = damped_step(J, e, ee + 1e-13)
             th[active] += np.clip(np.where(np.isfinite(step), step, 0.0), -1.0, 1.0)
         moved = np.abs(wrap(th - start)).max(axis=1) if len(th) else np.zeros(0)
         return wrap(th), res, moved, jac
@@ -284,11 +281,7 @@ class GeneralSolver:
         for i in range(6):
             F[:, i + 1] = F[:, i] @ A[:, i]
         p = F[:, 6, :3, 3]
-        Rr = Tn[:3, :3] @ np.swapaxes(F[:, 6, :3, :3], 1, 2)
-        v = 0.5 * np.stack([Rr[:, 2, 1] - Rr[:, 1, 2], Rr[:, 0, 2] - Rr[:, 2, 0], Rr[:, 1, 0] - Rr[:, 0, 1]], axis=-1)
-        s = np.sqrt(np.einsum("ki,ki->k", v, v))
-        ang = np.arctan2(s, 0.5 * (Rr[:, 0, 0] + Rr[:, 1, 1] + Rr[:, 2, 2] - 1.0))
-        e = np.concatenate([Tn[:3, 3] - p, v * np.where(s > 1e-300, ang / np.maximum(s, 1e-300), 1.0)[:, None]], axis=1)
+        e = pose_residual(Tn, F[:, 6])
         if not jacobian:
             return e, np.zeros(0)
         z, r = F[:, :6, :3, 2], p[:, None, :] - F[:, :6, :3, 3]
@@ -328,8 +321,7 @@ class GeneralSolver:
         e, J = self._error(th, Tn, jacobian=True)
         cost = np.einsum("ki,ki->k", e, e)
         for _ in range(iters):
-            H = np.einsum("kij,kil->kjl", J, J) + lam[:, None, None] * np.eye(6)
-            trial = th + np.linalg.solve(H, np.einsum("kij,ki->kj", J, e)[..., None])[..., 0]
+            trial = th + damped_step(J, e, lam)
             e2, J2 = self._error(trial, Tn, jacobian=True)
             c2 = np.einsum("ki,ki->k", e2, e2)
             acc = c2 < cost

@@ -13,7 +13,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from robot.model.spatial import distinct_rows, pose_error, wrap_angle
+from robot.model.spatial import distinct_rows, pose_error, pose_residual, wrap_angle
 
 if TYPE_CHECKING:
     from robot.model.kinematics import Kinematics
@@ -32,16 +32,21 @@ class LMOptions:
 DEFAULT_LM = LMOptions()
 
 
+def damped_step(J: np.ndarray, r: np.ndarray, damping: np.ndarray) -> np.ndarray:
+    """The damped least-squares (Levenberg–Marquardt) step ``(JᵀJ + λI)⁻¹ Jᵀ r`` of each row: Jacobians
+    ``J (K, 6, n)``, residuals ``r (K, 6)``, damping λ ``(K,)`` -> ``(K, n)``. A system singular even with
+    its damping gets the pseudo-inverse's step. Every damped least-squares loop in robot/ steps with this."""
+    H = np.swapaxes(J, -1, -2) @ J + damping[:, None, None] * np.eye(J.shape[-1])
+    g = np.einsum("kij,ki->kj", J, r)[..., None]
+    try:
+        return np.linalg.solve(H, g)[..., 0]
+    except np.linalg.LinAlgError:
+        return (np.linalg.pinv(H) @ g)[..., 0]
+
+
 def _residual(arm: "Kinematics", q: np.ndarray, T: np.ndarray, ell: float) -> np.ndarray:
     """``(K, 6)`` residuals ``[Δp; ℓ·Δφ]`` of joint vectors ``q (K, 6)`` against one pose ``T``."""
-    F = arm.fk(q)
-    dp = T[:3, 3] - F[:, :3, 3]
-    Rr = T[:3, :3] @ np.swapaxes(F[:, :3, :3], -1, -2)
-    v = 0.5 * np.stack([Rr[:, 2, 1] - Rr[:, 1, 2], Rr[:, 0, 2] - Rr[:, 2, 0], Rr[:, 1, 0] - Rr[:, 0, 1]], axis=-1)
-    s = np.linalg.norm(v, axis=-1)
-    ang = np.arctan2(s, 0.5 * (np.trace(Rr, axis1=-2, axis2=-1) - 1.0))
-    scale = np.where(s > 1e-12, ang / np.maximum(s, 1e-300), 1.0)
-    return np.concatenate([dp, ell * v * scale[:, None]], axis=-1)
+    return pose_residual(T, arm.fk(q), ell)
 
 
 def least_squares(
@@ -60,17 +65,13 @@ def least_squares(
     cost = 0.5 * np.einsum("ki,ki->k", r, r)
     lam = np.full(len(q), options.lam0)
     active = np.ones(len(q), bool)
-    eye = np.eye(len(idx))
     for _ in range(options.max_iter):
         if not active.any():
             break
         a = np.flatnonzero(active)
         cost_before = cost.copy()
         J = arm.jacobian(q[a])[:, :, idx] * w[None, :, None]
-        JtJ = np.swapaxes(J, -1, -2) @ J
-        g = np.einsum("kij,ki->kj", J, r[a])
-        A = JtJ + lam[a, None, None] * eye
-        dq = np.linalg.solve(A, g[..., None])[..., 0]
+        dq = damped_step(J, r[a], lam[a])
         qn = q[a].copy()
         qn[:, idx] += dq
         rn = _residual(arm, qn, T, ell)

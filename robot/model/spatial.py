@@ -87,11 +87,39 @@ def euler_zyx_from_matrix(R: np.ndarray) -> np.ndarray:
     return np.stack([yaw, pitch, roll], axis=-1)
 
 
+def _log_parts(R: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``(v (..., 3), sin θ (...), θ (...))`` of rotations ``R (..., 3, 3)``: v is half R's skew part
+    (its axis times sin θ), sin θ = |v| and cos θ = (tr R − 1)/2, so θ = atan2 of the two is exact
+    near 0 (acos of the trace alone loses half the digits)."""
+    v = 0.5 * np.stack([R[..., 2, 1] - R[..., 1, 2], R[..., 0, 2] - R[..., 2, 0], R[..., 1, 0] - R[..., 0, 1]], axis=-1)
+    s = np.linalg.norm(v, axis=-1)
+    return v, s, np.arctan2(s, 0.5 * (np.trace(R, axis1=-2, axis2=-1) - 1.0))
+
+
+def rotation_vector(R: np.ndarray) -> np.ndarray:
+    """The log map: rotation vectors θ·axis [rad] of rotations ``R (..., 3, 3)`` -> ``(..., 3)``.
+
+    Exact near θ = 0 (below sin θ = 1e-12 the skew part itself, to first order); the axis comes from
+    the skew part, so within ~1e-8 rad of θ = π it loses digits (the residuals it serves are small)."""
+    v, s, ang = _log_parts(np.asarray(R, dtype=np.float64)[..., :3, :3])
+    scale = np.where(s > 1e-12, ang / np.maximum(s, 1e-300), 1.0)
+    return v * scale[..., None]
+
+
 def rotation_angle(R_a: np.ndarray, R_b: np.ndarray) -> np.ndarray:
     """Angle (rad) of the relative rotation ``R_aᵀ R_b``; accurate near 0 (uses atan2, not acos)."""
-    Rr = np.swapaxes(R_a[..., :3, :3], -1, -2) @ R_b[..., :3, :3]
-    v = np.stack([Rr[..., 2, 1] - Rr[..., 1, 2], Rr[..., 0, 2] - Rr[..., 2, 0], Rr[..., 1, 0] - Rr[..., 0, 1]], axis=-1)
-    return np.arctan2(0.5 * np.linalg.norm(v, axis=-1), 0.5 * (np.trace(Rr, axis1=-2, axis2=-1) - 1.0))
+    return _log_parts(np.swapaxes(R_a[..., :3, :3], -1, -2) @ R_b[..., :3, :3])[2]
+
+
+def pose_residual(T: np.ndarray, F: np.ndarray, orientation_scale: float = 1.0) -> np.ndarray:
+    """The residual ``[Δp; ℓ·Δφ] (..., 6)`` of poses ``F (..., 4, 4)`` against a target ``T (4, 4)`` (or
+    ``(..., 4, 4)``): Δp = p_T − p_F [m], Δφ the rotation vector of ``R_T · R_Fᵀ`` [rad] (what turns F's
+    attitude into T's, world frame), ℓ = ``orientation_scale`` [m/rad]."""
+    dp = T[..., :3, 3] - F[..., :3, 3]
+    Rr = T[..., :3, :3] @ np.swapaxes(F[..., :3, :3], -1, -2)
+    v, s, ang = _log_parts(Rr)
+    scale = np.where(s > 1e-12, ang / np.maximum(s, 1e-300), 1.0)
+    return np.concatenate([np.broadcast_to(dp, v.shape), orientation_scale * v * scale[..., None]], axis=-1)
 
 
 def pose_error(T_a: np.ndarray, T_b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
