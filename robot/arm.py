@@ -1,4 +1,4 @@
-"""The :class:`Arm` facade: an arm's kinematics (:class:`robot.kinematics.Kinematics`) plus its
+"""The :class:`Arm` facade: an arm's kinematics (:class:`robot.model.kinematics.Kinematics`) plus its
 inverse kinematics, healthy (:meth:`Arm.ik`) and with one joint locked (:meth:`Arm.lock`).
 
 The IK modules are imported when first used, so building an arm and its forward kinematics

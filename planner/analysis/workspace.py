@@ -13,7 +13,7 @@ from .sweep import locked_angle
 
 @dataclass(frozen=True, eq=False)
 class WorkspaceReport:
-    """Healthy and failed workspaces (:class:`robot.workspace.Workspace`) and their volume ratio."""
+    """Healthy and failed workspaces (:class:`robot.model.workspace.Workspace`) and their volume ratio."""
 
     healthy: Workspace
     failed: Workspace

@@ -4,7 +4,7 @@ Positions are spaced evenly from the start to the goal, N interior points (or as
 maximum step length needs); orientations are slerped. The locked arm generally cannot reach a
 slerped orientation, so at every waypoint the target turns by γ_i about the free tool axis until it
 is exactly reachable: W_i · R_axis(γ_i), found by continuation from γ_{i−1} on the branch the arm
-starts on (:func:`robot.gamma.continue_gamma`), so the branch never flips. The line ends where the
+starts on (:meth:`robot.fault.locked.LockedArm.continue_gamma`), so the branch never flips. The line ends where the
 goal pose is reached exactly (γ = 0 there, or the goal is not on the start's branch). A joint jump
 between waypoints above ``jump_threshold`` is a failure, as is a waypoint with no exact γ nearby;
 then the result names the waypoint and the smallest orientation error the arm can achieve there.
@@ -269,7 +269,7 @@ def _line_tracked(arm: Arm, locked: Any, q_start: np.ndarray, W: np.ndarray, T_g
                   jump_threshold: float, gamma_search: float, free_end: bool = False) -> CartesianPath:
     """The line of an arm with no closed form (no branches to continue on): at each waypoint every
     exact root within ±``gamma_search`` of the previous γ (the virtual-joint chain,
-    :mod:`robot.gamma_virtual`), the one whose joints lie nearest the previous waypoint's."""
+    :mod:`robot.fault.virtual`), the one whose joints lie nearest the previous waypoint's."""
     chain = locked.virtual_chain(axis)
     M, j = len(W), locked.index
     q = np.full((M, 6), np.nan)

@@ -24,7 +24,7 @@ sum runs over the interior waypoints with the fixed ends included in the differe
 Polish: the NLP's answer is only as accurate as its tolerance. At each interior waypoint its tilt
 is read as (t1, t2) with the axis of W_i·R_u(t1)·R_v(t2) (u, v the next two axes cyclically,
 :meth:`planner.grasp.Envelope.base`'s convention), and γ becomes the exact root on the path's IK
-branch nearest the NLP's (:func:`robot.gamma.continue_gamma`), so the final joints reach
+branch nearest the NLP's (:meth:`robot.fault.locked.LockedArm.continue_gamma`), so the final joints reach
 W_i·R_u(t1)·R_v(t2)·R_axis(γ_i) to FK precision with the locked joint bit-exact. If the NLP or the
 polish fails, or the polished objective is not below the continuation's, the continuation is
 returned unchanged: the answer is never worse.

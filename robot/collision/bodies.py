@@ -1,7 +1,7 @@
 """The arm's own collision geometry: one rigid body per link, plus the gripper.
 
 A :class:`LinkBody` moves with one frame of the arm: frame ``k`` = 0 (the base), ``k`` = 1..6 (after
-joint k, the DH frames of :meth:`robot.kinematics.Kinematics.link_frames`) or :data:`TOOL_FRAME`
+joint k, the DH frames of :meth:`robot.model.kinematics.Kinematics.link_frames`) or :data:`TOOL_FRAME`
 (the tool frame, for the gripper). Its shapes' poses are in that frame. :class:`ArmBodies` holds
 the bodies and the pairs of them that never count as a collision (adjacent links).
 
@@ -105,7 +105,7 @@ class ArmBodies:
     def with_gripper(self, gripper: Body) -> "ArmBodies":
         """These bodies and ``gripper`` (shape poses in the tool frame), adjacent to the last link."""
         if not isinstance(gripper, Body):
-            raise InputError(f"gripper: expected a robot.shapes.Body, got {type(gripper).__name__}")
+            raise InputError(f"gripper: expected a robot.collision.shapes.Body, got {type(gripper).__name__}")
         bodies = tuple(b for b in self.bodies if b.frame != TOOL_FRAME) + (LinkBody(gripper.name, TOOL_FRAME, gripper.shapes),)
         return ArmBodies(bodies, _adjacent(bodies, self.lengths) | self.allowed, self.source, self.lengths)
 

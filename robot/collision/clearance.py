@@ -1,7 +1,7 @@
 """Whole-arm clearance: every link and the gripper against the world and against each other.
 
 :class:`ArmScene` holds the arm's bodies (:class:`robot.bodies.ArmBodies`) and the world's
-(:class:`robot.shapes.Body`, shape poses in the world frame: the target and the obstacles) as
+(:class:`robot.collision.shapes.Body`, shape poses in the world frame: the target and the obstacles) as
 persistent FCL objects, and the pairs that count: every (arm body, world body) pair and every pair
 of arm bodies (self-collision), less the allowed ones (adjacent links, pairs the caller names) and
 the target's excluded shapes (the grasped feature).

@@ -33,7 +33,7 @@ a candidate set of directions (FCL's EPA direction, face normals and edge–edge
 pairs of polytopes, spheres and capsules that set is complete and the depth is certified; a
 cylinder makes it incomplete (the value is still a lower bound, within ~1e-6 m in practice).
 
-Shapes and bodies are :mod:`robot.shapes`. Meshes enter as convex hulls or convex pieces:
+Shapes and bodies are :mod:`robot.collision.shapes`. Meshes enter as convex hulls or convex pieces:
 overlapping BVH meshes report distance 0 in FCL instead of a depth, so no BVH model is used.
 """
 

@@ -128,7 +128,7 @@ def roots_on_grid(arm: "Kinematics", joint: int, angle: float, T: np.ndarray, ax
     from :func:`sweep_kernel`); ``periodic`` grids cover the full turn without repeating its end.
 
     A root is returned only if it is confirmed exact: |q_j(γ) − θ| ≤ 1e3·``tol`` and FK within 1e-9 m
-    and rad of T'(γ) (:data:`robot.kinematics.EXACT_TOL`).
+    and rad of T'(γ) (:data:`robot.model.kinematics.EXACT_TOL`).
     """
     K = arm.kernel_constants
     ax = AXES[axis]

@@ -15,9 +15,9 @@ import math
 import numpy as np
 
 from robot.core.jit import njit, prange
-from robot.ik.closed import UR_ROW, _elbow, _ik6_any, _r36, _shoulder, _wrist
-from robot.ik.kernels import INV_TWO_PI, PARALLEL_MIN, _unpack
-from robot.ik.ur import _ur_flange
+from robot.ik.closed import UR_ROW, elbow, ik6_any, r36, shoulder, wrist
+from robot.ik.kernels import INV_TWO_PI, PARALLEL_MIN, unpack
+from robot.ik.ur import ur_flange
 from robot.model.family import A1, D1, D6, KIND, PI, TWO_PI, UR
 
 __all__ = ["sweep_kernel", "unwrap_branches", "branch_at", "continue_gamma", "wrap_pi", "branch_end", "refine_root",
@@ -45,7 +45,7 @@ def _branch_q(P, Tk, b, R, q):
         qu = np.empty((8, 6))
         oku = np.empty(8, np.bool_)
         su = np.empty(8, np.bool_)
-        _ur_flange(P, Tk, qu, oku, su)
+        ur_flange(P, Tk, qu, oku, su)
         q[:] = qu[UR_ROW[b], :]
         return oku[UR_ROW[b]]
     s = 1.0 - 2.0 * (b // 4)
@@ -53,10 +53,10 @@ def _branch_q(P, Tk, b, R, q):
     flip = b % 2 == 1
     ax, ay, az = Tk[0, 2], Tk[1, 2], Tk[2, 2]
     wx, wy, wz = Tk[0, 3] - P[D6] * ax, Tk[1, 3] - P[D6] * ay, Tk[2, 3] - P[D6] * az
-    q1, c1, s1, r, ok1, sg1 = _shoulder(P, wx, wy, s)
-    q2, c2, s2, q3, c3, s3, ok2, sg2 = _elbow(P, r - P[A1], P[D1] - wz, e)
-    _r36(c1, s1, c2 * c3 - s2 * s3, s2 * c3 + c2 * s3, Tk, R)
-    q4, q5, q6, sgw = _wrist(R)
+    q1, c1, s1, r, ok1, sg1 = shoulder(P, wx, wy, s)
+    q2, c2, s2, q3, c3, s3, ok2, sg2 = elbow(P, r - P[A1], P[D1] - wz, e)
+    r36(c1, s1, c2 * c3 - s2 * s3, s2 * c3 + c2 * s3, Tk, R)
+    q4, q5, q6, sgw = wrist(R)
     if flip:
         q4, q5, q6 = q4 + PI, -q5, q6 + PI
     q[0], q[1], q[2], q[3], q[4], q[5] = q1, q2, q3, q4, q5, q6
@@ -79,14 +79,14 @@ def _resid(P, A, Tinv, axis, g, b, j, th_dh, Tk, R, q):
 
 @njit
 def _sweep_block(K, A, axis, gammas, q, ok, start, stop):
-    P = _unpack(K)[0]
-    Tinv = _unpack(K)[2]
+    P = unpack(K)[0]
+    Tinv = unpack(K)[2]
     Tk = np.empty((4, 4))
     R = np.empty((3, 3))
     sing = np.empty(8, np.bool_)
     for i in range(start, stop):
         _pose_at(A, Tinv, axis, gammas[i], Tk)
-        _ik6_any(P, Tk, q[i], ok[i], sing, R)
+        ik6_any(P, Tk, q[i], ok[i], sing, R)
 
 
 @njit
@@ -137,8 +137,8 @@ def unwrap_branches(qd, ok, offset, sign):
 @njit
 def branch_end(K, A, axis, b, g_in, g_out, iters):
     """Bisect for the γ where branch b stops existing, between g_in (exists) and g_out (does not)."""
-    P = _unpack(K)[0]
-    Tinv = _unpack(K)[2]
+    P = unpack(K)[0]
+    Tinv = unpack(K)[2]
     Tk = np.empty((4, 4))
     R = np.empty((3, 3))
     q = np.empty(6)
@@ -155,8 +155,8 @@ def branch_end(K, A, axis, b, g_in, g_out, iters):
 @njit
 def refine_root(K, A, axis, b, j, th_dh, ga, gb, fa, fb, tol):
     """Illinois regula falsi on a bracket [ga, gb] with fa·fb ≤ 0. Returns (γ, residual)."""
-    P = _unpack(K)[0]
-    Tinv = _unpack(K)[2]
+    P = unpack(K)[0]
+    Tinv = unpack(K)[2]
     Tk = np.empty((4, 4))
     R = np.empty((3, 3))
     q = np.empty(6)
@@ -190,8 +190,8 @@ def refine_root(K, A, axis, b, j, th_dh, ga, gb, fa, fb, tol):
 def extremum(K, A, axis, b, j, th_dh, ga, gb, sign):
     """Golden-section search for the extremum of sign·wrap(q_j − θ) on [ga, gb] (minimizes it).
     Returns (γ, residual at γ)."""
-    P = _unpack(K)[0]
-    Tinv = _unpack(K)[2]
+    P = unpack(K)[0]
+    Tinv = unpack(K)[2]
     Tk = np.empty((4, 4))
     R = np.empty((3, 3))
     q = np.empty(6)
@@ -218,8 +218,8 @@ def extremum(K, A, axis, b, j, th_dh, ga, gb, sign):
 @njit
 def branch_at(K, A, axis, b, g):
     """DH angles ``(6,)`` of branch b at γ and whether it exists."""
-    P = _unpack(K)[0]
-    Tinv = _unpack(K)[2]
+    P = unpack(K)[0]
+    Tinv = unpack(K)[2]
     Tk = np.empty((4, 4))
     _pose_at(A, Tinv, axis, g, Tk)
     q = np.empty(6)
@@ -240,8 +240,8 @@ def continue_gamma(K, A, axis, b, j, th_dh, g0, step, max_step, tol):
     waypoint's is taken (near a fold the root nearest in γ can be the other one of the pair).
     Returns ``gamma (M,)`` and ``ok (M,)``; after the first failure the rest stay NaN / False.
     """
-    P = _unpack(K)[0]
-    Tinv = _unpack(K)[2]
+    P = unpack(K)[0]
+    Tinv = unpack(K)[2]
     M = A.shape[0]
     out = np.full(M, np.nan)
     okm = np.zeros(M, np.bool_)

@@ -1,7 +1,7 @@
 """The 5-DOF arm left when one joint locks: exact IK, or the closest reachable pose and how far.
 
 Closed form for arms of the paper's family, for **each** locked joint (see
-:func:`robot.ik_closed._locked_flange`): with joint j held at θ, the pose fixes the other joints
+:func:`robot.ik.locked._locked_flange`): with joint j held at θ, the pose fixes the other joints
 up to two sign choices, giving at most 4 candidates, and one scalar reachability condition must
 hold (for joint 2 it is the paper's missing check, erratum E6: (U c2 + V s2 − a2)² + (U s2 − V c2)²
 = d4²). A candidate counts as a solution only if FK of it matches the target (checked by
@@ -119,7 +119,7 @@ class LockedArm:
 
     def virtual_chain(self, axis: str = "x") -> "VirtualChain":
         """The 6R chain of the five healthy joints and a turn about the tool's ``axis``
-        (:mod:`robot.gamma_virtual`), built once per axis: its general solver's per-arm work
+        (:mod:`robot.fault.virtual`), built once per axis: its general solver's per-arm work
         (~10 ms) is not repeated for every target."""
         if axis not in self._chains:
             from .virtual import VirtualChain
@@ -141,7 +141,7 @@ class LockedArm:
 
     @property
     def method(self) -> str:
-        """The IK solver the locked arm uses (:attr:`robot.kinematics.Kinematics.ik_method`)."""
+        """The IK solver the locked arm uses (:attr:`robot.model.kinematics.Kinematics.ik_method`)."""
         return self.arm.ik_method
 
     def full(self, q_free: Any) -> np.ndarray:
@@ -228,10 +228,10 @@ class LockedArm:
     def solve_gamma(self, T: Any, axis: str = "x", *, gamma_range: tuple[float, float] = (-math.pi, math.pi),
                     grid: int = 720, tol: float = 1e-12) -> "GammaRoots":
         """Every fault-tolerance angle γ [rad] in ``gamma_range`` at which this arm reaches
-        ``T · R_axis(γ)`` exactly, on every branch (:func:`robot.gamma.solve_gamma`).
+        ``T · R_axis(γ)`` exactly, on every branch (:func:`robot.fault.gamma.solve_gamma`).
 
         Closed-form arms: the γ grid search with exact refinement (continua come back as intervals).
-        Other arms: every root at once from the virtual-joint 6R chain (:mod:`robot.gamma_virtual`;
+        Other arms: every root at once from the virtual-joint 6R chain (:mod:`robot.fault.virtual`;
         ``grid`` and ``tol`` unused, roots without branch labels). Each root's ``q[joint-1]`` equals
         the locked angle bit for bit and FK of the root is checked against T'(γ).
         """

@@ -2,9 +2,9 @@
 
 With joint j locked at θ, the five healthy joints and a rotation about the tool's free axis make a
 6R chain: its tool pose is FK(q) · R_axis(v). The locked arm reaches T · R_axis(γ) exactly iff that
-chain reaches T with v = −γ, so one 6R IK of T (:mod:`robot.ik_general`: every solution, up to 16)
+chain reaches T with v = −γ, so one 6R IK of T (:mod:`robot.ik.general`: every solution, up to 16)
 gives every root on every branch, with no γ grid. The chain is written in standard DH from its axes
-at q = 0 (:func:`robot.geometry.dh_from_lines`), its FK checked against the arm's own.
+at q = 0 (:func:`robot.model.axes.dh_from_lines`), its FK checked against the arm's own.
 
 Used for arms with no closed form (whose roots have no branch labels), and as an independent check
 of the closed forms' γ search (same roots, same targets; ``bench/arms_bench.py``). When the chain

@@ -25,7 +25,7 @@ wrist centre on the shoulder axis, elbow stretched or folded) give finite soluti
 singular (θ4 := 0 when s5 = 0; θ1 := 0 or π on the axis).
 
 With a *wrist* joint locked and the wrist centre on the shoulder axis, θ1 is no longer free: the
-orientation fixes it, and the candidates here (θ1 := 0 or π) miss. :class:`robot.locked.LockedArm`
+orientation fixes it, and the candidates here (θ1 := 0 or π) miss. :class:`robot.fault.locked.LockedArm`
 then finds the exact solution by least squares seeded from the candidates and confirmed by FK.
 
 The kernels are numba-compiled scalar code: one implementation serves a single pose (µs) and a
@@ -41,10 +41,10 @@ import numpy as np
 from robot.core.jit import njit, prange
 from robot.model.family import A1, A2, A3, D1, D4, D6, DOFF, KIND, L3SQ, PI, SCALE, UR
 
-from .kernels import PARALLEL_MIN, _flange, _to_limits, _unpack
-from .ur import _ur_flange
+from .kernels import PARALLEL_MIN, fit_limits, flange, unpack
+from .ur import ur_flange
 
-#: Row of the UR kernel (:mod:`robot.ik_ur`: b = 4·shoulder + 2·wrist + elbow) for each branch in
+#: Row of the UR kernel (:mod:`robot.ik.ur`: b = 4·shoulder + 2·wrist + elbow) for each branch in
 #: :data:`robot.branch.BRANCHES` order (b = 4·shoulder + 2·elbow + wrist).
 UR_ROW = np.array([0, 2, 1, 3, 4, 6, 5, 7])
 
@@ -59,13 +59,13 @@ REACH_TOL = 1e-10
 
 # ------------------------------------------------------------------------------------ sub-steps
 @njit(inline="always")
-def _hyp(x, y):
+def hyp(x, y):
     """√(x² + y²) without hypot's overflow guard (our magnitudes are metres and unit vectors)."""
     return math.sqrt(x * x + y * y)
 
 
 @njit
-def _shoulder(P, wx, wy, s):
+def shoulder(P, wx, wy, s):
     """θ1 for shoulder sign s: (q1, c1, s1, r, ok, singular)."""
     doff = P[DOFF]
     sc2 = P[SCALE] * P[SCALE]
@@ -73,7 +73,7 @@ def _shoulder(P, wx, wy, s):
     r = s * math.sqrt(max(disc, 0.0))
     ns = r * wy - doff * wx
     nc = r * wx + doff * wy
-    nrm = _hyp(ns, nc)
+    nrm = hyp(ns, nc)
     if nrm > 0.0:
         c1, s1 = nc / nrm, ns / nrm
     else:
@@ -82,20 +82,20 @@ def _shoulder(P, wx, wy, s):
 
 
 @njit
-def _theta3(P, X, Y, c2, s2):
+def theta3(P, X, Y, c2, s2):
     """θ3 (and its cos, sin) once θ2 is known (erratum E2, general a3 and d4 signs)."""
     x3 = X * c2 + Y * s2 - P[A2]
     y3 = Y * c2 - X * s2
     sn = P[D4] * x3 + P[A3] * y3
     cn = P[A3] * x3 - P[D4] * y3
-    nrm = _hyp(sn, cn)
+    nrm = hyp(sn, cn)
     if nrm > 0.0:
         return math.atan2(sn, cn), cn / nrm, sn / nrm
     return 0.0, 1.0, 0.0
 
 
 @njit
-def _elbow(P, X, Y, e):
+def elbow(P, X, Y, e):
     """θ2, θ3 for elbow sign e (paper eq. 16): (q2, c2, s2, q3, c3, s3, ok, singular)."""
     R2 = X * X + Y * Y
     R = math.sqrt(R2)
@@ -110,18 +110,18 @@ def _elbow(P, X, Y, e):
     cpsi = e * math.sqrt(max(disc, 0.0))
     c2 = cpsi * cb + W * sb
     s2 = W * cb - cpsi * sb
-    q3, c3, s3 = _theta3(P, X, Y, c2, s2)
+    q3, c3, s3 = theta3(P, X, Y, c2, s2)
     return math.atan2(s2, c2), c2, s2, q3, c3, s3, ok, disc <= SINGULAR_TOL
 
 
 @njit
-def _elbow_label(X, Y, c2, s2):
+def elbow_label(X, Y, c2, s2):
     """The elbow sign the 6-DOF solver gives (θ2, wrist centre): the sign of cos(θ2 + atan2(X, Y))."""
     return 1 if c2 * Y - s2 * X >= 0.0 else -1
 
 
 @njit
-def _r36(c1, s1, c23, s23, Tk, R):
+def r36(c1, s1, c23, s23, Tk, R):
     """R36 = R03ᵀ · R_flange into ``R (3, 3)``; R03 = Rz(θ1)Rx(−90°)Rz(θ2+θ3)Rx(90°)."""
     for k in range(3):
         nx, ny, nz = Tk[0, k], Tk[1, k], Tk[2, k]
@@ -132,21 +132,21 @@ def _r36(c1, s1, c23, s23, Tk, R):
 
 
 @njit
-def _q6_given(c4, s4, c5, s5, R):
+def q6_given(c4, s4, c5, s5, R):
     """θ6 that best completes Rz(θ4)Ry(θ5)Rz(θ6) = R (exact when R is reachable)."""
     return math.atan2(c4 * R[1, 0] - s4 * R[0, 0], c5 * (c4 * R[0, 0] + s4 * R[1, 0]) - s5 * R[2, 0])
 
 
 @njit
-def _wrist(R):
+def wrist(R):
     """θ4, θ5, θ6 for wrist w = +1 (flip: θ4 + π, −θ5, θ6 + π): (q4, q5, q6, singular)."""
     mx, my, mz = R[0, 2], R[1, 2], R[2, 2]
-    h = _hyp(mx, my)
+    h = hyp(mx, my)
     if h <= WRIST_ZERO:
         c4, s4 = 1.0, 0.0
     else:
         c4, s4 = mx / h, my / h
-    return math.atan2(s4, c4), math.atan2(h, mz), _q6_given(c4, s4, mz, h, R), h <= SINGULAR_TOL
+    return math.atan2(s4, c4), math.atan2(h, mz), q6_given(c4, s4, mz, h, R), h <= SINGULAR_TOL
 
 
 # ------------------------------------------------------------------------------------ 6-DOF
@@ -160,13 +160,13 @@ def _ik6_flange(P, Tk, q, ok, sing, R):
     wx, wy, wz = Tk[0, 3] - P[D6] * ax, Tk[1, 3] - P[D6] * ay, Tk[2, 3] - P[D6] * az
     for i_s in range(2):
         s = 1.0 - 2.0 * i_s
-        q1, c1, s1, r, ok1, sg1 = _shoulder(P, wx, wy, s)
+        q1, c1, s1, r, ok1, sg1 = shoulder(P, wx, wy, s)
         X, Y = r - P[A1], P[D1] - wz
         for i_e in range(2):
             e = 1.0 - 2.0 * i_e
-            q2, c2, s2, q3, c3, s3, ok2, sg2 = _elbow(P, X, Y, e)
-            _r36(c1, s1, c2 * c3 - s2 * s3, s2 * c3 + c2 * s3, Tk, R)
-            q4, q5, q6, sgw = _wrist(R)
+            q2, c2, s2, q3, c3, s3, ok2, sg2 = elbow(P, X, Y, e)
+            r36(c1, s1, c2 * c3 - s2 * s3, s2 * c3 + c2 * s3, Tk, R)
+            q4, q5, q6, sgw = wrist(R)
             k = 4 * i_s + 2 * i_e
             q[k, 0], q[k, 1], q[k, 2], q[k, 3], q[k, 4], q[k, 5] = q1, q2, q3, q4, q5, q6
             q[k + 1, 0], q[k + 1, 1], q[k + 1, 2] = q1, q2, q3
@@ -176,14 +176,14 @@ def _ik6_flange(P, Tk, q, ok, sing, R):
 
 
 @njit
-def _ik6_any(P, Tk, q, ok, sing, R):
+def ik6_any(P, Tk, q, ok, sing, R):
     """All 8 branches of the flange pose Tk with the arm's closed form (``P[KIND]``), rows in
     :data:`robot.branch.BRANCHES` order."""
     if P[KIND] == UR:
         qu = np.empty((8, 6))
         oku = np.empty(8, np.bool_)
         su = np.empty(8, np.bool_)
-        _ur_flange(P, Tk, qu, oku, su)
+        ur_flange(P, Tk, qu, oku, su)
         for b in range(8):
             r = UR_ROW[b]
             q[b, :] = qu[r, :]
@@ -194,7 +194,7 @@ def _ik6_any(P, Tk, q, ok, sing, R):
 
 
 @njit
-def _all_inside(neq, k):
+def all_inside(neq, k):
     for j in range(6):
         if neq[k, j] == 0:
             return False
@@ -232,33 +232,33 @@ def _compact(q, ok, sing, neq):
 def ik6_pose(K, T):
     """One tool pose -> its reachable branches: ``(q (k, 6) user angles, branch index (k,),
     singular (k,), neq (k, 6), simple)`` (see :func:`_compact`)."""
-    P, Binv, Tinv, offset, qmin, qmax, sign = _unpack(K)
+    P, Binv, Tinv, offset, qmin, qmax, sign = unpack(K)
     Tk = np.empty((4, 4))
-    _flange(Binv, T, Tinv, Tk)
+    flange(Binv, T, Tinv, Tk)
     q = np.empty((8, 6))
     ok = np.empty(8, np.bool_)
     sing = np.empty(8, np.bool_)
-    _ik6_any(P, Tk, q, ok, sing, np.empty((3, 3)))
+    ik6_any(P, Tk, q, ok, sing, np.empty((3, 3)))
     neq = np.empty((8, 6), np.int64)
-    _to_limits(q, offset, sign, qmin, qmax, -1, 0.0, q, neq)
+    fit_limits(q, offset, sign, qmin, qmax, -1, 0.0, q, neq)
     return _compact(q, ok, sing, neq)
 
 
-_BLOCK = 512
+BLOCK = 512
 
 
 @njit
 def _ik6_block(K, T, q, ok, sing, inside, start, stop):
-    P, Binv, Tinv, offset, qmin, qmax, sign = _unpack(K)
+    P, Binv, Tinv, offset, qmin, qmax, sign = unpack(K)
     Tk = np.empty((4, 4))
     R = np.empty((3, 3))
     neq = np.empty((8, 6), np.int64)
     for i in range(start, stop):
-        _flange(Binv, T[i], Tinv, Tk)
-        _ik6_any(P, Tk, q[i], ok[i], sing[i], R)
-        _to_limits(q[i], offset, sign, qmin, qmax, -1, 0.0, q[i], neq)
+        flange(Binv, T[i], Tinv, Tk)
+        ik6_any(P, Tk, q[i], ok[i], sing[i], R)
+        fit_limits(q[i], offset, sign, qmin, qmax, -1, 0.0, q[i], neq)
         for k in range(8):
-            inside[i, k] = _all_inside(neq, k)
+            inside[i, k] = all_inside(neq, k)
 
 
 @njit
@@ -269,14 +269,14 @@ def _ik6_serial(K, T, q, ok, sing, inside):
 @njit(parallel=True)
 def _ik6_parallel(K, T, q, ok, sing, inside):
     N = T.shape[0]
-    for b in prange((N + _BLOCK - 1) // _BLOCK):
-        _ik6_block(K, T, q, ok, sing, inside, b * _BLOCK, min(N, (b + 1) * _BLOCK))
+    for b in prange((N + BLOCK - 1) // BLOCK):
+        _ik6_block(K, T, q, ok, sing, inside, b * BLOCK, min(N, (b + 1) * BLOCK))
 
 
 def ik6_many(K: np.ndarray, T: np.ndarray):
     """Poses ``T (N, 4, 4)`` -> ``q (N, 8, 6)``, ``reachable (N, 8)``, ``singular (N, 8)``, ``inside (N, 8)``.
 
-    Runs on every core from :data:`robot.dh.PARALLEL_MIN` poses (a parallel region waits for its
+    Runs on every core from :data:`robot.ik.kernels.PARALLEL_MIN` poses (a parallel region waits for its
     slowest thread, which on a busy machine costs milliseconds).
     """
     N = T.shape[0]

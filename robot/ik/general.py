@@ -1,7 +1,7 @@
 """Every inverse-kinematics solution (at most 16) of a general 6R arm: Raghavan & Roth's elimination
 in Manocha & Canny's eigenvalue form, with the loop re-ordered when a special geometry degenerates it.
 
-Method (the equations are in :mod:`robot.ik_general_eqs`)
+Method (the equations are in :mod:`robot.ik.general_eqs`)
 ---------------------------------------------------------
 The arm is normalized by its length scale L = Σ(|a_i| + |d_i|). For one ordering of the loop (a
 *formulation*: which joint plays θ3, forwards or backwards), the 14 equations, linear in

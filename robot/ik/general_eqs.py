@@ -1,4 +1,4 @@
-"""The equations behind :mod:`robot.ik_general`: Raghavan & Roth's 14 equations of a 6R loop, their
+"""The equations behind :mod:`robot.ik.general`: Raghavan & Roth's 14 equations of a 6R loop, their
 elimination to Manocha & Canny's 12×12 quadratic matrix polynomial, and the loop's re-orderings.
 
 A **formulation** writes the closed loop ``Rz(θ1)·D1 ⋯ Rz(θ6)·D6·T⁻¹ = I`` (``D_i = Tz(d_i)·Tx(a_i)·Rx(α_i)``)
@@ -18,7 +18,7 @@ misfit above :data:`FIT_TOL` raises ``RuntimeError`` (it would be a bug, not a h
 Lengths are in units of the arm's scale (the caller normalizes), so every quantity is O(1).
 
 Chains given as joint axis lines (a locked arm's healthy joints plus a turn about a tool axis) are
-written in standard DH by :func:`robot.geometry.dh_from_lines`.
+written in standard DH by :func:`robot.model.axes.dh_from_lines`.
 """
 
 from __future__ import annotations

@@ -64,9 +64,9 @@ def _pose_error_row(A, B, dp, dr, m):
 
 
 @njit
-def _unpack(K):
+def unpack(K):
     """``(P, base⁻¹, tool⁻¹, offset, q_min, q_max, direction)`` of the kernel model (see
-    :func:`robot.family.pack_constants`)."""
+    :func:`robot.model.family.pack_constants`)."""
     return (K[0:10], K[10:26].reshape((4, 4)), K[26:42].reshape((4, 4)), K[42:48], K[48:54], K[54:60],
             K[122:128])
 
@@ -78,7 +78,7 @@ def _unpack_fk(K):
 
 
 @njit
-def _confirm(K, q, T, tol, exact, scratch):
+def confirm(K, q, T, tol, exact, scratch):
     """``exact[k]``: FK of ``q[k]`` (the DH chain product, not the IK algebra) is within ``tol``
     (m and rad) of ``T``. ``scratch (4, 4, 4)``."""
     Pdh, base, tool = _unpack_fk(K)
@@ -92,7 +92,7 @@ def _confirm(K, q, T, tol, exact, scratch):
 
 
 @njit
-def _flange(Binv, T, Tinv, Tk):
+def flange(Binv, T, Tinv, Tk):
     """Tk = Binv · T · Tinv for 4×4 rigid transforms."""
     tmp = np.empty((4, 4))
     for i in range(4):
@@ -104,7 +104,7 @@ def _flange(Binv, T, Tinv, Tk):
 
 
 @njit
-def _to_limits(q, offset, sign, qmin, qmax, keep, keep_value, out, neq):
+def fit_limits(q, offset, sign, qmin, qmax, keep, keep_value, out, neq):
     """User angles from DH angles ``q (k, 6)``: ``(θ − offset) · sign``, pick the representative inside the
     limits (the wrap to [−π, π) if inside, else the lowest equivalent inside), count equivalents.
 

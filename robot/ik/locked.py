@@ -1,7 +1,7 @@
 """Closed-form IK of the paper's family with one joint locked: the 4 candidate solutions of a pose
 for each locked joint, and the scalar reachability residual that says whether the pose is exactly
 reachable (see :func:`_locked_flange`; for joint 2 it is the paper's missing check, erratum E6).
-Candidates are confirmed by the kernels' own FK (:func:`robot.kernels._confirm`)."""
+Candidates are confirmed by the kernels' own FK (:func:`robot.ik.kernels.confirm`)."""
 
 from __future__ import annotations
 
@@ -13,21 +13,21 @@ from robot.core.jit import njit, prange
 from robot.model.family import A1, A2, A3, D1, D4, D6, DOFF, L3SQ, PI, SCALE
 
 from .closed import (
-    _BLOCK,
     AXIS_TOL,
+    BLOCK,
     SINGULAR_TOL,
     WRIST_ZERO,
-    _all_inside,
-    _elbow,
-    _elbow_label,
-    _hyp,
-    _q6_given,
-    _r36,
-    _shoulder,
-    _theta3,
-    _wrist,
+    all_inside,
+    elbow,
+    elbow_label,
+    hyp,
+    q6_given,
+    r36,
+    shoulder,
+    theta3,
+    wrist,
 )
-from .kernels import INV_TWO_PI, PARALLEL_MIN, TWO_PI, _confirm, _flange, _to_limits, _unpack
+from .kernels import INV_TWO_PI, PARALLEL_MIN, TWO_PI, confirm, fit_limits, flange, unpack
 
 
 @njit
@@ -35,7 +35,7 @@ def _locked_wrist(j, c, sn, c1, s1, c23, s23, Tk, R):
     """θ4, θ5, θ6 with wrist joint ``j`` (3, 4 or 5; 0-based) at the DH angle whose cos, sin are
     ``c, sn``, for the arm joints given by ``c1, s1, c23, s23``. Returns ``(q4, q5, q6, f, wrist
     label, singular)`` where f = 0 when the orientation is reachable. ``R`` is scratch space."""
-    _r36(c1, s1, c23, s23, Tk, R)
+    r36(c1, s1, c23, s23, Tk, R)
     if j == 3:  # B = Rz(−θ4)·R36 = Ry(θ5)Rz(θ6)
         b02 = c * R[0, 2] + sn * R[1, 2]
         b12 = -sn * R[0, 2] + c * R[1, 2]
@@ -45,12 +45,12 @@ def _locked_wrist(j, c, sn, c1, s1, c23, s23, Tk, R):
         return math.atan2(sn, c), q5, math.atan2(b10, b11), b12, (1 if b02 >= 0.0 else -1), abs(math.sin(q5)) <= SINGULAR_TOL
     if j == 4:  # θ5 fixed: θ4 from R36·z, θ6 completes
         sg = 1.0 if sn >= 0.0 else -1.0
-        h = _hyp(R[0, 2], R[1, 2])
+        h = hyp(R[0, 2], R[1, 2])
         if h > WRIST_ZERO and abs(sn) > WRIST_ZERO:
             c4, s4 = sg * R[0, 2] / h, sg * R[1, 2] / h
         else:
             c4, s4 = 1.0, 0.0
-        return (math.atan2(s4, c4), math.atan2(sn, c), _q6_given(c4, s4, c, sn, R), R[2, 2] - c,
+        return (math.atan2(s4, c4), math.atan2(sn, c), q6_given(c4, s4, c, sn, R), R[2, 2] - c,
                 (1 if sn >= 0.0 else -1), abs(sn) <= SINGULAR_TOL)
     # j == 5, B = R36·Rz(−θ6) = Rz(θ4)Ry(θ5)
     b01 = sn * R[0, 0] + c * R[0, 1]
@@ -71,29 +71,29 @@ def _arm_locked(P, j, th, c, sn, wx, wy, wz, u):
         fk = c1 * wy - s1 * wx - P[DOFF]
         r = c1 * wx + s1 * wy
         X, Y = r - P[A1], P[D1] - wz
-        q2, c2, s2, q3, c3, s3, ok2, sgk = _elbow(P, X, Y, u)
+        q2, c2, s2, q3, c3, s3, ok2, sgk = elbow(P, X, Y, u)
         if not ok2:  # out of the elbow's reach: report the planar shortfall too
-            fk = math.copysign(_hyp(fk, _reach_gap(P, X, Y)), fk if fk != 0.0 else 1.0)
+            fk = math.copysign(hyp(fk, _reach_gap(P, X, Y)), fk if fk != 0.0 else 1.0)
         return q1, c1, s1, q2, c2, s2, q3, c3, s3, fk, sgk, (1 if r >= 0.0 else -1), int(u)
-    q1, c1, s1, r, ok1, sgk = _shoulder(P, wx, wy, u)  # joints 2, 3: free shoulder u
+    q1, c1, s1, r, ok1, sgk = shoulder(P, wx, wy, u)  # joints 2, 3: free shoulder u
     X, Y = r - P[A1], P[D1] - wz
     if j == 1:
         q2, c2, s2 = th, c, sn
-        q3, c3, s3 = _theta3(P, X, Y, c2, s2)
+        q3, c3, s3 = theta3(P, X, Y, c2, s2)
         x3, y3 = X * c2 + Y * s2 - P[A2], Y * c2 - X * s2
-        fk = _hyp(x3, y3) - math.sqrt(P[L3SQ])
-        return q1, c1, s1, q2, c2, s2, q3, c3, s3, fk, sgk, int(u), _elbow_label(X, Y, c2, s2)
+        fk = hyp(x3, y3) - math.sqrt(P[L3SQ])
+        return q1, c1, s1, q2, c2, s2, q3, c3, s3, fk, sgk, int(u), elbow_label(X, Y, c2, s2)
     q3, c3, s3 = th, c, sn
     bx, by = P[A3] * c3 + P[D4] * s3 + P[A2], P[A3] * s3 - P[D4] * c3
-    fk = _hyp(X, Y) - _hyp(bx, by)
+    fk = hyp(X, Y) - hyp(bx, by)
     cn, sn2 = X * bx + Y * by, Y * bx - X * by
-    nrm = _hyp(cn, sn2)
+    nrm = hyp(cn, sn2)
     if nrm > 0.0:
         c2, s2 = cn / nrm, sn2 / nrm
     else:
         c2, s2 = 1.0, 0.0
         sgk = True
-    return q1, c1, s1, math.atan2(s2, c2), c2, s2, q3, c3, s3, fk, sgk, int(u), _elbow_label(X, Y, c2, s2)
+    return q1, c1, s1, math.atan2(s2, c2), c2, s2, q3, c3, s3, fk, sgk, int(u), elbow_label(X, Y, c2, s2)
 
 
 @njit
@@ -106,7 +106,7 @@ def _q1_on_axis(P, j, c, sn, c23, s23, Tk, R, u):
     f2 = _locked_wrist(j, c, sn, -1.0, 0.0, c23, s23, Tk, R)[3]
     C = 0.5 * (f0 + f2)
     A, B = 0.5 * (f0 - f2), f1 - 0.5 * (f0 + f2)
-    amp = _hyp(A, B)
+    amp = hyp(A, B)
     if amp > 0.0:
         q1 = math.atan2(B, A) + u * math.acos(min(max(-C / amp, -1.0), 1.0))
         return q1, math.cos(q1), math.sin(q1), True
@@ -131,16 +131,16 @@ def _locked_flange(P, j, th, Tk, q, f, lab, sing, R):
         v = 1.0 - 2.0 * (k % 2)    # second free sign
         if j <= 2:  # an arm joint locked; free: (elbow or shoulder) u, wrist v
             q1, c1, s1, q2, c2, s2, q3, c3, s3, fk, sgk, l0, l1 = _arm_locked(P, j, th, c, sn, wx, wy, wz, u)
-            _r36(c1, s1, c2 * c3 - s2 * s3, s2 * c3 + c2 * s3, Tk, R)
-            q4, q5, q6, sgw = _wrist(R)
+            r36(c1, s1, c2 * c3 - s2 * s3, s2 * c3 + c2 * s3, Tk, R)
+            q4, q5, q6, sgw = wrist(R)
             if v < 0.0:
                 q4, q5, q6 = q4 + PI, -q5, q6 + PI
             lab[k, 0], lab[k, 1], lab[k, 2] = l0, l1, int(v)
             sing[k] = sgk or sgw
         else:  # a wrist joint locked; free: shoulder u, elbow v
-            q1, c1, s1, r, ok1, sg1 = _shoulder(P, wx, wy, u)
+            q1, c1, s1, r, ok1, sg1 = shoulder(P, wx, wy, u)
             X, Y = r - P[A1], P[D1] - wz
-            q2, c2, s2, q3, c3, s3, ok2, sg2 = _elbow(P, X, Y, v)
+            q2, c2, s2, q3, c3, s3, ok2, sg2 = elbow(P, X, Y, v)
             fk = 0.0 if ok1 and ok2 else 1.0 + abs(_reach_gap(P, X, Y))  # position unreachable: no wrist angle helps
             c23, s23 = c2 * c3 - s2 * s3, s2 * c3 + c2 * s3
             on_axis = wx * wx + wy * wy <= (AXIS_TOL * P[SCALE]) ** 2 and abs(P[DOFF]) <= AXIS_TOL * P[SCALE]
@@ -160,7 +160,7 @@ def _locked_flange(P, j, th, Tk, q, f, lab, sing, R):
 @njit
 def _reach_gap(P, X, Y):
     """How far (m) the wrist centre lies outside the elbow's annulus (0 inside)."""
-    R = _hyp(X, Y)
+    R = hyp(X, Y)
     L3 = math.sqrt(P[L3SQ])
     a2 = abs(P[A2])
     return max(R - (a2 + L3), abs(a2 - L3) - R, 0.0)
@@ -175,9 +175,9 @@ def locked_pose(K, j, th_dh, th_user, T, tol):
     ``distinct`` marking the exact rows that do not repeat an earlier exact row (singular poses
     make candidates coincide). ``q[:, j] == th_user`` exactly.
     """
-    P, Binv, Tinv, offset, qmin, qmax, sign = _unpack(K)
+    P, Binv, Tinv, offset, qmin, qmax, sign = unpack(K)
     Tk = np.empty((4, 4))
-    _flange(Binv, T, Tinv, Tk)
+    flange(Binv, T, Tinv, Tk)
     qd = np.empty((4, 6))
     f = np.empty(4)
     lab = np.empty((4, 3), np.int64)
@@ -185,9 +185,9 @@ def locked_pose(K, j, th_dh, th_user, T, tol):
     _locked_flange(P, j, th_dh, Tk, qd, f, lab, sing, np.empty((3, 3)))
     q = np.empty((4, 6))
     neq = np.empty((4, 6), np.int64)
-    _to_limits(qd, offset, sign, qmin, qmax, j, th_user, q, neq)
+    fit_limits(qd, offset, sign, qmin, qmax, j, th_user, q, neq)
     exact = np.empty(4, np.bool_)
-    _confirm(K, q, T, tol, exact, np.empty((4, 4, 4)))
+    confirm(K, q, T, tol, exact, np.empty((4, 4, 4)))
     distinct = np.zeros(4, np.bool_)
     for k in range(4):
         if exact[k]:
@@ -206,18 +206,18 @@ def locked_pose(K, j, th_dh, th_user, T, tol):
 
 @njit
 def _locked_block(K, j, th_dh, th_user, T, tol, q, f, lab, sing, inside, exact, start, stop):
-    P, Binv, Tinv, offset, qmin, qmax, sign = _unpack(K)
+    P, Binv, Tinv, offset, qmin, qmax, sign = unpack(K)
     Tk = np.empty((4, 4))
     R = np.empty((3, 3))
     neq = np.empty((4, 6), np.int64)
     scratch = np.empty((4, 4, 4))
     for i in range(start, stop):
-        _flange(Binv, T[i], Tinv, Tk)
+        flange(Binv, T[i], Tinv, Tk)
         _locked_flange(P, j, th_dh, Tk, q[i], f[i], lab[i], sing[i], R)
-        _to_limits(q[i], offset, sign, qmin, qmax, j, th_user, q[i], neq)
+        fit_limits(q[i], offset, sign, qmin, qmax, j, th_user, q[i], neq)
         for k in range(4):
-            inside[i, k] = _all_inside(neq, k)
-        _confirm(K, q[i], T[i], tol, exact[i], scratch)
+            inside[i, k] = all_inside(neq, k)
+        confirm(K, q[i], T[i], tol, exact[i], scratch)
 
 
 @njit
@@ -228,8 +228,8 @@ def _locked_serial(K, j, th_dh, th_user, T, tol, q, f, lab, sing, inside, exact)
 @njit(parallel=True)
 def _locked_parallel(K, j, th_dh, th_user, T, tol, q, f, lab, sing, inside, exact):
     N = T.shape[0]
-    for b in prange((N + _BLOCK - 1) // _BLOCK):
-        _locked_block(K, j, th_dh, th_user, T, tol, q, f, lab, sing, inside, exact, b * _BLOCK, min(N, (b + 1) * _BLOCK))
+    for b in prange((N + BLOCK - 1) // BLOCK):
+        _locked_block(K, j, th_dh, th_user, T, tol, q, f, lab, sing, inside, exact, b * BLOCK, min(N, (b + 1) * BLOCK))
 
 
 def locked_many(K: np.ndarray, j: int, th_dh: float, th_user: float, T: np.ndarray, tol: float):

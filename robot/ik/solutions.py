@@ -1,7 +1,7 @@
 """IK front end: joint-limit handling and result types for the 6-DOF arm.
 
-Closed forms for arms with the paper's (OPW) or the UR layout (:mod:`robot.ik_closed`,
-:mod:`robot.ik_ur`), the general 6R solver for any other arm (:mod:`robot.ik_general`: every
+Closed forms for arms with the paper's (OPW) or the UR layout (:mod:`robot.ik.closed`,
+:mod:`robot.ik.ur`), the general 6R solver for any other arm (:mod:`robot.ik.general`: every
 solution, up to 16), behind the same calls.
 """
 
@@ -19,7 +19,7 @@ from robot.model.branch import BRANCHES, PAPER_BRANCH, Branch
 from robot.model.spatial import invert
 
 from .closed import ik6_many, ik6_pose
-from .kernels import LIMIT_TOL, TWO_PI, _to_limits
+from .kernels import LIMIT_TOL, TWO_PI, fit_limits
 from .numeric import LMOptions, least_squares
 
 #: Newton (LM) steps that take a near-layout arm's closed-form solution onto its own FK.
@@ -42,7 +42,7 @@ class IKSolutions:
     360°, every equivalent angle inside it is a separate row — with ``branch[i]`` (``None`` for
     arms solved by the general solver) and ``singular[i]``. Solutions that exist but
     violate a limit are in ``out_of_limits (m, 6)`` (wrapped to [−π, π)) with
-    ``out_of_limits_branch``. ``method`` is the solver, as :attr:`robot.kinematics.Kinematics.ik_method`.
+    ``out_of_limits_branch``. ``method`` is the solver, as :attr:`robot.model.kinematics.Kinematics.ik_method`.
     """
 
     q: np.ndarray
@@ -80,7 +80,7 @@ class IKBatch:
     ``q (N, 8, 6)`` [rad]: each joint is its wrap to [−π, π) when that is inside its limits, else
     the lowest equivalent inside them (else the wrap). ``reachable (N, 8)``: the branch
     exists for the pose; ``within_limits (N, 8)``; ``singular (N, 8)``. ``valid`` = both.
-    ``method`` is the solver that made them (:attr:`robot.kinematics.Kinematics.ik_method`); arms
+    ``method`` is the solver that made them (:attr:`robot.model.kinematics.Kinematics.ik_method`); arms
     without a closed form have up to 16 columns instead of 8, in no branch order.
     """
 
@@ -109,7 +109,7 @@ def to_limits(arm: "Kinematics", q_dh: np.ndarray, keep: int = -1, keep_value: f
     out = np.empty_like(flat)
     neq = np.empty(flat.shape, np.int64)
     m = arm.model.dh
-    _to_limits(flat, m.offset, m.direction, arm.q_min, arm.q_max, keep, keep_value, out, neq)
+    fit_limits(flat, m.offset, m.direction, arm.q_min, arm.q_max, keep, keep_value, out, neq)
     return out.reshape(q_dh.shape), neq.reshape(q_dh.shape)
 
 

@@ -296,7 +296,7 @@ def _elbow(P, X, Y, e, scale):
 
 # ------------------------------------------------------------------------------------ 6-DOF
 @njit
-def _ur_flange(P, Tk, q, ok, sing):
+def ur_flange(P, Tk, q, ok, sing):
     """All 8 branches of one flange pose ``Tk (4, 4)`` (frame 0, m) into ``q (8, 6)`` DH angles θ [rad]
     (each in [−π, π)), ``ok (8,)`` (the branch exists) and ``sing (8,)`` (singular).
 
@@ -342,7 +342,7 @@ _BLOCK = 512
 @njit
 def _ur_block(P, T, q, ok, sing, start, stop):
     for i in range(start, stop):
-        _ur_flange(P, T[i], q[i], ok[i], sing[i])
+        ur_flange(P, T[i], q[i], ok[i], sing[i])
 
 
 @njit
@@ -379,14 +379,14 @@ def ur_ik(P: np.ndarray, T: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndar
     q = np.empty((8, 6))
     ok = np.empty(8, np.bool_)
     sing = np.empty(8, np.bool_)
-    _ur_flange(P, Tk, q, ok, sing)
+    ur_flange(P, Tk, q, ok, sing)
     return q, ok, sing
 
 
 def ur_ik_many(P: np.ndarray, T: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Flange poses ``T (N, 4, 4)`` -> ``q (N, 8, 6)`` [rad], ``ok (N, 8)``, ``singular (N, 8)``, each
     pose as :func:`ur_ik` gives it (bit for bit). Runs on every core from
-    :data:`robot.kernels.PARALLEL_MIN` poses."""
+    :data:`robot.ik.kernels.PARALLEL_MIN` poses."""
     P = _check_params(P)
     T = check_pose_batch(T, "T")
     N = T.shape[0]

@@ -4,13 +4,13 @@ IK kernels read (numpy only: deciding the family compiles nothing).
 The family is the ortho-parallel layout with a spherical wrist (the "OPW" arms of Brandstötter,
 Angerer and Hofbaur 2014: the paper's arm, the PUMA 560, most KUKA, ABB, Fanuc and Stäubli arms): axis
 1 ⟂ axis 2 ∥ axis 3 ⟂ axis 4 ⟂ axis 5 ⟂ axis 6, axes 4, 5, 6 meeting in one point. Whatever signs and
-directions the arm's own table uses, :func:`closed_form_model` rewrites it (:mod:`robot.geometry`)
+directions the arm's own table uses, :func:`closed_form_model` rewrites it (:mod:`robot.model.axes`)
 as the paper's layout in standard DH with any lengths and signs:
 
     alpha = (−90°, 0, +90°, −90°, +90°, any),  a4 = a5 = d5 = 0,  a2 ≠ 0,  a3² + d4² > 0,
 
 with free a1, a2, a3, d1, d2 + d3 (shoulder offset ``doff``), d4 and d6; a6 and alpha6 form a
-constant flange-to-tool transform (see :mod:`robot.ik_closed` for the solution).
+constant flange-to-tool transform (see :mod:`robot.ik.closed` for the solution).
 """
 
 from __future__ import annotations
@@ -27,8 +27,8 @@ from .dh import DHTable
 #: short, still gets it) ...
 LAYOUT_TOL = 1e-9
 #: ... and get it if the model's FK then lies within this of the arm's own (m and rotation-matrix
-#: entries; :attr:`robot.geometry.Model.deviation`), below the FK check every IK result passes
-#: (:data:`robot.kinematics.EXACT_TOL`, 1e-9): ROS-Industrial's UR10e, which writes π/2 as
+#: entries; :attr:`robot.model.axes.Model.deviation`), below the FK check every IK result passes
+#: (:data:`robot.model.kinematics.EXACT_TOL`, 1e-9): ROS-Industrial's UR10e, which writes π/2 as
 #: 1.570796327, lies 5.4e-10 from the UR layout. :func:`robot.ik.solve` polishes such an arm's
 #: solutions onto its own FK (to rounding); batched and γ results keep the model's ≤ 1e-9.
 LAYOUT_ACCEPT = 1e-9
@@ -65,7 +65,7 @@ def family_params(dh: DHTable, tol: float = 1e-12) -> np.ndarray | None:
 def ur_params(dh: DHTable, tol: float = 1e-12) -> np.ndarray | None:
     """Kernel parameters ``P (10,)`` of a table in the UR layout (:data:`UR_TWISTS`: α = 90°, 0, 0,
     90°, −90°, any; a1 = a4 = a5 = d2 = d3 = 0, a2 ≠ 0, a3 ≠ 0; a6 and α6 fold into the tool), else None.
-    ``P[0:6]`` = (d1, a2, a3, d4, d5, d6), as :mod:`robot.ik_ur` reads them."""
+    ``P[0:6]`` = (d1, a2, a3, d4, d5, d6), as :mod:`robot.ik.ur` reads them."""
     fam = np.array([0.5 * PI, 0.0, 0.0, 0.5 * PI, -0.5 * PI])
     da = np.mod(dh.alpha[:5] - fam + PI, TWO_PI) - PI
     zeros = (dh.a[0], dh.a[3], dh.a[4], dh.d[1], dh.d[2])

@@ -181,7 +181,7 @@ class Kinematics:
     ) -> Self:
         """An arm from the 6 revolute joints from ``base_link`` to ``tip_link`` of a URDF file.
 
-        Kinematics: a standard-DH model derived from the joint axes (:func:`robot.geometry.dh_from_lines`),
+        Kinematics: a standard-DH model derived from the joint axes (:func:`robot.model.axes.dh_from_lines`),
         checked against the URDF chain's own FK at random q (to 1e-12 relative, else an error).
         Limits: positions and velocities from the URDF (a continuous joint gets ±180°; a missing
         velocity the default), acceleration and jerk from ``a_max``/``j_max`` (URDF has none); any
@@ -222,14 +222,14 @@ class Kinematics:
 
     @property
     def family(self) -> np.ndarray | None:
-        """Closed-form kernel parameters ``(10,)`` (see :mod:`robot.ik_closed`), or ``None``: IK is numerical."""
+        """Closed-form kernel parameters ``(10,)`` (see :mod:`robot.ik.closed`), or ``None``: IK is numerical."""
         cf = self._closed_form
         return None if cf is None else cf[1]
 
     @cached_property
     def model(self) -> Model:
         """The standard-DH description the IK works in: the arm's axes rewritten in the closed form's
-        layout (:func:`robot.family.closed_form_model`), else the arm's own table."""
+        layout (:func:`robot.model.family.closed_form_model`), else the arm's own table."""
         cf = self._closed_form
         return Model(self.dh, self.base, self.tool) if cf is None else cf[0]
 
@@ -237,7 +237,7 @@ class Kinematics:
     def ik_method(self) -> str:
         """The IK solver the arm gets, from its joint axes: ``"opw"`` (the paper's ortho-parallel
         layout with a spherical wrist: closed form), ``"ur"`` (three parallel axes: closed form) or
-        ``"general"`` (any other 6R arm: every solution by elimination, :mod:`robot.ik_general`)."""
+        ``"general"`` (any other 6R arm: every solution by elimination, :mod:`robot.ik.general`)."""
         P = self.family
         if P is None:
             return "general"
@@ -251,7 +251,7 @@ class Kinematics:
     @property
     def opw(self) -> bool:
         """Whether the arm has the paper's (ortho-parallel, spherical-wrist) layout, whose locked-joint
-        IK has a closed form of its own (:mod:`robot.ik_locked`)."""
+        IK has a closed form of its own (:mod:`robot.ik.locked`)."""
         P = self.family
         return P is not None and float(P[KIND]) == OPW
 
