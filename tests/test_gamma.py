@@ -163,3 +163,27 @@ def test_branch_end_next_to_the_wrap_is_not_a_root(arm):
     roots = arm.lock(6, 2.2335362089227937).solve_gamma(arm.fk(q0))
     assert len(roots) == 8
     assert all(r.residual <= 1e-12 and r.orientation_error <= 1e-9 for r in roots.roots)
+
+
+def test_locked_arm_sweeps_and_follows_its_roots(arm):
+    """LockedArm.sweep is sweep_gamma at the locked angle; continue_gamma and branch_at follow a root
+    along poses and give joints that reach T·R_x(γ) with the locked joint where it is held."""
+    rng = np.random.default_rng(4)
+    q0 = rng.uniform(-0.8, 0.8, 6)
+    locked = arm.lock(2, float(q0[1]))
+    T = arm.fk(q0)
+    sw, ref = locked.sweep(T), sweep_gamma(arm, T, joint=2, theta=float(q0[1]))
+    np.testing.assert_array_equal(sw.gamma, ref.gamma)
+    assert [r.gamma for r in sw.roots.roots] == [r.gamma for r in ref.roots.roots]
+    assert locked.sweep(T, roots=False).roots is None
+    root = sw.roots.smallest()
+    b = BRANCHES.index(root.branch)
+    W = T @ np.array([np.eye(4)] * 5)
+    W[:, :3, 3] += np.linspace(0.0, 1e-4, 5)[:, None] * [1.0, 0.0, 0.0]  # 0.1 mm along x: γ turns ~0.25°
+    g, ok = locked.continue_gamma(W, root.branch, root.gamma, step=1e-3, max_step=0.5, tol=1e-12)
+    assert ok.all() and abs(g[0] - root.gamma) <= 1e-9
+    for Wi, gi in zip(W, g, strict=True):
+        qi, exists = locked.branch_at(Wi, b, float(gi))
+        assert exists and abs(angdiff(qi[1], q0[1])) <= 1e-10
+        dp, dr = pose_error(arm.fk(qi), Wi @ rot_x(gi))
+        assert dp <= 1e-9 and dr <= 1e-9

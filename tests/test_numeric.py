@@ -50,3 +50,27 @@ def test_family_arm_perturbed_out_of_family_is_numerical():
     assert B.reachable.any()
     dp, dr = pose_error(arm.fk(B.q[0][B.reachable[0]]), arm.fk(q))
     assert dp.max() <= 1e-9 and dr.max() <= 1e-9
+
+
+def test_rotation_vector_and_pose_residual_against_scipy():
+    """The one log map (robot.model.spatial.rotation_vector) against scipy's, near 0 and far from it,
+    and pose_residual's parts; damped_step with no damping is the Gauss–Newton step."""
+    from scipy.spatial.transform import Rotation
+
+    from robot.ik.numeric import damped_step
+    from robot.model.spatial import pose_residual, rotation_vector
+
+    rng = np.random.default_rng(2)
+    w = rng.normal(size=(200, 3)) * np.r_[np.full(100, 1e-9), np.full(100, 1.0)][:, None]
+    w *= np.minimum(1.0, 3.1 / np.linalg.norm(w, axis=1))[:, None]  # angles below π
+    R = Rotation.from_rotvec(w).as_matrix()
+    np.testing.assert_allclose(rotation_vector(R), w, rtol=1e-9, atol=1e-15)
+    arm = Arm.from_dh(ODD)
+    q = rng.uniform(-np.pi, np.pi, (5, 6))
+    F, T = arm.fk(q), arm.fk(q[0])
+    r = pose_residual(T, F, 2.0)
+    np.testing.assert_array_equal(r[:, :3], T[:3, 3] - F[:, :3, 3])
+    np.testing.assert_allclose(r[:, 3:], 2.0 * Rotation.from_matrix(T[:3, :3] @ np.swapaxes(F[:, :3, :3], 1, 2)).as_rotvec(),
+                               atol=1e-12)
+    J = rng.normal(size=(4, 6, 6))
+    np.testing.assert_allclose(damped_step(J, r[:4], np.zeros(4)), np.linalg.solve(J, r[:4, :, None])[..., 0], rtol=1e-8)
