@@ -6,7 +6,7 @@ seeded random targets spread over all six locked joints: T = FK(q0) with q0 unif
 to [-pi, pi)), so some targets are reachable at some γ and some are not:
 
 1. Time per target of ``arm.lock(j, theta).solve_gamma(T)`` (every root) and of
-   ``planner.sweep.sweep_gamma(arm, T, j, theta=theta)`` (the figure sweeps + every root): median
+   ``robot.fault.sweep.sweep_gamma(arm, T, j, theta=theta)`` (the figure sweeps + every root): median
    and p90 [ms] over every timed call (``LockedArm`` built inside the timing: theta differs per
    target).
 2. Completeness against a dense sweep of 72 000 γ (0.005° steps over the full turn, the compiled
@@ -52,12 +52,13 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))  # bench/: the shared helpers of ik_bench
 from ik_bench import Row, fraction, print_table, rng_for, timed
 
-from planner.analysis.sweep import sweep_gamma
+from robot.fault.sweep import sweep_gamma
 
 _SWEEP_DEFAULTS = sweep_gamma.__kwdefaults__ or {}
 SWEEP_SAMPLES = f"{_SWEEP_DEFAULTS.get('n')} + {_SWEEP_DEFAULTS.get('n_within')}"
 from robot import BRANCHES, Arm  # noqa: E402
-from robot.fault.gamma import AXES, GammaRoot, sweep_kernel  # noqa: E402
+from robot.fault.gamma import AXES, GammaRoot  # noqa: E402
+from robot.fault.gamma_kernels import sweep_kernel  # noqa: E402
 from robot.model.spatial import pose_error, rot_axis  # noqa: E402
 
 AXIS = "x"
@@ -137,8 +138,8 @@ def ms(t: np.ndarray, pct: float = 50.0) -> float:
 def dense_crossings(arm: Arm, tg: Target, g: np.ndarray) -> tuple[list[np.ndarray], int]:
     """Per branch, the γ [rad, in [-π, π)] of every dense crossing; and the number of skipped jumps."""
     j = tg.joint - 1
-    A = np.ascontiguousarray(arm._base_inv @ tg.T)
-    qd, ok = sweep_kernel(arm._K, A, AXES[AXIS], g)
+    A = np.ascontiguousarray(arm.kernel_base_inv @ tg.T)
+    qd, ok = sweep_kernel(arm.kernel_constants, A, AXES[AXIS], g)
     d = wrap(qd[:, :, j] - arm.dh.offset[j] - tg.theta)  # (G, 8)
     dn, okn = np.roll(d, -1, axis=0), np.roll(ok, -1, axis=0)  # periodic: last sample -> first
     both = ok & okn
@@ -160,8 +161,8 @@ def independent(arm: Arm, tg: Target, r: GammaRoot) -> tuple[float, float]:
     """|q_j(γ) − θ| from the dense kernel at the root's γ (inf where the branch is absent) and the
     numpy FK error of the root's q against T·R(γ) (max of position [m] and rotation [rad])."""
     j, b = tg.joint - 1, BRANCHES.index(r.branch)
-    A = np.ascontiguousarray(arm._base_inv @ tg.T)
-    qd, ok = sweep_kernel(arm._K, A, AXES[AXIS], np.array([r.gamma]))
+    A = np.ascontiguousarray(arm.kernel_base_inv @ tg.T)
+    qd, ok = sweep_kernel(arm.kernel_constants, A, AXES[AXIS], np.array([r.gamma]))
     res = float(abs(wrap(qd[0, b, j] - arm.dh.offset[j] - tg.theta))) if ok[0, b] else math.inf
     dp, dr = pose_error(arm.fk(r.q), tg.T @ rot_axis(AXIS, r.gamma))
     return res, float(max(dp, dr))

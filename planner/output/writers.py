@@ -18,21 +18,21 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from planner.analysis.sweep import sweep_problem
-from planner.analysis.sweep_general import GeneralSweep
 from planner.core.results import PlanResult
 from planner.core.strategy import spec_of
 from planner.output import files as io
 from planner.output import plots as pl
 from robot.core.checks import echo
 from robot.core.errors import InputError
+from robot.fault.sweep_general import GeneralSweep
 
 from .summary import plan_dict
 from .view3d import write_html
 from .view_plan import VIEW_NAME, view_of_result
 
 if TYPE_CHECKING:
-    from planner.analysis.sweep import GammaSweep
     from planner.analysis.workspace import WorkspaceReport
+    from robot.fault.sweep import GammaSweep
 
 #: The γ window [rad] a sweep is drawn finely in unless the envelope is narrower (sweep_gamma's default).
 SWEEP_WINDOW = math.radians(2.0)

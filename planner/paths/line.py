@@ -4,7 +4,7 @@ Positions are spaced evenly from the start to the goal, N interior points (or as
 maximum step length needs); orientations are slerped. The locked arm generally cannot reach a
 slerped orientation, so at every waypoint the target turns by γ_i about the free tool axis until it
 is exactly reachable: W_i · R_axis(γ_i), found by continuation from γ_{i−1} on the branch the arm
-starts on (:func:`robot.gamma.continue_gamma`), so the branch never flips. The line ends where the
+starts on (:meth:`robot.fault.locked.LockedArm.continue_gamma`), so the branch never flips. The line ends where the
 goal pose is reached exactly (γ = 0 there, or the goal is not on the start's branch). A joint jump
 between waypoints above ``jump_threshold`` is a failure, as is a waypoint with no exact γ nearby;
 then the result names the waypoint and the smallest orientation error the arm can achieve there.
@@ -22,9 +22,8 @@ from planner.problem.spec import MAX_WAYPOINTS
 from robot import BRANCHES, Arm, Branch
 from robot.core.checks import check_joints, check_one_pose, check_scalar
 from robot.core.errors import InputError
-from robot.fault.gamma import AXES, branch_at, continue_gamma
 from robot.model.branch import on_branch
-from robot.model.spatial import angle_diff, pose_error, rot_axis
+from robot.model.spatial import AXES, angle_diff, pose_error, rot_axis
 
 #: Residual tolerance of every waypoint's γ [rad]. (The most interior points a line may have is
 #: the problem's :data:`planner.problem.spec.MAX_WAYPOINTS`.)
@@ -209,8 +208,6 @@ def _line_on_branch(arm: Arm, locked: Any, q_start: np.ndarray, q_ik: np.ndarray
     joints lie within ``jump_threshold`` of the last waypoint's (:func:`_switch`)."""
     b = BRANCHES.index(branch)
     j = locked.index
-    th_dh = arm.kernel_angle(locked.joint, locked.angle)
-    A = np.ascontiguousarray(arm._base_inv @ W[1:])
     M = len(W)
     gamma = np.full(M, np.nan)
     gamma[0] = 0.0
@@ -220,11 +217,11 @@ def _line_on_branch(arm: Arm, locked: Any, q_start: np.ndarray, q_ik: np.ndarray
     good[0] = True
     k, g0 = 1, 0.0
     while k < M:
-        g, ok = continue_gamma(arm._K, A[k - 1:], AXES[axis], b, j, th_dh, g0, gamma_step, gamma_search, TOL)
+        g, ok = locked.continue_gamma(W[k:], b, g0, axis=axis, step=gamma_step, max_step=gamma_search, tol=TOL)
         n = len(ok) if ok.all() else int(np.argmin(ok))
         for i in range(k, k + n):
-            qd, _ = branch_at(arm._K, A[i - 1], AXES[axis], b, g[i - k])
-            q[i] = q[i - 1] + angle_diff(arm.kernel_joints(qd), q[i - 1])  # continuous, not wrapped
+            qi, _ = locked.branch_at(W[i], b, g[i - k], axis=axis)
+            q[i] = q[i - 1] + angle_diff(qi, q[i - 1])  # continuous, not wrapped
             q[i, j] = locked.angle
             gamma[i], good[i] = g[i - k], True
         k += n
@@ -267,7 +264,7 @@ def _line_tracked(arm: Arm, locked: Any, q_start: np.ndarray, W: np.ndarray, T_g
                   jump_threshold: float, gamma_search: float, free_end: bool = False) -> CartesianPath:
     """The line of an arm with no closed form (no branches to continue on): at each waypoint every
     exact root within ±``gamma_search`` of the previous γ (the virtual-joint chain,
-    :mod:`robot.gamma_virtual`), the one whose joints lie nearest the previous waypoint's."""
+    :mod:`robot.fault.virtual`), the one whose joints lie nearest the previous waypoint's."""
     chain = locked.virtual_chain(axis)
     M, j = len(W), locked.index
     q = np.full((M, 6), np.nan)

@@ -1,7 +1,7 @@
 """The 5-DOF arm left when one joint locks: exact IK, or the closest reachable pose and how far.
 
 Closed form for arms of the paper's family, for **each** locked joint (see
-:func:`robot.ik_closed._locked_flange`): with joint j held at θ, the pose fixes the other joints
+:func:`robot.ik.locked._locked_flange`): with joint j held at θ, the pose fixes the other joints
 up to two sign choices, giving at most 4 candidates, and one scalar reachability condition must
 hold (for joint 2 it is the paper's missing check, erratum E6: (U c2 + V s2 − a2)² + (U s2 − V c2)²
 = d4²). A candidate counts as a solution only if FK of it matches the target (checked by
@@ -25,16 +25,20 @@ from robot.core.checks import check_one_pose, check_pose_batch, check_tolerance,
 from robot.core.errors import InputError
 from robot.ik.locked import locked_many, locked_pose
 from robot.ik.numeric import DEFAULT_LM, LMOptions, least_squares
-from robot.ik.solutions import _NO_ROWS, IKSolutions, assemble, solve, to_limits
-from robot.model.branch import Branch
+from robot.ik.solutions import NO_ROWS, IKSolutions, assemble, to_limits
+from robot.model.branch import BRANCHES, Branch
 from robot.model.kinematics import EXACT_TOL
 from robot.model.spatial import distinct_rows, pose_error
 
 from .gamma import AXES, GammaRoots, solve_gamma
+from .gamma_kernels import branch_at, continue_gamma
+from .sweep import sweep_gamma
 
 if TYPE_CHECKING:
-    from robot.model.kinematics import Kinematics
+    from robot.arm import Arm
 
+    from .sweep import GammaSweep
+    from .sweep_general import GeneralSweep
     from .virtual import VirtualChain
 
 __all__ = ["EXACT_TOL", "Closest", "LockedIKResult", "LockedIKBatch", "LockedArm"]
@@ -107,7 +111,7 @@ class LockedIKBatch:
 class LockedArm:
     """``arm`` with ``joint`` (numbered 1..6) held at ``angle`` [rad]. Make it with :meth:`Arm.lock`."""
 
-    arm: "Kinematics"
+    arm: "Arm"
     joint: int
     angle: float
     #: The virtual-joint chains built so far, one per free axis (:meth:`virtual_chain`).
@@ -115,7 +119,7 @@ class LockedArm:
 
     def virtual_chain(self, axis: str = "x") -> "VirtualChain":
         """The 6R chain of the five healthy joints and a turn about the tool's ``axis``
-        (:mod:`robot.gamma_virtual`), built once per axis: its general solver's per-arm work
+        (:mod:`robot.fault.virtual`), built once per axis: its general solver's per-arm work
         (~10 ms) is not repeated for every target."""
         if axis not in self._chains:
             from .virtual import VirtualChain
@@ -137,7 +141,7 @@ class LockedArm:
 
     @property
     def method(self) -> str:
-        """The IK solver the locked arm uses (:attr:`robot.kinematics.Kinematics.ik_method`)."""
+        """The IK solver the locked arm uses (:attr:`robot.model.kinematics.Kinematics.ik_method`)."""
         return self.arm.ik_method
 
     def full(self, q_free: Any) -> np.ndarray:
@@ -164,14 +168,15 @@ class LockedArm:
         arm, j = self.arm, self.index
         far = arm.beyond_reach(T)
         if far is not None:
-            return LockedIKResult(False, assemble(arm, _NO_ROWS, np.empty((0, 6), np.int64), [], [], self.method), (),
+            return LockedIKResult(False, assemble(arm, NO_ROWS, np.empty((0, 6), np.int64), [], [], self.method), (),
                                   far, self.joint, self.angle)
         if arm.opw:
-            q, f, lab, sing, neq, exact, distinct = locked_pose(arm._K, j, arm.kernel_angle(self.joint, self.angle), self.angle, T, tol)
+            th_dh = arm.kernel_angle(self.joint, self.angle)
+            q, f, lab, sing, neq, exact, distinct = locked_pose(arm.kernel_constants, j, th_dh, self.angle, T, tol)
             keep = np.flatnonzero(distinct).tolist()
             labels = lab.tolist()
             if keep and bool((neq[keep] == 1).all()):  # the common case, kept lean
-                sols = IKSolutions(q[keep], tuple(Branch(*labels[i]) for i in keep), sing[keep], _NO_ROWS, (), self.method)
+                sols = IKSolutions(q[keep], tuple(Branch(*labels[i]) for i in keep), sing[keep], NO_ROWS, (), self.method)
                 return LockedIKResult(True, sols, (), f"{len(keep)} exact solution(s)", self.joint, self.angle)
             branches: list[Branch | None] = [Branch(*row) for row in labels]
         else:
@@ -217,16 +222,16 @@ class LockedArm:
         arm, j = self.arm, self.index
         if not arm.opw:
             raise InputError("arm: ik_batch of a locked arm needs the paper's (OPW) layout; use ik() pose by pose")
-        q, f, lab, sing, inside, exact = locked_many(arm._K, j, arm.kernel_angle(self.joint, self.angle), self.angle, T, tol)
+        q, f, lab, sing, inside, exact = locked_many(arm.kernel_constants, j, arm.kernel_angle(self.joint, self.angle), self.angle, T, tol)
         return LockedIKBatch(q, f, lab, sing, inside, exact)
 
     def solve_gamma(self, T: Any, axis: str = "x", *, gamma_range: tuple[float, float] = (-math.pi, math.pi),
                     grid: int = 720, tol: float = 1e-12) -> "GammaRoots":
         """Every fault-tolerance angle γ [rad] in ``gamma_range`` at which this arm reaches
-        ``T · R_axis(γ)`` exactly, on every branch (:func:`robot.gamma.solve_gamma`).
+        ``T · R_axis(γ)`` exactly, on every branch (:func:`robot.fault.gamma.solve_gamma`).
 
         Closed-form arms: the γ grid search with exact refinement (continua come back as intervals).
-        Other arms: every root at once from the virtual-joint 6R chain (:mod:`robot.gamma_virtual`;
+        Other arms: every root at once from the virtual-joint 6R chain (:mod:`robot.fault.virtual`;
         ``grid`` and ``tol`` unused, roots without branch labels). Each root's ``q[joint-1]`` equals
         the locked angle bit for bit and FK of the root is checked against T'(γ).
         """
@@ -240,6 +245,37 @@ class LockedArm:
             raise InputError(f"grid: expected an integer from 8 to 10⁶ (intervals over the full turn), got {echo(grid)}")
         return solve_gamma(self.arm, self.joint, self.angle, T, axis, gamma_range=(lo, hi), grid=int(grid),
                            tol=check_tolerance(tol))
+
+    def sweep(self, T: Any, axis: str = "x", *, roots: bool = True, n: int = 721, gamma_max: float = math.radians(2.0),
+              n_within: int = 401) -> "GammaSweep | GeneralSweep":
+        """The γ sweep of the target ``T (4, 4)`` about the tool's ``axis`` (paper Figs 5–8): every branch's
+        joints over the full turn (``n`` samples) and finely within ±``gamma_max`` [rad] (``n_within``), the
+        locked joint's compensation ranges and, with ``roots``, every exact root at the locked angle
+        (:func:`.sweep.sweep_gamma`). Arms with no closed form: their solutions followed along γ."""
+        return sweep_gamma(self.arm, T, self.joint, axis, n=n, gamma_max=gamma_max, n_within=n_within,
+                           theta=self.angle if roots else None)
+
+    def continue_gamma(self, W: np.ndarray, branch: Branch | int, gamma0: float, *, axis: str = "x", step: float,
+                       max_step: float, tol: float) -> tuple[np.ndarray, np.ndarray]:
+        """One closed-form branch's root γ followed along the poses ``W (M, 4, 4)``, from ``gamma0`` [rad] (a
+        root of the pose before ``W[0]``): at each pose the root nearest the last, bracketed on ±``step``,
+        doubling up to ``max_step`` [rad], refined to ``tol`` (:func:`.gamma_kernels.continue_gamma`).
+
+        ``branch`` is a :class:`Branch` or its index in :data:`BRANCHES`. Returns ``(gamma (M,) [rad], ok (M,))``;
+        after the first pose with no root the rest stay NaN / False. Arms of the closed-form family only.
+        """
+        arm = self.arm
+        A = np.ascontiguousarray(arm.kernel_base_inv @ W)
+        return continue_gamma(arm.kernel_constants, A, AXES[axis], _branch_index(branch), self.index,
+                              arm.kernel_angle(self.joint, self.angle), gamma0, step, max_step, tol)
+
+    def branch_at(self, W: np.ndarray, branch: Branch | int, gamma: float, *, axis: str = "x") -> tuple[np.ndarray, bool]:
+        """The 6-DOF IK branch ``branch`` of ``W · R_axis(gamma)`` (``W (4, 4)``, γ [rad]): joints ``(6,)`` [rad],
+        not wrapped and the locked joint where the branch puts it, and whether the branch exists there."""
+        arm = self.arm
+        qd, ok = branch_at(arm.kernel_constants, np.ascontiguousarray(arm.kernel_base_inv @ W), AXES[axis],
+                           _branch_index(branch), gamma)
+        return arm.kernel_joints(qd), bool(ok)
 
     # ------------------------------------------------------------------ helpers
     def _refine(self, T: np.ndarray, seeds: np.ndarray, options: LMOptions) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -261,7 +297,7 @@ class LockedArm:
         """The arm's every 6-DOF solution of T (inside the limits or not) with joint j at its
         locked angle, within :data:`LOCKED_MATCH` — a locked-arm solution is one of them — that
         joint then set bit-exact; the rest, with it set, seed the nearest-pose search."""
-        sols = solve(self.arm, T)
+        sols = self.arm.ik(T)
         q = np.vstack([sols.q, sols.out_of_limits])
         br = list(sols.branch) + list(sols.out_of_limits_branch)
         sg = np.r_[sols.singular, np.ones(len(sols.out_of_limits), bool)]
@@ -281,6 +317,11 @@ def _gamma_range(gamma_range: Any) -> tuple[float, float]:
     if not (np.isfinite(lo) and np.isfinite(hi) and lo < hi and hi - lo <= 2 * math.pi + 1e-12):
         raise InputError(f"gamma_range: expected lo < hi spanning at most 2π rad, got {echo(gamma_range)}")
     return lo, hi
+
+
+def _branch_index(branch: Branch | int) -> int:
+    """The index in :data:`BRANCHES` of a branch given as a :class:`Branch` or an index."""
+    return int(branch) if isinstance(branch, (int, np.integer)) else BRANCHES.index(Branch(*branch))
 
 
 def _distinct(q: np.ndarray, exact: np.ndarray, tol: float = 1e-9) -> list[int]:

@@ -21,8 +21,6 @@ from .family import KIND, OPW, closed_form_model, pack_constants
 from .spatial import invert, rot_x, translation
 
 if TYPE_CHECKING:
-    from robot.ik.general import GeneralSolver
-
     from .urdf import UrdfChain
 
 #: A joint vector is an exact solution when FK of it is this close to the target (m and rad).
@@ -183,7 +181,7 @@ class Kinematics:
     ) -> Self:
         """An arm from the 6 revolute joints from ``base_link`` to ``tip_link`` of a URDF file.
 
-        Kinematics: a standard-DH model derived from the joint axes (:func:`robot.geometry.dh_from_lines`),
+        Kinematics: a standard-DH model derived from the joint axes (:func:`robot.model.axes.dh_from_lines`),
         checked against the URDF chain's own FK at random q (to 1e-12 relative, else an error).
         Limits: positions and velocities from the URDF (a continuous joint gets ±180°; a missing
         velocity the default), acceleration and jerk from ``a_max``/``j_max`` (URDF has none); any
@@ -224,14 +222,14 @@ class Kinematics:
 
     @property
     def family(self) -> np.ndarray | None:
-        """Closed-form kernel parameters ``(10,)`` (see :mod:`robot.ik_closed`), or ``None``: IK is numerical."""
+        """Closed-form kernel parameters ``(10,)`` (see :mod:`robot.ik.closed`), or ``None``: IK is numerical."""
         cf = self._closed_form
         return None if cf is None else cf[1]
 
     @cached_property
     def model(self) -> Model:
         """The standard-DH description the IK works in: the arm's axes rewritten in the closed form's
-        layout (:func:`robot.family.closed_form_model`), else the arm's own table."""
+        layout (:func:`robot.model.family.closed_form_model`), else the arm's own table."""
         cf = self._closed_form
         return Model(self.dh, self.base, self.tool) if cf is None else cf[0]
 
@@ -239,7 +237,7 @@ class Kinematics:
     def ik_method(self) -> str:
         """The IK solver the arm gets, from its joint axes: ``"opw"`` (the paper's ortho-parallel
         layout with a spherical wrist: closed form), ``"ur"`` (three parallel axes: closed form) or
-        ``"general"`` (any other 6R arm: every solution by elimination, :mod:`robot.ik_general`)."""
+        ``"general"`` (any other 6R arm: every solution by elimination, :mod:`robot.ik.general`)."""
         P = self.family
         if P is None:
             return "general"
@@ -250,17 +248,10 @@ class Kinematics:
         """Whether the arm's IK is a closed form (:attr:`ik_method` ``"opw"`` or ``"ur"``)."""
         return self.family is not None
 
-    @cached_property
-    def general_solver(self) -> "GeneralSolver":
-        """The general 6R solver of the arm's own table (built on first use; per-arm work cached)."""
-        from robot.ik.general import GeneralSolver
-
-        return GeneralSolver(self.dh.packed[:, :3])
-
     @property
     def opw(self) -> bool:
         """Whether the arm has the paper's (ortho-parallel, spherical-wrist) layout, whose locked-joint
-        IK has a closed form of its own (:mod:`robot.ik_locked`)."""
+        IK has a closed form of its own (:mod:`robot.ik.locked`)."""
         P = self.family
         return P is not None and float(P[KIND]) == OPW
 
@@ -284,7 +275,8 @@ class Kinematics:
         return translation([m.dh.a[5], 0.0, 0.0]) @ rot_x(m.dh.alpha[5]) @ m.tool
 
     @cached_property
-    def _base_inv(self) -> np.ndarray:
+    def kernel_base_inv(self) -> np.ndarray:
+        """``(4, 4)`` inverse of the IK model's base (:attr:`model`): world poses -> the kernels' base frame."""
         return invert(self.model.base)
 
     @cached_property
@@ -292,14 +284,15 @@ class Kinematics:
         return invert(self._tool_total)
 
     @cached_property
-    def _K(self) -> np.ndarray:
-        """Packed constants for the compiled kernels (:func:`robot.ik_closed.pack_constants`)."""
-        return pack_constants(self.family, self._base_inv, self._tool_total_inv, self.model.dh, self.q_min, self.q_max,
-                              self._dh_packed, self.base, self.tool)
+    def kernel_constants(self) -> np.ndarray:
+        """The read-only vector every compiled kernel reads about this arm
+        (:func:`robot.model.family.pack_constants`, :data:`robot.model.family.K_SIZE` floats)."""
+        return pack_constants(self.family, self.kernel_base_inv, self._tool_total_inv, self.model.dh, self.q_min,
+                              self.q_max, self._dh_packed, self.base, self.tool)
 
     def to_kernel_frame(self, T: np.ndarray) -> np.ndarray:
         """Tool pose(s) in the world -> the closed-form kernel's flange pose(s) ``(..., 4, 4)``."""
-        return self._base_inv @ T @ self._tool_total_inv
+        return self.kernel_base_inv @ T @ self._tool_total_inv
 
     # ---------------------------------------------------------------- kinematics
     @cached_property
