@@ -54,9 +54,10 @@ def _imported(name: str, path: Path, modules: dict[str, Path]) -> set[str]:
             if node.level:
                 up = package.split(".")[: len(package.split(".")) - (node.level - 1)]
                 base = ".".join(up + ([base] if base else []))
-            if base in modules:
+            subs = {f"{base}.{a.name}" for a in node.names} & set(modules)
+            out.update(subs)
+            if base in modules and len(subs) < len(node.names):  # a name of the package itself, not only its modules
                 out.add(base)
-            out.update(f"{base}.{a.name}" for a in node.names if f"{base}.{a.name}" in modules)
     return out - {name}
 
 
