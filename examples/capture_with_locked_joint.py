@@ -24,8 +24,8 @@ from pathlib import Path
 import numpy as np
 
 from planner import load_problem, plan, save_plan
-from planner.problem.scenes import arm_scene
-from planner.verify.acceptance import clearance_samples
+from planner.problem import arm_scene
+from planner.verify import clearance_samples
 from robot.collision import ArmScene
 from robot.model import on_branch
 

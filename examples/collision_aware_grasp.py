@@ -13,8 +13,8 @@ import math
 import numpy as np
 
 from planner import ClearanceOptions, Envelope, Failure, Geometry, Goal, Problem, ShapeSpec, plan, summary
-from planner.problem.scenes import world_scene
-from planner.stages.failure import failure_stop
+from planner.problem import world_scene
+from planner.stages import failure_stop
 from robot import Arm
 from robot.model import rot_y, translation
 

@@ -28,8 +28,8 @@ from typing import Any
 import numpy as np
 
 from planner import plan, problem_from_dict, save_plan
-from planner.problem.scenes import arm_scene
-from planner.verify.acceptance import clearance_samples
+from planner.problem import arm_scene
+from planner.verify import clearance_samples
 from robot.collision import ArmScene
 from robot.model import on_branch
 

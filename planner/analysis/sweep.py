@@ -6,6 +6,8 @@ from __future__ import annotations
 
 from typing import Any
 
+from planner.core.nominal import seizure_time
+from planner.problem.errors import ProblemError
 from robot.core.errors import InputError
 from robot.fault.sweep import BranchCurve, GammaSweep, sweep_gamma, sweep_report
 from robot.fault.sweep_general import GeneralSweep, SolutionCurve
@@ -19,9 +21,6 @@ def locked_angle(problem: Any) -> float:
     f = problem.failure
     if f.angle is not None:
         return float(f.angle)
-    from planner.problem.spec import ProblemError
-    from planner.stages.failure import seizure_time
-
     try:
         t, traj = seizure_time(problem.arm, problem.start_q, problem.nominal_q, f.joint, at_time=f.time)
     except InputError as exc:

@@ -30,6 +30,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from robot.collision.shapes import Shape
 from robot.core.errors import InputError
 
 if TYPE_CHECKING:
@@ -427,7 +428,6 @@ def arm_meshes(arm: "Kinematics", q: np.ndarray, radius: float = 0.05) -> tuple[
 
     Returns the meshes (each in its own frame) and their poses ``(N, n_meshes, 4, 4)`` (world_from_body).
     """
-    from robot.collision.shapes import Shape
 
     if isinstance(radius, bool) or not isinstance(radius, (int, float)) or not 0 < radius < math.inf:
         raise InputError(f"radius: expected a positive length [m], got {radius!r}")

@@ -25,6 +25,10 @@ import numpy as np
 
 from planner.core.strategy import find_spec
 from planner.output import files as io
+from planner.problem.scenes import arm_scene
+from planner.verify.reference import grasp_pose
+from robot.collision.bodies import TOOL_FRAME
+from robot.collision.shapes import Body
 from robot.core.errors import InputError
 
 from .view3d import ARM_COLORS, BASE_COLOR, OBSTACLE_COLOR, TARGET_COLOR, Mesh, ViewData, arm_meshes, frame_indices
@@ -54,10 +58,6 @@ FULL_CLEARANCE = 3000
 
 def _arm(problem: "Problem", q: np.ndarray) -> tuple[tuple[Mesh, ...], np.ndarray]:
     """The moving meshes (each in its body frame) and their poses ``(N, M, 4, 4)`` over ``q (N, 6)``."""
-    from planner.problem.scenes import arm_scene
-    from robot.collision.bodies import TOOL_FRAME
-    from robot.collision.shapes import Body
-
     scene = arm_scene(problem)
     if scene is not None and problem.robot_geometry is not None:
         bodies = scene.bodies.bodies
@@ -83,9 +83,6 @@ def _arm(problem: "Problem", q: np.ndarray) -> tuple[tuple[Mesh, ...], np.ndarra
 def _world(problem: "Problem") -> tuple[Mesh, ...]:
     """The static meshes (world frame): one per target shape ("target/<shape>", the grasped
     feature darker) and one per obstacle body."""
-    from planner.problem.scenes import arm_scene
-    from robot.collision.shapes import Body
-
     scene = arm_scene(problem)
     if scene is None:
         return ()
@@ -163,7 +160,6 @@ def view_from_plan(problem: "Problem", trajectory: "JointTrajectory", *, title: 
     """The page's data for ``trajectory`` (N samples) of ``problem``: the arm's bodies moving, the
     target and obstacles, the tool path (FK), ``line (K, 3)`` [m] if given, the clearance (when the
     problem has geometry) on the ``max_frames`` samples the page keeps, and the phase labels."""
-    from planner.problem.scenes import arm_scene
 
     q = np.asarray(trajectory.q, dtype=np.float64).reshape(-1, 6)
     moving, poses = _arm(problem, q)
@@ -255,7 +251,6 @@ def view_of_dir(d: str | Path, problem: "Problem", *, max_frames: int = 400) -> 
     reads it (:func:`planner.io.read_plan`): the trajectory from its files, the goal pose re-derived
     from the problem and the recorded grasp. Raises :class:`InputError` naming the file for a
     directory that is not a plan, a plan of another problem, inconsistent files or an infeasible plan."""
-    from planner.verify.reference import grasp_pose
 
     d = plan_dir(d)
     plan, rec, mismatch = io.read_plan(d)

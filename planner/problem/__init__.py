@@ -14,13 +14,17 @@ if TYPE_CHECKING:
     from .envelope import Envelope, GraspWeights
     from .errors import FieldError, ProblemError
     from .loader import load_problem, problem_from_dict
+    from .scenes import arm_scene, world_scene
     from .spec import ClearanceOptions, Failure, Geometry, Goal, PlannerOptions, Problem, ShapeSpec
 
 __all__ = [
-    'ClearanceOptions', 'Envelope', 'Failure', 'FieldError', 'Geometry', 'Goal', 'GraspWeights', 'PlannerOptions',
-    'Problem', 'ProblemError', 'ShapeSpec', 'load_problem', 'problem_from_dict',
+    'ClearanceOptions', 'Envelope', 'Failure', 'FieldError', 'Geometry', 'Goal', 'GraspWeights',
+    'PlannerOptions', 'Problem', 'ProblemError', 'ShapeSpec', 'arm_scene', 'load_problem',
+    'problem_from_dict', 'world_scene',
 ]
 __getattr__, __dir__ = lazy_face(__name__, {
+    "arm_scene": ".scenes",
+    "world_scene": ".scenes",
     "Problem": ".spec",
     "ProblemError": ".errors",
     "FieldError": ".errors",

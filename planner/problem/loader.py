@@ -34,7 +34,7 @@ from robot.collision.shapes import MESH_SUFFIXES, SPEC_KINDS
 from robot.core.checks import echo
 from robot.core.errors import InputError
 from robot.model.kinematics import LIMIT_RANGE, MAX_JOINT_RANGE
-from robot.model.spatial import AXES
+from robot.model.spatial import AXES, matrix_from_euler_zyx
 
 from .envelope import MAX_LENGTH, Envelope, GraspWeights
 from .errors import FieldError, ProblemError
@@ -72,7 +72,6 @@ def _range(t: Table, family: str, kind: str) -> tuple[float, float] | None:
 def _pose(t: Table, *, require_position: bool = True) -> np.ndarray:
     """``position_mm|m`` plus at most one of ``rotation`` (3x3, rows), ``quaternion`` [w, x, y, z]
     (unit), ``euler_zyx_deg|rad`` (R = Rz(e1)·Ry(e2)·Rx(e3)) -> (4, 4)."""
-    from robot.model.spatial import matrix_from_euler_zyx
 
     T = np.eye(4)
     p = t.quantity("position", "length", None, shape=(3,), required=require_position)

@@ -13,14 +13,16 @@ from robot.core.faces import lazy_face
 if TYPE_CHECKING:
     from planner.core.results import GraspCandidate, GraspResult, PlanResult
 
+    from .failure import failure_stop
     from .grasp import GraspGeometry, choose_grasp, grasp_geometry
     from .pipeline import ProgressEvent, plan, plan_line
 
 __all__ = [
     'GraspCandidate', 'GraspGeometry', 'GraspResult', 'PlanResult', 'ProgressEvent', 'choose_grasp',
-    'grasp_geometry', 'plan', 'plan_line',
+    'failure_stop', 'grasp_geometry', 'plan', 'plan_line',
 ]
 __getattr__, __dir__ = lazy_face(__name__, {
+    "failure_stop": ".failure",
     "plan": ".pipeline",
     "plan_line": ".pipeline",
     "ProgressEvent": ".pipeline",

@@ -40,8 +40,10 @@ from planner.core.status import Status
 from planner.core.symbolic import fk_frames_sx, rot_sx
 from planner.problem.envelope import Envelope, GraspWeights
 from robot import Arm, Branch
-from robot.core.checks import check_joint_number, check_one_pose, check_scalar
+from robot.collision.distance import sample_points
+from robot.core.checks import check_joint_number, check_joints, check_one_pose, check_scalar
 from robot.core.errors import InputError
+from robot.fault.sweep import GammaSweep
 from robot.model.branch import on_branch
 from robot.model.spatial import AXES, angle_diff
 
@@ -175,7 +177,6 @@ def grasp_geometry(scene: Any, *, spacing: float = 0.01, sections: int = 16) -> 
     bounds every other counted shape by the planes of its convex hull (curved shapes faceted with
     ``sections`` segments; at most :data:`SURROGATE_PLANES` planes each).
     """
-    from robot.collision.distance import sample_points
 
     spacing = check_scalar(spacing, "spacing", positive=True)
     pts = sample_points(scene.gripper, spacing)
@@ -214,7 +215,6 @@ def choose_grasp(
     free joints at 0 and the locked one at θ). See the module docstring. Infeasible is a result.
     ``min_clearance`` [m]: the FCL clearance a feasible grasp keeps (with ``geometry``). ``solvers``:
     where the NLP is kept for reuse (default: built for this call)."""
-    from robot.core.checks import check_joints
 
     T0 = check_one_pose(T0, "T0")
     joint = check_joint_number(joint)
@@ -406,7 +406,6 @@ def _same(a: GraspCandidate, b: GraspCandidate) -> bool:
 def _infeasible(arm, locked, T0, env: Envelope, headline: str) -> GraspResult:
     """Say why nothing in the envelope works: compensation range against θ, the nearest root outside
     (the γ sweep of ``T0`` that tells the ranges, with θ's roots, is carried on the result)."""
-    from robot.fault.sweep import GammaSweep
 
     th = math.degrees(locked.angle)
     ranges = {}

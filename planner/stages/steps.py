@@ -24,6 +24,7 @@ from planner.core.units import closeness
 from planner.paths.registry import PathRequest, PathStrategy
 from planner.problem.errors import ProblemError
 from planner.problem.spec import Problem
+from planner.timing import JointPath, time_parameterize
 from planner.verify.acceptance import PlanRecord, Verification, verify_plan
 from robot.core.errors import InputError
 
@@ -116,7 +117,6 @@ def path_stage(problem: Problem, failure: FailureResult, goal: np.ndarray, strat
 def timing_stage(problem: Problem, failure: FailureResult, path: PathResult) -> TimedPath:
     """Each path segment timed under the arm's limits at the problem's period, from rest to rest
     (the first from the start velocity, which must point along the path), joined."""
-    from planner.timing import time_parameterize
 
     arm, h = problem.arm, problem.planner.period
     done: list[Any] = []  # one timing result per piece, labelled by ``labels``
@@ -151,7 +151,6 @@ CORNER = math.radians(1.0)
 def _at_corners(W: np.ndarray, arm: Any, h: float, joint: int) -> list[Any] | None:
     """A joint-space polyline ``W (M, 6)`` whose spline cannot be timed under the limits (sharp
     corners): each straight piece between corners timed from rest to rest, or None."""
-    from planner.timing import time_parameterize
 
     d = np.diff(W, axis=0)
     n = np.linalg.norm(d, axis=1)
@@ -171,7 +170,6 @@ def _at_corners(W: np.ndarray, arm: Any, h: float, joint: int) -> list[Any] | No
 def _start_speed(failure: FailureResult, W: np.ndarray) -> tuple[float, str]:
     """The path speed ṡ [1/s] of the timing's chord-length parameter that the start velocity is,
     or a reason when the start velocity does not point along the path."""
-    from planner.timing import JointPath
 
     qd0 = failure.qd_start
     if qd0 is None or not np.any(qd0):

@@ -10,10 +10,13 @@ from typing import TYPE_CHECKING
 from robot.core.faces import lazy_face
 
 if TYPE_CHECKING:
-    from .acceptance import PlanRecord, Verification, verify, verify_plan
+    from .acceptance import PlanRecord, Verification, clearance_samples, verify, verify_plan
 
-__all__ = ['PlanRecord', 'Verification', 'verify', 'verify_plan']
+__all__ = [
+    'PlanRecord', 'Verification', 'clearance_samples', 'verify', 'verify_plan',
+]
 __getattr__, __dir__ = lazy_face(__name__, {
+    "clearance_samples": ".acceptance",
     "verify_plan": ".acceptance",
     "verify": ".acceptance",
     "Verification": ".acceptance",

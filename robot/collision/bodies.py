@@ -35,8 +35,9 @@ import numpy as np
 
 from robot.core.checks import check_array
 from robot.core.errors import InputError
+from robot.model.axes import dh_from_lines
 
-from .shapes import Body, Shape
+from .shapes import Body, Shape, load_mesh
 
 if TYPE_CHECKING:
     from robot.model.kinematics import Kinematics
@@ -191,7 +192,6 @@ def _adjacent(bodies: Sequence[LinkBody], lengths: Sequence[float] | None) -> fr
 
 def _urdf_offsets(arm: "Kinematics") -> np.ndarray:
     """For k = 0..6: the pose of URDF frame k in the arm's DH frame k (constant; checked)."""
-    from robot.model.axes import dh_from_lines
 
     chain = arm.urdf
     assert chain is not None
@@ -214,7 +214,6 @@ def _urdf_shape(g: Any, pose: np.ndarray, name: str) -> Shape:
         return Shape.sphere(g.size[0], pose, name)
     if g.kind in ("cylinder", "capsule"):
         return getattr(Shape, g.kind)(g.size[0], g.size[1], pose, name)
-    from .shapes import load_mesh
 
     m = load_mesh(g.filename, name)
     return Shape.convex(np.asarray(m.vertices, dtype=float) * np.asarray(g.size, dtype=float), pose, name)

@@ -33,6 +33,7 @@ from robot.model.spatial import distinct_rows, pose_error
 from .gamma import AXES, GammaRoots, solve_gamma
 from .gamma_kernels import branch_at, continue_gamma
 from .sweep import sweep_gamma
+from .virtual import VirtualChain
 
 if TYPE_CHECKING:
     from robot.arm import Arm
@@ -122,7 +123,6 @@ class LockedArm:
         (:mod:`robot.fault.virtual`), built once per axis: its general solver's per-arm work
         (~10 ms) is not repeated for every target."""
         if axis not in self._chains:
-            from .virtual import VirtualChain
 
             self._chains[axis] = VirtualChain(self.arm, self.joint, self.angle, axis)
         return self._chains[axis]

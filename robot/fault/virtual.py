@@ -20,7 +20,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from robot.ik.general import GeneralSolver
-from robot.ik.solutions import to_limits
+from robot.ik.solutions import solve, to_limits
 from robot.model.axes import Model, dh_from_lines
 from robot.model.branch import Branch
 from robot.model.kinematics import EXACT_TOL
@@ -129,7 +129,6 @@ def _branch(arm: "Kinematics", q: np.ndarray) -> Branch | None:
     """The closed form's branch label of the joint vector ``q``, or None (no closed form)."""
     if not arm.closed_form:
         return None
-    from robot.ik.solutions import solve
 
     sols = solve(arm, arm.fk(q))
     d = np.abs(np.mod(sols.q - q + math.pi, 2 * math.pi) - math.pi).max(axis=1) if len(sols.q) else np.array([])

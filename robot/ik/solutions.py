@@ -19,6 +19,7 @@ from robot.model.branch import BRANCHES, PAPER_BRANCH, Branch
 from robot.model.spatial import invert
 
 from .closed import ik6_many, ik6_pose
+from .general import GeneralSolver
 from .kernels import LIMIT_TOL, TWO_PI, fit_limits
 from .numeric import LMOptions, least_squares
 
@@ -176,7 +177,6 @@ def solve(arm: "Kinematics", T: Any, general: "GeneralSolver | None" = None) -> 
 
 def general_solver(arm: "Kinematics") -> "GeneralSolver":
     """A general 6R solver of the arm's own table (its per-arm work, ~10 ms, is done here: keep it)."""
-    from .general import GeneralSolver
 
     return GeneralSolver(arm.dh.packed[:, :3])
 

@@ -14,6 +14,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from robot.core.checks import check_joint_number, check_scalar
+from robot.core.errors import InputError
 
 if TYPE_CHECKING:
     from .kinematics import Kinematics
@@ -51,7 +52,6 @@ def sample_workspace(
         th = check_scalar(locked_angle, "locked_angle")
     voxel = check_scalar(voxel, "voxel", positive=True)
     if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or not 1 <= int(n) <= 10**7:
-        from robot.core.errors import InputError
 
         raise InputError(f"n: expected a sample count from 1 to 10⁷, got {n!r}")
     rng = np.random.default_rng(seed)

@@ -20,6 +20,8 @@ import numpy as np
 
 from planner.output.plots import _angles as A
 from robot import BRANCHES, Branch
+from robot.core.errors import InputError
+from robot.model.spatial import euler_zyx_from_matrix
 
 from ._common import (
     BRANCH_COLORS,
@@ -470,7 +472,6 @@ def _subtitle(sweep: GammaSweep, target: str | np.ndarray | None) -> str:
 
 
 def _target_text(target: str | np.ndarray | None) -> str:
-    from robot.core.errors import InputError
 
     if target is None:
         return "target T"
@@ -479,7 +480,6 @@ def _target_text(target: str | np.ndarray | None) -> str:
     T = np.asarray(target, dtype=np.float64)
     if T.shape != (4, 4) or not np.all(np.isfinite(T)):
         raise InputError(f"target: expected a 4×4 pose [m] or a text, got an array of shape {T.shape}")
-    from robot.model.spatial import euler_zyx_from_matrix
 
     p = ", ".join(num(v, 1) for v in T[:3, 3] * 1000.0)
     e = ", ".join(num(v, 1) for v in np.degrees(euler_zyx_from_matrix(T[:3, :3])))

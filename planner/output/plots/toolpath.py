@@ -13,7 +13,9 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from planner.core.units import length_unit
+from planner.paths.line import CartesianPath, slerp
 from robot.core.errors import InputError
+from robot.model.spatial import euler_zyx_from_matrix, rotation_angle
 
 from ._common import (
     DEG,
@@ -130,7 +132,6 @@ def _tool_path(traj: Any, arm: Any, line: Any, line_poses: Any, line_start: Any)
     t, series = check_traj(traj)
     arm = check_arm(arm)
     P = _poses(traj, arm, series[0])
-    from planner.paths.line import CartesianPath
 
     if isinstance(line, CartesianPath):
         line_poses, line = (line.line if line_poses is None else line_poses), None
@@ -148,9 +149,6 @@ def _tool_path(traj: Any, arm: Any, line: Any, line_poses: Any, line_start: Any)
     else:
         a, c = P[k0, :3, 3], P[-1, :3, 3]
     R0, R1 = (W[0, :3, :3], W[-1, :3, :3]) if W is not None else (P[k0, :3, :3], P[-1, :3, :3])
-    from planner.paths.line import slerp
-    from robot.model.spatial import euler_zyx_from_matrix, rotation_angle
-
     pos = P[:, :3, 3]
     d = c - a
     L2 = float(d @ d)
