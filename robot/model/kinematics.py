@@ -290,10 +290,6 @@ class Kinematics:
         return pack_constants(self.family, self.kernel_base_inv, self._tool_total_inv, self.model.dh, self.q_min,
                               self.q_max, self._dh_packed, self.base, self.tool)
 
-    def to_kernel_frame(self, T: np.ndarray) -> np.ndarray:
-        """Tool pose(s) in the world -> the closed-form kernel's flange pose(s) ``(..., 4, 4)``."""
-        return self.kernel_base_inv @ T @ self._tool_total_inv
-
     # ---------------------------------------------------------------- kinematics
     @cached_property
     def _dh_packed(self) -> np.ndarray:
