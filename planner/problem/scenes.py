@@ -7,22 +7,28 @@ measure the arm in. Each call builds anew; the planner builds them once per plan
 from __future__ import annotations
 
 from collections.abc import Iterable
-
-from robot.collision.bodies import TOOL_FRAME, ArmBodies, LinkBody
-from robot.collision.clearance import ArmScene
-from robot.collision.distance import ClearanceScene
-from robot.collision.shapes import Body
+from typing import TYPE_CHECKING
 
 from .errors import FieldError
 from .spec import Geometry, Problem, ShapeSpec
 
+if TYPE_CHECKING:  # python-fcl and the meshes load only when a problem has geometry to build
+    from robot.collision.bodies import ArmBodies
+    from robot.collision.clearance import ArmScene
+    from robot.collision.distance import ClearanceScene
+    from robot.collision.shapes import Body
+
 
 def _body(name: str, specs: Iterable[ShapeSpec]) -> Body:
+    from robot.collision.shapes import Body
+
     return Body(name, tuple(s.build() for s in specs))
 
 
 def world_scene(geometry: Geometry) -> ClearanceScene:
     """The gripper against the target and the obstacles (:class:`robot.collision.ClearanceScene`)."""
+    from robot.collision.distance import ClearanceScene
+
     obstacles = tuple(_body(f"obstacle:{s.name}", [s]) for s in geometry.obstacles)
     return ClearanceScene(_body("gripper", geometry.gripper), _body("target", geometry.target), obstacles,
                           exclude=geometry.exclude)
@@ -41,6 +47,8 @@ def arm_bodies(problem: Problem) -> ArmBodies | None:
     g, rg = problem.geometry, problem.robot_geometry
     if g is None and rg is None:
         return None
+    from robot.collision.bodies import TOOL_FRAME, ArmBodies, LinkBody
+
     gripper = None if g is None else _body("gripper", g.gripper)
     if rg is None:
         assert gripper is not None
@@ -57,6 +65,8 @@ def arm_scene(problem: Problem, *, grasped: bool = False) -> ArmScene | None:
     bodies = arm_bodies(problem)
     if bodies is None:
         return None
+    from robot.collision.clearance import ArmScene
+
     g = problem.geometry
     return ArmScene(problem.arm, bodies, _world(g), exclude=() if g is None or grasped else g.exclude)
 

@@ -40,7 +40,6 @@ from planner.core.status import Status
 from planner.core.symbolic import fk_frames_sx, rot_sx
 from planner.problem.envelope import Envelope, GraspWeights
 from robot import Arm, Branch
-from robot.collision.distance import sample_points
 from robot.core.checks import check_joint_number, check_joints, check_one_pose, check_scalar
 from robot.core.errors import InputError
 from robot.fault.sweep import GammaSweep
@@ -177,6 +176,7 @@ def grasp_geometry(scene: Any, *, spacing: float = 0.01, sections: int = 16) -> 
     bounds every other counted shape by the planes of its convex hull (curved shapes faceted with
     ``sections`` segments; at most :data:`SURROGATE_PLANES` planes each).
     """
+    from robot.collision.distance import sample_points  # python-fcl: only for a problem with geometry
 
     spacing = check_scalar(spacing, "spacing", positive=True)
     pts = sample_points(scene.gripper, spacing)

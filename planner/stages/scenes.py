@@ -6,12 +6,15 @@ scenes are built here (:mod:`planner.problem.scenes` says how).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 from planner.problem.errors import FieldError, ProblemError
 from planner.problem.scenes import arm_scene, check_allowed, world_scene
 from planner.problem.spec import Problem
-from robot.collision.clearance import ArmScene
-from robot.collision.distance import ClearanceScene
+
+if TYPE_CHECKING:  # python-fcl loads only when a problem has geometry
+    from robot.collision.clearance import ArmScene
+    from robot.collision.distance import ClearanceScene
 
 
 @dataclass(frozen=True, eq=False)

@@ -28,7 +28,6 @@ import numpy as np
 from planner.core.strategy import ENDS_ON_GOAL, Promise, find_spec, phase_labels, phase_promise
 from planner.core.trajectory import PHASES, JointTrajectory
 from planner.core.units import closeness, self_hint
-from planner.problem.scenes import arm_scene
 from planner.problem.spec import Problem
 from planner.verify import checks as sc
 from robot import Kinematics
@@ -36,7 +35,6 @@ from robot.core.checks import check_array, check_joints, check_scalar, echo
 from robot.core.errors import InputError
 from robot.model.spatial import pose_error
 
-from .clearance import swept_clearance
 from .reference import Prefix, grasp_pose, prefix
 from .samples import FIGURES, Verification, VerifyTolerances, _figures, _merge, verify
 
@@ -406,11 +404,13 @@ def _lower_bound(problem: "Problem", rec: PlanRecord, fig: dict[str, float]) -> 
 
 def _clearance(problem: "Problem", tr: JointTrajectory, fig: dict[str, float],
                scene: Any, grasped_scene: Any = None) -> tuple[list[str], list[str], str | None]:
-    """Whole-arm clearance [m] (:mod:`planner.verify_clearance`): at every sample of the path and,
+    """Whole-arm clearance [m] (:mod:`planner.verify.clearance`): at every sample of the path and,
     certified, between them (the criterion); over the motion before the path a warning (that motion
     is the problem's own and the stop a stop; nothing can be planned differently there). Also the
     closest pair, where the clearance is least."""
+    from planner.problem.scenes import arm_scene  # python-fcl: only for a problem with geometry
 
+    from .clearance import swept_clearance
 
     scene = arm_scene(problem) if scene is None else scene
     need = problem.clearance.min_clearance
@@ -458,7 +458,9 @@ def _transfer_clear_of_the_feature(problem: "Problem", tr: JointTrajectory, need
     during the final approach), when the move cannot keep clear of it. Updates the clearance
     figures where it is the least; returns the failures and, when the least clearance is here, its
     pair. ``full``: the scene with the feature counted (default: built here)."""
+    from planner.problem.scenes import arm_scene  # python-fcl: only for a problem with geometry
 
+    from .clearance import swept_clearance
 
     ph = np.asarray(tr.phase)
     g = problem.geometry
