@@ -271,12 +271,12 @@ def _verify(args: argparse.Namespace) -> int:
     p = load_problem(args.problem)
     d = Path(args.dir)
     plan, rec, mismatch = read_plan(d)
-    if rec is None:
+    if rec is None and not mismatch:
         print(f"{d}: the plan is infeasible ({plan.get('reason')}); nothing to verify")
         return INFEASIBLE
-    v = verify_plan(p, rec)
-    fails = mismatch + list(v.failures)
-    if fails:
+    v = None if rec is None else verify_plan(p, rec)  # None: its trajectory file is not what it should be
+    fails = mismatch + ([] if v is None else list(v.failures))
+    if fails or v is None or rec is None:
         print(f"{d}: FAILED verification against {args.problem}:")
         for f in fails:
             print(f"  - {f}")

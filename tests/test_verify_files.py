@@ -232,3 +232,92 @@ def test_a_directory_in_place_of_an_output_file_is_refused_before_planning(tmp_p
     assert main(["plan", PROBLEM, "-o", str(tmp_path), "--no-plots"]) == 2
     err = capsys.readouterr().err
     assert "a directory where this run writes its trajectory.ros.json" in err and err.count("\n") == 1
+
+
+def _at(*path):
+    """An edit of the ROS message at ``path`` (keys and indices): ``fn(value) -> new value``."""
+    def edit(fn):
+        def apply(msg):
+            o = msg
+            for k in path[:-1]:
+                o = o[k]
+            o[path[-1]] = fn(o[path[-1]])
+        return apply
+    return edit
+
+
+def _add_key(*path):
+    def apply(msg):
+        o = msg
+        for k in path:
+            o = o[k]
+        o["extra"] = 0
+    return apply
+
+
+def _nanosec_past_a_second(msg):
+    tfs = msg["points"][40]["time_from_start"]
+    tfs["sec"], tfs["nanosec"] = tfs["sec"] - 1, tfs["nanosec"] + 1_000_000_000
+
+
+# Issue 18 item 5: each edit keeps the numbers a float reader sees (or moves one by a nanosecond):
+# only holding the file to the message's types can catch it.
+BAD_ROS = {
+    "a position a string": (_at("points", 40, "positions", 2)(str), "points[40].positions[2]"),
+    "a velocity a boolean": (_at("points", 40, "velocities", 0)(lambda v: False), "points[40].velocities[0]"),
+    "accelerations nested": (_at("points", 40, "accelerations")(lambda a: [[x] for x in a]), "points[40].accelerations[0]"),
+    "positions a string": (_at("points", 40, "positions")(json.dumps), "points[40].positions"),
+    "positions too few": (_at("points", 40, "positions")(lambda a: a[:5]), "points[40].positions"),
+    "effort a string": (_at("points", 40, "effort")(lambda e: "none"), "points[40].effort"),
+    "sec a float": (_at("points", 40, "time_from_start", "sec")(float), "points[40].time_from_start.sec"),
+    "sec beyond int32": (_at("points", 40, "time_from_start", "sec")(lambda s: s + 2**32), "points[40].time_from_start.sec"),
+    "nanosec a float": (_at("points", 40, "time_from_start", "nanosec")(float), "points[40].time_from_start.nanosec"),
+    "nanosec negative": (_at("points", 40, "time_from_start", "nanosec")(lambda n: n - 2**32), "points[40].time_from_start.nanosec"),
+    "nanosec a second or more": (_nanosec_past_a_second, "points[40].time_from_start.nanosec"),
+    "nanosec + 1": (_at("points", 40, "time_from_start", "nanosec")(lambda n: n + 1), "points[40].time_from_start"),
+    "a key in a point": (_add_key("points", 40), "points[40]: unknown key 'extra'"),
+    "a key in time_from_start": (_add_key("points", 40, "time_from_start"), "points[40].time_from_start: unknown key"),
+    "a key in the message": (_add_key(), "unknown key 'extra'"),
+    "a key in the header": (_add_key("header"), "header: unknown key 'extra'"),
+    "a key in the stamp": (_add_key("header", "stamp"), "header.stamp: unknown key 'extra'"),
+    "stamp nanosec a float": (_at("header", "stamp", "nanosec")(float), "header.stamp.nanosec"),
+    "frame_id a number": (_at("header", "frame_id")(lambda f: 0), "header.frame_id"),
+    "a joint name a number": (_at("joint_names", 0)(lambda n: 1), "joint_names[0]"),
+    "no time_from_start": (lambda m: m["points"][40].pop("time_from_start"), "points[40]: missing time_from_start"),
+    "no points": (lambda m: m.update(points=[]), "points"),
+}
+
+
+@pytest.mark.parametrize("both", [False, True], ids=["ros only", "beside the csv"])
+@pytest.mark.parametrize("case", sorted(BAD_ROS))
+def test_the_ros_file_is_held_to_the_message_types(case, both, written, tmp_path, capsys):
+    """Its hash rewritten, so only the type check can tell: a verification failure (exit 1) naming
+    the file, the point and the field, never a traceback."""
+    edit, expected = BAD_ROS[case]
+    d = _copy(written, tmp_path)
+    if not both:
+        _only(d, "trajectory.ros.json")
+    f = d / "trajectory.ros.json"
+    msg = json.loads(f.read_text())
+    edit(msg)
+    f.write_text(json.dumps(msg))
+    _rewrite_hash(d, "trajectory.ros.json")
+    capsys.readouterr()
+    rc = main(["verify", str(d), "--problem", PROBLEM])
+    out, err = capsys.readouterr()
+    assert rc == 1, (case, rc, out, err)
+    assert "Traceback" not in out + err and "verified against" not in out and not err
+    assert f"trajectory.ros.json: {expected}" in out, out
+
+
+def test_the_ros_file_as_written_meets_the_message_types(written, tmp_path, capsys):
+    """The same check passes the writer's own file, alone and beside the CSV (and re-dumped by
+    another JSON writer, its hash rewritten: the check is of the values, not the text)."""
+    d = _copy(written, tmp_path)
+    assert main(["verify", str(d), "--problem", PROBLEM]) == 0, capsys.readouterr()
+    f = d / "trajectory.ros.json"
+    f.write_text(json.dumps(json.loads(f.read_text())))
+    _rewrite_hash(d, "trajectory.ros.json")
+    _only(d, "trajectory.ros.json")
+    assert main(["verify", str(d), "--problem", PROBLEM]) == 0, capsys.readouterr()
+    assert "verified against" in capsys.readouterr().out

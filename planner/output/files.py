@@ -149,31 +149,154 @@ def read_csv(path: Path) -> tuple[JointTrajectory, list[str]]:
 
 
 # ------------------------------------------------------------------------------------ ROS
+#: The message's keys at each level (no other is written, none other is read).
+_MSG_KEYS, _HEADER_KEYS = ("header", "joint_names", "points"), ("stamp", "frame_id")
+_POINT_KEYS, _TIME_KEYS = ("positions", "velocities", "accelerations", "effort", "time_from_start"), ("sec", "nanosec")
+#: How many of a ROS file's violations verify lists (the rest are counted).
+ROS_SAID = 5
+
+
+def _ros_time(t: float) -> tuple[int, int]:
+    """``t`` (s) as ``time_from_start`` {sec, nanosec}: whole nanoseconds, nanosec in [0, 1e9)."""
+    sec = int(math.floor(t))
+    ns = int(round((t - sec) * 1e9))
+    return (sec + 1, ns - 1_000_000_000) if ns >= 1_000_000_000 else (sec, ns)
+
+
 def ros_message(traj: JointTrajectory, joint_names: Iterable[str], frame_id: str = "base") -> dict[str, Any]:
     """The trajectory as the fields of a ROS ``trajectory_msgs/JointTrajectory``."""
     points = []
     for t, q, qd, qdd in zip(traj.t.tolist(), traj.q.tolist(), traj.qd.tolist(), traj.qdd.tolist(), strict=True):
-        sec = int(math.floor(t))
-        ns = int(round((t - sec) * 1e9))
-        if ns >= 1_000_000_000:
-            sec, ns = sec + 1, ns - 1_000_000_000
+        sec, ns = _ros_time(t)
         points.append({"positions": q, "velocities": qd, "accelerations": qdd, "effort": [],
                        "time_from_start": {"sec": sec, "nanosec": ns}})
     return {"header": {"stamp": {"sec": 0, "nanosec": 0}, "frame_id": frame_id}, "joint_names": list(joint_names),
             "points": points}
 
 
-def read_ros(path: Path) -> tuple[JointTrajectory, list[str]]:
-    """A trajectory from :func:`ros_message`'s file (jerk is not part of the message: zeros)."""
-    d = read_json(path, f"the plan's {ROS_NAME}")
+def _is_int(x: Any) -> bool:
+    return isinstance(x, int) and not isinstance(x, bool)
+
+
+def _is_real(x: Any) -> bool:
+    """A JSON number that is a finite float64 (not a boolean, a string or an integer beyond floats)."""
+    if not isinstance(x, (int, float)) or isinstance(x, bool):
+        return False
     try:
-        names = [str(n) for n in d["joint_names"]]
-        pts = d["points"]
-        t = np.array([p["time_from_start"]["sec"] + 1e-9 * p["time_from_start"]["nanosec"] for p in pts], dtype=float)
-        q, qd, qdd = (np.array([p[k] for p in pts], dtype=float).reshape(-1, 6) for k in ("positions", "velocities", "accelerations"))
-    except (KeyError, TypeError, ValueError) as exc:
-        raise InputError(f"{path}: not a joint trajectory message ({type(exc).__name__}: {exc})") from None
-    return JointTrajectory(t, q, qd, qdd, np.zeros_like(q)), names
+        return math.isfinite(float(x))
+    except OverflowError:
+        return False
+
+
+def _keys(o: Any, keys: tuple[str, ...], where: str, out: list[str]) -> bool:
+    """``o`` is an object of exactly ``keys`` (what is not is said into ``out``); False when it is not an object or lacks one."""
+    if not isinstance(o, dict):
+        out.append(f"{where}: expected an object {{{', '.join(keys)}}}, got {type(o).__name__} {echo(o, 60)}")
+        return False
+    out += [f"{where}: unknown key {echo(k, 60)} (expected only {', '.join(keys)})" for k in o if k not in keys]
+    missing = [k for k in keys if k not in o]
+    out += [f"{where}: missing {k}" for k in missing]
+    return not missing
+
+
+def _stamp(o: Any, where: str, out: list[str]) -> int | None:
+    """A ``builtin_interfaces/Time`` {sec: int32, nanosec: uint32 below 1e9} in nanoseconds, or None (said into ``out``)."""
+    if not _keys(o, _TIME_KEYS, where, out):
+        return None
+    sec, ns = o["sec"], o["nanosec"]
+    good = True
+    if not (_is_int(sec) and -(2**31) <= sec < 2**31):
+        out.append(f"{where}.sec: expected an int32 (a whole number of seconds), got {echo(sec, 60)}")
+        good = False
+    if not (_is_int(ns) and 0 <= ns < 1_000_000_000):
+        out.append(f"{where}.nanosec: expected a uint32 below 1000000000 (whole nanoseconds), got {echo(ns, 60)}")
+        good = False
+    return sec * 1_000_000_000 + ns if good else None
+
+
+def _reals(a: Any, sizes: tuple[int, ...], where: str, out: list[str]) -> None:
+    """``a`` is an array of real numbers of one of ``sizes`` (what is not is said into ``out``)."""
+    if not isinstance(a, list):
+        out.append(f"{where}: expected an array of real numbers, got {type(a).__name__} {echo(a, 60)}")
+        return
+    bad = next((i for i, x in enumerate(a) if not _is_real(x)), None)
+    if bad is not None:
+        out.append(f"{where}[{bad}]: expected a real number, got {type(a[bad]).__name__} {echo(a[bad], 60)}")
+    elif len(a) not in sizes:
+        out.append(f"{where}: expected {' or '.join(map(str, sizes))} numbers (one per joint), got {len(a)}")
+
+
+def ros_violations(msg: Any, name: str) -> tuple[list[str], list[int]]:
+    """Where ``msg`` (a read ``trajectory.ros.json``, its file called ``name``) is not the message
+    :func:`ros_message` writes: keys other than the message's or missing at any level, positions,
+    velocities and accelerations not 6 real numbers (effort: none or 6), times not an int32 sec and
+    a uint32 nanosec below 1e9. One line per violation, each naming the file, the point and the
+    field; and the points' times (ns) when there is none."""
+    out: list[str] = []
+    if not _keys(msg, _MSG_KEYS, name, out):
+        return out, []
+    if _keys(msg["header"], _HEADER_KEYS, f"{name}: header", out):
+        _stamp(msg["header"]["stamp"], f"{name}: header.stamp", out)
+        if not isinstance(msg["header"]["frame_id"], str):
+            out.append(f"{name}: header.frame_id: expected a string, got {echo(msg['header']['frame_id'], 60)}")
+    names = msg["joint_names"]
+    if not (isinstance(names, list) and len(names) == 6):
+        out.append(f"{name}: joint_names: expected the 6 joints' names, got {echo(names, 60)}")
+    else:
+        out += [f"{name}: joint_names[{i}]: expected a string, got {echo(n, 60)}" for i, n in enumerate(names) if not isinstance(n, str)]
+    pts = msg["points"]
+    if not (isinstance(pts, list) and pts):
+        return out + [f"{name}: points: expected an array of at least one point, got {echo(pts, 60)}"], []
+    times: list[int] = []
+    for k, p in enumerate(pts):
+        where = f"{name}: points[{k}]"
+        if not isinstance(p, dict):
+            out.append(f"{where}: expected an object {{{', '.join(_POINT_KEYS)}}}, got {type(p).__name__} {echo(p, 60)}")
+            continue
+        _keys(p, _POINT_KEYS, where, out)
+        for key in _POINT_KEYS[:4]:
+            if key in p:
+                _reals(p[key], (0, 6) if key == "effort" else (6,), f"{where}.{key}", out)
+        ns = _stamp(p["time_from_start"], f"{where}.time_from_start", out) if "time_from_start" in p else None
+        times.append(-1 if ns is None else ns)
+    return out, ([] if out else times)
+
+
+def ros_off_grid(times: list[int], name: str, period: float) -> list[str]:
+    """The points whose ``time_from_start`` (``times``, ns) is not their sample's k·``period`` as
+    :func:`ros_message` writes it (to the nanosecond; k counted on from the first point's)."""
+    k0 = round(times[0] * 1e-9 / period) if times else 0
+    out = []
+    for k, ns in enumerate(times):
+        sec, nsec = _ros_time((k0 + k) * period)
+        if ns != sec * 1_000_000_000 + nsec:
+            out.append(f"{name}: points[{k}].time_from_start: sec {ns // 1_000_000_000}, nanosec {ns % 1_000_000_000} is not "
+                       f"sample {k0 + k}'s time {k0 + k}·{period:g} s (expected sec {sec}, nanosec {nsec}: the grid to the nanosecond)")
+    return out
+
+
+def _load_ros(path: Path, name: str, period: float | None) -> tuple[JointTrajectory | None, list[str], list[str]]:
+    """The trajectory of a ROS file (None when it is not the message), its joint names and where
+    it is not the message or (with ``period``) off the grid, each line starting with ``name``."""
+    msg = read_json(path, f"the plan's {ROS_NAME}")
+    bad, times = ros_violations(msg, name)
+    if bad:
+        return None, [], bad
+    pts = msg["points"]
+    t = np.array([p["time_from_start"]["sec"] + 1e-9 * p["time_from_start"]["nanosec"] for p in pts], dtype=float)
+    q, qd, qdd = (np.array([p[k] for p in pts], dtype=float).reshape(-1, 6) for k in ("positions", "velocities", "accelerations"))
+    off = [] if period is None else ros_off_grid(times, name, period)  # read all the same, for verify to refuse
+    return JointTrajectory(t, q, qd, qdd, np.zeros_like(q)), list(msg["joint_names"]), off
+
+
+def read_ros(path: Path, period: float | None = None) -> tuple[JointTrajectory, list[str]]:
+    """A trajectory from :func:`ros_message`'s file (jerk is not part of the message: zeros);
+    :class:`InputError` naming the file, the point and the field where it is not the message
+    (or, with ``period``, where a time is off the grid k·period)."""
+    traj, names, bad = _load_ros(path, str(path), period)
+    if bad or traj is None:
+        raise InputError(bad[0] + (f" (and {len(bad) - 1} more)" if len(bad) > 1 else ""))
+    return traj, names
 
 
 # ------------------------------------------------------------------------------------ the written plan
@@ -186,10 +309,12 @@ def sha256(path: Path) -> str:
 
 
 def read_plan(d: Path) -> tuple[dict[str, Any], PlanRecord | None, list[str]]:
-    """``plan.json`` of the directory ``d``, the plan it records (None when infeasible) and what is
+    """``plan.json`` of the directory ``d``, the plan it records (None when infeasible, or when its
+    only trajectory file is not the message it should be: then the problems say where) and what is
     wrong between plan.json and the files beside it: a trajectory file the manifest does not list
-    or whose SHA-256 differs, joint names that are not the plan's, a ROS file whose samples are not
-    the CSV's, a ``-0`` in the CSV. Bad JSON or a field of the wrong type raises :class:`InputError`."""
+    or whose SHA-256 differs, joint names that are not the plan's, a ROS file that is not the
+    message :func:`ros_message` writes (:func:`ros_violations`, times off the grid) or whose samples
+    are not the CSV's, a ``-0`` in the CSV. Bad JSON or a field of the wrong type raises :class:`InputError`."""
     where = Path(d) / JSON_NAME
     plan = read_json(where, "a directory written by 'ftplan plan'")
     if not isinstance(plan, dict) or plan.get("format_version") != FORMAT_VERSION:
@@ -210,6 +335,8 @@ def read_plan(d: Path) -> tuple[dict[str, Any], PlanRecord | None, list[str]]:
     problems += [f"{n} is here but plan.json does not list it (a file of another run?)" for n in (CSV_NAME, ROS_NAME)
                  if n not in files and (Path(d) / n).exists()]
     traj, names = _read_trajectory(Path(d), plan, present, problems)
+    if traj is None:
+        return plan, None, problems
     if names != _field(plan, ("trajectory", "joint_names"), list, where):
         problems.append(f"the trajectory's joint names {names} are not the plan's")
     problems += _claims(plan, traj, where)
@@ -244,35 +371,39 @@ def _field(plan: dict[str, Any], path: tuple[str, ...], kind: type | tuple[type,
     return x
 
 
-def _read_trajectory(d: Path, plan: dict[str, Any], present: list[str], problems: list[str]) -> tuple[JointTrajectory, list[str]]:
+def _read_trajectory(d: Path, plan: dict[str, Any], present: list[str],
+                     problems: list[str]) -> tuple[JointTrajectory | None, list[str]]:
     """The CSV, its phase labels those of plan.json's phases (else the ROS file, its phases from
-    plan.json and its jerk from its accelerations); with both, they must hold the same samples."""
+    plan.json and its jerk from its accelerations; None when it is not the message); the ROS file
+    held to the message's types and the grid; with both, they must hold the same samples."""
+    h = _field(plan, ("problem", "si", "planner", "period_s"), (int, float), d / JSON_NAME)
+    if not h > 0:
+        raise InputError(f"{d / JSON_NAME}: problem.si.planner.period_s: expected a positive period, got {h!r}")
+    ros, ros_names, bad = _load_ros(d / ROS_NAME, ROS_NAME, h) if ROS_NAME in present else (None, [], [])
+    problems += bad[:ROS_SAID] + ([f"{ROS_NAME}: … and {len(bad) - ROS_SAID} more such"] if len(bad) > ROS_SAID else [])
     if CSV_NAME in present:
         traj, names = read_csv(d / CSV_NAME)
         if any(np.any((a == 0) & np.signbit(a)) for a in (traj.t, traj.q, traj.qd, traj.qdd, traj.qddd)):
             problems.append(f"{CSV_NAME} contains -0 (the writer never writes it)")  # read from the numbers, not the text again
         if not np.array_equal(_labels(plan, traj.t, d / JSON_NAME), traj.phase):
             problems.append(f"the phases of {CSV_NAME} are not the plan's trajectory.phases")
-        if ROS_NAME in present:
-            ros, ros_names = read_ros(d / ROS_NAME)
+        if ros is not None:
             same = (len(ros) == len(traj) and ros_names == names and np.abs(ros.t - traj.t).max() <= 1e-9
                     and all(np.array_equal(getattr(ros, k), getattr(traj, k)) for k in ("q", "qd", "qdd")))
             if not same:
                 problems.append(f"{ROS_NAME} does not hold the samples of {CSV_NAME}")
         return traj, names
-    ros, names = read_ros(d / ROS_NAME)
-    h = _field(plan, ("problem", "si", "planner", "period_s"), (int, float), d / JSON_NAME)
-    if not h > 0:
-        raise InputError(f"{d / JSON_NAME}: problem.si.planner.period_s: expected a positive period, got {h!r}")
-    k = np.round(ros.t / h)  # ROS time is in whole nanoseconds: a time within 1 ns of the grid is put back on it
-    t = np.where(np.abs(ros.t - k * h) <= 1e-9, k * h, ros.t)  # any other is left as written, for verify to refuse
+    if ros is None:
+        return None, ros_names
+    k = np.round(ros.t / h)  # the nanoseconds as written (held to the grid above) put back on the float grid k·h
+    t = np.where(np.abs(ros.t - k * h) <= 1e-9, k * h, ros.t)  # a time off it is left as written, for verify to refuse too
     phase = _labels(plan, t, d / JSON_NAME)
     qddd = np.zeros_like(ros.qdd)
     if len(t) > 1:
         dt = np.diff(t)
         with np.errstate(all="ignore"):  # the message has no jerk: its accelerations' own differences
             qddd[:-1] = np.where(dt[:, None] > 0, np.diff(ros.qdd, axis=0) / dt[:, None], 0.0)
-    return JointTrajectory(t, ros.q, ros.qd, ros.qdd, qddd, phase=phase), names
+    return JointTrajectory(t, ros.q, ros.qd, ros.qdd, qddd, phase=phase), ros_names
 
 
 def _labels(plan: dict[str, Any], t: np.ndarray, where: Path) -> np.ndarray:

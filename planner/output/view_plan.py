@@ -256,11 +256,11 @@ def view_of_dir(d: str | Path, problem: "Problem", *, max_frames: int = 400) -> 
     plan, rec, mismatch = io.read_plan(d)
     where = d / io.JSON_NAME
     check_problem(plan, problem, where)
+    if mismatch:
+        raise InputError(f"{d}: the written plan's files disagree: {mismatch[0]} (expected the files of one 'ftplan plan' run)")
     if rec is None:
         raise InputError(f"{where}: the plan is infeasible ({plan.get('reason')}): no trajectory to view "
                          "(expected the directory of a feasible plan)")
-    if mismatch:
-        raise InputError(f"{d}: the written plan's files disagree: {mismatch[0]} (expected the files of one 'ftplan plan' run)")
     reason = plan["reason"] if isinstance(plan.get("reason"), str) else ""
     goal = grasp_pose(problem, rec.gamma, rec.slide, rec.tilt)
     spec = find_spec(rec.strategy)
