@@ -12,7 +12,8 @@ never as ``-0``.
 
 ``trajectory.ros.json``: the fields of a ROS ``trajectory_msgs/JointTrajectory`` (``header``,
 ``joint_names``, ``points[]`` with ``positions``, ``velocities``, ``accelerations``, ``effort``
-and ``time_from_start`` {``sec``, ``nanosec``}), the layout MoveIt and ros2_control consume.
+and ``time_from_start`` {``sec``, ``nanosec``}), the layout MoveIt and ros2_control consume. It is
+read back held to the message's types (:func:`ros_violations`) and, with the period, to the grid.
 """
 
 from __future__ import annotations
