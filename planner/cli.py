@@ -172,6 +172,8 @@ def _check(args: argparse.Namespace) -> int:
           f"[{math.degrees(p.envelope.gamma_range[0]):.4f}°, {math.degrees(p.envelope.gamma_range[1]):.4f}°]"
           + (", with geometry" if p.geometry is not None else "")
           + (", with the arm's own bodies" if p.robot_geometry is not None else ""))
+    if p.arm.urdf is not None:
+        print(f"  URDF meshes: {_mesh_files(p.arm.urdf.geometry, Path(args.file).resolve().parent) or 'none'}")
     if not f.during_motion and (p.geometry is not None or p.robot_geometry is not None):  # the start is known now
         from planner.stages.pipeline import start_clash
         from planner.stages.steps import failure_stage
@@ -180,6 +182,12 @@ def _check(args: argparse.Namespace) -> int:
         if clash:
             print(f"  note: {clash}: planning will be infeasible")
     return OK
+
+
+def _mesh_files(geometry: Any, folder: Path) -> str:
+    """The mesh files a URDF's geometry uses, each once, relative to ``folder`` when inside it."""
+    names = dict.fromkeys(g.filename for g in geometry if g.filename is not None)
+    return ", ".join(str(Path(n).relative_to(folder)) if Path(n).is_relative_to(folder) else n for n in names)
 
 
 def _plan(args: argparse.Namespace) -> int:

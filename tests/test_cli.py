@@ -266,3 +266,30 @@ def test_check_says_when_the_start_collides(capsys):
     assert "note: the locked arm starts in collision: link4 ↔ obstacle:wall penetrate by 12.00 mm at t = 0.000 s" in out
     assert main(["check", str(PROBLEMS / "panel_collision.toml")]) == 0
     assert "collides" not in capsys.readouterr().out
+
+
+def _ur5_problem_copy(tmp_path: Path) -> Path:
+    """problems/ur5_urdf_lock2.toml and its URDF package copied under tmp_path (the same layout)."""
+    import shutil
+
+    shutil.copytree(PROBLEMS / "urdf", tmp_path / "urdf")
+    f = tmp_path / "ur5.toml"
+    f.write_text((PROBLEMS / "ur5_urdf_lock2.toml").read_text())
+    return f
+
+
+def test_check_lists_the_urdf_meshes_and_refuses_one_missing_from_its_package(tmp_path, capsys):
+    """check names the mesh files it used, relative to the problem file; a mesh deleted from the
+    problem's own package is an error naming its path (not the installed example-robot-data's copy)."""
+    f = _ur5_problem_copy(tmp_path)
+    assert main(["check", str(f)]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    coll = "urdf/example-robot-data/robots/ur_description/meshes/ur5/collision"
+    parts = ("base", "shoulder", "upperarm", "forearm", "wrist1", "wrist2", "wrist3")
+    assert lines[1] == "  URDF meshes: " + ", ".join(f"{coll}/{n}.stl" for n in parts) and len(lines) == 2
+    gone = tmp_path / coll / "forearm.stl"
+    gone.unlink()
+    assert main(["check", str(f)]) == 2
+    err = capsys.readouterr().err
+    assert "ur5.toml: robot.urdf: " in err and f"no file {gone.resolve()} (package 'example-robot-data'" in err, err
+    assert err.count("\n") == 1

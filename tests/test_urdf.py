@@ -4,6 +4,7 @@ kinematics and, for the UR5, against its DH table; mesh files; every refusal wit
 from __future__ import annotations
 
 import math
+import re
 from pathlib import Path
 
 import numpy as np
@@ -367,7 +368,8 @@ def test_primitive_and_mesh_geometry_with_package_and_relative_paths(tmp_path):
 
 @pytest.mark.parametrize(("mesh", "match"), [
     ("package://no_such_pkg/meshes/a.stl", r"toy.urdf: mesh 'package://no_such_pkg/meshes/a.stl' not found \(no folder named 'no_such_pkg'"),
-    ("package://pkg/meshes/zzz.stl", r"toy.urdf: mesh 'package://pkg/meshes/zzz.stl' not found \(not in the folders named 'pkg': "),
+    ("package://pkg/meshes/zzz.stl", r"toy.urdf: mesh 'package://pkg/meshes/zzz.stl' not found: no file .*pkg/meshes/zzz.stl "
+                                     r"\(package 'pkg' is the folder .*pkg; expected the mesh there\)"),
     ("meshes/zzz.stl", r"toy.urdf: mesh 'meshes/zzz.stl' not found \(looked for .*zzz.stl\)"),
 ])
 def test_a_mesh_not_found_is_named(tmp_path, mesh, match):
@@ -389,6 +391,32 @@ def test_bad_geometry_sizes(tmp_path, inner, match):
     text = _urdf([_joint(f"j{i + 1}", f"l{i}", f"l{i + 1}") for i in range(6)], ["l0", "l1", l2, "l3", "l4", "l5", "l6"])
     with pytest.raises(InputError, match=rf"toy.urdf: {match}"):
         load_urdf(_write(tmp_path, text))
+
+
+SHIPPED_UR5 = Path(__file__).resolve().parents[1] / "problems" / "urdf" / "example-robot-data"
+UR5_IN_COPY = Path("robots/ur_description/urdf/ur5_robot.urdf")
+
+
+def ur5_copy(tmp_path: Path) -> Path:
+    """A copy of the shipped UR5 package (URDF and meshes) under tmp_path; the copied URDF's path."""
+    import shutil
+
+    shutil.copytree(SHIPPED_UR5, tmp_path / "example-robot-data")
+    return tmp_path / "example-robot-data" / UR5_IN_COPY
+
+
+@needs_erd
+def test_a_mesh_missing_from_its_package_is_not_taken_from_another_copy(tmp_path):
+    """The copy's package folder is the package: with forearm.stl deleted there, the installed
+    example-robot-data (which has one) must not stand in for it."""
+    urdf = ur5_copy(tmp_path)
+    assert (ROBOTS / "ur_description" / "meshes" / "ur5" / "collision" / "forearm.stl").is_file()
+    assert all(g.filename is None or g.filename.startswith(str(tmp_path.resolve())) for g in load_urdf(urdf, tip_link="tool0").geometry)
+    gone = urdf.parents[1] / "meshes" / "ur5" / "collision" / "forearm.stl"
+    gone.unlink()
+    with pytest.raises(InputError, match=rf"ur5_robot.urdf: mesh 'package://example-robot-data/.*/forearm.stl' not found: "
+                                         rf"no file {re.escape(str(gone.resolve()))} \(package 'example-robot-data' is the folder"):
+        load_urdf(urdf, tip_link="tool0")
 
 
 def test_filename_handler_file_uri_and_absolute(tmp_path):

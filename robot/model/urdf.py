@@ -20,6 +20,7 @@ Mesh filenames ``package://NAME/rest`` resolve to ``DIR/rest`` for the first fol
 found upwards from the URDF's folder (an ancestor named NAME or an ancestor's child named NAME),
 then under the ``share`` folders of installed cmeel packages (``<site-packages>/cmeel.prefix/share``,
 where example-robot-data puts its robots), ``$AMENT_PREFIX_PATH/*/share`` and ``$ROS_PACKAGE_PATH``.
+That first folder is the package: a file missing from it is an error, never taken from another copy.
 """
 
 from __future__ import annotations
@@ -202,22 +203,21 @@ def mesh_filename_handler(urdf_path: str | os.PathLike[str]) -> Callable[[str], 
 
     ``package://NAME/rest`` is searched as the module docstring says; ``file://`` URIs and absolute
     paths are taken as they are, relative paths from the URDF's folder. A file not found raises
-    :class:`InputError` naming the URDF, the filename and the folders tried."""
+    :class:`InputError` naming the URDF, the filename and the path looked for."""
     urdf = Path(urdf_path).resolve()
     shares = cmeel_share_dirs()
 
     def handler(fname: str) -> str:
         if fname.startswith("package://"):
             name, _, rest = fname[len("package://"):].partition("/")
-            tried: list[Path] = []
-            for root in _package_roots(name, urdf.parent, shares):
-                if root.is_dir():
-                    if (root / rest).is_file():
-                        return str((root / rest).resolve())
-                    tried.append(root)
-            where = (f"not in the folders named {name!r}: {', '.join(map(str, tried))}" if tried else
-                     f"no folder named {name!r} upwards from {urdf.parent} nor in the share folders")
-            raise InputError(f"{urdf}: mesh {fname!r} not found ({where})", "filename")
+            root = next((r for r in _package_roots(name, urdf.parent, shares) if r.is_dir()), None)
+            if root is None:
+                raise InputError(f"{urdf}: mesh {fname!r} not found (no folder named {name!r} upwards from {urdf.parent} "
+                                 "nor in the share folders)", "filename")
+            if not (root / rest).is_file():  # the package is the first folder found: never another installed copy
+                raise InputError(f"{urdf}: mesh {fname!r} not found: no file {root / rest} (package {name!r} is the "
+                                 f"folder {root}; expected the mesh there)", "filename")
+            return str((root / rest).resolve())
         p = Path(urllib.parse.unquote(fname[len("file://"):])) if fname.startswith("file://") else Path(fname)
         p = p if p.is_absolute() else urdf.parent / p
         if not p.is_file():
