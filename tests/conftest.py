@@ -120,3 +120,28 @@ def random_transform(rng: np.random.Generator, scale: float = 0.5) -> np.ndarray
     T[:3, :3] = R
     T[:3, 3] = rng.uniform(-scale, scale, 3)
     return T
+
+
+#: The shipped UR5 URDF, relative to the problems folder (its meshes beside it, as a ROS package).
+UR5_URDF_REL = Path("urdf/example-robot-data/robots/ur_description/urdf/ur5_robot.urdf")
+
+
+def ur5_problem_copy(dst: Path) -> Path:
+    """problems/ur5_urdf_lock2.toml and problems/urdf/ (the UR5 package, URDF and meshes) copied
+    under ``dst`` in the same layout, for tampering with; the copied problem file."""
+    import shutil
+
+    shutil.copytree(ROOT / "problems" / "urdf", dst / "urdf")
+    f = dst / "ur5.toml"
+    f.write_text((ROOT / "problems" / "ur5_urdf_lock2.toml").read_text())
+    return f
+
+
+def without_velocities(urdf: Path) -> None:
+    """Edit the UR5 URDF at ``urdf``: shoulder_lift's velocity limit 0, wrist_3's left out."""
+    head, lift, tail = urdf.read_text().partition('<joint name="shoulder_lift_joint"')
+    lift_body, end, rest = tail.partition("</joint>")
+    w_head, w3, w_tail = rest.partition('<joint name="wrist_3_joint"')
+    assert lift and w3 and lift_body.count('velocity="3.15"') == 1 and ' velocity="3.2"' in w_tail
+    urdf.write_text(head + lift + lift_body.replace('velocity="3.15"', 'velocity="0"') + end + w_head + w3
+                    + w_tail.replace(' velocity="3.2"', "", 1))

@@ -10,7 +10,7 @@ import pytest
 
 from planner.cli import main
 
-from .conftest import check_written_plan
+from .conftest import check_written_plan, ur5_problem_copy
 
 PROBLEMS = Path(__file__).resolve().parent.parent / "problems"
 PNG = b"\x89PNG\r\n\x1a\n"
@@ -268,20 +268,10 @@ def test_check_says_when_the_start_collides(capsys):
     assert "collides" not in capsys.readouterr().out
 
 
-def _ur5_problem_copy(tmp_path: Path) -> Path:
-    """problems/ur5_urdf_lock2.toml and its URDF package copied under tmp_path (the same layout)."""
-    import shutil
-
-    shutil.copytree(PROBLEMS / "urdf", tmp_path / "urdf")
-    f = tmp_path / "ur5.toml"
-    f.write_text((PROBLEMS / "ur5_urdf_lock2.toml").read_text())
-    return f
-
-
 def test_check_lists_the_urdf_meshes_and_refuses_one_missing_from_its_package(tmp_path, capsys):
     """check names the mesh files it used, relative to the problem file; a mesh deleted from the
     problem's own package is an error naming its path (not the installed example-robot-data's copy)."""
-    f = _ur5_problem_copy(tmp_path)
+    f = ur5_problem_copy(tmp_path)
     assert main(["check", str(f)]) == 0
     lines = capsys.readouterr().out.splitlines()
     coll = "urdf/example-robot-data/robots/ur_description/meshes/ur5/collision"

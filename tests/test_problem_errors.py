@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import subprocess
 import sys
 from pathlib import Path
@@ -13,6 +14,8 @@ from hypothesis import strategies as st
 from planner import ProblemError, load_problem, problem_from_dict
 from planner.cli import main
 from robot.core.errors import FtplanError
+
+from .conftest import UR5_URDF_REL, ur5_problem_copy, without_velocities
 
 GOOD = """
 name = "t"
@@ -371,3 +374,17 @@ def test_a_mesh_that_is_not_a_regular_file_is_named(tmp_path, capsys, kind):
     assert main(["check", str(f)]) == 2
     err = capsys.readouterr().err
     assert f": {key}" in err and words in err and err.count("\n") == 1, err
+
+
+def test_a_urdf_joint_without_a_velocity_limit_asks_for_v_max(tmp_path, capsys):
+    """A URDF velocity of 0 or none is refused naming robot.limits.v_max_deg_s (no silent default);
+    the file with v_max_deg_s given loads."""
+    f = ur5_problem_copy(tmp_path)
+    without_velocities(tmp_path / UR5_URDF_REL)
+    assert main(["check", str(f)]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith(f"ftplan: error: {f}: robot.limits.v_max_deg_s: ") and err.count("\n") == 1, err
+    assert "joints 'shoulder_lift_joint', 'wrist_3_joint': no velocity limit" in err and "[robot.limits] v_max_deg_s" in err
+    f.write_text(f.read_text().replace("[robot.limits]\n", "[robot.limits]\nv_max_deg_s = 90\n"))
+    assert main(["check", str(f)]) == 0
+    assert load_problem(f).arm.v_max.tolist() == pytest.approx([math.pi / 2] * 6)

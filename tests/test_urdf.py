@@ -10,10 +10,13 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from robot.arm import Arm
 from robot.core.errors import InputError
 from robot.model.dh import chain_tool
 from robot.model.spatial import invert, rot_z
 from robot.model.urdf import UrdfChain, cmeel_share_dirs, example_robot_data_dir, load_urdf, mesh_filename_handler
+
+from .conftest import UR5_URDF_REL, ur5_problem_copy, without_velocities
 
 ERD = example_robot_data_dir()
 needs_erd = pytest.mark.skipif(ERD is None, reason="example-robot-data is not installed (pip install -e '.[test]')")
@@ -393,23 +396,12 @@ def test_bad_geometry_sizes(tmp_path, inner, match):
         load_urdf(_write(tmp_path, text))
 
 
-SHIPPED_UR5 = Path(__file__).resolve().parents[1] / "problems" / "urdf" / "example-robot-data"
-UR5_IN_COPY = Path("robots/ur_description/urdf/ur5_robot.urdf")
-
-
-def ur5_copy(tmp_path: Path) -> Path:
-    """A copy of the shipped UR5 package (URDF and meshes) under tmp_path; the copied URDF's path."""
-    import shutil
-
-    shutil.copytree(SHIPPED_UR5, tmp_path / "example-robot-data")
-    return tmp_path / "example-robot-data" / UR5_IN_COPY
-
-
 @needs_erd
 def test_a_mesh_missing_from_its_package_is_not_taken_from_another_copy(tmp_path):
     """The copy's package folder is the package: with forearm.stl deleted there, the installed
     example-robot-data (which has one) must not stand in for it."""
-    urdf = ur5_copy(tmp_path)
+    urdf = tmp_path / UR5_URDF_REL
+    ur5_problem_copy(tmp_path)
     assert (ROBOTS / "ur_description" / "meshes" / "ur5" / "collision" / "forearm.stl").is_file()
     assert all(g.filename is None or g.filename.startswith(str(tmp_path.resolve())) for g in load_urdf(urdf, tip_link="tool0").geometry)
     gone = urdf.parents[1] / "meshes" / "ur5" / "collision" / "forearm.stl"
@@ -417,6 +409,23 @@ def test_a_mesh_missing_from_its_package_is_not_taken_from_another_copy(tmp_path
     with pytest.raises(InputError, match=rf"ur5_robot.urdf: mesh 'package://example-robot-data/.*/forearm.stl' not found: "
                                          rf"no file {re.escape(str(gone.resolve()))} \(package 'example-robot-data' is the folder"):
         load_urdf(urdf, tip_link="tool0")
+
+
+def test_a_joint_without_a_velocity_limit_needs_v_max(tmp_path):
+    """velocity="0" or none in <limit>: Arm.from_urdf says to give v_max (no silent 0.5 rad/s);
+    with v_max given, the file's missing velocities are fine."""
+    urdf = tmp_path / UR5_URDF_REL
+    ur5_problem_copy(tmp_path)
+    without_velocities(urdf)
+    c = load_urdf(urdf, tip_link="tool0")
+    assert c.joints[1].velocity == 0.0 and math.isnan(c.joints[5].velocity)  # the chain reads the file as it is
+    with pytest.raises(InputError, match=r"ur5_robot.urdf: joints 'shoulder_lift_joint', 'wrist_3_joint': no velocity limit "
+                                         r"\(<limit velocity=...> missing or 0\).*\[robot.limits\] v_max_deg_s.*"
+                                         r"Arm.from_urdf\(..., v_max=...\)") as exc:
+        Arm.from_urdf(urdf, tip_link="tool0", a_max=2.0, j_max=10.0)
+    assert exc.value.argument == "v_max"
+    arm = Arm.from_urdf(urdf, tip_link="tool0", a_max=2.0, j_max=10.0, v_max=1.5)
+    assert arm.v_max.tolist() == [1.5] * 6
 
 
 def test_filename_handler_file_uri_and_absolute(tmp_path):

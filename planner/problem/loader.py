@@ -231,8 +231,9 @@ def _urdf_arm(t: Table, urdf: str, links: dict[str, str | None], name: str | Non
     path = Path(urdf) if Path(urdf).is_absolute() or t.base_dir is None else t.base_dir / urdf
     try:
         return Arm.from_urdf(path, base_link=links["base_link"], tip_link=links["tip_link"], name=name, **kw)
-    except InputError as exc:
-        raise ProblemError(t.src, t.key("urdf"), str(exc)) from None
+    except InputError as exc:  # a velocity the file lacks is one [robot.limits] gives
+        key = f"{t.key('limits')}.v_max_deg_s" if exc.argument == "v_max" else t.key("urdf")
+        raise ProblemError(t.src, key, str(exc)) from None
 
 
 def _directions(dh: Table) -> list[int] | None:

@@ -183,8 +183,8 @@ class Kinematics:
 
         Kinematics: a standard-DH model derived from the joint axes (:func:`robot.model.axes.dh_from_lines`),
         checked against the URDF chain's own FK at random q (to 1e-12 relative, else an error).
-        Limits: positions and velocities from the URDF (a continuous joint gets ±180°; a missing
-        velocity the default), acceleration and jerk from ``a_max``/``j_max`` (URDF has none); any
+        Limits: positions and velocities from the URDF (a continuous joint gets ±180°; a velocity
+        missing or 0 is an error unless ``v_max`` is given), acceleration and jerk from ``a_max``/``j_max`` (URDF has none); any
         of them can be overridden. ``base`` (4, 4) places base_link in the world (``T_world_base``);
         ``tool`` (4, 4) is an extra ``T_tip_tool``; the tool frame is tip_link's otherwise. The
         chain, with its links' collision and visual geometry, is kept as :attr:`urdf`.
@@ -209,7 +209,12 @@ class Kinematics:
                              f"(expected agreement to 1e-12){'; ' + why if why else ''}")
         lo = np.array([j.lower if math.isfinite(j.lower) else -math.pi for j in chain.joints])
         hi = np.array([j.upper if math.isfinite(j.upper) else math.pi for j in chain.joints])
-        vel = np.array([j.velocity if math.isfinite(j.velocity) and j.velocity > 0 else 0.5 for j in chain.joints])
+        vel = np.array([j.velocity for j in chain.joints])
+        slow = [j.name for j in chain.joints if not (math.isfinite(j.velocity) and j.velocity > 0)]
+        if slow and v_max is None:
+            raise InputError(f"{chain.path}: joint{'s' * (len(slow) > 1)} {', '.join(map(repr, slow))}: no velocity limit "
+                             "(<limit velocity=...> missing or 0); expected velocity > 0 [rad/s] in the file, or the limits "
+                             "given: [robot.limits] v_max_deg_s in a problem file, Arm.from_urdf(..., v_max=...) in code", "v_max")
         kw = {k: v for k, v in dict(a_max=a_max, j_max=j_max).items() if v is not None}
         return cls(dh=model.dh, base=world @ model.base, tool=model.tool @ extra, q_min=lo if q_min is None else q_min,
                    q_max=hi if q_max is None else q_max, v_max=vel if v_max is None else v_max,
