@@ -162,6 +162,9 @@ CASES = {
                                 "robot.geometry.allowed", "pairs"),
     "robot_geometry_unknown_body": (_edit('preset = "paper"', 'preset = "paper"\n[robot.geometry]\nlink_radius_mm = 50\n'
                                           'allowed = [["link2", "link9"]]'), "robot.geometry.allowed[0]", "no body or shape named 'link9'"),
+    "robot_geometry_self_pair": (_edit('preset = "paper"', 'preset = "paper"\n[robot.geometry]\nlink_radius_mm = 50\n'
+                                       'allowed = [["link4", "link6"], ["link2", "link2"]]'), "robot.geometry.allowed[1]",
+                                 "'link2' paired with itself"),
     "unknown_strategy": (GOOD + '\n[planner]\npaths = ["line", "fre"]\n', "planner.paths", "did you mean 'free'"),
     "approach_too_long": (GOOD + '\n[planner]\napproach_m = 50\n', "planner.approach_m", "expected 0 to 10 m"),
     "free_resolution_tiny": (GOOD + '\n[planner]\nfree_resolution_deg = 1e-12\n', "planner.free_resolution_deg", "expected 0.0001 to 0.1"),

@@ -80,6 +80,9 @@ def check_allowed(problem: Problem, scene: ArmScene | None) -> None:
     known = set(scene.bodies.names) | {s.name for b in scene.bodies.bodies for s in b.shapes}
     known |= {b.name for b in scene.world} | {s.name for b in scene.world for s in b.shapes}
     for k, pair in enumerate(rg.allowed):
+        if pair[0] == pair[1]:
+            raise FieldError(f"robot.geometry.allowed[{k}]", f"{pair[0]!r} paired with itself (a body never collides with "
+                             "itself; expected two different bodies or shapes)")
         bad = [x for x in pair if x not in known]
         if bad:
             raise FieldError(f"robot.geometry.allowed[{k}]", f"no body or shape named {bad[0]!r} (expected one of {sorted(known)})")

@@ -259,12 +259,39 @@ def _capsules_to_cylinders(root: Any) -> set[tuple[str, str, int]]:
     return marks
 
 
+#: Each URDF shape and the attributes it needs.
+SHAPES = {"mesh": ("filename",), "box": ("size",), "cylinder": ("radius", "length"), "sphere": ("radius",),
+          "capsule": ("radius", "length")}
+
+
+def _check_geometry_elements(root: Any, path: Path) -> None:
+    """Every ``<collision>``/``<visual>`` holds one ``<geometry>`` of one shape with its attributes
+    (yourdfpy would trip over an empty one with an IndexError, or take the first of several)."""
+    for link in root.findall("link"):
+        for role in ("collision", "visual"):
+            for i, el in enumerate(link.findall(role)):
+                what = f"link {link.get('name')!r} {role} {i + 1}"
+                geoms = el.findall("geometry")
+                shapes = [c for c in geoms[0] if isinstance(c.tag, str)] if len(geoms) == 1 else []
+                if len(geoms) != 1 or len(shapes) != 1 or shapes[0].tag not in SHAPES:
+                    got = (f"{len(geoms)} <geometry> elements" if len(geoms) != 1 else
+                           f"<geometry> with {', '.join(f'<{c.tag}>' for c in shapes) or 'nothing'} in it")
+                    raise InputError(f"{path}: {what}: expected one <geometry> holding one of "
+                                     f"{', '.join(f'<{k}>' for k in SHAPES)}, got {got}", "path")
+                tag = shapes[0].tag
+                lacking = [a for a in SHAPES[tag] if shapes[0].get(a) is None]
+                if lacking:
+                    raise InputError(f"{path}: {what}: <{tag}> has no {' and no '.join(lacking)} (expected <{tag} "
+                                     f"{' '.join(f'{a}=...' for a in SHAPES[tag])}/>)", "path")
+
+
 def _parse(path: Path) -> tuple[Any, set[tuple[str, str, int]]]:
     """The yourdfpy model (no scene graph, no meshes loaded) and the capsule marks."""
     import yourdfpy
     from lxml import etree
 
     root = _read_xml(path)
+    _check_geometry_elements(root, path)
     marks = _capsules_to_cylinders(root)
     try:
         model = yourdfpy.URDF.load(io.BytesIO(etree.tostring(root)), build_scene_graph=False, load_meshes=False,
