@@ -4,15 +4,19 @@ kinematics and, for the UR5, against its DH table; mesh files; every refusal wit
 from __future__ import annotations
 
 import math
+import re
 from pathlib import Path
 
 import numpy as np
 import pytest
 
+from robot.arm import Arm
 from robot.core.errors import InputError
 from robot.model.dh import chain_tool
 from robot.model.spatial import invert, rot_z
 from robot.model.urdf import UrdfChain, cmeel_share_dirs, example_robot_data_dir, load_urdf, mesh_filename_handler
+
+from .conftest import UR5_URDF_REL, ur5_problem_copy, without_velocities
 
 ERD = example_robot_data_dir()
 needs_erd = pytest.mark.skipif(ERD is None, reason="example-robot-data is not installed (pip install -e '.[test]')")
@@ -257,7 +261,19 @@ def test_missing_file(tmp_path):
     ('<robot name="x"><link name="a"/><link name="b"/><joint name="j" type="fixed"><child link="b"/></joint></robot>',
      r"broken.urdf: not a readable URDF \(AttributeError"),
     ('<robot name="x"><link name="a"><collision><geometry><cone/></geometry></collision></link></robot>',
-     r"broken.urdf: not a readable URDF \(ValueError: Unknown tag: cone"),
+     r"broken.urdf: link 'a' collision 1: expected one <geometry> holding one of <mesh>, <box>, .*, got <geometry> with <cone> in it"),
+    # an empty <geometry> (yourdfpy: an IndexError), none, two shapes (yourdfpy took the first), a shape without its size
+    ('<robot name="x"><link name="a"/><link name="b"><collision><geometry><sphere radius="1"/></geometry></collision><visual/></link></robot>',
+     r"broken.urdf: link 'b' visual 1: .*, got 0 <geometry> elements"),
+    ('<robot name="x"><link name="a"><collision><geometry><box size="1 1 1"/></geometry></collision>'
+     '<collision><geometry/></collision></link></robot>',
+     r"broken.urdf: link 'a' collision 2: expected one <geometry> holding one of .*, got <geometry> with nothing in it"),
+    ('<robot name="x"><link name="a"><collision><geometry><box size="1 1 1"/><sphere radius="1"/></geometry></collision></link></robot>',
+     r"broken.urdf: link 'a' collision 1: .*got <geometry> with <box>, <sphere> in it"),
+    ('<robot name="x"><link name="a"><collision><geometry><capsule radius="1"/></geometry></collision></link></robot>',
+     r"broken.urdf: link 'a' collision 1: <capsule> has no length \(expected <capsule radius=... length=.../>\)"),
+    ('<robot name="x"><link name="a"><collision><geometry><mesh/></geometry></collision></link></robot>',
+     r"broken.urdf: link 'a' collision 1: <mesh> has no filename \(expected <mesh filename=.../>\)"),
     (_urdf([_joint("j", "a", "ghost")], ["a"]), "broken.urdf: joint 'j' names link 'ghost', which the file does not define"),
     (_urdf([_joint("j", "a", "c"), _joint("k", "b", "c")], ["a", "b", "c"]), r"broken.urdf: link 'c' is the child of two joints \('j', 'k'\)"),
     (_urdf([_joint("j", "a", "b"), _joint("k", "b", "a")], ["a", "b"]), r"broken.urdf: the joints form a loop through links \['a', 'b'\]"),
@@ -367,7 +383,8 @@ def test_primitive_and_mesh_geometry_with_package_and_relative_paths(tmp_path):
 
 @pytest.mark.parametrize(("mesh", "match"), [
     ("package://no_such_pkg/meshes/a.stl", r"toy.urdf: mesh 'package://no_such_pkg/meshes/a.stl' not found \(no folder named 'no_such_pkg'"),
-    ("package://pkg/meshes/zzz.stl", r"toy.urdf: mesh 'package://pkg/meshes/zzz.stl' not found \(not in the folders named 'pkg': "),
+    ("package://pkg/meshes/zzz.stl", r"toy.urdf: mesh 'package://pkg/meshes/zzz.stl' not found: no file .*pkg/meshes/zzz.stl "
+                                     r"\(package 'pkg' is the folder .*pkg; expected the mesh there\)"),
     ("meshes/zzz.stl", r"toy.urdf: mesh 'meshes/zzz.stl' not found \(looked for .*zzz.stl\)"),
 ])
 def test_a_mesh_not_found_is_named(tmp_path, mesh, match):
@@ -389,6 +406,38 @@ def test_bad_geometry_sizes(tmp_path, inner, match):
     text = _urdf([_joint(f"j{i + 1}", f"l{i}", f"l{i + 1}") for i in range(6)], ["l0", "l1", l2, "l3", "l4", "l5", "l6"])
     with pytest.raises(InputError, match=rf"toy.urdf: {match}"):
         load_urdf(_write(tmp_path, text))
+
+
+@needs_erd
+def test_a_mesh_missing_from_its_package_is_not_taken_from_another_copy(tmp_path):
+    """The copy's package folder is the package: with forearm.stl deleted there, the installed
+    example-robot-data (which has one) must not stand in for it."""
+    urdf = tmp_path / UR5_URDF_REL
+    ur5_problem_copy(tmp_path)
+    assert (ROBOTS / "ur_description" / "meshes" / "ur5" / "collision" / "forearm.stl").is_file()
+    assert all(g.filename is None or g.filename.startswith(str(tmp_path.resolve())) for g in load_urdf(urdf, tip_link="tool0").geometry)
+    gone = urdf.parents[1] / "meshes" / "ur5" / "collision" / "forearm.stl"
+    gone.unlink()
+    with pytest.raises(InputError, match=rf"ur5_robot.urdf: mesh 'package://example-robot-data/.*/forearm.stl' not found: "
+                                         rf"no file {re.escape(str(gone.resolve()))} \(package 'example-robot-data' is the folder"):
+        load_urdf(urdf, tip_link="tool0")
+
+
+def test_a_joint_without_a_velocity_limit_needs_v_max(tmp_path):
+    """velocity="0" or none in <limit>: Arm.from_urdf says to give v_max (no silent 0.5 rad/s);
+    with v_max given, the file's missing velocities are fine."""
+    urdf = tmp_path / UR5_URDF_REL
+    ur5_problem_copy(tmp_path)
+    without_velocities(urdf)
+    c = load_urdf(urdf, tip_link="tool0")
+    assert c.joints[1].velocity == 0.0 and math.isnan(c.joints[5].velocity)  # the chain reads the file as it is
+    with pytest.raises(InputError, match=r"ur5_robot.urdf: joints 'shoulder_lift_joint', 'wrist_3_joint': no velocity limit "
+                                         r"\(<limit velocity=...> missing or 0\).*\[robot.limits\] v_max_deg_s.*"
+                                         r"Arm.from_urdf\(..., v_max=...\)") as exc:
+        Arm.from_urdf(urdf, tip_link="tool0", a_max=2.0, j_max=10.0)
+    assert exc.value.argument == "v_max"
+    arm = Arm.from_urdf(urdf, tip_link="tool0", a_max=2.0, j_max=10.0, v_max=1.5)
+    assert arm.v_max.tolist() == [1.5] * 6
 
 
 def test_filename_handler_file_uri_and_absolute(tmp_path):
