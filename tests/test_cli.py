@@ -266,3 +266,41 @@ def test_check_says_when_the_start_collides(capsys):
     assert "note: the locked arm starts in collision: link4 ↔ obstacle:wall penetrate by 12.00 mm at t = 0.000 s" in out
     assert main(["check", str(PROBLEMS / "panel_collision.toml")]) == 0
     assert "collides" not in capsys.readouterr().out
+
+
+def test_a_problem_that_is_not_a_regular_file_is_refused_by_every_command(tmp_path):
+    """Issue 18, item 9: a FIFO (`ftplan check FIFO` blocked forever), a directory or a device as
+    the problem file: every command refuses it at once, exit 2, one line naming the path. In a child
+    process with a timeout, so a regression fails instead of hanging the suite."""
+    import os
+    import subprocess
+    import sys
+
+    files = {"fifo": tmp_path / "fifo.toml", "directory": tmp_path / "dir.toml"}
+    os.mkfifo(files["fifo"])
+    files["directory"].mkdir()
+    if Path("/dev/null").exists():
+        files["device"] = Path("/dev/null")
+    plan_dir = tmp_path / "plan"
+    plan_dir.mkdir()
+    code = ("import contextlib, io, json, sys\nfrom planner.cli import main\nout = []\n"
+            "for f in sys.argv[2:]:\n"
+            "    for cmd in (['check', f], ['plan', f, '-o', sys.argv[1]], ['sweep', f, '-o', sys.argv[1]],\n"
+            "                ['workspace', f, '-o', sys.argv[1]], ['verify', sys.argv[1], '--problem', f],\n"
+            "                ['view', sys.argv[1], '--problem', f]):\n"
+            "        err = io.StringIO()\n"
+            "        with contextlib.redirect_stderr(err):\n"
+            "            rc = main(cmd)\n"
+            "        out.append([cmd[0], f, rc, err.getvalue()])\n"
+            "print(json.dumps(out))\n")
+    p = subprocess.run([sys.executable, "-c", code, str(plan_dir), *map(str, files.values())], capture_output=True, text=True,
+                       timeout=120)
+    assert p.returncode == 0, p.stdout + p.stderr
+    got = json.loads(p.stdout)
+    kinds = {str(f): {"fifo": "a named pipe (FIFO)", "directory": "a directory", "device": "a character device"}[k]
+             for k, f in files.items()}
+    assert len(got) == 6 * len(files)
+    for cmd, f, rc, err in got:
+        assert rc == 2 and err == f"ftplan: error: {f}: is {kinds[f]}, not a regular file (expected a TOML problem file)\n", \
+            (cmd, f, rc, err)
+    assert not any(plan_dir.iterdir())  # nothing written

@@ -351,7 +351,7 @@ def test_a_problem_built_in_code_is_validated_too(q, words):
     assert "start_q" in str(e.value)
 
 
-@pytest.mark.parametrize("kind", ["fifo", "device", "exclude_twice"])
+@pytest.mark.parametrize("kind", ["fifo", "device", "directory", "exclude_twice"])
 def test_a_mesh_that_is_not_a_regular_file_is_named(tmp_path, capsys, kind):
     import os
 
@@ -363,6 +363,9 @@ def test_a_mesh_that_is_not_a_regular_file_is_named(tmp_path, capsys, kind):
     elif kind == "device":
         os.symlink("/dev/zero", tmp_path / "part.stl")
         key, words = "geometry.target[0].file", "not a regular file"
+    elif kind == "directory":
+        (tmp_path / "part.stl").mkdir()
+        key, words = "geometry.target[0].file", "is a directory"
     else:
         text = GOOD + GEOM.replace('kind = "mesh"\nname = "part"\nfile = "nowhere/part.stl"', 'kind = "sphere"\nname = "part"\n'
                                    'radius_mm = 5\nposition_mm = [0, 0, 900]') + '[geometry]\nexclude = ["part", "part"]\n'
@@ -371,3 +374,52 @@ def test_a_mesh_that_is_not_a_regular_file_is_named(tmp_path, capsys, kind):
     assert main(["check", str(f)]) == 2
     err = capsys.readouterr().err
     assert f": {key}" in err and words in err and err.count("\n") == 1, err
+
+
+def _special(tmp_path: Path, kind: str, name: str) -> Path:
+    """A path named ``name`` in tmp_path that is a FIFO, a directory or (a link to) /dev/null."""
+    import os
+
+    p = tmp_path / name
+    if kind == "fifo":
+        os.mkfifo(p)
+    elif kind == "directory":
+        p.mkdir()
+    else:
+        if not Path("/dev/null").exists():
+            pytest.skip("no /dev/null on this system")
+        os.symlink("/dev/null", p)
+    return p
+
+
+_KINDS = {"fifo": "a named pipe (FIFO)", "directory": "a directory", "device": "a character device"}
+
+
+def _load_in_a_process(f: Path) -> str:
+    """load_problem(f) in a child process with a timeout (a FIFO opened for reading would block
+    this one forever): the ProblemError's message, or what went wrong instead."""
+    code = ("import sys\nfrom planner import ProblemError, load_problem\ntry:\n    load_problem(sys.argv[1])\n"
+            "except ProblemError as exc:\n    print(exc)\nelse:\n    print('loaded')\n")
+    p = subprocess.run([sys.executable, "-c", code, str(f)], capture_output=True, text=True, timeout=60)
+    assert p.returncode == 0 and not p.stderr, p.stdout + p.stderr
+    return p.stdout.strip()
+
+
+@pytest.mark.parametrize("kind", sorted(_KINDS))
+def test_a_problem_file_that_is_not_a_regular_file_is_refused_at_once(tmp_path, kind):
+    """Issue 18, item 9: a FIFO (which blocked the reader forever), a directory or a device given
+    as the problem file: one message naming the path and what was expected."""
+    f = _special(tmp_path, kind, "p.toml")
+    assert _load_in_a_process(f) == f"{f}: is {_KINDS[kind]}, not a regular file (expected a TOML problem file)"
+
+
+@pytest.mark.parametrize("kind", sorted(_KINDS))
+def test_a_urdf_that_is_not_a_regular_file_is_refused_unopened(tmp_path, kind):
+    """Issue 18, item 9: robot.urdf naming a FIFO, a directory or a device is named as such (it
+    was 'no such URDF file'), and never opened."""
+    u = _special(tmp_path, kind, "arm.urdf")
+    f = tmp_path / "p.toml"
+    f.write_text(_edit('preset = "paper"', 'urdf = "arm.urdf"\n[robot.limits]\na_max_deg_s2 = 60\nj_max_deg_s3 = 300'))
+    msg = _load_in_a_process(f)
+    assert msg.startswith(f"{f}: robot.urdf: {u.resolve()}: ") and f"is {_KINDS[kind]}, not a regular file" in msg, msg
+    assert msg.endswith("(expected a URDF file)"), msg

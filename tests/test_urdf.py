@@ -4,6 +4,7 @@ kinematics and, for the UR5, against its DH table; mesh files; every refusal wit
 from __future__ import annotations
 
 import math
+import re
 from pathlib import Path
 
 import numpy as np
@@ -243,7 +244,7 @@ def test_base_and_tip_can_pick_a_sub_chain(tmp_path):
 def test_missing_file(tmp_path):
     with pytest.raises(InputError, match=r"nothere\.urdf: no such URDF file"):
         load_urdf(tmp_path / "nothere.urdf")
-    with pytest.raises(InputError, match="it is a folder"):
+    with pytest.raises(InputError, match="is a directory, not a regular file"):
         load_urdf(tmp_path)
     with pytest.raises(InputError, match="path: expected the path of a URDF file"):
         load_urdf(3)
@@ -376,6 +377,41 @@ def test_a_mesh_not_found_is_named(tmp_path, mesh, match):
     text = _urdf([_joint(f"j{i + 1}", f"l{i}", f"l{i + 1}") for i in range(6)], ["l0", "l1", "l2", l3, "l4", "l5", "l6"])
     with pytest.raises(InputError, match=match):
         load_urdf(_write(tmp_path / "pkg", text))
+
+
+@pytest.mark.parametrize("mesh", ["package://pkg/meshes/m.stl", "meshes/m.stl"])
+@pytest.mark.parametrize(("kind", "what"), [("fifo", "a named pipe (FIFO)"), ("directory", "a directory"),
+                                            ("device", "a character device")])
+def test_a_mesh_that_is_not_a_regular_file_is_refused_unopened(tmp_path, mesh, kind, what):
+    """Issue 18, item 9: a URDF's mesh that is a FIFO (opening it would block), a directory or a
+    device is named as such (it was 'not found'), never opened."""
+    import os
+    import signal
+
+    m = tmp_path / "pkg" / "meshes" / "m.stl"
+    m.parent.mkdir(parents=True)
+    if kind == "fifo":
+        os.mkfifo(m)
+    elif kind == "directory":
+        m.mkdir()
+    elif Path("/dev/null").exists():
+        os.symlink("/dev/null", m)
+    else:
+        pytest.skip("no /dev/null on this system")
+    l3 = '<link name="l3">' + _geom("collision", f'<mesh filename="{mesh}"/>') + "</link>"
+    text = _urdf([_joint(f"j{i + 1}", f"l{i}", f"l{i + 1}") for i in range(6)], ["l0", "l1", "l2", l3, "l4", "l5", "l6"])
+
+    def hang(*_):
+        raise TimeoutError("the mesh was opened")
+
+    old = signal.signal(signal.SIGALRM, hang)
+    signal.alarm(30)  # a blocking open of the FIFO raises instead of hanging the suite
+    try:
+        with pytest.raises(InputError, match=rf"toy.urdf: mesh '{mesh}' is {re.escape(what)}, not a regular file"):
+            load_urdf(_write(tmp_path / "pkg", text))
+    finally:
+        signal.alarm(0)
+        signal.signal(signal.SIGALRM, old)
 
 
 @pytest.mark.parametrize(("inner", "match"), [

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import difflib
 import math
+import os
 import re
 import tomllib
 from collections.abc import Mapping
@@ -31,7 +32,7 @@ from planner.core.strategy import DEFAULT_PATHS, strategy_names
 from robot import Arm
 from robot.arm import PAPER_DH
 from robot.collision.shapes import MESH_SUFFIXES, SPEC_KINDS
-from robot.core.checks import echo
+from robot.core.checks import echo, file_kind, special_file
 from robot.core.errors import InputError
 from robot.model.kinematics import LIMIT_RANGE, MAX_JOINT_RANGE
 from robot.model.spatial import AXES, matrix_from_euler_zyx
@@ -428,12 +429,11 @@ def _mesh(t: Table) -> dict[str, Any]:
     p = t.string("file", None, required=True)
     assert p is not None and scale is not None
     full = Path(p) if Path(p).is_absolute() or t.base_dir is None else t.base_dir / p
-    if full.is_dir():
-        raise t.err("file", f"{full} is a directory (expected an STL/OBJ/PLY file)")
+    kind = special_file(full)  # never opened: a FIFO would block the reader
+    if kind:
+        raise t.err("file", f"{full} is {kind}, not a regular file (expected an STL/OBJ/PLY file)")
     if full.suffix.lower() not in MESH_SUFFIXES:
         raise t.err("file", f"unsupported mesh format {full.suffix!r} (expected {', '.join(MESH_SUFFIXES)})")
-    if full.exists() and not full.is_file():
-        raise t.err("file", f"{full} is not a regular file (a pipe or a device; expected an STL/OBJ/PLY file)")
     if not full.is_file():
         raise t.err("file", f"mesh file not found: {full} (expected an STL/OBJ/PLY path relative to the problem file)")
     if not 1e-9 <= scale <= 1e6:
@@ -545,16 +545,23 @@ def load_problem(path: str | Path) -> Problem:
 
 
 def _read(p: Path, src: str) -> str:
+    """The file's text, bounded; a FIFO, a device or a directory is refused without being read
+    (opened without blocking, then looked at: a FIFO swapped in after the look cannot hang it)."""
+    _regular(special_file(p), src)
     try:
-        size = p.stat().st_size
-        if p.is_dir():
-            raise ProblemError(src, "", "is a directory (expected a .toml problem file)")
-        if size > MAX_FILE_BYTES:
-            raise ProblemError(src, "", f"{size:,} bytes is too large for a problem file (expected at most {MAX_FILE_BYTES:,})")
-        with open(p, encoding="utf-8") as fh:
-            text = fh.read(MAX_FILE_BYTES + 1)
+        fd = os.open(p, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
     except FileNotFoundError:
         raise ProblemError(src, "", "no such file") from None
+    except OSError as exc:
+        raise ProblemError(src, "", f"cannot read ({exc.strerror})") from None
+    try:
+        with open(fd, encoding="utf-8") as fh:
+            st = os.fstat(fh.fileno())
+            _regular(file_kind(st.st_mode), src)
+            if st.st_size > MAX_FILE_BYTES:
+                raise ProblemError(src, "", f"{st.st_size:,} bytes is too large for a problem file (expected at most "
+                                   f"{MAX_FILE_BYTES:,})")
+            text = fh.read(MAX_FILE_BYTES + 1)
     except UnicodeDecodeError as exc:
         raise ProblemError(src, "", f"not UTF-8 text ({exc.reason} at byte {exc.start})") from None
     except OSError as exc:
@@ -562,6 +569,11 @@ def _read(p: Path, src: str) -> str:
     if len(text) > MAX_FILE_BYTES:
         raise ProblemError(src, "", f"too large for a problem file (expected at most {MAX_FILE_BYTES:,} bytes)")
     return text.removeprefix("\ufeff")  # a UTF-8 byte-order mark, as some editors write
+
+
+def _regular(kind: str, src: str) -> None:
+    if kind:
+        raise ProblemError(src, "", f"is {kind}, not a regular file (expected a TOML problem file)")
 
 
 _STRINGS = re.compile(r'"(?:[^"\\\n]|\\.)*"|\'[^\'\n]*\'')

@@ -19,7 +19,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from robot.core.checks import check_array, check_scalar, check_transform
+from robot.core.checks import check_array, check_scalar, check_transform, special_file
 from robot.core.errors import InputError
 
 if TYPE_CHECKING:
@@ -237,8 +237,9 @@ def _read_mesh(path: Path, name: str) -> Any:
 
     if path.suffix.lower() not in MESH_SUFFIXES:
         raise InputError(f"{name}: expected a mesh file ({', '.join(MESH_SUFFIXES)}), got {str(path)!r}")
-    if path.exists() and not path.is_file():
-        raise InputError(f"{name}: {str(path)!r} is not a regular file (a directory, a pipe or a device)")
+    kind = special_file(path)  # never opened: a FIFO would block the reader
+    if kind:
+        raise InputError(f"{name}: {str(path)!r} is {kind}, not a regular file (expected an STL/OBJ/PLY file)")
     if not path.is_file():
         raise InputError(f"{name}: mesh file not found: {str(path)!r}")
     if path.suffix.lower() == ".stl":

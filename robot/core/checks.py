@@ -8,6 +8,8 @@ from __future__ import annotations
 
 import math
 import numbers
+import os
+import stat
 from typing import Any
 
 import numpy as np
@@ -172,3 +174,24 @@ def check_pose_batch(T: Any, name: str = "T") -> np.ndarray:
 def check_tolerance(tol: Any, name: str = "tol") -> float:
     """A positive finite tolerance."""
     return check_scalar(tol, name, positive=True)
+
+
+_FILE_KINDS = ((stat.S_ISDIR, "a directory"), (stat.S_ISFIFO, "a named pipe (FIFO)"), (stat.S_ISCHR, "a character device"),
+               (stat.S_ISBLK, "a block device"), (stat.S_ISSOCK, "a socket"))
+
+
+def file_kind(mode: int) -> str:
+    """What a file of ``st_mode`` ``mode`` is when it is not a regular file ("a directory", "a named
+    pipe (FIFO)", a device, a socket), or "" for a regular file."""
+    if stat.S_ISREG(mode):
+        return ""
+    return next((what for test, what in _FILE_KINDS if test(mode)), "a special file")
+
+
+def special_file(path: str | os.PathLike[str]) -> str:
+    """:func:`file_kind` of what ``path`` names (links followed), without opening it: "" for a
+    regular file and for a path that does not exist or cannot be looked at (opening it says why)."""
+    try:
+        return file_kind(os.stat(path).st_mode)
+    except (OSError, ValueError):
+        return ""

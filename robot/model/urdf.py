@@ -38,7 +38,7 @@ from typing import Any
 
 import numpy as np
 
-from robot.core.checks import check_joints
+from robot.core.checks import check_joints, special_file
 from robot.core.errors import InputError
 
 __all__ = ["LinkGeometry", "UrdfChain", "UrdfJoint", "cmeel_share_dirs", "example_robot_data_dir", "load_urdf",
@@ -212,19 +212,27 @@ def mesh_filename_handler(urdf_path: str | os.PathLike[str]) -> Callable[[str], 
             tried: list[Path] = []
             for root in _package_roots(name, urdf.parent, shares):
                 if root.is_dir():
-                    if (root / rest).is_file():
-                        return str((root / rest).resolve())
+                    if (root / rest).exists():
+                        return _mesh_file(urdf, fname, root / rest)
                     tried.append(root)
             where = (f"not in the folders named {name!r}: {', '.join(map(str, tried))}" if tried else
                      f"no folder named {name!r} upwards from {urdf.parent} nor in the share folders")
             raise InputError(f"{urdf}: mesh {fname!r} not found ({where})", "filename")
         p = Path(urllib.parse.unquote(fname[len("file://"):])) if fname.startswith("file://") else Path(fname)
         p = p if p.is_absolute() else urdf.parent / p
-        if not p.is_file():
+        if not p.exists():
             raise InputError(f"{urdf}: mesh {fname!r} not found (looked for {p})", "filename")
-        return str(p.resolve())
+        return _mesh_file(urdf, fname, p)
 
     return handler
+
+
+def _mesh_file(urdf: Path, fname: str, p: Path) -> str:
+    """The absolute path of a mesh file found, refused (never opened) when it is not a regular file."""
+    kind = special_file(p)
+    if kind:
+        raise InputError(f"{urdf}: mesh {fname!r} is {kind}, not a regular file ({p}; expected a mesh file)", "filename")
+    return str(p.resolve())
 
 
 # ------------------------------------------------------------------------------------ reading
@@ -232,8 +240,11 @@ def _read_xml(path: Path) -> Any:
     """The file's XML root, strictly parsed (yourdfpy alone would silently 'recover' broken XML)."""
     from lxml import etree
 
+    kind = special_file(path)  # never opened: a FIFO would block the reader
+    if kind:
+        raise InputError(f"{path}: is {kind}, not a regular file (expected a URDF file)", "path")
     if not path.is_file():
-        raise InputError(f"{path}: no such URDF file" + (" (it is a folder)" if path.is_dir() else ""), "path")
+        raise InputError(f"{path}: no such URDF file", "path")
     try:
         root = etree.parse(str(path), etree.XMLParser(remove_blank_text=True, resolve_entities=False)).getroot()
     except etree.XMLSyntaxError as exc:
