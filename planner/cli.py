@@ -7,8 +7,8 @@
     ftplan verify DIR --problem FILE
     ftplan view DIR --problem FILE [-o OUT]
 
-Exit codes: 0 success, 1 the task is infeasible (or a written plan fails verification; the reason
-is printed), 2 bad input (``FILE: key.path: what is wrong (what was expected)``) or a file that
+Exit codes: 0 success, 1 the task is infeasible (or a written plan fails verification, or check finds
+the goal beyond the arm's reach; the reason is printed), 2 bad input (``FILE: key.path: what is wrong (what was expected)``) or a file that
 cannot be written, 3 an internal error. No traceback unless ``--debug``. Progress goes to stderr
 on a terminal. Each subcommand imports what it needs when it runs.
 """
@@ -64,7 +64,8 @@ def _parser() -> argparse.ArgumentParser:
     w.add_argument("--json", action="store_true", help="print workspace.json to stdout instead of the summary")
     w.add_argument("--no-plots", action="store_true", help="skip the PNG plot")
     c = sub.add_parser("check", help="validate a problem file without planning",
-                       description="Validate a problem file: every key, unit and range, meshes, and that the failure can happen.")
+                       description="Validate a problem file: every key, unit and range, meshes, that the failure can happen "
+                       "and that the goal lies within the arm's reach.")
     c.add_argument("file", help="the problem file (TOML)")
     v = sub.add_parser("verify", help="re-verify a written plan against its problem",
                        description="Re-verify the files 'ftplan plan' wrote against the problem, from the files alone.")
@@ -164,8 +165,13 @@ def _emit(d: dict[str, Any]) -> None:
 # ------------------------------------------------------------------------------------ commands
 def _check(args: argparse.Namespace) -> int:
     from planner.problem.loader import load_problem
+    from planner.problem.spec import unreachable
 
     p = load_problem(args.file)
+    far = unreachable(p)  # the arm's reach alone: check stays cheap
+    if far:
+        print(f"{args.file}: {far}")
+        return INFEASIBLE
     f = p.failure
     when = f" at {math.degrees(f.angle):.4f}°" if f.angle is not None else f" at t = {f.time} s"
     print(f"{args.file}: ok — {p.name}: {p.arm.name} arm, joint {f.joint} {f.mode}{when}, envelope γ ∈ "

@@ -304,3 +304,46 @@ def test_a_problem_that_is_not_a_regular_file_is_refused_by_every_command(tmp_pa
         assert rc == 2 and err == f"ftplan: error: {f}: is {kinds[f]}, not a regular file (expected a TOML problem file)\n", \
             (cmd, f, rc, err)
     assert not any(plan_dir.iterdir())  # nothing written
+
+
+_FAR = """
+name = "far"
+[robot]
+preset = "paper"
+[failure]
+joint = 2
+[start]
+q_deg = [0, 60, 30, 10, -80, 30]
+[goal]
+position_m = [127, 0, 0.5]
+euler_zyx_deg = [90, 0, 0]
+[envelope]
+gamma_deg = [-10, 10]
+"""
+
+
+@pytest.mark.parametrize("goal, slide, far", [
+    ("position_m = [127, 0, 0.5]", "", 127.001),              # the issue's goal: 127 m away
+    ("position_mm = [0, 3000, 0]", "", 3.0),                  # just beyond the paper arm's reach
+    ("position_mm = [0, 3000, 0]", "slide_mm = [-100, 100]", 2.9),  # the slide brings it closer, not close enough
+    ("position_mm = [0, 3000, 0]", "slide_mm = [-2000, 0]", None),  # a grasp along the rod is within reach
+    ("position_mm = [500, 0, 800]", "", None),                # within reach: check says ok, as before
+])
+def test_check_says_unreachable_for_a_goal_beyond_the_arms_reach(tmp_path, capsys, goal, slide, far):
+    """Issue 18, item 18: `ftplan check` said "ok" for a goal 127 m away; now it says unreachable,
+    with the distance and the reach, and exits 1 (as `ftplan plan` would), without any solver."""
+    from planner.problem.loader import load_problem
+
+    f = tmp_path / "far.toml"
+    f.write_text(_FAR.replace("position_m = [127, 0, 0.5]", goal) + slide + "\n")  # the slide runs along world y
+    reach = load_problem(f).arm.reach
+    rc = main(["check", str(f)])
+    out, err = capsys.readouterr()
+    if far is None:
+        assert rc == 0 and ": ok — far" in out and ": unreachable" not in out, out + err
+        return
+    key = "goal.position_m" if "position_m " in goal else "goal.position_mm"
+    assert rc == 1 and not err, out + err
+    assert out == (f"{f}: {key}: unreachable: " + ("the nearest grasp of the slide range" if slide else "the goal")
+                   + f" lies {far:.4g} m from the arm's base, beyond the arm's reach of at most {reach:.4g} m "
+                   "(expected a goal within reach)\n"), out

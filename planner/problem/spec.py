@@ -442,6 +442,25 @@ class Problem:
         }
 
 
+def unreachable(p: Problem) -> str:
+    """Why no grasp of the envelope can be reached, told by the arm's reach alone (no IK): every
+    grasp position (the goal's, slid along the free axis within the slide range; γ and the tilt turn
+    the tool about it) lies beyond :attr:`~robot.model.kinematics.Kinematics.reach` from the arm's
+    base. "" when some may be reached (or the goal was given as joints)."""
+    if p.goal.q is not None:
+        return ""
+    T, arm = p.goal.pose, p.arm
+    c = T[:3, 3] - arm.base[:3, 3]
+    e = T[:3, "xyz".index(p.envelope.axis)]
+    lo, hi = p.envelope.slide_range
+    d = float(np.linalg.norm(c + min(max(-float(c @ e), lo), hi) * e))
+    if d <= arm.reach * (1.0 + 1e-9) + 1e-12:
+        return ""
+    what = "the goal" if lo == hi == 0.0 else "the nearest grasp of the slide range"
+    return (f"{p.key('goal', 'position')}: unreachable: {what} lies {d:.4g} m from the arm's base, beyond the arm's "
+            f"reach of at most {arm.reach:.4g} m (expected a goal within reach)")
+
+
 def _joints6(q: Any, name: str) -> np.ndarray:
     v = check_joints(q, name)
     if v.shape != (6,):
