@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 import subprocess
 import sys
 from dataclasses import replace
@@ -11,6 +12,7 @@ import pytest
 from ompl import util as ou
 
 import planner.paths.sampling as fp
+from planner.paths.joint import OPTION_KEYS
 from planner.paths.sampling import FreePathOptions, edge_points, plan_free
 from robot import InputError
 
@@ -152,22 +154,53 @@ def test_no_simplify_is_longer():
     assert smooth.length < raw.length
 
 
+def cage_around(qf: np.ndarray):
+    """``is_valid`` that walls ``qf`` in: a shell 0.2..0.3 rad (max norm) around its free joints."""
+    free = [0, 1, 3, 4, 5]
+    return lambda q: not 0.2 <= np.abs(q[free] - qf[free]).max() <= 0.3
+
+
+def spent(reason: str) -> tuple[int, int, int]:
+    """The budget, the checks spent of it and those on the start and goal, as a budget message says them."""
+    m = re.search(r"within its budget of (\d+) validity checks \(all (\d+) spent, after (\d+) on the start and goal", reason)
+    assert m, reason
+    return int(m[1]), int(m[2]), int(m[3])
+
+
 def test_enclosed_goal_fails_within_the_time_limit():
     q0, qf = ends(3)
-    free = [0, 1, 3, 4, 5]
-
-    def cage(q):
-        return not 0.2 <= np.abs(q[free] - qf[free]).max() <= 0.3
-
-    r = plan_free(q0, qf, 3, LO, HI, cage, FreePathOptions(time_limit=0.5, max_checks=10**8))
+    r = plan_free(q0, qf, 3, LO, HI, cage_around(qf), FreePathOptions(time_limit=0.5, max_checks=10**8))
     assert not r.success
-    assert "no path within the time limit of 0.5 s" in r.reason
+    m = re.search(r"no path within options.time_limit = 0.5 s \((\d+) of its 100000000 validity checks spent, after 2 on", r.reason)
+    assert m and int(m[1]) == r.checks - 2, r.reason
+    assert "or need more than options.time_limit = 0.5 s" in r.reason
     assert r.waypoints.shape == (0, 6) and r.length == 0.0
     assert 0.5 <= r.planning_time < 0.8
     assert r.checks > 1000
-    b = plan_free(q0, qf, 3, LO, HI, cage, FreePathOptions(time_limit=60, max_checks=3000))
-    assert not b.success and "no path within 3000 validity checks" in b.reason
-    assert 3000 <= b.checks <= 3500 and b.planning_time < 30  # OMPL polls the budget between iterations
+
+
+def test_enclosed_goal_fails_within_the_budget():
+    """The budget is a hard cap (OMPL polls its stop only between motions, which once overshot it by
+    hundreds): the message's budget, the checks spent and ``checks`` agree."""
+    q0, qf = ends(3)
+    b = plan_free(q0, qf, 3, LO, HI, cage_around(qf), FreePathOptions(time_limit=60, max_checks=3000))
+    assert not b.success and spent(b.reason) == (3000, 3000, 2) and b.checks == 3002, b.reason
+    assert "the goal may be unreachable from the start, or need more than options.max_checks = 3000 checks" in b.reason
+    assert "resolution" not in b.reason and b.planning_time < 30
+
+
+def test_budget_below_one_edge_names_the_resolution():
+    """A budget smaller than one RRTConnect edge needs at the resolution: the hint says so, with the
+    caller's names for the options, not "the goal may be unreachable"."""
+    q0, qf = ends(3)
+    o = FreePathOptions(time_limit=60, max_checks=100, resolution=0.005)
+    names = {"resolution": "planner.free_resolution_deg", "max_checks": "planner.free_checks"}
+    r = plan_free(q0, qf, 3, LO, HI, cage_around(qf), o, names)
+    assert not r.success and spent(r.reason) == (100, 100, 2) and r.checks == 102, r.reason
+    edge = int(np.ceil(0.2 * np.linalg.norm(HI[:5] - LO[:5]) / 0.005))  # RRTConnect's range: 0.2 × the box's diagonal
+    assert f"one RRTConnect edge (1.34 rad long) needs {edge} checks at planner.free_resolution_deg = 0.2865°" in r.reason
+    assert "more than planner.free_checks = 100 allows" in r.reason and "unreachable" not in r.reason
+    assert set(OPTION_KEYS) == set(fp.OPTION_NAMES)  # the joint moves name every option by its problem-file key
 
 
 @pytest.mark.parametrize("which", ["start", "goal"])

@@ -29,6 +29,9 @@ from .sampling import FreePathOptions, plan_free
 #: up to its lever arm times half that, the timing's spline leaves the polyline a little, and the
 #: acceptance certifies the timed motion between samples.
 CHECK_MARGIN = 0.01
+#: How OMPL's messages name its options: the problem file's keys (:class:`JointMoveOptions.from_planner`).
+OPTION_KEYS = {"resolution": "planner.free_resolution_deg", "max_checks": "planner.free_checks",
+               "time_limit": "planner.free_time_limit_s"}
 #: At most this many goal configurations of one grasp are tried by a joint-space strategy.
 MAX_GOALS = 4
 
@@ -122,7 +125,7 @@ def joint_move(r: PathRequest, q0: np.ndarray, q1: np.ndarray, o: JointMoveOptio
     if all(valid(q) for q in W):
         return W, "a straight joint move", ""
     fp = plan_free(q0, q1, r.joint, r.arm.q_min, r.arm.q_max, valid,
-                   FreePathOptions(time_limit=o.time, resolution=o.resolution, max_step=0.05, max_checks=o.checks))
+                   FreePathOptions(time_limit=o.time, resolution=o.resolution, max_step=0.05, max_checks=o.checks), OPTION_KEYS)
     if not fp.success:
         return None, "", fp.reason
     return fp.waypoints, f"OMPL ({fp.reason})", ""

@@ -21,8 +21,9 @@ same path) and its log level (set to errors only for the call, restored after). 
 
 from __future__ import annotations
 
+import math
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Any
 
@@ -34,6 +35,9 @@ from ompl import util as ou
 from robot.core.checks import check_array, check_joint_number, check_scalar, echo
 from robot.core.errors import InputError
 
+#: How messages name the options (:func:`plan_free`'s ``names`` replaces any of them, e.g. with a problem file's keys).
+OPTION_NAMES = {"resolution": "options.resolution", "max_checks": "options.max_checks", "time_limit": "options.time_limit"}
+
 #: The largest seed OMPL's RNG takes here (its seed is a uint_fast32_t; 0 means "no seed").
 SEED_MAX = 2**32 - 1
 
@@ -44,8 +48,10 @@ class FreePathOptions:
     every motion is checked at configurations no further apart than this (and than ``max_step``),
     Euclidean over the free joints, so in any joint (see the module docstring); ``simplify``: run OMPL's PathSimplifier in the time left;
     ``seed`` (1..2³²−1): OMPL's RNG seed; ``max_step`` [rad]: consecutive returned waypoints differ
-    by at most this in every joint; ``max_checks``: RRTConnect stops after this many validity
-    checks, and the simplification after as many more — the budget that makes a run reproducible
+    by at most this in every joint; ``max_checks``: RRTConnect makes at most this many validity
+    checks (a hard cap: the checker refuses any beyond it, as OMPL polls its stop only between
+    motions), and the simplification stops after about as many more (polled between its steps;
+    a refused check there would read as an invalid path) — the budget that makes a run reproducible
     (the same inputs and seed give the same path, whatever the machine's load); ``time_limit`` is
     only a cap on top (a machine too slow to spend the checks in time gives a load-dependent result)."""
 
@@ -75,7 +81,8 @@ class FreePath:
     ``q_goal`` exactly, the locked joint's column constant (bit-exact), consecutive rows at most
     ``max_step`` apart in every joint; ``(0, 6)`` on failure (one row when start = goal).
     ``length`` [rad]: Euclidean length over the free joints; ``planning_time`` [s]: the whole call;
-    ``checks``: calls of ``is_valid`` (the planner's and the final re-check's)."""
+    ``checks``: calls of ``is_valid`` (on the start and goal, RRTConnect's, the simplification's and
+    the final re-check's)."""
 
     success: bool
     reason: str
@@ -92,10 +99,11 @@ class _Checker:
     def __init__(self, is_valid: Callable[[np.ndarray], bool], q_fixed: np.ndarray, free: np.ndarray) -> None:
         self.is_valid, self.q_fixed, self.free = is_valid, q_fixed, free
         self.calls = 0
+        self.limit: int | None = None  # calls refused (False, is_valid not called) once this many were made
         self.error: BaseException | None = None
 
     def __call__(self, x: Any) -> bool:
-        if self.error is not None:
+        if self.error is not None or (self.limit is not None and self.calls >= self.limit):
             return False
         q = self.q_fixed.copy()
         q[self.free] = x
@@ -170,8 +178,29 @@ def _check_inputs(q_start: Any, q_goal: Any, locked_joint: Any, q_min: Any, q_ma
     return q0, qf, j, lo, hi
 
 
+def _no_path(o: FreePathOptions, names: Mapping[str, str], made: int, ends: int, spent: bool, edge: tuple[float, int],
+             gap: str) -> str:
+    """Why RRTConnect found no path: the budget (``made`` checks of it, all when ``spent``, after
+    ``ends`` on the start and goal) or the time limit, and a hint; the resolution's when one edge of
+    RRTConnect's range (``edge``: its length [rad], the checks it needs) needs more than the budget."""
+    n = {**OPTION_NAMES, **names}
+    deg = n["resolution"].endswith("_deg")
+    res = f"{n['resolution']} = " + (f"{math.degrees(o.resolution):.4g}°" if deg else f"{o.resolution:.4g} rad")
+    after = f", after {ends} on the start and goal" if ends else ""
+    if spent:
+        head = f"RRTConnect found no path within its budget of {o.max_checks} validity checks (all {made} spent{after}{gap})"
+    else:
+        head = (f"RRTConnect found no path within {n['time_limit']} = {o.time_limit:g} s ({made} of its {o.max_checks} "
+                f"validity checks spent{after}{gap})")
+    if spent and edge[1] > o.max_checks:
+        return (f"{head}: the resolution stopped it: one RRTConnect edge ({edge[0]:.3g} rad long) needs {edge[1]} checks at "
+                f"{res}, more than {n['max_checks']} = {o.max_checks} allows (coarsen {n['resolution']} or raise {n['max_checks']})")
+    more = f"more than {n['max_checks']} = {o.max_checks} checks" if spent else f"more than {n['time_limit']} = {o.time_limit:g} s"
+    return f"{head}: the goal may be unreachable from the start, or need {more}"
+
+
 def _plan(chk: _Checker, x0: np.ndarray, xf: np.ndarray, lo: np.ndarray, hi: np.ndarray, o: FreePathOptions,
-          deadline: float) -> tuple[np.ndarray | None, list[int], str]:
+          deadline: float, names: Mapping[str, str]) -> tuple[np.ndarray | None, list[int], str]:
     """RRTConnect (+ simplification) in OMPL: the path's vertices ``(K, 5)`` or None, the number of
     segments OMPL checks on each edge, and what happened."""
     space = ob.RealVectorStateSpace(5)
@@ -192,16 +221,17 @@ def _plan(chk: _Checker, x0: np.ndarray, xf: np.ndarray, lo: np.ndarray, hi: np.
     planner = og.RRTConnect(si)
     planner.setProblemDefinition(pdef)
     planner.setup()
-    budget = chk.calls + o.max_checks
+    before = chk.calls
+    budget = chk.limit = before + o.max_checks  # a hard cap: OMPL polls ``stop`` only between its motions
     stop = ob.PlannerTerminationCondition(lambda: chk.error is not None or chk.calls >= budget or time.perf_counter() >= deadline)
     planner.solve(stop)
+    chk.limit = None
     if chk.error is not None:
         return None, [], "is_valid raised"
     if not pdef.hasExactSolution():
+        edge = math.ceil(planner.getRange() / space.getLongestValidSegmentLength())
         gap = f"; its nearest approach to the goal was {pdef.getSolutionDifference():.3g} rad" if pdef.hasApproximateSolution() else ""
-        limit = f"{o.max_checks} validity checks" if chk.calls >= budget else f"the time limit of {o.time_limit:g} s"
-        return None, [], (f"RRTConnect found no path within {limit} ({chk.calls} checks{gap}): "
-                      f"the goal may be unreachable from the start")
+        return None, [], _no_path(o, names, chk.calls - before, before, chk.calls >= budget, (planner.getRange(), edge), gap)
     path = pdef.getSolutionPath()
     found = path.getStateCount()
     note = f"RRTConnect found a path of {found} states"
@@ -220,7 +250,7 @@ def _plan(chk: _Checker, x0: np.ndarray, xf: np.ndarray, lo: np.ndarray, hi: np.
 
 
 def plan_free(q_start: Any, q_goal: Any, locked_joint: int, q_min: Any, q_max: Any, is_valid: Callable[[np.ndarray], bool],
-              options: FreePathOptions = FreePathOptions()) -> FreePath:
+              options: FreePathOptions = FreePathOptions(), names: Mapping[str, str] | None = None) -> FreePath:
     """A collision-free joint-space path from ``q_start (6,)`` to ``q_goal (6,)`` [rad] moving the five
     free joints within ``q_min (6,)``..``q_max (6,)`` [rad], joint ``locked_joint`` (1..6) held at its
     value in both. ``is_valid(q (6,))`` says whether a configuration is allowed (collision-free).
@@ -229,7 +259,8 @@ def plan_free(q_start: Any, q_goal: Any, locked_joint: int, q_min: Any, q_max: A
     ``options.time_limit`` together; the path is then re-checked with ``is_valid`` and returned as
     waypoints ``options.max_step`` apart. Infeasible cases (invalid start or goal, no path in time, a
     failed re-check) give ``success = False`` with a reason; misuse raises
-    :class:`~robot.errors.InputError`; an exception from ``is_valid`` is raised as it is."""
+    :class:`~robot.errors.InputError`; an exception from ``is_valid`` is raised as it is. ``names``:
+    how messages call the options (:data:`OPTION_NAMES`' keys), e.g. a problem file's keys."""
     t0 = time.perf_counter()
     q0, qf, j, lo, hi = _check_inputs(q_start, q_goal, locked_joint, q_min, q_max, is_valid, options)
     free = np.delete(np.arange(6), j)
@@ -251,7 +282,7 @@ def plan_free(q_start: Any, q_goal: Any, locked_joint: int, q_min: Any, q_max: A
         ou.setLogLevel(ou.LOG_NONE)  # reseeding after the first RNG was made logs an error, harmlessly
         ou.RNG.setSeed(int(options.seed))
         ou.setLogLevel(ou.LOG_ERROR)
-        vertices, counts, note = _plan(chk, q0[free], qf[free], lo[free], hi[free], options, t0 + options.time_limit)
+        vertices, counts, note = _plan(chk, q0[free], qf[free], lo[free], hi[free], options, t0 + options.time_limit, names or {})
     finally:
         ou.setLogLevel(level)
     chk.reraise()
