@@ -10,7 +10,8 @@
 Exit codes: 0 success, 1 the task is infeasible (or a written plan fails verification; the reason
 is printed), 2 bad input (``FILE: key.path: what is wrong (what was expected)``) or a file that
 cannot be written, 3 an internal error. No traceback unless ``--debug``. Progress goes to stderr
-on a terminal. Each subcommand imports what it needs when it runs.
+on a terminal; the ``ftplan`` logger's warnings always (a first run's "compiling the IK kernels"),
+its stage lines with ``-v``. Each subcommand imports what it needs when it runs.
 """
 
 from __future__ import annotations
@@ -90,8 +91,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = _parser().parse_args(argv)
     from robot.core.errors import FtplanError
 
-    if args.verbose:
-        _log_to_stderr()
+    _log_to_stderr(args.verbose)
     try:
         return {"plan": _plan, "sweep": _sweep, "workspace": _workspace, "check": _check, "verify": _verify,
                 "view": _view}[args.cmd](args)
@@ -123,12 +123,25 @@ def main_exit() -> None:
     sys.exit(main())
 
 
-def _log_to_stderr() -> None:
-    h = logging.StreamHandler(sys.stderr)
-    h.setFormatter(logging.Formatter("%(name)s: %(message)s"))
+class _Stderr(logging.StreamHandler):
+    """The ``ftplan`` logger's lines on the current ``sys.stderr`` (one handler however often main runs)."""
+
+    def emit(self, record: logging.LogRecord) -> None:
+        self.stream = sys.stderr
+        super().emit(record)
+
+
+_STDERR = _Stderr()
+_STDERR.setFormatter(logging.Formatter("%(name)s: %(message)s"))
+
+
+def _log_to_stderr(verbose: bool) -> None:
+    """The ``ftplan`` logger on stderr: its warnings always (e.g. that numba is compiling the
+    kernels), each planning stage too with ``-v``."""
     lg = logging.getLogger("ftplan")
-    lg.addHandler(h)
-    lg.setLevel(logging.INFO)
+    if _STDERR not in lg.handlers:
+        lg.addHandler(_STDERR)
+    lg.setLevel(logging.INFO if verbose else logging.WARNING)
 
 
 class _Progress:
