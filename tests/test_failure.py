@@ -5,7 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from planner.stages.failure import failure_stop, nominal_motion
+from planner.core.nominal import nominal_motion
+from planner.stages.failure import failure_stop
 from planner.verify.acceptance import verify
 from robot import InputError
 

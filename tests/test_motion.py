@@ -188,7 +188,7 @@ def test_a_goal_a_hair_away_is_planned(arm, dq_deg):
 def test_a_seizure_at_the_end_of_the_nominal_motion_needs_no_path(arm, mode):
     """Review 2: the joint seizes as the arm arrives at rest on the goal: nothing is left to do, and
     the plan (the nominal motion, a stop of one sample) is verified rather than called infeasible."""
-    from planner.stages.failure import nominal_motion
+    from planner.core.nominal import nominal_motion
 
     q0 = np.array([0, 30, 30, 10, -80, 30]) * DEG
     nominal = nominal_motion(arm, q0, QF)

@@ -358,9 +358,9 @@ def test_the_timing_stage_labels_every_piece_of_a_transfer_split_at_its_corners(
     import dataclasses
     import json
 
+    from planner.core.results import PathResult, PathSegment
     from planner.core.status import Status
     from planner.output.summary import timing_dict
-    from planner.paths.registry import PathResult, PathSegment
     from planner.problem.loader import load_problem
     from planner.stages.steps import failure_stage, timing_stage
 

@@ -19,13 +19,13 @@ import numpy as np
 from ruckig import ControlInterface, InputParameter, Ruckig, Synchronization, Trajectory
 
 from planner.core.nominal import OK as _OK
-from planner.core.nominal import nominal_motion, seizure_time
+from planner.core.nominal import seizure_time
 from planner.core.ruckig_calls import ruckig_calculate
 from planner.core.trajectory import DEFAULT_PERIOD, MAX_SAMPLES, JointTrajectory
 from robot import Arm
 from robot.core.checks import check_joint_number, check_scalar
 
-__all__ = ["FailureStop", "failure_stop", "nominal_motion", "seizure_time"]
+__all__ = ["FailureStop", "failure_stop"]
 
 
 @dataclass(frozen=True, eq=False)

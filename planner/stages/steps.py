@@ -21,7 +21,8 @@ from planner.core.solvers import SolverCache
 from planner.core.status import Status
 from planner.core.trajectory import JointTrajectory, join
 from planner.core.units import closeness
-from planner.paths.registry import PathRequest, PathStrategy
+from planner.paths.contract import PathRequest
+from planner.paths.registry import PathStrategy
 from planner.problem.errors import ProblemError
 from planner.problem.spec import Problem
 from planner.timing import JointPath, time_parameterize
