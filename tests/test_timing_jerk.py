@@ -6,18 +6,24 @@ times per second per joint, and take no longer than they did with one average.""
 
 from __future__ import annotations
 
+import bisect
 import json
+import tomllib
+from fractions import Fraction
 from pathlib import Path
 
 import numpy as np
 import pytest
 
+from planner import plan
+from planner.problem.loader import problem_from_dict
 from planner.timing import TimingOptions, jerk_switch_rate, jerk_switches, time_parameterize
 from planner.timing.profiles import FilteredProfile, ReferenceProfile
 from robot.core.errors import InputError
 
 from .test_timing import assert_ok
 
+ROOT = Path(__file__).resolve().parents[1]
 SEGMENTS = json.loads((Path(__file__).parent / "data" / "shipped_timing.json").read_text())["segments"]
 #: The most switches per second per joint on the shipped problems (the stop of a failure, Ruckig's
 #: jerk-limited S-curve, has 3 in its 0.7 s; the single average had up to 48 per second).
@@ -77,8 +83,8 @@ def test_the_second_average_is_the_average_of_the_first(v0):
 
 def _unclipped(p: FilteredProfile, t: np.ndarray) -> np.ndarray:
     """The first average's s at ``t`` without the clip to [0, L] (for t < 0: the prefix)."""
-    a, b = p._ref(t, "right")[1], p._ref(t - p.tau, "right")[1]
-    return (a - b) / p.tau
+    a, b = p._ref(t, 0.0, "right"), p._ref(t, p.tau, "right")
+    return ((a[2] - b[2]) + (a[3] - b[3])) / p.tau
 
 
 def test_a_switch_is_a_jump_of_more_than_half_the_limit():
@@ -123,3 +129,53 @@ def test_one_average_chatters_on_the_ur5_line():
 def test_lp_smoothing_is_a_fraction_of_the_window(bad):
     with pytest.raises(InputError, match="lp_smoothing"):
         TimingOptions(lp_smoothing=bad)
+
+
+def _exact_average(p: FilteredProfile, t: float) -> float:
+    """The twice-averaged s at ``t`` from its definition, in exact rational arithmetic on the same
+    knots (the second difference of the reference's double integral over τ and τ₂)."""
+    T, S, V, U = ([Fraction(float(x)) for x in a] for a in (p.T0, p.S0, p.V0, p.U))
+    P, Q = [Fraction(0)], [Fraction(0)]
+    for k in range(len(T) - 1):
+        d = T[k + 1] - T[k]
+        Q.append(Q[-1] + P[-1] * d + S[k] * d ** 2 / 2 + V[k] * d ** 3 / 6 + U[k] * d ** 4 / 24)
+        P.append(P[-1] + S[k] * d + V[k] * d ** 2 / 2 + U[k] * d ** 3 / 6)
+
+    def q(x: Fraction) -> Fraction:
+        i = max(0, bisect.bisect_right(T, x) - 1)
+        d = x - T[i]
+        return Q[i] + P[i] * d + S[i] * d ** 2 / 2 + V[i] * d ** 3 / 6 + U[i] * d ** 4 / 24
+
+    x, a, b = Fraction(t), Fraction(p.tau), Fraction(p.tau2)
+    return float((q(x) - q(x - a) - q(x - b) + q(x - a - b)) / (a * b))
+
+
+def test_a_long_average_carries_no_round_off_noise():
+    """An 18 s profile (1,800 knots) evaluated at a 4 ms period: s within 1e-13·L of its exact value.
+    Plain prefix sums, differenced at t and t - τ and divided by τ·τ₂, were off by 2.3e-12·L, which
+    came back as ±2 % jitter in the third differences of the positions at a jerk limit of 0.01 rad/s³
+    (adversarial run, seed 2027 case 188)."""
+    rng = np.random.default_rng(1)
+    dt = 0.01 + rng.uniform(0.0, 1e-3, 1800)
+    t = np.concatenate([[0.0], np.cumsum(dt)])
+    v = np.abs(np.concatenate([[0.0], np.cumsum(rng.uniform(-0.05, 0.05, 1800) * dt)])) + 0.01
+    u = np.diff(v) / dt
+    s = np.concatenate([[0.0], np.cumsum(v[:-1] * dt + u * dt ** 2 / 2)])
+    p = FilteredProfile(ReferenceProfile(t=t, s=s, v=v, u=u), 0.098, 0.0, float(s[-1]), 0.049)
+    times = np.arange(250, 4400, 97) * 0.004
+    got = p.eval(times)[0]
+    err = max(abs(_exact_average(p, float(x)) - g) for x, g in zip(times, got, strict=True))
+    assert err < 1e-13 * s[-1]
+
+
+def test_positions_keep_a_tiny_jerk_limit_by_their_third_differences():
+    """paper_sweep with j_max = 0.01 rad/s³ (a = 1e5, v = 0.5): the positions' third differences over
+    h³ stay within the limit (64 ulp of noise allowed), as an independent check reads them; they
+    reached 1.0029× before (adversarial run, seed 2027 case 188)."""
+    data = tomllib.loads((ROOT / "problems" / "paper_sweep.toml").read_text())
+    data["robot"]["limits"] = {"v_max_rad_s": 0.5, "a_max_rad_s2": 1e5, "j_max_rad_s3": 0.01}
+    r = plan(problem_from_dict(data, source="paper_sweep_j001.toml", base_dir=ROOT / "problems"))
+    assert r.success, r.reason
+    q, h = r.trajectory.q, float(np.diff(r.trajectory.t).mean())
+    noise = 64 * 8 * np.finfo(float).eps * np.abs(q).max() / h ** 3
+    assert (np.abs(np.diff(q, 3, axis=0)) / h ** 3).max() <= 0.01 * (1 + 1e-6) + noise

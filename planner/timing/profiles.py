@@ -65,31 +65,42 @@ class FilteredProfile:
         self.U = np.concatenate([[0.0], ref.u, [0.0]])
         dt = np.diff(self.T0)
         S, V, U = self.S0[:-1], self.V0[:-1], self.U[:-1]
-        self.P0 = np.concatenate([[0.0], np.cumsum(S * dt + V * dt ** 2 / 2 + U * dt ** 3 / 6)])
-        P = self.P0[:-1]
-        self.Q0 = np.concatenate([[0.0], np.cumsum(P * dt + S * dt ** 2 / 2 + V * dt ** 3 / 6 + U * dt ** 4 / 24)])
+        # The two integrals as prefix sums carried in two doubles (hi + lo): the profile is their
+        # second difference over windows of ~0.1 s divided by τ·τ₂, so a plain cumsum's round-off
+        # (eps·|Q|, |Q| ~ s·T²/2) would come back as ~1e-12 rad of noise in s over a long motion.
+        self.Ph, self.Pl = _prefix(*_two_prod(S, dt), V * dt ** 2 / 2 + U * dt ** 3 / 6)
+        ph, pl = self.Ph[:-1], self.Pl[:-1]
+        qh, qe = _two_prod(ph, dt)
+        self.Qh, self.Ql = _prefix(qh, qe, pl * dt + S * dt ** 2 / 2 + V * dt ** 3 / 6 + U * dt ** 4 / 24)
         self.end = float(ref.t[-1] + w)
 
-    def _ref(self, x: np.ndarray, side: Side) -> tuple[np.ndarray, ...]:
-        """The reference's double integral, integral, position, speed and acceleration at ``x``."""
-        i = np.clip(np.searchsorted(self.T0, x, side=side) - 1, 0, len(self.T0) - 1)
-        d = x - self.T0[i]
+    def _ref(self, t: np.ndarray, shift: float, side: Side) -> tuple[np.ndarray, ...]:
+        """At ``t - shift``: the double integral and the integral each as a large part (a prefix
+        sum's leading double) and a small one, then the position, speed and acceleration. The offset
+        from the knot is ``(t - knot) - shift``, not ``(t - shift) - knot``: a rounding of ``t - shift``
+        differs from one sample to the next and would come back multiplied by 1/(τ·τ₂)."""
+        i = np.clip(np.searchsorted(self.T0, t - shift, side=side) - 1, 0, len(self.T0) - 1)
+        d = (t - self.T0[i]) - shift
         S, V, U = self.S0[i], self.V0[i], self.U[i]
-        P = self.P0[i] + (S + (V / 2 + U / 6 * d) * d) * d
-        Q = self.Q0[i] + (self.P0[i] + (S / 2 + (V / 6 + U / 24 * d) * d) * d) * d
-        return Q, P, S + (V + U / 2 * d) * d, V + U * d, U
+        p_small = self.Pl[i] + (S + (V / 2 + U / 6 * d) * d) * d
+        q_small = self.Ql[i] + (self.Ph[i] + self.Pl[i] + (S / 2 + (V / 6 + U / 24 * d) * d) * d) * d
+        return self.Qh[i], q_small, self.Ph[i], p_small, S + (V + U / 2 * d) * d, V + U * d, U
 
     def eval(self, t: np.ndarray, side: Side = "right") -> State:
         t = np.asarray(t, dtype=np.float64)
         if self.tau2 > 0:
-            a, b = self._ref(t, side), self._ref(t - self.tau, side)
-            c, e = self._ref(t - self.tau2, side), self._ref(t - self.tau - self.tau2, side)
+            a, b = self._ref(t, 0.0, side), self._ref(t, self.tau, side)
+            c, e = self._ref(t, self.tau2, side), self._ref(t, self.tau + self.tau2, side)
             k = 1.0 / (self.tau * self.tau2)
-            s, sd, sdd, sddd = ((a[m] - b[m] - c[m] + e[m]) * k for m in range(4))
+            # large parts first (nearby prefix sums: their differences are exact), then the rest
+            s, sd = (((a[m] - b[m]) - (c[m] - e[m]) + ((a[m + 1] - b[m + 1]) - (c[m + 1] - e[m + 1]))) * k
+                     for m in (0, 2))
+            sdd, sddd = ((a[m] - b[m] - c[m] + e[m]) * k for m in (4, 5))
         else:
-            a, b = self._ref(t, side)[1:], self._ref(t - self.tau, side)[1:]
+            a, b = self._ref(t, 0.0, side), self._ref(t, self.tau, side)
             k = 1.0 / self.tau
-            s, sd, sdd, sddd = ((a[m] - b[m]) * k for m in range(4))
+            s = ((a[2] - b[2]) + (a[3] - b[3])) * k
+            sd, sdd, sddd = ((a[m] - b[m]) * k for m in (4, 5, 6))
         s = np.clip(s, 0.0, self.length)
         sd = np.maximum(sd, 0.0)
         done = t >= self.end
@@ -100,6 +111,30 @@ class FilteredProfile:
         shifts = (0.0, self.tau) if self.tau2 <= 0 else (0.0, self.tau, self.tau2, self.tau + self.tau2)
         e = np.concatenate([self.T0 + x for x in shifts])
         return e[(e >= 0) & (e <= self.end)]
+
+
+def _two_prod(a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``a·b`` as ``(p, e)`` with ``p + e`` exact (Dekker's product; no fma needed)."""
+    p = a * b
+    sa, sb = _SPLIT * a, _SPLIT * b
+    ah, bh = sa - (sa - a), sb - (sb - b)
+    al, bl = a - ah, b - bh
+    return p, ((ah * bh - p) + ah * bl + al * bh) + al * bl
+
+
+def _prefix(big: np.ndarray, err: np.ndarray, small: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The prefix sums ``[0, x₀, x₀ + x₁, …]`` of ``x = big + err + small`` as ``(hi, lo)``: ``hi``
+    numpy's sequential cumsum of ``big``, ``lo`` every rounding it made (Knuth's two-sum) plus the
+    cumsum of the small terms."""
+    hi = np.concatenate([[0.0], np.cumsum(big)])
+    prev, x, new = hi[:-1], big, hi[1:]
+    bv = new - prev
+    rounding = (prev - (new - bv)) + (x - bv)
+    lo = np.concatenate([[0.0], np.cumsum(rounding + err + small)])
+    return hi, lo
+
+
+_SPLIT = 134217729.0  # 2**27 + 1
 
 
 class RuckigProfile:
