@@ -182,9 +182,10 @@ def test_verify_names_a_trajectory_that_is_a_directory(tmp_path, capsys):
     (tmp_path / "trajectory.csv").unlink()
     (tmp_path / "trajectory.csv").mkdir()
     capsys.readouterr()
-    assert main(["verify", str(tmp_path), "--problem", str(PROBLEMS / "paper_case1.toml")]) == 2
-    err = capsys.readouterr().err
-    assert "trajectory.csv: is a directory" in err and err.count("\n") == 1
+    # a plan whose trajectory cannot be read fails verification, naming the file (its page says so too)
+    assert main(["verify", str(tmp_path), "--problem", str(PROBLEMS / "paper_case1.toml")]) == 1
+    out = capsys.readouterr().out
+    assert "FAILED verification" in out and "trajectory.csv: is a directory (expected the plan's trajectory.csv)" in out
 
 
 def test_start_equal_to_goal_is_a_zero_length_plan(tmp_path, capsys):

@@ -222,6 +222,40 @@ def test_view_draws_a_plan_that_fails_verification_as_not_verified(case2, mesh, 
     assert "5000.0 mm" not in d["subtitle"] and f"certified ≥ {true * 1e3:.1f} mm" in d["subtitle"]
 
 
+@pytest.mark.parametrize("harm", ["removed", "inf", "header"])
+def test_view_draws_a_plan_whose_trajectory_cannot_be_read(case2, tmp_path, capsys, harm):
+    """A trajectory file removed, holding an infinity or a header not ftplan's (hashes brought up
+    to date): the page is drawn "NOT verified" naming the file, exit 1 — not exit 2 with no page
+    (the adversarial run's "view refuses a failed plan")."""
+    from planner.output.files import sha256
+
+    bad = tmp_path / harm
+    shutil.copytree(case2, bad)
+    csv = bad / "trajectory.csv"
+    if harm == "removed":
+        csv.unlink()
+        said = "trajectory.csv: no such file"
+    else:
+        lines = csv.read_text().splitlines()
+        if harm == "inf":
+            row = lines[300].split(",")
+            row[4] = "inf"
+            lines[300] = ",".join(row)
+            said = "trajectory.csv: q of joint 3 at sample 299"
+        else:
+            lines[0] = lines[0].replace("joint3_q_rad", "joint3_q_deg")
+            said = "trajectory.csv: header: not an ftplan trajectory"
+        csv.write_text("\n".join(lines) + "\n")
+        plan = json.loads((bad / "plan.json").read_text())
+        plan["files"]["trajectory.csv"]["sha256"] = sha256(csv)
+        (bad / "plan.json").write_text(json.dumps(plan))
+    rc, err, d = _view(bad, CASE2, capsys)
+    assert rc == 1 and d["title"].endswith("— NOT verified") and said in d["subtitle"], d["subtitle"]
+    assert "the trajectory cannot be read" in d["subtitle"]
+    assert main(["verify", str(bad), "--problem", str(CASE2)]) == 1
+    assert said in capsys.readouterr().out
+
+
 def test_view_of_an_infeasible_plan_draws_its_start(tmp_path, capsys):
     """Issue 18 item 4: an infeasible plan is viewed too (exit 1, the page written): where the
     locked arm starts, the reason with the sweep's nearest root, the envelope."""

@@ -25,9 +25,9 @@ import math
 import os
 import shutil
 import tempfile
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeVar
 
 import numpy as np
 
@@ -42,6 +42,7 @@ FORMAT_VERSION = 1
 CSV_NAME, ROS_NAME, JSON_NAME = "trajectory.csv", "trajectory.ros.json", "plan.json"
 #: The largest JSON file [bytes] :func:`read_json` reads (256 MB); ``ftplan plan`` writes none larger.
 MAX_JSON_BYTES = 256 << 20
+_T = TypeVar("_T")
 ORDERS = (("q", "rad"), ("qd", "rad_s"), ("qdd", "rad_s2"), ("qddd", "rad_s3"))
 LOCK_NAME = ".ftplan.lock"
 
@@ -334,12 +335,15 @@ def read_plan(d: Path) -> tuple[dict[str, Any], PlanRecord | None, list[str]]:
     if not present:
         raise InputError(f"{where}: files: lists no trajectory file ({CSV_NAME} or {ROS_NAME})")
     problems = [f"{n} is not the file this plan.json was written with (its SHA-256 differs)" for n in present
-                if not (Path(d) / n).is_file() or sha256(Path(d) / n) != files[n]["sha256"]]
+                if (Path(d) / n).is_file() and sha256(Path(d) / n) != files[n]["sha256"]]  # not a file: its reader says so
     problems += [f"{n} is here but plan.json does not list it (a file of another run?)" for n in (CSV_NAME, ROS_NAME)
                  if n not in files and (Path(d) / n).exists()]
     traj, names = _read_trajectory(Path(d), plan, present, problems)
     if traj is None:
         return plan, None, problems
+    nan = _non_finite(traj, CSV_NAME if CSV_NAME in present else ROS_NAME)
+    if nan is not None:
+        return plan, None, problems + [nan]
     if names != _field(plan, ("trajectory", "joint_names"), list, where):
         problems.append(f"the trajectory's joint names {names} are not the plan's")
     problems += _claims(plan, traj, where)
@@ -383,10 +387,12 @@ def _read_trajectory(d: Path, plan: dict[str, Any], present: list[str],
     h = _field(plan, ("problem", "si", "planner", "period_s"), (int, float), d / JSON_NAME)
     if not h > 0:
         raise InputError(f"{d / JSON_NAME}: problem.si.planner.period_s: expected a positive period, got {h!r}")
-    ros, ros_names, bad = _load_ros(d / ROS_NAME, ROS_NAME, h) if ROS_NAME in present else (None, [], [])
+    none: tuple[JointTrajectory | None, list[str], list[str]] = (None, [], [])
+    ros, ros_names, bad = _readable(lambda: _load_ros(d / ROS_NAME, ROS_NAME, h), problems, none) if ROS_NAME in present else none
     problems += bad[:ROS_SAID] + ([f"{ROS_NAME}: … and {len(bad) - ROS_SAID} more such"] if len(bad) > ROS_SAID else [])
-    if CSV_NAME in present:
-        traj, names = read_csv(d / CSV_NAME)
+    csv = _readable(lambda: read_csv(d / CSV_NAME), problems, None) if CSV_NAME in present else None
+    if csv is not None:
+        traj, names = csv
         if any(np.any((a == 0) & np.signbit(a)) for a in (traj.t, traj.q, traj.qd, traj.qdd, traj.qddd)):
             problems.append(f"{CSV_NAME} contains -0 (the writer never writes it)")  # read from the numbers, not the text again
         if not np.array_equal(_labels(plan, traj.t, d / JSON_NAME), traj.phase):
@@ -408,6 +414,29 @@ def _read_trajectory(d: Path, plan: dict[str, Any], present: list[str],
         with np.errstate(all="ignore"):  # the message has no jerk: its accelerations' own differences
             qddd[:-1] = np.where(dt[:, None] > 0, np.diff(ros.qdd, axis=0) / dt[:, None], 0.0)
     return JointTrajectory(t, ros.q, ros.qd, ros.qdd, qddd, phase=phase), ros_names
+
+
+def _readable(read: Callable[[], _T], problems: list[str], unreadable: _T) -> _T:
+    """``read()``, or ``unreadable`` with why in ``problems`` when the file cannot be read as what it
+    should be (missing, not JSON, not the CSV's header): the plan then fails verification, and its
+    page says so, rather than the command stopping at the file."""
+    try:
+        return read()
+    except InputError as exc:
+        problems.append(str(exc))
+        return unreadable
+
+
+def _non_finite(traj: JointTrajectory, name: str) -> str | None:
+    """Where ``traj`` holds a NaN or an infinity (a sample, a joint, a column), if it does."""
+    if not np.all(np.isfinite(traj.t)):
+        return f"{name}: the time of sample {int(np.argmin(np.isfinite(traj.t)))} is not a finite number"
+    for col in ("q", "qd", "qdd", "qddd"):
+        bad = ~np.isfinite(getattr(traj, col))
+        if bad.any():
+            i, j = (int(x) for x in np.argwhere(bad)[0])
+            return f"{name}: {col} of joint {j + 1} at sample {i} (t = {traj.t[i]:.6g} s) is not a finite number"
+    return None
 
 
 def _labels(plan: dict[str, Any], t: np.ndarray, where: Path) -> np.ndarray:
