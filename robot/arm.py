@@ -16,6 +16,7 @@ from robot.core.errors import InputError
 from robot.model.kinematics import PAPER_DH, Kinematics
 
 if TYPE_CHECKING:
+    from robot.fault.gamma_table import GammaTable
     from robot.fault.locked import LockedArm
     from robot.ik.general import GeneralSolver
     from robot.ik.solutions import IKBatch, IKSolutions
@@ -61,6 +62,16 @@ class Arm(Kinematics):
         if not lo - 1e-12 <= a <= hi + 1e-12:
             raise InputError(f"angle: {a:.6g} rad is outside joint {j}'s limits [{lo:.6g}, {hi:.6g}] rad")
         return LockedArm(self, j, a)
+
+    def gamma_table(self, T: Any, joint: int, thetas: Any, *, axis: str = "x",
+                    gamma_range: tuple[float, float] = (-3.141592653589793, 3.141592653589793)) -> "GammaTable":
+        """For targets ``T (N, 4, 4)`` and ``joint`` (1..6) locked at each of ``thetas (K,)`` [rad]: feasible
+        within ``gamma_range`` [rad], the smallest-|γ| exact root, its branch, joints and the locked arm's
+        manipulability, each ``(N, K)`` (:func:`robot.fault.gamma_table.gamma_table`); cell by cell what
+        ``self.lock(joint, θ).solve_gamma(T, axis, gamma_range=…).smallest()`` answers."""
+        from robot.fault.gamma_table import gamma_table
+
+        return gamma_table(self, T, joint, thetas, axis=axis, gamma_range=gamma_range)
 
     def __repr__(self) -> str:
         return f"Arm(name={self.name!r}, {self.ik_method} IK)"

@@ -22,7 +22,7 @@ of these steps are in :mod:`.gamma_kernels`.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -38,7 +38,7 @@ from .gamma_kernels import branch_at, branch_end, extremum, refine_root, sweep_k
 if TYPE_CHECKING:
     from robot.model.kinematics import Kinematics
 
-__all__ = ["AXES", "GammaRoot", "GammaRoots", "solve_gamma", "roots_on_grid", "grid_for"]
+__all__ = ["AXES", "GammaRoot", "GammaRoots", "solve_gamma", "roots_on_grid", "grid_for", "pick_smallest", "with_manipulability"]
 
 #: Grid intervals on which a branch's locked-joint angle moves more than this [rad] are subdivided.
 MAX_STEP = 0.25
@@ -63,6 +63,8 @@ class GammaRoot:
     within_limits: bool
     #: ``(lo, hi)`` [rad] when this root stands for a continuum: every γ in it works (see :class:`GammaRoots`).
     interval: tuple[float, float] | None = None
+    #: The locked arm's manipulability at ``q`` (the 6×5 Jacobian's, :meth:`Kinematics.manipulability`).
+    manipulability: float = math.nan
 
 
 @dataclass(frozen=True, eq=False)
@@ -95,11 +97,33 @@ class GammaRoots:
         return np.array([r.q for r in self.roots]).reshape(-1, 6)
 
     def smallest(self, within_limits: bool = True) -> GammaRoot | None:
-        """The root with the smallest |γ| (inside the joint limits by default), or None."""
-        for r in self.roots:
-            if r.within_limits or not within_limits:
-                return r
-        return None
+        """The root with the smallest |γ| (inside the joint limits by default), ties broken by
+        :func:`pick_smallest`; None if there is none."""
+        rs = [r for r in self.roots if r.within_limits or not within_limits]
+        if not rs:
+            return None
+        b = [-1 if r.branch is None else BRANCHES.index(r.branch) for r in rs]
+        return rs[pick_smallest(np.array([r.gamma for r in rs]), np.array(b), np.array([r.manipulability for r in rs]))]
+
+
+#: Roots whose |γ| differ by no more than this [rad] tie; so do manipulabilities within this fraction.
+TIE_GAMMA, TIE_MANIPULABILITY = 1e-9, 1e-9
+
+
+def pick_smallest(gamma: np.ndarray, branch: np.ndarray, manipulability: np.ndarray) -> int:
+    """The index of the chosen root among candidates ``(M,)``: the smallest |γ|; of roots whose |γ|
+    is within :data:`TIE_GAMMA` of it, the larger locked-arm manipulability (within a fraction
+    :data:`TIE_MANIPULABILITY`: a tie); then the branch first in :data:`robot.BRANCHES` order
+    (``branch`` its index, −1 for none: after every labelled one); then the first given."""
+    a = np.abs(gamma)
+    cand = np.flatnonzero(a <= a.min() + TIE_GAMMA)
+    if len(cand) > 1:
+        m = np.where(np.isnan(manipulability[cand]), -np.inf, manipulability[cand])
+        cand = cand[m >= m.max() - TIE_MANIPULABILITY * abs(m.max())] if np.isfinite(m.max()) else cand
+    if len(cand) > 1:
+        key = np.where(branch[cand] < 0, len(BRANCHES), branch[cand])
+        cand = cand[key == key.min()]
+    return int(cand[0])
 
 
 # ------------------------------------------------------------------------------------ driver
@@ -158,7 +182,16 @@ def roots_on_grid(arm: "Kinematics", joint: int, angle: float, T: np.ndarray, ax
             if r.residual <= 1e3 * tol and r.position_error <= EXACT_TOL and r.orientation_error <= EXACT_TOL:
                 roots.append(r)
     roots.sort(key=lambda r: (abs(r.gamma), r.gamma, BRANCHES.index(r.branch)))
-    return GammaRoots(tuple(roots), joint, angle, axis, (float(gamma_range[0]), float(gamma_range[1])), intervals)
+    return GammaRoots(with_manipulability(arm, joint, roots), joint, angle, axis, (float(gamma_range[0]), float(gamma_range[1])),
+                      intervals)
+
+
+def with_manipulability(arm: "Kinematics", joint: int, roots: list[GammaRoot]) -> tuple[GammaRoot, ...]:
+    """``roots`` with their locked-arm manipulability (one batched Jacobian)."""
+    if not roots:
+        return ()
+    m = arm.manipulability(np.array([r.q for r in roots]), locked_joint=joint)
+    return tuple(replace(r, manipulability=float(v)) for r, v in zip(roots, m, strict=True))
 
 
 #: A branch whose locked joint stays within this [rad] of θ at 3 or more grid nodes in a row is flat there.

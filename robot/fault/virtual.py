@@ -26,7 +26,7 @@ from robot.model.branch import Branch
 from robot.model.kinematics import EXACT_TOL
 from robot.model.spatial import AXES, invert, pose_error, rot_axis
 
-from .gamma import GammaRoot, GammaRoots
+from .gamma import GammaRoot, GammaRoots, with_manipulability
 
 if TYPE_CHECKING:
     from robot.arm import Arm
@@ -78,7 +78,7 @@ class VirtualChain:
         if lo <= 0.0 <= hi and not any(abs(r.gamma) <= 1e-9 for r in out):
             out.extend(self._at_zero(T))  # the target as given: a near-degenerate chain may have lost it
         out.sort(key=lambda r: (abs(r.gamma), r.gamma))
-        return GammaRoots(tuple(out), self.joint, self.angle, self.axis, (float(lo), float(hi)))
+        return GammaRoots(with_manipulability(self.arm, self.joint, out), self.joint, self.angle, self.axis, (float(lo), float(hi)))
 
     def _at_zero(self, T: np.ndarray) -> list[GammaRoot]:
         """The locked arm's exact solutions of T itself (γ = 0): the 6-DOF IK's solutions (every
@@ -111,7 +111,8 @@ class VirtualChain:
                 out.append(GammaRoot(g0, q, r.branch, False, 0.0, 0.0, 0.0, True, (a, b)))
                 spans.append((a, b, r.branch))
         out.sort(key=lambda r: (abs(r.gamma), r.gamma))
-        return GammaRoots(tuple(out), self.joint, self.angle, self.axis, (float(lo), float(hi)), tuple(spans))
+        return GammaRoots(with_manipulability(self.arm, self.joint, out), self.joint, self.angle, self.axis, (float(lo), float(hi)),
+                          tuple(spans))
 
 
 def _coaxial(p: np.ndarray, u: np.ndarray, c: np.ndarray, v: np.ndarray, size: float, tol: float = 1e-9) -> int:
