@@ -23,6 +23,8 @@ if TYPE_CHECKING:  # what the lazy names below are, for type checkers
     from planner.problem.envelope import Envelope, GraspWeights
     from planner.problem.errors import ProblemError
     from planner.problem.loader import load_problem, problem_from_dict
+    from planner.problem.mission import load_mission
+    from planner.problem.mission_spec import Mission
     from planner.problem.spec import ClearanceOptions, Failure, Geometry, Goal, PlannerOptions, Problem, ShapeSpec
     from planner.stages.grasp import GraspGeometry, choose_grasp, grasp_geometry
     from planner.stages.pipeline import ProgressEvent, plan, plan_line
@@ -30,6 +32,7 @@ if TYPE_CHECKING:  # what the lazy names below are, for type checkers
 
 _WHERE = {
     "load_problem": "problem.loader", "problem_from_dict": "problem.loader",
+    "load_mission": "problem.mission", "Mission": "problem.mission_spec",
     "Problem": "problem.spec", "ProblemError": "problem.errors", "ClearanceOptions": "problem.spec",
     "Failure": "problem.spec", "Goal": "problem.spec",
     "Geometry": "problem.spec",
@@ -47,9 +50,9 @@ _WHERE = {
 }
 __all__ = [
     "BranchCurve", "ClearanceOptions", "Envelope", "Failure", "GammaSweep", "Geometry", "Goal", "GraspCandidate",
-    "GraspGeometry", "GraspResult", "GraspWeights", "PlanRecord", "PlanResult", "PlannerOptions", "Problem",
+    "GraspGeometry", "GraspResult", "GraspWeights", "Mission", "PlanRecord", "PlanResult", "PlannerOptions", "Problem",
     "ProblemError", "ProgressEvent", "ShapeSpec", "SolverCache", "Stage", "Status", "Verification",
-    "WorkspaceReport", "choose_grasp", "grasp_geometry", "load_problem", "plan", "plan_line",
+    "WorkspaceReport", "choose_grasp", "grasp_geometry", "load_mission", "load_problem", "plan", "plan_line",
     "plan_dict", "problem_from_dict", "save_plan", "summary", "sweep_gamma", "sweep_problem", "verify_plan",
     "workspace_problem",
 ]

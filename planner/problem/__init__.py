@@ -1,7 +1,8 @@
 """A planning problem as plain data, validated once: the dataclasses (:mod:`.spec`), the grasp
 envelope and weights (:mod:`.envelope`), their errors (:mod:`.errors`), the TOML loader
 (:mod:`.loader`, on :mod:`.table`) whose messages name the file, the key and what was expected,
-and the collision scenes the problem's geometry makes (:mod:`.scenes`).
+and the collision scenes the problem's geometry makes (:mod:`.scenes`). A mission — one arm, its
+tasks and a grid of failures — is read the same way (:mod:`.mission`, into :mod:`.mission_spec`).
 
 Names are handed on lazily: importing this package imports none of its modules.
 """
@@ -14,13 +15,15 @@ if TYPE_CHECKING:
     from .envelope import Envelope, GraspWeights
     from .errors import FieldError, ProblemError
     from .loader import load_problem, problem_from_dict
+    from .mission import load_mission, mission_from_dict
+    from .mission_spec import FailureGrid, Mission, MissionTask
     from .scenes import arm_scene, world_scene
     from .spec import ClearanceOptions, Failure, Geometry, Goal, PlannerOptions, Problem, ShapeSpec
 
 __all__ = [
-    'ClearanceOptions', 'Envelope', 'Failure', 'FieldError', 'Geometry', 'Goal', 'GraspWeights',
-    'PlannerOptions', 'Problem', 'ProblemError', 'ShapeSpec', 'arm_scene', 'load_problem',
-    'problem_from_dict', 'world_scene',
+    'ClearanceOptions', 'Envelope', 'Failure', 'FailureGrid', 'FieldError', 'Geometry', 'Goal', 'GraspWeights',
+    'Mission', 'MissionTask', 'PlannerOptions', 'Problem', 'ProblemError', 'ShapeSpec', 'arm_scene', 'load_mission',
+    'load_problem', 'mission_from_dict', 'problem_from_dict', 'world_scene',
 ]
 __getattr__, __dir__ = lazy_face(__name__, {
     "arm_scene": ".scenes",
@@ -38,4 +41,9 @@ __getattr__, __dir__ = lazy_face(__name__, {
     "GraspWeights": ".envelope",
     "load_problem": ".loader",
     "problem_from_dict": ".loader",
+    "load_mission": ".mission",
+    "mission_from_dict": ".mission",
+    "Mission": ".mission_spec",
+    "MissionTask": ".mission_spec",
+    "FailureGrid": ".mission_spec",
 })
