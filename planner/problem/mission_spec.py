@@ -44,8 +44,9 @@ def grid(lo: float, hi: float, step: float) -> np.ndarray:
     """The lock angles [rad] of the range [``lo``, ``hi``]: lo, lo + step, … up to hi, hi included
     when it lies within :data:`GRID_TOL` of a grid point. A range of a full turn or more is one
     turn, half-open: [−π, π) when the range holds it, else [lo, lo + 2π) (a lock at θ + 2π is the
-    lock at θ). The points are computed in degrees (lo° + k·step°, then × π/180), so a grid point
-    of 30° is exactly the angle a problem file's ``angle_deg = 30`` gives."""
+    lock at θ). The points are computed in degrees (lo° + k·step°, then × π/180, lo° and step°
+    rounded to 9 decimals when they are that within round-off), so a grid point of 30° is exactly
+    the angle a problem file's ``angle_deg = 30`` gives."""
     half_open = hi - lo >= _TURN - GRID_TOL
     if half_open:
         lo = -math.pi if lo <= -math.pi + GRID_TOL and hi >= math.pi - GRID_TOL else lo
@@ -54,13 +55,18 @@ def grid(lo: float, hi: float, step: float) -> np.ndarray:
     if n > MAX_ANGLES:
         raise FieldError("failures.step", f"{math.degrees(step):.6g}° gives {n:,} lock angles over "
                          f"{math.degrees(hi - lo):.6g}° (expected at most {MAX_ANGLES:,} per joint)")
-    lo_d, step_d = lo / _DEG, step / _DEG
-    if abs(lo_d - round(lo_d)) <= 1e-9:  # -180° stays -180°, whatever its radians printed as
-        lo_d = float(round(lo_d))
+    lo_d, step_d = _snapped(lo / _DEG), _snapped(step / _DEG)
     q = (lo_d + step_d * np.arange(n)) * _DEG
     q = q[q < hi - GRID_TOL] if half_open else np.minimum(q, hi)
     q[0] = max(q[0], lo)
     return q
+
+
+def _snapped(deg: float) -> float:
+    """``deg`` [°] rounded to 9 decimals when it is that within round-off (30° read in radians and
+    back is 29.999999999999996°: 30 again); any other value unchanged."""
+    r = round(deg, 9)
+    return r if abs(deg - r) <= 1e-12 * max(1.0, abs(deg)) else deg
 
 
 @dataclass(frozen=True, eq=False)
@@ -193,6 +199,10 @@ class MissionTask:
         j = check_joint_number(joint, "joint")
         a = check_scalar(angle, "angle")
         p = self.problem
+        lo, hi = float(p.arm.q_min[j - 1]), float(p.arm.q_max[j - 1])
+        if not lo - 1e-12 <= a <= hi + 1e-12:
+            raise ProblemError(p.source, "failure.angle", f"{math.degrees(a):.6g}° is outside joint {j}'s limits "
+                               f"[{math.degrees(lo):.6g}°, {math.degrees(hi):.6g}°]")
         q = p.start_q.copy()
         q[j - 1] = a
         name = f"{self.name} (joint {j} locked at {math.degrees(a):.6g}°)"
