@@ -63,7 +63,7 @@ def toml_dumps(d: dict[str, Any], path: tuple[str, ...] = ()) -> str:
 
 # ------------------------------------------------------------------------------------ the problem tree
 def shipped() -> list[Path]:
-    return sorted(PROBLEMS.glob("*.toml"))
+    return sorted(f for f in PROBLEMS.glob("*.toml") if not f.name.startswith("mission"))  # mission_*: missions
 
 
 def absolutize(doc: dict[str, Any], folder: Path) -> dict[str, Any]:

@@ -110,7 +110,7 @@ def run_problems(repo: Path, out: Path, a: argparse.Namespace) -> dict[str, Any]
     base = cli_command(interpreter(repo), entry_point(repo))
     extra = ["--format", a.format] + ([] if a.plots else ["--no-plots"])
     runs: dict[str, Any] = {}
-    for toml in sorted((repo / "problems").glob("*.toml")):
+    for toml in sorted(f for f in (repo / "problems").glob("*.toml") if not f.name.startswith("mission")):  # mission_*: missions
         cmd = [*base, "plan", str(toml.relative_to(repo)), "-o", str(out / toml.stem), *extra]
         runs[toml.stem] = execute(cmd, repo, out / toml.stem, a.timeout)
         print(f"  problem {toml.stem:<28} exit {runs[toml.stem]['exit_code']}  {runs[toml.stem]['wall_s']:7.2f} s", flush=True)

@@ -263,7 +263,7 @@ def fuzz(workdir: Path, *, seed: int = 0, files: int | None = None, seconds: flo
          keep: Path | None = None) -> Tally:
     """Mutate the shipped problems round-robin from ``seed`` until ``files`` are run or ``seconds`` pass."""
     rng = random.Random(seed)
-    sources = sorted(PROBLEMS.glob("*.toml"))
+    sources = sorted(f for f in PROBLEMS.glob("*.toml") if not f.name.startswith("mission"))  # mission_*: missions
     shutil.copytree(PROBLEMS / "meshes", workdir / "meshes", dirs_exist_ok=True)
     tally = Tally()
     t0 = time.perf_counter()

@@ -447,3 +447,26 @@ def test_every_demo_cell_problem_matches_its_own_data():
         for j in (1, 4, 6):
             p = t.problem_for(j, float(m.failures.angles[j][17]))
             _same_problem(p, problem_from_dict(p.data, source=str(DEMO), base_dir=DEMO.parent))
+
+
+def test_the_format_documents_example_loads(tmp_path):
+    text = (ROOT / "docs" / "mission-format.md").read_text()
+    example = re.findall(r"```toml\n(.*?)```", text, flags=re.S)[1]
+    m = _load(tmp_path, example)
+    assert [t.name for t in m.tasks] == ["handle", "park"] and m.cells == 2 * 2 * 36
+    assert m.failures.angles[2][-1] == 170 * DEG and m.tasks[1].envelope.gamma_range == (-math.pi, math.pi)
+
+
+def test_shipped_missions_are_not_taken_for_problem_files():
+    from bench.adversarial_cases import shipped
+
+    from .fuzz import PROBLEMS
+    from .test_problems import FILES
+
+    missions = sorted(PROBLEMS.glob("mission*.toml"))
+    assert DEMO in missions
+    for f in missions:
+        assert f not in FILES and f not in shipped()
+        load_mission(f)
+        with pytest.raises(ProblemError, match="unknown key"):
+            planner.load_problem(f)

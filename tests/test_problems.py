@@ -19,7 +19,7 @@ from .conftest import check_written_plan
 from .test_timing_jerk import MAX_SWITCH_RATE
 
 PROBLEMS = Path(__file__).resolve().parent.parent / "problems"
-FILES = sorted(PROBLEMS.glob("*.toml"))
+FILES = sorted(f for f in PROBLEMS.glob("*.toml") if not f.name.startswith("mission"))  # mission_*: missions
 INFEASIBLE = {"infeasible.toml", "panel_everything_collides.toml"}
 
 
