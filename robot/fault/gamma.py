@@ -115,15 +115,19 @@ def pick_smallest(gamma: np.ndarray, branch: np.ndarray, manipulability: np.ndar
     is within :data:`TIE_GAMMA` of it, the larger locked-arm manipulability (within a fraction
     :data:`TIE_MANIPULABILITY`: a tie); then the branch first in :data:`robot.BRANCHES` order
     (``branch`` its index, −1 for none: after every labelled one); then the first given."""
-    a = np.abs(gamma)
-    cand = np.flatnonzero(a <= a.min() + TIE_GAMMA)
-    if len(cand) > 1:
-        m = np.where(np.isnan(manipulability[cand]), -np.inf, manipulability[cand])
-        cand = cand[m >= m.max() - TIE_MANIPULABILITY * abs(m.max())] if np.isfinite(m.max()) else cand
-    if len(cand) > 1:
-        key = np.where(branch[cand] < 0, len(BRANCHES), branch[cand])
-        cand = cand[key == key.min()]
-    return int(cand[0])
+    return int(pick_smallest_rows(gamma[None], branch[None], manipulability[None])[0])
+
+
+def pick_smallest_rows(gamma: np.ndarray, branch: np.ndarray, manipulability: np.ndarray) -> np.ndarray:
+    """:func:`pick_smallest` for each row of ``(R, M)`` arrays (NaN γ: no candidate): ``(R,)`` indices."""
+    a = np.where(np.isnan(gamma), np.inf, np.abs(gamma))
+    cand = a <= a.min(axis=1, keepdims=True) + TIE_GAMMA
+    m = np.where(cand & ~np.isnan(manipulability), manipulability, -np.inf)
+    top = m.max(axis=1, keepdims=True)
+    by_m = cand & (m >= top - TIE_MANIPULABILITY * np.abs(top))
+    cand = np.where(np.isfinite(top), by_m, cand)
+    key = np.where(cand, np.where(branch < 0, len(BRANCHES), branch), len(BRANCHES) + 1)
+    return np.argmin(key, axis=1)
 
 
 # ------------------------------------------------------------------------------------ driver

@@ -24,7 +24,7 @@ from robot.model.family import KIND, PI, UR
 from robot.model.kinematics import EXACT_TOL
 from robot.model.spatial import AXES
 
-from .gamma import GRID, GammaRoots, grid_for, pick_smallest, roots_on_grid
+from .gamma import GRID, GammaRoots, grid_for, pick_smallest_rows, roots_on_grid
 from .gamma_kernels import sweep_kernel
 from .gamma_table_kernels import branch_ends, table_cells
 
@@ -113,11 +113,11 @@ def _closed_form_target(arm: "Arm", T: np.ndarray, joint: int, ths: np.ndarray, 
     tied = tb >= 0  # the first nt[k] entries of each cell
     if tied.any():
         manip[tied] = arm.manipulability(tq[tied], locked_joint=joint)
-    for k in np.flatnonzero(nt > 0):
-        c = pick_smallest(tg[k, :nt[k]], tb[k, :nt[k]], manip[k, :nt[k]])
-        out["feasible"][n, k] = True
-        out["gamma"][n, k], out["branch"][n, k] = tg[k, c], tb[k, c]
-        out["manipulability"][n, k], out["q"][n, k] = manip[k, c], tq[k, c]
+    has = np.flatnonzero(nt > 0)
+    c = pick_smallest_rows(tg[has], tb[has], manip[has])
+    out["feasible"][n, has] = True
+    out["gamma"][n, has], out["branch"][n, has] = tg[has, c], tb[has, c]
+    out["manipulability"][n, has], out["q"][n, has] = manip[has, c], tq[has, c]
     for k in np.flatnonzero(flat):  # a continuum (or too many brackets): as solve_gamma answers it
         _put(out, n, int(k), roots_on_grid(arm, joint, float(ths[k]), T, axis, g, qd, ok, periodic, gamma_range, tol))
 

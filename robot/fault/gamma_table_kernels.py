@@ -6,7 +6,10 @@ on the shared sweep, in the same order and with the same arithmetic — brackets
 on the grid, fast intervals subdivided, a branch's ends (their bisection depends on the target
 alone and is done once: :func:`branch_ends`), extrema that may touch θ, each bracket refined by
 the same regula falsi, every root FK-checked and placed inside the limits — so a cell's roots are
-the roots ``solve_gamma`` returns for that θ, bit for bit. A cell where a branch stays at θ over
+the roots ``solve_gamma`` returns for that θ. Each θ visits only the intervals and nodes where the
+index (:mod:`.gamma_table_index`) says a test can pass, and the search for a close pair of roots
+by a branch's end runs only where q_j's excursion there comes within :data:`END_MARGIN` of θ
+(``solve_gamma`` always runs it; elsewhere it finds no root). A cell where a branch stays at θ over
 three grid nodes (a continuum) is handed back (``flat``) for the Python path to answer.
 
 Per cell it returns the smallest-|γ| roots inside the limits that tie (|γ| within
@@ -22,20 +25,16 @@ from robot.core.jit import njit
 from robot.ik.kernels import LIMIT_TOL, confirm, fit_limits, unpack
 from robot.model.family import PI, TWO_PI
 
+from .gamma import FLAT_TOL, MAX_STEP, TIE_GAMMA
 from .gamma_kernels import _resid, branch_at, branch_end, extremum, refine_root, wrap_pi
+from .gamma_table_index import table_index
 
-__all__ = ["branch_ends", "table_cells", "MAX_TIES", "TIE_GAMMA"]
+__all__ = ["branch_ends", "table_cells", "MAX_TIES"]
 
-#: Roots whose |γ| lies within this [rad] of the smallest are tied.
-TIE_GAMMA = 1e-9
 #: At most this many tied roots are handed back per cell (8 branches).
 MAX_TIES = 8
 #: Candidates (bracketed roots before the checks) kept per cell.
 MAX_FOUND = 256
-#: Grid intervals on which q_j moves more than this [rad] are subdivided (:data:`robot.fault.gamma.MAX_STEP`).
-MAX_STEP = 0.25
-#: |q_j − θ| within this [rad] at 3 nodes in a row: a continuum (:data:`robot.fault.gamma.FLAT_TOL`).
-FLAT_TOL = 1e-10
 
 
 @njit(inline="always")
@@ -266,6 +265,71 @@ def _branch_found(K, A, axis, b, j, th, g, qd, ok, e, qe, elo, ehi, periodic, to
     return nf
 
 
+@njit(inline="always")
+def _dv(qd, b, j, th, i):
+    """d at node i: the same expression as the full scan's (bit for bit)."""
+    return _mod2pi(qd[i, b, j] - th + PI) - PI
+
+
+@njit
+def _branch_indexed(K, A, axis, b, j, th, g, qd, ok, e, qe, elo, ehi, periodic, tol, d, index, c, cur, fg, fb, fd, fr, nf):
+    """:func:`_branch_found` from the index (:func:`table_index`): the same tests on the same values,
+    only where the index says a test can pass at this θ; ``cur (3,)`` walks θ's lists branch by branch."""
+    ptr, hits, bptr, bidx, irregular = index
+    n = g.shape[0]
+    for kk in range(3):  # past the branches not searched (a wrist-flip pair's second)
+        while cur[kk] < ptr[kk, c + 1] and hits[kk, cur[kk], 0] < b:
+            cur[kk] += 1
+    flat = 0
+    end1 = ptr[1, c + 1]
+    while cur[1] < end1 and hits[1, cur[1], 0] == b:
+        i = hits[1, cur[1], 1]
+        if abs(_dv(qd, b, j, th, i)) <= FLAT_TOL:
+            flat += 1
+        cur[1] += 1
+    if flat >= 3:
+        return -1
+    end0 = ptr[0, c + 1]
+    while cur[0] < end0 and hits[0, cur[0], 0] == b:
+        i = hits[0, cur[0], 1]
+        cur[0] += 1
+        k = i + 1 if i + 1 < n else 0
+        da, db = _dv(qd, b, j, th, i), _dv(qd, b, j, th, k)
+        if abs(_mod2pi(db - da + PI) - PI) <= MAX_STEP and (da == 0.0 or (da * db < 0.0 and abs(db - da) < PI)):
+            nf = _root(K, A, axis, b, j, th, g[i], (g[k] if k > i else g[k] + TWO_PI), da, db, tol, fg, fb, fd, fr, nf)
+    for s in range(bptr[0, b], bptr[0, b + 1]):
+        i = bidx[0, s]
+        k = i + 1 if i + 1 < n else 0
+        da, db = _dv(qd, b, j, th, i), _dv(qd, b, j, th, k)
+        if abs(_mod2pi(db - da + PI) - PI) > MAX_STEP:
+            nf = _fast(K, A, axis, b, j, th, g[i], (g[k] if k > i else g[k] + TWO_PI), da, db, tol, fg, fb, fd, fr, nf)
+    for s in range(bptr[1, b], bptr[1, b + 1]):
+        i = bidx[1, s]
+        k = i + 1 if i + 1 < n else 0
+        d[i], d[k] = _dv(qd, b, j, th, i), _dv(qd, b, j, th, k)
+        nf = _end_roots(K, A, axis, b, j, th, g, d, ok, e, qe, elo, ehi, n, i, tol, fg, fb, fd, fr, nf)
+    end2 = ptr[2, c + 1]
+    s = bptr[2, b]
+    while (cur[2] < end2 and hits[2, cur[2], 0] == b) or s < bptr[2, b + 1]:  # the two lists merged in node order
+        a = hits[2, cur[2], 1] if cur[2] < end2 and hits[2, cur[2], 0] == b else n
+        z = bidx[2, s] if s < bptr[2, b + 1] else n
+        if a <= z:
+            k = a
+            cur[2] += 1
+            if a == z:
+                s += 1
+        else:
+            k = z
+            s += 1
+        km, kp = (k - 1 if k >= 1 else n - 1), (k + 1 if k + 1 < n else 0)
+        dm, d0, dp = _dv(qd, b, j, th, km), _dv(qd, b, j, th, k), _dv(qd, b, j, th, kp)
+        if (abs(d0) <= abs(dm) and abs(d0) <= abs(dp) and d0 != 0.0 and np.sign(dm) == np.sign(d0)
+                and np.sign(dp) == np.sign(d0) and abs(d0) <= max(4.0 * abs(dm - 2.0 * d0 + dp), 1e-3)):
+            d[km], d[k], d[kp] = dm, d0, dp
+            nf = _extremum_roots(K, A, axis, b, j, th, g, d, n, k, tol, fg, fb, fd, fr, nf)
+    return nf
+
+
 @njit
 def _joints_of(K, A, axis, b, gam, j, angle, offset, sign, qmin, qmax, qc, q, qfit, neq):
     """robot.fault.gamma._make_root's joints: ``qc (1, 6)`` wrapped with joint j at ``angle`` (what FK
@@ -305,9 +369,10 @@ def _t_gamma(T, axis, gam, out):
 
 @njit
 def _cell(K, A, T, axis, j, th, angle, g, qd, ok, e, qe, elo, ehi, periodic, paired, tol, exact_tol, offset, sign, qmin, qmax,
-          out_q, out_b, out_g):
-    """One θ: the roots inside the limits tied for the smallest |γ| into ``out_q (MAX_TIES, 6)``,
-    ``out_b``, ``out_g``; returns (ties, roots checked exact, flat)."""
+          index, c, out_q, out_b, out_g):
+    """One θ (the ``c``-th of the index, :func:`table_index`): the roots inside the limits tied for
+    the smallest |γ| into ``out_q (MAX_TIES, 6)``, ``out_b``, ``out_g``; returns (ties, roots checked
+    exact, flat)."""
     fg = np.empty(MAX_FOUND)
     fb = np.empty(MAX_FOUND, np.int64)
     fd = np.empty(MAX_FOUND, np.bool_)
@@ -316,8 +381,16 @@ def _cell(K, A, T, axis, j, th, angle, g, qd, ok, e, qe, elo, ehi, periodic, pai
     lists = np.empty((4, g.shape[0]), np.int64)
     nf = 0
     step = 2 if paired else 1
+    ptr, hits, bptr, bidx, irregular = index
+    cur = np.zeros(3, np.int64)
+    for kk in range(3):
+        cur[kk] = ptr[kk, c]
     for b in range(0, 8, step):
-        nf = _branch_found(K, A, axis, b, j, th, g, qd, ok, e, qe, elo, ehi, periodic, tol, d, lists, fg, fb, fd, fr, nf)
+        if irregular[b]:
+            nf = _branch_found(K, A, axis, b, j, th, g, qd, ok, e, qe, elo, ehi, periodic, tol, d, lists, fg, fb, fd, fr, nf)
+        else:
+            nf = _branch_indexed(K, A, axis, b, j, th, g, qd, ok, e, qe, elo, ehi, periodic, tol, d, index, c, cur,
+                                 fg, fb, fd, fr, nf)
         if nf < 0:
             return 0, 0, True
     if nf > MAX_FOUND:
@@ -384,6 +457,17 @@ def _ties(rg, rb, rq, rin, nr, out_q, out_b, out_g):
 def table_cells(K, A, T, axis, j, ths, angles, g, qd, ok, e, qe, elo, ehi, periodic, paired, tol, exact_tol, offset, sign, qmin, qmax):
     """Every θ of ``ths (K,)`` (DH angles; ``angles`` the same in joint angles) for one target:
     ``(ties (K,), roots (K,), flat (K,), q (K, MAX_TIES, 6), branch (K, MAX_TIES), gamma (K, MAX_TIES))``."""
+    thw = np.empty(ths.shape[0])
+    for c in range(ths.shape[0]):
+        thw[c] = wrap_pi(ths[c])
+    index = table_index(g, qd, ok, j, periodic, thw)
+    return _cells(K, A, T, axis, j, ths, angles, g, qd, ok, e, qe, elo, ehi, periodic, paired, tol, exact_tol, offset, sign,
+                  qmin, qmax, index)
+
+
+@njit
+def _cells(K, A, T, axis, j, ths, angles, g, qd, ok, e, qe, elo, ehi, periodic, paired, tol, exact_tol, offset, sign, qmin, qmax,
+           index):
     n = ths.shape[0]
     nt = np.zeros(n, np.int64)
     nr = np.zeros(n, np.int64)
@@ -393,6 +477,6 @@ def table_cells(K, A, T, axis, j, ths, angles, g, qd, ok, e, qe, elo, ehi, perio
     tg = np.full((n, MAX_TIES), np.nan)
     for c in range(n):  # serial: a worker's one core (the engines run workers side by side)
         a, r, f = _cell(K, A, T, axis, j, ths[c], angles[c], g, qd, ok, e, qe, elo, ehi, periodic, paired, tol, exact_tol,
-                        offset, sign, qmin, qmax, tq[c], tb[c], tg[c])
+                        offset, sign, qmin, qmax, index, c, tq[c], tb[c], tg[c])
         nt[c], nr[c], flat[c] = a, r, f
     return nt, nr, flat, tq, tb, tg
