@@ -75,7 +75,8 @@ def test_the_ur5_table_agrees_with_solve_gamma():
     T = _targets(ur, 4, seed=5)
     for joint in (1, 3, 5):
         th = _grid(ur, joint, 30.0)
-        tab = ur.gamma_table(T, joint, th, axis="z")
+        tab = ur.gamma_table(T, joint, th)
+        assert 0 < tab.feasible.sum() < tab.feasible.size
         for n in range(len(T)):
             for k in range(len(th)):
                 _assert_cell(ur, tab, T, n, k)
@@ -89,6 +90,7 @@ def test_an_arm_with_no_closed_form_is_answered_cell_by_cell():
     T = _targets(arm, 2, seed=3)
     th = _grid(arm, 2, 45.0)
     tab = arm.gamma_table(T, 2, th)
+    assert tab.feasible.any()
     for n in range(len(T)):
         for k in range(len(th)):
             _assert_cell(arm, tab, T, n, k)
