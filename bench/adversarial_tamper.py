@@ -139,8 +139,9 @@ def tamper_csv(rng: random.Random, d: Path, joint: int) -> tuple[str, bool]:
     op = rng.choice(ops)
     if op == "q_healthy":
         rows[k][qcol(healthy)] = repr(float(rows[k][qcol(healthy)]) + 1e-3)
-    elif op == "q_locked":
-        rows[k][qcol(joint)] = repr(float(rows[k][qcol(joint)]) + 1e-12)
+    elif op == "q_locked":  # held bit for bit once locked; before (the nominal motion) held to 1e-9 rad
+        step = 1e-12 if rows[k][1] != "nominal" else 1e-6
+        rows[k][qcol(joint)] = repr(float(rows[k][qcol(joint)]) + step)
     elif op in ("qd_scale", "jerk_scale"):
         first = 8 if op == "qd_scale" else 20
         for r in rows:
