@@ -532,17 +532,23 @@ def _check_models(p: Problem) -> None:
 
 def load_problem(path: str | Path) -> Problem:
     """Read and validate a TOML problem file -> :class:`Problem`. Raises :class:`ProblemError`."""
+    data = read_toml(path)
+    return problem_from_dict(data, source=str(path), base_dir=Path(path).parent)
+
+
+def read_toml(path: str | Path) -> dict[str, Any]:
+    """The parsed contents of a TOML file of ours (a problem or a mission file): a regular file of
+    bounded size and depth; :class:`ProblemError` naming the file otherwise."""
     p = Path(path)
     src = str(path)
     text = _read(p, src)
     _check_depth(text, src)
     try:
-        data = tomllib.loads(text)
+        return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ProblemError(src, "", f"TOML syntax error: {exc}") from None
     except RecursionError:
         raise ProblemError(src, "", "TOML nested too deeply to read") from None
-    return problem_from_dict(data, source=src, base_dir=p.parent)
 
 
 def _read(p: Path, src: str) -> str:

@@ -15,7 +15,6 @@ task is valid exactly when that file is; its errors are named by the mission's k
 
 from __future__ import annotations
 
-import tomllib
 from collections.abc import Mapping
 from dataclasses import replace
 from pathlib import Path
@@ -27,7 +26,7 @@ from robot import Arm
 from robot.core.checks import echo
 
 from .errors import ProblemError
-from .loader import _check_depth, _envelope, _planner, _read, _robot, problem_from_dict
+from .loader import _envelope, _planner, _robot, problem_from_dict, read_toml
 from .mission_spec import DEFAULT_STEP, LEVELS, MAX_TASK_NAME, FailureGrid, Mission, MissionTask
 from .table import _UNIT_SUFFIXES, Table, built
 
@@ -40,17 +39,7 @@ _SUFFIXES = sorted(_UNIT_SUFFIXES, key=len, reverse=True)
 
 def load_mission(path: str | Path) -> Mission:
     """Read and validate a TOML mission file -> :class:`Mission`. Raises :class:`ProblemError`."""
-    p = Path(path)
-    src = str(path)
-    text = _read(p, src)
-    _check_depth(text, src)
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise ProblemError(src, "", f"TOML syntax error: {exc}") from None
-    except RecursionError:
-        raise ProblemError(src, "", "TOML nested too deeply to read") from None
-    return mission_from_dict(data, source=src, base_dir=p.parent)
+    return mission_from_dict(read_toml(path), source=str(path), base_dir=Path(path).parent)
 
 
 def mission_from_dict(data: Mapping[str, Any], *, source: str = "<dict>", base_dir: str | Path | None = None) -> Mission:

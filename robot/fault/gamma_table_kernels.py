@@ -22,11 +22,11 @@ from __future__ import annotations
 import numpy as np
 
 from robot.core.jit import njit
-from robot.ik.kernels import LIMIT_TOL, confirm, fit_limits, unpack
+from robot.ik.kernels import LIMIT_TOL, confirm, fit_limits
 from robot.model.family import PI, TWO_PI
 
 from .gamma import FLAT_TOL, MAX_STEP, TIE_GAMMA
-from .gamma_kernels import _resid, branch_at, branch_end, extremum, refine_root, wrap_pi
+from .gamma_kernels import branch_at, branch_end, extremum, refine_root, wrap_pi
 from .gamma_table_index import table_index
 
 __all__ = ["branch_ends", "table_cells", "MAX_TIES"]
@@ -94,30 +94,12 @@ def branch_ends(K, A, axis, j, g, qd, ok, periodic):
 
 @njit
 def _excursion(K, A, axis, b, j, q0, ga, gb, sign):
-    """The least (``sign`` +1) or largest (−1) wrap(q_j − q0) on [ga, gb] by golden section to
-    1e-11 rad of γ (a value good to far below :data:`END_MARGIN`)."""
-    P = unpack(K)[0]
-    Tinv = unpack(K)[2]
-    Tk = np.empty((4, 4))
-    R = np.empty((3, 3))
-    q = np.empty(6)
-    invphi = (np.sqrt(5.0) - 1.0) / 2.0
-    c, d = gb - invphi * (gb - ga), ga + invphi * (gb - ga)
-    fc = sign * _resid(P, A, Tinv, axis, c, b, j, q0, Tk, R, q)[0]
-    fd = sign * _resid(P, A, Tinv, axis, d, b, j, q0, Tk, R, q)[0]
-    best = min(fc, fd)
-    while gb - ga > 1e-11:
-        if fc < fd:
-            gb, d, fd = d, c, fc
-            c = gb - invphi * (gb - ga)
-            fc = sign * _resid(P, A, Tinv, axis, c, b, j, q0, Tk, R, q)[0]
-            best = min(best, fc)
-        else:
-            ga, c, fc = c, d, fd
-            d = ga + invphi * (gb - ga)
-            fd = sign * _resid(P, A, Tinv, axis, d, b, j, q0, Tk, R, q)[0]
-            best = min(best, fd)
-    return sign * best
+    """The least (``sign`` +1) or largest (−1) wrap(q_j − q0) on [ga, gb]: the golden-section
+    extremum (:func:`.gamma_kernels.extremum`, to 1e-13 rad of γ) and the interval's ends."""
+    f0 = wrap_pi(branch_at(K, A, axis, b, ga)[0][j] - q0)
+    f1 = wrap_pi(branch_at(K, A, axis, b, gb)[0][j] - q0)
+    fm = extremum(K, A, axis, b, j, q0, ga, gb, sign)[1]
+    return min(f0, f1, fm) if sign > 0.0 else max(f0, f1, fm)
 
 
 #: A branch's end is searched for a close pair of roots only where q_j comes within this [rad] of θ.
@@ -135,6 +117,17 @@ def _push(fg, fb, fd, fr, nf, gam, b, double, res):
 def _root(K, A, axis, b, j, th, ga, gb, fa, fb_, tol, fg, fb, fd, fr, nf):
     gam, res = refine_root(K, A, axis, b, j, th, ga, gb, fa, fb_, tol)
     return _push(fg, fb, fd, fr, nf, gam, b, False, abs(res))
+
+
+@njit
+def _pair(K, A, axis, b, j, th, a, c, fa, fc, sgn, tol, fg, fb, fd, fr, nf):
+    """A close pair of roots in [a, c] (no sign change at its ends): both, either side of the
+    extremum, if the extremum of sgn·(q_j − θ) dips through zero."""
+    gm, fm = extremum(K, A, axis, b, j, th, a, c, sgn)
+    if sgn * fm < 0.0:
+        nf = _root(K, A, axis, b, j, th, a, gm, fa, fm, tol, fg, fb, fd, fr, nf)
+        nf = _root(K, A, axis, b, j, th, gm, c, fm, fc, tol, fg, fb, fd, fr, nf)
+    return nf
 
 
 @njit
@@ -158,11 +151,7 @@ def _fast(K, A, axis, b, j, th, ga, gb, da, db, tol, fg, fb, fd, fr, nf):
         if fa == 0.0 or (fa * fc < 0.0 and abs(fc - fa) < PI):
             nf = _root(K, A, axis, b, j, th, a, c, fa, fc, tol, fg, fb, fd, fr, nf)
         elif fa * fc > 0.0 and min(abs(fa), abs(fc)) <= MAX_STEP:
-            sgn = 1.0 if fa > 0.0 else -1.0
-            gm, fm = extremum(K, A, axis, b, j, th, a, c, sgn)
-            if sgn * fm < 0.0:
-                nf = _root(K, A, axis, b, j, th, a, gm, fa, fm, tol, fg, fb, fd, fr, nf)
-                nf = _root(K, A, axis, b, j, th, gm, c, fm, fc, tol, fg, fb, fd, fr, nf)
+            nf = _pair(K, A, axis, b, j, th, a, c, fa, fc, 1.0 if fa > 0.0 else -1.0, tol, fg, fb, fd, fr, nf)
     return nf
 
 
@@ -187,10 +176,7 @@ def _end_roots(K, A, axis, b, j, th, g, d, ok, e, qe, elo, ehi, n, i, tol, fg, f
         sgn = 1.0 if d_in > 0.0 else -1.0
         if (d_in + elo[i, b] > END_MARGIN) if sgn > 0.0 else (d_in + ehi[i, b] < -END_MARGIN):
             return nf
-        gm, fm = extremum(K, A, axis, b, j, th, lo_g, hi_g, sgn)
-        if sgn * fm < 0.0:
-            nf = _root(K, A, axis, b, j, th, lo_g, gm, lo_d, fm, tol, fg, fb, fd, fr, nf)
-            nf = _root(K, A, axis, b, j, th, gm, hi_g, fm, hi_d, tol, fg, fb, fd, fr, nf)
+        nf = _pair(K, A, axis, b, j, th, lo_g, hi_g, lo_d, hi_d, sgn, tol, fg, fb, fd, fr, nf)
     return nf
 
 
