@@ -13,6 +13,7 @@ from importlib import import_module
 from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:  # what the lazy names below are, for type checkers
+    from planner.mission_atlas.api import Atlas, atlas
     from planner.analysis.sweep import BranchCurve, GammaSweep, sweep_gamma, sweep_problem
     from planner.analysis.workspace import WorkspaceReport, workspace_problem
     from planner.core.results import GraspCandidate, GraspResult, PlanResult
@@ -31,6 +32,7 @@ if TYPE_CHECKING:  # what the lazy names below are, for type checkers
     from planner.verify.acceptance import PlanRecord, Verification, verify_plan
 
 _WHERE = {
+    "atlas": "mission_atlas.api", "Atlas": "mission_atlas.api",
     "load_problem": "problem.loader", "problem_from_dict": "problem.loader",
     "load_mission": "problem.mission", "Mission": "problem.mission_spec",
     "Problem": "problem.spec", "ProblemError": "problem.errors", "ClearanceOptions": "problem.spec",
@@ -49,10 +51,10 @@ _WHERE = {
     "grasp_geometry": "stages.grasp",
 }
 __all__ = [
-    "BranchCurve", "ClearanceOptions", "Envelope", "Failure", "GammaSweep", "Geometry", "Goal", "GraspCandidate",
+    "Atlas", "BranchCurve", "ClearanceOptions", "Envelope", "Failure", "GammaSweep", "Geometry", "Goal", "GraspCandidate",
     "GraspGeometry", "GraspResult", "GraspWeights", "Mission", "PlanRecord", "PlanResult", "PlannerOptions", "Problem",
     "ProblemError", "ProgressEvent", "ShapeSpec", "SolverCache", "Stage", "Status", "Verification",
-    "WorkspaceReport", "choose_grasp", "grasp_geometry", "load_mission", "load_problem", "plan", "plan_line",
+    "WorkspaceReport", "atlas", "choose_grasp", "grasp_geometry", "load_mission", "load_problem", "plan", "plan_line",
     "plan_dict", "problem_from_dict", "save_plan", "summary", "sweep_gamma", "sweep_problem", "verify_plan",
     "workspace_problem",
 ]

@@ -1,0 +1,76 @@
+"""The cells of a mission's atlas in one fixed order, and the chunks they are cut into.
+
+A cell is (task, joint, lock angle). The order is the task order of the mission, then the joint
+order of its failure grid, then the grid's angles (ascending). A :class:`Chunk` is a run of
+consecutive cells, several whole (task, joint) pairs where the level is fast, a few cells where
+it is slow, so that one chunk is ≥ ~50 ms of work and the scheduling of chunks costs little. The
+chunks depend only on the mission and the level, so chunk ids are stable across runs (resume).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from planner.problem.mission_spec import Mission
+
+#: Cells per chunk by level: a feasibility (task, joint) pair of 72 angles is ~3–10 ms, so ~14
+#: pairs; a grasp cell is ~0.1–1 s, a plan cell ~0.1–2 s.
+CHUNK_CELLS = {"feasibility": 1024, "grasp": 4, "plan": 2}
+
+
+@dataclass(frozen=True)
+class Piece:
+    """The angles ``start:stop`` (indices into the grid of ``joint``, 1–6) of task number ``task``
+    (index into ``mission.tasks``)."""
+
+    task: int
+    joint: int
+    start: int
+    stop: int
+
+    @property
+    def cells(self) -> int:
+        return self.stop - self.start
+
+
+@dataclass(frozen=True)
+class Chunk:
+    """Chunk number ``id`` (0, 1, … in cell order): its ``pieces`` in cell order."""
+
+    id: int
+    pieces: tuple[Piece, ...]
+
+    @property
+    def cells(self) -> int:
+        return sum(p.cells for p in self.pieces)
+
+
+def chunks(mission: Mission, size: int | None = None) -> tuple[Chunk, ...]:
+    """The mission's cells cut into chunks of about ``size`` cells (default: :data:`CHUNK_CELLS`
+    of its level): (task, joint) pairs of at most ``size`` angles are grouped whole until a chunk
+    holds ≥ ``size`` cells; a longer pair is cut into pieces of ``size`` angles, each a chunk."""
+    n = CHUNK_CELLS[mission.level] if size is None else int(size)
+    if n < 1:
+        raise ValueError(f"size: expected at least 1 cell per chunk, got {n}")
+    out: list[Chunk] = []
+    group: list[Piece] = []
+
+    def close() -> None:
+        if group:
+            out.append(Chunk(len(out), tuple(group)))
+            group.clear()
+
+    for i in range(len(mission.tasks)):
+        for j in mission.failures.joints:
+            K = len(mission.failures.angles[j])
+            if K > n:
+                close()
+                for a in range(0, K, n):
+                    out.append(Chunk(len(out), (Piece(i, j, a, min(a + n, K)),)))
+                continue
+            group.append(Piece(i, j, 0, K))
+            if sum(p.cells for p in group) >= n:
+                close()
+    close()
+    return tuple(out)
+
