@@ -13,12 +13,12 @@ from importlib import import_module
 from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:  # what the lazy names below are, for type checkers
-    from planner.mission_atlas.api import Atlas, atlas
     from planner.analysis.sweep import BranchCurve, GammaSweep, sweep_gamma, sweep_problem
     from planner.analysis.workspace import WorkspaceReport, workspace_problem
     from planner.core.results import GraspCandidate, GraspResult, PlanResult
     from planner.core.solvers import SolverCache
     from planner.core.status import Stage, Status
+    from planner.mission_atlas.api import Atlas, atlas
     from planner.output.summary import plan_dict, summary
     from planner.output.writers import save_plan
     from planner.problem.envelope import Envelope, GraspWeights

@@ -286,3 +286,36 @@ def test_save_writes_the_table_and_the_summary(small, local, tmp_path):
     assert s["survival"] == local.survival()
     assert s["settings"]["engine"] == "local" and s["settings"]["level"] == "feasibility"
     assert {"ftplan", "numpy", "pyarrow", "dask"} <= set(s["versions"])
+
+
+def test_ctrl_c_stops_a_process_pool_run(small, pairs):
+    at: list[float] = []
+
+    def stop(k: int, n: int) -> None:
+        at.append(time.perf_counter())
+        raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        atlas(small, engine="processes", workers=2, progress=stop)
+    assert len(at) == 1 and time.perf_counter() - at[0] < 5.0  # the other chunks were not waited for
+
+
+def test_a_killed_dask_worker_does_not_change_the_table(small, local, monkeypatch):
+    import os
+    import signal
+
+    from distributed import Client, LocalCluster
+
+    monkeypatch.setitem(cells_mod.CHUNK_CELLS, "feasibility", 2)  # 108 chunks: work left when a worker dies
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster, Client(cluster) as client:
+        pids = sorted(client.run(os.getpid).values())
+        killed: list[int] = []
+
+        def kill_one(k: int, n: int) -> None:
+            if not killed:
+                os.kill(pids[0], signal.SIGKILL)
+                killed.append(pids[0])
+
+        on = atlas(small, engine="dask", client=client, progress=kill_one)
+    assert killed and on.settings["chunks"] == 108
+    same(local.table, on.table)
