@@ -13,9 +13,10 @@ from dataclasses import dataclass
 
 from planner.problem.mission_spec import Mission
 
-#: Cells per chunk by level: a feasibility (task, joint) pair of 72 angles is ~3–10 ms, so ~14
-#: pairs; a grasp cell is ~0.1–1 s, a plan cell ~0.1–2 s.
-CHUNK_CELLS = {"feasibility": 1024, "grasp": 4, "plan": 2}
+#: Cells per chunk by level: the γ table answers ~10,000 cells per CPU-second on a loaded 2-core
+#: machine (a (task, joint) pair of 72 angles ~5–10 ms), so 512 cells (~7 pairs) are ~50 ms; a grasp
+#: cell is ~0.05–1 s (with a scene), a plan cell ~0.05–5 s.
+CHUNK_CELLS = {"feasibility": 512, "grasp": 4, "plan": 2}
 
 
 @dataclass(frozen=True)

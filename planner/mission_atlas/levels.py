@@ -132,8 +132,3 @@ def solve_chunk(mission: Mission, chunk: Chunk) -> pa.Table:
     """The rows of ``chunk`` at the mission's level, in cell order."""
     return LEVEL_FUNCTIONS[mission.level](mission, chunk)
 
-
-def empty() -> pa.Table:
-    """A table of :data:`SCHEMA` with no rows."""
-    return pa.Table.from_pylist([], schema=SCHEMA)
-
