@@ -319,3 +319,12 @@ def test_a_killed_dask_worker_does_not_change_the_table(small, local, monkeypatc
         on = atlas(small, engine="dask", client=client, progress=kill_one)
     assert killed and on.settings["chunks"] == 108
     same(local.table, on.table)
+
+
+def test_the_names_are_exported_and_stay_functions():
+    """``planner.atlas`` is the function even after its package is imported (a package named
+    ``planner.atlas`` would replace the function by itself on the first import of one of its modules)."""
+    import planner.mission_atlas.api
+
+    assert planner.atlas is atlas and planner.Atlas is Atlas and callable(planner.atlas)
+    assert {"atlas", "Atlas"} <= set(planner.__all__)
