@@ -6,6 +6,7 @@
     ftplan check FILE
     ftplan verify DIR --problem FILE
     ftplan view DIR --problem FILE [-o OUT]
+    ftplan atlas MISSION [-o DIR] [--workers N | --dask local:N | --scheduler tcp://HOST:PORT] [--resume] [--json] [--no-plots]
 
 Exit codes: 0 success, 1 the task is infeasible (or a written plan fails verification — ``view``
 still draws it, saying so —, or check finds the goal beyond the arm's reach; the reason is
@@ -79,6 +80,19 @@ def _parser() -> argparse.ArgumentParser:
     h.add_argument("dir", help="the output directory of 'ftplan plan'")
     h.add_argument("--problem", required=True, help="the problem file the plan was made for")
     h.add_argument("-o", "--out", help="the page to write (default: DIR/view.html; a directory: view.html in it)")
+    a = sub.add_parser("atlas", help="which tasks of a mission survive each joint locked at each angle",
+                       description="The mission atlas: every task of a mission file with each joint of its failure grid "
+                       "locked at each angle, at the mission's level (feasibility, grasp or plan); a table (Parquet and "
+                       "CSV), atlas.json and heat maps.")
+    a.add_argument("file", help="the mission file (TOML; see docs/mission-format.md)")
+    _out(a)
+    eng = a.add_mutually_exclusive_group()
+    eng.add_argument("--workers", type=int, metavar="N", help="a pool of N local worker processes (default: in-process)")
+    eng.add_argument("--dask", metavar="local:N", help="a Dask LocalCluster of N worker processes, started and closed by the run")
+    eng.add_argument("--scheduler", metavar="tcp://HOST:PORT", help="a running Dask cluster (dask-scheduler / dask-worker)")
+    a.add_argument("--resume", action="store_true", help="reuse the chunks an interrupted run of this mission wrote into DIR/parts")
+    a.add_argument("--json", action="store_true", help="print atlas.json to stdout instead of the summary")
+    a.add_argument("--no-plots", action="store_true", help="skip the heat maps")
     return ap
 
 
@@ -96,7 +110,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     _log_to_stderr(args.verbose)
     try:
         return {"plan": _plan, "sweep": _sweep, "workspace": _workspace, "check": _check, "verify": _verify,
-                "view": _view}[args.cmd](args)
+                "view": _view, "atlas": _atlas}[args.cmd](args)
     except FtplanError as exc:
         if args.debug:
             raise
@@ -352,6 +366,94 @@ def _view(args: argparse.Namespace) -> int:
     why = f"the plan is infeasible ({w.plan.get('reason')})" if w.infeasible and not w.failures else not_verified(w.failures)
     print(f"ftplan: {d}: {why}; the page says so", file=sys.stderr)
     return INFEASIBLE
+
+
+def _engine(args: argparse.Namespace) -> dict[str, Any]:
+    """The engine the flags ask for, as :func:`planner.atlas` keywords."""
+    from robot.core.errors import InputError
+
+    if args.workers is not None:
+        if not 1 <= args.workers <= 1024:
+            raise InputError(f"--workers: expected 1 to 1024 worker processes, got {args.workers}")
+        return {"engine": "processes", "workers": args.workers}
+    if args.dask is not None:
+        m = re.fullmatch(r"local:(\d+)", args.dask.strip())
+        if m is None or not 1 <= int(m.group(1)) <= 1024:
+            raise InputError(f"--dask: expected local:N with N from 1 to 1024 workers (a LocalCluster), got {args.dask!r}")
+        return {"engine": "dask", "workers": int(m.group(1))}
+    if args.scheduler is not None:
+        return {"engine": "dask", "scheduler": args.scheduler}
+    return {"engine": "local"}
+
+
+class _CellProgress:
+    """Cells done: a tqdm bar on a terminal, else a plain line at each tenth (and at the end)."""
+
+    def __init__(self, quiet: bool) -> None:
+        self.tty, self.quiet = sys.stderr.isatty(), quiet
+        self.bar: Any = None
+        self.said = -1
+        self.t0 = time.perf_counter()
+
+    def __call__(self, done: int, total: int) -> None:
+        if self.quiet:
+            return
+        if self.tty:
+            if self.bar is None:
+                from tqdm import tqdm
+
+                self.bar = tqdm(total=total, unit="cell", file=sys.stderr, dynamic_ncols=True, leave=False)
+            self.bar.update(done - self.bar.n)
+            return
+        tenth = 10 * done // max(1, total)
+        if tenth > self.said:
+            self.said = tenth
+            print(f"atlas: {done:,} of {total:,} cells ({100 * done // max(1, total)} %), "
+                  f"{time.perf_counter() - self.t0:.1f} s", file=sys.stderr, flush=True)
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
+
+
+def _atlas(args: argparse.Namespace) -> int:
+    from planner import atlas
+    from planner.problem.mission import load_mission
+
+    m = load_mission(args.file)
+    kw = _engine(args)
+    out = _outdir(args, m.name)
+    prog = _CellProgress(args.json)
+    try:
+        result = atlas(m, progress=prog, out=out, resume=args.resume, **kw)
+    except KeyboardInterrupt:
+        prog.close()
+        print(f"ftplan: interrupted; the chunks finished are in {out / 'parts'}: rerun with --resume to go on", file=sys.stderr)
+        return 130
+    prog.close()
+    paths = result.save(out, plots=not args.no_plots)
+    summary = result.summary()
+    if args.json:
+        _emit(summary)
+        return OK
+    _print_atlas(m, result, summary, paths)
+    return OK
+
+
+def _print_atlas(m: Any, result: Any, summary: dict[str, Any], paths: list[Path]) -> None:
+    st = summary["settings"]
+    print(f"{m.name}: {len(m.tasks)} tasks × {len(m.failures.joints)} joints, {summary['rows']:,} cells at level "
+          f"{m.level} ({st['engine']}, {st['wall_s']:.1f} s" + (f", {st['resumed_chunks']} chunks resumed" if st["resumed_chunks"] else "")
+          + ")")
+    for j in m.failures.joints:
+        iv = summary["safe_intervals"][str(j)]["deg"]
+        said = ", ".join(f"{a:.0f}°" if a == b else f"{a:.0f}° … {b:.0f}°" for a, b in iv)
+        print(f"  joint {j} locked: " + (f"every task stays feasible at {said}" if iv else "no lock angle keeps every task"))
+    width = max(len(t) for t in summary["survival"])
+    print("  tasks, the share of the failure grid each survives:")
+    for t, f in summary["survival"].items():
+        print(f"    {t:<{width}}  {100 * f:5.1f} %")
+    print(f"  wrote: {', '.join(str(p) for p in paths)}")
 
 
 if __name__ == "__main__":  # pragma: no cover

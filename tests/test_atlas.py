@@ -328,3 +328,50 @@ def test_the_names_are_exported_and_stay_functions():
 
     assert planner.atlas is atlas and planner.Atlas is Atlas and callable(planner.atlas)
     assert {"atlas", "Atlas"} <= set(planner.__all__)
+
+
+
+
+# ------------------------------------------------------------------------------------ the command
+def _coarse_demo(tmp_path):
+    """The demo mission with joints 2 and 5 at 60°: 144 cells (it names no file of its own)."""
+    text = DEMO.read_text().replace("joints = [1, 2, 3, 4, 5, 6]\nstep_deg = 5", "joints = [2, 5]\nstep_deg = 60", 1)
+    assert "step_deg = 60" in text
+    f = tmp_path / "mission_demo.toml"
+    f.write_text(text)
+    return f
+
+
+def test_the_command_writes_the_table_the_summary_and_the_heat_maps(tmp_path, capsys):
+    from planner.cli import main
+
+    f = _coarse_demo(tmp_path)
+    out = tmp_path / "atlas"
+    assert main(["atlas", str(f), "-o", str(out)]) == 0
+    said = capsys.readouterr()
+    names = {p.name for p in out.iterdir()}
+    assert {"atlas.parquet", "atlas.csv", "atlas.json", "atlas_overview.png", "atlas_joint2.png", "atlas_joint5.png"} <= names
+    assert "atlas_joint1.png" not in names
+    doc = json.loads((out / "atlas.json").read_text())
+    assert doc["rows"] == 12 * 2 * 6 == pq.read_table(out / "atlas.parquet").num_rows
+    assert "12 tasks × 2 joints, 144 cells at level feasibility" in said.out and "joint 5 locked:" in said.out
+    assert "atlas: 144 of 144 cells (100 %)" in said.err  # plain progress lines when stderr is no terminal
+    # a second run of fewer joints leaves no heat map of the first behind
+    f.write_text(f.read_text().replace("joints = [2, 5]", "joints = [5]"))
+    assert main(["atlas", str(f), "-o", str(out), "--json", "--no-plots"]) == 0
+    assert json.loads(capsys.readouterr().out)["rows"] == 72
+    assert not (out / "atlas_joint2.png").exists() and not (out / "atlas_overview.png").exists()
+
+
+@pytest.mark.parametrize("flags, said", [
+    (["--workers", "0"], "--workers: expected 1 to 1024"),
+    (["--dask", "remote:2"], "--dask: expected local:N"),
+    (["--scheduler", "tcp://127.0.0.1:9"], "tcp://127.0.0.1:9"),
+])
+def test_the_commands_engine_flags_are_checked(tmp_path, capsys, flags, said):
+    from planner.cli import main
+
+    f = _coarse_demo(tmp_path)
+    assert main(["atlas", str(f), "-o", str(tmp_path / "o"), *flags]) == 2
+    err = capsys.readouterr().err
+    assert said in err and len(err.strip().splitlines()) == 1, err

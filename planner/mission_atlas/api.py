@@ -126,10 +126,11 @@ class Atlas:
                 "rows": self.table.num_rows, "safe_intervals": safe, "survival": self.survival(),
                 "settings": dict(self.settings), "versions": versions()}
 
-    def save(self, directory: str | Path) -> list[Path]:
-        """Write atlas.parquet, atlas.csv and atlas.json (:meth:`summary`) into ``directory``,
-        atomically (:func:`planner.output.atlas_files.write_atlas`). Returns the paths, atlas.json last."""
-        return write_atlas(directory, self.table, self.summary())
+    def save(self, directory: str | Path, *, plots: bool = False) -> list[Path]:
+        """Write atlas.parquet, atlas.csv, with ``plots`` the heat maps (atlas_overview.png and
+        atlas_joint<j>.png), and atlas.json (:meth:`summary`) into ``directory``, atomically
+        (:func:`planner.output.atlas_files.write_atlas`). Returns the paths, atlas.json last."""
+        return write_atlas(directory, self.table, self.summary(), plots=plots)
 
 
 def _mission_sha(m: Mission) -> str | None:
