@@ -203,3 +203,27 @@ def test_the_bench_line_j1_1_is_planned_and_verified(arm):
     r = plan_line(arm, 1, J1_Q0, arm.fk(J1_QG), n=100)
     assert r.success and r.acceptance.ok, r.reason
     assert r.acceptance.figures["path_deviation"] <= 1e-4
+
+
+def test_a_line_that_ends_in_another_configuration_than_the_grasps_is_refused(tmp_path):
+    """An arm with no closed form follows the nearest root along the line and may reach the grasp
+    pose on another of its IK solutions than the grasp candidate's (adversarial seed 2026, run 2048:
+    joint 6 95.8° away). The plan recorded the candidate's q while the trajectory ended elsewhere
+    (verify refused its claims); the line is now refused and the next strategy plans it, verified."""
+    from pathlib import Path
+
+    from planner import load_problem, plan
+    from planner.output import save_plan
+    from planner.output.written import verify_written
+
+    src = Path(__file__).parent / "data" / "puma560_tilted_alpha1.toml"
+    p = load_problem(src)
+    assert not p.arm.closed_form
+    r = plan(p)
+    assert r.success and r.path.strategy != "line", r.path.strategy
+    line_try = [a for a in r.attempts if a.strategy == "line"]
+    assert line_try and "another configuration than the grasp's" in line_try[0].reason
+    np.testing.assert_allclose(r.trajectory.q[-1], r.grasp.winner.q, atol=1e-9)
+    save_plan(r, tmp_path)
+    w = verify_written(tmp_path, p)
+    assert w.ok, w.failures

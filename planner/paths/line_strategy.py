@@ -5,8 +5,11 @@ optimization (:func:`planner.paths.trajopt.optimize_line`). What it promises:
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
+
+import numpy as np
 
 from planner.core.status import Status
 from planner.core.strategy import LINE, StrategySpec
@@ -50,6 +53,9 @@ class LineStrategy:
         line = cartesian_line(r.arm, r.joint, r.q_start, r.goal, axis=r.axis, n=o.waypoints, max_step=o.max_step)
         if not line.success:
             return PathResult(False, Status.INFEASIBLE, line.reason, self.name, line=line)
+        other = _other_configuration(line.q[-1], r.goal_q)
+        if other is not None:
+            return PathResult(False, Status.INFEASIBLE, other, self.name, line=line)
         opt = None
         if o.mode == "optimization":
             from .trajopt import TrajOptWeights, optimize_line  # casadi: only when asked for
@@ -62,3 +68,21 @@ class LineStrategy:
         if line.reorient is not None:
             reason = f"from the wrist singularity, θ4 and θ6 turn together first ({len(line.reorient)} waypoints); " + reason
         return PathResult(True, Status.OK, reason, self.name, segs, line, opt)
+
+
+#: The line must end in the grasp's own configuration to within this [rad] per joint.
+END_TOL = 1e-6
+
+
+def _other_configuration(q_end: np.ndarray, goal_q: np.ndarray | None) -> str | None:
+    """Why the line does not end in the grasp candidate's configuration ``goal_q (6,)`` [rad], if it
+    does not: an arm with no IK branches follows the nearest root, which may reach the grasp pose
+    on another of its solutions — whose clearance and manipulability the grasp never judged."""
+    if goal_q is None or not np.all(np.isfinite(goal_q)):
+        return None
+    d = np.abs(np.asarray(q_end, float) - np.asarray(goal_q, float))
+    if d.max() <= END_TOL:
+        return None
+    j = int(np.argmax(d))
+    return (f"the line reaches the grasp pose in another configuration than the grasp's (joint {j + 1} ends "
+            f"{math.degrees(d[j]):.4g}° from it): that configuration's clearance and manipulability were not judged")
