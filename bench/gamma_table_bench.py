@@ -65,7 +65,7 @@ def one_joint(arm: Arm, T: np.ndarray, joint: int, axis: str, sample: int) -> di
     per_cell = (time.process_time() - c1) / max(1, len(cells))
     return {"joint": joint, "cells": int(tab.feasible.size), "feasible": float(tab.feasible.mean()), "wall_s": wall,
             "cpu_s": cpu, "cells_per_cpu_s": tab.feasible.size / cpu, "solve_gamma_cell_ms": per_cell * 1e3,
-            "speedup_vs_solve_gamma": per_cell / (cpu / tab.feasible.size), "sample": len(cells), "agree": agree}
+            "speedup_vs_solve_gamma": per_cell / (cpu / tab.feasible.size), "sample": len(cells), "agree": int(agree)}
 
 
 def arm_rows(name: str, arm: Arm, T: np.ndarray, axis: str, joints: range, sample: int) -> list[dict]:
