@@ -97,9 +97,9 @@ def test_an_arm_with_no_closed_form_is_answered_cell_by_cell():
 
 
 def test_a_continuum_is_reported_as_such(arm):
-    """With joint 1 locked and the target turned about the tool x axis through the wrist centre's
-    line... here simply: a target whose turn leaves the locked joint where it is (joint 6 locked and
-    the turn about the tool z axis is joint 6's own turn — every γ works that keeps it reachable)."""
+    """Joint 1 locked and the turn about the tool z axis: the turn is joint 6's own, so joint 1 stays
+    where it is for every γ — at its own angle a continuum (answered as solve_gamma answers it),
+    0.3 rad away no root."""
     q = np.array([10, 50, 40, 20, -60, 30]) * DEG
     T = arm.fk(q)[None]
     tab = arm.gamma_table(T, 1, np.array([q[0], q[0] + 0.3]), axis="z")
@@ -107,7 +107,7 @@ def test_a_continuum_is_reported_as_such(arm):
     assert ref.intervals, "the setup should give a continuum"
     _assert_cell(arm, tab, T, 0, 0)
     _assert_cell(arm, tab, T, 0, 1)
-    assert tab.continuum[0, 0]
+    assert tab.continuum[0, 0] and not tab.feasible[0, 1]
 
 
 def test_the_tie_rule():

@@ -87,19 +87,10 @@ def branch_ends(K, A, axis, j, g, qd, ok, periodic):
             q_in = qd[i, b, j] if inside else qd[k, b, j]
             a, c = min(g_in, ee), max(g_in, ee)
             h_e = wrap_pi(qe[i, b] - q_in)
-            lo[i, b] = min(0.0, h_e, _excursion(K, A, axis, b, j, q_in, a, c, 1.0))
-            hi[i, b] = max(0.0, h_e, _excursion(K, A, axis, b, j, q_in, a, c, -1.0))
+            # the excursion's extremes: the golden-section extrema and the two ends (0 at the node, h_e)
+            lo[i, b] = min(0.0, h_e, extremum(K, A, axis, b, j, q_in, a, c, 1.0)[1])
+            hi[i, b] = max(0.0, h_e, extremum(K, A, axis, b, j, q_in, a, c, -1.0)[1])
     return e, qe, lo, hi
-
-
-@njit
-def _excursion(K, A, axis, b, j, q0, ga, gb, sign):
-    """The least (``sign`` +1) or largest (−1) wrap(q_j − q0) on [ga, gb]: the golden-section
-    extremum (:func:`.gamma_kernels.extremum`, to 1e-13 rad of γ) and the interval's ends."""
-    f0 = wrap_pi(branch_at(K, A, axis, b, ga)[0][j] - q0)
-    f1 = wrap_pi(branch_at(K, A, axis, b, gb)[0][j] - q0)
-    fm = extremum(K, A, axis, b, j, q0, ga, gb, sign)[1]
-    return min(f0, f1, fm) if sign > 0.0 else max(f0, f1, fm)
 
 
 #: A branch's end is searched for a close pair of roots only where q_j comes within this [rad] of θ.
