@@ -33,7 +33,7 @@ from robot.model.family import KIND, PI, TWO_PI, UR
 from robot.model.kinematics import EXACT_TOL
 from robot.model.spatial import AXES, pose_error, rot_axis
 
-from .gamma_kernels import branch_at, branch_end, extremum, refine_root, sweep_kernel, wrap_pi
+from .gamma_kernels import branch_at, branch_end, extremum, joint_at, refine_root, sweep_joint, wrap_pi
 
 if TYPE_CHECKING:
     from robot.model.kinematics import Kinematics
@@ -146,14 +146,15 @@ def solve_gamma(arm: "Kinematics", joint: int, angle: float, T: np.ndarray, axis
     reaches ``T · R_axis(γ)`` exactly; see the module doc."""
     A = np.ascontiguousarray(arm.kernel_base_inv @ T)
     g, periodic = grid_for(gamma_range, grid)
-    qd, ok = sweep_kernel(arm.kernel_constants, A, AXES[axis], g)
-    return roots_on_grid(arm, joint, angle, T, axis, g, qd, ok, periodic, gamma_range, tol)
+    qj, ok = sweep_joint(arm.kernel_constants, A, AXES[axis], g, joint - 1)
+    return roots_on_grid(arm, joint, angle, T, axis, g, qj, ok, periodic, gamma_range, tol)
 
 
-def roots_on_grid(arm: "Kinematics", joint: int, angle: float, T: np.ndarray, axis: str, g: np.ndarray, qd: np.ndarray,
+def roots_on_grid(arm: "Kinematics", joint: int, angle: float, T: np.ndarray, axis: str, g: np.ndarray, qj: np.ndarray,
                   ok: np.ndarray, periodic: bool, gamma_range: tuple[float, float], tol: float = 1e-12) -> GammaRoots:
-    """The roots from an existing grid evaluation (``g (G,)``, ``qd (G, 8, 6)`` DH angles, ``ok (G, 8)``
-    from :func:`sweep_kernel`); ``periodic`` grids cover the full turn without repeating its end.
+    """The roots from an existing grid evaluation (``g (G,)``, the locked joint's DH angles ``qj (G, 8)``
+    and ``ok (G, 8)`` from :func:`sweep_joint`, or a column of :func:`sweep_kernel`'s); ``periodic``
+    grids cover the full turn without repeating its end.
 
     A root is returned only if it is confirmed exact: |q_j(γ) − θ| ≤ 1e3·``tol`` and FK within 1e-9 m
     and rad of T'(γ) (:data:`robot.model.kinematics.EXACT_TOL`).
@@ -168,9 +169,9 @@ def roots_on_grid(arm: "Kinematics", joint: int, angle: float, T: np.ndarray, ax
     found: list[tuple[float, int, bool, float]] = []
     spans: list[tuple[float, float, int]] = []
     for b in branches:
-        runs, flat = _flat_runs(K, A, ax, b, j, th_dh, g, qd[:, b, j], ok[:, b], periodic, tol)
+        runs, flat = _flat_runs(K, A, ax, b, j, th_dh, g, qj[:, b], ok[:, b], periodic, tol)
         spans.extend(runs)
-        found.extend(r for r in _branch_roots(K, A, ax, b, j, th_dh, g, qd[:, b, j], ok[:, b], periodic, tol)
+        found.extend(r for r in _branch_roots(K, A, ax, b, j, th_dh, g, qj[:, b], ok[:, b], periodic, tol)
                      if not flat and not any(lo - 1e-9 <= r[0] + s <= hi + 1e-9 for lo, hi, _ in runs for s in (0.0, TWO_PI)))
     intervals, reps = _interval_roots_of(arm, j, angle, K, A, ax, spans, T, axis, paired)
     roots = list(reps)
@@ -283,7 +284,7 @@ def _branch_roots(K, A, ax, b, j, th_dh, g, qj, ok, periodic, tol):
     change = both & ~fast & ((da == 0.0) | ((da * db < 0.0) & (np.abs(db - da) < PI)))
     out = [_root(K, A, ax, b, j, th_dh, ga[i], gb[i], da[i], db[i], tol) for i in np.flatnonzero(change)]
     for i in np.flatnonzero(fast):  # near a wrist singularity: subdivide until the curve is resolved
-        out.extend(_interval_roots(K, A, ax, b, j, th_dh, ga[i], gb[i], da[i], db[i], tol, 0))
+        out.extend(_interval_roots(K, A, ax, b, j, th_dh, ga[i], gb[i], qj[idx[i]], qj[nxt[i]], da[i], db[i], tol, 0))
     for i in np.flatnonzero(ok[idx] ^ ok[nxt]):  # the branch ends inside: bisect for the end
         inside = bool(ok[idx[i]])
         g_in, d_in = (ga[i], da[i]) if inside else (gb[i], db[i])
@@ -296,7 +297,8 @@ def _branch_roots(K, A, ax, b, j, th_dh, g, qj, ok, periodic, tol):
             out.append(_root(K, A, ax, b, j, th_dh, lo[0], hi[0], lo[1], hi[1], tol))
         elif abs(d_e - d_in) < PI:  # no sign change, but a close pair may dip through zero by the end
             sgn = 1.0 if d_in > 0.0 else -1.0
-            gm, fm = extremum(K, A, ax, b, j, th_dh, lo[0], hi[0], sgn)
+            gm, qm = extremum(K, A, ax, b, j, qj[idx[i]] if inside else qj[nxt[i]], lo[0], hi[0], sgn)
+            fm = float(wrap_pi(qm - th_dh))
             if sgn * fm < 0.0:
                 out.append(_root(K, A, ax, b, j, th_dh, lo[0], gm, lo[1], fm, tol))
                 out.append(_root(K, A, ax, b, j, th_dh, gm, hi[0], fm, hi[1], tol))
@@ -319,7 +321,8 @@ def _branch_roots(K, A, ax, b, j, th_dh, g, qj, ok, periodic, tol):
         lo = g0 - (g0 - g[km[c]]) % TWO_PI
         hi = g0 + (g[kp[c]] - g0) % TWO_PI
         sgn = float(np.sign(d0[c]))
-        gm, fm = extremum(K, A, ax, b, j, th_dh, lo, hi, sgn)
+        gm, qm = extremum(K, A, ax, b, j, qj[k[c]], lo, hi, sgn)
+        fm = float(wrap_pi(qm - th_dh))
         if abs(fm) <= tol:
             out.append((gm, b, True, abs(fm)))
         elif np.sign(fm) != sgn:  # it dips through zero: two roots either side of the extremum
@@ -328,20 +331,23 @@ def _branch_roots(K, A, ax, b, j, th_dh, g, qj, ok, periodic, tol):
     return out
 
 
-def _interval_roots(K, A, ax, b, j, th_dh, ga, gb, da, db, tol, depth):
-    """Roots on [ga, gb] where the branch exists at both ends; subdivides fast-moving intervals."""
-    if abs(wrap_pi(db - da)) > MAX_STEP and depth < 24:
+def _interval_roots(K, A, ax, b, j, th_dh, ga, gb, qa, qb, da, db, tol, depth):
+    """Roots on [ga, gb] where the branch exists at both ends (q_j there ``qa``, ``qb``; wrap(q_j − θ)
+    ``da``, ``db``): halves it while q_j moves more than :data:`MAX_STEP` across it — a test on the
+    curve alone, so every θ sees the same pieces — then brackets each piece."""
+    if abs(wrap_pi(qb - qa)) > MAX_STEP and depth < 24:
         m = 0.5 * (ga + gb)
-        qm, okm = branch_at(K, A, ax, b, m)
+        qm, okm = joint_at(K, A, ax, b, j, m)
         if okm:
-            dm = float(wrap_pi(qm[j] - th_dh))
-            return (_interval_roots(K, A, ax, b, j, th_dh, ga, m, da, dm, tol, depth + 1)
-                    + _interval_roots(K, A, ax, b, j, th_dh, m, gb, dm, db, tol, depth + 1))
+            dm = float(wrap_pi(qm - th_dh))
+            return (_interval_roots(K, A, ax, b, j, th_dh, ga, m, qa, qm, da, dm, tol, depth + 1)
+                    + _interval_roots(K, A, ax, b, j, th_dh, m, gb, qm, qb, dm, db, tol, depth + 1))
     if da == 0.0 or (da * db < 0.0 and abs(db - da) < PI):
         return [_root(K, A, ax, b, j, th_dh, ga, gb, da, db, tol)]
     if da * db > 0.0 and min(abs(da), abs(db)) <= MAX_STEP:  # a close pair may dip through zero inside
         sgn = 1.0 if da > 0.0 else -1.0
-        gm, fm = extremum(K, A, ax, b, j, th_dh, ga, gb, sgn)
+        gm, qm = extremum(K, A, ax, b, j, qa, ga, gb, sgn)
+        fm = float(wrap_pi(qm - th_dh))
         if sgn * fm < 0.0:
             return [_root(K, A, ax, b, j, th_dh, ga, gm, da, fm, tol), _root(K, A, ax, b, j, th_dh, gm, gb, fm, db, tol)]
     return []

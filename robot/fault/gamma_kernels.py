@@ -15,27 +15,39 @@ import math
 import numpy as np
 
 from robot.core.jit import njit, prange
-from robot.ik.closed import UR_ROW, elbow, ik6_any, r36, shoulder, wrist
+from robot.ik.closed import UR_ROW, elbow, elbow_c2s2, elbow_reach, ik6_any, r36, shoulder, shoulder_cs, theta3_cs, wrist, wrist_one
 from robot.ik.kernels import INV_TWO_PI, PARALLEL_MIN, unpack
 from robot.ik.ur import ur_flange
 from robot.model.family import A1, D1, D6, KIND, PI, TWO_PI, UR
 
-__all__ = ["sweep_kernel", "unwrap_branches", "branch_at", "continue_gamma", "wrap_pi", "branch_end", "refine_root",
-           "extremum"]
+__all__ = ["sweep_kernel", "sweep_joint", "unwrap_branches", "branch_at", "continue_gamma", "wrap_pi", "branch_end", "refine_root",
+           "extremum", "joint_at"]
 
 @njit
 def _pose_at(A, Tinv, axis, g, Tk):
-    """Tk = A · R_axis(g) · Tinv (A = base⁻¹·T, Tinv = tool⁻¹ of the kernel frame)."""
+    """Tk = A · R_axis(g) · Tinv (A = base⁻¹·T, Tinv = tool⁻¹ of the kernel frame); rows 0–2 are
+    computed (the IK reads no more), row 3 is (0, 0, 0, 1)."""
     c, s = math.cos(g), math.sin(g)
     i, j = (axis + 1) % 3, (axis + 2) % 3
-    # A·R_axis(g): columns i and j of A rotate, the rest stay; then ·Tinv
-    AR = A.copy()
-    for r in range(4):
-        AR[r, i] = A[r, i] * c + A[r, j] * s
-        AR[r, j] = -A[r, i] * s + A[r, j] * c
-    for r in range(4):
+    for r in range(3):
+        # row r of A·R_axis(g): columns i and j of A rotate, the rest stay; then ·Tinv
+        x0, x1, x2, x3 = A[r, 0], A[r, 1], A[r, 2], A[r, 3]
+        ri, rj = A[r, i] * c + A[r, j] * s, -A[r, i] * s + A[r, j] * c
+        if i == 0:
+            x0 = ri
+        elif i == 1:
+            x1 = ri
+        else:
+            x2 = ri
+        if j == 0:
+            x0 = rj
+        elif j == 1:
+            x1 = rj
+        else:
+            x2 = rj
         for k in range(4):
-            Tk[r, k] = AR[r, 0] * Tinv[0, k] + AR[r, 1] * Tinv[1, k] + AR[r, 2] * Tinv[2, k] + AR[r, 3] * Tinv[3, k]
+            Tk[r, k] = x0 * Tinv[0, k] + x1 * Tinv[1, k] + x2 * Tinv[2, k] + x3 * Tinv[3, k]
+    Tk[3, 0], Tk[3, 1], Tk[3, 2], Tk[3, 3] = 0.0, 0.0, 0.0, 1.0
 
 
 @njit
@@ -70,11 +82,91 @@ def wrap_pi(x):
 
 
 @njit
+def _qj(P, A, Tinv, axis, g, b, j, Tk, R, q):
+    """q_j (DH angle) of branch b at γ and whether the branch exists: the arithmetic of
+    :func:`_branch_q`'s ``q[j]`` (bit for bit), computing only what joint j needs (``Tk``, ``R``,
+    ``q`` scratch)."""
+    _pose_at(A, Tinv, axis, g, Tk)
+    if P[KIND] == UR:
+        ok = _branch_q(P, Tk, b, R, q)
+        return q[j], ok
+    wx, wy, wz = Tk[0, 3] - P[D6] * Tk[0, 2], Tk[1, 3] - P[D6] * Tk[1, 2], Tk[2, 3] - P[D6] * Tk[2, 2]
+    v, ok = _qj_flange(P, Tk, wx, wy, wz, 1.0 - 2.0 * (b // 4), 1.0 - 2.0 * ((b // 2) % 2), j, R)
+    return _flipped(v, j) if b % 2 == 1 else v, ok
+
+
+@njit(inline="always")
+def _flipped(v, j):
+    """Joint j (0-based) on the wrist-flipped branch from its value on the unflipped one."""
+    if j == 4:
+        return -v
+    return v + PI if j >= 3 else v
+
+
+@njit(inline="always")
+def _qj_flange(P, Tk, wx, wy, wz, s, e, j, R):
+    """Joint j of the wrist-unflipped branch (shoulder s, elbow e) of flange pose Tk (wrist centre
+    w), and whether it exists; for joints 4–6 a flipped branch's is θ4 + π, −θ5, θ6 + π."""
+    c1, s1, r, ok1, sg1 = shoulder_cs(P, wx, wy, s)
+    X, Y = r - P[A1], P[D1] - wz
+    if j == 0:
+        return math.atan2(s1, c1), ok1 and elbow_reach(P, X, Y)[3]
+    c2, s2, ok2, sg2 = elbow_c2s2(P, X, Y, e)
+    if j == 1:
+        return math.atan2(s2, c2), ok1 and ok2
+    sn, cn, c3, s3 = theta3_cs(P, X, Y, c2, s2)
+    if j == 2:
+        return math.atan2(sn, cn), ok1 and ok2
+    r36(c1, s1, c2 * c3 - s2 * s3, s2 * c3 + c2 * s3, Tk, R)
+    return wrist_one(R, j - 3), ok1 and ok2
+
+
+@njit
+def _exists(P, A, Tinv, axis, g, b, Tk, R, q):
+    """Whether branch b exists at γ (:func:`_branch_q`'s answer; the reach tests alone where they decide it)."""
+    _pose_at(A, Tinv, axis, g, Tk)
+    if P[KIND] == UR:
+        return _branch_q(P, Tk, b, R, q)
+    s = 1.0 - 2.0 * (b // 4)
+    wx, wy, wz = Tk[0, 3] - P[D6] * Tk[0, 2], Tk[1, 3] - P[D6] * Tk[1, 2], Tk[2, 3] - P[D6] * Tk[2, 2]
+    q1, c1, s1, r, ok1, sg1 = shoulder(P, wx, wy, s)
+    return ok1 and elbow_reach(P, r - P[A1], P[D1] - wz)[3]
+
+
+@njit
 def _resid(P, A, Tinv, axis, g, b, j, th_dh, Tk, R, q):
     """wrap(q_j(g) − θ) on branch b, and whether the branch exists at g."""
-    _pose_at(A, Tinv, axis, g, Tk)
-    ok = _branch_q(P, Tk, b, R, q)
-    return wrap_pi(q[j] - th_dh), ok
+    v, ok = _qj(P, A, Tinv, axis, g, b, j, Tk, R, q)
+    return wrap_pi(v - th_dh), ok
+
+
+@njit
+def sweep_joint(K, A, axis, gammas, j):
+    """Joint j's DH angle on every branch at every γ, ``(G, 8)``, and existence ``(G, 8)``: the
+    values :func:`sweep_kernel` gives for that joint (bit for bit), solving only what joint j needs,
+    once per wrist-flip pair (which shares the shoulder and elbow)."""
+    P = unpack(K)[0]
+    Tinv = unpack(K)[2]
+    G = gammas.shape[0]
+    qj = np.empty((G, 8))
+    ok = np.empty((G, 8), np.bool_)
+    if P[KIND] == UR:
+        qf = np.empty((G, 8, 6))
+        _sweep_block(K, A, axis, gammas, qf, ok, 0, G)
+        qj[:, :] = qf[:, :, j]
+        return qj, ok
+    Tk = np.empty((4, 4))
+    R = np.empty((3, 3))
+    for i in range(G):
+        _pose_at(A, Tinv, axis, gammas[i], Tk)
+        wx, wy, wz = Tk[0, 3] - P[D6] * Tk[0, 2], Tk[1, 3] - P[D6] * Tk[1, 2], Tk[2, 3] - P[D6] * Tk[2, 2]
+        for i_s in range(2):
+            for i_e in range(2):
+                v, okb = _qj_flange(P, Tk, wx, wy, wz, 1.0 - 2.0 * i_s, 1.0 - 2.0 * i_e, j, R)
+                b = 4 * i_s + 2 * i_e
+                qj[i, b], qj[i, b + 1] = v, _flipped(v, j)
+                ok[i, b], ok[i, b + 1] = okb, okb
+    return qj, ok
 
 
 @njit
@@ -144,8 +236,7 @@ def branch_end(K, A, axis, b, g_in, g_out, iters):
     q = np.empty(6)
     for _ in range(iters):
         m = 0.5 * (g_in + g_out)
-        _pose_at(A, Tinv, axis, m, Tk)
-        if _branch_q(P, Tk, b, R, q):
+        if _exists(P, A, Tinv, axis, m, b, Tk, R, q):
             g_in = m
         else:
             g_out = m
@@ -187,9 +278,11 @@ def refine_root(K, A, axis, b, j, th_dh, ga, gb, fa, fb, tol):
 
 
 @njit
-def extremum(K, A, axis, b, j, th_dh, ga, gb, sign):
-    """Golden-section search for the extremum of sign·wrap(q_j − θ) on [ga, gb] (minimizes it).
-    Returns (γ, residual at γ)."""
+def extremum(K, A, axis, b, j, ref, ga, gb, sign):
+    """Golden-section search on [ga, gb] for the extremum of q_j on branch b: the minimum of
+    sign·wrap(q_j − ref), ``ref`` [rad, DH] a value of q_j near the interval (a node's, so the wrap
+    stays clear of it). It does not depend on any lock angle: one search serves every θ.
+    Returns (γ, q_j(γ) [rad, DH])."""
     P = unpack(K)[0]
     Tinv = unpack(K)[2]
     Tk = np.empty((4, 4))
@@ -198,21 +291,29 @@ def extremum(K, A, axis, b, j, th_dh, ga, gb, sign):
     invphi = (math.sqrt(5.0) - 1.0) / 2.0
     c = gb - invphi * (gb - ga)
     d = ga + invphi * (gb - ga)
-    fc = sign * _resid(P, A, Tinv, axis, c, b, j, th_dh, Tk, R, q)[0]
-    fd = sign * _resid(P, A, Tinv, axis, d, b, j, th_dh, Tk, R, q)[0]
+    fc = sign * _resid(P, A, Tinv, axis, c, b, j, ref, Tk, R, q)[0]
+    fd = sign * _resid(P, A, Tinv, axis, d, b, j, ref, Tk, R, q)[0]
     for _ in range(80):
         if abs(gb - ga) <= 1e-13:
             break
         if fc < fd:
             gb, d, fd = d, c, fc
             c = gb - invphi * (gb - ga)
-            fc = sign * _resid(P, A, Tinv, axis, c, b, j, th_dh, Tk, R, q)[0]
+            fc = sign * _resid(P, A, Tinv, axis, c, b, j, ref, Tk, R, q)[0]
         else:
             ga, c, fc = c, d, fd
             d = ga + invphi * (gb - ga)
-            fd = sign * _resid(P, A, Tinv, axis, d, b, j, th_dh, Tk, R, q)[0]
+            fd = sign * _resid(P, A, Tinv, axis, d, b, j, ref, Tk, R, q)[0]
     g = 0.5 * (ga + gb)
-    return g, _resid(P, A, Tinv, axis, g, b, j, th_dh, Tk, R, q)[0]
+    return g, _qj(P, A, Tinv, axis, g, b, j, Tk, R, q)[0]
+
+
+@njit
+def joint_at(K, A, axis, b, j, g):
+    """Joint j's DH angle on branch b at γ and whether the branch exists (:func:`branch_at`'s ``[j]``)."""
+    P = unpack(K)[0]
+    Tinv = unpack(K)[2]
+    return _qj(P, A, Tinv, axis, g, b, j, np.empty((4, 4)), np.empty((3, 3)), np.empty(6))
 
 
 @njit
@@ -273,7 +374,8 @@ def continue_gamma(K, A, axis, b, j, th_dh, g0, step, max_step, tol):
                 elif okb and abs(fb - f0) < PI:  # no sign change: a close pair may dip through θ in between
                     s0 = 1.0 if f0 > 0.0 else -1.0
                     lo, hi, flo, fhi = (g, gb, f0, fb) if sgn > 0 else (gb, g, fb, f0)
-                    gm, fm = extremum(K, A[i], axis, b, j, th_dh, lo, hi, s0)
+                    gm, qm = extremum(K, A[i], axis, b, j, th_dh, lo, hi, s0)
+                    fm = wrap_pi(qm - th_dh)
                     if s0 * fm < 0.0:  # both roots of the pair
                         for a, c, fa, fc in ((lo, gm, flo, fm), (gm, hi, fm, fhi)):
                             gr = refine_root(K, A[i], axis, b, j, th_dh, a, c, fa, fc, tol)[0]

@@ -2,7 +2,7 @@
 together — feasible within a γ range, the smallest-|γ| exact root (ties: :func:`.gamma.pick_smallest`),
 its branch, its joints, the locked arm's manipulability.
 
-Per target, one sweep of every branch against γ (:func:`.gamma_kernels.sweep_kernel`) and one
+Per target, one sweep of the locked joint on every branch against γ (:func:`.gamma_kernels.sweep_joint`) and one
 bisection of every branch's ends serve all θ; each θ is then answered by
 :func:`.gamma_table_kernels.table_cells`, which repeats :func:`.gamma.roots_on_grid`'s steps on the
 shared sweep, so a cell agrees with ``arm.lock(joint, θ).solve_gamma(T, gamma_range=…).smallest()``.
@@ -25,8 +25,8 @@ from robot.model.kinematics import EXACT_TOL
 from robot.model.spatial import AXES
 
 from .gamma import GRID, GammaRoots, grid_for, pick_smallest_rows, roots_on_grid
-from .gamma_kernels import sweep_kernel
-from .gamma_table_kernels import branch_ends, table_cells
+from .gamma_kernels import sweep_joint
+from .gamma_table_kernels import table_cells
 
 if TYPE_CHECKING:
     from robot.arm import Arm
@@ -102,12 +102,11 @@ def _closed_form_target(arm: "Arm", T: np.ndarray, joint: int, ths: np.ndarray, 
     Kc, ax, j = arm.kernel_constants, AXES[axis], joint - 1
     A = np.ascontiguousarray(arm.kernel_base_inv @ T)
     g, periodic = grid_for(gamma_range, grid)
-    qd, ok = sweep_kernel(Kc, A, ax, g)
-    e, qe, elo, ehi = branch_ends(Kc, A, ax, j, g, qd, ok, periodic)
+    qj, ok = sweep_joint(Kc, A, ax, g, j)
     m = arm.model.dh
     th_dh = m.direction[j] * ths + m.offset[j]
     paired = arm.family is not None and arm.family[KIND] != UR and j <= 2
-    nt, _, flat, tq, tb, tg = table_cells(Kc, A, np.ascontiguousarray(T), ax, j, th_dh, ths, g, qd, ok, e, qe, elo, ehi, periodic,
+    nt, _, flat, tq, tb, tg = table_cells(Kc, A, np.ascontiguousarray(T), ax, j, th_dh, ths, g, qj, ok, periodic,
                                           paired, tol, EXACT_TOL, m.offset, m.direction, arm.q_min, arm.q_max)
     manip = np.full(tb.shape, np.nan)
     tied = tb >= 0  # the first nt[k] entries of each cell
@@ -119,7 +118,7 @@ def _closed_form_target(arm: "Arm", T: np.ndarray, joint: int, ths: np.ndarray, 
     out["gamma"][n, has], out["branch"][n, has] = tg[has, c], tb[has, c]
     out["manipulability"][n, has], out["q"][n, has] = manip[has, c], tq[has, c]
     for k in np.flatnonzero(flat):  # a continuum (or too many brackets): as solve_gamma answers it
-        _put(out, n, int(k), roots_on_grid(arm, joint, float(ths[k]), T, axis, g, qd, ok, periodic, gamma_range, tol))
+        _put(out, n, int(k), roots_on_grid(arm, joint, float(ths[k]), T, axis, g, qj, ok, periodic, gamma_range, tol))
 
 
 def _put(out: dict[str, np.ndarray], n: int, k: int, roots: GammaRoots) -> None:

@@ -6,6 +6,8 @@ sweep, in time linear in the grid."""
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from robot.core.jit import njit
@@ -21,28 +23,20 @@ SPAN_EPS = 1e-9
 
 
 @njit
-def _clusters(qd, ok, j):
-    """``(G, 8)``: the nodes whose q_j lies within 4·SPAN_EPS (mod 2π) of two other nodes' of the same
-    branch — the only ones at which a θ can find the 3 flat nodes of a continuum."""
-    n = qd.shape[0]
+def _clusters(qj, ok, periodic):
+    """``(G, 8)``: the nodes of three in a row (along γ, around the turn on a periodic grid) where
+    the branch exists and q_j stays within 4·SPAN_EPS (mod 2π) — the only nodes at which a θ can
+    find a continuum (robot.fault.gamma._flat_runs: three nodes in a row within FLAT_TOL of θ)."""
+    n = qj.shape[0]
     out = np.zeros((n, 8), np.bool_)
-    v = np.empty(n)
-    idx = np.empty(n, np.int64)
     for b in range(8):
-        m = 0
-        for i in range(n):
-            if ok[i, b]:
-                v[m], idx[m] = wrap_pi(qd[i, b, j]), i
-                m += 1
-        if m < 3:
-            continue
-        o = np.argsort(v[:m])
-        for p in range(m):  # three in a row of the sorted circle
-            a, z = v[o[p]], v[o[(p + 2) % m]]
-            gap = z - a if p + 2 < m else z + TWO_PI - a
-            if gap <= 4.0 * SPAN_EPS:
-                for t in range(3):
-                    out[idx[o[(p + t) % m]], b] = True
+        for i in range(n if periodic else n - 2):
+            i1, i2 = (i + 1) % n, (i + 2) % n
+            if not (ok[i, b] and ok[i1, b] and ok[i2, b]):
+                continue
+            d1, d2 = wrap_pi(qj[i1, b] - qj[i, b]), wrap_pi(qj[i2, b] - qj[i, b])
+            if max(0.0, d1, d2) - min(0.0, d1, d2) <= 4.0 * SPAN_EPS:
+                out[i, b] = out[i1, b] = out[i2, b] = True
     return out
 
 
@@ -53,7 +47,7 @@ def _row(rows, nr, kind, b, i, lo, hi):
 
 
 @njit
-def _spans(g, qd, ok, j, periodic):
+def _spans(g, qj, ok, periodic):
     """Every place a θ may need looking at, with the θ it may matter for: ``(kind, b, i, lo, hi)``
     rows (kind 0: interval i may change sign; 1: node i may sit on θ; 2: node i may be an extremum
     of |q_j − θ| touching θ) in (kind, branch, index) order, and the θ-independent lists per branch
@@ -62,7 +56,13 @@ def _spans(g, qd, ok, j, periodic):
     branches are scanned in full for every θ)."""
     n = g.shape[0]
     m = n if periodic else n - 1
-    clustered = _clusters(qd, ok, j)
+    clustered = _clusters(qj, ok, periodic)
+    step = np.zeros((n, 8))  # wrap(q_j(next node) − q_j(node)) where both exist
+    for i in range(m):
+        k = i + 1 if i + 1 < n else 0
+        for b in range(8):
+            if ok[i, b] and ok[k, b]:
+                step[i, b] = wrap_pi(qj[k, b] - qj[i, b])
     rows = np.empty((3 * 8 * n + 8, 5))
     irregular = np.zeros(8, np.bool_)
     nr = 0
@@ -70,7 +70,7 @@ def _spans(g, qd, ok, j, periodic):
         for b in range(8):
             for i in range(n):
                 k = i + 1 if i + 1 < n else 0
-                qa = qd[i, b, j]
+                qa = qj[i, b]
                 if kind == 1:
                     if ok[i, b] and clustered[i, b]:
                         nr = _row(rows, nr, 1.0, b, i, qa - SPAN_EPS, qa + SPAN_EPS)
@@ -79,12 +79,12 @@ def _spans(g, qd, ok, j, periodic):
                     if i >= m:
                         continue
                     both = ok[i, b] and ok[k, b]
-                    step = wrap_pi(qd[k, b, j] - qa)
-                    if both and abs(abs(step) - MAX_STEP) <= SPAN_EPS:
+                    st = step[i, b]
+                    if kind == 0 and both and abs(abs(st) - MAX_STEP) <= SPAN_EPS:
                         irregular[b] = True
-                    fast = both and abs(step) > MAX_STEP
+                    fast = both and abs(st) > MAX_STEP
                     if kind == 0 and both and not fast:
-                        nr = _row(rows, nr, 0.0, b, i, qa + min(0.0, step) - SPAN_EPS, qa + max(0.0, step) + SPAN_EPS)
+                        nr = _row(rows, nr, 0.0, b, i, qa + min(0.0, st) - SPAN_EPS, qa + max(0.0, st) + SPAN_EPS)
                     elif (kind == 3 and fast) or (kind == 4 and ok[i, b] != ok[k, b]):
                         nr = _row(rows, nr, float(kind), b, i, 0.0, 0.0)
                     continue
@@ -92,7 +92,7 @@ def _spans(g, qd, ok, j, periodic):
                     km = i - 1 if i >= 1 else n - 1
                     if not (ok[km, b] and ok[i, b] and ok[k, b]):
                         continue
-                    dm, dp = wrap_pi(qd[km, b, j] - qa), wrap_pi(qd[k, b, j] - qa)
+                    dm, dp = -step[km, b], step[i, b]  # to the neighbours (within rounding: the tests have slack)
                     beside_fast = abs(dm) > MAX_STEP - SPAN_EPS or abs(dp) > MAX_STEP - SPAN_EPS
                     if kind == 5 and beside_fast:
                         nr = _row(rows, nr, 5.0, b, i, 0.0, 0.0)
@@ -102,16 +102,45 @@ def _spans(g, qd, ok, j, periodic):
     return rows[:nr], irregular
 
 
+#: Buckets over [−π, π) of the sorted lock angles, so that a span finds its first θ in O(1).
+NBUCKET = 512
+
+
 @njit
-def table_index(g, qd, ok, j, periodic, thw):
+def _buckets(ts):
+    """``(NBUCKET + 1,)``: the first index of sorted ``ts`` at or after each bucket's start."""
+    out = np.empty(NBUCKET + 1, np.int64)
+    s = 0
+    for t in range(NBUCKET + 1):
+        x = -PI + t * (TWO_PI / NBUCKET)
+        while s < ts.shape[0] and ts[s] < x:
+            s += 1
+        out[t] = s
+    return out
+
+
+@njit(inline="always")
+def _first(ts, bucket, x, after):
+    """``np.searchsorted(ts, x, side="right" if after else "left")`` from the buckets."""
+    t = int(math.floor((x + PI) * (NBUCKET / TWO_PI))) - 1  # one bucket early: rounding of the start
+    s = bucket[min(max(t, 0), NBUCKET)]
+    K = ts.shape[0]
+    while s < K and (ts[s] <= x if after else ts[s] < x):
+        s += 1
+    return s
+
+
+@njit
+def table_index(g, qj, ok, periodic, thw):
     """The index of one (target, joint) for lock angles whose DH angles wrapped to [−π, π) are
     ``thw (K,)``: per θ, the rows of :func:`_spans` of kinds 0–2 whose span holds it (mod 2π), as
     ``ptr (3, K + 1)`` and ``hits (3, H, 2)`` (branch, index) in (branch, index) order; the
     θ-independent lists as ``bptr (3, 9)`` and ``bidx (3, M)`` (kinds 3–5, by branch); ``irregular``."""
-    rows, irregular = _spans(g, qd, ok, j, periodic)
+    rows, irregular = _spans(g, qj, ok, periodic)
     K = thw.shape[0]
     order = np.argsort(thw)
     ts = thw[order]
+    bucket = _buckets(ts)
     count = np.zeros((3, K), np.int64)
     for p in range(2):  # count, then fill
         if p == 1:
@@ -130,8 +159,8 @@ def table_index(g, qd, ok, j, periodic, thw):
             for off in (0.0, -TWO_PI):
                 if off != 0.0 and hi <= PI:
                     break
-                a = np.searchsorted(ts, lo + off, side="left")
-                z = np.searchsorted(ts, hi + off, side="right")
+                a = _first(ts, bucket, lo + off, False)
+                z = _first(ts, bucket, hi + off, True)
                 for s in range(a, z):
                     c = order[s]
                     if p == 0:

@@ -1,16 +1,16 @@
 """The compiled kernels (numba) of the γ table: many lock angles θ of one target answered from one
-sweep of the target's branches against γ.
+sweep of the locked joint on the target's branches against γ.
 
 :func:`table_cells` does, for every cell (θ), the steps of :func:`robot.fault.gamma.roots_on_grid`
 on the shared sweep, in the same order and with the same arithmetic — brackets of wrap(q_j − θ)
-on the grid, fast intervals subdivided, a branch's ends (their bisection depends on the target
-alone and is done once: :func:`branch_ends`), extrema that may touch θ, each bracket refined by
-the same regula falsi, every root FK-checked and placed inside the limits — so a cell's roots are
-the roots ``solve_gamma`` returns for that θ. Each θ visits only the intervals and nodes where the
-index (:mod:`.gamma_table_index`) says a test can pass, and the search for a close pair of roots
-by a branch's end runs only where q_j's excursion there comes within :data:`END_MARGIN` of θ
-(``solve_gamma`` always runs it; elsewhere it finds no root). A cell where a branch stays at θ over
-three grid nodes (a continuum) is handed back (``flat``) for the Python path to answer.
+on the grid, fast intervals in pieces, a branch's ends, extrema that may touch θ, each bracket
+refined by the same regula falsi, every root FK-checked and placed inside the limits — so a cell's
+roots are the roots ``solve_gamma`` returns for that θ. What depends on the target alone (the
+branch ends, the pieces of fast intervals, the extrema of q_j: :mod:`.gamma_table_pieces`) is
+worked out once for all θ; each θ visits only the intervals and nodes where the index
+(:mod:`.gamma_table_index`) says a test can pass. A cell where a branch stays at θ over three grid
+nodes (a continuum), or with more brackets or pieces than kept, is handed back (``flat``) for the
+Python path to answer.
 
 Per cell it returns the smallest-|γ| roots inside the limits that tie (|γ| within
 :data:`TIE_GAMMA`), sorted by branch index, for the caller's tie rule (the larger locked-arm
@@ -19,6 +19,8 @@ manipulability, then the branch order).
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from robot.core.jit import njit
@@ -26,10 +28,11 @@ from robot.ik.kernels import LIMIT_TOL, confirm, fit_limits
 from robot.model.family import PI, TWO_PI
 
 from .gamma import FLAT_TOL, MAX_STEP, TIE_GAMMA
-from .gamma_kernels import branch_at, branch_end, extremum, refine_root, wrap_pi
+from .gamma_kernels import branch_at, refine_root, wrap_pi
 from .gamma_table_index import table_index
+from .gamma_table_pieces import LEAF_CAP, branch_ends, extremum_of_leaf, extremum_of_node, fast_leaves, leaves_of, new_pieces
 
-__all__ = ["branch_ends", "table_cells", "MAX_TIES"]
+__all__ = ["table_cells", "MAX_TIES"]
 
 #: At most this many tied roots are handed back per cell (8 branches).
 MAX_TIES = 8
@@ -61,60 +64,27 @@ def _mod2pi(a):
 
 
 @njit
-def branch_ends(K, A, axis, j, g, qd, ok, periodic):
-    """Where each branch stops existing inside a grid interval, for every interval ``i`` (node i to
-    the next) whose two nodes disagree on existence (NaN elsewhere), each ``(I, 8)``: the bisected
-    end γ ``e``, q_j there ``qe`` (DH angle) and the least and largest excursion of q_j from its
-    value at the existing node over the interval to the end (``lo``, ``hi`` [rad]: golden-section
-    extrema and the two ends). All depend on the target only, not on θ."""
-    n = g.shape[0]
-    m = n if periodic else n - 1
-    e = np.full((m, 8), np.nan)
-    qe = np.full((m, 8), np.nan)
-    lo = np.full((m, 8), np.nan)
-    hi = np.full((m, 8), np.nan)
-    for b in range(8):
-        for i in range(m):
-            k = (i + 1) % n
-            if ok[i, b] == ok[k, b]:
-                continue
-            ga, gb = g[i], (g[k] if k > i else g[k] + TWO_PI)
-            inside = ok[i, b]
-            g_in = ga if inside else gb
-            ee = branch_end(K, A, axis, b, g_in, gb if inside else ga, 60)
-            e[i, b] = ee
-            qe[i, b] = branch_at(K, A, axis, b, ee)[0][j]
-            q_in = qd[i, b, j] if inside else qd[k, b, j]
-            a, c = min(g_in, ee), max(g_in, ee)
-            h_e = wrap_pi(qe[i, b] - q_in)
-            # the excursion's extremes: the golden-section extrema and the two ends (0 at the node, h_e)
-            lo[i, b] = min(0.0, h_e, extremum(K, A, axis, b, j, q_in, a, c, 1.0)[1])
-            hi[i, b] = max(0.0, h_e, extremum(K, A, axis, b, j, q_in, a, c, -1.0)[1])
-    return e, qe, lo, hi
-
-
-#: A branch's end is searched for a close pair of roots only where q_j comes within this [rad] of θ.
-END_MARGIN = 1e-6
-
-
-@njit
 def _push(fg, fb, fd, fr, nf, gam, b, double, res):
+    """A root found without refining (a tangency at an extremum): γ, its branch, residual."""
     if nf < fg.shape[0]:
-        fg[nf], fb[nf], fd[nf], fr[nf] = gam, b, double, res
+        fg[nf, 0], fg[nf, 1], fb[nf], fd[nf], fr[nf] = gam, gam, b, double, res
     return nf + 1
 
 
 @njit
 def _root(K, A, axis, b, j, th, ga, gb, fa, fb_, tol, fg, fb, fd, fr, nf):
-    gam, res = refine_root(K, A, axis, b, j, th, ga, gb, fa, fb_, tol)
-    return _push(fg, fb, fd, fr, nf, gam, b, False, abs(res))
+    """A bracket [ga, gb] of a root on branch b (wrap(q_j − θ) ``fa``, ``fb_`` at its ends), kept to
+    be refined by :func:`.gamma_kernels.refine_root` if its γ can matter (:func:`_cell`)."""
+    if nf < fg.shape[0]:
+        fg[nf, 0], fg[nf, 1], fg[nf, 2], fg[nf, 3], fb[nf], fd[nf], fr[nf] = ga, gb, fa, fb_, b, False, np.nan
+    return nf + 1
 
 
 @njit
-def _pair(K, A, axis, b, j, th, a, c, fa, fc, sgn, tol, fg, fb, fd, fr, nf):
+def _pair_from(K, A, axis, b, j, th, a, c, fa, fc, sgn, gm, qm, tol, fg, fb, fd, fr, nf):
     """A close pair of roots in [a, c] (no sign change at its ends): both, either side of the
-    extremum, if the extremum of sgn·(q_j − θ) dips through zero."""
-    gm, fm = extremum(K, A, axis, b, j, th, a, c, sgn)
+    extremum (``gm``, q_j there ``qm``), if sgn·(q_j − θ) dips through zero there."""
+    fm = wrap_pi(qm - th)
     if sgn * fm < 0.0:
         nf = _root(K, A, axis, b, j, th, a, gm, fa, fm, tol, fg, fb, fd, fr, nf)
         nf = _root(K, A, axis, b, j, th, gm, c, fm, fc, tol, fg, fb, fd, fr, nf)
@@ -122,36 +92,38 @@ def _pair(K, A, axis, b, j, th, a, c, fa, fc, sgn, tol, fg, fb, fd, fr, nf):
 
 
 @njit
-def _fast(K, A, axis, b, j, th, ga, gb, da, db, tol, fg, fb, fd, fr, nf):
-    """robot.fault.gamma._interval_roots, depth first and left first with a stack (same order)."""
-    st = np.empty((64, 5))
-    st[0, 0], st[0, 1], st[0, 2], st[0, 3], st[0, 4] = ga, gb, da, db, 0.0
-    top = 1
-    while top > 0:
-        top -= 1
-        a, c, fa, fc, depth = st[top, 0], st[top, 1], st[top, 2], st[top, 3], st[top, 4]
-        if abs(wrap_pi(fc - fa)) > MAX_STEP and depth < 24:
-            mid = 0.5 * (a + c)
-            qm, okm = branch_at(K, A, axis, b, mid)
-            if okm:
-                fm = wrap_pi(qm[j] - th)
-                st[top, 0], st[top, 1], st[top, 2], st[top, 3], st[top, 4] = mid, c, fm, fc, depth + 1
-                st[top + 1, 0], st[top + 1, 1], st[top + 1, 2], st[top + 1, 3], st[top + 1, 4] = a, mid, fa, fm, depth + 1
-                top += 2
-                continue
+def _leaves_roots(K, A, axis, b, j, th, da, db, leaf, lx, r0, r1, tol, fg, fb, fd, fr, nf):
+    """robot.fault.gamma._interval_roots's brackets on the pieces ``leaf[r0:r1]`` of one fast
+    interval (:func:`.gamma_table_pieces.leaves_of`; wrap(q_j − θ) is ``da``, ``db`` at its ends)."""
+    for r in range(r0, r1):
+        a, c = leaf[r, 0], leaf[r, 1]
+        fa = da if r == r0 else wrap_pi(leaf[r, 2] - th)
+        fc = db if r == r1 - 1 else wrap_pi(leaf[r, 3] - th)
         if fa == 0.0 or (fa * fc < 0.0 and abs(fc - fa) < PI):
             nf = _root(K, A, axis, b, j, th, a, c, fa, fc, tol, fg, fb, fd, fr, nf)
         elif fa * fc > 0.0 and min(abs(fa), abs(fc)) <= MAX_STEP:
-            nf = _pair(K, A, axis, b, j, th, a, c, fa, fc, 1.0 if fa > 0.0 else -1.0, tol, fg, fb, fd, fr, nf)
+            sgn = 1.0 if fa > 0.0 else -1.0
+            gm, qm = extremum_of_leaf(lx, K, A, axis, b, j, r, leaf, sgn)
+            nf = _pair_from(K, A, axis, b, j, th, a, c, fa, fc, sgn, gm, qm, tol, fg, fb, fd, fr, nf)
     return nf
 
 
 @njit
-def _end_roots(K, A, axis, b, j, th, g, d, ok, e, qe, elo, ehi, n, i, tol, fg, fb, fd, fr, nf):
-    """The bracket by branch b's end in interval i (robot.fault.gamma._branch_roots, third loop). The
-    search for a close pair there runs only where q_j's excursion over the interval (``elo``,
-    ``ehi``, from :func:`branch_ends`) comes within :data:`END_MARGIN` of θ: elsewhere that search,
-    run, finds q_j on θ's side throughout and no root."""
+def _fast_live(K, A, axis, b, j, th, ga, gb, qa, qb, da, db, tol, fg, fb, fd, fr, nf):
+    """A fast interval of a branch the index cannot sort: its pieces made here; −1 if too many."""
+    leaf = np.empty((LEAF_CAP, 4))
+    end = leaves_of(K, A, axis, b, j, ga, gb, qa, qb, leaf, 0)
+    if end < 0:
+        return -1
+    lx = np.full((LEAF_CAP, 2, 2), np.nan)
+    return _leaves_roots(K, A, axis, b, j, th, da, db, leaf, lx, 0, end, tol, fg, fb, fd, fr, nf)
+
+
+@njit
+def _end_roots(K, A, axis, b, j, th, g, d, ok, pc, n, i, tol, fg, fb, fd, fr, nf):
+    """The bracket by branch b's end in interval i (robot.fault.gamma._branch_roots, third loop),
+    from the end and the extrema :func:`.gamma_table_pieces.branch_ends` found once (``pc``)."""
+    e, qe, xg, xq = pc[0], pc[1], pc[2], pc[3]
     k = i + 1 if i + 1 < n else 0
     ga, gb = g[i], (g[k] if k > i else g[k] + TWO_PI)
     inside = ok[i, b]
@@ -165,22 +137,23 @@ def _end_roots(K, A, axis, b, j, th, g, d, ok, e, qe, elo, ehi, n, i, tol, fg, f
         return _root(K, A, axis, b, j, th, lo_g, hi_g, lo_d, hi_d, tol, fg, fb, fd, fr, nf)
     if abs(d_e - d_in) < PI:
         sgn = 1.0 if d_in > 0.0 else -1.0
-        if (d_in + elo[i, b] > END_MARGIN) if sgn > 0.0 else (d_in + ehi[i, b] < -END_MARGIN):
-            return nf
-        nf = _pair(K, A, axis, b, j, th, lo_g, hi_g, lo_d, hi_d, sgn, tol, fg, fb, fd, fr, nf)
+        s = 0 if sgn > 0.0 else 1
+        nf = _pair_from(K, A, axis, b, j, th, lo_g, hi_g, lo_d, hi_d, sgn, xg[i, b, s], xq[i, b, s], tol, fg, fb, fd, fr, nf)
     return nf
 
 
 @njit
-def _extremum_roots(K, A, axis, b, j, th, g, d, n, k, tol, fg, fb, fd, fr, nf):
-    """The extremum of |d| at node k that may reach zero (robot.fault.gamma._branch_roots, last loop)."""
+def _extremum_roots(K, A, axis, b, j, th, g, d, qj, nx, n, k, tol, fg, fb, fd, fr, nf):
+    """The extremum of |d| at node k that may reach zero (robot.fault.gamma._branch_roots, last loop);
+    the extremum of q_j there from the cache ``nx`` (:func:`.gamma_table_pieces.extremum_of_node`)."""
     km, kp = (k - 1 if k >= 1 else n - 1), (k + 1 if k + 1 < n else 0)
     dm, d0, dp = d[km], d[k], d[kp]
     g0 = g[k]
     lo = g0 - (g0 - g[km]) % TWO_PI
     hi = g0 + (g[kp] - g0) % TWO_PI
     sgn = float(np.sign(d0))
-    gm, fm = extremum(K, A, axis, b, j, th, lo, hi, sgn)
+    gm, qm = extremum_of_node(nx, K, A, axis, b, j, k, qj[k, b], lo, hi, sgn)
+    fm = wrap_pi(qm - th)
     if abs(fm) <= tol:
         return _push(fg, fb, fd, fr, nf, gm, b, True, abs(fm))
     if np.sign(fm) != sgn:
@@ -190,7 +163,7 @@ def _extremum_roots(K, A, axis, b, j, th, g, d, n, k, tol, fg, fb, fd, fr, nf):
 
 
 @njit
-def _branch_found(K, A, axis, b, j, th, g, qd, ok, e, qe, elo, ehi, periodic, tol, d, lists, fg, fb, fd, fr, nf):
+def _branch_found(K, A, axis, b, j, th, g, qj, ok, pc, periodic, tol, d, lists, fg, fb, fd, fr, nf):
     """robot.fault.gamma._branch_roots for branch b at θ = ``th`` (``d (G,)``, ``lists (4, G)``
     scratch): the count of brackets so far, or −1 when the branch stays at θ over 3 nodes or more
     (a continuum, robot.fault.gamma._flat_runs). One pass over the grid lists the intervals with a
@@ -199,7 +172,7 @@ def _branch_found(K, A, axis, b, j, th, g, qd, ok, e, qe, elo, ehi, periodic, to
     n = g.shape[0]
     flat = 0
     for i in range(n):
-        d[i] = _mod2pi(qd[i, b, j] - th + PI) - PI
+        d[i] = _mod2pi(qj[i, b] - th + PI) - PI
         if ok[i, b] and abs(d[i]) <= FLAT_TOL:
             flat += 1
     if flat >= 3:
@@ -234,25 +207,29 @@ def _branch_found(K, A, axis, b, j, th, g, qd, ok, e, qe, elo, ehi, periodic, to
     for c in range(nq):
         i = lists[1, c]
         k = i + 1 if i + 1 < n else 0
-        nf = _fast(K, A, axis, b, j, th, g[i], (g[k] if k > i else g[k] + TWO_PI), d[i], d[k], tol, fg, fb, fd, fr, nf)
+        nf = _fast_live(K, A, axis, b, j, th, g[i], (g[k] if k > i else g[k] + TWO_PI), qj[i, b], qj[k, b], d[i], d[k], tol,
+                        fg, fb, fd, fr, nf)
+        if nf < 0:
+            return -1
     for c in range(ne):
-        nf = _end_roots(K, A, axis, b, j, th, g, d, ok, e, qe, elo, ehi, n, lists[2, c], tol, fg, fb, fd, fr, nf)
+        nf = _end_roots(K, A, axis, b, j, th, g, d, ok, pc, n, lists[2, c], tol, fg, fb, fd, fr, nf)
     for c in range(nx):
-        nf = _extremum_roots(K, A, axis, b, j, th, g, d, n, lists[3, c], tol, fg, fb, fd, fr, nf)
+        nf = _extremum_roots(K, A, axis, b, j, th, g, d, qj, pc[8], n, lists[3, c], tol, fg, fb, fd, fr, nf)
     return nf
 
 
 @njit(inline="always")
-def _dv(qd, b, j, th, i):
+def _dv(qj, b, th, i):
     """d at node i: the same expression as the full scan's (bit for bit)."""
-    return _mod2pi(qd[i, b, j] - th + PI) - PI
+    return _mod2pi(qj[i, b] - th + PI) - PI
 
 
 @njit
-def _branch_indexed(K, A, axis, b, j, th, g, qd, ok, e, qe, elo, ehi, periodic, tol, d, index, c, cur, fg, fb, fd, fr, nf):
+def _branch_indexed(K, A, axis, b, j, th, g, qj, ok, pc, periodic, tol, d, index, c, cur, fg, fb, fd, fr, nf):
     """:func:`_branch_found` from the index (:func:`table_index`): the same tests on the same values,
     only where the index says a test can pass at this θ; ``cur (3,)`` walks θ's lists branch by branch."""
     ptr, hits, bptr, bidx, irregular = index
+    lptr, lbad, leaf, lx = pc[4], pc[5], pc[6], pc[7]
     n = g.shape[0]
     for kk in range(3):  # past the branches not searched (a wrist-flip pair's second)
         while cur[kk] < ptr[kk, c + 1] and hits[kk, cur[kk], 0] < b:
@@ -261,7 +238,7 @@ def _branch_indexed(K, A, axis, b, j, th, g, qd, ok, e, qe, elo, ehi, periodic, 
     end1 = ptr[1, c + 1]
     while cur[1] < end1 and hits[1, cur[1], 0] == b:
         i = hits[1, cur[1], 1]
-        if abs(_dv(qd, b, j, th, i)) <= FLAT_TOL:
+        if abs(_dv(qj, b, th, i)) <= FLAT_TOL:
             flat += 1
         cur[1] += 1
     if flat >= 3:
@@ -271,20 +248,22 @@ def _branch_indexed(K, A, axis, b, j, th, g, qd, ok, e, qe, elo, ehi, periodic, 
         i = hits[0, cur[0], 1]
         cur[0] += 1
         k = i + 1 if i + 1 < n else 0
-        da, db = _dv(qd, b, j, th, i), _dv(qd, b, j, th, k)
+        da, db = _dv(qj, b, th, i), _dv(qj, b, th, k)
         if abs(_mod2pi(db - da + PI) - PI) <= MAX_STEP and (da == 0.0 or (da * db < 0.0 and abs(db - da) < PI)):
             nf = _root(K, A, axis, b, j, th, g[i], (g[k] if k > i else g[k] + TWO_PI), da, db, tol, fg, fb, fd, fr, nf)
     for s in range(bptr[0, b], bptr[0, b + 1]):
         i = bidx[0, s]
         k = i + 1 if i + 1 < n else 0
-        da, db = _dv(qd, b, j, th, i), _dv(qd, b, j, th, k)
+        da, db = _dv(qj, b, th, i), _dv(qj, b, th, k)
         if abs(_mod2pi(db - da + PI) - PI) > MAX_STEP:
-            nf = _fast(K, A, axis, b, j, th, g[i], (g[k] if k > i else g[k] + TWO_PI), da, db, tol, fg, fb, fd, fr, nf)
+            if lbad[s]:
+                return -1
+            nf = _leaves_roots(K, A, axis, b, j, th, da, db, leaf, lx, lptr[s], lptr[s + 1], tol, fg, fb, fd, fr, nf)
     for s in range(bptr[1, b], bptr[1, b + 1]):
         i = bidx[1, s]
         k = i + 1 if i + 1 < n else 0
-        d[i], d[k] = _dv(qd, b, j, th, i), _dv(qd, b, j, th, k)
-        nf = _end_roots(K, A, axis, b, j, th, g, d, ok, e, qe, elo, ehi, n, i, tol, fg, fb, fd, fr, nf)
+        d[i], d[k] = _dv(qj, b, th, i), _dv(qj, b, th, k)
+        nf = _end_roots(K, A, axis, b, j, th, g, d, ok, pc, n, i, tol, fg, fb, fd, fr, nf)
     end2 = ptr[2, c + 1]
     s = bptr[2, b]
     while (cur[2] < end2 and hits[2, cur[2], 0] == b) or s < bptr[2, b + 1]:  # the two lists merged in node order
@@ -299,11 +278,11 @@ def _branch_indexed(K, A, axis, b, j, th, g, qd, ok, e, qe, elo, ehi, periodic, 
             k = z
             s += 1
         km, kp = (k - 1 if k >= 1 else n - 1), (k + 1 if k + 1 < n else 0)
-        dm, d0, dp = _dv(qd, b, j, th, km), _dv(qd, b, j, th, k), _dv(qd, b, j, th, kp)
+        dm, d0, dp = _dv(qj, b, th, km), _dv(qj, b, th, k), _dv(qj, b, th, kp)
         if (abs(d0) <= abs(dm) and abs(d0) <= abs(dp) and d0 != 0.0 and np.sign(dm) == np.sign(d0)
                 and np.sign(dp) == np.sign(d0) and abs(d0) <= max(4.0 * abs(dm - 2.0 * d0 + dp), 1e-3)):
             d[km], d[k], d[kp] = dm, d0, dp
-            nf = _extremum_roots(K, A, axis, b, j, th, g, d, n, k, tol, fg, fb, fd, fr, nf)
+            nf = _extremum_roots(K, A, axis, b, j, th, g, d, qj, pc[8], n, k, tol, fg, fb, fd, fr, nf)
     return nf
 
 
@@ -344,42 +323,94 @@ def _t_gamma(T, axis, gam, out):
         out[r, k] = -T[r, i] * s + T[r, k] * c
 
 
+#: Brackets whose least |γ| lies this far [rad] beyond the smallest root's are not refined: room
+#: for the tie window and for the 1e-9 rad duplicate test of roots found twice.
+LAZY_MARGIN = TIE_GAMMA + 1e-8
+
+
 @njit
-def _cell(K, A, T, axis, j, th, angle, g, qd, ok, e, qe, elo, ehi, periodic, paired, tol, exact_tol, offset, sign, qmin, qmax,
+def _cell(K, A, T, axis, j, th, angle, g, qj, ok, pc, periodic, paired, tol, exact_tol, offset, sign, qmin, qmax,
           index, c, out_q, out_b, out_g):
     """One θ (the ``c``-th of the index, :func:`table_index`): the roots inside the limits tied for
     the smallest |γ| into ``out_q (MAX_TIES, 6)``, ``out_b``, ``out_g``; returns (ties, roots checked
-    exact, flat)."""
-    fg = np.empty(MAX_FOUND)
+    exact, flat). The brackets are collected first, then refined and checked in the order of the
+    least |γ| each can hold, until no bracket left can hold a root tied with the smallest found."""
+    fg = np.empty((MAX_FOUND, 4))
     fb = np.empty(MAX_FOUND, np.int64)
     fd = np.empty(MAX_FOUND, np.bool_)
     fr = np.empty(MAX_FOUND)
     d = np.empty(g.shape[0])
     lists = np.empty((4, g.shape[0]), np.int64)
     nf = 0
-    step = 2 if paired else 1
     ptr, hits, bptr, bidx, irregular = index
     cur = np.zeros(3, np.int64)
     for kk in range(3):
         cur[kk] = ptr[kk, c]
-    for b in range(0, 8, step):
+    for b in range(0, 8, 2 if paired else 1):
         if irregular[b]:
-            nf = _branch_found(K, A, axis, b, j, th, g, qd, ok, e, qe, elo, ehi, periodic, tol, d, lists, fg, fb, fd, fr, nf)
+            nf = _branch_found(K, A, axis, b, j, th, g, qj, ok, pc, periodic, tol, d, lists, fg, fb, fd, fr, nf)
         else:
-            nf = _branch_indexed(K, A, axis, b, j, th, g, qd, ok, e, qe, elo, ehi, periodic, tol, d, index, c, cur,
+            nf = _branch_indexed(K, A, axis, b, j, th, g, qj, ok, pc, periodic, tol, d, index, c, cur,
                                  fg, fb, fd, fr, nf)
         if nf < 0:
             return 0, 0, True
     if nf > MAX_FOUND:
         return 0, 0, True  # more brackets than kept: the Python path answers
-    seen_b = np.empty(2 * nf, np.int64)
-    seen_g = np.empty(2 * nf)
-    ns = 0
+    nm = 2 if paired else 1
+    lb = np.empty(nf)
+    for f in range(nf):
+        lb[f] = _least_abs(fg[f, 0], fg[f, 1], periodic)
+    order = np.argsort(lb)
+    done = np.zeros(nf, np.bool_)
+    gw_m = np.empty((nf, nm))
+    pass_m = np.zeros((nf, nm), np.bool_)
+    in_m = np.zeros((nf, nm), np.bool_)
+    q_m = np.empty((nf, nm, 6))
     rg = np.empty(2 * nf)
     rb = np.empty(2 * nf, np.int64)
     rq = np.empty((2 * nf, 6))
     rin = np.empty(2 * nf, np.bool_)
-    nr = 0
+    p, bound, nr = 0, np.inf, 0
+    while True:
+        while p < nf and lb[order[p]] <= bound:
+            f = order[p]
+            p += 1
+            best = _check(K, A, T, axis, j, th, angle, fg, fb, fd, fr, f, nm, periodic, tol, exact_tol, offset, sign, qmin,
+                          qmax, gw_m, pass_m, in_m, q_m)
+            done[f] = True
+            bound = min(bound, best + LAZY_MARGIN)
+        nr, best = _kept(fb, done, nf, nm, gw_m, pass_m, in_m, q_m, rg, rb, rq, rin)
+        if p >= nf or lb[order[p]] > best + LAZY_MARGIN:
+            break
+        bound = best + LAZY_MARGIN
+    return _ties(rg, rb, rq, rin, nr, out_q, out_b, out_g), nr, False
+
+
+@njit(inline="always")
+def _least_abs(lo, hi, periodic):
+    """The least |γ| (|wrap(γ)| on a periodic grid) of γ in [lo, hi]."""
+    if periodic:
+        if math.ceil(lo / TWO_PI) <= math.floor(hi / TWO_PI):
+            return 0.0
+        return min(abs(wrap_pi(lo)), abs(wrap_pi(hi)))
+    if lo <= 0.0 <= hi:
+        return 0.0
+    return min(abs(lo), abs(hi))
+
+
+@njit
+def _check(K, A, T, axis, j, th, angle, fg, fb, fd, fr, f, nm, periodic, tol, exact_tol, offset, sign, qmin, qmax,
+           gw_m, pass_m, in_m, q_m):
+    """Refine bracket f (unless it is a root already), then check each branch it stands for
+    (robot.fault.gamma.roots_on_grid's tests: residual, joints inside the limits, FK): into the
+    ``_m`` arrays; returns the least |γ| of its roots that pass inside the limits (inf if none)."""
+    if fd[f]:
+        gam, res = fg[f, 0], fr[f]
+    else:
+        gam, res = refine_root(K, A, axis, fb[f], j, th, fg[f, 0], fg[f, 1], fg[f, 2], fg[f, 3], tol)
+        res = abs(res)
+    gw = wrap_pi(gam) if periodic else gam
+    best = np.inf
     q = np.empty((1, 6))
     qc = np.empty((1, 6))
     qfit = np.empty((1, 6))
@@ -387,9 +418,36 @@ def _cell(K, A, T, axis, j, th, angle, g, qd, ok, e, qe, elo, ehi, periodic, pai
     exact = np.empty(1, np.bool_)
     scratch = np.empty((4, 4, 4))
     Tg = np.empty((4, 4))
+    for m in range(nm):
+        bb = fb[f] + m
+        gw_m[f, m] = gw
+        if not res <= 1e3 * tol:
+            continue
+        inside = _joints_of(K, A, axis, bb, gw, j, angle, offset, sign, qmin, qmax, qc, q, qfit, neq)
+        _t_gamma(T, axis, gw, Tg)
+        confirm(K, qc, Tg, exact_tol, exact, scratch)
+        if not exact[0]:
+            continue
+        pass_m[f, m], in_m[f, m] = True, inside
+        q_m[f, m, :] = q[0, :]
+        if inside and abs(gw) < best:
+            best = abs(gw)
+    return best
+
+
+@njit
+def _kept(fb, done, nf, nm, gw_m, pass_m, in_m, q_m, rg, rb, rq, rin):
+    """The checked roots in the order found, each once (a root found twice, same branch within
+    1e-9 rad, counts at its first finding), into ``rg, rb, rq, rin``: (count, least |γ| inside)."""
+    seen_b = np.empty(2 * nf, np.int64)
+    seen_g = np.empty(2 * nf)
+    ns = nr = 0
+    best = np.inf
     for f in range(nf):
-        for bb in range(fb[f], fb[f] + (2 if paired else 1)):
-            gw = wrap_pi(fg[f]) if periodic else fg[f]
+        if not done[f]:
+            continue
+        for m in range(nm):
+            bb, gw = fb[f] + m, gw_m[f, m]
             dup = False
             for s in range(ns):
                 if seen_b[s] == bb and abs(wrap_pi(gw - seen_g[s])) < 1e-9:
@@ -399,17 +457,14 @@ def _cell(K, A, T, axis, j, th, angle, g, qd, ok, e, qe, elo, ehi, periodic, pai
                 continue
             seen_b[ns], seen_g[ns] = bb, gw
             ns += 1
-            if not fr[f] <= 1e3 * tol:
+            if not pass_m[f, m]:
                 continue
-            inside = _joints_of(K, A, axis, bb, gw, j, angle, offset, sign, qmin, qmax, qc, q, qfit, neq)
-            _t_gamma(T, axis, gw, Tg)
-            confirm(K, qc, Tg, exact_tol, exact, scratch)
-            if not exact[0]:
-                continue
-            rg[nr], rb[nr], rin[nr] = gw, bb, inside
-            rq[nr, :] = q[0, :]
+            rg[nr], rb[nr], rin[nr] = gw, bb, in_m[f, m]
+            rq[nr, :] = q_m[f, m, :]
             nr += 1
-    return _ties(rg, rb, rq, rin, nr, out_q, out_b, out_g), nr, False
+            if in_m[f, m] and abs(gw) < best:
+                best = abs(gw)
+    return nr, best
 
 
 @njit
@@ -431,19 +486,24 @@ def _ties(rg, rb, rq, rin, nr, out_q, out_b, out_g):
 
 
 @njit
-def table_cells(K, A, T, axis, j, ths, angles, g, qd, ok, e, qe, elo, ehi, periodic, paired, tol, exact_tol, offset, sign, qmin, qmax):
-    """Every θ of ``ths (K,)`` (DH angles; ``angles`` the same in joint angles) for one target:
-    ``(ties (K,), roots (K,), flat (K,), q (K, MAX_TIES, 6), branch (K, MAX_TIES), gamma (K, MAX_TIES))``."""
+def table_cells(K, A, T, axis, j, ths, angles, g, qj, ok, periodic, paired, tol, exact_tol, offset, sign, qmin, qmax):
+    """Every θ of ``ths (K,)`` (DH angles; ``angles`` the same in joint angles) for one target, from
+    the locked joint's sweep ``qj, ok (G, 8)``: ``(ties (K,), roots (K,), flat (K,), q (K, MAX_TIES,
+    6), branch (K, MAX_TIES), gamma (K, MAX_TIES))``."""
     thw = np.empty(ths.shape[0])
     for c in range(ths.shape[0]):
         thw[c] = wrap_pi(ths[c])
-    index = table_index(g, qd, ok, j, periodic, thw)
-    return _cells(K, A, T, axis, j, ths, angles, g, qd, ok, e, qe, elo, ehi, periodic, paired, tol, exact_tol, offset, sign,
+    index = table_index(g, qj, ok, periodic, thw)
+    e, qe, xg, xq = branch_ends(K, A, axis, j, g, qj, ok, periodic)
+    lptr, lbad, leaf = fast_leaves(K, A, axis, j, g, qj, index[2], index[3])
+    nx, lx = new_pieces(g.shape[0], lptr[-1])
+    pc = (e, qe, xg, xq, lptr, lbad, leaf, lx, nx)
+    return _cells(K, A, T, axis, j, ths, angles, g, qj, ok, pc, periodic, paired, tol, exact_tol, offset, sign,
                   qmin, qmax, index)
 
 
 @njit
-def _cells(K, A, T, axis, j, ths, angles, g, qd, ok, e, qe, elo, ehi, periodic, paired, tol, exact_tol, offset, sign, qmin, qmax,
+def _cells(K, A, T, axis, j, ths, angles, g, qj, ok, pc, periodic, paired, tol, exact_tol, offset, sign, qmin, qmax,
            index):
     n = ths.shape[0]
     nt = np.zeros(n, np.int64)
@@ -453,7 +513,7 @@ def _cells(K, A, T, axis, j, ths, angles, g, qd, ok, e, qe, elo, ehi, periodic, 
     tb = np.full((n, MAX_TIES), -1, np.int64)
     tg = np.full((n, MAX_TIES), np.nan)
     for c in range(n):  # serial: a worker's one core (the engines run workers side by side)
-        a, r, f = _cell(K, A, T, axis, j, ths[c], angles[c], g, qd, ok, e, qe, elo, ehi, periodic, paired, tol, exact_tol,
+        a, r, f = _cell(K, A, T, axis, j, ths[c], angles[c], g, qj, ok, pc, periodic, paired, tol, exact_tol,
                         offset, sign, qmin, qmax, index, c, tq[c], tb[c], tg[c])
         nt[c], nr[c], flat[c] = a, r, f
     return nt, nr, flat, tq, tb, tg

@@ -123,5 +123,6 @@ def sweep_gamma(
     roots = None
     if theta is not None:
         locked = arm.lock(j + 1, check_scalar(theta, "theta"))  # validates θ against the joint's limits
-        roots = roots_on_grid(arm, locked.joint, locked.angle, T, axis, g[:-1], qd_p, ok_p, True, (-math.pi, math.pi))
+        roots = roots_on_grid(arm, locked.joint, locked.angle, T, axis, g[:-1], qd_p[:, :, locked.joint - 1], ok_p, True,
+                              (-math.pi, math.pi))
     return GammaSweep(g, j + 1, axis, gamma_max, curves, None if theta is None else float(theta), roots)

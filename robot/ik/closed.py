@@ -65,8 +65,8 @@ def hyp(x, y):
 
 
 @njit
-def shoulder(P, wx, wy, s):
-    """θ1 for shoulder sign s: (q1, c1, s1, r, ok, singular)."""
+def shoulder_cs(P, wx, wy, s):
+    """cos θ1, sin θ1 for shoulder sign s: (c1, s1, r, ok, singular) — :func:`shoulder` without θ1."""
     doff = P[DOFF]
     sc2 = P[SCALE] * P[SCALE]
     disc = wx * wx + wy * wy - doff * doff
@@ -78,25 +78,40 @@ def shoulder(P, wx, wy, s):
         c1, s1 = nc / nrm, ns / nrm
     else:
         c1, s1 = s, 0.0
-    return math.atan2(s1, c1), c1, s1, r, disc >= -REACH_TOL * sc2, disc <= SINGULAR_TOL * sc2
+    return c1, s1, r, disc >= -REACH_TOL * sc2, disc <= SINGULAR_TOL * sc2
 
 
 @njit
-def theta3(P, X, Y, c2, s2):
-    """θ3 (and its cos, sin) once θ2 is known (erratum E2, general a3 and d4 signs)."""
+def shoulder(P, wx, wy, s):
+    """θ1 for shoulder sign s: (q1, c1, s1, r, ok, singular)."""
+    c1, s1, r, ok, sg = shoulder_cs(P, wx, wy, s)
+    return math.atan2(s1, c1), c1, s1, r, ok, sg
+
+
+@njit
+def theta3_cs(P, X, Y, c2, s2):
+    """θ3's atan2 arguments and its cos, sin once θ2 is known: (sn, cn, c3, s3), θ3 = atan2(sn, cn)."""
     x3 = X * c2 + Y * s2 - P[A2]
     y3 = Y * c2 - X * s2
     sn = P[D4] * x3 + P[A3] * y3
     cn = P[A3] * x3 - P[D4] * y3
     nrm = hyp(sn, cn)
     if nrm > 0.0:
-        return math.atan2(sn, cn), cn / nrm, sn / nrm
-    return 0.0, 1.0, 0.0
+        return sn, cn, cn / nrm, sn / nrm
+    return 0.0, 1.0, 1.0, 0.0
 
 
 @njit
-def elbow(P, X, Y, e):
-    """θ2, θ3 for elbow sign e (paper eq. 16): (q2, c2, s2, q3, c3, s3, ok, singular)."""
+def theta3(P, X, Y, c2, s2):
+    """θ3 (and its cos, sin) once θ2 is known (erratum E2, general a3 and d4 signs)."""
+    sn, cn, c3, s3 = theta3_cs(P, X, Y, c2, s2)
+    return math.atan2(sn, cn), c3, s3
+
+
+@njit
+def elbow_reach(P, X, Y):
+    """The elbow's law-of-cosines term for the wrist centre at (X, Y) in the shoulder plane:
+    ``(W, sin β, cos β, reachable)``; the elbow exists where |W| ≤ 1 (within REACH_TOL)."""
     R2 = X * X + Y * Y
     R = math.sqrt(R2)
     if R > 0.0:
@@ -104,14 +119,25 @@ def elbow(P, X, Y, e):
         sb, cb = X / R, Y / R
     else:
         W, sb, cb = 2.0, 0.0, 1.0
-    ok = abs(W) <= 1.0 + REACH_TOL
+    return W, sb, cb, abs(W) <= 1.0 + REACH_TOL
+
+
+@njit
+def elbow_c2s2(P, X, Y, e):
+    """cos θ2, sin θ2 for elbow sign e, and (ok, singular): :func:`elbow` without θ3."""
+    W, sb, cb, ok = elbow_reach(P, X, Y)
     W = min(max(W, -1.0), 1.0)
     disc = 1.0 - W * W
     cpsi = e * math.sqrt(max(disc, 0.0))
-    c2 = cpsi * cb + W * sb
-    s2 = W * cb - cpsi * sb
+    return cpsi * cb + W * sb, W * cb - cpsi * sb, ok, disc <= SINGULAR_TOL
+
+
+@njit
+def elbow(P, X, Y, e):
+    """θ2, θ3 for elbow sign e (paper eq. 16): (q2, c2, s2, q3, c3, s3, ok, singular)."""
+    c2, s2, ok, sg = elbow_c2s2(P, X, Y, e)
     q3, c3, s3 = theta3(P, X, Y, c2, s2)
-    return math.atan2(s2, c2), c2, s2, q3, c3, s3, ok, disc <= SINGULAR_TOL
+    return math.atan2(s2, c2), c2, s2, q3, c3, s3, ok, sg
 
 
 @njit
@@ -147,6 +173,20 @@ def wrist(R):
     else:
         c4, s4 = mx / h, my / h
     return math.atan2(s4, c4), math.atan2(h, mz), q6_given(c4, s4, mz, h, R), h <= SINGULAR_TOL
+
+
+@njit
+def wrist_one(R, k):
+    """:func:`wrist`'s θ4, θ5 or θ6 alone (``k`` 0, 1, 2), bit for bit."""
+    mx, my, mz = R[0, 2], R[1, 2], R[2, 2]
+    h = hyp(mx, my)
+    if k == 1:
+        return math.atan2(h, mz)
+    if h <= WRIST_ZERO:
+        c4, s4 = 1.0, 0.0
+    else:
+        c4, s4 = mx / h, my / h
+    return math.atan2(s4, c4) if k == 0 else q6_given(c4, s4, mz, h, R)
 
 
 # ------------------------------------------------------------------------------------ 6-DOF
