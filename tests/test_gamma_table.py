@@ -57,6 +57,23 @@ def test_every_cell_is_what_solve_gamma_answers_on_the_paper_arm(arm, joint):
             _assert_cell(arm, tab, T, n, k)
 
 
+def test_a_branch_with_roots_at_plus_and_minus_gamma_keeps_both_for_the_tie_rule(arm):
+    """A target with the elbow stretched and the wrist straight (q3 = −90°, q5 = 0): with joint 3
+    locked, one branch reaches the target at +γ and at −γ, equally far; the tie rule then takes
+    the larger manipulability, which is the +γ root on some cells and the −γ one on others. The
+    table used to keep one root per branch and could drop the one solve_gamma picks."""
+    q = np.array([2.1768309238691934, 0.4960859834907527, -1.5707963267948966, -0.38273966650228397, 0.0,
+                  -1.9875598955193534])
+    T = arm.fk(q)[None]
+    th = np.array([-math.pi, -2.792526803190927, -1.4835298641951802])
+    tab = arm.gamma_table(T, 3, th)
+    for k in range(len(th)):
+        inside = [r for r in arm.lock(3, float(th[k])).solve_gamma(T[0]).roots if r.within_limits]
+        ties = [r for r in inside if abs(r.gamma) <= abs(inside[0].gamma) + 1e-9]
+        assert len({round(r.gamma, 9) for r in ties}) == 2  # the case: roots at +γ and −γ
+        _assert_cell(arm, tab, T, 0, k)
+
+
 def test_a_gamma_range_limits_the_roots_as_solve_gamma_does(arm):
     T = _targets(arm, 4, seed=11)
     th = _grid(arm, 5, 20.0)

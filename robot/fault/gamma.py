@@ -151,13 +151,16 @@ def solve_gamma(arm: "Kinematics", joint: int, angle: float, T: np.ndarray, axis
 
 
 def roots_on_grid(arm: "Kinematics", joint: int, angle: float, T: np.ndarray, axis: str, g: np.ndarray, qj: np.ndarray,
-                  ok: np.ndarray, periodic: bool, gamma_range: tuple[float, float], tol: float = 1e-12) -> GammaRoots:
+                  ok: np.ndarray, periodic: bool, gamma_range: tuple[float, float], tol: float = 1e-12, *,
+                  compiled: bool = True) -> GammaRoots:
     """The roots from an existing grid evaluation (``g (G,)``, the locked joint's DH angles ``qj (G, 8)``
     and ``ok (G, 8)`` from :func:`sweep_joint`, or a column of :func:`sweep_kernel`'s); ``periodic``
     grids cover the full turn without repeating its end.
 
     A root is returned only if it is confirmed exact: |q_j(γ) − θ| ≤ 1e3·``tol`` and FK within 1e-9 m
-    and rad of T'(γ) (:data:`robot.model.kinematics.EXACT_TOL`).
+    and rad of T'(γ) (:data:`robot.model.kinematics.EXACT_TOL`). The compiled cell
+    (:mod:`.gamma_cell`) answers unless a branch stays at θ (a continuum); ``compiled=False`` runs
+    the same steps in Python throughout (the reference the compiled cell is tested against).
     """
     K = arm.kernel_constants
     ax = AXES[axis]
@@ -165,6 +168,9 @@ def roots_on_grid(arm: "Kinematics", joint: int, angle: float, T: np.ndarray, ax
     th_dh = arm.kernel_angle(joint, angle)
     A = np.ascontiguousarray(arm.kernel_base_inv @ T)
     paired = _wrist_pairs_share(arm, j)
+    fast = _compiled_roots(arm, joint, angle, th_dh, T, A, ax, g, qj, ok, periodic, paired, tol) if compiled else None
+    if fast is not None:
+        return GammaRoots(tuple(fast), joint, angle, axis, (float(gamma_range[0]), float(gamma_range[1])))
     branches = range(0, 8, 2) if paired else range(8)
     found: list[tuple[float, int, bool, float]] = []
     spans: list[tuple[float, float, int]] = []
@@ -189,6 +195,23 @@ def roots_on_grid(arm: "Kinematics", joint: int, angle: float, T: np.ndarray, ax
     roots.sort(key=lambda r: (abs(r.gamma), r.gamma, BRANCHES.index(r.branch)))
     return GammaRoots(with_manipulability(arm, joint, roots), joint, angle, axis, (float(gamma_range[0]), float(gamma_range[1])),
                       intervals)
+
+
+def _compiled_roots(arm, joint, angle, th_dh, T, A, ax, g, qj, ok, periodic, paired, tol) -> list[GammaRoot] | None:
+    """The roots from the compiled cell (:func:`.gamma_cell.solve_cell`), sorted by |γ|; None where
+    a branch stays at θ (a continuum) or the cell holds more than it keeps: the Python path answers."""
+    from .gamma_cell import solve_cell  # the compiled cell imports this module's constants
+
+    m = arm.model.dh
+    flat, n, rg, rb, rq, rin, rd, rres, rpe, roe, rman = solve_cell(
+        arm.kernel_constants, A, np.ascontiguousarray(T, dtype=np.float64), ax, joint - 1, th_dh, float(angle), g, qj, ok,
+        periodic, paired, tol, EXACT_TOL, m.offset, m.direction, arm.q_min, arm.q_max, False)
+    if flat:
+        return None
+    roots = [GammaRoot(float(rg[i]), rq[i].copy(), BRANCHES[int(rb[i])], bool(rd[i]), float(rres[i]), float(rpe[i]),
+                       float(roe[i]), bool(rin[i]), None, float(rman[i])) for i in range(n)]
+    roots.sort(key=lambda r: (abs(r.gamma), r.gamma, BRANCHES.index(r.branch)))
+    return roots
 
 
 def with_manipulability(arm: "Kinematics", joint: int, roots: list[GammaRoot]) -> tuple[GammaRoot, ...]:

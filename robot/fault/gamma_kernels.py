@@ -15,7 +15,20 @@ import math
 import numpy as np
 
 from robot.core.jit import njit, prange
-from robot.ik.closed import UR_ROW, elbow, elbow_c2s2, elbow_reach, ik6_any, r36, shoulder, shoulder_cs, theta3_cs, wrist, wrist_one
+from robot.ik.closed import (
+    UR_ROW,
+    elbow,
+    elbow_c2s2,
+    elbow_from_reach,
+    elbow_reach,
+    ik6_any,
+    r36,
+    shoulder,
+    shoulder_cs,
+    theta3_cs,
+    wrist,
+    wrist_one,
+)
 from robot.ik.kernels import INV_TWO_PI, PARALLEL_MIN, unpack
 from robot.ik.ur import ur_flange
 from robot.model.family import A1, D1, D6, KIND, PI, TWO_PI, UR
@@ -161,9 +174,24 @@ def sweep_joint(K, A, axis, gammas, j):
         _pose_at(A, Tinv, axis, gammas[i], Tk)
         wx, wy, wz = Tk[0, 3] - P[D6] * Tk[0, 2], Tk[1, 3] - P[D6] * Tk[1, 2], Tk[2, 3] - P[D6] * Tk[2, 2]
         for i_s in range(2):
+            c1, s1, r, ok1, sg1 = shoulder_cs(P, wx, wy, 1.0 - 2.0 * i_s)
+            X, Y = r - P[A1], P[D1] - wz
+            W, sb, cb, reach = elbow_reach(P, X, Y)  # shared by the two elbows
             for i_e in range(2):
-                v, okb = _qj_flange(P, Tk, wx, wy, wz, 1.0 - 2.0 * i_s, 1.0 - 2.0 * i_e, j, R)
                 b = 4 * i_s + 2 * i_e
+                c2, s2, ok2, sg2 = elbow_from_reach(W, sb, cb, reach, 1.0 - 2.0 * i_e)
+                okb = ok1 and (reach if j == 0 else ok2)
+                if j == 0:
+                    v = math.atan2(s1, c1)
+                elif j == 1:
+                    v = math.atan2(s2, c2)
+                else:
+                    sn, cn, c3, s3 = theta3_cs(P, X, Y, c2, s2)
+                    if j == 2:
+                        v = math.atan2(sn, cn)
+                    else:
+                        r36(c1, s1, c2 * c3 - s2 * s3, s2 * c3 + c2 * s3, Tk, R)
+                        v = wrist_one(R, j - 3)
                 qj[i, b], qj[i, b + 1] = v, _flipped(v, j)
                 ok[i, b], ok[i, b + 1] = okb, okb
     return qj, ok

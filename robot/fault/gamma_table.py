@@ -106,12 +106,8 @@ def _closed_form_target(arm: "Arm", T: np.ndarray, joint: int, ths: np.ndarray, 
     m = arm.model.dh
     th_dh = m.direction[j] * ths + m.offset[j]
     paired = arm.family is not None and arm.family[KIND] != UR and j <= 2
-    nt, _, flat, tq, tb, tg = table_cells(Kc, A, np.ascontiguousarray(T), ax, j, th_dh, ths, g, qj, ok, periodic,
-                                          paired, tol, EXACT_TOL, m.offset, m.direction, arm.q_min, arm.q_max)
-    manip = np.full(tb.shape, np.nan)
-    tied = tb >= 0  # the first nt[k] entries of each cell
-    if tied.any():
-        manip[tied] = arm.manipulability(tq[tied], locked_joint=joint)
+    nt, _, flat, tq, tb, tg, manip = table_cells(Kc, A, np.ascontiguousarray(T), ax, j, th_dh, ths, g, qj, ok, periodic,
+                                                 paired, tol, EXACT_TOL, m.offset, m.direction, arm.q_min, arm.q_max)
     has = np.flatnonzero(nt > 0)
     c = pick_smallest_rows(tg[has], tb[has], manip[has])
     out["feasible"][n, has] = True

@@ -1,15 +1,13 @@
 """The θ-independent pieces of the γ table (numba): what one target's sweep of the locked joint
 says about the curves q_j(γ) themselves, worked out once and shared by every lock angle θ.
 
-- :func:`branch_ends`: where each branch stops existing inside a grid interval, q_j there, and the
-  extrema of q_j over the interval from its existing node to that end (for the close pair of roots
-  a θ may find there);
+- :func:`branch_ends`: where each branch stops existing inside a grid interval and q_j there;
 - :func:`fast_leaves`: each interval where a branch moves fast (near a wrist or shoulder
   singularity), halved while q_j moves more than :data:`.gamma.MAX_STEP` across a piece — a test on
   the curve, so the pieces are the same for every θ (:func:`robot.fault.gamma._interval_roots`
   makes them the same way);
-- a cache of the extrema of q_j on those pieces and at grid nodes, filled the first time a θ needs
-  one (:func:`extremum_of_node`, :func:`extremum_of_leaf`).
+- a cache of the extrema of q_j by the branch ends, on those pieces and at grid nodes, filled the
+  first time a θ needs one (:func:`extremum_of_end`, :func:`extremum_of_node`, :func:`extremum_of_leaf`).
 
 Every extremum is :func:`.gamma_kernels.extremum` with the same reference and interval as
 ``solve_gamma`` uses, so a cell's roots are the roots ``solve_gamma`` returns.
@@ -23,28 +21,29 @@ from robot.core.jit import njit
 from robot.model.family import TWO_PI
 
 from .gamma import MAX_STEP
-from .gamma_kernels import branch_at, branch_end, extremum, joint_at, wrap_pi
+from .gamma_kernels import branch_end, extremum, joint_at, wrap_pi
 
-__all__ = ["LEAF_CAP", "branch_ends", "fast_leaves", "leaves_of", "extremum_of_leaf", "extremum_of_node", "new_pieces"]
+__all__ = ["LEAF_CAP", "branch_ends", "extremum_of_end", "fast_leaves", "leaves_of", "extremum_of_leaf", "extremum_of_node", "new_pieces"]
 
 #: At most this many pieces per fast interval (more: the cell is answered by the Python path).
 LEAF_CAP = 128
 
 
 @njit
-def branch_ends(K, A, axis, j, g, qj, ok, periodic):
+def branch_ends(K, A, axis, j, g, qj, ok, periodic, paired):
     """Where each branch stops existing inside a grid interval, for every interval ``i`` (node i to
     the next) whose two nodes disagree on existence (NaN elsewhere): the bisected end γ ``e (I, 8)``,
-    q_j there ``qe (I, 8)`` (DH angle), and the extrema of q_j from the existing node to the end,
-    ``xg, xq (I, 8, 2)`` (γ and q_j of the minimum of wrap(q_j − q_node), then of the maximum).
-    All depend on the target only, not on θ."""
+    q_j there ``qe (I, 8)`` (DH angle), and room for the extrema of q_j from the existing node to the
+    end, ``xg, xq (I, 8, 2)`` (γ and q_j of the minimum of wrap(q_j − q_node), then of the maximum;
+    NaN until :func:`extremum_of_end` fills them). ``paired``: only the first of each wrist-flip pair
+    (the branches searched). All depend on the target only, not on θ."""
     n = g.shape[0]
     m = n if periodic else n - 1
     e = np.full((m, 8), np.nan)
     qe = np.full((m, 8), np.nan)
     xg = np.full((m, 8, 2), np.nan)
     xq = np.full((m, 8, 2), np.nan)
-    for b in range(8):
+    for b in range(0, 8, 2 if paired else 1):
         for i in range(m):
             k = (i + 1) % n
             if ok[i, b] == ok[k, b]:
@@ -54,12 +53,17 @@ def branch_ends(K, A, axis, j, g, qj, ok, periodic):
             g_in = ga if inside else gb
             ee = branch_end(K, A, axis, b, g_in, gb if inside else ga, 60)
             e[i, b] = ee
-            qe[i, b] = branch_at(K, A, axis, b, ee)[0][j]
-            q_in = qj[i, b] if inside else qj[k, b]
-            a, c = min(g_in, ee), max(g_in, ee)
-            for s in range(2):
-                xg[i, b, s], xq[i, b, s] = extremum(K, A, axis, b, j, q_in, a, c, 1.0 - 2.0 * s)
+            qe[i, b] = joint_at(K, A, axis, b, j, ee)[0]
     return e, qe, xg, xq
+
+
+@njit
+def extremum_of_end(xg, xq, K, A, axis, b, j, q_in, lo, hi, sgn):
+    """The extremum of q_j on [lo, hi] from a branch's existing node (q_j there ``q_in``) to its end:
+    (γ, q_j), from the cache slot ``xg[0], xq[0]`` (:func:`branch_ends`) or computed into it."""
+    if xg[0] != xg[0]:
+        xg[0], xq[0] = extremum(K, A, axis, b, j, q_in, lo, hi, sgn)
+    return xg[0], xq[0]
 
 
 @njit

@@ -126,6 +126,12 @@ def elbow_reach(P, X, Y):
 def elbow_c2s2(P, X, Y, e):
     """cos θ2, sin θ2 for elbow sign e, and (ok, singular): :func:`elbow` without θ3."""
     W, sb, cb, ok = elbow_reach(P, X, Y)
+    return elbow_from_reach(W, sb, cb, ok, e)
+
+
+@njit(inline="always")
+def elbow_from_reach(W, sb, cb, ok, e):
+    """:func:`elbow_c2s2` from :func:`elbow_reach`'s values (shared by the two elbow signs)."""
     W = min(max(W, -1.0), 1.0)
     disc = 1.0 - W * W
     cpsi = e * math.sqrt(max(disc, 0.0))

@@ -81,14 +81,55 @@ def _unpack_fk(K):
 def confirm(K, q, T, tol, exact, scratch):
     """``exact[k]``: FK of ``q[k]`` (the DH chain product, not the IK algebra) is within ``tol``
     (m and rad) of ``T``. ``scratch (4, 4, 4)``."""
+    for k in range(q.shape[0]):
+        dp, dr = fk_error(K, q[k], T, scratch)
+        exact[k] = dp <= tol and dr <= tol
+
+
+@njit
+def locked_manipulability(K, q, j):
+    """The locked arm's manipulability at ``q (6,)`` with joint ``j`` (0-based) locked: sqrt(det(Jᵀ J))
+    of the tool point's geometric Jacobian (world frame, rows [v; ω]) without column j — what
+    :meth:`robot.model.kinematics.Kinematics.manipulability` computes, to rounding."""
+    Pdh, base, tool = _unpack_fk(K)
+    F = base.copy()
+    Y = np.empty((4, 4))
+    z = np.empty((6, 3))
+    o = np.empty((6, 3))
+    for i in range(6):
+        for r in range(3):
+            z[i, r] = F[r, 2] * Pdh[i, 4]
+            o[i, r] = F[r, 3]
+        _mul_link(F, Pdh[i, 0], np.cos(Pdh[i, 1]), np.sin(Pdh[i, 1]), Pdh[i, 2], q[i] * Pdh[i, 4] + Pdh[i, 3], Y)
+        F[:] = Y
+    p = np.empty(3)
+    for r in range(3):
+        p[r] = F[r, 0] * tool[0, 3] + F[r, 1] * tool[1, 3] + F[r, 2] * tool[2, 3] + F[r, 3]
+    J = np.empty((6, 5))
+    c = 0
+    for i in range(6):
+        if i == j:
+            continue
+        rx, ry, rz = p[0] - o[i, 0], p[1] - o[i, 1], p[2] - o[i, 2]
+        J[0, c] = z[i, 1] * rz - z[i, 2] * ry
+        J[1, c] = z[i, 2] * rx - z[i, 0] * rz
+        J[2, c] = z[i, 0] * ry - z[i, 1] * rx
+        J[3, c], J[4, c], J[5, c] = z[i, 0], z[i, 1], z[i, 2]
+        c += 1
+    return math.sqrt(max(np.linalg.det(J.T @ J), 0.0))
+
+
+@njit
+def fk_error(K, q, T, scratch):
+    """Position [m] and rotation-angle [rad] errors of the FK of one joint vector ``q (6,)`` (the DH
+    chain product) against ``T (4, 4)``; ``scratch (4, 4, 4)``."""
     Pdh, base, tool = _unpack_fk(K)
     dp = np.empty(1)
     dr = np.empty(1)
-    for k in range(q.shape[0]):
-        _tool_row(Pdh, base, tool, q[k], scratch[0], scratch[1], scratch[2])
-        scratch[3] = T
-        _pose_error_row(scratch[2:3], scratch[3:4], dp, dr, 0)
-        exact[k] = dp[0] <= tol and dr[0] <= tol
+    _tool_row(Pdh, base, tool, q, scratch[0], scratch[1], scratch[2])
+    scratch[3] = T
+    _pose_error_row(scratch[2:3], scratch[3:4], dp, dr, 0)
+    return dp[0], dr[0]
 
 
 @njit
