@@ -212,3 +212,36 @@ def test_a_general_arms_sweep_follows_each_solution_once(tmp_path):
     i0 = int(np.argmin(np.abs(s.gamma)))
     at0 = np.array([c.q[i0] for c in s.curves if c.exists[i0]])
     assert len(at0) == len(distinct) and np.abs(angdiff(at0, q0)).max(axis=1).min() < 1e-6  # each solution at γ = 0 once
+
+
+@pytest.mark.parametrize("name", ["paper", "ur5", "puma560"])
+def test_the_compiled_cell_gives_every_root_the_python_steps_give(arm, name):
+    """solve_gamma runs the compiled cell (robot.fault.gamma_cell); the same steps in Python are the
+    reference: the same roots (γ to 1e-12 rad, branch, joints, double, within limits) on random
+    targets, every joint, a spread of lock angles, near the wrist singularity too."""
+    from robot import Arm
+    from robot.fault.gamma import GRID, grid_for, roots_on_grid
+    from robot.fault.gamma_kernels import sweep_joint
+
+    a = arm if name == "paper" else Arm.preset(name)
+    rng = np.random.default_rng(len(name))
+    q = rng.uniform(np.maximum(a.q_min, -math.pi), np.minimum(a.q_max, math.pi), (6, 6))
+    q[:2, 4] = [1e-4, 0.0]  # the wrist (nearly) straight
+    g, periodic = grid_for((-math.pi, math.pi), GRID)
+    compared = 0
+    for T in a.fk(q):
+        A = np.ascontiguousarray(a.kernel_base_inv @ T)
+        for joint in range(1, 7):
+            qj, ok = sweep_joint(a.kernel_constants, A, AXES["x"], g, joint - 1)
+            for theta in np.linspace(max(a.q_min[joint - 1], -3.0), min(a.q_max[joint - 1], 3.0), 5):
+                args = (a, joint, float(theta), T, "x", g, qj, ok, periodic, (-math.pi, math.pi))
+                fast, ref = roots_on_grid(*args), roots_on_grid(*args, compiled=False)
+                where = f"{name}, joint {joint} at {theta:.6g} rad"
+                assert len(fast) == len(ref), where
+                for r, s in zip(fast.roots, ref.roots, strict=True):
+                    assert abs(r.gamma - s.gamma) <= 1e-12 and r.branch == s.branch, where
+                    assert (r.double, r.within_limits, r.interval) == (s.double, s.within_limits, s.interval), where
+                    np.testing.assert_allclose(r.q, s.q, atol=1e-12, err_msg=where)
+                    assert r.manipulability == pytest.approx(s.manipulability, rel=1e-9, abs=1e-15), where
+                compared += len(ref)
+    assert compared > 100  # roots enough for the comparison to mean something

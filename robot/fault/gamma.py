@@ -22,6 +22,7 @@ of these steps are in :mod:`.gamma_kernels`.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING
 
@@ -103,19 +104,28 @@ class GammaRoots:
         if not rs:
             return None
         b = [-1 if r.branch is None else BRANCHES.index(r.branch) for r in rs]
-        return rs[pick_smallest(np.array([r.gamma for r in rs]), np.array(b), np.array([r.manipulability for r in rs]))]
+        return rs[pick_smallest([r.gamma for r in rs], b, [r.manipulability for r in rs])]
 
 
 #: Roots whose |γ| differ by no more than this [rad] tie; so do manipulabilities within this fraction.
 TIE_GAMMA, TIE_MANIPULABILITY = 1e-9, 1e-9
 
 
-def pick_smallest(gamma: np.ndarray, branch: np.ndarray, manipulability: np.ndarray) -> int:
+def pick_smallest(gamma: Sequence[float], branch: Sequence[int], manipulability: Sequence[float]) -> int:
     """The index of the chosen root among candidates ``(M,)``: the smallest |γ|; of roots whose |γ|
     is within :data:`TIE_GAMMA` of it, the larger locked-arm manipulability (within a fraction
     :data:`TIE_MANIPULABILITY`: a tie); then the branch first in :data:`robot.BRANCHES` order
     (``branch`` its index, −1 for none: after every labelled one); then the first given."""
-    return int(pick_smallest_rows(gamma[None], branch[None], manipulability[None])[0])
+    a = [math.inf if math.isnan(x) else abs(x) for x in map(float, gamma)]  # the rule of pick_smallest_rows, for one row
+    least = min(a)
+    cand = [x <= least + TIE_GAMMA for x in a]
+    m = [float(v) if c and not math.isnan(v) else -math.inf for c, v in zip(cand, map(float, manipulability), strict=True)]
+    top = max(m)
+    if math.isfinite(top):
+        cand = [c and v >= top - TIE_MANIPULABILITY * abs(top) for c, v in zip(cand, m, strict=True)]
+    n = len(BRANCHES)
+    key = [(n if b < 0 else b) if c else n + 1 for c, b in zip(cand, map(int, branch), strict=True)]
+    return key.index(min(key))
 
 
 def pick_smallest_rows(gamma: np.ndarray, branch: np.ndarray, manipulability: np.ndarray) -> np.ndarray:

@@ -5,8 +5,8 @@ close pairs by a branch's ends and at extrema of q_j — each kept as a bracket 
 :mod:`.gamma_cell` to refine and check. :func:`branch_found` scans the whole grid;
 :func:`branch_indexed` visits only what the γ table's index (:mod:`.gamma_table_index`) says can
 matter at θ, with the same tests on the same values. The extrema and pieces that do not depend on θ
-come from :mod:`.gamma_table_pieces` (``pc``: the branch ends and their extrema, the pieces of fast
-intervals, the extremum caches).
+come from :mod:`.gamma_table_pieces` (``pc``: the branch ends with their extrema, the pieces of fast
+intervals with theirs — ``(lptr, lbad, leaf, lx)`` — and the cache of node extrema).
 """
 
 from __future__ import annotations
@@ -110,13 +110,14 @@ def _end_roots(K, A, axis, b, j, th, g, d, qj, ok, pc, n, i, tol, fg, fb, fd, fr
     """The bracket by branch b's end in interval i (robot.fault.gamma._branch_roots, third loop),
     from the end :func:`.gamma_table_pieces.branch_ends` found once (``pc``) and the extremum of q_j
     from the inside node to the end (cached there: :func:`.gamma_table_pieces.extremum_of_end`)."""
-    e, qe, xg, xq = pc[0], pc[1], pc[2], pc[3]
+    ends = pc[0]
+    slot = ends[0][i, b]
     k = i + 1 if i + 1 < n else 0
     ga, gb = g[i], (g[k] if k > i else g[k] + TWO_PI)
     inside = ok[i, b]
     g_in, d_in = (ga, d[i]) if inside else (gb, d[k])
-    ee = e[i, b]
-    d_e = wrap_pi(qe[i, b] - th)
+    ee = ends[1][slot]
+    d_e = wrap_pi(ends[2][slot] - th)
     lo_g, lo_d, hi_g, hi_d = g_in, d_in, ee, d_e
     if ee < g_in:
         lo_g, lo_d, hi_g, hi_d = ee, d_e, g_in, d_in
@@ -124,24 +125,22 @@ def _end_roots(K, A, axis, b, j, th, g, d, qj, ok, pc, n, i, tol, fg, fb, fd, fr
         return _root(K, A, axis, b, j, th, lo_g, hi_g, lo_d, hi_d, tol, fg, fb, fd, fr, nf)
     if abs(d_e - d_in) < PI:
         sgn = 1.0 if d_in > 0.0 else -1.0
-        s = 0 if sgn > 0.0 else 1
-        gm, qm = extremum_of_end(xg[i, b, s:], xq[i, b, s:], K, A, axis, b, j, qj[i, b] if inside else qj[k, b], lo_g,
-                                 hi_g, sgn)
+        gm, qm = extremum_of_end(ends, slot, K, A, axis, b, j, qj[i, b] if inside else qj[k, b], lo_g, hi_g, sgn)
         nf = _pair_from(K, A, axis, b, j, th, lo_g, hi_g, lo_d, hi_d, sgn, gm, qm, tol, fg, fb, fd, fr, nf)
     return nf
 
 
 @njit
-def _extremum_roots(K, A, axis, b, j, th, g, d, qj, nx, n, k, tol, fg, fb, fd, fr, nf):
+def _extremum_roots(K, A, axis, b, j, th, g, d, qj, nc, n, k, tol, fg, fb, fd, fr, nf):
     """The extremum of |d| at node k that may reach zero (robot.fault.gamma._branch_roots, last loop);
-    the extremum of q_j there from the cache ``nx`` (:func:`.gamma_table_pieces.extremum_of_node`)."""
+    the extremum of q_j there from the cache ``nc`` (:func:`.gamma_table_pieces.extremum_of_node`)."""
     km, kp = (k - 1 if k >= 1 else n - 1), (k + 1 if k + 1 < n else 0)
     dm, d0, dp = d[km], d[k], d[kp]
     g0 = g[k]
     lo = g0 - (g0 - g[km]) % TWO_PI
     hi = g0 + (g[kp] - g0) % TWO_PI
     sgn = float(np.sign(d0))
-    gm, qm = extremum_of_node(nx, K, A, axis, b, j, k, qj[k, b], lo, hi, sgn)
+    gm, qm = extremum_of_node(nc, K, A, axis, b, j, k, qj[k, b], lo, hi, sgn)
     fm = wrap_pi(qm - th)
     if abs(fm) <= tol:
         return _push(fg, fb, fd, fr, nf, gm, b, True, abs(fm))
@@ -203,7 +202,7 @@ def branch_found(K, A, axis, b, j, th, g, qj, ok, pc, periodic, tol, d, lists, f
     for c in range(ne):
         nf = _end_roots(K, A, axis, b, j, th, g, d, qj, ok, pc, n, lists[2, c], tol, fg, fb, fd, fr, nf)
     for c in range(nx):
-        nf = _extremum_roots(K, A, axis, b, j, th, g, d, qj, pc[8], n, lists[3, c], tol, fg, fb, fd, fr, nf)
+        nf = _extremum_roots(K, A, axis, b, j, th, g, d, qj, pc[2], n, lists[3, c], tol, fg, fb, fd, fr, nf)
     return nf
 
 
@@ -218,7 +217,7 @@ def branch_indexed(K, A, axis, b, j, th, g, qj, ok, pc, periodic, tol, d, index,
     """:func:`_branch_found` from the index (:func:`table_index`): the same tests on the same values,
     only where the index says a test can pass at this θ; ``cur (3,)`` walks θ's lists branch by branch."""
     ptr, hits, bptr, bidx, irregular = index
-    lptr, lbad, leaf, lx = pc[4], pc[5], pc[6], pc[7]
+    lptr, lbad, leaf, lx = pc[1]
     n = g.shape[0]
     for kk in range(3):  # past the branches not searched (a wrist-flip pair's second)
         while cur[kk] < ptr[kk, c + 1] and hits[kk, cur[kk], 0] < b:
@@ -271,5 +270,5 @@ def branch_indexed(K, A, axis, b, j, th, g, qj, ok, pc, periodic, tol, d, index,
         if (abs(d0) <= abs(dm) and abs(d0) <= abs(dp) and d0 != 0.0 and np.sign(dm) == np.sign(d0)
                 and np.sign(dp) == np.sign(d0) and abs(d0) <= max(4.0 * abs(dm - 2.0 * d0 + dp), 1e-3)):
             d[km], d[k], d[kp] = dm, d0, dp
-            nf = _extremum_roots(K, A, axis, b, j, th, g, d, qj, pc[8], n, k, tol, fg, fb, fd, fr, nf)
+            nf = _extremum_roots(K, A, axis, b, j, th, g, d, qj, pc[2], n, k, tol, fg, fb, fd, fr, nf)
     return nf

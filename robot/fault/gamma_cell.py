@@ -23,7 +23,7 @@ from robot.model.family import PI, TWO_PI
 from .gamma import TIE_GAMMA
 from .gamma_brackets import MAX_FOUND, branch_found, mod2pi
 from .gamma_kernels import branch_at, refine_root, wrap_pi
-from .gamma_table_pieces import branch_ends, new_pieces
+from .gamma_table_pieces import branch_ends, leaf_cache, node_cache
 
 __all__ = ["LAZY_MARGIN", "cell_roots", "solve_cell"]
 
@@ -198,9 +198,8 @@ def solve_cell(K, A, T, axis, j, th, angle, g, qj, ok, periodic, paired, tol, ex
     """One θ of one target from the locked joint's sweep ``qj, ok (G, 8)``, every branch scanned:
     ``(flat, ...)`` and :func:`cell_roots`' tuple; ``flat`` (a continuum, or more brackets or pieces
     than kept) says the Python path must answer."""
-    e, qe, xg, xq = branch_ends(K, A, axis, j, g, qj, ok, periodic, paired)
-    nx, lx = new_pieces(g.shape[0], 0)
-    pc = (e, qe, xg, xq, np.zeros(1, np.int64), np.zeros(1, np.bool_), np.empty((1, 4)), lx, nx)
+    pc = (branch_ends(K, A, axis, j, g, qj, ok, periodic, paired),
+          (np.zeros(1, np.int64), np.zeros(1, np.bool_), np.empty((1, 4)), leaf_cache(0)), node_cache(g.shape[0]))
     fg = np.empty((MAX_FOUND, 4))
     fb = np.empty(MAX_FOUND, np.int64)
     fd = np.empty(MAX_FOUND, np.bool_)

@@ -28,7 +28,7 @@ from .gamma_brackets import MAX_FOUND, branch_found, branch_indexed
 from .gamma_cell import cell_roots
 from .gamma_kernels import wrap_pi
 from .gamma_table_index import table_index
-from .gamma_table_pieces import branch_ends, fast_leaves, new_pieces
+from .gamma_table_pieces import branch_ends, fast_leaves, leaf_cache, node_cache
 
 __all__ = ["table_cells", "MAX_TIES"]
 
@@ -118,10 +118,9 @@ def table_cells(K, A, T, axis, j, ths, angles, g, qj, ok, periodic, paired, tol,
     for c in range(ths.shape[0]):
         thw[c] = wrap_pi(ths[c])
     index = table_index(g, qj, ok, periodic, thw)
-    e, qe, xg, xq = branch_ends(K, A, axis, j, g, qj, ok, periodic, paired)
     lptr, lbad, leaf = fast_leaves(K, A, axis, j, g, qj, index[2], index[3])
-    nx, lx = new_pieces(g.shape[0], lptr[-1])
-    pc = (e, qe, xg, xq, lptr, lbad, leaf, lx, nx)
+    pc = (branch_ends(K, A, axis, j, g, qj, ok, periodic, paired), (lptr, lbad, leaf, leaf_cache(lptr[-1])),
+          node_cache(g.shape[0]))
     return _cells(K, A, T, axis, j, ths, angles, g, qj, ok, pc, periodic, paired, tol, exact_tol, offset, sign,
                   qmin, qmax, index)
 

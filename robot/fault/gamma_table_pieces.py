@@ -23,7 +23,8 @@ from robot.model.family import TWO_PI
 from .gamma import MAX_STEP
 from .gamma_kernels import branch_end, extremum, joint_at, wrap_pi
 
-__all__ = ["LEAF_CAP", "branch_ends", "extremum_of_end", "fast_leaves", "leaves_of", "extremum_of_leaf", "extremum_of_node", "new_pieces"]
+__all__ = ["LEAF_CAP", "NODE_CAP", "branch_ends", "extremum_of_end", "extremum_of_leaf", "extremum_of_node", "fast_leaves", "leaf_cache",
+           "leaves_of", "node_cache"]
 
 #: At most this many pieces per fast interval (more: the cell is answered by the Python path).
 LEAF_CAP = 128
@@ -31,39 +32,47 @@ LEAF_CAP = 128
 
 @njit
 def branch_ends(K, A, axis, j, g, qj, ok, periodic, paired):
-    """Where each branch stops existing inside a grid interval, for every interval ``i`` (node i to
-    the next) whose two nodes disagree on existence (NaN elsewhere): the bisected end γ ``e (I, 8)``,
-    q_j there ``qe (I, 8)`` (DH angle), and room for the extrema of q_j from the existing node to the
-    end, ``xg, xq (I, 8, 2)`` (γ and q_j of the minimum of wrap(q_j − q_node), then of the maximum;
-    NaN until :func:`extremum_of_end` fills them). ``paired``: only the first of each wrist-flip pair
-    (the branches searched). All depend on the target only, not on θ."""
+    """Where each branch stops existing inside a grid interval: ``(eid, e, qe, xg, xq)`` — ``eid (I, 8)``
+    the slot of interval ``i`` (node i to the next) of branch b if its two nodes disagree on
+    existence (−1 elsewhere); per slot the bisected end γ ``e``, q_j there ``qe`` (DH angle), and room
+    for the extrema of q_j from the existing node to the end, ``xg, xq (E, 2)`` (γ and q_j of the
+    minimum of wrap(q_j − q_node), then of the maximum; NaN until :func:`extremum_of_end` fills
+    them). ``paired``: only the first of each wrist-flip pair (the branches searched). All depend
+    on the target only, not on θ."""
     n = g.shape[0]
     m = n if periodic else n - 1
-    e = np.full((m, 8), np.nan)
-    qe = np.full((m, 8), np.nan)
-    xg = np.full((m, 8, 2), np.nan)
-    xq = np.full((m, 8, 2), np.nan)
+    eid = np.full((m, 8), -1, np.int32)
+    ne = 0
     for b in range(0, 8, 2 if paired else 1):
         for i in range(m):
-            k = (i + 1) % n
-            if ok[i, b] == ok[k, b]:
+            if ok[i, b] != ok[(i + 1) % n, b]:
+                eid[i, b] = ne
+                ne += 1
+    e = np.empty(max(1, ne))
+    qe = np.empty(max(1, ne))
+    for b in range(0, 8, 2 if paired else 1):
+        for i in range(m):
+            s = eid[i, b]
+            if s < 0:
                 continue
+            k = (i + 1) % n
             ga, gb = g[i], (g[k] if k > i else g[k] + TWO_PI)
             inside = ok[i, b]
             g_in = ga if inside else gb
-            ee = branch_end(K, A, axis, b, g_in, gb if inside else ga, 60)
-            e[i, b] = ee
-            qe[i, b] = joint_at(K, A, axis, b, j, ee)[0]
-    return e, qe, xg, xq
+            e[s] = branch_end(K, A, axis, b, g_in, gb if inside else ga, 60)
+            qe[s] = joint_at(K, A, axis, b, j, e[s])[0]
+    return eid, e, qe, np.full((max(1, ne), 2), np.nan), np.full((max(1, ne), 2), np.nan)
 
 
 @njit
-def extremum_of_end(xg, xq, K, A, axis, b, j, q_in, lo, hi, sgn):
-    """The extremum of q_j on [lo, hi] from a branch's existing node (q_j there ``q_in``) to its end:
-    (γ, q_j), from the cache slot ``xg[0], xq[0]`` (:func:`branch_ends`) or computed into it."""
-    if xg[0] != xg[0]:
-        xg[0], xq[0] = extremum(K, A, axis, b, j, q_in, lo, hi, sgn)
-    return xg[0], xq[0]
+def extremum_of_end(ends, slot, K, A, axis, b, j, q_in, lo, hi, sgn):
+    """The extremum of q_j on [lo, hi] from a branch's existing node (q_j there ``q_in``) to its end
+    ``slot`` of :func:`branch_ends`: (γ, q_j), from its cache or computed into it."""
+    xg, xq = ends[3], ends[4]
+    s = 0 if sgn > 0.0 else 1
+    if xg[slot, s] != xg[slot, s]:
+        xg[slot, s], xq[slot, s] = extremum(K, A, axis, b, j, q_in, lo, hi, sgn)
+    return xg[slot, s], xq[slot, s]
 
 
 @njit
@@ -115,11 +124,21 @@ def fast_leaves(K, A, axis, j, g, qj, bptr, bidx):
     return lptr, lbad, leaf
 
 
+#: Node extrema cached per target (more are computed each time asked).
+NODE_CAP = 256
+
+
 @njit
-def new_pieces(G, L):
-    """Empty extremum caches: per grid node and branch ``(G, 8, 2, 2)`` and per piece ``(L, 2, 2)``
-    ([sign: minimum, maximum][γ, q_j]), NaN until filled."""
-    return np.full((G, 8, 2, 2), np.nan), np.full((max(1, L), 2, 2), np.nan)
+def node_cache(G):
+    """An empty cache of extrema of q_j between a grid node's neighbours: ``(nid (G, 8), values (NODE_CAP,
+    2, 2), used (1,))`` — ``nid`` the slot of (node, branch) or −1, values [sign: minimum, maximum][γ, q_j]."""
+    return np.full((G, 8), -1, np.int32), np.full((NODE_CAP, 2, 2), np.nan), np.zeros(1, np.int64)
+
+
+@njit
+def leaf_cache(L):
+    """An empty cache of the extrema of q_j on :func:`fast_leaves`' pieces: ``(L, 2, 2)``, NaN."""
+    return np.full((max(1, L), 2, 2), np.nan)
 
 
 @njit(inline="always")
@@ -131,10 +150,18 @@ def _cached(cache, K, A, axis, b, j, ref, lo, hi, sgn):
 
 
 @njit
-def extremum_of_node(nx, K, A, axis, b, j, k, qk, lo, hi, sgn):
+def extremum_of_node(nc, K, A, axis, b, j, k, qk, lo, hi, sgn):
     """The extremum of q_j between node k's neighbours ``lo``, ``hi`` (reference q_j(node k) = ``qk``):
-    (γ, q_j), from the cache ``nx (G, 8, 2, 2)`` or computed into it."""
-    return _cached(nx[k, b], K, A, axis, b, j, qk, lo, hi, sgn)
+    (γ, q_j), from the cache ``nc`` (:func:`node_cache`) or computed into it."""
+    nid, vals, used = nc
+    slot = nid[k, b]
+    if slot < 0:
+        if used[0] == NODE_CAP:
+            return extremum(K, A, axis, b, j, qk, lo, hi, sgn)
+        slot = used[0]
+        nid[k, b] = slot
+        used[0] += 1
+    return _cached(vals[slot], K, A, axis, b, j, qk, lo, hi, sgn)
 
 
 @njit
