@@ -52,6 +52,25 @@ class _Rows:
         for f, v in zip(SCHEMA, vals):
             self.cols[f.name].append(v)
 
+    def extend(self, task: str, joint: int, angles: Any, feasible: Any, reason: str, gamma: Any, branch: list[str],
+               manipulability: Any) -> None:
+        """Rows of one (task, joint) piece at once: ``angles``, ``feasible``, ``gamma``,
+        ``manipulability`` (K,) arrays; ``reason`` for the cells that are not feasible."""
+        n = len(angles)
+        ok = [bool(v) for v in feasible]
+        cols = self.cols
+        cols["task"] += [task] * n
+        cols["joint"] += [joint] * n
+        cols["angle_rad"] += [float(a) for a in angles]
+        cols["angle_deg"] += [math.degrees(a) for a in cols["angle_rad"][-n:]]
+        cols["feasible"] += ok
+        cols["reason"] += ["" if v else reason for v in ok]
+        cols["gamma_rad"] += [float(g) if v else NAN for g, v in zip(gamma, ok, strict=True)]
+        cols["branch"] += branch
+        cols["manipulability"] += [float(m) for m in manipulability]
+        for name, v in (("clearance_m", NAN), ("duration_s", NAN), ("strategy", ""), ("verified", False), ("level", self.level)):
+            cols[name] += [v] * n
+
     def table(self) -> pa.Table:
         return pa.Table.from_pydict(self.cols, schema=SCHEMA)
 
@@ -74,10 +93,8 @@ def feasibility(mission: Mission, chunk: Chunk) -> pa.Table:
         lo, hi = env.gamma_range
         gt = mission.arm.gamma_table(task.T, pc.joint, angles, axis=env.axis, gamma_range=(lo, hi))
         why = f"no exact γ root in [{math.degrees(lo):.6g}°, {math.degrees(hi):.6g}°]"
-        for k, a in enumerate(angles):
-            ok, b = bool(gt.feasible[0, k]), int(gt.branch[0, k])
-            rows.add(task.name, pc.joint, float(a), feasible=ok, reason="" if ok else why, gamma=float(gt.gamma[0, k]),
-                     branch=str(BRANCHES[b]) if ok and b >= 0 else "", manipulability=float(gt.manipulability[0, k]))
+        labels = [str(BRANCHES[b]) if ok and b >= 0 else "" for ok, b in zip(gt.feasible[0], gt.branch[0].tolist(), strict=True)]
+        rows.extend(task.name, pc.joint, angles, gt.feasible[0], why, gt.gamma[0], labels, gt.manipulability[0])
     return rows.table()
 
 

@@ -187,8 +187,10 @@ def roots_on_grid(arm: "Kinematics", joint: int, angle: float, T: np.ndarray, ax
     for b in branches:
         runs, flat = _flat_runs(K, A, ax, b, j, th_dh, g, qj[:, b], ok[:, b], periodic, tol)
         spans.extend(runs)
-        found.extend(r for r in _branch_roots(K, A, ax, b, j, th_dh, g, qj[:, b], ok[:, b], periodic, tol)
-                     if not flat and not any(lo - 1e-9 <= r[0] + s <= hi + 1e-9 for lo, hi, _ in runs for s in (0.0, TWO_PI)))
+        if flat:  # the branch is one continuum: no isolated root is left to find
+            continue
+        found.extend(r for r in _branch_roots(K, A, ax, b, j, th_dh, g, qj[:, b], ok[:, b], periodic, tol, _in_runs(g, runs))
+                     if not any(lo - 1e-9 <= r[0] + s <= hi + 1e-9 for lo, hi, _ in runs for s in (0.0, TWO_PI)))
     intervals, reps = _interval_roots_of(arm, j, angle, K, A, ax, spans, T, axis, paired)
     roots = list(reps)
     seen: list[tuple[int, float]] = []
@@ -304,8 +306,19 @@ def _interval_roots_of(arm, j, angle, K, A, ax, spans, T, axis, paired):
     return tuple(intervals), reps
 
 
-def _branch_roots(K, A, ax, b, j, th_dh, g, qj, ok, periodic, tol):
-    """Roots on one branch from its grid values: list of (γ, branch, double, residual)."""
+def _in_runs(g: np.ndarray, runs: list[tuple[float, float, int]]) -> np.ndarray | None:
+    """The grid nodes inside a continuum of ``runs`` (mod 2π), or None if there is none."""
+    if not runs:
+        return None
+    inside = np.zeros(len(g), bool)
+    for lo, hi, _ in runs:
+        inside |= ((g >= lo) & (g <= hi)) | ((g + TWO_PI >= lo) & (g + TWO_PI <= hi))
+    return inside
+
+
+def _branch_roots(K, A, ax, b, j, th_dh, g, qj, ok, periodic, tol, in_run=None):
+    """Roots on one branch from its grid values: list of (γ, branch, double, residual). Brackets
+    between nodes that both lie in a continuum (``in_run``) are skipped: their roots are in it."""
     n = len(g)
     d = np.mod(qj - th_dh + PI, TWO_PI) - PI  # wrap(q_j − θ) at the nodes
     idx = np.arange(n if periodic else n - 1)  # interval i runs from node idx[i] to node nxt[i]
@@ -315,6 +328,9 @@ def _branch_roots(K, A, ax, b, j, th_dh, g, qj, ok, periodic, tol):
     both = ok[idx] & ok[nxt]
     fast = both & (np.abs(np.mod(db - da + PI, TWO_PI) - PI) > MAX_STEP)
     change = both & ~fast & ((da == 0.0) | ((da * db < 0.0) & (np.abs(db - da) < PI)))
+    if in_run is not None:
+        fast &= ~(in_run[idx] & in_run[nxt])
+        change &= ~(in_run[idx] & in_run[nxt])
     out = [_root(K, A, ax, b, j, th_dh, ga[i], gb[i], da[i], db[i], tol) for i in np.flatnonzero(change)]
     for i in np.flatnonzero(fast):  # near a wrist singularity: subdivide until the curve is resolved
         out.extend(_interval_roots(K, A, ax, b, j, th_dh, ga[i], gb[i], qj[idx[i]], qj[nxt[i]], da[i], db[i], tol, 0))
@@ -349,6 +365,8 @@ def _branch_roots(K, A, ax, b, j, th_dh, g, qj, ok, periodic, tol):
     curv = np.abs(dm - 2.0 * d0 + dp)
     cand = (okk & (d0 != 0.0) & (np.sign(dm) == np.sign(d0)) & (np.sign(dp) == np.sign(d0))
             & (np.abs(d0) <= np.abs(dm)) & (np.abs(d0) <= np.abs(dp)) & (np.abs(d0) <= np.maximum(4.0 * curv, 1e-3)))
+    if in_run is not None:
+        cand &= ~(in_run[km] & in_run[k] & in_run[kp])
     for c in np.flatnonzero(cand):
         g0 = g[k[c]]
         lo = g0 - (g0 - g[km[c]]) % TWO_PI
