@@ -130,6 +130,21 @@ def test_same_table_in_process_in_a_process_pool_and_on_a_dask_cluster(small, pa
         assert on.settings["workers"] == 2
         assert [n for _, n in seen] == [216] * 6 and [k for k, _ in seen] == sorted(k for k, _ in seen) and seen[-1][0] == 216
         assert client.status == "running"  # a client given is the caller's: not closed
+        # Again and again on one client: each run ships its own copy of the mission. With one key for
+        # the same mission, a run's release of it could reach the scheduler after the next run had
+        # scattered it again, and that run's chunks failed ("lost dependencies") or spun.
+        keys: list[str] = []
+        scatter = client.scatter
+
+        def spy(*a, **kw):
+            f = scatter(*a, **kw)
+            keys.append(f.key)
+            return f
+
+        client.scatter = spy
+        for _ in range(3):
+            same(ref.table, atlas(small, engine="dask", client=client).table)
+        assert len(set(keys)) == 3
 
 
 def test_an_unreachable_scheduler_is_an_input_error_within_the_timeout(small):

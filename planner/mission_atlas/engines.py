@@ -155,7 +155,7 @@ def run_dask(mission: Mission, todo: Sequence[Chunk], done: Done, opts: EngineOp
             from distributed import as_completed
 
             by_id = {c.id: c for c in todo}
-            m = client.scatter(mission, broadcast=True)
+            m = client.scatter(mission, broadcast=True, hash=False)  # a key of its own: not one a past run is releasing
             futures = [client.submit(_work_dask, m, c, pure=False) for c in todo]
             for f in as_completed(futures):
                 cid, rows = f.result()
