@@ -29,7 +29,7 @@ from planner.problem.mission_spec import Mission
 from robot.core.checks import echo
 from robot.core.errors import InputError
 
-from .cells import CHUNK_CELLS, Chunk, chunks
+from .cells import Chunk, chunk_size, chunks
 from .engines import ENGINES, EngineOptions, check_options
 from .levels import SCHEMA
 from .parts import PartStore, run_key
@@ -165,7 +165,7 @@ def atlas(mission: Mission, *, engine: str = "local", workers: int | None = None
     _check(mission, progress, out, resume)
     opts = EngineOptions(workers, client, scheduler)
     check_options(engine, opts)
-    size = CHUNK_CELLS[mission.level]
+    size = chunk_size(mission)
     cks = chunks(mission, size)
     total = sum(c.cells for c in cks)
     t0 = time.perf_counter()

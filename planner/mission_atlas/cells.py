@@ -13,10 +13,21 @@ from dataclasses import dataclass
 
 from planner.problem.mission_spec import Mission
 
-#: Cells per chunk by level: the γ table answers ~10,000 cells per CPU-second on a loaded 2-core
-#: machine (a (task, joint) pair of 72 angles ~5–10 ms), so 512 cells (~7 pairs) are ~50 ms; a grasp
-#: cell is ~0.05–1 s (with a scene), a plan cell ~0.05–5 s.
-CHUNK_CELLS = {"feasibility": 512, "grasp": 4, "plan": 2}
+#: Cells per chunk by level: the γ table answers ~30,000 cells per CPU-second (a (task, joint) pair of
+#: 72 angles ~2–5 ms), so 2,048 cells are ~70 ms; a grasp cell is ~0.05–1 s (with a scene), a plan
+#: cell ~0.05–5 s.
+CHUNK_CELLS = {"feasibility": 2048, "grasp": 4, "plan": 2}
+#: A smaller mission is cut into at least MIN_CHUNKS chunks (so that a cluster's workers share it),
+#: of no fewer than CHUNK_FLOOR cells each (so that scheduling still costs little).
+MIN_CHUNKS = 16
+CHUNK_FLOOR = {"feasibility": 512, "grasp": 4, "plan": 2}
+
+
+def chunk_size(mission: Mission) -> int:
+    """Cells per chunk for ``mission`` (by its level and size alone, so chunks are stable across runs)."""
+    level = mission.level
+    total = len(mission.tasks) * sum(len(mission.failures.angles[j]) for j in mission.failures.joints)
+    return min(CHUNK_CELLS[level], max(CHUNK_FLOOR[level], -(-total // MIN_CHUNKS)))
 
 
 @dataclass(frozen=True)
@@ -47,10 +58,10 @@ class Chunk:
 
 
 def chunks(mission: Mission, size: int | None = None) -> tuple[Chunk, ...]:
-    """The mission's cells cut into chunks of about ``size`` cells (default: :data:`CHUNK_CELLS`
-    of its level): (task, joint) pairs of at most ``size`` angles are grouped whole until a chunk
+    """The mission's cells cut into chunks of about ``size`` cells (default: :func:`chunk_size`):
+    (task, joint) pairs of at most ``size`` angles are grouped whole until a chunk
     holds ≥ ``size`` cells; a longer pair is cut into pieces of ``size`` angles, each a chunk."""
-    n = CHUNK_CELLS[mission.level] if size is None else int(size)
+    n = chunk_size(mission) if size is None else int(size)
     if n < 1:
         raise ValueError(f"size: expected at least 1 cell per chunk, got {n}")
     out: list[Chunk] = []
