@@ -8,7 +8,10 @@ process CPU time (the kernels are serial: one core), cells per CPU-second, and t
 ``arm.lock(j, θ).solve_gamma(T).smallest()`` rate on a sample of cells with how many of them agree
 (feasible, γ to 1e-9 rad, branch). Then the same for a UR5 (``Arm.preset("ur5")``) and, on
 fewer cells, an arm with no closed form (the offset-wrist problem's arm: answered cell by cell
-through the virtual-joint chain). Every kernel runs once before any timing. Nothing is asserted:
+through the virtual-joint chain). Each table runs 5 times and the median run is reported; then
+``solve_gamma(T).smallest()``'s median over 50 targets (and the same roots by solve_gamma's Python
+steps, the reference the compiled cell replaced), for joint 2 at 60° and for every joint. Every
+kernel runs once before any timing. Nothing is asserted:
 the machine is shared; the script prints a table and optionally writes JSON.
 
 Run from the repository root::
@@ -31,6 +34,11 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from robot import BRANCHES, Arm  # noqa: E402
+from robot.fault.gamma import GRID, grid_for, roots_on_grid  # noqa: E402
+from robot.fault.gamma_kernels import sweep_joint  # noqa: E402
+
+#: Runs of each table; the median run's CPU time is reported (and the best).
+REPEATS = 5
 
 
 def targets(arm: Arm, n: int, seed: int) -> np.ndarray:
@@ -48,9 +56,13 @@ def angles(arm: Arm, joint: int, step_deg: float = 5.0) -> np.ndarray:
 def one_joint(arm: Arm, T: np.ndarray, joint: int, axis: str, sample: int) -> dict:
     th = angles(arm, joint)
     arm.gamma_table(T[:1], joint, th[:2], axis=axis)  # warm-up
-    w0, c0 = time.perf_counter(), time.process_time()
-    tab = arm.gamma_table(T, joint, th, axis=axis)
-    wall, cpu = time.perf_counter() - w0, time.process_time() - c0
+    runs = []
+    for _ in range(REPEATS):
+        w0, c0 = time.perf_counter(), time.process_time()
+        tab = arm.gamma_table(T, joint, th, axis=axis)
+        runs.append((time.process_time() - c0, time.perf_counter() - w0))
+    cpu, wall = sorted(runs)[REPEATS // 2]  # the median run (by CPU time)
+    best = min(runs)[0]
     rng = np.random.default_rng(joint)
     cells = [(int(rng.integers(len(T))), int(rng.integers(len(th)))) for _ in range(sample)]
     agree = 0
@@ -64,7 +76,7 @@ def one_joint(arm: Arm, T: np.ndarray, joint: int, axis: str, sample: int) -> di
         agree += same
     per_cell = (time.process_time() - c1) / max(1, len(cells))
     return {"joint": joint, "cells": int(tab.feasible.size), "feasible": float(tab.feasible.mean()), "wall_s": wall,
-            "cpu_s": cpu, "cells_per_cpu_s": tab.feasible.size / cpu, "solve_gamma_cell_ms": per_cell * 1e3,
+            "cpu_s": cpu, "best_cpu_s": best, "cells_per_cpu_s": tab.feasible.size / cpu, "solve_gamma_cell_ms": per_cell * 1e3,
             "speedup_vs_solve_gamma": per_cell / (cpu / tab.feasible.size), "sample": len(cells), "agree": int(agree)}
 
 
@@ -80,13 +92,26 @@ def arm_rows(name: str, arm: Arm, T: np.ndarray, axis: str, joints: range, sampl
     return rows
 
 
-def smallest_median(arm: Arm, T: np.ndarray, reps: int = 200) -> float:
-    lk = arm.lock(2, math.radians(60.0))
-    lk.solve_gamma(T[0]).smallest()
+def smallest_median(arm: Arm, T: np.ndarray, joint: int = 2, angle: float = math.radians(60.0), reps: int = 300,
+                    compiled: bool = True) -> float:
+    """Median [ms] of ``arm.lock(joint, angle).solve_gamma(T).smallest()`` over the targets, or of the
+    same roots by solve_gamma's Python steps (``compiled=False``, the reference the kernel replaced)."""
+    lk = arm.lock(joint, angle)
+
+    def once(t: np.ndarray) -> None:
+        if compiled:
+            lk.solve_gamma(t).smallest()
+            return
+        A = np.ascontiguousarray(arm.kernel_base_inv @ t)
+        g, periodic = grid_for((-math.pi, math.pi), GRID)
+        qj, ok = sweep_joint(arm.kernel_constants, A, 0, g, joint - 1)
+        roots_on_grid(arm, joint, lk.angle, t, "x", g, qj, ok, periodic, (-math.pi, math.pi), compiled=False).smallest()
+
+    once(T[0])
     ts = []
     for i in range(reps):
         t0 = time.perf_counter()
-        lk.solve_gamma(T[i % len(T)]).smallest()
+        once(T[i % len(T)])
         ts.append(time.perf_counter() - t0)
     return float(np.median(ts) * 1e3)
 
@@ -109,11 +134,17 @@ def main(argv: list[str] | None = None) -> int:
 
     general = load_problem(ROOT / "problems" / "offset_wrist_lock2.toml").arm
     rows += arm_rows("general", general, targets(general, 2, 3), "x", range(2, 3), 8)
-    med = smallest_median(paper, targets(paper, 50, 7))
-    print(f"solve_gamma(T).smallest(), full turn, one target: median {med:.3f} ms (target <= 0.3 ms)")
+    T50 = targets(paper, 50, 7)
+    med = smallest_median(paper, T50)
+    ref = smallest_median(paper, T50, compiled=False, reps=60)
+    print(f"solve_gamma(T).smallest(), full turn, one target, joint 2 at 60°: median {med:.3f} ms (target <= 0.3 ms; "
+          f"solve_gamma's Python steps {ref:.3f} ms)")
+    per_joint = {j: smallest_median(paper, T50, j, 0.3, reps=150) for j in range(1, 7)}
+    print("  the same, each joint at 0.3 rad: " + ", ".join(f"joint {j} {v:.3f} ms" for j, v in per_joint.items()))
     if a.json:
         a.json.write_text(json.dumps({"rows": rows, "paper_cells_per_cpu_s": total_cells / total_cpu,
-                                      "smallest_median_ms": med}, indent=2) + "\n")
+                                      "smallest_median_ms": med, "smallest_python_steps_ms": ref,
+                                      "smallest_per_joint_ms": per_joint}, indent=2) + "\n")
         print(f"figures written to {a.json}")
     return 0
 

@@ -30,7 +30,7 @@ from robot.ik.closed import (
     wrist_one,
 )
 from robot.ik.kernels import INV_TWO_PI, PARALLEL_MIN, unpack
-from robot.ik.ur import ur_flange
+from robot.ik.ur import ur_branch
 from robot.model.family import A1, D1, D6, KIND, PI, TWO_PI, UR
 
 __all__ = ["sweep_kernel", "sweep_joint", "unwrap_branches", "branch_at", "continue_gamma", "wrap_pi", "branch_end", "refine_root",
@@ -67,12 +67,7 @@ def _pose_at(A, Tinv, axis, g, Tk):
 def _branch_q(P, Tk, b, R, q):
     """DH angles of branch ``b`` (index into BRANCHES) of flange pose Tk into ``q (6,)``; returns ok."""
     if P[KIND] == UR:
-        qu = np.empty((8, 6))
-        oku = np.empty(8, np.bool_)
-        su = np.empty(8, np.bool_)
-        ur_flange(P, Tk, qu, oku, su)
-        q[:] = qu[UR_ROW[b], :]
-        return oku[UR_ROW[b]]
+        return ur_branch(P, Tk, UR_ROW[b], q)
     s = 1.0 - 2.0 * (b // 4)
     e = 1.0 - 2.0 * ((b // 2) % 2)
     flip = b % 2 == 1

@@ -68,7 +68,7 @@ from robot.core.jit import njit, prange
 
 from .kernels import PARALLEL_MIN
 
-__all__ = ["UR_P_SIZE", "D1", "A2", "A3", "D4", "D5", "D6", "SINGULAR_TOL", "WRIST_ZERO", "AXIS_ZERO", "REACH_TOL",
+__all__ = ["UR_P_SIZE", "ur_branch", "D1", "A2", "A3", "D4", "D5", "D6", "SINGULAR_TOL", "WRIST_ZERO", "AXIS_ZERO", "REACH_TOL",
            "ur_params", "ur_ik", "ur_ik_many"]
 
 #: Layout of the packed parameter vector P [m].
@@ -303,7 +303,6 @@ def ur_flange(P, Tk, q, ok, sing):
     Branch b = 4·i_s + 2·i_w + i_e with 0 for + and 1 for − (see the module docstring).
     """
     scale = _scale(P)
-    d5 = P[D5]
     px = Tk[0, 3] - P[D6] * Tk[0, 2]
     py = Tk[1, 3] - P[D6] * Tk[1, 2]
     pz = Tk[2, 3] - P[D6] * Tk[2, 2]
@@ -313,27 +312,59 @@ def ur_flange(P, Tk, q, ok, sing):
         rx = px * c1 + py * s1  # (p5 − o1)·x1
         ry = pz - P[D1]  # (p5 − o1)·y1
         for i_w in range(2):
-            q5, c6, s6, c234, s234, h = _wrist(P, Tk, c1, s1, 1.0 - 2.0 * i_w, rx, ry)
-            c, s = _near_reach(P, rx, ry, rx - d5 * s234, ry + d5 * c234, c234, s234, h, scale)
-            if c != c234 or s != s234:
-                c234, s234 = c, s
-                c6, s6 = _six_of(Tk, c234, s234, c1, s1)
-            X = rx - d5 * s234  # frame 4's origin p4 = p5 − d5·z4
-            Y = ry + d5 * c234
+            q5, c6, s6, c234, s234, h = _wrist_of(P, Tk, c1, s1, 1.0 - 2.0 * i_w, rx, ry, scale)
             for i_e in range(2):
-                q2, c2, s2, q3, c3, s3, ok2, sge = _elbow(P, X, Y, 1.0 - 2.0 * i_e, scale)
-                c23 = c2 * c3 - s2 * s3
-                s23 = s2 * c3 + c2 * s3
-                q4 = math.atan2(s234 * c23 - c234 * s23, c234 * c23 + s234 * s23)
                 b = 4 * i_s + 2 * i_w + i_e
-                q[b, 0] = q1
-                q[b, 1] = _wrap(q2)
-                q[b, 2] = _wrap(q3)
-                q[b, 3] = _wrap(q4)
-                q[b, 4] = _wrap(q5)
-                q[b, 5] = _wrap(math.atan2(s6, c6))
+                ok2, sge = _row(P, q1, q5, c6, s6, c234, s234, rx, ry, 1.0 - 2.0 * i_e, scale, q[b])
                 ok[b] = ok1 and ok2
                 sing[b] = sg1 or h <= SINGULAR_TOL or sge
+
+
+@njit
+def ur_branch(P, Tk, b, q):
+    """Branch ``b`` alone of :func:`ur_flange` (its row, bit for bit) into ``q (6,)``; returns whether it exists."""
+    scale = _scale(P)
+    px = Tk[0, 3] - P[D6] * Tk[0, 2]
+    py = Tk[1, 3] - P[D6] * Tk[1, 2]
+    pz = Tk[2, 3] - P[D6] * Tk[2, 2]
+    c1, s1, ok1, sg1 = _shoulder(P, px, py, 1.0 - 2.0 * (b // 4), scale)
+    q1 = _wrap(math.atan2(s1, c1))
+    rx = px * c1 + py * s1
+    ry = pz - P[D1]
+    q5, c6, s6, c234, s234, h = _wrist_of(P, Tk, c1, s1, 1.0 - 2.0 * ((b // 2) % 2), rx, ry, scale)
+    ok2, sge = _row(P, q1, q5, c6, s6, c234, s234, rx, ry, 1.0 - 2.0 * (b % 2), scale, q)
+    return ok1 and ok2
+
+
+@njit(inline="always")
+def _wrist_of(P, Tk, c1, s1, w, rx, ry, scale):
+    """θ5, θ6 (cos, sin) and θ2+θ3+θ4 (cos, sin) for wrist sign w, the near-reach correction applied."""
+    d5 = P[D5]
+    q5, c6, s6, c234, s234, h = _wrist(P, Tk, c1, s1, w, rx, ry)
+    c, s = _near_reach(P, rx, ry, rx - d5 * s234, ry + d5 * c234, c234, s234, h, scale)
+    if c != c234 or s != s234:
+        c234, s234 = c, s
+        c6, s6 = _six_of(Tk, c234, s234, c1, s1)
+    return q5, c6, s6, c234, s234, h
+
+
+@njit(inline="always")
+def _row(P, q1, q5, c6, s6, c234, s234, rx, ry, e, scale, out):
+    """One branch's joints into ``out (6,)`` for elbow sign e; returns (elbow exists, elbow singular)."""
+    d5 = P[D5]
+    X = rx - d5 * s234  # frame 4's origin p4 = p5 − d5·z4
+    Y = ry + d5 * c234
+    q2, c2, s2, q3, c3, s3, ok2, sge = _elbow(P, X, Y, e, scale)
+    c23 = c2 * c3 - s2 * s3
+    s23 = s2 * c3 + c2 * s3
+    q4 = math.atan2(s234 * c23 - c234 * s23, c234 * c23 + s234 * s23)
+    out[0] = q1
+    out[1] = _wrap(q2)
+    out[2] = _wrap(q3)
+    out[3] = _wrap(q4)
+    out[4] = _wrap(q5)
+    out[5] = _wrap(math.atan2(s6, c6))
+    return ok2, sge
 
 
 _BLOCK = 512
