@@ -20,10 +20,18 @@ from .gamma import FLAT_TOL, MAX_STEP
 from .gamma_kernels import wrap_pi
 from .gamma_table_pieces import LEAF_CAP, extremum_of_end, extremum_of_leaf, extremum_of_node, leaves_of
 
-__all__ = ["MAX_FOUND", "branch_found", "branch_indexed", "mod2pi"]
+__all__ = ["MAX_FOUND", "branch_found", "branch_indexed", "mod2pi", "new_found"]
 
 #: Candidates (bracketed roots before the checks) kept per cell.
 MAX_FOUND = 256
+
+
+@njit
+def new_found(G):
+    """Room for one θ's brackets — ``fg (MAX_FOUND, 4)`` (lo, hi, wrap(q_j − θ) at both; a tangency:
+    γ, γ), ``fb`` branch, ``fd`` tangency, ``fr`` its residual — and scratch ``d (G,)``, ``lists (4, G)``."""
+    return (np.empty((MAX_FOUND, 4)), np.empty(MAX_FOUND, np.int64), np.empty(MAX_FOUND, np.bool_), np.empty(MAX_FOUND),
+            np.empty(G), np.empty((4, G), np.int64))
 
 
 @njit(inline="always")

@@ -21,7 +21,7 @@ from robot.ik.kernels import LIMIT_TOL, fit_limits, fk_error, locked_manipulabil
 from robot.model.family import PI, TWO_PI
 
 from .gamma import TIE_GAMMA
-from .gamma_brackets import MAX_FOUND, branch_found, mod2pi
+from .gamma_brackets import MAX_FOUND, branch_found, mod2pi, new_found
 from .gamma_kernels import branch_at, refine_root, wrap_pi
 from .gamma_table_pieces import branch_ends, leaf_cache, node_cache
 
@@ -200,12 +200,7 @@ def solve_cell(K, A, T, axis, j, th, angle, g, qj, ok, periodic, paired, tol, ex
     than kept) says the Python path must answer."""
     pc = (branch_ends(K, A, axis, j, g, qj, ok, periodic, paired),
           (np.zeros(1, np.int64), np.zeros(1, np.bool_), np.empty((1, 4)), leaf_cache(0)), node_cache(g.shape[0]))
-    fg = np.empty((MAX_FOUND, 4))
-    fb = np.empty(MAX_FOUND, np.int64)
-    fd = np.empty(MAX_FOUND, np.bool_)
-    fr = np.empty(MAX_FOUND)
-    d = np.empty(g.shape[0])
-    lists = np.empty((4, g.shape[0]), np.int64)
+    fg, fb, fd, fr, d, lists = new_found(g.shape[0])
     nf = 0
     for b in range(0, 8, 2 if paired else 1):
         nf = branch_found(K, A, axis, b, j, th, g, qj, ok, pc, periodic, tol, d, lists, fg, fb, fd, fr, nf)

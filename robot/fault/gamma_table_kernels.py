@@ -24,7 +24,7 @@ import numpy as np
 from robot.core.jit import njit
 
 from .gamma import TIE_GAMMA
-from .gamma_brackets import MAX_FOUND, branch_found, branch_indexed
+from .gamma_brackets import MAX_FOUND, branch_found, branch_indexed, new_found
 from .gamma_cell import cell_roots
 from .gamma_kernels import wrap_pi
 from .gamma_table_index import table_index
@@ -42,12 +42,7 @@ def _cell(K, A, T, axis, j, th, angle, g, qj, ok, pc, periodic, paired, tol, exa
     """One θ (the ``c``-th of the index, :func:`table_index`): the roots inside the limits tied for
     the smallest |γ| into ``out_q (MAX_TIES, 6)``, ``out_b``, ``out_g``, ``out_m`` (manipulability); returns (ties, roots checked
     exact, flat): the brackets collected here, then refined and checked lazily (:func:`.gamma_cell.cell_roots`)."""
-    fg = np.empty((MAX_FOUND, 4))
-    fb = np.empty(MAX_FOUND, np.int64)
-    fd = np.empty(MAX_FOUND, np.bool_)
-    fr = np.empty(MAX_FOUND)
-    d = np.empty(g.shape[0])
-    lists = np.empty((4, g.shape[0]), np.int64)
+    fg, fb, fd, fr, d, lists = new_found(g.shape[0])
     nf = 0
     ptr, hits, bptr, bidx, irregular = index
     cur = np.zeros(3, np.int64)
