@@ -110,7 +110,7 @@ def cell_roots(K, A, T, axis, j, th, angle, fg, fb, fd, fr, nf, periodic, paired
     return nr, rg, rb, rq, rin, rd, rres, rerr[:, 0], rerr[:, 1], rerr[:, 2]
 
 
-@njit(inline="always")
+@njit
 def _least_abs(lo, hi, periodic):
     """The least |γ| (|wrap(γ)| on a periodic grid) of γ in [lo, hi]."""
     if periodic:

@@ -103,7 +103,7 @@ def _qj(P, A, Tinv, axis, g, b, j, Tk, R, q):
     return _flipped(v, j) if b % 2 == 1 else v, ok
 
 
-@njit(inline="always")
+@njit
 def _flipped(v, j):
     """Joint j (0-based) on the wrist-flipped branch from its value on the unflipped one."""
     if j == 4:
@@ -111,7 +111,7 @@ def _flipped(v, j):
     return v + PI if j >= 3 else v
 
 
-@njit(inline="always")
+@njit
 def _qj_flange(P, Tk, wx, wy, wz, s, e, j, R):
     """Joint j of the wrist-unflipped branch (shoulder s, elbow e) of flange pose Tk (wrist centre
     w), and whether it exists; for joints 4–6 a flipped branch's is θ4 + π, −θ5, θ6 + π."""

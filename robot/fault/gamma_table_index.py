@@ -119,7 +119,7 @@ def _buckets(ts):
     return out
 
 
-@njit(inline="always")
+@njit
 def _first(ts, bucket, x, after):
     """``np.searchsorted(ts, x, side="right" if after else "left")`` from the buckets."""
     t = int(math.floor((x + PI) * (NBUCKET / TWO_PI))) - 1  # one bucket early: rounding of the start

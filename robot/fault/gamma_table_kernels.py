@@ -68,7 +68,7 @@ def _cell(K, A, T, axis, j, th, angle, g, qj, ok, pc, periodic, paired, tol, exa
     return nt, nr, False
 
 
-@njit(inline="always")
+@njit
 def _after(g1, b1, g2, b2):
     """Whether (|g1|, g1, b1) sorts after (|g2|, g2, b2)."""
     if abs(g1) != abs(g2):

@@ -141,7 +141,7 @@ def leaf_cache(L):
     return np.full((max(1, L), 2, 2), np.nan)
 
 
-@njit(inline="always")
+@njit
 def _cached(cache, K, A, axis, b, j, ref, lo, hi, sgn):
     s = 0 if sgn > 0.0 else 1
     if cache[s, 0] != cache[s, 0]:

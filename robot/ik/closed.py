@@ -129,7 +129,7 @@ def elbow_c2s2(P, X, Y, e):
     return elbow_from_reach(W, sb, cb, ok, e)
 
 
-@njit(inline="always")
+@njit
 def elbow_from_reach(W, sb, cb, ok, e):
     """:func:`elbow_c2s2` from :func:`elbow_reach`'s values (shared by the two elbow signs)."""
     W = min(max(W, -1.0), 1.0)

@@ -336,7 +336,7 @@ def ur_branch(P, Tk, b, q):
     return ok1 and ok2
 
 
-@njit(inline="always")
+@njit
 def _wrist_of(P, Tk, c1, s1, w, rx, ry, scale):
     """θ5, θ6 (cos, sin) and θ2+θ3+θ4 (cos, sin) for wrist sign w, the near-reach correction applied."""
     d5 = P[D5]
@@ -348,7 +348,7 @@ def _wrist_of(P, Tk, c1, s1, w, rx, ry, scale):
     return q5, c6, s6, c234, s234, h
 
 
-@njit(inline="always")
+@njit
 def _row(P, q1, q5, c6, s6, c234, s234, rx, ry, e, scale, out):
     """One branch's joints into ``out (6,)`` for elbow sign e; returns (elbow exists, elbow singular)."""
     d5 = P[D5]
