@@ -182,7 +182,7 @@ def test_numba_without_a_cache_location_compiles_in_memory_with_one_warning(monk
 
 def test_first_run_says_once_that_numba_compiles_the_kernels(tmp_path):
     """Issue 18, item 19: a first run (an empty numba cache) says on stderr, once, that it compiles
-    the IK kernels (otherwise 10–30 s of silence); a run that loads them from the cache says nothing."""
+    the IK kernels (otherwise up to a minute of silence); a run that loads them from the cache says nothing."""
     import os
     import subprocess
     import sys
@@ -192,7 +192,7 @@ def test_first_run_says_once_that_numba_compiles_the_kernels(tmp_path):
     env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / "numba"), "PYTHONPATH": str(ROOT)}
     cmd = [sys.executable, "-m", "planner.cli", "plan", str(ROOT / "problems" / "lock_joint3.toml"), "-o",
            str(tmp_path / "out"), "--no-plots"]
-    notice = "ftplan: compiling the IK kernels (first run only, 10–30 s)…"
+    notice = "ftplan: compiling the IK kernels (first run only, up to a minute)…"
     first = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=300)
     assert first.returncode == 0 and first.stderr.count(notice) == 1, first.stderr
     assert "collision kernels" not in first.stderr  # no geometry: the collision layer never loads

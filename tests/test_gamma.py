@@ -242,6 +242,6 @@ def test_the_compiled_cell_gives_every_root_the_python_steps_give(arm, name):
                     assert abs(r.gamma - s.gamma) <= 1e-12 and r.branch == s.branch, where
                     assert (r.double, r.within_limits, r.interval) == (s.double, s.within_limits, s.interval), where
                     np.testing.assert_allclose(r.q, s.q, atol=1e-12, err_msg=where)
-                    assert r.manipulability == pytest.approx(s.manipulability, rel=1e-9, abs=1e-15), where
+                    assert r.manipulability == pytest.approx(s.manipulability, rel=1e-9, abs=1e-12), where
                 compared += len(ref)
     assert compared > 100  # roots enough for the comparison to mean something

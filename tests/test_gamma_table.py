@@ -74,6 +74,31 @@ def test_a_branch_with_roots_at_plus_and_minus_gamma_keeps_both_for_the_tie_rule
         _assert_cell(arm, tab, T, 0, k)
 
 
+@pytest.mark.parametrize("q5", [7.601440640071028e-05, 0.0])
+def test_at_the_wrist_singularity_the_tie_rule_does_not_hang_on_rounding(arm, q5):
+    """With the wrist (nearly) straight, joint 4 locked at 0 or π, the wrist-flip branches reach the
+    target at the same |γ| with manipulabilities that are equal but for rounding (5e-5, or ~0). The
+    table and solve_gamma's Python steps (the reference, with numpy's manipulability) must pick the
+    same root: the measure is |det R| of the 6×5 Jacobian's QR (det(JᵀJ) squared its condition and
+    left 1e-6 relative noise at 5e-5), and manipulabilities within 1e-12 tie."""
+    from robot.fault.gamma import GRID, grid_for, roots_on_grid
+    from robot.fault.gamma_kernels import sweep_joint
+
+    q = np.array([-0.694546683502212, -0.49390874970610055, -1.5707317478391445, 1.7680152495759973, q5,
+                  -1.2453953782700975])
+    T = arm.fk(q)[None]
+    th = np.array([-math.pi, 0.0, math.pi - 1e-9])
+    tab = arm.gamma_table(T, 4, th)
+    g, periodic = grid_for((-math.pi, math.pi), GRID)
+    A = np.ascontiguousarray(arm.kernel_base_inv @ T[0])
+    qj, ok = sweep_joint(arm.kernel_constants, A, 0, g, 3)
+    for k, theta in enumerate(th):
+        ref = roots_on_grid(arm, 4, float(theta), T[0], "x", g, qj, ok, periodic, (-math.pi, math.pi), compiled=False).smallest()
+        assert ref is not None and tab.feasible[0, k]
+        assert abs(tab.gamma[0, k] - ref.gamma) <= 1e-9 and tab.branch[0, k] == BRANCHES.index(ref.branch), theta
+        np.testing.assert_allclose(tab.q[0, k], ref.q, atol=1e-9)
+
+
 def test_a_gamma_range_limits_the_roots_as_solve_gamma_does(arm):
     T = _targets(arm, 4, seed=11)
     th = _grid(arm, 5, 20.0)

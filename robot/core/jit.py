@@ -2,11 +2,14 @@
 
 numba caches compiled kernels beside the sources, else in the user's cache folder. When neither
 is writable it refuses to decorate a function with ``cache=True`` ("no locator available"); the
-kernels are then compiled in memory on first use instead (10–30 s per process), with one warning.
+kernels are then compiled in memory on first use instead (up to a minute per process), with one warning.
 
 When numba really compiles one of ftplan's kernels (a cache miss, not a load from the cache), the
 ``ftplan`` logger says so once per group of kernels at WARNING (the CLI shows it on stderr): a first
-run is otherwise silent for 10–30 s.
+run is otherwise silent for up to a minute (the IK and γ kernels; the collision kernels ~10–30 s).
+
+numba would reuse a cached kernel that calls one whose source changed since; the cache is dropped
+whenever ftplan's sources change (:mod:`.kernel_cache`).
 """
 
 from __future__ import annotations
@@ -14,11 +17,14 @@ from __future__ import annotations
 import logging
 import warnings
 from collections.abc import Callable
+from pathlib import Path
 from typing import Any
 
 from numba import njit as _njit
 from numba import prange
 from numba.core import event
+
+from .kernel_cache import refresh
 
 __all__ = ["njit", "prange", "KERNEL_GROUPS"]
 
@@ -26,6 +32,8 @@ log = logging.getLogger("ftplan")
 _warned = [False]
 #: What the compile notice calls a kernel, by the start of its module's name (the first match counts).
 KERNEL_GROUPS = (("robot.collision.", "collision"), ("robot.", "IK"))
+#: About how long each group takes to compile on a 2-core machine.
+COMPILE_TIME = {"collision": "10–30 s", "IK": "up to a minute"}
 _noticed: set[str] = set()
 
 
@@ -41,13 +49,26 @@ class _CompileNotice(event.Listener):
             return
         _noticed.add(group)
         when = "every run here: numba cannot cache them" if _warned[0] else "first run only"
-        log.warning("compiling the %s kernels (%s, 10–30 s)…", group, when)
+        log.warning("compiling the %s kernels (%s, %s)…", group, when, COMPILE_TIME[group])
 
     def on_end(self, ev: Any) -> None:
         pass
 
 
 event.register("numba:compile", _CompileNotice())
+
+
+def _cache_roots() -> list[Path]:
+    """numba's cache folders outside the source tree: ``NUMBA_CACHE_DIR`` and the user's."""
+    from numba import config
+    from numba.misc.appdirs import AppDirs
+
+    user_dir = getattr(config, "CACHE_DIR", "")  # NUMBA_CACHE_DIR, "" if unset
+    roots = [Path(user_dir)] if user_dir else []
+    return [*roots, Path(AppDirs(appname="numba", appauthor=False).user_cache_dir)]
+
+
+refresh(Path(__file__).resolve().parents[1], _cache_roots())  # before any kernel is loaded (module doc)
 
 
 def njit(fn: Callable[..., Any] | None = None, **options: Any) -> Any:

@@ -1,7 +1,10 @@
 """The arm with a locked joint: :class:`LockedArm` (exact locked IK, every γ root, closest poses, the
-γ sweep), the γ roots by sweep and exact refinement (:mod:`.gamma`, its compiled kernels in
-:mod:`.gamma_kernels`), the γ table of many lock angles from one sweep (:mod:`.gamma_table`, its
-kernels in :mod:`.gamma_table_kernels`), the γ sweep of the paper's Figs 5–8 (:mod:`.sweep`; :mod:`.sweep_general`
+γ sweep), the γ roots by sweep and exact refinement (:mod:`.gamma`; its compiled kernels: the sweep
+and 1-D searches in :mod:`.gamma_kernels`, one lock angle's brackets in :mod:`.gamma_brackets`,
+their refinement and checks in :mod:`.gamma_cell`), the γ table of many lock angles from one sweep
+(:mod:`.gamma_table`; its kernels in :mod:`.gamma_table_kernels`, the index of what each lock angle
+can need in :mod:`.gamma_table_index`, what the curves share across lock angles in
+:mod:`.gamma_table_pieces`), the γ sweep of the paper's Figs 5–8 (:mod:`.sweep`; :mod:`.sweep_general`
 for arms with no closed form) and, for those arms, the virtual-joint 6R chain (:mod:`.virtual`).
 
 Names are handed on lazily: importing this package imports none of its modules.

@@ -107,14 +107,16 @@ class GammaRoots:
         return rs[pick_smallest([r.gamma for r in rs], b, [r.manipulability for r in rs])]
 
 
-#: Roots whose |γ| differ by no more than this [rad] tie; so do manipulabilities within this fraction.
-TIE_GAMMA, TIE_MANIPULABILITY = 1e-9, 1e-9
+#: Roots whose |γ| differ by no more than this [rad] tie; so do manipulabilities within this fraction
+#: of the larger, or within TIE_MANIPULABILITY_ABS (near a singularity the measure is ~0 on every
+#: branch, and what separates two branches there is rounding).
+TIE_GAMMA, TIE_MANIPULABILITY, TIE_MANIPULABILITY_ABS = 1e-9, 1e-9, 1e-12
 
 
 def pick_smallest(gamma: Sequence[float], branch: Sequence[int], manipulability: Sequence[float]) -> int:
     """The index of the chosen root among candidates ``(M,)``: the smallest |γ|; of roots whose |γ|
     is within :data:`TIE_GAMMA` of it, the larger locked-arm manipulability (within a fraction
-    :data:`TIE_MANIPULABILITY`: a tie); then the branch first in :data:`robot.BRANCHES` order
+    :data:`TIE_MANIPULABILITY`, or :data:`TIE_MANIPULABILITY_ABS`: a tie); then the branch first in :data:`robot.BRANCHES` order
     (``branch`` its index, −1 for none: after every labelled one); then the first given."""
     a = [math.inf if math.isnan(x) else abs(x) for x in map(float, gamma)]  # the rule of pick_smallest_rows, for one row
     least = min(a)
@@ -122,7 +124,8 @@ def pick_smallest(gamma: Sequence[float], branch: Sequence[int], manipulability:
     m = [float(v) if c and not math.isnan(v) else -math.inf for c, v in zip(cand, map(float, manipulability), strict=True)]
     top = max(m)
     if math.isfinite(top):
-        cand = [c and v >= top - TIE_MANIPULABILITY * abs(top) for c, v in zip(cand, m, strict=True)]
+        slack = max(TIE_MANIPULABILITY * abs(top), TIE_MANIPULABILITY_ABS)
+        cand = [c and v >= top - slack for c, v in zip(cand, m, strict=True)]
     n = len(BRANCHES)
     key = [(n if b < 0 else b) if c else n + 1 for c, b in zip(cand, map(int, branch), strict=True)]
     return key.index(min(key))
@@ -134,7 +137,7 @@ def pick_smallest_rows(gamma: np.ndarray, branch: np.ndarray, manipulability: np
     cand = a <= a.min(axis=1, keepdims=True) + TIE_GAMMA
     m = np.where(cand & ~np.isnan(manipulability), manipulability, -np.inf)
     top = m.max(axis=1, keepdims=True)
-    by_m = cand & (m >= top - TIE_MANIPULABILITY * np.abs(top))
+    by_m = cand & (m >= top - np.maximum(TIE_MANIPULABILITY * np.abs(top), TIE_MANIPULABILITY_ABS))
     cand = np.where(np.isfinite(top), by_m, cand)
     key = np.where(cand, np.where(branch < 0, len(BRANCHES), branch), len(BRANCHES) + 1)
     return np.argmin(key, axis=1)

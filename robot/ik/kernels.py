@@ -89,8 +89,8 @@ def confirm(K, q, T, tol, exact, scratch):
 @njit
 def locked_manipulability(K, q, j):
     """The locked arm's manipulability at ``q (6,)`` with joint ``j`` (0-based) locked: sqrt(det(Jᵀ J))
-    of the tool point's geometric Jacobian (world frame, rows [v; ω]) without column j — what
-    :meth:`robot.model.kinematics.Kinematics.manipulability` computes, to rounding."""
+    of the tool point's geometric Jacobian (world frame, rows [v; ω]) without column j, as |det R| of
+    its QR factors — what :meth:`robot.model.kinematics.Kinematics.manipulability` computes, to rounding."""
     Pdh, base, tool = _unpack_fk(K)
     F = base.copy()
     Y = np.empty((4, 4))
@@ -116,7 +116,11 @@ def locked_manipulability(K, q, j):
         J[2, c] = z[i, 0] * ry - z[i, 1] * rx
         J[3, c], J[4, c], J[5, c] = z[i, 0], z[i, 1], z[i, 2]
         c += 1
-    return math.sqrt(max(np.linalg.det(J.T @ J), 0.0))
+    R = np.linalg.qr(J)[1]  # |det R| = sqrt(det(Jᵀ J)), to rounding times J's condition
+    m = 1.0
+    for i in range(5):
+        m *= abs(R[i, i])
+    return m
 
 
 @njit

@@ -343,15 +343,16 @@ class Kinematics:
         """Yoshikawa's measure ``sqrt(det(J Jᵀ))`` = |det J|, ``(..., 6) -> (...)``.
 
         With ``locked_joint`` (1..6) that joint's column is removed and the measure of the 6×5
-        Jacobian is ``sqrt(det(Jᵀ J))``, the product of its singular values (``J Jᵀ`` is singular).
+        Jacobian is ``sqrt(det(Jᵀ J))``, the product of its singular values (``J Jᵀ`` is singular),
+        computed as |det R| of its QR factors: accurate to rounding times J's condition (not its
+        square, as det(Jᵀ J) would be), so near a singularity it is still a number and not noise.
         """
         J = self.jacobian(q)
         if locked_joint is None:
             return np.abs(np.linalg.det(J))
         j = check_joint_number(locked_joint, "locked_joint") - 1
-        Jr = np.delete(J, j, axis=-1)
-        G = np.swapaxes(Jr, -1, -2) @ Jr
-        return np.sqrt(np.maximum(np.linalg.det(G), 0.0))
+        R = np.linalg.qr(np.delete(J, j, axis=-1), mode="r")
+        return np.abs(np.diagonal(R, axis1=-2, axis2=-1)).prod(axis=-1)
 
     @cached_property
     def near_points(self) -> tuple[np.ndarray, np.ndarray]:
