@@ -68,6 +68,7 @@ def in_process(m) -> dict:
         grid = FailureGrid((2, 5), {2: m.failures.angles[2][::36][:2], 5: m.failures.angles[5][::36][:2]})
         tasks = tuple(t for t in m.tasks if t.has_start)[: max(1, n // 4)]
         mm = replace(m, tasks=tasks, failures=grid, level=level)
+        atlas(replace(mm, tasks=tasks[:1], failures=FailureGrid((2,), {2: grid.angles[2][:1]})))  # warm-up: one cell
         a, wall, cpu = timed(lambda mm=mm: atlas(mm))
         out[level] = {"cells": a.table.num_rows, "wall_s": wall, "cpu_s": cpu, "cells_per_s": a.table.num_rows / wall,
                       "cells_per_cpu_s": a.table.num_rows / cpu}
