@@ -34,17 +34,15 @@ from robot.model.family import KIND, PI, TWO_PI, UR
 from robot.model.kinematics import EXACT_TOL
 from robot.model.spatial import AXES, pose_error, rot_axis
 
+from .gamma_cell import solve_cell
 from .gamma_kernels import branch_at, branch_end, extremum, joint_at, refine_root, sweep_joint, wrap_pi
+from .gamma_limits import FLAT_TOL, GRID, MAX_STEP, TIE_GAMMA, TIE_MANIPULABILITY, TIE_MANIPULABILITY_ABS
 
 if TYPE_CHECKING:
     from robot.model.kinematics import Kinematics
 
 __all__ = ["AXES", "GammaRoot", "GammaRoots", "solve_gamma", "roots_on_grid", "grid_for", "pick_smallest", "with_manipulability"]
 
-#: Grid intervals on which a branch's locked-joint angle moves more than this [rad] are subdivided.
-MAX_STEP = 0.25
-#: Default grid: intervals over the full turn.
-GRID = 720
 
 
 # ------------------------------------------------------------------------------------ results
@@ -107,10 +105,6 @@ class GammaRoots:
         return rs[pick_smallest([r.gamma for r in rs], b, [r.manipulability for r in rs])]
 
 
-#: Roots whose |γ| differ by no more than this [rad] tie; so do manipulabilities within this fraction
-#: of the larger, or within TIE_MANIPULABILITY_ABS (near a singularity the measure is ~0 on every
-#: branch, and what separates two branches there is rounding).
-TIE_GAMMA, TIE_MANIPULABILITY, TIE_MANIPULABILITY_ABS = 1e-9, 1e-9, 1e-12
 
 
 def pick_smallest(gamma: Sequence[float], branch: Sequence[int], manipulability: Sequence[float]) -> int:
@@ -215,8 +209,6 @@ def roots_on_grid(arm: "Kinematics", joint: int, angle: float, T: np.ndarray, ax
 def _compiled_roots(arm, joint, angle, th_dh, T, A, ax, g, qj, ok, periodic, paired, tol) -> list[GammaRoot] | None:
     """The roots from the compiled cell (:func:`.gamma_cell.solve_cell`), sorted by |γ|; None where
     a branch stays at θ (a continuum) or the cell holds more than it keeps: the Python path answers."""
-    from .gamma_cell import solve_cell  # the compiled cell imports this module's constants
-
     m = arm.model.dh
     flat, n, rg, rb, rq, rin, rd, rres, rpe, roe, rman = solve_cell(
         arm.kernel_constants, A, np.ascontiguousarray(T, dtype=np.float64), ax, joint - 1, th_dh, float(angle), g, qj, ok,
@@ -237,8 +229,6 @@ def with_manipulability(arm: "Kinematics", joint: int, roots: list[GammaRoot]) -
     return tuple(replace(r, manipulability=float(v)) for r, v in zip(roots, m, strict=True))
 
 
-#: A branch whose locked joint stays within this [rad] of θ at 3 or more grid nodes in a row is flat there.
-FLAT_TOL = 1e-10
 
 
 def _flat_runs(K, A, ax, b, j, th_dh, g, qj, ok, periodic, tol):

@@ -16,8 +16,8 @@ import numpy as np
 from robot.core.jit import njit
 from robot.model.family import PI, TWO_PI
 
-from .gamma import FLAT_TOL, MAX_STEP
 from .gamma_kernels import wrap_pi
+from .gamma_limits import FLAT_TOL, MAX_STEP
 from .gamma_table_pieces import LEAF_CAP, extremum_of_end, extremum_of_leaf, extremum_of_node, leaves_of
 
 __all__ = ["MAX_FOUND", "branch_found", "branch_indexed", "mod2pi", "new_found"]

@@ -20,9 +20,9 @@ from robot.core.jit import njit
 from robot.ik.kernels import LIMIT_TOL, fit_limits, fk_error, locked_manipulability
 from robot.model.family import PI, TWO_PI
 
-from .gamma import TIE_GAMMA
 from .gamma_brackets import MAX_FOUND, branch_found, mod2pi, new_found
 from .gamma_kernels import branch_at, refine_root, wrap_pi
+from .gamma_limits import TIE_GAMMA
 from .gamma_table_pieces import branch_ends, leaf_cache, node_cache
 
 __all__ = ["LAZY_MARGIN", "cell_roots", "solve_cell"]

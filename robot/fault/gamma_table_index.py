@@ -13,8 +13,8 @@ import numpy as np
 from robot.core.jit import njit
 from robot.model.family import PI, TWO_PI
 
-from .gamma import MAX_STEP
 from .gamma_kernels import wrap_pi
+from .gamma_limits import MAX_STEP
 
 __all__ = ["SPAN_EPS", "table_index"]
 

@@ -23,10 +23,10 @@ import numpy as np
 
 from robot.core.jit import njit
 
-from .gamma import TIE_GAMMA
 from .gamma_brackets import MAX_FOUND, branch_found, branch_indexed, new_found
 from .gamma_cell import cell_roots
 from .gamma_kernels import wrap_pi
+from .gamma_limits import TIE_GAMMA
 from .gamma_table_index import table_index
 from .gamma_table_pieces import branch_ends, fast_leaves, leaf_cache, node_cache
 

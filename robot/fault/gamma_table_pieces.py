@@ -20,8 +20,8 @@ import numpy as np
 from robot.core.jit import njit
 from robot.model.family import TWO_PI
 
-from .gamma import MAX_STEP
 from .gamma_kernels import branch_end, extremum, joint_at, wrap_pi
+from .gamma_limits import MAX_STEP
 
 __all__ = ["LEAF_CAP", "NODE_CAP", "branch_ends", "extremum_of_end", "extremum_of_leaf", "extremum_of_node", "fast_leaves", "leaf_cache",
            "leaves_of", "node_cache"]
