@@ -44,8 +44,23 @@ def test_the_cache_stays_while_the_sources_do_and_goes_when_one_changes(tmp_path
     assert refresh(pkg, [root]) == 0  # stamped again
 
 
-def test_a_cache_folder_it_cannot_use_is_left_alone_without_an_error(tmp_path):
-    pkg, root, _, _ = _tree(tmp_path)
-    (pkg / "__pycache__").write_text("not a folder")  # the stamp cannot be written there
-    assert refresh(pkg, [root / "missing"]) == 0
-    assert (pkg / "__pycache__").read_text() == "not a folder"
+def test_each_cache_folder_is_checked_when_it_is_used(tmp_path):
+    """A source change seen by a run without NUMBA_CACHE_DIR must not leave a NUMBA_CACHE_DIR's
+    kernels stale for the next run that uses it."""
+    pkg, root, elsewhere, _ = _tree(tmp_path)
+    refresh(pkg, [root])
+    _cached(elsewhere)
+    (pkg / "sub" / "callee.py").write_text("x = 10\n")
+    refresh(pkg, [])  # a run without the cache folder: the sources' own __pycache__ only
+    assert len(list(elsewhere.iterdir())) == 2
+    assert refresh(pkg, [root]) == 2 and not list(elsewhere.iterdir())  # the next run that uses it
+
+
+def test_a_read_only_install_is_no_error(tmp_path):
+    pkg, root, elsewhere, _ = _tree(tmp_path)
+    (pkg / "__pycache__").write_text("not a folder")  # nothing can be written beside the sources
+    refresh(pkg, [root])
+    _cached(elsewhere)
+    assert refresh(pkg, [root]) == 0 and len(list(elsewhere.iterdir())) == 2  # the cache folder's stamp holds
+    (tmp_path / "file").write_text("")
+    assert refresh(pkg, [tmp_path / "file" / "cache"]) == 0
