@@ -13,7 +13,7 @@ process. Every level returns the rows as a ``pyarrow.Table`` of :data:`SCHEMA`.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from typing import Any
 
 import pyarrow as pa
@@ -47,29 +47,31 @@ class _Rows:
     def add(self, task: str, joint: int, angle: float, *, feasible: bool, reason: str = "", gamma: float = NAN,
             branch: str = "", manipulability: float = NAN, clearance: float = NAN, duration: float = NAN,
             strategy: str = "", verified: bool = False) -> None:
-        vals = (task, joint, angle, math.degrees(angle), feasible, reason, gamma if feasible else NAN, branch,
-                manipulability, clearance, duration, strategy, verified, self.level)
-        for f, v in zip(SCHEMA, vals):
-            self.cols[f.name].append(v)
+        """One cell's row."""
+        self.extend(task, joint, [angle], [feasible], reason=[reason], gamma=[gamma], branch=[branch],
+                    manipulability=[manipulability], clearance=[clearance], duration=[duration], strategy=[strategy],
+                    verified=[verified])
 
-    def extend(self, task: str, joint: int, angles: Any, feasible: Any, reason: str, gamma: Any, branch: list[str],
-               manipulability: Any) -> None:
-        """Rows of one (task, joint) piece at once: ``angles``, ``feasible``, ``gamma``,
-        ``manipulability`` (K,) arrays; ``reason`` for the cells that are not feasible."""
+    def extend(self, task: str, joint: int, angles: Any, feasible: Any, *, reason: Sequence[str], gamma: Any,
+               branch: Sequence[str], manipulability: Any, clearance: Any = None, duration: Any = None,
+               strategy: Sequence[str] | None = None, verified: Sequence[bool] | None = None) -> None:
+        """The rows of one (task, joint) piece: each column a sequence of the piece's length (K,)
+        (clearance, duration, strategy, verified: NaN, NaN, "", False where not given); γ is NaN
+        where the cell is not feasible."""
         n = len(angles)
         ok = [bool(v) for v in feasible]
+        a = [float(x) for x in angles]
         cols = self.cols
-        cols["task"] += [task] * n
-        cols["joint"] += [joint] * n
-        cols["angle_rad"] += [float(a) for a in angles]
-        cols["angle_deg"] += [math.degrees(a) for a in cols["angle_rad"][-n:]]
-        cols["feasible"] += ok
-        cols["reason"] += ["" if v else reason for v in ok]
-        cols["gamma_rad"] += [float(g) if v else NAN for g, v in zip(gamma, ok, strict=True)]
-        cols["branch"] += branch
-        cols["manipulability"] += [float(m) for m in manipulability]
-        for name, v in (("clearance_m", NAN), ("duration_s", NAN), ("strategy", ""), ("verified", False), ("level", self.level)):
-            cols[name] += [v] * n
+        for name, vals in (("task", [task] * n), ("joint", [joint] * n), ("angle_rad", a),
+                           ("angle_deg", [math.degrees(x) for x in a]), ("feasible", ok), ("reason", list(reason)),
+                           ("gamma_rad", [float(g) if v else NAN for g, v in zip(gamma, ok, strict=True)]),
+                           ("branch", list(branch)), ("manipulability", [float(m) for m in manipulability]),
+                           ("clearance_m", [NAN] * n if clearance is None else [float(c) for c in clearance]),
+                           ("duration_s", [NAN] * n if duration is None else [float(d) for d in duration]),
+                           ("strategy", [""] * n if strategy is None else list(strategy)),
+                           ("verified", [False] * n if verified is None else [bool(v) for v in verified]),
+                           ("level", [self.level] * n)):
+            cols[name] += vals
 
     def table(self) -> pa.Table:
         return pa.Table.from_pydict(self.cols, schema=SCHEMA)
@@ -94,7 +96,8 @@ def feasibility(mission: Mission, chunk: Chunk) -> pa.Table:
         gt = mission.arm.gamma_table(task.T, pc.joint, angles, axis=env.axis, gamma_range=(lo, hi))
         why = f"no exact γ root in [{math.degrees(lo):.6g}°, {math.degrees(hi):.6g}°]"
         labels = [str(BRANCHES[b]) if ok and b >= 0 else "" for ok, b in zip(gt.feasible[0], gt.branch[0].tolist(), strict=True)]
-        rows.extend(task.name, pc.joint, angles, gt.feasible[0], why, gt.gamma[0], labels, gt.manipulability[0])
+        rows.extend(task.name, pc.joint, angles, gt.feasible[0], reason=["" if ok else why for ok in gt.feasible[0]],
+                    gamma=gt.gamma[0], branch=labels, manipulability=gt.manipulability[0])
     return rows.table()
 
 

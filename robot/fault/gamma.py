@@ -44,7 +44,6 @@ if TYPE_CHECKING:
 __all__ = ["AXES", "GammaRoot", "GammaRoots", "solve_gamma", "roots_on_grid", "grid_for", "pick_smallest", "with_manipulability"]
 
 
-
 # ------------------------------------------------------------------------------------ results
 @dataclass(frozen=True, eq=False)
 class GammaRoot:
@@ -103,8 +102,6 @@ class GammaRoots:
             return None
         b = [-1 if r.branch is None else BRANCHES.index(r.branch) for r in rs]
         return rs[pick_smallest([r.gamma for r in rs], b, [r.manipulability for r in rs])]
-
-
 
 
 def pick_smallest(gamma: Sequence[float], branch: Sequence[int], manipulability: Sequence[float]) -> int:
@@ -227,8 +224,6 @@ def with_manipulability(arm: "Kinematics", joint: int, roots: list[GammaRoot]) -
         return ()
     m = arm.manipulability(np.array([r.q for r in roots]), locked_joint=joint)
     return tuple(replace(r, manipulability=float(v)) for r, v in zip(roots, m, strict=True))
-
-
 
 
 def _flat_runs(K, A, ax, b, j, th_dh, g, qj, ok, periodic, tol):

@@ -92,13 +92,15 @@ def cell_roots(K, A, T, axis, j, th, angle, fg, fb, fd, fr, nf, periodic, paired
     q_m = np.empty((nf, nm, 6))
     out = (np.empty(2 * nf), np.empty(2 * nf, np.int64), np.empty((2 * nf, 6)), np.empty(2 * nf, np.bool_),
            np.empty(2 * nf, np.bool_), np.empty(2 * nf), np.empty((2 * nf, 3)))
+    scr = (np.empty((1, 6)), np.empty((1, 6)), np.empty((1, 6)), np.empty((1, 6), np.int64), np.empty((4, 4, 4)),
+           np.empty((4, 4)))  # _check's scratch: joints, wrapped joints, fitted joints, equivalents, FK, T·R(γ)
     p, bound, nr = 0, np.inf, 0
     while True:
         while p < nf and lb[order[p]] <= bound:
             f = order[p]
             p += 1
             best = _check(K, A, T, axis, j, th, angle, fg, fb, fd, fr, f, nm, periodic, tol, exact_tol, offset, sign,
-                          qmin, qmax, gw_f, res_f, pass_m, in_m, err_m, q_m)
+                          qmin, qmax, gw_f, res_f, pass_m, in_m, err_m, q_m, scr)
             done[f] = True
             if lazy:
                 bound = min(bound, best + LAZY_MARGIN)
@@ -124,10 +126,11 @@ def _least_abs(lo, hi, periodic):
 
 @njit
 def _check(K, A, T, axis, j, th, angle, fg, fb, fd, fr, f, nm, periodic, tol, exact_tol, offset, sign, qmin, qmax,
-           gw_f, res_f, pass_m, in_m, err_m, q_m):
+           gw_f, res_f, pass_m, in_m, err_m, q_m, scr):
     """Refine bracket f (unless it is a root already), then check each branch it stands for
     (robot.fault.gamma.roots_on_grid's tests: residual, joints inside the limits, FK): into the
-    ``_m`` arrays; returns the least |γ| of its roots that pass inside the limits (inf if none)."""
+    ``_m`` arrays (``scr``: scratch); returns the least |γ| of its roots that pass inside the limits
+    (inf if none)."""
     if fd[f]:
         gam, res = fg[f, 0], fr[f]
     else:
@@ -138,12 +141,7 @@ def _check(K, A, T, axis, j, th, angle, fg, fb, fd, fr, f, nm, periodic, tol, ex
     best = np.inf
     if not res <= 1e3 * tol:
         return best
-    q = np.empty((1, 6))
-    qc = np.empty((1, 6))
-    qfit = np.empty((1, 6))
-    neq = np.empty((1, 6), np.int64)
-    scratch = np.empty((4, 4, 4))
-    Tg = np.empty((4, 4))
+    q, qc, qfit, neq, scratch, Tg = scr
     _t_gamma(T, axis, gw, Tg)
     for m in range(nm):
         bb = fb[f] + m

@@ -18,7 +18,6 @@ from robot.core.jit import njit, prange
 from robot.ik.closed import (
     UR_ROW,
     elbow,
-    elbow_c2s2,
     elbow_from_reach,
     elbow_reach,
     ik6_any,
@@ -117,9 +116,17 @@ def _qj_flange(P, Tk, wx, wy, wz, s, e, j, R):
     w), and whether it exists; for joints 4–6 a flipped branch's is θ4 + π, −θ5, θ6 + π."""
     c1, s1, r, ok1, sg1 = shoulder_cs(P, wx, wy, s)
     X, Y = r - P[A1], P[D1] - wz
+    W, sb, cb, reach = elbow_reach(P, X, Y)
+    return _qj_elbow(P, Tk, c1, s1, ok1, X, Y, W, sb, cb, reach, e, j, R)
+
+
+@njit
+def _qj_elbow(P, Tk, c1, s1, ok1, X, Y, W, sb, cb, reach, e, j, R):
+    """:func:`_qj_flange` from the shoulder's values and :func:`elbow_reach`'s (shared by the two
+    elbow signs)."""
     if j == 0:
-        return math.atan2(s1, c1), ok1 and elbow_reach(P, X, Y)[3]
-    c2, s2, ok2, sg2 = elbow_c2s2(P, X, Y, e)
+        return math.atan2(s1, c1), ok1 and reach
+    c2, s2, ok2, sg2 = elbow_from_reach(W, sb, cb, reach, e)
     if j == 1:
         return math.atan2(s2, c2), ok1 and ok2
     sn, cn, c3, s3 = theta3_cs(P, X, Y, c2, s2)
@@ -137,7 +144,7 @@ def _exists(P, A, Tinv, axis, g, b, Tk, R, q):
         return _branch_q(P, Tk, b, R, q)
     s = 1.0 - 2.0 * (b // 4)
     wx, wy, wz = Tk[0, 3] - P[D6] * Tk[0, 2], Tk[1, 3] - P[D6] * Tk[1, 2], Tk[2, 3] - P[D6] * Tk[2, 2]
-    q1, c1, s1, r, ok1, sg1 = shoulder(P, wx, wy, s)
+    c1, s1, r, ok1, sg1 = shoulder_cs(P, wx, wy, s)
     return ok1 and elbow_reach(P, r - P[A1], P[D1] - wz)[3]
 
 
@@ -174,19 +181,7 @@ def sweep_joint(K, A, axis, gammas, j):
             W, sb, cb, reach = elbow_reach(P, X, Y)  # shared by the two elbows
             for i_e in range(2):
                 b = 4 * i_s + 2 * i_e
-                c2, s2, ok2, sg2 = elbow_from_reach(W, sb, cb, reach, 1.0 - 2.0 * i_e)
-                okb = ok1 and (reach if j == 0 else ok2)
-                if j == 0:
-                    v = math.atan2(s1, c1)
-                elif j == 1:
-                    v = math.atan2(s2, c2)
-                else:
-                    sn, cn, c3, s3 = theta3_cs(P, X, Y, c2, s2)
-                    if j == 2:
-                        v = math.atan2(sn, cn)
-                    else:
-                        r36(c1, s1, c2 * c3 - s2 * s3, s2 * c3 + c2 * s3, Tk, R)
-                        v = wrist_one(R, j - 3)
+                v, okb = _qj_elbow(P, Tk, c1, s1, ok1, X, Y, W, sb, cb, reach, 1.0 - 2.0 * i_e, j, R)
                 qj[i, b], qj[i, b + 1] = v, _flipped(v, j)
                 ok[i, b], ok[i, b + 1] = okb, okb
     return qj, ok

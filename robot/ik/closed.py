@@ -123,15 +123,9 @@ def elbow_reach(P, X, Y):
 
 
 @njit
-def elbow_c2s2(P, X, Y, e):
-    """cos θ2, sin θ2 for elbow sign e, and (ok, singular): :func:`elbow` without θ3."""
-    W, sb, cb, ok = elbow_reach(P, X, Y)
-    return elbow_from_reach(W, sb, cb, ok, e)
-
-
-@njit
 def elbow_from_reach(W, sb, cb, ok, e):
-    """:func:`elbow_c2s2` from :func:`elbow_reach`'s values (shared by the two elbow signs)."""
+    """cos θ2, sin θ2 for elbow sign e from :func:`elbow_reach`'s values (shared by the two elbow
+    signs), and (ok, singular)."""
     W = min(max(W, -1.0), 1.0)
     disc = 1.0 - W * W
     cpsi = e * math.sqrt(max(disc, 0.0))
@@ -141,7 +135,7 @@ def elbow_from_reach(W, sb, cb, ok, e):
 @njit
 def elbow(P, X, Y, e):
     """θ2, θ3 for elbow sign e (paper eq. 16): (q2, c2, s2, q3, c3, s3, ok, singular)."""
-    c2, s2, ok, sg = elbow_c2s2(P, X, Y, e)
+    c2, s2, ok, sg = elbow_from_reach(*elbow_reach(P, X, Y), e)
     q3, c3, s3 = theta3(P, X, Y, c2, s2)
     return math.atan2(s2, c2), c2, s2, q3, c3, s3, ok, sg
 
