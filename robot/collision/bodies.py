@@ -35,7 +35,6 @@ import numpy as np
 
 from robot.core.checks import check_array
 from robot.core.errors import InputError
-from robot.model.axes import model_of_chain
 
 from .shapes import Body, Shape, load_mesh
 
@@ -161,7 +160,7 @@ class ArmBodies:
         elements = [g for g in chain.geometry if g.role == "collision"]
         if not elements:
             raise InputError(f"{chain.path}: no <collision> element on the chain's links (expected link radii instead)")
-        offsets = _urdf_offsets(arm)
+        offsets = arm.urdf_offsets
         by_link: dict[str, list[Shape]] = {}
         for g in elements:
             k, T_k_link = chain.link_frames[g.link]
@@ -193,22 +192,6 @@ def _adjacent(bodies: Sequence[LinkBody], lengths: Sequence[float] | None) -> fr
             if a is not b and all(lengths[i - 1] < ZERO_LENGTH for i in range(lo + 1, hi)):
                 pairs.add(frozenset((a.name, b.name)))
     return frozenset(pairs)
-
-
-def _urdf_offsets(arm: "Kinematics") -> np.ndarray:
-    """For k = 0..6: the pose of URDF frame k in the arm's DH frame k (constant; checked)."""
-
-    chain = arm.urdf
-    assert chain is not None
-    points, dirs, tip = chain.joint_lines()
-    world = arm.base @ np.linalg.inv(model_of_chain(points, dirs, tip, chain.fk, chain.path).base)  # T_world_base_link
-    Q = np.vstack([np.zeros(6), np.random.default_rng(1).uniform(-math.pi, math.pi, (3, 6))])
-    D, U = arm.link_frames(Q), world @ chain.frames(Q)
-    off = np.linalg.inv(D) @ U
-    gap = float(np.abs(off - off[:1]).max())
-    if not gap <= 1e-9:  # pragma: no cover - from_urdf checks the same model against the chain's FK
-        raise InputError(f"{chain.path}: the URDF's link frames do not move with the DH model's (by {gap:.3g})")
-    return off[0]
 
 
 def _urdf_shape(g: Any, pose: np.ndarray, name: str) -> Shape:

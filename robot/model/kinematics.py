@@ -383,6 +383,25 @@ class Kinematics:
         return (f"pose not reachable: its position lies {d:.4g} m from the arm's base, beyond the arm's reach "
                 f"of at most {self.reach:.4g} m")
 
+    @cached_property
+    def urdf_offsets(self) -> np.ndarray:
+        """For an arm read from a URDF: for k = 0..6 the pose of URDF frame k (0 = base_link, k = the
+        child link of joint k) in the arm's DH frame k, ``(7, 4, 4)`` (constant; checked at random q to
+        1e-9). Raises :class:`InputError` for an arm with no URDF."""
+        chain = self.urdf
+        if chain is None:
+            raise InputError(f"{self.name}: the arm was not read from a URDF (expected Arm.from_urdf)")
+        points, dirs, tip = chain.joint_lines()
+        world = self.base @ np.linalg.inv(model_of_chain(points, dirs, tip, chain.fk, chain.path).base)  # T_world_base_link
+        Q = np.vstack([np.zeros(6), np.random.default_rng(1).uniform(-math.pi, math.pi, (3, 6))])
+        off = np.linalg.inv(self.link_frames(Q)) @ (world @ chain.frames(Q))
+        gap = float(np.abs(off - off[:1]).max())
+        if not gap <= 1e-9:  # pragma: no cover - from_urdf checks the same model against the chain's FK
+            raise InputError(f"{chain.path}: the URDF's link frames do not move with the DH model's (by {gap:.3g})")
+        out = off[0].copy()
+        out.setflags(write=False)
+        return out
+
     def within_limits(self, q: Any, tol: float = 1e-12) -> np.ndarray:
         """Whether joint vectors ``(..., 6)`` lie inside the position limits -> ``(...)`` bool."""
         q = check_joints(q)
