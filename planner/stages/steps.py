@@ -29,6 +29,7 @@ from planner.timing import JointPath, time_parameterize
 from planner.verify.acceptance import PlanRecord, Verification, verify_plan
 from robot.core.errors import InputError
 
+from .dynamics import torque_limits
 from .failure import failure_stop
 from .grasp import choose_grasp, grasp_geometry, winner_reason
 from .scenes import Scenes
@@ -119,9 +120,11 @@ def path_stage(problem: Problem, failure: FailureResult, goal: np.ndarray, strat
 
 def timing_stage(problem: Problem, failure: FailureResult, path: PathResult) -> TimedPath:
     """Each path segment timed under the arm's limits at the problem's period, from rest to rest
-    (the first from the start velocity, which must point along the path), joined."""
+    (the first from the start velocity, which must point along the path), joined. With dynamics
+    and torque limits, the motors' and the brake's torques are kept too (:mod:`.dynamics`)."""
 
     arm, h = problem.arm, problem.planner.period
+    torque = torque_limits(problem, failure.joint)
     done: list[Any] = []  # one timing result per piece, labelled by ``labels``
     labels: list[str] = []
     pieces: list[JointTrajectory] = []
@@ -130,10 +133,10 @@ def timing_stage(problem: Problem, failure: FailureResult, path: PathResult) -> 
         if miss:
             return TimedPath(False, Status.INFEASIBLE, miss, tuple(done), tuple(labels))
         tm = time_parameterize(seg.waypoints, arm.v_max, arm.a_max, arm.j_max, period=h, locked_joint=failure.joint,
-                               start_speed=speed)
+                               start_speed=speed, torque=torque)
         tms = [tm]
         if (not tm.success or tm.trajectory is None) and seg.phase == "transfer" and speed == 0.0:
-            tms = _at_corners(seg.waypoints, arm, h, failure.joint) or tms  # a joint polyline: stop at its corners instead
+            tms = _at_corners(seg.waypoints, arm, h, failure.joint, torque) or tms  # a joint polyline: stop at its corners instead
         if not all(t.success and t.trajectory is not None for t in tms):
             why = f"time parameterization failed{'' if len(path.segments) == 1 else f' ({seg.phase})'}: {tm.reason}"
             return TimedPath(False, Status.INFEASIBLE, why, tuple(done + [tm]), tuple(labels + [seg.phase]))
@@ -151,7 +154,7 @@ def timing_stage(problem: Problem, failure: FailureResult, path: PathResult) -> 
 CORNER = math.radians(1.0)
 
 
-def _at_corners(W: np.ndarray, arm: Any, h: float, joint: int) -> list[Any] | None:
+def _at_corners(W: np.ndarray, arm: Any, h: float, joint: int, torque: Any = None) -> list[Any] | None:
     """A joint-space polyline ``W (M, 6)`` whose spline cannot be timed under the limits (sharp
     corners): each straight piece between corners timed from rest to rest, or None."""
 
@@ -163,7 +166,7 @@ def _at_corners(W: np.ndarray, arm: Any, h: float, joint: int) -> list[Any] | No
     cuts = [0, *(keep[1:][turn > CORNER]).tolist(), len(W) - 1]
     out = []
     for a, b in zip(cuts[:-1], cuts[1:]):
-        tm = time_parameterize(W[a:b + 1], arm.v_max, arm.a_max, arm.j_max, period=h, locked_joint=joint)
+        tm = time_parameterize(W[a:b + 1], arm.v_max, arm.a_max, arm.j_max, period=h, locked_joint=joint, torque=torque)
         if not tm.success or tm.trajectory is None:
             return None
         out.append(tm)

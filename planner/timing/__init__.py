@@ -135,6 +135,9 @@ from .options import MAX_SAMPLES, TimingOptions, TimingResult, TimingStatus
 from .otg import ruckig_calculate
 from .path import SAME_WAYPOINT, JointPath
 from .smoothness import JERK_SWITCH_FRACTION, jerk_switch_rate, jerk_switches
+from .torque import TorqueLimits
 
-__all__ = ["JERK_SWITCH_FRACTION", "MAX_SAMPLES", "SAME_WAYPOINT", "JointPath", "TimingOptions", "TimingResult", "TimingStatus",
-           "jerk_switch_rate", "jerk_switches", "ruckig_calculate", "time_parameterize"]
+__all__ = [
+    "JERK_SWITCH_FRACTION", "MAX_SAMPLES", "SAME_WAYPOINT", "JointPath", "TimingOptions", "TimingResult",
+    "TimingStatus", "TorqueLimits", "jerk_switch_rate", "jerk_switches", "ruckig_calculate", "time_parameterize",
+]

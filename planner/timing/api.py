@@ -15,17 +15,21 @@ from .core import Setup
 from .driver import TimingPlanner
 from .options import TimingOptions, TimingResult
 from .path import JointPath
+from .torque import NO_LIMIT, TorqueLimits, friction_bound
 
 
 def time_parameterize(
     waypoints: Any, v_max: Any, a_max: Any, j_max: Any, *, period: float = DEFAULT_PERIOD,
     locked_joint: int | None = None, start_speed: float = 0.0, options: TimingOptions | None = None,
+    torque: TorqueLimits | None = None,
 ) -> TimingResult:
     """Time the joint path through ``waypoints (N, 6)`` [rad] under per-joint ``v_max, a_max, j_max
     (6,)`` (rad/s, rad/s², rad/s³), sampled every ``period`` [s]; see :mod:`planner.timing` for the
     scheme and what it guarantees. ``locked_joint`` (1..6) must have a constant column and stays
     bit-exact. ``start_speed`` [rad/s] is ṡ at t = 0 along the chord-length parameter (the joint
     velocity is then ``p'(0)·start_speed``; the start acceleration along the path is 0).
+    ``torque``: joint torque limits (:class:`TorqueLimits`, the locked joint's its brake's), kept
+    at every sample beside the rate limits (:mod:`.torque`).
     Infeasible is a result (``success=False``); misuse raises :class:`InputError` naming the argument."""
     wall0 = time.perf_counter()
     W = check_array(waypoints, "waypoints", (6,))
@@ -56,5 +60,15 @@ def time_parameterize(
     path = JointPath(W, locked_joint)
     free = list(path.free)
     n_grid = opts.gridpoints or int(min(150, max(50, len(path.knots))))
-    st = Setup(path, lims[0][free], lims[1][free], lims[2][free], h, v0, opts, n_grid)
+    if torque is not None and not isinstance(torque, TorqueLimits):
+        raise InputError(f"torque: expected a TorqueLimits, got {type(torque).__name__}", "torque")
+    rows = None
+    if torque is not None:     # TOPP-RA sees the limits less the most friction can take at the joints' top speeds
+        v_top = np.where(np.arange(6) == (locked_joint or 0) - 1, 0.0, lims[0])
+        rows = np.where(np.isfinite(torque.limits), torque.limits - friction_bound(torque, v_top), NO_LIMIT)
+        if np.any(rows <= 0):
+            k = int(np.argmax(rows <= 0))
+            raise InputError(f"torque: joint {k + 1}'s friction at its top speed takes all of its torque limit "
+                             f"{torque.limits[k]:.6g} N·m", "torque")
+    st = Setup(path, lims[0][free], lims[1][free], lims[2][free], h, v0, opts, n_grid, torque, rows)
     return TimingPlanner(st, wall0).run()

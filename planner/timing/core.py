@@ -11,13 +11,15 @@ import numpy as np
 from .options import TimingOptions, TimingStatus
 from .path import JointPath
 from .profiles import Profile, Side
+from .torque import TorqueLimits, sample_torques, torque_ratios
 
 
 @dataclass
 class Setup:
     """One call's problem: the ``path``, the free joints' limits ``v, a, j`` ``(nf,)`` [rad/s,
     rad/s², rad/s³], the period ``h`` [s], the start speed ``v0`` [rad/s] along s, the options and
-    TOPP-RA's stage count ``n_grid``."""
+    TOPP-RA's stage count ``n_grid``; ``torque`` the joint torque limits (None: none) and
+    ``torque_rows (6,)`` [N·m] the limits TOPP-RA sees (lowered by the most friction can take)."""
 
     path: JointPath
     v: np.ndarray
@@ -27,6 +29,8 @@ class Setup:
     v0: float
     opts: TimingOptions
     n_grid: int
+    torque: TorqueLimits | None = None
+    torque_rows: np.ndarray | None = None
 
 
 class SchemeFailure(Exception):
@@ -58,10 +62,12 @@ class ProfileCheck:
     duration: float = math.inf
     ramp: float = math.inf
     stretch: float = 1.0
+    rt: float = 0.0
+    rt_dynamic: float = 0.0
 
     def limits_ok(self, tol: float) -> bool:
-        """Every limit holds to relative ``tol``."""
-        return max(self.rv, self.ra, self.rj) <= 1.0 + tol
+        """Every limit holds to relative ``tol`` (the torques' too: ``rt``, max |τ|/limit)."""
+        return max(self.rv, self.ra, self.rj, self.rt) <= 1.0 + tol
 
     @property
     def resolved(self) -> bool:
@@ -76,7 +82,8 @@ class ProfileCheck:
         """How far it misses, in words."""
         out = []
         if not self.limits_ok(0.0):
-            out.append(f"exceeds a limit (velocity x{self.rv:.4g}, acceleration x{self.ra:.4g}, jerk x{self.rj:.4g})")
+            torque = f", torque x{self.rt:.4g}" if self.rt > 0 else ""
+            out.append(f"exceeds a limit (velocity x{self.rv:.4g}, acceleration x{self.ra:.4g}, jerk x{self.rj:.4g}{torque})")
         if not self.resolved:
             out.append(f"under-resolved ({self.duration:.4g} s long, ramps of {self.ramp:.4g} s, samples "
                        f"inconsistent by {100 * self.cv:.3g} % in velocity and {100 * self.ca:.3g} % in "
@@ -125,6 +132,7 @@ class _Maxima:
         self.jerk_blocked = self.need_tau = 0.0
         self.room_ok = True
         self.ev = self.ea = self.peak_qd = self.peak_qdd = 0.0
+        self.rt = self.rt_dynamic = 0.0
 
     def points(self, prof: Profile, t: np.ndarray, side: Side = "right") -> tuple[np.ndarray, ...]:
         """Limits (and the window fit's figures) at ``t``; returns ``(q, q̇, q̈)`` of the free joints."""
@@ -140,6 +148,10 @@ class _Maxima:
         self.rj = max(self.rj, float(np.max(np.abs(qddd) / st.j, initial=0.0)))
         self.sdd = max(self.sdd, float(np.max(np.abs(sdd), initial=0.0)))
         self.sddd = max(self.sddd, float(np.max(np.abs(sddd), initial=0.0)))
+        if st.torque is not None and len(t):
+            torques, static = sample_torques(st.torque, st.path, p, qd, qdd)
+            rt, need = torque_ratios(torques, static, st.torque.limits)
+            self.rt, self.rt_dynamic = max(self.rt, rt), max(self.rt_dynamic, need)
         if self.want_tau and len(t):
             jl = st.j * (1.0 - st.opts.margin)
             room = jl - np.abs(rest)
@@ -177,7 +189,7 @@ class _Maxima:
                 o.min_ramp_periods * h / ramp, ca / o.max_acceleration_inconsistency,
                 math.sqrt(cv / o.max_velocity_inconsistency)]
         return ProfileCheck(self.rv, self.ra, self.rj, self.need_tau if self.room_ok else 0.0, self.jerk_blocked,
-                      cv, ca, prof.end, ramp, max(1.0, *need))
+                            cv, ca, prof.end, ramp, max(1.0, *need), self.rt, self.rt_dynamic)
 
 
 def check_profile(st: Setup, prof: Profile, want_tau: bool = False) -> ProfileCheck:

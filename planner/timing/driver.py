@@ -236,6 +236,8 @@ class TimingPlanner:
         figures about as the check says, with 2 % to spare against the samples' alignment."""
         chk = c.check
         k = max(1.0, chk.rv, math.sqrt(max(chk.ra, 0.0)), float(max(chk.rj, 0.0) ** (1 / 3)))
+        if chk.rt > 1.0:          # the rigid dynamic torques fall as 1/k² (the static part and Coulomb friction do not)
+            k = max(k, math.sqrt(chk.rt_dynamic) if math.isfinite(chk.rt_dynamic) else chk.rt)
         return k if chk.resolved else max(k, chk.stretch * 1.02)
 
     def _time_scale(self, c: Candidate) -> Candidate:
@@ -286,6 +288,10 @@ class TimingPlanner:
         util = [float(np.max(np.abs(x[:, free]) / lim))
                 for x, lim in zip((traj.qd, traj.qdd, traj.qddd), (st.v, st.a, st.j), strict=True)]
         cons = [trapezoid_inconsistency(x, dx, st.h) for x, dx in ((traj.q, traj.qd), (traj.qd, traj.qdd))]
+        r_tau = math.nan
+        if st.torque is not None:
+            lim = np.where(np.isfinite(st.torque.limits), st.torque.limits, np.inf)
+            r_tau = float(np.max(np.abs(st.torque.torques(traj.q, traj.qd, traj.qdd)) / lim))
         duration = float(traj.t[-1])
         lb = max(t_topp, t_p2p) if math.isfinite(t_p2p) else t_topp
         reason = (f"{c.name}: {duration:.4f} s = {duration / lb:.4f} x the lower bound {lb:.4f} s "
@@ -296,7 +302,7 @@ class TimingPlanner:
             True, TimingStatus.OK, reason, traj, duration, t_topp, t_p2p, lb, duration / lb, dev, util[0], util[1], util[2],
             scheme=c.name, window=c.window, time_scale=c.scale, candidates=cands, toppra_runs=self.toppra_runs,
             wall_time=time.perf_counter() - self.wall0, path=st.path, velocity_consistency=cons[0],
-            acceleration_consistency=cons[1])
+            acceleration_consistency=cons[1], torque_utilization=r_tau)
 
 
 def trapezoid_inconsistency(x: np.ndarray, dx: np.ndarray, h: float) -> float:

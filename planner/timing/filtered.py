@@ -50,8 +50,8 @@ def filtered_scheme(st: Setup, lb_ref: ReferenceProfile, topp: ToppFn) -> Candid
             tau = fil.tau * chk.stretch * 1.05
         if chk.rv > 1 + tol:
             av /= chk.rv * (1 + 2 * margin)
-        if chk.ra > 1 + tol:
-            aa /= chk.ra * (1 + 2 * margin)
+        if max(chk.ra, chk.rt) > 1 + tol:       # the torque limits scale with aa too
+            aa /= max(chk.ra, chk.rt) * (1 + 2 * margin)
     return last
 
 

@@ -118,7 +118,9 @@ class TimingResult:
     sampled |q̇|; ``acceleration_consistency``: the same for q̇ against q̈. ``scheme``: the candidate
     returned; ``window`` [s]: its averaging window τ (0 for ``"ruckig"``); ``time_scale``: the
     fallback's k (1 when unused); ``candidates``: duration [s] of every candidate that passed, by
-    scheme name; ``toppra_runs``; ``wall_time`` [s] of the call; ``path`` the spline."""
+    scheme name; ``toppra_runs``; ``wall_time`` [s] of the call; ``path`` the spline;
+    ``torque_utilization``: max |τ|/limit over the samples and all six joints (the locked one's
+    against its brake), NaN without torque limits."""
 
     success: bool
     status: TimingStatus
@@ -142,6 +144,7 @@ class TimingResult:
     path: JointPath | None = None
     velocity_consistency: float = math.nan
     acceleration_consistency: float = math.nan
+    torque_utilization: float = math.nan
     stage: Stage = Stage.TIMING
 
     def __post_init__(self) -> None:
@@ -151,7 +154,7 @@ class TimingResult:
         """The figures as plain values (no trajectory, no path); every key is one word."""
         keys = ("success", "status", "reason", "duration", "toppra_duration", "ruckig_p2p_duration", "lower_bound",
                 "ratio", "max_path_deviation", "velocity_utilization", "acceleration_utilization",
-                "jerk_utilization", "velocity_consistency", "acceleration_consistency", "scheme", "window",
+                "jerk_utilization", "velocity_consistency", "acceleration_consistency", "torque_utilization", "scheme", "window",
                 "time_scale", "toppra_runs", "wall_time")
         out = {k: getattr(self, k) for k in keys}
         out["candidates"] = dict(self.candidates)

@@ -21,6 +21,7 @@ from .core import SchemeFailure, Setup
 from .options import TimingStatus
 from .path import JointPath
 from .profiles import ReferenceProfile
+from .torque import toppra_torque_constraint
 
 #: A path shorter than this [rad] is handed to TOPP-RA in a rescaled parameter σ = s / c: its
 #: tolerances are absolute, so on a path 1e-9 rad long they swallow the whole motion, and no single
@@ -65,10 +66,13 @@ class ToppraRunner:
         self._constraints: dict[tuple[float, float], list[Any]] = {}
 
     def constraints(self, av: float, aa: float) -> list[Any]:
-        """``[JointVelocityConstraint(av·v), JointAccelerationConstraint(aa·a)]``."""
+        """``[JointVelocityConstraint(av·v), JointAccelerationConstraint(aa·a)]``, and the torque
+        constraint (limits times ``aa``) when the call has torque limits."""
         found = self._constraints.get((av, aa))
         if found is None:
             found = [tcon.JointVelocityConstraint(self.st.v * av), tcon.JointAccelerationConstraint(self.st.a * aa)]
+            if self.st.torque is not None and self.st.torque_rows is not None:
+                found.append(toppra_torque_constraint(self.st.torque, self.st.path, self.st.torque_rows, aa))
             self._constraints[(av, aa)] = found
         return found
 

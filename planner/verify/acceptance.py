@@ -11,7 +11,9 @@ splines): limits on q, qd, qdd, qddd at every sample and by finite differences, 
 consistent with the samples below it (so the samples must resolve the motion), the locked joint
 bit-exact with zero derivatives, the tool on the straight line and within the attitude tolerance,
 the start and goal poses, rest at the end, the healthy joints continuous across the seizure, and
-the clearance to the problem's geometry at the samples :func:`clearance_samples` picks.
+the clearance to the problem's geometry at the samples :func:`clearance_samples` picks, and with
+dynamics the torques of every sample against the motors' and the brake's limits, by the verifier's
+own RNEA (:mod:`.torques`).
 
 Figures have fixed names (:data:`FIGURES`), whatever the failure mode; a figure that does not
 apply is None.
@@ -37,6 +39,7 @@ from robot.model.spatial import pose_error
 
 from .reference import Prefix, grasp_pose, prefix
 from .samples import FIGURES, Verification, VerifyTolerances, _figures, _merge, verify
+from .torques import torque_failures, torque_report
 
 if TYPE_CHECKING:
     from planner.problem.spec import Problem
@@ -289,7 +292,12 @@ def _verify_plan(problem: "Problem", rec: PlanRecord, scene: Any, grasped_scene:
     if problem.geometry is not None or problem.robot_geometry is not None:
         f, warnings, (pair, measured) = _clearance(problem, tr, fig, scene, grasped_scene)
         fails += f
-    return Verification(not fails, tuple(fails), _figures(fig), tuple(warnings), pair, measured)
+    rep = torque_report(problem, tr, rec.t_fail)
+    if rep is not None:
+        fails += torque_failures(rep, np.asarray(tr.t, float))
+        fig.update(torque_utilization=rep.utilization, brake_utilization=rep.brake_utilization,
+                   brake_torque_peak=rep.brake_peak, brake_holding_torque=rep.holding)
+    return Verification(not fails, tuple(fails), _figures(fig), tuple(warnings), pair, measured, rep)
 
 
 def _phases_of(rec: PlanRecord) -> list[str]:

@@ -26,6 +26,7 @@ FIGURES = (
     "goal_position_error", "goal_orientation_error", "position_jump", "velocity_jump", "acceleration_jump",
     "nominal_deviation", "duration_lower_bound", "clearance_min", "clearance_min_time", "clearance_samples",
     "clearance_swept_refined", "clearance_sample_min", "clearance_measured_min", "clearance_measured_time",
+    "torque_utilization", "brake_utilization", "brake_torque_peak", "brake_holding_torque",
 )
 _MAX = ("utilization", "consistency", "locked_joint_motion", "rest_at", "deviation", "error", "jump")
 
@@ -55,7 +56,8 @@ class Verification:
     limit); ``warnings`` what the plan does that it could not avoid and a user should know (such as
     clearance lost during the motion before the path); ``clearance_pair`` the pair of bodies where
     the certified clearance is least ("link4 ↔ obstacle:panel"; None without geometry), ``measured_pair``
-    the pair of the least distance measured (at a sample or on the motion interpolated between samples).
+    the pair of the least distance measured (at a sample or on the motion interpolated between samples);
+    ``torques`` the verifier's own :class:`planner.verify.torques.TorqueReport` (None without dynamics).
     As a stage result: ``success`` = ``ok``, ``stage`` acceptance, ``reason``."""
 
     ok: bool
@@ -64,6 +66,7 @@ class Verification:
     warnings: tuple[str, ...] = ()
     clearance_pair: str | None = None
     measured_pair: str | None = None
+    torques: Any = None
 
     @property
     def success(self) -> bool:
@@ -83,7 +86,8 @@ class Verification:
 
     def to_dict(self) -> dict[str, Any]:
         return {"ok": self.ok, "failures": list(self.failures), "warnings": list(self.warnings), "figures": dict(self.figures),
-                "clearance_pair": self.clearance_pair, "clearance_measured_pair": self.measured_pair}
+                "clearance_pair": self.clearance_pair, "clearance_measured_pair": self.measured_pair,
+                "dynamics": None if self.torques is None else self.torques.to_dict()}
 
 
 def _figures(found: dict[str, float]) -> dict[str, float | None]:
