@@ -154,7 +154,7 @@ def _finish_tick(p: Plant, q: np.ndarray, v: np.ndarray, tau: np.ndarray, rest: 
 
 def _joined(plants: list[Plant], n: int, angle: float, c: int) -> dict[str, np.ndarray]:
     """The plants' histories as six-joint rows ``(n+1, 6)``; ``braked (n+1,)`` the rows of the locked arm."""
-    out = {k: np.zeros((n + 1, 6)) for k in ("q", "v", "a", "tau", "raw")}
+    out: dict[str, np.ndarray] = {k: np.zeros((n + 1, 6)) for k in ("q", "v", "a", "tau", "raw")}
     out["q"][:, c] = angle
     braked = np.zeros(n + 1, dtype=bool)
     for p in plants:
