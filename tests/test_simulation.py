@@ -213,3 +213,17 @@ def test_plots_are_written_also_for_a_motion_of_no_length(dyn, tmp_path):
         assert all(p.stat().st_size > 10_000 for p in out)
         assert not list((tmp_path / scenario).glob(".*"))  # no temporary file left
     assert len(r.t) == 1  # the post-failure motion of no length
+
+
+def test_the_base_reaction_is_the_models_base_wrench():
+    """The one-pass reactions (base wrench and brake torque) equal ArmDynamics.base_wrench and RNEA."""
+    from planner.simulation.result import reactions
+
+    arm = Arm.paper()
+    dyn = dynamics_of(arm, paper_dynamics(arm, gravity=G))
+    rng = np.random.default_rng(3)
+    Q, V, A = (rng.uniform(-2, 2, (12, 6)) for _ in range(3))
+    wrench, tau = reactions(dyn, Q, V, A)
+    assert np.abs(wrench - dyn.base_wrench(Q, V, A)).max() < 1e-9
+    assert np.abs(tau - dyn.rnea(Q, V, A, friction=False)).max() < 1e-9
+    assert np.abs(wrench).max() > 1.0

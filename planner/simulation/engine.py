@@ -9,6 +9,7 @@ into them (``out=``), and pinocchio's ABA is called directly on the model's own 
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
@@ -50,10 +51,12 @@ class Plant:
         self.hist = {k: np.zeros(shape) for k in ("q", "v", "a", "tau", "raw")}
         self.clip = bool(np.any(np.isfinite(self.lo)) or np.any(np.isfinite(self.hi)))
 
+        if self.viscous is None or self.coulomb is None:  # no friction: pinocchio's ABA itself, bound once
+            self.accel = functools.partial(pin.aba, self.model, self.data)
+
     def accel(self, q: np.ndarray, v: np.ndarray, tau: np.ndarray) -> np.ndarray:
         """Joint accelerations (n,) under ``tau`` (friction opposing, its sign smoothed)."""
-        if self.viscous is not None and self.coulomb is not None:
-            tau = tau - self.viscous * v - self.coulomb * np.tanh(v / COULOMB_SMOOTHING)
+        tau = tau - self.viscous * v - self.coulomb * np.tanh(v / COULOMB_SMOOTHING)  # type: ignore[operator]
         return pin.aba(self.model, self.data, q, v, tau)
 
 

@@ -131,9 +131,13 @@ def reactions(dyn: "ArmDynamics", q: np.ndarray, qd: np.ndarray, qdd: np.ndarray
     brake's torque: the full model's RNEA with the joint still, as
     :meth:`~robot.dynamics.LockedDynamics.rnea` gives it (friction, with q̇ = 0, adds nothing)."""
     model, data = dyn.model, dyn.data
-    wrench, tau = np.empty((len(q), 6)), np.empty((len(q), 6))
-    for i in range(len(q)):
+    n = len(q)
+    tau, f, R, p = np.empty((n, 6)), np.empty((n, 6)), np.empty((n, 3, 3)), np.empty((n, 3))
+    for i in range(n):
         tau[i] = pin.rnea(model, data, q[i], qd[i], qdd[i])
-        f = data.oMi[1].act(data.f[1])
-        wrench[i, :3], wrench[i, 3:] = -f.linear, -f.angular
-    return wrench, tau
+        f[i] = data.f[1].vector            # what the base applies to link 1, in joint 1's frame
+        M = data.oMi[1]
+        R[i], p[i] = M.rotation, M.translation
+    lin = np.einsum("kij,kj->ki", R, f[:, :3])
+    ang = np.einsum("kij,kj->ki", R, f[:, 3:]) + np.cross(p, lin)
+    return -np.hstack([lin, ang]), tau
