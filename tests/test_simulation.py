@@ -227,3 +227,42 @@ def test_the_base_reaction_is_the_models_base_wrench():
     assert np.abs(wrench - dyn.base_wrench(Q, V, A)).max() < 1e-9
     assert np.abs(tau - dyn.rnea(Q, V, A, friction=False)).max() < 1e-9
     assert np.abs(wrench).max() > 1.0
+
+
+def test_feedforward_includes_friction_and_the_plant_feels_it():
+    """With viscous and Coulomb friction the feed-forward (RNEA with friction) still tracks: the plant
+    subtracts the same friction the reference's torque carries, and the motors give it."""
+    arm = Arm.paper()
+    rubbing = dynamics_of(arm, paper_dynamics(arm, viscous=2.0, coulomb=0.5))
+    ref = _reference(T=0.8)
+    kw = dict(joint=2, angle=float(ref.q[0, 1]), t_fail=None)
+    ff = simulate(rubbing, ref, SimulationSpec(feedforward=True), **kw)
+    pd = simulate(rubbing, ref, SimulationSpec(), **kw)
+    smooth = simulate(dynamics_of(arm, paper_dynamics(arm)), ref, SimulationSpec(feedforward=True), **kw)
+    assert ff.max_position_error < 0.05 * pd.max_position_error and ff.saturation_time.max() == 0
+    motors = [0, 2, 3, 4, 5]
+    inner = slice(20, -20)  # away from the rests, where the sign of q̇ turns
+    friction = (2.0 * ff.qd_ref + 0.5 * np.sign(ff.qd_ref))[inner][:, motors]
+    extra = (ff.torque - smooth.torque)[inner][:, motors]
+    assert np.abs(extra - friction).max() < 0.05 * np.abs(friction).max()
+
+
+def test_post_failure_starts_at_the_seizure_in_the_references_state(dyn):
+    ref = _reference(T=0.6, t_fail=0.3)
+    angle = float(ref.q[-1, 1])
+    r = simulate(dyn, ref, SimulationSpec(), joint=2, angle=angle, t_fail=0.3)
+    k0 = int(np.argmax(ref.t >= 0.3 - 1e-12))
+    assert r.t[0] == ref.t[k0] and np.array_equal(r.q[0], ref.q[k0]) and np.array_equal(r.qd[0], ref.qd[k0])
+    assert r.t[-1] == pytest.approx(ref.t[-1]) and np.all(r.q[:, 1] == angle) and r.braked.all()
+
+
+@pytest.mark.parametrize("change, key", [(dict(dyn="arm"), "dyn"), (dict(spec={}), "spec"), (dict(t_fail=9.0), "t_fail"),
+                                         (dict(joint=7), "joint"), (dict(angle=math.nan), "angle")])
+def test_bad_arguments_are_named(dyn, change, key):
+    from robot.core.errors import InputError
+
+    ref = _reference(T=0.2)
+    kw = dict(dyn=dyn, reference=ref, spec=SimulationSpec(), joint=2, angle=float(ref.q[0, 1]), t_fail=None)
+    kw.update(change)
+    with pytest.raises(InputError, match=key):
+        simulate(kw.pop("dyn"), kw.pop("reference"), kw.pop("spec"), **kw)
