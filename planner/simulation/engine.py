@@ -49,15 +49,19 @@ class Plant:
     def __post_init__(self) -> None:
         shape = (len(self.base), len(self.cols))
         self.hist = {k: np.zeros(shape) for k in ("q", "v", "a", "tau", "raw")}
+        self.scratch = tuple(np.zeros(len(self.cols)) for _ in range(4))
         self.clip = bool(np.any(np.isfinite(self.lo)) or np.any(np.isfinite(self.hi)))
 
-        if self.viscous is None or self.coulomb is None:  # no friction: pinocchio's ABA itself, bound once
-            self.accel = functools.partial(pin.aba, self.model, self.data)
+        #: Joint accelerations (n,) under ``tau`` at ``q, v``: pinocchio's ABA itself, bound once, or
+        #: with friction opposing (its sign smoothed).
+        self.accel: Callable[[np.ndarray, np.ndarray, np.ndarray], np.ndarray] = (
+            functools.partial(pin.aba, self.model, self.data) if self.viscous is None or self.coulomb is None
+            else self._rubbing)
 
-    def accel(self, q: np.ndarray, v: np.ndarray, tau: np.ndarray) -> np.ndarray:
-        """Joint accelerations (n,) under ``tau`` (friction opposing, its sign smoothed)."""
-        tau = tau - self.viscous * v - self.coulomb * np.tanh(v / COULOMB_SMOOTHING)  # type: ignore[operator]
-        return pin.aba(self.model, self.data, q, v, tau)
+    def _rubbing(self, q: np.ndarray, v: np.ndarray, tau: np.ndarray) -> np.ndarray:
+        b, c = self.viscous, self.coulomb
+        assert b is not None and c is not None
+        return pin.aba(self.model, self.data, q, v, tau - b * v - c * np.tanh(v / COULOMB_SMOOTHING))
 
 
 Step = Callable[[Plant, np.ndarray, np.ndarray, np.ndarray, float, np.ndarray], np.ndarray]
@@ -75,16 +79,37 @@ def euler(p: Plant, q: np.ndarray, v: np.ndarray, tau: np.ndarray, h: float, tmp
 
 
 def rk4(p: Plant, q: np.ndarray, v: np.ndarray, tau: np.ndarray, h: float, tmp: np.ndarray) -> np.ndarray:
-    """One classical Runge–Kutta step of ``h`` [s] in place, ``tau`` held. Returns a at the start."""
+    """One classical Runge–Kutta step of ``h`` [s] in place, ``tau`` held. Returns a at the start.
+    The stages' velocities and the trial positions live in the plant's scratch arrays."""
+    v2, v3, v4, x = p.scratch
     a1 = p.accel(q, v, tau)
-    v2 = v + 0.5 * h * a1
-    a2 = p.accel(q + 0.5 * h * v, v2, tau)
-    v3 = v + 0.5 * h * a2
-    a3 = p.accel(q + 0.5 * h * v2, v3, tau)
-    v4 = v + h * a3
-    a4 = p.accel(q + h * v3, v4, tau)
-    q += (h / 6.0) * (v + 2.0 * (v2 + v3) + v4)
-    v += (h / 6.0) * (a1 + 2.0 * (a2 + a3) + a4)
+    np.multiply(a1, 0.5 * h, out=v2)
+    v2 += v
+    np.multiply(v, 0.5 * h, out=x)
+    x += q
+    a2 = p.accel(x, v2, tau)
+    np.multiply(a2, 0.5 * h, out=v3)
+    v3 += v
+    np.multiply(v2, 0.5 * h, out=x)
+    x += q
+    a3 = p.accel(x, v3, tau)
+    np.multiply(a3, h, out=v4)
+    v4 += v
+    np.multiply(v3, h, out=x)
+    x += q
+    a4 = p.accel(x, v4, tau)
+    np.add(v2, v3, out=x)                  # q += h/6·(v + 2(v2 + v3) + v4)
+    x *= 2.0
+    x += v
+    x += v4
+    x *= h / 6.0
+    q += x
+    np.add(a2, a3, out=x)                  # v += h/6·(a1 + 2(a2 + a3) + a4)
+    x *= 2.0
+    x += a1
+    x += a4
+    x *= h / 6.0
+    v += x
     return a1
 
 
