@@ -50,6 +50,20 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="print plan.json to stdout instead of the summary")
     p.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
     p.add_argument("--html", action="store_true", help="also write view.html: the motion in 3-D, one self-contained page")
+    p.add_argument("--simulate", action="store_true", help="also simulate the plan's tracking (PD control on the arm's "
+                   "dynamics: the problem's [simulation], docs/simulation.md) and write its figures")
+    m = sub.add_parser("simulate", help="simulate a written plan's tracking on the arm's dynamics (paper Figs 13–15)",
+                       description="Re-verify a written plan, then run it through the arm's dynamic model (pinocchio) "
+                       "with a PD controller per joint: the tool's tracking error, the torques, the brake's load, the base's "
+                       "reaction. Writes the figures into DIR and the figures' numbers into DIR/plan.json's simulation block.")
+    m.add_argument("dir", help="the output directory of 'ftplan plan'")
+    m.add_argument("--problem", required=True, help="the problem file the plan was made for (its [robot.dynamics], [simulation])")
+    m.add_argument("--scenario", choices=("post_failure", "whole"), help="override [simulation] scenario")
+    m.add_argument("--integrator", choices=("semi_implicit_euler", "rk4"), help="override [simulation] integrator")
+    m.add_argument("--feedforward", action=argparse.BooleanOptionalAction, default=None,
+                   help="computed-torque feed-forward on (or off with --no-feedforward), overriding [simulation]")
+    m.add_argument("--json", action="store_true", help="print the simulation block to stdout instead of the summary")
+    m.add_argument("--no-plots", action="store_true", help="skip the PNG figures")
     s = sub.add_parser("sweep", help="the fault-tolerance angle sweep of the problem's goal (paper Figs 5–8)",
                        description="Sweep γ over a full turn for the problem's goal with its joint locked: every branch, "
                        "the compensation ranges and every exact root.")
@@ -110,7 +124,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     _log_to_stderr(args.verbose)
     try:
         return {"plan": _plan, "sweep": _sweep, "workspace": _workspace, "check": _check, "verify": _verify,
-                "view": _view, "atlas": _atlas}[args.cmd](args)
+                "view": _view, "atlas": _atlas, "simulate": _simulate}[args.cmd](args)
     except FtplanError as exc:
         if args.debug:
             raise
@@ -237,15 +251,25 @@ def _plan(args: argparse.Namespace) -> int:
     formats = ("csv", "ros") if args.format == "both" else (args.format,)
     with OutputDir(_outdir(args, p.name), PLAN_FILES) as od:  # writable and ours before any planning
         r = plan(p, progress=prog)
+        sim = None
+        if args.simulate and r.success and r.record is not None:
+            from planner.stages.dynamics import simulate_record
+
+            prog("simulating the tracking")
+            sim = simulate_record(p, r.record)
         if not args.no_plots:
             prog("drawing the plots")
         if args.html:
             prog("drawing the 3-D view")
-        paths, d = commit_plan(od, r, formats=formats, plots=not args.no_plots, html=args.html)  # as planner.save_plan
+        paths, d = commit_plan(od, r, formats=formats, plots=not args.no_plots, html=args.html, simulation=sim)
     if args.json:
         _emit(d)
     else:
         print(summary(r))
+        if sim is not None:
+            from planner.output.simulation_files import simulation_lines
+
+            print("\n".join(simulation_lines(sim)))
         print(f"  wrote   : {', '.join(str(q) for q in [od.path / JSON_NAME] + [q for q in paths if q.name != JSON_NAME])}")
     return OK if r.success else INFEASIBLE
 
@@ -333,6 +357,45 @@ def _verify(args: argparse.Namespace) -> int:
         print(f"  clearance: {line}")
     for warning in v.warnings:
         print(f"  WARNING : {warning}")
+    return OK
+
+
+def _simulate(args: argparse.Namespace) -> int:
+    from dataclasses import replace
+
+    from planner.output import files as io
+    from planner.output.simulation_files import SIMULATION_PLOTS, simulation_block, simulation_lines, write_simulation
+    from planner.output.written import plan_dir, verify_written
+    from planner.problem.loader import load_problem
+    from planner.problem.simulation import SimulationSpec
+    from planner.stages.dynamics import simulate_record
+
+    p = load_problem(args.problem)
+    d = plan_dir(args.dir)
+    w = verify_written(d, p)  # only a verified plan is simulated
+    if not w.ok or w.record is None:
+        why = f"the plan is infeasible ({w.plan.get('reason')})" if w.infeasible and not w.failures else "; ".join(w.failures)
+        print(f"ftplan: {d}: not simulated: {why}", file=sys.stderr)
+        return INFEASIBLE
+    spec = p.simulation or SimulationSpec()
+    over = {k: v for k, v in (("scenario", args.scenario), ("integrator", args.integrator), ("feedforward", args.feedforward))
+            if v is not None}
+    sim = simulate_record(p, w.record, replace(spec, **over))
+    with io.OutputDir(d, (*SIMULATION_PLOTS, io.JSON_NAME)) as od:
+        names = write_simulation(od, sim, plots=not args.no_plots)
+        plan = dict(w.plan)
+        plan["simulation"] = simulation_block(sim)
+        files = {k: v for k, v in plan.get("files", {}).items() if k not in SIMULATION_PLOTS}
+        plan["files"] = {**files, **od.manifest(names)}
+        od.file(io.JSON_NAME).write_text(io.dumps(plan), encoding="utf-8")
+        od.commit(last=io.JSON_NAME)
+    if args.json:
+        _emit(plan["simulation"])
+    else:
+        print(f"{d}: verified against {args.problem}, simulated:")
+        print("\n".join(simulation_lines(sim)))
+        if names:
+            print(f"  wrote   : {', '.join(str(d / n) for n in names)}; {d / io.JSON_NAME} (its simulation block)")
     return OK
 
 

@@ -6,13 +6,15 @@ stale file of the same kind removed.
 
 ``trajectory.csv``: one row per sample on the uniform grid t_k = k·period; columns ``t_s``,
 ``phase`` (``nominal`` / ``stop`` / the path's strategy, e.g. ``line``), then per joint (named as
-the arm names them) ``<name>_q_rad``, ``…_qd_rad_s``, ``…_qdd_rad_s2``, ``…_qddd_rad_s3``. Numbers
+the arm names them) ``<name>_q_rad``, ``…_qd_rad_s``, ``…_qdd_rad_s2``, ``…_qddd_rad_s3``; with dynamics also
+``<name>_tau_nm`` (the torques the verifier recomputed; from the seizure on the locked joint's is
+its brake's load; ``ftplan verify`` recomputes them and does not read them back). Numbers
 are printed in the shortest form that reads back bit for bit (so the locked joint stays exact),
 never as ``-0``.
 
 ``trajectory.ros.json``: the fields of a ROS ``trajectory_msgs/JointTrajectory`` (``header``,
 ``joint_names``, ``points[]`` with ``positions``, ``velocities``, ``accelerations``, ``effort``
-and ``time_from_start`` {``sec``, ``nanosec``}), the layout MoveIt and ros2_control consume. It is
+(the torques with dynamics, else empty) and ``time_from_start`` {``sec``, ``nanosec``}), the layout MoveIt and ros2_control consume. It is
 read back held to the message's types (:func:`ros_violations`) and, with the period, to the grid.
 """
 
@@ -105,21 +107,23 @@ def read_json(path: Path, what: str) -> Any:
 
 
 # ------------------------------------------------------------------------------------ CSV
-def csv_columns(joint_names: Iterable[str]) -> list[str]:
+def csv_columns(joint_names: Iterable[str], torques: bool = False) -> list[str]:
+    """The CSV's header: time, phase, q/q̇/q̈/q⃛ per joint and, with ``torques``, ``<name>_tau_nm``."""
     names = list(joint_names)
-    return ["t_s", "phase"] + [f"{n}_{o}_{u}" for o, u in ORDERS for n in names]
+    return ["t_s", "phase"] + [f"{n}_{o}_{u}" for o, u in ORDERS for n in names] + [f"{n}_tau_nm" for n in names if torques]
 
 
 def _num(v: float) -> str:
     return repr(v + 0.0)  # + 0.0 turns -0.0 into 0.0; repr is the shortest exact form
 
 
-def write_csv(path: Path, traj: JointTrajectory, joint_names: Iterable[str]) -> None:
-    """t, phase and q, qd, qdd, qddd per joint, one row per sample (see the module docstring)."""
+def write_csv(path: Path, traj: JointTrajectory, joint_names: Iterable[str], tau: np.ndarray | None = None) -> None:
+    """t, phase and q, qd, qdd, qddd per joint, one row per sample (see the module docstring); with
+    ``tau (K, 6)`` [N·m] the joint torques too (the locked joint's from the seizure on: its brake's)."""
     phase = traj.phase if len(traj.phase) == len(traj) else np.full(len(traj), "")
-    data = np.column_stack([traj.q, traj.qd, traj.qdd, traj.qddd]).tolist()
+    data = np.column_stack([traj.q, traj.qd, traj.qdd, traj.qddd] + ([] if tau is None else [tau])).tolist()
     with open(path, "w", encoding="utf-8", newline="\n") as fh:
-        fh.write(",".join(csv_columns(joint_names)) + "\n")
+        fh.write(",".join(csv_columns(joint_names, tau is not None)) + "\n")
         for t, ph, row in zip(traj.t.tolist(), phase.tolist(), data, strict=True):
             fh.write(f"{_num(t)},{ph},{','.join(map(_num, row))}\n")
 
@@ -138,7 +142,7 @@ def read_csv(path: Path) -> tuple[JointTrajectory, list[str]]:
     except (UnicodeDecodeError, OSError) as exc:
         raise InputError(f"{path}: cannot read as text ({exc})") from None
     names = [c[: -len("_q_rad")] for c in header[2:8] if c.endswith("_q_rad")]
-    if len(names) != 6 or header != csv_columns(names):
+    if len(names) != 6 or header not in (csv_columns(names), csv_columns(names, True)):
         raise InputError(f"{path}: header: not an ftplan trajectory (expected the columns t_s,phase,<joint>_q_rad,…)")
     if not rows or any(len(r) != len(header) for r in rows):
         bad = next((i for i, r in enumerate(rows) if len(r) != len(header)), 0)
@@ -148,7 +152,7 @@ def read_csv(path: Path) -> tuple[JointTrajectory, list[str]]:
     except ValueError as exc:
         raise InputError(f"{path}: malformed numbers ({exc})") from None
     phase = np.array([r[1] for r in rows], dtype="<U16")
-    q, qd, qdd, qddd = (num[:, 1 + 6 * k: 7 + 6 * k] for k in range(4))
+    q, qd, qdd, qddd = (num[:, 1 + 6 * k: 7 + 6 * k] for k in range(4))   # torques, if written, are recomputed by verify
     return JointTrajectory(num[:, 0], q, qd, qdd, qddd, phase=phase), names
 
 
@@ -167,12 +171,15 @@ def _ros_time(t: float) -> tuple[int, int]:
     return (sec + 1, ns - 1_000_000_000) if ns >= 1_000_000_000 else (sec, ns)
 
 
-def ros_message(traj: JointTrajectory, joint_names: Iterable[str], frame_id: str = "base") -> dict[str, Any]:
-    """The trajectory as the fields of a ROS ``trajectory_msgs/JointTrajectory``."""
+def ros_message(traj: JointTrajectory, joint_names: Iterable[str], frame_id: str = "base",
+                tau: np.ndarray | None = None) -> dict[str, Any]:
+    """The trajectory as the fields of a ROS ``trajectory_msgs/JointTrajectory``; ``effort`` the
+    joint torques ``tau (K, 6)`` [N·m] when given, else empty."""
     points = []
-    for t, q, qd, qdd in zip(traj.t.tolist(), traj.q.tolist(), traj.qd.tolist(), traj.qdd.tolist(), strict=True):
+    efforts = [[] for _ in traj.t] if tau is None else np.asarray(tau, float).tolist()
+    for t, q, qd, qdd, e in zip(traj.t.tolist(), traj.q.tolist(), traj.qd.tolist(), traj.qdd.tolist(), efforts, strict=True):
         sec, ns = _ros_time(t)
-        points.append({"positions": q, "velocities": qd, "accelerations": qdd, "effort": [],
+        points.append({"positions": q, "velocities": qd, "accelerations": qdd, "effort": e,
                        "time_from_start": {"sec": sec, "nanosec": ns}})
     return {"header": {"stamp": {"sec": 0, "nanosec": 0}, "frame_id": frame_id}, "joint_names": list(joint_names),
             "points": points}

@@ -77,6 +77,8 @@ def summary(r: "PlanResult") -> str:
     line = clearance_line(fig, r.acceptance.clearance_pair, r.acceptance.measured_pair, r.problem.clearance.min_clearance)
     if line:
         lines.append(f"  clearance: {line}")
+    if r.acceptance.torques is not None:
+        lines.append(f"  torques : {torque_line(r.acceptance.torques)}")
     lines.extend(f"  WARNING : {w}" for w in r.acceptance.warnings)
     return "\n".join(lines)
 
@@ -94,6 +96,21 @@ def clearance_line(fig: dict[str, float | None], pair: str | None, measured_pair
     where = f" at t = {ct:.3f} s" + (f", {pair}" if pair else "")
     return (f"certified ≥ {cmin * 1e3:.1f} mm{closest} over the planned motion ({int(cn)} samples and the motion between "
             f"them); the bound is least{where} (required {need * 1e3:.1f} mm)")
+
+
+def torque_line(rep: Any) -> str:
+    """The verifier's torques in a line: the motors' peak against its limit, the brake's load."""
+    j = rep.joint - 1
+    free = [k for k in range(6) if k != j]
+    k = max(free, key=lambda i: rep.peak[i] / rep.limits_before[i] if math.isfinite(rep.limits_before[i]) else rep.peak[i] * 1e-300)
+    lim = rep.limits_before[k]
+    motor = (f"motors peak {rep.peak[k]:.3g} N·m on joint {k + 1}" + (f" ({100 * rep.peak[k] / lim:.1f}% of its {lim:.4g})"
+                                                                     if math.isfinite(lim) else " (no limit given)"))
+    bl = rep.limits_after[j]
+    brake = (f"joint {j + 1}'s brake holds up to {rep.brake_peak:.3g} N·m" + (f" ({100 * rep.brake_peak / bl:.1f}% of its {bl:.4g})"
+                                                                              if math.isfinite(bl) else "")
+             + f", {rep.holding:.3g} N·m at rest at the end")
+    return f"{motor}; {brake}" + ("; inertias ASSUMED" if rep.assumed else "")
 
 
 def _short(text: str, n: int = 320) -> str:

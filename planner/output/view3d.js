@@ -59,6 +59,10 @@
   var frame = 0, playing = false, playT = 0, lastTs = null, pending = false;
   var chart = FtplanChart(D, $("chart"), { font: FONT, phaseColor: phaseColor, height: 170 });
   if (!chart.has) $("chartwrap").style.display = "none";
+  var track = FtplanChart(D, $("chart2"), { font: FONT, phaseColor: phaseColor, height: 150, series: {
+    values: D.tracking, mark: D.trackingMax, markTime: D.trackingMaxTime, markPair: D.trackingNote,
+    label: "tool attitude error [°]", word: "max", unit: "°", zero: false } });
+  if (!track.has) $("chartwrap2").style.display = "none";
   var G = null;  // the 3-D part (null without WebGL): {draw(frame), resize(W, H), ...}
   var W = 800, H = 500;
 
@@ -296,18 +300,18 @@
   // ------------------------------------------------------------------ sizing, events
   function resize() {
     var head = $("main").getBoundingClientRect().top + window.scrollY;
-    var rest = $("controls").offsetHeight + (chart.has ? 182 : 0);
+    var rest = $("controls").offsetHeight + (chart.has ? 182 : 0) + (track.has ? 162 : 0);
     W = Math.max(240, $("view").clientWidth);
     H = Math.max(300, Math.floor(window.innerHeight - head - rest));
     $("main").style.height = H + "px";
-    chart.resize();
+    chart.resize(); track.resize();
     if (!G) return;
     G.renderer.setPixelRatio(window.devicePixelRatio || 1);
     G.renderer.setSize(W, H, false);
     G.camera.aspect = W / H; G.camera.updateProjectionMatrix();
     G.scene.traverse(function (o) { if (o.material && o.material.resolution) o.material.resolution.set(W, H); });
   }
-  function drawAll() { pending = false; if (G) draw3d(); chart.draw(frame); updateText(); }
+  function drawAll() { pending = false; if (G) draw3d(); chart.draw(frame); track.draw(frame); updateText(); }
   function request() { if (!pending) { pending = true; window.requestAnimationFrame(drawAll); } }
   function setFrame(k) { frame = Math.max(0, Math.min(nF - 1, k)); slider.value = String(frame); request(); }
   function frameAt(t) {  // the sample nearest time t
@@ -361,11 +365,13 @@
     G.controls.addEventListener("start", function () { G.auto = false; });
     G.controls.addEventListener("change", request);
   }
-  var chartDrag = false, chartEl = $("chart");
-  function chartSeek(e) { var r = chartEl.getBoundingClientRect(); stop(); setFrame(frameAt(chart.timeAt(e.clientX - r.left))); }
-  chartEl.addEventListener("pointerdown", function (e) { chartDrag = true; capture(chartEl, e); chartSeek(e); });
-  chartEl.addEventListener("pointermove", function (e) { if (chartDrag) chartSeek(e); });
-  chartEl.addEventListener("pointerup", function () { chartDrag = false; });
+  [[chart, $("chart")], [track, $("chart2")]].forEach(function (pair) {  // click or drag on a chart: seek
+    var ch = pair[0], el = pair[1], drag = false;
+    function seek(e) { var r = el.getBoundingClientRect(); stop(); setFrame(frameAt(ch.timeAt(e.clientX - r.left))); }
+    el.addEventListener("pointerdown", function (e) { drag = true; capture(el, e); seek(e); });
+    el.addEventListener("pointermove", function (e) { if (drag) seek(e); });
+    el.addEventListener("pointerup", function () { drag = false; });
+  });
   window.addEventListener("resize", function () { resize(); if (G && G.auto) { var v = view(); fit(v.az, v.el, G.zoom); } request(); });
 
   // #t=<s>&az=<deg>&el=<deg>&zoom=<factor>

@@ -139,7 +139,9 @@ class ViewData:
     * ``clearance (N,)`` [m]: signed clearance per sample (NaN: not measured), or None;
     * ``min_clearance`` [m]: the minimum to mark (default: the series' minimum);
     * ``closest``: ``N`` names ("bodyA–bodyB") of the closest pair per sample, or None;
-    * ``phases``: ``N`` phase labels ("nominal", "stop", "line", "approach", "free", …), or None.
+    * ``phases``: ``N`` phase labels ("nominal", "stop", "line", "approach", "free", …), or None;
+    * ``tracking (N,)`` [rad]: the simulated tool's attitude error per sample (NaN: not simulated
+      there), or None; ``tracking_note``: what was simulated, in words (the chart's label).
     """
 
     title: str
@@ -154,6 +156,8 @@ class ViewData:
     min_clearance: float | None = None
     closest: tuple[str, ...] | None = None
     phases: tuple[str, ...] | None = None
+    tracking: np.ndarray | None = None
+    tracking_note: str | None = None
 
     def __post_init__(self) -> None:
         set_ = lambda k, v: object.__setattr__(self, k, v)
@@ -186,6 +190,11 @@ class ViewData:
             if len(c) != n:
                 raise InputError(f"clearance: expected {n} values (one per t), got {len(c)}")
             set_("clearance", c if np.any(np.isfinite(c)) else None)
+        if self.tracking is not None:
+            e = _finite(self.tracking, "tracking", (), ndim=1, allow_nan=True)
+            if len(e) != n:
+                raise InputError(f"tracking: expected {n} values (one per t), got {len(e)}")
+            set_("tracking", e if np.any(np.isfinite(e)) else None)
         if self.min_clearance is not None:
             v = self.min_clearance
             if isinstance(v, bool) or not isinstance(v, (int, float, np.floating, np.integer)) or not math.isfinite(float(v)):
@@ -288,7 +297,12 @@ def _payload(view: ViewData, max_frames: int) -> dict[str, Any]:
         "clearance": None, "minClearance": None, "minFrame": None, "minTime": None, "minPair": None,
         "closest": None if view.closest is None else _labels(view.closest, idx),
         "phases": None if view.phases is None else _labels(view.phases, idx),
+        "tracking": None, "trackingMax": None, "trackingMaxTime": None, "trackingNote": view.tracking_note,
     }
+    if view.tracking is not None:
+        k = int(np.nanargmax(view.tracking))
+        data.update(tracking=_nums(np.degrees(view.tracking[idx]), 4), trackingMax=round(math.degrees(float(view.tracking[k])), 4),
+                    trackingMaxTime=round(float(view.t[k]), 5))
     if view.clearance is not None and imin is not None:
         cmin = view.min_clearance if view.min_clearance is not None else float(view.clearance[imin])
         data.update(clearance=_nums(view.clearance[idx] * _MM, 2), minClearance=round(cmin * _MM, 2),
@@ -348,8 +362,9 @@ header p{margin:2px 0 0;color:#4a5563;white-space:pre-wrap}
 #controls button:disabled{opacity:.5;cursor:default}
 #slider{flex:1}
 #tlabel{font-variant-numeric:tabular-nums;min-width:140px;text-align:right}
-#chartwrap{background:#fff;padding:4px 8px 2px}
+#chartwrap,#chartwrap2{background:#fff;padding:4px 8px 2px}
 #chart{display:block;width:100%;height:170px;cursor:crosshair}
+#chart2{display:block;width:100%;height:150px;cursor:crosshair}
 """
 
 
@@ -392,6 +407,7 @@ def render_html(view: ViewData, *, max_frames: int = 400) -> str:
         '<option value="1" selected>1×</option><option value="2">2×</option><option value="4">4×</option></select>'
         '<input id="slider" type="range" min="0" max="0" step="1" value="0"><span id="tlabel"></span></div>',
         '<div id="chartwrap"><canvas id="chart"></canvas></div>',
+        '<div id="chartwrap2" class="chartwrap"><canvas id="chart2" class="chart"></canvas></div>',
         f'<script type="application/json" id="view3d-data">{data}</script>',
         f"<script>{_asset(_THREE)}</script>",
         "<script>" + "\n".join(_asset(a) for a in _ASSETS) + "</script>",

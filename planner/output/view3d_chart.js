@@ -1,5 +1,6 @@
 // ftplan's 3-D motion view, part 1 of 2 (planner/output/view3d.py inlines both into one script):
-// the clearance chart under the 3-D view, drawn on a 2-D canvas. Lengths in mm, times in s.
+// the charts under the 3-D view (the clearance; the simulated tracking error), drawn on a 2-D canvas.
+// Lengths in mm, angles in degrees, times in s.
 // Defines the global FtplanChart(D, canvas, style) -> {has, resize(), draw(frame), timeAt(x)}, and
 // FtplanChart.niceStep(span, n).
 var FtplanChart = (function () {
@@ -17,15 +18,18 @@ var FtplanChart = (function () {
   }
   function fmtNum(x, step) { var d = Math.max(0, -Math.floor(Math.log10(step) + 1e-9)); return x.toFixed(Math.min(d, 6)); }
 
-  // style: {font, phaseColor: [css per phase name], height [px]}
+  // style: {font, phaseColor: [css per phase name], height [px], series}; series (default: the clearance):
+  // {values: one per frame or null, mark, markTime, markPair, label, word ("min"/"max"), unit, zero}
   function FtplanChart(D, canvas, style) {
-    var nF = D.t.length, has = !!D.clearance, c = canvas.getContext("2d");
+    var S = style.series || { values: D.clearance, mark: D.minClearance, markTime: D.minTime, markPair: D.minPair,
+                              label: "clearance [mm]", word: "min", unit: "mm", zero: true };
+    var nF = D.t.length, has = !!S.values, c = canvas.getContext("2d");
     var M = { l: 58, r: 14, t: 12, b: 30 }, W = 800, H = style.height || 170, DPR = 1;
     var cx0 = 0, cx1 = 1, cy0 = 0, cy1 = 1, FONT = style.font, phaseColor = style.phaseColor;
     var phaseNames = D.phases ? D.phases.names : [];
     if (has) {
-      var vals = D.clearance.filter(function (v) { return v !== null; });
-      var a = Math.min.apply(null, vals.concat([D.minClearance])), b = Math.max.apply(null, vals.concat([D.minClearance]));
+      var vals = S.values.filter(function (v) { return v !== null; });
+      var a = Math.min.apply(null, vals.concat([S.mark])), b = Math.max.apply(null, vals.concat([S.mark]));
       if (a > 0 && a < 0.35 * b) a = 0;
       var pad = (b - a) * 0.08 || Math.max(1, Math.abs(a) * 0.1);
       cy0 = a - pad; cy1 = b + pad;
@@ -64,26 +68,26 @@ var FtplanChart = (function () {
       c.strokeStyle = "#9aa5b4"; c.strokeRect(x0 + 0.5, y0 + 0.5, x1 - x0, y1 - y0);
       c.textAlign = "right"; c.fillText("t [s]", x1, y1 + 17);
       c.save(); c.translate(13, (y0 + y1) / 2); c.rotate(-Math.PI / 2); c.textAlign = "center"; c.textBaseline = "middle";
-      c.fillText("clearance [mm]", 0, 0); c.restore();
-      if (cy0 < 0 && cy1 > 0) { c.strokeStyle = "#e03131"; c.lineWidth = 1; c.beginPath(); c.moveTo(x0, Y(0)); c.lineTo(x1, Y(0)); c.stroke(); }
+      c.fillText(S.label, 0, 0); c.restore();
+      if (S.zero && cy0 < 0 && cy1 > 0) { c.strokeStyle = "#e03131"; c.lineWidth = 1; c.beginPath(); c.moveTo(x0, Y(0)); c.lineTo(x1, Y(0)); c.stroke(); }
     }
     function series() {
       c.strokeStyle = "#1c3f95"; c.lineWidth = 1.8; c.lineJoin = "round"; c.beginPath();
       var pen = false;
       for (var i = 0; i < nF; i++) {
-        var v = D.clearance[i];
+        var v = S.values[i];
         if (v === null) { pen = false; continue; }
         if (pen) c.lineTo(X(D.t[i]), Y(v)); else c.moveTo(X(D.t[i]), Y(v));
         pen = true;
       }
       c.stroke();
-      if (nF === 1 && D.clearance[0] !== null) { c.fillStyle = "#1c3f95"; c.beginPath(); c.arc(X(D.t[0]), Y(D.clearance[0]), 3, 0, 7); c.fill(); }
+      if (nF === 1 && S.values[0] !== null) { c.fillStyle = "#1c3f95"; c.beginPath(); c.arc(X(D.t[0]), Y(S.values[0]), 3, 0, 7); c.fill(); }
     }
     function minimum(x0, x1, y0) {  // a dashed level, a dot and its label, kept inside the plot
-      var ym = Y(D.minClearance), xm = X(D.minTime);
+      var ym = Y(S.mark), xm = X(S.markTime);
       c.strokeStyle = "#c92a2a"; c.setLineDash([5, 4]); c.lineWidth = 1.2; c.beginPath(); c.moveTo(x0, ym); c.lineTo(x1, ym); c.stroke(); c.setLineDash([]);
       c.fillStyle = "#c92a2a"; c.beginPath(); c.arc(xm, ym, 4, 0, 7); c.fill();
-      var lab = "min " + D.minClearance.toFixed(1) + " mm at " + D.minTime.toFixed(3) + " s" + (D.minPair ? " (" + D.minPair + ")" : "");
+      var lab = S.word + " " + S.mark.toFixed(S.unit === "mm" ? 1 : 3) + " " + S.unit + " at " + S.markTime.toFixed(3) + " s" + (S.markPair ? " (" + S.markPair + ")" : "");
       c.font = "600 11px " + FONT; var lw = c.measureText(lab).width;
       var lx = Math.min(Math.max(xm + 8, x0 + 4), x1 - lw - 4), ly = ym - y0 > 20 ? ym - 6 : ym + 14;
       c.fillStyle = "rgba(255,255,255,0.85)"; c.fillRect(lx - 3, ly - 11, lw + 6, 14);
@@ -101,7 +105,7 @@ var FtplanChart = (function () {
       minimum(x0, x1, y0);
       var xc = X(D.t[frame]);  // the cursor
       c.strokeStyle = "#e03131"; c.lineWidth = 1.5; c.beginPath(); c.moveTo(xc, y0); c.lineTo(xc, y1); c.stroke();
-      if (D.clearance[frame] !== null) { c.fillStyle = "#fff"; c.strokeStyle = "#e03131"; c.beginPath(); c.arc(xc, Y(D.clearance[frame]), 3.5, 0, 7); c.fill(); c.stroke(); }
+      if (S.values[frame] !== null) { c.fillStyle = "#fff"; c.strokeStyle = "#e03131"; c.beginPath(); c.arc(xc, Y(S.values[frame]), 3.5, 0, 7); c.fill(); c.stroke(); }
       c.restore();
     }
     function timeAt(x) { return cx0 + (x - M.l) / (W - M.l - M.r) * (cx1 - cx0); }

@@ -170,10 +170,12 @@ def straight_line(arm: "Kinematics", trajectory: "JointTrajectory", goal: np.nda
 # --------------------------------------------------------------------------------------------
 
 def view_from_plan(problem: "Problem", trajectory: "JointTrajectory", *, title: str, subtitle: str,
-                   line: np.ndarray | None = None, max_frames: int = 400) -> ViewData:
+                   line: np.ndarray | None = None, max_frames: int = 400, simulation: Any = None) -> ViewData:
     """The page's data for ``trajectory`` (N samples) of ``problem``: the arm's bodies moving, the
     target and obstacles, the tool path (FK), ``line (K, 3)`` [m] if given, the clearance (when the
-    problem has geometry) on the ``max_frames`` samples the page keeps, and the phase labels."""
+    problem has geometry) on the ``max_frames`` samples the page keeps, the phase labels and, with
+    ``simulation`` (a :class:`planner.simulation.SimulationResult`), the tool's simulated attitude
+    error at the plan's samples (linear between the simulation's; NaN outside it)."""
 
     q = np.asarray(trajectory.q, dtype=np.float64).reshape(-1, 6)
     moving, poses = _arm(problem, q)
@@ -181,8 +183,22 @@ def view_from_plan(problem: "Problem", trajectory: "JointTrajectory", *, title: 
     phases = tuple(str(x) for x in trajectory.phase) if len(trajectory.phase) == len(q) else None
     scene = arm_scene(problem)
     c = None if scene is None else _clearance(scene, q, max_frames)
-    return ViewData(title, subtitle, _world(problem), moving, poses, np.asarray(trajectory.t, dtype=np.float64), tool,
-                    line=line, clearance=None if c is None else c[0], closest=None if c is None else tuple(c[1]), phases=phases)
+    t = np.asarray(trajectory.t, dtype=np.float64)
+    track, note = _tracking(simulation, t)
+    return ViewData(title, subtitle, _world(problem), moving, poses, t, tool,
+                    line=line, clearance=None if c is None else c[0], closest=None if c is None else tuple(c[1]), phases=phases,
+                    tracking=track, tracking_note=note)
+
+
+def _tracking(sim: Any, t: np.ndarray) -> tuple[np.ndarray | None, str | None]:
+    """The simulation's tool attitude error [rad] at the times ``t`` and what was simulated."""
+    if sim is None or len(sim.t) == 0:
+        return None, None
+    e = np.interp(t, sim.t, sim.attitude_error)
+    e[(t < sim.t[0] - 1e-9) | (t > sim.t[-1] + 1e-9)] = np.nan
+    s = sim.spec
+    note = f"simulated: {s.scenario}, {'PD + feed-forward' if s.feedforward else 'PD only'}" + (", assumed inertias" if sim.assumed else "")
+    return e, note
 
 
 def headline(problem: "Problem") -> str:
@@ -282,7 +298,7 @@ def _sweep_said(diagnostics: Any, reason: str) -> str:
     return ""
 
 
-def view_of_result(r: "PlanResult", *, max_frames: int = 400) -> ViewData:
+def view_of_result(r: "PlanResult", *, max_frames: int = 400, simulation: Any = None) -> ViewData:
     """The page's data of a planning result; for an infeasible plan, where the locked arm starts
     (or the motion before the path), with why (:func:`_infeasible`)."""
     tr, c = r.trajectory, r.candidate
@@ -295,7 +311,7 @@ def view_of_result(r: "PlanResult", *, max_frames: int = 400) -> ViewData:
     line = None if c is None or spec is None else straight_line(r.problem.arm, tr, c.pose, spec.line_phase)
     acc = r.acceptance
     cmin = None if acc is None else acc.figures.get("clearance_min")
-    return view_from_plan(r.problem, tr, title=headline(r.problem), line=line, max_frames=max_frames,
+    return view_from_plan(r.problem, tr, title=headline(r.problem), line=line, max_frames=max_frames, simulation=simulation,
                           subtitle=_subtitle(r.problem, r.reason, 0.0 if c is None else c.slide, cmin,
                                              () if acc is None else acc.warnings))
 

@@ -28,6 +28,7 @@ from robot.core.checks import echo
 from robot.core.errors import InputError
 from robot.fault.sweep_general import GeneralSweep
 
+from .simulation_files import SIMULATION_PLOTS, simulation_block, write_simulation
 from .summary import plan_dict
 from .view3d import write_html
 from .view_plan import VIEW_NAME, view_of_result
@@ -39,7 +40,7 @@ if TYPE_CHECKING:
 #: The γ window [rad] a sweep is drawn finely in unless the envelope is narrower (sweep_gamma's default).
 SWEEP_WINDOW = math.radians(2.0)
 PLOTS = ("tool_path.png", "joint_motion.png", "gamma_sweep.png")
-PLAN_FILES = (io.JSON_NAME, io.CSV_NAME, io.ROS_NAME, *PLOTS, VIEW_NAME)
+PLAN_FILES = (io.JSON_NAME, io.CSV_NAME, io.ROS_NAME, *PLOTS, VIEW_NAME, *SIMULATION_PLOTS)
 #: The trajectory files a plan can be written as: ``"csv"`` trajectory.csv, ``"ros"`` trajectory.ros.json.
 TRAJECTORY_FORMATS = {"csv": io.CSV_NAME, "ros": io.ROS_NAME}
 SWEEP_FILES = ("sweep.json", "sweep_locked_joint.png", "sweep_all_joints.png")
@@ -47,11 +48,13 @@ WORKSPACE_FILES = ("workspace.json", "workspace.png")
 
 
 def save_plan(result: PlanResult, directory: str | Path, *, formats: Iterable[str] = ("csv",), plots: bool = True,
-              html: bool = False) -> list[Path]:
+              html: bool = False, simulation: Any = None) -> list[Path]:
     """Write what ``ftplan plan`` writes for ``result`` (:func:`planner.plan`'s) into ``directory``
     (made if missing): ``plan.json``; on success the trajectory in each of ``formats`` (``"csv"``
     trajectory.csv, ``"ros"`` trajectory.ros.json); with ``plots`` the PNGs; with ``html`` the 3-D
-    page view.html (also of an infeasible plan). As the CLI does: locked against another run into the same directory, written
+    page view.html (also of an infeasible plan); with ``simulation`` (a
+    :class:`planner.simulation.SimulationResult` of the plan) its block in plan.json and its figures.
+    As the CLI does: locked against another run into the same directory, written
     aside and moved in at once, plan.json last, and every file of a plan this run did not write
     (e.g. an earlier run's plots) removed. Returns the paths written, plan.json last."""
     _check(result)
@@ -59,14 +62,14 @@ def save_plan(result: PlanResult, directory: str | Path, *, formats: Iterable[st
     if not isinstance(directory, (str, Path)) or not str(directory).strip():
         raise InputError(f"directory: expected a directory to write the plan into, got {echo(directory)}")
     with io.OutputDir(Path(directory), PLAN_FILES) as od:
-        return commit_plan(od, result, formats=formats, plots=plots, html=html)[0]
+        return commit_plan(od, result, formats=formats, plots=plots, html=html, simulation=simulation)[0]
 
 
 def commit_plan(od: io.OutputDir, r: PlanResult, *, formats: Iterable[str] = ("csv",), plots: bool = True,
-                html: bool = False) -> tuple[list[Path], dict[str, Any]]:
+                html: bool = False, simulation: Any = None) -> tuple[list[Path], dict[str, Any]]:
     """:func:`save_plan` into an output directory already held (``ftplan plan`` holds it while it
     plans): write, then commit; returns the paths moved in (plan.json last) and plan.json's dictionary."""
-    d = write_plan(od, r, formats=formats, plots=plots, html=html)
+    d = write_plan(od, r, formats=formats, plots=plots, html=html, simulation=simulation)
     return [od.path / n for n in od.commit(last=io.JSON_NAME)], d
 
 
@@ -85,7 +88,7 @@ def _formats(formats: Iterable[str]) -> tuple[str, ...]:
 
 
 def write_plan(od: io.OutputDir, r: PlanResult, *, formats: Iterable[str] = ("csv",), plots: bool = True,
-               html: bool = False, max_json_bytes: int | None = None) -> dict[str, Any]:
+               html: bool = False, max_json_bytes: int | None = None, simulation: Any = None) -> dict[str, Any]:
     """Write a plan's files into ``od`` (not yet committed; see :func:`save_plan`), with ``html``
     the 3-D page (of an infeasible plan too); returns the plan.json dictionary. A JSON file
     (trajectory.ros.json, plan.json) larger than ``max_json_bytes`` (default
@@ -97,19 +100,24 @@ def write_plan(od: io.OutputDir, r: PlanResult, *, formats: Iterable[str] = ("cs
     written: list[str] = []
     if r.success and r.trajectory is not None:
         names = r.problem.arm.joint_names
-        ros = _capped(io.ROS_NAME, io.dumps(io.ros_message(r.trajectory, names)), r, cap) if "ros" in fmts else ""
+        tau = None if r.acceptance is None or r.acceptance.torques is None else r.acceptance.torques.tau
+        ros = _capped(io.ROS_NAME, io.dumps(io.ros_message(r.trajectory, names, tau=tau)), r, cap) if "ros" in fmts else ""
         if "csv" in fmts:
-            io.write_csv(od.file(io.CSV_NAME), r.trajectory, names)
+            io.write_csv(od.file(io.CSV_NAME), r.trajectory, names, tau)
             written.append(io.CSV_NAME)
         if "ros" in fmts:
             od.file(io.ROS_NAME).write_text(ros, encoding="utf-8")
             written.append(io.ROS_NAME)
     if plots:
         written += plan_plots(r, od)
+    if simulation is not None:
+        written += write_simulation(od, simulation, plots)
     if html:  # an infeasible plan's too: the start state and why
-        write_html(od.file(VIEW_NAME), view_of_result(r))
+        write_html(od.file(VIEW_NAME), view_of_result(r, simulation=simulation))
         written.append(VIEW_NAME)
     d = plan_dict(r)
+    if simulation is not None:
+        d["simulation"] = simulation_block(simulation)
     d["files"] = od.manifest(written)
     od.file(io.JSON_NAME).write_text(_capped(io.JSON_NAME, io.dumps(d), r, cap), encoding="utf-8")
     return d

@@ -1,6 +1,7 @@
 """The problem's dynamic model for the stages that need it: built once per problem (pinocchio,
-:func:`robot.dynamics.dynamics_of`), and the joint torque limits the timing keeps
-(:class:`planner.timing.TorqueLimits`: the motors', the locked joint's brake's)."""
+:func:`robot.dynamics.dynamics_of`), the joint torque limits the timing keeps
+(:class:`planner.timing.TorqueLimits`: the motors', the locked joint's brake's), and the tracking
+simulation of a verified plan (:func:`simulate_record`)."""
 
 from __future__ import annotations
 
@@ -14,7 +15,10 @@ from planner.timing import TorqueLimits
 from robot.core.errors import InputError
 
 if TYPE_CHECKING:
+    from planner.problem.simulation import SimulationSpec
     from planner.problem.spec import Problem
+    from planner.simulation import SimulationResult
+    from planner.verify.acceptance import PlanRecord
     from robot.dynamics import ArmDynamics
 
 _MODELS: "weakref.WeakKeyDictionary[Problem, ArmDynamics]" = weakref.WeakKeyDictionary()
@@ -48,3 +52,18 @@ def torque_limits(problem: "Problem", locked_joint: int | None) -> TorqueLimits 
     if not np.any(np.isfinite(lim)):
         return None
     return TorqueLimits(lambda q, v, a: dyn.rnea(q, v, a, friction=False), dyn.friction, lim)
+
+
+def simulate_record(problem: "Problem", record: "PlanRecord", spec: "SimulationSpec | None" = None) -> "SimulationResult":
+    """The tracking simulation (:func:`planner.simulation.simulate`) of a verified plan's
+    ``record`` with ``spec`` (default: the problem's ``[simulation]``, else the defaults). Raises
+    :class:`ProblemError` when the problem has no dynamics to simulate with."""
+    from planner.problem.simulation import SimulationSpec
+    from planner.simulation import simulate
+
+    dyn = problem_dynamics(problem)
+    if dyn is None:
+        raise ProblemError(problem.source, "robot.dynamics", "missing: a simulation needs the arm's dynamics (expected a "
+                           "[robot.dynamics] table: preset = \"paper\", links, or an arm read from a URDF with inertials)")
+    spec = spec or getattr(problem, "simulation", None) or SimulationSpec()
+    return simulate(dyn, record.trajectory, spec, joint=problem.failure.joint, angle=record.locked_angle, t_fail=record.t_fail)
