@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import time
+from dataclasses import replace
 from typing import Any
 
 import numpy as np
@@ -29,7 +30,9 @@ def time_parameterize(
     bit-exact. ``start_speed`` [rad/s] is ṡ at t = 0 along the chord-length parameter (the joint
     velocity is then ``p'(0)·start_speed``; the start acceleration along the path is 0).
     ``torque``: joint torque limits (:class:`TorqueLimits`, the locked joint's its brake's), kept
-    at every sample beside the rate limits (:mod:`.torque`).
+    at every sample beside the rate limits (:mod:`.torque`): the motion is timed without them first
+    and kept when its torques, recomputed at every sample, hold (then its lower bounds are the
+    kinematic ones); else timed again with TOPP-RA's torque constraint and the check's torques.
     Infeasible is a result (``success=False``); misuse raises :class:`InputError` naming the argument."""
     wall0 = time.perf_counter()
     W = check_array(waypoints, "waypoints", (6,))
@@ -71,4 +74,13 @@ def time_parameterize(
             raise InputError(f"torque: joint {k + 1}'s friction at its top speed takes all of its torque limit "
                              f"{torque.limits[k]:.6g} N·m", "torque")
     st = Setup(path, lims[0][free], lims[1][free], lims[2][free], h, v0, opts, n_grid, torque, rows)
+    if torque is None:
+        return TimingPlanner(st, wall0).run()
+    first = TimingPlanner(replace(st, torque=None, torque_rows=None), wall0).run()  # the usual case: they do not bind
+    if first.success and first.trajectory is not None:
+        tr = first.trajectory
+        lim = np.where(np.isfinite(torque.limits), torque.limits, np.inf)
+        util = float(np.max(np.abs(torque.torques(tr.q, tr.qd, tr.qdd)) / lim))
+        if util <= 1.0 + opts.limit_tol:
+            return replace(first, torque_utilization=util, wall_time=time.perf_counter() - wall0)
     return TimingPlanner(st, wall0).run()
