@@ -10,17 +10,16 @@ expected)``. The loader reads what the file says (types, units, shapes, unknown 
 the values and their defaults are the dataclasses' (:mod:`.spec`), whose :class:`FieldError` names
 a field that the loader maps to the file's key and unit. It also checks what only running the task
 would otherwise reveal: that a joint set to seize at an angle reaches it during the nominal motion
-(:mod:`planner.core.nominal`), that allowed pairs name bodies, and that meshes are usable. The file is
-bounded before it is parsed (size, key depth), so no input makes the reader hang.
+(:mod:`planner.core.nominal`), that allowed pairs name bodies, that meshes are usable, and that the
+arm's dynamic model builds from ``[robot.dynamics]`` (:mod:`.dynamics_spec`, which also reads
+``[simulation]``). The file is bounded before it is parsed (size, key depth: :mod:`.toml_file`), so
+no input makes the reader hang.
 """
 
 from __future__ import annotations
 
 import difflib
 import math
-import os
-import re
-import tomllib
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
@@ -31,12 +30,13 @@ from planner.core.nominal import seizure_time
 from planner.core.strategy import DEFAULT_PATHS, strategy_names
 from robot import Arm
 from robot.collision.shapes import MESH_SUFFIXES, SPEC_KINDS
-from robot.core.checks import echo, file_kind, special_file
+from robot.core.checks import echo, special_file
 from robot.core.errors import InputError
 from robot.model.kinematics import LIMIT_RANGE, MAX_JOINT_RANGE
 from robot.model.presets import PRESETS as ARM_PRESETS
 from robot.model.spatial import AXES, matrix_from_euler_zyx
 
+from .dynamics_spec import read_dynamics
 from .envelope import MAX_LENGTH, Envelope, GraspWeights
 from .errors import FieldError, ProblemError
 from .spec import (
@@ -56,12 +56,9 @@ from .spec import (
     ShapeSpec,
 )
 from .table import Table, array, built, file_key
+from .toml_file import read_toml
 
 PRESETS = tuple(ARM_PRESETS)
-#: A problem file larger than this [bytes] is refused before parsing (the shipped ones are ~2 kB).
-MAX_FILE_BYTES = 1 << 20
-#: Dotted keys and table headers deeper than this are refused before parsing.
-MAX_KEY_DEPTH = 32
 ROTATION_KEYS = ("rotation", "quaternion", "euler_zyx_deg", "euler_zyx_rad")
 
 
@@ -483,19 +480,23 @@ def problem_from_dict(data: Mapping[str, Any], *, source: str = "<dict>", base_d
     if any(not c.isprintable() for c in name):
         raise top.err("name", f"{echo(name)} holds a control character (expected one printable line)")
     desc = top.string("description", "", max_len=2000) or ""
-    arm, robot_geometry = _robot(top.table("robot", required=True))  # type: ignore[arg-type]
+    robot = top.table("robot", required=True)
+    dynamics = robot.table("dynamics")  # type: ignore[union-attr]  # read here: a mission's [robot] has none
+    arm, robot_geometry = _robot(robot)  # type: ignore[arg-type]
     failure = _failure(top.table("failure", required=True))  # type: ignore[arg-type]
     q0, qd0 = _start(top.table("start", required=True))  # type: ignore[arg-type]
     goal = _goal(top.table("goal", required=True), arm)  # type: ignore[arg-type]
     envelope, clearance = _envelope(top.table("envelope"))
     planner = _planner(top.table("planner"))
     geometry = _geometry(top.table("geometry"), goal.pose)
+    dyn, simulation = read_dynamics(dynamics, top.table("simulation"), arm)
     top.finish()
     if failure.nominal_q is not None and not np.all(arm.within_limits(failure.nominal_q)):
         raise ProblemError(source, "failure.nominal." + Table(data.get("failure", {}).get("nominal", {}), "", source,
                                                               None).given("q", "angle"), "outside the joint limits")
     try:
-        p = Problem(arm, failure, q0, goal, envelope, planner, geometry, qd0, name, desc, source, data, robot_geometry, clearance)
+        p = Problem(arm, failure, q0, goal, envelope, planner, geometry, qd0, name, desc, source, data, robot_geometry, clearance,
+                    dyn, simulation)
     except ProblemError as exc:  # a rule between the parts: named by the field, here by the file's key
         raise ProblemError(source, file_key(data, exc.key), exc.what) from None
     except InputError as exc:
@@ -534,65 +535,3 @@ def load_problem(path: str | Path) -> Problem:
     """Read and validate a TOML problem file -> :class:`Problem`. Raises :class:`ProblemError`."""
     data = read_toml(path)
     return problem_from_dict(data, source=str(path), base_dir=Path(path).parent)
-
-
-def read_toml(path: str | Path) -> dict[str, Any]:
-    """The parsed contents of a TOML file of ours (a problem or a mission file): a regular file of
-    bounded size and depth; :class:`ProblemError` naming the file otherwise."""
-    p = Path(path)
-    src = str(path)
-    text = _read(p, src)
-    _check_depth(text, src)
-    try:
-        return tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise ProblemError(src, "", f"TOML syntax error: {exc}") from None
-    except RecursionError:
-        raise ProblemError(src, "", "TOML nested too deeply to read") from None
-
-
-def _read(p: Path, src: str) -> str:
-    """The file's text, bounded; a FIFO, a device or a directory is refused without being read
-    (opened without blocking, then looked at: a FIFO swapped in after the look cannot hang it)."""
-    _regular(special_file(p), src)
-    try:
-        fd = os.open(p, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
-    except FileNotFoundError:
-        raise ProblemError(src, "", "no such file") from None
-    except OSError as exc:
-        raise ProblemError(src, "", f"cannot read ({exc.strerror})") from None
-    try:
-        with open(fd, encoding="utf-8") as fh:
-            st = os.fstat(fh.fileno())
-            _regular(file_kind(st.st_mode), src)
-            if st.st_size > MAX_FILE_BYTES:
-                raise ProblemError(src, "", f"{st.st_size:,} bytes is too large for a problem file (expected at most "
-                                   f"{MAX_FILE_BYTES:,})")
-            text = fh.read(MAX_FILE_BYTES + 1)
-    except UnicodeDecodeError as exc:
-        raise ProblemError(src, "", f"not UTF-8 text ({exc.reason} at byte {exc.start})") from None
-    except OSError as exc:
-        raise ProblemError(src, "", f"cannot read ({exc.strerror})") from None
-    if len(text) > MAX_FILE_BYTES:
-        raise ProblemError(src, "", f"too large for a problem file (expected at most {MAX_FILE_BYTES:,} bytes)")
-    return text.removeprefix("\ufeff")  # a UTF-8 byte-order mark, as some editors write
-
-
-def _regular(kind: str, src: str) -> None:
-    if kind:
-        raise ProblemError(src, "", f"is {kind}, not a regular file (expected a TOML problem file)")
-
-
-_STRINGS = re.compile(r'"(?:[^"\\\n]|\\.)*"|\'[^\'\n]*\'')
-
-
-def _check_depth(text: str, src: str) -> None:
-    """Refuse dotted keys, table headers and inline nesting deeper than :data:`MAX_KEY_DEPTH`
-    before ``tomllib`` sees them (it takes seconds to minutes on thousands of levels)."""
-    for n, line in enumerate(text.splitlines(), 1):
-        bare = _STRINGS.sub('""', line).split("#", 1)[0]
-        head = bare.split("=", 1)[0] if "=" in bare else bare
-        depth = max(head.count("."), bare.count("{"), bare.count("[") - 2)
-        if depth > MAX_KEY_DEPTH:
-            raise ProblemError(src, "", f"line {n}: keys or tables nested {depth} levels deep "
-                               f"(expected at most {MAX_KEY_DEPTH})")

@@ -24,9 +24,11 @@ from planner.core.trajectory import DEFAULT_PERIOD
 from robot import Arm
 from robot.core.checks import check_joint_number, check_joints, check_scalar, check_transform, echo
 from robot.core.errors import InputError
+from robot.dynamics.params import DynamicsParams
 
 from .envelope import MAX_LENGTH, MAX_WEIGHT, Envelope, GraspWeights, too_large
 from .errors import FieldError, ProblemError
+from .simulation import SimulationSpec
 from .table import file_key
 
 FAILURE_MODES = ("locked", "at_angle", "at_time")
@@ -297,7 +299,9 @@ class Problem:
     :func:`planner.loader.load_problem`, from a dict with :func:`planner.loader.problem_from_dict`,
     or directly. ``data`` keeps the file's own contents (for the plan's echo). Rules that need the
     planner's models — that a seizure can happen, that allowed pairs name bodies — are checked by
-    the loader and, for a problem built in code, by the stage that builds the model."""
+    the loader and, for a problem built in code, by the stage that builds the model. ``dynamics``:
+    the arm's inertias, gravity, friction and torque limits (``[robot.dynamics]``), or None;
+    ``simulation``: how to simulate the plan's tracking (``[simulation]``, which needs ``dynamics``)."""
 
     arm: Arm
     failure: Failure
@@ -313,6 +317,8 @@ class Problem:
     data: Mapping[str, Any] = field(default_factory=dict)
     robot_geometry: RobotGeometry | None = None
     clearance: ClearanceOptions = field(default_factory=ClearanceOptions)
+    dynamics: DynamicsParams | None = None
+    simulation: SimulationSpec | None = None
 
     def __post_init__(self) -> None:
         src = self.source
@@ -327,6 +333,9 @@ class Problem:
         if self.robot_geometry is not None and not isinstance(self.robot_geometry, RobotGeometry):
             raise ProblemError(src, "robot.geometry", f"expected a planner.problem.spec.RobotGeometry, got "
                                f"{type(self.robot_geometry).__name__}")
+        for key, v, kind in (("robot.dynamics", self.dynamics, DynamicsParams), ("simulation", self.simulation, SimulationSpec)):
+            if v is not None and not isinstance(v, kind):
+                raise ProblemError(src, key, f"expected a {kind.__module__}.{kind.__name__}, got {type(v).__name__}")
         if not isinstance(self.data, Mapping):
             raise ProblemError(src, "data", f"expected the problem's contents as a mapping, got {type(self.data).__name__}")
         for name in ("name", "description", "source"):
@@ -353,6 +362,9 @@ class Problem:
         self._check_goal()
         self._check_spacing()
         self._check_clearance()
+        if self.simulation is not None and self.dynamics is None:
+            raise FieldError("simulation", "a simulation needs the arm's dynamics (expected Problem.dynamics: [robot.dynamics] "
+                             "in a problem file)")
 
     def _check_failure(self) -> None:
         f = self.failure

@@ -1,0 +1,197 @@
+"""``[robot.dynamics]`` and ``[simulation]`` of a problem file -> :class:`~robot.dynamics.params.DynamicsParams`
+and :class:`~planner.problem.simulation.SimulationSpec` (``docs/problem-format.md``).
+
+The reader checks what the file says (types, shapes, unknown keys); the physical rules are
+:mod:`robot.dynamics`'s: the parameters check themselves and :func:`~robot.dynamics.build.dynamics_of`
+builds the arm's model at load time, so a mass < 0, an inertia no rigid body has, a centre of mass
+off its link or a joint that moves nothing is said when the file is read. Their
+:class:`~robot.core.errors.InputError` names a field (``link3.mass``, ``torque_max``), mapped here to
+the file's key (``robot.dynamics.links[3].mass_kg``, ``robot.dynamics.torque_max_nm``). In those
+keys ``links[k]`` is link k, 1–6 (the k-th ``[[robot.dynamics.links]]`` table, moving with joint k).
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import replace
+from typing import Any
+
+import numpy as np
+
+from robot import Arm
+from robot.core.checks import echo
+from robot.core.errors import InputError
+from robot.dynamics.params import DynamicsParams, LinkInertia
+from robot.dynamics.presets import PRESETS
+
+from .errors import ProblemError
+from .simulation import INTEGRATORS, SCENARIOS, SimulationSpec
+from .table import Table, array, built, number, typename
+
+#: :class:`DynamicsParams`' per-arm fields -> the keys of ``[robot.dynamics]`` that state them.
+PARAM_KEYS = {"gravity": "gravity_m_s2", "armature": "armature_kg_m2", "viscous": "friction_viscous_nm_s_rad",
+              "coulomb": "friction_coulomb_nm", "torque_max": "torque_max_nm", "brake_torque_max": "brake_torque_max_nm"}
+#: :class:`LinkInertia`'s fields -> the keys of a ``[[robot.dynamics.links]]`` table (``com``: ``com_m`` / ``com_mm``).
+LINK_KEYS = {"mass": "mass_kg", "inertia": "inertia_kg_m2"}
+#: :class:`SimulationSpec`'s fields named otherwise in ``[simulation]``.
+SIMULATION_KEYS = {"bandwidth": "bandwidth_rad_s", "kp": "kp_nm_rad", "kd": "kd_nm_s_rad"}
+_NEEDS = "preset = \"paper\" or 6 [[robot.dynamics.links]] tables (link k: mass_kg, com_m, inertia_kg_m2)"
+
+
+def read_dynamics(t: Table | None, sim: Table | None, arm: Arm) -> tuple[DynamicsParams | None, SimulationSpec | None]:
+    """``[robot.dynamics]`` (``t``) and ``[simulation]`` (``sim``) of a problem on ``arm``, the arm's
+    dynamic model built once to check them. A URDF arm without ``[robot.dynamics]`` that is
+    simulated takes its links from the URDF; otherwise a simulation needs ``[robot.dynamics]``."""
+    params = None if t is None else _dynamics(t, arm)
+    spec = None if sim is None else _simulation(sim)
+    if t is not None and params is not None:
+        _check_model(t, arm, params)
+    elif sim is not None:
+        params = _from_urdf(sim, arm)
+    return params, spec
+
+
+def _from_urdf(sim: Table, arm: Arm) -> DynamicsParams:
+    """The dynamics of a simulated problem without ``[robot.dynamics]``: a URDF arm's own."""
+    if arm.urdf is None:
+        raise ProblemError(sim.src, "simulation", f"needs [robot.dynamics] ({_NEEDS}): a DH or preset arm has no inertias "
+                           "of its own")
+    from robot.dynamics.build import dynamics_of, links_from_urdf  # pinocchio: only for a problem with dynamics
+
+    try:
+        links_from_urdf(arm)
+    except InputError as exc:
+        raise ProblemError(sim.src, "simulation", f"needs [robot.dynamics] ({_NEEDS}): {exc}") from None
+    params = DynamicsParams(source=f"the URDF's <inertial> elements ({arm.urdf.path})")
+    try:
+        dynamics_of(arm, params)
+    except InputError as exc:  # the URDF's numbers are at fault
+        raise ProblemError(sim.src, "robot.urdf", str(exc)) from None
+    return params
+
+
+def _dynamics(t: Table, arm: Arm) -> DynamicsParams:
+    """``[robot.dynamics]``: a preset's assumed values and their overrides, the file's own links, or
+    (a URDF arm) the URDF's links."""
+    preset = t.string("preset", None, tuple(PRESETS))
+    links = t.tables("links")
+    for i, lt in enumerate(links):  # named by the link's number, 1..6
+        lt.path = f"{t.key('links')}[{i + 1}]"
+    kw: dict[str, Any] = {}
+    g = t.raw("gravity_m_s2")
+    if g is not None:
+        kw["gravity"] = array(g, t, "gravity_m_s2", (3,))
+    for name, key in PARAM_KEYS.items():
+        v = per_joint(t, key) if name != "gravity" else None
+        if v is not None:
+            kw[name] = v
+    assumed = flag(t, "assumed")
+    t.finish()
+    if preset is not None and links:
+        raise t.err("links", f"given together with preset = {echo(preset)} (expected one: the preset's assumed links, or "
+                    "the arm's own in 6 [[robot.dynamics.links]] tables)")
+    if preset is None and not links and arm.urdf is None:
+        raise t.missing(["links", "preset"], f"expected {_NEEDS}: a DH or preset arm has no inertias of its own")
+    if links and len(links) != 6:
+        raise t.err("links", f"{len(links)} [[robot.dynamics.links]] tables (expected 6: link 1..6, link k moving with joint k)")
+    if assumed is not None:
+        kw["assumed"] = assumed
+    try:
+        if preset is not None:
+            told = [PARAM_KEYS[k] for k in kw if k in PARAM_KEYS]
+            params = PRESETS[preset](arm, **kw)
+            return replace(params, source=f"{params.source}; the problem file gives {', '.join(told)}") if told else params
+        if links:
+            return DynamicsParams(links=tuple(_link(lt, k + 1) for k, lt in enumerate(links)),
+                                  source="[[robot.dynamics.links]] of the problem file", **kw)
+        return DynamicsParams(source=f"the URDF's <inertial> elements ({arm.urdf.path if arm.urdf else ''})", **kw)
+    except InputError as exc:
+        raise named(t, exc) from None
+
+
+def _link(t: Table, k: int) -> LinkInertia:
+    """One ``[[robot.dynamics.links]]`` table: link ``k`` (1..6)."""
+    com = t.quantity("com", "length", None, shape=(3,))
+    inertia = t.raw("inertia_kg_m2")
+    mass = t.number("mass_kg", None)
+    t.finish()
+    if inertia is not None:
+        if isinstance(inertia, list) and len(inertia) != 3:
+            raise t.err("inertia_kg_m2", f"{len(inertia)} entries (expected a 3x3 matrix about the centre of mass, or 3 "
+                        "principal moments about the link frame's axes, in kg·m²)")
+        square = isinstance(inertia, list) and bool(inertia) and isinstance(inertia[0], list)
+        inertia = array(inertia, t, "inertia_kg_m2", (3, 3) if square else (3,))
+    if mass is None:
+        raise t.missing(["mass_kg"], f"expected link {k}'s mass in kg")
+    if com is None:
+        raise t.missing(["com_m", "com_mm"], f"expected link {k}'s centre of mass, 3 numbers in DH frame {k}")
+    if inertia is None:
+        raise t.missing(["inertia_kg_m2"], f"expected link {k}'s inertia about its centre of mass: a 3x3 matrix or 3 "
+                        "principal moments, in kg·m²")
+    return LinkInertia(mass, com, inertia, f"link{k}")
+
+
+def _check_model(t: Table, arm: Arm, params: DynamicsParams) -> None:
+    """Build the arm's dynamic model now: every physical error is said at load time."""
+    from robot.dynamics.build import dynamics_of  # pinocchio: only for a problem with dynamics
+
+    try:
+        dynamics_of(arm, params)
+    except InputError as exc:
+        raise named(t, exc) from None
+
+
+def named(t: Table, exc: InputError) -> ProblemError:
+    """``exc`` from :mod:`robot.dynamics` as the file's error: its argument (``link3.com``,
+    ``torque_max``, ``links``) named by the key of ``[robot.dynamics]`` (table ``t``) that states
+    it, with the unit the file wrote. A link's fault is ``robot.urdf``'s for links from the URDF,
+    ``robot.dynamics.preset``'s for a preset's."""
+    arg = exc.argument or ""
+    msg = str(exc)
+    what = msg[len(arg) + 2:] if arg and msg.startswith(arg + ": ") else msg
+    m = re.fullmatch(r"link([1-6])\.(mass|com|inertia)", arg)
+    if m or arg == "links":
+        if "preset" in t.data:
+            return t.err("preset", msg)
+        if "links" not in t.data:
+            return ProblemError(t.src, "robot.urdf", msg)
+    if m:
+        k, field = int(m[1]), m[2]
+        lt = Table(t.data["links"][k - 1], f"{t.key('links')}[{k}]", t.src, t.base_dir)
+        return lt.err(lt.written("com") if field == "com" else LINK_KEYS[field], f"link {k}: {what}")
+    if arg in PARAM_KEYS or arg == "links":
+        return t.err(PARAM_KEYS.get(arg, arg), what)
+    return ProblemError(t.src, t.path, msg)
+
+
+def _simulation(t: Table) -> SimulationSpec:
+    """``[simulation]``: the tracking simulation's settings, defaults :class:`SimulationSpec`'s."""
+    kw: dict[str, Any] = {
+        "scenario": t.string("scenario", None, SCENARIOS), "integrator": t.string("integrator", None, INTEGRATORS),
+        "step": t.quantity("step", "time", None), "control_period": t.quantity("control_period", "time", None),
+        "bandwidth": t.number("bandwidth_rad_s", None), "damping": t.number("damping", None),
+        "kp": per_joint(t, "kp_nm_rad"), "kd": per_joint(t, "kd_nm_s_rad"),
+        "feedforward": flag(t, "feedforward"), "saturate": flag(t, "saturate"),
+    }
+    t.finish()
+    return built(t, lambda: SimulationSpec(**{k: v for k, v in kw.items() if v is not None}), SIMULATION_KEYS)
+
+
+def per_joint(t: Table, k: str) -> float | np.ndarray | None:
+    """Key ``k``: one number (every joint) or 6 (joint 1..6), or None when absent."""
+    v = t.raw(k)
+    if v is None:
+        return None
+    if isinstance(v, list):
+        if len(v) != 6:
+            raise t.err(k, f"{len(v)} entries (expected a number, or 6: one per joint)")
+        return array(v, t, k, (6,))
+    return number(v, t, k)
+
+
+def flag(t: Table, k: str) -> bool | None:
+    """Key ``k``: true or false, or None when absent."""
+    v = t.raw(k)
+    if v is not None and not isinstance(v, bool):
+        raise t.err(k, f"expected true or false, got {typename(v)} {echo(v)}")
+    return v
