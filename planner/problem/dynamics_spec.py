@@ -35,7 +35,7 @@ PARAM_KEYS = {"gravity": "gravity_m_s2", "armature": "armature_kg_m2", "viscous"
 LINK_KEYS = {"mass": "mass_kg", "inertia": "inertia_kg_m2"}
 #: :class:`SimulationSpec`'s fields named otherwise in ``[simulation]``.
 SIMULATION_KEYS = {"bandwidth": "bandwidth_rad_s", "kp": "kp_nm_rad", "kd": "kd_nm_s_rad"}
-_NEEDS = "preset = \"paper\" or 6 [[robot.dynamics.links]] tables (link k: mass_kg, com_m, inertia_kg_m2)"
+_NEEDS = "preset = \"paper\" or 6 [[robot.dynamics.links]] tables, link k's mass_kg, com_m and inertia_kg_m2"
 
 
 def read_dynamics(t: Table | None, sim: Table | None, arm: Arm) -> tuple[DynamicsParams | None, SimulationSpec | None]:
@@ -54,14 +54,14 @@ def read_dynamics(t: Table | None, sim: Table | None, arm: Arm) -> tuple[Dynamic
 def _from_urdf(sim: Table, arm: Arm) -> DynamicsParams:
     """The dynamics of a simulated problem without ``[robot.dynamics]``: a URDF arm's own."""
     if arm.urdf is None:
-        raise ProblemError(sim.src, "simulation", f"needs [robot.dynamics] ({_NEEDS}): a DH or preset arm has no inertias "
-                           "of its own")
+        raise ProblemError(sim.src, "simulation", f"needs [robot.dynamics] with {_NEEDS} (a DH or preset arm has no "
+                           "inertias of its own)")
     from robot.dynamics.build import dynamics_of, links_from_urdf  # pinocchio: only for a problem with dynamics
 
     try:
         links_from_urdf(arm)
     except InputError as exc:
-        raise ProblemError(sim.src, "simulation", f"needs [robot.dynamics] ({_NEEDS}): {exc}") from None
+        raise ProblemError(sim.src, "simulation", f"needs [robot.dynamics] with {_NEEDS}: {exc}") from None
     params = DynamicsParams(source=f"the URDF's <inertial> elements ({arm.urdf.path})")
     try:
         dynamics_of(arm, params)
@@ -91,7 +91,7 @@ def _dynamics(t: Table, arm: Arm) -> DynamicsParams:
         raise t.err("links", f"given together with preset = {echo(preset)} (expected one: the preset's assumed links, or "
                     "the arm's own in 6 [[robot.dynamics.links]] tables)")
     if preset is None and not links and arm.urdf is None:
-        raise t.missing(["links", "preset"], f"expected {_NEEDS}: a DH or preset arm has no inertias of its own")
+        raise t.missing(["links", "preset"], f"expected {_NEEDS}; a DH or preset arm has no inertias of its own")
     if links and len(links) != 6:
         raise t.err("links", f"{len(links)} [[robot.dynamics.links]] tables (expected 6: link 1..6, link k moving with joint k)")
     if assumed is not None:
@@ -146,6 +146,8 @@ def named(t: Table, exc: InputError) -> ProblemError:
     ``torque_max``, ``links``) named by the key of ``[robot.dynamics]`` (table ``t``) that states
     it, with the unit the file wrote. A link's fault is ``robot.urdf``'s for links from the URDF,
     ``robot.dynamics.preset``'s for a preset's."""
+    if isinstance(exc, ProblemError):  # the reading of a link table: named already
+        return exc
     arg = exc.argument or ""
     msg = str(exc)
     what = msg[len(arg) + 2:] if arg and msg.startswith(arg + ": ") else msg
