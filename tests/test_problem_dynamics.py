@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import math
 import tomllib
+from collections.abc import Mapping
 from pathlib import Path
 
 import numpy as np
@@ -43,7 +44,7 @@ def _fmt(x) -> str:
     return "[" + ", ".join(_fmt(y) if isinstance(y, list) else repr(float(y)) for y in x) + "]"
 
 
-def _links(**edit: dict[str, str]) -> str:
+def _links(**edit: Mapping[str, str | None]) -> str:
     """Six [[robot.dynamics.links]] tables: the paper arm's uniform links written out, link k's keys
     replaced or added by ``edit["k"]`` (key -> TOML value; None drops the key)."""
     out = []
