@@ -126,14 +126,21 @@ def random_transform(rng: np.random.Generator, scale: float = 0.5) -> np.ndarray
 UR5_URDF_REL = Path("urdf/example-robot-data/robots/ur_description/urdf/ur5_robot.urdf")
 
 
-def ur5_problem_copy(dst: Path) -> Path:
+def ur5_problem_copy(dst: Path, *, dynamics: bool = False) -> Path:
     """problems/ur5_urdf_lock2.toml and problems/urdf/ (the UR5 package, URDF and meshes) copied
-    under ``dst`` in the same layout, for tampering with; the copied problem file."""
+    under ``dst`` in the same layout, for tampering with; the copied problem file. Its
+    ``[robot.dynamics]`` table is left out unless ``dynamics``: the tampered URDFs test the arm's
+    kinematics, and some are no dynamic model (pinocchio refuses a joint without a velocity limit)."""
+    import re
     import shutil
 
     shutil.copytree(ROOT / "problems" / "urdf", dst / "urdf")
     f = dst / "ur5.toml"
-    f.write_text((ROOT / "problems" / "ur5_urdf_lock2.toml").read_text())
+    text = (ROOT / "problems" / "ur5_urdf_lock2.toml").read_text()
+    if not dynamics:
+        text, n = re.subn(r"^\[robot\.dynamics\].*?(?=^\[)", "", text, flags=re.S | re.M)
+        assert n == 1
+    f.write_text(text)
     return f
 
 

@@ -20,7 +20,7 @@ from robot import Arm
 from robot.dynamics.params import DynamicsParams
 from robot.dynamics.presets import PAPER_BRAKE_MAX, PAPER_MASSES, PAPER_TORQUE_MAX, uniform_links
 
-from .conftest import ROOT, ur5_problem_copy
+from .conftest import ROOT, UR5_URDF_REL, ur5_problem_copy, without_velocities
 
 PROBLEMS = ROOT / "problems"
 
@@ -130,9 +130,8 @@ def test_simulation_keys_in_their_units():
 
 
 def test_a_simulated_urdf_arm_without_robot_dynamics_takes_the_urdf_links(tmp_path):
-    f = ur5_problem_copy(tmp_path)
-    head, _, rest = f.read_text().partition("[robot.dynamics]")
-    f.write_text(head + "[failure]" + rest.partition("[failure]")[2] + "\n[simulation]\nstep_ms = 0.5\n")
+    f = ur5_problem_copy(tmp_path)  # without its [robot.dynamics]
+    f.write_text(f.read_text() + "\n[simulation]\nstep_ms = 0.5\n")
     p = load_problem(f)
     assert p.dynamics is not None and p.dynamics.links is None and p.dynamics.gravity.tolist() == [0, 0, 0]
     assert p.simulation is not None and p.simulation.step == 5e-4
@@ -247,6 +246,17 @@ def test_a_urdf_arm_may_give_its_own_links(tmp_path):
                     for _ in range(6))
     d = _load(TOY + "\n[robot.dynamics]\n" + links + "\n[simulation]\n", tmp_path).dynamics
     assert d is not None and d.links is not None and [L.mass for L in d.links] == [1.0] * 6
+
+
+def test_a_urdf_pinocchio_cannot_read_names_the_urdf(tmp_path):
+    """A joint without a velocity limit loads for planning (v_max from [robot.limits]) but is no
+    URDF to pinocchio: asked for dynamics, the error names robot.urdf."""
+    f = ur5_problem_copy(tmp_path, dynamics=True)
+    without_velocities(tmp_path / UR5_URDF_REL)
+    f.write_text(f.read_text().replace("[robot.limits]\n", "[robot.limits]\nv_max_deg_s = 90\n"))
+    with pytest.raises(ProblemError) as exc:
+        load_problem(f)
+    assert exc.value.key == "robot.urdf" and "pinocchio cannot read it for dynamics" in exc.value.what, str(exc.value)
 
 
 # ------------------------------------------------------------------------------------ Problem and the CLI
