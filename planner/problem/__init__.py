@@ -1,6 +1,7 @@
 """A planning problem as plain data, validated once: the dataclasses (:mod:`.spec`), the grasp
 envelope and weights (:mod:`.envelope`), their errors (:mod:`.errors`), the TOML loader
-(:mod:`.loader`, on :mod:`.table`) whose messages name the file, the key and what was expected,
+(:mod:`.loader`, on :mod:`.table` and :mod:`.toml_file`; ``[robot.dynamics]`` and ``[simulation]``
+in :mod:`.dynamics_spec`, into :mod:`.simulation`) whose messages name the file, the key and what was expected,
 and the collision scenes the problem's geometry makes (:mod:`.scenes`). A mission — one arm, its
 tasks and a grid of failures — is read the same way (:mod:`.mission`, into :mod:`.mission_spec`).
 

@@ -28,9 +28,11 @@ from .errors import ProblemError
 from .simulation import INTEGRATORS, SCENARIOS, SimulationSpec
 from .table import Table, array, built, number, typename
 
-#: :class:`DynamicsParams`' per-arm fields -> the keys of ``[robot.dynamics]`` that state them.
-PARAM_KEYS = {"gravity": "gravity_m_s2", "armature": "armature_kg_m2", "viscous": "friction_viscous_nm_s_rad",
-              "coulomb": "friction_coulomb_nm", "torque_max": "torque_max_nm", "brake_torque_max": "brake_torque_max_nm"}
+#: :class:`DynamicsParams`' per-joint fields -> the keys of ``[robot.dynamics]`` that state them (a number or 6).
+JOINT_KEYS = {"armature": "armature_kg_m2", "viscous": "friction_viscous_nm_s_rad", "coulomb": "friction_coulomb_nm",
+              "torque_max": "torque_max_nm", "brake_torque_max": "brake_torque_max_nm"}
+#: Every field of :class:`DynamicsParams` a key of ``[robot.dynamics]`` states.
+PARAM_KEYS = {"gravity": "gravity_m_s2", **JOINT_KEYS}
 #: :class:`LinkInertia`'s fields -> the keys of a ``[[robot.dynamics.links]]`` table (``com``: ``com_m`` / ``com_mm``).
 LINK_KEYS = {"mass": "mass_kg", "inertia": "inertia_kg_m2"}
 #: :class:`SimulationSpec`'s fields named otherwise in ``[simulation]``.
@@ -44,10 +46,10 @@ def read_dynamics(t: Table | None, sim: Table | None, arm: Arm) -> tuple[Dynamic
     simulated takes its links from the URDF; otherwise a simulation needs ``[robot.dynamics]``."""
     params = None if t is None else _dynamics(t, arm)
     spec = None if sim is None else _simulation(sim)
-    if t is not None and params is not None:
-        _check_model(t, arm, params)
-    elif sim is not None:
-        params = _from_urdf(sim, arm)
+    if t is None:
+        return (None if sim is None else _from_urdf(sim, arm)), spec
+    assert params is not None
+    _check_model(t, arm, params)
     return params, spec
 
 
@@ -81,8 +83,8 @@ def _dynamics(t: Table, arm: Arm) -> DynamicsParams:
     g = t.raw("gravity_m_s2")
     if g is not None:
         kw["gravity"] = array(g, t, "gravity_m_s2", (3,))
-    for name, key in PARAM_KEYS.items():
-        v = per_joint(t, key) if name != "gravity" else None
+    for name, key in JOINT_KEYS.items():
+        v = per_joint(t, key)
         if v is not None:
             kw[name] = v
     assumed = flag(t, "assumed")
