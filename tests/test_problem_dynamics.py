@@ -169,6 +169,7 @@ BAD = {  # file text, the key the error names, words its message holds
     "unknown_simulation_key": (DYN + 'preset = "paper"\n[simulation]\nintergrator = "rk4"\n', "simulation.intergrator",
                                "did you mean 'integrator'"),
     "five_links": (DYN + _links().rsplit("[[robot.dynamics.links]]", 1)[0], "robot.dynamics.links", "5 [[robot.dynamics.links]]"),
+    "links_not_tables": (DYN + "links = [1, 2, 3, 4, 5, 6]\n", "robot.dynamics.links[1]", "expected a table"),
     "preset_and_links": (DYN + 'preset = "paper"\n' + _links(), "robot.dynamics.links", "given together with preset"),
     "neither_preset_nor_links": (DYN + "gravity_m_s2 = [0, 0, -9.81]\n", "robot.dynamics.links", 'expected preset = "paper" or 6'),
     "simulation_without_dynamics": (GOOD + "\n[simulation]\nstep_ms = 1\n", "simulation", "needs [robot.dynamics]"),

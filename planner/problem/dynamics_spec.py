@@ -76,9 +76,7 @@ def _dynamics(t: Table, arm: Arm) -> DynamicsParams:
     """``[robot.dynamics]``: a preset's assumed values and their overrides, the file's own links, or
     (a URDF arm) the URDF's links."""
     preset = t.string("preset", None, tuple(PRESETS))
-    links = t.tables("links")
-    for i, lt in enumerate(links):  # named by the link's number, 1..6
-        lt.path = f"{t.key('links')}[{i + 1}]"
+    links = _link_tables(t)
     kw: dict[str, Any] = {}
     g = t.raw("gravity_m_s2")
     if g is not None:
@@ -109,6 +107,15 @@ def _dynamics(t: Table, arm: Arm) -> DynamicsParams:
         return DynamicsParams(source=f"the URDF's <inertial> elements ({arm.urdf.path if arm.urdf else ''})", **kw)
     except InputError as exc:
         raise named(t, exc) from None
+
+
+def _link_tables(t: Table) -> list[Table]:
+    """The ``[[robot.dynamics.links]]`` tables, each named by its link's number (``links[1]`` .. ``links[6]``)."""
+    v = t.data.get("links")
+    if not isinstance(v, list):
+        return t.tables("links")  # absent, one table, or its error
+    t.known.add("links")
+    return [Table(x, f"{t.key('links')}[{i + 1}]", t.src, t.base_dir) for i, x in enumerate(v)]
 
 
 def _link(t: Table, k: int) -> LinkInertia:
