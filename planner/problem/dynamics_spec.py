@@ -24,6 +24,7 @@ from robot.core.errors import InputError
 from robot.dynamics.params import DynamicsParams, LinkInertia
 from robot.dynamics.presets import PRESETS
 
+from .envelope import MAX_LENGTH
 from .errors import ProblemError
 from .simulation import INTEGRATORS, SCENARIOS, SimulationSpec
 from .table import Table, array, built, number, typename
@@ -37,6 +38,13 @@ PARAM_KEYS = {"gravity": "gravity_m_s2", **JOINT_KEYS}
 LINK_KEYS = {"mass": "mass_kg", "inertia": "inertia_kg_m2"}
 #: :class:`SimulationSpec`'s fields named otherwise in ``[simulation]``.
 SIMULATION_KEYS = {"bandwidth": "bandwidth_rad_s", "kp": "kp_nm_rad", "kd": "kd_nm_s_rad"}
+#: The largest magnitude each key accepts, in SI, and its unit: beyond any arm's, and far from
+#: float64's overflow in the model's arithmetic (a link of 1e300 kg made the inertia matrix look
+#: singular, an inertia of 1e308 kg·m² overflowed its eigenvalues).
+LIMITS = {"mass_kg": (1e6, "kg"), "inertia_kg_m2": (1e9, "kg·m²"), "com": (MAX_LENGTH, "m"), "gravity_m_s2": (1e3, "m/s²"),
+          "armature_kg_m2": (1e6, "kg·m²"), "friction_viscous_nm_s_rad": (1e9, "N·m·s/rad"), "friction_coulomb_nm": (1e9, "N·m"),
+          "torque_max_nm": (1e9, "N·m"), "brake_torque_max_nm": (1e9, "N·m"), "kp_nm_rad": (1e12, "N·m/rad"),
+          "kd_nm_s_rad": (1e12, "N·m·s/rad")}
 _NEEDS = "preset = \"paper\" or 6 [[robot.dynamics.links]] tables, link k's mass_kg, com_m and inertia_kg_m2"
 
 
@@ -80,7 +88,7 @@ def _dynamics(t: Table, arm: Arm) -> DynamicsParams:
     kw: dict[str, Any] = {}
     g = t.raw("gravity_m_s2")
     if g is not None:
-        kw["gravity"] = array(g, t, "gravity_m_s2", (3,))
+        kw["gravity"] = within(t, "gravity_m_s2", array(g, t, "gravity_m_s2", (3,)))
     for name, key in JOINT_KEYS.items():
         v = per_joint(t, key)
         if v is not None:
@@ -122,14 +130,15 @@ def _link(t: Table, k: int) -> LinkInertia:
     """One ``[[robot.dynamics.links]]`` table: link ``k`` (1..6)."""
     com = t.quantity("com", "length", None, shape=(3,))
     inertia = t.raw("inertia_kg_m2")
-    mass = t.number("mass_kg", None)
+    mass = within(t, "mass_kg", t.number("mass_kg", None))
     t.finish()
+    within(t, "com", com, t.written("com"))
     if inertia is not None:
         if isinstance(inertia, list) and len(inertia) != 3:
             raise t.err("inertia_kg_m2", f"{len(inertia)} entries (expected a 3x3 matrix about the centre of mass, or 3 "
                         "principal moments about the link frame's axes, in kg·m²)")
         square = isinstance(inertia, list) and bool(inertia) and isinstance(inertia[0], list)
-        inertia = array(inertia, t, "inertia_kg_m2", (3, 3) if square else (3,))
+        inertia = within(t, "inertia_kg_m2", array(inertia, t, "inertia_kg_m2", (3, 3) if square else (3,)))
     if mass is None:
         raise t.missing(["mass_kg"], f"expected link {k}'s mass in kg")
     if com is None:
@@ -196,8 +205,8 @@ def per_joint(t: Table, k: str) -> float | np.ndarray | None:
     if isinstance(v, list):
         if len(v) != 6:
             raise t.err(k, f"{len(v)} entries (expected a number, or 6: one per joint)")
-        return array(v, t, k, (6,))
-    return number(v, t, k)
+        return within(t, k, array(v, t, k, (6,)))
+    return within(t, k, number(v, t, k))
 
 
 def flag(t: Table, k: str) -> bool | None:
@@ -205,4 +214,13 @@ def flag(t: Table, k: str) -> bool | None:
     v = t.raw(k)
     if v is not None and not isinstance(v, bool):
         raise t.err(k, f"expected true or false, got {typename(v)} {echo(v)}")
+    return v
+
+
+def within(t: Table, family: str, v: Any, key: str | None = None) -> Any:
+    """``v`` (a number or an array in SI, or None) if no entry's magnitude exceeds :data:`LIMITS`
+    ``[family]``; else the error naming ``key`` (default ``family``)."""
+    hi, unit = LIMITS[family]
+    if v is not None and float(np.max(np.abs(v))) > hi:
+        raise t.err(key or family, f"{float(np.max(np.abs(v))):.4g} {unit} is beyond any arm's (expected at most {hi:g} {unit})")
     return v
