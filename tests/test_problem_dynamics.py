@@ -91,7 +91,7 @@ def test_the_ur5_file_takes_its_links_from_the_urdf_with_ur_torques():
 
     p = load_problem(PROBLEMS / "ur5_urdf_lock2.toml")
     d = p.dynamics
-    assert d is not None and d.links is None and not d.assumed and "ur5_robot.urdf" in d.source
+    assert d is not None and d.links is None and not d.assumed and d.source == "the URDF's <inertial> elements (ur5_robot.urdf)"
     assert d.gravity.tolist() == [0, 0, -9.81]
     assert d.torque_max.tolist() == [150, 150, 150, 28, 28, 28]
     assert d.brake_torque_max.tolist() == [300, 300, 300, 60, 60, 60]
@@ -303,3 +303,13 @@ def test_check_on_a_bad_dynamics_file_exits_2_with_one_line(tmp_path, capsys):
     err = capsys.readouterr().err
     assert err.startswith(f"ftplan: error: {f}: robot.dynamics.links[4].com_m: link 4: "), err
     assert err.count("\n") == 1 and "Traceback" not in err
+
+
+def test_the_paper_case_plan_checks_its_torques_against_the_assumed_limits(tmp_path, capsys):
+    """The problem's dynamics reach the plan: plan.json's acceptance states them, assumed."""
+    import json
+
+    assert main(["plan", str(PROBLEMS / "paper_case1.toml"), "-o", str(tmp_path), "--no-plots", "--json"]) == 0
+    dyn = json.loads(capsys.readouterr().out)["acceptance"]["dynamics"]
+    assert dyn["assumed"] is True and dyn["torque_max_nm"] == list(PAPER_TORQUE_MAX) and dyn["locked_joint"] == 2
+    assert 0 < dyn["torque_utilization"] < 1

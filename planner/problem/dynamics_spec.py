@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import re
 from dataclasses import replace
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -72,7 +73,7 @@ def _from_urdf(sim: Table, arm: Arm) -> DynamicsParams:
         links_from_urdf(arm)
     except InputError as exc:
         raise ProblemError(sim.src, "simulation", f"needs [robot.dynamics] with {_NEEDS}: {exc}") from None
-    params = DynamicsParams(source=f"the URDF's <inertial> elements ({arm.urdf.path})")
+    params = DynamicsParams(source=_urdf_source(arm))
     try:
         dynamics_of(arm, params)
     except InputError as exc:  # the URDF's numbers are at fault
@@ -112,9 +113,14 @@ def _dynamics(t: Table, arm: Arm) -> DynamicsParams:
         if links:
             return DynamicsParams(links=tuple(_link(lt, k + 1) for k, lt in enumerate(links)),
                                   source="[[robot.dynamics.links]] of the problem file", **kw)
-        return DynamicsParams(source=f"the URDF's <inertial> elements ({arm.urdf.path if arm.urdf else ''})", **kw)
+        return DynamicsParams(source=_urdf_source(arm), **kw)
     except InputError as exc:
         raise named(t, exc) from None
+
+
+def _urdf_source(arm: Arm) -> str:
+    """Where a URDF arm's links come from, in words (the file's name: a plan says it on any machine)."""
+    return f"the URDF's <inertial> elements ({Path(arm.urdf.path).name if arm.urdf else ''})"
 
 
 def _link_tables(t: Table) -> list[Table]:
