@@ -26,7 +26,8 @@ def test_plan_writes_csv_json_and_plots(tmp_path, capsys):
         data = (tmp_path / name).read_bytes()
         assert data.startswith(PNG) and len(data) > 20_000, name
     header = (tmp_path / "trajectory.csv").read_text().splitlines()[0].split(",")
-    assert header[:3] == ["t_s", "phase", "joint1_q_rad"] and header[-1] == "joint6_qddd_rad_s3" and len(header) == 26
+    assert header[:3] == ["t_s", "phase", "joint1_q_rad"] and header[25] == "joint6_qddd_rad_s3"
+    assert header[26:] == [f"joint{j}_tau_nm" for j in range(1, 7)]  # the file's [robot.dynamics]: the joint torques
     d = check_written_plan(tmp_path)
     assert set(d["files"]) == {"trajectory.csv", "tool_path.png", "joint_motion.png", "gamma_sweep.png"}
     assert d["failure"]["t_fail_s"] == pytest.approx(1.330, abs=5e-4)

@@ -170,7 +170,7 @@ def test_a_negative_zero_in_the_csv_is_reported(written, tmp_path, capsys):
     f = d / "trajectory.csv"
     rows = f.read_text().splitlines()
     cells = rows[-1].split(",")
-    cells[-1] = "-0.0"  # the last jerk of the rest sample is zero
+    cells[rows[0].split(",").index("joint6_qddd_rad_s3")] = "-0.0"  # the last jerk of the rest sample is zero
     rows[-1] = ",".join(cells)
     f.write_text("\n".join(rows) + "\n")
     assert main(["verify", str(d), "--problem", PROBLEM]) == 1
