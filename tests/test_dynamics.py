@@ -4,6 +4,7 @@ the textbook closed form; the UR5's RNEA and brake holding torque against pinocc
 model; the locked arm's reduced model against the full one on the free joints."""
 
 import math
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -11,6 +12,7 @@ import pinocchio as pin
 import pytest
 
 from robot import Arm
+from robot.core.errors import InputError
 from robot.dynamics import DynamicsParams, LinkInertia, dynamics_of, paper_dynamics
 
 UR5 = Path(__file__).resolve().parents[1] / "problems/urdf/example-robot-data/robots/ur_description/urdf/ur5_robot.urdf"
@@ -126,3 +128,36 @@ def test_the_locked_models_rnea_is_the_full_models_on_the_free_joints():
             full = dyn.rnea(ld.expand(q5), ld.expand(v5, 0.0), ld.expand(a5, 0.0), friction=False)
             assert np.abs(red - full[ld.free]).max() < 1e-9
             assert np.abs(ld.rnea(q5, v5, a5) - full).max() < 1e-9
+
+
+def test_a_calibrated_urdf_keeps_its_centres_of_mass(tmp_path):
+    """A UR5 whose elbow axis is tilted by 1 mrad (a calibration): its DH origins lie far out along
+    the nearly parallel axes, but each centre of mass is near its physical link, and the model's
+    torques are pinocchio's own URDF model's."""
+    text = UR5.read_text().replace('<origin rpy="0.0 0.0 0.0" xyz="0.0 -0.1197 0.425"/>',
+                                   '<origin rpy="0.001 0.0 0.0" xyz="0.0 -0.1197 0.425"/>')
+    assert text != UR5.read_text()
+    f = tmp_path / "ur5_calibrated.urdf"
+    f.write_text(text)
+    arm = Arm.from_urdf(f, tip_link="tool0", a_max=2, j_max=10)
+    assert np.abs(arm.dh.d).max() > 10.0                           # the DH origins are far out
+    g = np.array([0.0, 0.0, -9.81])
+    dyn = dynamics_of(arm, DynamicsParams(gravity=g))
+    ref = pin.buildModelFromUrdf(str(f))
+    ref.gravity = pin.Motion(g, np.zeros(3))
+    data = ref.createData()
+    idx = [ref.joints[ref.getJointId(n)].idx_q for n in arm.joint_names]
+    rng = np.random.default_rng(3)
+    for _ in range(20):
+        q, v, a = rng.uniform(-3, 3, (3, 6))
+        Q, V, A = np.zeros(ref.nq), np.zeros(ref.nv), np.zeros(ref.nv)
+        Q[idx], V[idx], A[idx] = q, v, a
+        np.testing.assert_allclose(dyn.rnea(q, v, a), pin.rnea(ref, data, Q, V, A)[idx], rtol=0, atol=1e-9)
+
+
+def test_huge_inertias_are_judged_without_overflow():
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        LinkInertia(1.0, [0, 0, 0], np.diag([1e308, 1e308, 1e308]))
+        with pytest.raises(InputError, match="triangle"):
+            LinkInertia(1.0, [0, 0, 0], np.diag([1e306, 1e306, 1e308]))

@@ -53,7 +53,7 @@ def test_plan_simulate_writes_its_figures_and_block(simulated, capsys):
     for name in SIMULATION_PLOTS:
         assert (simulated / name).stat().st_size > 10_000 and name in plan["files"]
     page = (simulated / "view.html").read_text()
-    assert '"tracking": [' in page and "tool attitude error" in page
+    assert '"tracking":[' in page and "tool attitude error" in page
 
 
 def test_simulate_a_written_plan_updates_its_block_and_verify_still_passes(simulated, capsys):

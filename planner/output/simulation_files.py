@@ -45,9 +45,12 @@ def simulation_lines(sim: "SimulationResult") -> list[str]:
              + ("; inertias ASSUMED" if sim.assumed else ""),
              f"  tracking: tool within {1e3 * sim.max_position_error:.2f} mm and {att:.3f}° ({verdict} the paper's "
              f"< {PAPER_ATTITUDE_BOUND_DEG:g}°)"]
-    over = d.get("torque_peak_over_limit")
-    if over is not None:
-        lines.append(f"  motors  : peak {100 * over:.1f}% of a torque limit" + (", saturated" if any(sim.saturation_time > 0) else ""))
+    over = [(r, k + 1) for k, r in enumerate(d.get("torque_peak_over_limit") or []) if r is not None]
+    if over:
+        r, k = max(over)
+        sat = [k + 1 for k, x in enumerate(sim.saturation_time) if x > 0]
+        lines.append(f"  motors  : peak {100 * r:.1f}% of a torque limit (joint {k})"
+                     + (f"; saturated on joint{'s' * (len(sat) > 1)} {', '.join(map(str, sat))}" if sat else ""))
     if d.get("brake_peak_Nm") is not None:
         lim = d.get("brake_limit_Nm")
         lines.append(f"  brake   : joint {sim.joint} holds up to {d['brake_peak_Nm']:.3g} N·m"

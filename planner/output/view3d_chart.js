@@ -87,7 +87,7 @@ var FtplanChart = (function () {
       var ym = Y(S.mark), xm = X(S.markTime);
       c.strokeStyle = "#c92a2a"; c.setLineDash([5, 4]); c.lineWidth = 1.2; c.beginPath(); c.moveTo(x0, ym); c.lineTo(x1, ym); c.stroke(); c.setLineDash([]);
       c.fillStyle = "#c92a2a"; c.beginPath(); c.arc(xm, ym, 4, 0, 7); c.fill();
-      var lab = S.word + " " + S.mark.toFixed(S.unit === "mm" ? 1 : 3) + " " + S.unit + " at " + S.markTime.toFixed(3) + " s" + (S.markPair ? " (" + S.markPair + ")" : "");
+      var lab = S.word + " " + S.mark.toFixed(S.unit === "mm" ? 1 : 3) + (S.unit === "°" ? "" : " ") + S.unit + " at " + S.markTime.toFixed(3) + " s" + (S.markPair ? " (" + S.markPair + ")" : "");
       c.font = "600 11px " + FONT; var lw = c.measureText(lab).width;
       var lx = Math.min(Math.max(xm + 8, x0 + 4), x1 - lw - 4), ly = ym - y0 > 20 ? ym - 6 : ym + 14;
       c.fillStyle = "rgba(255,255,255,0.85)"; c.fillRect(lx - 3, ly - 11, lw + 6, 14);

@@ -27,7 +27,7 @@ _MODELS: "weakref.WeakKeyDictionary[Problem, ArmDynamics]" = weakref.WeakKeyDict
 def problem_dynamics(problem: "Problem") -> "ArmDynamics | None":
     """The problem's :class:`robot.dynamics.ArmDynamics` (None without ``dynamics``), built on first
     use and kept while the problem lives."""
-    params = getattr(problem, "dynamics", None)
+    params = problem.dynamics
     if params is None:
         return None
     found = _MODELS.get(problem)
@@ -65,5 +65,5 @@ def simulate_record(problem: "Problem", record: "PlanRecord", spec: "SimulationS
     if dyn is None:
         raise ProblemError(problem.source, "robot.dynamics", "missing: a simulation needs the arm's dynamics (expected a "
                            "[robot.dynamics] table: preset = \"paper\", links, or an arm read from a URDF with inertials)")
-    spec = spec or getattr(problem, "simulation", None) or SimulationSpec()
+    spec = spec or problem.simulation or SimulationSpec()
     return simulate(dyn, record.trajectory, spec, joint=problem.failure.joint, angle=record.locked_angle, t_fail=record.t_fail)

@@ -71,7 +71,7 @@ def _ratio(x: np.ndarray, lim: np.ndarray) -> float:
 def torque_report(problem: "Problem", traj: Any, t_fail: float | None) -> TorqueReport | None:
     """The torques of ``traj`` (a :class:`JointTrajectory`) for ``problem``'s arm, None when the
     problem has no dynamics. ``t_fail`` [s]: the seizure (None: locked from the start)."""
-    params = getattr(problem, "dynamics", None)
+    params = problem.dynamics
     if params is None:
         return None
     from robot.dynamics import dynamics_of

@@ -15,7 +15,6 @@ from robot.core.errors import InputError
 
 from .model import ArmDynamics
 from .params import DynamicsParams, LinkInertia, check_inertia
-from .presets import _segment
 
 if TYPE_CHECKING:
     from robot.model.kinematics import Kinematics
@@ -58,14 +57,20 @@ def links_from_urdf(arm: "Kinematics") -> tuple[LinkInertia, ...]:
 
 
 def _check_coms(arm: "Kinematics", links: tuple[LinkInertia, ...]) -> None:
-    """Every centre of mass within the arm's reach (at least :data:`MIN_COM_REACH`) of its link's
-    DH segment."""
+    """Every centre of mass within the arm's reach (at least :data:`MIN_COM_REACH`) of its link, at
+    q = 0: link k runs from a point on joint k's axis near the arm to one on joint k+1's (the tool
+    point for link 6; :attr:`Kinematics.near_points`, which stay near the arm where a calibrated
+    arm's DH origins lie far out along nearly parallel axes)."""
     far = max(MIN_COM_REACH, arm.reach)
+    F = arm.link_frames(np.zeros(6))
+    ends = np.vstack([arm.near_points[0], arm.fk(np.zeros(6))[:3, 3]])
     for k, L in enumerate(links):
-        seg = _segment(arm, k)                 # frame k−1's origin is at −seg in frame k
-        n2 = float(seg @ seg)
-        t = 0.0 if n2 == 0 else min(1.0, max(0.0, float(-L.com @ seg) / n2))
-        gap = float(np.linalg.norm(L.com + t * seg))
+        a, b = ends[k], ends[k + 1]
+        p = F[k + 1, :3, :3] @ L.com + F[k + 1, :3, 3]
+        ab = b - a
+        n2 = float(ab @ ab)
+        t = 0.0 if n2 == 0 else min(1.0, max(0.0, float((p - a) @ ab) / n2))
+        gap = float(np.linalg.norm(p - a - t * ab))
         if L.mass > 0 and gap > far:
             raise InputError(f"{L.name}.com: the centre of mass {L.com.tolist()} m lies {gap:.4g} m from the link "
                              f"(expected within the arm's reach, {far:.4g} m, in metres in DH frame {k + 1})", L.name + ".com")

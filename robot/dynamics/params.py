@@ -45,13 +45,18 @@ def check_inertia(mass: float, inertia: np.ndarray, name: str) -> None:
     scale = float(np.max(np.abs(inertia)))
     if not np.allclose(inertia, inertia.T, rtol=0.0, atol=INERTIA_TOL * scale):
         raise InputError(f"{name}.inertia: expected a symmetric 3x3 matrix, got {inertia.tolist()}", name + ".inertia")
-    moments = np.linalg.eigvalsh(0.5 * (inertia + inertia.T))
-    if not moments[0] > INERTIA_TOL * scale:
-        raise InputError(f"{name}.inertia: expected a positive definite matrix, its principal moments are "
-                         f"{', '.join(f'{m:.6g}' for m in moments)} kg·m²", name + ".inertia")
-    if moments[0] + moments[1] < moments[2] * (1 - INERTIA_TOL):
-        raise InputError(f"{name}.inertia: principal moments {', '.join(f'{m:.6g}' for m in moments)} kg·m² break the "
-                         "triangle inequality (expected I1 + I2 >= I3: no rigid body has them)", name + ".inertia")
+    if scale == 0.0:
+        raise InputError(f"{name}.inertia: a link of mass {mass:g} kg with no inertia (expected a positive definite matrix)",
+                         name + ".inertia")
+    unit = inertia / scale                               # scaled: no overflow near 1e308
+    mu = np.linalg.eigvalsh(0.5 * (unit + unit.T))
+    said = ", ".join(f"{m * scale:.6g}" for m in mu)
+    if not mu[0] > INERTIA_TOL:
+        raise InputError(f"{name}.inertia: expected a positive definite matrix, its principal moments are {said} kg·m²",
+                         name + ".inertia")
+    if mu[0] + mu[1] < mu[2] * (1 - INERTIA_TOL):
+        raise InputError(f"{name}.inertia: principal moments {said} kg·m² break the triangle inequality (expected "
+                         "I1 + I2 >= I3: no rigid body has them)", name + ".inertia")
 
 
 @dataclass(frozen=True, eq=False)
