@@ -28,6 +28,9 @@ if TYPE_CHECKING:  # what the lazy names below are, for type checkers
     from planner.problem.mission_spec import Mission
     from planner.problem.spec import ClearanceOptions, Failure, Geometry, Goal, PlannerOptions, Problem, ShapeSpec
     from planner.stages.grasp import GraspGeometry, choose_grasp, grasp_geometry
+    from planner.problem.simulation import SimulationSpec
+    from planner.simulation import SimulationResult
+    from planner.stages.dynamics import simulate_plan
     from planner.stages.pipeline import ProgressEvent, plan, plan_line
     from planner.verify.acceptance import PlanRecord, Verification, verify_plan
 
@@ -49,13 +52,15 @@ _WHERE = {
     "workspace_problem": "analysis.workspace", "WorkspaceReport": "analysis.workspace",
     "choose_grasp": "stages.grasp", "GraspCandidate": "core.results", "GraspResult": "core.results", "GraspGeometry": "stages.grasp",
     "grasp_geometry": "stages.grasp",
+    "simulate_plan": "stages.dynamics", "SimulationSpec": "problem.simulation", "SimulationResult": "simulation",
 }
 __all__ = [
     "Atlas", "BranchCurve", "ClearanceOptions", "Envelope", "Failure", "GammaSweep", "Geometry", "Goal", "GraspCandidate",
     "GraspGeometry", "GraspResult", "GraspWeights", "Mission", "PlanRecord", "PlanResult", "PlannerOptions", "Problem",
-    "ProblemError", "ProgressEvent", "ShapeSpec", "SolverCache", "Stage", "Status", "Verification",
+    "ProblemError", "ProgressEvent", "ShapeSpec", "SimulationResult", "SimulationSpec", "SolverCache", "Stage", "Status",
+    "Verification",
     "WorkspaceReport", "atlas", "choose_grasp", "grasp_geometry", "load_mission", "load_problem", "plan", "plan_line",
-    "plan_dict", "problem_from_dict", "save_plan", "summary", "sweep_gamma", "sweep_problem", "verify_plan",
+    "plan_dict", "problem_from_dict", "save_plan", "simulate_plan", "summary", "sweep_gamma", "sweep_problem", "verify_plan",
     "workspace_problem",
 ]
 

@@ -253,10 +253,10 @@ def _plan(args: argparse.Namespace) -> int:
         r = plan(p, progress=prog)
         sim = None
         if args.simulate and r.success and r.record is not None:
-            from planner.stages.dynamics import simulate_record
+            from planner.stages.dynamics import simulate_plan
 
             prog("simulating the tracking")
-            sim = simulate_record(p, r.record)
+            sim = simulate_plan(p, r.record)
         if not args.no_plots:
             prog("drawing the plots")
         if args.html:
@@ -368,7 +368,7 @@ def _simulate(args: argparse.Namespace) -> int:
     from planner.output.written import plan_dir, verify_written
     from planner.problem.loader import load_problem
     from planner.problem.simulation import SimulationSpec
-    from planner.stages.dynamics import simulate_record
+    from planner.stages.dynamics import simulate_plan
 
     p = load_problem(args.problem)
     d = plan_dir(args.dir)
@@ -380,7 +380,7 @@ def _simulate(args: argparse.Namespace) -> int:
     spec = p.simulation or SimulationSpec()
     over = {k: v for k, v in (("scenario", args.scenario), ("integrator", args.integrator), ("feedforward", args.feedforward))
             if v is not None}
-    sim = simulate_record(p, w.record, replace(spec, **over))
+    sim = simulate_plan(p, w.record, replace(spec, **over))
     with io.OutputDir(d, (*SIMULATION_PLOTS, io.JSON_NAME)) as od:
         names = write_simulation(od, sim, plots=not args.no_plots)
         plan = dict(w.plan)

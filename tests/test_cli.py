@@ -128,7 +128,7 @@ def test_version_and_help_on_every_option(capsys):
     assert e.value.code == 0 and capsys.readouterr().out.startswith("ftplan ")
     ap = _parser()
     subs = next(a for a in ap._actions if a.dest == "cmd").choices
-    assert set(subs) == {"plan", "sweep", "workspace", "check", "verify", "view", "atlas"}
+    assert set(subs) == {"plan", "sweep", "workspace", "check", "verify", "view", "atlas", "simulate"}
     for parser in [ap, *subs.values()]:
         for action in parser._actions:
             if action.dest not in ("help", "cmd"):

@@ -15,7 +15,7 @@ import pytest
 from planner.problem.loader import problem_from_dict
 from planner.problem.simulation import SimulationSpec
 from planner.problem.toml_file import read_toml
-from planner.stages.dynamics import problem_dynamics, simulate_record
+from planner.stages.dynamics import problem_dynamics, simulate_plan
 from planner.stages.pipeline import plan
 from planner.verify import verify_plan
 from robot.dynamics import dynamics_of
@@ -109,7 +109,7 @@ def test_ur5_brake_holds_what_a_static_rnea_of_pinocchios_urdf_model_needs(ur5):
 def test_ur5_whole_scenario_the_locked_joint_stays_within_the_brake_model(ur5):
     p, r = ur5
     angle = r.record.locked_angle
-    sim = simulate_record(p, r.record, SimulationSpec(scenario="whole", feedforward=True))
+    sim = simulate_plan(p, r.record, SimulationSpec(scenario="whole", feedforward=True))
     j = 1
     start_side = math.copysign(1.0, p.start_q[j] - angle)
     assert sim.engaged_at is not None and abs(sim.engaged_at - r.record.t_fail) < 0.02     # it tracks: it seizes when planned
@@ -127,7 +127,7 @@ def test_ur5_pd_alone_sags_under_gravity_and_the_brake_catches_the_joint_where_i
     the seizure angle before the plan does, and seizes there — never beyond it."""
     p, r = ur5
     angle = r.record.locked_angle
-    sim = simulate_record(p, r.record, SimulationSpec(scenario="whole"))
+    sim = simulate_plan(p, r.record, SimulationSpec(scenario="whole"))
     start_side = math.copysign(1.0, p.start_q[1] - angle)
     assert sim.engaged_at is not None and sim.engaged_at < r.record.t_fail
     assert np.all(start_side * (sim.q[:, 1] - angle) >= -1e-12)

@@ -37,6 +37,8 @@ CLAIMS = [
     ("motion.path.line.attitude_deviation", "0.103 rad (5.90°)", "motion.path.line.attitude_deviation", 0.103, 5e-4),
     ("motion.path.line.attitude_deviation", "0.103 rad (5.90°)", "float(np.degrees(motion.path.line.attitude_deviation))",
      5.90, 5e-3),
+    ("r.acceptance.torques.brake_peak", "1.91 N·m", "r.acceptance.torques.brake_peak", 1.91, 5e-3),
+    ("sim.max_attitude_error", "0.00014 rad (0.008°)", "sim.max_attitude_error", 0.00014, 5e-6),
 ]
 
 

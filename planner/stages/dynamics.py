@@ -1,12 +1,12 @@
 """The problem's dynamic model for the stages that need it: built once per problem (pinocchio,
 :func:`robot.dynamics.dynamics_of`), the joint torque limits the timing keeps
 (:class:`planner.timing.TorqueLimits`: the motors', the locked joint's brake's), and the tracking
-simulation of a verified plan (:func:`simulate_record`)."""
+simulation of a verified plan (:func:`simulate_plan`)."""
 
 from __future__ import annotations
 
 import weakref
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -18,7 +18,6 @@ if TYPE_CHECKING:
     from planner.problem.simulation import SimulationSpec
     from planner.problem.spec import Problem
     from planner.simulation import SimulationResult
-    from planner.verify.acceptance import PlanRecord
     from robot.dynamics import ArmDynamics
 
 _MODELS: "weakref.WeakKeyDictionary[Problem, ArmDynamics]" = weakref.WeakKeyDictionary()
@@ -54,13 +53,18 @@ def torque_limits(problem: "Problem", locked_joint: int | None) -> TorqueLimits 
     return TorqueLimits(lambda q, v, a: dyn.rnea(q, v, a, friction=False), dyn.friction, lim)
 
 
-def simulate_record(problem: "Problem", record: "PlanRecord", spec: "SimulationSpec | None" = None) -> "SimulationResult":
-    """The tracking simulation (:func:`planner.simulation.simulate`) of a verified plan's
-    ``record`` with ``spec`` (default: the problem's ``[simulation]``, else the defaults). Raises
+def simulate_plan(problem: "Problem", plan: Any, spec: "SimulationSpec | None" = None) -> "SimulationResult":
+    """The tracking simulation (:func:`planner.simulation.simulate`) of a verified plan — its
+    :class:`PlanRecord`, or anything with a ``record`` such as a :class:`PlanResult` — with
+    ``spec`` (default: the problem's ``[simulation]``, else the defaults). Raises
     :class:`ProblemError` when the problem has no dynamics to simulate with."""
     from planner.problem.simulation import SimulationSpec
     from planner.simulation import simulate
+    from planner.verify.acceptance import PlanRecord
 
+    record = plan if isinstance(plan, PlanRecord) else getattr(plan, "record", None)
+    if not isinstance(record, PlanRecord):
+        raise InputError(f"plan: expected a PlanRecord or a successful PlanResult, got {type(plan).__name__}", "plan")
     dyn = problem_dynamics(problem)
     if dyn is None:
         raise ProblemError(problem.source, "robot.dynamics", "missing: a simulation needs the arm's dynamics (expected a "
