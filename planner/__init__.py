@@ -26,11 +26,11 @@ if TYPE_CHECKING:  # what the lazy names below are, for type checkers
     from planner.problem.loader import load_problem, problem_from_dict
     from planner.problem.mission import load_mission
     from planner.problem.mission_spec import Mission
-    from planner.problem.spec import ClearanceOptions, Failure, Geometry, Goal, PlannerOptions, Problem, ShapeSpec
-    from planner.stages.grasp import GraspGeometry, choose_grasp, grasp_geometry
     from planner.problem.simulation import SimulationSpec
+    from planner.problem.spec import ClearanceOptions, Failure, Geometry, Goal, PlannerOptions, Problem, ShapeSpec
     from planner.simulation import SimulationResult
     from planner.stages.dynamics import simulate_plan
+    from planner.stages.grasp import GraspGeometry, choose_grasp, grasp_geometry
     from planner.stages.pipeline import ProgressEvent, plan, plan_line
     from planner.verify.acceptance import PlanRecord, Verification, verify_plan
 

@@ -222,6 +222,8 @@ def _check(args: argparse.Namespace) -> int:
           + (", with the arm's own bodies" if p.robot_geometry is not None else ""))
     if p.arm.urdf is not None:
         print(f"  URDF meshes: {_mesh_files(p.arm.urdf.geometry, Path(args.file).resolve().parent) or 'none'}")
+    if p.dynamics is not None:
+        print(f"  dynamics: {_dynamics_said(p)}")
     if not f.during_motion and (p.geometry is not None or p.robot_geometry is not None):  # the start is known now
         from planner.stages.pipeline import start_clash
         from planner.stages.steps import failure_stage
@@ -230,6 +232,20 @@ def _check(args: argparse.Namespace) -> int:
         if clash:
             print(f"  note: {clash}: planning will be infeasible")
     return OK
+
+
+def _dynamics_said(p: Any) -> str:
+    """The problem's dynamics in a line: where the inertias come from, gravity, the limits."""
+    d = p.dynamics
+    mass = "" if d.links is None else f", {sum(x.mass for x in d.links):.4g} kg"
+
+    def lims(x: Any) -> str:
+        return "none" if not any(math.isfinite(v) for v in x) else "[" + ", ".join(f"{v:g}" for v in x) + "] N·m"
+    said = d.source or "the links given"
+    assumed = "ASSUMED, " if d.assumed and not said.startswith("assumed") else ""
+    return (f"{assumed}{said}{mass}; gravity {list(map(float, d.gravity))} m/s²; "
+            f"torque limits {lims(d.torque_max)}, brakes {lims(d.brake_torque_max)}"
+            + (f"; simulation: {p.simulation.scenario}, {p.simulation.integrator}" if p.simulation is not None else ""))
 
 
 def _mesh_files(geometry: Any, folder: Path) -> str:
@@ -399,6 +415,19 @@ def _simulate(args: argparse.Namespace) -> int:
     return OK
 
 
+def _resimulate(w: Any, p: Any) -> Any:
+    """A verified plan whose plan.json has a simulation block, simulated again with its settings
+    (for the page's tracking chart), or None."""
+    from planner.output.simulation_files import spec_of_block
+
+    spec = spec_of_block(w.plan.get("simulation")) if w.ok and w.record is not None and p.dynamics is not None else None
+    if spec is None:
+        return None
+    from planner.stages.dynamics import simulate_plan
+
+    return simulate_plan(p, w.record, spec)
+
+
 def _view(args: argparse.Namespace) -> int:
     from planner.output.files import JSON_NAME, OutputDir
     from planner.output.view3d import write_html
@@ -417,11 +446,12 @@ def _view(args: argparse.Namespace) -> int:
     if not out.parent.is_dir():
         raise InputError(f"{out}: no directory {out.parent} to write it into (expected an existing directory)")
     w = verify_written(d, p)  # the verification ftplan verify runs: the page shows its verdict
+    sim = _resimulate(w, p)
     if out.resolve() != (d / VIEW_NAME).resolve() or not (d / JSON_NAME).is_file():
-        out = write_html(out, view_of_written(w, p))
+        out = write_html(out, view_of_written(w, p, simulation=sim))
     else:  # into the plan's own directory: under its lock, so no plan run replaces the plan while its view is drawn
         with OutputDir(d, (VIEW_NAME,)) as od:
-            write_html(od.file(VIEW_NAME), view_of_written(w, p))
+            write_html(od.file(VIEW_NAME), view_of_written(w, p, simulation=sim))
             od.commit()
     print(out)
     if w.ok:

@@ -96,3 +96,14 @@ def test_simulate_refuses_a_plan_that_does_not_verify(simulated, tmp_path, capsy
     csv.write_text("\n".join(lines) + "\n")
     assert main(["simulate", str(d), "--problem", str(CASE1)]) == 1
     assert "not simulated" in capsys.readouterr().err
+
+
+def test_view_of_a_simulated_plan_draws_its_tracking_chart(simulated, tmp_path):
+    out = tmp_path / "page.html"
+    assert main(["view", str(simulated), "--problem", str(CASE1), "-o", str(out)]) == 0
+    page = out.read_text()
+    assert '"tracking":[' in page and '"trackingNote":"simulated: ' in page
+    plain = tmp_path / "plain"
+    assert main(["plan", str(CASE1), "-o", str(plain), "--no-plots"]) == 0
+    assert main(["view", str(plain), "--problem", str(CASE1)]) == 0
+    assert '"tracking":null' in (plain / "view.html").read_text()

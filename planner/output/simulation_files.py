@@ -14,14 +14,34 @@ from planner.output.plots.simulation import NAMES as SIMULATION_PLOTS
 from planner.output.plots.simulation import PAPER_ATTITUDE_BOUND_DEG, write_simulation_plots
 
 if TYPE_CHECKING:
+    from planner.problem.simulation import SimulationSpec
     from planner.simulation import SimulationResult
 
-__all__ = ["SIMULATION_PLOTS", "simulation_block", "simulation_lines", "write_simulation"]
+__all__ = ["SIMULATION_PLOTS", "simulation_block", "simulation_lines", "spec_of_block", "write_simulation"]
 
 
 def simulation_block(sim: "SimulationResult") -> dict[str, Any]:
     """plan.json's ``simulation`` block: the figures (:meth:`SimulationResult.to_dict`), strict JSON."""
     return io.plain(sim.to_dict())
+
+
+def spec_of_block(block: Any) -> "SimulationSpec | None":
+    """The settings plan.json's ``simulation`` block records, to simulate the same again (``ftplan
+    view`` draws its chart); None when the block is not one this ftplan writes."""
+    from planner.problem.simulation import SimulationSpec
+    from robot.core.errors import InputError
+
+    if not isinstance(block, dict):
+        return None
+    explicit = block.get("gains_from") == "explicit"
+    try:
+        return SimulationSpec(scenario=block["scenario"], integrator=block["integrator"], step=block["step_s"],
+                              control_period=block["control_period_s"], bandwidth=block["bandwidth_rad_s"],
+                              damping=block["damping"], kp=block["kp_Nm_rad"] if explicit else None,
+                              kd=block["kd_Nms_rad"] if explicit else None, feedforward=block["feedforward"],
+                              saturate=block["saturate"])
+    except (KeyError, TypeError, InputError):
+        return None
 
 
 def write_simulation(od: io.OutputDir, sim: "SimulationResult", plots: bool = True) -> list[str]:

@@ -320,11 +320,12 @@ def view_of_result(r: "PlanResult", *, max_frames: int = 400, simulation: Any = 
 # A written plan
 # --------------------------------------------------------------------------------------------
 
-def view_of_written(w: Written, problem: "Problem", *, max_frames: int = 400) -> ViewData:
+def view_of_written(w: Written, problem: "Problem", *, max_frames: int = 400, simulation: Any = None) -> ViewData:
     """The page of a written plan as :func:`planner.output.written.verify_written` found it: a plan
     that fails is drawn with "NOT verified: <why>" leading its subtitle (and in its title), one
     verified with the figures verification measured (not those plan.json claims) and its warnings;
-    an infeasible one as :func:`view_of_result` draws it."""
+    an infeasible one as :func:`view_of_result` draws it; ``simulation`` (of a verified plan) adds
+    its tracking chart."""
     plan, rec, v = w.plan, w.record, w.verification
     if rec is None:
         reason = _text(plan.get("reason"))
@@ -347,7 +348,7 @@ def view_of_written(w: Written, problem: "Problem", *, max_frames: int = 400) ->
     else:
         title, reason = f"{headline(problem)} — NOT verified", not_verified(w.failures)
     return view_from_plan(problem, rec.trajectory, title=title, subtitle=_subtitle(problem, reason, rec.slide, cmin, warnings),
-                          line=line, max_frames=max_frames)
+                          line=line, max_frames=max_frames, simulation=simulation if w.ok else None)
 
 
 def _text(x: Any) -> str:

@@ -75,8 +75,8 @@ def paper_dynamics(arm: "Kinematics", **overrides: Any) -> DynamicsParams:
     kw: dict[str, Any] = dict(
         links=uniform_links(arm, PAPER_MASSES), gravity=np.zeros(3), torque_max=PAPER_TORQUE_MAX,
         brake_torque_max=PAPER_BRAKE_MAX, assumed=True,
-        source="assumed: the paper prints no masses; uniform carbon-fibre booms of 6 cm radius and joint housings, "
-               "links 6/14/5/10/4/3 kg, torque limits 120 N·m (joints 1-3) and 40 N·m (wrist)")
+        source="assumed (the paper prints no masses): uniform carbon-fibre booms of 6 cm radius and joint housings, "
+               "links 6/14/5/10/4/3 kg")
     kw.update(overrides)
     return DynamicsParams(**kw)
 
