@@ -182,9 +182,12 @@ def plot_joints_base(r: SimulationResult, path: Path | None = None) -> Figure:
     for k in range(6):
         legend[f"joint {k + 1}"] = _line(axes[0], r.t, np.degrees(r.joint_error[:, k]), color=JOINT_COLORS[k], lw=1.3,
                                          ls=(0, (6, 3)) if k == r.joint - 1 else "-")
-    for m, name in enumerate("xyz"):
-        legend[f"base {name}"] = _line(axes[1], r.t, r.base_wrench[:, m], color=XYZ_COLORS[m], lw=1.3)
+    xyz = []   # the base's x, y, z: a legend of their own in the force panel (their colours are joints' colours too)
+    for m in range(3):
+        xyz.append(_line(axes[1], r.t, r.base_wrench[:, m], color=XYZ_COLORS[m], lw=1.3))
         _line(axes[2], r.t, r.base_wrench[:, 3 + m], color=XYZ_COLORS[m], lw=1.3)
+    for ax in axes[1:]:
+        ax.legend(xyz, ["x", "y", "z"], loc="upper left", ncol=3, fontsize=8, title="world axis", title_fontsize=8)
     style(axes[0], None, f"joint error\nq_ref − q [{DEG}]")
     style(axes[1], None, "base force [N]")
     style(axes[2], None, "base moment\n(about the origin) [N·m]")
