@@ -88,10 +88,44 @@ def test_a_limit_below_the_static_torque_is_infeasible_not_a_wrong_trajectory():
     assert "TOPP-RA" in r.reason or "torque" in r.reason
 
 
-def test_friction_that_takes_the_whole_limit_is_refused():
+def test_coulomb_friction_that_takes_the_whole_limit_is_infeasible_not_an_error():
     dyn = dynamics_of(ARM, paper_dynamics(ARM, coulomb=50.0))
-    with pytest.raises(InputError, match="friction"):
-        _time(_limits(dyn, np.full(6, 40.0)))
+    r = _time(_limits(dyn, np.full(6, 40.0)))
+    assert not r.success and r.trajectory is None and r.status == "infeasible_start"
+    assert "Coulomb friction 50 N·m takes all of its torque limit 40 N·m" in r.reason
+
+
+def test_viscous_friction_above_the_limit_at_top_speed_slows_the_joint_instead():
+    """b·v_max above the limit: the joint can still move, slower (a speed cap, not a refusal)."""
+    dyn = dynamics_of(ARM, paper_dynamics(ARM, viscous=200.0))
+    lim = np.full(6, 60.0)
+    r = _time(_limits(dyn, lim))
+    assert r.success, r.reason
+    tr = r.trajectory
+    tau = dyn.rnea(tr.q, tr.qd, tr.qdd)
+    assert np.all(np.abs(tau) <= lim * (1 + 1e-6))
+
+
+def test_a_brake_below_the_static_holding_torque_says_so():
+    """The brake cannot hold the arm at rest at the path's end: the reason names it, not TOPP-RA."""
+    dyn = dynamics_of(ARM, paper_dynamics(ARM, gravity=[0, 0, -9.81]))
+    hold = abs(float(dyn.gravity(_path()[-1])[1]))
+    lim = np.full(6, np.inf)
+    lim[1] = 0.5 * min(hold, abs(float(dyn.gravity(_path()[0])[1])))
+    r = _time(_limits(dyn, lim))
+    assert not r.success and r.status == "infeasible_start"
+    assert "joint 2's brake must hold" in r.reason and "at rest" in r.reason
+
+
+def test_the_start_speeds_torque_is_checked_at_the_start():
+    dyn = dynamics_of(ARM, paper_dynamics(ARM))
+    W = _path()
+    r0 = time_parameterize(W, ARM.v_max, ARM.a_max, ARM.j_max, period=0.004, locked_joint=2, start_speed=0.05)
+    assert r0.success, r0.reason
+    lim = np.full(6, 1e-6)
+    r = time_parameterize(W, ARM.v_max, ARM.a_max, ARM.j_max, period=0.004, locked_joint=2, start_speed=0.05,
+                          torque=_limits(dyn, lim))
+    assert not r.success and "at the path's start at 0.05 rad/s" in r.reason
 
 
 def test_torque_limits_are_checked():

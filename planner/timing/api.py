@@ -14,9 +14,9 @@ from robot.core.errors import InputError
 
 from .core import Setup
 from .driver import TimingPlanner
-from .options import TimingOptions, TimingResult
+from .options import TimingOptions, TimingResult, TimingStatus
 from .path import JointPath
-from .torque import NO_LIMIT, TorqueLimits, friction_bound
+from .torque import NO_LIMIT, TorqueLimits, friction_bound, friction_speed_caps, rest_torque_error
 
 
 def time_parameterize(
@@ -68,11 +68,15 @@ def time_parameterize(
     rows = None
     if torque is not None:     # TOPP-RA sees the limits less the most friction can take at the joints' top speeds
         v_top = np.where(np.arange(6) == (locked_joint or 0) - 1, 0.0, lims[0])
-        rows = np.where(np.isfinite(torque.limits), torque.limits - friction_bound(torque, v_top), NO_LIMIT)
-        if np.any(rows <= 0):
-            k = int(np.argmax(rows <= 0))
-            raise InputError(f"torque: joint {k + 1}'s friction at its top speed takes all of its torque limit "
-                             f"{torque.limits[k]:.6g} N·m", "torque")
+        moving = np.ptp(W, axis=0) > 0
+        caps, stuck = friction_speed_caps(torque, v_top, moving)
+        why = stuck or rest_torque_error(torque, path, v0)
+        if why:
+            return TimingResult(False, TimingStatus.INFEASIBLE_START, why, None, path=path,
+                                wall_time=time.perf_counter() - wall0)
+        lims[0] = np.where(np.arange(6) == (locked_joint or 0) - 1, lims[0], np.minimum(lims[0], caps))
+        v_fric = np.where(moving, caps, 0.0)      # a joint that stays put feels no friction
+        rows = np.where(np.isfinite(torque.limits), torque.limits - friction_bound(torque, v_fric), NO_LIMIT)
     st = Setup(path, lims[0][free], lims[1][free], lims[2][free], h, v0, opts, n_grid, torque, rows)
     if torque is None:
         return TimingPlanner(st, wall0).run()

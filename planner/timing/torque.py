@@ -110,3 +110,47 @@ def torque_ratios(tau: np.ndarray, static: np.ndarray, limits: np.ndarray) -> tu
         need = np.where(room > 0, np.abs(tau - static) / room, np.inf)
     need = np.where(np.isfinite(lim), need, 0.0)
     return r, float(np.max(need))
+
+
+def friction_speed_caps(torque: TorqueLimits, v_max: np.ndarray, moving: np.ndarray) -> tuple[np.ndarray, str]:
+    """Each joint's speed cap ``(6,)`` [rad/s] at which friction leaves half of its torque limit to the
+    rest (``v_max`` where friction at ``v_max`` leaves some already), and why a ``moving (6,)`` joint
+    cannot move at all ("" if every one can): its Coulomb friction alone takes its whole limit.
+    Friction is ``b·|v| + c`` (read off at 1 and 2 rad/s, where the smoothed sign is 1)."""
+    lim = np.asarray(torque.limits, dtype=np.float64)
+    f1 = friction_bound(torque, np.ones(6))
+    b = np.maximum(friction_bound(torque, np.full(6, 2.0)) - f1, 0.0)
+    c = np.maximum(f1 - b, 0.0)
+    caps = np.asarray(v_max, dtype=np.float64).copy()
+    for k in range(6):
+        if not np.isfinite(lim[k]) or lim[k] - friction_bound(torque, caps)[k] > 0:
+            continue
+        if c[k] >= lim[k] or b[k] <= 0:
+            if moving[k]:
+                return caps, (f"joint {k + 1}'s Coulomb friction {c[k]:.6g} N·m takes all of its torque limit "
+                              f"{lim[k]:.6g} N·m: it cannot move")
+            continue
+        caps[k] = min(caps[k], 0.5 * (lim[k] - c[k]) / b[k])
+    return caps, ""
+
+
+def rest_torque_error(torque: TorqueLimits, path: Any, start_speed: float) -> str:
+    """Why the torque at the path's start (at ``start_speed`` [rad/s] along it, else at rest) or at
+    its end (at rest) is above a limit, whatever the timing ("" if it is not): the static load
+    ``g(q)`` a motor or the locked joint's brake must hold there."""
+    s = np.array([0.0, path.length])
+    _, p1, p2, _ = path.free_derivatives(s)
+    v, a = np.zeros_like(p1), np.zeros_like(p2)
+    v[0], a[0] = p1[0] * start_speed, p2[0] * start_speed ** 2
+    p = np.vstack([path.first[list(path.free)], path.last[list(path.free)]])
+    tau, _ = sample_torques(torque, path, p, v, a)
+    lim = np.where(np.isfinite(torque.limits), torque.limits, np.inf)
+    r = np.abs(tau) / lim
+    i, k = np.unravel_index(int(np.argmax(r)), r.shape)
+    if r[i, k] <= 1.0 + 1e-9:
+        return ""
+    who = "brake" if path.locked_joint == k + 1 else "motor"
+    where = ("at the path's start" + (f" at {start_speed:g} rad/s" if start_speed > 0 else ", at rest")) if i == 0 \
+        else "at the path's end, at rest"
+    return (f"joint {k + 1}'s {who} must hold {abs(tau[i, k]):.6g} N·m {where}, above its limit "
+            f"{lim[k]:.6g} N·m (x{r[i, k]:.4f}): no timing of this path keeps its torques")
