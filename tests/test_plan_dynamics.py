@@ -12,6 +12,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from planner.problem.errors import ProblemError
 from planner.problem.loader import problem_from_dict
 from planner.problem.simulation import SimulationSpec
 from planner.problem.toml_file import read_toml
@@ -132,3 +133,10 @@ def test_ur5_pd_alone_sags_under_gravity_and_the_brake_catches_the_joint_where_i
     assert sim.engaged_at is not None and sim.engaged_at < r.record.t_fail
     assert np.all(start_side * (sim.q[:, 1] - angle) >= -1e-12)
     assert np.all(sim.q[sim.braked, 1] == angle)
+
+
+def test_a_simulation_that_diverges_is_one_error_naming_the_files_simulation_table(case1):
+    p, r = case1
+    with pytest.raises(ProblemError, match=r"paper_case1.toml: simulation: the simulation diverged") as exc:
+        simulate_plan(p, r, SimulationSpec(kp=1e12, kd=1e12, saturate=False))
+    assert exc.value.key == "simulation"

@@ -15,6 +15,7 @@ from planner.core.trajectory import JointTrajectory
 from planner.problem.simulation import SimulationSpec
 from planner.simulation import ENGAGE_TOL, SimulationResult, simulate
 from robot import Arm
+from robot.core.errors import InputError
 from robot.dynamics import dynamics_of, paper_dynamics
 
 G = np.array([0.0, 0.0, -9.81])
@@ -266,3 +267,13 @@ def test_bad_arguments_are_named(dyn, change, key):
     kw.update(change)
     with pytest.raises(InputError, match=key):
         simulate(kw.pop("dyn"), kw.pop("reference"), kw.pop("spec"), **kw)
+
+
+def test_a_diverging_simulation_is_named_not_a_nan_error_elsewhere(dyn):
+    """Gains far too stiff for the step blow the state up: the error says so and names the spec
+    (it was an FK error on NaN naming ``q``)."""
+    ref = _reference(T=0.4)
+    spec = SimulationSpec(kp=1e12, kd=1e12, saturate=False)
+    with pytest.raises(InputError, match="spec: the simulation diverged.*at a 1 ms step") as exc:
+        simulate(dyn, ref, spec, joint=2, angle=float(ref.q[0, 1]), t_fail=None)
+    assert exc.value.argument == "spec"

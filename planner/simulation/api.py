@@ -167,6 +167,17 @@ def _joined(plants: list[Plant], n: int, angle: float, c: int) -> dict[str, np.n
     return out
 
 
+def _check_finite(spec: SimulationSpec, t: np.ndarray, *hist: np.ndarray) -> None:
+    """Raise :class:`InputError` naming ``spec`` when the simulated state left the floats (an
+    integration that diverged: gains too stiff for the step), at the first tick it did."""
+    bad = ~np.all(np.isfinite(np.hstack(hist)) & (np.abs(np.hstack(hist)) < 1e150), axis=1)
+    if bad.any():
+        k = int(np.argmax(bad))
+        raise InputError(f"spec: the simulation diverged: the arm's state is no longer finite at t = {t[k]:.4g} s "
+                         f"(the controller is unstable at a {1e3 * spec.step:g} ms step: expected gains kp, kd or a "
+                         "bandwidth the step can integrate; lower them or the step)", "spec")
+
+
 def _result(dyn: "ArmDynamics", spec: SimulationSpec, j: int, angle: float, t_fail: float | None, kp: np.ndarray,
             kd: np.ndarray, ref: Ticks, plants: list[Plant], engaged_at: float | None, impulse: float,
             lim: np.ndarray, wall0: float) -> SimulationResult:
@@ -174,6 +185,7 @@ def _result(dyn: "ArmDynamics", spec: SimulationSpec, j: int, angle: float, t_fa
     n, c = len(ref.t) - 1, j - 1
     h = _joined(plants, n, angle, c)
     q, v, a, braked = h["q"], h["v"], h["a"], h["braked"]
+    _check_finite(spec, ref.t, q, v, a)
     torque = h["tau"]
     wrench, held = reactions(dyn, q, v, a)
     torque[braked, c] = held[braked, c]

@@ -70,4 +70,10 @@ def simulate_plan(problem: "Problem", plan: Any, spec: "SimulationSpec | None" =
         raise ProblemError(problem.source, "robot.dynamics", "missing: a simulation needs the arm's dynamics (expected a "
                            "[robot.dynamics] table: preset = \"paper\", links, or an arm read from a URDF with inertials)")
     spec = spec or problem.simulation or SimulationSpec()
-    return simulate(dyn, record.trajectory, spec, joint=problem.failure.joint, angle=record.locked_angle, t_fail=record.t_fail)
+    try:
+        return simulate(dyn, record.trajectory, spec, joint=problem.failure.joint, angle=record.locked_angle,
+                        t_fail=record.t_fail)
+    except InputError as exc:
+        if exc.argument != "spec":
+            raise
+        raise ProblemError(problem.source, "simulation", str(exc).removeprefix("spec: ")) from None
