@@ -135,3 +135,15 @@ def test_torque_limits_are_checked():
     with pytest.raises(InputError, match="TorqueLimits"):
         time_parameterize(_path(), ARM.v_max, ARM.a_max, ARM.j_max, locked_joint=2, torque=object())  # type: ignore[arg-type]
     assert math.isnan(_time().torque_utilization)
+
+
+def test_a_path_of_no_length_is_held_at_rest_within_the_limits_or_infeasible():
+    dyn = dynamics_of(ARM, paper_dynamics(ARM, gravity=[0, 0, -9.81]))
+    W = np.repeat(_path()[:1], 3, axis=0)
+    ok = _time(_limits(dyn, np.full(6, 1e4)), W=W)
+    assert ok.success and ok.status == "zero_length"
+    hold = abs(float(dyn.gravity(W[0])[1]))
+    lim = np.full(6, np.inf)
+    lim[1] = 0.5 * hold
+    r = _time(_limits(dyn, lim), W=W)
+    assert not r.success and "joint 2's brake must hold" in r.reason

@@ -138,10 +138,11 @@ def rest_torque_error(torque: TorqueLimits, path: Any, start_speed: float) -> st
     """Why the torque at the path's start (at ``start_speed`` [rad/s] along it, else at rest) or at
     its end (at rest) is above a limit, whatever the timing ("" if it is not): the static load
     ``g(q)`` a motor or the locked joint's brake must hold there."""
-    s = np.array([0.0, path.length])
-    _, p1, p2, _ = path.free_derivatives(s)
-    v, a = np.zeros_like(p1), np.zeros_like(p2)
-    v[0], a[0] = p1[0] * start_speed, p2[0] * start_speed ** 2
+    nf = len(path.free)
+    v, a = np.zeros((2, nf)), np.zeros((2, nf))
+    if path.length > 0:         # a path of no length has no derivatives (and no start speed: the timing says so)
+        _, p1, p2, _ = path.free_derivatives(np.array([0.0]))
+        v[0], a[0] = p1[0] * start_speed, p2[0] * start_speed ** 2
     p = np.vstack([path.first[list(path.free)], path.last[list(path.free)]])
     tau, _ = sample_torques(torque, path, p, v, a)
     lim = np.where(np.isfinite(torque.limits), torque.limits, np.inf)
