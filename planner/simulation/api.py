@@ -174,8 +174,9 @@ def _check_finite(spec: SimulationSpec, t: np.ndarray, *hist: np.ndarray) -> Non
     if bad.any():
         k = int(np.argmax(bad))
         raise InputError(f"spec: the simulation diverged: the arm's state is no longer finite at t = {t[k]:.4g} s "
-                         f"(the controller is unstable at a {1e3 * spec.step:g} ms step: expected gains kp, kd or a "
-                         "bandwidth the step can integrate; lower them or the step)", "spec")
+                         f"(the integration is unstable at a {1e3 * spec.step:g} ms step: the gains kp, kd, the "
+                         "bandwidth or the joints' friction too stiff for it; expected a smaller step, or lower gains)",
+                         "spec")
 
 
 def _result(dyn: "ArmDynamics", spec: SimulationSpec, j: int, angle: float, t_fail: float | None, kp: np.ndarray,
