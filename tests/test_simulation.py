@@ -277,3 +277,17 @@ def test_a_diverging_simulation_is_named_not_a_nan_error_elsewhere(dyn):
     with pytest.raises(InputError, match="spec: the simulation diverged.*at a 1 ms step") as exc:
         simulate(dyn, ref, spec, joint=2, angle=float(ref.q[0, 1]), t_fail=None)
     assert exc.value.argument == "spec"
+
+
+def test_stiff_friction_is_integrated_stably_at_the_default_step():
+    """Friction too stiff for an explicit step (the wrist's smoothed Coulomb sign, a large viscous
+    term): semi-implicit Euler at 1 ms agrees with a fine step (it diverged, or chattered ~10x off)."""
+    arm = Arm.paper()
+    rubbing = dynamics_of(arm, paper_dynamics(arm, viscous=50.0, coulomb=2.0))
+    ref = _reference(T=0.6)
+    kw = dict(joint=2, angle=float(ref.q[0, 1]), t_fail=None)
+    coarse = simulate(rubbing, ref, SimulationSpec(feedforward=True), **kw)
+    fine = simulate(rubbing, ref, SimulationSpec(feedforward=True, step=2e-5), **kw)
+    assert np.all(np.isfinite(coarse.q)) and np.all(np.isfinite(coarse.qd))
+    assert coarse.max_attitude_error < 2 * fine.max_attitude_error + 1e-5
+    assert np.abs(coarse.qd - fine.qd).max() < 0.02

@@ -69,13 +69,30 @@ Step = Callable[[Plant, np.ndarray, np.ndarray, np.ndarray, float, np.ndarray], 
 
 def euler(p: Plant, q: np.ndarray, v: np.ndarray, tau: np.ndarray, h: float, tmp: np.ndarray) -> np.ndarray:
     """One semi-implicit (symplectic) Euler step of ``h`` [s] in place: v += h·a(q, v); q += h·v.
-    Returns a(q, v) at the step's start."""
+    Returns a(q, v) at the step's start (friction taken at the step's end: :func:`_implicit_friction`)."""
     a = p.accel(q, v, tau)
+    if p.viscous is not None and p.coulomb is not None:
+        a = _implicit_friction(p, q, v, a, h)
     np.multiply(a, h, out=tmp)
     v += tmp
     np.multiply(v, h, out=tmp)
     q += tmp
     return a
+
+
+def _implicit_friction(p: Plant, q: np.ndarray, v: np.ndarray, a: np.ndarray, h: float) -> np.ndarray:
+    """The step's acceleration with friction taken at its end, linearized: ``(M + h·D)·a' = M·a``,
+    ``D = ∂τ_f/∂q̇ (n,)`` (viscous ``b``, the smoothed Coulomb sign's slope ``c·sech²(q̇/ε)/ε``).
+    Friction taken at the start is unstable once ``h·D`` passes ``2·M``: a joint of small inertia
+    with any Coulomb friction (``ε`` = 1e-3 rad/s) would chatter, with large viscous friction diverge."""
+    b, c = p.viscous, p.coulomb
+    assert b is not None and c is not None
+    slope = b + c / COULOMB_SMOOTHING * (1.0 - np.tanh(v / COULOMB_SMOOTHING) ** 2)
+    if not np.any(slope > 0.0):
+        return a
+    M = pin.crba(p.model, p.data, q)
+    M = np.triu(M) + np.triu(M, 1).T
+    return np.asarray(np.linalg.solve(M + h * np.diag(slope), M @ a))
 
 
 def rk4(p: Plant, q: np.ndarray, v: np.ndarray, tau: np.ndarray, h: float, tmp: np.ndarray) -> np.ndarray:
