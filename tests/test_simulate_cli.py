@@ -107,3 +107,24 @@ def test_view_of_a_simulated_plan_draws_its_tracking_chart(simulated, tmp_path):
     assert main(["plan", str(CASE1), "-o", str(plain), "--no-plots"]) == 0
     assert main(["view", str(plain), "--problem", str(CASE1)]) == 0
     assert '"tracking":null' in (plain / "view.html").read_text()
+
+
+def test_the_summary_says_when_the_simulated_brake_load_is_above_its_limit():
+    """The tracking can load the brake beyond what the plan did: the line says the brake would slip
+    (it only said "holds up to X of L")."""
+    from planner.core.trajectory import JointTrajectory
+    from planner.output.simulation_files import simulation_lines
+    from planner.problem.simulation import SimulationSpec
+    from planner.simulation import simulate
+    from robot import Arm
+    from robot.dynamics import paper_dynamics
+
+    arm = Arm.paper()
+    weak = dynamics_of(arm, paper_dynamics(arm, gravity=[0, 0, -9.81], brake_torque_max=1.0))
+    t = np.arange(51) * 0.004
+    q = np.tile(np.radians([0, 60, 30, 10, -80, 30]), (len(t), 1))
+    z = np.zeros_like(q)
+    ref = JointTrajectory(t, q, z, z.copy(), z.copy(), locked_joint=2, locked_angle=float(q[0, 1]))
+    sim = simulate(weak, ref, SimulationSpec(feedforward=True), joint=2, angle=float(q[0, 1]), t_fail=None)
+    brake = next(line for line in simulation_lines(sim) if line.lstrip().startswith("brake"))
+    assert sim.brake_peak > 1.0 and "ABOVE its holding limit" in brake and "would slip" in brake

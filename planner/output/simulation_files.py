@@ -75,6 +75,8 @@ def simulation_lines(sim: "SimulationResult") -> list[str]:
         lim = d.get("brake_limit_Nm")
         lines.append(f"  brake   : joint {sim.joint} holds up to {d['brake_peak_Nm']:.3g} N·m"
                      + (f" of {lim:.4g}" if lim is not None else "")
+                     + (f" (ABOVE its holding limit, x{d['brake_peak_Nm'] / lim:.3g}: a real brake would slip, the model "
+                        "holds it)" if lim is not None and d["brake_peak_Nm"] > lim else "")
                      + ("" if sim.engaged_at is None else f", engaged at t = {sim.engaged_at:.3f} s")
                      + f"; base feels up to {d['max_base_force_N']:.3g} N and {d['max_base_moment_Nm']:.3g} N·m")
     return lines
