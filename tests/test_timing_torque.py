@@ -147,3 +147,19 @@ def test_a_path_of_no_length_is_held_at_rest_within_the_limits_or_infeasible():
     lim[1] = 0.5 * hold
     r = _time(_limits(dyn, lim), W=W)
     assert not r.success and "joint 2's brake must hold" in r.reason
+
+
+def test_viscous_friction_that_would_leave_less_than_the_static_load_caps_the_speed():
+    """Limits 15 % above the static loads (90 % of the free motion's peaks where higher): viscous
+    friction at top speed would lower joint 4's limit, as TOPP-RA sees it, below its static load,
+    and TOPP-RA found the path "not controllable" (at 30 % it passed). The joint's speed is capped
+    so friction takes half of what the static load leaves."""
+    dyn = dynamics_of(ARM, paper_dynamics(ARM, gravity=[0, 0, -9.81], viscous=0.5))
+    tr = _time().trajectory
+    peak = np.abs(dyn.rnea(tr.q, tr.qd, tr.qdd)).max(axis=0)
+    lim = np.maximum(0.9 * peak, 1.15 * np.abs(dyn.gravity(_path())).max(axis=0))
+    lim[1] = np.inf
+    r = _time(_limits(dyn, lim))
+    assert r.success, r.reason
+    t = r.trajectory
+    assert np.all(np.abs(dyn.rnea(t.q, t.qd, t.qdd)) <= lim * (1 + 1e-6))

@@ -16,7 +16,14 @@ from .core import Setup
 from .driver import TimingPlanner
 from .options import TimingOptions, TimingResult, TimingStatus
 from .path import JointPath
-from .torque import NO_LIMIT, TorqueLimits, friction_bound, friction_speed_caps, rest_torque_error
+from .torque import (
+    NO_LIMIT,
+    TorqueLimits,
+    friction_bound,
+    friction_speed_caps,
+    rest_torque_error,
+    static_peak,
+)
 
 
 def time_parameterize(
@@ -69,7 +76,7 @@ def time_parameterize(
     if torque is not None:     # TOPP-RA sees the limits less the most friction can take at the joints' top speeds
         v_top = np.where(np.arange(6) == (locked_joint or 0) - 1, 0.0, lims[0])
         moving = np.ptp(W, axis=0) > 0
-        caps, stuck = friction_speed_caps(torque, v_top, moving)
+        caps, stuck = friction_speed_caps(torque, v_top, moving, static_peak(torque, path))
         why = stuck or rest_torque_error(torque, path, v0)
         if why:
             return TimingResult(False, TimingStatus.INFEASIBLE_START, why, None, path=path,

@@ -112,26 +112,43 @@ def torque_ratios(tau: np.ndarray, static: np.ndarray, limits: np.ndarray) -> tu
     return r, float(np.max(need))
 
 
-def friction_speed_caps(torque: TorqueLimits, v_max: np.ndarray, moving: np.ndarray) -> tuple[np.ndarray, str]:
-    """Each joint's speed cap ``(6,)`` [rad/s] at which friction leaves half of its torque limit to the
-    rest (``v_max`` where friction at ``v_max`` leaves some already), and why a ``moving (6,)`` joint
-    cannot move at all ("" if every one can): its Coulomb friction alone takes its whole limit.
-    Friction is ``b·|v| + c`` (read off at 1 and 2 rad/s, where the smoothed sign is 1)."""
+def friction_speed_caps(torque: TorqueLimits, v_max: np.ndarray, moving: np.ndarray,
+                        static: np.ndarray | None = None) -> tuple[np.ndarray, str]:
+    """Each joint's speed cap ``(6,)`` [rad/s]: where friction at ``v_max`` would leave TOPP-RA's
+    lowered limit at or below the largest static load ``static (6,)`` [N·m] along the path (zeros:
+    none) — no rest on the path would be feasible for it — the speed at which friction takes half of
+    what the static load and Coulomb friction leave; and why a ``moving (6,)`` joint cannot move at
+    all ("" if every one can): its Coulomb friction alone takes its whole limit. Friction is
+    ``b·|v| + c`` (read off at 1 and 2 rad/s, where the smoothed sign is 1)."""
     lim = np.asarray(torque.limits, dtype=np.float64)
+    g = np.zeros(6) if static is None else np.abs(np.asarray(static, dtype=np.float64))
     f1 = friction_bound(torque, np.ones(6))
     b = np.maximum(friction_bound(torque, np.full(6, 2.0)) - f1, 0.0)
     c = np.maximum(f1 - b, 0.0)
     caps = np.asarray(v_max, dtype=np.float64).copy()
     for k in range(6):
-        if not np.isfinite(lim[k]) or lim[k] - friction_bound(torque, caps)[k] > 0:
+        if not np.isfinite(lim[k]) or lim[k] - friction_bound(torque, caps)[k] > g[k]:
             continue
-        if c[k] >= lim[k] or b[k] <= 0:
+        if c[k] >= lim[k]:
             if moving[k]:
                 return caps, (f"joint {k + 1}'s Coulomb friction {c[k]:.6g} N·m takes all of its torque limit "
                               f"{lim[k]:.6g} N·m: it cannot move")
             continue
-        caps[k] = min(caps[k], 0.5 * (lim[k] - c[k]) / b[k])
+        room = lim[k] - c[k] - g[k] if lim[k] - c[k] > g[k] else lim[k] - c[k]
+        if b[k] > 0:
+            caps[k] = min(caps[k], 0.5 * room / b[k])
     return caps, ""
+
+
+def static_peak(torque: TorqueLimits, path: Any, n: int = 200) -> np.ndarray:
+    """The largest static load ``|g(q)| (6,)`` [N·m] at ``n`` points along the path and its waypoints."""
+    free = list(path.free)
+    pts = [path.waypoints[:, free]]
+    if path.length > 0:
+        pts.append(np.asarray(path(np.linspace(0.0, path.length, n)))[:, free])
+    p = np.vstack(pts)
+    _, g = sample_torques(torque, path, p, np.zeros_like(p), np.zeros_like(p))
+    return np.asarray(np.abs(g).max(axis=0))
 
 
 def rest_torque_error(torque: TorqueLimits, path: Any, start_speed: float) -> str:
