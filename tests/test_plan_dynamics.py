@@ -140,3 +140,20 @@ def test_a_simulation_that_diverges_is_one_error_naming_the_files_simulation_tab
     with pytest.raises(ProblemError, match=r"paper_case1.toml: simulation: the simulation diverged") as exc:
         simulate_plan(p, r, SimulationSpec(kp=1e12, kd=1e12, saturate=False))
     assert exc.value.key == "simulation"
+
+
+def test_a_seizure_at_a_time_engages_at_that_time_where_the_actual_joint_is():
+    """mode = "at_time": the clock, not the angle, seizes the joint — in the whole scenario the brake
+    engages at t_fail even if the actual joint (sagging under gravity, PD only) is elsewhere, and
+    holds it there."""
+    def edit(d):
+        _ur5_seizing(d)
+        d["failure"] = {"joint": 2, "mode": "at_time", "time_s": 0.5, "nominal": d["failure"]["nominal"]}
+    p = _problem("ur5_urdf_lock2.toml", edit)
+    r = plan(p)
+    assert r.success, r.reason
+    sim = simulate_plan(p, r, SimulationSpec(scenario="whole"))
+    assert abs(sim.engaged_at - r.record.t_fail) <= 2e-3                       # at the time, not before
+    k = int(np.argmax(sim.braked))
+    assert sim.lock_angle == sim.q[k, 1] and abs(sim.lock_angle - r.record.locked_angle) > 1e-4   # where it actually was
+    assert np.all(sim.q[sim.braked, 1] == sim.lock_angle)

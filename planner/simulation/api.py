@@ -21,7 +21,10 @@ on each joint, and what the tool and the joints did.
   ``t_fail`` (then held where it is). Engagement is a plastic impact (the joint's velocity to 0
   through the mass matrix, ``v⁺ = v⁻ − M⁻¹e_j (e_jᵀM⁻¹e_j)⁻¹ e_jᵀv⁻``, its impulse recorded), then
   the reduced model at the lock angle, so the joint never moves past the seizure angle. A joint
-  locked from the start (``t_fail`` None) makes ``whole`` the same as ``post_failure``.
+  locked from the start (``t_fail`` None) makes ``whole`` the same as ``post_failure``. A seizure
+  at a time (``seize="at_time"``: the problem's ``mode = "at_time"``) engages at ``t_fail`` wherever
+  the actual joint is then (no crossing test): the locked arm is then the reduced model at that
+  actual angle, which may differ from the plan's.
 * **Output**: one sample per controller tick (and the final state); the brake's torque is the full
   model's RNEA with the locked joint still under the actual motion and accelerations.
 """
@@ -92,11 +95,15 @@ def _check(dyn: Any, reference: Any, spec: Any, joint: int, angle: float, t_fail
 
 
 def simulate(dyn: "ArmDynamics", reference: JointTrajectory, spec: SimulationSpec, *, joint: int, angle: float,
-             t_fail: float | None) -> SimulationResult:
+             t_fail: float | None, seize: str = "at_angle") -> SimulationResult:
     """Simulate ``reference`` (the plan's whole trajectory) tracked by ``dyn``'s arm under ``spec``,
     joint ``joint`` (1..6) seizing at ``angle`` [rad] at ``t_fail`` [s] (None: locked from the
-    start). See the module docstring for the model, controller, brake and what is sampled."""
+    start); ``seize``: what makes the joint seize in the ``whole`` scenario, ``"at_angle"`` (the
+    actual joint reaching ``angle``) or ``"at_time"`` (the clock reaching ``t_fail``). See the
+    module docstring for the model, controller, brake and what is sampled."""
     wall0 = time.perf_counter()
+    if seize not in ("at_angle", "at_time"):
+        raise InputError(f"seize: expected 'at_angle' or 'at_time', got {seize!r}", "seize")
     j = _check(dyn, reference, spec, joint, float(angle), t_fail)
     c, angle = j - 1, float(angle)
     side = float(np.sign(reference.q[0, c] - angle))
@@ -119,7 +126,7 @@ def simulate(dyn: "ArmDynamics", reference: JointTrajectory, spec: SimulationSpe
     if whole:
         full = _plant(dyn.model, list(range(6)), base, kp, kd, lim, dyn)
         q, v = reference.q[0].copy(), reference.qd[0].copy()
-        brake = Brake(c, angle, side, float(t_fail))  # type: ignore[arg-type]
+        brake = Brake(c, angle, side, float(t_fail), by_time=seize == "at_time")  # type: ignore[arg-type]
         plants.append(full)
         hit = run(full, q, v, 0, sub, h, step, brake, t0, cp)
         engaged_at = None

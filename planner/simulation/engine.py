@@ -138,12 +138,14 @@ class Brake:
     """The failed joint's brake in the ``whole`` scenario: column ``c`` (0-based), the seizure
     ``angle`` [rad], the ``side`` (±1) the joint starts on, and ``t_ref`` [s] when its reference
     reaches the angle. :meth:`hit` says it engages: the joint crossed the angle, or came within
-    :data:`ENGAGE_TOL` of it at or after ``t_ref``."""
+    :data:`ENGAGE_TOL` of it at or after ``t_ref``; ``by_time``: at ``t_ref`` wherever it is (a
+    seizure at a time)."""
 
     c: int
     angle: float
     side: float
     t_ref: float
+    by_time: bool = False
     qp: np.ndarray = field(default_factory=lambda: np.zeros(6))
     vp: np.ndarray = field(default_factory=lambda: np.zeros(6))
     crossed: bool = False
@@ -154,6 +156,9 @@ class Brake:
         np.copyto(self.vp, v)
 
     def hit(self, q: np.ndarray, t: float) -> bool:
+        if self.by_time:
+            self.crossed = False
+            return t >= self.t_ref - 1e-12
         x = float(q[self.c])
         self.crossed = self.side * (x - self.angle) <= 0.0
         return self.crossed or (t >= self.t_ref and abs(x - self.angle) <= ENGAGE_TOL)

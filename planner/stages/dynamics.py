@@ -72,7 +72,7 @@ def simulate_plan(problem: "Problem", plan: Any, spec: "SimulationSpec | None" =
     spec = spec or problem.simulation or SimulationSpec()
     try:
         return simulate(dyn, record.trajectory, spec, joint=problem.failure.joint, angle=record.locked_angle,
-                        t_fail=record.t_fail)
+                        t_fail=record.t_fail, seize="at_time" if problem.failure.mode == "at_time" else "at_angle")
     except InputError as exc:
         if exc.argument != "spec":
             raise
