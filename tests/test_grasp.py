@@ -165,3 +165,46 @@ def test_the_surrogate_stays_small_and_contains_each_shape(arm):
     rows = s.planes[s.piece == 0]
     V = np.asarray(ball.to_trimesh(sections=64).vertices)
     assert np.all(V @ rows[:, :3].T <= rows[:, 3] + 1e-9)
+
+
+def test_the_nlp_is_kept_by_its_numbers_never_shared_by_a_different_scene():
+    """The grasp NLP is cached under the numbers it is built from: an arm and a scene built again
+    (new objects, the same numbers) reuse it; a scene that differs gets its own, whose answer is the
+    one a fresh cache gives."""
+    from planner.core.solvers import SolverCache
+    from planner.stages.grasp import grasp_geometry
+    from robot import Arm
+
+    env = Envelope(slide_range=(-0.01, 0.01))
+    cache, answers = SolverCache(), []
+    for _ in range(2):
+        arm = Arm.paper()
+        T0, scene = _blocked_scene(arm)
+        answers.append(choose_grasp(arm, T0, 2, 52.0547 * DEG, envelope=env, geometry=grasp_geometry(scene),
+                                    min_clearance=0.005, q_ref=PAPER_Q0, solvers=cache))
+    assert len(cache) == 1 and cache.hits == 1
+    assert answers[0].winner.gamma == answers[1].winner.gamma and answers[0].winner.slide == answers[1].winner.slide
+    from robot.collision.distance import Body, ClearanceScene, Shape
+    from robot.model.spatial import translation
+
+    grip = Body("gripper", [Shape.box([0.01, 0.15, 0.01], pose=translation([0, 0.085, 0]), name="finger")])
+    other = ClearanceScene(grip, Body("target", [Shape.box([0.05, 0.05, 0.05], pose=T0 @ translation([0, -0.2, 0]),
+                                                           name="block")]))
+    moved = choose_grasp(arm, T0, 2, 52.0547 * DEG, envelope=env, geometry=grasp_geometry(other), min_clearance=0.005,
+                         q_ref=PAPER_Q0, solvers=cache)
+    fresh = choose_grasp(arm, T0, 2, 52.0547 * DEG, envelope=env, geometry=grasp_geometry(other), min_clearance=0.005,
+                         q_ref=PAPER_Q0)
+    assert len(cache) == 2
+    assert [(c.gamma, c.slide, c.branch) for c in moved.candidates] == [(c.gamma, c.slide, c.branch) for c in fresh.candidates]
+
+
+def test_an_envelope_fixing_slide_and_tilt_builds_no_nlp(arm):
+    """At a fixed slide and tilt the exact roots are isolated: the seeds are the candidates, no
+    NLP is built (a cold plan of such a problem pays no casadi build)."""
+    from planner.core.solvers import SolverCache
+    from planner.stages.grasp import EXACT_ROOT
+
+    cache = SolverCache()
+    r = choose_grasp(arm, arm.fk(PAPER_T), 2, 52.0547 * DEG, q_ref=PAPER_Q0, solvers=cache)
+    assert r.success and round(math.degrees(r.winner.gamma), 4) == -10.0 and r.winner.branch == PAPER_BRANCH
+    assert len(cache) == 0 and all(c.nlp_status.startswith(EXACT_ROOT) for c in r.candidates)

@@ -6,15 +6,37 @@ from collections import OrderedDict
 from collections.abc import Callable, Hashable
 from typing import Any
 
+import numpy as np
+
+
+def content_key(*arrays: Any) -> tuple[tuple[tuple[int, ...], bytes], ...]:
+    """A hashable key equal exactly when the float arrays are equal bit for bit (shape and values):
+    what a solver built from those numbers depends on."""
+    out = []
+    for a in arrays:
+        v = np.ascontiguousarray(np.asarray(a, dtype=float))
+        out.append((v.shape, v.tobytes()))
+    return tuple(out)
+
+
+def arm_key(arm: Any) -> tuple[tuple[tuple[int, ...], bytes], ...]:
+    """What a symbolic model of ``arm`` is built from: its base, DH table and tool (the joint
+    limits enter a solve as bounds). Two arms loaded from the same file share it, so a problem
+    loaded again reuses the solvers built for the first."""
+    return content_key(arm.base, arm.dh.packed, arm.tool)
+
 
 class SolverCache:
     """Built solvers by key: the grasp NLP per (arm, joint, axis, clearance surrogate) and the
-    trajectory optimization per (arm, joint, axis, waypoint count, …). Building one costs 20–30 ms.
+    trajectory optimization per (arm, joint, axis, waypoint count, …). Building one costs 20 ms
+    (no geometry) to 1 s (a clearance surrogate of many points and planes).
 
     :func:`planner.pipeline.plan` makes a fresh cache for each call unless given one; a mission
     loop planning many problems for the same arm passes one cache to every call and drops it when
-    done. Keys hold the arm and geometry objects themselves (compared by identity), so a cache
-    keeps them alive until it is dropped or :meth:`clear`-ed; at most ``max_entries`` solvers are
+    done. Keys hold the numbers a solver was built from (:func:`arm_key`, :func:`content_key` of
+    the surrogate's points and planes), never object identities, so a problem loaded again (a new
+    :class:`robot.Arm` with the same table, the same scene) finds its solvers, and two problems
+    whose arm or scene differ in any number never share one. At most ``max_entries`` solvers are
     kept (least recently used first out)."""
 
     def __init__(self, max_entries: int = 32) -> None:
@@ -35,7 +57,7 @@ class SolverCache:
         return value, True
 
     def clear(self) -> None:
-        """Drop every solver (and the references to the arms and geometry they were built for)."""
+        """Drop every solver."""
         self._store.clear()
 
     def __len__(self) -> int:

@@ -49,7 +49,7 @@ from typing import Any
 import casadi as ca
 import numpy as np
 
-from planner.core.solvers import SolverCache
+from planner.core.solvers import SolverCache, arm_key
 from planner.core.symbolic import fk_frames_sx
 from robot import BRANCHES, Arm
 from robot.core.checks import check_joint_number, check_joints, check_scalar
@@ -369,7 +369,7 @@ def _solve(arm: Arm, joint: int, path: CartesianPath, axis: str, tilt: float, we
     free = np.delete(np.arange(6), joint - 1)
     W = path.line
     t0 = time.perf_counter()
-    key = ("trajopt", arm, joint, axis, M, tilt > 0, weights.manipulability > 0, max_iter)
+    key = ("trajopt", arm_key(arm), joint, axis, M, tilt > 0, weights.manipulability > 0, max_iter)
     nlp, built = (SolverCache() if solvers is None else solvers).get(
         key, lambda: _solver(arm, joint, axis, M, tilt > 0, weights.manipulability > 0, max_iter))
     t_build = time.perf_counter() - t0 if built else 0.0

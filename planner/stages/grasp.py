@@ -21,7 +21,13 @@ target's convex pieces); every candidate's clearance is then measured by FCL
 Global in practice: for every (slide, tilt) grid point every root of :meth:`LockedArm.solve_gamma`
 in the envelope, on every branch, seeds one sqpmethod solve; each solution's γ is then polished to an
 exact root on its branch at the optimized (s, t), so the reported joints reach the pose to FK
-precision. The ranked candidates carry every objective term and their active constraints.
+precision. The ranked candidates carry every objective term and their active constraints. An
+envelope that fixes the slide and the tilt leaves the NLP nothing to move (the roots are isolated),
+so then the seeds' exact roots are the candidates and no NLP is built.
+
+The NLP is built once per (arm, joint, axis, surrogate) and kept in the caller's
+:class:`planner.SolverCache` under the numbers it is built from, so a plan of the same problem,
+or another task with the same arm and scene, reuses it.
 """
 
 from __future__ import annotations
@@ -35,7 +41,7 @@ import casadi as ca
 import numpy as np
 
 from planner.core.results import GraspCandidate, GraspResult
-from planner.core.solvers import SolverCache
+from planner.core.solvers import SolverCache, arm_key, content_key
 from planner.core.status import Status
 from planner.core.symbolic import fk_frames_sx, rot_sx
 from planner.problem.envelope import Envelope, GraspWeights
@@ -67,6 +73,11 @@ class ClearanceSurrogate:
     planes: np.ndarray
     piece: np.ndarray
     beta: float = 300.0
+
+    def key(self) -> tuple[Any, ...]:
+        """What the NLP built with this surrogate depends on (its numbers, bit for bit): two
+        surrogates with the same key give the same solver, any difference a new one."""
+        return content_key(self.points, self.planes, self.piece, [self.beta])
 
     def expression(self, T_tool):
         """Soft clearance [m] as a casadi expression of a symbolic (4, 4) tool pose."""
@@ -226,9 +237,7 @@ def choose_grasp(
     seeds = _seeds(locked, T0, envelope, slide_samples, tilt_samples)
     if not seeds:
         return _infeasible(arm, locked, T0, envelope, "no exact fault-tolerance root inside the envelope")
-    sur = None if geometry is None else geometry.surrogate
-    cache = SolverCache() if solvers is None else solvers
-    solver, _ = cache.get(("grasp", arm, joint, envelope.axis, sur), lambda: _nlp(arm, joint, envelope.axis, sur))
+    solve = _solve_from(arm, joint, envelope, geometry, solvers)
     free = np.delete(np.arange(6), joint - 1)
     w = [weights.gamma, weights.slide, weights.tilt, weights.manipulability, weights.clearance, weights.motion]
     p_fixed = np.concatenate([T0.ravel(order="F"), [theta], w, [weights.clearance_cap, need, envelope.tilt**2]])
@@ -240,10 +249,7 @@ def choose_grasp(
     candidates: list[GraspCandidate] = []
     for gam, s, t, q, branch in seeds:
         x0 = np.r_[gam, s, t[0], t[1], q[free]]
-        p = np.r_[p_fixed, _near(q_ref, q)[free]]
-        sol = solver(x0=x0, p=p, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg)
-        status = str(solver.stats()["return_status"])
-        x = np.array(sol["x"]).ravel() if solver.stats()["success"] else x0
+        x, status = solve(x0, dict(p=np.r_[p_fixed, _near(q_ref, q)[free]], lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg))
         cand = _polish(arm, locked, T0, envelope, weights, geometry, need, x, branch, status, (gam, s, t, q), q_ref)
         found = [cand]
         if cand is not None and geometry is not None and cand.feasible:  # keep the NLP's own answer too: more margin
@@ -269,6 +275,30 @@ def choose_grasp(
         return GraspResult(False, Status.INFEASIBLE, res.reason, None, tuple(ranked), res.diagnostics)
     win = ranked[0]
     return GraspResult(True, Status.OK, winner_reason(ranked, envelope), win, tuple(ranked), {"seeds": len(seeds)})
+
+
+#: The candidates' ``nlp_status`` when the envelope fixes the slide and the tilt (no NLP is run).
+EXACT_ROOT = "exact root (the envelope fixes the slide and tilt: no NLP)"
+
+
+def _solve_from(arm: Arm, joint: int, envelope: Envelope, geometry: GraspGeometry | None,
+                solvers: SolverCache | None) -> Callable[[np.ndarray, dict[str, Any]], tuple[np.ndarray, str]]:
+    """``solve(x0, bounds) -> (x, status)``: the grasp NLP from ``x0`` (kept in ``solvers`` under the
+    numbers it is built from: the arm's, the joint, the axis and the surrogate's). When the envelope
+    fixes the slide and the tilt, the seed itself: at a fixed (s, t) the exact roots are isolated, and
+    :func:`_polish` answers with the seed's root whatever the NLP did, so it is neither built nor run."""
+    (s_lo, s_hi), tl = envelope.slide_range, envelope.tilt
+    if not (s_hi > s_lo or tl > 0):
+        return lambda x0, _: (x0, EXACT_ROOT)
+    sur = None if geometry is None else geometry.surrogate
+    key = ("grasp", arm_key(arm), joint, envelope.axis, None if sur is None else sur.key())
+    solver, _ = (SolverCache() if solvers is None else solvers).get(key, lambda: _nlp(arm, joint, envelope.axis, sur))
+
+    def solve(x0: np.ndarray, bounds: dict[str, Any]) -> tuple[np.ndarray, str]:
+        sol = solver(x0=x0, **bounds)
+        st = solver.stats()
+        return (np.array(sol["x"]).ravel() if st["success"] else x0), str(st["return_status"])
+    return solve
 
 
 def winner_reason(ranked: list[GraspCandidate], envelope: Envelope) -> str:
