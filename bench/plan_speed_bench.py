@@ -145,11 +145,15 @@ def trial_figures(quick: bool) -> dict[str, Any]:
 
 
 def shipped_figures(root: Path, repeats: int) -> dict[str, Any]:
-    from planner import SolverCache, load_problem, plan
+    from planner import ProblemError, SolverCache, load_problem, plan
 
     cache, out, plans = SolverCache(), {}, []
     for f in sorted((root / "problems").glob("*.toml")):
-        r = plan(load_problem(f), solvers=cache)
+        try:
+            p = load_problem(f)
+        except ProblemError:  # a mission file (mission_demo.toml), not a problem
+            continue
+        r = plan(p, solvers=cache)
         plans.append({"task": f.stem, **_outcome(r)})
         if f.stem in TIMED:
             out[f.stem] = _median_ms(lambda f=f: plan(load_problem(f), solvers=cache), repeats)

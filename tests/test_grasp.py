@@ -208,3 +208,29 @@ def test_an_envelope_fixing_slide_and_tilt_builds_no_nlp(arm):
     r = choose_grasp(arm, arm.fk(PAPER_T), 2, 52.0547 * DEG, q_ref=PAPER_Q0, solvers=cache)
     assert r.success and round(math.degrees(r.winner.gamma), 4) == -10.0 and r.winner.branch == PAPER_BRANCH
     assert len(cache) == 0 and all(c.nlp_status.startswith(EXACT_ROOT) for c in r.candidates)
+
+
+def test_the_surrogates_planes_are_kept_per_shape_by_its_numbers(arm, monkeypatch):
+    """grasp_geometry with a cache: the planes of each shape are built once and reused for the same
+    numbers (the surrogate bit for bit the one built without a cache); a moved shape gets its own."""
+    from planner.core.solvers import SolverCache
+    from planner.stages.grasp import grasp_geometry
+    from robot.collision.distance import Body, ClearanceScene, Shape
+    from robot.model.spatial import translation
+
+    def scene(x):
+        grip = Body("gripper", [Shape.box([0.01, 0.15, 0.01], pose=translation([0, 0.085, 0]), name="finger")])
+        return ClearanceScene(grip, Body("target", [Shape.sphere(0.05, pose=translation([x, 0.2, 0.5]), name="ball")]))
+
+    from planner.stages import grasp as g
+
+    built, planes = [], g._planes
+    monkeypatch.setattr(g, "_planes", lambda shp, sections: built.append(shp.name) or planes(shp, sections))
+    cache = SolverCache()
+    first, again = grasp_geometry(scene(1.0), solvers=cache), grasp_geometry(scene(1.0), solvers=cache)
+    assert built == ["ball"]  # built once
+    plain = grasp_geometry(scene(1.0))
+    assert first.surrogate.key() == again.surrogate.key() == plain.surrogate.key()
+    moved = grasp_geometry(scene(1.1), solvers=cache)
+    assert moved.surrogate.key() != first.surrogate.key()
+    assert np.array_equal(moved.surrogate.planes, grasp_geometry(scene(1.1)).surrogate.planes)

@@ -34,14 +34,16 @@ class SolverCache:
     :func:`planner.pipeline.plan` makes a fresh cache for each call unless given one; a mission
     loop planning many problems for the same arm passes one cache to every call and drops it when
     done. Keys hold the numbers a solver was built from (:func:`arm_key`, :func:`content_key` of
-    the surrogate's points and planes), never object identities, so a problem loaded again (a new
+    the surrogate's points and planes), never object identities (the planes bounding each shape are
+kept too, :meth:`piece`), so a problem loaded again (a new
     :class:`robot.Arm` with the same table, the same scene) finds its solvers, and two problems
     whose arm or scene differ in any number never share one. At most ``max_entries`` solvers are
     kept (least recently used first out)."""
 
-    def __init__(self, max_entries: int = 32) -> None:
-        self.max_entries = int(max_entries)
+    def __init__(self, max_entries: int = 32, max_pieces: int = 256) -> None:
+        self.max_entries, self.max_pieces = int(max_entries), int(max_pieces)
         self._store: OrderedDict[Hashable, Any] = OrderedDict()
+        self._pieces: OrderedDict[Hashable, Any] = OrderedDict()
         self.hits = 0
 
     def get(self, key: Hashable, build: Callable[[], Any]) -> tuple[Any, bool]:
@@ -56,9 +58,21 @@ class SolverCache:
             self._store.popitem(last=False)
         return value, True
 
+    def piece(self, key: Hashable, build: Callable[[], Any]) -> Any:
+        """A part a solver is built from (the clearance surrogate's planes of one shape), stored under
+        ``key`` apart from the solvers (so many of them never push a solver out), else ``build()``'s."""
+        if key in self._pieces:
+            self._pieces.move_to_end(key)
+            return self._pieces[key]
+        value = self._pieces[key] = build()
+        while len(self._pieces) > self.max_pieces:
+            self._pieces.popitem(last=False)
+        return value
+
     def clear(self) -> None:
-        """Drop every solver."""
+        """Drop every solver and piece."""
         self._store.clear()
+        self._pieces.clear()
 
     def __len__(self) -> int:
         return len(self._store)

@@ -35,6 +35,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
+from functools import partial
 from typing import Any
 
 import casadi as ca
@@ -178,14 +179,24 @@ def _planes(shape: Any, sections: int) -> np.ndarray:
     return np.c_[_KDOP, (V @ _KDOP.T).max(axis=0)]
 
 
-def grasp_geometry(scene: Any, *, spacing: float = 0.01, sections: int = 16) -> GraspGeometry:
+def _shape_key(shape: Any, sections: int) -> tuple[Any, ...]:
+    """What :func:`_planes` of ``shape`` depends on: its kind and numbers (pose, sizes, mesh)."""
+    empty = np.zeros(0)
+    return ("surrogate planes", shape.kind, sections,
+            content_key(shape.pose, empty if shape.extents is None else shape.extents, [shape.radius, shape.length],
+                        empty if shape.vertices is None else shape.vertices, empty if shape.faces is None else shape.faces))
+
+
+def grasp_geometry(scene: Any, *, spacing: float = 0.01, sections: int = 16,
+                   solvers: SolverCache | None = None) -> GraspGeometry:
     """A :class:`GraspGeometry` from a :class:`robot.collision.ClearanceScene`.
 
     The verdict is the scene's signed clearance (FCL, certified lower bound) to the target — its
     excluded grasped feature left out — and every obstacle. The surrogate samples the gripper's
     surface every ``spacing`` [m] (coarser when that gives more than :data:`SURROGATE_POINTS`) and
     bounds every other counted shape by the planes of its convex hull (curved shapes faceted with
-    ``sections`` segments; at most :data:`SURROGATE_PLANES` planes each).
+    ``sections`` segments; at most :data:`SURROGATE_PLANES` planes each). ``solvers``: where each
+    shape's planes are kept for the next plan (a convex hull costs up to 30 ms; default: not kept).
     """
     from robot.collision.distance import sample_points  # python-fcl: only for a problem with geometry
 
@@ -196,7 +207,8 @@ def grasp_geometry(scene: Any, *, spacing: float = 0.01, sections: int = 16) -> 
         pts = sample_points(scene.gripper, spacing)
     planes, piece = [], []
     for k, (_, shp) in enumerate(scene.counted_shapes()):
-        rows = _planes(shp, sections)
+        rows = (_planes(shp, sections) if solvers is None else
+                solvers.piece(_shape_key(shp, sections), partial(_planes, shp, sections)))
         planes.append(rows)
         piece.append(np.full(len(rows), k))
     if not planes:

@@ -62,7 +62,7 @@ def grasp_stage(problem: Problem, failure: FailureResult, scenes: Scenes, *,
     """The ranked grasp candidates for the locked arm around the problem's goal (clearance by FCL
     in ``scenes.world``, the problem's geometry, when it has one; then the whole arm's)."""
     p = problem
-    geometry = None if scenes.world is None else grasp_geometry(scenes.world)
+    geometry = None if scenes.world is None else grasp_geometry(scenes.world, solvers=solvers)
     gr = choose_grasp(p.arm, p.goal.pose, failure.joint, failure.angle, envelope=p.envelope, weights=p.planner.weights,
                       geometry=geometry, min_clearance=p.clearance.min_clearance, q_ref=failure.q_start, solvers=solvers)
     if not gr.success or p.robot_geometry is None or scenes.arm is None:
