@@ -622,3 +622,32 @@ def test_a_shape_a_micrometre_thin_has_a_surface(make):
     P = sample_points(s, 0.01)
     assert len(P) >= 1 and np.all(np.isfinite(P))
     assert np.abs(np.hypot(P[:, 0], P[:, 1])).max() <= 1e-6 * (1 + 1e-9) + 1e-15
+
+
+def test_a_placed_solid_moves_its_fcl_object_only_when_fcl_is_asked():
+    """Placing a solid (every pair of every sample) sets no FCL transform; FCL's query sees the
+    latest placement (the distance of the moved box, not of where it was built)."""
+    from robot.collision.clearance import ClearanceOptions
+    from robot.model.spatial import translation
+
+    A, B = Solid(Shape.box([0.1, 0.1, 0.1], name="a"), "a"), Solid(Shape.box([0.1, 0.1, 0.1], name="b"), "b")
+    sets = []
+
+    class Spy:
+        def __init__(self, obj):
+            self.obj = obj
+
+        def setTransform(self, tf):  # FCL's name
+            sets.append(tf)
+            self.obj.setTransform(tf)
+
+        def __getattr__(self, name):
+            return getattr(self.obj, name)
+
+    B.obj = Spy(B.obj)
+    for x in (0.3, 0.6, 0.5):
+        B.place(translation([x, 0.0, 0.0]))
+    assert sets == []
+    B.obj = B.obj.obj  # FCL wants its own object: the spy has counted what it had to
+    d, *_ = pair_distance(A, B, ClearanceOptions())
+    assert math.isclose(d, 0.4, abs_tol=1e-9)

@@ -114,9 +114,18 @@ class Solid:
         self.place(shape.pose)
 
     def place(self, T_world_shape: np.ndarray) -> None:
+        """Move the shape to ``T_world_shape (4, 4)``; its FCL object follows when next asked for
+        (:meth:`fcl_object`: most queries end in GJK on the support functions and never need it)."""
         self.R = np.ascontiguousarray(T_world_shape[:3, :3], dtype=np.float64)
         self.t = np.ascontiguousarray(T_world_shape[:3, 3], dtype=np.float64)
-        self.obj.setTransform(fcl.Transform(self.R, self.t))
+        self._moved = True
+
+    def fcl_object(self) -> fcl.CollisionObject:
+        """The persistent FCL object, at the shape's current placement."""
+        if self._moved:
+            self.obj.setTransform(fcl.Transform(self.R, self.t))
+            self._moved = False
+        return self.obj
 
     # support of the core, world frame: argmax_{x in core} d·x
     def support(self, d: np.ndarray) -> np.ndarray:
@@ -352,7 +361,7 @@ def pair_distance(A: Solid, B: Solid, opt: ClearanceOptions) -> tuple[float, np.
 
     req = fcl.DistanceRequest(enable_nearest_points=True, enable_signed_distance=True)
     res = fcl.DistanceResult()  # fresh: a reused result keeps its old minimum
-    dd = float(fcl.distance(A.obj, B.obj, req, res))
+    dd = float(fcl.distance(A.fcl_object(), B.fcl_object(), req, res))
     p1, p2 = (np.asarray(p, dtype=np.float64) for p in res.nearest_points)
     N0 = _unit_rows(np.array([p2 - p1, B.centre() - A.centre(), [1.0, 0.0, 0.0]]))[:2]
     N = np.vstack([N0, -N0])
