@@ -167,10 +167,17 @@ _K_BOX, _K_POINT, _K_CYL, _K_SEG, _K_HULL = 0, 1, 2, 3, 4
 
 
 @njit
+def _dot3(a, b):
+    """a·b of two 3-vectors, summed in order (no BLAS call: GJK makes many)."""
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+
+
+@njit
 def _support_nb(kind, R, t, p, V, d):
     """Support point of a core in the world frame: argmax over the core of d·x. ``p`` = box half
     extents, or (radius, half length, 0) for a cylinder, (0, half length, 0) for a segment."""
-    dl = R.T @ d
+    dl = np.array([R[0, 0] * d[0] + R[1, 0] * d[1] + R[2, 0] * d[2], R[0, 1] * d[0] + R[1, 1] * d[1] + R[2, 1] * d[2],
+                   R[0, 2] * d[0] + R[1, 2] * d[1] + R[2, 2] * d[2]])
     x = np.zeros(3)
     if kind == _K_BOX:
         for i in range(3):
@@ -190,7 +197,8 @@ def _support_nb(kind, R, t, p, V, d):
             if v > best:
                 best, j = v, i
         x[:] = V[j]
-    return t + R @ x
+    return np.array([t[0] + (R[0, 0] * x[0] + R[0, 1] * x[1] + R[0, 2] * x[2]), t[1] + (R[1, 0] * x[0] + R[1, 1] * x[1] + R[1, 2] * x[2]),
+                     t[2] + (R[2, 0] * x[0] + R[2, 1] * x[1] + R[2, 2] * x[2])])
 
 
 @njit
@@ -206,13 +214,13 @@ def _affine_min(W, idx, m):
     Rt = np.zeros((m - 1, m - 1))  # d_i = sum_j Rt[i, j] q_j, j <= i
     for i in range(m - 1):
         d = W[idx[i + 1]] - P0
-        nd = math.sqrt(d @ d)
+        nd = math.sqrt(_dot3(d, d))
         r = d.copy()
         for j in range(i):
-            c = r @ Q[j]
+            c = _dot3(r, Q[j])
             Rt[i, j] = c
             r = r - c * Q[j]
-        nr = math.sqrt(r @ r)
+        nr = math.sqrt(_dot3(r, r))
         if nr <= 1e-10 * nd or nd == 0.0:
             return False, P0.copy(), lam
         Q[i] = r / nr
@@ -220,7 +228,7 @@ def _affine_min(W, idx, m):
     c = np.zeros(m - 1)
     x = P0.copy()
     for j in range(m - 1):
-        c[j] = -(P0 @ Q[j])
+        c[j] = -(_dot3(P0, Q[j]))
         x = x + c[j] * Q[j]
     mu = np.zeros(m - 1)
     for j in range(m - 2, -1, -1):  # sum_{i >= j} mu_i Rt[i, j] = c_j
@@ -239,7 +247,7 @@ def _min_norm_nb(W, k):
     face's affine minimiser counts when its weights are ≥ 0, the smallest one wins (the optimum lies
     inside some face). Returns (x, keep mask, weights over W[:k])."""
     best_x = W[0].copy()
-    best_n2 = best_x @ best_x
+    best_n2 = _dot3(best_x, best_x)
     best_mask = 1
     best_lam = np.zeros(k)
     best_lam[0] = 1.0
@@ -256,7 +264,7 @@ def _min_norm_nb(W, k):
             ok, x, lam = _affine_min(W, idx, m)
             if not ok or lam.min() < -1e-12:
                 continue
-            n2 = x @ x
+            n2 = _dot3(x, x)
             if n2 < best_n2 * (1.0 - 1e-12):
                 best_x, best_n2, best_mask = x, n2, mask
                 best_lam = np.zeros(k)
@@ -289,13 +297,13 @@ def _gjk_nb(ka, Ra, ta, pa_, Va, kb, Rb, tb, pb_, Vb, n0, tol, max_iter):
     best_n = n0.copy()
     eps = 1e-12
     for _ in range(max_iter):
-        vn = math.sqrt(v @ v)
+        vn = math.sqrt(_dot3(v, v))
         if vn <= eps:
             break
         a = _support_nb(ka, Ra, ta, pa_, Va, -v)
         b = _support_nb(kb, Rb, tb, pb_, Vb, v)
         w = a - b
-        lb = (w @ v) / vn
+        lb = _dot3(w, v) / vn
         if lb > best_lb:
             best_lb = lb
             best_n = -v / vn
@@ -323,7 +331,7 @@ def _gjk_nb(ka, Ra, ta, pa_, Va, kb, Rb, tb, pb_, Vb, n0, tol, max_iter):
     for i in range(k):
         pa += lam[i] * WA[i]
         pb += lam[i] * WB[i]
-    vn = math.sqrt(v @ v)
+    vn = math.sqrt(_dot3(v, v))
     separated = vn > eps and best_lb > 0.0
     return separated, max(best_lb, 0.0) if separated else 0.0, vn, best_n, pa, pb
 
