@@ -746,3 +746,27 @@ def test_lever_arms_of_a_calibrated_urdf_stay_the_arms_size(tmp_path):
     with pytest.raises(InputError, match=r"radii: capsules follow the DH table's segments, which for this arm run up to "
                                          r"\d+(\.\d+)? m out .*expected the URDF's collision meshes \(source = \"urdf\"\)"):
         ArmBodies.capsules(arm, [0.05] * 6)
+
+
+def test_one_configuration_is_placed_compiled_with_the_batchs_numbers():
+    """valid() and a one-row clearance() place the parts by a compiled kernel (OMPL asks one
+    configuration at a time): poses and pair bounds bit for bit those of the batched numpy path,
+    for capsules, a gripper box on the tool frame and obstacles; so the same verdicts and distances."""
+    from robot.collision import placing
+    from robot.model.spatial import translation
+
+    grip = Body("gripper", (Shape.box([0.04, 0.08, 0.06], translation([0, 0, 0.03]), "palm"),))
+    bodies = ArmBodies.capsules(ARM, [0, 0.06, 0, 0.05, 0, 0.04]).with_gripper(grip)
+    world = [Body("obstacle:o", (Shape.box([1.4, 0.02, 1.4], translation([0.3, -0.55, -0.5]), "panel"),
+                                 Shape.cylinder(0.05, 1.5, translation([-0.6, 0.45, -0.5]), "post")))]
+    scene = ArmScene(ARM, bodies, world)
+    Q = np.random.default_rng(3).uniform(ARM.q_min, ARM.q_max, (200, 6))
+    T, lb = scene._placed(Q)  # the batched path (more than one row)
+    calls = []
+    kernel = placing.placed_one
+    for n, q in enumerate(Q):
+        T1, lb1 = kernel(scene._one[0], scene._one[1], scene._one[2], q, *scene._one[3:])
+        calls.append(np.array_equal(T1[0], T[n]) and np.array_equal(lb1[0], lb[n]))
+    assert all(calls)
+    one = [float(scene.clearance(q[None]).distance[0]) for q in Q[:40]]
+    assert one == scene.clearance(Q[:40]).distance.tolist()

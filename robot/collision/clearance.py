@@ -34,6 +34,7 @@ from robot.core.errors import InputError
 
 from .bodies import TOOL_FRAME, ArmBodies
 from .pair import ClearanceOptions, Solid, gjk, pair_distance
+from .placing import placed_one
 from .segments import pair_distances
 from .shapes import Body, Shape
 
@@ -149,6 +150,11 @@ class ArmScene:
         self._ends_world = np.stack([p.ends for p in self._world]) if self._world else np.zeros((0, 2, 3))
         radii = np.array([p.radius for p in self._parts])
         self._pair_radii = radii[self._pairs[:, 0]] + radii[self._pairs[:, 1]]
+        frames = np.array([b.frame for b in self.bodies.bodies], dtype=np.int64)  # as ArmBodies.poses picks them
+        self._one = (np.ascontiguousarray(self.arm.dh.packed, dtype=np.float64), np.ascontiguousarray(self.arm.base, dtype=np.float64),
+                     np.ascontiguousarray(self.arm.tool, dtype=np.float64), frames[self._body_of] if len(frames) else self._body_of,
+                     self._T_local, self._ends_local, self._ends_world, np.ascontiguousarray(self._pairs[:, 0]),
+                     np.ascontiguousarray(self._pairs[:, 1]), self._pair_radii)
 
     def _excluded(self, s: Shape) -> bool:
         return s.name in self.exclude or (s.group != "" and s.group in self.exclude)
@@ -176,6 +182,9 @@ class ArmScene:
         """World poses of every arm part ``(N, n_parts, 4, 4)`` and the pair bounds ``(N, P)``: the
         signed distances of the parts' bounding capsules, which never exceed the parts' own."""
         Q = np.asarray(q, dtype=float).reshape(-1, 6)
+        if len(Q) == 1 and np.all(np.isfinite(Q)):  # one configuration (OMPL's checks): compiled, the same numbers
+            c = self._one
+            return placed_one(c[0], c[1], c[2], np.ascontiguousarray(Q[0]), *c[3:])
         Bp = self.bodies.poses(self.arm, Q)[:, self._body_of]
         T = Bp @ self._T_local[None]
         ends_arm = np.einsum("npij,pkj->npki", Bp[..., :3, :3], self._ends_local) + Bp[:, :, None, :3, 3]
