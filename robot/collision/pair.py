@@ -202,43 +202,49 @@ def _support_nb(kind, R, t, p, V, d):
 
 
 @njit
-def _affine_min(W, idx, m):
-    """Minimum-norm point of the affine hull of rows ``W[idx[:m]]`` and its barycentric weights;
-    ok = False when the points are affinely dependent (that face is covered by a smaller one)."""
-    lam = np.zeros(m)
+def _affine_min(W, idx, m, Q, Rt, c, mu, x, lam):
+    """Minimum-norm point ``x (3,)`` of the affine hull of rows ``W[idx[:m]]`` and its barycentric
+    weights ``lam[:m]``, written into the scratch arrays given (``Q (3, 3)``, ``Rt (3, 3)``, ``c``,
+    ``mu`` (3,)); False when the points are affinely dependent (that face is covered by a smaller one)."""
+    for i in range(m):
+        lam[i] = 0.0
     P0 = W[idx[0]]
+    x[0], x[1], x[2] = P0[0], P0[1], P0[2]
     if m == 1:
         lam[0] = 1.0
-        return True, P0.copy(), lam
-    Q = np.zeros((m - 1, 3))
-    Rt = np.zeros((m - 1, m - 1))  # d_i = sum_j Rt[i, j] q_j, j <= i
-    for i in range(m - 1):
-        d = W[idx[i + 1]] - P0
-        nd = math.sqrt(_dot3(d, d))
-        r = d.copy()
+        return True
+    r = np.empty(3)
+    for i in range(m - 1):  # d_i = sum_j Rt[i, j] q_j, j <= i
+        Wi = W[idx[i + 1]]
+        r[0], r[1], r[2] = Wi[0] - P0[0], Wi[1] - P0[1], Wi[2] - P0[2]
+        nd = math.sqrt(_dot3(r, r))
         for j in range(i):
-            c = _dot3(r, Q[j])
-            Rt[i, j] = c
-            r = r - c * Q[j]
+            cj = _dot3(r, Q[j])
+            Rt[i, j] = cj
+            r[0], r[1], r[2] = r[0] - cj * Q[j, 0], r[1] - cj * Q[j, 1], r[2] - cj * Q[j, 2]
         nr = math.sqrt(_dot3(r, r))
         if nr <= 1e-10 * nd or nd == 0.0:
-            return False, P0.copy(), lam
-        Q[i] = r / nr
+            x[0], x[1], x[2] = P0[0], P0[1], P0[2]
+            for k in range(m):
+                lam[k] = 0.0
+            return False
+        Q[i, 0], Q[i, 1], Q[i, 2] = r[0] / nr, r[1] / nr, r[2] / nr
         Rt[i, i] = nr
-    c = np.zeros(m - 1)
-    x = P0.copy()
     for j in range(m - 1):
         c[j] = -(_dot3(P0, Q[j]))
-        x = x + c[j] * Q[j]
-    mu = np.zeros(m - 1)
+        x[0], x[1], x[2] = x[0] + c[j] * Q[j, 0], x[1] + c[j] * Q[j, 1], x[2] + c[j] * Q[j, 2]
     for j in range(m - 2, -1, -1):  # sum_{i >= j} mu_i Rt[i, j] = c_j
         acc = c[j]
         for i in range(j + 1, m - 1):
             acc -= mu[i] * Rt[i, j]
         mu[j] = acc / Rt[j, j]
-    lam[0] = 1.0 - mu.sum()
-    lam[1:] = mu
-    return True, x, lam
+    s = 0.0
+    for j in range(m - 1):
+        s += mu[j]
+    lam[0] = 1.0 - s
+    for j in range(m - 1):
+        lam[j + 1] = mu[j]
+    return True
 
 
 @njit
@@ -252,6 +258,7 @@ def _min_norm_nb(W, k):
     best_lam = np.zeros(k)
     best_lam[0] = 1.0
     idx = np.zeros(4, dtype=np.int64)
+    Q, Rt, c, mu, x, lam = np.zeros((3, 3)), np.zeros((3, 3)), np.zeros(3), np.zeros(3), np.zeros(3), np.zeros(4)
     for m in range(1, k + 1):
         for mask in range(1, 1 << k):
             cnt = 0
@@ -261,12 +268,16 @@ def _min_norm_nb(W, k):
                     cnt += 1
             if cnt != m:
                 continue
-            ok, x, lam = _affine_min(W, idx, m)
-            if not ok or lam.min() < -1e-12:
+            if not _affine_min(W, idx, m, Q, Rt, c, mu, x, lam):
+                continue
+            low = lam[0]
+            for i in range(1, m):
+                low = min(low, lam[i])
+            if low < -1e-12:
                 continue
             n2 = _dot3(x, x)
             if n2 < best_n2 * (1.0 - 1e-12):
-                best_x, best_n2, best_mask = x, n2, mask
+                best_x, best_n2, best_mask = x.copy(), n2, mask
                 best_lam = np.zeros(k)
                 s = 0.0
                 for i in range(m):
