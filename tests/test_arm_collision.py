@@ -770,3 +770,25 @@ def test_one_configuration_is_placed_compiled_with_the_batchs_numbers():
     assert all(calls)
     one = [float(scene.clearance(q[None]).distance[0]) for q in Q[:40]]
     assert one == scene.clearance(Q[:40]).distance.tolist()
+
+
+def test_a_plans_scenes_read_each_mesh_once(monkeypatch):
+    """build_scenes makes three scenes (the world's, the arm's, the arm's with the grasped feature)
+    of the same shapes: each shape spec is built (a mesh read, its hull made) once for all three,
+    and the scenes measure what scenes built on their own measure."""
+    from planner.problem.loader import load_problem
+    from planner.problem.scenes import world_scene
+    from planner.problem.spec import ShapeSpec
+    from planner.stages.scenes import build_scenes
+
+    p = load_problem("problems/mesh_grasp.toml")
+    built, build = [], ShapeSpec.build
+    monkeypatch.setattr(ShapeSpec, "build", lambda self: built.append(self.name) or build(self))
+    sc = build_scenes(p)
+    assert sorted(built) == sorted(set(built)) and len(built) > 0
+    monkeypatch.undo()
+    Q = np.random.default_rng(1).uniform(p.arm.q_min, p.arm.q_max, (30, 6))
+    for mine, alone in ((sc.arm, arm_scene(p)), (sc.arm_grasped, arm_scene(p, grasped=True))):
+        assert mine.clearance(Q).distance.tolist() == alone.clearance(Q).distance.tolist()
+    T = p.arm.fk(Q[:5])
+    assert [sc.world.clearance(t).distance for t in T] == [world_scene(p.geometry).clearance(t).distance for t in T]

@@ -2,12 +2,15 @@
 scene the grasp's NLP measures the gripper in, and the whole-arm scene every path and the acceptance
 measure the arm in. Each call builds anew; the planner builds them once per plan
 (:class:`planner.stages.scenes.Scenes`), the acceptance on its own when it is not given them.
+``built``: the shapes already built for the same problem in this build (a mesh is read and its
+hull made once for all of a plan's scenes, not once per scene); shapes are immutable, so the scenes
+may share them.
 """
 
 from __future__ import annotations
 
 from collections.abc import Iterable
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 from .errors import FieldError
 from .spec import Geometry, Problem, ShapeSpec
@@ -19,29 +22,42 @@ if TYPE_CHECKING:  # python-fcl and the meshes load only when a problem has geom
     from robot.collision.shapes import Body
 
 
-def _body(name: str, specs: Iterable[ShapeSpec]) -> Body:
+#: The shapes built so far in one build of a problem's scenes: id(spec) -> (spec, shape).
+Built = dict[int, tuple[ShapeSpec, Any]]
+
+
+def _shape(spec: ShapeSpec, built: Built | None) -> Any:
+    if built is None:
+        return spec.build()
+    got = built.get(id(spec))
+    if got is None or got[0] is not spec:
+        got = built[id(spec)] = (spec, spec.build())
+    return got[1]
+
+
+def _body(name: str, specs: Iterable[ShapeSpec], built: Built | None = None) -> Body:
     from robot.collision.shapes import Body
 
-    return Body(name, tuple(s.build() for s in specs))
+    return Body(name, tuple(_shape(s, built) for s in specs))
 
 
-def world_scene(geometry: Geometry) -> ClearanceScene:
+def world_scene(geometry: Geometry, built: Built | None = None) -> ClearanceScene:
     """The gripper against the target and the obstacles (:class:`robot.collision.ClearanceScene`)."""
     from robot.collision.distance import ClearanceScene
 
-    obstacles = tuple(_body(f"obstacle:{s.name}", [s]) for s in geometry.obstacles)
-    return ClearanceScene(_body("gripper", geometry.gripper), _body("target", geometry.target), obstacles,
+    obstacles = tuple(_body(f"obstacle:{s.name}", [s], built) for s in geometry.obstacles)
+    return ClearanceScene(_body("gripper", geometry.gripper, built), _body("target", geometry.target, built), obstacles,
                           exclude=geometry.exclude)
 
 
-def _world(geometry: Geometry | None) -> tuple[Body, ...]:
+def _world(geometry: Geometry | None, built: Built | None = None) -> tuple[Body, ...]:
     """The world bodies: "target" (its shapes) and one "obstacle:<name>" per obstacle shape."""
     if geometry is None:
         return ()
-    return (_body("target", geometry.target), *(_body(f"obstacle:{s.name}", [s]) for s in geometry.obstacles))
+    return (_body("target", geometry.target, built), *(_body(f"obstacle:{s.name}", [s], built) for s in geometry.obstacles))
 
 
-def arm_bodies(problem: Problem) -> ArmBodies | None:
+def arm_bodies(problem: Problem, built: Built | None = None) -> ArmBodies | None:
     """The arm's bodies: its links ([robot.geometry], capsules or the URDF's meshes) and the gripper
     ([geometry]), the allowed pairs added; None when the problem has neither."""
     g, rg = problem.geometry, problem.robot_geometry
@@ -49,7 +65,7 @@ def arm_bodies(problem: Problem) -> ArmBodies | None:
         return None
     from robot.collision.bodies import TOOL_FRAME, ArmBodies, LinkBody
 
-    gripper = None if g is None else _body("gripper", g.gripper)
+    gripper = None if g is None else _body("gripper", g.gripper, built)
     if rg is None:
         assert gripper is not None
         return ArmBodies((LinkBody("gripper", TOOL_FRAME, gripper.shapes),), frozenset(), "gripper")
@@ -57,18 +73,18 @@ def arm_bodies(problem: Problem) -> ArmBodies | None:
     return (bodies if gripper is None else bodies.with_gripper(gripper)).allowing(rg.allowed)
 
 
-def arm_scene(problem: Problem, *, grasped: bool = False) -> ArmScene | None:
+def arm_scene(problem: Problem, *, grasped: bool = False, built: Built | None = None) -> ArmScene | None:
     """The whole-arm :class:`robot.collision.clearance.ArmScene`: the arm's bodies against the target
     and obstacles and each other; None when the problem has neither [geometry] nor [robot.geometry].
     ``grasped``: the grasped feature (``[geometry] exclude``) counts too — for a move that ends away
     from it (the approach's transfer to the pre-grasp)."""
-    bodies = arm_bodies(problem)
+    bodies = arm_bodies(problem, built)
     if bodies is None:
         return None
     from robot.collision.clearance import ArmScene
 
     g = problem.geometry
-    return ArmScene(problem.arm, bodies, _world(g), exclude=() if g is None or grasped else g.exclude)
+    return ArmScene(problem.arm, bodies, _world(g, built), exclude=() if g is None or grasped else g.exclude)
 
 
 def check_allowed(problem: Problem, scene: ArmScene | None) -> None:

@@ -34,10 +34,11 @@ def build_scenes(problem: Problem) -> Scenes:
     """The problem's scenes (FCL objects; meshes are read here). Raises :class:`ProblemError` when
     [robot.geometry]'s allowed pairs name no body (checked here for a problem built in code; the
     loader says it for a file)."""
-    arm = arm_scene(problem)
+    built: dict = {}  # each shape (a mesh read, its hull) built once for the three scenes
+    arm = arm_scene(problem, built=built)
     try:
         check_allowed(problem, arm)
     except FieldError as exc:
         raise ProblemError(problem.source, exc.field, exc.what) from None
-    world = None if problem.geometry is None else world_scene(problem.geometry)
-    return Scenes(world, arm, None if arm is None else arm_scene(problem, grasped=True))
+    world = None if problem.geometry is None else world_scene(problem.geometry, built)
+    return Scenes(world, arm, None if arm is None else arm_scene(problem, grasped=True, built=built))
