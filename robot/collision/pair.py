@@ -173,32 +173,44 @@ def _dot3(a, b):
 
 
 @njit
-def _support_nb(kind, R, t, p, V, d):
-    """Support point of a core in the world frame: argmax over the core of d·x. ``p`` = box half
-    extents, or (radius, half length, 0) for a cylinder, (0, half length, 0) for a segment."""
-    dl = np.array([R[0, 0] * d[0] + R[1, 0] * d[1] + R[2, 0] * d[2], R[0, 1] * d[0] + R[1, 1] * d[1] + R[2, 1] * d[2],
-                   R[0, 2] * d[0] + R[1, 2] * d[1] + R[2, 2] * d[2]])
-    x = np.zeros(3)
+def _support_into(kind, R, t, p, V, d0, d1, d2, out):
+    """Support point of a core in the world frame, argmax over the core of d·x for the direction
+    ``(d0, d1, d2)``, written into ``out (3,)``. ``p`` = box half extents, or (radius, half length,
+    0) for a cylinder, (0, half length, 0) for a segment."""
+    l0 = R[0, 0] * d0 + R[1, 0] * d1 + R[2, 0] * d2
+    l1 = R[0, 1] * d0 + R[1, 1] * d1 + R[2, 1] * d2
+    l2 = R[0, 2] * d0 + R[1, 2] * d1 + R[2, 2] * d2
+    x0 = x1 = x2 = 0.0
     if kind == _K_BOX:
-        for i in range(3):
-            x[i] = p[i] if dl[i] >= 0.0 else -p[i]
+        x0 = p[0] if l0 >= 0.0 else -p[0]
+        x1 = p[1] if l1 >= 0.0 else -p[1]
+        x2 = p[2] if l2 >= 0.0 else -p[2]
     elif kind == _K_SEG:
-        x[2] = p[1] if dl[2] >= 0.0 else -p[1]
+        x2 = p[1] if l2 >= 0.0 else -p[1]
     elif kind == _K_CYL:
-        rho = math.sqrt(dl[0] * dl[0] + dl[1] * dl[1])
+        rho = math.sqrt(l0 * l0 + l1 * l1)
         if rho > 1e-300:
-            x[0] = p[0] * dl[0] / rho
-            x[1] = p[0] * dl[1] / rho
-        x[2] = p[1] if dl[2] >= 0.0 else -p[1]
+            x0 = p[0] * l0 / rho
+            x1 = p[0] * l1 / rho
+        x2 = p[1] if l2 >= 0.0 else -p[1]
     elif kind == _K_HULL:
         best, j = -np.inf, 0
         for i in range(V.shape[0]):
-            v = V[i, 0] * dl[0] + V[i, 1] * dl[1] + V[i, 2] * dl[2]
+            v = V[i, 0] * l0 + V[i, 1] * l1 + V[i, 2] * l2
             if v > best:
                 best, j = v, i
-        x[:] = V[j]
-    return np.array([t[0] + (R[0, 0] * x[0] + R[0, 1] * x[1] + R[0, 2] * x[2]), t[1] + (R[1, 0] * x[0] + R[1, 1] * x[1] + R[1, 2] * x[2]),
-                     t[2] + (R[2, 0] * x[0] + R[2, 1] * x[1] + R[2, 2] * x[2])])
+        x0, x1, x2 = V[j, 0], V[j, 1], V[j, 2]
+    out[0] = t[0] + (R[0, 0] * x0 + R[0, 1] * x1 + R[0, 2] * x2)
+    out[1] = t[1] + (R[1, 0] * x0 + R[1, 1] * x1 + R[1, 2] * x2)
+    out[2] = t[2] + (R[2, 0] * x0 + R[2, 1] * x1 + R[2, 2] * x2)
+
+
+@njit
+def _support_nb(kind, R, t, p, V, d):
+    """:func:`_support_into` along ``d (3,)`` -> a new ``(3,)``."""
+    out = np.empty(3)
+    _support_into(kind, R, t, p, V, d[0], d[1], d[2], out)
+    return out
 
 
 @njit
@@ -297,9 +309,11 @@ def _gjk_nb(ka, Ra, ta, pa_, Va, kb, Rb, tb, pb_, Vb, n0, tol, max_iter):
     W = np.zeros((4, 3))
     WA = np.zeros((4, 3))
     WB = np.zeros((4, 3))
-    WA[0] = _support_nb(ka, Ra, ta, pa_, Va, n0)
-    WB[0] = _support_nb(kb, Rb, tb, pb_, Vb, -n0)
-    W[0] = WA[0] - WB[0]
+    _support_into(ka, Ra, ta, pa_, Va, n0[0], n0[1], n0[2], WA[0])
+    _support_into(kb, Rb, tb, pb_, Vb, -n0[0], -n0[1], -n0[2], WB[0])
+    for e in range(3):
+        W[0, e] = WA[0, e] - WB[0, e]
+    a, b, w = np.empty(3), np.empty(3), np.empty(3)
     k = 1
     lam = np.zeros(4)
     lam[0] = 1.0
@@ -311,9 +325,10 @@ def _gjk_nb(ka, Ra, ta, pa_, Va, kb, Rb, tb, pb_, Vb, n0, tol, max_iter):
         vn = math.sqrt(_dot3(v, v))
         if vn <= eps:
             break
-        a = _support_nb(ka, Ra, ta, pa_, Va, -v)
-        b = _support_nb(kb, Rb, tb, pb_, Vb, v)
-        w = a - b
+        _support_into(ka, Ra, ta, pa_, Va, -v[0], -v[1], -v[2], a)
+        _support_into(kb, Rb, tb, pb_, Vb, v[0], v[1], v[2], b)
+        for e in range(3):
+            w[e] = a[e] - b[e]
         lb = _dot3(w, v) / vn
         if lb > best_lb:
             best_lb = lb
@@ -322,7 +337,11 @@ def _gjk_nb(ka, Ra, ta, pa_, Va, kb, Rb, tb, pb_, Vb, n0, tol, max_iter):
             break
         dup = False
         for i in range(k):
-            if np.all(np.abs(W[i] - w) <= 1e-15 * (1.0 + np.abs(w))):
+            same = True
+            for e in range(3):
+                if not abs(W[i, e] - w[e]) <= 1e-15 * (1.0 + abs(w[e])):
+                    same = False
+            if same:
                 dup = True
         if dup or k == 4:
             break
