@@ -22,6 +22,13 @@ measured there by this same script in a subprocess, on the same machine in the s
 
 The machine is shared: wall times are noisy; both sides run in the same invocation.
 
+Measured on the branch graspspeed against c749427 (2 shared cores, load ~1-1.5), reference -> now:
+choose_grasp 70 -> 70 ms without a scene, 405 -> 429 ms with the capture scene (both NLP-solve
+bound: unchanged, targets 50 and 100 ms not met); the trial with a scene 1330 -> 132 ms median and
+1617 -> 385 ms worst (targets met); panel_collision 1347 -> 464 ms, capture_lock2 2916 -> 1010 ms,
+mesh_grasp 319 -> 210 ms (targets 300 ms, 1 s and 3x not met); 4 of 4 winners no worse than the
+grid; 49 of 49 plans the same.
+
 Run from the repository root::
 
     python bench/plan_speed_bench.py [--reference REV] [--quick]
