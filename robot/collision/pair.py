@@ -114,9 +114,18 @@ class Solid:
         self.place(shape.pose)
 
     def place(self, T_world_shape: np.ndarray) -> None:
+        """Move the shape to ``T_world_shape (4, 4)``; its FCL object follows when next asked for
+        (:meth:`fcl_object`: most queries end in GJK on the support functions and never need it)."""
         self.R = np.ascontiguousarray(T_world_shape[:3, :3], dtype=np.float64)
         self.t = np.ascontiguousarray(T_world_shape[:3, 3], dtype=np.float64)
-        self.obj.setTransform(fcl.Transform(self.R, self.t))
+        self._moved = True
+
+    def fcl_object(self) -> fcl.CollisionObject:
+        """The persistent FCL object, at the shape's current placement."""
+        if self._moved:
+            self.obj.setTransform(fcl.Transform(self.R, self.t))
+            self._moved = False
+        return self.obj
 
     # support of the core, world frame: argmax_{x in core} d·x
     def support(self, d: np.ndarray) -> np.ndarray:
@@ -158,70 +167,96 @@ _K_BOX, _K_POINT, _K_CYL, _K_SEG, _K_HULL = 0, 1, 2, 3, 4
 
 
 @njit
-def _support_nb(kind, R, t, p, V, d):
-    """Support point of a core in the world frame: argmax over the core of d·x. ``p`` = box half
-    extents, or (radius, half length, 0) for a cylinder, (0, half length, 0) for a segment."""
-    dl = R.T @ d
-    x = np.zeros(3)
-    if kind == _K_BOX:
-        for i in range(3):
-            x[i] = p[i] if dl[i] >= 0.0 else -p[i]
-    elif kind == _K_SEG:
-        x[2] = p[1] if dl[2] >= 0.0 else -p[1]
-    elif kind == _K_CYL:
-        rho = math.sqrt(dl[0] * dl[0] + dl[1] * dl[1])
-        if rho > 1e-300:
-            x[0] = p[0] * dl[0] / rho
-            x[1] = p[0] * dl[1] / rho
-        x[2] = p[1] if dl[2] >= 0.0 else -p[1]
-    elif kind == _K_HULL:
-        best, j = -np.inf, 0
-        for i in range(V.shape[0]):
-            v = V[i, 0] * dl[0] + V[i, 1] * dl[1] + V[i, 2] * dl[2]
-            if v > best:
-                best, j = v, i
-        x[:] = V[j]
-    return t + R @ x
+def _dot3(a, b):
+    """a·b of two 3-vectors, summed in order (no BLAS call: GJK makes many)."""
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 
 
 @njit
-def _affine_min(W, idx, m):
-    """Minimum-norm point of the affine hull of rows ``W[idx[:m]]`` and its barycentric weights;
-    ok = False when the points are affinely dependent (that face is covered by a smaller one)."""
-    lam = np.zeros(m)
+def _support_into(kind, R, t, p, V, d0, d1, d2, out):
+    """Support point of a core in the world frame, argmax over the core of d·x for the direction
+    ``(d0, d1, d2)``, written into ``out (3,)``. ``p`` = box half extents, or (radius, half length,
+    0) for a cylinder, (0, half length, 0) for a segment."""
+    l0 = R[0, 0] * d0 + R[1, 0] * d1 + R[2, 0] * d2
+    l1 = R[0, 1] * d0 + R[1, 1] * d1 + R[2, 1] * d2
+    l2 = R[0, 2] * d0 + R[1, 2] * d1 + R[2, 2] * d2
+    x0 = x1 = x2 = 0.0
+    if kind == _K_BOX:
+        x0 = p[0] if l0 >= 0.0 else -p[0]
+        x1 = p[1] if l1 >= 0.0 else -p[1]
+        x2 = p[2] if l2 >= 0.0 else -p[2]
+    elif kind == _K_SEG:
+        x2 = p[1] if l2 >= 0.0 else -p[1]
+    elif kind == _K_CYL:
+        rho = math.sqrt(l0 * l0 + l1 * l1)
+        if rho > 1e-300:
+            x0 = p[0] * l0 / rho
+            x1 = p[0] * l1 / rho
+        x2 = p[1] if l2 >= 0.0 else -p[1]
+    elif kind == _K_HULL:
+        best, j = -np.inf, 0
+        for i in range(V.shape[0]):
+            v = V[i, 0] * l0 + V[i, 1] * l1 + V[i, 2] * l2
+            if v > best:
+                best, j = v, i
+        x0, x1, x2 = V[j, 0], V[j, 1], V[j, 2]
+    out[0] = t[0] + (R[0, 0] * x0 + R[0, 1] * x1 + R[0, 2] * x2)
+    out[1] = t[1] + (R[1, 0] * x0 + R[1, 1] * x1 + R[1, 2] * x2)
+    out[2] = t[2] + (R[2, 0] * x0 + R[2, 1] * x1 + R[2, 2] * x2)
+
+
+@njit
+def _support_nb(kind, R, t, p, V, d):
+    """:func:`_support_into` along ``d (3,)`` -> a new ``(3,)``."""
+    out = np.empty(3)
+    _support_into(kind, R, t, p, V, d[0], d[1], d[2], out)
+    return out
+
+
+@njit
+def _affine_min(W, idx, m, Q, Rt, c, mu, x, lam):
+    """Minimum-norm point ``x (3,)`` of the affine hull of rows ``W[idx[:m]]`` and its barycentric
+    weights ``lam[:m]``, written into the scratch arrays given (``Q (3, 3)``, ``Rt (3, 3)``, ``c``,
+    ``mu`` (3,)); False when the points are affinely dependent (that face is covered by a smaller one)."""
+    for i in range(m):
+        lam[i] = 0.0
     P0 = W[idx[0]]
+    x[0], x[1], x[2] = P0[0], P0[1], P0[2]
     if m == 1:
         lam[0] = 1.0
-        return True, P0.copy(), lam
-    Q = np.zeros((m - 1, 3))
-    Rt = np.zeros((m - 1, m - 1))  # d_i = sum_j Rt[i, j] q_j, j <= i
-    for i in range(m - 1):
-        d = W[idx[i + 1]] - P0
-        nd = math.sqrt(d @ d)
-        r = d.copy()
+        return True
+    r = np.empty(3)
+    for i in range(m - 1):  # d_i = sum_j Rt[i, j] q_j, j <= i
+        Wi = W[idx[i + 1]]
+        r[0], r[1], r[2] = Wi[0] - P0[0], Wi[1] - P0[1], Wi[2] - P0[2]
+        nd = math.sqrt(_dot3(r, r))
         for j in range(i):
-            c = r @ Q[j]
-            Rt[i, j] = c
-            r = r - c * Q[j]
-        nr = math.sqrt(r @ r)
+            cj = _dot3(r, Q[j])
+            Rt[i, j] = cj
+            r[0], r[1], r[2] = r[0] - cj * Q[j, 0], r[1] - cj * Q[j, 1], r[2] - cj * Q[j, 2]
+        nr = math.sqrt(_dot3(r, r))
         if nr <= 1e-10 * nd or nd == 0.0:
-            return False, P0.copy(), lam
-        Q[i] = r / nr
+            x[0], x[1], x[2] = P0[0], P0[1], P0[2]
+            for k in range(m):
+                lam[k] = 0.0
+            return False
+        Q[i, 0], Q[i, 1], Q[i, 2] = r[0] / nr, r[1] / nr, r[2] / nr
         Rt[i, i] = nr
-    c = np.zeros(m - 1)
-    x = P0.copy()
     for j in range(m - 1):
-        c[j] = -(P0 @ Q[j])
-        x = x + c[j] * Q[j]
-    mu = np.zeros(m - 1)
+        c[j] = -(_dot3(P0, Q[j]))
+        x[0], x[1], x[2] = x[0] + c[j] * Q[j, 0], x[1] + c[j] * Q[j, 1], x[2] + c[j] * Q[j, 2]
     for j in range(m - 2, -1, -1):  # sum_{i >= j} mu_i Rt[i, j] = c_j
         acc = c[j]
         for i in range(j + 1, m - 1):
             acc -= mu[i] * Rt[i, j]
         mu[j] = acc / Rt[j, j]
-    lam[0] = 1.0 - mu.sum()
-    lam[1:] = mu
-    return True, x, lam
+    s = 0.0
+    for j in range(m - 1):
+        s += mu[j]
+    lam[0] = 1.0 - s
+    for j in range(m - 1):
+        lam[j + 1] = mu[j]
+    return True
 
 
 @njit
@@ -230,11 +265,12 @@ def _min_norm_nb(W, k):
     face's affine minimiser counts when its weights are ≥ 0, the smallest one wins (the optimum lies
     inside some face). Returns (x, keep mask, weights over W[:k])."""
     best_x = W[0].copy()
-    best_n2 = best_x @ best_x
+    best_n2 = _dot3(best_x, best_x)
     best_mask = 1
     best_lam = np.zeros(k)
     best_lam[0] = 1.0
     idx = np.zeros(4, dtype=np.int64)
+    Q, Rt, c, mu, x, lam = np.zeros((3, 3)), np.zeros((3, 3)), np.zeros(3), np.zeros(3), np.zeros(3), np.zeros(4)
     for m in range(1, k + 1):
         for mask in range(1, 1 << k):
             cnt = 0
@@ -244,12 +280,16 @@ def _min_norm_nb(W, k):
                     cnt += 1
             if cnt != m:
                 continue
-            ok, x, lam = _affine_min(W, idx, m)
-            if not ok or lam.min() < -1e-12:
+            if not _affine_min(W, idx, m, Q, Rt, c, mu, x, lam):
                 continue
-            n2 = x @ x
+            low = lam[0]
+            for i in range(1, m):
+                low = min(low, lam[i])
+            if low < -1e-12:
+                continue
+            n2 = _dot3(x, x)
             if n2 < best_n2 * (1.0 - 1e-12):
-                best_x, best_n2, best_mask = x, n2, mask
+                best_x, best_n2, best_mask = x.copy(), n2, mask
                 best_lam = np.zeros(k)
                 s = 0.0
                 for i in range(m):
@@ -269,9 +309,11 @@ def _gjk_nb(ka, Ra, ta, pa_, Va, kb, Rb, tb, pb_, Vb, n0, tol, max_iter):
     W = np.zeros((4, 3))
     WA = np.zeros((4, 3))
     WB = np.zeros((4, 3))
-    WA[0] = _support_nb(ka, Ra, ta, pa_, Va, n0)
-    WB[0] = _support_nb(kb, Rb, tb, pb_, Vb, -n0)
-    W[0] = WA[0] - WB[0]
+    _support_into(ka, Ra, ta, pa_, Va, n0[0], n0[1], n0[2], WA[0])
+    _support_into(kb, Rb, tb, pb_, Vb, -n0[0], -n0[1], -n0[2], WB[0])
+    for e in range(3):
+        W[0, e] = WA[0, e] - WB[0, e]
+    a, b, w = np.empty(3), np.empty(3), np.empty(3)
     k = 1
     lam = np.zeros(4)
     lam[0] = 1.0
@@ -280,13 +322,14 @@ def _gjk_nb(ka, Ra, ta, pa_, Va, kb, Rb, tb, pb_, Vb, n0, tol, max_iter):
     best_n = n0.copy()
     eps = 1e-12
     for _ in range(max_iter):
-        vn = math.sqrt(v @ v)
+        vn = math.sqrt(_dot3(v, v))
         if vn <= eps:
             break
-        a = _support_nb(ka, Ra, ta, pa_, Va, -v)
-        b = _support_nb(kb, Rb, tb, pb_, Vb, v)
-        w = a - b
-        lb = (w @ v) / vn
+        _support_into(ka, Ra, ta, pa_, Va, -v[0], -v[1], -v[2], a)
+        _support_into(kb, Rb, tb, pb_, Vb, v[0], v[1], v[2], b)
+        for e in range(3):
+            w[e] = a[e] - b[e]
+        lb = _dot3(w, v) / vn
         if lb > best_lb:
             best_lb = lb
             best_n = -v / vn
@@ -294,7 +337,11 @@ def _gjk_nb(ka, Ra, ta, pa_, Va, kb, Rb, tb, pb_, Vb, n0, tol, max_iter):
             break
         dup = False
         for i in range(k):
-            if np.all(np.abs(W[i] - w) <= 1e-15 * (1.0 + np.abs(w))):
+            same = True
+            for e in range(3):
+                if not abs(W[i, e] - w[e]) <= 1e-15 * (1.0 + abs(w[e])):
+                    same = False
+            if same:
                 dup = True
         if dup or k == 4:
             break
@@ -314,7 +361,7 @@ def _gjk_nb(ka, Ra, ta, pa_, Va, kb, Rb, tb, pb_, Vb, n0, tol, max_iter):
     for i in range(k):
         pa += lam[i] * WA[i]
         pb += lam[i] * WB[i]
-    vn = math.sqrt(v @ v)
+    vn = math.sqrt(_dot3(v, v))
     separated = vn > eps and best_lb > 0.0
     return separated, max(best_lb, 0.0) if separated else 0.0, vn, best_n, pa, pb
 
@@ -352,7 +399,7 @@ def pair_distance(A: Solid, B: Solid, opt: ClearanceOptions) -> tuple[float, np.
 
     req = fcl.DistanceRequest(enable_nearest_points=True, enable_signed_distance=True)
     res = fcl.DistanceResult()  # fresh: a reused result keeps its old minimum
-    dd = float(fcl.distance(A.obj, B.obj, req, res))
+    dd = float(fcl.distance(A.fcl_object(), B.fcl_object(), req, res))
     p1, p2 = (np.asarray(p, dtype=np.float64) for p in res.nearest_points)
     N0 = _unit_rows(np.array([p2 - p1, B.centre() - A.centre(), [1.0, 0.0, 0.0]]))[:2]
     N = np.vstack([N0, -N0])
