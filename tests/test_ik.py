@@ -143,3 +143,38 @@ def test_singular_poses_are_finite_fk_correct_and_flagged(arm, name):
 def test_generic_poses_are_not_flagged_singular(arm):
     q = np.array([5, 60, 65, 10, -120, 90]) * DEG
     assert not arm.ik(arm.fk(q)).singular.any()
+
+
+def _same_solutions(a, b) -> bool:
+    return (a.q.shape == b.q.shape and np.array_equal(a.q, b.q) and a.branch == b.branch and a.method == b.method
+            and np.array_equal(a.singular, b.singular) and a.singular.dtype == b.singular.dtype
+            and np.array_equal(a.out_of_limits, b.out_of_limits) and a.out_of_limits_branch == b.out_of_limits_branch)
+
+
+@pytest.mark.parametrize("kind", ["paper", "ur5"])
+def test_single_pose_fast_path_answers_as_the_full_path(kind):
+    """arm.ik of a float64 (4, 4) array takes one compiled call (ik6_fast: the boundary checks and the
+    closed form); a list goes the full path (check_one_pose, beyond_reach, ik6_pose): the same answers
+    bit for bit, on generic, wrist-singular and out-of-reach poses, and on a pose the checks refuse."""
+    from robot.core.errors import InputError
+    from robot.ik.closed import ik6_fast
+
+    arm = Arm.paper() if kind == "paper" else Arm.from_dh(
+        [(0, 90 * DEG, 0.089159), (-0.425, 0, 0), (-0.39225, 0, 0), (0, 90 * DEG, 0.10915), (0, -90 * DEG, 0.09465), (0, 0, 0.0823)])
+    rng = np.random.default_rng(21)
+    Q = rng.uniform(-math.pi, math.pi, (300, 6))
+    Q[:50, 4] = 0.0
+    T = arm.fk(Q)
+    T[250:, :3, 3] *= 20.0  # beyond the reach
+    for t in T:
+        assert _same_solutions(arm.ik(t), arm.ik(t.tolist()))
+    q, s = np.empty((8, 6)), np.empty(8, bool)
+    assert ik6_fast(arm.kernel_constants, T[60], arm.reach, q, s) >= 0
+    assert ik6_fast(arm.kernel_constants, T[260], arm.reach, q, s) == -1  # beyond the reach: the full path says why
+    skew = T[60].copy()
+    skew[3, 3] += 7e-7  # inside the check's tolerance (1e-6) but not by a clear margin: the full checks decide
+    assert ik6_fast(arm.kernel_constants, skew, arm.reach, q, s) == -1
+    assert _same_solutions(arm.ik(skew), arm.ik(skew.tolist()))
+    skew[3, 3] += 1e-6
+    with pytest.raises(InputError, match="last row"):
+        arm.ik(skew)

@@ -132,3 +132,42 @@ def test_locked_fk_and_full(arm):
     qf = np.array([0.1, 0.2, 0.3, 0.5, 0.6])
     np.testing.assert_array_equal(L.full(qf), [0.1, 0.2, 0.3, 0.3, 0.5, 0.6])
     np.testing.assert_allclose(L.fk(qf), arm.fk(L.full(qf)))
+
+
+def test_fk_confirm_decides_bit_for_bit_as_fk_error(arm):
+    """The compiled FK re-check of locked candidates (kernels.confirm: the arm's own DH chain product,
+    separate code from the IK algebra) gives exactly fk_error's errors: a tolerance equal to the
+    worse error accepts, the next float below refuses."""
+    from robot.ik.kernels import confirm, fk_error
+
+    K = arm.kernel_constants
+    rng = np.random.default_rng(4)
+    sc, ex = np.empty((4, 4, 4)), np.empty(1, bool)
+    for _ in range(300):
+        q = rng.uniform(-3, 3, (1, 6))
+        T = arm.fk(q[0] + rng.normal(0, 1e-9, 6))
+        tol = max(fk_error(K, q[0], T, sc))
+        confirm(K, q, T, tol, ex, sc)
+        assert ex[0]
+        confirm(K, q, T, np.nextafter(tol, 0), ex, sc)
+        assert not ex[0]
+
+
+@pytest.mark.parametrize("joint", range(1, 7))
+def test_locked_fast_path_answers_as_the_full_path(arm, joint):
+    """LockedArm.ik of a float64 (4, 4) array takes one compiled call (locked_fast); a list goes the full
+    path: the same result bit for bit on reachable, unreachable and singular poses."""
+    rng = np.random.default_rng(joint)
+    th = float(rng.uniform(-3, 3))
+    L = arm.lock(joint, th)
+    Q = rng.uniform(-math.pi, math.pi, (120, 6))
+    Q[:, joint - 1] = th
+    Q[100:, joint - 1] += 0.01  # not reachable with the joint at th
+    if joint != 5:
+        Q[:20, 4] = 0.0
+    for t in arm.fk(Q):
+        a, b = L.ik(t), L.ik(t.tolist())
+        assert (a.success, a.reason, a.joint, a.angle, a.branch) == (b.success, b.reason, b.joint, b.angle, b.branch)
+        assert np.array_equal(a.q, b.q) and a.q.shape == b.q.shape
+        assert np.array_equal(a.solutions.singular, b.solutions.singular)
+        assert a.solutions.out_of_limits.shape == b.solutions.out_of_limits.shape and len(a.nearest) == len(b.nearest)

@@ -17,15 +17,16 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from functools import cached_property
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from robot.core.checks import check_one_pose, check_pose_batch, check_tolerance, echo
 from robot.core.errors import InputError
-from robot.ik.locked import locked_many, locked_pose
+from robot.ik.locked import locked_fast, locked_many, locked_pose
 from robot.ik.numeric import DEFAULT_LM, LMOptions, least_squares
-from robot.ik.solutions import NO_ROWS, IKSolutions, assemble, to_limits
+from robot.ik.solutions import F64, NO_ROWS, IKSolutions, assemble, to_limits
 from robot.model.branch import BRANCHES, Branch
 from robot.model.kinematics import EXACT_TOL
 from robot.model.spatial import distinct_rows, pose_error
@@ -161,6 +162,11 @@ class LockedArm:
     def ik(self, T: Any, *, tol: float = EXACT_TOL, options: LMOptions = DEFAULT_LM) -> LockedIKResult:
         """Every exact solution of ``T (4, 4)`` with the joint locked, else the nearest ones. A pose
         beyond the arm's reach is a result too (no nearest pose then: ``reason`` says how far)."""
+        if (type(T) is np.ndarray and T.dtype is F64 and T.shape == (4, 4) and type(tol) is float and 0.0 < tol < math.inf
+                and isinstance(options, LMOptions) and self.arm.opw):
+            fast = self._ik_fast(T, tol)
+            if fast is not None:
+                return fast
         T = check_one_pose(T)
         tol = check_tolerance(tol)
         if not isinstance(options, LMOptions):
@@ -278,6 +284,25 @@ class LockedArm:
         return arm.kernel_joints(qd), bool(ok)
 
     # ------------------------------------------------------------------ helpers
+    @cached_property
+    def _kernel_angle(self) -> float:
+        """The locked joint's DH angle in the IK model (:meth:`Arm.kernel_angle`) [rad]."""
+        return self.arm.kernel_angle(self.joint, self.angle)
+
+    def _ik_fast(self, T: np.ndarray, tol: float) -> LockedIKResult | None:
+        """:meth:`ik`'s common case (every exact candidate with one representative inside the limits) in
+        one compiled call (:func:`robot.ik.locked.locked_fast`, its FK check included), else None."""
+        arm = self.arm
+        q = np.empty((4, 6))
+        sing = np.empty(4, bool)
+        code = locked_fast(arm.kernel_constants, self.index, self._kernel_angle, self.angle, T, tol, arm.reach, q, sing)
+        if code < 0:
+            return None
+        k = code & 7
+        branch = tuple(BRANCHES[(code >> (3 + 3 * i)) & 7] for i in range(k))
+        sols = IKSolutions(q[:k], branch, sing[:k], NO_ROWS, (), arm.ik_method)
+        return LockedIKResult(True, sols, (), f"{k} exact solution(s)", self.joint, self.angle)
+
     def _refine(self, T: np.ndarray, seeds: np.ndarray, options: LMOptions) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Damped least squares over the free joints from every candidate (and the limits' centre).
 

@@ -41,7 +41,7 @@ import numpy as np
 from robot.core.jit import njit, prange
 from robot.model.family import A1, A2, A3, D1, D4, D6, DOFF, KIND, L3SQ, PI, SCALE, UR
 
-from .kernels import PARALLEL_MIN, fit_limits, flange, unpack
+from .kernels import PARALLEL_MIN, fit_limits, flange, pose_fast, unpack
 from .ur import ur_flange
 
 #: Row of the UR kernel (:mod:`robot.ik.ur`: b = 4·shoulder + 2·wrist + elbow) for each branch in
@@ -282,6 +282,38 @@ def ik6_pose(K, T):
     neq = np.empty((8, 6), np.int64)
     fit_limits(q, offset, sign, qmin, qmax, -1, 0.0, q, neq)
     return _compact(q, ok, sing, neq)
+
+
+@njit
+def ik6_fast(K, T, reach, q, sing):
+    """:func:`ik6_pose` in one compiled call for the common case, with the pose's boundary checks
+    (:func:`robot.ik.kernels.pose_fast`): writes the reachable branches' user angles into the first k
+    rows of ``q (8, 6)`` and their singular flags into ``sing (8,)``, and returns the bit mask of the
+    reachable branches (bit i = :data:`robot.branch.BRANCHES` [i]); −1 when the pose needs the full
+    checks or a row has other than one representative inside the limits (the caller's slow path)."""
+    if not pose_fast(K, T, reach):
+        return -1
+    P, Binv, Tinv, offset, qmin, qmax, sign = unpack(K)
+    Tk = np.empty((4, 4))
+    flange(Binv, T, Tinv, Tk)
+    qa = np.empty((8, 6))
+    ok = np.empty(8, np.bool_)
+    sg = np.empty(8, np.bool_)
+    ik6_any(P, Tk, qa, ok, sg, np.empty((3, 3)))
+    neq = np.empty((8, 6), np.int64)
+    fit_limits(qa, offset, sign, qmin, qmax, -1, 0.0, qa, neq)
+    mask = 0
+    k = 0
+    for i in range(8):
+        if ok[i]:
+            for j in range(6):
+                if neq[i, j] != 1:
+                    return -1
+                q[k, j] = qa[i, j]
+            sing[k] = sg[i]
+            mask |= 1 << i
+            k += 1
+    return mask
 
 
 BLOCK = 512

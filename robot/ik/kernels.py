@@ -79,11 +79,39 @@ def _unpack_fk(K):
 
 @njit
 def confirm(K, q, T, tol, exact, scratch):
-    """``exact[k]``: FK of ``q[k]`` (the DH chain product, not the IK algebra) is within ``tol``
-    (m and rad) of ``T``. ``scratch (4, 4, 4)``."""
+    """``exact[k]``: FK of ``q[k]`` (the arm's own DH chain product, not the IK algebra) is within ``tol``
+    (m and rad) of ``T``. ``scratch (4, 4, 4)``. The same arithmetic as :func:`fk_error`, bit for bit,
+    with the links' cos α, sin α formed once for all rows and no allocation per row."""
+    Pdh, base, tool = _unpack_fk(K)
+    ca = np.empty(6)
+    sa = np.empty(6)
+    for i in range(6):
+        ca[i], sa[i] = np.cos(Pdh[i, 1]), np.sin(Pdh[i, 1])
+    X, Y, F = scratch[0], scratch[1], scratch[2]
     for k in range(q.shape[0]):
-        dp, dr = fk_error(K, q[k], T, scratch)
+        X[:] = base
+        for i in range(6):
+            _mul_link(X, Pdh[i, 0], ca[i], sa[i], Pdh[i, 2], q[k, i] * Pdh[i, 4] + Pdh[i, 3], Y)
+            X[:] = Y
+        for r in range(4):
+            for c in range(4):
+                F[r, c] = X[r, 0] * tool[0, c] + X[r, 1] * tool[1, c] + X[r, 2] * tool[2, c] + X[r, 3] * tool[3, c]
+        dp, dr = _pose_error_one(F, T)
         exact[k] = dp <= tol and dr <= tol
+
+
+@njit
+def _pose_error_one(A, B):
+    """:func:`_pose_error_row` of two transforms ``(4, 4)``, returned, bit for bit."""
+    dx, dy, dz = A[0, 3] - B[0, 3], A[1, 3] - B[1, 3], A[2, 3] - B[2, 3]
+    dp = np.sqrt(dx * dx + dy * dy + dz * dz)
+    tr = 0.0
+    for i in range(3):
+        tr += A[0, i] * B[0, i] + A[1, i] * B[1, i] + A[2, i] * B[2, i]
+    v0 = A[0, 2] * B[0, 1] + A[1, 2] * B[1, 1] + A[2, 2] * B[2, 1] - A[0, 1] * B[0, 2] - A[1, 1] * B[1, 2] - A[2, 1] * B[2, 2]
+    v1 = A[0, 0] * B[0, 2] + A[1, 0] * B[1, 2] + A[2, 0] * B[2, 2] - A[0, 2] * B[0, 0] - A[1, 2] * B[1, 0] - A[2, 2] * B[2, 0]
+    v2 = A[0, 1] * B[0, 0] + A[1, 1] * B[1, 0] + A[2, 1] * B[2, 0] - A[0, 0] * B[0, 1] - A[1, 0] * B[1, 1] - A[2, 0] * B[2, 1]
+    return dp, np.arctan2(0.5 * np.sqrt(v0 * v0 + v1 * v1 + v2 * v2), 0.5 * (tr - 1.0))
 
 
 @njit
@@ -178,3 +206,33 @@ def fit_limits(q, offset, sign, qmin, qmax, keep, keep_value, out, neq):
                 out[i, j] = w
             else:
                 out[i, j] = w + TWO_PI * k0
+
+
+@njit
+def pose_fast(K, T, reach):
+    """Whether the tool pose ``T (4, 4)`` passes :func:`robot.core.checks.check_one_pose` and lies within
+    the arm's ``reach`` [m] (:meth:`robot.model.kinematics.Kinematics.beyond_reach`) by a clear margin:
+    finite entries, last row [0, 0, 0, 1], rotation orthonormal with det 1 each within half of
+    :data:`robot.core.checks.ORTHONORMAL_TOL`, the position 1e-9 inside the reach. False sends the
+    caller to those checks themselves (which raise, or answer a pose beyond the reach): a single-pose
+    IK's boundary checks in one compiled call, deciding exactly as they do."""
+    half = 0.5e-6
+    s = 0.0
+    for i in range(4):
+        for j in range(4):
+            s += T[i, j]
+    if not math.isfinite(s):
+        return False
+    if abs(T[3, 0]) > half or abs(T[3, 1]) > half or abs(T[3, 2]) > half or abs(T[3, 3] - 1.0) > half:
+        return False
+    for a in range(3):
+        for b in range(a, 3):
+            dot = T[0, a] * T[0, b] + T[1, a] * T[1, b] + T[2, a] * T[2, b]
+            if abs(dot - (1.0 if a == b else 0.0)) > half:
+                return False
+    det = (T[0, 0] * (T[1, 1] * T[2, 2] - T[1, 2] * T[2, 1]) - T[0, 1] * (T[1, 0] * T[2, 2] - T[1, 2] * T[2, 0])
+           + T[0, 2] * (T[1, 0] * T[2, 1] - T[1, 1] * T[2, 0]))
+    if abs(det - 1.0) > half:
+        return False
+    x, y, z = T[0, 3] - K[93], T[1, 3] - K[97], T[2, 3] - K[101]  # the base's position (K[90:106] is the base)
+    return math.sqrt(x * x + y * y + z * z) <= reach * (1.0 - 1e-9)

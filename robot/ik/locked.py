@@ -27,7 +27,7 @@ from .closed import (
     theta3,
     wrist,
 )
-from .kernels import INV_TWO_PI, PARALLEL_MIN, TWO_PI, confirm, fit_limits, flange, unpack
+from .kernels import INV_TWO_PI, PARALLEL_MIN, TWO_PI, confirm, fit_limits, flange, pose_fast, unpack
 
 
 @njit
@@ -202,6 +202,32 @@ def locked_pose(K, j, th_dh, th_user, T, tol):
                     if same:
                         distinct[k] = False
     return q, f, lab, sing, neq, exact, distinct
+
+
+@njit
+def locked_fast(K, j, th_dh, th_user, T, tol, reach, q, sing):
+    """:func:`locked_pose` in one compiled call for the common case, with the pose's boundary checks
+    (:func:`robot.ik.kernels.pose_fast`): the distinct FK-confirmed candidates (:func:`confirm`, the
+    arm's own DH chain product, not the algebra that solved) go to the first k rows of ``q (4, 6)``
+    and ``sing (4,)``. Returns ``k + 8·Σ bᵢ·8ⁱ`` with bᵢ the index in :data:`robot.branch.BRANCHES` of
+    row i's labels; −1 when the pose needs the full checks or the full path (no exact candidate, or
+    a joint with other than one representative inside the limits)."""
+    if not pose_fast(K, T, reach):
+        return -1
+    qa, f, lab, sg, neq, exact, distinct = locked_pose(K, j, th_dh, th_user, T, tol)
+    k = 0
+    code = 0
+    for i in range(4):
+        if distinct[i]:
+            for jj in range(6):
+                if neq[i, jj] != 1:
+                    return -1
+                q[k, jj] = qa[i, jj]
+            sing[k] = sg[i]
+            b = 4 * (lab[i, 0] < 0) + 2 * (lab[i, 1] < 0) + (lab[i, 2] < 0)
+            code += b << (3 + 3 * k)
+            k += 1
+    return -1 if k == 0 else code + k
 
 
 @njit

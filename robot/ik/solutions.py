@@ -19,7 +19,7 @@ from robot.model.branch import BRANCHES, PAPER_BRANCH, Branch
 from robot.model.kinematics import EXACT_TOL
 from robot.model.spatial import distinct_rows, invert, pose_error
 
-from .closed import ik6_many, ik6_pose
+from .closed import ik6_fast, ik6_many, ik6_pose
 from .general import GeneralSolver
 from .kernels import LIMIT_TOL, TWO_PI, fit_limits
 from .numeric import LMOptions, least_squares
@@ -154,6 +154,7 @@ def assemble(
 #: No joint vectors, ``(0, 6)``, read-only.
 NO_ROWS = np.empty((0, 6))
 NO_ROWS.setflags(write=False)
+F64 = np.dtype(np.float64)
 
 
 # ------------------------------------------------------------------------------------ solvers
@@ -162,6 +163,10 @@ def solve(arm: "Kinematics", T: Any, general: "GeneralSolver | None" = None) -> 
     with the OPW or UR layout; otherwise the general 6R solver (every solution, up to 16; its
     guarantee in :mod:`robot.ik.general`): ``general``, the arm's own (:attr:`robot.arm.Arm.general_solver`,
     built once per arm), or one built for this call (:func:`general_solver`)."""
+    if type(T) is np.ndarray and T.dtype is F64 and T.shape == (4, 4) and arm.closed_form and not arm.model.deviation > 0.0:
+        fast = _closed_fast(arm, T)
+        if fast is not None:
+            return fast
     T = check_one_pose(T)
     method = arm.ik_method
     if arm.beyond_reach(T) is not None:
@@ -176,6 +181,20 @@ def solve(arm: "Kinematics", T: Any, general: "GeneralSolver | None" = None) -> 
     if simple:  # the common case, kept lean: every solution has one representative inside the limits
         return IKSolutions(q, branch, sing, NO_ROWS, (), method)
     return assemble(arm, q, neq, list(branch), sing.tolist(), method)
+
+
+def _closed_fast(arm: "Kinematics", T: np.ndarray) -> IKSolutions | None:
+    """:func:`solve`'s common case in one compiled call (:func:`.closed.ik6_fast`: the boundary checks,
+    the closed form, the limits), or None where that kernel leaves the pose to the full path."""
+    q = np.empty((8, 6))
+    sing = np.empty(8, bool)
+    mask = ik6_fast(arm.kernel_constants, T, arm.reach, q, sing)
+    if mask < 0:
+        return None
+    if mask == 255:
+        return IKSolutions(q, BRANCHES, sing, NO_ROWS, (), arm.ik_method)
+    branch = tuple(b for i, b in enumerate(BRANCHES) if mask >> i & 1)
+    return IKSolutions(q[: len(branch)], branch, sing[: len(branch)], NO_ROWS, (), arm.ik_method)
 
 
 def _with_nominal_seeds(arm: "Kinematics", T: np.ndarray, theta: np.ndarray) -> np.ndarray:
