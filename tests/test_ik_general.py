@@ -384,3 +384,43 @@ def test_bad_pose_raises():
         solver.solve(np.eye(3))
     with pytest.raises(InputError):
         solver.solve(np.eye(4), tol=-1.0)
+
+
+def _numpy_polish(solver: GeneralSolver, theta: np.ndarray, Tn: np.ndarray):
+    """The vectorized numpy Newton loop the compiled polish replaced (the reference it must agree with)."""
+    from robot.ik.general import CONVERGED, NEWTON_STEPS, wrap
+    from robot.ik.numeric import damped_step
+
+    th = wrap(np.where(np.isfinite(theta), theta, 0.0))
+    start, active = th.copy(), np.arange(len(th))
+    res = np.full(len(th), np.inf)
+    for it in range(NEWTON_STEPS + 1):
+        e, J = solver._error(th[active], Tn, jacobian=True)
+        res[active] = np.maximum(np.linalg.norm(e[:, :3], axis=1), np.linalg.norm(e[:, 3:], axis=1))
+        ee = np.einsum("ki,ki->k", e, e)
+        go = (ee > CONVERGED**2) & ((it < 3) | (ee < 1e-6))
+        active, e, J, ee = active[go], e[go], J[go], ee[go]
+        if not len(active) or it == NEWTON_STEPS:
+            break
+        step = damped_step(J, e, ee + 1e-13)
+        th[active] += np.clip(np.where(np.isfinite(step), step, 0.0), -1.0, 1.0)
+    return wrap(th), res, np.abs(wrap(th - start)).max(axis=1)
+
+
+def test_compiled_polish_agrees_with_the_numpy_loop():
+    """The compiled Newton polish (robot.ik.general_kernels.polish) takes the same steps as the numpy loop it
+    replaced: same rows to rounding, the same residuals' verdicts, the same moves, from near and far starts."""
+    rng = np.random.default_rng(8)
+    for _ in range(5):
+        dh = np.stack([rng.uniform(-1, 1, 6), rng.uniform(-math.pi, math.pi, 6), rng.uniform(-1, 1, 6)], axis=1)
+        s = GeneralSolver(dh)
+        q = rng.uniform(-math.pi, math.pi, 6)
+        Tn = s.fk(q[None])[0]
+        starts = np.vstack([q + rng.normal(0, 1e-3, (4, 6)), rng.uniform(-math.pi, math.pi, (4, 6)), [[np.nan] * 6]])
+        th, res, moved, jac = s._polish(starts, Tn)
+        th0, res0, moved0 = _numpy_polish(s, starts, Tn)
+        assert np.all((res <= 1e-9) == (res0 <= 1e-9))
+        ok = res0 <= 1e-9
+        assert np.abs(wrap_diff := np.mod(th[ok] - th0[ok] + math.pi, 2 * math.pi) - math.pi).max(initial=0.0) < 1e-10, wrap_diff
+        assert np.allclose(moved[ok], moved0[ok], atol=1e-10)
+        assert jac.shape == (len(starts), 6, 6)

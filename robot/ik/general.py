@@ -60,6 +60,7 @@ from robot.core.errors import InputError
 from robot.model.spatial import pose_residual
 
 from .general_eqs import Formulation, Pencil, dh_link, formulations, rz, trig3
+from .general_kernels import polish
 from .numeric import damped_step
 
 __all__ = ["GeneralIK", "GeneralSolver", "general_ik"]
@@ -268,22 +269,7 @@ class GeneralSolver:
     def _polish(self, theta: np.ndarray, Tn: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """Levenberg–Marquardt (damping ‖e‖²) on the pose error from ``θ (n, 6)``: returns the polished rows
         wrapped, their residuals, how far [rad] each moved and their Jacobians ``(n, 6, 6)``."""
-        th = wrap(np.where(np.isfinite(theta), theta, 0.0))
-        start, active = th.copy(), np.arange(len(th))
-        res, jac = np.full(len(th), np.inf), np.zeros((len(th), 6, 6))
-        for it in range(NEWTON_STEPS + 1):
-            e, J = self._error(th[active], Tn, jacobian=True)
-            res[active] = np.maximum(np.linalg.norm(e[:, :3], axis=1), np.linalg.norm(e[:, 3:], axis=1))
-            jac[active] = J
-            ee = np.einsum("ki,ki->k", e, e)
-            go = (ee > CONVERGED**2) & ((it < 3) | (ee < 1e-6))  # neither converged nor hopeless
-            active, e, J, ee = active[go], e[go], J[go], ee[go]
-            if not len(active) or it == NEWTON_STEPS:
-                break
-            step = damped_step(J, e, ee + 1e-13)
-            th[active] += np.clip(np.where(np.isfinite(step), step, 0.0), -1.0, 1.0)
-        moved = np.abs(wrap(th - start)).max(axis=1) if len(th) else np.zeros(0)
-        return wrap(th), res, moved, jac
+        return polish(self.D, np.ascontiguousarray(Tn), np.ascontiguousarray(theta, dtype=np.float64), NEWTON_STEPS, CONVERGED)
 
     def _error(self, th: np.ndarray, Tn: np.ndarray, jacobian: bool = False) -> tuple[np.ndarray, np.ndarray]:
         """Pose errors ``(n, 6)`` [Δp; rotation vector of R_T·Rᵀ] of ``θ (n, 6)`` and, if asked, the geometric

@@ -135,6 +135,10 @@ def assemble(
     arm: "Kinematics", q: np.ndarray, neq: np.ndarray, branch: list[Branch | None], singular: list[bool], method: str
 ) -> IKSolutions:
     """:class:`IKSolutions` from candidate rows ``q (k, 6)`` in user angles with their ``neq (k, 6)``."""
+    if bool(np.all(neq == 1)):  # every row inside the limits with one representative a joint: the rows as they are
+        return IKSolutions(q=np.array(q, dtype=np.float64).reshape(-1, 6), branch=tuple(branch),
+                           singular=np.array(singular, dtype=bool), out_of_limits=np.empty((0, 6)), out_of_limits_branch=(),
+                           method=method)
     qs, br, sg, bad, bad_br = [], [], [], [], []
     for i in range(len(q)):
         if np.any(neq[i] == 0):
