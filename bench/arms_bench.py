@@ -12,7 +12,8 @@ What it measures, in one run, on poses made by FK of seeded uniform random joint
    replaces (``robot.ik_numeric.numeric_ik``, 48 starts) on the same poses: its latency and how many
    of the general solver's solutions it finds.
 3. EAIK (``pip install eaik``, a bench-only dependency) where it applies (paper, PUMA, UR5): its
-   ``IK`` latency on the same poses and whether it finds the same solution set.
+   ``IK`` latency on the same poses, timed call for call interleaved with ``arm.ik`` (target: ours ≤ 1.5×
+   EAIK's and ≤ 6 µs), and whether it finds the same solution set.
 4. Every γ root of a target: the virtual-joint 6R chain (``robot.gamma_virtual``) against the γ
    sweep (``LockedArm.solve_gamma``), same targets (each joint locked, 5 targets a joint), per
    target ms and the roots missed / extra of one against the other.
@@ -140,11 +141,15 @@ def eaik_compare(arm: Arm, n: int, rng: np.random.Generator) -> dict | None:
     Q = rng.uniform(-math.pi, math.pi, (n, 6))
     T = arm.fk(Q)
     bot.IK(T[0])
-    lat, same, found = [], 0, 0
-    for i in range(n):
+    arm.ik(T[0])
+    lat, ours_lat, same, found = [], [], 0, 0
+    for i in range(n):  # interleaved, call for call: the shared machine's load falls on both alike
         t = time.perf_counter_ns()
         r = bot.IK(T[i])
         lat.append((time.perf_counter_ns() - t) / 1e3)
+        t = time.perf_counter_ns()
+        arm.ik(T[i])
+        ours_lat.append((time.perf_counter_ns() - t) / 1e3)
         qe = np.array(r.Q)[~np.array(r.is_LS, bool)] if r.num_solutions else np.zeros((0, 6))
         ours = arm.ik(T[i]).q
         found += _planted(qe, Q[i])
@@ -158,7 +163,9 @@ def eaik_compare(arm: Arm, n: int, rng: np.random.Generator) -> dict | None:
     t = time.perf_counter()
     arm.ik_batch(Tb)
     ob = len(Tb) / (time.perf_counter() - t)
-    return dict(eaik_median_us=_pct(lat, 50), eaik_planted=found / n, same_solution_set=same / n,
+    ratio = _pct(ours_lat, 50) / _pct(lat, 50)
+    return dict(eaik_median_us=_pct(lat, 50), ours_interleaved_median_us=_pct(ours_lat, 50), ours_over_eaik=ratio,
+                target_met=bool(ratio <= 1.5 and _pct(ours_lat, 50) <= 6.0), eaik_planted=found / n, same_solution_set=same / n,
                 eaik_batch_poses_per_s=eb, ours_batch_20000_poses_per_s=ob)
 
 
@@ -209,13 +216,16 @@ def main() -> None:
             print(f"{'':12} EAIK     {e['eaik']}")
         elif e is not None:
             out["eaik"][name] = e
-            print(f"{'':12} EAIK     {e['eaik_median_us']:7.1f} µs, planted {e['eaik_planted']:.3f}, "
+            print(f"{'':12} EAIK     {e['eaik_median_us']:7.1f} µs, ours {e['ours_interleaved_median_us']:.1f} µs interleaved "
+                  f"({e['ours_over_eaik']:.2f}×; target ≤ 1.5× and ≤ 6 µs: {'PASS' if e['target_met'] else 'MISS'}), "
+                  f"planted {e['eaik_planted']:.3f}, "
                   f"same solution set as ours on {e['same_solution_set']:.1%} of poses; batched 20,000 poses: "
                   f"EAIK {e['eaik_batch_poses_per_s']:.3g}/s, ours {e['ours_batch_20000_poses_per_s']:.3g}/s")
     g = general_vs_multistart(20 if args.quick else 100, 3 if args.quick else 10, 5 if args.quick else 20)
     out["general"] = g
     print(f"\ngeneral 6R, {g['poses']} poses on random arms: {g['median_ms']:.2f} ms median, {g['p90_ms']:.2f} ms p90 "
-          f"(target ≤ 1 ms), planted found {g['planted_found']:.2%}, {g['poses_with_16']} poses with 16 real solutions")
+          f"(target p90 ≤ 1 ms: {'PASS' if g['p90_ms'] <= 1.0 else 'MISS'}), planted found {g['planted_found']:.2%}, "
+          f"{g['poses_with_16']} poses with 16 real solutions")
     print(f"old multi-start fallback (48 starts): {g['multistart_median_ms']:.1f} ms median, found {g['multistart_found']} "
           "of the general solver's solutions")
     print(f"\n{'γ roots':12} {'targets':>7} {'roots':>6} {'sweep ms':>9} {'virtual ms':>10} {'missed':>6} {'extra':>6}")

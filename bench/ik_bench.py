@@ -269,11 +269,37 @@ def bench_single(arm: Arm, q: np.ndarray, T: np.ndarray) -> tuple[list[Row], flo
     found = fraction(np.array([bool(np.any(matches(r.q, qi))) for r, qi in zip(res, q)]))
     med = us(t)
     rows = [
-        Row(sec, "latency median", med, "us", "<= 50 us", med <= 50.0),
+        Row(sec, "latency median", med, "us", "<= 6 us", med <= 6.0),
         Row(sec, "latency p90", us(t, 90), "us"),
         full_success_row(sec, "original q among solutions", found),
+        *eaik_rows(arm, T),
     ]
     return rows, med, found
+
+
+def eaik_rows(arm: Arm, T: np.ndarray) -> list[Row]:
+    """``arm.ik`` against EAIK's single-pose ``IK`` (bench extra ``eaik``), timed call for call interleaved
+    on the same poses so the shared machine's load falls on both alike; nothing without EAIK."""
+    sec = f"2b. arm.ik vs EAIK  interleaved, {len(T)} poses"
+    try:
+        from eaik.IK_DH import DhRobot
+    except ImportError:
+        return [Row(sec, "EAIK not installed (pip install -e '.[bench]')", math.nan, "")]
+    bot = DhRobot(np.array(arm.dh.alpha), np.array(arm.dh.a), np.array(arm.dh.d))
+    bot.IK(T[0])
+    t_eaik, t_ours = [], []
+    for x in T:
+        t0 = time.perf_counter_ns()
+        bot.IK(x)
+        t1 = time.perf_counter_ns()
+        arm.ik(x)
+        t2 = time.perf_counter_ns()
+        t_eaik.append(t1 - t0)
+        t_ours.append(t2 - t1)
+    e, o = float(np.median(t_eaik)) / 1e3, float(np.median(t_ours)) / 1e3
+    return [Row(sec, "EAIK IK latency median (reference)", e, "us"),
+            Row(sec, "arm.ik latency median, interleaved", o, "us", "<= 6 us", o <= 6.0),
+            Row(sec, "arm.ik / EAIK", o / e, "x", "<= 1.5x", o / e <= 1.5)]
 
 
 @dataclass
@@ -327,7 +353,7 @@ def bench_locked(arm: Arm, cfg: Config, cases: Sequence[LockedCase]) -> tuple[li
     sec = "3. locked IK  all joints pooled"
     med = us(t_all)
     rows += [
-        Row(sec, ".ik latency median", med, "us", note=f"p90 {us(t_all, 90):.1f} us"),
+        Row(sec, ".ik latency median", med, "us", "<= 8 us", med <= 8.0, note=f"p90 {us(t_all, 90):.1f} us"),
         full_success_row(sec, ".ik success", fraction(ok_all)),
     ]
     return rows, med, fraction(ok_all)

@@ -220,15 +220,12 @@ def ik6_any(P, Tk, q, ok, sing, R):
     """All 8 branches of the flange pose Tk with the arm's closed form (``P[KIND]``), rows in
     :data:`robot.branch.BRANCHES` order."""
     if P[KIND] == UR:
-        qu = np.empty((8, 6))
-        oku = np.empty(8, np.bool_)
-        su = np.empty(8, np.bool_)
-        ur_flange(P, Tk, qu, oku, su)
-        for b in range(8):
-            r = UR_ROW[b]
-            q[b, :] = qu[r, :]
-            ok[b] = oku[r]
-            sing[b] = su[r]
+        ur_flange(P, Tk, q, ok, sing)
+        for a in (1, 5):  # the UR kernel's rows into BRANCHES order (UR_ROW: rows 1, 2 and 5, 6 swap)
+            for j in range(6):
+                q[a, j], q[a + 1, j] = q[a + 1, j], q[a, j]
+            ok[a], ok[a + 1] = ok[a + 1], ok[a]
+            sing[a], sing[a + 1] = sing[a + 1], sing[a]
         return
     _ik6_flange(P, Tk, q, ok, sing, R)
 

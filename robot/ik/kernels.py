@@ -166,14 +166,14 @@ def fk_error(K, q, T, scratch):
 
 @njit
 def flange(Binv, T, Tinv, Tk):
-    """Tk = Binv · T · Tinv for 4×4 rigid transforms."""
-    tmp = np.empty((4, 4))
+    """Tk = Binv · T · Tinv for 4×4 rigid transforms (row by row: no allocation, each sum in the same order)."""
     for i in range(4):
+        t0 = Binv[i, 0] * T[0, 0] + Binv[i, 1] * T[1, 0] + Binv[i, 2] * T[2, 0] + Binv[i, 3] * T[3, 0]
+        t1 = Binv[i, 0] * T[0, 1] + Binv[i, 1] * T[1, 1] + Binv[i, 2] * T[2, 1] + Binv[i, 3] * T[3, 1]
+        t2 = Binv[i, 0] * T[0, 2] + Binv[i, 1] * T[1, 2] + Binv[i, 2] * T[2, 2] + Binv[i, 3] * T[3, 2]
+        t3 = Binv[i, 0] * T[0, 3] + Binv[i, 1] * T[1, 3] + Binv[i, 2] * T[2, 3] + Binv[i, 3] * T[3, 3]
         for j in range(4):
-            tmp[i, j] = Binv[i, 0] * T[0, j] + Binv[i, 1] * T[1, j] + Binv[i, 2] * T[2, j] + Binv[i, 3] * T[3, j]
-    for i in range(4):
-        for j in range(4):
-            Tk[i, j] = tmp[i, 0] * Tinv[0, j] + tmp[i, 1] * Tinv[1, j] + tmp[i, 2] * Tinv[2, j] + tmp[i, 3] * Tinv[3, j]
+            Tk[i, j] = t0 * Tinv[0, j] + t1 * Tinv[1, j] + t2 * Tinv[2, j] + t3 * Tinv[3, j]
 
 
 @njit
