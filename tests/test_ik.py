@@ -178,3 +178,23 @@ def test_single_pose_fast_path_answers_as_the_full_path(kind):
     skew[3, 3] += 1e-6
     with pytest.raises(InputError, match="last row"):
         arm.ik(skew)
+
+
+def test_batch_boundary_check_decides_as_check_pose_batch(arm):
+    """ik_batch checks a float64 C-contiguous batch in one compiled loop (transforms_fast) and passes it on
+    as it is; a pose inside the tolerance but not by a clear margin goes to check_pose_batch, which decides:
+    the same batch answers, and the same message for a pose it refuses."""
+    from robot.core.errors import InputError
+    from robot.ik.kernels import transforms_fast
+    from robot.ik.solutions import pose_batch
+
+    T = arm.fk(np.random.default_rng(2).uniform(-math.pi, math.pi, (50, 6)))
+    assert transforms_fast(T) and pose_batch(T) is T
+    near = T.copy()
+    near[7, 3, 3] += 7e-7  # within check_pose_batch's 1e-6, not by the compiled check's margin
+    assert not transforms_fast(near)
+    a, b = arm.ik_batch(near), arm.ik_batch(near.tolist())
+    assert np.array_equal(a.q, b.q) and np.array_equal(a.reachable, b.reachable) and np.array_equal(a.within_limits, b.within_limits)
+    near[7, 3, 3] += 1e-6
+    with pytest.raises(InputError, match=r"at index \(7,\)"):
+        arm.ik_batch(near)

@@ -4,8 +4,9 @@ Closed form for arms of the paper's family, for **each** locked joint (see
 :func:`robot.ik.locked._locked_flange`): with joint j held at θ, the pose fixes the other joints
 up to two sign choices, giving at most 4 candidates, and one scalar reachability condition must
 hold (for joint 2 it is the paper's missing check, erratum E6: (U c2 + V s2 − a2)² + (U s2 − V c2)²
-= d4²). A candidate counts as a solution only if FK of it matches the target (checked by
-:meth:`Arm.fk`, not by the kernel). When none does, the closest pose is found by damped least
+= d4²). A candidate counts as a solution only if FK of it matches the target, checked by code that
+did not make it: the arm's own DH chain product (:func:`robot.ik.kernels.confirm`, compiled but separate
+from the IK algebra and its rewritten model). When none does, the closest pose is found by damped least
 squares over the five free joints from every candidate, and reported with its residual.
 
 Arms of the UR layout, and arms with no closed form, take the solutions of the 6-DOF IK (closed
@@ -22,11 +23,11 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from robot.core.checks import check_one_pose, check_pose_batch, check_tolerance, echo
+from robot.core.checks import check_one_pose, check_tolerance, echo
 from robot.core.errors import InputError
 from robot.ik.locked import locked_fast, locked_many, locked_pose
 from robot.ik.numeric import DEFAULT_LM, LMOptions, least_squares
-from robot.ik.solutions import F64, NO_ROWS, IKSolutions, assemble, to_limits
+from robot.ik.solutions import F64, NO_ROWS, IKSolutions, assemble, pose_batch, to_limits
 from robot.model.branch import BRANCHES, Branch
 from robot.model.kinematics import EXACT_TOL
 from robot.model.spatial import distinct_rows, pose_error
@@ -94,7 +95,7 @@ class LockedIKBatch:
     ``q (N, 4, 6)`` [rad] (joint ``joint`` bit-exact), ``residual (N, 4)`` the kernel's reachability
     function (0 where the candidate is exact), ``branch (N, 4, 3)`` labels (shoulder, elbow, wrist),
     ``singular (N, 4)``, ``within_limits (N, 4)``, and ``exact (N, 4)``: FK of the candidate matches
-    the target within :data:`EXACT_TOL` (checked with :meth:`Arm.fk`).
+    the target within :data:`EXACT_TOL` (the arm's own DH chain product, :func:`robot.ik.kernels.confirm`).
     """
 
     q: np.ndarray
@@ -223,7 +224,7 @@ class LockedArm:
 
     def ik_batch(self, T: Any, *, tol: float = EXACT_TOL) -> LockedIKBatch:
         """The 4 closed-form candidates of each pose ``T (N, 4, 4)``; arms of the family only."""
-        T = check_pose_batch(T)
+        T = pose_batch(T)
         tol = check_tolerance(tol)
         arm, j = self.arm, self.index
         if not arm.opw:

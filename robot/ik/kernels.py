@@ -216,6 +216,16 @@ def pose_fast(K, T, reach):
     :data:`robot.core.checks.ORTHONORMAL_TOL`, the position 1e-9 inside the reach. False sends the
     caller to those checks themselves (which raise, or answer a pose beyond the reach): a single-pose
     IK's boundary checks in one compiled call, deciding exactly as they do."""
+    if not transform_fast(T):
+        return False
+    x, y, z = T[0, 3] - K[93], T[1, 3] - K[97], T[2, 3] - K[101]  # the base's position (K[90:106] is the base)
+    return math.sqrt(x * x + y * y + z * z) <= reach * (1.0 - 1e-9)
+
+
+@njit
+def transform_fast(T):
+    """Whether ``T (4, 4)`` passes :func:`robot.core.checks.check_transform` by a clear margin: finite, last
+    row [0, 0, 0, 1] and the rotation orthonormal with det 1, each within half its tolerance (1e-6)."""
     half = 0.5e-6
     s = 0.0
     for i in range(4):
@@ -232,7 +242,14 @@ def pose_fast(K, T, reach):
                 return False
     det = (T[0, 0] * (T[1, 1] * T[2, 2] - T[1, 2] * T[2, 1]) - T[0, 1] * (T[1, 0] * T[2, 2] - T[1, 2] * T[2, 0])
            + T[0, 2] * (T[1, 0] * T[2, 1] - T[1, 1] * T[2, 0]))
-    if abs(det - 1.0) > half:
-        return False
-    x, y, z = T[0, 3] - K[93], T[1, 3] - K[97], T[2, 3] - K[101]  # the base's position (K[90:106] is the base)
-    return math.sqrt(x * x + y * y + z * z) <= reach * (1.0 - 1e-9)
+    return abs(det - 1.0) <= half
+
+
+@njit
+def transforms_fast(T):
+    """:func:`transform_fast` of every pose of ``T (N, 4, 4)``: a batch's boundary check in one compiled loop
+    (False sends the caller to :func:`robot.core.checks.check_pose_batch`, which decides and says why)."""
+    for i in range(T.shape[0]):
+        if not transform_fast(T[i]):
+            return False
+    return True

@@ -21,7 +21,7 @@ from robot.model.spatial import distinct_rows, invert, pose_error
 
 from .closed import ik6_fast, ik6_many, ik6_pose
 from .general import GeneralSolver
-from .kernels import LIMIT_TOL, TWO_PI, fit_limits
+from .kernels import LIMIT_TOL, TWO_PI, fit_limits, transforms_fast
 from .numeric import LMOptions, least_squares
 
 #: Newton (LM) steps that take a near-layout arm's closed-form solution onto its own FK.
@@ -35,7 +35,7 @@ if TYPE_CHECKING:
     from .general import GeneralSolver
 
 __all__ = ["NO_ROWS", "BRANCHES", "PAPER_BRANCH", "Branch", "IKSolutions", "IKBatch", "to_limits", "assemble", "solve", "solve_batch",
-           "general_solver"]
+           "pose_batch", "general_solver", "F64"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -243,11 +243,21 @@ def solve_batch(arm: "Kinematics", T: Any, general: "GeneralSolver | None" = Non
     Closed-form arms: all 8 branches, a compiled parallel loop over poses. Other arms: the general
     solver pose by pose, up to 16 solutions a pose (``q (N, 16, 6)``, no branch order).
     """
-    T = check_pose_batch(T)
+    T = pose_batch(T)
     if not arm.closed_form:
         return _general_batch(arm, T, general_solver(arm) if general is None else general)
     q, ok, sing, inside = ik6_many(arm.kernel_constants, T)
     return IKBatch(q=q, reachable=ok, within_limits=inside, singular=sing, method=arm.ik_method)
+
+
+def pose_batch(T: Any) -> np.ndarray:
+    """Poses ``T (N, 4, 4)`` as :func:`robot.core.checks.check_pose_batch` returns them (the same array when it
+    is already float64 and C-contiguous), checked in one compiled loop (:func:`.kernels.transforms_fast`) when
+    every pose passes by a clear margin; otherwise by that check itself, which decides and says why."""
+    if (type(T) is np.ndarray and T.dtype is F64 and T.ndim == 3 and T.shape[1:] == (4, 4) and len(T)
+            and T.flags.c_contiguous and transforms_fast(T)):
+        return T
+    return check_pose_batch(T)
 
 
 def _general_batch(arm: "Kinematics", T: np.ndarray, solver: "GeneralSolver") -> IKBatch:
