@@ -164,7 +164,7 @@ class LockedArm:
         """Every exact solution of ``T (4, 4)`` with the joint locked, else the nearest ones. A pose
         beyond the arm's reach is a result too (no nearest pose then: ``reason`` says how far)."""
         if (type(T) is np.ndarray and T.dtype is F64 and T.shape == (4, 4) and type(tol) is float and 0.0 < tol < math.inf
-                and isinstance(options, LMOptions) and self.arm.opw):
+                and isinstance(options, LMOptions)):
             fast = self._ik_fast(T, tol)
             if fast is not None:
                 return fast
@@ -286,23 +286,31 @@ class LockedArm:
 
     # ------------------------------------------------------------------ helpers
     @cached_property
-    def _kernel_angle(self) -> float:
-        """The locked joint's DH angle in the IK model (:meth:`Arm.kernel_angle`) [rad]."""
-        return self.arm.kernel_angle(self.joint, self.angle)
+    def _fast_args(self) -> tuple[np.ndarray, int, float, float, str] | None:
+        """What :meth:`_ik_fast` hands its kernel, formed once: the kernel constants, the locked joint's index and
+        DH angle in the IK model (:meth:`Arm.kernel_angle`) [rad], the reach [m] and the IK method; None
+        when the arm has no locked closed form (not the OPW layout)."""
+        arm = self.arm
+        if not arm.opw:
+            return None
+        return arm.kernel_constants, self.index, arm.kernel_angle(self.joint, self.angle), arm.reach, arm.ik_method
 
     def _ik_fast(self, T: np.ndarray, tol: float) -> LockedIKResult | None:
         """:meth:`ik`'s common case (every exact candidate with one representative inside the limits) in
         one compiled call (:func:`robot.ik.locked.locked_fast`, its FK check included), else None."""
-        arm = self.arm
+        args = self._fast_args
+        if args is None:
+            return None
+        K, j, th_dh, reach, method = args
         q = np.empty((4, 6))
         sing = np.empty(4, bool)
-        code = locked_fast(arm.kernel_constants, self.index, self._kernel_angle, self.angle, T, tol, arm.reach, q, sing)
+        code = locked_fast(K, j, th_dh, self.angle, T, tol, reach, q, sing)
         if code < 0:
             return None
         k = code & 7
-        branch = tuple(BRANCHES[(code >> (3 + 3 * i)) & 7] for i in range(k))
-        sols = IKSolutions(q[:k], branch, sing[:k], NO_ROWS, (), arm.ik_method)
-        return LockedIKResult(True, sols, (), f"{k} exact solution(s)", self.joint, self.angle)
+        branch = tuple([BRANCHES[(code >> (3 + 3 * i)) & 7] for i in range(k)])
+        return LockedIKResult(True, IKSolutions(q[:k], branch, sing[:k], NO_ROWS, (), method), (), f"{k} exact solution(s)",
+                              self.joint, self.angle)
 
     def _refine(self, T: np.ndarray, seeds: np.ndarray, options: LMOptions) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Damped least squares over the free joints from every candidate (and the limits' centre).
