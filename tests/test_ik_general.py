@@ -424,3 +424,20 @@ def test_compiled_polish_agrees_with_the_numpy_loop():
         assert np.abs(wrap_diff := np.mod(th[ok] - th0[ok] + math.pi, 2 * math.pi) - math.pi).max(initial=0.0) < 1e-10, wrap_diff
         assert np.allclose(moved[ok], moved0[ok], atol=1e-10)
         assert jac.shape == (len(starts), 6, 6)
+
+
+def test_compiled_last_angle_agrees_with_the_numpy_chain():
+    """φ6 from the compiled chain (general_kernels.last_angle) equals the numpy loop it replaced, to rounding."""
+    from robot.ik.general_kernels import last_angle
+
+    rng = np.random.default_rng(9)
+    s = GeneralSolver(np.stack([rng.uniform(-1, 1, 6), rng.uniform(-math.pi, math.pi, 6), rng.uniform(-1, 1, 6)], axis=1))
+    C, W = s.order[0].chain(s.fk(rng.uniform(-math.pi, math.pi, (1, 6)))[0])
+    phi = rng.uniform(-math.pi, math.pi, (20, 6))
+    c, sn = np.cos(phi[:, :5]), np.sin(phi[:, :5])
+    w = np.broadcast_to(W[:3, 0], (len(phi), 3))
+    for r in range(5):
+        x, y = c[:, r] * w[:, 0] + sn[:, r] * w[:, 1], c[:, r] * w[:, 1] - sn[:, r] * w[:, 0]
+        w = np.stack([x, y, w[:, 2]], axis=1) @ C[r, :3, :3]
+    d = np.mod(last_angle(phi, W, C) - np.arctan2(w[:, 1], w[:, 0]) + math.pi, 2 * math.pi) - math.pi
+    assert np.abs(d).max() < 1e-12

@@ -60,7 +60,7 @@ from robot.core.errors import InputError
 from robot.model.spatial import pose_residual
 
 from .general_eqs import Formulation, Pencil, dh_link, formulations, rz, trig3
-from .general_kernels import polish
+from .general_kernels import last_angle, polish
 from .numeric import damped_step
 
 __all__ = ["GeneralIK", "GeneralSolver", "general_ik"]
@@ -477,12 +477,7 @@ def _recover(pen: Pencil, t3: np.ndarray, V: np.ndarray) -> tuple[np.ndarray, np
     rows, index = [np.zeros((0, 6))], [np.zeros(0, int)]
     for t1, t2, idx in pairs:
         phi = np.stack([t1, t2, t3[idx], t4[idx], t5[idx], np.zeros_like(t1)], axis=1)
-        c, s = np.cos(phi[:, :5]), np.sin(phi[:, :5])
-        w = np.broadcast_to(pen.W[:3, 0], (len(phi), 3))  # Rz(φ6)·e1 = (C5ᵀ·Rz(−φ5) ⋯ C1ᵀ·Rz(−φ1))·W·e1
-        for r in range(5):
-            x, y = c[:, r] * w[:, 0] + s[:, r] * w[:, 1], c[:, r] * w[:, 1] - s[:, r] * w[:, 0]
-            w = np.stack([x, y, w[:, 2]], axis=1) @ pen.C[r, :3, :3]
-        phi[:, 5] = np.arctan2(w[:, 1], w[:, 0])
+        phi[:, 5] = last_angle(phi, np.ascontiguousarray(pen.W), np.ascontiguousarray(pen.C))  # Rz(φ6)·e1 from W·e1
         rows.append(phi)
         index.append(idx)
     return np.concatenate(rows), np.concatenate(index)

@@ -96,3 +96,20 @@ def polish(D, Tn, theta, steps, converged):
             out[k, i] = _wrap(th[i])
         moved[k] = mv
     return out, res, moved, jac
+
+
+@njit
+def last_angle(phi, W, C):
+    """φ6 [rad] of each row of role angles ``phi (n, 6)`` (its first five used): Rz(φ6)·e1 =
+    (C5ᵀ·Rz(−φ5) ⋯ C1ᵀ·Rz(−φ1))·W·e1 for the chain ``C (5, 4, 4)``, ``W (4, 4)`` -> ``(n,)``."""
+    n = phi.shape[0]
+    out = np.empty(n)
+    for k in range(n):
+        w0, w1, w2 = W[0, 0], W[1, 0], W[2, 0]
+        for r in range(5):
+            c, s = np.cos(phi[k, r]), np.sin(phi[k, r])
+            x, y = c * w0 + s * w1, c * w1 - s * w0
+            w0, w1, w2 = (x * C[r, 0, 0] + y * C[r, 1, 0] + w2 * C[r, 2, 0], x * C[r, 0, 1] + y * C[r, 1, 1] + w2 * C[r, 2, 1],
+                          x * C[r, 0, 2] + y * C[r, 1, 2] + w2 * C[r, 2, 2])
+        out[k] = math.atan2(w1, w0)
+    return out
