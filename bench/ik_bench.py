@@ -8,10 +8,12 @@ vector is a known solution:
    numba thread count, the fraction of poses whose original q is among the reachable solutions
    (mod 2 pi, tol 1e-6) and the worst FK error over every reachable branch.
 2. Single-pose latency of ``arm.ik(T)``: median and p90 per call [us], timed with
-   ``time.perf_counter_ns`` around each call.
+   ``time.perf_counter_ns`` around each call; with EAIK installed (``pip install -e ".[bench]"``), its
+   single-pose ``IK`` on the same poses timed call for call interleaved with ours (target: ours ≤ 1.5×
+   EAIK's and ≤ 6 µs).
 3. Locked-joint IK, joint 1..6 each held at a seeded random angle theta, on poses FK(q) with
-   ``q[j-1] = theta``: ``arm.lock(j, theta).ik(T)`` latency and success rate (``LockedArm`` built once
-   per joint, outside the timing), and ``.ik_batch(T)`` throughput.
+   ``q[j-1] = theta``: ``arm.lock(j, theta).ik(T)`` latency (target ≤ 8 µs pooled) and success rate
+   (``LockedArm`` built once per joint, outside the timing), and ``.ik_batch(T)`` throughput.
 4. A generic numerical baseline on a subset of the same poses: multi-start
    ``scipy.optimize.least_squares`` (method "lm", finite-difference Jacobian) on the pose residual
    [position m; rotation vector rad], every start run to the end (the closed form returns every
@@ -121,6 +123,27 @@ def timed(fn: Callable[[In], Out], inputs: Iterable[In]) -> tuple[np.ndarray, li
         if was_enabled:
             gc.enable()
     return np.array(times, dtype=np.float64) * 1e-9, results
+
+
+def timed_repeat(fn: Callable[[In], Out], x: In, repeats: int) -> tuple[np.ndarray, Out]:
+    """``fn(x)`` ``repeats`` times -> the wall time of each call [s] and the last result. Each result is dropped
+    before the next call, as a caller's loop would drop it (holding every 40 MB batch alive makes each call
+    fault in fresh pages, which halves the figure); garbage collector paused while timing."""
+    times: list[int] = []
+    was_enabled = gc.isenabled()
+    gc.disable()
+    r = None
+    try:
+        for _ in range(repeats):
+            r = None
+            t0 = time.perf_counter_ns()
+            r = fn(x)
+            times.append(time.perf_counter_ns() - t0)
+    finally:
+        if was_enabled:
+            gc.enable()
+    assert r is not None
+    return np.array(times, dtype=np.float64) * 1e-9, r
 
 
 def random_poses(arm: Arm, rng: np.random.Generator, n: int, lock: tuple[int, float] | None = None) -> tuple[np.ndarray, np.ndarray]:
@@ -240,12 +263,11 @@ def warm_up(arm: Arm, baseline: Solver) -> float:
 
 def bench_batch(arm: Arm, cfg: Config, q: np.ndarray, T: np.ndarray) -> list[Row]:
     sec = f"1. batched IK  arm.ik_batch, {len(T)} poses x 8 branches"
-    t, res = timed(arm.ik_batch, [T] * cfg.repeats)
-    batch = res[-1]
+    t, batch = timed_repeat(arm.ik_batch, T, cfg.repeats)
     threads = numba.get_num_threads()
     numba.set_num_threads(1)
     try:
-        t1, _ = timed(arm.ik_batch, [T] * cfg.repeats)
+        t1, _ = timed_repeat(arm.ik_batch, T, cfg.repeats)
     finally:
         numba.set_num_threads(threads)
     found = np.any(batch.reachable & matches(batch.q, q[:, None, :]), axis=1)
