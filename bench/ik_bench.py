@@ -8,10 +8,12 @@ vector is a known solution:
    numba thread count, the fraction of poses whose original q is among the reachable solutions
    (mod 2 pi, tol 1e-6) and the worst FK error over every reachable branch.
 2. Single-pose latency of ``arm.ik(T)``: median and p90 per call [us], timed with
-   ``time.perf_counter_ns`` around each call.
+   ``time.perf_counter_ns`` around each call; with EAIK installed (``pip install -e ".[bench]"``), its
+   single-pose ``IK`` on the same poses timed call for call interleaved with ours (target: ours ≤ 1.5×
+   EAIK's and ≤ 6 µs).
 3. Locked-joint IK, joint 1..6 each held at a seeded random angle theta, on poses FK(q) with
-   ``q[j-1] = theta``: ``arm.lock(j, theta).ik(T)`` latency and success rate (``LockedArm`` built once
-   per joint, outside the timing), and ``.ik_batch(T)`` throughput.
+   ``q[j-1] = theta``: ``arm.lock(j, theta).ik(T)`` latency (target ≤ 8 µs pooled) and success rate
+   (``LockedArm`` built once per joint, outside the timing), and ``.ik_batch(T)`` throughput.
 4. A generic numerical baseline on a subset of the same poses: multi-start
    ``scipy.optimize.least_squares`` (method "lm", finite-difference Jacobian) on the pose residual
    [position m; rotation vector rad], every start run to the end (the closed form returns every
@@ -121,6 +123,27 @@ def timed(fn: Callable[[In], Out], inputs: Iterable[In]) -> tuple[np.ndarray, li
         if was_enabled:
             gc.enable()
     return np.array(times, dtype=np.float64) * 1e-9, results
+
+
+def timed_repeat(fn: Callable[[In], Out], x: In, repeats: int) -> tuple[np.ndarray, Out]:
+    """``fn(x)`` ``repeats`` times -> the wall time of each call [s] and the last result. Each result is dropped
+    before the next call, as a caller's loop would drop it (holding every 40 MB batch alive makes each call
+    fault in fresh pages, which halves the figure); garbage collector paused while timing."""
+    times: list[int] = []
+    was_enabled = gc.isenabled()
+    gc.disable()
+    r = None
+    try:
+        for _ in range(repeats):
+            r = None
+            t0 = time.perf_counter_ns()
+            r = fn(x)
+            times.append(time.perf_counter_ns() - t0)
+    finally:
+        if was_enabled:
+            gc.enable()
+    assert r is not None
+    return np.array(times, dtype=np.float64) * 1e-9, r
 
 
 def random_poses(arm: Arm, rng: np.random.Generator, n: int, lock: tuple[int, float] | None = None) -> tuple[np.ndarray, np.ndarray]:
@@ -240,12 +263,11 @@ def warm_up(arm: Arm, baseline: Solver) -> float:
 
 def bench_batch(arm: Arm, cfg: Config, q: np.ndarray, T: np.ndarray) -> list[Row]:
     sec = f"1. batched IK  arm.ik_batch, {len(T)} poses x 8 branches"
-    t, res = timed(arm.ik_batch, [T] * cfg.repeats)
-    batch = res[-1]
+    t, batch = timed_repeat(arm.ik_batch, T, cfg.repeats)
     threads = numba.get_num_threads()
     numba.set_num_threads(1)
     try:
-        t1, _ = timed(arm.ik_batch, [T] * cfg.repeats)
+        t1, _ = timed_repeat(arm.ik_batch, T, cfg.repeats)
     finally:
         numba.set_num_threads(threads)
     found = np.any(batch.reachable & matches(batch.q, q[:, None, :]), axis=1)
@@ -269,11 +291,37 @@ def bench_single(arm: Arm, q: np.ndarray, T: np.ndarray) -> tuple[list[Row], flo
     found = fraction(np.array([bool(np.any(matches(r.q, qi))) for r, qi in zip(res, q)]))
     med = us(t)
     rows = [
-        Row(sec, "latency median", med, "us", "<= 50 us", med <= 50.0),
+        Row(sec, "latency median", med, "us", "<= 6 us", med <= 6.0),
         Row(sec, "latency p90", us(t, 90), "us"),
         full_success_row(sec, "original q among solutions", found),
+        *eaik_rows(arm, T),
     ]
     return rows, med, found
+
+
+def eaik_rows(arm: Arm, T: np.ndarray) -> list[Row]:
+    """``arm.ik`` against EAIK's single-pose ``IK`` (bench extra ``eaik``), timed call for call interleaved
+    on the same poses so the shared machine's load falls on both alike; nothing without EAIK."""
+    sec = f"2b. arm.ik vs EAIK  interleaved, {len(T)} poses"
+    try:
+        from eaik.IK_DH import DhRobot
+    except ImportError:
+        return [Row(sec, "EAIK not installed (pip install -e '.[bench]')", math.nan, "")]
+    bot = DhRobot(np.array(arm.dh.alpha), np.array(arm.dh.a), np.array(arm.dh.d))
+    bot.IK(T[0])
+    t_eaik, t_ours = [], []
+    for x in T:
+        t0 = time.perf_counter_ns()
+        bot.IK(x)
+        t1 = time.perf_counter_ns()
+        arm.ik(x)
+        t2 = time.perf_counter_ns()
+        t_eaik.append(t1 - t0)
+        t_ours.append(t2 - t1)
+    e, o = float(np.median(t_eaik)) / 1e3, float(np.median(t_ours)) / 1e3
+    return [Row(sec, "EAIK IK latency median (reference)", e, "us"),
+            Row(sec, "arm.ik latency median, interleaved", o, "us", "<= 6 us", o <= 6.0),
+            Row(sec, "arm.ik / EAIK", o / e, "x", "<= 1.5x", o / e <= 1.5)]
 
 
 @dataclass
@@ -327,7 +375,7 @@ def bench_locked(arm: Arm, cfg: Config, cases: Sequence[LockedCase]) -> tuple[li
     sec = "3. locked IK  all joints pooled"
     med = us(t_all)
     rows += [
-        Row(sec, ".ik latency median", med, "us", note=f"p90 {us(t_all, 90):.1f} us"),
+        Row(sec, ".ik latency median", med, "us", "<= 8 us", med <= 8.0, note=f"p90 {us(t_all, 90):.1f} us"),
         full_success_row(sec, ".ik success", fraction(ok_all)),
     ]
     return rows, med, fraction(ok_all)

@@ -4,8 +4,9 @@ Closed form for arms of the paper's family, for **each** locked joint (see
 :func:`robot.ik.locked._locked_flange`): with joint j held at θ, the pose fixes the other joints
 up to two sign choices, giving at most 4 candidates, and one scalar reachability condition must
 hold (for joint 2 it is the paper's missing check, erratum E6: (U c2 + V s2 − a2)² + (U s2 − V c2)²
-= d4²). A candidate counts as a solution only if FK of it matches the target (checked by
-:meth:`Arm.fk`, not by the kernel). When none does, the closest pose is found by damped least
+= d4²). A candidate counts as a solution only if FK of it matches the target, checked by code that
+did not make it: the arm's own DH chain product (:func:`robot.ik.kernels.confirm`, compiled but separate
+from the IK algebra and its rewritten model). When none does, the closest pose is found by damped least
 squares over the five free joints from every candidate, and reported with its residual.
 
 Arms of the UR layout, and arms with no closed form, take the solutions of the 6-DOF IK (closed
@@ -17,15 +18,16 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from functools import cached_property
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from robot.core.checks import check_one_pose, check_pose_batch, check_tolerance, echo
+from robot.core.checks import check_one_pose, check_tolerance, echo
 from robot.core.errors import InputError
-from robot.ik.locked import locked_many, locked_pose
+from robot.ik.locked import locked_fast, locked_many, locked_pose
 from robot.ik.numeric import DEFAULT_LM, LMOptions, least_squares
-from robot.ik.solutions import NO_ROWS, IKSolutions, assemble, to_limits
+from robot.ik.solutions import F64, NO_ROWS, IKSolutions, assemble, pose_batch, to_limits
 from robot.model.branch import BRANCHES, Branch
 from robot.model.kinematics import EXACT_TOL
 from robot.model.spatial import distinct_rows, pose_error
@@ -93,7 +95,7 @@ class LockedIKBatch:
     ``q (N, 4, 6)`` [rad] (joint ``joint`` bit-exact), ``residual (N, 4)`` the kernel's reachability
     function (0 where the candidate is exact), ``branch (N, 4, 3)`` labels (shoulder, elbow, wrist),
     ``singular (N, 4)``, ``within_limits (N, 4)``, and ``exact (N, 4)``: FK of the candidate matches
-    the target within :data:`EXACT_TOL` (checked with :meth:`Arm.fk`).
+    the target within :data:`EXACT_TOL` (the arm's own DH chain product, :func:`robot.ik.kernels.confirm`).
     """
 
     q: np.ndarray
@@ -161,6 +163,11 @@ class LockedArm:
     def ik(self, T: Any, *, tol: float = EXACT_TOL, options: LMOptions = DEFAULT_LM) -> LockedIKResult:
         """Every exact solution of ``T (4, 4)`` with the joint locked, else the nearest ones. A pose
         beyond the arm's reach is a result too (no nearest pose then: ``reason`` says how far)."""
+        if (type(T) is np.ndarray and T.dtype is F64 and T.shape == (4, 4) and type(tol) is float and 0.0 < tol < math.inf
+                and isinstance(options, LMOptions)):
+            fast = self._ik_fast(T, tol)
+            if fast is not None:
+                return fast
         T = check_one_pose(T)
         tol = check_tolerance(tol)
         if not isinstance(options, LMOptions):
@@ -217,7 +224,7 @@ class LockedArm:
 
     def ik_batch(self, T: Any, *, tol: float = EXACT_TOL) -> LockedIKBatch:
         """The 4 closed-form candidates of each pose ``T (N, 4, 4)``; arms of the family only."""
-        T = check_pose_batch(T)
+        T = pose_batch(T)
         tol = check_tolerance(tol)
         arm, j = self.arm, self.index
         if not arm.opw:
@@ -278,6 +285,33 @@ class LockedArm:
         return arm.kernel_joints(qd), bool(ok)
 
     # ------------------------------------------------------------------ helpers
+    @cached_property
+    def _fast_args(self) -> tuple[np.ndarray, int, float, float, str] | None:
+        """What :meth:`_ik_fast` hands its kernel, formed once: the kernel constants, the locked joint's index and
+        DH angle in the IK model (:meth:`Arm.kernel_angle`) [rad], the reach [m] and the IK method; None
+        when the arm has no locked closed form (not the OPW layout)."""
+        arm = self.arm
+        if not arm.opw:
+            return None
+        return arm.kernel_constants, self.index, arm.kernel_angle(self.joint, self.angle), arm.reach, arm.ik_method
+
+    def _ik_fast(self, T: np.ndarray, tol: float) -> LockedIKResult | None:
+        """:meth:`ik`'s common case (every exact candidate with one representative inside the limits) in
+        one compiled call (:func:`robot.ik.locked.locked_fast`, its FK check included), else None."""
+        args = self._fast_args
+        if args is None:
+            return None
+        K, j, th_dh, reach, method = args
+        q = np.empty((4, 6))
+        sing = np.empty(4, bool)
+        code = locked_fast(K, j, th_dh, self.angle, T, tol, reach, q, sing)
+        if code < 0:
+            return None
+        k = code & 7
+        branch = tuple([BRANCHES[(code >> (3 + 3 * i)) & 7] for i in range(k)])
+        return LockedIKResult(True, IKSolutions(q[:k], branch, sing[:k], NO_ROWS, (), method), (), f"{k} exact solution(s)",
+                              self.joint, self.angle)
+
     def _refine(self, T: np.ndarray, seeds: np.ndarray, options: LMOptions) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Damped least squares over the free joints from every candidate (and the limits' centre).
 

@@ -19,9 +19,9 @@ from robot.model.branch import BRANCHES, PAPER_BRANCH, Branch
 from robot.model.kinematics import EXACT_TOL
 from robot.model.spatial import distinct_rows, invert, pose_error
 
-from .closed import ik6_many, ik6_pose
+from .closed import ik6_fast, ik6_many, ik6_pose
 from .general import GeneralSolver
-from .kernels import LIMIT_TOL, TWO_PI, fit_limits
+from .kernels import LIMIT_TOL, TWO_PI, fit_limits, transforms_fast
 from .numeric import LMOptions, least_squares
 
 #: Newton (LM) steps that take a near-layout arm's closed-form solution onto its own FK.
@@ -35,7 +35,7 @@ if TYPE_CHECKING:
     from .general import GeneralSolver
 
 __all__ = ["NO_ROWS", "BRANCHES", "PAPER_BRANCH", "Branch", "IKSolutions", "IKBatch", "to_limits", "assemble", "solve", "solve_batch",
-           "general_solver"]
+           "pose_batch", "general_solver", "F64"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -135,6 +135,10 @@ def assemble(
     arm: "Kinematics", q: np.ndarray, neq: np.ndarray, branch: list[Branch | None], singular: list[bool], method: str
 ) -> IKSolutions:
     """:class:`IKSolutions` from candidate rows ``q (k, 6)`` in user angles with their ``neq (k, 6)``."""
+    if bool(np.all(neq == 1)):  # every row inside the limits with one representative a joint: the rows as they are
+        return IKSolutions(q=np.array(q, dtype=np.float64).reshape(-1, 6), branch=tuple(branch),
+                           singular=np.array(singular, dtype=bool), out_of_limits=np.empty((0, 6)), out_of_limits_branch=(),
+                           method=method)
     qs, br, sg, bad, bad_br = [], [], [], [], []
     for i in range(len(q)):
         if np.any(neq[i] == 0):
@@ -154,6 +158,7 @@ def assemble(
 #: No joint vectors, ``(0, 6)``, read-only.
 NO_ROWS = np.empty((0, 6))
 NO_ROWS.setflags(write=False)
+F64 = np.dtype(np.float64)
 
 
 # ------------------------------------------------------------------------------------ solvers
@@ -162,6 +167,10 @@ def solve(arm: "Kinematics", T: Any, general: "GeneralSolver | None" = None) -> 
     with the OPW or UR layout; otherwise the general 6R solver (every solution, up to 16; its
     guarantee in :mod:`robot.ik.general`): ``general``, the arm's own (:attr:`robot.arm.Arm.general_solver`,
     built once per arm), or one built for this call (:func:`general_solver`)."""
+    if type(T) is np.ndarray and T.dtype is F64 and T.shape == (4, 4) and arm.closed_form and not arm.model.deviation > 0.0:
+        fast = _closed_fast(arm, T)
+        if fast is not None:
+            return fast
     T = check_one_pose(T)
     method = arm.ik_method
     if arm.beyond_reach(T) is not None:
@@ -176,6 +185,20 @@ def solve(arm: "Kinematics", T: Any, general: "GeneralSolver | None" = None) -> 
     if simple:  # the common case, kept lean: every solution has one representative inside the limits
         return IKSolutions(q, branch, sing, NO_ROWS, (), method)
     return assemble(arm, q, neq, list(branch), sing.tolist(), method)
+
+
+def _closed_fast(arm: "Kinematics", T: np.ndarray) -> IKSolutions | None:
+    """:func:`solve`'s common case in one compiled call (:func:`.closed.ik6_fast`: the boundary checks,
+    the closed form, the limits), or None where that kernel leaves the pose to the full path."""
+    q = np.empty((8, 6))
+    sing = np.empty(8, bool)
+    mask = ik6_fast(arm.kernel_constants, T, arm.reach, q, sing)
+    if mask < 0:
+        return None
+    if mask == 255:
+        return IKSolutions(q, BRANCHES, sing, NO_ROWS, (), arm.ik_method)
+    branch = tuple(b for i, b in enumerate(BRANCHES) if mask >> i & 1)
+    return IKSolutions(q[: len(branch)], branch, sing[: len(branch)], NO_ROWS, (), arm.ik_method)
 
 
 def _with_nominal_seeds(arm: "Kinematics", T: np.ndarray, theta: np.ndarray) -> np.ndarray:
@@ -220,11 +243,21 @@ def solve_batch(arm: "Kinematics", T: Any, general: "GeneralSolver | None" = Non
     Closed-form arms: all 8 branches, a compiled parallel loop over poses. Other arms: the general
     solver pose by pose, up to 16 solutions a pose (``q (N, 16, 6)``, no branch order).
     """
-    T = check_pose_batch(T)
+    T = pose_batch(T)
     if not arm.closed_form:
         return _general_batch(arm, T, general_solver(arm) if general is None else general)
     q, ok, sing, inside = ik6_many(arm.kernel_constants, T)
     return IKBatch(q=q, reachable=ok, within_limits=inside, singular=sing, method=arm.ik_method)
+
+
+def pose_batch(T: Any) -> np.ndarray:
+    """Poses ``T (N, 4, 4)`` as :func:`robot.core.checks.check_pose_batch` returns them (the same array when it
+    is already float64 and C-contiguous), checked in one compiled loop (:func:`.kernels.transforms_fast`) when
+    every pose passes by a clear margin; otherwise by that check itself, which decides and says why."""
+    if (type(T) is np.ndarray and T.dtype is F64 and T.ndim == 3 and T.shape[1:] == (4, 4) and len(T)
+            and T.flags.c_contiguous and transforms_fast(T)):
+        return T
+    return check_pose_batch(T)
 
 
 def _general_batch(arm: "Kinematics", T: np.ndarray, solver: "GeneralSolver") -> IKBatch:
