@@ -15,6 +15,21 @@ ROOT = Path(__file__).resolve().parents[1]
 PRINTED = Path(__file__).parent / "data" / "printed_numbers.json"
 SCHEMA = ROOT / "docs" / "plan.schema.json"
 DEG = math.pi / 180.0
+#: The smallest valid problem file (the paper's case 1): the tests of bad input edit it.
+GOOD_PROBLEM = """
+name = "t"
+[robot]
+preset = "paper"
+[failure]
+joint = 2
+angle_deg = 60
+[start]
+q_deg = [0, 60, 30, 10, -80, 30]
+[goal]
+q_deg = [5, 60, 65, 10, -120, 90]
+[envelope]
+gamma_deg = [-10, 10]
+"""
 
 
 @pytest.fixture(scope="session")

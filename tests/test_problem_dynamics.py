@@ -20,24 +20,11 @@ from robot import Arm
 from robot.dynamics.params import DynamicsParams
 from robot.dynamics.presets import PAPER_BRAKE_MAX, PAPER_MASSES, PAPER_TORQUE_MAX, uniform_links
 
-from .conftest import ROOT, UR5_URDF_REL, ur5_problem_copy, without_velocities
+from .conftest import GOOD_PROBLEM, ROOT, UR5_URDF_REL, ur5_problem_copy, without_velocities
 
 PROBLEMS = ROOT / "problems"
 
-GOOD = """
-name = "t"
-[robot]
-preset = "paper"
-[failure]
-joint = 2
-angle_deg = 60
-[start]
-q_deg = [0, 60, 30, 10, -80, 30]
-[goal]
-q_deg = [5, 60, 65, 10, -120, 90]
-[envelope]
-gamma_deg = [-10, 10]
-"""
+GOOD = GOOD_PROBLEM
 
 
 def _fmt(x) -> str:

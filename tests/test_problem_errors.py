@@ -15,22 +15,9 @@ from planner import ProblemError, load_problem, problem_from_dict
 from planner.cli import main
 from robot.core.errors import FtplanError
 
-from .conftest import UR5_URDF_REL, ur5_problem_copy, without_velocities
+from .conftest import GOOD_PROBLEM, UR5_URDF_REL, ur5_problem_copy, without_velocities
 
-GOOD = """
-name = "t"
-[robot]
-preset = "paper"
-[failure]
-joint = 2
-angle_deg = 60
-[start]
-q_deg = [0, 60, 30, 10, -80, 30]
-[goal]
-q_deg = [5, 60, 65, 10, -120, 90]
-[envelope]
-gamma_deg = [-10, 10]
-"""
+GOOD = GOOD_PROBLEM
 
 
 def _edit(old: str, new: str) -> str:

@@ -115,19 +115,19 @@ def rk4(p: Plant, q: np.ndarray, v: np.ndarray, tau: np.ndarray, h: float, tmp: 
     np.multiply(v3, h, out=x)
     x += q
     a4 = p.accel(x, v4, tau)
-    np.add(v2, v3, out=x)                  # q += h/6·(v + 2(v2 + v3) + v4)
-    x *= 2.0
-    x += v
-    x += v4
-    x *= h / 6.0
-    q += x
-    np.add(a2, a3, out=x)                  # v += h/6·(a1 + 2(a2 + a3) + a4)
-    x *= 2.0
-    x += a1
-    x += a4
-    x *= h / 6.0
-    v += x
+    q += _rk_sum(v, v2, v3, v4, h, x)      # q += h/6·(v + 2(v2 + v3) + v4)
+    v += _rk_sum(a1, a2, a3, a4, h, x)     # v += h/6·(a1 + 2(a2 + a3) + a4)
     return a1
+
+
+def _rk_sum(k1: np.ndarray, k2: np.ndarray, k3: np.ndarray, k4: np.ndarray, h: float, out: np.ndarray) -> np.ndarray:
+    """``h/6·(k1 + 2(k2 + k3) + k4)`` into ``out`` (returned): RK4's weighted sum of its stages."""
+    np.add(k2, k3, out=out)
+    out *= 2.0
+    out += k1
+    out += k4
+    out *= h / 6.0
+    return out
 
 
 STEPS: dict[str, Step] = {"semi_implicit_euler": euler, "rk4": rk4}

@@ -266,9 +266,9 @@ def _compact(q, ok, sing, neq):
 
 
 @njit
-def ik6_pose(K, T):
-    """One tool pose -> its reachable branches: ``(q (k, 6) user angles, branch index (k,),
-    singular (k,), neq (k, 6), simple)`` (see :func:`_compact`)."""
+def _all_branches(K, T):
+    """One tool pose's 8 branches: ``(q (8, 6) user angles fitted to the limits, reachable (8,),
+    singular (8,), neq (8, 6) the representatives inside the limits per joint)``."""
     P, Binv, Tinv, offset, qmin, qmax, sign = unpack(K)
     Tk = np.empty((4, 4))
     flange(Binv, T, Tinv, Tk)
@@ -278,6 +278,14 @@ def ik6_pose(K, T):
     ik6_any(P, Tk, q, ok, sing, np.empty((3, 3)))
     neq = np.empty((8, 6), np.int64)
     fit_limits(q, offset, sign, qmin, qmax, -1, 0.0, q, neq)
+    return q, ok, sing, neq
+
+
+@njit
+def ik6_pose(K, T):
+    """One tool pose -> its reachable branches: ``(q (k, 6) user angles, branch index (k,),
+    singular (k,), neq (k, 6), simple)`` (see :func:`_compact`)."""
+    q, ok, sing, neq = _all_branches(K, T)
     return _compact(q, ok, sing, neq)
 
 
@@ -290,15 +298,7 @@ def ik6_fast(K, T, reach, q, sing):
     checks or a row has other than one representative inside the limits (the caller's slow path)."""
     if not pose_fast(K, T, reach):
         return -1
-    P, Binv, Tinv, offset, qmin, qmax, sign = unpack(K)
-    Tk = np.empty((4, 4))
-    flange(Binv, T, Tinv, Tk)
-    qa = np.empty((8, 6))
-    ok = np.empty(8, np.bool_)
-    sg = np.empty(8, np.bool_)
-    ik6_any(P, Tk, qa, ok, sg, np.empty((3, 3)))
-    neq = np.empty((8, 6), np.int64)
-    fit_limits(qa, offset, sign, qmin, qmax, -1, 0.0, qa, neq)
+    qa, ok, sg, neq = _all_branches(K, T)
     mask = 0
     k = 0
     for i in range(8):
