@@ -40,7 +40,10 @@ def test_a_plan_with_dynamics_writes_the_verifiers_torques(simulated):
     p = load_problem(CASE1)
     own = dynamics_of(p.arm, p.dynamics).rnea(tr.q, tr.qd, tr.qdd)     # recomputed here, from the CSV's samples
     np.testing.assert_allclose(tau, own, rtol=0, atol=1e-9)
-    assert np.abs(tau).max(axis=0) == pytest.approx(dyn_block["peak_torque_nm"], abs=1e-9)
+    motors = np.abs(tau)
+    motors[:, 1] = 0.0                       # joint 2 is locked from the start: its column is the brake's load
+    assert motors.max(axis=0) == pytest.approx(dyn_block["peak_torque_nm"], abs=1e-9)
+    assert dyn_block["brake_torque_peak_nm"] == pytest.approx(np.abs(tau[:, 1]).max(), abs=1e-9)
     fig = plan["acceptance"]["figures"]
     assert 0 < fig["torque_utilization"] < 1 and fig["brake_torque_peak"] == pytest.approx(np.abs(tau[:, 1]).max())
 

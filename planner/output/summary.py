@@ -102,7 +102,8 @@ def torque_line(rep: Any) -> str:
     """The verifier's torques in a line: the motors' peak against its limit, the brake's load."""
     j = rep.joint - 1
     free = [k for k in range(6) if k != j]
-    k = max(free, key=lambda i: rep.peak[i] / rep.limits_before[i] if math.isfinite(rep.limits_before[i]) else rep.peak[i] * 1e-300)
+    limited = [i for i in free if math.isfinite(rep.limits_before[i])]
+    k = max(limited, key=lambda i: rep.peak[i] / rep.limits_before[i]) if limited else max(free, key=lambda i: rep.peak[i])
     lim = rep.limits_before[k]
     motor = (f"motors peak {rep.peak[k]:.3g} N·m on joint {k + 1}" + (f" ({100 * rep.peak[k] / lim:.1f}% of its {lim:.4g})"
                                                                      if math.isfinite(lim) else " (no limit given)"))

@@ -31,9 +31,10 @@ class TorqueReport:
     """What the verifier found: ``tau (K, 6)`` [N·m] at every sample (the locked column from the
     seizure on is the brake's load), the limits before and after the seizure ``(6,)`` [N·m] (inf:
     none), ``k_fail`` the first sample on the brake (0: locked from the start), the peaks per joint
-    ``(6,)`` [N·m] of the motors and the brake's peak [N·m], ``holding`` [N·m] the brake's static
-    load at the last sample (the arm at rest there), ``utilization`` (max |τ|/limit of the motors,
-    NaN without limits), ``brake_utilization``, ``assumed`` and ``source`` of the inertias."""
+    ``(6,)`` [N·m] of the motors (the locked joint's before the seizure only), the brake's peak
+    [N·m], ``holding`` [N·m] the brake's static load at the last sample (the arm at rest there),
+    ``utilization`` (max |τ|/limit of the motors, NaN without limits), ``brake_utilization``,
+    ``assumed`` and ``source`` of the inertias."""
 
     tau: np.ndarray
     limits_before: np.ndarray
@@ -61,13 +62,6 @@ class TorqueReport:
                 "brake_utilization": None if not math.isfinite(self.brake_utilization) else self.brake_utilization}
 
 
-def _ratio(x: np.ndarray, lim: np.ndarray) -> float:
-    finite = np.isfinite(lim)
-    if not np.any(finite) or x.size == 0:
-        return math.nan
-    return float(np.max(np.abs(x[:, finite]) / lim[finite]))
-
-
 def torque_report(problem: "Problem", traj: Any, t_fail: float | None) -> TorqueReport | None:
     """The torques of ``traj`` (a :class:`JointTrajectory`) for ``problem``'s arm, None when the
     problem has no dynamics. ``t_fail`` [s]: the seizure (None: locked from the start)."""
@@ -85,17 +79,17 @@ def torque_report(problem: "Problem", traj: Any, t_fail: float | None) -> Torque
     k_fail = 0 if t_fail is None else int(np.searchsorted(traj.t, t_fail - 1e-12))
     before = np.array(params.torque_max, dtype=float)
     after = params.limits(joint)
-    peak = np.max(np.abs(tau), axis=0) if len(tau) else np.zeros(6)
-    free = [k for k in range(6) if k != joint - 1]
-    util = max(_ratio(tau[:k_fail], before) if k_fail else -math.inf,
-               _ratio(tau[k_fail:][:, free], before[free]) if k_fail < len(tau) else -math.inf)
+    motors = np.abs(tau)
+    motors[k_fail:, joint - 1] = 0.0                 # from the seizure on that column is the brake's load
+    peak = motors.max(axis=0) if len(tau) else np.zeros(6)
+    finite = np.isfinite(before)
+    util = float(np.max(peak[finite] / before[finite])) if np.any(finite) else math.nan
     brake = np.abs(tau[k_fail:, joint - 1])
     brake_peak = float(brake.max()) if len(brake) else 0.0
     lim_b = float(after[joint - 1])
     holding = float(dyn.gravity(traj.q[-1])[joint - 1])
-    return TorqueReport(tau, before, after, k_fail, joint, peak, brake_peak, holding,
-                        util if math.isfinite(util) else math.nan, brake_peak / lim_b if math.isfinite(lim_b) else math.nan,
-                        params.assumed, params.source)
+    return TorqueReport(tau, before, after, k_fail, joint, peak, brake_peak, holding, util,
+                        brake_peak / lim_b if math.isfinite(lim_b) else math.nan, params.assumed, params.source)
 
 
 def torque_failures(rep: TorqueReport, t: np.ndarray) -> list[str]:
