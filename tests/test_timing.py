@@ -174,6 +174,33 @@ def test_random_smooth_paths(arm, seed):
         raise
 
 
+@pytest.mark.parametrize(("seed", "before", "now"), [(1, 1.5516, 1.30), (3, 1.1964, 1.14)])
+def test_the_lp_keeps_the_sign_of_the_jerk_coupling(arm, seed, before, now):
+    """The LP's jerk rows bound ``p'Δu/τ + ṡ(3p''ũ + p'''x)`` with its sign, at TOPP-RA's speed and at
+    rest (it is linear in ṡ), not ``|p'||Δu|/τ + |ṡ(3p''ũ + p'''x)|``: where the coupling pulls
+    against the ramp the triangle rows forbade ramps the arm can take. Ratios with the triangle rows
+    alone in the comment (``before``)."""
+    rng = np.random.default_rng(seed)
+    locked = int(rng.integers(1, 7))
+    W = smooth_random_path(rng, int(rng.integers(20, 120)), locked)
+    r = time_parameterize(W, arm.v_max, arm.a_max, arm.j_max, locked_joint=locked)
+    assert_ok(arm, r, W, locked)
+    assert r.ratio <= now < before, r.reason
+
+
+def test_a_sharp_transfer_keeps_the_triangle_rows_when_they_are_shorter(arm):
+    """Far from the bound (a long, sharply curved transfer: p''' jumps by much at the knots, and the
+    signed rows take its whole range on each ramp) the LP with the triangle rows, repaired by
+    scaling, is compared too: capture_lock2's transfer keeps main's 7.048 s (7.616 s signed alone)."""
+    import json
+
+    seg = next(g for g in json.loads((Path(__file__).parent / "data" / "shipped_timing.json").read_text())["segments"]
+               if g["problem"] == "capture_lock2" and g["phase"] == "transfer")
+    W = np.array(seg["waypoints_rad"])
+    r = time_parameterize(W, seg["v_max"], seg["a_max"], seg["j_max"], period=seg["period_s"], locked_joint=seg["locked_joint"])
+    assert r.success and r.duration <= 7.048 + 1e-9, r.reason
+
+
 def test_other_limits_and_period(arm):
     W = sine_path(amp=0.5)
     v, a, j = arm.v_max * 2.0, arm.a_max * 0.5, arm.j_max * 3.0
@@ -334,18 +361,22 @@ def test_bad_options(kw, name):
 
 def test_a_joint_polyline_with_sharp_corners_is_timed_stopping_at_them():
     """OMPL's simplified paths turn sharply at their vertices; when the spline through them cannot be
-    timed, the timing stage times each straight piece from rest to rest (stopping at the corners)."""
+    timed, or only at more than ``CORNER_RATIO`` times its lower bound (this one: 14.6 s, 2.26x, since
+    the LP's signed jerk rows; no profile before), the timing stage also times each straight piece
+    from rest to rest (stopping at the corners, 7.9 s here) and keeps the shorter."""
     import json
 
-    from planner.stages.steps import _at_corners
+    from planner.stages.steps import CORNER_RATIO, _at_corners
     from planner.timing import time_parameterize
     from robot import Arm
 
     d = json.loads((Path(__file__).parent / "data" / "sharp_transfer.json").read_text())
     W, j, arm = np.array(d["waypoints_rad"]), d["locked_joint"], Arm.paper()
-    assert not time_parameterize(W, arm.v_max, arm.a_max, arm.j_max, period=0.004, locked_joint=j).success
+    spline = time_parameterize(W, arm.v_max, arm.a_max, arm.j_max, period=0.004, locked_joint=j)
+    assert not spline.success or spline.ratio > CORNER_RATIO
     pieces = _at_corners(W, arm, 0.004, j)
     assert pieces is not None and len(pieces) >= 2
+    assert not spline.success or sum(p.duration for p in pieces) < spline.duration
     ends = [p.trajectory for p in pieces]
     assert np.array_equal(ends[0].q[0], W[0]) and np.abs(ends[-1].q[-1] - W[-1]).max() <= 1e-12
     for a, b in zip(ends[:-1], ends[1:]):

@@ -121,7 +121,7 @@ def test_one_average_chatters_on_the_ur5_line():
     W, lims = np.array(seg["waypoints_rad"]), [np.array(seg[k]) for k in ("v_max", "a_max", "j_max")]
     runs = {f: time_parameterize(W, *lims, locked_joint=2, options=TimingOptions(lp_smoothing=f)) for f in (0.0, 0.5)}
     rates = {f: jerk_switch_rate(r.trajectory.t, r.trajectory.qddd, lims[2]).max() for f, r in runs.items()}
-    assert rates[0.0] > 30 and rates[0.5] <= 2.0, rates
+    assert rates[0.0] > 30 and rates[0.5] <= 3.0, rates     # 3 switches in 1.06 s since the signed jerk rows (1 before)
     assert runs[0.5].ratio <= runs[0.0].ratio * 1.01
 
 

@@ -135,8 +135,11 @@ def timing_stage(problem: Problem, failure: FailureResult, path: PathResult) -> 
         tm = time_parameterize(seg.waypoints, arm.v_max, arm.a_max, arm.j_max, period=h, locked_joint=failure.joint,
                                start_speed=speed, torque=torque)
         tms = [tm]
-        if (not tm.success or tm.trajectory is None) and seg.phase == "transfer" and speed == 0.0:
-            tms = _at_corners(seg.waypoints, arm, h, failure.joint, torque) or tms  # a joint polyline: stop at its corners instead
+        slow = tm.success and tm.ratio > CORNER_RATIO
+        if (not tm.success or tm.trajectory is None or slow) and seg.phase == "transfer" and speed == 0.0:
+            corners = _at_corners(seg.waypoints, arm, h, failure.joint, torque)  # a joint polyline: stop at its corners instead
+            if corners and (not slow or sum(t.duration for t in corners) < tm.duration):
+                tms = corners
         if not all(t.success and t.trajectory is not None for t in tms):
             why = f"time parameterization failed{'' if len(path.segments) == 1 else f' ({seg.phase})'}: {tm.reason}"
             return TimedPath(False, Status.INFEASIBLE, why, tuple(done + [tm]), tuple(labels + [seg.phase]))
@@ -152,6 +155,10 @@ def timing_stage(problem: Problem, failure: FailureResult, path: PathResult) -> 
 
 #: A joint polyline turning by more than this [rad] between steps has a corner there.
 CORNER = math.radians(1.0)
+#: A transfer's spline timed at more than this times its lower bound is also timed stopping at its
+#: corners, and the shorter kept (tests/data/sharp_transfer.json: 14.6 s through the spline, 7.9 s
+#: stopping at its five corners).
+CORNER_RATIO = 2.0
 
 
 def _at_corners(W: np.ndarray, arm: Any, h: float, joint: int, torque: Any = None) -> list[Any] | None:

@@ -35,6 +35,13 @@ _TOPP_SLACK = 0.1
 _EFFECTIVE_GAIN = 0.1
 
 
+#: The LP's candidate with signed jerk rows lasting more than this times the lower bound (or missing)
+#: is compared with the one with the triangle rows: far from the bound (long, sharply curved
+#: transfer paths, where the third derivative jumps by much at the knots) the signed rows' range of
+#: it can cost more than the triangle rows' candidate, repaired by scaling when it misses.
+_SECOND_OPINION = 1.25
+
+
 class TimingPlanner:
     """One call of :func:`time_parameterize` on a validated :class:`Setup`; ``wall0`` is
     ``time.perf_counter()`` at the call's start."""
@@ -44,6 +51,7 @@ class TimingPlanner:
         self.topp: ToppraRunner | None = None
         self.lb_ref: ReferenceProfile | None = None
         self.statuses: list[str] = []       # the status of every scheme that failed outright
+        self.bound = math.nan                 # the lower bound [s], once known
 
     @property
     def toppra_runs(self) -> int:
@@ -75,6 +83,7 @@ class TimingPlanner:
         if over is not None:
             return over
         t_p2p, p2p_note = p2p_duration(st)
+        self.bound = max(t_topp, t_p2p) if math.isfinite(t_p2p) else t_topp
         over = self._over_cap(t_p2p, "Ruckig point to point: are the jerk limits that small?", t_topp, t_p2p)
         if over is not None:            # jerk-limited, it cannot be faster than this either
             return over
@@ -85,7 +94,7 @@ class TimingPlanner:
             if self.statuses and all(x == TimingStatus.TOO_LONG for x in self.statuses):
                 status = TimingStatus.TOO_LONG
             return self._fail(status, f"no jerk-limited profile met every limit ({why})", t_topp, t_p2p)
-        best = min(passed, key=lambda c: c.duration)
+        best = self._snap(min(passed, key=lambda c: c.duration))
         over = self._over_cap(best.duration, f"the shortest jerk-limited profile, {best.name}", t_topp, t_p2p)
         if over is not None:
             return over
@@ -171,21 +180,32 @@ class TimingPlanner:
     def _scheme(self, name: str) -> Candidate | None:
         """One candidate, repaired if it breaks a limit or does not resolve the motion: by time
         scaling when it starts at rest; with a start speed (which scaling would change) by
-        re-solving, with a wider margin or longer ramps."""
+        re-solving, with a wider margin or longer ramps. The LP's with signed jerk rows; when it
+        misses or lasts more than ``_SECOND_OPINION`` times the lower bound, also the LP's with the
+        triangle rows (the shorter that passes wins)."""
         from .filtered import filtered_scheme
 
         st = self.st
         assert self.lb_ref is not None and self.topp is not None
+        if name == "lp":
+            c = self._repaired("lp", self._re_solve(None))
+            tol = st.opts.limit_tol
+            if c is None or not c.check.ok(tol) or c.duration > _SECOND_OPINION * self.bound:
+                other = self._repaired("lp", self._re_solve(None, signed=False), signed=False)
+                if other is not None and other.check.ok(tol) and (c is None or not c.check.ok(tol) or other.duration < c.duration):
+                    c = other
+            return c
         if name == "ruckig":
-            c: Candidate | None = ruckig_scheme(st)
-        elif name == "filtered":
-            c = filtered_scheme(st, self.lb_ref, self.topp)
-        else:
-            c = self._re_solve(None)
+            return self._repaired(name, ruckig_scheme(st))
+        return self._repaired(name, filtered_scheme(st, self.lb_ref, self.topp))
+
+    def _repaired(self, name: str, c: Candidate | None, signed: bool = True) -> Candidate | None:
+        """The scheme ``name``'s candidate ``c`` repaired (see :meth:`_scheme`); ``signed``: the LP's rows."""
+        st = self.st
         if name != "filtered" and not self._can_scale:
-            c = self._re_solve(c) if name == "lp" else self._re_solve_ruckig(c)
+            c = self._re_solve(c, signed) if name == "lp" else self._re_solve_ruckig(c)
         if c is not None and not c.check.ok(st.opts.limit_tol) and self._can_scale:
-            ramps = self._re_solve(c) if name == "lp" and not c.check.resolved else None
+            ramps = self._re_solve(c, signed) if name == "lp" and not c.check.resolved else None
             c = self._time_scale(c)
             if ramps is not None and ramps.check.ok(st.opts.limit_tol) and ramps.duration < c.duration:
                 c = ramps                         # longer ramps beat stretching the whole motion
@@ -196,16 +216,16 @@ class TimingPlanner:
         """Repairs may stretch ``s(t/k)``: from rest only, and when the options allow it."""
         return self.st.v0 == 0 and self.st.opts.time_scaling
 
-    def _re_solve(self, c: Candidate | None) -> Candidate | None:
+    def _re_solve(self, c: Candidate | None, signed: bool = True) -> Candidate | None:
         """The LP's candidate (``c`` None: the first solve), re-solved up to
         ``options.max_refinements`` times while it misses: a wider margin for a limit, longer ramps
-        (the window τ times the stretch the check asks for) for the resolution."""
+        (the window τ times the stretch the check asks for) for the resolution; ``signed``: its jerk rows."""
         from .lp import lp_scheme
 
         st = self.st
         assert self.lb_ref is not None
         if c is None:
-            return lp_scheme(st, self.lb_ref)
+            return lp_scheme(st, self.lb_ref, signed=signed)
         margin, tau_min = st.opts.margin, 0.0
         for _ in range(st.opts.max_refinements):
             if c is None or c.check.ok(st.opts.limit_tol):
@@ -215,7 +235,7 @@ class TimingPlanner:
                 margin = min(0.45, margin + 1.5 * (max(chk.rv, chk.ra, chk.rj) - 1.0) + 1e-3)
             if not chk.resolved:
                 tau_min = max(tau_min, c.window) * chk.stretch * 1.05
-            c = lp_scheme(st, self.lb_ref, margin, tau_min)
+            c = lp_scheme(st, self.lb_ref, margin, tau_min, signed)
         return c
 
     def _re_solve_ruckig(self, c: Candidate | None) -> Candidate | None:
@@ -230,6 +250,23 @@ class TimingPlanner:
         return c
 
     # ------------------------------------------------------------------------------ the repairs
+    def _snap(self, c: Candidate) -> Candidate:
+        """From rest, ``c`` compressed, ``s(t/k)`` with k < 1, to end at the sample before the one it
+        ends at when every limit and resolution rule still holds (the samples run to the first at or
+        after the motion's end, so a motion ending just past one lasts a period more); else ``c``."""
+        st = self.st
+        if not self._can_scale:
+            return c
+        target = (math.ceil(c.duration / st.h - 1e-9) - 1) * st.h
+        f = target / c.duration
+        chk, tol = c.check, st.opts.limit_tol
+        if not 0 < f < 1 or max(chk.rv / f, chk.ra / f ** 2, chk.rj / f ** 3, chk.rt / f ** 2) > 1 + tol:
+            return c                              # it would break a limit: not worth a check
+        prof = c.profile.base if isinstance(c.profile, ScaledProfile) else c.profile
+        sp = ScaledProfile(prof, c.scale * f)
+        out = Candidate(c.name, sp, check_profile(st, sp), window=c.window, scale=c.scale * f)
+        return out if out.check.ok(tol) and out.duration < c.duration else c
+
     @staticmethod
     def _scale_guess(c: Candidate) -> float:
         """The factor k to try next: limits scale exactly (v/k, a/k², j/k³); the resolution

@@ -45,6 +45,8 @@ class _Grid:
     P1: np.ndarray
     P2: np.ndarray
     P3: np.ndarray
+    p3lo: np.ndarray
+    p3hi: np.ndarray
     xub: np.ndarray
     sbar: np.ndarray
     v: np.ndarray
@@ -88,15 +90,17 @@ class _Rows:
         return A, b
 
 
-def lp_scheme(st: Setup, lb_ref: ReferenceProfile, margin: float | None = None, tau_min: float = 0.0) -> Candidate | None:
+def lp_scheme(st: Setup, lb_ref: ReferenceProfile, margin: float | None = None, tau_min: float = 0.0,
+              signed: bool = True) -> Candidate | None:
     """The LP's candidate (None when the grid degenerates), with limits shrunk by ``margin``
-    (default ``options.margin``) and ramps at least ``tau_min`` [s] long."""
+    (default ``options.margin``) and ramps at least ``tau_min`` [s] long; ``signed``: the jerk rows
+    of :func:`_signed_rows`, else those of :func:`_triangle_rows`."""
     g = _grid(st, lb_ref, st.opts.margin if margin is None else margin, tau_min)
     if g is None:
         return None
     rows = _Rows()
     ug = _acceleration_rows(rows, st, g)
-    _jerk_rows(rows, st, g, ug)
+    _jerk_rows(rows, st, g, ug, signed)
     _duration_rows(rows, st, g)
     x = _solve(rows, st, g)
     sd = np.sqrt(x)
@@ -146,13 +150,14 @@ def _grid(st: Setup, lb_ref: ReferenceProfile, margin: float, tau_min: float) ->
     lo = np.concatenate([[s[0]], s[:-1]])
     hi = np.concatenate([s[1:], [s[-1]]])
     P1, P2, P3 = st.path.sup_abs_on(lo, hi)
+    p3lo, p3hi = st.path.third_range_on(lo, hi)
     xbar = np.interp(s, lb_ref.s, lb_ref.v ** 2)
     xbar[0] = v0 * v0
     with np.errstate(over="ignore"):
         xvel = np.min((v / np.maximum(P1, _TINY)) ** 2, axis=1)
     if v0 * v0 > xvel[0] * (1 + 1e-12):
         raise SchemeFailure(TimingStatus.INFEASIBLE_START, f"the start speed {v0:g} rad/s makes a joint exceed its velocity limit")
-    return _Grid(s=s, shat=shat, D=np.diff(s), tau=tau, p1=p1, p2=p2, p3=p3, P1=P1, P2=P2, P3=P3,
+    return _Grid(s=s, shat=shat, D=np.diff(s), tau=tau, p1=p1, p2=p2, p3=p3, P1=P1, P2=P2, P3=P3, p3lo=p3lo, p3hi=p3hi,
                  xub=np.minimum(xbar, xvel), sbar=np.sqrt(np.maximum(xbar, 0.0)), v=v, a=a, j=j)
 
 
@@ -179,10 +184,11 @@ def _acceleration_rows(rows: _Rows, st: Setup, g: _Grid) -> np.ndarray:
     return Ug
 
 
-def _jerk_rows(rows: _Rows, st: Setup, g: _Grid, Ug: np.ndarray) -> None:
+def _jerk_rows(rows: _Rows, st: Setup, g: _Grid, Ug: np.ndarray, signed: bool) -> None:
     """The jerk of the ramp at every gridpoint (``u_{-1} = 0`` before the start, ``u_n = 0`` after
-    the end): ``|p'||Δu|/τ`` plus the coupling bound; where the coupling is small, one pair of rows
-    with it folded in."""
+    the end): where the coupling ``ṡ(3p''ũ + p'''x)`` is small, one pair of rows with its bound
+    folded into ``|p'||Δu|/τ``; elsewhere :func:`_signed_rows` (``signed``) or
+    :func:`_triangle_rows`."""
     n, tau, j = g.n, g.tau, g.j
     N = n + 1
     inv2D = 0.5 / g.D
@@ -190,7 +196,6 @@ def _jerk_rows(rows: _Rows, st: Setup, g: _Grid, Ug: np.ndarray) -> None:
     cu, cum = np.zeros((N, 3)), np.zeros((N, 3))        # u_i and u_{i-1} on (x_{i-1}, x_i, x_{i+1})
     cu[:n, 1], cu[:n, 2] = -inv2D, inv2D
     cum[1:, 0], cum[1:, 1] = -inv2D, inv2D
-    dcu = cu - cum
     idx = np.stack([G - 1, G, G + 1], axis=1)
     Um = np.maximum(Ug, np.concatenate([[0.0], Ug[:-1]]))
     coup = g.sbar[:, None] * (3 * g.P2 * Um[:, None] + g.P3 * g.xub[:, None])    # bound on the coupling term
@@ -200,16 +205,44 @@ def _jerk_rows(rows: _Rows, st: Setup, g: _Grid, Ug: np.ndarray) -> None:
     dlim = np.min(lim, axis=1) * tau
     sel = G[np.isfinite(dlim)]
     for sg in (1.0, -1.0):
-        rows.add([(idx[sel, m], sg * dcu[sel, m]) for m in range(3)], dlim[sel])
-    gi, jj = np.nonzero(~small)                         # elsewhere |p'||Δu|/τ ± ṡ(3p''ũ + p'''x), ũ = u_{i-1}, u_i
-    if not len(gi):
-        return
-    jump = g.P1[gi, jj, None] * dcu[gi] / tau
-    for ut in (cum[gi], cu[gi]):
+        rows.add([(idx[sel, m], sg * (cu - cum)[sel, m]) for m in range(3)], dlim[sel])
+    gi, jj = np.nonzero(~small)
+    if len(gi):
+        (_signed_rows if signed else _triangle_rows)(rows, g, gi, jj, cu[gi], cum[gi], idx[gi])
+
+
+def _signed_rows(rows: _Rows, g: _Grid, gi: np.ndarray, jj: np.ndarray, cu: np.ndarray, cum: np.ndarray,
+                 idx: np.ndarray) -> None:
+    """The jerk rows of the pairs (gridpoint ``gi``, joint ``jj``), signed: at the gridpoint's speed
+    σ the ramp's jerk ``p'Δu/τ + σ(3p''ũ + p'''x)`` is linear in σ, so it is bounded by its values
+    at σ = sbar (TOPP-RA's speed, above ṡ) and at σ = 0. At sbar: the signed terms at the gridpoint
+    with ũ in the middle of the ramp, ± how far p' (by p'' over the ramp), ũ (half the jump) and
+    p''' (the range of its pieces on the ramp) can move them; at 0: ``(|p'| + p''·span)|Δu|/τ``."""
+    tau, j, dcu = g.tau, g.j, cu - cum
+    span = np.maximum(np.concatenate([[0.0], g.D]), np.concatenate([g.D, [0.0]]))[gi]
+    sb, p2 = g.sbar[gi], g.p2[gi, jj]
+    p3c, p3e = 0.5 * (g.p3hi + g.p3lo)[gi, jj], 0.5 * (g.p3hi - g.p3lo)[gi, jj]
+    lin = (g.p1[gi, jj] / tau)[:, None] * dcu + (1.5 * sb * p2)[:, None] * (cu + cum)
+    lin[:, 1] += sb * p3c
+    spread = (g.P2[gi, jj] * span / tau + 1.5 * sb * np.abs(p2))[:, None] * dcu
+    e3 = np.zeros_like(lin)
+    e3[:, 1] = sb * p3e                                       # x >= 0
+    slow = np.minimum(g.P1[gi, jj], np.abs(g.p1[gi, jj]) + g.P2[gi, jj] * span)[:, None] * dcu / tau
+    for c in (lin + spread + e3, lin - spread + e3, -lin + spread + e3, -lin - spread + e3, slow, -slow):
+        rows.add([(idx[:, m], c[:, m]) for m in range(3)], j[jj])
+
+
+def _triangle_rows(rows: _Rows, g: _Grid, gi: np.ndarray, jj: np.ndarray, cu: np.ndarray, cum: np.ndarray,
+                   idx: np.ndarray) -> None:
+    """The jerk rows of the pairs (gridpoint ``gi``, joint ``jj``) by the triangle inequality:
+    ``|p'||Δu|/τ + |sbar(3p''ũ + p'''x)| <= j`` for ũ = u_{i-1} and u_i, with ``|p'|`` its sup over
+    the ramp and p'', p''' at the gridpoint (the scheme before the signed rows)."""
+    jump = g.P1[gi, jj, None] * (cu - cum) / g.tau
+    for ut in (cum, cu):
         w = g.sbar[gi, None] * 3 * g.p2[gi, jj, None] * ut
         w[:, 1] += g.sbar[gi] * g.p3[gi, jj]
         for c in (jump + w, jump - w, -jump + w, -jump - w):
-            rows.add([(idx[gi, m], c[:, m]) for m in range(3)], j[jj])
+            rows.add([(idx[:, m], c[:, m]) for m in range(3)], g.j[jj])
 
 
 def _duration_rows(rows: _Rows, st: Setup, g: _Grid) -> None:

@@ -141,3 +141,17 @@ class JointPath:
             Q2 = np.maximum(Q2, np.maximum(np.abs(6 * c3 * a + 2 * c2), np.abs(6 * c3 * b + 2 * c2)))
             Q3 = np.maximum(Q3, np.abs(6 * c3))
         return Q1, Q2, Q3
+
+    def third_range_on(self, lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Signed ``min p'''`` and ``max p'''`` per free joint on each window ``[lo_k, hi_k]``
+        [rad] (``p'''`` is constant on each piece and jumps at the knots), ``(M, nf)`` each."""
+        lo, hi = np.asarray(lo, dtype=np.float64), np.asarray(hi, dtype=np.float64)
+        x, last = self.knots, len(self.knots) - 2
+        k0 = np.clip(np.searchsorted(x, lo, side="right") - 1, 0, last)
+        k1 = np.clip(np.searchsorted(x, hi, side="left") - 1, k0, last)
+        p3 = 6.0 * self._c[0]                                  # (pieces, nf)
+        low, high = p3[k0].copy(), p3[k0].copy()
+        for m in range(1, int(np.max(k1 - k0)) + 1 if len(lo) else 0):
+            v = p3[np.minimum(k0 + m, k1)]
+            low, high = np.minimum(low, v), np.maximum(high, v)
+        return low, high
