@@ -64,6 +64,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))  # bench/: the shared helpers of ik_bench
 from ik_bench import Row, fraction, print_table, rng_for, timed
+from timing_reference import RATIO_MEDIAN, RATIO_P90, TIMING_MS, compare, run_reference
 
 from planner.core.results import PlanResult
 from planner.stages.failure import failure_stop
@@ -83,8 +84,10 @@ EDGE = 0.3
 PERTURB = (0.15, 0.5)
 #: Acceptance: relative slack on every limit; tool deviation from the line [m]; final pose error [m, rad].
 LIMIT_REL, DEV_TOL, POSE_TOL = 1e-6, 1e-4, 1e-9
-#: Targets: median ratio ours / LB (and the aim), median planning time [ms].
-RATIO_TARGET, RATIO_AIM, WALL_TARGET_MS = 1.25, 1.10, 100.0
+#: Targets (ftplan issue 21, item 6): ratio ours / LB median and p90 over the random lines, the
+#: timing stage's median [ms] (timing_reference); the whole plan_line's median [ms].
+RATIO_TARGET, RATIO_P90_TARGET, TIMING_TARGET_MS = RATIO_MEDIAN, RATIO_P90, TIMING_MS
+WALL_TARGET_MS = 100.0
 #: The paper's attitude deviation along the line [deg] ("< 2°").
 PAPER_ATTITUDE_DEG = 2.0
 
@@ -349,8 +352,8 @@ def paper_rows(case: Case, f: dict[str, Any], info: dict[str, Any]) -> list[Row]
         Row(sec, "TOPP-RA alone (v, a only)", f["toppra"], "s"),
         Row(sec, "Ruckig point-to-point", f["ruckig_p2p"], "s"),
         Row(sec, "LB = max(TOPP-RA, Ruckig p2p)", f["lb"], "s"),
-        Row(sec, "ratio ours / LB", f["ratio"], "", f"<= {RATIO_TARGET:g}", bool(f["ratio"] <= RATIO_TARGET),
-            f"aim {RATIO_AIM:g}: {'met' if f['ratio'] <= RATIO_AIM else 'not met'}"),
+        Row(sec, "ratio ours / LB", f["ratio"], "",
+            note=f"the targets {RATIO_TARGET:g} (median) and {RATIO_P90_TARGET:g} (p90) are over the random lines"),
         Row(sec, "planning wall time median", f["wall_ms"], "ms", f"<= {WALL_TARGET_MS:g} ms", bool(f["wall_ms"] <= WALL_TARGET_MS),
             f"p90 {f['wall_p90_ms']:.3g} ms; " + ", ".join(f"{k} {v:.3g}" for k, v in f["stage_ms"].items()) + " ms"),
         Row(sec, "jerk switches per second (worst joint)", f["switch_rate"], "1/s", note=SWITCH_NOTE),
@@ -468,8 +471,7 @@ def aggregate_rows(cases: Sequence[Case], fs: Sequence[dict[str, Any]], draws: d
             ", ".join(f"{v} at {k}" for k, v in sorted(by_stage.items())) or "none"),
         Row(sec, "ratio ours / LB median", med_ratio, "", f"<= {RATIO_TARGET:g}", bool(med_ratio <= RATIO_TARGET),
             f"{over}; p90 {p90_ratio:.4g}; {n_ratio} with a ratio"),
-        Row(sec, "ratio ours / LB median vs the aim", med_ratio, "", f"<= {RATIO_AIM:g} (aim)", bool(med_ratio <= RATIO_AIM)),
-        Row(sec, "ratio ours / LB p90", p90_ratio, "", note=over),
+        Row(sec, "ratio ours / LB p90", p90_ratio, "", f"<= {RATIO_P90_TARGET:g}", bool(p90_ratio <= RATIO_P90_TARGET), over),
         Row(sec, "ratio ours / LB max", max_ratio, "",
             note="schemes: " + ", ".join(f"{k or '-'} {v}" for k, v in sorted(schemes.items()))),
         Row(sec, "planning wall time median", med_wall, "ms", f"<= {WALL_TARGET_MS:g} ms", bool(med_wall <= WALL_TARGET_MS),
@@ -479,7 +481,8 @@ def aggregate_rows(cases: Sequence[Case], fs: Sequence[dict[str, Any]], draws: d
             note=f"max {ms(wall_ok, 100):.3g} ms; all calls p90 {ms(wall, 90):.3g} ms"),
         Row(sec, "jerk switches per second median (worst joint)", med_sw, "1/s",
             note=f"p90 {p90_sw:.3g}, max {max_sw:.3g}, over {n_sw} lines; {SWITCH_NOTE}"),
-        *[Row(sec, f"  of which {k} median (info)", ms(v), "ms", note=f"p90 {ms(v, 90):.3g} ms") for k, v in stages.items()],
+        *[Row(sec, f"  of which {k} median", ms(v), "ms", f"<= {TIMING_TARGET_MS:g} ms" if k == "timing" else "",
+              bool(ms(v) <= TIMING_TARGET_MS) if k == "timing" else None, f"p90 {ms(v, 90):.3g} ms") for k, v in stages.items()],
         Row(sec, "verified (verify + direct re-check)", 100.0 * fraction(verified), "%", "= 100%", bool(verified.all()) if n else False,
             f"{int(verified.sum())} of {n}"),
         Row(sec, "max path deviation", sr["dev"], "mm", f"<= {DEV_TOL * 1e3:g} mm", bool(max(sr["dev"], sr["dev_chk"]) <= DEV_TOL * 1e3),
@@ -525,8 +528,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap.add_argument("--quick", action="store_true", help="smaller run (3 random lines per joint instead of 10, 2 timed passes)")
     ap.add_argument("--json", type=Path, metavar="PATH", help="also write the figures as JSON to PATH")
     ap.add_argument("--seed", type=int, default=2016, help="master seed of every random stream (default 2016)")
+    ap.add_argument("--reference", default=os.environ.get("TIMING_BENCH_REFERENCE", "main"), metavar="REV",
+                    help="the git revision run first, in this same invocation, for every figure's reference (default main; '' none)")
     args = ap.parse_args(argv)
     cfg = QUICK if args.quick else FULL
+    ref = run_reference(args.reference, args.quick, args.seed) if args.reference else None
 
     arm = Arm.paper()
     load0 = os.getloadavg()
@@ -583,14 +589,16 @@ def main(argv: Sequence[str] | None = None) -> int:
             print(f"  {m}")
     total = time.perf_counter() - t_start
     print(f"\nbenchmark wall time {total:.1f} s (after imports)")
+    env = {"mode": "quick" if args.quick else "full", "seed": args.seed, "python": platform.python_version(),
+           "numpy": np.__version__, "numba": numba.__version__, "toppra": version("toppra"), "ruckig": version("ruckig"),
+           "scipy": version("scipy"), "casadi": version("casadi"), "machine": platform.machine(), "cpu_count": os.cpu_count(),
+           "numba_threads": numba.get_num_threads(), "load_average": list(load0), "load_average_end": list(load1),
+           "warm_up_s": warm_s, "total_s": total}
+    doc = {"environment": env, "config": asdict(cfg), "rows": [asdict(r) for r in rows], "paper_info": info,
+           "cases": [*pf, *rf], "draws": draws, "failures": failures}
+    if ref is not None:
+        print("\n".join(compare(ref[0], json.loads(json.dumps(doc, default=float)), f"{args.reference} ({ref[1]})")))
     if args.json:
-        env = {"mode": "quick" if args.quick else "full", "seed": args.seed, "python": platform.python_version(),
-               "numpy": np.__version__, "numba": numba.__version__, "toppra": version("toppra"), "ruckig": version("ruckig"),
-               "scipy": version("scipy"), "casadi": version("casadi"), "machine": platform.machine(), "cpu_count": os.cpu_count(),
-               "numba_threads": numba.get_num_threads(), "load_average": list(load0), "load_average_end": list(load1),
-               "warm_up_s": warm_s, "total_s": total}
-        doc = {"environment": env, "config": asdict(cfg), "rows": [asdict(r) for r in rows], "paper_info": info,
-               "cases": [*pf, *rf], "draws": draws, "failures": failures}
         args.json.write_text(json.dumps(doc, indent=2, default=float) + "\n")
         print(f"figures written to {args.json}")
     return 0

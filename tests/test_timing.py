@@ -188,6 +188,17 @@ def test_the_lp_keeps_the_sign_of_the_jerk_coupling(arm, seed, before, now):
     assert r.ratio <= now < before, r.reason
 
 
+def test_a_profile_ending_just_past_a_sample_ends_at_the_one_before(arm):
+    """The samples run to the first at or after the motion's end: the LP's 2.4327 s would last
+    2.436 s; compressed by 0.03 % (every limit and resolution rule still checked) it lasts 2.432 s."""
+    rng = np.random.default_rng(0)
+    locked = int(rng.integers(1, 7))
+    W = smooth_random_path(rng, int(rng.integers(20, 120)), locked)
+    r = time_parameterize(W, arm.v_max, arm.a_max, arm.j_max, locked_joint=locked)
+    assert_ok(arm, r, W, locked)
+    assert r.time_scale < 1 and r.duration < r.candidates[r.scheme], r.reason
+
+
 def test_a_sharp_transfer_keeps_the_triangle_rows_when_they_are_shorter(arm):
     """Far from the bound (a long, sharply curved transfer: p''' jumps by much at the knots, and the
     signed rows take its whole range on each ramp) the LP with the triangle rows, repaired by

@@ -32,10 +32,17 @@ The scheme: one scalar problem, every output sample is ``q = p(s(t))``
         linear), non-decreasing and ends exactly at ``(L, 0, 0)``; with a start speed the reference
         starts at ``v0·(τ + τ₂)/2``.
         Rows: ṡ under the velocity limits and under TOPP-RA's profile; the acceleration limits at
-        both ends of every interval; the jerk of every ramp, ``|p'|·|Δu|/τ`` (exact sup of |p'|
-        over the ramp) plus the coupling ``ṡ(3p''s̈ + p'''ṡ²)`` with ṡ replaced by its TOPP-RA
-        bound; every interval ≥ τ (tangents of √x, conservative). Objective: max Σ x_i·Δs_i. All
-        limits are shrunk by ``options.margin`` (0.2 %).
+        both ends of every interval; the jerk of every ramp, ``p'·Δu/τ`` plus the coupling
+        ``ṡ(3p''s̈ + p'''ṡ²)`` with its sign: linear in the gridpoint's speed once x is fixed, it
+        is held at TOPP-RA's speed (above ṡ) and at rest, with the spread of p', s̈ and p''' over
+        the ramp added (where the coupling is small, folded into ``|p'|·|Δu|/τ``); every interval
+        ≥ τ (tangents of √x, conservative). Objective: max Σ x_i·Δs_i. All limits are shrunk by
+        ``options.margin`` (0.2 %). The rows before, ``|p'||Δu|/τ + |coupling| ≤ j``, forbade
+        ramps the arm can take where the coupling pulls against them (the benchmark's random lines
+        1.162 → 1.127 times the lower bound, median; within 2-6 % of a fine NLP's jerk-limited
+        optimum on the lines it solved); they stay as a second opinion where the LP lands above
+        1.25 times the lower bound (long, sharply curved transfers, where p''' jumps by much at the
+        knots and its whole range on a ramp costs more than those rows' candidate repaired).
     ``"ruckig"`` (optimal on straight joint lines)
         Ruckig (community edition, 1 DOF: ``s`` from ``(0, start_speed, 0)`` to ``(L, 0, 0)``,
         never ``intermediate_positions``) with constant path limits ``V, A, J`` from the exact sups
@@ -50,7 +57,9 @@ The scheme: one scalar problem, every output sample is ``q = p(s(t))``
     divided by k, k², k³ exactly, every duration multiplied by k); with a start speed (which
     scaling would change) by re-solving: the LP with a wider margin or a longer window τ, Ruckig
     with its path acceleration and jerk divided by k², k³, the fallback with a longer window. The
-    shortest candidate that passes the check is returned.
+    shortest candidate that passes the check is returned; from rest, compressed (k < 1) to end one
+    sample earlier when every limit and resolution rule still holds (the samples run to the first
+    at or after the motion's end, so a motion ending just past one would last a period more).
 
 Before any solver: can it fit? (``"too_long"``)
     A trajectory has at most ``options.max_samples`` samples (:data:`MAX_SAMPLES` = 10⁶: 67

@@ -108,6 +108,10 @@ class TimingPlanner:
         v_eff, a_eff = effective_limits(st.path, st.v, st.a, st.j, st.v0)
         if np.all(v_eff >= st.v) and np.all(a_eff >= st.a):
             return self._candidates()
+        window = float(np.max(a_eff / st.j)) < (1 - _EFFECTIVE_GAIN) * float(np.max(st.a / st.j))
+        k = max(float(np.max(st.v / v_eff)), math.sqrt(float(np.max(st.a / a_eff))))
+        if not window and st.v0 == 0 and st.torque is None and k * (1 + 1e-9) <= 1 + _EFFECTIVE_GAIN:
+            return self._candidates()   # TOPP-RA under them lasts at most k times as long (s(t/k) fits them): no gain
         from .topp import ToppraRunner
         runs = self.toppra_runs
         self.st = replace(st, v=v_eff, a=a_eff)
@@ -118,7 +122,6 @@ class TimingPlanner:
         try:
             self.lb_ref = self.topp(0.0, 1.0, 1.0)
             assert true_ref is not None
-            window = float(np.max(a_eff / st.j)) < (1 - _EFFECTIVE_GAIN) * float(np.max(st.a / st.j))
             if window or self.lb_ref.duration > true_ref.duration * (1 + _EFFECTIVE_GAIN):   # else they change nothing
                 passed, notes = self._candidates()
         except SchemeFailure as f:

@@ -7,10 +7,15 @@ The LP's reference has constant ``s̈ = u_i = (x_{i+1} − x_i) / (2 D_i)`` on e
 second average over ``options.lp_smoothing``·τ makes the jerk continuous (no chatter between 0 and
 the limit where intervals last longer than τ; it never raises the first's jerk or acceleration). Rows: the
 velocity limits and TOPP-RA's profile (as bounds on x), the acceleration limits at both ends of
-every interval, the jerk of every ramp including the coupling ``ṡ(3p''s̈ + p'''ṡ²)`` (ṡ replaced by
-its TOPP-RA bound, so conservative), every interval at least τ long (tangents of √x, conservative).
-Objective: max Σ x_i·Δs_i. ``|p'|`` in the jerk rows and the velocity bounds is the exact sup over
-the two intervals a ramp can touch."""
+every interval, the jerk of every ramp including the coupling ``ṡ(3p''s̈ + p'''ṡ²)``, every
+interval at least τ long (tangents of √x, conservative). The jerk rows keep the coupling's sign
+(:func:`_signed_rows`): the ramp's jerk is linear in the gridpoint's speed σ once x is fixed, so it
+is held at σ = TOPP-RA's speed (above ṡ) and at σ = 0, with the terms' spread over the ramp (p'
+by p'', ũ between its two values, p''' over its pieces' range) added; the triangle rows
+``|p'||Δu|/τ + |coupling| <= j`` that came before (:func:`_triangle_rows`) forbade ramps the arm
+can take wherever the coupling pulls against the ramp (the bench's random lines: 1.162 -> 1.127
+times the lower bound, median). Objective: max Σ x_i·Δs_i. ``|p'|`` in the velocity bounds is the
+exact sup over the two intervals a ramp can touch."""
 
 from __future__ import annotations
 
