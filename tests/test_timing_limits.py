@@ -106,3 +106,26 @@ def test_short_ramps_are_lengthened_not_the_whole_motion(v, a, j):
     r = time_parameterize(W, np.full(6, v), np.full(6, a), np.full(6, j), period=H, locked_joint=seg["locked_joint"])
     assert_ok(Limits(v, a, j), r, W, seg["locked_joint"])
     assert r.duration <= 1.15 * _floor(r), r.reason
+
+
+def test_effective_limits_that_cannot_slow_toppra_by_the_gain_cost_no_toppra_run():
+    """From rest, TOPP-RA under limits >= v/k, a/k² lasts at most k times as long (``s(t/k)`` fits
+    them): when k <= 1.1 the effective limits' candidates would not run, so neither does their
+    TOPP-RA (it ran, 2 runs, before)."""
+    from robot import Arm
+
+    from .test_timing import smooth_random_path
+
+    arm = Arm.paper()
+    rng = np.random.default_rng(2)
+    locked = int(rng.integers(1, 7))
+    W = smooth_random_path(rng, int(rng.integers(20, 120)), locked)
+    path = JointPath(W, locked)
+    free = list(path.free)
+    v, a, j = arm.v_max[free], arm.a_max[free], arm.j_max[free]
+    v_eff, a_eff = effective_limits(path, v, a, j)
+    k = max(float(np.max(v / v_eff)), float(np.sqrt(np.max(a / a_eff))))
+    assert 1.0 < k <= 1.1                                     # lower, but by less than the gain
+    r = time_parameterize(W, arm.v_max, arm.a_max, arm.j_max, locked_joint=locked)
+    assert_ok(arm, r, W, locked)
+    assert r.toppra_runs == 1, r.reason
