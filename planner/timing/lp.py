@@ -205,8 +205,11 @@ def _jerk_rows(rows: _Rows, st: Setup, g: _Grid, Ug: np.ndarray, signed: bool) -
     Um = np.maximum(Ug, np.concatenate([[0.0], Ug[:-1]]))
     coup = g.sbar[:, None] * (3 * g.P2 * Um[:, None] + g.P3 * g.xub[:, None])    # bound on the coupling term
     small = coup <= st.opts.lp_coupling_fold * j
+    span = np.maximum(np.concatenate([[0.0], g.D]), np.concatenate([g.D, [0.0]]))
     with np.errstate(divide="ignore", invalid="ignore"):
-        lim = np.where(small, (j - coup) / np.maximum(g.P1, _TINY), np.inf)
+        # elsewhere the signed rows' bound at speed 0, (|p'| + p''·span)|Δu|/τ <= j, joins the pair too
+        at_rest = j / np.maximum(np.minimum(g.P1, np.abs(g.p1) + g.P2 * span[:, None]), _TINY) if signed else np.inf
+        lim = np.where(small, (j - coup) / np.maximum(g.P1, _TINY), at_rest)
     dlim = np.min(lim, axis=1) * tau
     sel = G[np.isfinite(dlim)]
     for sg in (1.0, -1.0):
@@ -222,7 +225,8 @@ def _signed_rows(rows: _Rows, g: _Grid, gi: np.ndarray, jj: np.ndarray, cu: np.n
     σ the ramp's jerk ``p'Δu/τ + σ(3p''ũ + p'''x)`` is linear in σ, so it is bounded by its values
     at σ = sbar (TOPP-RA's speed, above ṡ) and at σ = 0. At sbar: the signed terms at the gridpoint
     with ũ in the middle of the ramp, ± how far p' (by p'' over the ramp), ũ (half the jump) and
-    p''' (the range of its pieces on the ramp) can move them; at 0: ``(|p'| + p''·span)|Δu|/τ``."""
+    p''' (the range of its pieces on the ramp) can move them; at 0, ``(|p'| + p''·span)|Δu|/τ``, is
+    in :func:`_jerk_rows`' pair of rows per gridpoint."""
     tau, j, dcu = g.tau, g.j, cu - cum
     span = np.maximum(np.concatenate([[0.0], g.D]), np.concatenate([g.D, [0.0]]))[gi]
     sb, p2 = g.sbar[gi], g.p2[gi, jj]
@@ -232,8 +236,7 @@ def _signed_rows(rows: _Rows, g: _Grid, gi: np.ndarray, jj: np.ndarray, cu: np.n
     spread = (g.P2[gi, jj] * span / tau + 1.5 * sb * np.abs(p2))[:, None] * dcu
     e3 = np.zeros_like(lin)
     e3[:, 1] = sb * p3e                                       # x >= 0
-    slow = np.minimum(g.P1[gi, jj], np.abs(g.p1[gi, jj]) + g.P2[gi, jj] * span)[:, None] * dcu / tau
-    for c in (lin + spread + e3, lin - spread + e3, -lin + spread + e3, -lin - spread + e3, slow, -slow):
+    for c in (lin + spread + e3, lin - spread + e3, -lin + spread + e3, -lin - spread + e3):
         rows.add([(idx[:, m], c[:, m]) for m in range(3)], j[jj])
 
 

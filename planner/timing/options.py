@@ -117,8 +117,9 @@ class TimingResult:
     max ``|Δq/h − (q̇_k + q̇_{k+1})/2|`` over consecutive samples and joints, relative to the peak
     sampled |q̇|; ``acceleration_consistency``: the same for q̇ against q̈. ``scheme``: the candidate
     returned; ``window`` [s]: its averaging window τ (0 for ``"ruckig"``); ``time_scale``: the
-    time scaling's k of ``s(t/k)`` (1 when unused; below 1 when compressed to end a sample earlier); ``candidates``: duration [s] of every candidate that passed, by
-    scheme name; ``toppra_runs``; ``wall_time`` [s] of the call; ``path`` the spline;
+    time scaling's k of ``s(t/k)`` (1 when unused; below 1 when compressed to end a sample
+    earlier); ``candidates``: duration [s] of every candidate that passed, by scheme name;
+    ``toppra_runs``; ``wall_time`` [s] of the call; ``path`` the spline;
     ``torque_utilization``: max |τ|/limit over the samples and all six joints (the locked one's
     against its brake), NaN without torque limits."""
 
