@@ -24,8 +24,9 @@ verification), final pose error, attitude deviation max |γ_i| along the line (t
 verified, jerk switches per second (the worst joint; ``planner.timing.smoothness``: a jump of the
 jerk between consecutive samples by more than half the limit). Aggregates over the random lines
 that were planned and verified (the failed ones are counted by stage and listed with a repro, so
-one failure never turns a median into nan): median, p90 and max ratio (target <= 1.25, aim 1.10),
-wall time median and p90 (target <= 100 ms), fraction verified, the worst deviation and pose error,
+one failure never turns a median into nan): median, p90 and max ratio (targets: median <= 1.05 and
+p90 <= 1.10, ftplan issue 21 item 6), wall time median and p90 (target <= 100 ms; the timing stage's
+median <= 30 ms), fraction verified, the worst deviation and pose error,
 limit utilizations and the locked joint's motion, both from the verification figures and re-checked
 here directly from the trajectory arrays (numpy only: limits on q, qd, qdd, qddd at every sample and
 on difference quotients, relative 1e-6; the trapezoid rule of the samples against their own peak
@@ -39,9 +40,24 @@ asserted: the script prints a table (PASS/MISS against the issue's targets), a p
 every failed case (timing or verification, or the direct re-check) as a copy-paste repro,
 optionally writes JSON, and exits 0 unless it crashes.
 
+First, the same script of ``--reference`` (a git revision, default main; '' for none) runs on the
+same machine in the same invocation (``timing_reference``), and every headline figure is printed
+beside its reference with its target and whether it is met.
+
+Measured on the branch lineratio against main eefc2cd (full run, 51 lines verified in both, load
+~3.5 on 2 shared cores), reference -> now: ratio median 1.154 -> 1.144, p90 1.220 -> 1.194, max
+1.599 -> 1.417 (the quick run's 15: 1.169 -> 1.145 and 1.214 -> 1.190); timing stage median 52.9 ->
+38.7 ms, p90 68.5 -> 45.3 ms (CPU time of time_parameterize alone on the 60 lines: 31.2 -> 25.8
+ms median); jerk switches per second median 1.34 -> 1.35, p90 2.45 -> 2.67, max 23.9 -> 23.3; the
+paper's cases 2.124 s and 0.940 s unchanged; no line longer. Targets 1.05 / 1.10 / 30 ms not met.
+The 1.05 is out of reach of any timing against this bound: on 7 lines a time-domain NLP (ipopt,
+250 steps, limits at the steps, casadi) of the jerk-limited optimum along the path lasts
+1.05-1.19 x LB (median 1.12; TOPP-RA, the bound on most lines, ignores the jerk), and ours lasts
+1.02-1.06 x that optimum.
+
 Run from the repository root::
 
-    python bench/timing_bench.py [--quick] [--json out.json] [--seed N]
+    python bench/timing_bench.py [--quick] [--json out.json] [--seed N] [--reference REV]
 """
 
 from __future__ import annotations
@@ -64,13 +80,14 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))  # bench/: the shared helpers of ik_bench
 from ik_bench import Row, fraction, print_table, rng_for, timed
+from timing_recheck import DEV_TOL, LIMIT_REL, POSE_TOL, recheck
 from timing_reference import RATIO_MEDIAN, RATIO_P90, TIMING_MS, compare, run_reference
 
 from planner.core.results import PlanResult
 from planner.stages.failure import failure_stop
 from planner.stages.grasp import Envelope, choose_grasp
 from planner.stages.pipeline import plan_line
-from planner.timing import JERK_SWITCH_FRACTION, TimingOptions, jerk_switch_rate
+from planner.timing import JERK_SWITCH_FRACTION, TimingOptions
 from robot import Arm
 from robot.core.errors import InputError
 
@@ -82,8 +99,6 @@ N_POINTS = 100
 EDGE = 0.3
 #: Magnitude range of the goal's perturbation of each free joint [rad].
 PERTURB = (0.15, 0.5)
-#: Acceptance: relative slack on every limit; tool deviation from the line [m]; final pose error [m, rad].
-LIMIT_REL, DEV_TOL, POSE_TOL = 1e-6, 1e-4, 1e-9
 #: Targets (ftplan issue 21, item 6): ratio ours / LB median and p90 over the random lines, the
 #: timing stage's median [ms] (timing_reference); the whole plan_line's median [ms].
 RATIO_TARGET, RATIO_P90_TARGET, TIMING_TARGET_MS = RATIO_MEDIAN, RATIO_P90, TIMING_MS
@@ -136,77 +151,6 @@ def version(pkg: str) -> str:
         return md.version(pkg)
     except md.PackageNotFoundError:
         return "absent"
-
-
-def rotation_angle(Ra: np.ndarray, Rb: np.ndarray) -> float:
-    """Angle of ``Raᵀ Rb`` [rad], by atan2 (accurate at tiny angles, unlike arccos)."""
-    R = Ra.T @ Rb
-    s = 0.5 * math.sqrt((R[2, 1] - R[1, 2]) ** 2 + (R[0, 2] - R[2, 0]) ** 2 + (R[1, 0] - R[0, 1]) ** 2)
-    return math.atan2(s, 0.5 * (np.trace(R) - 1.0))
-
-
-def segment_distance(p: np.ndarray, a: np.ndarray, c: np.ndarray) -> np.ndarray:
-    d = c - a
-    L2 = float(d @ d)
-    u = np.clip((p - a) @ d / L2, 0.0, 1.0) if L2 > 0 else np.zeros(len(p))
-    return np.linalg.norm(p - (a + u[:, None] * d), axis=1)
-
-
-def recheck(arm: Arm, case: Case) -> None:
-    """Re-check the sampled trajectory directly from its arrays (numpy, independent of ``verify``)."""
-    r = case.result
-    tr = r.trajectory if r.trajectory is not None else (r.timing.trajectory if r.timing is not None else None)
-    if tr is None:
-        case.check_failures.append("no trajectory to re-check")
-        return
-    t, q, qd, qdd, qddd = (np.asarray(x, float) for x in (tr.t, tr.q, tr.qd, tr.qdd, tr.qddd))
-    c, fails = case.check, case.check_failures
-    slack = 1.0 + LIMIT_REL
-    span = arm.q_max - arm.q_min
-    room = np.minimum(q - arm.q_min, arm.q_max - q).min(axis=0) / span
-    c["position_room_rel"] = float(room.min())
-    if room.min() < -LIMIT_REL:
-        fails.append(f"joint {int(np.argmin(room)) + 1} leaves its position limits")
-    h = np.diff(t)[:, None]
-    for name, x, lower, lim in (("velocity", qd, q, arm.v_max), ("acceleration", qdd, qd, arm.a_max), ("jerk", qddd, qdd, arm.j_max)):
-        u = float((np.abs(x).max(axis=0) / lim).max())
-        ufd = float((np.abs(np.diff(lower, axis=0) / h).max(axis=0) / lim).max())
-        c[f"{name}_utilization"], c[f"{name}_utilization_fd"] = u, ufd
-        if u > slack:
-            fails.append(f"{name} reaches {u:.9f} x its limit at a sample")
-        if ufd > slack:
-            fails.append(f"{name} by difference quotients reaches {ufd:.9f} x its limit")
-    j = case.joint - 1
-    theta = float(case.q0[j])
-    moved = bool(np.any(q[:, j] != theta) or np.any(qd[:, j] != 0) or np.any(qdd[:, j] != 0) or np.any(qddd[:, j] != 0))
-    c["locked_joint_motion"] = float(np.abs(q[:, j] - theta).max())
-    c["locked_joint_moves"] = float(moved)
-    if moved:
-        fails.append(f"locked joint {case.joint} is not bit-exact at {theta!r} with zero derivatives")
-    P = arm.fk(q)
-    line = r.path.line.line
-    dev = segment_distance(P[:, :3, 3], line[0, :3, 3], line[-1, :3, 3])
-    c["path_deviation"] = float(dev.max())
-    if dev.max() > DEV_TOL:
-        fails.append(f"the tool leaves the line by {dev.max() * 1e3:.4g} mm")
-    dp = float(np.linalg.norm(P[-1, :3, 3] - case.T_goal[:3, 3]))
-    dr = rotation_angle(P[-1, :3, :3], case.T_goal[:3, :3])
-    c["goal_position_error"], c["goal_orientation_error"] = dp, dr
-    if dp > POSE_TOL or dr > POSE_TOL:
-        fails.append(f"goal missed by {dp:.3g} m and {dr:.3g} rad")
-    opts = TimingOptions()
-    for name, x, dx, lim in (("velocity", q, qd, opts.max_velocity_inconsistency),
-                             ("acceleration", qd, qdd, opts.max_acceleration_inconsistency)):
-        miss = float(np.abs(np.diff(x, axis=0) / h - 0.5 * (dx[1:] + dx[:-1])).max() / np.abs(dx).max())
-        c[f"{name}_inconsistency"] = miss
-        if miss > lim:
-            fails.append(f"sampled {name} misses the trapezoid rule by {100 * miss:.3g} % of its peak (> {100 * lim:g} %)")
-    c["samples"] = float(len(t))
-    c["jerk_switch_rate"] = float(jerk_switch_rate(t, qddd, arm.j_max).max())
-    rest = max(float(np.abs(qd[[0, -1]]).max()), float(np.abs(qdd[[0, -1]]).max()))
-    c["rest_at_ends"] = rest
-    if rest > LIMIT_REL * min(arm.v_max.min(), arm.a_max.min()):
-        fails.append(f"not at rest at the ends ({rest:.3g})")
 
 
 def arr(x: np.ndarray) -> str:
