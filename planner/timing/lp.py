@@ -7,10 +7,15 @@ The LP's reference has constant ``s̈ = u_i = (x_{i+1} − x_i) / (2 D_i)`` on e
 second average over ``options.lp_smoothing``·τ makes the jerk continuous (no chatter between 0 and
 the limit where intervals last longer than τ; it never raises the first's jerk or acceleration). Rows: the
 velocity limits and TOPP-RA's profile (as bounds on x), the acceleration limits at both ends of
-every interval, the jerk of every ramp including the coupling ``ṡ(3p''s̈ + p'''ṡ²)`` (ṡ replaced by
-its TOPP-RA bound, so conservative), every interval at least τ long (tangents of √x, conservative).
-Objective: max Σ x_i·Δs_i. ``|p'|`` in the jerk rows and the velocity bounds is the exact sup over
-the two intervals a ramp can touch."""
+every interval, the jerk of every ramp including the coupling ``ṡ(3p''s̈ + p'''ṡ²)``, every
+interval at least τ long (tangents of √x, conservative). The jerk rows keep the coupling's sign
+(:func:`_signed_rows`): the ramp's jerk is linear in the gridpoint's speed σ once x is fixed, so it
+is held at σ = TOPP-RA's speed (above ṡ) and at σ = 0, with the terms' spread over the ramp (p'
+by p'', ũ between its two values, p''' over its pieces' range) added; the triangle rows
+``|p'||Δu|/τ + |coupling| <= j`` that came before (:func:`_triangle_rows`) forbade ramps the arm
+can take wherever the coupling pulls against the ramp (the bench's random lines: 1.162 -> 1.127
+times the lower bound, median). Objective: max Σ x_i·Δs_i. ``|p'|`` in the velocity bounds is the
+exact sup over the two intervals a ramp can touch."""
 
 from __future__ import annotations
 
@@ -45,6 +50,8 @@ class _Grid:
     P1: np.ndarray
     P2: np.ndarray
     P3: np.ndarray
+    p3lo: np.ndarray
+    p3hi: np.ndarray
     xub: np.ndarray
     sbar: np.ndarray
     v: np.ndarray
@@ -88,15 +95,17 @@ class _Rows:
         return A, b
 
 
-def lp_scheme(st: Setup, lb_ref: ReferenceProfile, margin: float | None = None, tau_min: float = 0.0) -> Candidate | None:
+def lp_scheme(st: Setup, lb_ref: ReferenceProfile, margin: float | None = None, tau_min: float = 0.0,
+              signed: bool = True) -> Candidate | None:
     """The LP's candidate (None when the grid degenerates), with limits shrunk by ``margin``
-    (default ``options.margin``) and ramps at least ``tau_min`` [s] long."""
+    (default ``options.margin``) and ramps at least ``tau_min`` [s] long; ``signed``: the jerk rows
+    of :func:`_signed_rows`, else those of :func:`_triangle_rows`."""
     g = _grid(st, lb_ref, st.opts.margin if margin is None else margin, tau_min)
     if g is None:
         return None
     rows = _Rows()
     ug = _acceleration_rows(rows, st, g)
-    _jerk_rows(rows, st, g, ug)
+    _jerk_rows(rows, st, g, ug, signed)
     _duration_rows(rows, st, g)
     x = _solve(rows, st, g)
     sd = np.sqrt(x)
@@ -146,13 +155,14 @@ def _grid(st: Setup, lb_ref: ReferenceProfile, margin: float, tau_min: float) ->
     lo = np.concatenate([[s[0]], s[:-1]])
     hi = np.concatenate([s[1:], [s[-1]]])
     P1, P2, P3 = st.path.sup_abs_on(lo, hi)
+    p3lo, p3hi = st.path.third_range_on(lo, hi)
     xbar = np.interp(s, lb_ref.s, lb_ref.v ** 2)
     xbar[0] = v0 * v0
     with np.errstate(over="ignore"):
         xvel = np.min((v / np.maximum(P1, _TINY)) ** 2, axis=1)
     if v0 * v0 > xvel[0] * (1 + 1e-12):
         raise SchemeFailure(TimingStatus.INFEASIBLE_START, f"the start speed {v0:g} rad/s makes a joint exceed its velocity limit")
-    return _Grid(s=s, shat=shat, D=np.diff(s), tau=tau, p1=p1, p2=p2, p3=p3, P1=P1, P2=P2, P3=P3,
+    return _Grid(s=s, shat=shat, D=np.diff(s), tau=tau, p1=p1, p2=p2, p3=p3, P1=P1, P2=P2, P3=P3, p3lo=p3lo, p3hi=p3hi,
                  xub=np.minimum(xbar, xvel), sbar=np.sqrt(np.maximum(xbar, 0.0)), v=v, a=a, j=j)
 
 
@@ -179,10 +189,11 @@ def _acceleration_rows(rows: _Rows, st: Setup, g: _Grid) -> np.ndarray:
     return Ug
 
 
-def _jerk_rows(rows: _Rows, st: Setup, g: _Grid, Ug: np.ndarray) -> None:
+def _jerk_rows(rows: _Rows, st: Setup, g: _Grid, Ug: np.ndarray, signed: bool) -> None:
     """The jerk of the ramp at every gridpoint (``u_{-1} = 0`` before the start, ``u_n = 0`` after
-    the end): ``|p'||Δu|/τ`` plus the coupling bound; where the coupling is small, one pair of rows
-    with it folded in."""
+    the end): where the coupling ``ṡ(3p''ũ + p'''x)`` is small, one pair of rows with its bound
+    folded into ``|p'||Δu|/τ``; elsewhere :func:`_signed_rows` (``signed``) or
+    :func:`_triangle_rows`."""
     n, tau, j = g.n, g.tau, g.j
     N = n + 1
     inv2D = 0.5 / g.D
@@ -190,26 +201,56 @@ def _jerk_rows(rows: _Rows, st: Setup, g: _Grid, Ug: np.ndarray) -> None:
     cu, cum = np.zeros((N, 3)), np.zeros((N, 3))        # u_i and u_{i-1} on (x_{i-1}, x_i, x_{i+1})
     cu[:n, 1], cu[:n, 2] = -inv2D, inv2D
     cum[1:, 0], cum[1:, 1] = -inv2D, inv2D
-    dcu = cu - cum
     idx = np.stack([G - 1, G, G + 1], axis=1)
     Um = np.maximum(Ug, np.concatenate([[0.0], Ug[:-1]]))
     coup = g.sbar[:, None] * (3 * g.P2 * Um[:, None] + g.P3 * g.xub[:, None])    # bound on the coupling term
     small = coup <= st.opts.lp_coupling_fold * j
+    span = np.maximum(np.concatenate([[0.0], g.D]), np.concatenate([g.D, [0.0]]))
     with np.errstate(divide="ignore", invalid="ignore"):
-        lim = np.where(small, (j - coup) / np.maximum(g.P1, _TINY), np.inf)
+        # elsewhere the signed rows' bound at speed 0, (|p'| + p''·span)|Δu|/τ <= j, joins the pair too
+        at_rest = j / np.maximum(np.minimum(g.P1, np.abs(g.p1) + g.P2 * span[:, None]), _TINY) if signed else np.inf
+        lim = np.where(small, (j - coup) / np.maximum(g.P1, _TINY), at_rest)
     dlim = np.min(lim, axis=1) * tau
     sel = G[np.isfinite(dlim)]
     for sg in (1.0, -1.0):
-        rows.add([(idx[sel, m], sg * dcu[sel, m]) for m in range(3)], dlim[sel])
-    gi, jj = np.nonzero(~small)                         # elsewhere |p'||Δu|/τ ± ṡ(3p''ũ + p'''x), ũ = u_{i-1}, u_i
-    if not len(gi):
-        return
-    jump = g.P1[gi, jj, None] * dcu[gi] / tau
-    for ut in (cum[gi], cu[gi]):
+        rows.add([(idx[sel, m], sg * (cu - cum)[sel, m]) for m in range(3)], dlim[sel])
+    gi, jj = np.nonzero(~small)
+    if len(gi):
+        (_signed_rows if signed else _triangle_rows)(rows, g, gi, jj, cu[gi], cum[gi], idx[gi])
+
+
+def _signed_rows(rows: _Rows, g: _Grid, gi: np.ndarray, jj: np.ndarray, cu: np.ndarray, cum: np.ndarray,
+                 idx: np.ndarray) -> None:
+    """The jerk rows of the pairs (gridpoint ``gi``, joint ``jj``), signed: at the gridpoint's speed
+    σ the ramp's jerk ``p'Δu/τ + σ(3p''ũ + p'''x)`` is linear in σ, so it is bounded by its values
+    at σ = sbar (TOPP-RA's speed, above ṡ) and at σ = 0. At sbar: the signed terms at the gridpoint
+    with ũ in the middle of the ramp, ± how far p' (by p'' over the ramp), ũ (half the jump) and
+    p''' (the range of its pieces on the ramp) can move them; at 0, ``(|p'| + p''·span)|Δu|/τ``, is
+    in :func:`_jerk_rows`' pair of rows per gridpoint."""
+    tau, j, dcu = g.tau, g.j, cu - cum
+    span = np.maximum(np.concatenate([[0.0], g.D]), np.concatenate([g.D, [0.0]]))[gi]
+    sb, p2 = g.sbar[gi], g.p2[gi, jj]
+    p3c, p3e = 0.5 * (g.p3hi + g.p3lo)[gi, jj], 0.5 * (g.p3hi - g.p3lo)[gi, jj]
+    lin = (g.p1[gi, jj] / tau)[:, None] * dcu + (1.5 * sb * p2)[:, None] * (cu + cum)
+    lin[:, 1] += sb * p3c
+    spread = (g.P2[gi, jj] * span / tau + 1.5 * sb * np.abs(p2))[:, None] * dcu
+    e3 = np.zeros_like(lin)
+    e3[:, 1] = sb * p3e                                       # x >= 0
+    for c in (lin + spread + e3, lin - spread + e3, -lin + spread + e3, -lin - spread + e3):
+        rows.add([(idx[:, m], c[:, m]) for m in range(3)], j[jj])
+
+
+def _triangle_rows(rows: _Rows, g: _Grid, gi: np.ndarray, jj: np.ndarray, cu: np.ndarray, cum: np.ndarray,
+                   idx: np.ndarray) -> None:
+    """The jerk rows of the pairs (gridpoint ``gi``, joint ``jj``) by the triangle inequality:
+    ``|p'||Δu|/τ + |sbar(3p''ũ + p'''x)| <= j`` for ũ = u_{i-1} and u_i, with ``|p'|`` its sup over
+    the ramp and p'', p''' at the gridpoint (the scheme before the signed rows)."""
+    jump = g.P1[gi, jj, None] * (cu - cum) / g.tau
+    for ut in (cum, cu):
         w = g.sbar[gi, None] * 3 * g.p2[gi, jj, None] * ut
         w[:, 1] += g.sbar[gi] * g.p3[gi, jj]
         for c in (jump + w, jump - w, -jump + w, -jump - w):
-            rows.add([(idx[gi, m], c[:, m]) for m in range(3)], j[jj])
+            rows.add([(idx[:, m], c[:, m]) for m in range(3)], g.j[jj])
 
 
 def _duration_rows(rows: _Rows, st: Setup, g: _Grid) -> None:
