@@ -234,3 +234,39 @@ def test_the_surrogates_planes_are_kept_per_shape_by_its_numbers(arm, monkeypatc
     moved = grasp_geometry(scene(1.1), solvers=cache)
     assert moved.surrogate.key() != first.surrogate.key()
     assert np.array_equal(moved.surrogate.planes, grasp_geometry(scene(1.1)).surrogate.planes)
+
+
+def test_the_nlps_clearance_derivatives_are_casadis_with_a_fraction_of_the_work():
+    """With a surrogate the grasp NLP's Jacobian and Lagrangian Hessian chain the clearance's closed
+    -form derivatives (in the tool pose) through the kinematics: equal to casadi's automatic
+    differentiation of the same problem at random points (1e-8 relative), in under half its instructions."""
+    import casadi as ca
+
+    from planner.stages.grasp_nlp import ClearanceSurrogate, grasp_nlp
+    from robot import Arm
+
+    rng = np.random.default_rng(7)
+    arm = Arm.paper()
+    n = rng.normal(size=(12, 3))
+    planes = np.c_[n / np.linalg.norm(n, axis=1, keepdims=True), rng.uniform(0.1, 0.3, 12)]
+    planes[6:, 3] += planes[6:, :3] @ np.array([0.6, 0.1, 0.4])  # two pieces: one around the origin, one moved
+    sur = ClearanceSurrogate(rng.uniform(-0.1, 0.1, size=(60, 3)), planes, np.repeat([0, 1], 6), beta=40.0)
+    solver = grasp_nlp(arm, 2, "x", sur)
+    fg = solver.oracle()
+    x, p, lam_f, lam_g = ca.SX.sym("x", 9), ca.SX.sym("p", 31), ca.SX.sym("lam_f"), ca.SX.sym("lam_g", 8)
+    f, g = fg(x, p)
+    ad_hess = ca.Function("ad_hess", [x, p, lam_f, lam_g], [ca.hessian(lam_f * f + ca.dot(lam_g, g), x)[0]])
+    ad_jac = ca.Function("ad_jac", [x, p], [ca.gradient(f, x), ca.jacobian(g, x)])
+    hess, jac = solver.get_function("nlp_hess_l"), solver.get_function("nlp_jac_fg")
+    T0 = arm.fk(PAPER_T)
+    for _ in range(3):
+        xv = np.r_[rng.uniform(-0.3, 0.3, 4), PAPER_T[[0, 2, 3, 4, 5]] + rng.uniform(-0.3, 0.3, 5)]
+        pv = np.r_[T0.ravel(order="F"), 52 * DEG, rng.uniform(0.1, 1.0, 6), 0.02, 0.005, 0.01, rng.uniform(-1, 1, 5)]
+        lf, lg = rng.uniform(0.5, 2.0), rng.normal(size=8)
+        want, got = np.array(ad_hess(xv, pv, lf, lg)), np.array(hess(xv, pv, lf, lg))
+        assert np.allclose(got, want, rtol=1e-8, atol=1e-8 * np.abs(want).max())
+        gf, jg = (np.array(v) for v in ad_jac(xv, pv))
+        out = jac(xv, pv)
+        assert np.allclose(np.array(out[1]).ravel(), gf.ravel(), rtol=1e-8, atol=1e-10)
+        assert np.allclose(np.array(out[3]), jg, rtol=1e-8, atol=1e-10)
+    assert hess.n_instructions() < 0.5 * ad_hess.n_instructions()

@@ -27,126 +27,36 @@ so then the seeds' exact roots are the candidates and no NLP is built.
 
 The NLP is built once per (arm, joint, axis, surrogate) and kept in the caller's
 :class:`planner.SolverCache` under the numbers it is built from, so a plan of the same problem,
-or another task with the same arm and scene, reuses it.
+or another task with the same arm and scene, reuses it. The NLP itself, and the closed-form
+derivatives of its clearance surrogate, are in :mod:`planner.stages.grasp_nlp`.
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass
 from functools import partial
 from typing import Any
 
-import casadi as ca
 import numpy as np
 
 from planner.core.results import GraspCandidate, GraspResult
 from planner.core.solvers import SolverCache, arm_key, content_key
 from planner.core.status import Status
-from planner.core.symbolic import fk_frames_sx, rot_sx
 from planner.problem.envelope import Envelope, GraspWeights
 from robot import Arm, Branch
 from robot.core.checks import check_joint_number, check_joints, check_one_pose, check_scalar
 from robot.core.errors import InputError
 from robot.fault.sweep import GammaSweep
 from robot.model.branch import on_branch
-from robot.model.spatial import AXES, angle_diff
+from robot.model.spatial import angle_diff
+
+from .grasp_nlp import ClearanceSurrogate, grasp_nlp
 
 #: Solutions equal within this (rad, m) are one candidate.
 SAME = 1e-7
 #: Arms with no closed form: the exact root a seed or an NLP answer polishes to lies this near its joints [rad].
 SAME_CONFIGURATION = 0.5
-
-
-@dataclass(frozen=True, eq=False)
-class ClearanceSurrogate:
-    """Smooth stand-in for the gripper–target clearance inside the NLP.
-
-    ``points (n, 3)``: gripper surface samples in the tool frame [m]. ``planes (m, 4)``: the target's
-    convex pieces as outward half-spaces ``n·x ≤ b`` in the world frame, rows ``(n, b)`` with unit n;
-    ``piece (m,)`` says which piece each plane bounds. Signed distance of a point to a piece is
-    approximated by the largest plane distance (exact inside, a lower bound outside); soft max over
-    planes and soft min over points and pieces with sharpness ``beta`` [1/m].
-    """
-
-    points: np.ndarray
-    planes: np.ndarray
-    piece: np.ndarray
-    beta: float = 300.0
-
-    def key(self) -> tuple[Any, ...]:
-        """What the NLP built with this surrogate depends on (its numbers, bit for bit): two
-        surrogates with the same key give the same solver, any difference a new one."""
-        return content_key(self.points, self.planes, self.piece, [self.beta])
-
-    def expression(self, T_tool):
-        """Soft clearance [m] as a casadi expression of a symbolic (4, 4) tool pose."""
-        X = T_tool[:3, :3] @ ca.DM(self.points.T) + ca.repmat(T_tool[:3, 3], 1, len(self.points))  # 3 × n
-        per_piece = []
-        for pc in np.unique(self.piece):
-            rows = self.planes[self.piece == pc]
-            D = ca.DM(rows[:, :3]) @ X - ca.repmat(ca.DM(rows[:, 3]), 1, len(self.points))  # planes × n
-            per_piece.append(_softmax_cols(D, self.beta))  # 1 × n
-        allp = ca.horzcat(*per_piece)
-        return -_softmax_cols(-allp.T, self.beta)
-
-
-def _softmax_cols(D, beta):
-    """Column-wise smooth maximum (log-sum-exp, shifted for stability) of a casadi matrix -> 1 × cols."""
-    m = ca.mmax(D)
-    return m + ca.log(ca.sum1(ca.exp(beta * (D - m)))) / beta
-
-
-def _nlp(arm: Arm, joint: int, axis: str, surrogate: ClearanceSurrogate | None) -> Any:
-    """The parametric NLP solver for (arm, joint, axis, geometry) (kept in a
-    :class:`planner.solvers.SolverCache` by :func:`choose_grasp`).
-
-    Decision x = [γ, s, t1, t2, q_free (5)]; parameters p = [T0 (16, column-major), θ, w (6), cap,
-    min_clearance, tilt², q_ref free (5)].
-    """
-    k = AXES[axis]
-    j = joint - 1
-    x = ca.SX.sym("x", 9)
-    gam, s, t1, t2 = x[0], x[1], x[2], x[3]
-    qf = x[4:]
-    T0s = ca.SX.sym("T0", 16)
-    T0 = ca.reshape(T0s, 4, 4)
-    theta = ca.SX.sym("theta")
-    w = ca.SX.sym("w", 6)
-    cap, cmin, tilt2 = ca.SX.sym("cap"), ca.SX.sym("cmin"), ca.SX.sym("tilt2")
-    qref = ca.SX.sym("qref", 5)
-    q = ca.vertcat(*[theta if i == j else qf[i if i < j else i - 1] for i in range(6)])
-    F = fk_frames_sx(arm, q)
-    Ttool = F[6] @ ca.SX(arm.tool)
-    Tr = ca.SX.eye(4)
-    Tr[k, 3] = s
-    u, v = (k + 1) % 3, (k + 2) % 3
-    Tenv = T0 @ Tr @ rot_sx(u, t1) @ rot_sx(v, t2) @ rot_sx(k, gam)
-    dp = Ttool[:3, 3] - Tenv[:3, 3]
-    Rr = Tenv[:3, :3].T @ Ttool[:3, :3]
-    dr = 0.5 * ca.vertcat(Rr[2, 1] - Rr[1, 2], Rr[0, 2] - Rr[2, 0], Rr[1, 0] - Rr[0, 1])
-    cols = []  # geometric Jacobian of the tool point without the locked column -> manipulability
-    for i in range(6):
-        if i != j:
-            z, o = F[i][:3, 2], F[i][:3, 3]
-            cols.append(ca.vertcat(ca.cross(z, Ttool[:3, 3] - o), z))
-    J = ca.horzcat(*cols)
-    manip = ca.sqrt(ca.fmax(ca.det(J.T @ J), 1e-30))
-    if surrogate is not None:
-        clear = surrogate.expression(Ttool)
-        reward = -ca.log(ca.exp(-surrogate.beta * clear) + ca.exp(-surrogate.beta * cap)) / surrogate.beta
-    else:
-        clear, reward = ca.SX(1.0), ca.SX(0.0)
-    f = (w[0] * gam**2 + w[1] * s**2 + w[2] * (t1**2 + t2**2) - w[3] * manip - w[4] * reward
-         + w[5] * ca.sumsqr(qf - qref))
-    g = ca.vertcat(dp, dr, t1**2 + t2**2 - tilt2, clear - cmin)
-    p = ca.vertcat(T0s, theta, w, cap, cmin, tilt2, qref)
-    opts: dict[str, Any] = {"qpsol": "qrqp", "qpsol_options": {"print_iter": False, "print_header": False, "error_on_fail": False},
-            "print_header": False, "print_iteration": False, "print_status": False, "print_time": False,
-            "error_on_fail": False, "max_iter": 60, "tol_pr": 1e-11, "tol_du": 1e-9}
-    solver = ca.nlpsol("grasp", "sqpmethod", {"x": x, "p": p, "f": f, "g": g}, opts)
-    return solver
 
 
 class GraspGeometry:
@@ -262,7 +172,8 @@ def choose_grasp(
     for gam, s, t, q, branch in seeds:
         x0 = np.r_[gam, s, t[0], t[1], q[free]]
         x, status = solve(x0, dict(p=np.r_[p_fixed, _near(q_ref, q)[free]], lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg))
-        cand = _polish(arm, locked, T0, envelope, weights, geometry, need, x, branch, status, (gam, s, t, q), q_ref)
+        cand = _polish(arm, locked, T0, envelope, weights, geometry, need, x, branch, status, (gam, s, t, q), q_ref,
+                       known=candidates if geometry is None else None)
         found = [cand]
         if cand is not None and geometry is not None and cand.feasible:  # keep the NLP's own answer too: more margin
             found.insert(0, _tighten(arm, locked, T0, envelope, weights, geometry, need, x, branch, status,
@@ -304,7 +215,7 @@ def _solve_from(arm: Arm, joint: int, envelope: Envelope, geometry: GraspGeometr
         return lambda x0, _: (x0, EXACT_ROOT)
     sur = None if geometry is None else geometry.surrogate
     key = ("grasp", arm_key(arm), joint, envelope.axis, None if sur is None else sur.key())
-    solver, _ = (SolverCache() if solvers is None else solvers).get(key, lambda: _nlp(arm, joint, envelope.axis, sur))
+    solver, _ = (SolverCache() if solvers is None else solvers).get(key, lambda: grasp_nlp(arm, joint, envelope.axis, sur))
 
     def solve(x0: np.ndarray, bounds: dict[str, Any]) -> tuple[np.ndarray, str]:
         sol = solver(x0=x0, **bounds)
@@ -345,8 +256,10 @@ def _near(q_ref: np.ndarray, q: np.ndarray) -> np.ndarray:
     return q + angle_diff(q_ref, q)
 
 
-def _polish(arm, locked, T0, env, weights, geometry, need, x, branch, status, seed, q_ref):
-    """Make the NLP's answer exact: at its (s, t), the root on its branch nearest its γ; measure it."""
+def _polish(arm, locked, T0, env, weights, geometry, need, x, branch, status, seed, q_ref, known=None):
+    """Make the NLP's answer exact: at its (s, t), the root on its branch nearest its γ; measure it.
+    None when there is no such root, or when it is one of the ``known`` candidates already (then it
+    is not measured again: seeds of one basin polish to the same root)."""
     gam0, s0, t0, _ = seed
     s, t = float(x[1]), (float(x[2]), float(x[3]))
     lo, hi = env.gamma_range
@@ -360,7 +273,7 @@ def _polish(arm, locked, T0, env, weights, geometry, need, x, branch, status, se
         if r is None:  # the NLP left the branch's feasible set: keep the exact seed instead
             s, t, status = s0, t0, status + " (kept seed)"
             r = _root_near(locked, env.base(T0, s, t), env.axis, branch, gam0, lo, hi, seed[3])
-    if r is None:
+    if r is None or (known is not None and any(_same_root(r.branch, r.gamma, s, t, r.q, o) for o in known)):
         return None
     manip = float(arm.manipulability(r.q, locked_joint=locked.joint))
     pose = env.pose(T0, r.gamma, s, t)
@@ -446,9 +359,14 @@ def _active(arm, locked, env, need, r, s, t, clearance, tol=1e-6) -> tuple[str, 
 
 
 def _same(a: GraspCandidate, b: GraspCandidate) -> bool:
-    return (a.branch == b.branch and abs(a.gamma - b.gamma) <= SAME and abs(a.slide - b.slide) <= SAME
-            and abs(a.tilt[0] - b.tilt[0]) <= SAME and abs(a.tilt[1] - b.tilt[1]) <= SAME
-            and (a.branch is not None or float(np.abs(angle_diff(a.q, b.q)).max()) <= SAME))
+    return _same_root(a.branch, a.gamma, a.slide, a.tilt, a.q, b)
+
+
+def _same_root(branch, gamma, slide, tilt, q, b: GraspCandidate) -> bool:
+    """Whether the root (branch, γ, s, t, q) is candidate ``b`` (within :data:`SAME`)."""
+    return (branch == b.branch and abs(gamma - b.gamma) <= SAME and abs(slide - b.slide) <= SAME
+            and abs(tilt[0] - b.tilt[0]) <= SAME and abs(tilt[1] - b.tilt[1]) <= SAME
+            and (branch is not None or float(np.abs(angle_diff(q, b.q)).max()) <= SAME))
 
 
 def _infeasible(arm, locked, T0, env: Envelope, headline: str) -> GraspResult:
