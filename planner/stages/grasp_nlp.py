@@ -102,20 +102,18 @@ def _surrogate_derivatives(sur: ClearanceSurrogate, Tv):
     n = len(sur.points)
     pbar = np.c_[sur.points, np.ones(n)]  # n × 4
     PP = ca.DM(np.stack([pbar[:, c_] * pbar[:, d] for c_, d in _SYM4], axis=1))  # n × 10
-    G = ca.SX.zeros(3, 4)
-    Q1 = ca.SX.zeros(6, 10)
-    S2 = ca.SX.zeros(6, n)  # Σ over pieces of σ μ μᵀ per point (the 6 entries of a symmetric 3 × 3)
+    W = ca.SX.zeros(3, n)  # Σ_i ω_ki n_i per point: the ω-weighted normals
+    NNw = ca.SX.zeros(6, n)  # Σ_i ω_ki n_i n_iᵀ per point (the 6 entries of a symmetric 3 × 3)
+    S2 = ca.SX.zeros(6, n)  # Σ over pieces of σ μ μᵀ per point
     for k, (N, pi) in enumerate(parts):
-        sg = sigma[k * n:(k + 1) * n]  # 1 × n (σ is a row)
-        sg = ca.reshape(sg, 1, n)
+        sg = ca.reshape(sigma[k * n:(k + 1) * n], 1, n)  # σ is a column: this piece's pairs as a row
         mu = ca.DM(N.T) @ pi  # 3 × n
-        W = mu * ca.repmat(sg, 3, 1)  # ω-weighted normals: Σ_i ω_ki n_i
-        G += W @ ca.DM(pbar)
         NN = ca.DM(np.stack([N[:, a] * N[:, b] for a, b in _SYM3], axis=0))  # 6 × m
-        Om = pi * ca.repmat(sg, N.shape[0], 1)  # ω, m × n
-        Q1 += (NN @ Om) @ PP
+        W += mu * ca.repmat(sg, 3, 1)
+        NNw += (NN @ pi) * ca.repmat(sg, 6, 1)
         S2 += ca.vertcat(*[mu[a, :] * mu[b, :] for a, b in _SYM3]) * ca.repmat(sg, 6, 1)
-    Q = Q1 - 2 * (S2 @ PP)
+    G = W @ ca.DM(pbar)  # 3 × 4
+    Q = (NNw - 2 * S2) @ PP  # 6 × 10
     g = ca.reshape(G, 12, 1)
     H = ca.SX.zeros(12, 12)
     for u, (a, b) in enumerate(_SYM3):
@@ -125,6 +123,22 @@ def _surrogate_derivatives(sur: ClearanceSurrogate, Tv):
                 H[i, j] = e
     H += sur.beta * (g @ g.T)
     return c, g, H
+
+
+def _det_spd(A):
+    """det of a symmetric (n, n) casadi matrix by symmetric Gaussian elimination (no pivoting: J^T J
+    is positive semi-definite): n³/6 products where casadi's cofactor expansion takes n!·n, and
+    its Hessian in the joints a third of the instructions (8 k instead of 21 k for n = 5)."""
+    n = A.shape[0]
+    L = [[A[i, k] for k in range(i + 1)] for i in range(n)]  # the lower triangle, eliminated in place
+    det = 1
+    for k in range(n):
+        det = det * L[k][k]
+        for i in range(k + 1, n):
+            r = L[i][k] / L[k][k]
+            for c in range(k + 1, i + 1):
+                L[i][c] = L[i][c] - r * L[c][k]
+    return det
 
 
 def grasp_nlp(arm: Arm, joint: int, axis: str, surrogate: ClearanceSurrogate | None) -> Any:
@@ -157,7 +171,7 @@ def grasp_nlp(arm: Arm, joint: int, axis: str, surrogate: ClearanceSurrogate | N
             z, o = F[i][:3, 2], F[i][:3, 3]
             cols.append(ca.vertcat(ca.cross(z, Ttool[:3, 3] - o), z))
     J = ca.horzcat(*cols)
-    manip = ca.sqrt(ca.fmax(ca.det(J.T @ J), 1e-30))
+    manip = ca.sqrt(ca.fmax(_det_spd(J.T @ J), 1e-30))
     p = ca.vertcat(T0s, theta, w, cap, cmin, tilt2, qref)
 
     def fg(clear, reward):
