@@ -270,3 +270,28 @@ def test_the_nlps_clearance_derivatives_are_casadis_with_a_fraction_of_the_work(
         assert np.allclose(np.array(out[1]).ravel(), gf.ravel(), rtol=1e-8, atol=1e-10)
         assert np.allclose(np.array(out[3]), jg, rtol=1e-8, atol=1e-10)
     assert hess.n_instructions() < 0.5 * ad_hess.n_instructions()
+
+
+def test_a_warm_start_gives_the_same_answer_from_a_handful_of_seeds(arm):
+    """choose_grasp(warm=previous result): seeded from the previous best feasible candidates instead
+    of the grid — the same winner for the same problem (with and without a scene) from at most
+    WARM_SEEDS seeds; a θ stepped by 0.5° (an atlas) finds the cold search's winner too."""
+    from planner.stages.grasp import WARM_SEEDS, grasp_geometry
+
+    env = Envelope(gamma_range=(-math.pi / 4, math.pi / 4), slide_range=(-0.05, 0.05), tilt=5 * DEG)
+    T0, theta = arm.fk(PAPER_T), 52.0547 * DEG
+    Tb, scene = _blocked_scene(arm)
+    cases = [dict(T0=T0, envelope=env), dict(T0=Tb, envelope=Envelope(slide_range=(-0.01, 0.01)),
+                                             geometry=grasp_geometry(scene), min_clearance=0.005)]
+    for kw in cases:
+        cold = choose_grasp(arm, joint=2, theta=theta, q_ref=PAPER_Q0, **kw)
+        warm = choose_grasp(arm, joint=2, theta=theta, q_ref=PAPER_Q0, warm=cold, **kw)
+        assert cold.success and warm.success and warm.diagnostics["seeds"] <= WARM_SEEDS < cold.diagnostics["seeds"]
+        a, b = cold.winner, warm.winner
+        assert a.branch == b.branch and abs(a.gamma - b.gamma) <= 1e-9 and abs(a.slide - b.slide) <= 1e-9
+        assert np.allclose(a.tilt, b.tilt, atol=1e-9) and abs(a.objective - b.objective) <= 1e-9
+    step = theta + 0.5 * DEG
+    cold = choose_grasp(arm, T0, 2, step, envelope=env, q_ref=PAPER_Q0)
+    warm = choose_grasp(arm, T0, 2, step, envelope=env, q_ref=PAPER_Q0,
+                        warm=choose_grasp(arm, T0, 2, theta, envelope=env, q_ref=PAPER_Q0))
+    assert warm.winner.branch == cold.winner.branch and abs(warm.winner.objective - cold.winner.objective) <= 1e-9

@@ -142,12 +142,18 @@ def choose_grasp(
     slide_samples: int = 3,
     tilt_samples: int = 4,
     solvers: SolverCache | None = None,
+    warm: GraspResult | None = None,
 ) -> GraspResult:
     """Choose the grasp for joint ``joint`` (1..6) locked at ``theta`` [rad] around the nominal
     tool pose ``T0 (4, 4)``; ``q_ref (6,)`` [rad] is the arm's current configuration (default: all
     free joints at 0 and the locked one at θ). See the module docstring. Infeasible is a result.
     ``min_clearance`` [m]: the FCL clearance a feasible grasp keeps (with ``geometry``). ``solvers``:
-    where the NLP is kept for reuse (default: built for this call)."""
+    where the NLP is kept for reuse (default: built for this call). ``warm``: a previous result of
+    the same arm, joint and envelope that the caller opts into (a replanning loop, an atlas stepping
+    θ): the search is seeded from the roots nearest its best :data:`WARM_SEEDS` feasible candidates
+    instead of the (slide, tilt) grid — a few NLP solves instead of dozens, the answer the best of
+    the basins near the previous ones (the same answer for the same problem); a result with no
+    feasible candidate, or no such root now, falls back to the grid. Default None: the grid."""
 
     T0 = check_one_pose(T0, "T0")
     joint = check_joint_number(joint)
@@ -156,7 +162,8 @@ def choose_grasp(
     q_ref = np.zeros(6) if q_ref is None else check_joints(q_ref, "q_ref").reshape(6).copy()
     q_ref[joint - 1] = theta
     locked = arm.lock(joint, theta)
-    seeds = _seeds(locked, T0, envelope, slide_samples, tilt_samples)
+    seeds = [] if warm is None else _warm_seeds(locked, T0, envelope, warm)
+    seeds = seeds or _seeds(locked, T0, envelope, slide_samples, tilt_samples)
     if not seeds:
         return _infeasible(arm, locked, T0, envelope, "no exact fault-tolerance root inside the envelope")
     solve = _solve_from(arm, joint, envelope, geometry, solvers)
@@ -248,6 +255,28 @@ def _seeds(locked, T0, env: Envelope, slide_samples: int, tilt_samples: int):
         for t in tilts:
             roots = locked.solve_gamma(env.base(T0, float(s), t), env.axis, gamma_range=env.gamma_range)
             out.extend((r.gamma, float(s), t, r.q, r.branch) for r in roots.roots if r.within_limits)
+    return out
+
+
+#: A warm start seeds from this many of the previous result's best feasible candidates.
+WARM_SEEDS = 4
+
+
+def _warm_seeds(locked, T0, env: Envelope, warm: GraspResult):
+    """(γ, s, t, q, branch) seeds of a warm start: at each of the best :data:`WARM_SEEDS` feasible
+    candidates' (slide, tilt) of ``warm`` (clipped to the envelope), the exact root on its branch
+    nearest its γ (θ or the target may have moved since; an arm with no closed form: the root
+    nearest its joints)."""
+    out: list[tuple[float, float, tuple[float, float], np.ndarray, Branch]] = []
+    for c in [c for c in warm.candidates if c.feasible][:WARM_SEEDS]:
+        s = min(max(c.slide, env.slide_range[0]), env.slide_range[1])
+        t = c.tilt if math.hypot(*c.tilt) <= env.tilt else (0.0, 0.0)
+        roots = [r for r in locked.solve_gamma(env.base(T0, s, t), env.axis, gamma_range=env.gamma_range).roots
+                 if r.within_limits and r.branch == c.branch]
+        r = min(roots, key=lambda r: abs(r.gamma - c.gamma) if c.branch is not None
+                else float(np.abs(angle_diff(r.q, c.q)).max()), default=None)
+        if r is not None and not any(o[4] == r.branch and o[0] == r.gamma and o[1] == s and o[2] == t for o in out):
+            out.append((r.gamma, s, t, r.q, r.branch))
     return out
 
 
