@@ -295,3 +295,39 @@ def test_a_warm_start_gives_the_same_answer_from_a_handful_of_seeds(arm):
     warm = choose_grasp(arm, T0, 2, step, envelope=env, q_ref=PAPER_Q0,
                         warm=choose_grasp(arm, T0, 2, theta, envelope=env, q_ref=PAPER_Q0))
     assert warm.winner.branch == cold.winner.branch and abs(warm.winner.objective - cold.winner.objective) <= 1e-9
+
+
+def test_seeds_of_one_basin_are_polished_once(arm, monkeypatch):
+    """Dozens of seeds converge to a few NLP answers: each distinct answer (1e-10, per branch) is
+    polished to its exact root once — the root finder is called once per distinct answer, not once
+    per seed."""
+    from planner.stages import grasp as g
+
+    answers, calls, now = [], [], []
+    polish, root_near = g._polish, g._root_near
+
+    def spy_polish(*a, **k):
+        if k.get("polished") is None:
+            return polish(*a, **k)
+        answers.append((np.array(a[7], dtype=float), a[8]))  # the seed loop's (x, branch)
+        now.append(float(a[7][0]))
+        try:
+            return polish(*a, **k)
+        finally:
+            now.pop()
+
+    def spy_root_near(*a, **k):
+        if now and a[4] == now[-1]:  # at the NLP answer's γ
+            calls.append(a[4])
+        return root_near(*a, **k)
+
+    monkeypatch.setattr(g, "_polish", spy_polish)
+    monkeypatch.setattr(g, "_root_near", spy_root_near)
+    env = Envelope(gamma_range=(-math.pi / 4, math.pi / 4), slide_range=(-0.05, 0.05), tilt=5 * DEG)
+    r = choose_grasp(arm, arm.fk(PAPER_T), 6, PAPER_Q0[5], envelope=env, q_ref=PAPER_Q0)
+    distinct: list[tuple[np.ndarray, object]] = []
+    for x, b in answers:
+        if not any(b == e and np.abs(x - d).max() <= g.SAME_ANSWER for d, e in distinct):
+            distinct.append((x, b))
+    assert r.success and len(answers) > 3 * len(distinct)
+    assert len(calls) <= len(distinct)

@@ -55,6 +55,8 @@ from .grasp_nlp import ClearanceSurrogate, grasp_nlp
 
 #: Solutions equal within this (rad, m) are one candidate.
 SAME = 1e-7
+#: Two NLP answers this near in every coordinate (rad, m) on one branch polish to one candidate.
+SAME_ANSWER = 1e-10
 #: Arms with no closed form: the exact root a seed or an NLP answer polishes to lies this near its joints [rad].
 SAME_CONFIGURATION = 0.5
 
@@ -176,11 +178,12 @@ def choose_grasp(
     lbg = np.r_[np.zeros(6), -np.inf, need - 1.0 if geometry is None else 0.0]
     ubg = np.r_[np.zeros(6), 0.0, np.inf]
     candidates: list[GraspCandidate] = []
+    polished: list[tuple[np.ndarray, Branch, GraspCandidate | None]] = []  # NLP answers polished so far
     for gam, s, t, q, branch in seeds:
         x0 = np.r_[gam, s, t[0], t[1], q[free]]
         x, status = solve(x0, dict(p=np.r_[p_fixed, _near(q_ref, q)[free]], lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg))
         cand = _polish(arm, locked, T0, envelope, weights, geometry, need, x, branch, status, (gam, s, t, q), q_ref,
-                       known=candidates if geometry is None else None)
+                       known=candidates if geometry is None else None, polished=polished)
         found = [cand]
         if cand is not None and geometry is not None and cand.feasible:  # keep the NLP's own answer too: more margin
             found.insert(0, _tighten(arm, locked, T0, envelope, weights, geometry, need, x, branch, status,
@@ -285,24 +288,39 @@ def _near(q_ref: np.ndarray, q: np.ndarray) -> np.ndarray:
     return q + angle_diff(q_ref, q)
 
 
-def _polish(arm, locked, T0, env, weights, geometry, need, x, branch, status, seed, q_ref, known=None):
+def _polish(arm, locked, T0, env, weights, geometry, need, x, branch, status, seed, q_ref, known=None, polished=None):
     """Make the NLP's answer exact: at its (s, t), the root on its branch nearest its γ; measure it.
     None when there is no such root, or when it is one of the ``known`` candidates already (then it
-    is not measured again: seeds of one basin polish to the same root)."""
+    is not measured again: seeds of one basin polish to the same root). ``polished``: (x, branch,
+    candidate or None: no root there) of the NLP answers polished so far, extended here; an answer
+    within :data:`SAME_ANSWER` of one of them (every coordinate) on its branch is that candidate
+    (or, None, falls back to its own seed without looking again)."""
     gam0, s0, t0, _ = seed
     s, t = float(x[1]), (float(x[2]), float(x[3]))
     lo, hi = env.gamma_range
-    r = None
+    r, moved = None, False
     if abs(s - s0) <= SAME and abs(t[0] - t0[0]) <= SAME and abs(t[1] - t0[1]) <= SAME:
         s, t = s0, t0  # the envelope pose did not move: the seed root is the exact answer
         r = _root_near(locked, env.base(T0, s, t), env.axis, branch, gam0, lo, hi, seed[3])
     else:
-        r = _root_near(locked, env.base(T0, s, t), env.axis, branch, float(x[0]), lo, hi,
-                       np.insert(np.asarray(x[4:], dtype=float), locked.index, locked.angle))
+        hit = next(((c,) for xo, b, c in polished or () if b == branch and np.abs(x - xo).max() <= SAME_ANSWER), None)
+        if hit is not None and hit[0] is not None:
+            return hit[0]
+        if hit is None:  # (an answer polished before to no root on its branch: to the seed again)
+            r = _root_near(locked, env.base(T0, s, t), env.axis, branch, float(x[0]), lo, hi,
+                           np.insert(np.asarray(x[4:], dtype=float), locked.index, locked.angle))
+            if r is None and polished is not None:
+                polished.append((np.array(x, dtype=float), branch, None))
+        moved = r is not None and polished is not None
         if r is None:  # the NLP left the branch's feasible set: keep the exact seed instead
             s, t, status = s0, t0, status + " (kept seed)"
             r = _root_near(locked, env.base(T0, s, t), env.axis, branch, gam0, lo, hi, seed[3])
-    if r is None or (known is not None and any(_same_root(r.branch, r.gamma, s, t, r.q, o) for o in known)):
+    if r is None:
+        return None
+    twin = next((o for o in known or () if _same_root(r.branch, r.gamma, s, t, r.q, o)), None)
+    if twin is not None:
+        if moved:
+            polished.append((np.array(x, dtype=float), branch, twin))
         return None
     manip = float(arm.manipulability(r.q, locked_joint=locked.joint))
     pose = env.pose(T0, r.gamma, s, t)
@@ -319,8 +337,11 @@ def _polish(arm, locked, T0, env, weights, geometry, need, x, branch, status, se
     if clearance is not None and clearance < need:
         rejected = f"clearance {clearance * 1e3:.2f} mm < min_clearance {need * 1e3:.2f} mm (FCL)"
     active = _active(arm, locked, env, need, r, s, t, clearance)
-    return GraspCandidate(r.gamma, s, t, r.q, r.branch, pose, float(sum(term.values())), term, manip, clearance, active,
+    cand = GraspCandidate(r.gamma, s, t, r.q, r.branch, pose, float(sum(term.values())), term, manip, clearance, active,
                           rejected is None, rejected, r.position_error, r.orientation_error, status)
+    if moved:
+        polished.append((np.array(x, dtype=float), branch, cand))
+    return cand
 
 
 def _tighten(arm, locked, T0, env, weights, geometry, need, x, branch, status, seed, q_ref, cand, steps: int = 8):
