@@ -273,7 +273,8 @@ def _warm_seeds(locked, T0, env: Envelope, warm: GraspResult):
     out: list[tuple[float, float, tuple[float, float], np.ndarray, Branch]] = []
     for c in [c for c in warm.candidates if c.feasible][:WARM_SEEDS]:
         s = min(max(c.slide, env.slide_range[0]), env.slide_range[1])
-        t = c.tilt if math.hypot(*c.tilt) <= env.tilt else (0.0, 0.0)
+        h = math.hypot(*c.tilt)
+        t = c.tilt if h <= env.tilt else (c.tilt[0] * env.tilt / h, c.tilt[1] * env.tilt / h)
         roots = [r for r in locked.solve_gamma(env.base(T0, s, t), env.axis, gamma_range=env.gamma_range).roots
                  if r.within_limits and r.branch == c.branch]
         r = min(roots, key=lambda r: abs(r.gamma - c.gamma) if c.branch is not None
