@@ -234,3 +234,100 @@ def test_the_surrogates_planes_are_kept_per_shape_by_its_numbers(arm, monkeypatc
     moved = grasp_geometry(scene(1.1), solvers=cache)
     assert moved.surrogate.key() != first.surrogate.key()
     assert np.array_equal(moved.surrogate.planes, grasp_geometry(scene(1.1)).surrogate.planes)
+
+
+def test_the_nlps_clearance_derivatives_are_casadis_with_a_fraction_of_the_work():
+    """With a surrogate the grasp NLP's Jacobian and Lagrangian Hessian chain the clearance's closed
+    -form derivatives (in the tool pose) through the kinematics: equal to casadi's automatic
+    differentiation of the same problem at random points (1e-8 relative), in under half its instructions."""
+    import casadi as ca
+
+    from planner.stages.grasp_nlp import ClearanceSurrogate, grasp_nlp
+    from robot import Arm
+
+    rng = np.random.default_rng(7)
+    arm = Arm.paper()
+    n = rng.normal(size=(12, 3))
+    planes = np.c_[n / np.linalg.norm(n, axis=1, keepdims=True), rng.uniform(0.1, 0.3, 12)]
+    planes[6:, 3] += planes[6:, :3] @ np.array([0.6, 0.1, 0.4])  # two pieces: one around the origin, one moved
+    sur = ClearanceSurrogate(rng.uniform(-0.1, 0.1, size=(60, 3)), planes, np.repeat([0, 1], 6), beta=40.0)
+    solver = grasp_nlp(arm, 2, "x", sur)
+    fg = solver.oracle()
+    x, p, lam_f, lam_g = ca.SX.sym("x", 9), ca.SX.sym("p", 31), ca.SX.sym("lam_f"), ca.SX.sym("lam_g", 8)
+    f, g = fg(x, p)
+    ad_hess = ca.Function("ad_hess", [x, p, lam_f, lam_g], [ca.hessian(lam_f * f + ca.dot(lam_g, g), x)[0]])
+    ad_jac = ca.Function("ad_jac", [x, p], [ca.gradient(f, x), ca.jacobian(g, x)])
+    hess, jac = solver.get_function("nlp_hess_l"), solver.get_function("nlp_jac_fg")
+    T0 = arm.fk(PAPER_T)
+    for _ in range(3):
+        xv = np.r_[rng.uniform(-0.3, 0.3, 4), PAPER_T[[0, 2, 3, 4, 5]] + rng.uniform(-0.3, 0.3, 5)]
+        pv = np.r_[T0.ravel(order="F"), 52 * DEG, rng.uniform(0.1, 1.0, 6), 0.02, 0.005, 0.01, rng.uniform(-1, 1, 5)]
+        lf, lg = rng.uniform(0.5, 2.0), rng.normal(size=8)
+        want, got = np.array(ad_hess(xv, pv, lf, lg)), np.array(hess(xv, pv, lf, lg))
+        assert np.allclose(got, want, rtol=1e-8, atol=1e-8 * np.abs(want).max())
+        gf, jg = (np.array(v) for v in ad_jac(xv, pv))
+        out = jac(xv, pv)
+        assert np.allclose(np.array(out[1]).ravel(), gf.ravel(), rtol=1e-8, atol=1e-10)
+        assert np.allclose(np.array(out[3]), jg, rtol=1e-8, atol=1e-10)
+    assert hess.n_instructions() < 0.5 * ad_hess.n_instructions()
+
+
+def test_a_warm_start_gives_the_same_answer_from_a_handful_of_seeds(arm):
+    """choose_grasp(warm=previous result): seeded from the previous best feasible candidates instead
+    of the grid — the same winner for the same problem (with and without a scene) from at most
+    WARM_SEEDS seeds; a θ stepped by 0.5° (an atlas) finds the cold search's winner too."""
+    from planner.stages.grasp import WARM_SEEDS, grasp_geometry
+
+    env = Envelope(gamma_range=(-math.pi / 4, math.pi / 4), slide_range=(-0.05, 0.05), tilt=5 * DEG)
+    T0, theta = arm.fk(PAPER_T), 52.0547 * DEG
+    Tb, scene = _blocked_scene(arm)
+    cases = [dict(T0=T0, envelope=env), dict(T0=Tb, envelope=Envelope(slide_range=(-0.01, 0.01)),
+                                             geometry=grasp_geometry(scene), min_clearance=0.005)]
+    for kw in cases:
+        cold = choose_grasp(arm, joint=2, theta=theta, q_ref=PAPER_Q0, **kw)
+        warm = choose_grasp(arm, joint=2, theta=theta, q_ref=PAPER_Q0, warm=cold, **kw)
+        assert cold.success and warm.success and warm.diagnostics["seeds"] <= WARM_SEEDS < cold.diagnostics["seeds"]
+        a, b = cold.winner, warm.winner
+        assert a.branch == b.branch and abs(a.gamma - b.gamma) <= 1e-9 and abs(a.slide - b.slide) <= 1e-9
+        assert np.allclose(a.tilt, b.tilt, atol=1e-9) and abs(a.objective - b.objective) <= 1e-9
+    step = theta + 0.5 * DEG
+    cold = choose_grasp(arm, T0, 2, step, envelope=env, q_ref=PAPER_Q0)
+    warm = choose_grasp(arm, T0, 2, step, envelope=env, q_ref=PAPER_Q0,
+                        warm=choose_grasp(arm, T0, 2, theta, envelope=env, q_ref=PAPER_Q0))
+    assert warm.winner.branch == cold.winner.branch and abs(warm.winner.objective - cold.winner.objective) <= 1e-9
+
+
+def test_seeds_of_one_basin_are_polished_once(arm, monkeypatch):
+    """Dozens of seeds converge to a few NLP answers: each distinct answer (1e-10, per branch) is
+    polished to its exact root once — the root finder is called once per distinct answer, not once
+    per seed."""
+    from planner.stages import grasp as g
+
+    answers, calls, now = [], [], []
+    polish, root_near = g._polish, g._root_near
+
+    def spy_polish(*a, **k):
+        if k.get("polished") is None:
+            return polish(*a, **k)
+        answers.append((np.array(a[7], dtype=float), a[8]))  # the seed loop's (x, branch)
+        now.append(float(a[7][0]))
+        try:
+            return polish(*a, **k)
+        finally:
+            now.pop()
+
+    def spy_root_near(*a, **k):
+        if now and a[4] == now[-1]:  # at the NLP answer's γ
+            calls.append(a[4])
+        return root_near(*a, **k)
+
+    monkeypatch.setattr(g, "_polish", spy_polish)
+    monkeypatch.setattr(g, "_root_near", spy_root_near)
+    env = Envelope(gamma_range=(-math.pi / 4, math.pi / 4), slide_range=(-0.05, 0.05), tilt=5 * DEG)
+    r = choose_grasp(arm, arm.fk(PAPER_T), 6, PAPER_Q0[5], envelope=env, q_ref=PAPER_Q0)
+    distinct: list[tuple[np.ndarray, object]] = []
+    for x, b in answers:
+        if not any(b == e and np.abs(x - d).max() <= g.SAME_ANSWER for d, e in distinct):
+            distinct.append((x, b))
+    assert r.success and len(answers) > 3 * len(distinct)
+    assert len(calls) <= len(distinct)

@@ -27,126 +27,38 @@ so then the seeds' exact roots are the candidates and no NLP is built.
 
 The NLP is built once per (arm, joint, axis, surrogate) and kept in the caller's
 :class:`planner.SolverCache` under the numbers it is built from, so a plan of the same problem,
-or another task with the same arm and scene, reuses it.
+or another task with the same arm and scene, reuses it. The NLP itself, and the closed-form
+derivatives of its clearance surrogate, are in :mod:`planner.stages.grasp_nlp`.
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass
 from functools import partial
 from typing import Any
 
-import casadi as ca
 import numpy as np
 
 from planner.core.results import GraspCandidate, GraspResult
 from planner.core.solvers import SolverCache, arm_key, content_key
 from planner.core.status import Status
-from planner.core.symbolic import fk_frames_sx, rot_sx
 from planner.problem.envelope import Envelope, GraspWeights
 from robot import Arm, Branch
 from robot.core.checks import check_joint_number, check_joints, check_one_pose, check_scalar
 from robot.core.errors import InputError
 from robot.fault.sweep import GammaSweep
 from robot.model.branch import on_branch
-from robot.model.spatial import AXES, angle_diff
+from robot.model.spatial import angle_diff
+
+from .grasp_nlp import ClearanceSurrogate, grasp_nlp
 
 #: Solutions equal within this (rad, m) are one candidate.
 SAME = 1e-7
+#: Two NLP answers this near in every coordinate (rad, m) on one branch polish to one candidate.
+SAME_ANSWER = 1e-10
 #: Arms with no closed form: the exact root a seed or an NLP answer polishes to lies this near its joints [rad].
 SAME_CONFIGURATION = 0.5
-
-
-@dataclass(frozen=True, eq=False)
-class ClearanceSurrogate:
-    """Smooth stand-in for the gripper–target clearance inside the NLP.
-
-    ``points (n, 3)``: gripper surface samples in the tool frame [m]. ``planes (m, 4)``: the target's
-    convex pieces as outward half-spaces ``n·x ≤ b`` in the world frame, rows ``(n, b)`` with unit n;
-    ``piece (m,)`` says which piece each plane bounds. Signed distance of a point to a piece is
-    approximated by the largest plane distance (exact inside, a lower bound outside); soft max over
-    planes and soft min over points and pieces with sharpness ``beta`` [1/m].
-    """
-
-    points: np.ndarray
-    planes: np.ndarray
-    piece: np.ndarray
-    beta: float = 300.0
-
-    def key(self) -> tuple[Any, ...]:
-        """What the NLP built with this surrogate depends on (its numbers, bit for bit): two
-        surrogates with the same key give the same solver, any difference a new one."""
-        return content_key(self.points, self.planes, self.piece, [self.beta])
-
-    def expression(self, T_tool):
-        """Soft clearance [m] as a casadi expression of a symbolic (4, 4) tool pose."""
-        X = T_tool[:3, :3] @ ca.DM(self.points.T) + ca.repmat(T_tool[:3, 3], 1, len(self.points))  # 3 × n
-        per_piece = []
-        for pc in np.unique(self.piece):
-            rows = self.planes[self.piece == pc]
-            D = ca.DM(rows[:, :3]) @ X - ca.repmat(ca.DM(rows[:, 3]), 1, len(self.points))  # planes × n
-            per_piece.append(_softmax_cols(D, self.beta))  # 1 × n
-        allp = ca.horzcat(*per_piece)
-        return -_softmax_cols(-allp.T, self.beta)
-
-
-def _softmax_cols(D, beta):
-    """Column-wise smooth maximum (log-sum-exp, shifted for stability) of a casadi matrix -> 1 × cols."""
-    m = ca.mmax(D)
-    return m + ca.log(ca.sum1(ca.exp(beta * (D - m)))) / beta
-
-
-def _nlp(arm: Arm, joint: int, axis: str, surrogate: ClearanceSurrogate | None) -> Any:
-    """The parametric NLP solver for (arm, joint, axis, geometry) (kept in a
-    :class:`planner.solvers.SolverCache` by :func:`choose_grasp`).
-
-    Decision x = [γ, s, t1, t2, q_free (5)]; parameters p = [T0 (16, column-major), θ, w (6), cap,
-    min_clearance, tilt², q_ref free (5)].
-    """
-    k = AXES[axis]
-    j = joint - 1
-    x = ca.SX.sym("x", 9)
-    gam, s, t1, t2 = x[0], x[1], x[2], x[3]
-    qf = x[4:]
-    T0s = ca.SX.sym("T0", 16)
-    T0 = ca.reshape(T0s, 4, 4)
-    theta = ca.SX.sym("theta")
-    w = ca.SX.sym("w", 6)
-    cap, cmin, tilt2 = ca.SX.sym("cap"), ca.SX.sym("cmin"), ca.SX.sym("tilt2")
-    qref = ca.SX.sym("qref", 5)
-    q = ca.vertcat(*[theta if i == j else qf[i if i < j else i - 1] for i in range(6)])
-    F = fk_frames_sx(arm, q)
-    Ttool = F[6] @ ca.SX(arm.tool)
-    Tr = ca.SX.eye(4)
-    Tr[k, 3] = s
-    u, v = (k + 1) % 3, (k + 2) % 3
-    Tenv = T0 @ Tr @ rot_sx(u, t1) @ rot_sx(v, t2) @ rot_sx(k, gam)
-    dp = Ttool[:3, 3] - Tenv[:3, 3]
-    Rr = Tenv[:3, :3].T @ Ttool[:3, :3]
-    dr = 0.5 * ca.vertcat(Rr[2, 1] - Rr[1, 2], Rr[0, 2] - Rr[2, 0], Rr[1, 0] - Rr[0, 1])
-    cols = []  # geometric Jacobian of the tool point without the locked column -> manipulability
-    for i in range(6):
-        if i != j:
-            z, o = F[i][:3, 2], F[i][:3, 3]
-            cols.append(ca.vertcat(ca.cross(z, Ttool[:3, 3] - o), z))
-    J = ca.horzcat(*cols)
-    manip = ca.sqrt(ca.fmax(ca.det(J.T @ J), 1e-30))
-    if surrogate is not None:
-        clear = surrogate.expression(Ttool)
-        reward = -ca.log(ca.exp(-surrogate.beta * clear) + ca.exp(-surrogate.beta * cap)) / surrogate.beta
-    else:
-        clear, reward = ca.SX(1.0), ca.SX(0.0)
-    f = (w[0] * gam**2 + w[1] * s**2 + w[2] * (t1**2 + t2**2) - w[3] * manip - w[4] * reward
-         + w[5] * ca.sumsqr(qf - qref))
-    g = ca.vertcat(dp, dr, t1**2 + t2**2 - tilt2, clear - cmin)
-    p = ca.vertcat(T0s, theta, w, cap, cmin, tilt2, qref)
-    opts: dict[str, Any] = {"qpsol": "qrqp", "qpsol_options": {"print_iter": False, "print_header": False, "error_on_fail": False},
-            "print_header": False, "print_iteration": False, "print_status": False, "print_time": False,
-            "error_on_fail": False, "max_iter": 60, "tol_pr": 1e-11, "tol_du": 1e-9}
-    solver = ca.nlpsol("grasp", "sqpmethod", {"x": x, "p": p, "f": f, "g": g}, opts)
-    return solver
 
 
 class GraspGeometry:
@@ -232,12 +144,18 @@ def choose_grasp(
     slide_samples: int = 3,
     tilt_samples: int = 4,
     solvers: SolverCache | None = None,
+    warm: GraspResult | None = None,
 ) -> GraspResult:
     """Choose the grasp for joint ``joint`` (1..6) locked at ``theta`` [rad] around the nominal
     tool pose ``T0 (4, 4)``; ``q_ref (6,)`` [rad] is the arm's current configuration (default: all
     free joints at 0 and the locked one at θ). See the module docstring. Infeasible is a result.
     ``min_clearance`` [m]: the FCL clearance a feasible grasp keeps (with ``geometry``). ``solvers``:
-    where the NLP is kept for reuse (default: built for this call)."""
+    where the NLP is kept for reuse (default: built for this call). ``warm``: a previous result of
+    the same arm, joint and envelope that the caller opts into (a replanning loop, an atlas stepping
+    θ): the search is seeded from the roots nearest its best :data:`WARM_SEEDS` feasible candidates
+    instead of the (slide, tilt) grid — a few NLP solves instead of dozens, the answer the best of
+    the basins near the previous ones (the same answer for the same problem); a result with no
+    feasible candidate, or no such root now, falls back to the grid. Default None: the grid."""
 
     T0 = check_one_pose(T0, "T0")
     joint = check_joint_number(joint)
@@ -246,7 +164,8 @@ def choose_grasp(
     q_ref = np.zeros(6) if q_ref is None else check_joints(q_ref, "q_ref").reshape(6).copy()
     q_ref[joint - 1] = theta
     locked = arm.lock(joint, theta)
-    seeds = _seeds(locked, T0, envelope, slide_samples, tilt_samples)
+    seeds = [] if warm is None else _warm_seeds(locked, T0, envelope, warm)
+    seeds = seeds or _seeds(locked, T0, envelope, slide_samples, tilt_samples)
     if not seeds:
         return _infeasible(arm, locked, T0, envelope, "no exact fault-tolerance root inside the envelope")
     solve = _solve_from(arm, joint, envelope, geometry, solvers)
@@ -259,10 +178,12 @@ def choose_grasp(
     lbg = np.r_[np.zeros(6), -np.inf, need - 1.0 if geometry is None else 0.0]
     ubg = np.r_[np.zeros(6), 0.0, np.inf]
     candidates: list[GraspCandidate] = []
+    polished: list[tuple[np.ndarray, Branch, GraspCandidate | None]] = []  # NLP answers polished so far
     for gam, s, t, q, branch in seeds:
         x0 = np.r_[gam, s, t[0], t[1], q[free]]
         x, status = solve(x0, dict(p=np.r_[p_fixed, _near(q_ref, q)[free]], lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg))
-        cand = _polish(arm, locked, T0, envelope, weights, geometry, need, x, branch, status, (gam, s, t, q), q_ref)
+        cand = _polish(arm, locked, T0, envelope, weights, geometry, need, x, branch, status, (gam, s, t, q), q_ref,
+                       known=candidates if geometry is None else None, polished=polished)
         found = [cand]
         if cand is not None and geometry is not None and cand.feasible:  # keep the NLP's own answer too: more margin
             found.insert(0, _tighten(arm, locked, T0, envelope, weights, geometry, need, x, branch, status,
@@ -304,7 +225,7 @@ def _solve_from(arm: Arm, joint: int, envelope: Envelope, geometry: GraspGeometr
         return lambda x0, _: (x0, EXACT_ROOT)
     sur = None if geometry is None else geometry.surrogate
     key = ("grasp", arm_key(arm), joint, envelope.axis, None if sur is None else sur.key())
-    solver, _ = (SolverCache() if solvers is None else solvers).get(key, lambda: _nlp(arm, joint, envelope.axis, sur))
+    solver, _ = (SolverCache() if solvers is None else solvers).get(key, lambda: grasp_nlp(arm, joint, envelope.axis, sur))
 
     def solve(x0: np.ndarray, bounds: dict[str, Any]) -> tuple[np.ndarray, str]:
         sol = solver(x0=x0, **bounds)
@@ -340,27 +261,67 @@ def _seeds(locked, T0, env: Envelope, slide_samples: int, tilt_samples: int):
     return out
 
 
+#: A warm start seeds from this many of the previous result's best feasible candidates.
+WARM_SEEDS = 4
+
+
+def _warm_seeds(locked, T0, env: Envelope, warm: GraspResult):
+    """(γ, s, t, q, branch) seeds of a warm start: at each of the best :data:`WARM_SEEDS` feasible
+    candidates' (slide, tilt) of ``warm`` (clipped to the envelope), the exact root on its branch
+    nearest its γ (θ or the target may have moved since; an arm with no closed form: the root
+    nearest its joints)."""
+    out: list[tuple[float, float, tuple[float, float], np.ndarray, Branch]] = []
+    for c in [c for c in warm.candidates if c.feasible][:WARM_SEEDS]:
+        s = min(max(c.slide, env.slide_range[0]), env.slide_range[1])
+        h = math.hypot(*c.tilt)
+        t = c.tilt if h <= env.tilt else (c.tilt[0] * env.tilt / h, c.tilt[1] * env.tilt / h)
+        roots = [r for r in locked.solve_gamma(env.base(T0, s, t), env.axis, gamma_range=env.gamma_range).roots
+                 if r.within_limits and r.branch == c.branch]
+        r = min(roots, key=lambda r: abs(r.gamma - c.gamma) if c.branch is not None
+                else float(np.abs(angle_diff(r.q, c.q)).max()), default=None)
+        if r is not None and not any(o[4] == r.branch and o[0] == r.gamma and o[1] == s and o[2] == t for o in out):
+            out.append((r.gamma, s, t, r.q, r.branch))
+    return out
+
+
 def _near(q_ref: np.ndarray, q: np.ndarray) -> np.ndarray:
     """``q_ref`` shifted by whole turns per joint to lie within π of ``q`` (joint motion is modulo 2π)."""
     return q + angle_diff(q_ref, q)
 
 
-def _polish(arm, locked, T0, env, weights, geometry, need, x, branch, status, seed, q_ref):
-    """Make the NLP's answer exact: at its (s, t), the root on its branch nearest its γ; measure it."""
+def _polish(arm, locked, T0, env, weights, geometry, need, x, branch, status, seed, q_ref, known=None, polished=None):
+    """Make the NLP's answer exact: at its (s, t), the root on its branch nearest its γ; measure it.
+    None when there is no such root, or when it is one of the ``known`` candidates already (then it
+    is not measured again: seeds of one basin polish to the same root). ``polished``: (x, branch,
+    candidate or None: no root there) of the NLP answers polished so far, extended here; an answer
+    within :data:`SAME_ANSWER` of one of them (every coordinate) on its branch is that candidate
+    (or, None, falls back to its own seed without looking again)."""
     gam0, s0, t0, _ = seed
     s, t = float(x[1]), (float(x[2]), float(x[3]))
     lo, hi = env.gamma_range
-    r = None
+    r, moved = None, False
     if abs(s - s0) <= SAME and abs(t[0] - t0[0]) <= SAME and abs(t[1] - t0[1]) <= SAME:
         s, t = s0, t0  # the envelope pose did not move: the seed root is the exact answer
         r = _root_near(locked, env.base(T0, s, t), env.axis, branch, gam0, lo, hi, seed[3])
     else:
-        r = _root_near(locked, env.base(T0, s, t), env.axis, branch, float(x[0]), lo, hi,
-                       np.insert(np.asarray(x[4:], dtype=float), locked.index, locked.angle))
+        hit = next(((c,) for xo, b, c in polished or () if b == branch and np.abs(x - xo).max() <= SAME_ANSWER), None)
+        if hit is not None and hit[0] is not None:
+            return hit[0]
+        if hit is None:  # (an answer polished before to no root on its branch: to the seed again)
+            r = _root_near(locked, env.base(T0, s, t), env.axis, branch, float(x[0]), lo, hi,
+                           np.insert(np.asarray(x[4:], dtype=float), locked.index, locked.angle))
+            if r is None and polished is not None:
+                polished.append((np.array(x, dtype=float), branch, None))
+        moved = r is not None and polished is not None
         if r is None:  # the NLP left the branch's feasible set: keep the exact seed instead
             s, t, status = s0, t0, status + " (kept seed)"
             r = _root_near(locked, env.base(T0, s, t), env.axis, branch, gam0, lo, hi, seed[3])
     if r is None:
+        return None
+    twin = next((o for o in known or () if _same_root(r.branch, r.gamma, s, t, r.q, o)), None)
+    if twin is not None:
+        if moved:
+            polished.append((np.array(x, dtype=float), branch, twin))
         return None
     manip = float(arm.manipulability(r.q, locked_joint=locked.joint))
     pose = env.pose(T0, r.gamma, s, t)
@@ -377,8 +338,11 @@ def _polish(arm, locked, T0, env, weights, geometry, need, x, branch, status, se
     if clearance is not None and clearance < need:
         rejected = f"clearance {clearance * 1e3:.2f} mm < min_clearance {need * 1e3:.2f} mm (FCL)"
     active = _active(arm, locked, env, need, r, s, t, clearance)
-    return GraspCandidate(r.gamma, s, t, r.q, r.branch, pose, float(sum(term.values())), term, manip, clearance, active,
+    cand = GraspCandidate(r.gamma, s, t, r.q, r.branch, pose, float(sum(term.values())), term, manip, clearance, active,
                           rejected is None, rejected, r.position_error, r.orientation_error, status)
+    if moved:
+        polished.append((np.array(x, dtype=float), branch, cand))
+    return cand
 
 
 def _tighten(arm, locked, T0, env, weights, geometry, need, x, branch, status, seed, q_ref, cand, steps: int = 8):
@@ -446,9 +410,14 @@ def _active(arm, locked, env, need, r, s, t, clearance, tol=1e-6) -> tuple[str, 
 
 
 def _same(a: GraspCandidate, b: GraspCandidate) -> bool:
-    return (a.branch == b.branch and abs(a.gamma - b.gamma) <= SAME and abs(a.slide - b.slide) <= SAME
-            and abs(a.tilt[0] - b.tilt[0]) <= SAME and abs(a.tilt[1] - b.tilt[1]) <= SAME
-            and (a.branch is not None or float(np.abs(angle_diff(a.q, b.q)).max()) <= SAME))
+    return _same_root(a.branch, a.gamma, a.slide, a.tilt, a.q, b)
+
+
+def _same_root(branch, gamma, slide, tilt, q, b: GraspCandidate) -> bool:
+    """Whether the root (branch, γ, s, t, q) is candidate ``b`` (within :data:`SAME`)."""
+    return (branch == b.branch and abs(gamma - b.gamma) <= SAME and abs(slide - b.slide) <= SAME
+            and abs(tilt[0] - b.tilt[0]) <= SAME and abs(tilt[1] - b.tilt[1]) <= SAME
+            and (branch is not None or float(np.abs(angle_diff(q, b.q)).max()) <= SAME))
 
 
 def _infeasible(arm, locked, T0, env: Envelope, headline: str) -> GraspResult:
