@@ -331,3 +331,25 @@ def test_seeds_of_one_basin_are_polished_once(arm, monkeypatch):
             distinct.append((x, b))
     assert r.success and len(answers) > 3 * len(distinct)
     assert len(calls) <= len(distinct)
+
+
+def test_manipulability_determinant_is_zero_at_an_exact_singularity() -> None:
+    """The grasp NLP's det(JᵀJ) by elimination: equal to numpy's on a positive definite matrix,
+    and 0 (with finite derivatives), not 0/0's NaN, when a pivot is exactly zero (two equal columns
+    of J, as at an exact wrist singularity)."""
+    import casadi as ca
+
+    from planner.stages.grasp_nlp import _det_spd
+
+    A = ca.SX.sym("A", 5, 5)
+    S = (A + A.T) / 2
+    d = _det_spd(S)
+    f = ca.Function("det", [A], [d, ca.gradient(d, ca.vec(A))])
+    J = np.random.default_rng(3).normal(size=(6, 5))
+    value, _ = f(J.T @ J)
+    assert float(value) == pytest.approx(np.linalg.det(J.T @ J), rel=1e-12)
+    J[:, 3] = J[:, 0]                      # an exactly repeated column: the second pivot
+    J[:, 1] = J[:, 0]                      # of the elimination is exactly 0
+    value, grad = f(J.T @ J)
+    assert float(value) == 0.0
+    assert np.all(np.isfinite(np.asarray(grad)))

@@ -127,15 +127,18 @@ def _surrogate_derivatives(sur: ClearanceSurrogate, Tv):
 
 def _det_spd(A):
     """det of a symmetric (n, n) casadi matrix by symmetric Gaussian elimination (no pivoting: J^T J
-    is positive semi-definite): n³/6 products where casadi's cofactor expansion takes n!·n, and
-    its Hessian in the joints a third of the instructions (8 k instead of 21 k for n = 5)."""
+    is positive semi-definite; past a non-positive pivot the quotients are 0): n³/6 products where
+    casadi's cofactor expansion takes n!·n, and its Hessian in the joints a third of the
+    instructions (8 k instead of 21 k for n = 5)."""
     n = A.shape[0]
     L = [[A[i, k] for k in range(i + 1)] for i in range(n)]  # the lower triangle, eliminated in place
     det = 1
     for k in range(n):
         det = det * L[k][k]
         for i in range(k + 1, n):
-            r = L[i][k] / L[k][k]
+            # a zero pivot (an exact singularity: det is 0 from here on) must not spread 0/0 into the
+            # rest; the guard leaves every other value bit for bit as the plain quotient
+            r = ca.if_else(L[k][k] > 0, L[i][k] / L[k][k], 0)
             for c in range(k + 1, i + 1):
                 L[i][c] = L[i][c] - r * L[c][k]
     return det
