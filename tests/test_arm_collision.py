@@ -792,3 +792,39 @@ def test_a_plans_scenes_read_each_mesh_once(monkeypatch):
         assert mine.clearance(Q).distance.tolist() == alone.clearance(Q).distance.tolist()
     T = p.arm.fk(Q[:5])
     assert [sc.world.clearance(t).distance for t in T] == [world_scene(p.geometry).clearance(t).distance for t in T]
+
+
+@pytest.mark.parametrize("name", ["panel_collision", "capture_lock2", "mesh_grasp"])
+def test_compiled_valid_and_clearance_give_the_exact_paths_answers(name):
+    """ArmScene.valid and .clearance run compiled (robot.collision.valid_kernel) where they can:
+    at random configurations of a shipped problem's scenes (with and without the grasped feature)
+    and margins at, just above and just below each one's clearance, the same verdicts as the exact
+    path (each pair's Solid placed, GJK, FCL when unsure), the same distances, pairs and points bit
+    for bit; and the compiled path decides nearly all of them itself."""
+    from planner.problem.loader import load_problem
+    from planner.stages.scenes import build_scenes
+    from robot.collision import valid_kernel as vk
+
+    p = load_problem(f"problems/{name}.toml")
+    sc = build_scenes(p)
+    rng = np.random.default_rng(7)
+    for scene in (sc.arm, sc.arm_grasped):
+        Q = rng.uniform(p.arm.q_min, p.arm.q_max, (150, 6))
+        Q[:50] = p.start_q + rng.normal(0.0, 0.3, (50, 6))  # near the start: mostly clear
+        c = scene.clearance(Q)
+        verdicts, unsure = [], 0
+        for q, d in zip(Q, c.distance):
+            d = abs(float(d))
+            for m in (0.0, 0.01, d, np.nextafter(d, 1.0), np.nextafter(d, 0.0), d + 1e-10, max(d - 1e-10, 0.0)):
+                verdicts.append(scene.valid(q, m) == scene._valid_exact(q, m))
+                unsure += vk.valid_one(scene._one, scene._packed, q, float(m), 1e-9, 200) == vk.UNSURE
+        assert all(verdicts) and unsure <= 0.02 * len(verdicts)
+        T, lb = scene._placed(Q)
+        for n, hit in enumerate(c.closest):
+            exact = scene._closest_exact(T[n], lb[n])[0]
+            assert (hit is None) == (exact is None)
+            if hit is not None:
+                assert (hit.distance, hit.label) == (exact.distance, exact.label)
+                assert np.array_equal(hit.point_a, exact.point_a) and np.array_equal(hit.point_b, exact.point_b)
+        done = vk.clearance_many(T, lb, scene._one[7], scene._one[8], scene._packed, 1e-9, 200)[4]
+        assert done.mean() >= 0.9

@@ -37,6 +37,7 @@ from .pair import ClearanceOptions, Solid, gjk, pair_distance
 from .placing import placed_one
 from .segments import pair_distances
 from .shapes import Body, Shape
+from .valid_kernel import UNSURE, clearance_many, pack, valid_one
 
 if TYPE_CHECKING:
     from robot.model.kinematics import Kinematics
@@ -155,6 +156,7 @@ class ArmScene:
                      np.ascontiguousarray(self.arm.tool, dtype=np.float64), frames[self._body_of] if len(frames) else self._body_of,
                      self._T_local, self._ends_local, self._ends_world, np.ascontiguousarray(self._pairs[:, 0]),
                      np.ascontiguousarray(self._pairs[:, 1]), self._pair_radii)
+        self._packed = pack([p.solid for p in self._parts], len(self._arm))  # the compiled path's (valid_kernel)
 
     def _excluded(self, s: Shape) -> bool:
         return s.name in self.exclude or (s.group != "" and s.group in self.exclude)
@@ -219,25 +221,52 @@ class ArmScene:
         return PairPoint(a.body, A.name, b.body, B.name, float(d), pa, pb, bool(ok))
 
     def clearance(self, q: Any) -> ArmClearance:
-        """The signed minimum distance of each sample ``q (N, 6)`` [rad] and its pair."""
+        """The signed minimum distance of each sample ``q (N, 6)`` [rad] and its pair: compiled
+        (:mod:`.valid_kernel`, the same numbers), a sample it leaves undecided by the exact path."""
         T, lb = self._placed(q)
-        dist, closest, ok, measured = np.full(len(T), math.inf), [], True, 0
+        o = self.options
+        dist, best, pa, pb, done, counted = clearance_many(T, lb, self._one[7], self._one[8], self._packed, o.tol, o.max_iter)
+        closest: list[PairPoint | None] = []
+        ok, measured = True, int(counted[done].sum())
         for n in range(len(T)):
-            best: PairPoint | None = None
-            for p in np.argsort(lb[n], kind="stable"):
-                if best is not None and lb[n, p] >= best.distance:
-                    break
-                hit = self._measure(T[n], *self._pairs[p])
-                measured += 1
-                ok &= hit.certified
-                if best is None or hit.distance < best.distance:
-                    best = hit
-            closest.append(best)
-            dist[n] = math.inf if best is None else best.distance
+            if not done[n]:
+                hit, m, certified = self._closest_exact(T[n], lb[n])
+                dist[n], measured, ok = math.inf if hit is None else hit.distance, measured + m, ok and certified
+                closest.append(hit)
+            elif best[n] < 0:
+                closest.append(None)
+            else:
+                a, b = (self._parts[int(k)] for k in self._pairs[best[n]])
+                closest.append(PairPoint(a.body, a.solid.name, b.body, b.solid.name, float(dist[n]), pa[n], pb[n], True))
         return ArmClearance(dist, tuple(closest), ok, measured)
 
+    def _closest_exact(self, T: np.ndarray, lb: np.ndarray) -> tuple[PairPoint | None, int, bool]:
+        """One sample's closest pair by the exact path (parts placed by ``T``, pair bounds ``lb (P,)``),
+        the pairs measured and whether every one was certified."""
+        best: PairPoint | None = None
+        ok, measured = True, 0
+        for p in np.argsort(lb, kind="stable"):
+            if best is not None and lb[p] >= best.distance:
+                break
+            hit = self._measure(T, *self._pairs[p])
+            measured += 1
+            ok &= hit.certified
+            if best is None or hit.distance < best.distance:
+                best = hit
+        return best, measured, ok
+
     def valid(self, q: Any, margin: float = 0.0) -> bool:
-        """Whether every counted pair is at least ``margin`` [m] apart at ``q (6,)`` [rad]."""
+        """Whether every counted pair is at least ``margin`` [m] apart at ``q (6,)`` [rad]: compiled
+        (:mod:`.valid_kernel`, the same answer), what it leaves undecided by the exact path."""
+        x = np.ascontiguousarray(q, dtype=np.float64).reshape(-1)
+        if len(x) == 6 and margin >= 0.0:
+            r = valid_one(self._one, self._packed, x, float(margin), self.options.tol, self.options.max_iter)
+            if r != UNSURE:
+                return bool(r)
+        return self._valid_exact(q, margin)
+
+    def _valid_exact(self, q: Any, margin: float) -> bool:
+        """:meth:`valid` by the exact path: each close pair's Solids placed, GJK, FCL when unsure."""
         T, lb = self._placed(q)
         close = np.flatnonzero(lb[0] < margin)
         for p in close[np.argsort(lb[0, close], kind="stable")]:

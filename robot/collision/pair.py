@@ -9,6 +9,7 @@ from __future__ import annotations
 import logging
 import math
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import fcl
 import numpy as np
@@ -214,10 +215,10 @@ def _support_nb(kind, R, t, p, V, d):
 
 
 @njit
-def _affine_min(W, idx, m, Q, Rt, c, mu, x, lam):
+def _affine_min(W, idx, m, Q, Rt, c, mu, x, lam, r):
     """Minimum-norm point ``x (3,)`` of the affine hull of rows ``W[idx[:m]]`` and its barycentric
     weights ``lam[:m]``, written into the scratch arrays given (``Q (3, 3)``, ``Rt (3, 3)``, ``c``,
-    ``mu`` (3,)); False when the points are affinely dependent (that face is covered by a smaller one)."""
+    ``mu``, ``r`` (3,)); False when the points are affinely dependent (that face is covered by a smaller one)."""
     for i in range(m):
         lam[i] = 0.0
     P0 = W[idx[0]]
@@ -225,7 +226,6 @@ def _affine_min(W, idx, m, Q, Rt, c, mu, x, lam):
     if m == 1:
         lam[0] = 1.0
         return True
-    r = np.empty(3)
     for i in range(m - 1):  # d_i = sum_j Rt[i, j] q_j, j <= i
         Wi = W[idx[i + 1]]
         r[0], r[1], r[2] = Wi[0] - P0[0], Wi[1] - P0[1], Wi[2] - P0[2]
@@ -260,17 +260,19 @@ def _affine_min(W, idx, m, Q, Rt, c, mu, x, lam):
 
 
 @njit
-def _min_norm_nb(W, k):
+def _min_norm_nb(W, k, s):
     """Point of minimum norm in the convex hull of rows ``W[:k]`` (k ≤ 4): every face is tried, a
     face's affine minimiser counts when its weights are ≥ 0, the smallest one wins (the optimum lies
-    inside some face). Returns (x, keep mask, weights over W[:k])."""
-    best_x = W[0].copy()
+    inside some face). The point into ``s.x`` and its weights over W[:k] into ``s.lam`` (a
+    :class:`_Scratch`, no allocation per call: GJK calls this every iteration); returns the keep mask."""
+    best_x, best_lam, x, lam = s.best_x, s.best_lam, s.x, s.lam
+    best_x[0], best_x[1], best_x[2] = W[0, 0], W[0, 1], W[0, 2]
     best_n2 = _dot3(best_x, best_x)
     best_mask = 1
-    best_lam = np.zeros(k)
+    for i in range(k):
+        best_lam[i] = 0.0
     best_lam[0] = 1.0
-    idx = np.zeros(4, dtype=np.int64)
-    Q, Rt, c, mu, x, lam = np.zeros((3, 3)), np.zeros((3, 3)), np.zeros(3), np.zeros(3), np.zeros(3), np.zeros(4)
+    idx = s.idx
     for m in range(1, k + 1):
         for mask in range(1, 1 << k):
             cnt = 0
@@ -280,7 +282,7 @@ def _min_norm_nb(W, k):
                     cnt += 1
             if cnt != m:
                 continue
-            if not _affine_min(W, idx, m, Q, Rt, c, mu, x, lam):
+            if not _affine_min(W, idx, m, s.Q, s.Rt, s.c, s.mu, x, lam, s.r):
                 continue
             low = lam[0]
             for i in range(1, m):
@@ -289,14 +291,37 @@ def _min_norm_nb(W, k):
                 continue
             n2 = _dot3(x, x)
             if n2 < best_n2 * (1.0 - 1e-12):
-                best_x, best_n2, best_mask = x.copy(), n2, mask
-                best_lam = np.zeros(k)
-                s = 0.0
+                best_x[0], best_x[1], best_x[2] = x[0], x[1], x[2]
+                best_n2, best_mask = n2, mask
+                for i in range(k):
+                    best_lam[i] = 0.0
+                t = 0.0
                 for i in range(m):
-                    s += max(lam[i], 0.0)
+                    t += max(lam[i], 0.0)
                 for i in range(m):
-                    best_lam[idx[i]] = max(lam[i], 0.0) / s
-    return best_x, best_mask, best_lam
+                    best_lam[idx[i]] = max(lam[i], 0.0) / t
+    return best_mask
+
+
+class _Scratch(NamedTuple):
+    """The arrays :func:`_min_norm_nb` works in (one set per GJK call)."""
+
+    idx: np.ndarray
+    Q: np.ndarray
+    Rt: np.ndarray
+    c: np.ndarray
+    mu: np.ndarray
+    x: np.ndarray
+    lam: np.ndarray
+    r: np.ndarray
+    best_x: np.ndarray
+    best_lam: np.ndarray
+
+
+@njit
+def _scratch():
+    return _Scratch(np.zeros(4, dtype=np.int64), np.zeros((3, 3)), np.zeros((3, 3)), np.zeros(3), np.zeros(3), np.zeros(3),
+                    np.zeros(4), np.zeros(3), np.zeros(3), np.zeros(4))
 
 
 @njit
@@ -321,6 +346,7 @@ def _gjk_nb(ka, Ra, ta, pa_, Va, kb, Rb, tb, pb_, Vb, n0, tol, max_iter):
     best_lb = -np.inf
     best_n = n0.copy()
     eps = 1e-12
+    s = _scratch()
     for _ in range(max_iter):
         vn = math.sqrt(_dot3(v, v))
         if vn <= eps:
@@ -332,7 +358,8 @@ def _gjk_nb(ka, Ra, ta, pa_, Va, kb, Rb, tb, pb_, Vb, n0, tol, max_iter):
         lb = _dot3(w, v) / vn
         if lb > best_lb:
             best_lb = lb
-            best_n = -v / vn
+            for e in range(3):
+                best_n[e] = -v[e] / vn
         if vn - best_lb <= tol:
             break
         dup = False
@@ -347,7 +374,9 @@ def _gjk_nb(ka, Ra, ta, pa_, Va, kb, Rb, tb, pb_, Vb, n0, tol, max_iter):
             break
         W[k], WA[k], WB[k] = w, a, b
         k += 1
-        v, mask, lw = _min_norm_nb(W, k)
+        mask = _min_norm_nb(W, k, s)
+        v[0], v[1], v[2] = s.best_x[0], s.best_x[1], s.best_x[2]
+        lw = s.best_lam
         j = 0
         for i in range(k):
             if mask >> i & 1:
@@ -355,7 +384,7 @@ def _gjk_nb(ka, Ra, ta, pa_, Va, kb, Rb, tb, pb_, Vb, n0, tol, max_iter):
                 j += 1
         k = j
         if k == 4:  # the origin is inside a tetrahedron of A − B
-            v = np.zeros(3)
+            v[0], v[1], v[2] = 0.0, 0.0, 0.0
     pa = np.zeros(3)
     pb = np.zeros(3)
     for i in range(k):

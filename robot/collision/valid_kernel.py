@@ -1,0 +1,209 @@
+""":meth:`ArmScene.valid` and :meth:`ArmScene.clearance` compiled for the common case: the pairs
+placed and measured on packed arrays, without a Python object per pair.
+
+The same operations in the same order as the exact path of :mod:`.clearance` (the parts placed by
+:func:`.placing._placed_kernel`, the cores' GJK :func:`.pair._gjk_nb` warm-started along the same
+centre difference, spheres and capsules by the same closed form), so the same numbers bit for bit
+and the same answers. What the compiled path cannot decide it leaves to the exact one: a pair whose
+GJK bounds do not meet within the tolerance (FCL and the depth search follow there), cores that
+touch (a penetration depth is needed), a configuration that is not finite, a negative margin.
+
+A scene's packed arrays (:func:`pack`) are the parts' core kinds (:data:`.pair._K_BOX` …), support
+parameters, hull vertices (all hulls' rows one after the other, ``voff`` their offsets), radii,
+half lengths, the hulls' vertex means (a hull's centre is its pose's origin plus the rotated mean)
+and the world parts' poses.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+
+from robot.core.jit import njit
+
+from .pair import _K_HULL, _K_POINT, _K_SEG, Solid, _gjk_nb
+from .placing import _frames
+from .segments import _closest_st
+
+__all__ = ["Packed", "pack", "VALID", "INVALID", "UNSURE", "valid_one", "clearance_many"]
+
+#: :func:`valid_one`'s answers: every pair apart by the margin, one pair closer, not decided here.
+INVALID, VALID, UNSURE = 0, 1, 2
+#: :func:`_pair`'s kinds of answer: GJK's bounds, the closed form with cores apart, with cores meeting.
+_GJK, _ROUND_APART, _ROUND_MEET = 0, 1, 2
+
+
+class Packed(NamedTuple):
+    """The parts of a scene as arrays (``n`` parts: the arm's ``n_arm`` first, then the world's)."""
+
+    code: np.ndarray  # (n,) int64: the core's kind
+    prm: np.ndarray  # (n, 3): box half extents, or (radius, half length, 0), (0, half length, 0)
+    V: np.ndarray  # (m, 3): every hull's vertices in its shape frame, one hull after the other
+    voff: np.ndarray  # (n + 1,) int64: part k's rows of V are voff[k]:voff[k + 1]
+    rad: np.ndarray  # (n,) [m]: the radius the core is grown by
+    half: np.ndarray  # (n,) [m]: a segment's half length
+    vmean: np.ndarray  # (n, 3): a hull's vertex mean (shape frame)
+    Rw: np.ndarray  # (n, 3, 3): the world parts' rotations (the arm's rows unused)
+    tw: np.ndarray  # (n, 3): the world parts' positions
+    n_arm: int
+
+
+def pack(solids: list[Solid], n_arm: int) -> Packed:
+    """The packed arrays of parts ``solids`` (the arm's ``n_arm`` first, the world's placed)."""
+    n = len(solids)
+    V = [s.Vc for s in solids]
+    voff = np.zeros(n + 1, dtype=np.int64)
+    voff[1:] = np.cumsum([len(v) for v in V])
+    vmean = np.zeros((n, 3))
+    for k, s in enumerate(solids):
+        if s.kind == "convex":
+            vmean[k] = s.V.mean(axis=0)  # as Solid.centre computes it
+    return Packed(np.array([s.code for s in solids], dtype=np.int64), np.array([s.p for s in solids], dtype=np.float64).reshape(n, 3),
+                  np.ascontiguousarray(np.concatenate(V + [np.zeros((0, 3))]), dtype=np.float64), voff,
+                  np.array([s.radius for s in solids], dtype=np.float64), np.array([s.half for s in solids], dtype=np.float64),
+                  vmean, np.array([s.R for s in solids], dtype=np.float64).reshape(n, 3, 3),
+                  np.array([s.t for s in solids], dtype=np.float64).reshape(n, 3), n_arm)
+
+
+@njit
+def _pose(k, Tn, n_arm, Rw, tw):
+    """Part k's rotation and position (the arm's from ``Tn (n_arm, 4, 4)``, as Solid.place takes them)."""
+    if k < n_arm:
+        return np.ascontiguousarray(Tn[k, :3, :3]), Tn[k, :3, 3].copy()
+    return Rw[k], tw[k]
+
+
+@njit
+def _centre(code, R, t, vmean):
+    """Solid.centre: the position, a hull's plus its rotated vertex mean."""
+    if code != _K_HULL:
+        return t
+    return t + np.dot(R, vmean)
+
+
+@njit
+def _ends(R, t, half):
+    """A round core's segment ends (a sphere's both its centre), as the closed form takes them."""
+    z = np.ascontiguousarray(R[:, 2])
+    return t - half * z, t + half * z
+
+
+@njit
+def _pair(i, j, Tn, n_arm, code, prm, V, voff, rad, half, vmean, Rw, tw, tol, max_iter):
+    """Pair (i, j) measured as the exact path measures it -> (kind, separated, distance [m], gap [m],
+    point on i, point on j): GJK's (the lower bound less the radii, and upper − lower) unless both
+    are round (the closed form; its points only when the cores are apart)."""
+    Ra, ta = _pose(i, Tn, n_arm, Rw, tw)
+    Rb, tb = _pose(j, Tn, n_arm, Rw, tw)
+    ra, rb = rad[i], rad[j]
+    ka, kb = code[i], code[j]
+    if (ka == _K_POINT or ka == _K_SEG) and (kb == _K_POINT or kb == _K_SEG):
+        p0, p1 = _ends(Ra, ta, half[i])
+        q0, q1 = _ends(Rb, tb, half[j])
+        _, s, u = _closest_st(p0, p1, q0, q1)
+        cp, cq = p0 + s * (p1 - p0), q0 + u * (q1 - q0)
+        dv = cp - cq
+        d = math.sqrt(np.dot(dv, dv))
+        if d > 0.0:
+            nv = (cq - cp) / d
+            return _ROUND_APART, True, d - ra - rb, 0.0, cp + ra * nv, cq - rb * nv
+        return _ROUND_MEET, True, d - ra - rb, 0.0, cp, cq
+    n0 = _centre(kb, Rb, tb, vmean[j]) - _centre(ka, Ra, ta, vmean[i]) + 1e-300
+    sep, lo, up, nv, pa, pb = _gjk_nb(ka, Ra, ta, prm[i], V[voff[i]:voff[i + 1]], kb, Rb, tb, prm[j],
+                                      V[voff[j]:voff[j + 1]], n0, tol, max_iter)
+    return _GJK, sep, lo - (ra + rb), up - lo, pa + ra * nv, pb - rb * nv
+
+
+@njit
+def _valid_kernel(P, base, tool, q, frame, T_local, ends_local, ends_world, pi, pj, radii,
+                  code, prm, V, voff, rad, half, vmean, Rw, tw, n_arm, margin, tol, max_iter):
+    for e in range(q.shape[0]):
+        if not np.isfinite(q[e]):
+            return UNSURE
+    F = _frames(P, base, tool, q)
+    ends = np.empty((n_arm + ends_world.shape[0], 2, 3))
+    for k in range(n_arm):  # as _placed_kernel places the bounding segments
+        B = F[frame[k]]
+        for e in range(2):
+            for i in range(3):
+                ends[k, e, i] = (B[i, 0] * ends_local[k, e, 0] + B[i, 1] * ends_local[k, e, 1]
+                                 + B[i, 2] * ends_local[k, e, 2]) + B[i, 3]
+    ends[n_arm:] = ends_world
+    lb = np.empty(pi.shape[0])
+    m = 0
+    close = np.empty(pi.shape[0], dtype=np.int64)
+    for p in range(pi.shape[0]):
+        a, b = ends[pi[p]], ends[pj[p]]
+        lb[p] = math.sqrt(_closest_st(a[0], a[1], b[0], b[1])[0]) - radii[p]
+        if lb[p] < margin:
+            close[m] = p
+            m += 1
+    if m == 0:
+        return VALID
+    close = close[:m]
+    T = np.empty((n_arm, 4, 4))
+    placed = np.zeros(n_arm, dtype=np.bool_)
+    for p in close[np.argsort(lb[close], kind="mergesort")]:
+        for k in (pi[p], pj[p]):  # the part's pose as _placed_kernel computes it, when first needed
+            if k < n_arm and not placed[k]:
+                T[k] = F[frame[k]].copy() @ T_local[k]
+                placed[k] = True
+        kind, sep, d, gap, _, _ = _pair(pi[p], pj[p], T, n_arm, code, prm, V, voff, rad, half, vmean, Rw, tw, tol, max_iter)
+        if kind != _GJK:
+            if d < margin:
+                return INVALID
+        elif not sep:
+            return INVALID
+        elif d >= margin:  # a certified lower bound
+            continue
+        elif gap <= tol:
+            return INVALID
+        else:
+            return UNSURE
+    return VALID
+
+
+def valid_one(one: tuple[np.ndarray, ...], k: Packed, q: np.ndarray, margin: float, tol: float, max_iter: int) -> int:
+    """:data:`VALID`, :data:`INVALID` or :data:`UNSURE` for ``q (6,)`` [rad] and ``margin`` ≥ 0 [m]
+    (``one``: the scene's arrays for :func:`.placing.placed_one`)."""
+    return int(_valid_kernel(one[0], one[1], one[2], q, *one[3:], k.code, k.prm, k.V, k.voff, k.rad, k.half, k.vmean,
+                             k.Rw, k.tw, k.n_arm, margin, tol, max_iter))
+
+
+@njit
+def _clearance_kernel(T, lb, pi, pj, code, prm, V, voff, rad, half, vmean, Rw, tw, n_arm, tol, max_iter):
+    N = T.shape[0]
+    dist = np.full(N, np.inf)
+    best = np.full(N, -1, dtype=np.int64)
+    pa, pb = np.zeros((N, 3)), np.zeros((N, 3))
+    done = np.zeros(N, dtype=np.bool_)
+    measured = np.zeros(N, dtype=np.int64)
+    for n in range(N):
+        if not np.all(np.isfinite(lb[n])):
+            continue
+        ok = True
+        for p in np.argsort(lb[n], kind="mergesort"):
+            if best[n] >= 0 and lb[n, p] >= dist[n]:
+                break
+            kind, sep, d, gap, a, b = _pair(pi[p], pj[p], T[n], n_arm, code, prm, V, voff, rad, half, vmean, Rw, tw, tol, max_iter)
+            measured[n] += 1
+            if kind == _ROUND_MEET or kind == _GJK and not (sep and gap <= tol):
+                ok = False  # FCL, a depth or a normal of meeting cores: the exact path's
+                break
+            if best[n] < 0 or d < dist[n]:
+                dist[n], best[n], pa[n], pb[n] = d, p, a, b
+        if not ok:
+            dist[n], best[n] = np.inf, -1
+        done[n] = ok
+    return dist, best, pa, pb, done, measured
+
+
+def clearance_many(T: np.ndarray, lb: np.ndarray, pi: np.ndarray, pj: np.ndarray, k: Packed, tol: float,
+                   max_iter: int) -> tuple[np.ndarray, ...]:
+    """For part poses ``T (N, n_arm, 4, 4)`` and pair bounds ``lb (N, P)``: per sample the least
+    distance [m] (+inf with no pair), its pair's index (−1 none), the pair's points ``(N, 3)`` each,
+    whether the sample was decided here (else the exact path measures it) and the pairs measured."""
+    return _clearance_kernel(np.ascontiguousarray(T, dtype=np.float64), np.ascontiguousarray(lb, dtype=np.float64), pi, pj,
+                             k.code, k.prm, k.V, k.voff, k.rad, k.half, k.vmean, k.Rw, k.tw, k.n_arm, tol, max_iter)
