@@ -826,5 +826,5 @@ def test_compiled_valid_and_clearance_give_the_exact_paths_answers(name):
             if hit is not None:
                 assert (hit.distance, hit.label) == (exact.distance, exact.label)
                 assert np.array_equal(hit.point_a, exact.point_a) and np.array_equal(hit.point_b, exact.point_b)
-        done = vk.clearance_many(T, lb, scene._one[7], scene._one[8], scene._packed, 1e-9, 200)[4]
+        done = vk.clearance_many(scene._one, scene._packed, Q, 1e-9, 200)[4]
         assert done.mean() >= 0.9

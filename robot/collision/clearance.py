@@ -223,14 +223,20 @@ class ArmScene:
     def clearance(self, q: Any) -> ArmClearance:
         """The signed minimum distance of each sample ``q (N, 6)`` [rad] and its pair: compiled
         (:mod:`.valid_kernel`, the same numbers), a sample it leaves undecided by the exact path."""
-        T, lb = self._placed(q)
+        Q = np.asarray(q, dtype=float).reshape(-1, 6)
+        if not np.all(np.isfinite(Q)):
+            T, lb = self._placed(Q)
+            found = [self._closest_exact(T[n], lb[n]) for n in range(len(Q))]
+            return ArmClearance(np.array([math.inf if h is None else h.distance for h, _, _ in found]),
+                                tuple(h for h, _, _ in found), all(ok for _, _, ok in found), sum(m for _, m, _ in found))
         o = self.options
-        dist, best, pa, pb, done, counted = clearance_many(T, lb, self._one[7], self._one[8], self._packed, o.tol, o.max_iter)
+        dist, best, pa, pb, done, counted = clearance_many(self._one, self._packed, Q, o.tol, o.max_iter)
         closest: list[PairPoint | None] = []
         ok, measured = True, int(counted[done].sum())
-        for n in range(len(T)):
+        for n in range(len(Q)):
             if not done[n]:
-                hit, m, certified = self._closest_exact(T[n], lb[n])
+                T, lb = self._placed(Q[n])
+                hit, m, certified = self._closest_exact(T[0], lb[0])
                 dist[n], measured, ok = math.inf if hit is None else hit.distance, measured + m, ok and certified
                 closest.append(hit)
             elif best[n] < 0:

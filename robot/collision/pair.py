@@ -214,46 +214,46 @@ def _support_nb(kind, R, t, p, V, d):
     return out
 
 
-@njit
-def _affine_min(W, idx, m, Q, Rt, c, mu, x, lam, r):
+@njit(inline="always")  # a call costs more than its work (it is called ~15 times a GJK iteration)
+def _affine_min(W, idx, m, Q, Rt, c, mu, x, lam):
     """Minimum-norm point ``x (3,)`` of the affine hull of rows ``W[idx[:m]]`` and its barycentric
     weights ``lam[:m]``, written into the scratch arrays given (``Q (3, 3)``, ``Rt (3, 3)``, ``c``,
-    ``mu``, ``r`` (3,)); False when the points are affinely dependent (that face is covered by a smaller one)."""
+    ``mu`` (3,)); False when the points are affinely dependent (that face is covered by a smaller one)."""
     for i in range(m):
         lam[i] = 0.0
-    P0 = W[idx[0]]
-    x[0], x[1], x[2] = P0[0], P0[1], P0[2]
+    i0 = idx[0]
+    p0, p1, p2 = W[i0, 0], W[i0, 1], W[i0, 2]  # scalars, not row views (GJK calls this ~15 times an iteration)
+    x[0], x[1], x[2] = p0, p1, p2
     if m == 1:
         lam[0] = 1.0
         return True
     for i in range(m - 1):  # d_i = sum_j Rt[i, j] q_j, j <= i
-        Wi = W[idx[i + 1]]
-        r[0], r[1], r[2] = Wi[0] - P0[0], Wi[1] - P0[1], Wi[2] - P0[2]
-        nd = math.sqrt(_dot3(r, r))
+        k = idx[i + 1]
+        r0, r1, r2 = W[k, 0] - p0, W[k, 1] - p1, W[k, 2] - p2
+        nd = math.sqrt(r0 * r0 + r1 * r1 + r2 * r2)
         for j in range(i):
-            cj = _dot3(r, Q[j])
+            cj = r0 * Q[j, 0] + r1 * Q[j, 1] + r2 * Q[j, 2]
             Rt[i, j] = cj
-            r[0], r[1], r[2] = r[0] - cj * Q[j, 0], r[1] - cj * Q[j, 1], r[2] - cj * Q[j, 2]
-        nr = math.sqrt(_dot3(r, r))
+            r0, r1, r2 = r0 - cj * Q[j, 0], r1 - cj * Q[j, 1], r2 - cj * Q[j, 2]
+        nr = math.sqrt(r0 * r0 + r1 * r1 + r2 * r2)
         if nr <= 1e-10 * nd or nd == 0.0:
-            x[0], x[1], x[2] = P0[0], P0[1], P0[2]
             for k in range(m):
                 lam[k] = 0.0
             return False
-        Q[i, 0], Q[i, 1], Q[i, 2] = r[0] / nr, r[1] / nr, r[2] / nr
+        Q[i, 0], Q[i, 1], Q[i, 2] = r0 / nr, r1 / nr, r2 / nr
         Rt[i, i] = nr
     for j in range(m - 1):
-        c[j] = -(_dot3(P0, Q[j]))
+        c[j] = -(p0 * Q[j, 0] + p1 * Q[j, 1] + p2 * Q[j, 2])
         x[0], x[1], x[2] = x[0] + c[j] * Q[j, 0], x[1] + c[j] * Q[j, 1], x[2] + c[j] * Q[j, 2]
     for j in range(m - 2, -1, -1):  # sum_{i >= j} mu_i Rt[i, j] = c_j
         acc = c[j]
         for i in range(j + 1, m - 1):
             acc -= mu[i] * Rt[i, j]
         mu[j] = acc / Rt[j, j]
-    s = 0.0
+    t = 0.0
     for j in range(m - 1):
-        s += mu[j]
-    lam[0] = 1.0 - s
+        t += mu[j]
+    lam[0] = 1.0 - t
     for j in range(m - 1):
         lam[j + 1] = mu[j]
     return True
@@ -282,7 +282,7 @@ def _min_norm_nb(W, k, s):
                     cnt += 1
             if cnt != m:
                 continue
-            if not _affine_min(W, idx, m, s.Q, s.Rt, s.c, s.mu, x, lam, s.r):
+            if not _affine_min(W, idx, m, s.Q, s.Rt, s.c, s.mu, x, lam):
                 continue
             low = lam[0]
             for i in range(1, m):
@@ -313,7 +313,6 @@ class _Scratch(NamedTuple):
     mu: np.ndarray
     x: np.ndarray
     lam: np.ndarray
-    r: np.ndarray
     best_x: np.ndarray
     best_lam: np.ndarray
 
@@ -321,7 +320,7 @@ class _Scratch(NamedTuple):
 @njit
 def _scratch():
     return _Scratch(np.zeros(4, dtype=np.int64), np.zeros((3, 3)), np.zeros((3, 3)), np.zeros(3), np.zeros(3), np.zeros(3),
-                    np.zeros(4), np.zeros(3), np.zeros(3), np.zeros(4))
+                    np.zeros(4), np.zeros(3), np.zeros(4))
 
 
 @njit

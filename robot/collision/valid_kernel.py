@@ -117,14 +117,11 @@ def _pair(i, j, Tn, n_arm, code, prm, V, voff, rad, half, vmean, Rw, tw, tol, ma
 
 
 @njit
-def _valid_kernel(P, base, tool, q, frame, T_local, ends_local, ends_world, pi, pj, radii,
-                  code, prm, V, voff, rad, half, vmean, Rw, tw, n_arm, margin, tol, max_iter):
-    for e in range(q.shape[0]):
-        if not np.isfinite(q[e]):
-            return UNSURE
+def _bounds(P, base, tool, q, frame, ends_local, ends_world, pi, pj, radii, n_arm):
+    """The frames of ``q`` and the pair bounds ``(P,)``, as :func:`.placing._placed_kernel` computes them."""
     F = _frames(P, base, tool, q)
     ends = np.empty((n_arm + ends_world.shape[0], 2, 3))
-    for k in range(n_arm):  # as _placed_kernel places the bounding segments
+    for k in range(n_arm):
         B = F[frame[k]]
         for e in range(2):
             for i in range(3):
@@ -132,24 +129,36 @@ def _valid_kernel(P, base, tool, q, frame, T_local, ends_local, ends_world, pi, 
                                  + B[i, 2] * ends_local[k, e, 2]) + B[i, 3]
     ends[n_arm:] = ends_world
     lb = np.empty(pi.shape[0])
-    m = 0
-    close = np.empty(pi.shape[0], dtype=np.int64)
     for p in range(pi.shape[0]):
         a, b = ends[pi[p]], ends[pj[p]]
         lb[p] = math.sqrt(_closest_st(a[0], a[1], b[0], b[1])[0]) - radii[p]
-        if lb[p] < margin:
-            close[m] = p
-            m += 1
-    if m == 0:
+    return F, lb
+
+
+@njit
+def _place(T, placed, F, frame, T_local, i, j, n_arm):
+    """Arm parts i and j placed into ``T (n_arm, 4, 4)`` as :func:`.placing._placed_kernel` places
+    them, each when first needed (``placed`` marks those done)."""
+    for k in (i, j):
+        if k < n_arm and not placed[k]:
+            T[k] = F[frame[k]].copy() @ T_local[k]
+            placed[k] = True
+
+
+@njit
+def _valid_kernel(P, base, tool, q, frame, T_local, ends_local, ends_world, pi, pj, radii,
+                  code, prm, V, voff, rad, half, vmean, Rw, tw, n_arm, margin, tol, max_iter):
+    for e in range(q.shape[0]):
+        if not np.isfinite(q[e]):
+            return UNSURE
+    F, lb = _bounds(P, base, tool, q, frame, ends_local, ends_world, pi, pj, radii, n_arm)
+    close = np.flatnonzero(lb < margin)
+    if close.shape[0] == 0:
         return VALID
-    close = close[:m]
     T = np.empty((n_arm, 4, 4))
     placed = np.zeros(n_arm, dtype=np.bool_)
     for p in close[np.argsort(lb[close], kind="mergesort")]:
-        for k in (pi[p], pj[p]):  # the part's pose as _placed_kernel computes it, when first needed
-            if k < n_arm and not placed[k]:
-                T[k] = F[frame[k]].copy() @ T_local[k]
-                placed[k] = True
+        _place(T, placed, F, frame, T_local, pi[p], pj[p], n_arm)
         kind, sep, d, gap, _, _ = _pair(pi[p], pj[p], T, n_arm, code, prm, V, voff, rad, half, vmean, Rw, tw, tol, max_iter)
         if kind != _GJK:
             if d < margin:
@@ -173,21 +182,25 @@ def valid_one(one: tuple[np.ndarray, ...], k: Packed, q: np.ndarray, margin: flo
 
 
 @njit
-def _clearance_kernel(T, lb, pi, pj, code, prm, V, voff, rad, half, vmean, Rw, tw, n_arm, tol, max_iter):
-    N = T.shape[0]
+def _clearance_kernel(P, base, tool, Q, frame, T_local, ends_local, ends_world, pi, pj, radii,
+                      code, prm, V, voff, rad, half, vmean, Rw, tw, n_arm, tol, max_iter):
+    N = Q.shape[0]
     dist = np.full(N, np.inf)
     best = np.full(N, -1, dtype=np.int64)
     pa, pb = np.zeros((N, 3)), np.zeros((N, 3))
     done = np.zeros(N, dtype=np.bool_)
     measured = np.zeros(N, dtype=np.int64)
+    T = np.empty((n_arm, 4, 4))
+    placed = np.zeros(n_arm, dtype=np.bool_)
     for n in range(N):
-        if not np.all(np.isfinite(lb[n])):
-            continue
+        F, lb = _bounds(P, base, tool, Q[n], frame, ends_local, ends_world, pi, pj, radii, n_arm)
+        placed[:] = False
         ok = True
-        for p in np.argsort(lb[n], kind="mergesort"):
-            if best[n] >= 0 and lb[n, p] >= dist[n]:
+        for p in np.argsort(lb, kind="mergesort"):
+            if best[n] >= 0 and lb[p] >= dist[n]:
                 break
-            kind, sep, d, gap, a, b = _pair(pi[p], pj[p], T[n], n_arm, code, prm, V, voff, rad, half, vmean, Rw, tw, tol, max_iter)
+            _place(T, placed, F, frame, T_local, pi[p], pj[p], n_arm)
+            kind, sep, d, gap, a, b = _pair(pi[p], pj[p], T, n_arm, code, prm, V, voff, rad, half, vmean, Rw, tw, tol, max_iter)
             measured[n] += 1
             if kind == _ROUND_MEET or kind == _GJK and not (sep and gap <= tol):
                 ok = False  # FCL, a depth or a normal of meeting cores: the exact path's
@@ -200,10 +213,10 @@ def _clearance_kernel(T, lb, pi, pj, code, prm, V, voff, rad, half, vmean, Rw, t
     return dist, best, pa, pb, done, measured
 
 
-def clearance_many(T: np.ndarray, lb: np.ndarray, pi: np.ndarray, pj: np.ndarray, k: Packed, tol: float,
-                   max_iter: int) -> tuple[np.ndarray, ...]:
-    """For part poses ``T (N, n_arm, 4, 4)`` and pair bounds ``lb (N, P)``: per sample the least
-    distance [m] (+inf with no pair), its pair's index (−1 none), the pair's points ``(N, 3)`` each,
-    whether the sample was decided here (else the exact path measures it) and the pairs measured."""
-    return _clearance_kernel(np.ascontiguousarray(T, dtype=np.float64), np.ascontiguousarray(lb, dtype=np.float64), pi, pj,
-                             k.code, k.prm, k.V, k.voff, k.rad, k.half, k.vmean, k.Rw, k.tw, k.n_arm, tol, max_iter)
+def clearance_many(one: tuple[np.ndarray, ...], k: Packed, Q: np.ndarray, tol: float, max_iter: int) -> tuple[np.ndarray, ...]:
+    """For finite configurations ``Q (N, 6)`` [rad] (``one``: the scene's arrays for
+    :func:`.placing.placed_one`): per sample the least distance [m] (+inf with no pair), its pair's
+    index (−1 none), the pair's points ``(N, 3)`` each, whether the sample was decided here (else
+    the exact path measures it) and the pairs measured."""
+    return _clearance_kernel(one[0], one[1], one[2], np.ascontiguousarray(Q, dtype=np.float64), *one[3:], k.code, k.prm, k.V,
+                             k.voff, k.rad, k.half, k.vmean, k.Rw, k.tw, k.n_arm, tol, max_iter)
