@@ -817,7 +817,7 @@ def test_compiled_valid_and_clearance_give_the_exact_paths_answers(name):
             d = abs(float(d))
             for m in (0.0, 0.01, d, np.nextafter(d, 1.0), np.nextafter(d, 0.0), d + 1e-10, max(d - 1e-10, 0.0)):
                 verdicts.append(scene.valid(q, m) == scene._valid_exact(q, m))
-                unsure += vk.valid_one(scene._one, scene._packed, q, float(m), 1e-9, 200) == vk.UNSURE
+                unsure += vk.valid_one(scene._packed, q, float(m), 1e-9, 200) == vk.UNSURE
         assert all(verdicts) and unsure <= 0.02 * len(verdicts)
         T, lb = scene._placed(Q)
         for n, hit in enumerate(c.closest):
@@ -826,5 +826,5 @@ def test_compiled_valid_and_clearance_give_the_exact_paths_answers(name):
             if hit is not None:
                 assert (hit.distance, hit.label) == (exact.distance, exact.label)
                 assert np.array_equal(hit.point_a, exact.point_a) and np.array_equal(hit.point_b, exact.point_b)
-        done = vk.clearance_many(scene._one, scene._packed, Q, 1e-9, 200)[4]
+        done = vk.clearance_many(scene._packed, Q, 1e-9, 200)[4]
         assert done.mean() >= 0.9

@@ -156,7 +156,7 @@ class ArmScene:
                      np.ascontiguousarray(self.arm.tool, dtype=np.float64), frames[self._body_of] if len(frames) else self._body_of,
                      self._T_local, self._ends_local, self._ends_world, np.ascontiguousarray(self._pairs[:, 0]),
                      np.ascontiguousarray(self._pairs[:, 1]), self._pair_radii)
-        self._packed = pack([p.solid for p in self._parts], len(self._arm))  # the compiled path's (valid_kernel)
+        self._packed = pack(self._one, [p.solid for p in self._parts], len(self._arm))  # the compiled path's (valid_kernel)
 
     def _excluded(self, s: Shape) -> bool:
         return s.name in self.exclude or (s.group != "" and s.group in self.exclude)
@@ -230,7 +230,7 @@ class ArmScene:
             return ArmClearance(np.array([math.inf if h is None else h.distance for h, _, _ in found]),
                                 tuple(h for h, _, _ in found), all(ok for _, _, ok in found), sum(m for _, m, _ in found))
         o = self.options
-        dist, best, pa, pb, done, counted = clearance_many(self._one, self._packed, Q, o.tol, o.max_iter)
+        dist, best, pa, pb, done, counted = clearance_many(self._packed, Q, o.tol, o.max_iter)
         closest: list[PairPoint | None] = []
         ok, measured = True, int(counted[done].sum())
         for n in range(len(Q)):
@@ -266,7 +266,7 @@ class ArmScene:
         (:mod:`.valid_kernel`, the same answer), what it leaves undecided by the exact path."""
         x = np.ascontiguousarray(q, dtype=np.float64).reshape(-1)
         if len(x) == 6 and margin >= 0.0:
-            r = valid_one(self._one, self._packed, x, float(margin), self.options.tol, self.options.max_iter)
+            r = valid_one(self._packed, x, float(margin), self.options.tol, self.options.max_iter)
             if r != UNSURE:
                 return bool(r)
         return self._valid_exact(q, margin)

@@ -1,17 +1,19 @@
 """:meth:`ArmScene.valid` and :meth:`ArmScene.clearance` compiled for the common case: the pairs
 placed and measured on packed arrays, without a Python object per pair.
 
-The same operations in the same order as the exact path of :mod:`.clearance` (the parts placed by
-:func:`.placing._placed_kernel`, the cores' GJK :func:`.pair._gjk_nb` warm-started along the same
-centre difference, spheres and capsules by the same closed form), so the same numbers bit for bit
-and the same answers. What the compiled path cannot decide it leaves to the exact one: a pair whose
-GJK bounds do not meet within the tolerance (FCL and the depth search follow there), cores that
-touch (a penetration depth is needed), a configuration that is not finite, a negative margin.
+The same operations in the same order as the exact path of :mod:`.clearance` (the parts placed as
+:func:`.placing._placed_kernel` places them, each only when one of its pairs is measured; the
+cores' GJK :func:`.pair._gjk_nb` warm-started along the same centre difference; spheres and
+capsules by the same closed form), so the same numbers bit for bit and the same answers. What the
+compiled path cannot decide it leaves to the exact one: a pair whose GJK bounds do not meet within
+the tolerance (FCL and the depth search follow there), cores that touch (a penetration depth is
+needed), a configuration that is not finite, a negative margin.
 
-A scene's packed arrays (:func:`pack`) are the parts' core kinds (:data:`.pair._K_BOX` …), support
-parameters, hull vertices (all hulls' rows one after the other, ``voff`` their offsets), radii,
-half lengths, the hulls' vertex means (a hull's centre is its pose's origin plus the rotated mean)
-and the world parts' poses.
+A scene's packed arrays (:func:`pack`, two buffers: a compiled call costs per argument) are the
+placing's (DH table, part frames and poses, bounding segments, pairs) and the parts' core kinds
+(:data:`.pair._K_BOX` …), support parameters, hull vertices (all hulls' rows one after the other,
+``voff`` their offsets), radii, half lengths, the hulls' vertex means (a hull's centre is its
+pose's origin plus the rotated mean) and the world parts' poses.
 """
 
 from __future__ import annotations
@@ -36,22 +38,24 @@ _GJK, _ROUND_APART, _ROUND_MEET = 0, 1, 2
 
 
 class Packed(NamedTuple):
-    """The parts of a scene as arrays (``n`` parts: the arm's ``n_arm`` first, then the world's)."""
+    """A scene's arrays in two buffers (a compiled call costs per argument: OMPL makes thousands):
+    ``f`` float64, ``i`` int64, laid out by :func:`pack` and read back by :func:`_unpack`."""
 
-    code: np.ndarray  # (n,) int64: the core's kind
-    prm: np.ndarray  # (n, 3): box half extents, or (radius, half length, 0), (0, half length, 0)
-    V: np.ndarray  # (m, 3): every hull's vertices in its shape frame, one hull after the other
-    voff: np.ndarray  # (n + 1,) int64: part k's rows of V are voff[k]:voff[k + 1]
-    rad: np.ndarray  # (n,) [m]: the radius the core is grown by
-    half: np.ndarray  # (n,) [m]: a segment's half length
-    vmean: np.ndarray  # (n, 3): a hull's vertex mean (shape frame)
-    Rw: np.ndarray  # (n, 3, 3): the world parts' rotations (the arm's rows unused)
-    tw: np.ndarray  # (n, 3): the world parts' positions
-    n_arm: int
+    f: np.ndarray
+    i: np.ndarray
 
 
-def pack(solids: list[Solid], n_arm: int) -> Packed:
-    """The packed arrays of parts ``solids`` (the arm's ``n_arm`` first, the world's placed)."""
+#: The header of :attr:`Packed.i`: n_arm, n parts, the DH table's shape (2), world segments, pairs, hull rows.
+_HEAD = 7
+#: The float arrays, in :attr:`Packed.f`'s order (their offsets follow the header).
+_FLOATS = 14
+
+
+def pack(one: tuple[np.ndarray, ...], solids: list[Solid], n_arm: int) -> Packed:
+    """The packed arrays of a scene: ``one`` its arrays for :func:`.placing.placed_one` (DH table,
+    base, tool, part frames, part poses, bounding segments of the arm's and the world's, pairs,
+    pair radii) and ``solids`` its parts (the arm's ``n_arm`` first, the world's placed)."""
+    P, base, tool, frame, T_local, ends_local, ends_world, pi, pj, radii = one
     n = len(solids)
     V = [s.Vc for s in solids]
     voff = np.zeros(n + 1, dtype=np.int64)
@@ -60,11 +64,33 @@ def pack(solids: list[Solid], n_arm: int) -> Packed:
     for k, s in enumerate(solids):
         if s.kind == "convex":
             vmean[k] = s.V.mean(axis=0)  # as Solid.centre computes it
-    return Packed(np.array([s.code for s in solids], dtype=np.int64), np.array([s.p for s in solids], dtype=np.float64).reshape(n, 3),
-                  np.ascontiguousarray(np.concatenate(V + [np.zeros((0, 3))]), dtype=np.float64), voff,
-                  np.array([s.radius for s in solids], dtype=np.float64), np.array([s.half for s in solids], dtype=np.float64),
-                  vmean, np.array([s.R for s in solids], dtype=np.float64).reshape(n, 3, 3),
-                  np.array([s.t for s in solids], dtype=np.float64).reshape(n, 3), n_arm)
+    floats = [P, base, tool, T_local, ends_local, ends_world, radii, [s.p for s in solids], np.concatenate(V + [np.zeros((0, 3))]),
+              [s.radius for s in solids], [s.half for s in solids], vmean, [s.R for s in solids], [s.t for s in solids]]
+    flat = [np.asarray(x, dtype=np.float64).ravel() for x in floats]
+    off = np.concatenate([[0], np.cumsum([len(x) for x in flat])])
+    head = [n_arm, n, P.shape[0], P.shape[1], len(ends_world), len(pi), int(voff[-1])]
+    ints = [np.array(head + off.tolist(), dtype=np.int64), frame, pi, pj, [s.code for s in solids], voff]
+    return Packed(np.ascontiguousarray(np.concatenate(flat)), np.ascontiguousarray(np.concatenate(ints), dtype=np.int64))
+
+
+@njit
+def _unpack(fb, ib):
+    """:func:`pack`'s arrays back, as views of the two buffers."""
+    n_arm, n, pr, pc, nw, npair, nv = ib[0], ib[1], ib[2], ib[3], ib[4], ib[5], ib[6]
+    o = ib[_HEAD:_HEAD + _FLOATS + 1]
+    P = fb[o[0]:o[1]].reshape((pr, pc))
+    base, tool = fb[o[1]:o[2]].reshape((4, 4)), fb[o[2]:o[3]].reshape((4, 4))
+    T_local = fb[o[3]:o[4]].reshape((n_arm, 4, 4))
+    ends_local, ends_world = fb[o[4]:o[5]].reshape((n_arm, 2, 3)), fb[o[5]:o[6]].reshape((nw, 2, 3))
+    radii, prm, V = fb[o[6]:o[7]], fb[o[7]:o[8]].reshape((n, 3)), fb[o[8]:o[9]].reshape((nv, 3))
+    rad, half, vmean = fb[o[9]:o[10]], fb[o[10]:o[11]], fb[o[11]:o[12]].reshape((n, 3))
+    Rw, tw = fb[o[12]:o[13]].reshape((n, 3, 3)), fb[o[13]:o[14]].reshape((n, 3))
+    k = _HEAD + _FLOATS + 1
+    frame, pi, pj = ib[k:k + n_arm], ib[k + n_arm:k + n_arm + npair], ib[k + n_arm + npair:k + n_arm + 2 * npair]
+    k += n_arm + 2 * npair
+    code, voff = ib[k:k + n], ib[k + n:k + 2 * n + 1]
+    return (P, base, tool, frame, T_local, ends_local, ends_world, pi, pj, radii,
+            code, prm, V, voff, rad, half, vmean, Rw, tw, n_arm)
 
 
 @njit
@@ -146,11 +172,12 @@ def _place(T, placed, F, frame, T_local, i, j, n_arm):
 
 
 @njit
-def _valid_kernel(P, base, tool, q, frame, T_local, ends_local, ends_world, pi, pj, radii,
-                  code, prm, V, voff, rad, half, vmean, Rw, tw, n_arm, margin, tol, max_iter):
+def _valid_kernel(fb, ib, q, margin, tol, max_iter):
     for e in range(q.shape[0]):
         if not np.isfinite(q[e]):
             return UNSURE
+    (P, base, tool, frame, T_local, ends_local, ends_world, pi, pj, radii,
+     code, prm, V, voff, rad, half, vmean, Rw, tw, n_arm) = _unpack(fb, ib)
     F, lb = _bounds(P, base, tool, q, frame, ends_local, ends_world, pi, pj, radii, n_arm)
     close = np.flatnonzero(lb < margin)
     if close.shape[0] == 0:
@@ -174,16 +201,15 @@ def _valid_kernel(P, base, tool, q, frame, T_local, ends_local, ends_world, pi, 
     return VALID
 
 
-def valid_one(one: tuple[np.ndarray, ...], k: Packed, q: np.ndarray, margin: float, tol: float, max_iter: int) -> int:
-    """:data:`VALID`, :data:`INVALID` or :data:`UNSURE` for ``q (6,)`` [rad] and ``margin`` ≥ 0 [m]
-    (``one``: the scene's arrays for :func:`.placing.placed_one`)."""
-    return int(_valid_kernel(one[0], one[1], one[2], q, *one[3:], k.code, k.prm, k.V, k.voff, k.rad, k.half, k.vmean,
-                             k.Rw, k.tw, k.n_arm, margin, tol, max_iter))
+def valid_one(k: Packed, q: np.ndarray, margin: float, tol: float, max_iter: int) -> int:
+    """:data:`VALID`, :data:`INVALID` or :data:`UNSURE` for ``q (6,)`` [rad] and ``margin`` ≥ 0 [m]."""
+    return int(_valid_kernel(k.f, k.i, q, margin, tol, max_iter))
 
 
 @njit
-def _clearance_kernel(P, base, tool, Q, frame, T_local, ends_local, ends_world, pi, pj, radii,
-                      code, prm, V, voff, rad, half, vmean, Rw, tw, n_arm, tol, max_iter):
+def _clearance_kernel(fb, ib, Q, tol, max_iter):
+    (P, base, tool, frame, T_local, ends_local, ends_world, pi, pj, radii,
+     code, prm, V, voff, rad, half, vmean, Rw, tw, n_arm) = _unpack(fb, ib)
     N = Q.shape[0]
     dist = np.full(N, np.inf)
     best = np.full(N, -1, dtype=np.int64)
@@ -213,10 +239,8 @@ def _clearance_kernel(P, base, tool, Q, frame, T_local, ends_local, ends_world, 
     return dist, best, pa, pb, done, measured
 
 
-def clearance_many(one: tuple[np.ndarray, ...], k: Packed, Q: np.ndarray, tol: float, max_iter: int) -> tuple[np.ndarray, ...]:
-    """For finite configurations ``Q (N, 6)`` [rad] (``one``: the scene's arrays for
-    :func:`.placing.placed_one`): per sample the least distance [m] (+inf with no pair), its pair's
-    index (−1 none), the pair's points ``(N, 3)`` each, whether the sample was decided here (else
-    the exact path measures it) and the pairs measured."""
-    return _clearance_kernel(one[0], one[1], one[2], np.ascontiguousarray(Q, dtype=np.float64), *one[3:], k.code, k.prm, k.V,
-                             k.voff, k.rad, k.half, k.vmean, k.Rw, k.tw, k.n_arm, tol, max_iter)
+def clearance_many(k: Packed, Q: np.ndarray, tol: float, max_iter: int) -> tuple[np.ndarray, ...]:
+    """For finite configurations ``Q (N, 6)`` [rad]: per sample the least distance [m] (+inf with no
+    pair), its pair's index (−1 none), the pair's points ``(N, 3)`` each, whether the sample was
+    decided here (else the exact path measures it) and the pairs measured."""
+    return _clearance_kernel(k.f, k.i, np.ascontiguousarray(Q, dtype=np.float64), tol, max_iter)
