@@ -69,7 +69,8 @@ def pack(one: tuple[np.ndarray, ...], solids: list[Solid], n_arm: int) -> Packed
     flat = [np.asarray(x, dtype=np.float64).ravel() for x in floats]
     off = np.concatenate([[0], np.cumsum([len(x) for x in flat])])
     head = [n_arm, n, P.shape[0], P.shape[1], len(ends_world), len(pi), int(voff[-1])]
-    ints = [np.array(head + off.tolist(), dtype=np.int64), frame, pi, pj, [s.code for s in solids], voff]
+    ints: list[np.ndarray] = [np.array(head + off.tolist(), dtype=np.int64), frame, pi, pj,
+                              np.array([s.code for s in solids], dtype=np.int64), voff]
     return Packed(np.ascontiguousarray(np.concatenate(flat)), np.ascontiguousarray(np.concatenate(ints), dtype=np.int64))
 
 
