@@ -13,6 +13,7 @@ order: the grasp candidate's own first, then by joint distance from the start, a
 from __future__ import annotations
 
 import math
+import operator
 from dataclasses import dataclass
 from typing import Any
 
@@ -84,10 +85,11 @@ def valid_fn(r: PathRequest, ends: tuple[np.ndarray, ...] = (), margin: float = 
     scene = r.scene_grasped if grasped and r.scene_grasped is not None else r.scene
     if scene is None:
         return lambda q: True
-    E = np.array(ends, dtype=float).reshape(-1, 6)
+    E = [e.tolist() for e in np.array(ends, dtype=float).reshape(-1, 6)]  # floats: numpy costs ~2 µs more a check (OMPL makes thousands)
 
     def valid(q: np.ndarray) -> bool:
-        near = float(np.abs(E - q).max(axis=1).min()) / TAPER if len(E) else 1.0
+        x = np.asarray(q, dtype=float).tolist()
+        near = min([max(map(abs, map(operator.sub, e, x))) for e in E]) / TAPER if E else 1.0
         return bool(scene.valid(q, r.clearance + margin * min(1.0, near)))
 
     return valid
