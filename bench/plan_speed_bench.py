@@ -29,6 +29,12 @@ bound: unchanged, targets 50 and 100 ms not met); the trial with a scene 1330 ->
 mesh_grasp 319 -> 210 ms (targets 300 ms, 1 s and 3x not met); 4 of 4 winners no worse than the
 grid; 49 of 49 plans the same.
 
+Measured on the branch validfast against eefc2cd (load ~1.4-2): the validity check and the
+clearance compiled (:mod:`robot.collision.valid_kernel`, the same numbers as the exact path):
+panel_collision 485 -> 290 ms, capture_lock2 1221 -> 691 ms (targets 300 ms and 1 s met),
+mesh_grasp 182 -> 152 ms, the trial with a scene 160 -> 88 ms median and 456 -> 252 ms worst;
+choose_grasp unchanged (not this branch's); 49 of 49 plans the same.
+
 Run from the repository root::
 
     python bench/plan_speed_bench.py [--reference REV] [--quick]
