@@ -798,11 +798,13 @@ def test_a_plans_scenes_read_each_mesh_once(monkeypatch):
 def test_compiled_valid_and_clearance_give_the_exact_paths_answers(name):
     """ArmScene.valid and .clearance run compiled (robot.collision.valid_kernel) where they can:
     at random configurations of a shipped problem's scenes (with and without the grasped feature)
-    and margins at, just above and just below each one's clearance, the same verdicts as the exact
-    path (each pair's Solid placed, GJK, FCL when unsure), the same distances, pairs and points bit
-    for bit; and the compiled path decides nearly all of them itself."""
+    and margins at, just above and just below each one's clearance and its least pair bound, the
+    same verdicts as the exact path (each pair's Solid placed, GJK, FCL when unsure), the same
+    distances, pairs and points bit for bit; the compiled path decides nearly all of them itself;
+    and its quick frames (plain sums, not BLAS) are the exact ones to far within its slack."""
     from planner.problem.loader import load_problem
     from planner.stages.scenes import build_scenes
+    from robot.collision import placing
     from robot.collision import valid_kernel as vk
 
     p = load_problem(f"problems/{name}.toml")
@@ -812,14 +814,15 @@ def test_compiled_valid_and_clearance_give_the_exact_paths_answers(name):
         Q = rng.uniform(p.arm.q_min, p.arm.q_max, (150, 6))
         Q[:50] = p.start_q + rng.normal(0.0, 0.3, (50, 6))  # near the start: mostly clear
         c = scene.clearance(Q)
+        T, lb = scene._placed(Q)
         verdicts, unsure = [], 0
-        for q, d in zip(Q, c.distance):
-            d = abs(float(d))
-            for m in (0.0, 0.01, d, np.nextafter(d, 1.0), np.nextafter(d, 0.0), d + 1e-10, max(d - 1e-10, 0.0)):
+        for q, d, b in zip(Q, c.distance, np.abs(lb.min(axis=1))):
+            d = abs(float(d))  # at the clearance, and at the least pair bound (the culling's edge)
+            for m in (0.0, 0.01, d, np.nextafter(d, 1.0), np.nextafter(d, 0.0), d + 1e-10, max(d - 1e-10, 0.0),
+                      b, np.nextafter(b, 1.0), np.nextafter(b, 0.0), b + 1e-7, max(b - 1e-7, 0.0)):
                 verdicts.append(scene.valid(q, m) == scene._valid_exact(q, m))
                 unsure += vk.valid_one(scene._packed, q, float(m), 1e-9, 200) == vk.UNSURE
         assert all(verdicts) and unsure <= 0.02 * len(verdicts)
-        T, lb = scene._placed(Q)
         for n, hit in enumerate(c.closest):
             exact = scene._closest_exact(T[n], lb[n])[0]
             assert (hit is None) == (exact is None)
@@ -828,3 +831,6 @@ def test_compiled_valid_and_clearance_give_the_exact_paths_answers(name):
                 assert np.array_equal(hit.point_a, exact.point_a) and np.array_equal(hit.point_b, exact.point_b)
         done = vk.clearance_many(scene._packed, Q, 1e-9, 200)[4]
         assert done.mean() >= 0.9
+        o = scene._one
+        gap = max(float(np.abs(vk._frames_plain(o[0], o[1], o[2], q) - placing._frames(o[0], o[1], o[2], q)).max()) for q in Q)
+        assert gap < 1e-3 * vk.PLAIN_SLACK

@@ -44,32 +44,37 @@ def _closest_st(p0, p1, q0, q1):
     b = u0 * v0 + u1 * v1 + u2 * v2
     c = u0 * w0 + u1 * w1 + u2 * w2
     f = v0 * w0 + v1 * w1 + v2 * w2
-    cand_s = np.empty(5)
-    cand_t = np.empty(5)
-    m = 0
-    # the interior stationary point, by cross products: n = u × v, s = −(w × v)·n/|n|², t = −(w × u)·n/|n|²
+    best, bs, bt = np.inf, 0.0, 0.0
+    # the candidates in this order, the first least one kept: the interior stationary point (by
+    # cross products: n = u × v, s = −(w × v)·n/|n|², t = −(w × u)·n/|n|²), an end of p against
+    # segment q, an end of q against segment p (scalars, no arrays: this runs for every pair bound)
     n0, n1, n2 = u1 * v2 - u2 * v1, u2 * v0 - u0 * v2, u0 * v1 - u1 * v0
     nn = n0 * n0 + n1 * n1 + n2 * n2
     if nn > PARALLEL * PARALLEL * a * e and nn > 0.0:
         s = -((w1 * v2 - w2 * v1) * n0 + (w2 * v0 - w0 * v2) * n1 + (w0 * v1 - w1 * v0) * n2) / nn
         t = -((w1 * u2 - w2 * u1) * n0 + (w2 * u0 - w0 * u2) * n1 + (w0 * u1 - w1 * u0) * n2) / nn
         if 0.0 <= s <= 1.0 and 0.0 <= t <= 1.0:
-            cand_s[m], cand_t[m] = s, t
-            m += 1
-    for s in (0.0, 1.0):  # an end of p against segment q
-        cand_s[m], cand_t[m] = s, _clamp01((f + s * b) / e) if e > 0.0 else 0.0
-        m += 1
-    for t in (0.0, 1.0):  # an end of q against segment p
-        cand_s[m], cand_t[m] = _clamp01((t * b - c) / a) if a > 0.0 else 0.0, t
-        m += 1
-    best, bs, bt = np.inf, 0.0, 0.0
-    for i in range(m):
-        s, t = cand_s[i], cand_t[i]
-        d0, d1, d2 = w0 + s * u0 - t * v0, w1 + s * u1 - t * v1, w2 + s * u2 - t * v2
-        sq = d0 * d0 + d1 * d1 + d2 * d2
+            sq = _sq(w0, w1, w2, u0, u1, u2, v0, v1, v2, s, t)
+            if sq < best:
+                best, bs, bt = sq, s, t
+    for k in range(4):
+        if k < 2:
+            s = float(k)
+            t = _clamp01((f + s * b) / e) if e > 0.0 else 0.0
+        else:
+            t = float(k - 2)
+            s = _clamp01((t * b - c) / a) if a > 0.0 else 0.0
+        sq = _sq(w0, w1, w2, u0, u1, u2, v0, v1, v2, s, t)
         if sq < best:
             best, bs, bt = sq, s, t
     return best, bs, bt
+
+
+@njit
+def _sq(w0, w1, w2, u0, u1, u2, v0, v1, v2, s, t):
+    """|w + s u − t v|²."""
+    d0, d1, d2 = w0 + s * u0 - t * v0, w1 + s * u1 - t * v1, w2 + s * u2 - t * v2
+    return d0 * d0 + d1 * d1 + d2 * d2
 
 
 @njit

@@ -144,9 +144,9 @@ def _pair(i, j, Tn, n_arm, code, prm, V, voff, rad, half, vmean, Rw, tw, tol, ma
 
 
 @njit
-def _bounds(P, base, tool, q, frame, ends_local, ends_world, pi, pj, radii, n_arm):
-    """The frames of ``q`` and the pair bounds ``(P,)``, as :func:`.placing._placed_kernel` computes them."""
-    F = _frames(P, base, tool, q)
+def _ends_bounds(F, frame, ends_local, ends_world, pi, pj, radii, n_arm):
+    """The pair bounds ``(P,)`` of frames ``F`` (as :func:`.placing._placed_kernel` computes them) and
+    the largest coordinate of a bounding segment [m]."""
     ends = np.empty((n_arm + ends_world.shape[0], 2, 3))
     for k in range(n_arm):
         B = F[frame[k]]
@@ -159,7 +159,46 @@ def _bounds(P, base, tool, q, frame, ends_local, ends_world, pi, pj, radii, n_ar
     for p in range(pi.shape[0]):
         a, b = ends[pi[p]], ends[pj[p]]
         lb[p] = math.sqrt(_closest_st(a[0], a[1], b[0], b[1])[0]) - radii[p]
-    return F, lb
+    return lb, np.max(np.abs(ends)) if ends.size else 0.0
+
+
+@njit
+def _bounds(P, base, tool, q, frame, ends_local, ends_world, pi, pj, radii, n_arm):
+    """The frames of ``q`` and the pair bounds ``(P,)``, as :func:`.placing._placed_kernel` computes them."""
+    F = _frames(P, base, tool, q)
+    return F, _ends_bounds(F, frame, ends_local, ends_world, pi, pj, radii, n_arm)[0]
+
+
+@njit
+def _frames_plain(P, base, tool, q):
+    """:func:`.placing._frames` with the 4 × 4 products summed in plain order instead of by BLAS
+    (which fuses multiply-adds): a few times faster, the same frames to rounding."""
+    F = np.empty((8, 4, 4))
+    F[0] = base
+    A = np.zeros((4, 4))
+    for i in range(7):
+        if i < 6:
+            th = (q[i] * P[i, 4] if P.shape[1] > 4 else q[i]) + P[i, 3]
+            ct, st = math.cos(th), math.sin(th)
+            ca, sa = math.cos(P[i, 1]), math.sin(P[i, 1])
+            a, d = P[i, 0], P[i, 2]
+            A[0, 0], A[0, 1], A[0, 2], A[0, 3] = ct, -st * ca, st * sa, a * ct
+            A[1, 0], A[1, 1], A[1, 2], A[1, 3] = st, ct * ca, -ct * sa, a * st
+            A[2, 0], A[2, 1], A[2, 2], A[2, 3] = 0.0, sa, ca, d
+            A[3, 0], A[3, 1], A[3, 2], A[3, 3] = 0.0, 0.0, 0.0, 1.0
+        else:
+            A[:] = tool
+        for r in range(4):
+            for c in range(4):
+                F[i + 1, r, c] = F[i, r, 0] * A[0, c] + F[i, r, 1] * A[1, c] + F[i, r, 2] * A[2, c] + F[i, r, 3] * A[3, c]
+    return F
+
+
+#: How far [m], per metre of the scene's largest coordinate (plus one), :func:`_frames_plain`'s
+#: pair bounds may be from :func:`_frames`'s: a bound is within a few rounding errors of the
+#: segments' distance (1-Lipschitz in their ends, and |√a − √b| ≤ √|a − b| near zero: ~1e-8 m
+#: at an arm's size), so a hundred times that.
+PLAIN_SLACK = 1e-6
 
 
 @njit
@@ -179,6 +218,9 @@ def _valid_kernel(fb, ib, q, margin, tol, max_iter):
             return UNSURE
     (P, base, tool, frame, T_local, ends_local, ends_world, pi, pj, radii,
      code, prm, V, voff, rad, half, vmean, Rw, tw, n_arm) = _unpack(fb, ib)
+    lb, size = _ends_bounds(_frames_plain(P, base, tool, q), frame, ends_local, ends_world, pi, pj, radii, n_arm)
+    if lb.shape[0] == 0 or np.min(lb) >= margin + PLAIN_SLACK * (1.0 + size):
+        return VALID  # every exact bound is at least the margin too: the exact path measures no pair
     F, lb = _bounds(P, base, tool, q, frame, ends_local, ends_world, pi, pj, radii, n_arm)
     close = np.flatnonzero(lb < margin)
     if close.shape[0] == 0:
