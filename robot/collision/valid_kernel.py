@@ -7,7 +7,10 @@ cores' GJK :func:`.pair._gjk_nb` warm-started along the same centre difference; 
 capsules by the same closed form), so the same numbers bit for bit and the same answers. What the
 compiled path cannot decide it leaves to the exact one: a pair whose GJK bounds do not meet within
 the tolerance (FCL and the depth search follow there), cores that touch (a penetration depth is
-needed), a configuration that is not finite, a negative margin.
+needed), a configuration that is not finite, a negative margin. One step is not the exact path's:
+:func:`_valid_kernel` first bounds the pairs from frames summed plainly (:func:`_frames_plain`, no
+BLAS call), and a configuration whose every such bound clears the margin by :data:`PLAIN_SLACK`
+(far beyond the two frames' rounding) is valid at once: the exact path would measure no pair there.
 
 A scene's packed arrays (:func:`pack`, two buffers: a compiled call costs per argument) are the
 placing's (DH table, part frames and poses, bounding segments, pairs) and the parts' core kinds
