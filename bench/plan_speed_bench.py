@@ -29,11 +29,13 @@ bound: unchanged, targets 50 and 100 ms not met); the trial with a scene 1330 ->
 mesh_grasp 319 -> 210 ms (targets 300 ms, 1 s and 3x not met); 4 of 4 winners no worse than the
 grid; 49 of 49 plans the same.
 
-Measured on the branch validfast against eefc2cd (load ~1.4-2): the validity check and the
-clearance compiled (:mod:`robot.collision.valid_kernel`, the same numbers as the exact path):
-panel_collision 485 -> 290 ms, capture_lock2 1221 -> 691 ms (targets 300 ms and 1 s met),
-mesh_grasp 182 -> 152 ms, the trial with a scene 160 -> 88 ms median and 456 -> 252 ms worst;
-choose_grasp unchanged (not this branch's); 49 of 49 plans the same.
+Measured on the branch validfast against c2fb894 (load ~1): the validity check and the clearance
+compiled (:mod:`robot.collision.valid_kernel`, the exact path's numbers): panel_collision 482 ->
+283 ms, capture_lock2 1246 -> 865 ms (targets 300 ms and 1 s met), mesh_grasp 175 -> 170 ms, the
+trial with a scene 143 -> 87 ms median and 433 -> 230 ms worst; choose_grasp unchanged (not this
+branch's); 49 of 49 plans the same. panel_collision's OMPL validity checks: ~30 µs each before; now
+a median ~3.5 µs where no pair bound is within the margin (64 % of them), ~12 µs with one pair to
+measure.
 
 Run from the repository root::
 
