@@ -1,7 +1,8 @@
 """Collision geometry and clearance: shapes and meshes (:mod:`.shapes`), certified distances between
 convex bodies (:mod:`.distance`; one pair of shapes in :mod:`.pair`, python-fcl checked by exact
 support functions; closed forms for spheres and capsules in :mod:`.segments`), the arm's link bodies (:mod:`.bodies`) and whole-arm
-clearance against the world and itself (:mod:`.clearance`).
+clearance against the world and itself (:mod:`.clearance`; its validity check and clearance compiled where
+they can decide in :mod:`.valid_kernel`, the exact path's numbers).
 
 Names are handed on lazily: importing this package imports none of its modules.
 """
