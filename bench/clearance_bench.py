@@ -181,7 +181,7 @@ def clearance_bench(n: int) -> None:
           f"culled {1 - sum(measured) / (n * P):.1%}")
     print(f"ArmScene.valid(q, {MARGIN * 1e3:.0f} mm), one a call: {valid_us:8.1f} µs / configuration  ({np.mean(valid):.1%} valid)")
     print(f"naive fcl.distance, all {P} pairs:    {naive_us:8.1f} µs / configuration  ({naive_us / P:.1f} µs a pair); "
-          f"batched / naive = {b / naive_us:.2f}")
+          f"batched / naive = {b / naive_us:.2f} (issue 21 target <= 1: {'PASS' if b <= naive_us else 'MISS'})")
     print(f"FCL minimum − ours: max {d.max():+.3g} m, min {d.min():+.3g} m, |99th percentile| {np.percentile(np.abs(d), 99):.3g} m; "
           f"{int(np.sum(np.abs(d) > 1e-3))} configurations beyond 1e-3 m, {int(np.sum(d < -1e-9))} where FCL is below ours")
 
