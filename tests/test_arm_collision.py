@@ -834,3 +834,35 @@ def test_compiled_valid_and_clearance_give_the_exact_paths_answers(name):
         o = scene._one
         gap = max(float(np.abs(vk._frames_plain(o[0], o[1], o[2], q) - placing._frames(o[0], o[1], o[2], q)).max()) for q in Q)
         assert gap < 1e-3 * vk.PLAIN_SLACK
+
+
+def test_overlapping_boxes_never_reach_fcls_signed_distance():
+    """Two boxes face to face, overlapping by ~1.6e-9 m (the gripper's palm against a block): FCL's
+    signed distance (libccd's EPA) threw an uncaught C++ std::logic_error there, which aborted the
+    whole process from clearance()'s exact path (no Python exception to catch). pair_distance now
+    asks FCL only when GJK finds the cores apart; the depth search finds this overlap, certified.
+    Run in a subprocess: the failure was the interpreter's abort."""
+    import os
+    import subprocess
+    import sys
+
+    code = """if True:
+        from robot import Arm
+        from robot.collision.bodies import TOOL_FRAME, ArmBodies, LinkBody
+        from robot.collision.clearance import ArmScene
+        from robot.collision.shapes import Body, Shape
+        W = [[0.6509322125173354, -0.4155686744849436, 0.6352872826478693, 1.1015357943053772],
+             [0.25719921175021493, 0.908089613039411, 0.33048724659962414, 0.39750566656670694],
+             [-0.714237929672147, -0.05172940630588758, 0.6979887164853639, -0.18239322181923612], [0.0, 0.0, 0.0, 1.0]]
+        q = [0.30000000135074734, -0.3999999996569094, 0.49999999883700985, 0.1999999998129142, 0.6999999996605354,
+             -0.10000000022767633]
+        bodies = ArmBodies((LinkBody("gripper", TOOL_FRAME, (Shape.box([0.1, 0.2, 0.3], None, "palm"),)),), frozenset(), "gripper")
+        scene = ArmScene(Arm.paper(), bodies, [Body("obstacle:o", (Shape.box([0.1, 0.2, 0.3], W, "block"),))])
+        c = scene.clearance([q])
+        print(repr(float(c.distance[0])), c.certified, scene.valid(q, 0.0), scene._valid_exact(q, 0.0))
+    """
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=300)
+    assert out.returncode == 0, out.stderr[-2000:]
+    d, certified, valid, exact = out.stdout.split()
+    assert -2e-9 < float(d) < -1e-9 and certified == "True" and valid == exact == "False"

@@ -418,12 +418,27 @@ def _perp(D: np.ndarray) -> np.ndarray:
     return vt[-1]
 
 
+#: An overlap of cores shallower than this [m] is measured without FCL: its signed distance (libccd's
+#: EPA) throws an uncaught C++ ``std::logic_error`` on some, aborting the whole process (no Python
+#: exception): two boxes face to face overlapping by 1e-9 m. The answer is within this of the truth.
+SHALLOW = 1e-6
+
+
 def pair_distance(A: Solid, B: Solid, opt: ClearanceOptions) -> tuple[float, np.ndarray, np.ndarray, np.ndarray, bool]:
     """Signed distance of B from A: (distance, point on A, point on B, unit normal A→B, certified)."""
     tol = opt.tol
     rr = A.radius + B.radius
     if A.kind in _ROUND and B.kind in _ROUND:  # closed form (FCL's EPA hangs on nearly concentric ones)
         return _round_distance(A, B)
+    g0 = gjk(A, B, B.centre() - A.centre() + 1e-300, tol, opt.max_iter)
+    if not g0.separated:  # the cores touch or overlap: a shallow overlap never reaches FCL (SHALLOW)
+        N0 = _unit_rows(np.array([B.centre() - A.centre(), [1.0, 0.0, 0.0]]))[:2]
+        N = np.vstack([N0, -N0])
+        s = separation(A, B, N)
+        i = int(np.argmax(s))
+        out = _depth(A, B, opt, N0, float(s[i]), N[i], g0)
+        if out[0] > -SHALLOW:
+            return out
 
     req = fcl.DistanceRequest(enable_nearest_points=True, enable_signed_distance=True)
     res = fcl.DistanceResult()  # fresh: a reused result keeps its old minimum
@@ -445,8 +460,14 @@ def pair_distance(A: Solid, B: Solid, opt: ClearanceOptions) -> tuple[float, np.
             best, best_n = g.lower - rr, g.n
         pa, pb = g.pa + A.radius * g.n, g.pb - B.radius * g.n
         return best, pa, pb, best_n, (g.upper - rr) - best <= tol
+    return _depth(A, B, opt, N0, best, best_n, g)
 
-    # The cores touch or overlap.
+
+def _depth(A: Solid, B: Solid, opt: ClearanceOptions, N0: np.ndarray, best: float, best_n: np.ndarray,
+           g: Gjk) -> tuple[float, np.ndarray, np.ndarray, np.ndarray, bool]:
+    """:func:`pair_distance` of cores that touch or overlap, given the directions tried so far (``N0``,
+    the best ``best`` [m] along ``best_n``) and GJK's answer ``g``."""
+    rr = A.radius + B.radius
     if A.kind in ("sphere", "capsule") and B.kind in ("sphere", "capsule"):
         # point/segment cores: their Minkowski difference is flat, so the core distance is 0 exactly
         n = _perp(np.vstack([A.edges(), B.edges()]))
