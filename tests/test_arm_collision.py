@@ -866,3 +866,24 @@ def test_overlapping_boxes_never_reach_fcls_signed_distance():
     assert out.returncode == 0, out.stderr[-2000:]
     d, certified, valid, exact = out.stdout.split()
     assert -2e-9 < float(d) < -1e-9 and certified == "True" and valid == exact == "False"
+
+
+def test_a_urdf_scenes_batch_and_one_row_pair_bounds_agree_bit_for_bit():
+    """The batched _placed summed the bounding segments' ends by einsum, the one-row kernel (valid,
+    clearance) in placing._placed_kernel's order: for a URDF's collision meshes (hull segments in
+    general directions, not the DH capsules' axis-aligned ones) the pair bounds differed by ~4e-16 m
+    (up to 2.5e-10 m on a calibrated arm's far-out DH frames), so the exact path on the batch's bounds
+    could measure other pairs than the compiled path. Now the same sums: bit for bit."""
+    from robot.collision import placing
+    from robot.model.spatial import translation
+
+    arm = _ur5_placed()
+    world = [Body("obstacle:o", (Shape.box([1.4, 0.02, 1.4], translation([0.3, -0.55, 0.5]), "panel"),
+                                 Shape.cylinder(0.05, 1.5, translation([-0.6, 0.45, 0.5]), "post")))]
+    scene = ArmScene(arm, ArmBodies.from_urdf(arm), world)
+    Q = np.random.default_rng(4).uniform(arm.q_min, arm.q_max, (100, 6))
+    T, lb = scene._placed(Q)
+    o = scene._one
+    for n, q in enumerate(Q):
+        T1, lb1 = placing.placed_one(o[0], o[1], o[2], q, *o[3:])
+        assert np.array_equal(T1[0], T[n]) and np.array_equal(lb1[0], lb[n]), n

@@ -189,7 +189,8 @@ class ArmScene:
             return placed_one(c[0], c[1], c[2], np.ascontiguousarray(Q[0]), *c[3:])
         Bp = self.bodies.poses(self.arm, Q)[:, self._body_of]
         T = Bp @ self._T_local[None]
-        ends_arm = np.einsum("npij,pkj->npki", Bp[..., :3, :3], self._ends_local) + Bp[:, :, None, :3, 3]
+        R, e = Bp[:, :, None, :3, :3], self._ends_local[None, :, :, None, :]  # summed as placing._placed_kernel sums them
+        ends_arm = (R[..., 0] * e[..., 0] + R[..., 1] * e[..., 1] + R[..., 2] * e[..., 2]) + Bp[:, :, None, :3, 3]
         ends = np.concatenate([ends_arm, np.broadcast_to(self._ends_world, (len(Q),) + self._ends_world.shape)], axis=1)
         i, j = self._pairs[:, 0], self._pairs[:, 1]
         return T, pair_distances(ends, i, j) - self._pair_radii
