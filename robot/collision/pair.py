@@ -108,6 +108,10 @@ class Solid:
         self.code = {"box": _K_BOX, "sphere": _K_POINT, "cylinder": _K_CYL, "capsule": _K_SEG, "convex": _K_HULL}[k]
         self.p = (self.e if k == "box" else np.array([shape.radius if k == "cylinder" else 0.0, self.half, 0.0]))
         self.Vc = np.ascontiguousarray(self.V, dtype=np.float64) if k == "convex" else np.zeros((0, 3))
+        # the farthest any point of the shape lies from centre() [m]: shapes farther apart than their reaches are apart
+        far = (float(np.linalg.norm(self.e)) if k == "box" else math.hypot(shape.radius, self.half) if k == "cylinder"
+               else float(np.linalg.norm(self.V - self.V.mean(axis=0), axis=1).max()) if k == "convex" else self.half)
+        self.reach = far + self.radius
         self.geom = geom
         self.obj = fcl.CollisionObject(geom, fcl.Transform())
         self.R = np.eye(3)
@@ -430,13 +434,15 @@ def pair_distance(A: Solid, B: Solid, opt: ClearanceOptions) -> tuple[float, np.
     rr = A.radius + B.radius
     if A.kind in _ROUND and B.kind in _ROUND:  # closed form (FCL's EPA hangs on nearly concentric ones)
         return _round_distance(A, B)
-    g0 = gjk(A, B, B.centre() - A.centre() + 1e-300, tol, opt.max_iter)
-    if not g0.separated:  # the cores touch or overlap: a shallow overlap never reaches FCL (SHALLOW)
-        N0 = _unit_rows(np.array([B.centre() - A.centre(), [1.0, 0.0, 0.0]]))[:2]
+    c = B.centre() - A.centre()
+    near = math.sqrt(float(c @ c)) <= (1.0 + 1e-6) * (A.reach + B.reach) + SHALLOW  # else far apart: no GJK needed
+    g0 = _gjk_nb(A.code, A.R, A.t, A.p, A.Vc, B.code, B.R, B.t, B.p, B.Vc, c + 1e-300, float(tol), int(opt.max_iter)) if near else None
+    if g0 is not None and not g0[0]:  # the cores touch or overlap: a shallow overlap never reaches FCL (SHALLOW)
+        N0 = _unit_rows(np.array([c, [1.0, 0.0, 0.0]]))[:2]
         N = np.vstack([N0, -N0])
         s = separation(A, B, N)
         i = int(np.argmax(s))
-        out = _depth(A, B, opt, N0, float(s[i]), N[i], g0)
+        out = _depth(A, B, opt, N0, float(s[i]), N[i], Gjk(*g0))
         if out[0] > -SHALLOW:
             return out
 
