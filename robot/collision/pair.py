@@ -108,6 +108,10 @@ class Solid:
         self.code = {"box": _K_BOX, "sphere": _K_POINT, "cylinder": _K_CYL, "capsule": _K_SEG, "convex": _K_HULL}[k]
         self.p = (self.e if k == "box" else np.array([shape.radius if k == "cylinder" else 0.0, self.half, 0.0]))
         self.Vc = np.ascontiguousarray(self.V, dtype=np.float64) if k == "convex" else np.zeros((0, 3))
+        # the farthest any point of the shape lies from centre() [m]: shapes farther apart than their reaches are apart
+        far = (float(np.linalg.norm(self.e)) if k == "box" else math.hypot(shape.radius, self.half) if k == "cylinder"
+               else float(np.linalg.norm(self.V - self.V.mean(axis=0), axis=1).max()) if k == "convex" else self.half)
+        self.reach = far + self.radius
         self.geom = geom
         self.obj = fcl.CollisionObject(geom, fcl.Transform())
         self.R = np.eye(3)
@@ -418,12 +422,29 @@ def _perp(D: np.ndarray) -> np.ndarray:
     return vt[-1]
 
 
+#: An overlap of cores shallower than this [m] is measured without FCL: its signed distance (libccd's
+#: EPA) throws an uncaught C++ ``std::logic_error`` on some, aborting the whole process (no Python
+#: exception): two boxes face to face overlapping by 1e-9 m. The answer is within this of the truth.
+SHALLOW = 1e-6
+
+
 def pair_distance(A: Solid, B: Solid, opt: ClearanceOptions) -> tuple[float, np.ndarray, np.ndarray, np.ndarray, bool]:
     """Signed distance of B from A: (distance, point on A, point on B, unit normal A→B, certified)."""
     tol = opt.tol
     rr = A.radius + B.radius
     if A.kind in _ROUND and B.kind in _ROUND:  # closed form (FCL's EPA hangs on nearly concentric ones)
         return _round_distance(A, B)
+    c = B.centre() - A.centre()
+    near = math.sqrt(float(c @ c)) <= (1.0 + 1e-6) * (A.reach + B.reach) + SHALLOW  # else far apart: no GJK needed
+    g0 = _gjk_nb(A.code, A.R, A.t, A.p, A.Vc, B.code, B.R, B.t, B.p, B.Vc, c + 1e-300, float(tol), int(opt.max_iter)) if near else None
+    if g0 is not None and not g0[0]:  # the cores touch or overlap: a shallow overlap never reaches FCL (SHALLOW)
+        N0 = _unit_rows(np.array([c, [1.0, 0.0, 0.0]]))[:2]
+        N = np.vstack([N0, -N0])
+        s = separation(A, B, N)
+        i = int(np.argmax(s))
+        out = _depth(A, B, opt, N0, float(s[i]), N[i], Gjk(*g0))
+        if out[0] > -SHALLOW:
+            return out
 
     req = fcl.DistanceRequest(enable_nearest_points=True, enable_signed_distance=True)
     res = fcl.DistanceResult()  # fresh: a reused result keeps its old minimum
@@ -445,8 +466,14 @@ def pair_distance(A: Solid, B: Solid, opt: ClearanceOptions) -> tuple[float, np.
             best, best_n = g.lower - rr, g.n
         pa, pb = g.pa + A.radius * g.n, g.pb - B.radius * g.n
         return best, pa, pb, best_n, (g.upper - rr) - best <= tol
+    return _depth(A, B, opt, N0, best, best_n, g)
 
-    # The cores touch or overlap.
+
+def _depth(A: Solid, B: Solid, opt: ClearanceOptions, N0: np.ndarray, best: float, best_n: np.ndarray,
+           g: Gjk) -> tuple[float, np.ndarray, np.ndarray, np.ndarray, bool]:
+    """:func:`pair_distance` of cores that touch or overlap, given the directions tried so far (``N0``,
+    the best ``best`` [m] along ``best_n``) and GJK's answer ``g``."""
+    rr = A.radius + B.radius
     if A.kind in ("sphere", "capsule") and B.kind in ("sphere", "capsule"):
         # point/segment cores: their Minkowski difference is flat, so the core distance is 0 exactly
         n = _perp(np.vstack([A.edges(), B.edges()]))
