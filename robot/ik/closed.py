@@ -41,7 +41,7 @@ import numpy as np
 from robot.core.jit import njit, prange
 from robot.model.family import A1, A2, A3, D1, D4, D6, DOFF, KIND, L3SQ, PI, SCALE, UR
 
-from .kernels import PARALLEL_MIN, fit_limits, flange, pose_fast, unpack
+from .kernels import PARALLEL_MIN, fit_limits, flange, pose_fast, take_row, unpack
 from .ur import ur_flange
 
 #: Row of the UR kernel (:mod:`robot.ik.ur`: b = 4·shoulder + 2·wrist + elbow) for each branch in
@@ -303,10 +303,8 @@ def ik6_fast(K, T, reach, q, sing):
     k = 0
     for i in range(8):
         if ok[i]:
-            for j in range(6):
-                if neq[i, j] != 1:
-                    return -1
-                q[k, j] = qa[i, j]
+            if not take_row(q, k, qa, i, neq):
+                return -1
             sing[k] = sg[i]
             mask |= 1 << i
             k += 1

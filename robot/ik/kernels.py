@@ -223,6 +223,18 @@ def pose_fast(K, T, reach):
 
 
 @njit
+def take_row(q, k, qa, i, neq):
+    """Copy row i of the solved angles ``qa`` into row k of ``q`` when each joint has exactly one
+    representative inside the limits (``neq[i] == 1``); False (``q[k]`` partly written) sends a
+    fast path to the full one."""
+    for j in range(q.shape[1]):
+        if neq[i, j] != 1:
+            return False
+        q[k, j] = qa[i, j]
+    return True
+
+
+@njit
 def transform_fast(T):
     """Whether ``T (4, 4)`` passes :func:`robot.core.checks.check_transform` by a clear margin: finite, last
     row [0, 0, 0, 1] and the rotation orthonormal with det 1, each within half its tolerance (1e-6)."""

@@ -27,7 +27,7 @@ from .closed import (
     theta3,
     wrist,
 )
-from .kernels import INV_TWO_PI, PARALLEL_MIN, TWO_PI, confirm, fit_limits, flange, pose_fast, unpack
+from .kernels import INV_TWO_PI, PARALLEL_MIN, TWO_PI, confirm, fit_limits, flange, pose_fast, take_row, unpack
 
 
 @njit
@@ -219,10 +219,8 @@ def locked_fast(K, j, th_dh, th_user, T, tol, reach, q, sing):
     code = 0
     for i in range(4):
         if distinct[i]:
-            for jj in range(6):
-                if neq[i, jj] != 1:
-                    return -1
-                q[k, jj] = qa[i, jj]
+            if not take_row(q, k, qa, i, neq):
+                return -1
             sing[k] = sg[i]
             b = 4 * (lab[i, 0] < 0) + 2 * (lab[i, 1] < 0) + (lab[i, 2] < 0)
             code += b << (3 + 3 * k)
