@@ -17,20 +17,26 @@ __all__ = ["placed_one"]
 
 
 @njit
+def _link_into(A, P, i, q):
+    """Link i's DH transform at the configuration ``q (6,)`` [rad] written into ``A (4, 4)``."""
+    th = (q[i] * P[i, 4] if P.shape[1] > 4 else q[i]) + P[i, 3]
+    ct, st = math.cos(th), math.sin(th)
+    ca, sa = math.cos(P[i, 1]), math.sin(P[i, 1])
+    a, d = P[i, 0], P[i, 2]
+    A[0, 0], A[0, 1], A[0, 2], A[0, 3] = ct, -st * ca, st * sa, a * ct
+    A[1, 0], A[1, 1], A[1, 2], A[1, 3] = st, ct * ca, -ct * sa, a * st
+    A[2, 0], A[2, 1], A[2, 2], A[2, 3] = 0.0, sa, ca, d
+    A[3, 0], A[3, 1], A[3, 2], A[3, 3] = 0.0, 0.0, 0.0, 1.0
+
+
+@njit
 def _frames(P, base, tool, q):
     """Frames 0..6 and the tool frame of one configuration -> ``(8, 4, 4)`` (:func:`robot.model.dh.chain_frames`)."""
     F = np.empty((8, 4, 4))
     F[0] = base
+    A = np.empty((4, 4))
     for i in range(6):
-        th = (q[i] * P[i, 4] if P.shape[1] > 4 else q[i]) + P[i, 3]
-        ct, st = math.cos(th), math.sin(th)
-        ca, sa = math.cos(P[i, 1]), math.sin(P[i, 1])
-        a, d = P[i, 0], P[i, 2]
-        A = np.zeros((4, 4))
-        A[0, 0], A[0, 1], A[0, 2], A[0, 3] = ct, -st * ca, st * sa, a * ct
-        A[1, 0], A[1, 1], A[1, 2], A[1, 3] = st, ct * ca, -ct * sa, a * st
-        A[2, 1], A[2, 2], A[2, 3] = sa, ca, d
-        A[3, 3] = 1.0
+        _link_into(A, P, i, q)
         F[i + 1] = F[i] @ A
     F[7] = F[6] @ tool
     return F

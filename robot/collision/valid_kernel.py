@@ -29,7 +29,7 @@ import numpy as np
 from robot.core.jit import njit
 
 from .pair import _K_HULL, _K_POINT, _K_SEG, Solid, _gjk_nb
-from .placing import _frames
+from .placing import _frames, _link_into
 from .segments import _closest_st
 
 __all__ = ["Packed", "pack", "VALID", "INVALID", "UNSURE", "valid_one", "clearance_many"]
@@ -178,17 +178,10 @@ def _frames_plain(P, base, tool, q):
     (which fuses multiply-adds): a few times faster, the same frames to rounding."""
     F = np.empty((8, 4, 4))
     F[0] = base
-    A = np.zeros((4, 4))
+    A = np.empty((4, 4))
     for i in range(7):
         if i < 6:
-            th = (q[i] * P[i, 4] if P.shape[1] > 4 else q[i]) + P[i, 3]
-            ct, st = math.cos(th), math.sin(th)
-            ca, sa = math.cos(P[i, 1]), math.sin(P[i, 1])
-            a, d = P[i, 0], P[i, 2]
-            A[0, 0], A[0, 1], A[0, 2], A[0, 3] = ct, -st * ca, st * sa, a * ct
-            A[1, 0], A[1, 1], A[1, 2], A[1, 3] = st, ct * ca, -ct * sa, a * st
-            A[2, 0], A[2, 1], A[2, 2], A[2, 3] = 0.0, sa, ca, d
-            A[3, 0], A[3, 1], A[3, 2], A[3, 3] = 0.0, 0.0, 0.0, 1.0
+            _link_into(A, P, i, q)
         else:
             A[:] = tool
         for r in range(4):
