@@ -37,8 +37,10 @@ class _Grid:
     """The LP's gridpoints and what the rows need there. ``s, shat`` ``(N,)``: gridpoints [rad] and
     the guess's speed [rad/s] (tangent points of √x); ``D (n,)`` intervals [rad]; ``tau`` [s];
     ``p1, p2, p3`` ``(N, nf)``: path derivatives at the gridpoints; ``P1, P2, P3`` ``(N, nf)``:
-    their exact sups on the two neighbouring intervals; ``xub (N,)``: upper bounds on x; ``sbar
-    (N,)``: TOPP-RA's speed; ``v, a, j`` ``(nf,)``: the limits shrunk by the margin."""
+    their exact sups on the two neighbouring intervals; ``p3lo, p3hi`` ``(N, nf)``: the range of
+    p''' there; ``xub (N,)``: upper bounds on x; ``sbar (N,)``: TOPP-RA's speed; ``v, a, j``
+    ``(nf,)``: the limits shrunk by the margin; ``span (N,)``: the longer interval beside each
+    gridpoint."""
 
     s: np.ndarray
     shat: np.ndarray
@@ -57,6 +59,7 @@ class _Grid:
     v: np.ndarray
     a: np.ndarray
     j: np.ndarray
+    span: np.ndarray
 
     @property
     def n(self) -> int:
@@ -162,8 +165,10 @@ def _grid(st: Setup, lb_ref: ReferenceProfile, margin: float, tau_min: float) ->
         xvel = np.min((v / np.maximum(P1, _TINY)) ** 2, axis=1)
     if v0 * v0 > xvel[0] * (1 + 1e-12):
         raise SchemeFailure(TimingStatus.INFEASIBLE_START, f"the start speed {v0:g} rad/s makes a joint exceed its velocity limit")
-    return _Grid(s=s, shat=shat, D=np.diff(s), tau=tau, p1=p1, p2=p2, p3=p3, P1=P1, P2=P2, P3=P3, p3lo=p3lo, p3hi=p3hi,
-                 xub=np.minimum(xbar, xvel), sbar=np.sqrt(np.maximum(xbar, 0.0)), v=v, a=a, j=j)
+    D = np.diff(s)
+    return _Grid(s=s, shat=shat, D=D, tau=tau, p1=p1, p2=p2, p3=p3, P1=P1, P2=P2, P3=P3, p3lo=p3lo, p3hi=p3hi,
+                 xub=np.minimum(xbar, xvel), sbar=np.sqrt(np.maximum(xbar, 0.0)), v=v, a=a, j=j,
+                 span=np.maximum(np.concatenate([[0.0], D]), np.concatenate([D, [0.0]])))
 
 
 def _acceleration_rows(rows: _Rows, st: Setup, g: _Grid) -> np.ndarray:
@@ -205,10 +210,9 @@ def _jerk_rows(rows: _Rows, st: Setup, g: _Grid, Ug: np.ndarray, signed: bool) -
     Um = np.maximum(Ug, np.concatenate([[0.0], Ug[:-1]]))
     coup = g.sbar[:, None] * (3 * g.P2 * Um[:, None] + g.P3 * g.xub[:, None])    # bound on the coupling term
     small = coup <= st.opts.lp_coupling_fold * j
-    span = np.maximum(np.concatenate([[0.0], g.D]), np.concatenate([g.D, [0.0]]))
     with np.errstate(divide="ignore", invalid="ignore"):
         # elsewhere the signed rows' bound at speed 0, (|p'| + p''·span)|Δu|/τ <= j, joins the pair too
-        at_rest = j / np.maximum(np.minimum(g.P1, np.abs(g.p1) + g.P2 * span[:, None]), _TINY) if signed else np.inf
+        at_rest = j / np.maximum(np.minimum(g.P1, np.abs(g.p1) + g.P2 * g.span[:, None]), _TINY) if signed else np.inf
         lim = np.where(small, (j - coup) / np.maximum(g.P1, _TINY), at_rest)
     dlim = np.min(lim, axis=1) * tau
     sel = G[np.isfinite(dlim)]
@@ -228,7 +232,7 @@ def _signed_rows(rows: _Rows, g: _Grid, gi: np.ndarray, jj: np.ndarray, cu: np.n
     p''' (the range of its pieces on the ramp) can move them; at 0, ``(|p'| + p''·span)|Δu|/τ``, is
     in :func:`_jerk_rows`' pair of rows per gridpoint."""
     tau, j, dcu = g.tau, g.j, cu - cum
-    span = np.maximum(np.concatenate([[0.0], g.D]), np.concatenate([g.D, [0.0]]))[gi]
+    span = g.span[gi]
     sb, p2 = g.sbar[gi], g.p2[gi, jj]
     p3c, p3e = 0.5 * (g.p3hi + g.p3lo)[gi, jj], 0.5 * (g.p3hi - g.p3lo)[gi, jj]
     lin = (g.p1[gi, jj] / tau)[:, None] * dcu + (1.5 * sb * p2)[:, None] * (cu + cum)
