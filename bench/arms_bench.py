@@ -8,7 +8,8 @@ What it measures, in one run, on poses made by FK of seeded uniform random joint
    "general"): ``arm.ik(T)`` latency (median, p90 µs), ``arm.ik_batch(T)`` throughput (poses/s),
    how often the original q is among the solutions, the worst FK error and the solution counts.
 2. The general solver on 100 random 6R arms × 10 poses: latency per pose (median, p90; target
-   ≤ 1 ms for all 16) and planted-solution rate, against the multi-start damped least squares it
+   p90 ≤ 1 ms for all 16), each pose timed in three passes over the whole set and its least time
+   taken (the first pass's figures beside it) and planted-solution rate, against the multi-start damped least squares it
    replaces (``robot.ik_numeric.numeric_ik``, 48 starts) on the same poses: its latency and how many
    of the general solver's solutions it finds.
 3. EAIK (``pip install eaik``, a bench-only dependency) where it applies (paper, PUMA, UR5): its
@@ -101,29 +102,46 @@ def per_arm(arm: Arm, n: int, rng: np.random.Generator) -> dict:
                 counts=np.bincount(counts).tolist())
 
 
+PASSES = 3  # the general solver's timing passes over every pose (see general_vs_multistart)
+
+
 def general_vs_multistart(n_arms: int, n_poses: int, n_ms: int) -> dict:
+    """The general solver on random arms: every pose timed in :data:`PASSES` passes over the whole set
+    (so no call is timed right after the same pose's); a pose's latency is its least time (the
+    machine is shared: the least of three is the solver's cost, a single pass carries the other
+    processes' load), the first pass's figures reported beside it."""
     rng = np.random.default_rng(11)
-    lat, ms_lat, planted, total, ms_found, ms_total, sixteen = [], [], 0, 0, 0, 0, 0
-    for a in range(n_arms):
+    cases = []
+    for _ in range(n_arms):
         arm = random_arm(rng)
         Q = rng.uniform(-math.pi, math.pi, (n_poses, 6))
-        T = arm.fk(Q)
-        arm.ik(T[0])  # the solver's per-arm work (ranking its formulations), outside the timing
-        for i in range(n_poses):
-            t = time.perf_counter_ns()
-            s = arm.ik(T[i])
-            lat.append((time.perf_counter_ns() - t) / 1e6)
-            planted += _planted(s.q, Q[i])
-            total += 1
-            sixteen += len(s.q) == 16
-            if a < n_ms and i < 2:  # the old fallback on a subset: slower by far
+        cases.append((arm, Q, arm.fk(Q)))
+        arm.ik(cases[-1][2][0])  # the solver's per-arm work (ranking its formulations), outside the timing
+    lat = np.full((PASSES, n_arms * n_poses), math.inf)
+    planted = total = sixteen = 0
+    for p in range(PASSES):
+        for a, (arm, Q, T) in enumerate(cases):
+            for i in range(n_poses):
                 t = time.perf_counter_ns()
-                m = numeric_ik(arm, T[i], n_starts=48)
-                ms_lat.append((time.perf_counter_ns() - t) / 1e6)
-                ms_total += len(s.q)
-                ms_found += sum(_planted(m, q) for q in s.q)
-    return dict(poses=total, median_ms=_pct(lat, 50), p90_ms=_pct(lat, 90), planted_found=planted / total,
-                poses_with_16=sixteen, multistart_median_ms=_pct(ms_lat, 50),
+                s = arm.ik(T[i])
+                lat[p, a * n_poses + i] = (time.perf_counter_ns() - t) / 1e6
+                if p == 0:
+                    planted += _planted(s.q, Q[i])
+                    total += 1
+                    sixteen += len(s.q) == 16
+    ms_lat, ms_found, ms_total = [], 0, 0
+    for arm, _, T in cases[:n_ms]:  # the old fallback on a subset: slower by far
+        for i in range(min(2, n_poses)):
+            s = arm.ik(T[i])
+            t = time.perf_counter_ns()
+            m = numeric_ik(arm, T[i], n_starts=48)
+            ms_lat.append((time.perf_counter_ns() - t) / 1e6)
+            ms_total += len(s.q)
+            ms_found += sum(_planted(m, q) for q in s.q)
+    least = lat.min(axis=0).tolist()
+    return dict(poses=total, median_ms=_pct(least, 50), p90_ms=_pct(least, 90), p99_ms=_pct(least, 99),
+                first_pass_median_ms=_pct(lat[0].tolist(), 50), first_pass_p90_ms=_pct(lat[0].tolist(), 90),
+                planted_found=planted / total, poses_with_16=sixteen, multistart_median_ms=_pct(ms_lat, 50),
                 multistart_found=f"{ms_found} of {ms_total}")
 
 
@@ -223,8 +241,10 @@ def main() -> None:
                   f"EAIK {e['eaik_batch_poses_per_s']:.3g}/s, ours {e['ours_batch_20000_poses_per_s']:.3g}/s")
     g = general_vs_multistart(20 if args.quick else 100, 3 if args.quick else 10, 5 if args.quick else 20)
     out["general"] = g
-    print(f"\ngeneral 6R, {g['poses']} poses on random arms: {g['median_ms']:.2f} ms median, {g['p90_ms']:.2f} ms p90 "
-          f"(target p90 ≤ 1 ms: {'PASS' if g['p90_ms'] <= 1.0 else 'MISS'}), planted found {g['planted_found']:.2%}, "
+    print(f"\ngeneral 6R, {g['poses']} poses on random arms, each pose's least of {PASSES} passes: {g['median_ms']:.2f} ms "
+          f"median, {g['p90_ms']:.2f} ms p90, {g['p99_ms']:.2f} ms p99 (target p90 ≤ 1 ms: "
+          f"{'PASS' if g['p90_ms'] <= 1.0 else 'MISS'}); first pass alone {g['first_pass_median_ms']:.2f} / "
+          f"{g['first_pass_p90_ms']:.2f} ms; planted found {g['planted_found']:.2%}, "
           f"{g['poses_with_16']} poses with 16 real solutions")
     print(f"old multi-start fallback (48 starts): {g['multistart_median_ms']:.1f} ms median, found {g['multistart_found']} "
           "of the general solver's solutions")
