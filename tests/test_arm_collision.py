@@ -351,8 +351,8 @@ def test_halving_stops_at_max_depth_and_returns_the_deepest_bound(monkeypatch):
     d = 0.5 - 0.1 - 0.02
     assert scene.clearance(tr_.q).distance == pytest.approx([d, d], abs=TOL)
     calls: list[int] = []
-    real = vc._Sweep.distance
-    monkeypatch.setattr(vc._Sweep, "distance", lambda self, q: calls.append(1) or real(self, q))
+    real = vc._Sweep.points
+    monkeypatch.setattr(vc._Sweep, "points", lambda self, tr_, bs, ss: calls.extend(bs) or real(self, tr_, bs, ss))
     problem = SimpleNamespace(arm=arm)
     rep = vc.swept_clearance(problem, tr_, np.arange(2), d - 1e-7, scene)
     assert len(calls) == 2**vc.MAX_DEPTH and rep.refined == 1
@@ -887,3 +887,131 @@ def test_a_urdf_scenes_batch_and_one_row_pair_bounds_agree_bit_for_bit():
     for n, q in enumerate(Q):
         T1, lb1 = placing.placed_one(o[0], o[1], o[2], q, *o[3:])
         assert np.array_equal(T1[0], T[n]) and np.array_equal(lb1[0], lb[n]), n
+
+
+def _depth_first(problem, tr_, idx, need, scene, coarse=frozenset()):
+    """The swept check as it was before its halving went breadth first (ftplan issue 21): each
+    interval halved depth first, one configuration measured at a time (``scene.clearance(q[None])``),
+    the budget spent in that order. The reference the batched check must equal field for field."""
+    from planner.verify import clearance as vc
+
+    sw = vc._Sweep(problem, scene)
+    cert = [True]
+
+    def measure(b, s):
+        q, err = vc._taylor(tr_, b, s, sw.j_max)
+        c = scene.clearance(q[None])
+        cert[0] &= c.certified
+        return vc._Point(s, float(c.distance[0]), c.labels[0], float(np.max(err @ sw.W.T)))
+
+    def half(b, S, p0, p1, depth, budget):
+        t0, dt = float(tr_.t[b]), abs(p1.s - p0.s)
+        vt = np.maximum(np.abs(tr_.qd[b] + tr_.qdd[b] * p0.s), np.abs(tr_.qd[b] + tr_.qdd[b] * p1.s))
+        low = max(0.5 * (p0.d - p0.e + p1.d - p1.e - S * dt), 0.5 * (p0.d + p1.d - float(np.max(vt @ sw.W.T)) * dt) - max(p0.e, p1.e))
+        m = p0 if p0.d <= p1.d else p1
+        out = vc._Found(low, t0 + 0.5 * (p0.s + p1.s), m.pair, m.d, t0 + m.s, m.pair)
+        if m.d < need:
+            out.low, out.t_low, out.short = m.d, t0 + m.s, (m.d, t0 + m.s, m.pair)
+            return out
+        if low >= need:
+            return out
+        far = p0 if abs(p0.s) >= abs(p1.s) else p1
+        if far.d - far.e < need or depth >= vc.MAX_DEPTH or budget[0] <= 0:
+            out.open_, out.n_open = (t0 + min(p0.s, p1.s), t0 + max(p0.s, p1.s), low, far.e), 1
+            return out
+        budget[0] -= 1
+        pm = measure(b, 0.5 * (p0.s + p1.s))
+        out = half(b, S, p0, pm, depth + 1, budget)
+        out.fold(half(b, S, pm, p1, depth + 1, budget))
+        return out
+
+    c = scene.clearance(tr_.q[idx])
+    d, names = np.full(len(tr_), math.nan), [""] * len(tr_)
+    d[idx] = c.distance
+    for i, label in zip(idx.tolist(), c.labels):
+        names[i] = label
+    k = int(idx[np.argmin(d[idx])])
+    acc, refined = vc._Found(meas=float(d[k]), t_meas=float(tr_.t[k]), pair_meas=names[k]), 0
+    a = idx[:-1][np.diff(idx) == 1]
+    h = np.asarray(tr_.t[a + 1] - tr_.t[a], dtype=float)
+    S = sw.speeds(vc._speed_bounds(tr_, a, sw.j_max))
+    low = 0.5 * (d[a] + d[a + 1] - S * h)
+    pairs = [names[i] if d[i] <= d[i + 1] else names[i + 1] for i in a]
+    budget = [vc.MAX_EVALUATIONS]
+    for m in np.flatnonzero(low < need):
+        i = int(a[m])
+        if i in coarse or min(d[i], d[i + 1]) < need:
+            j = i if d[i] <= d[i + 1] else i + 1
+            if d[j] < need:
+                acc.fold(vc._Found(float(d[j]), float(tr_.t[j]), names[j]))
+            else:
+                span = (float(tr_.t[i]), float(tr_.t[i + 1]), float(low[m]), math.nan)
+                acc.fold(vc._Found(float(low[m]), float(tr_.t[i] + 0.5 * h[m]), pairs[m], open_=span, n_open=1))
+            continue
+        refined += 1
+        budget[0] -= 2
+        hm = float(tr_.t[i + 1] - tr_.t[i])
+        ends = (vc._Point(0.0, float(d[i]), names[i], 0.0), vc._Point(0.0, float(d[i + 1]), names[i + 1], 0.0))
+        out = vc._Found()
+        out.fold(half(i, float(S[m]), ends[0], measure(i, 0.5 * hm), 1, budget))
+        out.fold(half(i + 1, float(S[m]), measure(i + 1, -0.5 * hm), ends[1], 1, budget))
+        acc.fold(out)
+    ok = np.flatnonzero(low >= need)
+    if len(ok):
+        n = int(ok[np.argmin(low[ok])])
+        acc.fold(vc._Found(float(low[n]), float(tr_.t[a[n]] + 0.5 * h[n]), pairs[n]))
+    return vc.SweptReport(float(d[k]), float(tr_.t[k]), names[k], acc.low, acc.t_low, acc.pair_low, refined, d, tuple(names),
+                          c.certified and cert[0], acc.meas, acc.t_meas, acc.pair_meas, acc.short, acc.open_, acc.n_open)
+
+
+def _same_report(a, b) -> list[str]:
+    """The fields where two SweptReports differ (bit for bit; NaN equal to NaN)."""
+    out = []
+    for k, x in a.__dict__.items():
+        y = b.__dict__[k]
+        if isinstance(x, np.ndarray):
+            same = x.shape == y.shape and np.array_equal(x, y, equal_nan=True)
+        else:
+            same = repr(x) == repr(y)  # floats by their shortest repr: exact, and nan == nan
+        if not same:
+            out.append(f"{k}: {x!r} != {y!r}")
+    return out
+
+
+@pytest.mark.parametrize("budget", [None, 3000, 60, 7], ids=["budget", "3000", "60", "7"])
+def test_the_batched_sweep_gives_the_depth_first_report(monkeypatch, budget):
+    """Ftplan issue 21: the swept check halves breadth first, each level's middles measured in one
+    batch, then folds what it found depth first, spending the budget in that order: the report is
+    the depth-first check's, field for field and bit for bit — with a shortfall (a plate between
+    two samples), with spans not proved (a ball the jerk limits let the motion reach), proved after
+    halving, across a seizure (``coarse``), and when the budget runs out part way (then the
+    breadth-first pass has halved past what the budget lets count: its extra pieces are left out;
+    where a level needs more than the budget, the pass stops and the rest is halved one piece at
+    a time)."""
+    from planner.verify import clearance as vc
+
+    fast = {"v_max_rad_s": 1e3, "a_max_rad_s2": 1e5, "j_max_rad_s3": 1e7}
+    ball = _ball_problem(5.0, 0.001, fast)
+    h, v = 0.004, 10.0
+    near = sweep_joint1(THETA_P - 0.5 * h * v - 20 * h * v, v, 0.0, 0.0, h, 41)
+    near.q[:, 1] = -0.025 / 0.49
+    cases = [(plate_problem(), sweep_joint1(*SWEEPS[0], n=3), 0.01, frozenset()),
+             (plate_problem(z=-0.35), sweep_joint1(*SWEEPS[1], n=3), 0.01, frozenset()),
+             (ball, near, 0.0, frozenset()), (ball, near, 0.0, frozenset({20})),
+             (_ball_problem(5.0, 0.001, {"v_max_rad_s": 20.0, "a_max_rad_s2": 1e3, "j_max_rad_s3": 1.0}), near, 0.0, frozenset())]
+    runs = [(p, t, need, coarse, arm_scene(p), np.arange(len(t))) for p, t, need, coarse in cases]
+    arm = Arm.paper(j_max=np.radians(1.0))  # the distance constant: halved to MAX_DEPTH (4096 measurements)
+    axis = ArmScene(arm, ArmBodies.capsules(arm, [0, 0.02, 0, 0, 0, 0]), [Body("obstacle:ball", (Shape.sphere(0.1, tr(0, 0, 0.5)),))])
+    runs.append((SimpleNamespace(arm=arm), sweep_joint1(0.0, 0.5, 0.0, 0.0, 0.01, 2), 0.38 - 1e-7, frozenset(), axis, np.arange(2)))
+    full = [vc.swept_clearance(p, t, idx, need, scene, coarse) for p, t, need, coarse, scene, idx in runs]
+    if budget is not None:
+        monkeypatch.setattr(vc, "MAX_EVALUATIONS", budget)
+    kinds, changed = set(), 0
+    for (problem, tr_, need, coarse, scene, idx), whole in zip(runs, full):
+        rep = vc.swept_clearance(problem, tr_, idx, need, scene, coarse)
+        assert _same_report(_depth_first(problem, tr_, idx, need, scene, coarse), rep) == []
+        kinds |= {"short"} if rep.shortfall else set()
+        kinds |= {"open"} if rep.n_unproved else set()
+        kinds |= {"proved"} if rep.refined and rep.swept_min >= need else set()
+        changed += _same_report(whole, rep) != []
+    assert kinds == {"short", "open", "proved"} if budget is None else changed > 0  # the budget ran out somewhere

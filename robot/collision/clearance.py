@@ -61,7 +61,12 @@ class PairPoint:
 
     @property
     def label(self) -> str:
-        return f"{self.body_a} ↔ {self.body_b}" if self.body_b != "target" else f"{self.body_a} ↔ target/{self.shape_b}"
+        return _label(self.body_a, self.body_b, self.shape_b)
+
+
+def _label(body_a: str, body_b: str, shape_b: str) -> str:
+    """A pair's label: "a ↔ b", or "a ↔ target/shape" against the target."""
+    return f"{body_a} ↔ {body_b}" if body_b != "target" else f"{body_a} ↔ target/{shape_b}"
 
 
 @dataclass(frozen=True, eq=False)
@@ -157,6 +162,7 @@ class ArmScene:
                      self._T_local, self._ends_local, self._ends_world, np.ascontiguousarray(self._pairs[:, 0]),
                      np.ascontiguousarray(self._pairs[:, 1]), self._pair_radii)
         self._packed = pack(self._one, [p.solid for p in self._parts], len(self._arm))  # the compiled path's (valid_kernel)
+        self._labels = [_label(self._parts[i].body, self._parts[j].body, self._parts[j].solid.name) for i, j in self._pairs]
 
     def _excluded(self, s: Shape) -> bool:
         return s.name in self.exclude or (s.group != "" and s.group in self.exclude)
@@ -230,22 +236,45 @@ class ArmScene:
             found = [self._closest_exact(T[n], lb[n]) for n in range(len(Q))]
             return ArmClearance(np.array([math.inf if h is None else h.distance for h, _, _ in found]),
                                 tuple(h for h, _, _ in found), all(ok for _, _, ok in found), sum(m for _, m, _ in found))
-        o = self.options
-        dist, best, pa, pb, done, counted = clearance_many(self._packed, Q, o.tol, o.max_iter)
+        dist, best, pa, pb, exact, ok, measured = self._many(Q)
         closest: list[PairPoint | None] = []
-        ok, measured = True, int(counted[done].sum())
         for n in range(len(Q)):
-            if not done[n]:
-                T, lb = self._placed(Q[n])
-                hit, m, certified = self._closest_exact(T[0], lb[0])
-                dist[n], measured, ok = math.inf if hit is None else hit.distance, measured + m, ok and certified
-                closest.append(hit)
+            if n in exact:
+                closest.append(exact[n])
             elif best[n] < 0:
                 closest.append(None)
             else:
                 a, b = (self._parts[int(k)] for k in self._pairs[best[n]])
                 closest.append(PairPoint(a.body, a.solid.name, b.body, b.solid.name, float(dist[n]), pa[n], pb[n], True))
         return ArmClearance(dist, tuple(closest), ok, measured)
+
+    def minimum(self, q: Any) -> tuple[np.ndarray, list[str], bool]:
+        """:meth:`clearance`'s ``distance (N,)`` [m], ``labels`` and ``certified`` for ``q (N, 6)``
+        [rad], the same numbers, without a :class:`PairPoint` per sample (the swept check's many)."""
+        Q = np.asarray(q, dtype=float).reshape(-1, 6)
+        if not np.all(np.isfinite(Q)):
+            c = self.clearance(Q)
+            return c.distance, list(c.labels), c.certified
+        dist, best, _, _, exact, ok, _ = self._many(Q)
+        labels = [self._labels[p] if p >= 0 else "" for p in best.tolist()]
+        for n, hit in exact.items():
+            labels[n] = "" if hit is None else hit.label
+        return dist, labels, ok
+
+    def _many(self, Q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[int, PairPoint | None], bool, int]:
+        """Finite ``Q (N, 6)`` compiled (:func:`.valid_kernel.clearance_many`): the distances, the
+        closest pairs' indices (−1 none) and points, the samples it left to the exact path (their
+        closest pair, their distance written in), whether all were certified and the pairs measured."""
+        o = self.options
+        dist, best, pa, pb, done, counted = clearance_many(self._packed, Q, o.tol, o.max_iter)
+        exact: dict[int, PairPoint | None] = {}
+        ok, measured = True, int(counted[done].sum())
+        for n in np.flatnonzero(~done).tolist():
+            T, lb = self._placed(Q[n])
+            hit, m, certified = self._closest_exact(T[0], lb[0])
+            dist[n], measured, ok = math.inf if hit is None else hit.distance, measured + m, ok and certified
+            exact[n] = hit
+        return dist, best, pa, pb, exact, ok, measured
 
     def _closest_exact(self, T: np.ndarray, lb: np.ndarray) -> tuple[PairPoint | None, int, bool]:
         """One sample's closest pair by the exact path (parts placed by ``T``, pair bounds ``lb (P,)``),
