@@ -1015,3 +1015,19 @@ def test_the_batched_sweep_gives_the_depth_first_report(monkeypatch, budget):
         kinds |= {"proved"} if rep.refined and rep.swept_min >= need else set()
         changed += _same_report(whole, rep) != []
     assert kinds == {"short", "open", "proved"} if budget is None else changed > 0  # the budget ran out somewhere
+
+
+@pytest.mark.parametrize("name", ["panel_collision", "mesh_grasp"])
+def test_minimum_gives_the_clearances_distances_and_labels(name):
+    """ArmScene.minimum (the swept check's batches) answers what ArmScene.clearance answers — the
+    distances bit for bit, the closest pairs' labels, certified — without a PairPoint per sample,
+    at random configurations, one at a time and in a batch."""
+    from planner.problem.loader import load_problem
+
+    p = load_problem(ROOT / "problems" / f"{name}.toml")
+    Q = np.random.default_rng(3).uniform(p.arm.q_min, p.arm.q_max, (60, 6))
+    for scene in (arm_scene(p), arm_scene(p, grasped=True)):
+        for q in (Q, Q[7:8]):
+            c = scene.clearance(q)
+            d, labels, ok = scene.minimum(q)
+            assert np.array_equal(d, c.distance, equal_nan=True) and labels == list(c.labels) and ok == c.certified
