@@ -93,14 +93,17 @@ class ProfileCheck:
 
 @dataclass
 class Candidate:
-    """A scheme's profile with its check; ``window`` [s] (the averaging window, 0 for Ruckig) and
-    ``scale`` (the time-scaling factor k, 1 when unused)."""
+    """A scheme's profile with its check; ``window`` [s] (the averaging window, 0 for Ruckig),
+    ``scale`` (the time-scaling factor k, 1 when unused) and ``plain``: the LP's own average, as
+    long, when ``profile`` is its smoothed one (unchecked: the driver's snap tries it when the
+    smoothed one cannot end a sample sooner)."""
 
     name: str
     profile: Profile
     check: ProfileCheck
     window: float = 0.0
     scale: float = 1.0
+    plain: Profile | None = None
 
     @property
     def duration(self) -> float:

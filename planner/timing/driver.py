@@ -94,7 +94,7 @@ class TimingPlanner:
             if self.statuses and all(x == TimingStatus.TOO_LONG for x in self.statuses):
                 status = TimingStatus.TOO_LONG
             return self._fail(status, f"no jerk-limited profile met every limit ({why})", t_topp, t_p2p)
-        best = self._snap(min(passed, key=lambda c: c.duration))
+        best = self._shortest(passed)
         over = self._over_cap(best.duration, f"the shortest jerk-limited profile, {best.name}", t_topp, t_p2p)
         if over is not None:
             return over
@@ -253,6 +253,37 @@ class TimingPlanner:
         return c
 
     # ------------------------------------------------------------------------------ the repairs
+    def _shortest(self, passed: list[Candidate]) -> Candidate:
+        """The candidate that ends at the earliest sample once snapped (:meth:`_snap_or_plain`): the
+        shortest, and every other that could still end sooner than it (one a period longer may
+        snap where the shortest cannot); on a tie the shorter before snapping."""
+        ranked = sorted(passed, key=lambda c: c.duration)
+        best = self._snap_or_plain(ranked[0])
+        for c in ranked[1:]:
+            if self._samples(c.duration) - 1 >= self._samples(best.duration):
+                break                             # even snapped it ends no sooner
+            out = self._snap_or_plain(c)
+            if self._samples(out.duration) < self._samples(best.duration):
+                best = out
+        return best
+
+    def _samples(self, duration: float) -> int:
+        """The sample a motion of ``duration`` [s] ends at (see :func:`~.core.sample_times`)."""
+        return math.ceil(duration / self.st.h - 1e-9)
+
+    def _snap_or_plain(self, c: Candidate) -> Candidate:
+        """:meth:`_snap` of ``c``; when it cannot end a sample sooner and ``c`` is the LP's smoothed
+        profile, its plain one (as long) is checked and snapped instead, and kept when it ends
+        sooner: smoothing never makes a motion longer."""
+        out = self._snap(c)
+        if out is not c or c.plain is None or not self._can_scale:
+            return out
+        alt = Candidate(c.name, c.plain, check_profile(self.st, c.plain), window=c.window)
+        if not alt.check.ok(self.st.opts.limit_tol):
+            return out
+        alt = self._snap(alt)
+        return alt if self._samples(alt.duration) < self._samples(out.duration) else out
+
     def _snap(self, c: Candidate) -> Candidate:
         """From rest, ``c`` compressed, ``s(t/k)`` with k < 1, to end at the sample before the one it
         ends at when every limit and resolution rule still holds (the samples run to the first at or

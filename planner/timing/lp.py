@@ -4,8 +4,12 @@ gridpoints ``s_i`` that a jerk-limited guess passes every τ seconds.
 The LP's reference has constant ``s̈ = u_i = (x_{i+1} − x_i) / (2 D_i)`` on every interval
 ``D_i = s_{i+1} − s_i`` and every interval lasts at least τ; its moving average over τ (a
 :class:`FilteredProfile`) turns each jump of ``u`` into exactly one ramp of jerk ``Δu/τ``, and a
-second average over ``options.lp_smoothing``·τ makes the jerk continuous (no chatter between 0 and
-the limit where intervals last longer than τ; it never raises the first's jerk or acceleration). Rows: the
+second average over ``options.lp_smoothing``·τ makes the jerk continuous. Where the intervals last
+longer than τ (up to ~1.25 τ mid-motion: the guess is faster than the LP there) the first average's
+jerk pulses between the ramp's and 0, which the second only damps (paper case 2's line: a median
+jump of 6 % of joint 1's limit between samples); so the reference is first moved onto uniform
+knots (:func:`~.profiles.uniform_reference`, ``options.lp_uniform_knots``), where every ramp meets
+the next (median jump 0.2 %), and the plain average is kept only when that one misses. Rows: the
 velocity limits and TOPP-RA's profile (as bounds on x), the acceleration limits at both ends of
 every interval, the jerk of every ramp including the coupling ``ṡ(3p''s̈ + p'''ṡ²)``, every
 interval at least τ long (tangents of √x, conservative). The jerk rows keep the coupling's sign
@@ -27,7 +31,7 @@ from scipy.optimize import linprog
 
 from .core import Candidate, SchemeFailure, Setup, check_profile
 from .options import TimingStatus
-from .profiles import FilteredProfile, ReferenceProfile
+from .profiles import FilteredProfile, ReferenceProfile, uniform_reference, uniform_reference
 
 _TINY = 1e-300
 
@@ -118,7 +122,27 @@ def lp_scheme(st: Setup, lb_ref: ReferenceProfile, margin: float | None = None, 
     dt = 2 * g.D / vs
     ref = ReferenceProfile(t=np.concatenate([[0.0], np.cumsum(dt)]), s=g.s, v=sd, u=(x[1:] - x[:-1]) / (2 * g.D))
     fil = FilteredProfile(ref, g.tau, st.v0, st.path.length, g.tau * st.opts.lp_smoothing)
+    smooth = _smoothed(st, ref, g.tau) if st.opts.lp_uniform_knots else None
+    if smooth is not None:
+        c = Candidate("lp", smooth, check_profile(st, smooth), window=smooth.tau, plain=fil)
+        if c.check.ok(st.opts.limit_tol):
+            return c
     return Candidate("lp", fil, check_profile(st, fil), window=g.tau)
+
+
+def _smoothed(st: Setup, ref: ReferenceProfile, tau: float) -> FilteredProfile | None:
+    """The LP's reference ``ref`` on uniform knots (:func:`uniform_reference`: its intervals last
+    from τ to ~1.25 τ, so the plain average's jerk pulses), averaged over their spacing τ' and then
+    over what remains of both windows ``τ(1 + lp_smoothing)`` (the run-up was planned for them, and
+    the motion lasts as long); None when it cannot be built or τ' - τ exceeds the second window."""
+    uni = uniform_reference(ref, tau, st.v0)
+    if uni is None:
+        return None
+    tp = float(uni.t[1])
+    w = tau * (1 + st.opts.lp_smoothing)
+    if tp > w:
+        return None
+    return FilteredProfile(uni, tp, st.v0, st.path.length, w - tp)
 
 
 def _gridpoints(st: Setup, lb_ref: ReferenceProfile, tau_min: float) -> tuple[np.ndarray, np.ndarray, float] | None:

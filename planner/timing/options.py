@@ -31,7 +31,9 @@ class TimingOptions:
     step, also its averaging window τ (10 ms; the duration grows by about one). ``lp_smoothing``:
     the second averaging window of the LP's profile as a fraction of τ, in [0, 1] (0.5; 0: one
     average only, and the jerk jumps between 0 and the limit at every ramp where the LP's
-    intervals last longer than τ). ``lp_max_intervals``: cap on the LP's size.
+    intervals last longer than τ). ``lp_uniform_knots``: move the LP's reference onto uniform knots
+before averaging (True: no jerk chatter where its intervals last longer than τ; False: the plain
+average). ``lp_max_intervals``: cap on the LP's size.
     ``lp_coupling_fold``: where the jerk coupling term is below this fraction of the limit, it is
     folded conservatively into one row. ``max_refinements``: TOPP-RA or LP
     re-solves allowed per scheme. ``time_scaling``: allow the uniform time-scaling fix (never with a
@@ -55,6 +57,7 @@ the most samples a result may have, at most :data:`MAX_SAMPLES` (lower it to fai
     lp_max_intervals: int = 150
     lp_coupling_fold: float = 0.2
     lp_smoothing: float = 0.5
+    lp_uniform_knots: bool = True
     max_refinements: int = 3
     time_scaling: bool = True
     solver_wrapper: str = "seidel"

@@ -177,3 +177,36 @@ class ScaledProfile:
 
     def events(self) -> np.ndarray:
         return self.base.events() * self.k
+
+
+def uniform_reference(ref: ReferenceProfile, tau: float, v0: float) -> ReferenceProfile | None:
+    """A reference on uniform knots, every ``τ' = T/M >= tau`` [s] (``T`` the duration of ``ref``,
+    ``M = ⌊T/τ⌋``), whose moving average over τ' follows the chord ``a*`` of ``ref`` averaged over
+    ``tau``: ``a*`` is piecewise linear through ``(t_0, 0), (t_{i+1}, u_i)`` (the average's value at
+    each knot ``t_{i+1}`` of ``ref``, where its intervals last at least ``tau``). The average of ``ref``
+    itself ramps over τ and then holds wherever an interval lasts longer than τ, so its jerk pulses
+    between the ramp's ``Δu/τ`` and 0 along the motion (chatter, which a second average of a fixed
+    window only damps); ``a*`` ramps over the whole interval, and on uniform knots every ramp of the
+    new average meets the next: its jerk is the slope of ``a*``, smooth where ``u`` is, never above
+    ``max |Δu_i| / τ``. ``u'_k = a*((k+1)τ')`` corrected by the least change (a constant and a
+    linear term in k) that keeps the end at rest at the same position (``v0`` [rad/s] the start
+    speed, kept). None when fewer than 2 knots fit or a speed turns negative."""
+    T = ref.duration
+    M = int(T // tau)
+    if M < 2 or len(ref.u) < 2:
+        return None
+    tp = T / M
+    tk = np.arange(1, M + 1) * tp
+    up = np.interp(tk, ref.t, np.concatenate([[0.0], ref.u]))
+    # the ends: v'_M = v0 + τ' Σ u'_k = 0 and s'_M = s_0 + τ'² Σ_k (M - k - 1/2) u'_k + v0 T = s_n
+    k = np.arange(M)
+    A = np.stack([np.full(M, tp), tp * tp * (M - k - 0.5)])
+    b = np.array([-v0, ref.s[-1] - ref.s[0] - v0 * T])
+    up = up + A.T @ np.linalg.solve(A @ A.T, b - A @ up)
+    v = v0 + tp * np.concatenate([[0.0], np.cumsum(up)])
+    v[-1] = 0.0
+    if np.any(v[1:-1] <= 0.0):
+        return None
+    s = ref.s[0] + tp * np.concatenate([[0.0], np.cumsum(0.5 * (v[:-1] + v[1:]))])
+    s[-1] = ref.s[-1]
+    return ReferenceProfile(t=np.concatenate([[0.0], tk]), s=s, v=v, u=up)
