@@ -4,6 +4,7 @@ speed, durations against the lower bounds, clear failures, and misuse. No timed 
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import numpy as np
@@ -197,6 +198,18 @@ def test_a_profile_ending_just_past_a_sample_ends_at_the_one_before(arm):
     r = time_parameterize(W, arm.v_max, arm.a_max, arm.j_max, locked_joint=locked)
     assert_ok(arm, r, W, locked)
     assert r.time_scale < 1 and r.duration < r.candidates[r.scheme], r.reason
+
+
+def test_the_candidate_that_ends_at_the_earliest_sample_once_snapped_wins(arm):
+    """paper case 2's line (bench/timing_bench.py's): the LP's plain profile lasts 0.93745 s and
+    cannot end a sample sooner than 0.940 s; Ruckig's lasts 0.93913 s and snaps to 0.936 s. The
+    shortest before snapping won (0.940 s); every candidate that could end sooner is snapped now."""
+    data = json.loads((Path(__file__).parent / "data" / "paper_case2_line.json").read_text())
+    W = np.array(data["waypoints_rad"])
+    r = time_parameterize(W, arm.v_max, arm.a_max, arm.j_max, locked_joint=2, options=TimingOptions(lp_uniform_knots=False))
+    assert_ok(arm, r, W, 2)
+    assert r.candidates["lp"] < r.candidates["ruckig"] and r.scheme == "ruckig", r.reason
+    assert r.duration == pytest.approx(0.936, abs=1e-12), r.reason
 
 
 def test_a_sharp_transfer_keeps_the_triangle_rows_when_they_are_shorter(arm):

@@ -2,7 +2,10 @@
 continuous and does not chatter between 0 and the limit; a switch is defined in
 planner.timing.smoothness (a jump of the jerk between consecutive samples by more than half the
 limit). The shipped problems' timing inputs (tests/data/shipped_timing.json) switch at most a few
-times per second per joint, and take no longer than they did with one average."""
+times per second per joint, and take no longer than they did with one average. Nor does the jerk
+chatter (planner.timing.smoothness.jerk_chatter: the median jump between samples): the LP's
+reference is moved onto uniform knots before it is averaged, where its intervals' lengths vary
+(issue 21, item 6)."""
 
 from __future__ import annotations
 
@@ -18,7 +21,9 @@ import pytest
 from planner import plan
 from planner.problem.loader import problem_from_dict
 from planner.timing import TimingOptions, jerk_switch_rate, jerk_switches, time_parameterize
-from planner.timing.profiles import FilteredProfile, ReferenceProfile
+from planner.timing.profiles import FilteredProfile, ReferenceProfile, uniform_reference
+from planner.timing.smoothness import jerk_chatter
+from robot import Arm
 from robot.core.errors import InputError
 
 from .test_timing import assert_ok
@@ -28,6 +33,10 @@ SEGMENTS = json.loads((Path(__file__).parent / "data" / "shipped_timing.json").r
 #: The most switches per second per joint on the shipped problems (the stop of a failure, Ruckig's
 #: jerk-limited S-curve, has 3 in its 0.7 s; the single average had up to 48 per second).
 MAX_SWITCH_RATE = 5.0
+#: The most chatter (the worst joint's median jump of the jerk between samples over the middle of
+#: the motion, a fraction of its limit) on the shipped segments: the plain average reached 0.078 on
+#: the UR5 line, where the LP's intervals last up to ~1.25 times its window.
+MAX_CHATTER = 0.02
 
 
 class Limits:
@@ -111,6 +120,8 @@ def test_shipped_segments_have_a_smooth_jerk_and_no_longer_duration(seg):
     tr = r.trajectory
     rate = jerk_switch_rate(tr.t, tr.qddd, lims[2])
     assert rate.max() <= MAX_SWITCH_RATE, (rate, r.reason)
+    chatter = jerk_chatter(tr.t, tr.qddd, lims[2])
+    assert chatter.max() <= MAX_CHATTER, (chatter, r.reason)
     # the duration ratio is no worse: at most one period over the single average's duration
     assert r.duration <= seg["duration_before_s"] + h + 1e-9, r.reason
 
@@ -123,6 +134,80 @@ def test_one_average_chatters_on_the_ur5_line():
     rates = {f: jerk_switch_rate(r.trajectory.t, r.trajectory.qddd, lims[2]).max() for f, r in runs.items()}
     assert rates[0.0] > 30 and rates[0.5] <= 3.0, rates     # 3 switches in 1.06 s since the signed jerk rows (1 before)
     assert runs[0.5].ratio <= runs[0.0].ratio * 1.01
+
+
+def _line(name: str) -> tuple[np.ndarray, list[np.ndarray], int]:
+    """The waypoints, limits and locked joint of a line: a shipped segment's, or paper case 2's."""
+    if name == "paper_case2":
+        data = json.loads((Path(__file__).parent / "data" / "paper_case2_line.json").read_text())
+        arm = Arm.paper()
+        return np.array(data["waypoints_rad"]), [arm.v_max, arm.a_max, arm.j_max], 2
+    seg = next(g for g in SEGMENTS if g["problem"] == name)
+    return np.array(seg["waypoints_rad"]), [np.array(seg[k]) for k in ("v_max", "a_max", "j_max")], seg["locked_joint"]
+
+
+@pytest.mark.parametrize(("name", "before"), [("ur5_urdf_lock2", 0.05), ("paper_case2", 0.04)])
+def test_uniform_knots_stop_the_jerk_pulsing(name, before):
+    """The regression: with the plain average (``lp_uniform_knots=False``) the jerk pulses between the
+    ramp's and 0 where the LP's intervals last longer than its window (the UR5 line: a median jump
+    of 7.8 % of a limit between samples; paper case 2's line: 5.8 % on joint 1); on uniform knots
+    below 1 %, every limit held, no longer (the LP alone: on paper case 2's line Ruckig's profile,
+    smooth by construction, now ends as early)."""
+    W, lims, locked = _line(name)
+    runs = {u: time_parameterize(W, *lims, locked_joint=locked, options=TimingOptions(lp_uniform_knots=u, schemes=("lp",)))
+            for u in (False, True)}
+    chat = {u: jerk_chatter(r.trajectory.t, r.trajectory.qddd, lims[2]).max() for u, r in runs.items()}
+    assert chat[False] > before and chat[True] < 0.01, chat
+    Limits.v_max, Limits.a_max, Limits.j_max = lims
+    assert_ok(Limits, runs[True], W, locked)
+    assert runs[True].scheme == "lp" and runs[True].duration <= runs[False].duration + 1e-12, (runs[True].reason, runs[False].reason)
+
+
+def test_chatter_is_the_typical_jump_of_the_jerk_in_the_middle():
+    J = np.array([10.0, 20.0, 10.0, 10.0, 10.0, 10.0])
+    t = np.arange(101) * 0.01
+    x = np.zeros((101, 6))
+    x[:, 0] = 5.0 * (np.arange(101) % 2)              # zig-zag by half the limit every sample
+    x[:, 1] = np.linspace(-20.0, 20.0, 101)           # a ramp over the whole motion: 2 % of the limit a sample
+    x[:5, 2], x[-5:, 2] = 10.0, -10.0                 # jumps at the ends only: left out
+    got = jerk_chatter(t, x, J)
+    assert got[0] == pytest.approx(0.5) and got[1] == pytest.approx(0.02) and got[2] == 0.0 and got[3] == 0.0
+    assert jerk_chatter(t[:2], x[:2], J).tolist() == [0.0] * 6
+
+
+@pytest.mark.parametrize("v0", [0.0, 0.6])
+def test_the_uniform_reference_keeps_the_ends_and_meets_every_ramp(v0):
+    """A reference whose intervals last 1..1.3 τ: on uniform knots (every τ' >= τ) it still starts
+    at ``v0`` and ends at rest at the same position; its average over τ' (the rest of the two windows
+    after it) has a jerk that follows the chord of the plain one's acceleration: no pulses, never
+    above the plain one's largest."""
+    rng = np.random.default_rng(5)
+    tau, n = 0.01, 80
+    dt = tau * rng.uniform(1.0, 1.3, n)
+    v = v0 + np.sin(np.linspace(0.0, np.pi, n + 1)) * 0.8
+    v[-1] = 0.0
+    u = np.diff(v) / dt
+    s = v0 * tau * 1.5 / 2 + np.concatenate([[0.0], np.cumsum((v[:-1] + v[1:]) / 2 * dt)])
+    ref = ReferenceProfile(t=np.concatenate([[0.0], np.cumsum(dt)]), s=s, v=v, u=u)
+    uni = uniform_reference(ref, tau, v0)
+    assert uni is not None
+    tp = float(uni.t[1])
+    assert tau <= tp <= tau * (1 + 1 / int(ref.duration // tau)) + 1e-15 and np.allclose(np.diff(uni.t), tp, rtol=1e-12)
+    assert uni.v[0] == v0 and uni.v[-1] == 0.0 and uni.s[0] == ref.s[0] and uni.s[-1] == ref.s[-1]
+    assert uni.duration == pytest.approx(ref.duration, rel=1e-12)
+    np.testing.assert_allclose(uni.s[1:], uni.s[0] + np.cumsum((uni.v[:-1] + uni.v[1:]) / 2 * tp), rtol=1e-12)
+    L = float(ref.s[-1])
+    plain = FilteredProfile(ref, tau, v0, L, 0.5 * tau)
+    smooth = FilteredProfile(uni, tp, v0, L, 1.5 * tau - tp)
+    assert smooth.end == pytest.approx(plain.end, rel=1e-12)
+    t = np.arange(0.0, plain.end, 0.001)
+    jp, js = plain.eval(t)[3], smooth.eval(t)[3]
+    peak = np.abs(jp).max()
+    mid = slice(len(t) // 10, -len(t) // 10)
+    dp, ds = (np.median(np.abs(np.diff(x[mid]))) / peak for x in (jp, js))
+    assert ds < 0.3 * dp, (dp, ds)
+    assert np.abs(js).max() <= peak * 1.01
+    assert smooth.eval(np.array([0.0]))[0][0] == pytest.approx(0.0, abs=1e-12) and smooth.eval(np.array([smooth.end]))[0][0] == L
 
 
 @pytest.mark.parametrize("bad", [-0.1, 1.5, float("nan")])
