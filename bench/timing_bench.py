@@ -80,8 +80,8 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))  # bench/: the shared helpers of ik_bench
 from ik_bench import Row, fraction, print_table, rng_for, timed
-from timing_recheck import DEV_TOL, LIMIT_REL, POSE_TOL, recheck
-from timing_reference import RATIO_MEDIAN, RATIO_P90, TIMING_MS, compare, run_reference
+from timing_recheck import CHATTER_MIDDLE, DEV_TOL, LIMIT_REL, POSE_TOL, recheck
+from timing_reference import CHATTER_P90, RATIO_MEDIAN, RATIO_P90, TIMING_MS, compare, run_reference
 
 from planner.core.results import PlanResult
 from planner.stages.failure import failure_stop
@@ -282,6 +282,9 @@ def figures(case: Case) -> dict[str, Any]:
         "util_fd": max(vf.get(f"{n}_utilization_fd", nan) for n in ("velocity", "acceleration", "jerk")),
         "locked_motion": vf.get("locked_joint_motion", nan),
         "switch_rate": case.check.get("jerk_switch_rate", nan),
+        "chatter": case.check.get("jerk_chatter", nan),
+        "optimum": case.check.get("optimum", nan), "optimum_raw": case.check.get("optimum_raw", nan),
+        "optimum_util": case.check.get("optimum_util", nan),
         "check": dict(case.check), "check_failures": list(case.check_failures),
         "failures": list(ver.failures) if ver is not None else [], "reason": r.reason,
     }
@@ -301,6 +304,8 @@ def paper_rows(case: Case, f: dict[str, Any], info: dict[str, Any]) -> list[Row]
         Row(sec, "planning wall time median", f["wall_ms"], "ms", f"<= {WALL_TARGET_MS:g} ms", bool(f["wall_ms"] <= WALL_TARGET_MS),
             f"p90 {f['wall_p90_ms']:.3g} ms; " + ", ".join(f"{k} {v:.3g}" for k, v in f["stage_ms"].items()) + " ms"),
         Row(sec, "jerk switches per second (worst joint)", f["switch_rate"], "1/s", note=SWITCH_NOTE),
+        Row(sec, "jerk chatter (worst joint)", f["chatter"], "x limit", f"<= {CHATTER_P90:g}", bool(f["chatter"] <= CHATTER_P90),
+            CHATTER_NOTE),
         Row(sec, "max path deviation", f["dev_mm"], "mm", f"<= {DEV_TOL * 1e3:g} mm", bool(f["dev_mm"] <= DEV_TOL * 1e3),
             f"re-check {f['check'].get('path_deviation', float('nan')) * 1e3:.3g} mm"),
         Row(sec, "final pose error (max of m, rad)", pose, "", f"<= {POSE_TOL:g}", bool(pose <= POSE_TOL),
@@ -326,12 +331,51 @@ SWITCH_NOTE = (f"a switch: |jerk[k+1] - jerk[k]| > {JERK_SWITCH_FRACTION:g} x th
                "per second of the trajectory (at least 1 s)")
 
 
+#: What the chatter is (timing_recheck.chatter), for the notes.
+CHATTER_NOTE = (f"the median of |jerk[k+1] - jerk[k]| / the joint's jerk limit over consecutive samples in the middle "
+                f"{CHATTER_MIDDLE:g} of the line; a smooth jerk ~0.01, the LP's plain average up to 0.18")
+
+
 def median_p90(vals: Any) -> tuple[float, float, float, int]:
     """Median, p90 and max of the finite values, and how many there are (nan when none)."""
     v = np.asarray([x for x in vals if np.isfinite(x)], float)
     if not v.size:
         return float("nan"), float("nan"), float("nan"), 0
     return float(np.median(v)), float(np.percentile(v, 90)), float(v.max()), int(v.size)
+
+
+def optimum_rows(sec: str, good: Sequence[dict[str, Any]]) -> list[Row]:
+    """The ratio to the NLP's estimate of the jerk-limited optimum (``--optimum``; none without)."""
+    ours = [f["duration"] / f["optimum"] for f in good]
+    above = [f["optimum"] / f["lb"] for f in good]
+    med, p90, mx, n = median_p90(ours)
+    if not n:
+        return []
+    amed, ap90, amax, _ = median_p90(above)
+    amin = min(x for x in above if np.isfinite(x))
+    return [
+        Row(sec, "ratio ours / NLP optimum median", med, "", note=f"p90 {p90:.4g}, max {mx:.4g}, over {n} lines; {OPTIMUM_NOTE}"),
+        Row(sec, "NLP optimum / LB median", amed, "",
+            note=f"p90 {ap90:.4g}, range {amin:.4g}-{amax:.4g}: how far the jerk puts the optimum above the issue's bound "
+                 f"(target 1.05 on ours / LB is out of reach where this exceeds it)"),
+    ]
+
+
+#: What the optimum is, for the notes.
+OPTIMUM_NOTE = ("the optimum: timing_optimum.nlp_optimum (ipopt, 250 steps, limits at the steps, started from ours; "
+                "stretched until they hold on the planner's spline): an estimate, not a bound")
+
+
+def optimum(arm: Arm, case: Case) -> None:
+    """The NLP's estimate of the jerk-limited optimum along the case's path (``--optimum``)."""
+    from timing_optimum import nlp_optimum
+
+    tm = case.result.timing if case.result is not None else None
+    if tm is None or not tm.success or tm.path is None or tm.trajectory is None:
+        return
+    free = list(tm.path.free)
+    o = nlp_optimum(tm.path, arm.v_max[free], arm.a_max[free], arm.j_max[free], tm.trajectory)
+    case.check["optimum"], case.check["optimum_raw"], case.check["optimum_util"] = o.held, o.duration, max(o.util)
 
 
 def failures_by_stage(bad: Sequence[dict[str, Any]]) -> dict[str, int]:
@@ -399,6 +443,8 @@ def aggregate_rows(cases: Sequence[Case], fs: Sequence[dict[str, Any]], draws: d
 
     med_att, _, max_att, n_att = median_p90(f["attitude_deg"] for f in fs)
     med_sw, p90_sw, max_sw, n_sw = median_p90(f["switch_rate"] for f in good)
+    med_ch, p90_ch, max_ch, n_ch = median_p90(f["chatter"] for f in good)
+    opt_rows = optimum_rows(sec, good)
     per_joint = ", ".join(f"j{j} {d['accepted']}/{d['draws']}" for j, d in draws.items())
     med_wall = ms(wall_ok)
     schemes: dict[str, int] = {}
@@ -425,6 +471,9 @@ def aggregate_rows(cases: Sequence[Case], fs: Sequence[dict[str, Any]], draws: d
             note=f"max {ms(wall_ok, 100):.3g} ms; all calls p90 {ms(wall, 90):.3g} ms"),
         Row(sec, "jerk switches per second median (worst joint)", med_sw, "1/s",
             note=f"p90 {p90_sw:.3g}, max {max_sw:.3g}, over {n_sw} lines; {SWITCH_NOTE}"),
+        Row(sec, "jerk chatter p90 (worst joint)", p90_ch, "x limit", f"<= {CHATTER_P90:g}", bool(p90_ch <= CHATTER_P90),
+            f"median {med_ch:.3g}, max {max_ch:.3g}, over {n_ch} lines; {CHATTER_NOTE}"),
+        *opt_rows,
         *[Row(sec, f"  of which {k} median", ms(v), "ms", f"<= {TIMING_TARGET_MS:g} ms" if k == "timing" else "",
               bool(ms(v) <= TIMING_TARGET_MS) if k == "timing" else None, f"p90 {ms(v, 90):.3g} ms") for k, v in stages.items()],
         Row(sec, "verified (verify + direct re-check)", 100.0 * fraction(verified), "%", "= 100%", bool(verified.all()) if n else False,
@@ -455,13 +504,13 @@ def aggregate_rows(cases: Sequence[Case], fs: Sequence[dict[str, Any]], draws: d
 
 def case_table(fs: Sequence[dict[str, Any]]) -> list[str]:
     head = (f"  {'case':<16} {'j':>1} {'dur s':>7} {'TOPPRA':>7} {'Ruckig':>7} {'LB s':>7} {'ratio':>6} {'wall ms':>8} "
-            f"{'dev mm':>8} {'pose err':>9} {'att deg':>7} {'sw/s':>5} {'ok':<3} scheme")
+            f"{'dev mm':>8} {'pose err':>9} {'att deg':>7} {'sw/s':>5} {'chat':>6} {'ok':<3} scheme")
     lines = [head]
     for f in fs:
         pose = max(f["pose_pos"], f["pose_rot"])
         lines.append(f"  {f['name']:<16} {f['joint']:>1} {f['duration']:>7.3f} {f['toppra']:>7.3f} {f['ruckig_p2p']:>7.3f} "
                      f"{f['lb']:>7.3f} {f['ratio']:>6.3f} {f['wall_ms']:>8.1f} {f['dev_mm']:>8.1e} {pose:>9.1e} "
-                     f"{f['attitude_deg']:>7.3f} {f['switch_rate']:>5.1f} "
+                     f"{f['attitude_deg']:>7.3f} {f['switch_rate']:>5.1f} {f['chatter']:>6.4f} "
                      f"{'yes' if f['verified'] and not f['check_failures'] else 'NO':<3} {f['scheme']}")
     return lines
 
@@ -471,6 +520,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--quick", action="store_true", help="smaller run (3 random lines per joint instead of 10, 2 timed passes)")
     ap.add_argument("--json", type=Path, metavar="PATH", help="also write the figures as JSON to PATH")
+    ap.add_argument("--optimum", action="store_true",
+                    help="also estimate each line's jerk-limited optimum (timing_optimum: an NLP, a few s per line)")
     ap.add_argument("--seed", type=int, default=2016, help="master seed of every random stream (default 2016)")
     ap.add_argument("--reference", default=os.environ.get("TIMING_BENCH_REFERENCE", "main"), metavar="REV",
                     help="the git revision run first, in this same invocation, for every figure's reference (default main; '' none)")
@@ -488,6 +539,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     time_cases(arm, cfg, [*papers, *randoms])
     for c in (*papers, *randoms):
         recheck(arm, c)
+        if args.optimum:
+            optimum(arm, c)
     pf = [figures(c) for c in papers]
     rf = [figures(c) for c in randoms]
 

@@ -2,7 +2,7 @@
 only, independent of ``planner.verify``): limits on q, qd, qdd, qddd at every sample and on
 difference quotients, the locked joint bit-exact with zero derivatives, numpy FK of the samples
 against the straight segment and the goal pose, the trapezoid rule of the samples, rest at the ends
-and the jerk switches per second (``bench/timing_bench.py``)."""
+the jerk switches per second and the jerk's chatter (``bench/timing_bench.py``)."""
 
 from __future__ import annotations
 
@@ -16,6 +16,20 @@ from robot import Arm
 
 #: Acceptance: relative slack on every limit; tool deviation from the line [m]; final pose error [m, rad].
 LIMIT_REL, DEV_TOL, POSE_TOL = 1e-6, 1e-4, 1e-9
+#: The chatter is measured over this middle fraction of the motion (its start and end ramps left out).
+CHATTER_MIDDLE = 0.8
+
+
+def chatter(t: np.ndarray, qddd: np.ndarray, j_max: np.ndarray) -> np.ndarray:
+    """Per joint ``(6,)``: the median over consecutive samples inside the middle ``CHATTER_MIDDLE``
+    of the duration of ``|q⃛[k+1] - q⃛[k]| / j_max`` (a smooth jerk changes by little between most
+    samples; one that zig-zags or pulses reads as its typical jump). Zeros without such samples."""
+    lo = t[0] + 0.5 * (1 - CHATTER_MIDDLE) * (t[-1] - t[0])
+    hi = t[-1] - 0.5 * (1 - CHATTER_MIDDLE) * (t[-1] - t[0])
+    inside = (t[:-1] >= lo) & (t[1:] <= hi)
+    if not inside.any():
+        return np.zeros(qddd.shape[1])
+    return np.median(np.abs(np.diff(qddd, axis=0))[inside] / j_max, axis=0)
 
 
 def rotation_angle(Ra: np.ndarray, Rb: np.ndarray) -> float:
@@ -83,6 +97,7 @@ def recheck(arm: Arm, case: Any) -> None:
             fails.append(f"sampled {name} misses the trapezoid rule by {100 * miss:.3g} % of its peak (> {100 * lim:g} %)")
     c["samples"] = float(len(t))
     c["jerk_switch_rate"] = float(jerk_switch_rate(t, qddd, arm.j_max).max())
+    c["jerk_chatter"] = float(chatter(t, qddd, arm.j_max).max())
     rest = max(float(np.abs(qd[[0, -1]]).max()), float(np.abs(qdd[[0, -1]]).max()))
     c["rest_at_ends"] = rest
     if rest > LIMIT_REL * min(arm.v_max.min(), arm.a_max.min()):

@@ -1,0 +1,133 @@
+"""An estimate of the jerk-limited time-optimal motion along a joint path, for the timing benchmark
+(``bench/timing_bench.py --optimum``): a time-domain NLP (casadi, ipopt) over ``N`` steps of equal
+length T/N with constant path jerk s⃛ on each, rest to rest, the joint velocity, acceleration and
+jerk limits imposed at every step's ends (the jerk at both ends of each step). The path is casadi's
+cubic B-spline through dense samples of the planner's spline (its first three derivatives follow
+the planner's closely; the third, piecewise constant on the waypoints, is smoothed between them),
+and the solution is re-checked on the planner's own spline at the steps (``util``).
+
+It is an *estimate* of the optimum, not a bound either way: a local solution from one start (our
+own profile), with the limits held at the steps only (between them they may be exceeded a little:
+``util`` on a finer look would be above 1), on a smoothed third derivative. A valid lower bound
+that accounts for the jerk is not available from it: the jerk constraint along the path,
+``|√x (p' x''/2 + 3p'' x'/2 + p''' x)| <= j`` in ``x = ṡ²``, is not convex, so no convex relaxation
+of it is at hand here; the lower bound stays max(TOPP-RA without jerk, Ruckig point to point)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+#: Steps of the NLP (the previous estimate used 250).
+STEPS = 250
+#: Samples of the planner's spline per waypoint interval for casadi's B-spline.
+DENSITY = 8
+
+
+@dataclass(frozen=True)
+class Optimum:
+    """The NLP's result: ``duration`` [s] (nan when ipopt failed); ``util`` ``(3,)``: max
+    |value|/limit of velocity, acceleration and jerk at the steps on the planner's own spline (the
+    B-spline's smoothed third derivative lets the jerk there exceed by a few %); ``held`` [s]: the
+    duration stretched ``s(t/k)`` until those hold, ``k = max(u_v, √u_a, ∛u_j, 1)`` (the estimate
+    compared with: a motion that keeps the limits at the steps on the planner's path); ipopt's
+    ``status`` and the wall time ``seconds``."""
+
+    duration: float
+    util: tuple[float, float, float]
+    status: str
+    seconds: float
+
+    @property
+    def held(self) -> float:
+        """The duration stretched until the limits hold on the planner's spline at the steps [s]."""
+        uv, ua, uj = self.util
+        return self.duration * max(1.0, uv, math.sqrt(ua), uj ** (1.0 / 3.0))
+
+
+def _path_function(path: Any) -> Any:
+    """casadi Function ``s -> (p', p'', p''')`` (each ``(nf,)``) of a B-spline through dense samples
+    of ``path`` (a :class:`planner.timing.path.JointPath`)."""
+    import casadi as ca
+
+    grid = np.unique(np.concatenate([np.linspace(path.knots[i], path.knots[i + 1], DENSITY, endpoint=False)
+                                     for i in range(len(path.knots) - 1)] + [[path.length]]))
+    p = path.free_derivatives(grid)[0]
+    f = ca.interpolant("p", "bspline", [grid.tolist()], p.ravel(order="C").tolist(), {"degree": [5]})  # point-major
+    s = ca.MX.sym("s")
+    y = f(s)
+    d1 = ca.jacobian(y, s)
+    d2 = ca.jacobian(d1, s)
+    d3 = ca.jacobian(d2, s)
+    return ca.Function("dp", [s], [d1, d2, d3])
+
+
+def _start(tr: Any, steps: int) -> tuple[float, np.ndarray, np.ndarray, np.ndarray]:
+    """The initial guess from a planned trajectory ``tr`` (``t``, ``s`` and the free joints' rates):
+    its duration and s, ṡ, s̈ at the steps (by differences of s on its own samples)."""
+    t = np.asarray(tr.t, float)
+    s = np.asarray(tr.s, float)
+    T = float(t[-1])
+    tk = np.linspace(0.0, T, steps + 1)
+    sd = np.gradient(s, t)
+    sdd = np.gradient(sd, t)
+    return T, np.interp(tk, t, s), np.maximum(np.interp(tk, t, sd), 0.0), np.interp(tk, t, sdd)
+
+
+def nlp_optimum(path: Any, v: np.ndarray, a: np.ndarray, j: np.ndarray, guess: Any, steps: int = STEPS) -> Optimum:
+    """The NLP's estimate along ``path`` under the free joints' limits ``v, a, j (nf,)``, started from
+    the trajectory ``guess`` (a :class:`planner.core.trajectory.JointTrajectory` with ``s``)."""
+    import time
+
+    import casadi as ca
+
+    t0 = time.perf_counter()
+    L = path.length
+    dp = _path_function(path).map(steps + 1)
+    opti = ca.Opti()
+    T = opti.variable()
+    S, V, A = (opti.variable(steps + 1) for _ in range(3))
+    J = opti.variable(steps)
+    h = T / steps
+    opti.subject_to(S[1:] == S[:-1] + V[:-1] * h + A[:-1] * h ** 2 / 2 + J * h ** 3 / 6)
+    opti.subject_to(V[1:] == V[:-1] + A[:-1] * h + J * h ** 2 / 2)
+    opti.subject_to(A[1:] == A[:-1] + J * h)
+    opti.subject_to([S[0] == 0, V[0] == 0, A[0] == 0, S[-1] == L, V[-1] == 0, A[-1] == 0])
+    opti.subject_to(opti.bounded(0, S, L))
+    opti.subject_to(V >= 0)
+    opti.subject_to(opti.bounded(1e-3, T, 100.0))
+    P1, P2, P3 = dp(S.T)                                    # (nf, steps + 1) each
+    Vr, Ar = ca.repmat(V.T, len(v), 1), ca.repmat(A.T, len(v), 1)
+    vcol, acol, jcol = (ca.repmat(ca.DM(x), 1, steps + 1) for x in (v, a, j))
+    opti.subject_to(opti.bounded(-vcol, P1 * Vr, vcol))
+    opti.subject_to(opti.bounded(-acol, P1 * Ar + P2 * Vr ** 2, acol))
+    coupling = 3 * P2 * Vr * Ar + P3 * Vr ** 3
+    Jr = ca.repmat(J.T, len(v), 1)
+    for lo in (0, 1):                                       # the step's jerk at both of its ends
+        cols = slice(lo, steps + lo)
+        opti.subject_to(opti.bounded(-jcol[:, :steps], P1[:, cols] * Jr + coupling[:, cols], jcol[:, :steps]))
+    T0, s0, sd0, sdd0 = _start(guess, steps)
+    opti.set_initial(T, T0)
+    opti.set_initial(S, s0)
+    opti.set_initial(V, sd0)
+    opti.set_initial(A, sdd0)
+    opti.set_initial(J, np.diff(sdd0) / (T0 / steps))
+    opti.minimize(T)
+    opti.solver("ipopt", {"print_time": False}, {"print_level": 0, "max_iter": 1000, "tol": 1e-8,
+                                                 "acceptable_tol": 1e-6, "sb": "yes"})
+    try:
+        sol = opti.solve()
+    except RuntimeError:
+        nan = math.nan
+        return Optimum(nan, (nan, nan, nan), str(opti.stats().get("return_status", "failed")), time.perf_counter() - t0)
+    Ts = float(sol.value(T))
+    Sv, Vv, Av, Jv = (np.asarray(sol.value(x), float).ravel() for x in (S, V, A, J))
+    _, p1, p2, p3 = path.free_derivatives(np.clip(Sv, 0.0, L))
+    uv = float(np.max(np.abs(p1 * Vv[:, None]) / v))
+    ua = float(np.max(np.abs(p1 * Av[:, None] + p2 * (Vv ** 2)[:, None]) / a))
+    cp = 3 * p2 * (Vv * Av)[:, None] + p3 * (Vv ** 3)[:, None]
+    uj = max(float(np.max(np.abs(p1[k] * Jv[:, None] + cp[k]) / j)) for k in (slice(0, steps), slice(1, steps + 1)))
+    return Optimum(Ts, (uv, ua, uj), str(opti.stats().get("return_status", "")), time.perf_counter() - t0)
