@@ -80,6 +80,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))  # bench/: the shared helpers of ik_bench
 from ik_bench import Row, fraction, print_table, rng_for, timed
+from timing_optimum import estimate_optimum, optimum_rows
 from timing_recheck import CHATTER_MIDDLE, DEV_TOL, LIMIT_REL, POSE_TOL, recheck
 from timing_reference import CHATTER_P90, RATIO_MEDIAN, RATIO_P90, TIMING_MS, compare, run_reference
 
@@ -301,6 +302,9 @@ def paper_rows(case: Case, f: dict[str, Any], info: dict[str, Any]) -> list[Row]
         Row(sec, "LB = max(TOPP-RA, Ruckig p2p)", f["lb"], "s"),
         Row(sec, "ratio ours / LB", f["ratio"], "",
             note=f"the targets {RATIO_TARGET:g} (median) and {RATIO_P90_TARGET:g} (p90) are over the random lines"),
+        *([Row(sec, "ratio ours / NLP optimum (--optimum)", f["duration"] / f["optimum"], "",
+               note=f"the estimate {f['optimum']:.4f} s = {f['optimum'] / f['lb']:.4f} x LB (raw {f['optimum_raw']:.4f} s)")]
+          if math.isfinite(f["optimum"]) else []),
         Row(sec, "planning wall time median", f["wall_ms"], "ms", f"<= {WALL_TARGET_MS:g} ms", bool(f["wall_ms"] <= WALL_TARGET_MS),
             f"p90 {f['wall_p90_ms']:.3g} ms; " + ", ".join(f"{k} {v:.3g}" for k, v in f["stage_ms"].items()) + " ms"),
         Row(sec, "jerk switches per second (worst joint)", f["switch_rate"], "1/s", note=SWITCH_NOTE),
@@ -342,40 +346,6 @@ def median_p90(vals: Any) -> tuple[float, float, float, int]:
     if not v.size:
         return float("nan"), float("nan"), float("nan"), 0
     return float(np.median(v)), float(np.percentile(v, 90)), float(v.max()), int(v.size)
-
-
-def optimum_rows(sec: str, good: Sequence[dict[str, Any]]) -> list[Row]:
-    """The ratio to the NLP's estimate of the jerk-limited optimum (``--optimum``; none without)."""
-    ours = [f["duration"] / f["optimum"] for f in good]
-    above = [f["optimum"] / f["lb"] for f in good]
-    med, p90, mx, n = median_p90(ours)
-    if not n:
-        return []
-    amed, ap90, amax, _ = median_p90(above)
-    amin = min(x for x in above if np.isfinite(x))
-    return [
-        Row(sec, "ratio ours / NLP optimum median", med, "", note=f"p90 {p90:.4g}, max {mx:.4g}, over {n} lines; {OPTIMUM_NOTE}"),
-        Row(sec, "NLP optimum / LB median", amed, "",
-            note=f"p90 {ap90:.4g}, range {amin:.4g}-{amax:.4g}: how far the jerk puts the optimum above the issue's bound "
-                 f"(target 1.05 on ours / LB is out of reach where this exceeds it)"),
-    ]
-
-
-#: What the optimum is, for the notes.
-OPTIMUM_NOTE = ("the optimum: timing_optimum.nlp_optimum (ipopt, 250 steps, limits at the steps, started from ours; "
-                "stretched until they hold on the planner's spline): an estimate, not a bound")
-
-
-def optimum(arm: Arm, case: Case) -> None:
-    """The NLP's estimate of the jerk-limited optimum along the case's path (``--optimum``)."""
-    from timing_optimum import nlp_optimum
-
-    tm = case.result.timing if case.result is not None else None
-    if tm is None or not tm.success or tm.path is None or tm.trajectory is None:
-        return
-    free = list(tm.path.free)
-    o = nlp_optimum(tm.path, arm.v_max[free], arm.a_max[free], arm.j_max[free], tm.trajectory)
-    case.check["optimum"], case.check["optimum_raw"], case.check["optimum_util"] = o.held, o.duration, max(o.util)
 
 
 def failures_by_stage(bad: Sequence[dict[str, Any]]) -> dict[str, int]:
@@ -444,7 +414,7 @@ def aggregate_rows(cases: Sequence[Case], fs: Sequence[dict[str, Any]], draws: d
     med_att, _, max_att, n_att = median_p90(f["attitude_deg"] for f in fs)
     med_sw, p90_sw, max_sw, n_sw = median_p90(f["switch_rate"] for f in good)
     med_ch, p90_ch, max_ch, n_ch = median_p90(f["chatter"] for f in good)
-    opt_rows = optimum_rows(sec, good)
+    opt_rows = [Row(sec, *r) for r in optimum_rows(good)]
     per_joint = ", ".join(f"j{j} {d['accepted']}/{d['draws']}" for j, d in draws.items())
     med_wall = ms(wall_ok)
     schemes: dict[str, int] = {}
@@ -540,7 +510,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     for c in (*papers, *randoms):
         recheck(arm, c)
         if args.optimum:
-            optimum(arm, c)
+            estimate_optimum(arm, c)
     pf = [figures(c) for c in papers]
     rf = [figures(c) for c in randoms]
 

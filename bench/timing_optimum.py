@@ -131,3 +131,45 @@ def nlp_optimum(path: Any, v: np.ndarray, a: np.ndarray, j: np.ndarray, guess: A
     cp = 3 * p2 * (Vv * Av)[:, None] + p3 * (Vv ** 3)[:, None]
     uj = max(float(np.max(np.abs(p1[k] * Jv[:, None] + cp[k]) / j)) for k in (slice(0, steps), slice(1, steps + 1)))
     return Optimum(Ts, (uv, ua, uj), str(opti.stats().get("return_status", "")), time.perf_counter() - t0)
+
+
+# ------------------------------------------------------------------------------- for timing_bench
+#: What the optimum is, for the notes.
+OPTIMUM_NOTE = (f"the optimum: timing_optimum.nlp_optimum (ipopt, {STEPS} steps, limits at the steps, started from ours; "
+                "stretched until they hold on the planner's spline): an estimate, not a bound")
+
+
+def estimate_optimum(arm: Any, case: Any) -> None:
+    """The NLP's estimate along a benchmark case's path (its timing's one segment), into ``case.check``:
+    ``optimum`` (held), ``optimum_raw``, ``optimum_util`` (the worst of the three)."""
+    timed = case.result.timing if case.result is not None else None
+    if timed is None or not timed.success or len(timed.segments) != 1:
+        return
+    tm = timed.segments[0]                      # the line's one segment: a planner.timing.TimingResult
+    if tm.path is None or tm.trajectory is None:
+        return
+    free = list(tm.path.free)
+    o = nlp_optimum(tm.path, arm.v_max[free], arm.a_max[free], arm.j_max[free], tm.trajectory)
+    case.check["optimum"], case.check["optimum_raw"], case.check["optimum_util"] = o.held, o.duration, max(o.util)
+
+
+def _stats(vals: list[float]) -> tuple[float, float, float, float, int]:
+    v = np.asarray([x for x in vals if np.isfinite(x)], float)
+    if not v.size:
+        return math.nan, math.nan, math.nan, math.nan, 0
+    return float(np.median(v)), float(np.percentile(v, 90)), float(v.min()), float(v.max()), int(v.size)
+
+
+def optimum_rows(good: Any) -> list[tuple[Any, ...]]:
+    """The benchmark's rows (name, value, unit, target, met, note) of the ratio to the estimate over
+    the lines ``good`` (their figures), and of the estimate over the issue's bound; none without it."""
+    med, p90, lo, mx, n = _stats([f["duration"] / f["optimum"] for f in good])
+    if not n:
+        return []
+    amed, ap90, amin, amax, _ = _stats([f["optimum"] / f["lb"] for f in good])
+    return [
+        ("ratio ours / NLP optimum median", med, "", "", None, f"p90 {p90:.4g}, range {lo:.4g}-{mx:.4g}, over {n} lines; {OPTIMUM_NOTE}"),
+        ("NLP optimum / LB median", amed, "", "", None,
+         f"p90 {ap90:.4g}, range {amin:.4g}-{amax:.4g}: how far the jerk puts the optimum above the issue's bound "
+         "(ours / LB <= 1.05 is out of reach on a line where this exceeds 1.05)"),
+    ]

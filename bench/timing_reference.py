@@ -35,7 +35,7 @@ RATIO_MEDIAN, RATIO_P90, TIMING_MS, SWITCH_P90 = 1.05, 1.10, 30.0, 5.0
 #: No chatter: the worst joint's median jump of the jerk between samples, p90 over the lines.
 CHATTER_P90 = 0.02
 #: The bench scripts copied from this tree over the reference's own.
-SCRIPTS = ("timing_bench.py", "timing_recheck.py", "timing_reference.py", "ik_bench.py")
+SCRIPTS = ("timing_bench.py", "timing_recheck.py", "timing_reference.py", "timing_optimum.py", "ik_bench.py")
 
 
 def run_reference(rev: str, quick: bool, seed: int) -> tuple[dict[str, Any], str]:
