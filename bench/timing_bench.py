@@ -22,7 +22,11 @@ time (``time.perf_counter`` around the whole ``plan_line`` call, median over rep
 library's per-stage ``timings`` as info), max tool deviation from the straight line (from the
 verification), final pose error, attitude deviation max |γ_i| along the line (the paper: "< 2°"),
 verified, jerk switches per second (the worst joint; ``planner.timing.smoothness``: a jump of the
-jerk between consecutive samples by more than half the limit). Aggregates over the random lines
+jerk between consecutive samples by more than half the limit), jerk chatter (the worst joint's
+median |jump| of the jerk between consecutive samples over the middle 80 % of the line, a fraction
+of its limit: ``timing_recheck.chatter``; the switches count only jumps over half the limit and
+missed the pulsing of the LP's plain average), and with ``--optimum`` the ratio to an NLP's
+estimate of the jerk-limited optimum along the path (``timing_optimum``: a few seconds a line). Aggregates over the random lines
 that were planned and verified (the failed ones are counted by stage and listed with a repro, so
 one failure never turns a median into nan): median, p90 and max ratio (targets: median <= 1.05 and
 p90 <= 1.10, ftplan issue 21 item 6), wall time median and p90 (target <= 100 ms; the timing stage's
@@ -36,7 +40,8 @@ zero derivatives; numpy FK of the samples against the straight segment and the g
 Every code path is called once before any timing (warm-up: numba compile / cache load, toppra and
 casadi imports). Timed calls are interleaved passes over all cases, so a burst of load on this
 shared, noisy 2-core machine hits every case alike; medians and p90 are reported. Nothing is
-asserted: the script prints a table (PASS/MISS against the issue's targets), a per-case table and
+asserted: the script prints a table (PASS/MISS against the issue's targets; the chatter's: p90 at most
+2 % of a limit), a per-case table and
 every failed case (timing or verification, or the direct re-check) as a copy-paste repro,
 optionally writes JSON, and exits 0 unless it crashes.
 
@@ -55,9 +60,22 @@ The 1.05 is out of reach of any timing against this bound: on 7 lines a time-dom
 1.05-1.19 x LB (median 1.12; TOPP-RA, the bound on most lines, ignores the jerk), and ours lasts
 1.02-1.06 x that optimum.
 
+Measured on the branch jerksmooth against main de4c781 (full run with --optimum, the same 51 lines
+verified in both, load ~2.5-3 on 2 shared cores), reference -> now: jerk chatter median 0.0127 ->
+0.0072, p90 0.0240 -> 0.0126 (target 0.02 met), max 0.185 -> 0.024; jerk switches per second median
+1.35 -> 0.63, max 23.3 -> 2.45; paper case 2's line 0.940 -> 0.936 s, its chatter 0.058 -> 0.0037
+(joint 1: 0.058 -> 0.002); paper case 1 2.124 s unchanged; ratio median 1.144 -> 1.144, p90 1.194 ->
+1.194, max 1.417 -> 1.414; timing stage median 24.4 -> 25.6 ms (CPU time of the timing alone on the
+62 lines, interleaved, with options.lp_uniform_knots off and on: 24.7 -> 25.4 ms); no line longer.
+The NLP's optimum lasts 1.115 x LB (median; p90 1.163, range 1.000-1.208; 15 of the 51 lines within
+1.05 x), ours 1.019 x it (p90 1.029; 1.17 on random j3 #10): matching the estimate on every line
+would give a median ratio of 1.115, so the 1.05 / 1.10 targets stay MISS against this bound (the
+estimate is local and held at the steps only: evidence, not a proof; no valid jerk-aware lower bound
+was found).
+
 Run from the repository root::
 
-    python bench/timing_bench.py [--quick] [--json out.json] [--seed N] [--reference REV]
+    python bench/timing_bench.py [--quick] [--json out.json] [--seed N] [--reference REV] [--optimum]
 """
 
 from __future__ import annotations

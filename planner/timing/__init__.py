@@ -28,9 +28,20 @@ The scheme: one scalar problem, every output sample is ``q = p(s(t))``
         was a train of jerk pulses, 0 to the limit and back at every gridpoint (42-47 jumps per
         joint in the UR5 line's 1.07 s); the second average fills those gaps, never exceeds the
         first's jerk or acceleration, and costs τ₂ of duration (with the shorter τ, the durations
-        are no longer than before: bench/timing_bench.py). The profile is C³ (jerk piecewise
-        linear), non-decreasing and ends exactly at ``(L, 0, 0)``; with a start speed the reference
-        starts at ``v0·(τ + τ₂)/2``.
+        are no longer than before: bench/timing_bench.py). It only damps the pulses, though: the
+        intervals last from τ to ~1.25 τ (mid-motion the guess is faster than the LP), and a
+        fixed window cannot fill gaps of varying length (paper case 2's line: a median jump of the
+        jerk of 6 % of joint 1's limit between samples, the UR5 line's 7.8 %). So the reference is
+        first moved onto uniform knots (:func:`.profiles.uniform_reference`,
+        ``options.lp_uniform_knots``): every τ' = T/⌊T/τ⌋ ≥ τ, with ``u'_k`` the chord of the
+        first average's acceleration through its values at the reference's knots, corrected by a
+        constant and a linear term so that it still ends at rest at L; averaged over τ' and then
+        over τ + τ₂ − τ' (as long in all), every ramp meets the next and the jerk follows the
+        chord's slope (below 0.5 % on both lines; the benchmark's worst line 18 % → 2.4 %). The
+        plain average is kept where the smoothed one misses a limit, and is snapped instead where
+        the smoothed one cannot end a sample sooner, so no motion gets longer. The profile is C³
+        (jerk piecewise linear), non-decreasing and ends exactly at ``(L, 0, 0)``; with a start
+        speed the reference starts at ``v0·(τ + τ₂)/2``.
         Rows: ṡ under the velocity limits and under TOPP-RA's profile; the acceleration limits at
         both ends of every interval; the jerk of every ramp, ``p'·Δu/τ`` plus the coupling
         ``ṡ(3p''s̈ + p'''ṡ²)`` with its sign: linear in the gridpoint's speed once x is fixed, it
@@ -57,9 +68,11 @@ The scheme: one scalar problem, every output sample is ``q = p(s(t))``
     divided by k, k², k³ exactly, every duration multiplied by k); with a start speed (which
     scaling would change) by re-solving: the LP with a wider margin or a longer window τ, Ruckig
     with its path acceleration and jerk divided by k², k³, the fallback with a longer window. The
-    shortest candidate that passes the check is returned; from rest, compressed (k < 1) to end one
-    sample earlier when every limit and resolution rule still holds (the samples run to the first
-    at or after the motion's end, so a motion ending just past one would last a period more).
+    candidate that ends at the earliest sample is returned: from rest, each is compressed (k < 1) to
+    end one sample earlier when every limit and resolution rule still holds (the samples run to the
+    first at or after the motion's end, so a motion ending just past one would last a period
+    more), the shortest first and then every other that could still end sooner than it (paper case
+    2's line: Ruckig's 0.9391 s snaps to 0.936 s where the LP's 0.9374 s could not).
 
 Before any solver: can it fit? (``"too_long"``)
     A trajectory has at most ``options.max_samples`` samples (:data:`MAX_SAMPLES` = 10⁶: 67

@@ -31,7 +31,7 @@ from scipy.optimize import linprog
 
 from .core import Candidate, SchemeFailure, Setup, check_profile
 from .options import TimingStatus
-from .profiles import FilteredProfile, ReferenceProfile, uniform_reference, uniform_reference
+from .profiles import FilteredProfile, ReferenceProfile, uniform_reference
 
 _TINY = 1e-300
 
