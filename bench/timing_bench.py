@@ -303,7 +303,7 @@ def figures(case: Case) -> dict[str, Any]:
         "switch_rate": case.check.get("jerk_switch_rate", nan),
         "chatter": case.check.get("jerk_chatter", nan),
         "optimum": case.check.get("optimum", nan), "optimum_raw": case.check.get("optimum_raw", nan),
-        "optimum_util": case.check.get("optimum_util", nan),
+        "optimum_util": case.check.get("optimum_util", nan), "jerk_bound": case.check.get("jerk_bound", nan),
         "check": dict(case.check), "check_failures": list(case.check_failures),
         "failures": list(ver.failures) if ver is not None else [], "reason": r.reason,
     }
@@ -321,7 +321,8 @@ def paper_rows(case: Case, f: dict[str, Any], info: dict[str, Any]) -> list[Row]
         Row(sec, "ratio ours / LB", f["ratio"], "",
             note=f"the targets {RATIO_TARGET:g} (median) and {RATIO_P90_TARGET:g} (p90) are over the random lines"),
         *([Row(sec, "ratio ours / NLP optimum (--optimum)", f["duration"] / f["optimum"], "",
-               note=f"the estimate {f['optimum']:.4f} s = {f['optimum'] / f['lb']:.4f} x LB (raw {f['optimum_raw']:.4f} s)")]
+               note=f"the estimate {f['optimum']:.4f} s = {f['optimum'] / f['lb']:.4f} x LB (raw {f['optimum_raw']:.4f} s); "
+                    f"the jerk-reach bound {f['jerk_bound']:.4f} s")]
           if math.isfinite(f["optimum"]) else []),
         Row(sec, "planning wall time median", f["wall_ms"], "ms", f"<= {WALL_TARGET_MS:g} ms", bool(f["wall_ms"] <= WALL_TARGET_MS),
             f"p90 {f['wall_p90_ms']:.3g} ms; " + ", ".join(f"{k} {v:.3g}" for k, v in f["stage_ms"].items()) + " ms"),

@@ -11,7 +11,18 @@ own profile), with the limits held at the steps only (between them they may be e
 ``util`` on a finer look would be above 1), on a smoothed third derivative. A valid lower bound
 that accounts for the jerk is not available from it: the jerk constraint along the path,
 ``|√x (p' x''/2 + 3p'' x'/2 + p''' x)| <= j`` in ``x = ṡ²``, is not convex, so no convex relaxation
-of it is at hand here; the lower bound stays max(TOPP-RA without jerk, Ruckig point to point)."""
+of it is at hand here.
+
+A valid lower bound that does account for the jerk (:func:`jerk_reach_bound`): from rest (zero
+acceleration), a joint's speed after t seconds is at most ``V(t) = min(v, j t²/2)`` for t <= a/j
+and ``min(v, a t - a²/(2j))`` after (the 1-DOF reach under a and j), and as much before the end.
+So along the path ``ṡ <= min_i V_i(t) / |p'_i(s)|``: the fastest ``s(t)`` under that bound alone
+(its acceleration and the path's coupling dropped: a relaxation) reaches each s no later than any
+motion that keeps the limits, and ``T >= max_s [t_from_rest(s) + t_to_rest(s)]``. Computed on a grid
+of s with ``|p'_i|`` bounded below on each step by its ends and the exact sup of ``|p''_i|``, and each
+step's time from below (the bound at the step's end time): rigorous up to round-off. It raises
+max(TOPP-RA, Ruckig point to point) where the ramps at the ends cost more than TOPP-RA's
+acceleration phases, not in the middle (where only the velocity limit is kept)."""
 
 from __future__ import annotations
 
@@ -133,6 +144,52 @@ def nlp_optimum(path: Any, v: np.ndarray, a: np.ndarray, j: np.ndarray, guess: A
     return Optimum(Ts, (uv, ua, uj), str(opti.stats().get("return_status", "")), time.perf_counter() - t0)
 
 
+def _reach(t: float, v: np.ndarray, a: np.ndarray, j: np.ndarray) -> np.ndarray:
+    """The most speed ``(nf,)`` [rad/s] a joint reaches ``t`` [s] after rest under v, a, j."""
+    return np.minimum(v, np.where(t <= a / j, j * t * t / 2, a * t - a * a / (2 * j)))
+
+
+def _from_rest(p1lo: np.ndarray, ds: np.ndarray, v: np.ndarray, a: np.ndarray, j: np.ndarray) -> np.ndarray:
+    """Lower bounds ``(K + 1,)`` [s] on when a motion from rest reaches each gridpoint, steps ``ds
+    (K,)`` [rad] with ``|p'_i| >= p1lo (K, nf)`` on each: each step's time is the root of
+    ``dt = ds / U(t_k + dt)`` (U, the speed bound at the step's end time, grows with t), taken from
+    below by bisection."""
+    t = np.zeros(len(ds) + 1)
+    lo_p1 = np.maximum(p1lo, 1e-300)
+
+    def short(k: int, dt: float) -> bool:          # dt is below the root
+        u = float(np.min(_reach(t[k] + dt, v, a, j) / lo_p1[k]))
+        return u <= 0 or dt * u < ds[k]
+
+    guess = 1e-3
+    for k in range(len(ds)):
+        lo, hi = 0.5 * guess, 2.0 * guess             # near the step before's
+        while not short(k, lo) and lo > 1e-300:
+            lo, hi = 0.5 * lo, lo
+        while short(k, hi):
+            lo, hi = hi, 2 * hi
+        while hi - lo > 1e-9 * hi:
+            mid = 0.5 * (lo + hi)
+            lo, hi = (mid, hi) if short(k, mid) else (lo, mid)
+        t[k + 1] = t[k] + lo
+        guess = lo
+    return t
+
+
+def jerk_reach_bound(path: Any, v: np.ndarray, a: np.ndarray, j: np.ndarray, steps: int = 1000) -> float:
+    """A valid lower bound [s] on any rest-to-rest motion along ``path`` under the free joints' limits
+    ``v, a, j (nf,)``: ``max_s [t_from_rest(s) + t_to_rest(s)]`` under ``ṡ <= min_i V_i(t)/|p'_i(s)|``
+    (see the module's docstring), on ``steps`` steps of s."""
+    s = np.linspace(0.0, path.length, steps + 1)
+    ends = np.abs(path.free_derivatives(s)[1])
+    p2 = path.sup_abs_on(s[:-1], s[1:])[1]
+    ds = np.diff(s)
+    p1lo = np.maximum(0.0, (ends[:-1] + ends[1:] - p2 * ds[:, None]) / 2)   # |p'| >= its ends less p'' across
+    tf = _from_rest(p1lo, ds, v, a, j)
+    tb = _from_rest(p1lo[::-1], ds[::-1], v, a, j)[::-1]
+    return float(np.max(tf + tb))
+
+
 # ------------------------------------------------------------------------------- for timing_bench
 #: What the optimum is, for the notes.
 OPTIMUM_NOTE = (f"the optimum: timing_optimum.nlp_optimum (ipopt, {STEPS} steps, limits at the steps, started from ours; "
@@ -141,7 +198,8 @@ OPTIMUM_NOTE = (f"the optimum: timing_optimum.nlp_optimum (ipopt, {STEPS} steps,
 
 def estimate_optimum(arm: Any, case: Any) -> None:
     """The NLP's estimate along a benchmark case's path (its timing's one segment), into ``case.check``:
-    ``optimum`` (held), ``optimum_raw``, ``optimum_util`` (the worst of the three)."""
+    ``optimum`` (held), ``optimum_raw``, ``optimum_util`` (the worst of the three), ``jerk_bound``
+    (:func:`jerk_reach_bound`)."""
     timed = case.result.timing if case.result is not None else None
     if timed is None or not timed.success or len(timed.segments) != 1:
         return
@@ -149,8 +207,10 @@ def estimate_optimum(arm: Any, case: Any) -> None:
     if tm.path is None or tm.trajectory is None:
         return
     free = list(tm.path.free)
-    o = nlp_optimum(tm.path, arm.v_max[free], arm.a_max[free], arm.j_max[free], tm.trajectory)
+    lims = arm.v_max[free], arm.a_max[free], arm.j_max[free]
+    o = nlp_optimum(tm.path, *lims, tm.trajectory)
     case.check["optimum"], case.check["optimum_raw"], case.check["optimum_util"] = o.held, o.duration, max(o.util)
+    case.check["jerk_bound"] = jerk_reach_bound(tm.path, *lims)
 
 
 def _stats(vals: list[float]) -> tuple[float, float, float, float, int]:
@@ -167,7 +227,16 @@ def optimum_rows(good: Any) -> list[tuple[Any, ...]]:
     if not n:
         return []
     amed, ap90, amin, amax, _ = _stats([f["optimum"] / f["lb"] for f in good])
+    lb2 = [max(f["lb"], f["jerk_bound"]) for f in good]
+    bmed, bp90, _, bmax, _ = _stats([f["duration"] / b for f, b in zip(good, lb2, strict=True)])
+    raised = [b / f["lb"] for f, b in zip(good, lb2, strict=True) if b > f["lb"]]
+    omed, op90, _, _, _ = _stats([f["optimum"] / b for f, b in zip(good, lb2, strict=True)])
     return [
+        ("ratio ours / max(LB, jerk-reach bound) median", bmed, "", "", None,
+         f"p90 {bp90:.4g}, max {bmax:.4g}; the jerk-reach bound (timing_optimum.jerk_reach_bound, valid: each joint's "
+         f"speed from and to rest under a and j) raises LB on {len(raised)} of {len(good)} lines, median x"
+         f"{float(np.median(raised)) if raised else 1.0:.4g}, max x{max(raised, default=1.0):.4g}; the NLP optimum over it: "
+         f"median {omed:.4g}, p90 {op90:.4g}"),
         ("ratio ours / NLP optimum median", med, "", "", None, f"p90 {p90:.4g}, range {lo:.4g}-{mx:.4g}, over {n} lines; {OPTIMUM_NOTE}"),
         ("NLP optimum / LB median", amed, "", "", None,
          f"p90 {ap90:.4g}, range {amin:.4g}-{amax:.4g}: how far the jerk puts the optimum above the issue's bound "

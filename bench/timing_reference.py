@@ -103,7 +103,11 @@ def compare(ref: dict[str, Any], now: dict[str, Any], rev: str) -> list[str]:
     if any(math.isfinite(nc[n].get("optimum", math.nan)) for n in names):   # the reference against the same estimate
         for key, cases in (("ref", rc), ("now", nc)):
             r = [cases[n]["duration"] / nc[n]["optimum"] for n in names if math.isfinite(nc[n].get("optimum", math.nan))]
-            (fr if key == "ref" else fn).update({"ratio / NLP optimum median": _pct(r, 50), "ratio / NLP optimum p90": _pct(r, 90)})
+            b = [cases[n]["duration"] / max(nc[n]["lb"], nc[n].get("jerk_bound", math.nan)) for n in names
+                 if math.isfinite(nc[n].get("jerk_bound", math.nan))]
+            (fr if key == "ref" else fn).update({"ratio / NLP optimum median": _pct(r, 50), "ratio / NLP optimum p90": _pct(r, 90),
+                                                 "ratio / max(LB, jerk bound) median": _pct(b, 50),
+                                                 "ratio / max(LB, jerk bound) p90": _pct(b, 90)})
     longer = [n for n in nc if n in rc and _ok(nc[n]) and _ok(rc[n]) and nc[n]["duration"] > rc[n]["duration"] + 1e-9]
     targets = {"ratio median": ("<= 1.05", lambda x: x <= RATIO_MEDIAN), "ratio p90": ("<= 1.10", lambda x: x <= RATIO_P90),
                "timing stage median [ms]": (f"<= {TIMING_MS:g} ms", lambda x: x <= TIMING_MS),
