@@ -9,7 +9,8 @@ longer than τ (up to ~1.25 τ mid-motion: the guess is faster than the LP there
 jerk pulses between the ramp's and 0, which the second only damps (paper case 2's line: a median
 jump of 6 % of joint 1's limit between samples); so the reference is first moved onto uniform
 knots (:func:`~.profiles.uniform_reference`, ``options.lp_uniform_knots``), where every ramp meets
-the next (median jump 0.2 %), and the plain average is kept only when that one misses. Rows: the
+the next (median jump 0.2 %); the plain average is kept only when that one misses a limit and the
+plain one does not, or both miss and the plain one needs less stretching. Rows: the
 velocity limits and TOPP-RA's profile (as bounds on x), the acceleration limits at both ends of
 every interval, the jerk of every ramp including the coupling ``ṡ(3p''s̈ + p'''ṡ²)``, every
 interval at least τ long (tangents of √x, conservative). The jerk rows keep the coupling's sign
@@ -23,13 +24,14 @@ exact sup over the two intervals a ramp can touch."""
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 import scipy.sparse as sp
 from scipy.optimize import linprog
 
-from .core import Candidate, SchemeFailure, Setup, check_profile
+from .core import Candidate, ProfileCheck, SchemeFailure, Setup, check_profile
 from .options import TimingStatus
 from .profiles import FilteredProfile, ReferenceProfile, uniform_reference
 
@@ -123,11 +125,20 @@ def lp_scheme(st: Setup, lb_ref: ReferenceProfile, margin: float | None = None, 
     ref = ReferenceProfile(t=np.concatenate([[0.0], np.cumsum(dt)]), s=g.s, v=sd, u=(x[1:] - x[:-1]) / (2 * g.D))
     fil = FilteredProfile(ref, g.tau, st.v0, st.path.length, g.tau * st.opts.lp_smoothing)
     smooth = _smoothed(st, ref, g.tau) if st.opts.lp_uniform_knots else None
-    if smooth is not None:
-        c = Candidate("lp", smooth, check_profile(st, smooth), window=smooth.tau, plain=fil)
-        if c.check.ok(st.opts.limit_tol):
-            return c
-    return Candidate("lp", fil, check_profile(st, fil), window=g.tau)
+    c = None if smooth is None else Candidate("lp", smooth, check_profile(st, smooth), window=smooth.tau, plain=fil)
+    if c is not None and c.check.ok(st.opts.limit_tol):
+        return c
+    out = Candidate("lp", fil, check_profile(st, fil), window=g.tau)
+    if c is not None and not out.check.ok(st.opts.limit_tol) and c.check.resolved and out.check.resolved \
+            and _stretch_needed(c.check) < _stretch_needed(out.check):
+        return c                  # both miss a limit by a little: the one that needs less stretching
+    return out
+
+
+def _stretch_needed(chk: ProfileCheck) -> float:
+    """The time scaling ``k`` that would bring every limit of a checked profile within bounds
+    (velocity, acceleration, jerk and torque scale as 1/k, 1/k², 1/k³, about 1/k²)."""
+    return max(chk.rv, math.sqrt(max(chk.ra, chk.rt, 0.0)), max(chk.rj, 0.0) ** (1.0 / 3.0))
 
 
 def _smoothed(st: Setup, ref: ReferenceProfile, tau: float) -> FilteredProfile | None:
