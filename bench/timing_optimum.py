@@ -2,18 +2,18 @@
 (``bench/timing_bench.py --optimum``): a time-domain NLP (casadi, ipopt) over ``N`` steps of equal
 length T/N with constant path jerk s⃛ on each, rest to rest, the joint velocity, acceleration and
 jerk limits imposed at every step's ends (the jerk at both ends of each step). The path is casadi's
-cubic B-spline through dense samples of the planner's spline (its first three derivatives follow
-the planner's closely; the third, piecewise constant on the waypoints, is smoothed between them),
+quintic B-spline through dense samples of the planner's spline (with a cubic one, whose fourth
+derivative ipopt's Hessian of the jerk rows needs, casadi aborted; the first three derivatives
+follow the planner's closely, the third, piecewise constant on the waypoints, smoothed between),
 and the solution is re-checked on the planner's own spline at the steps (``util``).
 
 It is an *estimate* of the optimum, not a bound either way: a local solution from one start (our
 own profile), with the limits held at the steps only (between them they may be exceeded a little:
-``util`` on a finer look would be above 1), on a smoothed third derivative. A valid lower bound
-that accounts for the jerk is not available from it: the jerk constraint along the path,
-``|√x (p' x''/2 + 3p'' x'/2 + p''' x)| <= j`` in ``x = ṡ²``, is not convex, so no convex relaxation
-of it is at hand here.
+``util`` on a finer look would be above 1), on a smoothed third derivative. It gives no lower
+bound: the jerk constraint along the path, ``|√x (p' x''/2 + 3p'' x'/2 + p''' x)| <= j`` in
+``x = ṡ²``, is not convex, and no convex relaxation of all of it is at hand here.
 
-A valid lower bound that does account for the jerk (:func:`jerk_reach_bound`): from rest (zero
+A valid lower bound that does account for part of the jerk (:func:`jerk_reach_bound`): from rest (zero
 acceleration), a joint's speed after t seconds is at most ``V(t) = min(v, j t²/2)`` for t <= a/j
 and ``min(v, a t - a²/(2j))`` after (the 1-DOF reach under a and j), and as much before the end.
 So along the path ``ṡ <= min_i V_i(t) / |p'_i(s)|``: the fastest ``s(t)`` under that bound alone
