@@ -60,18 +60,22 @@ The 1.05 is out of reach of any timing against this bound: on 7 lines a time-dom
 1.05-1.19 x LB (median 1.12; TOPP-RA, the bound on most lines, ignores the jerk), and ours lasts
 1.02-1.06 x that optimum.
 
-Measured on the branch jerksmooth against main de4c781 (full run with --optimum, the same 51 lines
-verified in both, load ~2.5-3 on 2 shared cores), reference -> now: jerk chatter median 0.0127 ->
-0.0072, p90 0.0240 -> 0.0126 (target 0.02 met), max 0.185 -> 0.024; jerk switches per second median
+Measured on the branch jerksmooth against main b073394 (full run with --optimum, the same 51 lines
+verified in both, load ~1.5-3 on 2 shared cores), reference -> now: jerk chatter median 0.0127 ->
+0.0072, p90 0.0240 -> 0.0123 (target 0.02 met), max 0.185 -> 0.024; jerk switches per second median
 1.35 -> 0.63, max 23.3 -> 2.45; paper case 2's line 0.940 -> 0.936 s, its chatter 0.058 -> 0.0037
 (joint 1: 0.058 -> 0.002); paper case 1 2.124 s unchanged; ratio median 1.144 -> 1.144, p90 1.194 ->
-1.194, max 1.417 -> 1.414; timing stage median 24.4 -> 25.6 ms (CPU time of the timing alone on the
-62 lines, interleaved, with options.lp_uniform_knots off and on: 24.7 -> 25.4 ms); no line longer.
-The NLP's optimum lasts 1.115 x LB (median; p90 1.163, range 1.000-1.208; 15 of the 51 lines within
-1.05 x), ours 1.019 x it (p90 1.029; 1.17 on random j3 #10): matching the estimate on every line
-would give a median ratio of 1.115, so the 1.05 / 1.10 targets stay MISS against this bound (the
-estimate is local and held at the steps only: evidence, not a proof; no valid jerk-aware lower bound
-was found).
+1.194, max 1.417 -> 1.414; no line longer. Timing stage median 24.4 -> 25.6 ms in a run against
+de4c781 (the same timing code; in this one 24.5 -> 38.3 ms, another bench loading the machine during
+its second half); the timing's CPU time on the 62 lines, main and this branch alternated twice: 34.4
+/ 22.8 ms against 25.7 / 24.4 ms median. The NLP's optimum lasts 1.115 x LB (median; p90 1.163,
+range 1.000-1.208; 15 of the 51 lines within 1.05 x), ours 1.019 x it (p90 1.029; 1.17 on random j3
+#10): matching the estimate on every line would give a median ratio of 1.115, so the 1.05 / 1.10
+targets stay MISS against this bound (the estimate is local and held at the steps only: evidence,
+not a proof). The valid jerk-reach bound (timing_optimum.jerk_reach_bound) raises LB on 38 of the 51
+lines (median x1.041, max x1.092): against max(LB, it) ours lasts 1.079 (median; p90 1.162) and the
+NLP's optimum 1.060; it proves ours / LB > 1.05 for any timing on 17 of the lines (not on half of
+them: no proof that the median target is out of reach).
 
 Run from the repository root::
 
