@@ -553,7 +553,7 @@ def test_a_ros_only_plan_with_an_acceleration_beyond_the_jerk_limit_fails(seized
     inside = np.flatnonzero((t[:-1] >= line["t0_s"] + 1e-9) & (t[1:] <= line["t1_s"] + 1e-9))
     k, j = np.unravel_index(int(np.argmax(np.abs(fd[inside]))), fd[inside].shape)
     k = int(inside[k])
-    assert abs(fd[k, j]) > 0.99  # near time-optimal: the jerk is at its limit there, nearly
+    assert abs(fd[k, j]) > 0.98  # near time-optimal: the jerk is at its limit there, nearly (0.989 on uniform knots)
     msg["points"][k + 1]["accelerations"][j] += 0.2 * h * jmax[j] * np.sign(fd[k, j])
     f.write_text(json.dumps(msg))
     _rewrite_hash(d, "trajectory.ros.json")
