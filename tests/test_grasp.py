@@ -353,3 +353,43 @@ def test_manipulability_determinant_is_zero_at_an_exact_singularity() -> None:
     value, grad = f(J.T @ J)
     assert float(value) == 0.0
     assert np.all(np.isfinite(np.asarray(grad)))
+
+
+def test_the_surrogates_pairs_are_pruned_with_a_proof_and_the_answer_is_the_same(arm, monkeypatch):
+    """The pair bounds hold at every pose of the envelope (random γ, slide, tilt); a pair left out
+    is never within the soft margin of min_clearance there, so the kept set holds every pair that can
+    bind; a far obstacle's pairs are all left out; and choose_grasp's candidates with the pruned
+    surrogate are those with every pair (1e-12)."""
+    from planner.stages import grasp as g
+    from planner.stages.grasp_prune import pair_bounds, pruned, relevant_pairs, soft_margin
+    from robot.collision.distance import Body, ClearanceScene, Shape
+    from robot.model.spatial import translation
+
+    T0, scene = _blocked_scene(arm)
+    far = Shape.box([0.2, 0.2, 0.2], pose=T0 @ translation([0, 0, 0.6]), name="far")
+    scene = ClearanceScene(scene.gripper, scene.target, obstacles=[Body("wall", [far])], exclude=["rod"])
+    geo = g.grasp_geometry(scene)
+    sur, need = geo.surrogate, 0.005
+    env = Envelope(gamma_range=(-math.pi / 4, math.pi / 4), slide_range=(-0.01, 0.01), tilt=3 * DEG)
+    lo, hi = pair_bounds(sur, T0, env)
+    keep = relevant_pairs(sur, T0, env, need)
+    rng = np.random.default_rng(5)
+    pieces = np.unique(sur.piece)
+    for _ in range(300):
+        r, a = env.tilt * math.sqrt(rng.uniform()), rng.uniform(0, 2 * math.pi)
+        T = env.pose(T0, rng.uniform(*env.gamma_range), rng.uniform(*env.slide_range), (r * math.cos(a), r * math.sin(a)))
+        X = sur.points @ T[:3, :3].T + T[:3, 3]
+        d = np.stack([(X @ sur.planes[sur.piece == pc, :3].T - sur.planes[sur.piece == pc, 3]).max(axis=1) for pc in pieces])
+        assert np.all(lo <= d + 1e-12) and np.all(d <= hi + 1e-12)
+        assert np.all(keep[d <= need + soft_margin(sur)])
+    assert not keep[-1].any() and keep[:-1].any()  # the far wall (the last piece) is never near
+    kw = dict(envelope=env, geometry=geo, min_clearance=need, q_ref=PAPER_Q0)
+    cut = choose_grasp(arm, T0, 2, 52.0547 * DEG, **kw)
+    assert pruned(sur, T0, env, need).counted() < sur.counted()
+    monkeypatch.setattr(g, "pruned", lambda s, *_: s)
+    full = choose_grasp(arm, T0, 2, 52.0547 * DEG, **kw)
+    assert cut.success and len(cut.candidates) == len(full.candidates)
+    for a_, b_ in zip(cut.candidates, full.candidates):
+        assert a_.branch == b_.branch and a_.feasible == b_.feasible
+        assert np.allclose([a_.gamma, a_.slide, *a_.tilt, a_.objective], [b_.gamma, b_.slide, *b_.tilt, b_.objective],
+                           rtol=0, atol=1e-12)
