@@ -307,7 +307,7 @@ def test_seeds_of_one_basin_are_polished_once(arm, monkeypatch):
     polish, root_near = g._polish, g._root_near
 
     def spy_polish(*a, **k):
-        if k.get("polished") is None:
+        if k.get("memo") is None:
             return polish(*a, **k)
         answers.append((np.array(a[7], dtype=float), a[8]))  # the seed loop's (x, branch)
         now.append(float(a[7][0]))

@@ -35,6 +35,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
+from dataclasses import dataclass, field
 from functools import partial
 from typing import Any
 
@@ -69,6 +70,51 @@ class GraspGeometry:
     def __init__(self, clearance: Callable[[np.ndarray], float], surrogate: ClearanceSurrogate) -> None:
         self.clearance = clearance
         self.surrogate = surrogate
+
+    def measured_once(self) -> GraspGeometry:
+        """This geometry with a memo of its verdicts, for one :func:`choose_grasp` call: a tool pose
+        that rounds to one measured before at :data:`SAME_POSE` (so within it in every entry) gets
+        that clearance — a seed's two wrist flips, a candidate's twin: one pose, one FCL query."""
+        seen: dict[bytes, float] = {}
+
+        def clearance(T: np.ndarray) -> float:
+            key = np.round(np.asarray(T, dtype=float)[:3] / SAME_POSE).astype(np.int64).tobytes()
+            if key not in seen:
+                seen[key] = self.clearance(T)
+            return seen[key]
+        return GraspGeometry(clearance, self.surrogate)
+
+
+#: Two tool poses within this in every entry (rad, m) have one FCL clearance (within ~1e-12 m).
+SAME_POSE = 1e-12
+
+
+@dataclass
+class PolishMemo:
+    """What the seed loop of one :func:`choose_grasp` call has polished: ``known``, the candidates
+    so far (a root equal to one of them is not measured again; None: every root is measured, as with
+    geometry, where each seed's answer is tightened), and the NLP answers polished so far, each with
+    its candidate or None (no root on its branch there)."""
+
+    known: list[GraspCandidate] | None = None
+    answers: list[tuple[np.ndarray, Branch | None, GraspCandidate | None]] = field(default_factory=list)
+
+    def answer(self, x: np.ndarray, branch: Branch | None) -> tuple[bool, GraspCandidate | None]:
+        """(seen, candidate): whether an answer within :data:`SAME_ANSWER` of ``x`` (every
+        coordinate) on ``branch`` was polished before, and its candidate (None: it had no root)."""
+        for xo, b, c in self.answers:
+            if b == branch and np.abs(x - xo).max() <= SAME_ANSWER:
+                return True, c
+        return False, None
+
+    def remember(self, x: np.ndarray, branch: Branch | None, cand: GraspCandidate | None) -> None:
+        """Keep NLP answer ``x`` on ``branch`` and what it polished to."""
+        self.answers.append((np.array(x, dtype=float), branch, cand))
+
+    def known_as(self, branch: Branch | None, gamma: float, slide: float, tilt: tuple[float, float],
+                 q: np.ndarray) -> GraspCandidate | None:
+        """The known candidate that the root (branch, γ, s, t, q) is (within :data:`SAME`), or None."""
+        return next((o for o in self.known or () if _same_root(branch, gamma, slide, tilt, q, o)), None)
 
 
 #: The surrogate's size: at most this many gripper surface points, and planes per counted shape
@@ -181,12 +227,13 @@ def choose_grasp(
     lbg = np.r_[np.zeros(6), -np.inf, need - 1.0 if geometry is None else 0.0]
     ubg = np.r_[np.zeros(6), 0.0, np.inf]
     candidates: list[GraspCandidate] = []
-    polished: list[tuple[np.ndarray, Branch, GraspCandidate | None]] = []  # NLP answers polished so far
+    memo = PolishMemo(candidates if geometry is None else None)  # the NLP answers polished so far
+    geometry = None if geometry is None else geometry.measured_once()
     for gam, s, t, q, branch in seeds:
         x0 = np.r_[gam, s, t[0], t[1], q[free]]
         x, status = solve(x0, dict(p=np.r_[p_fixed, _near(q_ref, q)[free]], lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg))
         cand = _polish(arm, locked, T0, envelope, weights, geometry, need, x, branch, status, (gam, s, t, q), q_ref,
-                       known=candidates if geometry is None else None, polished=polished)
+                       memo=memo)
         found = [cand]
         if cand is not None and geometry is not None and cand.feasible:  # keep the NLP's own answer too: more margin
             found.insert(0, _tighten(arm, locked, T0, envelope, weights, geometry, need, x, branch, status,
@@ -292,13 +339,13 @@ def _near(q_ref: np.ndarray, q: np.ndarray) -> np.ndarray:
     return q + angle_diff(q_ref, q)
 
 
-def _polish(arm, locked, T0, env, weights, geometry, need, x, branch, status, seed, q_ref, known=None, polished=None):
+def _polish(arm, locked, T0, env, weights, geometry, need, x, branch, status, seed, q_ref, memo=None):
     """Make the NLP's answer exact: at its (s, t), the root on its branch nearest its γ; measure it.
-    None when there is no such root, or when it is one of the ``known`` candidates already (then it
-    is not measured again: seeds of one basin polish to the same root). ``polished``: (x, branch,
-    candidate or None: no root there) of the NLP answers polished so far, extended here; an answer
-    within :data:`SAME_ANSWER` of one of them (every coordinate) on its branch is that candidate
-    (or, None, falls back to its own seed without looking again)."""
+    None when there is no such root, or when it is one of the ``memo``'s known candidates already
+    (then it is not measured again: seeds of one basin polish to the same root). ``memo``: the NLP
+    answers polished so far (a :class:`PolishMemo`, extended here); an answer within
+    :data:`SAME_ANSWER` of one of them (every coordinate) on its branch is that candidate (or, when
+    that one had no root, falls back to its own seed without looking again)."""
     gam0, s0, t0, _ = seed
     s, t = float(x[1]), (float(x[2]), float(x[3]))
     lo, hi = env.gamma_range
@@ -307,24 +354,24 @@ def _polish(arm, locked, T0, env, weights, geometry, need, x, branch, status, se
         s, t = s0, t0  # the envelope pose did not move: the seed root is the exact answer
         r = _root_near(locked, env.base(T0, s, t), env.axis, branch, gam0, lo, hi, seed[3])
     else:
-        hit = next(((c,) for xo, b, c in polished or () if b == branch and np.abs(x - xo).max() <= SAME_ANSWER), None)
-        if hit is not None and hit[0] is not None:
-            return hit[0]
-        if hit is None:  # (an answer polished before to no root on its branch: to the seed again)
+        seen, hit = (False, None) if memo is None else memo.answer(x, branch)
+        if hit is not None:
+            return hit
+        if not seen:  # (an answer polished before to no root on its branch: to the seed again)
             r = _root_near(locked, env.base(T0, s, t), env.axis, branch, float(x[0]), lo, hi,
                            np.insert(np.asarray(x[4:], dtype=float), locked.index, locked.angle))
-            if r is None and polished is not None:
-                polished.append((np.array(x, dtype=float), branch, None))
-        moved = r is not None and polished is not None
+            if r is None and memo is not None:
+                memo.remember(x, branch, None)
+        moved = r is not None and memo is not None
         if r is None:  # the NLP left the branch's feasible set: keep the exact seed instead
             s, t, status = s0, t0, status + " (kept seed)"
             r = _root_near(locked, env.base(T0, s, t), env.axis, branch, gam0, lo, hi, seed[3])
     if r is None:
         return None
-    twin = next((o for o in known or () if _same_root(r.branch, r.gamma, s, t, r.q, o)), None)
+    twin = None if memo is None else memo.known_as(r.branch, r.gamma, s, t, r.q)
     if twin is not None:
         if moved:
-            polished.append((np.array(x, dtype=float), branch, twin))
+            memo.remember(x, branch, twin)
         return None
     manip = float(arm.manipulability(r.q, locked_joint=locked.joint))
     pose = env.pose(T0, r.gamma, s, t)
@@ -344,7 +391,7 @@ def _polish(arm, locked, T0, env, weights, geometry, need, x, branch, status, se
     cand = GraspCandidate(r.gamma, s, t, r.q, r.branch, pose, float(sum(term.values())), term, manip, clearance, active,
                           rejected is None, rejected, r.position_error, r.orientation_error, status)
     if moved:
-        polished.append((np.array(x, dtype=float), branch, cand))
+        memo.remember(x, branch, cand)
     return cand
 
 
