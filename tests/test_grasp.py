@@ -239,10 +239,9 @@ def test_the_surrogates_planes_are_kept_per_shape_by_its_numbers(arm, monkeypatc
 def test_the_nlps_clearance_derivatives_are_casadis_with_a_fraction_of_the_work():
     """With a surrogate the grasp NLP's Jacobian and Lagrangian Hessian chain the clearance's closed
     -form derivatives (in the tool pose) through the kinematics: equal to casadi's automatic
-    differentiation of the same problem at random points (1e-8 relative), in under half its instructions."""
-    import casadi as ca
-
-    from planner.stages.grasp_nlp import ClearanceSurrogate, grasp_nlp
+    differentiation of the same problem at random points (1e-8 relative), in under half its instructions;
+    the same with a mask leaving out some terms and some whole pairs (a pruned surrogate)."""
+    from planner.stages.grasp_nlp import ClearanceSurrogate
     from robot import Arm
 
     rng = np.random.default_rng(7)
@@ -251,11 +250,31 @@ def test_the_nlps_clearance_derivatives_are_casadis_with_a_fraction_of_the_work(
     planes = np.c_[n / np.linalg.norm(n, axis=1, keepdims=True), rng.uniform(0.1, 0.3, 12)]
     planes[6:, 3] += planes[6:, :3] @ np.array([0.6, 0.1, 0.4])  # two pieces: one around the origin, one moved
     sur = ClearanceSurrogate(rng.uniform(-0.1, 0.1, size=(60, 3)), planes, np.repeat([0, 1], 6), beta=40.0)
-    solver = grasp_nlp(arm, 2, "x", sur)
-    fg = solver.oracle()
+    mask = rng.uniform(size=(12, 60)) < 0.6  # some (plane, point) terms left out, some pairs with none
+    mask[:6, :10] = False
+    for masked in (ClearanceSurrogate(sur.points, planes, sur.piece, 40.0, mask), sur):
+        solver = _check_derivatives(arm, masked, rng)
+    assert solver.get_function("nlp_hess_l").n_instructions() < 0.5 * _ad_hess(solver).n_instructions()
+
+
+def _ad_hess(solver):
+    import casadi as ca
+
     x, p, lam_f, lam_g = ca.SX.sym("x", 9), ca.SX.sym("p", 31), ca.SX.sym("lam_f"), ca.SX.sym("lam_g", 8)
-    f, g = fg(x, p)
-    ad_hess = ca.Function("ad_hess", [x, p, lam_f, lam_g], [ca.hessian(lam_f * f + ca.dot(lam_g, g), x)[0]])
+    f, g = solver.oracle()(x, p)
+    return ca.Function("ad_hess", [x, p, lam_f, lam_g], [ca.hessian(lam_f * f + ca.dot(lam_g, g), x)[0]])
+
+
+def _check_derivatives(arm, sur, rng):
+    """The grasp NLP of ``sur``: its Jacobian and Hessian are casadi's automatic ones at random points."""
+    import casadi as ca
+
+    from planner.stages.grasp_nlp import grasp_nlp
+
+    solver = grasp_nlp(arm, 2, "x", sur)
+    x, p = ca.SX.sym("x", 9), ca.SX.sym("p", 31)
+    f, g = solver.oracle()(x, p)
+    ad_hess = _ad_hess(solver)
     ad_jac = ca.Function("ad_jac", [x, p], [ca.gradient(f, x), ca.jacobian(g, x)])
     hess, jac = solver.get_function("nlp_hess_l"), solver.get_function("nlp_jac_fg")
     T0 = arm.fk(PAPER_T)
@@ -269,7 +288,7 @@ def test_the_nlps_clearance_derivatives_are_casadis_with_a_fraction_of_the_work(
         out = jac(xv, pv)
         assert np.allclose(np.array(out[1]).ravel(), gf.ravel(), rtol=1e-8, atol=1e-10)
         assert np.allclose(np.array(out[3]), jg, rtol=1e-8, atol=1e-10)
-    assert hess.n_instructions() < 0.5 * ad_hess.n_instructions()
+    return solver
 
 
 def test_a_warm_start_gives_the_same_answer_from_a_handful_of_seeds(arm):
@@ -355,13 +374,14 @@ def test_manipulability_determinant_is_zero_at_an_exact_singularity() -> None:
     assert np.all(np.isfinite(np.asarray(grad)))
 
 
-def test_the_surrogates_pairs_are_pruned_with_a_proof_and_the_answer_is_the_same(arm, monkeypatch):
-    """The pair bounds hold at every pose of the envelope (random γ, slide, tilt); a pair left out
-    is never within the soft margin of min_clearance there, so the kept set holds every pair that can
-    bind; a far obstacle's pairs are all left out; and choose_grasp's candidates with the pruned
-    surrogate are those with every pair (1e-12)."""
+def test_the_surrogates_terms_are_pruned_with_a_proof_and_the_answer_is_the_same(arm, monkeypatch):
+    """The plane bounds hold at every pose of the envelope (random γ, slide, tilt); a term left out
+    is never within the soft margin where it could weigh (its pair's distance near min_clearance, its
+    plane near the pair's largest), so the kept terms hold every pair that can bind; a far obstacle's
+    pairs are all left out; and choose_grasp's candidates with the pruned surrogate are those with
+    every term (1e-12)."""
     from planner.stages import grasp as g
-    from planner.stages.grasp_prune import pair_bounds, pruned, relevant_pairs, soft_margin
+    from planner.stages.grasp_prune import plane_bounds, pruned, relevant_terms, soft_margin
     from robot.collision.distance import Body, ClearanceScene, Shape
     from robot.model.spatial import translation
 
@@ -371,21 +391,24 @@ def test_the_surrogates_pairs_are_pruned_with_a_proof_and_the_answer_is_the_same
     geo = g.grasp_geometry(scene)
     sur, need = geo.surrogate, 0.005
     env = Envelope(gamma_range=(-math.pi / 4, math.pi / 4), slide_range=(-0.01, 0.01), tilt=3 * DEG)
-    lo, hi = pair_bounds(sur, T0, env)
-    keep = relevant_pairs(sur, T0, env, need)
+    lo, hi = plane_bounds(sur, T0, env)
+    keep, margin = relevant_terms(sur, T0, env, need), soft_margin(sur)
     rng = np.random.default_rng(5)
-    pieces = np.unique(sur.piece)
     for _ in range(300):
         r, a = env.tilt * math.sqrt(rng.uniform()), rng.uniform(0, 2 * math.pi)
         T = env.pose(T0, rng.uniform(*env.gamma_range), rng.uniform(*env.slide_range), (r * math.cos(a), r * math.sin(a)))
-        X = sur.points @ T[:3, :3].T + T[:3, 3]
-        d = np.stack([(X @ sur.planes[sur.piece == pc, :3].T - sur.planes[sur.piece == pc, 3]).max(axis=1) for pc in pieces])
-        assert np.all(lo <= d + 1e-12) and np.all(d <= hi + 1e-12)
-        assert np.all(keep[d <= need + soft_margin(sur)])
-    assert not keep[-1].any() and keep[:-1].any()  # the far wall (the last piece) is never near
+        D = (sur.points @ T[:3, :3].T + T[:3, 3]) @ sur.planes[:, :3].T - sur.planes[:, 3]  # n × m
+        assert np.all(lo <= D.T + 1e-12) and np.all(D.T <= hi + 1e-12)
+        for pc in np.unique(sur.piece):
+            rows = sur.piece == pc
+            pair = D[:, rows].max(axis=1)  # each point's distance to the piece
+            near = pair <= need + margin  # a pair that could bind: every plane within the margin of its max kept
+            assert np.all(keep[rows][:, near] | (D[near][:, rows].T < pair[near] - margin))
+            assert np.all(keep[rows][:, near].any(axis=0))
+    assert not keep[sur.piece == sur.piece.max()].any() and keep.any()  # the far wall (the last piece) is never near
     kw = dict(envelope=env, geometry=geo, min_clearance=need, q_ref=PAPER_Q0)
     cut = choose_grasp(arm, T0, 2, 52.0547 * DEG, **kw)
-    assert pruned(sur, T0, env, need).counted() < sur.counted()
+    assert pruned(sur, T0, env, need).counted()[1] < 0.5 * sur.counted()[1]
     monkeypatch.setattr(g, "pruned", lambda s, *_: s)
     full = choose_grasp(arm, T0, 2, 52.0547 * DEG, **kw)
     assert cut.success and len(cut.candidates) == len(full.candidates)

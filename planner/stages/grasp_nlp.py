@@ -41,50 +41,66 @@ class ClearanceSurrogate:
     convex pieces as outward half-spaces ``n·x ≤ b`` in the world frame, rows ``(n, b)`` with unit n;
     ``piece (m,)`` says which piece each plane bounds. Signed distance of a point to a piece is
     approximated by the largest plane distance (exact inside, a lower bound outside); soft max over
-    planes and soft min over points and pieces with sharpness ``beta`` [1/m]. ``pairs (pieces, n)``
-    bool, pieces in the order of ``np.unique(piece)``: the (piece, point) pairs the soft min counts
-    (None: every pair; :func:`planner.stages.grasp_prune.relevant_pairs` leaves out the pairs that
-    cannot come near over an envelope).
+    planes and soft min over points and pieces with sharpness ``beta`` [1/m]. ``mask (m, n)`` bool:
+    the planes counted in each point's distance to their piece (None: all); a (piece, point) pair
+    with none is left out of the soft min (:func:`planner.stages.grasp_prune.pruned` leaves out what
+    cannot matter over an envelope).
     """
 
     points: np.ndarray
     planes: np.ndarray
     piece: np.ndarray
     beta: float = 300.0
-    pairs: np.ndarray | None = None
+    mask: np.ndarray | None = None
 
     def key(self) -> tuple[Any, ...]:
         """What the NLP built with this surrogate depends on (its numbers, bit for bit): two
         surrogates with the same key give the same solver, any difference a new one."""
         base = content_key(self.points, self.planes, self.piece, [self.beta])
-        return base if self.pairs is None else (*base, ("pairs", *content_key(self.pairs)))
+        return base if self.mask is None else (*base, ("mask", *content_key(self.mask)))
 
-    def counted(self) -> int:
-        """How many (piece, point) pairs the soft min counts."""
-        return len(np.unique(self.piece)) * len(self.points) if self.pairs is None else int(np.count_nonzero(self.pairs))
+    def counted(self) -> tuple[int, int]:
+        """How many (piece, point) pairs the soft min counts, and (plane, point) terms its soft maxima."""
+        n, pieces = len(self.points), np.unique(self.piece)
+        if self.mask is None:
+            return len(pieces) * n, len(self.planes) * n
+        return sum(int(self.mask[self.piece == pc].any(axis=0).sum()) for pc in pieces), int(self.mask.sum())
 
     def expression(self, T_tool):
         """Soft clearance [m] as a casadi expression of a symbolic (4, 4) tool pose."""
         return self._parts(T_tool)[0]
 
+    def blocks(self) -> list[tuple[np.ndarray, list[int] | None]]:
+        """The soft maxima's blocks: (plane rows, point indices or None: all n) — per piece, the
+        points whose counted planes are the same (one block of every point without a mask)."""
+        out: list[tuple[np.ndarray, list[int] | None]] = []
+        for pc in np.unique(self.piece):
+            rows = np.flatnonzero(self.piece == pc)
+            if self.mask is None or self.mask[rows].all():
+                out.append((rows, None))
+                continue
+            cols = self.mask[rows]  # planes of the piece × n
+            patterns: dict[bytes, list[int]] = {}
+            for k in np.flatnonzero(cols.any(axis=0)):
+                patterns.setdefault(cols[:, k].tobytes(), []).append(int(k))
+            out.extend((rows[cols[:, idx[0]]], idx) for idx in patterns.values())
+        return out
+
     def _parts(self, T_tool):
-        """(clearance, per piece (normals (m, 3) DM, π (m × k), the piece's k point indices or None:
-        all n), soft-min weights σ (column, the pieces' pairs in turn)) of the soft clearance at a
+        """(clearance, per block (normals (m, 3), π (m × k), the block's k point indices or None:
+        all n), soft-min weights σ (column, the blocks' pairs in turn)) of the soft clearance at a
         symbolic (4, 4) tool pose."""
         n = len(self.points)
         X = T_tool[:3, :3] @ ca.DM(self.points.T) + ca.repmat(T_tool[:3, 3], 1, n)  # 3 × n
-        per_piece, parts = [], []
-        for k, pc in enumerate(np.unique(self.piece)):
-            idx = None if self.pairs is None or self.pairs[k].all() else [int(i) for i in np.flatnonzero(self.pairs[k])]
-            if idx is not None and not idx:
-                continue
+        per_block, parts = [], []
+        for rows, idx in self.blocks():
             Xk = X if idx is None else X[:, idx]
-            rows = self.planes[self.piece == pc]
-            D = ca.DM(rows[:, :3]) @ Xk - ca.repmat(ca.DM(rows[:, 3]), 1, Xk.shape[1])  # planes × k
+            P = self.planes[rows]
+            D = ca.DM(P[:, :3]) @ Xk - ca.repmat(ca.DM(P[:, 3]), 1, Xk.shape[1])  # planes × k
             y, pi = _softmax_cols(D, self.beta)  # 1 × k, planes × k
-            per_piece.append(y)
-            parts.append((rows[:, :3], pi, idx))
-        z, sigma = _softmax_cols(-ca.horzcat(*per_piece).T, self.beta)
+            per_block.append(y)
+            parts.append((P[:, :3], pi, idx))
+        z, sigma = _softmax_cols(-ca.horzcat(*per_block).T, self.beta)
         return -z, parts, sigma
 
 
@@ -123,15 +139,15 @@ def _surrogate_derivatives(sur: ClearanceSurrogate, Tv):
     at = 0
     for N, pi, idx in parts:
         k = pi.shape[1]
-        sg = ca.reshape(sigma[at:at + k], 1, k)  # σ is a column: this piece's pairs as a row
+        sg = ca.reshape(sigma[at:at + k], 1, k)  # σ is a column: this block's pairs as a row
         at += k
         mu = ca.DM(N.T) @ pi  # 3 × k
         NN = ca.DM(np.stack([N[:, a] * N[:, b] for a, b in _SYM3], axis=0))  # 6 × m
         terms = (mu * ca.repmat(sg, 3, 1), (NN @ pi) * ca.repmat(sg, 6, 1),
                  ca.vertcat(*[mu[a, :] * mu[b, :] for a, b in _SYM3]) * ca.repmat(sg, 6, 1))
-        if idx is None:  # every point of the piece
+        if idx is None:  # every point
             W, NNw, S2 = W + terms[0], NNw + terms[1], S2 + terms[2]
-        else:  # its counted points' columns
+        else:  # its points' columns
             W[:, idx], NNw[:, idx], S2[:, idx] = W[:, idx] + terms[0], NNw[:, idx] + terms[1], S2[:, idx] + terms[2]
     G = W @ ca.DM(pbar)  # 3 × 4
     Q = (NNw - 2 * S2) @ PP  # 6 × 10

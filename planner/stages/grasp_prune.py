@@ -1,21 +1,22 @@
-"""The clearance surrogate's pairs that can matter over one grasp envelope (a proof, not a guess).
+"""The clearance surrogate's terms that can matter over one grasp envelope (a proof, not a guess).
 
 The surrogate (:class:`planner.stages.grasp_nlp.ClearanceSurrogate`) is a soft minimum over every
-(gripper point, target piece) pair of the point's largest plane distance to the piece; its cost in
-the NLP grows with the number of pairs. A pair whose distance stays far above where the clearance
-matters at every pose of the envelope weighs nothing in that soft minimum, so it can be left out:
+(gripper point, target piece) pair of a soft maximum over the piece's plane distances; its cost in
+the NLP grows with the number of (plane, point) terms. Two kinds of term weigh nothing at any pose
+of the envelope, so they are left out:
 
-* :func:`pair_bounds` bounds each pair's distance over the whole envelope (every γ in the range,
-  every slide, every tilt) — exactly in γ and the slide, the tilt by the largest motion it gives a
-  point (‖R_u(t1) R_v(t2) − I‖ ≤ |t1| + |t2| ≤ √2·tilt, times the point's distance to the tool origin);
-* :func:`relevant_pairs` keeps a pair when its lower bound is within :func:`soft_margin` of the level
-  where the clearance counts (``min_clearance``, or the clearance cap when the weight rewards
-  clearance): a pair left out lies at least that margin above the soft minimum wherever the
-  clearance is at or below that level, so its soft-min weight e^(−β·margin) changes the surrogate by
-  less than :data:`NEGLIGIBLE` [m] there (and above it the constraint is slack).
+* a pair whose distance stays far above the level where the clearance counts (``min_clearance``,
+  or the clearance cap when the weights reward clearance): its soft-min weight is below
+  e^(−β·margin) wherever the clearance is at or below that level (above it the constraint is slack);
+* within a pair kept, a plane whose distance stays far below another plane's of the same piece:
+  its soft-max weight is below e^(−β·margin) everywhere.
 
-The answer of the NLP with the kept pairs is the one with all of them to the solver's precision;
-the verdict on every candidate stays FCL's (:mod:`planner.stages.grasp`)."""
+:func:`plane_bounds` bounds each (plane, point) distance over the whole envelope (every γ in the
+range, every slide, every tilt): exactly in γ and the slide, the tilt by the largest motion it gives a
+point (‖R_u(t1) R_v(t2) − I‖ ≤ |t1| + |t2| ≤ √2·tilt, times the point's distance to the tool origin).
+With the :func:`soft_margin` each kind of left-out term moves the surrogate by less than
+:data:`NEGLIGIBLE` [m] where it counts: the NLP's answer is the one with every term to the solver's
+precision, and the verdict on every candidate stays FCL's (:mod:`planner.stages.grasp`)."""
 
 from __future__ import annotations
 
@@ -33,10 +34,9 @@ NEGLIGIBLE = 1e-15
 
 
 def soft_margin(sur: ClearanceSurrogate) -> float:
-    """[m] above which a pair's soft-min weight summed over every pair stays below
-    :data:`NEGLIGIBLE`·β: ln(pairs / (β·NEGLIGIBLE)) / β (0.12 m for 770 pairs at β = 300)."""
-    pairs = len(np.unique(sur.piece)) * len(sur.points)
-    return math.log(max(pairs, 1) / (sur.beta * NEGLIGIBLE)) / sur.beta
+    """[m] beyond which the terms left out, summed over all m·n of them, weigh less than
+    NEGLIGIBLE·β: ln(m·n / (β·NEGLIGIBLE)) / β (0.124 m for 42 planes and 110 points at β = 300)."""
+    return math.log(max(sur.planes.shape[0] * len(sur.points), 1) / (sur.beta * NEGLIGIBLE)) / sur.beta
 
 
 def _cos_range(phi: np.ndarray, lo: float, hi: float) -> tuple[np.ndarray, np.ndarray]:
@@ -47,14 +47,13 @@ def _cos_range(phi: np.ndarray, lo: float, hi: float) -> tuple[np.ndarray, np.nd
     return np.where(inside(phi + math.pi), -1.0, ends.min(axis=0)), np.where(inside(phi), 1.0, ends.max(axis=0))
 
 
-def pair_bounds(sur: ClearanceSurrogate, T0: np.ndarray, env: Envelope) -> tuple[np.ndarray, np.ndarray]:
-    """(lower, upper) bounds ``(pieces, n)`` [m] of each (piece, point) pair's distance (the largest
-    of the piece's plane distances) over every tool pose T(γ, s, t) of ``env`` around ``T0 (4, 4)``.
+def plane_bounds(sur: ClearanceSurrogate, T0: np.ndarray, env: Envelope) -> tuple[np.ndarray, np.ndarray]:
+    """(lower, upper) bounds ``(m, n)`` [m] of each plane's distance n·x − b to each gripper point x
+    over every tool pose T(γ, s, t) of ``env`` around ``T0 (4, 4)``.
 
     A plane (n, b) and a point p of the tool frame: n·(T(γ, s, t) p) − b = c0 + s·m_k + m·R_t R_k(γ) p
     with m = R0ᵀ n, c0 = n·o0 − b; m·R_k(γ) p = m_k p_k + A cos(γ − φ) with A, φ from the two other
-    axes, and |m·(R_t − I) v| ≤ √2·tilt·|p|. The piece's distance, the largest over its planes, is at
-    least the largest of their lower bounds and at most the largest of their upper bounds."""
+    axes, and |m·(R_t − I) v| ≤ √2·tilt·|p|."""
     k = AXES[env.axis]
     u, v = (k + 1) % 3, (k + 2) % 3
     P = np.asarray(sur.points, dtype=float)
@@ -68,29 +67,41 @@ def pair_bounds(sur: ClearanceSurrogate, T0: np.ndarray, env: Envelope) -> tuple
     slide = np.stack([s_lo * M[:, k], s_hi * M[:, k]])
     tilt = math.sqrt(2.0) * env.tilt * np.linalg.norm(P, axis=1)[None, :]
     base = c0[:, None] + M[:, None, k] * P[None, :, k]
-    lo = base + slide.min(axis=0)[:, None] + A * cmin - tilt
-    hi = base + slide.max(axis=0)[:, None] + A * cmax + tilt
+    return (base + slide.min(axis=0)[:, None] + A * cmin - tilt,
+            base + slide.max(axis=0)[:, None] + A * cmax + tilt)
+
+
+def pair_bounds(sur: ClearanceSurrogate, T0: np.ndarray, env: Envelope) -> tuple[np.ndarray, np.ndarray]:
+    """(lower, upper) bounds ``(pieces, n)`` [m] of each (piece, point) pair's distance, the largest
+    of the piece's plane distances, over the envelope: at least the largest of the planes' lower
+    bounds, at most the largest of their upper bounds (pieces in the order of ``np.unique(piece)``)."""
+    lo, hi = plane_bounds(sur, T0, env)
     pieces = np.unique(sur.piece)
     return (np.stack([lo[sur.piece == pc].max(axis=0) for pc in pieces]),
             np.stack([hi[sur.piece == pc].max(axis=0) for pc in pieces]))
 
 
-def relevant_pairs(sur: ClearanceSurrogate, T0: np.ndarray, env: Envelope, level: float) -> np.ndarray:
-    """The pairs ``(pieces, n)`` bool that can come within :func:`soft_margin` of ``level`` [m] (the
-    clearance that counts: min_clearance, or the cap when clearance is rewarded) somewhere in the
-    envelope; at least the pair with the lowest bound."""
-    lo, _ = pair_bounds(sur, T0, env)
-    keep = lo <= level + soft_margin(sur)
-    keep.flat[int(np.argmin(lo))] = True
-    return keep
+def relevant_terms(sur: ClearanceSurrogate, T0: np.ndarray, env: Envelope, level: float) -> np.ndarray:
+    """The (plane, point) terms ``(m, n)`` bool that can matter somewhere in the envelope: of the
+    pairs whose lower bound is within :func:`soft_margin` of ``level`` [m] (at least the pair with the
+    lowest), the planes whose upper bound is within the margin of the pair's lower bound (at least
+    the plane giving that bound)."""
+    lo, hi = plane_bounds(sur, T0, env)
+    margin = soft_margin(sur)
+    pieces = np.unique(sur.piece)
+    pair_lo = np.stack([lo[sur.piece == pc].max(axis=0) for pc in pieces])  # pieces × n
+    near = pair_lo <= level + margin
+    near.flat[int(np.argmin(pair_lo))] = True
+    at = np.searchsorted(pieces, sur.piece)  # each plane's row in pair_lo
+    return near[at] & (hi > pair_lo[at] - margin)
 
 
 def pruned(sur: ClearanceSurrogate, T0: np.ndarray, env: Envelope, level: float) -> ClearanceSurrogate:
-    """``sur`` counting only its :func:`relevant_pairs` over ``env`` (``sur`` itself when every pair
+    """``sur`` counting only its :func:`relevant_terms` over ``env`` (``sur`` itself when every term
     is relevant)."""
-    keep = relevant_pairs(sur, T0, env, level)
-    if sur.pairs is not None:
-        keep &= sur.pairs
+    keep = relevant_terms(sur, T0, env, level)
+    if sur.mask is not None:
+        keep &= sur.mask
     if keep.all():
         return sur
     return ClearanceSurrogate(sur.points, sur.planes, sur.piece, sur.beta, keep)
