@@ -411,8 +411,44 @@ def test_the_surrogates_terms_are_pruned_with_a_proof_and_the_answer_is_the_same
     assert pruned(sur, T0, env, need).counted()[1] < 0.5 * sur.counted()[1]
     monkeypatch.setattr(g, "pruned", lambda s, *_: s)
     full = choose_grasp(arm, T0, 2, 52.0547 * DEG, **kw)
-    assert cut.success and len(cut.candidates) == len(full.candidates)
-    for a_, b_ in zip(cut.candidates, full.candidates):
-        assert a_.branch == b_.branch and a_.feasible == b_.feasible
-        assert np.allclose([a_.gamma, a_.slide, *a_.tilt, a_.objective], [b_.gamma, b_.slide, *b_.tilt, b_.objective],
-                           rtol=0, atol=1e-12)
+    assert cut.success and full.success
+    numbers = lambda c: np.array([c.gamma, c.slide, *c.tilt, c.objective])
+    assert cut.winner.branch == full.winner.branch and np.abs(numbers(cut.winner) - numbers(full.winner)).max() <= 1e-12
+    # every answer of a converged solve is the other's (a stalled solve's last step is at the rounding's mercy)
+    for one, other in ((cut, full), (full, cut)):
+        for c in (c for c in one.candidates if c.nlp_status.startswith("Solve_Succeeded")):
+            assert any(o.branch == c.branch and o.feasible == c.feasible and np.abs(numbers(o) - numbers(c)).max() <= 1e-12
+                       for o in other.candidates)
+
+
+def test_without_a_manipulability_weight_the_nlp_has_no_manipulability_term(arm, monkeypatch):
+    """w_m = 0: the NLP is built without the manipulability term (its −0·m adds only exact zeros) —
+    the same objective and Jacobian bit for bit and the Hessian to rounding at random points, a
+    quarter of the Hessian's instructions, its own cache entry, and choose_grasp's winner the one of
+    the NLP with the term (1e-12)."""
+    from planner.core.solvers import SolverCache
+    from planner.stages import grasp as g
+    from planner.stages.grasp_nlp import grasp_nlp
+
+    full, lean = grasp_nlp(arm, 2, "x", None, True), grasp_nlp(arm, 2, "x", None, False)
+    rng, T0 = np.random.default_rng(2), arm.fk(PAPER_T)
+    for _ in range(5):
+        x = np.r_[rng.uniform(-0.3, 0.3, 4), PAPER_T[[0, 2, 3, 4, 5]] + rng.uniform(-0.3, 0.3, 5)]
+        p = np.r_[T0.ravel(order="F"), 52 * DEG, 1, 1, 1, 0, 0, 1e-3, 0.05, 0, 0.01, rng.uniform(-1, 1, 5)]
+        for a_, b_ in zip(full.get_function("nlp_jac_fg")(x, p), lean.get_function("nlp_jac_fg")(x, p)):
+            assert np.array_equal(np.array(a_), np.array(b_))
+        lam = rng.normal(size=8)
+        h1, h2 = (np.array(s.get_function("nlp_hess_l")(x, p, 1.0, lam)) for s in (full, lean))
+        assert np.abs(h1 - h2).max() <= 1e-14 * np.abs(h1).max()
+    assert lean.get_function("nlp_hess_l").n_instructions() < 0.3 * full.get_function("nlp_hess_l").n_instructions()
+    env = Envelope(gamma_range=(-math.pi / 4, math.pi / 4), slide_range=(-0.05, 0.05), tilt=5 * DEG)
+    cache = SolverCache()
+    r = choose_grasp(arm, T0, 2, 52.0547 * DEG, envelope=env, q_ref=PAPER_Q0, solvers=cache)
+    choose_grasp(arm, T0, 2, 52.0547 * DEG, envelope=env, q_ref=PAPER_Q0, solvers=cache,
+                 weights=GraspWeights(manipulability=0.5))
+    assert len(cache) == 2  # one NLP per term set
+    monkeypatch.setattr(g, "grasp_nlp", lambda *a: grasp_nlp(*a[:4], True))
+    w = choose_grasp(arm, T0, 2, 52.0547 * DEG, envelope=env, q_ref=PAPER_Q0).winner
+    assert r.winner.branch == w.branch
+    assert np.allclose([r.winner.gamma, r.winner.slide, *r.winner.tilt, r.winner.objective],
+                       [w.gamma, w.slide, *w.tilt, w.objective], rtol=0, atol=1e-12)

@@ -217,7 +217,7 @@ def choose_grasp(
         return _infeasible(arm, locked, T0, envelope, "no exact fault-tolerance root inside the envelope")
     level = need if weights.clearance == 0 else max(need, weights.clearance_cap)  # where the clearance counts
     solve = _solve_from(arm, joint, envelope, None if geometry is None else pruned(geometry.surrogate, T0, envelope, level),
-                        solvers)
+                        weights.manipulability > 0, solvers)
     free = np.delete(np.arange(6), joint - 1)
     w = [weights.gamma, weights.slide, weights.tilt, weights.manipulability, weights.clearance, weights.motion]
     p_fixed = np.concatenate([T0.ravel(order="F"), [theta], w, [weights.clearance_cap, need, envelope.tilt**2]])
@@ -264,18 +264,20 @@ def choose_grasp(
 EXACT_ROOT = "exact root (the envelope fixes the slide and tilt: no NLP)"
 
 
-def _solve_from(arm: Arm, joint: int, envelope: Envelope, sur: ClearanceSurrogate | None,
+def _solve_from(arm: Arm, joint: int, envelope: Envelope, sur: ClearanceSurrogate | None, manipulability: bool,
                 solvers: SolverCache | None) -> Callable[[np.ndarray, dict[str, Any]], tuple[np.ndarray, str]]:
     """``solve(x0, bounds) -> (x, status)``: the grasp NLP from ``x0`` (kept in ``solvers`` under the
     numbers it is built from: the arm's, the joint, the axis and the surrogate's — ``sur``, the
-    geometry's counting only the pairs that can matter over the envelope). When the envelope
+    geometry's counting only the terms that can matter over the envelope — and whether it has the
+    manipulability term: without it for a weight of 0, the same numbers cheaper). When the envelope
     fixes the slide and the tilt, the seed itself: at a fixed (s, t) the exact roots are isolated, and
     :func:`_polish` answers with the seed's root whatever the NLP did, so it is neither built nor run."""
     (s_lo, s_hi), tl = envelope.slide_range, envelope.tilt
     if not (s_hi > s_lo or tl > 0):
         return lambda x0, _: (x0, EXACT_ROOT)
-    key = ("grasp", arm_key(arm), joint, envelope.axis, None if sur is None else sur.key())
-    solver, _ = (SolverCache() if solvers is None else solvers).get(key, lambda: grasp_nlp(arm, joint, envelope.axis, sur))
+    key = ("grasp", arm_key(arm), joint, envelope.axis, None if sur is None else sur.key(), manipulability)
+    solver, _ = (SolverCache() if solvers is None else solvers).get(
+        key, lambda: grasp_nlp(arm, joint, envelope.axis, sur, manipulability))
 
     def solve(x0: np.ndarray, bounds: dict[str, Any]) -> tuple[np.ndarray, str]:
         sol = solver(x0=x0, **bounds)

@@ -181,9 +181,13 @@ def _det_spd(A):
     return det
 
 
-def grasp_nlp(arm: Arm, joint: int, axis: str, surrogate: ClearanceSurrogate | None) -> Any:
+def grasp_nlp(arm: Arm, joint: int, axis: str, surrogate: ClearanceSurrogate | None,
+              manipulability: bool = True) -> Any:
     """The parametric grasp NLP solver for (arm, joint, axis, geometry) (kept in a
-    :class:`planner.SolverCache` by :func:`planner.stages.grasp.choose_grasp`)."""
+    :class:`planner.SolverCache` by :func:`planner.stages.grasp.choose_grasp`). ``manipulability``
+    False: built without the manipulability term, for a weight w_m of 0 — the same numbers (the term
+    is −0·m with m finite, so every value and derivative it adds is an exact zero) without the most
+    expensive part of the Hessian (det(JᵀJ)'s, 8 k of the 9 k instructions with no surrogate)."""
     k = AXES[axis]
     j = joint - 1
     x = ca.SX.sym("x", 9)
@@ -211,7 +215,7 @@ def grasp_nlp(arm: Arm, joint: int, axis: str, surrogate: ClearanceSurrogate | N
             z, o = F[i][:3, 2], F[i][:3, 3]
             cols.append(ca.vertcat(ca.cross(z, Ttool[:3, 3] - o), z))
     J = ca.horzcat(*cols)
-    manip = ca.sqrt(ca.fmax(_det_spd(J.T @ J), 1e-30))
+    manip = ca.sqrt(ca.fmax(_det_spd(J.T @ J), 1e-30)) if manipulability else 0
     p = ca.vertcat(T0s, theta, w, cap, cmin, tilt2, qref)
 
     def fg(clear, reward):
