@@ -40,6 +40,7 @@ from functools import partial
 from typing import Any
 
 import numpy as np
+from casadi import DM
 
 from planner.core.results import GraspCandidate, GraspResult
 from planner.core.solvers import SolverCache, arm_key, content_key
@@ -226,12 +227,13 @@ def choose_grasp(
     ubx = np.r_[g_hi, s_hi, tl, tl, arm.q_max[free]]
     lbg = np.r_[np.zeros(6), -np.inf, need - 1.0 if geometry is None else 0.0]
     ubg = np.r_[np.zeros(6), 0.0, np.inf]
+    fixed = {k: DM(v) for k, v in dict(lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg).items()}  # casadi's, once (not per seed)
     candidates: list[GraspCandidate] = []
     memo = PolishMemo(candidates if geometry is None else None)  # the NLP answers polished so far
     geometry = None if geometry is None else geometry.measured_once()
     for gam, s, t, q, branch in seeds:
         x0 = np.r_[gam, s, t[0], t[1], q[free]]
-        x, status = solve(x0, dict(p=np.r_[p_fixed, _near(q_ref, q)[free]], lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg))
+        x, status = solve(x0, dict(p=np.r_[p_fixed, _near(q_ref, q)[free]], **fixed))
         cand = _polish(arm, locked, T0, envelope, weights, geometry, need, x, branch, status, (gam, s, t, q), q_ref,
                        memo=memo)
         found = [cand]
