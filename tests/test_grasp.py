@@ -452,3 +452,32 @@ def test_without_a_manipulability_weight_the_nlp_has_no_manipulability_term(arm,
     assert r.winner.branch == w.branch
     assert np.allclose([r.winner.gamma, r.winner.slide, *r.winner.tilt, r.winner.objective],
                        [w.gamma, w.slide, *w.tilt, w.objective], rtol=0, atol=1e-12)
+
+
+def test_tightening_measures_manipulability_only_on_the_point_it_keeps(arm, monkeypatch):
+    """With a manipulability weight of 0 the tightening's trial points (most dropped) leave the
+    manipulability unmeasured: it is measured inside the tightening only for a point kept; every
+    candidate returned, a tightened one too, carries its measured manipulability bit for bit."""
+    from planner.stages import grasp as g
+    from robot import Arm
+
+    T0, scene = _blocked_scene(arm)
+    env = Envelope(gamma_range=(-math.pi / 4, math.pi / 4), slide_range=(-0.01, 0.01), tilt=3 * DEG)
+    inside, measured, manip, tighten = [], [], Arm.manipulability, g._tighten
+    monkeypatch.setattr(Arm, "manipulability", lambda self, q, **k: measured.append(bool(inside)) or manip(self, q, **k))
+
+    def spy(*a, **k):
+        inside.append(1)
+        try:
+            return tighten(*a, **k)
+        finally:
+            inside.pop()
+    monkeypatch.setattr(g, "_tighten", spy)
+    r = choose_grasp(arm, T0, 2, 52.0547 * DEG, envelope=env, geometry=g.grasp_geometry(scene), min_clearance=0.005,
+                     q_ref=PAPER_Q0)
+    tightened = sum("tightened by FCL" in c.nlp_status for c in r.candidates)
+    assert r.success and tightened >= 1
+    assert sum(measured) <= tightened  # (every trial point measured: 35 here)
+    for c in r.candidates:
+        assert c.manipulability == float(manip(arm, c.q, locked_joint=2))
+        assert c.terms["manipulability"] == 0.0 and c.objective == sum(c.terms.values())

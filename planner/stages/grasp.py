@@ -35,7 +35,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from functools import partial
 from typing import Any
 
@@ -343,13 +343,16 @@ def _near(q_ref: np.ndarray, q: np.ndarray) -> np.ndarray:
     return q + angle_diff(q_ref, q)
 
 
-def _polish(arm, locked, T0, env, weights, geometry, need, x, branch, status, seed, q_ref, memo=None):
+def _polish(arm, locked, T0, env, weights, geometry, need, x, branch, status, seed, q_ref, memo=None, trial=False):
     """Make the NLP's answer exact: at its (s, t), the root on its branch nearest its γ; measure it.
     None when there is no such root, or when it is one of the ``memo``'s known candidates already
     (then it is not measured again: seeds of one basin polish to the same root). ``memo``: the NLP
     answers polished so far (a :class:`PolishMemo`, extended here); an answer within
     :data:`SAME_ANSWER` of one of them (every coordinate) on its branch is that candidate (or, when
-    that one had no root, falls back to its own seed without looking again)."""
+    that one had no root, falls back to its own seed without looking again). ``trial``: a trial
+    point of :func:`_tighten`, most of them dropped — with a manipulability weight of 0 (its term
+    −0·m, −0.0 whatever m) the manipulability is left NaN, for :func:`_with_manipulability` to fill
+    in on the one kept."""
     gam0, s0, t0, _ = seed
     s, t = float(x[1]), (float(x[2]), float(x[3]))
     lo, hi = env.gamma_range
@@ -377,14 +380,14 @@ def _polish(arm, locked, T0, env, weights, geometry, need, x, branch, status, se
         if moved:
             memo.remember(x, branch, twin)
         return None
-    manip = float(arm.manipulability(r.q, locked_joint=locked.joint))
+    manip = math.nan if trial and weights.manipulability == 0 else float(arm.manipulability(r.q, locked_joint=locked.joint))
     pose = env.pose(T0, r.gamma, s, t)
     clearance = None if geometry is None else float(geometry.clearance(arm.fk(r.q)))
     term = {
         "gamma": weights.gamma * r.gamma**2,
         "slide": weights.slide * s**2,
         "tilt": weights.tilt * (t[0] ** 2 + t[1] ** 2),
-        "manipulability": -weights.manipulability * manip,
+        "manipulability": -0.0 if math.isnan(manip) else -weights.manipulability * manip,
         "clearance": 0.0 if clearance is None else -weights.clearance * min(clearance, weights.clearance_cap),
         "motion": weights.motion * float(np.sum((r.q - _near(q_ref, r.q)) ** 2)),
     }
@@ -414,7 +417,8 @@ def _tighten(arm, locked, T0, env, weights, geometry, need, x, branch, status, s
         xl[1] = s0 + lam * (cand.slide - s0)
         xl[2] = t0[0] + lam * (cand.tilt[0] - t0[0])
         xl[3] = t0[1] + lam * (cand.tilt[1] - t0[1])
-        c = _polish(arm, locked, T0, env, weights, geometry, need, xl, branch, status + " (tightened by FCL)", seed, q_ref)
+        c = _polish(arm, locked, T0, env, weights, geometry, need, xl, branch, status + " (tightened by FCL)", seed, q_ref,
+                    trial=True)
         return c if c is not None and c.feasible and c.branch == branch else None
 
     best, lo, hi = cand, 0.0, 1.0
@@ -429,7 +433,14 @@ def _tighten(arm, locked, T0, env, weights, geometry, need, x, branch, status, s
                 break  # the seed itself clears: nothing nearer to find
         else:
             lo = mid
-    return best
+    return best if best is cand else _with_manipulability(arm, locked, best)
+
+
+def _with_manipulability(arm, locked, c: GraspCandidate) -> GraspCandidate:
+    """``c`` with its manipulability measured (a :func:`_polish` trial point leaves it NaN)."""
+    if not math.isnan(c.manipulability):
+        return c
+    return replace(c, manipulability=float(arm.manipulability(c.q, locked_joint=locked.joint)))
 
 
 def _root_near(locked, T_base, axis, branch, gamma, lo, hi, q_hint, window=math.radians(3.0)):
