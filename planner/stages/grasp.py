@@ -222,12 +222,7 @@ def choose_grasp(
     free = np.delete(np.arange(6), joint - 1)
     w = [weights.gamma, weights.slide, weights.tilt, weights.manipulability, weights.clearance, weights.motion]
     p_fixed = np.concatenate([T0.ravel(order="F"), [theta], w, [weights.clearance_cap, need, envelope.tilt**2]])
-    (g_lo, g_hi), (s_lo, s_hi), tl = envelope.gamma_range, envelope.slide_range, envelope.tilt
-    lbx = np.r_[g_lo, s_lo, -tl, -tl, arm.q_min[free]]
-    ubx = np.r_[g_hi, s_hi, tl, tl, arm.q_max[free]]
-    lbg = np.r_[np.zeros(6), -np.inf, need - 1.0 if geometry is None else 0.0]
-    ubg = np.r_[np.zeros(6), 0.0, np.inf]
-    fixed = {k: DM(v) for k, v in dict(lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg).items()}  # casadi's, once (not per seed)
+    fixed = _bounds(arm, free, envelope, need, geometry is not None)
     candidates: list[GraspCandidate] = []
     memo = PolishMemo(candidates if geometry is None else None)  # the NLP answers polished so far
     geometry = None if geometry is None else geometry.measured_once()
@@ -260,6 +255,13 @@ def choose_grasp(
         return GraspResult(False, Status.INFEASIBLE, res.reason, None, tuple(ranked), res.diagnostics)
     win = ranked[0]
     return GraspResult(True, Status.OK, winner_reason(ranked, envelope), win, tuple(ranked), {"seeds": len(seeds)})
+
+
+def _bounds(arm: Arm, free: np.ndarray, env: Envelope, need: float, geometry: bool) -> dict[str, DM]:
+    """The grasp NLP's bounds on x and g, as casadi's DM once per call (not converted per seed)."""
+    (g_lo, g_hi), (s_lo, s_hi), tl = env.gamma_range, env.slide_range, env.tilt
+    return {"lbx": DM(np.r_[g_lo, s_lo, -tl, -tl, arm.q_min[free]]), "ubx": DM(np.r_[g_hi, s_hi, tl, tl, arm.q_max[free]]),
+            "lbg": DM(np.r_[np.zeros(6), -np.inf, 0.0 if geometry else need - 1.0]), "ubg": DM(np.r_[np.zeros(6), 0.0, np.inf])}
 
 
 #: The candidates' ``nlp_status`` when the envelope fixes the slide and the tilt (no NLP is run).
