@@ -239,10 +239,9 @@ def test_the_surrogates_planes_are_kept_per_shape_by_its_numbers(arm, monkeypatc
 def test_the_nlps_clearance_derivatives_are_casadis_with_a_fraction_of_the_work():
     """With a surrogate the grasp NLP's Jacobian and Lagrangian Hessian chain the clearance's closed
     -form derivatives (in the tool pose) through the kinematics: equal to casadi's automatic
-    differentiation of the same problem at random points (1e-8 relative), in under half its instructions."""
-    import casadi as ca
-
-    from planner.stages.grasp_nlp import ClearanceSurrogate, grasp_nlp
+    differentiation of the same problem at random points (1e-8 relative), in under half its instructions;
+    the same with a mask leaving out some terms and some whole pairs (a pruned surrogate)."""
+    from planner.stages.grasp_nlp import ClearanceSurrogate
     from robot import Arm
 
     rng = np.random.default_rng(7)
@@ -251,11 +250,31 @@ def test_the_nlps_clearance_derivatives_are_casadis_with_a_fraction_of_the_work(
     planes = np.c_[n / np.linalg.norm(n, axis=1, keepdims=True), rng.uniform(0.1, 0.3, 12)]
     planes[6:, 3] += planes[6:, :3] @ np.array([0.6, 0.1, 0.4])  # two pieces: one around the origin, one moved
     sur = ClearanceSurrogate(rng.uniform(-0.1, 0.1, size=(60, 3)), planes, np.repeat([0, 1], 6), beta=40.0)
-    solver = grasp_nlp(arm, 2, "x", sur)
-    fg = solver.oracle()
+    mask = rng.uniform(size=(12, 60)) < 0.6  # some (plane, point) terms left out, some pairs with none
+    mask[:6, :10] = False
+    for masked in (ClearanceSurrogate(sur.points, planes, sur.piece, 40.0, mask), sur):
+        solver = _check_derivatives(arm, masked, rng)
+    assert solver.get_function("nlp_hess_l").n_instructions() < 0.5 * _ad_hess(solver).n_instructions()
+
+
+def _ad_hess(solver):
+    import casadi as ca
+
     x, p, lam_f, lam_g = ca.SX.sym("x", 9), ca.SX.sym("p", 31), ca.SX.sym("lam_f"), ca.SX.sym("lam_g", 8)
-    f, g = fg(x, p)
-    ad_hess = ca.Function("ad_hess", [x, p, lam_f, lam_g], [ca.hessian(lam_f * f + ca.dot(lam_g, g), x)[0]])
+    f, g = solver.oracle()(x, p)
+    return ca.Function("ad_hess", [x, p, lam_f, lam_g], [ca.hessian(lam_f * f + ca.dot(lam_g, g), x)[0]])
+
+
+def _check_derivatives(arm, sur, rng):
+    """The grasp NLP of ``sur``: its Jacobian and Hessian are casadi's automatic ones at random points."""
+    import casadi as ca
+
+    from planner.stages.grasp_nlp import grasp_nlp
+
+    solver = grasp_nlp(arm, 2, "x", sur)
+    x, p = ca.SX.sym("x", 9), ca.SX.sym("p", 31)
+    f, g = solver.oracle()(x, p)
+    ad_hess = _ad_hess(solver)
     ad_jac = ca.Function("ad_jac", [x, p], [ca.gradient(f, x), ca.jacobian(g, x)])
     hess, jac = solver.get_function("nlp_hess_l"), solver.get_function("nlp_jac_fg")
     T0 = arm.fk(PAPER_T)
@@ -269,7 +288,7 @@ def test_the_nlps_clearance_derivatives_are_casadis_with_a_fraction_of_the_work(
         out = jac(xv, pv)
         assert np.allclose(np.array(out[1]).ravel(), gf.ravel(), rtol=1e-8, atol=1e-10)
         assert np.allclose(np.array(out[3]), jg, rtol=1e-8, atol=1e-10)
-    assert hess.n_instructions() < 0.5 * ad_hess.n_instructions()
+    return solver
 
 
 def test_a_warm_start_gives_the_same_answer_from_a_handful_of_seeds(arm):
@@ -307,7 +326,7 @@ def test_seeds_of_one_basin_are_polished_once(arm, monkeypatch):
     polish, root_near = g._polish, g._root_near
 
     def spy_polish(*a, **k):
-        if k.get("polished") is None:
+        if k.get("memo") is None:
             return polish(*a, **k)
         answers.append((np.array(a[7], dtype=float), a[8]))  # the seed loop's (x, branch)
         now.append(float(a[7][0]))
@@ -353,3 +372,112 @@ def test_manipulability_determinant_is_zero_at_an_exact_singularity() -> None:
     value, grad = f(J.T @ J)
     assert float(value) == 0.0
     assert np.all(np.isfinite(np.asarray(grad)))
+
+
+def test_the_surrogates_terms_are_pruned_with_a_proof_and_the_answer_is_the_same(arm, monkeypatch):
+    """The plane bounds hold at every pose of the envelope (random γ, slide, tilt); a term left out
+    is never within the soft margin where it could weigh (its pair's distance near min_clearance, its
+    plane near the pair's largest), so the kept terms hold every pair that can bind; a far obstacle's
+    pairs are all left out; and choose_grasp's candidates with the pruned surrogate are those with
+    every term (1e-12)."""
+    from planner.stages import grasp as g
+    from planner.stages.grasp_prune import plane_bounds, pruned, relevant_terms, soft_margin
+    from robot.collision.distance import Body, ClearanceScene, Shape
+    from robot.model.spatial import translation
+
+    T0, scene = _blocked_scene(arm)
+    far = Shape.box([0.2, 0.2, 0.2], pose=T0 @ translation([0, 0, 0.6]), name="far")
+    scene = ClearanceScene(scene.gripper, scene.target, obstacles=[Body("wall", [far])], exclude=["rod"])
+    geo = g.grasp_geometry(scene)
+    sur, need = geo.surrogate, 0.005
+    env = Envelope(gamma_range=(-math.pi / 4, math.pi / 4), slide_range=(-0.01, 0.01), tilt=3 * DEG)
+    lo, hi = plane_bounds(sur, T0, env)
+    keep, margin = relevant_terms(sur, T0, env, need), soft_margin(sur)
+    rng = np.random.default_rng(5)
+    for _ in range(300):
+        r, a = env.tilt * math.sqrt(rng.uniform()), rng.uniform(0, 2 * math.pi)
+        T = env.pose(T0, rng.uniform(*env.gamma_range), rng.uniform(*env.slide_range), (r * math.cos(a), r * math.sin(a)))
+        D = (sur.points @ T[:3, :3].T + T[:3, 3]) @ sur.planes[:, :3].T - sur.planes[:, 3]  # n × m
+        assert np.all(lo <= D.T + 1e-12) and np.all(D.T <= hi + 1e-12)
+        for pc in np.unique(sur.piece):
+            rows = sur.piece == pc
+            pair = D[:, rows].max(axis=1)  # each point's distance to the piece
+            near = pair <= need + margin  # a pair that could bind: every plane within the margin of its max kept
+            assert np.all(keep[rows][:, near] | (D[near][:, rows].T < pair[near] - margin))
+            assert np.all(keep[rows][:, near].any(axis=0))
+    assert not keep[sur.piece == sur.piece.max()].any() and keep.any()  # the far wall (the last piece) is never near
+    kw = dict(envelope=env, geometry=geo, min_clearance=need, q_ref=PAPER_Q0)
+    cut = choose_grasp(arm, T0, 2, 52.0547 * DEG, **kw)
+    assert pruned(sur, T0, env, need).counted()[1] < 0.5 * sur.counted()[1]
+    monkeypatch.setattr(g, "pruned", lambda s, *_: s)
+    full = choose_grasp(arm, T0, 2, 52.0547 * DEG, **kw)
+    assert cut.success and full.success
+    numbers = lambda c: np.array([c.gamma, c.slide, *c.tilt, c.objective])
+    assert cut.winner.branch == full.winner.branch and np.abs(numbers(cut.winner) - numbers(full.winner)).max() <= 1e-12
+    # every answer of a converged solve is the other's (a stalled solve's last step is at the rounding's mercy)
+    for one, other in ((cut, full), (full, cut)):
+        for c in (c for c in one.candidates if c.nlp_status.startswith("Solve_Succeeded")):
+            assert any(o.branch == c.branch and o.feasible == c.feasible and np.abs(numbers(o) - numbers(c)).max() <= 1e-12
+                       for o in other.candidates)
+
+
+def test_without_a_manipulability_weight_the_nlp_has_no_manipulability_term(arm, monkeypatch):
+    """w_m = 0: the NLP is built without the manipulability term (its −0·m adds only exact zeros) —
+    the same objective and Jacobian bit for bit and the Hessian to rounding at random points, a
+    quarter of the Hessian's instructions, its own cache entry, and choose_grasp's winner the one of
+    the NLP with the term (1e-12)."""
+    from planner.core.solvers import SolverCache
+    from planner.stages import grasp as g
+    from planner.stages.grasp_nlp import grasp_nlp
+
+    full, lean = grasp_nlp(arm, 2, "x", None, True), grasp_nlp(arm, 2, "x", None, False)
+    rng, T0 = np.random.default_rng(2), arm.fk(PAPER_T)
+    for _ in range(5):
+        x = np.r_[rng.uniform(-0.3, 0.3, 4), PAPER_T[[0, 2, 3, 4, 5]] + rng.uniform(-0.3, 0.3, 5)]
+        p = np.r_[T0.ravel(order="F"), 52 * DEG, 1, 1, 1, 0, 0, 1e-3, 0.05, 0, 0.01, rng.uniform(-1, 1, 5)]
+        for a_, b_ in zip(full.get_function("nlp_jac_fg")(x, p), lean.get_function("nlp_jac_fg")(x, p)):
+            assert np.array_equal(np.array(a_), np.array(b_))
+        lam = rng.normal(size=8)
+        h1, h2 = (np.array(s.get_function("nlp_hess_l")(x, p, 1.0, lam)) for s in (full, lean))
+        assert np.abs(h1 - h2).max() <= 1e-14 * np.abs(h1).max()
+    assert lean.get_function("nlp_hess_l").n_instructions() < 0.3 * full.get_function("nlp_hess_l").n_instructions()
+    env = Envelope(gamma_range=(-math.pi / 4, math.pi / 4), slide_range=(-0.05, 0.05), tilt=5 * DEG)
+    cache = SolverCache()
+    r = choose_grasp(arm, T0, 2, 52.0547 * DEG, envelope=env, q_ref=PAPER_Q0, solvers=cache)
+    choose_grasp(arm, T0, 2, 52.0547 * DEG, envelope=env, q_ref=PAPER_Q0, solvers=cache,
+                 weights=GraspWeights(manipulability=0.5))
+    assert len(cache) == 2  # one NLP per term set
+    monkeypatch.setattr(g, "grasp_nlp", lambda *a: grasp_nlp(*a[:4], True))
+    w = choose_grasp(arm, T0, 2, 52.0547 * DEG, envelope=env, q_ref=PAPER_Q0).winner
+    assert r.winner.branch == w.branch
+    assert np.allclose([r.winner.gamma, r.winner.slide, *r.winner.tilt, r.winner.objective],
+                       [w.gamma, w.slide, *w.tilt, w.objective], rtol=0, atol=1e-12)
+
+
+def test_tightening_measures_manipulability_only_on_the_point_it_keeps(arm, monkeypatch):
+    """With a manipulability weight of 0 the tightening's trial points (most dropped) leave the
+    manipulability unmeasured: it is measured inside the tightening only for a point kept; every
+    candidate returned, a tightened one too, carries its measured manipulability bit for bit."""
+    from planner.stages import grasp as g
+    from robot import Arm
+
+    T0, scene = _blocked_scene(arm)
+    env = Envelope(gamma_range=(-math.pi / 4, math.pi / 4), slide_range=(-0.01, 0.01), tilt=3 * DEG)
+    inside, measured, manip, tighten = [], [], Arm.manipulability, g._tighten
+    monkeypatch.setattr(Arm, "manipulability", lambda self, q, **k: measured.append(bool(inside)) or manip(self, q, **k))
+
+    def spy(*a, **k):
+        inside.append(1)
+        try:
+            return tighten(*a, **k)
+        finally:
+            inside.pop()
+    monkeypatch.setattr(g, "_tighten", spy)
+    r = choose_grasp(arm, T0, 2, 52.0547 * DEG, envelope=env, geometry=g.grasp_geometry(scene), min_clearance=0.005,
+                     q_ref=PAPER_Q0)
+    tightened = sum("tightened by FCL" in c.nlp_status for c in r.candidates)
+    assert r.success and tightened >= 1
+    assert sum(measured) <= tightened  # (every trial point measured: 35 here)
+    for c in r.candidates:
+        assert c.manipulability == float(manip(arm, c.q, locked_joint=2))
+        assert c.terms["manipulability"] == 0.0 and c.objective == sum(c.terms.values())

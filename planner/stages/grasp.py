@@ -35,10 +35,12 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
+from dataclasses import dataclass, field, replace
 from functools import partial
 from typing import Any
 
 import numpy as np
+from casadi import DM
 
 from planner.core.results import GraspCandidate, GraspResult
 from planner.core.solvers import SolverCache, arm_key, content_key
@@ -52,6 +54,7 @@ from robot.model.branch import on_branch
 from robot.model.spatial import angle_diff
 
 from .grasp_nlp import ClearanceSurrogate, grasp_nlp
+from .grasp_prune import pruned
 
 #: Solutions equal within this (rad, m) are one candidate.
 SAME = 1e-7
@@ -68,6 +71,51 @@ class GraspGeometry:
     def __init__(self, clearance: Callable[[np.ndarray], float], surrogate: ClearanceSurrogate) -> None:
         self.clearance = clearance
         self.surrogate = surrogate
+
+    def measured_once(self) -> GraspGeometry:
+        """This geometry with a memo of its verdicts, for one :func:`choose_grasp` call: a tool pose
+        that rounds to one measured before at :data:`SAME_POSE` (so within it in every entry) gets
+        that clearance — a seed's two wrist flips, a candidate's twin: one pose, one FCL query."""
+        seen: dict[bytes, float] = {}
+
+        def clearance(T: np.ndarray) -> float:
+            key = np.round(np.asarray(T, dtype=float)[:3] / SAME_POSE).astype(np.int64).tobytes()
+            if key not in seen:
+                seen[key] = self.clearance(T)
+            return seen[key]
+        return GraspGeometry(clearance, self.surrogate)
+
+
+#: Two tool poses within this in every entry (rad, m) have one FCL clearance (within ~1e-12 m).
+SAME_POSE = 1e-12
+
+
+@dataclass
+class PolishMemo:
+    """What the seed loop of one :func:`choose_grasp` call has polished: ``known``, the candidates
+    so far (a root equal to one of them is not measured again; None: every root is measured, as with
+    geometry, where each seed's answer is tightened), and the NLP answers polished so far, each with
+    its candidate or None (no root on its branch there)."""
+
+    known: list[GraspCandidate] | None = None
+    answers: list[tuple[np.ndarray, Branch | None, GraspCandidate | None]] = field(default_factory=list)
+
+    def answer(self, x: np.ndarray, branch: Branch | None) -> tuple[bool, GraspCandidate | None]:
+        """(seen, candidate): whether an answer within :data:`SAME_ANSWER` of ``x`` (every
+        coordinate) on ``branch`` was polished before, and its candidate (None: it had no root)."""
+        for xo, b, c in self.answers:
+            if b == branch and np.abs(x - xo).max() <= SAME_ANSWER:
+                return True, c
+        return False, None
+
+    def remember(self, x: np.ndarray, branch: Branch | None, cand: GraspCandidate | None) -> None:
+        """Keep NLP answer ``x`` on ``branch`` and what it polished to."""
+        self.answers.append((np.array(x, dtype=float), branch, cand))
+
+    def known_as(self, branch: Branch | None, gamma: float, slide: float, tilt: tuple[float, float],
+                 q: np.ndarray) -> GraspCandidate | None:
+        """The known candidate that the root (branch, γ, s, t, q) is (within :data:`SAME`), or None."""
+        return next((o for o in self.known or () if _same_root(branch, gamma, slide, tilt, q, o)), None)
 
 
 #: The surrogate's size: at most this many gripper surface points, and planes per counted shape
@@ -168,22 +216,21 @@ def choose_grasp(
     seeds = seeds or _seeds(locked, T0, envelope, slide_samples, tilt_samples)
     if not seeds:
         return _infeasible(arm, locked, T0, envelope, "no exact fault-tolerance root inside the envelope")
-    solve = _solve_from(arm, joint, envelope, geometry, solvers)
+    level = need if weights.clearance == 0 else max(need, weights.clearance_cap)  # where the clearance counts
+    solve = _solve_from(arm, joint, envelope, None if geometry is None else pruned(geometry.surrogate, T0, envelope, level),
+                        weights.manipulability > 0, solvers)
     free = np.delete(np.arange(6), joint - 1)
     w = [weights.gamma, weights.slide, weights.tilt, weights.manipulability, weights.clearance, weights.motion]
     p_fixed = np.concatenate([T0.ravel(order="F"), [theta], w, [weights.clearance_cap, need, envelope.tilt**2]])
-    (g_lo, g_hi), (s_lo, s_hi), tl = envelope.gamma_range, envelope.slide_range, envelope.tilt
-    lbx = np.r_[g_lo, s_lo, -tl, -tl, arm.q_min[free]]
-    ubx = np.r_[g_hi, s_hi, tl, tl, arm.q_max[free]]
-    lbg = np.r_[np.zeros(6), -np.inf, need - 1.0 if geometry is None else 0.0]
-    ubg = np.r_[np.zeros(6), 0.0, np.inf]
+    fixed = _bounds(arm, free, envelope, need, geometry is not None)
     candidates: list[GraspCandidate] = []
-    polished: list[tuple[np.ndarray, Branch, GraspCandidate | None]] = []  # NLP answers polished so far
+    memo = PolishMemo(candidates if geometry is None else None)  # the NLP answers polished so far
+    geometry = None if geometry is None else geometry.measured_once()
     for gam, s, t, q, branch in seeds:
         x0 = np.r_[gam, s, t[0], t[1], q[free]]
-        x, status = solve(x0, dict(p=np.r_[p_fixed, _near(q_ref, q)[free]], lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg))
+        x, status = solve(x0, dict(p=np.r_[p_fixed, _near(q_ref, q)[free]], **fixed))
         cand = _polish(arm, locked, T0, envelope, weights, geometry, need, x, branch, status, (gam, s, t, q), q_ref,
-                       known=candidates if geometry is None else None, polished=polished)
+                       memo=memo)
         found = [cand]
         if cand is not None and geometry is not None and cand.feasible:  # keep the NLP's own answer too: more margin
             found.insert(0, _tighten(arm, locked, T0, envelope, weights, geometry, need, x, branch, status,
@@ -210,22 +257,31 @@ def choose_grasp(
     return GraspResult(True, Status.OK, winner_reason(ranked, envelope), win, tuple(ranked), {"seeds": len(seeds)})
 
 
+def _bounds(arm: Arm, free: np.ndarray, env: Envelope, need: float, geometry: bool) -> dict[str, DM]:
+    """The grasp NLP's bounds on x and g, as casadi's DM once per call (not converted per seed)."""
+    (g_lo, g_hi), (s_lo, s_hi), tl = env.gamma_range, env.slide_range, env.tilt
+    return {"lbx": DM(np.r_[g_lo, s_lo, -tl, -tl, arm.q_min[free]]), "ubx": DM(np.r_[g_hi, s_hi, tl, tl, arm.q_max[free]]),
+            "lbg": DM(np.r_[np.zeros(6), -np.inf, 0.0 if geometry else need - 1.0]), "ubg": DM(np.r_[np.zeros(6), 0.0, np.inf])}
+
+
 #: The candidates' ``nlp_status`` when the envelope fixes the slide and the tilt (no NLP is run).
 EXACT_ROOT = "exact root (the envelope fixes the slide and tilt: no NLP)"
 
 
-def _solve_from(arm: Arm, joint: int, envelope: Envelope, geometry: GraspGeometry | None,
+def _solve_from(arm: Arm, joint: int, envelope: Envelope, sur: ClearanceSurrogate | None, manipulability: bool,
                 solvers: SolverCache | None) -> Callable[[np.ndarray, dict[str, Any]], tuple[np.ndarray, str]]:
     """``solve(x0, bounds) -> (x, status)``: the grasp NLP from ``x0`` (kept in ``solvers`` under the
-    numbers it is built from: the arm's, the joint, the axis and the surrogate's). When the envelope
+    numbers it is built from: the arm's, the joint, the axis and the surrogate's — ``sur``, the
+    geometry's counting only the terms that can matter over the envelope — and whether it has the
+    manipulability term: without it for a weight of 0, the same numbers cheaper). When the envelope
     fixes the slide and the tilt, the seed itself: at a fixed (s, t) the exact roots are isolated, and
     :func:`_polish` answers with the seed's root whatever the NLP did, so it is neither built nor run."""
     (s_lo, s_hi), tl = envelope.slide_range, envelope.tilt
     if not (s_hi > s_lo or tl > 0):
         return lambda x0, _: (x0, EXACT_ROOT)
-    sur = None if geometry is None else geometry.surrogate
-    key = ("grasp", arm_key(arm), joint, envelope.axis, None if sur is None else sur.key())
-    solver, _ = (SolverCache() if solvers is None else solvers).get(key, lambda: grasp_nlp(arm, joint, envelope.axis, sur))
+    key = ("grasp", arm_key(arm), joint, envelope.axis, None if sur is None else sur.key(), manipulability)
+    solver, _ = (SolverCache() if solvers is None else solvers).get(
+        key, lambda: grasp_nlp(arm, joint, envelope.axis, sur, manipulability))
 
     def solve(x0: np.ndarray, bounds: dict[str, Any]) -> tuple[np.ndarray, str]:
         sol = solver(x0=x0, **bounds)
@@ -289,13 +345,16 @@ def _near(q_ref: np.ndarray, q: np.ndarray) -> np.ndarray:
     return q + angle_diff(q_ref, q)
 
 
-def _polish(arm, locked, T0, env, weights, geometry, need, x, branch, status, seed, q_ref, known=None, polished=None):
+def _polish(arm, locked, T0, env, weights, geometry, need, x, branch, status, seed, q_ref, memo=None, trial=False):
     """Make the NLP's answer exact: at its (s, t), the root on its branch nearest its γ; measure it.
-    None when there is no such root, or when it is one of the ``known`` candidates already (then it
-    is not measured again: seeds of one basin polish to the same root). ``polished``: (x, branch,
-    candidate or None: no root there) of the NLP answers polished so far, extended here; an answer
-    within :data:`SAME_ANSWER` of one of them (every coordinate) on its branch is that candidate
-    (or, None, falls back to its own seed without looking again)."""
+    None when there is no such root, or when it is one of the ``memo``'s known candidates already
+    (then it is not measured again: seeds of one basin polish to the same root). ``memo``: the NLP
+    answers polished so far (a :class:`PolishMemo`, extended here); an answer within
+    :data:`SAME_ANSWER` of one of them (every coordinate) on its branch is that candidate (or, when
+    that one had no root, falls back to its own seed without looking again). ``trial``: a trial
+    point of :func:`_tighten`, most of them dropped — with a manipulability weight of 0 (its term
+    −0·m, −0.0 whatever m) the manipulability is left NaN, for :func:`_with_manipulability` to fill
+    in on the one kept."""
     gam0, s0, t0, _ = seed
     s, t = float(x[1]), (float(x[2]), float(x[3]))
     lo, hi = env.gamma_range
@@ -304,33 +363,33 @@ def _polish(arm, locked, T0, env, weights, geometry, need, x, branch, status, se
         s, t = s0, t0  # the envelope pose did not move: the seed root is the exact answer
         r = _root_near(locked, env.base(T0, s, t), env.axis, branch, gam0, lo, hi, seed[3])
     else:
-        hit = next(((c,) for xo, b, c in polished or () if b == branch and np.abs(x - xo).max() <= SAME_ANSWER), None)
-        if hit is not None and hit[0] is not None:
-            return hit[0]
-        if hit is None:  # (an answer polished before to no root on its branch: to the seed again)
+        seen, hit = (False, None) if memo is None else memo.answer(x, branch)
+        if hit is not None:
+            return hit
+        if not seen:  # (an answer polished before to no root on its branch: to the seed again)
             r = _root_near(locked, env.base(T0, s, t), env.axis, branch, float(x[0]), lo, hi,
                            np.insert(np.asarray(x[4:], dtype=float), locked.index, locked.angle))
-            if r is None and polished is not None:
-                polished.append((np.array(x, dtype=float), branch, None))
-        moved = r is not None and polished is not None
+            if r is None and memo is not None:
+                memo.remember(x, branch, None)
+        moved = r is not None and memo is not None
         if r is None:  # the NLP left the branch's feasible set: keep the exact seed instead
             s, t, status = s0, t0, status + " (kept seed)"
             r = _root_near(locked, env.base(T0, s, t), env.axis, branch, gam0, lo, hi, seed[3])
     if r is None:
         return None
-    twin = next((o for o in known or () if _same_root(r.branch, r.gamma, s, t, r.q, o)), None)
+    twin = None if memo is None else memo.known_as(r.branch, r.gamma, s, t, r.q)
     if twin is not None:
         if moved:
-            polished.append((np.array(x, dtype=float), branch, twin))
+            memo.remember(x, branch, twin)
         return None
-    manip = float(arm.manipulability(r.q, locked_joint=locked.joint))
+    manip = math.nan if trial and weights.manipulability == 0 else float(arm.manipulability(r.q, locked_joint=locked.joint))
     pose = env.pose(T0, r.gamma, s, t)
     clearance = None if geometry is None else float(geometry.clearance(arm.fk(r.q)))
     term = {
         "gamma": weights.gamma * r.gamma**2,
         "slide": weights.slide * s**2,
         "tilt": weights.tilt * (t[0] ** 2 + t[1] ** 2),
-        "manipulability": -weights.manipulability * manip,
+        "manipulability": -0.0 if math.isnan(manip) else -weights.manipulability * manip,
         "clearance": 0.0 if clearance is None else -weights.clearance * min(clearance, weights.clearance_cap),
         "motion": weights.motion * float(np.sum((r.q - _near(q_ref, r.q)) ** 2)),
     }
@@ -341,7 +400,7 @@ def _polish(arm, locked, T0, env, weights, geometry, need, x, branch, status, se
     cand = GraspCandidate(r.gamma, s, t, r.q, r.branch, pose, float(sum(term.values())), term, manip, clearance, active,
                           rejected is None, rejected, r.position_error, r.orientation_error, status)
     if moved:
-        polished.append((np.array(x, dtype=float), branch, cand))
+        memo.remember(x, branch, cand)
     return cand
 
 
@@ -360,7 +419,8 @@ def _tighten(arm, locked, T0, env, weights, geometry, need, x, branch, status, s
         xl[1] = s0 + lam * (cand.slide - s0)
         xl[2] = t0[0] + lam * (cand.tilt[0] - t0[0])
         xl[3] = t0[1] + lam * (cand.tilt[1] - t0[1])
-        c = _polish(arm, locked, T0, env, weights, geometry, need, xl, branch, status + " (tightened by FCL)", seed, q_ref)
+        c = _polish(arm, locked, T0, env, weights, geometry, need, xl, branch, status + " (tightened by FCL)", seed, q_ref,
+                    trial=True)
         return c if c is not None and c.feasible and c.branch == branch else None
 
     best, lo, hi = cand, 0.0, 1.0
@@ -375,7 +435,14 @@ def _tighten(arm, locked, T0, env, weights, geometry, need, x, branch, status, s
                 break  # the seed itself clears: nothing nearer to find
         else:
             lo = mid
-    return best
+    return best if best is cand else _with_manipulability(arm, locked, best)
+
+
+def _with_manipulability(arm, locked, c: GraspCandidate) -> GraspCandidate:
+    """``c`` with its manipulability measured (a :func:`_polish` trial point leaves it NaN)."""
+    if not math.isnan(c.manipulability):
+        return c
+    return replace(c, manipulability=float(arm.manipulability(c.q, locked_joint=locked.joint)))
 
 
 def _root_near(locked, T_base, axis, branch, gamma, lo, hi, q_hint, window=math.radians(3.0)):

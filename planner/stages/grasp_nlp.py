@@ -41,35 +41,66 @@ class ClearanceSurrogate:
     convex pieces as outward half-spaces ``n·x ≤ b`` in the world frame, rows ``(n, b)`` with unit n;
     ``piece (m,)`` says which piece each plane bounds. Signed distance of a point to a piece is
     approximated by the largest plane distance (exact inside, a lower bound outside); soft max over
-    planes and soft min over points and pieces with sharpness ``beta`` [1/m].
+    planes and soft min over points and pieces with sharpness ``beta`` [1/m]. ``mask (m, n)`` bool:
+    the planes counted in each point's distance to their piece (None: all); a (piece, point) pair
+    with none is left out of the soft min (:func:`planner.stages.grasp_prune.pruned` leaves out what
+    cannot matter over an envelope).
     """
 
     points: np.ndarray
     planes: np.ndarray
     piece: np.ndarray
     beta: float = 300.0
+    mask: np.ndarray | None = None
 
     def key(self) -> tuple[Any, ...]:
         """What the NLP built with this surrogate depends on (its numbers, bit for bit): two
         surrogates with the same key give the same solver, any difference a new one."""
-        return content_key(self.points, self.planes, self.piece, [self.beta])
+        base = content_key(self.points, self.planes, self.piece, [self.beta])
+        return base if self.mask is None else (*base, ("mask", *content_key(self.mask)))
+
+    def counted(self) -> tuple[int, int]:
+        """How many (piece, point) pairs the soft min counts, and (plane, point) terms its soft maxima."""
+        n, pieces = len(self.points), np.unique(self.piece)
+        if self.mask is None:
+            return len(pieces) * n, len(self.planes) * n
+        return sum(int(self.mask[self.piece == pc].any(axis=0).sum()) for pc in pieces), int(self.mask.sum())
 
     def expression(self, T_tool):
         """Soft clearance [m] as a casadi expression of a symbolic (4, 4) tool pose."""
         return self._parts(T_tool)[0]
 
-    def _parts(self, T_tool):
-        """(clearance, per piece (normals (m, 3) DM, π (m × n), y (1 × n)), soft-min weights σ
-        (1 × pieces·n)) of the soft clearance at a symbolic (4, 4) tool pose."""
-        X = T_tool[:3, :3] @ ca.DM(self.points.T) + ca.repmat(T_tool[:3, 3], 1, len(self.points))  # 3 × n
-        per_piece, parts = [], []
+    def blocks(self) -> list[tuple[np.ndarray, list[int] | None]]:
+        """The soft maxima's blocks: (plane rows, point indices or None: all n) — per piece, the
+        points whose counted planes are the same (one block of every point without a mask)."""
+        out: list[tuple[np.ndarray, list[int] | None]] = []
         for pc in np.unique(self.piece):
-            rows = self.planes[self.piece == pc]
-            D = ca.DM(rows[:, :3]) @ X - ca.repmat(ca.DM(rows[:, 3]), 1, len(self.points))  # planes × n
-            y, pi = _softmax_cols(D, self.beta)  # 1 × n, planes × n
-            per_piece.append(y)
-            parts.append((rows[:, :3], pi))
-        z, sigma = _softmax_cols(-ca.horzcat(*per_piece).T, self.beta)
+            rows = np.flatnonzero(self.piece == pc)
+            if self.mask is None or self.mask[rows].all():
+                out.append((rows, None))
+                continue
+            cols = self.mask[rows]  # planes of the piece × n
+            patterns: dict[bytes, list[int]] = {}
+            for k in np.flatnonzero(cols.any(axis=0)):
+                patterns.setdefault(cols[:, k].tobytes(), []).append(int(k))
+            out.extend((rows[cols[:, idx[0]]], idx) for idx in patterns.values())
+        return out
+
+    def _parts(self, T_tool):
+        """(clearance, per block (normals (m, 3), π (m × k), the block's k point indices or None:
+        all n), soft-min weights σ (column, the blocks' pairs in turn)) of the soft clearance at a
+        symbolic (4, 4) tool pose."""
+        n = len(self.points)
+        X = T_tool[:3, :3] @ ca.DM(self.points.T) + ca.repmat(T_tool[:3, 3], 1, n)  # 3 × n
+        per_block, parts = [], []
+        for rows, idx in self.blocks():
+            Xk = X if idx is None else X[:, idx]
+            P = self.planes[rows]
+            D = ca.DM(P[:, :3]) @ Xk - ca.repmat(ca.DM(P[:, 3]), 1, Xk.shape[1])  # planes × k
+            y, pi = _softmax_cols(D, self.beta)  # 1 × k, planes × k
+            per_block.append(y)
+            parts.append((P[:, :3], pi, idx))
+        z, sigma = _softmax_cols(-ca.horzcat(*per_block).T, self.beta)
         return -z, parts, sigma
 
 
@@ -105,13 +136,19 @@ def _surrogate_derivatives(sur: ClearanceSurrogate, Tv):
     W = ca.SX.zeros(3, n)  # Σ_i ω_ki n_i per point: the ω-weighted normals
     NNw = ca.SX.zeros(6, n)  # Σ_i ω_ki n_i n_iᵀ per point (the 6 entries of a symmetric 3 × 3)
     S2 = ca.SX.zeros(6, n)  # Σ over pieces of σ μ μᵀ per point
-    for k, (N, pi) in enumerate(parts):
-        sg = ca.reshape(sigma[k * n:(k + 1) * n], 1, n)  # σ is a column: this piece's pairs as a row
-        mu = ca.DM(N.T) @ pi  # 3 × n
+    at = 0
+    for N, pi, idx in parts:
+        k = pi.shape[1]
+        sg = ca.reshape(sigma[at:at + k], 1, k)  # σ is a column: this block's pairs as a row
+        at += k
+        mu = ca.DM(N.T) @ pi  # 3 × k
         NN = ca.DM(np.stack([N[:, a] * N[:, b] for a, b in _SYM3], axis=0))  # 6 × m
-        W += mu * ca.repmat(sg, 3, 1)
-        NNw += (NN @ pi) * ca.repmat(sg, 6, 1)
-        S2 += ca.vertcat(*[mu[a, :] * mu[b, :] for a, b in _SYM3]) * ca.repmat(sg, 6, 1)
+        terms = (mu * ca.repmat(sg, 3, 1), (NN @ pi) * ca.repmat(sg, 6, 1),
+                 ca.vertcat(*[mu[a, :] * mu[b, :] for a, b in _SYM3]) * ca.repmat(sg, 6, 1))
+        if idx is None:  # every point
+            W, NNw, S2 = W + terms[0], NNw + terms[1], S2 + terms[2]
+        else:  # its points' columns
+            W[:, idx], NNw[:, idx], S2[:, idx] = W[:, idx] + terms[0], NNw[:, idx] + terms[1], S2[:, idx] + terms[2]
     G = W @ ca.DM(pbar)  # 3 × 4
     Q = (NNw - 2 * S2) @ PP  # 6 × 10
     g = ca.reshape(G, 12, 1)
@@ -144,9 +181,13 @@ def _det_spd(A):
     return det
 
 
-def grasp_nlp(arm: Arm, joint: int, axis: str, surrogate: ClearanceSurrogate | None) -> Any:
+def grasp_nlp(arm: Arm, joint: int, axis: str, surrogate: ClearanceSurrogate | None,
+              manipulability: bool = True) -> Any:
     """The parametric grasp NLP solver for (arm, joint, axis, geometry) (kept in a
-    :class:`planner.SolverCache` by :func:`planner.stages.grasp.choose_grasp`)."""
+    :class:`planner.SolverCache` by :func:`planner.stages.grasp.choose_grasp`). ``manipulability``
+    False: built without the manipulability term, for a weight w_m of 0 — the same numbers (the term
+    is −0·m with m finite, so every value and derivative it adds is an exact zero) without the most
+    expensive part of the Hessian (det(JᵀJ)'s, 8 k of the 9 k instructions with no surrogate)."""
     k = AXES[axis]
     j = joint - 1
     x = ca.SX.sym("x", 9)
@@ -174,7 +215,7 @@ def grasp_nlp(arm: Arm, joint: int, axis: str, surrogate: ClearanceSurrogate | N
             z, o = F[i][:3, 2], F[i][:3, 3]
             cols.append(ca.vertcat(ca.cross(z, Ttool[:3, 3] - o), z))
     J = ca.horzcat(*cols)
-    manip = ca.sqrt(ca.fmax(_det_spd(J.T @ J), 1e-30))
+    manip = ca.sqrt(ca.fmax(_det_spd(J.T @ J), 1e-30)) if manipulability else 0
     p = ca.vertcat(T0s, theta, w, cap, cmin, tilt2, qref)
 
     def fg(clear, reward):
