@@ -474,6 +474,36 @@ def test_clearances_batch_matches_single_queries(rng):
     np.testing.assert_array_equal(got, [scene.clearance(Ti).distance for Ti in T])
 
 
+def test_distance_alone_is_the_clearance_and_skips_the_pairs_farther_than_it(rng, monkeypatch):
+    """ClearanceScene.distance: clearance(T).distance on poses near and far (both excludes), and a pair
+    whose bounding spheres lie beyond the least distance found is never measured."""
+    import robot.collision.distance as dist
+
+    far = Body("far", [Shape.box([0.1, 0.1, 0.1], tr(5.0, 0, 0), name="wall"), Shape.sphere(0.1, tr(0, 5.0, 0), name="ball")])
+    target = Body("target", [
+        Shape.cylinder(0.01, 0.3, tr(0, 0, 0.5, R=rot("y", math.pi / 2)), name="rod"),
+        Shape.box([0.04, 0.04, 0.04], tr(0.12, 0, 0.5), name="knob"),
+    ])
+    scene = ClearanceScene(gripper(), target, [Body("table", [Shape.box([0.4, 0.4, 0.1], tr(0, 0, 0.3), name="top")]), far])
+    for k in range(40):
+        T = tr(*rng.uniform(-0.1 if k % 2 else -0.01, 0.1 if k % 2 else 0.01, 3)) @ GRASP @ tr(R=rot("z", rng.uniform(-3, 3)))
+        for ex in ((), ("rod",)):
+            assert scene.distance(T, exclude=ex) == scene.clearance(T, exclude=ex).distance
+    measured: list[str] = []
+    real = dist.pair_distance
+
+    def counting(a, b, opt):
+        measured.append(b.name)
+        return real(a, b, opt)
+
+    monkeypatch.setattr(dist, "pair_distance", counting)
+    scene.distance(GRASP)
+    assert measured and "wall" not in measured and "ball" not in measured
+    measured.clear()
+    scene.clearance(GRASP)
+    assert "wall" in measured and "ball" in measured  # the full answer measures every pair
+
+
 def test_counted_shapes():
     scene = rod_scene(exclude=["rod"])
     assert [(b, s.name) for b, s in scene.counted_shapes()] == [("target", "knob"), ("table", "top")]

@@ -174,7 +174,7 @@ def grasp_geometry(scene: Any, *, spacing: float = 0.01, sections: int = 16,
     if not planes:
         raise InputError("geometry: nothing to keep clear of (every target shape is excluded and there are no obstacles)")
     sur = ClearanceSurrogate(np.ascontiguousarray(pts), np.vstack(planes), np.concatenate(piece))
-    return GraspGeometry(lambda T: float(scene.clearance(T).distance), sur)
+    return GraspGeometry(scene.distance, sur)
 
 
 # ------------------------------------------------------------------------------------ driver

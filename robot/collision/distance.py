@@ -53,6 +53,10 @@ from robot.core.errors import InputError
 from .pair import ClearanceOptions, Solid, pair_distance
 from .shapes import SHAPE_KINDS, Body, Shape, check_pose, load_mesh, sample_points
 
+#: Relative slack [m per m] on the bounding spheres' gap (centres and reaches are rounded) before
+#: :meth:`ClearanceScene.distance` leaves a pair unmeasured.
+SPHERE_SLACK = 1e-9
+
 __all__ = [
     "SHAPE_KINDS", "Shape", "Body", "ClearanceOptions", "PairDistance", "Clearance", "ClearanceScene",
     "load_mesh", "sample_points",
@@ -186,6 +190,33 @@ class ClearanceScene:
             raise InputError(f"T_world_tool: expected shape (N, 4, 4), got {T.shape}")
         ex = self._check_exclude(exclude)
         return np.array([self._query(Ti, ex).distance for Ti in T], dtype=np.float64)
+
+    def distance(self, T_world_tool: Any, *, exclude: Iterable[str] | None = None) -> float:
+        """The signed clearance [m] alone: :meth:`clearance`'s ``distance`` (a certified lower bound
+        of the true one), with the pairs whose bounding spheres lie farther apart than the least
+        distance measured so far left unmeasured (nearest spheres first). A pair left out is
+        farther than the answer, so the answer is the same pair's; it may only be higher than
+        :meth:`clearance`'s where that pair's measure there was not certified (still a lower
+        bound: the pair left out is truly farther)."""
+        T = check_pose(T_world_tool, "T_world_tool")
+        ex = self._check_exclude(exclude)
+        for solid, T_ts in zip(self._gripper, self._T_tool_shape):
+            solid.place(T @ T_ts)
+        gaps: list[tuple[float, Solid, Solid]] = []
+        for body, solids in self._world:
+            for other in solids:
+                if self._excluded(body, other.shape, ex):
+                    continue
+                for g in self._gripper:
+                    c = other.centre() - g.centre()
+                    gaps.append((math.sqrt(float(c @ c)) - g.reach - other.reach, g, other))
+        gaps.sort(key=lambda x: x[0])
+        best = math.inf
+        for gap, g, other in gaps:
+            if gap - SPHERE_SLACK * (1.0 + abs(gap)) > best:  # this pair and every later one are farther
+                break
+            best = min(best, pair_distance(g, other, self.options)[0])
+        return best
 
     def _query(self, T: np.ndarray, exclude: frozenset[str]) -> Clearance:
         for solid, T_ts in zip(self._gripper, self._T_tool_shape):
