@@ -7,9 +7,9 @@ measured there by this same script in a subprocess, on the same machine in the s
 1. ``choose_grasp`` on the paper arm, goal FK([5, 60, 65, 10, -120, 90]°), each joint j locked at
    the start q0 = [0, 30, 30, 10, -80, 30]°'s angle, envelope axis x, γ ±45°, slide ±50 mm, tilt 5°,
    q_ref = q0, one :class:`planner.SolverCache` shared (warm: each case solved once before timing):
-   the median time over the cases with a grasp (target ≤ 50 ms). Then the same envelope with the
-   capture scene (``problems/capture_lock2.toml``'s gripper, fixture and panels; joint 2 at 41°,
-   min clearance 10 mm; target ≤ 100 ms). Each no-scene winner is checked against a dense grid of
+   the median over the cases with a grasp of each case's median of 9 calls (target ≤ 50 ms). Then
+   the same envelope with the capture scene (``problems/capture_lock2.toml``'s gripper, fixture and
+   panels; joint 2 at 41°, min clearance 10 mm; the median of 9 calls, target ≤ 100 ms). Each no-scene winner is checked against a dense grid of
    the envelope (11 slides × 25 tilts, every exact root at each: the winner's objective must be no
    worse, 1e-9).
 2. ``plan`` on the issue's 30-task trial with the scene of ``bench/clearance_bench.py`` (link
@@ -60,6 +60,9 @@ HERE = Path(__file__).resolve()
 Q0 = [0, 30, 30, 10, -80, 30]
 QF = [5, 60, 65, 10, -120, 90]
 TIMED = ("panel_collision", "capture_lock2", "mesh_grasp")
+#: Timed calls of each choose_grasp case (their median): tens of ms each, where one slow call of
+#: three on this shared machine moved the median by half.
+GRASP_REPEATS = 9
 
 
 def _median_ms(f: Any, repeats: int) -> float:
@@ -177,8 +180,7 @@ def shipped_figures(root: Path, repeats: int) -> dict[str, Any]:
 
 def measure(root: Path, quick: bool) -> dict[str, Any]:
     os.chdir(root)
-    repeats = 3
-    return {"grasp": grasp_figures(repeats), "trial": trial_figures(quick), "shipped": shipped_figures(root, repeats)}
+    return {"grasp": grasp_figures(GRASP_REPEATS), "trial": trial_figures(quick), "shipped": shipped_figures(root, 3)}
 
 
 def _run(root: Path, quick: bool) -> dict[str, Any]:
