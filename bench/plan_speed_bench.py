@@ -9,9 +9,9 @@ measured there by this same script in a subprocess, on the same machine in the s
    q_ref = q0, one :class:`planner.SolverCache` shared (warm: each case solved once before timing):
    the median over the cases with a grasp of each case's median of 9 calls (target ≤ 50 ms). Then
    the same envelope with the capture scene (``problems/capture_lock2.toml``'s gripper, fixture and
-   panels; joint 2 at 41°, min clearance 10 mm; the median of 9 calls, target ≤ 100 ms). Each no-scene winner is checked against a dense grid of
-   the envelope (11 slides × 25 tilts, every exact root at each: the winner's objective must be no
-   worse, 1e-9).
+   panels; joint 2 at 41°, min clearance 10 mm; the median of 9 calls, target ≤ 100 ms). Each
+   no-scene winner is checked against a dense grid of the envelope (11 slides × 25 tilts, every
+   exact root at each: the winner's objective must be no worse, 1e-9).
 2. ``plan`` on the issue's 30-task trial with the scene of ``bench/clearance_bench.py`` (link
    capsules, a gripper, four obstacles; paths line, approach, free), one cache shared, after one
    warm-up pass: median (target ≤ 300 ms) and worst (≤ 1 s) over the tasks with a grasp; the
