@@ -16,7 +16,7 @@ measured there by this same script in a subprocess, on the same machine in the s
    capsules, a gripper, four obstacles; paths line, approach, free), one cache shared, after one
    warm-up pass: median (target ≤ 300 ms) and worst (≤ 1 s) over the tasks with a grasp; the
    shipped ``panel_collision`` (≤ 300 ms), ``capture_lock2`` (≤ 1 s) and ``mesh_grasp`` (3× faster
-   than the reference), warm, cache shared, median of 3.
+   than the reference), warm, cache shared, median of 7.
 3. Every plan of the trial and of every shipped problem compared with the reference's: the same
    outcome, strategy, branch and γ (1e-9 rad), the duration equal or shorter (1e-9 s).
 
@@ -63,6 +63,8 @@ TIMED = ("panel_collision", "capture_lock2", "mesh_grasp")
 #: Timed calls of each choose_grasp case (their median): tens of ms each, where one slow call of
 #: three on this shared machine moved the median by half.
 GRASP_REPEATS = 9
+#: Timed plans of each shipped problem in TIMED (their median), for the same reason.
+SHIPPED_REPEATS = 7
 
 
 def _median_ms(f: Any, repeats: int) -> float:
@@ -180,7 +182,7 @@ def shipped_figures(root: Path, repeats: int) -> dict[str, Any]:
 
 def measure(root: Path, quick: bool) -> dict[str, Any]:
     os.chdir(root)
-    return {"grasp": grasp_figures(GRASP_REPEATS), "trial": trial_figures(quick), "shipped": shipped_figures(root, 3)}
+    return {"grasp": grasp_figures(GRASP_REPEATS), "trial": trial_figures(quick), "shipped": shipped_figures(root, SHIPPED_REPEATS)}
 
 
 def _run(root: Path, quick: bool) -> dict[str, Any]:
