@@ -41,10 +41,10 @@ Measured on main against c749427 (the revision issue 21 was filed at), after the
 surrogate, the lean grasp verdict (``ClearanceScene.distance``) and the batched swept clearance,
 in three runs (load 0.9-1.8; the machine's speed wanders by 1.5x within minutes): choose_grasp
 86-124 -> 33-57 ms without a scene, 659-992 -> 70-139 ms with the capture scene (100 ms met in
-one of three runs, 104 ms in the median-of-9 one); the trial 106-115 ms median, 238-296 ms worst; panel_collision 248-276 ms,
-capture_lock2 618-855 ms, mesh_grasp 106-170 ms (2.3-4.6x faster than the reference in the same run, 4.6x in the median-of-7 run; 113 ms
-the median of 15 warm plans on a quiet machine); 4 of 4 winners no worse than the grid; 49 of 49
-plans the same.
+one of three runs, 104 ms in the median-of-9 one); the trial 91-115 ms median, 238-296 ms worst;
+panel_collision 248-276 ms, capture_lock2 618-855 ms, mesh_grasp 106-170 ms (2.3-4.6x faster than
+the reference in the same run, 4.6x in the median-of-7 run; 113 ms the median of 15 warm plans on
+a quiet machine); 4 of 4 winners no worse than the grid; 49 of 49 plans the same.
 
 Run from the repository root::
 
