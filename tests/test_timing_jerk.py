@@ -3,7 +3,7 @@ continuous and does not chatter between 0 and the limit; a switch is defined in
 planner.timing.smoothness (a jump of the jerk between consecutive samples by more than half the
 limit). The shipped problems' timing inputs (tests/data/shipped_timing.json) switch at most a few
 times per second per joint, and take no longer than they did with one average. Nor does the jerk
-chatter (planner.timing.smoothness.jerk_chatter: the median jump between samples): the LP's
+chatter (bench/timing_recheck.py's ``chatter``, the benchmark's metric: the median jump between samples): the LP's
 reference is moved onto uniform knots before it is averaged, where its intervals' lengths vary
 (issue 21, item 6)."""
 
@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import bisect
 import json
+import sys
 import tomllib
 from fractions import Fraction
 from pathlib import Path
@@ -22,11 +23,13 @@ from planner import plan
 from planner.problem.loader import problem_from_dict
 from planner.timing import TimingOptions, jerk_switch_rate, jerk_switches, time_parameterize
 from planner.timing.profiles import FilteredProfile, ReferenceProfile, uniform_reference
-from planner.timing.smoothness import jerk_chatter
 from robot import Arm
 from robot.core.errors import InputError
 
 from .test_timing import assert_ok
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "bench"))
+from timing_recheck import chatter as jerk_chatter  # the benchmark's metric: one definition, also run on older revisions
 
 ROOT = Path(__file__).resolve().parents[1]
 SEGMENTS = json.loads((Path(__file__).parent / "data" / "shipped_timing.json").read_text())["segments"]

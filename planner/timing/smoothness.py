@@ -37,28 +37,3 @@ def jerk_switch_rate(t: Any, qddd: Any, j_max: Any) -> np.ndarray:
     out: np.ndarray = jerk_switches(qddd, j_max) / max(duration, 1.0)
     return out
 
-
-#: :func:`jerk_chatter` looks at the samples in this middle fraction of the motion's duration.
-CHATTER_MIDDLE = 0.8
-
-
-def jerk_chatter(t: Any, qddd: Any, j_max: Any, middle: float = CHATTER_MIDDLE) -> np.ndarray:
-    """How much the jerk chatters, per joint ``(6,)``: the median over consecutive samples of
-    ``|q⃛_i[k+1] − q⃛_i[k]| / j_max_i``, over the pairs of samples at times ``t (K,)`` [s] inside the
-    ``middle`` fraction of the duration (the start and end ramps left out). A smooth profile's jerk
-    is constant or changes by a little between most samples (≈ 0); one that zig-zags from sample to
-    sample reads as the typical jump (paper case 2's line before the LP's smoothing: ~0.2 on
-    joint 1). Zeros when fewer than two samples lie there."""
-    tt = np.asarray(t, dtype=np.float64)
-    x = np.asarray(qddd, dtype=np.float64)
-    width = x.shape[1] if x.ndim == 2 else 6
-    if len(tt) < 3:
-        return np.zeros(width)
-    t0, t1 = float(tt[0]), float(tt[-1])
-    lo, hi = t0 + 0.5 * (1 - middle) * (t1 - t0), t1 - 0.5 * (1 - middle) * (t1 - t0)
-    inside = (tt[:-1] >= lo) & (tt[1:] <= hi)
-    if not np.any(inside):
-        return np.zeros(width)
-    jumps = np.abs(np.diff(x, axis=0))[inside] / np.asarray(j_max, dtype=np.float64)
-    out: np.ndarray = np.median(jumps, axis=0)
-    return out
