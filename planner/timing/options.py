@@ -32,8 +32,8 @@ class TimingOptions:
     the second averaging window of the LP's profile as a fraction of τ, in [0, 1] (0.5; 0: one
     average only, and the jerk jumps between 0 and the limit at every ramp where the LP's
     intervals last longer than τ). ``lp_uniform_knots``: move the LP's reference onto uniform knots
-before averaging (True: no jerk chatter where its intervals last longer than τ; False: the plain
-average). ``lp_max_intervals``: cap on the LP's size.
+    before averaging (True: no jerk chatter where its intervals last longer than τ; False: the plain
+    average). ``lp_max_intervals``: cap on the LP's size.
     ``lp_coupling_fold``: where the jerk coupling term is below this fraction of the limit, it is
     folded conservatively into one row. ``max_refinements``: TOPP-RA or LP
     re-solves allowed per scheme. ``time_scaling``: allow the uniform time-scaling fix (never with a
